@@ -1,0 +1,17 @@
+// Subcommands of the `auvhunt` command-line client. Each Add* registers its
+// subcommand on the app; the callback stores the exit code in *exit_code.
+#ifndef AUVHUNT_CLIENTS_CLI_COMMANDS_H_
+#define AUVHUNT_CLIENTS_CLI_COMMANDS_H_
+
+namespace CLI {
+class App;
+}
+
+namespace auvhunt::cli {
+
+// `auvhunt validate FILE` and `auvhunt scenarios`.
+void AddLayoutCommands(CLI::App* app, int* exit_code);
+
+}  // namespace auvhunt::cli
+
+#endif  // AUVHUNT_CLIENTS_CLI_COMMANDS_H_

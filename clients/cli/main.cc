@@ -1,0 +1,17 @@
+// `auvhunt`: the command-line entry point. Parses the subcommand and runs it.
+#include <CLI/CLI.hpp>
+
+#include "clients/cli/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"auvhunt: teams of AUVs hunting an evading target in a 3D underwater world"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  auvhunt::cli::AddLayoutCommands(&app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  return exit_code;
+}

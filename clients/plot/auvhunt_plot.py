@@ -1,0 +1,526 @@
+#!/usr/bin/python3
+"""Plot auvhunt trajectories (paper Fig. 10 style) and training curves (paper Fig. 9 style).
+
+Runs with Debian's /usr/bin/python3 (matplotlib >= 3.6, numpy); nothing else is needed.
+
+  auvhunt_plot.py trajectory run.json --out run.png [--title T]
+  auvhunt_plot.py training s4ac.csv sac.jsonl --labels S4AC SAC --out fig9.png
+
+Frame (SPEC §1): x east, y north, z depth *down*; the 3D view draws depth downwards.
+Exit status: 0 on success, 1 for bad input (one-line message on stderr), 2 for bad usage.
+"""
+
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.lines import Line2D  # noqa: E402
+from matplotlib.patches import Circle, Patch, Rectangle  # noqa: E402
+from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
+
+PROG = "auvhunt_plot"
+TRAJECTORY_FORMAT = "auvhunt.trajectory.v1"
+DEFAULT_VOLUME = ((0.0, 0.0, 0.0), (500.0, 500.0, 200.0))  # SPEC §1
+DEFAULT_CAPTURE_RADIUS_M = 40.0  # SPEC §4.3
+HUNTER_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#17becf", "#8c564b",
+                  "#e377c2", "#bcbd22", "#7f7f7f", "#393b79", "#637939", "#8c6d31"]
+EVADER_COLOUR = "#d62728"
+OBSTACLE_FACE, OBSTACLE_EDGE = "#9a9a9a", "#4d4d4d"
+RUN_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"]
+TRAINING_KEYS = ("episode", "reward_per_step", "steps")  # "outcome" is optional
+
+
+class PlotError(Exception):
+    """Bad input: reported as one line on stderr, exit status 1."""
+
+
+# ----------------------------------------------------------------------------- input checks
+def _require(obj, key, where=None):
+    prefix = f"{where}: " if where else ""
+    if not isinstance(obj, dict):
+        raise PlotError(f"{prefix}expected a JSON object")
+    if key not in obj:
+        raise PlotError(f"{prefix}missing key '{key}'")
+    return obj[key]
+
+
+def _vector(value, where, n=3):
+    """First n entries of a JSON list as finite floats."""
+    if not isinstance(value, (list, tuple)) or len(value) < n:
+        raise PlotError(f"{where}: expected a list of at least {n} numbers")
+    out = []
+    for i, v in enumerate(value[:n]):
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
+            raise PlotError(f"{where}[{i}]: expected a finite number, got {json.dumps(v)}")
+        out.append(float(v))
+    return out
+
+
+def _list(obj, key, where):
+    value = obj.get(key, [])
+    if not isinstance(value, list):
+        raise PlotError(f"{where}.{key}: expected a list")
+    return value
+
+
+def _read_text(path):
+    try:
+        with open(path, encoding="utf-8") as f:
+            return f.read()
+    except OSError as e:
+        raise PlotError(f"cannot read '{path}': {e.strerror or e}") from None
+    except UnicodeDecodeError:
+        raise PlotError(f"{path}: not a UTF-8 text file") from None
+
+
+def _output_format(out):
+    ext = os.path.splitext(out)[1].lower().lstrip(".")
+    supported = plt.figure().canvas.get_supported_filetypes()
+    plt.close("all")
+    if ext not in supported:
+        raise PlotError(f"--out {out}: unsupported extension '.{ext}' "
+                        f"(use .png, .svg or .pdf)")
+    parent = os.path.dirname(os.path.abspath(out))
+    if not os.path.isdir(parent):
+        raise PlotError(f"--out {out}: directory '{parent}' does not exist")
+    return ext
+
+
+def _save(fig, out, dpi):
+    try:
+        fig.savefig(out, dpi=dpi)
+    except OSError as e:
+        raise PlotError(f"cannot write '{out}': {e.strerror or e}") from None
+    finally:
+        plt.close(fig)
+
+
+# ----------------------------------------------------------------------------- trajectory
+def parse_layout(layout):
+    """Volume, hunter starts, evader start/goal and obstacle boxes from a SPEC §9 layout.
+
+    Unknown keys (current, capture, max_steps, ...) are ignored; only the capture radius is read.
+    Obstacles come back as (lo, hi) 3D corner pairs; a rect spans the full depth of the volume.
+    """
+    if not isinstance(layout, dict):
+        raise PlotError("layout: expected a JSON object")
+    lo, hi = DEFAULT_VOLUME
+    if "volume" in layout:
+        lo = _vector(_require(layout["volume"], "min", "layout.volume"), "layout.volume.min")
+        hi = _vector(_require(layout["volume"], "max", "layout.volume"), "layout.volume.max")
+    hunters = []
+    for i, h in enumerate(_list(layout, "hunters", "layout")):
+        where = f"layout.hunters[{i}]"
+        hunters.append(_vector(_require(h, "pos", where) if isinstance(h, dict) else h, where))
+    evader = layout.get("evader", {})
+    if not isinstance(evader, dict):
+        raise PlotError("layout.evader: expected a JSON object")
+    start = _vector(evader["start"], "layout.evader.start") if "start" in evader else None
+    goal = _vector(evader["goal"], "layout.evader.goal") if "goal" in evader else None
+    obstacles = []
+    for i, ob in enumerate(_list(layout, "obstacles", "layout")):
+        where = f"layout.obstacles[{i}]"
+        if isinstance(ob, dict) and "rect" in ob:
+            x, y, diag, theta = _vector(ob["rect"], where + ".rect", 4)
+            length = diag / math.sqrt(1.0 + theta * theta)
+            half = (length / 2.0, theta * length / 2.0)
+            obstacles.append(([x - half[0], y - half[1], lo[2]], [x + half[0], y + half[1], hi[2]]))
+        elif isinstance(ob, dict) and "box" in ob:
+            box = ob["box"]
+            obstacles.append((_vector(_require(box, "min", where + ".box"), where + ".box.min"),
+                              _vector(_require(box, "max", where + ".box"), where + ".box.max")))
+        else:
+            raise PlotError(f"{where}: expected {{\"rect\": [X, Y, H, Θ]}} or {{\"box\": ...}}")
+    radius = DEFAULT_CAPTURE_RADIUS_M
+    capture = layout.get("capture")
+    if isinstance(capture, dict) and isinstance(capture.get("radius_m"), (int, float)):
+        radius = float(capture["radius_m"])
+    return {"name": layout.get("name"), "volume": (lo, hi), "hunters": hunters, "start": start,
+            "goal": goal, "obstacles": obstacles, "capture_radius": radius}
+
+
+def load_trajectory(path):
+    """Reads an auvhunt.trajectory.v1 file; raises PlotError naming the file and the bad field."""
+    text = _read_text(path)
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as e:
+        raise PlotError(f"{path}: bad JSON at line {e.lineno} column {e.colno}: {e.msg}") from None
+    try:
+        return parse_trajectory(doc)
+    except PlotError as e:
+        raise PlotError(f"{path}: {e}") from None
+
+
+def parse_trajectory(doc):
+    """The parsed JSON document of a trajectory file -> arrays for plotting; unknown keys ignored."""
+    fmt = _require(doc, "format")
+    if fmt != TRAJECTORY_FORMAT:
+        raise PlotError(f"format is {json.dumps(fmt)}, expected \"{TRAJECTORY_FORMAT}\"")
+    layout = parse_layout(_require(doc, "layout"))
+    frames = _require(doc, "frames")
+    if not isinstance(frames, list) or not frames:
+        raise PlotError("frames: expected a non-empty list")
+    hunters, evader, headings = [], [], []
+    for k, fr in enumerate(frames):
+        where = f"frames[{k}]"
+        rows = _require(fr, "hunters", where)
+        if not isinstance(rows, list) or not rows:
+            raise PlotError(f"{where}.hunters: expected a non-empty list of rows")
+        if hunters and len(rows) != len(hunters[0]):
+            raise PlotError(f"{where}.hunters: {len(rows)} rows, frames[0] has {len(hunters[0])}")
+        hunters.append([_vector(r, f"{where}.hunters[{i}]") for i, r in enumerate(rows)])
+        headings.append([float(r[3]) if len(r) > 3 and isinstance(r[3], (int, float)) else None
+                         for r in rows])
+        evader.append(_vector(_require(fr, "evader", where), where + ".evader"))
+    end = _vector(doc["end_point"], "end_point") if "end_point" in doc else evader[-1]
+    return {"scenario": doc.get("scenario", layout["name"] or "?"), "seed": doc.get("seed", "?"),
+            "outcome": doc.get("outcome", "?"), "steps": doc.get("steps", len(frames) - 1),
+            "layout": layout, "hunters": np.asarray(hunters),  # (frames, N, 3)
+            "evader": np.asarray(evader), "last_heading": headings[-1], "end": np.asarray(end)}
+
+
+def hunter_label(i):
+    return chr(ord("A") + i) if i < 26 else f"H{i + 1}"
+
+
+def _box_faces(lo, hi):
+    x0, y0, z0 = lo
+    x1, y1, z1 = hi
+    c = [(x0, y0, z0), (x1, y0, z0), (x1, y1, z0), (x0, y1, z0),
+         (x0, y0, z1), (x1, y0, z1), (x1, y1, z1), (x0, y1, z1)]
+    idx = [(0, 1, 2, 3), (4, 5, 6, 7), (0, 1, 5, 4), (2, 3, 7, 6), (1, 2, 6, 5), (0, 3, 7, 4)]
+    return [[c[i] for i in face] for face in idx]
+
+
+def _draw_top(ax, tr):
+    lay = tr["layout"]
+    (x0, y0, _), (x1, y1, _) = lay["volume"]
+    ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, fill=False, lw=1.4, ec="black", zorder=1))
+    for i, (lo, hi) in enumerate(lay["obstacles"]):
+        ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fc=OBSTACLE_FACE,
+                               ec=OBSTACLE_EDGE, lw=0.8, zorder=2))
+        ax.text((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, f"W{i + 1}", ha="center", va="center",
+                fontsize=7, color="white", fontweight="bold", zorder=3)
+    for i in range(tr["hunters"].shape[1]):
+        path, colour = tr["hunters"][:, i, :], HUNTER_COLOURS[i % len(HUNTER_COLOURS)]
+        ax.plot(path[:, 0], path[:, 1], color=colour, lw=1.6, zorder=4)
+        ax.plot(*path[0, :2], "o", ms=7, mfc=colour, mec="black", mew=0.8, zorder=6)
+        ax.annotate(hunter_label(i), path[0, :2], xytext=(5, 5), textcoords="offset points",
+                    fontsize=9, fontweight="bold", color=colour, zorder=7)
+        psi = tr["last_heading"][i]
+        marker = (3, 0, math.degrees(psi) - 90.0) if psi is not None else "^"
+        ax.plot(*path[-1, :2], marker=marker, ms=7, mfc=colour, mec="black", mew=0.6, zorder=6)
+    ev = tr["evader"]
+    ax.plot(ev[:, 0], ev[:, 1], color=EVADER_COLOUR, lw=2.0, ls=(0, (5, 2)), zorder=5)
+    ax.plot(*ev[0, :2], "s", ms=8, mfc=EVADER_COLOUR, mec="black", mew=0.8, zorder=6)
+    goal = lay["goal"]
+    if goal is not None:
+        d = np.asarray(goal[:2]) - ev[0, :2]
+        if np.linalg.norm(d) > 1e-9:
+            tip = ev[0, :2] + d / np.linalg.norm(d) * 0.14 * max(x1 - x0, y1 - y0)
+            ax.annotate("", xy=tip, xytext=ev[0, :2], zorder=6,
+                        arrowprops=dict(arrowstyle="-|>", color="black", lw=1.2))
+        ax.plot(goal[0], goal[1], "X", ms=9, mfc="black", mec="white", zorder=6, clip_on=False)
+        ax.annotate("T (goal)", goal[:2], xytext=(7, 2), textcoords="offset points", fontsize=8,
+                    va="bottom", annotation_clip=False)
+    end = tr["end"]
+    if tr["outcome"] == "capture":
+        ax.add_patch(Circle(end[:2], lay["capture_radius"], fill=False, ls="--", lw=0.9,
+                            ec="black", alpha=0.7, zorder=5))
+    ax.plot(end[0], end[1], "*", ms=17, mfc="gold", mec="black", mew=0.9, zorder=8)
+    pts = np.vstack([tr["hunters"].reshape(-1, 3)[:, :2], ev[:, :2], [[x0, y0], [x1, y1]]])
+    if goal is not None:
+        pts = np.vstack([pts, [goal[:2]]])
+    pad = 0.04 * max(np.ptp(pts[:, 0]), np.ptp(pts[:, 1]))
+    ax.set_xlim(pts[:, 0].min() - pad, pts[:, 0].max() + pad)
+    ax.set_ylim(pts[:, 1].min() - pad, pts[:, 1].max() + pad)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (east) [m]")
+    ax.set_ylabel("y (north) [m]")
+    ax.grid(True, lw=0.4, alpha=0.5)
+
+
+def _draw_3d(ax, tr):
+    lay = tr["layout"]
+    lo, hi = lay["volume"]
+    faces = [f for box in lay["obstacles"] for f in _box_faces(*box)]
+    if faces:
+        ax.add_collection3d(Poly3DCollection(faces, facecolor=OBSTACLE_FACE, alpha=0.22,
+                                             edgecolor=OBSTACLE_EDGE, linewidth=0.4))
+    for i in range(tr["hunters"].shape[1]):
+        path, colour = tr["hunters"][:, i, :], HUNTER_COLOURS[i % len(HUNTER_COLOURS)]
+        ax.plot(path[:, 0], path[:, 1], path[:, 2], color=colour, lw=1.6)
+        ax.scatter(*path[0], s=40, c=colour, edgecolors="black", linewidths=0.7, depthshade=False)
+        ax.text(*path[0], " " + hunter_label(i), color=colour, fontsize=8, fontweight="bold")
+    ev = tr["evader"]
+    ax.plot(ev[:, 0], ev[:, 1], ev[:, 2], color=EVADER_COLOUR, lw=2.0, ls=(0, (5, 2)))
+    ax.scatter(*ev[0], s=50, marker="s", c=EVADER_COLOUR, edgecolors="black", depthshade=False)
+    if lay["goal"] is not None:
+        d = np.asarray(lay["goal"]) - ev[0]
+        if np.linalg.norm(d) > 1e-9:
+            d = d / np.linalg.norm(d) * 0.14 * max(hi[0] - lo[0], hi[1] - lo[1])
+            ax.quiver(*ev[0], *d, color="black", lw=1.2, arrow_length_ratio=0.3)
+    end = tr["end"]
+    ax.scatter(*end, s=220, marker="*", c="gold", edgecolors="black", linewidths=0.9,
+               depthshade=False)
+    pts = np.vstack([tr["hunters"].reshape(-1, 3), ev, [lo, hi]])
+    ax.set_xlim(pts[:, 0].min(), pts[:, 0].max())
+    ax.set_ylim(pts[:, 1].min(), pts[:, 1].max())
+    ax.set_zlim(pts[:, 2].max(), pts[:, 2].min())  # depth grows downwards
+    ax.set_box_aspect(np.ptp(pts, axis=0), zoom=1.1)
+    ax.set_xlabel("x (east) [m]", labelpad=6)
+    ax.set_ylabel("y (north) [m]", labelpad=6)
+    ax.set_zlabel("depth z [m]", labelpad=4)
+    ax.tick_params(labelsize=8)
+    ax.view_init(elev=26, azim=-60)
+
+
+def plot_trajectory(tr, out, title=None, dpi=150):
+    fig = plt.figure(figsize=(15.5, 7.2))
+    ax_top = fig.add_axes([0.05, 0.14, 0.40, 0.71])
+    ax_3d = fig.add_axes([0.44, 0.05, 0.54, 0.82], projection="3d")
+    _draw_top(ax_top, tr)
+    _draw_3d(ax_3d, tr)
+    fig.text(0.25, 0.865, "(a) Top view (XOY)", ha="center", fontsize=11)
+    fig.text(0.71, 0.865, "(b) 3D view (depth drawn downwards)", ha="center", fontsize=11)
+    n = tr["hunters"].shape[1]
+    handles = [Line2D([], [], color=HUNTER_COLOURS[i % len(HUNTER_COLOURS)], lw=1.8, marker="o",
+                      mec="black", label=f"hunter {hunter_label(i)}") for i in range(n)]
+    end_label = "capture point" if tr["outcome"] == "capture" else f"end point ({tr['outcome']})"
+    handles += [
+        Line2D([], [], color=EVADER_COLOUR, lw=2.0, ls=(0, (5, 2)), marker="s", mec="black",
+               label="evader"),
+        Line2D([], [], color="black", lw=1.2, marker=">", ms=6, label="evader goal direction"),
+        Line2D([], [], ls="", marker="*", ms=14, mfc="gold", mec="black", label=end_label),
+        Line2D([], [], ls="", marker="^", ms=7, mfc="white", mec="black", label="final heading"),
+        Patch(fc=OBSTACLE_FACE, ec=OBSTACLE_EDGE, label="obstacle"),
+    ]
+    fig.legend(handles=handles, loc="lower left", bbox_to_anchor=(0.045, 0.005),
+               ncol=min(len(handles), 6), fontsize=9, frameon=False,
+               handlelength=2.4, columnspacing=1.4)
+    steps = tr["steps"]
+    info = (f"scenario {tr['scenario']} · seed {tr['seed']} · outcome {tr['outcome']} · "
+            f"{steps} steps")
+    fig.suptitle(f"{title}\n{info}" if title else info, fontsize=13, y=0.985 if title else 0.955)
+    _save(fig, out, dpi)
+
+
+# ----------------------------------------------------------------------------- training
+def _number(value, where):
+    try:
+        x = float(value)
+    except (TypeError, ValueError):
+        raise PlotError(f"{where}: not a number: {json.dumps(value)}") from None
+    if not math.isfinite(x):
+        raise PlotError(f"{where}: not a finite number: {value}")
+    return x
+
+
+def load_training(path):
+    """Reads a CSV (with header) or JSONL training log; returns sorted columns as arrays."""
+    text = _read_text(path)
+    ext = os.path.splitext(path)[1].lower()
+    is_jsonl = ext in (".jsonl", ".ndjson", ".json") or (
+        ext != ".csv" and text.lstrip().startswith("{"))
+    rows = []  # (line number, dict)
+    if is_jsonl:
+        for n, line in enumerate(text.splitlines(), 1):
+            if not line.strip():
+                continue
+            try:
+                obj = json.loads(line)
+            except json.JSONDecodeError as e:
+                raise PlotError(f"{path}:{n}: bad JSON at column {e.colno}: {e.msg}") from None
+            if not isinstance(obj, dict):
+                raise PlotError(f"{path}:{n}: expected a JSON object")
+            rows.append((n, obj))
+    else:
+        reader = csv.DictReader(text.splitlines())
+        header = [h.strip() for h in (reader.fieldnames or [])]
+        reader.fieldnames = header
+        for key in TRAINING_KEYS:
+            if key not in header:
+                raise PlotError(f"{path}: missing column '{key}' (header: {', '.join(header)})")
+        rows = [(n, r) for n, r in enumerate(reader, 2) if any((v or "").strip() for v in
+                                                                 r.values() if isinstance(v, str))]
+    if not rows:
+        raise PlotError(f"{path}: no episodes")
+    cols = {k: [] for k in TRAINING_KEYS}
+    outcomes = []
+    for n, r in rows:
+        for key in TRAINING_KEYS:
+            if key not in r or r[key] is None:
+                raise PlotError(f"{path}:{n}: missing key '{key}'")
+            cols[key].append(_number(r[key], f"{path}:{n}: {key}"))
+        outcomes.append(str(r["outcome"]).strip() if r.get("outcome") is not None else None)
+    order = np.argsort(np.asarray(cols["episode"]), kind="stable")
+    has_outcome = any(o for o in outcomes)
+    return {"episode": np.asarray(cols["episode"])[order],
+            "reward_per_step": np.asarray(cols["reward_per_step"])[order],
+            "steps": np.asarray(cols["steps"])[order],
+            "capture": (np.asarray([o == "capture" for o in outcomes])[order]
+                        if has_outcome else None)}
+
+
+def moving_average(values, window):
+    """Trailing mean over `window` episodes (over fewer at the start)."""
+    c = np.cumsum(np.insert(np.asarray(values, dtype=float), 0, 0.0))
+    idx = np.arange(1, len(values) + 1)
+    lo = np.maximum(idx - window, 0)
+    return (c[idx] - c[lo]) / (idx - lo)
+
+
+RUG_BAND = 0.035  # height of one row of capture ticks, in axes fractions
+
+
+def _rug(ax, run_captures):
+    """Reserves a strip at the bottom of the axes and ticks each run's captured episodes in it."""
+    if not run_captures:
+        return
+    lo, hi = ax.get_ylim()
+    frac = len(run_captures) * RUG_BAND + 0.015
+    new_lo = lo - (hi - lo) * frac / (1.0 - frac)
+    ticks = [t for t in ax.get_yticks() if lo <= t <= hi]
+    ax.set_ylim(new_lo, hi)
+    ax.set_yticks(ticks)  # no value ticks inside the strip
+    for k, (episodes, colour) in enumerate(run_captures):
+        ax.vlines(episodes, k * RUG_BAND + 0.004, (k + 1) * RUG_BAND - 0.004,
+                  transform=ax.get_xaxis_transform(), color=colour, lw=0.6)
+    ax.axhline(lo, color="0.55", lw=0.6)
+    ax.text(-0.008, len(run_captures) * RUG_BAND / 2, "captures", transform=ax.transAxes,
+            ha="right", va="center", fontsize=7.5, color="0.3")
+
+
+def _darker(colour, amount=0.35):
+    rgb = np.asarray(matplotlib.colors.to_rgb(colour))
+    return tuple(rgb * (1.0 - amount))
+
+
+def _legend_entries(runs, labels, group, window):
+    handles, names = [], []
+    lone = len(group) == 1
+    for k in group:
+        run, colour = runs[k], RUN_COLOURS[k % len(RUN_COLOURS)]
+        handles.append(Line2D([], [], color=colour, lw=1.0, alpha=0.5 if lone else 0.4))
+        names.append(f"{labels[k]}: per episode")
+        handles.append(Line2D([], [], color=_darker(colour) if lone else colour, lw=2.0))
+        names.append(f"{labels[k]}: {window}-episode moving average")
+        if run["capture"] is not None:
+            first = run["episode"][run["capture"]]
+            when = f"first at episode {first[0]:g}" if len(first) else "none"
+            handles.append(Line2D([], [], color=colour, ls="", marker="|", ms=10, mew=1.4))
+            names.append(f"{labels[k]}: captures ({100.0 * run['capture'].mean():.1f} %, {when})")
+    return handles, names
+
+
+def plot_training(runs, labels, out, window=100, separate=False, title=None, dpi=150):
+    """Paper Fig. 9: one row of (reward per step, steps) panels, or one row per run."""
+    rows = len(runs) if separate else 1
+    fig, axes = plt.subplots(rows, 2, figsize=(15, 4.3 * rows + (0.5 if title else 0.1)),
+                             squeeze=False, layout="constrained")
+    letters = iter("abcdefghijklmnopqrstuvwxyz")
+    for r in range(rows):
+        group = [r] if separate else list(range(len(runs)))
+        lone = len(group) == 1
+        for col, key, name, ylabel in ((0, "reward_per_step", "Average rewards per step",
+                                        "mean reward per step"),
+                                       (1, "steps", "Steps of episodes", "steps per episode")):
+            ax = axes[r][col]
+            for k in group:
+                run, colour = runs[k], RUN_COLOURS[k % len(RUN_COLOURS)]
+                ax.plot(run["episode"], run[key], color=colour, lw=0.6,
+                        alpha=0.35 if lone else 0.22)
+            for k in group:  # averages on top of every raw curve
+                run, colour = runs[k], RUN_COLOURS[k % len(RUN_COLOURS)]
+                ax.plot(run["episode"], moving_average(run[key], window),
+                        color=_darker(colour) if lone else colour, lw=1.9)
+            ax.margins(x=0.01)
+            _rug(ax, [(runs[k]["episode"][runs[k]["capture"]], RUN_COLOURS[k % len(RUN_COLOURS)])
+                      for k in group
+                      if runs[k]["capture"] is not None and runs[k]["capture"].any()])
+            suffix = f" of {labels[group[0]]}" if lone else ""
+            ax.set_title(f"({next(letters)}) {name}{suffix}", fontsize=11)
+            ax.set_xlabel("episode")
+            ax.set_ylabel(ylabel)
+            ax.grid(True, lw=0.4, alpha=0.5)
+        handles, names = _legend_entries(runs, labels, group, window)
+        axes[r][1].legend(handles, names, fontsize=8.5, loc="upper left",
+                          bbox_to_anchor=(1.02, 1.0), frameon=False, borderaxespad=0.0)
+    if title:
+        fig.suptitle(title, fontsize=13)
+    _save(fig, out, dpi)
+
+
+# ----------------------------------------------------------------------------- CLI
+def build_parser():
+    parser = argparse.ArgumentParser(
+        prog="auvhunt_plot.py",
+        description="Plot auvhunt trajectories (top view + 3D view, paper Fig. 10) and training "
+                    "curves (paper Fig. 9). Frame: x east, y north, z depth down.",
+        epilog="Exit status: 0 ok, 1 bad input (message on stderr), 2 bad usage.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    t = sub.add_parser(
+        "trajectory", help="top view and 3D view of one episode",
+        description="Draw one episode from an auvhunt.trajectory.v1 JSON file: top view (XOY) "
+                    "with obstacles, hunters A-F, evader, goal direction and capture/end point; "
+                    "3D view with translucent obstacle prisms and depth drawn downwards.")
+    t.add_argument("file", metavar="FILE", help="trajectory JSON (format auvhunt.trajectory.v1)")
+    t.add_argument("--out", required=True, metavar="OUT",
+                   help="output image; the extension picks the format (.png, .svg, .pdf)")
+    t.add_argument("--title", metavar="T", help="heading above the scenario/seed/outcome line")
+    t.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    g = sub.add_parser(
+        "training", help="training curves (reward per step, steps per episode)",
+        description="Draw training curves: (a) mean reward per step per episode and (b) steps "
+                    "per episode, each raw (semi-transparent) with a moving average (solid); "
+                    "captured episodes (outcome == \"capture\") are ticked along the x axis. "
+                    "Input: CSV with a header or JSONL, keys episode, reward_per_step, steps and "
+                    "optionally outcome; other keys are ignored. Several files are overlaid.")
+    g.add_argument("files", nargs="+", metavar="FILE", help="training log(s), .csv or .jsonl")
+    g.add_argument("--out", required=True, metavar="OUT",
+                   help="output image; the extension picks the format (.png, .svg, .pdf)")
+    g.add_argument("--labels", nargs="+", metavar="LABEL",
+                   help="one name per file (default: the file names)")
+    g.add_argument("--window", type=int, default=100,
+                   help="moving-average window in episodes (default 100)")
+    g.add_argument("--separate", action="store_true",
+                   help="one row of panels per file (paper Fig. 9 a-d) instead of overlaying")
+    g.add_argument("--title", metavar="T", help="figure title")
+    g.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
+    try:
+        if args.dpi <= 0:
+            raise PlotError("--dpi must be > 0")
+        _output_format(args.out)
+        if args.command == "trajectory":
+            plot_trajectory(load_trajectory(args.file), args.out, args.title, args.dpi)
+        else:
+            labels = args.labels or [os.path.splitext(os.path.basename(f))[0] for f in args.files]
+            if len(labels) != len(args.files):
+                raise PlotError(f"--labels: {len(labels)} labels for {len(args.files)} files")
+            if args.window < 1:
+                raise PlotError("--window must be >= 1")
+            runs = [load_training(f) for f in args.files]
+            plot_training(runs, labels, args.out, args.window, args.separate, args.title,
+                          args.dpi)
+    except PlotError as e:
+        print(f"{PROG}: error: {e}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

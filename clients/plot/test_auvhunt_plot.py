@@ -1,0 +1,294 @@
+"""Tests for auvhunt_plot.py.
+
+Run with Debian's Python (it has matplotlib):
+  /usr/bin/python3 -m unittest discover -s /work/main/clients/plot -p 'test_*.py'
+"""
+
+import contextlib
+import csv
+import io
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+import unittest
+
+sys.dont_write_bytecode = True  # keep the source folder free of __pycache__
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import auvhunt_plot  # noqa: E402
+
+SCRIPT = os.path.join(HERE, "auvhunt_plot.py")
+PYTHON = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+MIN_BYTES = 10 * 1024
+
+
+def synthetic_trajectory(n_hunters=6, frames=50, outcome="capture"):
+    """Hunters spiral in on an evader that drifts north-west and sinks."""
+    hunters0 = [[50, 55, 65], [150, 100, 100], [400, 200, 90], [400, 400, 50], [430, 330, 130],
+                [420, 220, 50], [60, 450, 20], [250, 480, 180]][:n_hunters]
+    layout = {
+        "name": "unit",
+        "volume": {"min": [0, 0, 0], "max": [500, 500, 200]},
+        "hunters": [hunters0[0], {"pos": hunters0[1], "heading_deg": 90}] + hunters0[2:],
+        "evader": {"start": [350, 55, 65], "goal": [100, 502, 175], "speed_kn": 4},
+        "obstacles": [{"rect": [160, 200, 80, 0.3]}, {"rect": [250, 50, 50, 0.5]},
+                      {"box": {"min": [60, 300, 40], "max": [110, 340, 160]}}],
+        "current": {"speed": 0.5, "direction": [1, 1, 0], "period": 300},
+        "capture": {"radius_m": 40, "max_gap_deg": 120, "depth_margin_m": 10},
+        "max_steps": 500,
+    }
+    out = []
+    for k in range(frames):
+        s = k / (frames - 1)
+        ev = [350 - 110 * s, 55 + 180 * s, 65 + 40 * s]
+        rows = []
+        for i, h in enumerate(hunters0):
+            ring = [ev[0] + 30 * math.cos(i * 2 * math.pi / n_hunters),
+                    ev[1] + 30 * math.sin(i * 2 * math.pi / n_hunters), ev[2]]
+            p = [h[j] + (ring[j] - h[j]) * s ** 0.8 for j in range(3)]
+            rows.append(p + [math.atan2(ring[1] - h[1], ring[0] - h[0]), 2.0, 0.1, 0.0])
+        out.append({"t": 4 * k, "hunters": rows, "evader": ev, "extra": "ignored"})
+    return {"format": "auvhunt.trajectory.v1", "scenario": "training", "seed": 12,
+            "outcome": outcome, "steps": 4 * (frames - 1), "layout": layout, "dt": 1.0,
+            "frames": out, "end_point": out[-1]["evader"], "writer": {"version": "test"}}
+
+
+def synthetic_training(episodes=400, good=True):
+    rows = []
+    for e in range(episodes):
+        captured = good and e > 120 and (e * 7919) % 10 < 6
+        rows.append({"episode": e,
+                     "reward_per_step": -0.5 + (1.2 if good else 0.3) * e / episodes
+                     + 0.3 * math.sin(e * 1.7),
+                     "steps": 150 + (e * 31) % 120 if captured else 500,
+                     "outcome": "capture" if captured else "timeout", "seed": 1000 + e})
+    return rows
+
+
+class PlotTestCase(unittest.TestCase):
+    def setUp(self):
+        self._tmp = tempfile.TemporaryDirectory()
+        self.tmp = self._tmp.name
+
+    def tearDown(self):
+        self._tmp.cleanup()
+
+    def path(self, name):
+        return os.path.join(self.tmp, name)
+
+    def write_json(self, name, doc):
+        with open(self.path(name), "w", encoding="utf-8") as f:
+            json.dump(doc, f)
+        return self.path(name)
+
+    def write_csv(self, name, rows):
+        with open(self.path(name), "w", newline="", encoding="utf-8") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        return self.path(name)
+
+    def write_jsonl(self, name, rows):
+        with open(self.path(name), "w", encoding="utf-8") as f:
+            f.writelines(json.dumps(r) + "\n" for r in rows)
+        return self.path(name)
+
+    def run_main(self, *argv):
+        """main(argv) in-process; returns (exit status, stderr)."""
+        err = io.StringIO()
+        with contextlib.redirect_stderr(err):
+            status = auvhunt_plot.main(list(argv))
+        return status, err.getvalue()
+
+    def run_cli(self, *argv):
+        env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1", MPLBACKEND="Agg")
+        return subprocess.run([PYTHON, SCRIPT, *argv], capture_output=True, text=True, env=env,
+                              timeout=120)
+
+    def assert_png(self, path):
+        self.assertTrue(os.path.exists(path), path)
+        with open(path, "rb") as f:
+            self.assertEqual(f.read(8), PNG_SIGNATURE)
+        self.assertGreater(os.path.getsize(path), MIN_BYTES)
+
+    def assert_svg(self, path):
+        self.assertTrue(os.path.exists(path), path)
+        with open(path, encoding="utf-8") as f:
+            text = f.read()
+        self.assertIn("<svg", text[:2000])
+        self.assertTrue(text.rstrip().endswith("</svg>"))
+        self.assertGreater(os.path.getsize(path), MIN_BYTES)
+
+    def assert_fails(self, result, *fragments):
+        self.assertNotEqual(result.returncode, 0)
+        self.assertNotIn("Traceback", result.stderr)
+        lines = result.stderr.strip().splitlines()
+        self.assertEqual(len(lines), 1, result.stderr)
+        self.assertTrue(lines[0].startswith("auvhunt_plot: error: "), lines[0])
+        for fragment in fragments:
+            self.assertIn(fragment, lines[0])
+
+
+class TrajectoryTest(PlotTestCase):
+    def test_png_and_svg_via_cli(self):
+        traj = self.write_json("run.json", synthetic_trajectory())
+        for out, check in (("run.png", self.assert_png), ("run.svg", self.assert_svg)):
+            result = self.run_cli("trajectory", traj, "--out", self.path(out),
+                                  "--title", "Trajectories of training scenario")
+            self.assertEqual(result.returncode, 0, result.stderr)
+            check(self.path(out))
+
+    def test_other_hunter_counts_and_outcomes(self):
+        doc = synthetic_trajectory(n_hunters=3, frames=20, outcome="evader_escape")
+        del doc["end_point"]  # falls back to the evader's last position
+        status, err = self.run_main("trajectory", self.write_json("t3.json", doc),
+                                    "--out", self.path("t3.png"))
+        self.assertEqual(status, 0, err)
+        self.assert_png(self.path("t3.png"))
+        doc = synthetic_trajectory(n_hunters=8, frames=2, outcome="timeout")
+        status, err = self.run_main("trajectory", self.write_json("t8.json", doc),
+                                    "--out", self.path("t8.png"))
+        self.assertEqual(status, 0, err)
+        self.assert_png(self.path("t8.png"))
+
+    def test_sample_trajectory_renders(self):
+        sample = os.path.join(HERE, "sample_trajectory.json")
+        with open(sample, encoding="utf-8") as f:
+            doc = json.load(f)
+        self.assertEqual(doc["format"], "auvhunt.trajectory.v1")
+        self.assertTrue(50 <= len(doc["frames"]) <= 70)
+        status, err = self.run_main("trajectory", sample, "--out", self.path("sample.png"))
+        self.assertEqual(status, 0, err)
+        self.assert_png(self.path("sample.png"))
+
+    def test_rect_geometry_follows_spec(self):
+        layout = auvhunt_plot.parse_layout(
+            {"volume": {"min": [0, 0, 0], "max": [500, 500, 200]},
+             "obstacles": [{"rect": [160, 200, 80, 0.3]}]})
+        lo, hi = layout["obstacles"][0]
+        self.assertAlmostEqual(hi[0] - lo[0], 76.63, places=2)  # SPEC §1: W1 is 76.63 x 22.99
+        self.assertAlmostEqual(hi[1] - lo[1], 22.99, places=2)
+        self.assertAlmostEqual((lo[0] + hi[0]) / 2, 160.0)
+        self.assertEqual((lo[2], hi[2]), (0.0, 200.0))  # full depth of the volume
+
+    def test_missing_file(self):
+        self.assert_fails(self.run_cli("trajectory", self.path("nope.json"),
+                                       "--out", self.path("x.png")), "nope.json", "cannot read")
+        self.assertFalse(os.path.exists(self.path("x.png")))
+
+    def test_bad_json(self):
+        with open(self.path("bad.json"), "w", encoding="utf-8") as f:
+            f.write('{"format": "auvhunt.trajectory.v1", "frames": [')
+        self.assert_fails(self.run_cli("trajectory", self.path("bad.json"),
+                                       "--out", self.path("x.png")), "bad.json", "bad JSON")
+
+    def test_missing_keys(self):
+        doc = synthetic_trajectory(frames=5)
+        del doc["frames"]
+        self.assert_fails(self.run_cli("trajectory", self.write_json("a.json", doc),
+                                       "--out", self.path("x.png")), "missing key 'frames'")
+        doc = synthetic_trajectory(frames=5)
+        del doc["frames"][3]["evader"]
+        self.assert_fails(self.run_cli("trajectory", self.write_json("b.json", doc),
+                                       "--out", self.path("x.png")),
+                          "frames[3]", "missing key 'evader'")
+        doc = synthetic_trajectory(frames=5)
+        doc["layout"]["obstacles"][1] = {"rect": [1, 2, "wide", 0.5]}
+        status, err = self.run_main("trajectory", self.write_json("c.json", doc),
+                                    "--out", self.path("x.png"))
+        self.assertEqual(status, 1)
+        self.assertIn("layout.obstacles[1].rect[2]", err)
+
+    def test_wrong_format_and_extension(self):
+        doc = synthetic_trajectory(frames=5)
+        doc["format"] = "something.else"
+        status, err = self.run_main("trajectory", self.write_json("f.json", doc),
+                                    "--out", self.path("x.png"))
+        self.assertEqual(status, 1)
+        self.assertIn("format", err)
+        status, err = self.run_main("trajectory", self.write_json("g.json", synthetic_trajectory()),
+                                    "--out", self.path("x.bogus"))
+        self.assertEqual(status, 1)
+        self.assertIn("unsupported extension", err)
+
+
+class TrainingTest(PlotTestCase):
+    def test_csv_png_and_svg(self):
+        log = self.write_csv("s4ac.csv", synthetic_training())
+        result = self.run_cli("training", log, "--out", self.path("train.png"))
+        self.assertEqual(result.returncode, 0, result.stderr)
+        self.assert_png(self.path("train.png"))
+        status, err = self.run_main("training", log, "--out", self.path("train.svg"))
+        self.assertEqual(status, 0, err)
+        self.assert_svg(self.path("train.svg"))
+
+    def test_overlay_and_separate(self):
+        a = self.write_csv("a.csv", synthetic_training())
+        b = self.write_jsonl("b.jsonl", synthetic_training(good=False))
+        for extra in ([], ["--separate", "--window", "20", "--title", "Fig. 9"]):
+            status, err = self.run_main("training", a, b, "--labels", "S4AC", "SAC",
+                                        "--out", self.path("cmp.png"), *extra)
+            self.assertEqual(status, 0, err)
+            self.assert_png(self.path("cmp.png"))
+
+    def test_outcome_is_optional(self):
+        rows = [{k: v for k, v in r.items() if k != "outcome"} for r in synthetic_training(50)]
+        status, err = self.run_main("training", self.write_jsonl("n.jsonl", rows),
+                                    "--out", self.path("n.png"))
+        self.assertEqual(status, 0, err)
+        self.assert_png(self.path("n.png"))
+
+    def test_moving_average(self):
+        ma = auvhunt_plot.moving_average([1, 2, 3, 4, 5], 2)
+        self.assertEqual(list(ma), [1.0, 1.5, 2.5, 3.5, 4.5])
+
+    def test_missing_file(self):
+        self.assert_fails(self.run_cli("training", self.path("none.csv"),
+                                       "--out", self.path("x.png")), "none.csv", "cannot read")
+
+    def test_bad_json_line(self):
+        path = self.path("bad.jsonl")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write('{"episode": 0, "reward_per_step": 0.1, "steps": 500}\n{"episode": 1,\n')
+        self.assert_fails(self.run_cli("training", path, "--out", self.path("x.png")),
+                          "bad.jsonl:2", "bad JSON")
+
+    def test_missing_keys(self):
+        rows = synthetic_training(10)
+        del rows[4]["steps"]
+        self.assert_fails(self.run_cli("training", self.write_jsonl("m.jsonl", rows),
+                                       "--out", self.path("x.png")),
+                          "m.jsonl:5", "missing key 'steps'")
+        rows = [{k: v for k, v in r.items() if k != "reward_per_step"}
+                for r in synthetic_training(10)]
+        self.assert_fails(self.run_cli("training", self.write_csv("m.csv", rows),
+                                       "--out", self.path("x.png")),
+                          "missing column 'reward_per_step'")
+
+    def test_bad_labels(self):
+        log = self.write_csv("a.csv", synthetic_training(10))
+        status, err = self.run_main("training", log, log, "--labels", "only-one",
+                                    "--out", self.path("x.png"))
+        self.assertEqual(status, 1)
+        self.assertIn("--labels", err)
+
+
+class CliTest(PlotTestCase):
+    def test_help(self):
+        for argv in (["--help"], ["trajectory", "--help"], ["training", "--help"]):
+            result = self.run_cli(*argv)
+            self.assertEqual(result.returncode, 0, result.stderr)
+            self.assertIn("usage:", result.stdout)
+
+    def test_no_command_is_usage_error(self):
+        result = self.run_cli()
+        self.assertEqual(result.returncode, 2)
+        self.assertNotIn("Traceback", result.stderr)
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,103 @@
+// Scenario layouts: the user-facing description of a hunting world
+// (SPEC §9). A Layout is plain data; ParseLayout validates it completely, so
+// a Layout that came out of ParseLayout can be built into a World.
+#ifndef AUVHUNT_GEOMETRY_LAYOUT_H_
+#define AUVHUNT_GEOMETRY_LAYOUT_H_
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "geometry/box.h"
+
+namespace auvhunt::geometry {
+
+// A hunter's start. `heading_deg` absent = face the evader's start (SPEC §3.1).
+struct HunterStart {
+  Vec3 pos;
+  std::optional<double> heading_deg;
+};
+
+// The evader's start, goal and behaviour parameters (SPEC §3.3, §9).
+struct EvaderSpec {
+  Vec3 start;
+  Vec3 goal;                   // may lie outside the volume
+  double speed_kn = 4.0;       // speed over ground, knots, > 0
+  double perception_m = 50.0;  // hunters within this range are perceived, > 0
+  double flee_k_m = 50.0;      // flee gain k (m), >= 0
+};
+
+// An obstacle as written in the file: the paper's W(X, Y, H, Θ) rectangle or
+// an explicit box. `box` always holds the resolved axis-aligned box.
+struct ObstacleSpec {
+  bool from_rect = false;
+  double rect[4] = {0, 0, 0, 0};  // X, Y, H (diagonal), Θ (aspect), when from_rect
+  Box box;
+};
+
+// Water current (SPEC §3.4). Absent in the file = still water (speed 0).
+struct CurrentSpec {
+  double speed = 0.0;                    // V_c, m/s, >= 0
+  Vec3 direction{1.0, 1.0, 0.0};         // normalised on use; non-zero
+  double period = 300.0;                 // P, s, > 0
+  std::string preset = "paper_current";  // paper_current | uniform_all | shear
+};
+
+// Capture rule thresholds (SPEC §4.3).
+struct CaptureSpec {
+  double radius_m = 40.0;        // every hunter within this 3D distance, > 0
+  double max_gap_deg = 120.0;    // largest bearing gap around the evader, (0, 360]
+  double depth_margin_m = 10.0;  // evader depth within hunters' z range ± margin, >= 0
+  bool gap_rule = true;          // false = no bearing-gap condition
+};
+
+// Optional occupancy map from an OctoMap .bt file, used as obstacles.
+struct OctomapSpec {
+  std::string file;  // resolved path (relative paths resolve against the layout's folder)
+};
+
+// A complete scenario layout.
+struct Layout {
+  std::string name = "unnamed";
+  Box volume{{0, 0, 0}, {500, 500, 200}};
+  std::vector<HunterStart> hunters;
+  EvaderSpec evader;
+  std::vector<ObstacleSpec> obstacles;
+  std::optional<CurrentSpec> current;
+  CaptureSpec capture;
+  int max_steps = 500;
+  std::optional<OctomapSpec> octomap;
+};
+
+// Limits a layout must respect (SPEC §9, configurable).
+struct LayoutLimits {
+  int max_hunters = 64;
+  int max_obstacles = 4096;
+  int max_steps = 100000;
+  // Starts must keep at least this distance (m) from every obstacle: the
+  // safety capsule's half length (SPEC §3.1).
+  double start_clearance_m = 2.0;
+};
+
+// Parses and validates a layout from JSON text. Every error is
+// INVALID_ARGUMENT and its message starts with the offending field path,
+// e.g. "obstacles[3].rect[2]: diagonal must be > 0". Unknown keys are errors.
+// `base_dir` resolves a relative octomap file path.
+absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLimits& limits = {},
+                                   const std::string& base_dir = ".");
+
+// Reads and parses a layout file. NOT_FOUND if the file cannot be read.
+absl::StatusOr<Layout> LoadLayoutFile(const std::string& path, const LayoutLimits& limits = {});
+
+// Serialises a layout to JSON text that ParseLayout reads back to an equal
+// layout (rect obstacles stay rects).
+std::string LayoutToJson(const Layout& layout);
+
+// The box of the paper's W(X, Y, H, Θ): length along x L = H/√(1+Θ²), width
+// along y Θ·L, full depth of `volume` (SPEC §1).
+Box RectToBox(double x, double y, double diagonal, double aspect, const Box& volume);
+
+}  // namespace auvhunt::geometry
+
+#endif  // AUVHUNT_GEOMETRY_LAYOUT_H_

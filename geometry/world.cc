@@ -1,0 +1,349 @@
+#include "geometry/world.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+
+#include "absl/strings/str_cat.h"
+#include "common/angles.h"
+#include "fcl/geometry/octree/octree.h"
+#include "fcl/geometry/shape/box.h"
+#include "fcl/geometry/shape/capsule.h"
+#include "fcl/geometry/shape/sphere.h"
+#include "fcl/narrowphase/collision.h"
+#include "fcl/narrowphase/collision_object.h"
+#include "fcl/narrowphase/distance.h"
+#include "geometry/ray_box.h"
+#include "octomap/OcTree.h"
+
+namespace auvhunt::geometry {
+namespace {
+
+using CollisionObject = fcl::CollisionObjectd;
+
+// Rotation that maps the capsule's local z axis onto the heading direction.
+fcl::Transform3d CapsuleTransform(const Pose& pose) {
+  fcl::Transform3d tf = fcl::Transform3d::Identity();
+  const Eigen::Vector3d axis(std::cos(pose.heading), std::sin(pose.heading), 0.0);
+  tf.linear() =
+      Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), axis).toRotationMatrix();
+  tf.translation() = pose.position;
+  return tf;
+}
+
+// Inserts the surface voxels of `box` (clipped to `volume`) into `tree`.
+// Samples lie on the faces, no further apart than a voxel, so the occupied
+// voxels cover the whole surface without gaps and reach at most one voxel
+// beyond it.
+void InsertBoxSurface(const Box& box, const Box& volume, double res, octomap::OcTree* tree) {
+  const Vec3 lo = box.min.cwiseMax(volume.min);
+  const Vec3 hi = box.max.cwiseMin(volume.max);
+  auto axis_samples = [res](double a, double b) {
+    std::vector<double> s;
+    const int n = std::max(1, static_cast<int>(std::ceil((b - a) / res)));
+    for (int i = 0; i <= n; ++i) s.push_back(a + (b - a) * i / n);
+    return s;
+  };
+  const auto xs = axis_samples(lo.x(), hi.x());
+  const auto ys = axis_samples(lo.y(), hi.y());
+  const auto zs = axis_samples(lo.z(), hi.z());
+  auto mark = [tree](double x, double y, double z) {
+    tree->updateNode(octomap::point3d(x, y, z), true, /*lazy_eval=*/true);
+  };
+  for (double y : ys)
+    for (double z : zs) {
+      mark(lo.x(), y, z);
+      mark(hi.x(), y, z);
+    }
+  for (double x : xs)
+    for (double z : zs) {
+      mark(x, lo.y(), z);
+      mark(x, hi.y(), z);
+    }
+  for (double x : xs)
+    for (double y : ys) {
+      mark(x, y, lo.z());
+      mark(x, y, hi.z());
+    }
+}
+
+}  // namespace
+
+struct World::Impl {
+  std::shared_ptr<octomap::OcTree> octree;  // null when not built
+  bool octree_is_map = false;               // loaded from a .bt file
+  std::vector<std::unique_ptr<CollisionObject>> box_objects;
+  std::unique_ptr<CollisionObject> octree_object;  // for a .bt map
+  std::shared_ptr<fcl::Capsuled> capsule;
+};
+
+World::World(Layout layout, WorldOptions options)
+    : layout_(std::move(layout)), options_(options), impl_(std::make_unique<Impl>()) {}
+
+World::~World() = default;
+
+absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
+                                                          const WorldOptions& options) {
+  if (!(options.octree_resolution_m > 0) || !std::isfinite(options.octree_resolution_m)) {
+    return absl::InvalidArgumentError("octree_resolution_m: must be > 0");
+  }
+  if (!(options.capsule.radius > 0) || !(options.capsule.length >= 0)) {
+    return absl::InvalidArgumentError("capsule: radius must be > 0 and length >= 0");
+  }
+  if (!(options.sonar.range_m > 0) || !(options.sonar.half_fov_deg > 0) ||
+      options.sonar.half_fov_deg >= 180 || options.sonar.rays_per_zone < 1) {
+    return absl::InvalidArgumentError(
+        "sonar: range_m > 0, half_fov_deg in (0, 180) and rays_per_zone >= 1 are required");
+  }
+  std::shared_ptr<World> world(new World(layout, options));
+  Impl& impl = *world->impl_;
+  impl.capsule = std::make_shared<fcl::Capsuled>(options.capsule.radius, options.capsule.length);
+
+  for (const auto& o : layout.obstacles) {
+    world->boxes_.push_back(o.box);
+    auto shape = std::make_shared<fcl::Boxd>(o.box.Size());
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = o.box.Center();
+    impl.box_objects.push_back(std::make_unique<CollisionObject>(shape, tf));
+  }
+
+  if (layout.octomap) {
+    std::ifstream probe(layout.octomap->file, std::ios::binary);
+    if (!probe) {
+      return absl::NotFoundError(
+          absl::StrCat("octomap.file: cannot open \"", layout.octomap->file, "\""));
+    }
+    auto tree = std::make_shared<octomap::OcTree>(0.1);
+    if (!tree->readBinary(probe) || tree->size() == 0) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("octomap.file: \"", layout.octomap->file, "\" is not a binary OctoMap"));
+    }
+    impl.octree = tree;
+    impl.octree_is_map = true;
+    auto fcl_tree = std::make_shared<fcl::OcTreed>(tree);
+    impl.octree_object = std::make_unique<CollisionObject>(fcl_tree, fcl::Transform3d::Identity());
+  } else if (options.build_octree) {
+    auto tree = std::make_shared<octomap::OcTree>(options.octree_resolution_m);
+    for (const auto& b : world->boxes_) {
+      InsertBoxSurface(b, layout.volume, options.octree_resolution_m, tree.get());
+    }
+    tree->updateInnerOccupancy();
+    impl.octree = tree;
+  }
+
+  switch (options.sonar_backend) {
+    case SonarBackend::kAuto:
+      world->default_backend_ = impl.octree_is_map ? SonarBackend::kOctree : SonarBackend::kExact;
+      break;
+    case SonarBackend::kExact:
+      if (impl.octree_is_map) {
+        return absl::InvalidArgumentError(
+            "sonar_backend: exact ray casting needs box obstacles; this layout uses an "
+            "octomap file");
+      }
+      world->default_backend_ = SonarBackend::kExact;
+      break;
+    case SonarBackend::kOctree:
+      if (!impl.octree) {
+        return absl::InvalidArgumentError("sonar_backend: octree requested but build_octree=false");
+      }
+      world->default_backend_ = SonarBackend::kOctree;
+      break;
+  }
+
+  if (impl.octree_is_map) {
+    for (size_t i = 0; i < layout.hunters.size(); ++i) {
+      Pose p{layout.hunters[i].pos, 0.0};
+      if (world->PointInObstacle(p.position, options.capsule.radius)) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("hunters[", i, "]: start lies inside the octomap's occupied space"));
+      }
+    }
+    if (world->PointInObstacle(layout.evader.start, 1.0)) {
+      return absl::InvalidArgumentError("evader.start: lies inside the octomap's occupied space");
+    }
+  }
+  return std::shared_ptr<const World>(std::move(world));
+}
+
+bool World::has_octree() const { return impl_->octree != nullptr; }
+
+size_t World::octree_leaf_count() const {
+  return impl_->octree ? impl_->octree->getNumLeafNodes() : 0;
+}
+
+size_t World::octree_memory_bytes() const {
+  return impl_->octree ? impl_->octree->memoryUsage() : 0;
+}
+
+double World::CastRay(const Vec3& origin, const Vec3& direction, double max_range,
+                      SonarBackend backend) const {
+  if (backend == SonarBackend::kAuto) backend = default_backend_;
+  if (backend == SonarBackend::kOctree && !impl_->octree) backend = default_backend_;
+  if (backend == SonarBackend::kExact && impl_->octree_is_map) backend = SonarBackend::kOctree;
+  if (backend == SonarBackend::kExact) {
+    double best = max_range;
+    for (const auto& b : boxes_) {
+      const double t = RayBoxDistance(origin, direction, b, best);
+      if (t < best) best = t;
+    }
+    return best;
+  }
+  const octomap::point3d o(origin.x(), origin.y(), origin.z());
+  const octomap::point3d d(direction.x(), direction.y(), direction.z());
+  octomap::point3d center;
+  if (!impl_->octree->castRay(o, d, center, /*ignoreUnknownCells=*/true, max_range)) {
+    return max_range;
+  }
+  octomap::point3d hit;
+  double dist;
+  if (impl_->octree->getRayIntersection(o, d, center, hit)) {
+    dist = (hit - o).norm();
+  } else {
+    dist = (center - o).norm();
+  }
+  return std::min(dist, max_range);
+}
+
+SonarReading World::CastSonar(const Pose& pose) const { return CastSonar(pose, default_backend_); }
+
+SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
+  if (backend == SonarBackend::kAuto) backend = default_backend_;
+  if (backend == SonarBackend::kOctree && !impl_->octree) backend = default_backend_;
+  if (backend == SonarBackend::kExact && impl_->octree_is_map) backend = SonarBackend::kOctree;
+  const SonarConfig& cfg = options_.sonar;
+  const double half_fov = DegToRad(cfg.half_fov_deg);
+  const double zone_width = 2.0 * half_fov / kSonarZones;
+  const double ray_width = zone_width / cfg.rays_per_zone;
+
+  // Boxes the fan can reach (exact backend).
+  thread_local std::vector<const Box*> near;
+  near.clear();
+  if (backend == SonarBackend::kExact) {
+    for (const auto& b : boxes_) {
+      if (b.Distance(pose.position) <= cfg.range_m) near.push_back(&b);
+    }
+  }
+  SonarReading reading;
+  reading.nearest = cfg.range_m;
+  for (int k = 0; k < kSonarZones; ++k) {
+    const double upper = half_fov - zone_width * k;
+    SonarZone zone{upper - 0.5 * zone_width, cfg.range_m, false};
+    if (backend == SonarBackend::kExact && near.empty()) {
+      reading.zones[k] = zone;
+      continue;
+    }
+    for (int j = 0; j < cfg.rays_per_zone; ++j) {
+      const double beta = upper - (j + 0.5) * ray_width;
+      const double a = pose.heading + beta;
+      const Vec3 dir(std::cos(a), std::sin(a), 0.0);
+      double dist;
+      if (backend == SonarBackend::kExact) {
+        dist = cfg.range_m;
+        for (const Box* b : near)
+          dist = std::min(dist, RayBoxDistance(pose.position, dir, *b, dist));
+      } else {
+        dist = CastRay(pose.position, dir, cfg.range_m, SonarBackend::kOctree);
+      }
+      if (dist < zone.distance) {
+        zone.distance = dist;
+        zone.bearing = beta;
+        zone.hit = true;
+      }
+    }
+    reading.zones[k] = zone;
+    reading.nearest = std::min(reading.nearest, zone.distance);
+  }
+  return reading;
+}
+
+bool World::CapsuleCollides(const Pose& pose) const {
+  const double reach = 0.5 * options_.capsule.length + options_.capsule.radius;
+  fcl::CollisionRequestd request;
+  std::unique_ptr<CollisionObject> capsule;
+  auto make_capsule = [&]() {
+    if (!capsule)
+      capsule = std::make_unique<CollisionObject>(impl_->capsule, CapsuleTransform(pose));
+  };
+  for (size_t i = 0; i < boxes_.size(); ++i) {
+    if (boxes_[i].Distance(pose.position) > reach) continue;
+    make_capsule();
+    fcl::CollisionResultd result;
+    if (fcl::collide(capsule.get(), impl_->box_objects[i].get(), request, result) > 0) return true;
+  }
+  if (impl_->octree_object) {
+    make_capsule();
+    fcl::CollisionResultd result;
+    if (fcl::collide(capsule.get(), impl_->octree_object.get(), request, result) > 0) return true;
+  }
+  return false;
+}
+
+MotionCheck World::CheckMotion(const Pose& from, const Pose& to) const {
+  const double dist = (to.position - from.position).norm();
+  const double dpsi = WrapAngle(to.heading - from.heading);
+  // Tip displacement from rotation: half length × angle.
+  const double sweep =
+      dist + std::abs(dpsi) * (0.5 * options_.capsule.length + options_.capsule.radius);
+  const int n = std::max(1, static_cast<int>(std::ceil(sweep / (0.5 * options_.capsule.radius))));
+  for (int i = 0; i <= n; ++i) {
+    const double s = static_cast<double>(i) / n;
+    Pose p{from.position + s * (to.position - from.position), from.heading + s * dpsi};
+    if (CapsuleCollides(p)) return MotionCheck{true, s};
+  }
+  return MotionCheck{false, 1.0};
+}
+
+double World::Clearance(const Pose& pose, double max_distance) const {
+  double best = max_distance;
+  const double reach = 0.5 * options_.capsule.length + options_.capsule.radius;
+  CollisionObject capsule(impl_->capsule, CapsuleTransform(pose));
+  fcl::DistanceRequestd request;
+  for (size_t i = 0; i < boxes_.size(); ++i) {
+    if (boxes_[i].Distance(pose.position) - reach > best) continue;
+    fcl::DistanceResultd result;
+    const double d = fcl::distance(&capsule, impl_->box_objects[i].get(), request, result);
+    best = std::min(best, std::max(0.0, d));
+  }
+  if (impl_->octree_object) {
+    fcl::DistanceResultd result;
+    const double d = fcl::distance(&capsule, impl_->octree_object.get(), request, result);
+    if (d >= 0) best = std::min(best, d);
+  }
+  return best;
+}
+
+bool World::PointInObstacle(const Vec3& p, double margin) const {
+  for (const auto& b : boxes_) {
+    if (b.Distance(p) <= margin) return true;
+  }
+  if (impl_->octree_object) {
+    auto sphere = std::make_shared<fcl::Sphered>(std::max(margin, 1e-3));
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = p;
+    CollisionObject probe(sphere, tf);
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    if (fcl::collide(&probe, impl_->octree_object.get(), request, result) > 0) return true;
+  }
+  return false;
+}
+
+double CapsuleDistance(const Pose& a, const Pose& b, const CapsuleShape& shape) {
+  const Vec3 ha = 0.5 * shape.length * Vec3(std::cos(a.heading), std::sin(a.heading), 0.0);
+  const Vec3 hb = 0.5 * shape.length * Vec3(std::cos(b.heading), std::sin(b.heading), 0.0);
+  return SegmentSegmentDistance(a.position - ha, a.position + ha, b.position - hb,
+                                b.position + hb) -
+         2.0 * shape.radius;
+}
+
+double MinDistanceAlongMotions(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1) {
+  const Vec3 d0 = a0 - b0;
+  const Vec3 dv = (a1 - a0) - (b1 - b0);
+  const double vv = dv.squaredNorm();
+  double t = vv > 1e-18 ? std::clamp(-d0.dot(dv) / vv, 0.0, 1.0) : 0.0;
+  return (d0 + t * dv).norm();
+}
+
+}  // namespace auvhunt::geometry

@@ -1,0 +1,125 @@
+// The immutable geometry of one layout: obstacles as boxes, as an OctoMap
+// octree and as FCL collision objects, with the queries the simulation,
+// planner and service need. A World is built once per layout and shared
+// `const` by every episode; every query is thread-safe.
+#ifndef AUVHUNT_GEOMETRY_WORLD_H_
+#define AUVHUNT_GEOMETRY_WORLD_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "geometry/box.h"
+#include "geometry/layout.h"
+#include "geometry/sonar.h"
+
+namespace auvhunt::geometry {
+
+// A vehicle's position and heading ψ (rad, from +x towards +y).
+struct Pose {
+  Vec3 position = Vec3::Zero();
+  double heading = 0.0;
+};
+
+// The safety envelope: a capsule along the heading (SPEC §3.1). Its segment
+// has length `length`, so it measures length + 2·radius tip to tip.
+struct CapsuleShape {
+  double radius = 1.0;  // m, > 0
+  double length = 2.0;  // m, >= 0
+};
+
+// Options for building a World. Defaults follow SPEC §1–§3 and the
+// measurements in BENCHMARKS.md.
+struct WorldOptions {
+  // Octree voxel size (m), > 0. Only obstacle surfaces are inserted.
+  double octree_resolution_m = 1.0;
+  // Build the octree even when the layout's boxes make it unnecessary for
+  // the chosen sonar backend (needed for octree sonar or comparisons).
+  bool build_octree = true;
+  // Which back-end CastSonar uses by default. kAuto = exact ray-box tests
+  // when the obstacles are boxes only, the octree when a .bt map is loaded.
+  SonarBackend sonar_backend = SonarBackend::kAuto;
+  SonarConfig sonar;
+  CapsuleShape capsule;
+};
+
+// Result of a motion check.
+struct MotionCheck {
+  bool collides = false;
+  // Fraction in [0, 1] of the motion at the first colliding sample
+  // (1 when nothing collides).
+  double first_contact = 1.0;
+};
+
+class World {
+ public:
+  // Builds the world of a validated layout (from ParseLayout).
+  // INVALID_ARGUMENT for bad options; NOT_FOUND / INVALID_ARGUMENT when the
+  // layout's .bt map cannot be read.
+  static absl::StatusOr<std::shared_ptr<const World>> Build(const Layout& layout,
+                                                            const WorldOptions& options = {});
+
+  ~World();
+  World(const World&) = delete;
+  World& operator=(const World&) = delete;
+
+  const Layout& layout() const { return layout_; }
+  const WorldOptions& options() const { return options_; }
+  // The obstacle boxes (empty for a pure .bt map).
+  const std::vector<Box>& boxes() const { return boxes_; }
+  const Box& volume() const { return layout_.volume; }
+  // True when an octree is available (built or loaded).
+  bool has_octree() const;
+  // The default backend after resolving kAuto.
+  SonarBackend default_sonar_backend() const { return default_backend_; }
+  // Number of occupied leaves and memory use of the octree (0 without one).
+  size_t octree_leaf_count() const;
+  size_t octree_memory_bytes() const;
+
+  // Sonar fan at `pose` (SPEC §3.2) with the default backend or a chosen
+  // one. A backend that is unavailable (octree not built; exact on a .bt
+  // map) falls back to the default.
+  SonarReading CastSonar(const Pose& pose) const;
+  SonarReading CastSonar(const Pose& pose, SonarBackend backend) const;
+  // Distance along unit `direction` from `origin` to the first obstacle,
+  // or `max_range` when nothing is hit within it.
+  double CastRay(const Vec3& origin, const Vec3& direction, double max_range,
+                 SonarBackend backend) const;
+
+  // True when the safety capsule at `pose` touches an obstacle (FCL).
+  bool CapsuleCollides(const Pose& pose) const;
+  // Checks the capsule along the straight motion from `from` to `to`
+  // (heading interpolated the short way) at samples no further apart than
+  // half the capsule radius, so nothing can tunnel through a wall.
+  MotionCheck CheckMotion(const Pose& from, const Pose& to) const;
+  // Distance (m) from the capsule at `pose` to the nearest obstacle,
+  // 0 when touching; capped at `max_distance`.
+  double Clearance(const Pose& pose, double max_distance = 1000.0) const;
+  // True when `p` lies inside an obstacle grown by `margin` (m).
+  bool PointInObstacle(const Vec3& p, double margin = 0.0) const;
+  // True when `p` lies inside the volume.
+  bool InsideVolume(const Vec3& p) const { return layout_.volume.Contains(p); }
+
+ private:
+  struct Impl;
+  World(Layout layout, WorldOptions options);
+
+  Layout layout_;
+  WorldOptions options_;
+  std::vector<Box> boxes_;
+  SonarBackend default_backend_ = SonarBackend::kExact;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Distance (m) between the surfaces of two capsules of `shape` at poses
+// `a` and `b` (negative when they overlap).
+double CapsuleDistance(const Pose& a, const Pose& b, const CapsuleShape& shape);
+
+// Smallest distance between two points moving linearly and simultaneously
+// from a0 to a1 and from b0 to b1 over the same interval (closed form).
+double MinDistanceAlongMotions(const Vec3& a0, const Vec3& a1, const Vec3& b0, const Vec3& b1);
+
+}  // namespace auvhunt::geometry
+
+#endif  // AUVHUNT_GEOMETRY_WORLD_H_

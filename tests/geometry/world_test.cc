@@ -1,0 +1,173 @@
+// Collision queries of the World (SPEC §3.1 safety envelope).
+#include "geometry/world.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+#include "common/angles.h"
+#include "fcl/geometry/shape/capsule.h"
+#include "fcl/narrowphase/collision_object.h"
+#include "fcl/narrowphase/distance.h"
+#include "geometry/layout.h"
+#include "octomap/OcTree.h"
+
+namespace auvhunt::geometry {
+namespace {
+
+// A 100 m cube with one thin wall: x ∈ [50, 50.5], all y, z.
+Layout ThinWallLayout() {
+  Layout layout;
+  layout.volume = Box{{0, 0, 0}, {100, 100, 100}};
+  layout.hunters = {HunterStart{{10, 50, 50}, std::nullopt}};
+  layout.evader.start = Vec3(90, 50, 50);
+  layout.evader.goal = Vec3(90, 150, 50);
+  ObstacleSpec wall;
+  wall.box = Box{{50, 0, 0}, {50.5, 100, 100}};
+  layout.obstacles = {wall};
+  return layout;
+}
+
+std::shared_ptr<const World> BuildOrDie(const Layout& layout, WorldOptions options = {}) {
+  auto world = World::Build(layout, options);
+  EXPECT_TRUE(world.ok()) << world.status();
+  return *world;
+}
+
+TEST(WorldTest, CapsuleTouchesWallOnlyWhenClose) {
+  auto world = BuildOrDie(ThinWallLayout());
+  // Capsule tip to tip is 4 m along the heading: tip at x + 2.
+  EXPECT_FALSE(world->CapsuleCollides(Pose{{47.9, 50, 50}, 0.0}));
+  EXPECT_TRUE(world->CapsuleCollides(Pose{{48.1, 50, 50}, 0.0}));
+  // Broadside the capsule is 1 m wide each side.
+  EXPECT_FALSE(world->CapsuleCollides(Pose{{48.9, 50, 50}, kPi / 2}));
+  EXPECT_TRUE(world->CapsuleCollides(Pose{{49.1, 50, 50}, kPi / 2}));
+}
+
+TEST(WorldTest, NoTunnellingThroughThinWallAtFullSpeed) {
+  auto world = BuildOrDie(ThinWallLayout());
+  // Broadside (the thinnest profile) the capsule spans ±1 m: it clears the
+  // 0.5 m wall at x ≤ 49 and x ≥ 51.5, 2.5 m apart, less than one 1 s step
+  // at 5 kn (2.57 m). Checking only the end poses would tunnel.
+  const double step = 5 * kKnot;
+  int jumps = 0;
+  for (double x0 = 48.0; x0 < 49.0; x0 += 0.01) {
+    const Pose from{{x0, 50, 50}, kPi / 2};
+    const Pose to{{x0 + step, 50, 50}, kPi / 2};
+    if (world->CapsuleCollides(from) || world->CapsuleCollides(to)) continue;
+    ++jumps;
+    const MotionCheck m = world->CheckMotion(from, to);
+    EXPECT_TRUE(m.collides) << "tunnelled from x=" << x0;
+    EXPECT_GT(m.first_contact, 0.0);
+    EXPECT_LT(m.first_contact, 1.0);
+  }
+  EXPECT_GT(jumps, 0) << "no start pose whose end pose also clears the wall";
+}
+
+TEST(WorldTest, MotionAlongWallDoesNotCollide) {
+  auto world = BuildOrDie(ThinWallLayout());
+  const MotionCheck m =
+      world->CheckMotion(Pose{{45, 10, 50}, kPi / 2}, Pose{{45, 90, 50}, kPi / 2});
+  EXPECT_FALSE(m.collides);
+  EXPECT_DOUBLE_EQ(m.first_contact, 1.0);
+}
+
+TEST(WorldTest, ClearanceIsDistanceFromCapsuleSurface) {
+  auto world = BuildOrDie(ThinWallLayout());
+  EXPECT_NEAR(world->Clearance(Pose{{40, 50, 50}, 0.0}), 50 - 40 - 2, 1e-6);
+  EXPECT_NEAR(world->Clearance(Pose{{40, 50, 50}, kPi / 2}), 50 - 40 - 1, 1e-6);
+  EXPECT_DOUBLE_EQ(world->Clearance(Pose{{49.5, 50, 50}, 0.0}), 0.0);
+  EXPECT_DOUBLE_EQ(world->Clearance(Pose{{10, 50, 50}, 0.0}, 5.0), 5.0);
+}
+
+TEST(WorldTest, VolumeAndPointQueries) {
+  auto world = BuildOrDie(ThinWallLayout());
+  EXPECT_TRUE(world->InsideVolume({1, 1, 1}));
+  EXPECT_FALSE(world->InsideVolume({1, 1, 101}));
+  EXPECT_TRUE(world->PointInObstacle({50.2, 3, 3}));
+  EXPECT_FALSE(world->PointInObstacle({48, 3, 3}, 1.0));
+  EXPECT_TRUE(world->PointInObstacle({49.5, 3, 3}, 1.0));
+}
+
+TEST(WorldTest, CapsuleDistanceAgreesWithFcl) {
+  const CapsuleShape shape;
+  auto capsule = std::make_shared<fcl::Capsuled>(shape.radius, shape.length);
+  auto transform = [](const Pose& p) {
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.linear() =
+        Eigen::Quaterniond::FromTwoVectors(
+            Eigen::Vector3d::UnitZ(), Eigen::Vector3d(std::cos(p.heading), std::sin(p.heading), 0))
+            .toRotationMatrix();
+    tf.translation() = p.position;
+    return tf;
+  };
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> pos(-6, 6), ang(-kPi, kPi);
+  for (int i = 0; i < 300; ++i) {
+    const Pose a{{pos(rng), pos(rng), pos(rng) * 0.3}, ang(rng)};
+    const Pose b{{pos(rng), pos(rng), pos(rng) * 0.3}, ang(rng)};
+    const double ours = CapsuleDistance(a, b, shape);
+    if (ours <= 0.05) continue;  // FCL reports -1 on overlap; compare separated pairs
+    fcl::CollisionObjectd oa(capsule, transform(a)), ob(capsule, transform(b));
+    fcl::DistanceRequestd request;
+    fcl::DistanceResultd result;
+    const double theirs = fcl::distance(&oa, &ob, request, result);
+    EXPECT_NEAR(ours, theirs, 1e-3) << "pair " << i;
+  }
+}
+
+TEST(WorldTest, MinDistanceAlongMotionsFindsCrossing) {
+  // Two points crossing the same spot at the same time meet.
+  EXPECT_NEAR(MinDistanceAlongMotions({0, 0, 0}, {10, 0, 0}, {5, -5, 0}, {5, 5, 0}), 0.0, 1e-12);
+  // Parallel motion keeps the gap.
+  EXPECT_NEAR(MinDistanceAlongMotions({0, 0, 0}, {10, 0, 0}, {0, 3, 0}, {10, 3, 0}), 3.0, 1e-12);
+  // Endpoints closer than any interior time.
+  EXPECT_NEAR(MinDistanceAlongMotions({0, 0, 0}, {1, 0, 0}, {10, 0, 0}, {9, 0, 0}), 8.0, 1e-12);
+}
+
+TEST(WorldTest, LoadsOctomapFileAsObstacleMap) {
+  // Write a .bt map holding the thin wall's surface, then use it as the only
+  // obstacle source.
+  const std::string path = ::testing::TempDir() + "/wall.bt";
+  {
+    octomap::OcTree tree(0.5);
+    for (double y = 0; y <= 100; y += 0.5)
+      for (double z = 0; z <= 100; z += 0.5) tree.updateNode(octomap::point3d(50.25, y, z), true);
+    ASSERT_TRUE(tree.writeBinary(path));
+  }
+  Layout layout = ThinWallLayout();
+  layout.obstacles.clear();
+  layout.octomap = OctomapSpec{path};
+  auto world = BuildOrDie(layout);
+  EXPECT_EQ(world->default_sonar_backend(), SonarBackend::kOctree);
+  EXPECT_TRUE(world->boxes().empty());
+  EXPECT_TRUE(world->CapsuleCollides(Pose{{49.0, 50, 50}, 0.0}));
+  EXPECT_FALSE(world->CapsuleCollides(Pose{{40.0, 50, 50}, 0.0}));
+  const SonarReading r = world->CastSonar(Pose{{30, 50, 50}, 0.0});
+  EXPECT_NEAR(r.nearest, 20.0, 2 * 0.5 * std::sqrt(3.0));
+
+  // A missing map is NOT_FOUND naming the field; exact sonar is refused.
+  layout.octomap = OctomapSpec{path + ".missing"};
+  auto missing = World::Build(layout);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(missing.status().message().find("octomap.file"), std::string::npos);
+  layout.octomap = OctomapSpec{path};
+  WorldOptions exact;
+  exact.sonar_backend = SonarBackend::kExact;
+  EXPECT_EQ(World::Build(layout, exact).status().code(), absl::StatusCode::kInvalidArgument);
+  std::remove(path.c_str());
+}
+
+TEST(WorldTest, RejectsBadOptions) {
+  WorldOptions options;
+  options.octree_resolution_m = 0;
+  auto world = World::Build(ThinWallLayout(), options);
+  ASSERT_FALSE(world.ok());
+  EXPECT_NE(world.status().message().find("octree_resolution_m"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace auvhunt::geometry
