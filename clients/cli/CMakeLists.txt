@@ -2,6 +2,11 @@
 add_executable(auvhunt
   main.cc
   cmd_layout.cc
+  cmd_plot.cc
+  cmd_run.cc
 )
-target_link_libraries(auvhunt PRIVATE auvhunt_geometry CLI11::CLI11 absl::strings absl::str_format)
+target_link_libraries(auvhunt PRIVATE auvhunt_sim auvhunt_geometry CLI11::CLI11
+  nlohmann_json::nlohmann_json absl::strings absl::str_format)
+target_compile_definitions(auvhunt PRIVATE
+  AUVHUNT_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/clients/plot/auvhunt_plot.py")
 set_target_properties(auvhunt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

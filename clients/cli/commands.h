@@ -11,6 +11,10 @@ namespace auvhunt::cli {
 
 // `auvhunt validate FILE` and `auvhunt scenarios`.
 void AddLayoutCommands(CLI::App* app, int* exit_code);
+// `auvhunt run`: episodes of a policy, summary table or JSON lines.
+void AddRunCommand(CLI::App* app, int* exit_code);
+// `auvhunt plot`: trajectory views and training curves.
+void AddPlotCommand(CLI::App* app, int* exit_code);
 
 }  // namespace auvhunt::cli
 

@@ -8,6 +8,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   auvhunt::cli::AddLayoutCommands(&app, &exit_code);
+  auvhunt::cli::AddRunCommand(&app, &exit_code);
+  auvhunt::cli::AddPlotCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,198 @@
+// `auvhunt run`: runs a policy for N episodes in-process and prints the
+// summary table (and optionally one JSON object per episode).
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "absl/strings/str_format.h"
+#include "clients/cli/commands.h"
+#include "geometry/scenarios.h"
+#include "geometry/world.h"
+#include "nlohmann/json.hpp"
+#include "sim/evaluation.h"
+#include "sim/local_batched_env.h"
+#include "sim/scripted_policy.h"
+#include "sim/trajectory.h"
+
+namespace auvhunt::cli {
+namespace {
+
+struct RunOptions {
+  std::string scenario = "training";
+  std::string policy = "scripted";
+  int episodes = 100;
+  uint64_t seed = 0;
+  bool json = false;
+  std::string trajectory_out;
+  int trajectory_episode = 0;
+  int delay = 2;
+  int update_period = 1;
+  std::string warmup = "true";
+  std::string reward = "paper";
+  bool jitter = false;
+  std::string protocol;
+  bool relative_bearing = false;
+  int envs = 16;
+  int threads = 1;
+  bool quiet = false;
+};
+
+int Fail(const std::string& message) {
+  std::fprintf(stderr, "auvhunt run: %s\n", message.c_str());
+  return 2;
+}
+
+int Run(RunOptions opt) {
+  if (!opt.protocol.empty()) {
+    if (opt.protocol != "frozen")
+      return Fail("--protocol: only 'frozen' runs here (finetune needs a learner)");
+    opt.jitter = true;
+    opt.seed = 1000000;
+  }
+  auto layout = geometry::LoadScenario(opt.scenario);
+  if (!layout.ok()) return Fail(std::string(layout.status().message()));
+  auto world = geometry::World::Build(*layout);
+  if (!world.ok()) return Fail(std::string(world.status().message()));
+
+  sim::BatchConfig config;
+  config.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
+  config.num_threads = std::max(0, opt.threads - 1);
+  config.seed = opt.seed;
+  config.keep_trajectories = opt.trajectory_out.empty() ? 0 : config.num_envs;
+  config.episode.delay.latency = opt.delay;
+  config.episode.delay.update_period = opt.update_period;
+  if (opt.warmup == "hold") {
+    config.episode.delay.warmup = sim::Warmup::kHold;
+  } else if (opt.warmup != "true") {
+    return Fail("--warmup: must be 'true' or 'hold'");
+  }
+  config.episode.jitter = opt.jitter;
+  config.episode.relative_bearing = opt.relative_bearing;
+  if (auto s = sim::ParseRewardPreset(opt.reward, &config.episode.reward); !s.ok()) {
+    return Fail(std::string(s.message()));
+  }
+  auto env = sim::LocalBatchedEnv::Create(*world, config);
+  if (!env.ok()) return Fail(std::string(env.status().message()));
+
+  std::unique_ptr<sim::Policy> policy;
+  if (opt.policy == "scripted") {
+    sim::ScriptedPolicyConfig pc;
+    pc.relative_bearing = opt.relative_bearing;
+    policy = std::make_unique<sim::ScriptedPolicy>((*env)->spec(), layout->volume,
+                                                   config.episode.vehicle, pc);
+  } else if (opt.policy == "random") {
+    policy = std::make_unique<sim::RandomPolicy>((*env)->spec(), opt.seed);
+  } else {
+    return Fail("--policy: must be 'scripted' or 'random'");
+  }
+
+  const auto start = std::chrono::steady_clock::now();
+  auto last_print = start;
+  int finished = 0, captures = 0;
+  long long steps = 0;
+  bool saved = false;
+  const sim::LocalBatchedEnv* local = env->get();
+  auto observer = [&](const sim::BatchStep& step) {
+    steps += local->num_envs();
+    for (const auto& e : step.ended) {
+      if (e.episode < opt.episodes) {
+        ++finished;
+        captures += e.outcome == sim::Outcome::kCapture;
+      }
+    }
+    if (!opt.trajectory_out.empty() && !saved) {
+      for (const auto& rec : local->recorded()) {
+        if (rec.summary.episode != opt.trajectory_episode) continue;
+        auto s = sim::WriteTrajectoryFile(opt.trajectory_out, *layout, rec, config.episode.dt);
+        if (!s.ok()) std::fprintf(stderr, "auvhunt run: %s\n", std::string(s.message()).c_str());
+        saved = true;
+      }
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (!opt.quiet && now - last_print > std::chrono::seconds(2)) {
+      last_print = now;
+      const double secs = std::chrono::duration<double>(now - start).count();
+      const double eta = finished > 0 ? secs * (opt.episodes - finished) / finished : 0.0;
+      std::fprintf(stderr, "  %d/%d episodes, success %.1f %%, %.0f env-steps/s, ETA %.0f s\n",
+                   finished, opt.episodes, finished ? 100.0 * captures / finished : 0.0,
+                   steps / secs, eta);
+    }
+  };
+  auto results = sim::RunEpisodes(env->get(), policy.get(), opt.episodes, observer);
+  if (!results.ok()) return Fail(std::string(results.status().message()));
+  const double secs =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  if (opt.json) {
+    for (const auto& e : *results) {
+      nlohmann::json j = {{"episode", e.episode},
+                          {"seed", e.seed},
+                          {"outcome", sim::OutcomeName(e.outcome)},
+                          {"steps", e.steps},
+                          {"return", e.mean_return},
+                          {"reward_per_step", e.mean_reward_per_step},
+                          {"first_detection_step", e.first_detection_step}};
+      std::printf("%s\n", j.dump().c_str());
+    }
+  } else {
+    std::printf("scenario %s, policy %s, reward %s, delay L=%d P=%d, jitter %s, seed %llu\n",
+                layout->name.c_str(), opt.policy.c_str(), opt.reward.c_str(), opt.delay,
+                opt.update_period, opt.jitter ? "on" : "off",
+                static_cast<unsigned long long>(opt.seed));
+    std::printf("%s", sim::FormatSummary(sim::Summarize(*results)).c_str());
+    std::printf("wall time           %.1f s (%.0f env-steps/s)\n", secs, steps / secs);
+  }
+  if (!opt.trajectory_out.empty()) {
+    if (saved) {
+      std::fprintf(stderr, "trajectory of episode %d written to %s\n", opt.trajectory_episode,
+                   opt.trajectory_out.c_str());
+    } else {
+      std::fprintf(stderr, "auvhunt run: episode %d was not recorded\n", opt.trajectory_episode);
+      return 1;
+    }
+  }
+  return 0;
+}
+
+}  // namespace
+
+void AddRunCommand(CLI::App* app, int* exit_code) {
+  auto opt = std::make_shared<RunOptions>();
+  auto* run = app->add_subcommand("run", "Run a policy for N episodes and print the summary");
+  run->add_option("--scenario", opt->scenario, "scenario name or layout file")
+      ->capture_default_str();
+  run->add_option("--policy", opt->policy, "scripted | random")->capture_default_str();
+  run->add_option("--episodes", opt->episodes, "number of episodes")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10000000));
+  run->add_option("--seed", opt->seed, "episode e uses seed + e")->capture_default_str();
+  run->add_flag("--json", opt->json, "print one JSON object per episode instead of the table");
+  run->add_option("--trajectory-out", opt->trajectory_out, "write one episode's trajectory here");
+  run->add_option("--trajectory-episode", opt->trajectory_episode,
+                  "which episode --trajectory-out records")
+      ->capture_default_str();
+  run->add_option("--delay", opt->delay, "acoustic latency L in steps")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100));
+  run->add_option("--update-period", opt->update_period, "collaborator update period in steps")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100));
+  run->add_option("--warmup", opt->warmup, "before the first packet: true | hold")
+      ->capture_default_str();
+  run->add_option("--reward", opt->reward, "paper | shaped")->capture_default_str();
+  run->add_flag("--jitter", opt->jitter, "start jitter (SPEC §5)");
+  run->add_option("--protocol", opt->protocol, "frozen = jitter on, seeds 1000000 + e (SPEC §5)");
+  run->add_flag("--relative-bearing", opt->relative_bearing, "observation variant phi - psi");
+  run->add_option("--envs", opt->envs, "episodes stepped together")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  run->add_option("--threads", opt->threads, "threads stepping the batch")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  run->add_flag("-q,--quiet", opt->quiet, "no progress lines");
+  run->callback([=]() { *exit_code = Run(*opt); });
+}
+
+}  // namespace auvhunt::cli

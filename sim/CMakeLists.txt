@@ -1,0 +1,20 @@
+# sim: vehicles, evader, current, acoustic delay, rewards, termination and
+# batched episodes. No gRPC, no torch.
+add_library(auvhunt_sim
+  current.cc
+  delay.cc
+  env_config.cc
+  episode.cc
+  evader.cc
+  evaluation.cc
+  local_batched_env.cc
+  outcome.cc
+  scripted_policy.cc
+  thread_pool.cc
+  trajectory.cc
+  vehicle.cc
+)
+target_include_directories(auvhunt_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_sim
+  PUBLIC auvhunt_geometry auvhunt_common Threads::Threads
+  PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format)

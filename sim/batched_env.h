@@ -1,0 +1,72 @@
+// The batched-environment interface (SPEC §4.4) that learners, planners and
+// the world service drive, in-process (LocalBatchedEnv) or over gRPC.
+// Torch-free and gRPC-free.
+#ifndef AUVHUNT_SIM_BATCHED_ENV_H_
+#define AUVHUNT_SIM_BATCHED_ENV_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "sim/env_config.h"
+#include "sim/outcome.h"
+
+namespace auvhunt::sim {
+
+// Summary of an episode that ended during a step.
+struct EpisodeSummary {
+  int env = 0;          // env index in the batch
+  int64_t episode = 0;  // episode number e (seed = base seed + e)
+  uint64_t seed = 0;
+  Outcome outcome = Outcome::kNone;
+  int steps = 0;
+  int first_detection_step = -1;      // −1 when no hunter came within 50 m
+  double mean_return = 0.0;           // mean over hunters of the episode return
+  double mean_reward_per_step = 0.0;  // mean over hunters of return / steps
+};
+
+// The arrays of one batched reset or step, all row-major float32 where
+// numeric: N envs × H hunters × D observation numbers, etc.
+struct BatchStep {
+  std::vector<float> observation;         // [N][H][D]; first obs of the next episode after an end
+  std::vector<float> reward;              // [N][H] (0 after a reset)
+  std::vector<float> reward_terms;        // [N][H][kNumRewardTerms]
+  std::vector<uint8_t> terminated;        // [N]
+  std::vector<uint8_t> truncated;         // [N]
+  std::vector<Outcome> outcome;           // [N], kNone while running
+  std::vector<float> final_observation;   // [N][H][D], valid where an episode ended
+  std::vector<float> global_state;        // [N][G] (when requested)
+  std::vector<float> final_global_state;  // [N][G] (when requested), valid where ended
+  std::vector<float> information_age;     // [N][H][H−1] steps
+  std::vector<int64_t> episode;           // [N] number of the episode now running
+  std::vector<EpisodeSummary> ended;      // episodes that ended in this step, by env index
+};
+
+class BatchedEnv {
+ public:
+  virtual ~BatchedEnv() = default;
+
+  virtual const EnvSpec& spec() const = 0;
+  virtual int num_envs() const = 0;
+
+  // Starts fresh episodes in every env: env k runs episode k with seed
+  // base_seed + k, and numbering restarts. Fills observation (and the rest
+  // with zeros).
+  virtual absl::Status Reset(BatchStep* out) = 0;
+
+  // Restarts chosen envs with the next episode numbers (in the order given);
+  // the other envs keep running and their observations are repeated.
+  // INVALID_ARGUMENT for an index out of range or repeated.
+  virtual absl::Status ResetEnvs(const std::vector<int>& envs, BatchStep* out) = 0;
+
+  // Steps every env with actions [N][H][3]. An env whose episode ends is
+  // reset in the same step (same-step auto-reset): its reward, flags and
+  // outcome are of the ended episode, final_* hold its last observation and
+  // state, observation is already the next episode's first. INVALID_ARGUMENT
+  // (and no state change) for a wrong size or a NaN/Inf action.
+  virtual absl::Status Step(const std::vector<float>& actions, BatchStep* out) = 0;
+};
+
+}  // namespace auvhunt::sim
+
+#endif  // AUVHUNT_SIM_BATCHED_ENV_H_

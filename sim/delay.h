@@ -1,0 +1,35 @@
+// Acoustic communication delay (SPEC §3.5): which past step of a
+// collaborator's state a hunter sees at step t.
+#ifndef AUVHUNT_SIM_DELAY_H_
+#define AUVHUNT_SIM_DELAY_H_
+
+namespace auvhunt::sim {
+
+// What a hunter sees before the first packet has arrived (t < latency).
+enum class Warmup {
+  kTrue,  // true states (age 0): the paper's "global information for the first two steps"
+  kHold,  // the start state (age t)
+};
+
+// Latency L and update period P_c, in decision steps. Presets: paper (2, 1),
+// sample_and_hold (0, 2), acoustic (2, 2).
+struct DelayConfig {
+  int latency = 2;        // L >= 0
+  int update_period = 1;  // P_c >= 1
+  Warmup warmup = Warmup::kTrue;
+};
+
+// The step whose state a collaborator's newest received packet carries at
+// step t: packets are sent at steps s with s % P_c == 0 and arrive at s + L.
+// Before the first arrival the warm-up rule applies. Always in [0, t].
+int ObservedStep(const DelayConfig& config, int t);
+
+// Age t − ObservedStep(config, t) of that information, in steps.
+inline int InformationAge(const DelayConfig& config, int t) { return t - ObservedStep(config, t); }
+
+// The largest age a configuration can produce (history the episode keeps).
+inline int MaxAge(const DelayConfig& config) { return config.latency + config.update_period; }
+
+}  // namespace auvhunt::sim
+
+#endif  // AUVHUNT_SIM_DELAY_H_

@@ -1,0 +1,70 @@
+// Configuration of hunting episodes and the environment spec that learners,
+// planners and the world service size themselves from (SPEC §3–§5).
+#ifndef AUVHUNT_SIM_ENV_CONFIG_H_
+#define AUVHUNT_SIM_ENV_CONFIG_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "sim/delay.h"
+#include "sim/vehicle.h"
+
+namespace auvhunt::sim {
+
+// Reward presets (SPEC §4.2).
+enum class RewardPreset {
+  kPaper,   // the paper's terms as written
+  kShaped,  // potential shaping, positive per-step terms ×0.1, holding only < 10 m
+};
+
+// Names of the logged reward terms, in the order of StepResult::reward_terms.
+inline constexpr int kNumRewardTerms = 6;
+const char* RewardTermName(int term);  // safe, encircle, holding, hunting, finish, shaping
+
+// Per-episode settings. Plain data with the spec's defaults; Validate()
+// before use.
+struct EpisodeConfig {
+  DelayConfig delay;                           // L = 2, P_c = 1, warm-up with true states
+  RewardPreset reward = RewardPreset::kPaper;  // reward preset
+  double gamma = 0.99;                         // discount used by the shaping term, (0, 1]
+  bool jitter = false;                         // start jitter of SPEC §5
+  bool relative_bearing = false;               // observation variant: ϕ − ψ instead of ϕ
+  int max_steps = 0;                           // 0 = the layout's max_steps
+  double dt = 1.0;                             // decision step, s
+  VehicleParams vehicle;                       // hunter dynamics
+  // INVALID_ARGUMENT naming the field when out of range.
+  absl::Status Validate() const;
+};
+
+// Parses "paper" / "shaped".
+absl::Status ParseRewardPreset(const std::string& name, RewardPreset* preset);
+const char* RewardPresetName(RewardPreset preset);
+
+// One named number of a vector, with its bounds.
+struct FieldSpec {
+  std::string name;
+  float low;
+  float high;
+};
+
+// The shapes and meaning of what an environment exchanges (EnvPool-style
+// spec). Observations are [num_hunters][observation_size()], actions
+// [num_hunters][3] in [−1, 1], global state [global_state_size()].
+struct EnvSpec {
+  int num_hunters = 0;
+  std::vector<FieldSpec> observation;  // per hunter
+  std::vector<FieldSpec> action;       // per hunter: du, dw, dpsi
+  std::vector<FieldSpec> global_state;
+  int max_steps = 0;
+  int observation_size() const { return static_cast<int>(observation.size()); }
+  int action_size() const { return static_cast<int>(action.size()); }
+  int global_state_size() const { return static_cast<int>(global_state.size()); }
+};
+
+// The spec of episodes with `num_hunters` hunters.
+EnvSpec MakeEnvSpec(int num_hunters, int max_steps, bool relative_bearing);
+
+}  // namespace auvhunt::sim
+
+#endif  // AUVHUNT_SIM_ENV_CONFIG_H_

@@ -1,0 +1,389 @@
+#include "sim/episode.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/angles.h"
+#include "common/check.h"
+#include "sim/delay.h"
+
+namespace auvhunt::sim {
+namespace {
+
+constexpr double kDetectionRange = 50.0;  // r_hunting starts within this (m)
+
+// Largest gap (rad) between the bearings of `points` around `center` in the
+// XOY plane; a point closer than 1 m horizontally covers every bearing.
+double LargestBearingGap(const std::vector<Vec3>& points, const Vec3& center) {
+  std::vector<double> bearings;
+  bearings.reserve(points.size());
+  for (const auto& p : points) {
+    const double dx = p.x() - center.x(), dy = p.y() - center.y();
+    if (std::hypot(dx, dy) < 1.0) return 0.0;
+    bearings.push_back(std::atan2(dy, dx));
+  }
+  if (bearings.empty()) return 2 * kPi;
+  std::sort(bearings.begin(), bearings.end());
+  double gap = bearings.front() + 2 * kPi - bearings.back();
+  for (size_t i = 1; i < bearings.size(); ++i) gap = std::max(gap, bearings[i] - bearings[i - 1]);
+  return gap;
+}
+
+}  // namespace
+
+Episode::Episode(std::shared_ptr<const geometry::World> world, const EpisodeConfig& config)
+    : world_(std::move(world)),
+      config_(config),
+      dynamics_(config.vehicle),
+      evader_policy_(world_.get()),
+      current_(world_->layout().current, world_->volume().min.z(), world_->volume().Size().z()),
+      num_hunters_(static_cast<int>(world_->layout().hunters.size())),
+      max_steps_(config.max_steps > 0 ? config.max_steps : world_->layout().max_steps),
+      substeps_(dynamics_.SubStepsPerStep(config.dt)) {
+  AUVHUNT_CHECK(config_.Validate().ok());
+  spec_ = MakeEnvSpec(num_hunters_, max_steps_, config.relative_bearing);
+  hunters_.resize(num_hunters_);
+  controllers_.resize(num_hunters_);
+  refs_.resize(num_hunters_);
+  sonar_.resize(num_hunters_);
+  returns_.assign(num_hunters_, 0.0);
+  history_.assign(MaxAge(config_.delay) + 1, std::vector<VehicleState>(num_hunters_));
+  scratch_positions_.resize(num_hunters_);
+}
+
+void Episode::StartPositions() {
+  const auto& layout = world_->layout();
+  const geometry::Box& vol = layout.volume;
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  auto jitter = [&](const Vec3& p) {
+    return Vec3(p.x() + 10 * unit(rng_), p.y() + 10 * unit(rng_), p.z() + 5 * unit(rng_));
+  };
+  const double clearance =
+      0.5 * world_->options().capsule.length + world_->options().capsule.radius;
+
+  // Evader first: hunters face its (jittered) start.
+  Vec3 evader_start = layout.evader.start;
+  double evader_turn = 0.0;
+  if (config_.jitter) {
+    for (int attempt = 0; attempt < 1000; ++attempt) {
+      const Vec3 p = jitter(layout.evader.start);
+      if (vol.Contains(p) && !world_->PointInObstacle(p, 1.0)) {
+        evader_start = p;
+        break;
+      }
+    }
+    evader_turn = DegToRad(30.0) * unit(rng_);
+  }
+  evader_ = evader_policy_.Start(evader_start);
+  if (evader_turn != 0.0) {
+    evader_.velocity = Eigen::AngleAxisd(evader_turn, Vec3::UnitZ()) * evader_.velocity;
+  }
+
+  for (int i = 0; i < num_hunters_; ++i) {
+    const auto& start = layout.hunters[i];
+    VehicleState s;
+    s.position = start.pos;
+    for (int attempt = 0; config_.jitter && attempt < 1000; ++attempt) {
+      const Vec3 p = jitter(start.pos);
+      bool ok = vol.Contains(p) && !world_->PointInObstacle(p, clearance);
+      for (int j = 0; ok && j < i; ++j) ok = (hunters_[j].position - p).norm() > 2 * clearance;
+      if (ok) {
+        s.position = p;
+        break;
+      }
+    }
+    const Vec3 to_evader = evader_.position - s.position;
+    s.heading = start.heading_deg ? WrapAngle(DegToRad(*start.heading_deg))
+                                  : std::atan2(to_evader.y(), to_evader.x());
+    if (config_.jitter) s.heading = WrapAngle(s.heading + DegToRad(30.0) * unit(rng_));
+    hunters_[i] = s;
+    controllers_[i] = ControllerState{};
+  }
+}
+
+void Episode::Reset(uint64_t seed) {
+  seed_ = seed;
+  rng_.seed(seed);
+  t_ = 0;
+  outcome_ = Outcome::kNone;
+  first_detection_ = -1;
+  std::fill(returns_.begin(), returns_.end(), 0.0);
+  StartPositions();
+  for (auto& h : history_) h = hunters_;
+  ComputeSonar();
+  for (int i = 0; i < num_hunters_; ++i) scratch_positions_[i] = hunters_[i].position;
+  if (evader_policy_.PerceivesAny(evader_.position, scratch_positions_)) first_detection_ = 0;
+  frames_.clear();
+  if (record_) Record();
+}
+
+void Episode::ComputeSonar() {
+  for (int i = 0; i < num_hunters_; ++i) {
+    sonar_[i] = world_->CastSonar(geometry::Pose{hunters_[i].position, hunters_[i].heading});
+  }
+}
+
+void Episode::Record() {
+  TrajectoryFrame f;
+  f.t = t_;
+  f.hunters = hunters_;
+  f.evader = evader_.position;
+  frames_.push_back(std::move(f));
+}
+
+double Episode::CentroidToEvader() const {
+  Vec3 c = Vec3::Zero();
+  for (const auto& h : hunters_) c += h.position;
+  c /= num_hunters_;
+  return (c - evader_.position).norm();
+}
+
+bool Episode::Captured() const {
+  const geometry::CaptureSpec& cap = world_->layout().capture;
+  double z_min = std::numeric_limits<double>::infinity();
+  double z_max = -z_min;
+  for (int i = 0; i < num_hunters_; ++i) {
+    const Vec3& p = hunters_[i].position;
+    if ((p - evader_.position).norm() > cap.radius_m) return false;
+    z_min = std::min(z_min, p.z());
+    z_max = std::max(z_max, p.z());
+  }
+  const double ez = evader_.position.z();
+  if (ez < z_min - cap.depth_margin_m || ez > z_max + cap.depth_margin_m) return false;
+  if (!cap.gap_rule) return true;
+  std::vector<Vec3> points(num_hunters_);
+  for (int i = 0; i < num_hunters_; ++i) points[i] = hunters_[i].position;
+  return LargestBearingGap(points, evader_.position) <= DegToRad(cap.max_gap_deg) + 1e-9;
+}
+
+void Episode::Step(const float* actions, EpisodeStep* out) {
+  AUVHUNT_CHECK(!done());
+  const geometry::Box& vol = world_->volume();
+  const geometry::CapsuleShape& capsule = world_->options().capsule;
+  const double h = dynamics_.params().substep_s;
+
+  // Distances before the move, for r_hunting and shaping.
+  std::vector<double> prev_target(num_hunters_);
+  for (int i = 0; i < num_hunters_; ++i) {
+    prev_target[i] = (hunters_[i].position - evader_.position).norm();
+    scratch_positions_[i] = hunters_[i].position;
+  }
+  const double prev_centroid = CentroidToEvader();
+
+  // Simultaneous decisions.
+  const Vec3 evader_velocity =
+      evader_policy_.DecideVelocity(evader_, scratch_positions_, config_.dt);
+  evader_.velocity = evader_velocity;
+  for (int i = 0; i < num_hunters_; ++i) {
+    double a[3];
+    for (int k = 0; k < 3; ++k) a[k] = actions[3 * i + k];
+    refs_[i] = dynamics_.BeginStep(hunters_[i], a, &controllers_[i]);
+  }
+
+  // Integrate with collision checks at every sub-step; the first event in
+  // time ends the episode, ties broken by OutcomePriority.
+  Outcome event = Outcome::kNone;
+  const double t0 = t_ * config_.dt;
+  for (int k = 0; k < substeps_ && event == Outcome::kNone; ++k) {
+    const double time = t0 + k * h;
+    for (int i = 0; i < num_hunters_; ++i) {
+      dynamics_.SubStep(refs_[i], current_.AtHunter(time, hunters_[i].position.z()), &hunters_[i],
+                        &controllers_[i]);
+    }
+    evader_.position += h * (evader_velocity + current_.AtEvader(time, evader_.position.z()));
+    Outcome found = Outcome::kNone;
+    auto consider = [&found](Outcome o) {
+      if (OutcomePriority(o) < OutcomePriority(found)) found = o;
+    };
+    const double pair_reach = capsule.length + 2 * capsule.radius;
+    for (int i = 0; i < num_hunters_; ++i) {
+      const geometry::Pose pose{hunters_[i].position, hunters_[i].heading};
+      if (!vol.Contains(pose.position)) consider(Outcome::kOutOfBounds);
+      if (world_->CapsuleCollides(pose)) consider(Outcome::kObstacleCollision);
+      for (int j = i + 1; j < num_hunters_; ++j) {
+        if ((hunters_[j].position - pose.position).squaredNorm() > pair_reach * pair_reach)
+          continue;
+        if (geometry::CapsuleDistance(pose, {hunters_[j].position, hunters_[j].heading}, capsule) <
+            0.0) {
+          consider(Outcome::kHunterCollision);
+        }
+      }
+    }
+    const Vec3& e = evader_.position;
+    if (e.x() < vol.min.x() || e.x() > vol.max.x() || e.y() < vol.min.y() || e.y() > vol.max.y()) {
+      // Escape at the last sub-step ties with a capture at the step's end.
+      if (k + 1 < substeps_ || !Captured()) consider(Outcome::kEvaderEscape);
+    }
+    event = found;
+  }
+  ++t_;
+  if (event == Outcome::kNone && Captured()) event = Outcome::kCapture;
+  if (event == Outcome::kNone && t_ >= max_steps_) event = Outcome::kTimeout;
+  outcome_ = event;
+  out->outcome = event;
+  out->terminated = event != Outcome::kNone && event != Outcome::kTimeout;
+  out->truncated = event == Outcome::kTimeout;
+
+  history_[t_ % history_.size()] = hunters_;
+  ComputeSonar();
+  for (int i = 0; i < num_hunters_; ++i) scratch_positions_[i] = hunters_[i].position;
+  if (first_detection_ < 0) {
+    for (int i = 0; i < num_hunters_; ++i) {
+      if ((hunters_[i].position - evader_.position).norm() <= kDetectionRange) {
+        first_detection_ = t_;
+        break;
+      }
+    }
+  }
+  ComputeRewards(prev_target, prev_centroid, out);
+  if (record_) Record();
+}
+
+void Episode::ComputeRewards(const std::vector<double>& prev_target, double prev_centroid,
+                             EpisodeStep* out) {
+  const bool shaped = config_.reward == RewardPreset::kShaped;
+  const double positive_scale = shaped ? 0.1 : 1.0;
+  out->reward.assign(num_hunters_, 0.0f);
+  out->reward_terms.assign(num_hunters_ * kNumRewardTerms, 0.0f);
+
+  Vec3 centroid = Vec3::Zero();
+  for (const auto& h : hunters_) centroid += h.position;
+  centroid /= num_hunters_;
+  const double centroid_dist = (centroid - evader_.position).norm();
+  bool any_near = false;
+  for (const auto& h : hunters_) {
+    any_near |= (h.position - evader_.position).norm() <= kDetectionRange;
+  }
+  double finish = 0.0;
+  switch (outcome_) {
+    case Outcome::kCapture:
+      finish = 100.0;
+      break;
+    case Outcome::kObstacleCollision:
+    case Outcome::kHunterCollision:
+    case Outcome::kOutOfBounds:
+      finish = -100.0;
+      break;
+    default:
+      break;
+  }
+
+  for (int i = 0; i < num_hunters_; ++i) {
+    const Vec3& p = hunters_[i].position;
+    const double d_obstacle = sonar_[i].nearest;
+    const double safe = d_obstacle > 40 ? 0.0 : (d_obstacle >= 20 ? -0.5 : -1.0);
+    const double d_center = (p - centroid).norm();
+    const double encircle = (d_center >= 20 && d_center <= 40) ? 1.0 : 0.0;
+    double nearest_other = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < num_hunters_; ++j) {
+      if (j != i) nearest_other = std::min(nearest_other, (hunters_[j].position - p).norm());
+    }
+    double holding;
+    if (shaped) {
+      holding = nearest_other < 10 ? -1.0 : 0.0;
+    } else {
+      holding = nearest_other > 30 ? 0.0 : (nearest_other >= 20 ? -0.5 : -1.0);
+    }
+    const double d_target = (p - evader_.position).norm();
+    double hunting = 0.0;
+    if (any_near) {
+      if (d_target < prev_target[i]) {
+        hunting = 2.0;
+      } else if (centroid_dist < prev_centroid) {
+        hunting = 1.0;
+      } else {
+        hunting = -1.0;
+      }
+    }
+    double shaping = 0.0;
+    if (shaped) {
+      const double phi_prev = -prev_target[i] / 100.0;
+      const double phi_next = out->terminated ? 0.0 : -d_target / 100.0;
+      shaping = config_.gamma * phi_next - phi_prev;
+    }
+    const double terms[kNumRewardTerms] = {
+        safe,    encircle * positive_scale,
+        holding, hunting > 0 ? hunting * positive_scale : hunting,
+        finish,  shaping};
+    double total = 0.0;
+    for (int k = 0; k < kNumRewardTerms; ++k) {
+      out->reward_terms[i * kNumRewardTerms + k] = static_cast<float>(terms[k]);
+      total += terms[k];
+    }
+    out->reward[i] = static_cast<float>(total);
+    returns_[i] += total;
+  }
+}
+
+void Episode::WriteObservation(float* out) const {
+  const geometry::Box& vol = world_->volume();
+  const Vec3 size = vol.Size();
+  const double horizontal_scale = std::max(size.x(), size.y());
+  const double vertical_scale = size.z();
+  const VehicleParams& vp = dynamics_.params();
+  const int observed = ObservedStep(config_.delay, t_);
+  const std::vector<VehicleState>& seen = history_[observed % history_.size()];
+  const int dim = spec_.observation_size();
+  const double half_fov = DegToRad(world_->options().sonar.half_fov_deg);
+  const double range = world_->options().sonar.range_m;
+
+  for (int i = 0; i < num_hunters_; ++i) {
+    float* o = out + i * dim;
+    const VehicleState& s = hunters_[i];
+    int n = 0;
+    for (int a = 0; a < 3; ++a) {
+      o[n++] = static_cast<float>(2.0 * (s.position[a] - vol.min[a]) / size[a] - 1.0);
+    }
+    o[n++] = static_cast<float>(WrapAngle(s.heading) / kPi);
+    o[n++] = static_cast<float>(2.0 * s.u / vp.u_max - 1.0);
+    o[n++] = static_cast<float>(s.w / vp.w_max);
+    o[n++] = static_cast<float>(s.r / DegToRad(15.0));
+    auto relative = [&](const Vec3& target) {
+      const Vec3 d = target - s.position;
+      double phi = std::atan2(d.y(), d.x());
+      if (config_.relative_bearing) phi = WrapAngle(phi - s.heading);
+      o[n++] = static_cast<float>(phi / kPi);
+      o[n++] = static_cast<float>(std::hypot(d.x(), d.y()) / horizontal_scale);
+      o[n++] = static_cast<float>(d.z() / vertical_scale);
+    };
+    Vec3 centroid = s.position;
+    for (int k = 1; k < num_hunters_; ++k) {
+      const int j = (i + k) % num_hunters_;
+      const Vec3& mate = (j == i) ? s.position : seen[j].position;
+      relative(mate);
+      centroid += mate;
+    }
+    relative(evader_.position);
+    relative(centroid / num_hunters_);
+    for (const auto& zone : sonar_[i].zones) {
+      o[n++] = static_cast<float>(zone.bearing / half_fov);
+      o[n++] = static_cast<float>(zone.distance / range);
+    }
+    AUVHUNT_CHECK(n == dim);
+  }
+}
+
+void Episode::WriteGlobalState(float* out) const {
+  int n = 0;
+  for (const auto& h : hunters_) {
+    out[n++] = static_cast<float>(h.position.x());
+    out[n++] = static_cast<float>(h.position.y());
+    out[n++] = static_cast<float>(h.position.z());
+    out[n++] = static_cast<float>(h.heading);
+    out[n++] = static_cast<float>(h.u);
+    out[n++] = static_cast<float>(h.w);
+    out[n++] = static_cast<float>(h.r);
+  }
+  for (int a = 0; a < 3; ++a) out[n++] = static_cast<float>(evader_.position[a]);
+  for (int a = 0; a < 3; ++a) out[n++] = static_cast<float>(evader_.velocity[a]);
+  out[n++] = static_cast<float>(static_cast<double>(t_) / max_steps_);
+}
+
+void Episode::WriteInformationAges(float* out) const {
+  const float age = static_cast<float>(InformationAge(config_.delay, t_));
+  std::fill(out, out + num_hunters_ * (num_hunters_ - 1), age);
+}
+
+}  // namespace auvhunt::sim

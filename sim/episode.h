@@ -1,0 +1,120 @@
+// One hunting episode (SPEC §3–§4): its vehicles, clock, delay history and
+// random generator over a shared immutable World. Not thread-safe; a batch
+// steps different episodes on different threads.
+#ifndef AUVHUNT_SIM_EPISODE_H_
+#define AUVHUNT_SIM_EPISODE_H_
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "geometry/world.h"
+#include "sim/current.h"
+#include "sim/env_config.h"
+#include "sim/evader.h"
+#include "sim/outcome.h"
+#include "sim/vehicle.h"
+
+namespace auvhunt::sim {
+
+// What one step (or reset) of one episode produced, per hunter.
+struct EpisodeStep {
+  std::vector<float> reward;        // [H]
+  std::vector<float> reward_terms;  // [H][kNumRewardTerms]
+  Outcome outcome = Outcome::kNone;
+  bool terminated = false;  // ended by anything but the step limit
+  bool truncated = false;   // ended by the step limit
+};
+
+// One recorded frame of a trajectory.
+struct TrajectoryFrame {
+  int t = 0;
+  std::vector<VehicleState> hunters;
+  Vec3 evader = Vec3::Zero();
+};
+
+class Episode {
+ public:
+  // `world` must outlive the episode; `config` must be valid.
+  Episode(std::shared_ptr<const geometry::World> world, const EpisodeConfig& config);
+
+  const EnvSpec& spec() const { return spec_; }
+  int num_hunters() const { return num_hunters_; }
+
+  // Starts a new episode from the layout's starts (jittered when configured)
+  // using `seed`. Clears the delay history and the recorded trajectory.
+  void Reset(uint64_t seed);
+
+  // Advances one decision step with actions [H][3] in [−1, 1] (finite values
+  // outside are clipped; the caller rejects NaN/Inf). Must not be called
+  // after the episode ended.
+  void Step(const float* actions, EpisodeStep* out);
+
+  // The current observation of every hunter, [H][spec().observation_size()].
+  void WriteObservation(float* out) const;
+  // The global true state, [spec().global_state_size()].
+  void WriteGlobalState(float* out) const;
+  // Age (steps) of each hunter's information about each collaborator, in the
+  // cyclic order of the observation: [H][H − 1].
+  void WriteInformationAges(float* out) const;
+
+  int t() const { return t_; }
+  uint64_t seed() const { return seed_; }
+  bool done() const { return outcome_ != Outcome::kNone; }
+  Outcome outcome() const { return outcome_; }
+  // Step at which some hunter first came within the evader's perception
+  // range (−1 if never).
+  int first_detection_step() const { return first_detection_; }
+  // Per-hunter return so far.
+  const std::vector<double>& returns() const { return returns_; }
+  const std::vector<VehicleState>& hunters() const { return hunters_; }
+  const EvaderState& evader() const { return evader_; }
+  int max_steps() const { return max_steps_; }
+
+  // Trajectory recording (off by default).
+  void set_record(bool record) { record_ = record; }
+  const std::vector<TrajectoryFrame>& trajectory() const { return frames_; }
+
+ private:
+  void StartPositions();
+  void ComputeSonar();
+  void Record();
+  bool Captured() const;
+  void ComputeRewards(const std::vector<double>& prev_target_dist, double prev_centroid_dist,
+                      EpisodeStep* out);
+  double CentroidToEvader() const;
+
+  std::shared_ptr<const geometry::World> world_;
+  EpisodeConfig config_;
+  EnvSpec spec_;
+  HunterDynamics dynamics_;
+  EvaderPolicy evader_policy_;
+  CurrentField current_;
+  int num_hunters_;
+  int max_steps_;
+  int substeps_;
+
+  // Mutable episode state.
+  uint64_t seed_ = 0;
+  std::mt19937_64 rng_;
+  int t_ = 0;
+  Outcome outcome_ = Outcome::kNone;
+  int first_detection_ = -1;
+  std::vector<VehicleState> hunters_;
+  std::vector<ControllerState> controllers_;
+  std::vector<ControlRefs> refs_;
+  EvaderState evader_;
+  std::vector<geometry::SonarReading> sonar_;
+  std::vector<double> returns_;
+  // history_[s % history_.size()] holds the hunters' states at step s.
+  std::vector<std::vector<VehicleState>> history_;
+  std::vector<Vec3> scratch_positions_;
+  bool record_ = false;
+  std::vector<TrajectoryFrame> frames_;
+};
+
+}  // namespace auvhunt::sim
+
+#endif  // AUVHUNT_SIM_EPISODE_H_

@@ -1,0 +1,178 @@
+#include "sim/local_batched_env.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
+
+namespace auvhunt::sim {
+
+absl::Status BatchConfig::Validate() const {
+  if (num_envs < 1 || num_envs > 4096) {
+    return absl::InvalidArgumentError("num_envs: must be in [1, 4096]");
+  }
+  if (num_threads < 0 || num_threads > 256) {
+    return absl::InvalidArgumentError("num_threads: must be in [0, 256]");
+  }
+  if (keep_trajectories < 0 || keep_trajectories > 1000) {
+    return absl::InvalidArgumentError("keep_trajectories: must be in [0, 1000]");
+  }
+  return episode.Validate();
+}
+
+absl::StatusOr<std::unique_ptr<LocalBatchedEnv>> LocalBatchedEnv::Create(
+    std::shared_ptr<const geometry::World> world, const BatchConfig& config) {
+  if (world == nullptr) return absl::InvalidArgumentError("world: must not be null");
+  RETURN_IF_ERROR(config.Validate());
+  return std::unique_ptr<LocalBatchedEnv>(new LocalBatchedEnv(std::move(world), config));
+}
+
+LocalBatchedEnv::LocalBatchedEnv(std::shared_ptr<const geometry::World> world,
+                                 const BatchConfig& config)
+    : world_(std::move(world)), config_(config), pool_(config.num_threads) {
+  for (int k = 0; k < config.num_envs; ++k) {
+    episodes_.push_back(std::make_unique<Episode>(world_, config.episode));
+    episodes_.back()->set_record(config.keep_trajectories > 0);
+  }
+  episode_numbers_.assign(config.num_envs, 0);
+  steps_.resize(config.num_envs);
+}
+
+void LocalBatchedEnv::PrepareOutput(BatchStep* out) const {
+  const EnvSpec& s = spec();
+  const size_t n = episodes_.size();
+  const size_t h = s.num_hunters;
+  const size_t d = s.observation_size();
+  const size_t g = config_.global_state ? s.global_state_size() : 0;
+  out->observation.assign(n * h * d, 0.0f);
+  out->reward.assign(n * h, 0.0f);
+  out->reward_terms.assign(n * h * kNumRewardTerms, 0.0f);
+  out->terminated.assign(n, 0);
+  out->truncated.assign(n, 0);
+  out->outcome.assign(n, Outcome::kNone);
+  out->final_observation.assign(n * h * d, 0.0f);
+  out->global_state.assign(n * g, 0.0f);
+  out->final_global_state.assign(n * g, 0.0f);
+  out->information_age.assign(n * h * (h - 1), 0.0f);
+  out->episode.assign(n, 0);
+  out->ended.clear();
+}
+
+void LocalBatchedEnv::StartEpisode(int env, int64_t number) {
+  episode_numbers_[env] = number;
+  episodes_[env]->Reset(config_.seed + static_cast<uint64_t>(number));
+}
+
+void LocalBatchedEnv::WriteEnv(int env, BatchStep* out) const {
+  const EnvSpec& s = spec();
+  const size_t h = s.num_hunters;
+  const size_t d = s.observation_size();
+  const Episode& e = *episodes_[env];
+  e.WriteObservation(out->observation.data() + env * h * d);
+  if (config_.global_state) {
+    e.WriteGlobalState(out->global_state.data() + env * s.global_state_size());
+  }
+  e.WriteInformationAges(out->information_age.data() + env * h * (h - 1));
+  out->episode[env] = episode_numbers_[env];
+}
+
+absl::Status LocalBatchedEnv::Reset(BatchStep* out) {
+  next_episode_ = 0;
+  for (int k = 0; k < num_envs(); ++k) episode_numbers_[k] = next_episode_++;
+  PrepareOutput(out);
+  pool_.ParallelFor(num_envs(), [&](int k) {
+    StartEpisode(k, episode_numbers_[k]);
+    WriteEnv(k, out);
+  });
+  return absl::OkStatus();
+}
+
+absl::Status LocalBatchedEnv::ResetEnvs(const std::vector<int>& envs, BatchStep* out) {
+  std::vector<uint8_t> chosen(num_envs(), 0);
+  for (size_t i = 0; i < envs.size(); ++i) {
+    const int k = envs[i];
+    if (k < 0 || k >= num_envs()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("envs[", i, "]: index ", k, " out of range [0, ", num_envs(), ")"));
+    }
+    if (chosen[k]) {
+      return absl::InvalidArgumentError(absl::StrCat("envs[", i, "]: index ", k, " repeated"));
+    }
+    chosen[k] = 1;
+  }
+  PrepareOutput(out);
+  for (int k : envs) StartEpisode(k, next_episode_++);
+  for (int k = 0; k < num_envs(); ++k) WriteEnv(k, out);
+  return absl::OkStatus();
+}
+
+absl::Status LocalBatchedEnv::Step(const std::vector<float>& actions, BatchStep* out) {
+  const EnvSpec& s = spec();
+  const size_t h = s.num_hunters;
+  const size_t expected = episodes_.size() * h * 3;
+  if (actions.size() != expected) {
+    return absl::InvalidArgumentError(absl::StrCat("actions: expected ", expected, " numbers (",
+                                                   num_envs(), " envs × ", h, " hunters × 3), got ",
+                                                   actions.size()));
+  }
+  for (size_t i = 0; i < actions.size(); ++i) {
+    if (!std::isfinite(actions[i])) {
+      const size_t env = i / (h * 3), hunter = (i / 3) % h, comp = i % 3;
+      return absl::InvalidArgumentError(absl::StrCat("actions[", env, "][", hunter, "][", comp,
+                                                     "]: must be finite, got ", actions[i]));
+    }
+  }
+  PrepareOutput(out);
+  const size_t d = s.observation_size();
+  const size_t g = config_.global_state ? s.global_state_size() : 0;
+  pool_.ParallelFor(num_envs(), [&](int k) {
+    Episode& e = *episodes_[k];
+    EpisodeStep& st = steps_[k];
+    e.Step(actions.data() + k * h * 3, &st);
+    std::copy(st.reward.begin(), st.reward.end(), out->reward.begin() + k * h);
+    std::copy(st.reward_terms.begin(), st.reward_terms.end(),
+              out->reward_terms.begin() + k * h * kNumRewardTerms);
+    out->terminated[k] = st.terminated;
+    out->truncated[k] = st.truncated;
+    out->outcome[k] = st.outcome;
+    if (e.done()) {
+      e.WriteObservation(out->final_observation.data() + k * h * d);
+      if (g > 0) e.WriteGlobalState(out->final_global_state.data() + k * g);
+    } else {
+      WriteEnv(k, out);
+    }
+  });
+  // Ended episodes: summaries, recordings, and restarts numbered in env order.
+  for (int k = 0; k < num_envs(); ++k) {
+    Episode& e = *episodes_[k];
+    if (!e.done()) continue;
+    EpisodeSummary sum;
+    sum.env = k;
+    sum.episode = episode_numbers_[k];
+    sum.seed = e.seed();
+    sum.outcome = e.outcome();
+    sum.steps = e.t();
+    sum.first_detection_step = e.first_detection_step();
+    double total = 0.0;
+    for (double r : e.returns()) total += r;
+    sum.mean_return = total / e.returns().size();
+    sum.mean_reward_per_step = sum.mean_return / std::max(1, e.t());
+    out->ended.push_back(sum);
+    if (config_.keep_trajectories > 0) {
+      recorded_.push_back(RecordedEpisode{sum, e.trajectory()});
+      while (static_cast<int>(recorded_.size()) > config_.keep_trajectories) recorded_.pop_front();
+    }
+    episode_numbers_[k] = next_episode_++;
+  }
+  if (!out->ended.empty()) {
+    pool_.ParallelFor(static_cast<int>(out->ended.size()), [&](int i) {
+      const int k = out->ended[i].env;
+      StartEpisode(k, episode_numbers_[k]);
+      WriteEnv(k, out);
+    });
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace auvhunt::sim

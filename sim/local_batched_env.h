@@ -1,0 +1,70 @@
+// BatchedEnv over in-process episodes, stepped in parallel on a thread pool.
+#ifndef AUVHUNT_SIM_LOCAL_BATCHED_ENV_H_
+#define AUVHUNT_SIM_LOCAL_BATCHED_ENV_H_
+
+#include <deque>
+#include <memory>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "geometry/world.h"
+#include "sim/batched_env.h"
+#include "sim/episode.h"
+#include "sim/thread_pool.h"
+
+namespace auvhunt::sim {
+
+// A finished episode's recorded trajectory.
+struct RecordedEpisode {
+  EpisodeSummary summary;
+  std::vector<TrajectoryFrame> frames;
+};
+
+struct BatchConfig {
+  int num_envs = 1;           // N, in [1, 4096]
+  uint64_t seed = 0;          // episode e uses seed + e
+  int num_threads = 0;        // pool workers besides the caller; 0 = inline
+  bool global_state = true;   // fill global_state / final_global_state
+  int keep_trajectories = 0;  // recorded finished episodes kept (0 = none)
+  EpisodeConfig episode;
+  absl::Status Validate() const;
+};
+
+class LocalBatchedEnv : public BatchedEnv {
+ public:
+  // INVALID_ARGUMENT naming the field for a bad config.
+  static absl::StatusOr<std::unique_ptr<LocalBatchedEnv>> Create(
+      std::shared_ptr<const geometry::World> world, const BatchConfig& config);
+
+  const EnvSpec& spec() const override { return episodes_.front()->spec(); }
+  int num_envs() const override { return static_cast<int>(episodes_.size()); }
+  absl::Status Reset(BatchStep* out) override;
+  absl::Status ResetEnvs(const std::vector<int>& envs, BatchStep* out) override;
+  absl::Status Step(const std::vector<float>& actions, BatchStep* out) override;
+
+  // The last finished episodes' trajectories, oldest first (at most
+  // keep_trajectories).
+  const std::deque<RecordedEpisode>& recorded() const { return recorded_; }
+  // The episode running in env k (read-only view, e.g. for planners).
+  const Episode& episode(int k) const { return *episodes_[k]; }
+  const geometry::World& world() const { return *world_; }
+
+ private:
+  LocalBatchedEnv(std::shared_ptr<const geometry::World> world, const BatchConfig& config);
+  void PrepareOutput(BatchStep* out) const;
+  void StartEpisode(int env, int64_t number);
+  void WriteEnv(int env, BatchStep* out) const;
+
+  std::shared_ptr<const geometry::World> world_;
+  BatchConfig config_;
+  std::vector<std::unique_ptr<Episode>> episodes_;
+  std::vector<int64_t> episode_numbers_;
+  std::vector<EpisodeStep> steps_;
+  int64_t next_episode_ = 0;
+  ThreadPool pool_;
+  std::deque<RecordedEpisode> recorded_;
+};
+
+}  // namespace auvhunt::sim
+
+#endif  // AUVHUNT_SIM_LOCAL_BATCHED_ENV_H_

@@ -1,0 +1,24 @@
+// Trajectory files (format auvhunt.trajectory.v1), read by the plotting tool
+// and the viewers: the layout, the outcome and one frame per step.
+#ifndef AUVHUNT_SIM_TRAJECTORY_H_
+#define AUVHUNT_SIM_TRAJECTORY_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+#include "geometry/layout.h"
+#include "sim/local_batched_env.h"
+
+namespace auvhunt::sim {
+
+// The JSON text of a recorded episode.
+std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpisode& episode,
+                             double dt);
+
+// Writes it to `path` atomically (temporary file + rename).
+absl::Status WriteTrajectoryFile(const std::string& path, const geometry::Layout& layout,
+                                 const RecordedEpisode& episode, double dt);
+
+}  // namespace auvhunt::sim
+
+#endif  // AUVHUNT_SIM_TRAJECTORY_H_
