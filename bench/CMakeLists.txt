@@ -2,3 +2,7 @@
 add_executable(geometry_bench geometry_bench.cc)
 target_link_libraries(geometry_bench PRIVATE auvhunt_geometry benchmark::benchmark_main)
 set_target_properties(geometry_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(sim_bench sim_bench.cc)
+target_link_libraries(sim_bench PRIVATE auvhunt_sim benchmark::benchmark_main)
+set_target_properties(sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

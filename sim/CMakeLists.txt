@@ -9,6 +9,7 @@ add_library(auvhunt_sim
   evaluation.cc
   local_batched_env.cc
   outcome.cc
+  rules.cc
   scripted_policy.cc
   thread_pool.cc
   trajectory.cc

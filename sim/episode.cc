@@ -8,28 +8,12 @@
 #include "common/angles.h"
 #include "common/check.h"
 #include "sim/delay.h"
+#include "sim/rules.h"
 
 namespace auvhunt::sim {
 namespace {
 
-constexpr double kDetectionRange = 50.0;  // r_hunting starts within this (m)
-
-// Largest gap (rad) between the bearings of `points` around `center` in the
-// XOY plane; a point closer than 1 m horizontally covers every bearing.
-double LargestBearingGap(const std::vector<Vec3>& points, const Vec3& center) {
-  std::vector<double> bearings;
-  bearings.reserve(points.size());
-  for (const auto& p : points) {
-    const double dx = p.x() - center.x(), dy = p.y() - center.y();
-    if (std::hypot(dx, dy) < 1.0) return 0.0;
-    bearings.push_back(std::atan2(dy, dx));
-  }
-  if (bearings.empty()) return 2 * kPi;
-  std::sort(bearings.begin(), bearings.end());
-  double gap = bearings.front() + 2 * kPi - bearings.back();
-  for (size_t i = 1; i < bearings.size(); ++i) gap = std::max(gap, bearings[i] - bearings[i - 1]);
-  return gap;
-}
+constexpr double kDetectionRange = 50.0;  // first detection range (m)
 
 }  // namespace
 
@@ -141,21 +125,8 @@ double Episode::CentroidToEvader() const {
 }
 
 bool Episode::Captured() const {
-  const geometry::CaptureSpec& cap = world_->layout().capture;
-  double z_min = std::numeric_limits<double>::infinity();
-  double z_max = -z_min;
-  for (int i = 0; i < num_hunters_; ++i) {
-    const Vec3& p = hunters_[i].position;
-    if ((p - evader_.position).norm() > cap.radius_m) return false;
-    z_min = std::min(z_min, p.z());
-    z_max = std::max(z_max, p.z());
-  }
-  const double ez = evader_.position.z();
-  if (ez < z_min - cap.depth_margin_m || ez > z_max + cap.depth_margin_m) return false;
-  if (!cap.gap_rule) return true;
-  std::vector<Vec3> points(num_hunters_);
-  for (int i = 0; i < num_hunters_; ++i) points[i] = hunters_[i].position;
-  return LargestBearingGap(points, evader_.position) <= DegToRad(cap.max_gap_deg) + 1e-9;
+  for (int i = 0; i < num_hunters_; ++i) scratch_positions_[i] = hunters_[i].position;
+  return IsCaptured(world_->layout().capture, scratch_positions_, evader_.position);
 }
 
 void Episode::Step(const float* actions, EpisodeStep* out) {
@@ -243,78 +214,21 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
 
 void Episode::ComputeRewards(const std::vector<double>& prev_target, double prev_centroid,
                              EpisodeStep* out) {
-  const bool shaped = config_.reward == RewardPreset::kShaped;
-  const double positive_scale = shaped ? 0.1 : 1.0;
-  out->reward.assign(num_hunters_, 0.0f);
-  out->reward_terms.assign(num_hunters_ * kNumRewardTerms, 0.0f);
-
-  Vec3 centroid = Vec3::Zero();
-  for (const auto& h : hunters_) centroid += h.position;
-  centroid /= num_hunters_;
-  const double centroid_dist = (centroid - evader_.position).norm();
-  bool any_near = false;
-  for (const auto& h : hunters_) {
-    any_near |= (h.position - evader_.position).norm() <= kDetectionRange;
-  }
-  double finish = 0.0;
-  switch (outcome_) {
-    case Outcome::kCapture:
-      finish = 100.0;
-      break;
-    case Outcome::kObstacleCollision:
-    case Outcome::kHunterCollision:
-    case Outcome::kOutOfBounds:
-      finish = -100.0;
-      break;
-    default:
-      break;
-  }
-
+  RewardInputs& in = reward_inputs_;
+  in.preset = config_.reward;
+  in.gamma = config_.gamma;
+  in.hunters.resize(num_hunters_);
+  in.nearest_obstacle.resize(num_hunters_);
   for (int i = 0; i < num_hunters_; ++i) {
-    const Vec3& p = hunters_[i].position;
-    const double d_obstacle = sonar_[i].nearest;
-    const double safe = d_obstacle > 40 ? 0.0 : (d_obstacle >= 20 ? -0.5 : -1.0);
-    const double d_center = (p - centroid).norm();
-    const double encircle = (d_center >= 20 && d_center <= 40) ? 1.0 : 0.0;
-    double nearest_other = std::numeric_limits<double>::infinity();
-    for (int j = 0; j < num_hunters_; ++j) {
-      if (j != i) nearest_other = std::min(nearest_other, (hunters_[j].position - p).norm());
-    }
-    double holding;
-    if (shaped) {
-      holding = nearest_other < 10 ? -1.0 : 0.0;
-    } else {
-      holding = nearest_other > 30 ? 0.0 : (nearest_other >= 20 ? -0.5 : -1.0);
-    }
-    const double d_target = (p - evader_.position).norm();
-    double hunting = 0.0;
-    if (any_near) {
-      if (d_target < prev_target[i]) {
-        hunting = 2.0;
-      } else if (centroid_dist < prev_centroid) {
-        hunting = 1.0;
-      } else {
-        hunting = -1.0;
-      }
-    }
-    double shaping = 0.0;
-    if (shaped) {
-      const double phi_prev = -prev_target[i] / 100.0;
-      const double phi_next = out->terminated ? 0.0 : -d_target / 100.0;
-      shaping = config_.gamma * phi_next - phi_prev;
-    }
-    const double terms[kNumRewardTerms] = {
-        safe,    encircle * positive_scale,
-        holding, hunting > 0 ? hunting * positive_scale : hunting,
-        finish,  shaping};
-    double total = 0.0;
-    for (int k = 0; k < kNumRewardTerms; ++k) {
-      out->reward_terms[i * kNumRewardTerms + k] = static_cast<float>(terms[k]);
-      total += terms[k];
-    }
-    out->reward[i] = static_cast<float>(total);
-    returns_[i] += total;
+    in.hunters[i] = hunters_[i].position;
+    in.nearest_obstacle[i] = sonar_[i].nearest;
   }
+  in.prev_target_dist = prev_target;
+  in.prev_centroid_dist = prev_centroid;
+  in.evader = evader_.position;
+  in.outcome = outcome_;
+  sim::ComputeRewards(in, &out->reward, &out->reward_terms);
+  for (int i = 0; i < num_hunters_; ++i) returns_[i] += out->reward[i];
 }
 
 void Episode::WriteObservation(float* out) const {

@@ -15,6 +15,7 @@
 #include "sim/env_config.h"
 #include "sim/evader.h"
 #include "sim/outcome.h"
+#include "sim/rules.h"
 #include "sim/vehicle.h"
 
 namespace auvhunt::sim {
@@ -110,7 +111,8 @@ class Episode {
   std::vector<double> returns_;
   // history_[s % history_.size()] holds the hunters' states at step s.
   std::vector<std::vector<VehicleState>> history_;
-  std::vector<Vec3> scratch_positions_;
+  mutable std::vector<Vec3> scratch_positions_;
+  RewardInputs reward_inputs_;
   bool record_ = false;
   std::vector<TrajectoryFrame> frames_;
 };

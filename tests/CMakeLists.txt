@@ -8,6 +8,7 @@ function(auvhunt_test name)
 endfunction()
 
 add_subdirectory(geometry)
+add_subdirectory(sim)
 
 # The Python plotting tool, on Debian's python3 (matplotlib, numpy).
 add_test(NAME python_plot

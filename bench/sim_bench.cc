@@ -1,0 +1,49 @@
+// Environment stepping: one env step and batched steps at N = 1, 16, 64, 256,
+// with the exact and the octree sonar. Items/s = env-steps/s.
+#include <benchmark/benchmark.h>
+
+#include "geometry/scenarios.h"
+#include "sim/local_batched_env.h"
+#include "sim/policy.h"
+
+namespace auvhunt::sim {
+namespace {
+
+void StepBatch(benchmark::State& state, geometry::SonarBackend backend) {
+  const int n = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  geometry::WorldOptions options;
+  options.sonar_backend = backend;
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"), options);
+  BatchConfig config;
+  config.num_envs = n;
+  config.num_threads = threads - 1;
+  config.episode.jitter = true;
+  auto env = *LocalBatchedEnv::Create(world, config);
+  RandomPolicy policy(env->spec(), 1);
+  BatchStep step;
+  (void)env->Reset(&step);
+  std::vector<float> actions;
+  policy.Act(step, &actions);
+  for (auto _ : state) {
+    (void)env->Step(actions, &step);
+  }
+  state.SetItemsProcessed(state.iterations() * n);
+  state.SetLabel(std::to_string(threads) + " thread(s)");
+}
+
+void BM_StepExact(benchmark::State& state) { StepBatch(state, geometry::SonarBackend::kExact); }
+void BM_StepOctree(benchmark::State& state) { StepBatch(state, geometry::SonarBackend::kOctree); }
+
+BENCHMARK(BM_StepExact)
+    ->Args({1, 1})
+    ->Args({16, 1})
+    ->Args({64, 1})
+    ->Args({256, 1})
+    ->Args({64, 2})
+    ->Args({256, 2})
+    ->UseRealTime();
+BENCHMARK(BM_StepOctree)->Args({1, 1})->Args({16, 1})->Args({64, 1})->Args({256, 1})->UseRealTime();
+
+}  // namespace
+}  // namespace auvhunt::sim

@@ -1,0 +1,123 @@
+#include "sim/rules.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "common/angles.h"
+
+namespace auvhunt::sim {
+namespace {
+
+constexpr double kDetectionRange = 50.0;  // r_hunting starts within this (m)
+
+}  // namespace
+
+double LargestBearingGap(const std::vector<Vec3>& hunters, const Vec3& evader) {
+  std::vector<double> bearings;
+  bearings.reserve(hunters.size());
+  for (const auto& p : hunters) {
+    const double dx = p.x() - evader.x(), dy = p.y() - evader.y();
+    if (std::hypot(dx, dy) < 1.0) return 0.0;
+    bearings.push_back(std::atan2(dy, dx));
+  }
+  if (bearings.empty()) return 2 * kPi;
+  std::sort(bearings.begin(), bearings.end());
+  double gap = bearings.front() + 2 * kPi - bearings.back();
+  for (size_t i = 1; i < bearings.size(); ++i) gap = std::max(gap, bearings[i] - bearings[i - 1]);
+  return gap;
+}
+
+bool IsCaptured(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunters,
+                const Vec3& evader) {
+  if (hunters.empty()) return false;
+  double z_min = std::numeric_limits<double>::infinity();
+  double z_max = -z_min;
+  for (const auto& p : hunters) {
+    if ((p - evader).norm() > rule.radius_m) return false;
+    z_min = std::min(z_min, p.z());
+    z_max = std::max(z_max, p.z());
+  }
+  if (evader.z() < z_min - rule.depth_margin_m || evader.z() > z_max + rule.depth_margin_m) {
+    return false;
+  }
+  if (!rule.gap_rule) return true;
+  return LargestBearingGap(hunters, evader) <= DegToRad(rule.max_gap_deg) + 1e-9;
+}
+
+void ComputeRewards(const RewardInputs& in, std::vector<float>* reward, std::vector<float>* terms) {
+  const int n = static_cast<int>(in.hunters.size());
+  const bool shaped = in.preset == RewardPreset::kShaped;
+  const double positive_scale = shaped ? 0.1 : 1.0;
+  reward->assign(n, 0.0f);
+  terms->assign(static_cast<size_t>(n) * kNumRewardTerms, 0.0f);
+  if (n == 0) return;
+
+  Vec3 centroid = Vec3::Zero();
+  for (const auto& p : in.hunters) centroid += p;
+  centroid /= n;
+  const double centroid_dist = (centroid - in.evader).norm();
+  bool any_near = false;
+  for (const auto& p : in.hunters) any_near |= (p - in.evader).norm() <= kDetectionRange;
+  double finish = 0.0;
+  switch (in.outcome) {
+    case Outcome::kCapture:
+      finish = 100.0;
+      break;
+    case Outcome::kObstacleCollision:
+    case Outcome::kHunterCollision:
+    case Outcome::kOutOfBounds:
+      finish = -100.0;
+      break;
+    default:
+      break;
+  }
+  const bool terminal = in.outcome != Outcome::kNone && in.outcome != Outcome::kTimeout;
+
+  for (int i = 0; i < n; ++i) {
+    const Vec3& p = in.hunters[i];
+    const double d_obstacle = in.nearest_obstacle[i];
+    const double safe = d_obstacle > 40 ? 0.0 : (d_obstacle >= 20 ? -0.5 : -1.0);
+    const double d_center = (p - centroid).norm();
+    const double encircle = (d_center >= 20 && d_center <= 40) ? 1.0 : 0.0;
+    double nearest_other = std::numeric_limits<double>::infinity();
+    for (int j = 0; j < n; ++j) {
+      if (j != i) nearest_other = std::min(nearest_other, (in.hunters[j] - p).norm());
+    }
+    double holding;
+    if (shaped) {
+      holding = nearest_other < 10 ? -1.0 : 0.0;
+    } else {
+      holding = nearest_other > 30 ? 0.0 : (nearest_other >= 20 ? -0.5 : -1.0);
+    }
+    const double d_target = (p - in.evader).norm();
+    double hunting = 0.0;
+    if (any_near) {
+      if (d_target < in.prev_target_dist[i]) {
+        hunting = 2.0;
+      } else if (centroid_dist < in.prev_centroid_dist) {
+        hunting = 1.0;
+      } else {
+        hunting = -1.0;
+      }
+    }
+    // Potential-based shaping γΦ(s′) − Φ(s), Φ = −d/100, Φ = 0 at terminal states.
+    double shaping = 0.0;
+    if (shaped) {
+      const double phi_prev = -in.prev_target_dist[i] / 100.0;
+      const double phi_next = terminal ? 0.0 : -d_target / 100.0;
+      shaping = in.gamma * phi_next - phi_prev;
+    }
+    const double t[kNumRewardTerms] = {safe,    encircle * positive_scale,
+                                       holding, hunting > 0 ? hunting * positive_scale : hunting,
+                                       finish,  shaping};
+    double total = 0.0;
+    for (int k = 0; k < kNumRewardTerms; ++k) {
+      (*terms)[i * kNumRewardTerms + k] = static_cast<float>(t[k]);
+      total += t[k];
+    }
+    (*reward)[i] = static_cast<float>(total);
+  }
+}
+
+}  // namespace auvhunt::sim

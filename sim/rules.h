@@ -1,0 +1,45 @@
+// The paper's capture rule (SPEC §4.3) and reward terms (SPEC §4.2) as pure
+// functions of the true state, so they can be checked on crafted states.
+#ifndef AUVHUNT_SIM_RULES_H_
+#define AUVHUNT_SIM_RULES_H_
+
+#include <vector>
+
+#include "geometry/layout.h"
+#include "sim/env_config.h"
+#include "sim/outcome.h"
+#include "sim/vehicle.h"
+
+namespace auvhunt::sim {
+
+// Largest gap (rad) between the bearings of `hunters` around `evader` in the
+// XOY plane; a hunter less than 1 m from the evader horizontally covers every
+// bearing (gap 0). 2π for no hunters.
+double LargestBearingGap(const std::vector<Vec3>& hunters, const Vec3& evader);
+
+// Every hunter within radius_m (3D), the largest bearing gap ≤ max_gap_deg
+// (+1e-9 rad) when gap_rule is on, and the evader's depth within
+// [min hunter z − margin, max hunter z + margin].
+bool IsCaptured(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunters,
+                const Vec3& evader);
+
+// Everything the reward of one step depends on.
+struct RewardInputs {
+  RewardPreset preset = RewardPreset::kPaper;
+  double gamma = 0.99;
+  std::vector<Vec3> hunters;             // positions after the step
+  std::vector<double> prev_target_dist;  // each hunter's distance to the evader before it
+  double prev_centroid_dist = 0.0;       // hunters' centroid to the evader before it
+  Vec3 evader = Vec3::Zero();            // after the step
+  std::vector<double> nearest_obstacle;  // each hunter's nearest sonar hit (range if none)
+  Outcome outcome = Outcome::kNone;      // how the step ended the episode, if it did
+};
+
+// Per-hunter terms in the order of RewardTermName (safe, encircle, holding,
+// hunting, finish, shaping); `terms` is [H][kNumRewardTerms], `reward` [H]
+// their sums.
+void ComputeRewards(const RewardInputs& in, std::vector<float>* reward, std::vector<float>* terms);
+
+}  // namespace auvhunt::sim
+
+#endif  // AUVHUNT_SIM_RULES_H_

@@ -1,0 +1,207 @@
+// Batches (SPEC §4.4): determinism, batch = single runs, same-step
+// auto-reset, seeds, bad actions, and robustness under random actions.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "geometry/scenarios.h"
+#include "sim/evaluation.h"
+#include "sim/local_batched_env.h"
+#include "sim/policy.h"
+
+namespace auvhunt::sim {
+namespace {
+
+std::shared_ptr<const geometry::World> Training() {
+  static auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  return world;
+}
+
+std::unique_ptr<LocalBatchedEnv> MakeEnv(int n, uint64_t seed, int threads = 0, int keep = 0,
+                                         int max_steps = 60) {
+  BatchConfig config;
+  config.num_envs = n;
+  config.seed = seed;
+  config.num_threads = threads;
+  config.keep_trajectories = keep;
+  config.episode.jitter = true;
+  config.episode.max_steps = max_steps;
+  auto env = LocalBatchedEnv::Create(Training(), config);
+  EXPECT_TRUE(env.ok()) << env.status();
+  return std::move(*env);
+}
+
+TEST(BatchTest, SameSeedGivesBitIdenticalTrajectories) {
+  auto run = [](int threads) {
+    auto env = MakeEnv(4, 42, threads, /*keep=*/100);
+    RandomPolicy policy(env->spec(), 7);
+    EXPECT_TRUE(RunEpisodes(env.get(), &policy, 8).ok());
+    std::vector<RecordedEpisode> out(env->recorded().begin(), env->recorded().end());
+    std::sort(out.begin(), out.end(),
+              [](const auto& a, const auto& b) { return a.summary.episode < b.summary.episode; });
+    return out;
+  };
+  const auto a = run(0), b = run(1);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a[i].frames.size(), b[i].frames.size());
+    for (size_t f = 0; f < a[i].frames.size(); ++f) {
+      EXPECT_EQ(a[i].frames[f].evader, b[i].frames[f].evader);
+      for (size_t h = 0; h < a[i].frames[f].hunters.size(); ++h) {
+        EXPECT_EQ(a[i].frames[f].hunters[h].position, b[i].frames[f].hunters[h].position);
+        EXPECT_EQ(a[i].frames[f].hunters[h].heading, b[i].frames[f].hunters[h].heading);
+      }
+    }
+  }
+}
+
+// Actions that depend only on the observation, so that the same episode
+// gets the same actions wherever it runs.
+class ObservationDrivenPolicy : public Policy {
+ public:
+  explicit ObservationDrivenPolicy(const EnvSpec& spec) : spec_(spec) {}
+  void Act(const BatchStep& step, std::vector<float>* actions) override {
+    const int h = spec_.num_hunters, d = spec_.observation_size();
+    const int n = static_cast<int>(step.episode.size());
+    actions->assign(n * h * 3, 0.0f);
+    for (int k = 0; k < n * h; ++k) {
+      const float* o = step.observation.data() + k * d;
+      (*actions)[k * 3 + 0] = std::sin(10 * o[0] + 3 * o[1]);
+      (*actions)[k * 3 + 1] = std::cos(7 * o[2]);
+      (*actions)[k * 3 + 2] = std::sin(5 * o[22] - 2 * o[3]);
+    }
+  }
+
+ private:
+  EnvSpec spec_;
+};
+
+TEST(BatchTest, ABatchOfNEqualsNSingleRuns) {
+  const int n = 5;
+  auto batch = MakeEnv(n, 100);
+  ObservationDrivenPolicy policy(batch->spec());
+  auto together = RunEpisodes(batch.get(), &policy, n);
+  ASSERT_TRUE(together.ok());
+  for (int k = 0; k < n; ++k) {
+    auto single = MakeEnv(1, 100 + k);
+    auto alone = RunEpisodes(single.get(), &policy, 1);
+    ASSERT_TRUE(alone.ok());
+    const EpisodeSummary& a = (*together)[k];
+    const EpisodeSummary& b = (*alone)[0];
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.outcome, b.outcome) << k;
+    EXPECT_EQ(a.steps, b.steps) << k;
+    EXPECT_EQ(a.mean_return, b.mean_return) << k;
+  }
+}
+
+TEST(BatchTest, AutoResetKeepsTheSeedSequence) {
+  auto env = MakeEnv(3, 500, 0, 0, /*max_steps=*/7);
+  const int h = env->spec().num_hunters, d = env->spec().observation_size();
+  BatchStep step;
+  ASSERT_TRUE(env->Reset(&step).ok());
+  EXPECT_EQ(step.episode, (std::vector<int64_t>{0, 1, 2}));
+  std::vector<float> zero(3 * h * 3, 0.0f);
+  std::vector<float> last_obs;
+  for (int t = 0; t < 7; ++t) {
+    last_obs = step.observation;
+    ASSERT_TRUE(env->Step(zero, &step).ok());
+  }
+  // All three timed out together in step 7 and restarted as episodes 3, 4, 5.
+  ASSERT_EQ(step.ended.size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(step.ended[k].episode, k);
+    EXPECT_EQ(step.ended[k].seed, 500u + k);
+    EXPECT_EQ(step.ended[k].outcome, Outcome::kTimeout);
+    EXPECT_TRUE(step.truncated[k]);
+    EXPECT_FALSE(step.terminated[k]);
+  }
+  EXPECT_EQ(step.episode, (std::vector<int64_t>{3, 4, 5}));
+  // observation is the next episode's first; it equals a fresh start with seed 503.
+  auto fresh = MakeEnv(1, 503);
+  BatchStep first;
+  ASSERT_TRUE(fresh->Reset(&first).ok());
+  EXPECT_TRUE(
+      std::equal(first.observation.begin(), first.observation.end(), step.observation.begin()));
+  // final_observation is the ended episode's last, not the new one's first.
+  EXPECT_FALSE(std::equal(first.observation.begin(), first.observation.end(),
+                          step.final_observation.begin()));
+  EXPECT_EQ(step.final_observation.size(), step.observation.size());
+  EXPECT_EQ(static_cast<int>(step.observation.size()), 3 * h * d);
+}
+
+TEST(BatchTest, ExplicitResetOfChosenEnvs) {
+  auto env = MakeEnv(3, 10);
+  BatchStep step;
+  ASSERT_TRUE(env->Reset(&step).ok());
+  ASSERT_TRUE(env->ResetEnvs({2, 0}, &step).ok());
+  EXPECT_EQ(step.episode, (std::vector<int64_t>{4, 1, 3}));
+  EXPECT_EQ(env->ResetEnvs({3}, &step).code(), absl::StatusCode::kInvalidArgument);
+  auto repeated = env->ResetEnvs({1, 1}, &step);
+  EXPECT_NE(repeated.message().find("repeated"), std::string::npos);
+}
+
+TEST(BatchTest, BadActionsAreRejectedWithoutChangingState) {
+  auto env = MakeEnv(2, 3);
+  auto twin = MakeEnv(2, 3);
+  const int h = env->spec().num_hunters;
+  BatchStep a, b;
+  ASSERT_TRUE(env->Reset(&a).ok());
+  ASSERT_TRUE(twin->Reset(&b).ok());
+  std::vector<float> actions(2 * h * 3, 0.5f);
+  auto bad = actions;
+  bad[1 * h * 3 + 2 * 3 + 1] = std::nanf("");
+  auto status = env->Step(bad, &a);
+  EXPECT_EQ(status.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("actions[1][2][1]"), std::string::npos) << status.message();
+  bad.resize(5);
+  EXPECT_NE(env->Step(bad, &a).message().find("expected 36"), std::string::npos);
+  ASSERT_TRUE(env->Step(actions, &a).ok());
+  ASSERT_TRUE(twin->Step(actions, &b).ok());
+  EXPECT_EQ(a.observation, b.observation);
+  // Finite values outside [−1, 1] are clipped, not rejected.
+  std::vector<float> big(2 * h * 3, 50.0f);
+  EXPECT_TRUE(env->Step(big, &a).ok());
+}
+
+TEST(BatchTest, ThousandRandomEpisodesNeverCrashOrProduceNaN) {
+  BatchConfig config;
+  config.num_envs = 32;
+  config.seed = 9;
+  config.num_threads = 1;
+  config.episode.jitter = true;
+  config.episode.reward = RewardPreset::kShaped;
+  auto env = *LocalBatchedEnv::Create(Training(), config);
+  RandomPolicy policy(env->spec(), 1);
+  long long checked = 0;
+  bool finite = true;
+  auto check = [&](const BatchStep& s) {
+    for (float v : s.observation) finite &= std::isfinite(v);
+    for (float v : s.reward) finite &= std::isfinite(v);
+    for (float v : s.global_state) finite &= std::isfinite(v);
+    checked += s.observation.size();
+  };
+  auto results = RunEpisodes(env.get(), &policy, 1000, check);
+  ASSERT_TRUE(results.ok());
+  EXPECT_TRUE(finite);
+  EXPECT_GT(checked, 0);
+  const EvaluationSummary summary = Summarize(*results);
+  EXPECT_EQ(summary.success.trials, 1000);
+  int counted = 0;
+  for (int c : summary.outcome_counts) counted += c;
+  EXPECT_EQ(counted, 1000);
+  EXPECT_EQ(summary.outcome_counts[0], 0) << "every episode ended";
+}
+
+TEST(EvaluationTest, WilsonInterval) {
+  const Proportion p = WilsonInterval(867, 1000);
+  EXPECT_NEAR(p.rate, 0.867, 1e-12);
+  EXPECT_NEAR(p.low, 0.8447, 5e-4);
+  EXPECT_NEAR(p.high, 0.8863, 5e-4);
+  const Proportion zero = WilsonInterval(0, 50);
+  EXPECT_NEAR(zero.low, 0.0, 1e-12);
+  EXPECT_NEAR(zero.high, 0.0713, 5e-4);
+}
+
+}  // namespace
+}  // namespace auvhunt::sim

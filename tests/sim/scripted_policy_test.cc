@@ -1,0 +1,56 @@
+// The scripted reference policy: it acts only on observations, its actions
+// are valid, and it does better than random actions.
+#include "sim/scripted_policy.h"
+
+#include <gtest/gtest.h>
+
+#include "geometry/scenarios.h"
+#include "sim/evaluation.h"
+#include "sim/local_batched_env.h"
+
+namespace auvhunt::sim {
+namespace {
+
+TEST(ScriptedPolicyTest, ActionsAreInRangeAndDeterministic) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  BatchConfig config;
+  config.num_envs = 2;
+  auto env = *LocalBatchedEnv::Create(world, config);
+  ScriptedPolicy a(env->spec(), world->volume(), config.episode.vehicle);
+  ScriptedPolicy b(env->spec(), world->volume(), config.episode.vehicle);
+  BatchStep step;
+  ASSERT_TRUE(env->Reset(&step).ok());
+  std::vector<float> x, y;
+  for (int t = 0; t < 50; ++t) {
+    a.Act(step, &x);
+    b.Act(step, &y);
+    ASSERT_EQ(x, y);
+    for (float v : x) {
+      ASSERT_GE(v, -1.0f);
+      ASSERT_LE(v, 1.0f);
+    }
+    ASSERT_TRUE(env->Step(x, &step).ok());
+  }
+}
+
+TEST(ScriptedPolicyTest, ClosesInOnTheEvader) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  BatchConfig config;
+  config.keep_trajectories = 1;
+  auto env = *LocalBatchedEnv::Create(world, config);
+  ScriptedPolicy policy(env->spec(), world->volume(), config.episode.vehicle);
+  ASSERT_TRUE(RunEpisodes(env.get(), &policy, 1).ok());
+  const auto& frames = env->recorded().back().frames;
+  auto mean_distance = [](const TrajectoryFrame& f) {
+    double sum = 0;
+    for (const auto& h : f.hunters) sum += (h.position - f.evader).norm();
+    return sum / f.hunters.size();
+  };
+  const double start = mean_distance(frames.front());
+  double closest = start;
+  for (const auto& f : frames) closest = std::min(closest, mean_distance(f));
+  EXPECT_LT(closest, 0.5 * start);
+}
+
+}  // namespace
+}  // namespace auvhunt::sim
