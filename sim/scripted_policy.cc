@@ -7,6 +7,23 @@
 #include "common/angles.h"
 
 namespace auvhunt::sim {
+namespace {
+
+// Horizontal part of `v`.
+Vec3 Flat(const Vec3& v) { return Vec3(v.x(), v.y(), 0.0); }
+
+// Largest λ ≥ 0 with |base + λ·dir| ≤ limit (dir a unit vector, |base| ≤
+// limit); 0 when base already exceeds the limit.
+double MaxAlong(const Vec3& base, const Vec3& dir, double limit) {
+  const double b = base.dot(dir);
+  const double disc = b * b - base.squaredNorm() + limit * limit;
+  return disc > 0.0 ? std::max(0.0, -b + std::sqrt(disc)) : 0.0;
+}
+
+// z component of a × b (counter-clockwise turn from a to b when positive).
+double CrossZ(const Vec3& a, const Vec3& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+}  // namespace
 
 ScriptedPolicy::ScriptedPolicy(const EnvSpec& spec, const geometry::Box& volume,
                                const VehicleParams& vehicle, const ScriptedPolicyConfig& config)
@@ -40,106 +57,53 @@ ScriptedPolicy::View ScriptedPolicy::Decode(const float* o) const {
   return v;
 }
 
-void ScriptedPolicy::ActHunter(const View& view, const Vec3& ve, double* ring_radius,
-                               float* action) const {
-  const int h = spec_.num_hunters;
-  const double speed_e = std::hypot(ve.x(), ve.y());
-  const double base = speed_e > 0.1 ? std::atan2(ve.y(), ve.x()) : 0.0;
-  // Aim where the evader will be when the slowest hunter (as last heard of)
-  // can reach the ring there, on its straight-line course, kept inside the
-  // volume; at least lead_s ahead.
-  std::vector<const Vec3*> team = {&view.self};
-  for (const auto& m : view.mates) team.push_back(&m);
-  double gather_time = config_.lead_s;
-  for (const Vec3* p : team) {
-    double tau = 0.0;
-    while (tau < config_.max_gather_s) {
-      const Vec3 e = view.evader + tau * ve;
-      const Vec3 d = e - *p;
-      if (std::hypot(d.x(), d.y()) - *ring_radius <= 0.9 * vehicle_.u_max * tau) break;
-      tau += 2.0;
-    }
-    gather_time = std::max(gather_time, tau);
-  }
-  Vec3 aim = view.evader + gather_time * ve;
-  for (int a = 0; a < 2; ++a) {
-    aim[a] = std::clamp(aim[a], volume_.min[a] + config_.aim_margin_m,
-                        volume_.max[a] - config_.aim_margin_m);
-  }
-
-  // Bearings of every hunter (self first, then mates) around the aim point,
-  // relative to the evader's heading; rank = position in bearing order.
-  std::vector<double> bearing(h);
-  bearing[0] = WrapAngle(std::atan2(view.self.y() - aim.y(), view.self.x() - aim.x()) - base);
-  for (int k = 1; k < h; ++k) {
-    const Vec3& m = view.mates[k - 1];
-    bearing[k] = WrapAngle(std::atan2(m.y() - aim.y(), m.x() - aim.x()) - base);
-  }
-  std::vector<int> order(h);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return bearing[a] < bearing[b]; });
-  const double spacing = 2.0 * kPi / h;
-  // Cyclic shift of slots (slot angle = −π + spacing·(rank + shift + ½))
-  // that moves the hunters least in total.
-  int best_shift = 0;
-  double best_cost = 1e300;
-  for (int s = 0; s < h; ++s) {
-    double cost = 0.0;
-    for (int r = 0; r < h; ++r) {
-      const double slot = -kPi + spacing * (((r + s) % h) + 0.5);
-      cost += std::abs(WrapAngle(bearing[order[r]] - slot));
-    }
-    if (cost < best_cost) {
-      best_cost = cost;
-      best_shift = s;
-    }
-  }
-  auto slot_of = [&](int rank, double radius) {
-    const double angle = base - kPi + spacing * (((rank + best_shift) % h) + 0.5);
-    Vec3 p = aim + radius * Vec3(std::cos(angle), std::sin(angle), 0.0);
-    for (int a = 0; a < 3; ++a) {
-      p[a] = std::clamp(p[a], volume_.min[a] + config_.wall_margin_m,
-                        volume_.max[a] - config_.wall_margin_m);
-    }
-    return p;
-  };
-  // Gather on a wide ring, then tighten it once every hunter (as this hunter
-  // last heard) holds its slot.
-  double worst = 0.0;
-  for (int r = 0; r < h; ++r) {
-    const int who = order[r];
-    const Vec3& p = who == 0 ? view.self : view.mates[who - 1];
-    const Vec3 d = slot_of(r, *ring_radius) - p;
-    worst = std::max(worst, std::hypot(d.x(), d.y()));
-  }
-  if (worst < std::max(config_.ready_distance_m, 0.5 * *ring_radius)) {
-    *ring_radius = std::max(config_.capture_radius_m, *ring_radius - config_.shrink_rate_m);
+Vec3 ScriptedPolicy::SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve,
+                                  const Vec3& slot, double holdoff) const {
+  // Plan in the evader's frame, where the slot and the hold-off disc stand
+  // still: head for the slot, or for the tangent point of the disc on the
+  // slot's side when the straight line would cut through it.
+  const Vec3 q = Flat(self - evader);
+  const Vec3 s = Flat(slot - evader);
+  const Vec3 ve_h = Flat(ve);
+  const double range = q.norm();
+  Vec3 dir;
+  if (range < holdoff) {
+    // Inside the disc: out along the radius, drifting towards the slot side.
+    const Vec3 out = range > 1e-6 ? Vec3(q / range) : Vec3(1.0, 0.0, 0.0);
+    const Vec3 side = Vec3(-out.y(), out.x(), 0.0) * (CrossZ(out, s) >= 0 ? 1.0 : -1.0);
+    dir = (out + 0.5 * side).normalized();
   } else {
-    *ring_radius = std::min(config_.standoff_radius_m, *ring_radius + config_.grow_rate_m);
+    const Vec3 seg = s - q;
+    const double len2 = seg.squaredNorm();
+    const double t = len2 > 1e-9 ? std::clamp(-q.dot(seg) / len2, 0.0, 1.0) : 0.0;
+    Vec3 target = s;
+    if ((q + t * seg).norm() < holdoff && t > 0.0 && t < 1.0) {
+      const double a = std::atan2(q.y(), q.x());
+      const double spread = std::acos(std::clamp(holdoff / range, -1.0, 1.0));
+      const double turn = CrossZ(q, s) >= 0 ? 1.0 : -1.0;
+      target = holdoff * Vec3(std::cos(a + turn * spread), std::sin(a + turn * spread), 0.0);
+    }
+    const Vec3 to = target - q;
+    dir = to.norm() > 1e-6 ? Vec3(to.normalized()) : Vec3::Zero();
   }
-  const int my_rank = static_cast<int>(std::find(order.begin(), order.end(), 0) - order.begin());
-  Vec3 slot = slot_of(my_rank, *ring_radius);
+  if (dir.isZero()) return ve_h;
+  // Close on the slot at gain · distance, at most as fast as the hunter can
+  // while also keeping up with the evader.
+  const double closing =
+      std::min(MaxAlong(ve_h, dir, vehicle_.u_max), config_.gain * (s - q).norm());
+  return ve_h + closing * dir;
+}
 
-  // Lead a far slot by the time needed to reach it.
-  Vec3 to_slot = slot - view.self;
-  const double reach_time = std::min(60.0, to_slot.norm() / (0.9 * vehicle_.u_max));
-  if (to_slot.norm() > 30.0) to_slot += ve * reach_time;
-  Vec3 desired = ve + config_.gain * to_slot;
-  const double horizontal = std::hypot(desired.x(), desired.y());
-  if (to_slot.norm() > 30.0 && horizontal > 1e-6) {
-    // Far away: full speed towards the slot.
-    desired *= vehicle_.u_max / horizontal;
-  }
-
-  // Obstacles seen by the sonar push away, harder when near.
+Vec3 ScriptedPolicy::AddSafety(const View& view, Vec3 desired) const {
   const double push = vehicle_.u_max;
+  // Obstacles seen by the sonar push away, harder when near, and sideways
+  // away from the side the hit is on.
   for (int z = 0; z < 6; ++z) {
     const double d = view.sonar_distance[z];
     if (d >= config_.avoid_range_m) continue;
     const double a = view.heading + view.sonar_bearing[z];
     const double strength = (config_.avoid_range_m - d) / config_.avoid_range_m;
     desired -= 2.0 * push * strength * Vec3(std::cos(a), std::sin(a), 0.0);
-    // Steer sideways, away from the side the hit is on.
     const double side = view.sonar_bearing[z] >= 0 ? -1.0 : 1.0;
     const double s = a + side * kPi / 2;
     desired += 1.5 * push * strength * Vec3(std::cos(s), std::sin(s), 0.0);
@@ -163,6 +127,180 @@ void ScriptedPolicy::ActHunter(const View& view, const Vec3& ve, double* ring_ra
     if (ahead[a] < lo) desired[a] += push * std::min(2.0, (lo - ahead[a]) / margin + 0.5);
     if (ahead[a] > hi) desired[a] -= push * std::min(2.0, (ahead[a] - hi) / margin + 0.5);
   }
+  return desired;
+}
+
+void ScriptedPolicy::RememberObstacles(const View& view, HunterMemory* memory) const {
+  std::vector<Vec3>& hits = memory->obstacle_hits;
+  for (int z = 0; z < 6; ++z) {
+    const double d = view.sonar_distance[z];
+    if (d >= 49.5) continue;  // no hit in this zone
+    const double a = view.heading + view.sonar_bearing[z];
+    const Vec3 hit = Flat(view.self) + d * Vec3(std::cos(a), std::sin(a), 0.0);
+    bool known = false;
+    for (const auto& old : hits) known |= (old - hit).squaredNorm() < 1.0;
+    if (!known) hits.push_back(hit);
+  }
+  const size_t cap = static_cast<size_t>(std::max(1, config_.max_obstacle_hits));
+  if (hits.size() > cap) hits.erase(hits.begin(), hits.end() - cap);
+}
+
+Vec3 ScriptedPolicy::SteerClear(const View& view, HunterMemory* memory, const Vec3& desired) const {
+  const double speed = std::hypot(desired.x(), desired.y());
+  if (speed < 1e-6 || memory->obstacle_hits.empty()) return desired;
+  const Vec3 self = Flat(view.self);
+  const double base = std::atan2(desired.y(), desired.x());
+  const double reach = config_.clear_lookahead_m;
+  const double c2 = config_.clearance_m * config_.clearance_m;
+  auto clear = [&](double angle) {
+    const Vec3 dir(std::cos(angle), std::sin(angle), 0.0);
+    for (const auto& hit : memory->obstacle_hits) {
+      const Vec3 rel = hit - self;
+      const double t = std::clamp(rel.dot(dir), 0.0, reach);
+      if ((rel - t * dir).squaredNorm() < c2) return false;
+    }
+    return true;
+  };
+  if (clear(base)) {
+    memory->detour_side = 0;
+    return desired;
+  }
+  // Least turn that clears, searched on the side taken last time first.
+  const int first = memory->detour_side != 0 ? memory->detour_side : 1;
+  const double step = DegToRad(10.0);
+  for (int k = 1; k <= 18; ++k) {
+    for (int side : {first, -first}) {
+      const double angle = base + side * k * step;
+      if (!clear(angle)) continue;
+      memory->detour_side = side;
+      return Vec3(speed * std::cos(angle), speed * std::sin(angle), desired.z());
+    }
+  }
+  return Vec3(0.0, 0.0, desired.z());  // boxed in: stop and let the sonar push
+}
+
+void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* action) const {
+  const int h = spec_.num_hunters;
+  const Vec3& e = view.evader;
+  if (!memory->seen) {
+    memory->seen = true;
+    memory->evader_velocity = Vec3::Zero();
+    memory->progress = 0.0;
+  } else {
+    memory->evader_velocity = e - memory->last_evader;  // one decision step = 1 s
+  }
+  memory->last_evader = e;
+  // Water current: the hunter's own displacement over the last step minus
+  // what its water-relative velocity accounts for, smoothed.
+  const Vec3 own_velocity(view.u * std::cos(view.heading), view.u * std::sin(view.heading), view.w);
+  if (memory->has_own_state) {
+    const Vec3 drift =
+        view.self - memory->last_self - 0.5 * (own_velocity + memory->last_own_velocity);
+    memory->drift += config_.drift_smoothing * (drift - memory->drift);
+  }
+  memory->has_own_state = true;
+  memory->last_self = view.self;
+  memory->last_own_velocity = own_velocity;
+  const Vec3& ve = memory->evader_velocity;
+
+  // Bearings of every hunter (self first, then mates) around the evader;
+  // rank = position in bearing order. The ring is turned to fit the ranks.
+  std::vector<const Vec3*> team = {&view.self};
+  for (const auto& m : view.mates) team.push_back(&m);
+  std::vector<double> bearing(h);
+  for (int k = 0; k < h; ++k) bearing[k] = std::atan2(team[k]->y() - e.y(), team[k]->x() - e.x());
+  std::vector<int> order(h);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return bearing[a] < bearing[b]; });
+  const double spacing = 2.0 * kPi / h;
+  double sx = 0.0, sy = 0.0;
+  for (int r = 0; r < h; ++r) {
+    const double a = bearing[order[r]] - spacing * r;
+    sx += std::cos(a);
+    sy += std::sin(a);
+  }
+  const double rotation = std::atan2(sy, sx);
+  // The shallower half of the team takes the upper layer, the deeper half
+  // the lower one.
+  int deeper = 0;
+  for (int k = 1; k < h; ++k) deeper += team[k]->z() > view.self.z() ? 1 : 0;
+  const double my_layer = deeper >= h / 2 ? -1.0 : 1.0;
+  double& progress = memory->progress;
+  std::vector<double> by_depth(h);
+  for (int k = 0; k < h; ++k) by_depth[k] = team[k]->z();
+  std::nth_element(by_depth.begin(), by_depth.begin() + h / 2, by_depth.end());
+  const double split = by_depth[h / 2];  // the shallowest of the deeper half
+  Vec3 centre = e;
+  double herd = 0.0;  // how hard the evader is being herded, [0, 1]
+  auto slot_of = [&](int rank, double side) {
+    const double radius =
+        config_.gather_radius_m + progress * (config_.capture_radius_m - config_.gather_radius_m);
+    const double gather_layer =
+        config_.gather_layer_m + herd * (config_.herd_layer_m - config_.gather_layer_m);
+    const double layer = gather_layer + progress * (config_.capture_layer_m - gather_layer);
+    const double angle = rotation + spacing * rank;
+    Vec3 p = centre + radius * Vec3(std::cos(angle), std::sin(angle), 0.0);
+    p.z() += side * layer;
+    for (int a = 0; a < 3; ++a) {
+      const double margin = a == 2 ? config_.depth_margin_m : config_.wall_margin_m;
+      p[a] = std::clamp(p[a], volume_.min[a] + margin, volume_.max[a] - margin);
+    }
+    return p;
+  };
+  // How far each hunter is off its slot (ring centred on the evader); the
+  // worst one is the laggard.
+  auto off_slot = [&](int rank) {
+    const Vec3& p = *team[order[rank]];
+    return (slot_of(rank, p.z() < split ? -1.0 : 1.0) - p).norm();
+  };
+  double worst = 0.0, second = 0.0;
+  int laggard = 0;
+  for (int r = 0; r < h; ++r) {
+    const double off = off_slot(r);
+    if (off > worst) {
+      second = worst;
+      worst = off;
+      laggard = r;
+    } else {
+      second = std::max(second, off);
+    }
+  }
+  // When one hunter is far off its slot and the rest are in place, herd the
+  // evader towards it: the ring moves away from that hunter, so the evader
+  // perceives the hunters opposite and flees towards it.
+  const Vec3 lag = Flat(e - *team[order[laggard]]);
+  if (progress == 0.0 && worst > config_.herd_distance_m && second < config_.herd_rest_m &&
+      lag.norm() > 1e-6) {
+    herd = std::min(1.0,
+                    config_.herd_gain * (worst - config_.herd_distance_m) / config_.herd_offset_m);
+    centre += herd * config_.herd_offset_m * lag.normalized();
+  }
+
+  // Close the ring while every hunter (as last heard of) holds its slot;
+  // open it again while some hunter is off it, unless the team is already
+  // committed to the capture.
+  if (worst < config_.ready_distance_m) {
+    progress = std::min(1.0, progress + config_.close_rate);
+  } else if (progress < config_.commit_progress) {
+    progress = std::max(0.0, progress - config_.open_rate);
+  }
+  const int my_rank = static_cast<int>(std::find(order.begin(), order.end(), 0) - order.begin());
+  const Vec3 slot = slot_of(my_rank, my_layer);
+
+  // Off its slot while the ring is open, the hunter keeps out of the
+  // evader's perception on the way.
+  double holdoff = 0.0;
+  if (progress == 0.0 && (slot - view.self).norm() > config_.ready_distance_m) {
+    const double reach = config_.evader_perception_m + config_.holdoff_margin_m;
+    const double dz = view.self.z() - e.z();
+    holdoff = std::sqrt(std::max(0.0, reach * reach - dz * dz));
+  }
+  Vec3 desired = SlotVelocity(view.self, e, ve, slot, holdoff);
+  desired.z() = ve.z() + config_.depth_gain * (slot.z() - view.self.z());
+  desired = AddSafety(view, desired);
+  RememberObstacles(view, memory);
+  desired = SteerClear(view, memory, desired);
+  desired -= memory->drift;  // the command is relative to the water
 
   const double psi_d = std::atan2(desired.y(), desired.x());
   const double dpsi = WrapAngle(psi_d - view.heading);
@@ -180,24 +318,17 @@ void ScriptedPolicy::Act(const BatchStep& step, std::vector<float>* actions) {
   const int h = spec_.num_hunters;
   const int d = spec_.observation_size();
   actions->assign(static_cast<size_t>(n) * h * 3, 0.0f);
-  memory_.resize(n);
+  episode_.resize(n, -1);
+  memory_.resize(static_cast<size_t>(n) * h);
   for (int k = 0; k < n; ++k) {
-    EnvMemory& mem = memory_[k];
-    const float* env_obs = step.observation.data() + static_cast<size_t>(k) * h * d;
-    // The evader's position (no delay) is the same for every hunter.
-    const View first = Decode(env_obs);
-    if (mem.episode != step.episode[k]) {
-      mem.episode = step.episode[k];
-      mem.evader_velocity = Vec3::Zero();
-      mem.ring_radius.assign(h, config_.standoff_radius_m);
-    } else {
-      mem.evader_velocity = 0.5 * mem.evader_velocity + 0.5 * (first.evader - mem.last_evader);
+    if (episode_[k] != step.episode[k]) {
+      episode_[k] = step.episode[k];
+      std::fill_n(memory_.begin() + static_cast<size_t>(k) * h, h, HunterMemory{});
     }
-    mem.last_evader = first.evader;
+    const float* env_obs = step.observation.data() + static_cast<size_t>(k) * h * d;
     for (int i = 0; i < h; ++i) {
-      const View view = i == 0 ? first : Decode(env_obs + i * d);
-      ActHunter(view, mem.evader_velocity, &mem.ring_radius[i],
-                actions->data() + (static_cast<size_t>(k) * h + i) * 3);
+      const size_t slot = static_cast<size_t>(k) * h + i;
+      ActHunter(Decode(env_obs + i * d), &memory_[slot], actions->data() + slot * 3);
     }
   }
 }

@@ -1,10 +1,25 @@
-// The scripted reference hunters: each steers to a slot on a ring around a
-// point ahead of the evader, slots assigned in bearing order, with sonar-based
-// obstacle avoidance. It reads only the observation a learner gets (delayed
-// collaborators), so it is the bar the learners are measured against.
+// The scripted reference hunters. Each hunter keeps a slot on a ring that
+// translates with the evader: slots are assigned in bearing order around it
+// and the ring is turned to fit where the team is. The shallower half of the
+// team holds a layer above the evader and the deeper half a layer below, so
+// that, gathered, the ring is beyond the evader's 3D perception range and the
+// evader runs straight on. A hunter reaches its slot on an intercept course
+// planned in the evader's frame, going round it outside perception. While
+// one hunter lags far behind and the rest hold their slots, the ring shifts
+// away from it so that the evader flees towards it. Once every hunter (as it
+// last heard) holds its slot, the ring closes horizontally and vertically
+// until the capture rule holds. Obstacles are avoided by steering clear of
+// remembered sonar hits (plus a near-field sonar push), collaborators and the
+// volume's faces push away, and the hunter's estimate of the water current is
+// subtracted from its command.
+// It reads only the observation a learner gets (delayed collaborators, the
+// evader's current position, its own state and sonar) plus its own memory of
+// earlier observations in the episode, so it is the bar the learners are
+// measured against.
 #ifndef AUVHUNT_SIM_SCRIPTED_POLICY_H_
 #define AUVHUNT_SIM_SCRIPTED_POLICY_H_
 
+#include <cstdint>
 #include <vector>
 
 #include "geometry/box.h"
@@ -14,20 +29,38 @@
 namespace auvhunt::sim {
 
 struct ScriptedPolicyConfig {
-  double standoff_radius_m = 65.0;  // ring radius while the team gathers (beyond perception)
-  double capture_radius_m = 15.0;   // ring radius once every hunter holds its slot
-  double shrink_rate_m = 1.5;       // ring radius change per step when all are in place
-  double grow_rate_m = 1.0;         // ring radius change per step while some are not
-  double ready_distance_m = 15.0;   // a hunter "holds its slot" within this distance
-  double lead_s = 4.0;              // aim point at least this far ahead of the evader, s
-  double max_gather_s = 120.0;      // aim point at most this far ahead, s
-  double aim_margin_m = 45.0;       // aim point kept this far inside the volume's x, y faces
-  double gain = 0.15;               // desired velocity = v_evader + gain · (slot − p), 1/s
-  double avoid_range_m = 30.0;      // sonar zones nearer than this push away
-  double mate_range_m = 12.0;       // collaborators nearer than this push away
-  double wall_margin_m = 20.0;      // slots are kept this far inside the volume
-  double wall_lookahead_s = 6.0;    // faces push when the hunter would be near them this soon
-  bool relative_bearing = false;    // the observation variant in use
+  // The ring: slots at a horizontal radius around the evader, the shallower
+  // half of the team a layer offset above the evader and the deeper half as
+  // much below it. Gathering radius and layer keep the team beyond the
+  // evader's perception (√(32² + 44²) ≈ 54 m); closed, every hunter is within
+  // the capture radius (√(25² + 24²) ≈ 35 m).
+  double evader_perception_m = 50.0;  // the evader's perception range (SPEC §3.3)
+  double gather_radius_m = 32.0;      // horizontal ring radius while gathering
+  double gather_layer_m = 44.0;       // layer offset while gathering
+  double capture_radius_m = 25.0;     // horizontal ring radius when closed
+  double capture_layer_m = 24.0;      // layer offset when closed
+  double herd_distance_m = 30.0;      // a hunter this far off its slot gets the evader herded
+  double herd_offset_m = 15.0;        // ... by moving the ring at most this far away from it
+  double herd_layer_m = 32.0;         // ... and bringing the layers this near the evader
+  double herd_gain = 0.5;             // offset per metre the hunter is beyond herd_distance
+  double herd_rest_m = 120.0;         // ... provided every other hunter is this near its slot
+  double drift_smoothing = 0.2;       // weight of the newest sample in the current estimate
+  double close_rate = 0.05;           // closing progress per step while all hold their slots
+  double open_rate = 0.02;            // progress given back per step while some hunter does not
+  double commit_progress = 0.5;       // beyond this progress the ring no longer reopens
+  double ready_distance_m = 10.0;     // a hunter "holds its slot" within this 3D distance
+  double holdoff_margin_m = 3.0;      // gathering hunters stay this far beyond perception
+  double gain = 0.3;                  // closing speed on the slot per metre of distance, 1/s
+  double depth_gain = 0.3;            // heave towards the slot depth per metre, 1/s
+  double avoid_range_m = 15.0;        // sonar zones nearer than this push away
+  double clear_lookahead_m = 25.0;    // the run ahead kept clear of remembered obstacles
+  double clearance_m = 6.0;           // ... by this much
+  int max_obstacle_hits = 400;        // remembered sonar hits per hunter (oldest dropped)
+  double mate_range_m = 12.0;         // collaborators nearer than this push away
+  double wall_margin_m = 20.0;        // slots are kept this far inside the volume's x, y faces
+  double depth_margin_m = 5.0;        // ... and this far inside its z faces
+  double wall_lookahead_s = 6.0;      // faces push when the hunter would be near them this soon
+  bool relative_bearing = false;      // the observation variant in use
 };
 
 class ScriptedPolicy : public Policy {
@@ -38,11 +71,18 @@ class ScriptedPolicy : public Policy {
   void Act(const BatchStep& step, std::vector<float>* actions) override;
 
  private:
-  struct EnvMemory {
-    int64_t episode = -1;
-    Vec3 last_evader = Vec3::Zero();
-    Vec3 evader_velocity = Vec3::Zero();
-    std::vector<double> ring_radius;  // per hunter: its own view of the ring
+  // What one hunter remembers from its own earlier observations.
+  struct HunterMemory {
+    bool seen = false;                    // false before the episode's first observation
+    Vec3 last_evader = Vec3::Zero();      // the evader's position one step ago
+    Vec3 evader_velocity = Vec3::Zero();  // estimated from the last two positions, m/s
+    double progress = 0.0;          // this hunter's view of how far the ring has closed, [0, 1]
+    bool has_own_state = false;     // last_self and last_own_velocity are set
+    Vec3 last_self = Vec3::Zero();  // its own position one step ago
+    Vec3 last_own_velocity = Vec3::Zero();  // its own water-relative velocity then, m/s
+    Vec3 drift = Vec3::Zero();              // estimated water current at the hunter, m/s
+    std::vector<Vec3> obstacle_hits;        // where its sonar has hit obstacles (z unused)
+    int detour_side = 0;  // +1 / −1: the side it last turned to round an obstacle
   };
   // Decoded view of one hunter's observation.
   struct View {
@@ -53,15 +93,28 @@ class ScriptedPolicy : public Policy {
     double sonar_bearing[6], sonar_distance[6];
   };
   View Decode(const float* obs) const;
-  // Fills the hunter's action and updates its ring radius.
-  void ActHunter(const View& view, const Vec3& evader_velocity, double* ring_radius,
-                 float* action) const;
+  // Fills the hunter's action and updates its memory.
+  void ActHunter(const View& view, HunterMemory* memory, float* action) const;
+  // Horizontal velocity (z = 0) that brings the hunter to `slot` on the
+  // ring around `evader`, the evader moving at `ve`; the hunter stays
+  // outside `holdoff` metres of the evader on the way.
+  Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Vec3& slot,
+                    double holdoff) const;
+  // `desired` plus pushes away from sonar hits, near collaborators and the
+  // volume's faces.
+  Vec3 AddSafety(const View& view, Vec3 desired) const;
+  // Adds this step's sonar hits to the hunter's obstacle memory.
+  void RememberObstacles(const View& view, HunterMemory* memory) const;
+  // `desired` turned by the least angle (in the horizontal plane) for which
+  // the straight run ahead keeps clear of every remembered obstacle hit.
+  Vec3 SteerClear(const View& view, HunterMemory* memory, const Vec3& desired) const;
 
   EnvSpec spec_;
   geometry::Box volume_;
   VehicleParams vehicle_;
   ScriptedPolicyConfig config_;
-  std::vector<EnvMemory> memory_;
+  std::vector<int64_t> episode_;      // per env: the episode its memory belongs to
+  std::vector<HunterMemory> memory_;  // [env][hunter]
 };
 
 }  // namespace auvhunt::sim
