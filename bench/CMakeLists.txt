@@ -6,3 +6,7 @@ set_target_properties(geometry_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 add_executable(sim_bench sim_bench.cc)
 target_link_libraries(sim_bench PRIVATE auvhunt_sim benchmark::benchmark_main)
 set_target_properties(sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(remote_bench remote_bench.cc)
+target_link_libraries(remote_bench PRIVATE auvhunt_remote auvhunt_server benchmark::benchmark_main)
+set_target_properties(remote_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -88,7 +88,7 @@ absl::Status LocalBatchedEnv::Reset(BatchStep* out) {
   return absl::OkStatus();
 }
 
-absl::Status LocalBatchedEnv::ResetEnvs(const std::vector<int>& envs, BatchStep* out) {
+absl::Status LocalBatchedEnv::CheckEnvs(const std::vector<int>& envs) const {
   std::vector<uint8_t> chosen(num_envs(), 0);
   for (size_t i = 0; i < envs.size(); ++i) {
     const int k = envs[i];
@@ -101,13 +101,48 @@ absl::Status LocalBatchedEnv::ResetEnvs(const std::vector<int>& envs, BatchStep*
     }
     chosen[k] = 1;
   }
+  return absl::OkStatus();
+}
+
+absl::Status LocalBatchedEnv::ResetEnvs(const std::vector<int>& envs, BatchStep* out) {
+  RETURN_IF_ERROR(CheckEnvs(envs));
   PrepareOutput(out);
   for (int k : envs) StartEpisode(k, next_episode_++);
   for (int k = 0; k < num_envs(); ++k) WriteEnv(k, out);
   return absl::OkStatus();
 }
 
+absl::Status LocalBatchedEnv::ResetEnvsAs(const std::vector<int>& envs,
+                                          const std::vector<int64_t>& numbers, BatchStep* out) {
+  RETURN_IF_ERROR(CheckEnvs(envs));
+  if (numbers.size() != envs.size()) {
+    return absl::InvalidArgumentError(absl::StrCat("episodes: expected ", envs.size(),
+                                                   " numbers (one per env), got ", numbers.size()));
+  }
+  for (size_t i = 0; i < numbers.size(); ++i) {
+    if (numbers[i] < 0) {
+      return absl::InvalidArgumentError(absl::StrCat("episodes[", i, "]: must be >= 0"));
+    }
+  }
+  PrepareOutput(out);
+  for (size_t i = 0; i < envs.size(); ++i) {
+    StartEpisode(envs[i], numbers[i]);
+    next_episode_ = std::max(next_episode_, numbers[i] + 1);
+  }
+  for (int k = 0; k < num_envs(); ++k) WriteEnv(k, out);
+  return absl::OkStatus();
+}
+
 absl::Status LocalBatchedEnv::Step(const std::vector<float>& actions, BatchStep* out) {
+  return StepImpl(actions, /*auto_reset=*/true, out);
+}
+
+absl::Status LocalBatchedEnv::StepWithoutReset(const std::vector<float>& actions, BatchStep* out) {
+  return StepImpl(actions, /*auto_reset=*/false, out);
+}
+
+absl::Status LocalBatchedEnv::StepImpl(const std::vector<float>& actions, bool auto_reset,
+                                       BatchStep* out) {
   const EnvSpec& s = spec();
   const size_t h = s.num_hunters;
   const size_t expected = episodes_.size() * h * 3;
@@ -121,6 +156,12 @@ absl::Status LocalBatchedEnv::Step(const std::vector<float>& actions, BatchStep*
       const size_t env = i / (h * 3), hunter = (i / 3) % h, comp = i % 3;
       return absl::InvalidArgumentError(absl::StrCat("actions[", env, "][", hunter, "][", comp,
                                                      "]: must be finite, got ", actions[i]));
+    }
+  }
+  for (int k = 0; k < num_envs(); ++k) {
+    if (episodes_[k]->done()) {
+      return absl::FailedPreconditionError(
+          absl::StrCat("envs[", k, "]: its episode has ended; reset it before stepping"));
     }
   }
   PrepareOutput(out);
@@ -139,9 +180,8 @@ absl::Status LocalBatchedEnv::Step(const std::vector<float>& actions, BatchStep*
     if (e.done()) {
       e.WriteObservation(out->final_observation.data() + k * h * d);
       if (g > 0) e.WriteGlobalState(out->final_global_state.data() + k * g);
-    } else {
-      WriteEnv(k, out);
     }
+    WriteEnv(k, out);
   });
   // Ended episodes: summaries, recordings, and restarts numbered in env order.
   for (int k = 0; k < num_envs(); ++k) {
@@ -163,9 +203,9 @@ absl::Status LocalBatchedEnv::Step(const std::vector<float>& actions, BatchStep*
       recorded_.push_back(RecordedEpisode{sum, e.trajectory()});
       while (static_cast<int>(recorded_.size()) > config_.keep_trajectories) recorded_.pop_front();
     }
-    episode_numbers_[k] = next_episode_++;
+    if (auto_reset) episode_numbers_[k] = next_episode_++;
   }
-  if (!out->ended.empty()) {
+  if (auto_reset && !out->ended.empty()) {
     pool_.ParallelFor(static_cast<int>(out->ended.size()), [&](int i) {
       const int k = out->ended[i].env;
       StartEpisode(k, episode_numbers_[k]);

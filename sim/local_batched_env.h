@@ -42,6 +42,17 @@ class LocalBatchedEnv : public BatchedEnv {
   absl::Status ResetEnvs(const std::vector<int>& envs, BatchStep* out) override;
   absl::Status Step(const std::vector<float>& actions, BatchStep* out) override;
 
+  // Step without auto-reset: envs whose episode ends stay ended (their
+  // observation is the final one) until ResetEnvsAs restarts them; stepping
+  // a batch that holds an ended env is FAILED_PRECONDITION.
+  absl::Status StepWithoutReset(const std::vector<float>& actions, BatchStep* out);
+
+  // Restarts the chosen envs as the given episode numbers (seed + number),
+  // for clients that number episodes across several batches. `numbers`
+  // must have one entry per env, each >= 0.
+  absl::Status ResetEnvsAs(const std::vector<int>& envs, const std::vector<int64_t>& numbers,
+                           BatchStep* out);
+
   // The last finished episodes' trajectories, oldest first (at most
   // keep_trajectories).
   const std::deque<RecordedEpisode>& recorded() const { return recorded_; }
@@ -54,6 +65,8 @@ class LocalBatchedEnv : public BatchedEnv {
   void PrepareOutput(BatchStep* out) const;
   void StartEpisode(int env, int64_t number);
   void WriteEnv(int env, BatchStep* out) const;
+  absl::Status CheckEnvs(const std::vector<int>& envs) const;
+  absl::Status StepImpl(const std::vector<float>& actions, bool auto_reset, BatchStep* out);
 
   std::shared_ptr<const geometry::World> world_;
   BatchConfig config_;

@@ -11,6 +11,7 @@
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
 #include "nlohmann/json.hpp"
+#include "remote/remote_batched_env.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
 #include "sim/scripted_policy.h"
@@ -37,6 +38,8 @@ struct RunOptions {
   int envs = 16;
   int threads = 1;
   bool quiet = false;
+  std::string server;
+  bool streaming = false;
 };
 
 int Fail(const std::string& message) {
@@ -73,17 +76,35 @@ int Run(RunOptions opt) {
   if (auto s = sim::ParseRewardPreset(opt.reward, &config.episode.reward); !s.ok()) {
     return Fail(std::string(s.message()));
   }
-  auto env = sim::LocalBatchedEnv::Create(*world, config);
-  if (!env.ok()) return Fail(std::string(env.status().message()));
+  std::unique_ptr<sim::BatchedEnv> env;
+  sim::LocalBatchedEnv* local = nullptr;
+  remote::RemoteBatchedEnv* remote_env = nullptr;
+  if (opt.server.empty()) {
+    auto created = sim::LocalBatchedEnv::Create(*world, config);
+    if (!created.ok()) return Fail(std::string(created.status().message()));
+    local = created->get();
+    env = std::move(*created);
+  } else {
+    remote::RemoteConfig rc;
+    rc.servers = remote::SplitServers(opt.server);
+    rc.layout_json = geometry::LayoutToJson(*layout);
+    rc.batch = config;
+    rc.streaming = opt.streaming;
+    rc.keep_trajectories = std::max(8, config.num_envs);
+    auto created = remote::RemoteBatchedEnv::Create(rc);
+    if (!created.ok()) return Fail(std::string(created.status().message()));
+    remote_env = created->get();
+    env = std::move(*created);
+  }
 
   std::unique_ptr<sim::Policy> policy;
   if (opt.policy == "scripted") {
     sim::ScriptedPolicyConfig pc;
     pc.relative_bearing = opt.relative_bearing;
-    policy = std::make_unique<sim::ScriptedPolicy>((*env)->spec(), layout->volume,
+    policy = std::make_unique<sim::ScriptedPolicy>(env->spec(), layout->volume,
                                                    config.episode.vehicle, pc);
   } else if (opt.policy == "random") {
-    policy = std::make_unique<sim::RandomPolicy>((*env)->spec(), opt.seed);
+    policy = std::make_unique<sim::RandomPolicy>(env->spec(), opt.seed);
   } else {
     return Fail("--policy: must be 'scripted' or 'random'");
   }
@@ -93,21 +114,36 @@ int Run(RunOptions opt) {
   int finished = 0, captures = 0;
   long long steps = 0;
   bool saved = false;
-  const sim::LocalBatchedEnv* local = env->get();
   auto observer = [&](const sim::BatchStep& step) {
-    steps += local->num_envs();
+    steps += env->num_envs();
     for (const auto& e : step.ended) {
       if (e.episode < opt.episodes) {
         ++finished;
         captures += e.outcome == sim::Outcome::kCapture;
       }
     }
-    if (!opt.trajectory_out.empty() && !saved) {
+    if (!opt.trajectory_out.empty() && !saved && local != nullptr) {
       for (const auto& rec : local->recorded()) {
         if (rec.summary.episode != opt.trajectory_episode) continue;
         auto s = sim::WriteTrajectoryFile(opt.trajectory_out, *layout, rec, config.episode.dt);
         if (!s.ok()) std::fprintf(stderr, "auvhunt run: %s\n", std::string(s.message()).c_str());
         saved = true;
+      }
+    }
+    if (!opt.trajectory_out.empty() && !saved && remote_env != nullptr) {
+      for (const auto& e : step.ended) {
+        if (e.episode != opt.trajectory_episode) continue;
+        auto json = remote_env->FetchTrajectory(e.episode);
+        if (!json.ok()) {
+          std::fprintf(stderr, "auvhunt run: %s\n", std::string(json.status().message()).c_str());
+          continue;
+        }
+        std::FILE* f = std::fopen(opt.trajectory_out.c_str(), "w");
+        if (f != nullptr) {
+          std::fputs(json->c_str(), f);
+          std::fclose(f);
+          saved = true;
+        }
       }
     }
     const auto now = std::chrono::steady_clock::now();
@@ -120,7 +156,7 @@ int Run(RunOptions opt) {
                    steps / secs, eta);
     }
   };
-  auto results = sim::RunEpisodes(env->get(), policy.get(), opt.episodes, observer);
+  auto results = sim::RunEpisodes(env.get(), policy.get(), opt.episodes, observer);
   if (!results.ok()) return Fail(std::string(results.status().message()));
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -192,6 +228,9 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
   run->add_flag("-q,--quiet", opt->quiet, "no progress lines");
+  run->add_option("--server", opt->server,
+                  "run in worlds hosted by auvhunt-world servers: ADDR[,ADDR...]");
+  run->add_flag("--streaming", opt->streaming, "with --server: step through StepStream");
   run->callback([=]() { *exit_code = Run(*opt); });
 }
 

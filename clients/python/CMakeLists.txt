@@ -1,0 +1,49 @@
+# The Python client of the world service (auvhunt_client.py), on Debian's
+# /usr/bin/python3 with python3-grpcio, python3-protobuf and numpy.
+#
+# The stubs are generated with the system protoc and grpc_python_plugin (not
+# grpc_tools) into ${PROJECT_BINARY_DIR}/python, with the package files
+# auvhunt/__init__.py and auvhunt/v1/__init__.py, so that
+# `import auvhunt.v1.world_pb2` works with that folder on sys.path (the
+# client adds the folder named by AUVHUNT_PYTHON_STUBS).
+#
+# The CTest test must be added after enable_testing() to be registered.
+set(AUVHUNT_PY_OUT ${PROJECT_BINARY_DIR}/python)
+set(AUVHUNT_PY_PROTO_ROOT ${PROJECT_SOURCE_DIR}/proto)
+set(AUVHUNT_PY_PROTO ${AUVHUNT_PY_PROTO_ROOT}/auvhunt/v1/world.proto)
+
+find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)
+if(NOT GRPC_PYTHON_PLUGIN)
+  message(WARNING "grpc_python_plugin not found (Debian: protobuf-compiler-grpc): "
+                  "no Python stubs, no python_client test")
+  return()
+endif()
+
+set(AUVHUNT_PY_STUBS
+  ${AUVHUNT_PY_OUT}/auvhunt/v1/world_pb2.py
+  ${AUVHUNT_PY_OUT}/auvhunt/v1/world_pb2_grpc.py
+  ${AUVHUNT_PY_OUT}/auvhunt/__init__.py
+  ${AUVHUNT_PY_OUT}/auvhunt/v1/__init__.py)
+add_custom_command(
+  OUTPUT ${AUVHUNT_PY_STUBS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${AUVHUNT_PY_OUT}/auvhunt/v1
+  COMMAND protobuf::protoc
+    --proto_path=${AUVHUNT_PY_PROTO_ROOT}
+    --python_out=${AUVHUNT_PY_OUT}
+    --grpc_out=${AUVHUNT_PY_OUT}
+    --plugin=protoc-gen-grpc=${GRPC_PYTHON_PLUGIN}
+    ${AUVHUNT_PY_PROTO}
+  COMMAND ${CMAKE_COMMAND} -E touch
+    ${AUVHUNT_PY_OUT}/auvhunt/__init__.py
+    ${AUVHUNT_PY_OUT}/auvhunt/v1/__init__.py
+  DEPENDS ${AUVHUNT_PY_PROTO}
+  COMMENT "Generating Python stubs from auvhunt/v1/world.proto"
+  VERBATIM)
+add_custom_target(python_stubs ALL DEPENDS ${AUVHUNT_PY_STUBS})
+
+# Starts a real auvhunt-world on a free port (tests skip if it is not built).
+add_test(NAME python_client
+  COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p "test_*.py")
+set_tests_properties(python_client PROPERTIES
+  ENVIRONMENT "AUVHUNT_PYTHON_STUBS=${PROJECT_BINARY_DIR}/python;AUVHUNT_WORLD_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt-world;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 300)

@@ -1,0 +1,463 @@
+"""Tests of auvhunt_client against a real auvhunt-world.
+
+Every test starts its own server on a free port (``--listen
+127.0.0.1:0``), reads the port from its first stdout line and stops it with
+SIGTERM. The binary is ``$AUVHUNT_WORLD_BIN`` (default
+``/work/dev/build/bin/auvhunt-world``); the tests are skipped if it does not
+exist. The stubs are found as ``auvhunt_client`` finds them
+(``$AUVHUNT_PYTHON_STUBS``, or generated with protoc).
+
+Run: ``AUVHUNT_PYTHON_STUBS=build/python /usr/bin/python3 -m unittest
+discover -s clients/python -p "test_*.py"``.
+"""
+
+import json
+import os
+import re
+import select
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import grpc
+import numpy as np
+
+import auvhunt_client
+from auvhunt_client import ParallelEnv, VectorEnv, WorldClient, WorldError
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+WORLD_BIN = os.environ.get("AUVHUNT_WORLD_BIN",
+                           "/work/dev/build/bin/auvhunt-world")
+LISTENING = re.compile(r"^auvhunt-world listening on (\S+):(\d+)$")
+START_TIMEOUT_S = 15.0
+STOP_TIMEOUT_S = 10.0
+
+
+def start_server():
+    """Starts auvhunt-world on a free port.
+
+    Returns ``(process, address, stderr file)``; raises RuntimeError with
+    the server's stderr if it does not report its port in time.
+    """
+    stderr = tempfile.TemporaryFile()
+    process = subprocess.Popen([WORLD_BIN, "--listen", "127.0.0.1:0"],
+                               stdout=subprocess.PIPE, stderr=stderr,
+                               bufsize=0)
+    line = b""
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while not line.endswith(b"\n"):
+        left = deadline - time.monotonic()
+        ready = select.select([process.stdout], [], [], max(left, 0))[0]
+        chunk = process.stdout.read(1) if ready else b""
+        if not chunk:
+            process.kill()
+            process.wait()
+            stderr.seek(0)
+            raise RuntimeError(
+                "auvhunt-world did not report its port: %r %s"
+                % (line, stderr.read().decode(errors="replace")))
+        line += chunk
+    match = LISTENING.match(line.decode().strip())
+    if not match:
+        process.kill()
+        process.wait()
+        raise RuntimeError("unexpected first line from auvhunt-world: %r"
+                           % line)
+    return process, "%s:%s" % match.groups(), stderr
+
+
+def stop_server(process):
+    """SIGTERM, then SIGKILL if the server has not exited in time."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGTERM)
+        try:
+            process.wait(timeout=STOP_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+    process.stdout.close()
+
+
+def fixed_actions(shape, step):
+    """Deterministic actions in [-1, 1] varying with the step."""
+    n = int(np.prod(shape))
+    phase = np.arange(n, dtype=np.float64) * 0.37 + step * 0.11
+    return np.sin(phase).astype(np.float32).reshape(shape)
+
+
+@unittest.skipUnless(os.path.isfile(WORLD_BIN),
+                     "auvhunt-world not built at %s" % WORLD_BIN)
+class WorldServerTestCase(unittest.TestCase):
+    """Starts a server per test; closes what the test opened."""
+
+    def setUp(self):
+        self.server, self.address, self._stderr = start_server()
+        self.client = WorldClient(self.address, timeout=30.0)
+        self._envs = []
+
+    def tearDown(self):
+        for env in self._envs:
+            env.close()
+        self.client.close()
+        stop_server(self.server)
+        self._stderr.close()
+
+    def make_env(self, **kwargs):
+        """A VectorEnv on the test's server, closed in tearDown."""
+        env = VectorEnv(self.address, **kwargs)
+        self._envs.append(env)
+        return env
+
+
+class WorldClientTest(WorldServerTestCase):
+    """The WorldClient wrapper."""
+
+    def test_list_scenarios(self):
+        scenarios = {s["name"]: s for s in self.client.list_scenarios()}
+        for name in ("training", "test-a", "test-b", "test-a-current"):
+            self.assertIn(name, scenarios)
+        self.assertEqual(scenarios["training"]["num_hunters"], 6)
+        layout = json.loads(scenarios["training"]["layout_json"])
+        self.assertIn("hunters", layout)
+
+    def test_validate_layout(self):
+        layout = json.loads(self.client.list_scenarios()[0]["layout_json"])
+        good = self.client.validate_layout(layout)
+        self.assertTrue(good["valid"], good["error"])
+        self.assertTrue(good["normalized_json"])
+        layout["obstacles"][3]["rect"][2] = -5
+        bad = self.client.validate_layout(json.dumps(layout))
+        self.assertFalse(bad["valid"])
+        self.assertIn("obstacles[3].rect[2]", bad["error"])
+
+    def test_create_world_spec(self):
+        world_id, spec = self.client.create_world("training", num_envs=3,
+                                                  seed=5)
+        self.assertEqual((spec.num_envs, spec.num_hunters,
+                          spec.observation_dim, spec.action_dim),
+                         (3, 6, 40, 3))
+        self.assertEqual(spec.global_state_dim, 6 * 7 + 6 + 1)
+        self.assertEqual(spec.observation_low.shape, (40,))
+        again = self.client.get_spec(world_id)
+        self.assertEqual(again.observation_names, spec.observation_names)
+        self.client.destroy_world(world_id)
+
+    def test_unknown_world_is_not_found(self):
+        for call in (lambda: self.client.get_spec("no-such-world"),
+                     lambda: self.client.step("no-such-world",
+                                              np.zeros((1, 6, 3))),
+                     lambda: self.client.destroy_world("no-such-world")):
+            with self.assertRaises(WorldError) as caught:
+                call()
+            self.assertEqual(caught.exception.code, grpc.StatusCode.NOT_FOUND)
+            self.assertIn("NOT_FOUND", str(caught.exception))
+            self.assertIn("no-such-world", str(caught.exception))
+
+    def test_bad_config_is_invalid_argument(self):
+        with self.assertRaises(WorldError) as caught:
+            self.client.create_world("training", warmup="sometimes")
+        self.assertEqual(caught.exception.code,
+                         grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("config.warmup", caught.exception.message)
+        with self.assertRaises(TypeError):
+            self.client.create_world("training", no_such_field=1)
+
+    def test_geometry_queries(self):
+        sonar = self.client.cast_sonar((100, 200, 80, 0), scenario="training")
+        self.assertEqual(sonar["bearing"].shape, sonar["distance"].shape)
+        self.assertTrue(sonar["hit"].any())
+        self.assertAlmostEqual(sonar["nearest"], sonar["distance"].min())
+        motion = self.client.check_motion((50, 55, 65), (60, 55, 65),
+                                          scenario="training")
+        self.assertFalse(motion["collides"])
+        self.assertEqual(motion["first_contact"], 1.0)
+
+    def test_trajectory_after_an_episode(self):
+        env = self.make_env(num_envs=1, max_steps=3)
+        env.reset()
+        with self.assertRaises(WorldError) as caught:
+            env.get_trajectory()
+        self.assertEqual(caught.exception.code, grpc.StatusCode.NOT_FOUND)
+        for _ in range(3):
+            env.step(np.zeros(env.action_shape))
+        summary, trajectory = env.get_trajectory()
+        self.assertEqual(summary["outcome"], "timeout")
+        self.assertEqual(summary["steps"], 3)
+        self.assertEqual(trajectory["format"], "auvhunt.trajectory.v1")
+
+
+class VectorEnvTest(WorldServerTestCase):
+    """The Gymnasium-style vector env."""
+
+    def test_reset_shapes(self):
+        env = self.make_env(num_envs=3, seed=1)
+        obs, info = env.reset()
+        self.assertEqual(obs.shape, (3, 6, 40))
+        self.assertEqual(obs.dtype, np.float32)
+        np.testing.assert_array_equal(info["episode"], [0, 1, 2])
+        self.assertEqual(info["information_age"].shape, (3, 6, 5))
+        self.assertNotIn("global_state", info)
+
+    def test_step_shapes_and_dtypes(self):
+        env = self.make_env(num_envs=2, seed=3, want_global_state=True)
+        env.reset()
+        obs, reward, terminated, truncated, info = env.step(
+            env.sample_actions(np.random.default_rng(0)))
+        self.assertEqual((obs.shape, obs.dtype), ((2, 6, 40), np.float32))
+        self.assertEqual((reward.shape, reward.dtype), ((2, 6), np.float32))
+        self.assertEqual((terminated.shape, terminated.dtype), ((2,), bool))
+        self.assertEqual((truncated.shape, truncated.dtype), ((2,), bool))
+        self.assertTrue(np.all(np.isfinite(reward)))
+        self.assertTrue(np.all(np.isfinite(obs)))
+        self.assertEqual(info["final_observation"].shape, (2, 6, 40))
+        self.assertEqual(info["final_observation"].dtype, np.float32)
+        self.assertEqual(info["_final_observation"].dtype, bool)
+        self.assertEqual(info["reward_terms"].shape,
+                         (2, 6, len(env.spec.reward_terms)))
+        self.assertEqual(info["information_age"].shape, (2, 6, 5))
+        self.assertEqual(info["global_state"].shape,
+                         (2, env.spec.global_state_dim))
+        self.assertEqual(info["final_global_state"].shape,
+                         (2, env.spec.global_state_dim))
+        self.assertEqual(info["episode"].dtype, np.int64)
+        self.assertEqual(list(info["outcome"]), ["running", "running"])
+        self.assertEqual(info["ended"], [])
+
+    def test_same_seed_same_observations(self):
+        first = self.make_env(num_envs=2, seed=42, jitter=True)
+        second = self.make_env(num_envs=2, seed=42, jitter=True)
+        obs_a, _ = first.reset()
+        obs_b, _ = second.reset()
+        np.testing.assert_array_equal(obs_a, obs_b)
+        for step in range(50):
+            actions = fixed_actions(first.action_shape, step)
+            obs_a, reward_a = first.step(actions)[:2]
+            obs_b, reward_b = second.step(actions)[:2]
+        np.testing.assert_array_equal(obs_a, obs_b)
+        np.testing.assert_array_equal(reward_a, reward_b)
+
+    def test_batch_equals_single_runs(self):
+        # SPEC §4.4: a batch of N equals N single runs with seeds seed + k.
+        batch = self.make_env(num_envs=3, seed=10, jitter=True)
+        single = self.make_env(num_envs=1, seed=11, jitter=True)
+        obs_batch, _ = batch.reset()
+        obs_single, _ = single.reset()
+        np.testing.assert_array_equal(obs_batch[1], obs_single[0])
+        for step in range(20):
+            actions = fixed_actions(batch.action_shape, step)
+            obs_batch = batch.step(actions)[0]
+            obs_single = single.step(actions[1:2])[0]
+        np.testing.assert_array_equal(obs_batch[1], obs_single[0])
+
+    def test_reset_with_seed(self):
+        env = self.make_env(num_envs=2, seed=0, jitter=True)
+        obs0, _ = env.reset()
+        other = self.make_env(num_envs=2, seed=7, jitter=True)
+        obs7, _ = other.reset()
+        world = env.world_id
+        obs, info = env.reset(seed=7)
+        self.assertNotEqual(env.world_id, world)
+        self.assertEqual(env.seed, 7)
+        np.testing.assert_array_equal(obs, obs7)
+        self.assertFalse(np.array_equal(obs, obs0))
+        np.testing.assert_array_equal(info["episode"], [0, 1])
+        # Without a seed: fresh episodes with the next numbers.
+        _, info = env.reset()
+        np.testing.assert_array_equal(info["episode"], [2, 3])
+        # The same seed again: numbering restarts, same world.
+        obs, info = env.reset(seed=7)
+        np.testing.assert_array_equal(obs, obs7)
+        np.testing.assert_array_equal(info["episode"], [0, 1])
+
+    def test_auto_reset(self):
+        n = 3
+        env = self.make_env(num_envs=n, seed=2, max_steps=5, jitter=True)
+        obs, info = env.reset()
+        np.testing.assert_array_equal(info["episode"], np.arange(n))
+        zeros = np.zeros(env.action_shape, dtype=np.float32)
+        for _ in range(4):
+            obs, _, terminated, truncated, info = env.step(zeros)
+            self.assertFalse(terminated.any() or truncated.any())
+            self.assertEqual(info["ended"], [])
+        last = obs
+        obs, reward, terminated, truncated, info = env.step(zeros)
+        self.assertTrue(truncated.all())
+        self.assertFalse(terminated.any())
+        self.assertEqual(list(info["outcome"]), ["timeout"] * n)
+        self.assertTrue(info["_final_observation"].all())
+        np.testing.assert_array_equal(info["episode"], np.arange(n, 2 * n))
+        self.assertTrue(np.all(np.isfinite(reward)))
+        for k in range(n):
+            self.assertFalse(np.array_equal(info["final_observation"][k],
+                                            obs[k]))
+            self.assertFalse(np.array_equal(info["final_observation"][k],
+                                            last[k]))
+        self.assertEqual([e["env"] for e in info["ended"]], list(range(n)))
+        for e in info["ended"]:
+            self.assertEqual(e["outcome"], "timeout")
+            self.assertEqual(e["steps"], 5)
+            self.assertEqual(e["episode"], e["env"])
+            self.assertEqual(e["seed"], 2 + e["episode"])
+        # The new episode's first observation is that of a fresh start.
+        fresh, _ = self.make_env(num_envs=2 * n, seed=2, max_steps=5,
+                                 jitter=True).reset()
+        np.testing.assert_array_equal(obs, fresh[n:])
+
+    def test_final_rows_go_to_their_envs(self):
+        # Envs end at different steps; an env stepped without auto-reset
+        # keeps its last observation, which must be the auto-reset env's
+        # final_observation for the env that ended, and only for it.
+        auto = self.make_env(num_envs=4, seed=0, want_global_state=True)
+        manual = self.make_env(num_envs=4, seed=0, want_global_state=True,
+                               auto_reset=False)
+        auto.reset()
+        manual.reset()
+        rng = np.random.default_rng(0)
+        for _ in range(500):
+            actions = auto.sample_actions(rng)
+            obs, _, terminated, truncated, info = auto.step(actions)
+            obs_manual, _, _, _, info_manual = manual.step(actions)
+            if info["ended"]:
+                break
+        ended = [e["env"] for e in info["ended"]]
+        self.assertTrue(ended, "no episode ended in 500 random steps")
+        self.assertLess(len(ended), 4, "want envs that did not end too")
+        np.testing.assert_array_equal(info["_final_observation"],
+                                      terminated | truncated)
+        for k in range(4):
+            if k in ended:
+                np.testing.assert_array_equal(info["final_observation"][k],
+                                              obs_manual[k])
+                np.testing.assert_array_equal(info["final_global_state"][k],
+                                              info_manual["global_state"][k])
+                self.assertFalse(np.array_equal(obs[k], obs_manual[k]))
+            else:
+                self.assertFalse(info["final_observation"][k].any())
+                np.testing.assert_array_equal(obs[k], obs_manual[k])
+
+    def test_bad_actions(self):
+        env = self.make_env(num_envs=2)
+        obs_before, _ = env.reset()
+        bad = {
+            "wrong count": np.zeros((2, 6, 2)),
+            "nan": np.where(np.arange(36).reshape(2, 6, 3) == 7, np.nan, 0.0),
+            "inf": np.full((2, 6, 3), np.inf),
+        }
+        for what, actions in bad.items():
+            with self.subTest(what):
+                with self.assertRaises(WorldError) as caught:
+                    env.step(actions)
+                error = caught.exception
+                self.assertEqual(error.code, grpc.StatusCode.INVALID_ARGUMENT)
+                self.assertIn("actions", error.message)
+                self.assertIn("INVALID_ARGUMENT", str(error))
+                self.assertIn("actions", str(error))
+        # A refused request changed nothing: the next step is the first.
+        twin = self.make_env(num_envs=2)
+        obs_twin, _ = twin.reset()
+        np.testing.assert_array_equal(obs_before, obs_twin)
+        zeros = np.zeros(env.action_shape)
+        np.testing.assert_array_equal(env.step(zeros)[0], twin.step(zeros)[0])
+
+    def test_close_destroys_world(self):
+        env = VectorEnv(self.address, num_envs=1)
+        world_id = env.world_id
+        env.close()
+        env.close()
+        with self.assertRaises(WorldError) as caught:
+            self.client.get_spec(world_id)
+        self.assertEqual(caught.exception.code, grpc.StatusCode.NOT_FOUND)
+
+    def test_context_manager(self):
+        with VectorEnv(self.address, scenario="test-b", num_envs=1) as env:
+            world_id = env.world_id
+            self.assertEqual(env.reset()[0].shape, (1, 6, 40))
+        with self.assertRaises(WorldError):
+            self.client.get_spec(world_id)
+
+
+class ParallelEnvTest(WorldServerTestCase):
+    """The PettingZoo-parallel-style view."""
+
+    def test_round_trip(self):
+        venv = self.make_env(num_envs=1, seed=4, max_steps=3)
+        env = ParallelEnv(venv)
+        agents = ["hunter_%d" % i for i in range(6)]
+        self.assertEqual(env.possible_agents, agents)
+        observations, infos = env.reset()
+        self.assertEqual(env.agents, agents)
+        self.assertEqual(sorted(observations), sorted(agents))
+        self.assertEqual(observations["hunter_2"].shape, (40,))
+        self.assertEqual(infos["hunter_0"]["episode"], 0)
+        actions = {a: np.array([0.5, 0.0, -0.5]) for a in agents}
+        for step in range(3):
+            observations, rewards, terminations, truncations, infos = (
+                env.step(actions))
+            self.assertEqual(sorted(rewards), sorted(agents))
+            self.assertTrue(all(isinstance(r, float)
+                                for r in rewards.values()))
+            self.assertEqual(set(terminations.values()), {False})
+            self.assertEqual(set(truncations.values()), {step == 2})
+        self.assertEqual(env.agents, [])
+        self.assertEqual(infos["hunter_0"]["outcome"], "timeout")
+        self.assertEqual(infos["hunter_0"]["episode_summary"]["steps"], 3)
+        self.assertEqual(sorted(infos["hunter_1"]["reward_terms"]),
+                         sorted(venv.spec.reward_terms))
+        with self.assertRaises(RuntimeError):
+            env.step(actions)
+        observations, infos = env.reset()
+        self.assertEqual(infos["hunter_0"]["episode"], 1)
+        self.assertEqual(env.agents, agents)
+        # Mid-episode reset: the env restarts with the next episode number.
+        env.step(actions)
+        observations, infos = env.reset()
+        self.assertEqual(infos["hunter_0"]["episode"], 2)
+
+    def test_matches_vector_env(self):
+        venv = self.make_env(num_envs=1, seed=9)
+        env = ParallelEnv(venv)
+        reference = self.make_env(num_envs=1, seed=9)
+        observations, _ = env.reset()
+        obs, _ = reference.reset()
+        actions = fixed_actions(reference.action_shape, 0)
+        observations, rewards = env.step(
+            {"hunter_%d" % i: actions[0, i] for i in range(6)})[:2]
+        obs, reward = reference.step(actions)[:2]
+        for i in range(6):
+            np.testing.assert_array_equal(observations["hunter_%d" % i],
+                                          obs[0, i])
+            self.assertEqual(rewards["hunter_%d" % i], float(reward[0, i]))
+
+
+class ExampleTest(WorldServerTestCase):
+    """example.py end to end."""
+
+    def test_example_runs(self):
+        env = dict(os.environ)
+        stubs = auvhunt_client.load_stubs()[0].__file__
+        env.setdefault("AUVHUNT_PYTHON_STUBS",
+                       os.path.dirname(os.path.dirname(os.path.dirname(
+                           os.path.abspath(stubs)))))
+        env["PYTHONDONTWRITEBYTECODE"] = "1"
+        done = subprocess.run(
+            [sys.executable, os.path.join(HERE, "example.py"),
+             "--address", self.address, "--steps", "300"],
+            capture_output=True, text=True, timeout=120, env=env, check=False)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn("episodes ended in 300 steps", done.stdout)
+        # Random hunters in the training scenario hit something in 300 steps.
+        self.assertRegex(done.stdout, r"episode +\d+ +\w+ +steps +\d+")
+
+    def test_example_help(self):
+        done = subprocess.run(
+            [sys.executable, os.path.join(HERE, "example.py"), "--help"],
+            capture_output=True, text=True, timeout=60, check=False)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        self.assertIn("--address", done.stdout)
+
+
+if __name__ == "__main__":
+    unittest.main()

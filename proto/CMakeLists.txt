@@ -1,0 +1,32 @@
+# proto: the gRPC/Protobuf contract (package auvhunt.v1), generated into its
+# own target. Only server/, remote/ and clients/ link it.
+set(AUVHUNT_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/auvhunt/v1/world.proto)
+set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
+set(GEN_SRCS
+  ${GEN_DIR}/auvhunt/v1/world.pb.cc
+  ${GEN_DIR}/auvhunt/v1/world.grpc.pb.cc)
+set(GEN_HDRS
+  ${GEN_DIR}/auvhunt/v1/world.pb.h
+  ${GEN_DIR}/auvhunt/v1/world.grpc.pb.h)
+find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
+add_custom_command(
+  OUTPUT ${GEN_SRCS} ${GEN_HDRS}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${GEN_DIR}
+  COMMAND protobuf::protoc
+    --proto_path=${CMAKE_CURRENT_SOURCE_DIR}
+    --cpp_out=${GEN_DIR}
+    --grpc_out=${GEN_DIR}
+    --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN}
+    ${AUVHUNT_PROTO}
+  DEPENDS ${AUVHUNT_PROTO}
+  COMMENT "Generating C++ from auvhunt/v1/world.proto")
+add_library(auvhunt_proto ${GEN_SRCS})
+target_include_directories(auvhunt_proto PUBLIC ${GEN_DIR})
+target_link_libraries(auvhunt_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+# Generated code is not ours to warn about.
+target_compile_options(auvhunt_proto PRIVATE -w)
+
+# Conversions between the messages and the core structs.
+add_library(auvhunt_wire wire.cc)
+target_include_directories(auvhunt_wire PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_wire PUBLIC auvhunt_proto auvhunt_sim PRIVATE absl::strings)

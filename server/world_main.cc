@@ -1,0 +1,101 @@
+// auvhunt-world: hosts batched hunting episodes over gRPC. Thin main: parse
+// flags, build the service, serve until SIGTERM/SIGINT.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <signal.h>
+
+#include <CLI/CLI.hpp>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "server/world_registry.h"
+#include "server/world_service.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"auvhunt-world: the world service (batched hunting episodes over gRPC)"};
+  std::string listen = "127.0.0.1:50051";
+  auvhunt::server::RegistryLimits limits;
+  int max_message_mb = 64;
+  int threads = 4;
+  app.add_option("--listen", listen, "address to serve on (port 0 picks a free port)")
+      ->capture_default_str();
+  app.add_option("--max-worlds", limits.max_worlds, "worlds hosted at once")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app.add_option("--max-envs", limits.max_envs_per_world, "envs in one world")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 4096));
+  app.add_option("--max-total-envs", limits.max_total_envs, "envs over all worlds")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
+  app.add_option("--ttl", limits.idle_ttl_s, "seconds before an idle world is destroyed")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e7));
+  app.add_option("--max-message-mb", max_message_mb, "largest request accepted (MiB)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1024));
+  app.add_option("--threads", threads, "threads polling for requests")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 256));
+  CLI11_PARSE(app, argc, argv);
+
+  // Signals are taken by a dedicated thread with sigwait.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  auvhunt::server::WorldRegistry registry(limits);
+  auvhunt::server::WorldServiceImpl service(&registry);
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.SetMaxReceiveMessageSize(max_message_mb * 1024 * 1024);
+  builder.SetMaxSendMessageSize(max_message_mb * 1024 * 1024);
+  // Pollers wait for requests; gRPC adds handler threads as load needs.
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MIN_POLLERS, 1);
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, threads);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    std::fprintf(stderr, "auvhunt-world: cannot listen on %s\n", listen.c_str());
+    return 1;
+  }
+  const std::string host = listen.substr(0, listen.rfind(':'));
+  std::printf("auvhunt-world listening on %s:%d\n", host.c_str(), port);
+  std::fflush(stdout);
+
+  std::mutex mu;
+  std::condition_variable cv;
+  bool stopping = false;
+  std::thread reaper([&] {
+    std::unique_lock<std::mutex> lock(mu);
+    while (!cv.wait_for(lock, std::chrono::seconds(5), [&] { return stopping; })) {
+      const int expired = registry.ExpireIdle(std::chrono::steady_clock::now());
+      if (expired > 0) std::fprintf(stderr, "auvhunt-world: %d idle world(s) expired\n", expired);
+    }
+  });
+  std::thread waiter([&] {
+    int sig = 0;
+    sigwait(&signals, &sig);
+    std::fprintf(stderr, "auvhunt-world: signal %d, shutting down\n", sig);
+    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  });
+  server->Wait();
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    stopping = true;
+  }
+  cv.notify_all();
+  reaper.join();
+  waiter.join();
+  std::fprintf(stderr, "auvhunt-world: stopped\n");
+  return 0;
+}

@@ -1,0 +1,309 @@
+#include "server/world_service.h"
+
+#include <cmath>
+#include <exception>
+
+#include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
+#include "geometry/scenarios.h"
+#include "proto/wire.h"
+#include "server/grpc_status.h"
+#include "sim/trajectory.h"
+
+namespace auvhunt::server {
+namespace {
+
+// Runs a handler body, turning its Status into grpc::Status and any escaping
+// exception into INTERNAL, so that no input can take the server down.
+template <typename Fn>
+grpc::Status Guarded(const char* rpc, Fn&& fn) {
+  try {
+    return ToGrpcStatus(fn());
+  } catch (const std::exception& e) {
+    return grpc::Status(grpc::StatusCode::INTERNAL, absl::StrCat(rpc, ": ", e.what()));
+  } catch (...) {
+    return grpc::Status(grpc::StatusCode::INTERNAL, absl::StrCat(rpc, ": unknown error"));
+  }
+}
+
+absl::StatusOr<geometry::Layout> LayoutFromSource(const std::string& scenario,
+                                                  const std::string& layout_json) {
+  if (!scenario.empty()) {
+    if (scenario.find('/') != std::string::npos || scenario.find("..") != std::string::npos) {
+      return absl::InvalidArgumentError("scenario: must be a shipped scenario name");
+    }
+    auto layout = geometry::LoadScenario(scenario);
+    if (!layout.ok() && layout.status().code() == absl::StatusCode::kNotFound) {
+      return absl::NotFoundError(absl::StrCat("scenario: ", layout.status().message()));
+    }
+    return layout;
+  }
+  if (layout_json.empty()) {
+    return absl::InvalidArgumentError("scenario or layout_json: one is required");
+  }
+  auto layout = geometry::ParseLayout(layout_json);
+  if (!layout.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("layout_json: ", layout.status().message()));
+  }
+  if (layout->octomap) {
+    return absl::InvalidArgumentError(
+        "layout_json.octomap: server-side map files cannot be named by a remote client");
+  }
+  return layout;
+}
+
+absl::Status CheckWorldId(const std::string& id) {
+  if (id.empty()) return absl::InvalidArgumentError("world_id: required");
+  return absl::OkStatus();
+}
+
+absl::StatusOr<geometry::Pose> PoseFromProto(const v1::Pose& p, const char* field) {
+  for (double v : {p.x(), p.y(), p.z(), p.heading()}) {
+    if (!std::isfinite(v))
+      return absl::InvalidArgumentError(absl::StrCat(field, ": must be finite"));
+  }
+  return geometry::Pose{{p.x(), p.y(), p.z()}, p.heading()};
+}
+
+}  // namespace
+
+grpc::Status WorldServiceImpl::ListScenarios(grpc::ServerContext*, const v1::ListScenariosRequest*,
+                                             v1::ListScenariosResponse* response) {
+  return Guarded("ListScenarios", [&]() -> absl::Status {
+    for (const auto& name : geometry::ListScenarios()) {
+      auto layout = geometry::LoadScenario(name);
+      if (!layout.ok()) continue;
+      auto* s = response->add_scenarios();
+      s->set_name(name);
+      s->set_num_hunters(static_cast<int>(layout->hunters.size()));
+      s->set_num_obstacles(static_cast<int>(layout->obstacles.size()));
+      s->set_layout_json(geometry::LayoutToJson(*layout));
+    }
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldServiceImpl::ValidateLayout(grpc::ServerContext*,
+                                              const v1::ValidateLayoutRequest* request,
+                                              v1::ValidateLayoutResponse* response) {
+  return Guarded("ValidateLayout", [&]() -> absl::Status {
+    if (request->layout_json().empty()) return absl::InvalidArgumentError("layout_json: required");
+    auto layout = geometry::ParseLayout(request->layout_json());
+    if (!layout.ok()) {
+      response->set_valid(false);
+      response->set_error(std::string(layout.status().message()));
+      return absl::OkStatus();
+    }
+    if (layout->octomap) {
+      response->set_valid(false);
+      response->set_error("octomap: map files are not accepted over the wire");
+      return absl::OkStatus();
+    }
+    response->set_valid(true);
+    response->set_normalized_json(geometry::LayoutToJson(*layout));
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext*,
+                                           const v1::CreateWorldRequest* request,
+                                           v1::CreateWorldResponse* response) {
+  return Guarded("CreateWorld", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(geometry::Layout layout,
+                     LayoutFromSource(request->scenario(), request->layout_json()));
+    ASSIGN_OR_RETURN(sim::BatchConfig config, wire::ConfigFromProto(request->config(), &layout));
+    ASSIGN_OR_RETURN(auto hosted, registry_->Create(layout, config));
+    response->set_world_id(hosted->id);
+    wire::ToProto(hosted->env->spec(), config.num_envs, geometry::LayoutToJson(layout),
+                  response->mutable_spec());
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldServiceImpl::GetSpec(grpc::ServerContext*, const v1::GetSpecRequest* request,
+                                       v1::GetSpecResponse* response) {
+  return Guarded("GetSpec", [&]() -> absl::Status {
+    RETURN_IF_ERROR(CheckWorldId(request->world_id()));
+    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
+    wire::ToProto(hosted->env->spec(), hosted->config.num_envs,
+                  geometry::LayoutToJson(hosted->layout), response->mutable_spec());
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldServiceImpl::Reset(grpc::ServerContext*, const v1::ResetRequest* request,
+                                     v1::StepResponse* response) {
+  return Guarded("Reset", [&]() -> absl::Status {
+    RETURN_IF_ERROR(CheckWorldId(request->world_id()));
+    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
+    std::lock_guard<std::mutex> lock(hosted->mu);
+    sim::BatchStep step;
+    const std::vector<int> envs(request->envs().begin(), request->envs().end());
+    const std::vector<int64_t> numbers(request->episodes().begin(), request->episodes().end());
+    if (envs.empty()) {
+      if (!numbers.empty()) {
+        std::vector<int> all(hosted->config.num_envs);
+        for (int k = 0; k < hosted->config.num_envs; ++k) all[k] = k;
+        RETURN_IF_ERROR(hosted->env->ResetEnvsAs(all, numbers, &step));
+      } else {
+        RETURN_IF_ERROR(hosted->env->Reset(&step));
+      }
+      hosted->was_reset = true;
+    } else {
+      if (!hosted->was_reset) {
+        return absl::FailedPreconditionError("envs: reset every env once before choosing some");
+      }
+      if (numbers.empty()) {
+        RETURN_IF_ERROR(hosted->env->ResetEnvs(envs, &step));
+      } else {
+        RETURN_IF_ERROR(hosted->env->ResetEnvsAs(envs, numbers, &step));
+      }
+    }
+    wire::ToProto(step, hosted->env->spec(), request->want_global_state(), response);
+    return absl::OkStatus();
+  });
+}
+
+namespace {
+
+absl::Status StepHosted(WorldRegistry* registry, const v1::StepRequest& request,
+                        v1::StepResponse* response) {
+  RETURN_IF_ERROR(CheckWorldId(request.world_id()));
+  ASSIGN_OR_RETURN(auto hosted, registry->Get(request.world_id()));
+  std::lock_guard<std::mutex> lock(hosted->mu);
+  if (!hosted->was_reset) return absl::FailedPreconditionError("world_id: call Reset before Step");
+  const std::vector<float> actions(request.actions().begin(), request.actions().end());
+  sim::BatchStep& step = hosted->scratch;
+  if (request.no_auto_reset()) {
+    RETURN_IF_ERROR(hosted->env->StepWithoutReset(actions, &step));
+  } else {
+    RETURN_IF_ERROR(hosted->env->Step(actions, &step));
+  }
+  wire::ToProto(step, hosted->env->spec(), request.want_global_state(), response);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+grpc::Status WorldServiceImpl::Step(grpc::ServerContext*, const v1::StepRequest* request,
+                                    v1::StepResponse* response) {
+  return Guarded("Step", [&]() { return StepHosted(registry_, *request, response); });
+}
+
+grpc::Status WorldServiceImpl::StepStream(
+    grpc::ServerContext* context,
+    grpc::ServerReaderWriter<v1::StepResponse, v1::StepRequest>* stream) {
+  return Guarded("StepStream", [&]() -> absl::Status {
+    v1::StepRequest request;
+    v1::StepResponse response;
+    while (!context->IsCancelled() && stream->Read(&request)) {
+      response.Clear();
+      // A bad request ends the stream with its error; nothing changed.
+      RETURN_IF_ERROR(StepHosted(registry_, request, &response));
+      if (!stream->Write(response)) break;
+    }
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldServiceImpl::GetTrajectory(grpc::ServerContext*,
+                                             const v1::GetTrajectoryRequest* request,
+                                             v1::GetTrajectoryResponse* response) {
+  return Guarded("GetTrajectory", [&]() -> absl::Status {
+    RETURN_IF_ERROR(CheckWorldId(request->world_id()));
+    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
+    std::lock_guard<std::mutex> lock(hosted->mu);
+    const auto& recorded = hosted->env->recorded();
+    if (request->index() < 0) return absl::InvalidArgumentError("index: must be >= 0");
+    if (request->index() >= static_cast<int>(recorded.size())) {
+      return absl::NotFoundError(absl::StrCat("index: ", recorded.size(),
+                                              " finished episodes are kept, asked for #",
+                                              request->index()));
+    }
+    const auto& rec = recorded[recorded.size() - 1 - request->index()];
+    wire::ToProto(rec.summary, response->mutable_summary());
+    response->set_trajectory_json(
+        sim::TrajectoryToJson(hosted->layout, rec, hosted->config.episode.dt));
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldServiceImpl::DestroyWorld(grpc::ServerContext*,
+                                            const v1::DestroyWorldRequest* request,
+                                            v1::DestroyWorldResponse*) {
+  return Guarded("DestroyWorld", [&]() -> absl::Status {
+    RETURN_IF_ERROR(CheckWorldId(request->world_id()));
+    return registry_->Destroy(request->world_id());
+  });
+}
+
+namespace {
+
+absl::StatusOr<std::shared_ptr<const geometry::World>> GeometryOf(
+    WorldRegistry* registry, const v1::GeometrySource& source) {
+  switch (source.source_case()) {
+    case v1::GeometrySource::kWorldId: {
+      ASSIGN_OR_RETURN(auto hosted, registry->Get(source.world_id()));
+      return hosted->world;
+    }
+    case v1::GeometrySource::kScenario:
+    case v1::GeometrySource::kLayoutJson: {
+      ASSIGN_OR_RETURN(geometry::Layout layout,
+                       LayoutFromSource(source.scenario(), source.layout_json()));
+      return registry->SharedWorld(layout);
+    }
+    default:
+      return absl::InvalidArgumentError(
+          "geometry: one of scenario, layout_json, world_id is required");
+  }
+}
+
+}  // namespace
+
+grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext*, const v1::CastSonarRequest* request,
+                                         v1::CastSonarResponse* response) {
+  return Guarded("CastSonar", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry()));
+    ASSIGN_OR_RETURN(geometry::Pose pose, PoseFromProto(request->pose(), "pose"));
+    geometry::SonarBackend backend = geometry::SonarBackend::kAuto;
+    const std::string& b = request->backend();
+    if (b == "exact") {
+      backend = geometry::SonarBackend::kExact;
+    } else if (b == "octree") {
+      backend = geometry::SonarBackend::kOctree;
+    } else if (!b.empty() && b != "auto") {
+      return absl::InvalidArgumentError(
+          absl::StrCat("backend: unknown \"", b, "\" (auto, exact, octree)"));
+    }
+    const geometry::SonarReading reading = world->CastSonar(pose, backend);
+    for (const auto& z : reading.zones) {
+      auto* out = response->add_zones();
+      out->set_bearing(z.bearing);
+      out->set_distance(z.distance);
+      out->set_hit(z.hit);
+    }
+    response->set_nearest(reading.nearest);
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldServiceImpl::CheckMotion(grpc::ServerContext*,
+                                           const v1::CheckMotionRequest* request,
+                                           v1::CheckMotionResponse* response) {
+  return Guarded("CheckMotion", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry()));
+    ASSIGN_OR_RETURN(geometry::Pose from, PoseFromProto(request->from(), "from"));
+    ASSIGN_OR_RETURN(geometry::Pose to, PoseFromProto(request->to(), "to"));
+    if ((to.position - from.position).norm() > 1000.0) {
+      return absl::InvalidArgumentError("to: motion longer than 1000 m");
+    }
+    const geometry::MotionCheck check = world->CheckMotion(from, to);
+    response->set_collides(check.collides);
+    response->set_first_contact(check.first_contact);
+    response->set_clearance_from(world->Clearance(from));
+    response->set_clearance_to(world->Clearance(to));
+    return absl::OkStatus();
+  });
+}
+
+}  // namespace auvhunt::server

@@ -1,0 +1,44 @@
+// The gRPC WorldService: converts messages to core structs, delegates to the
+// WorldRegistry and the hosted batches, converts back. Every request is
+// validated; no exception leaves a handler.
+#ifndef AUVHUNT_SERVER_WORLD_SERVICE_H_
+#define AUVHUNT_SERVER_WORLD_SERVICE_H_
+
+#include "auvhunt/v1/world.grpc.pb.h"
+#include "server/world_registry.h"
+
+namespace auvhunt::server {
+
+class WorldServiceImpl final : public v1::WorldService::Service {
+ public:
+  // `registry` must outlive the service.
+  explicit WorldServiceImpl(WorldRegistry* registry) : registry_(registry) {}
+
+  grpc::Status ListScenarios(grpc::ServerContext*, const v1::ListScenariosRequest*,
+                             v1::ListScenariosResponse*) override;
+  grpc::Status ValidateLayout(grpc::ServerContext*, const v1::ValidateLayoutRequest*,
+                              v1::ValidateLayoutResponse*) override;
+  grpc::Status CreateWorld(grpc::ServerContext*, const v1::CreateWorldRequest*,
+                           v1::CreateWorldResponse*) override;
+  grpc::Status GetSpec(grpc::ServerContext*, const v1::GetSpecRequest*,
+                       v1::GetSpecResponse*) override;
+  grpc::Status Reset(grpc::ServerContext*, const v1::ResetRequest*, v1::StepResponse*) override;
+  grpc::Status Step(grpc::ServerContext*, const v1::StepRequest*, v1::StepResponse*) override;
+  grpc::Status StepStream(grpc::ServerContext*,
+                          grpc::ServerReaderWriter<v1::StepResponse, v1::StepRequest>*) override;
+  grpc::Status GetTrajectory(grpc::ServerContext*, const v1::GetTrajectoryRequest*,
+                             v1::GetTrajectoryResponse*) override;
+  grpc::Status DestroyWorld(grpc::ServerContext*, const v1::DestroyWorldRequest*,
+                            v1::DestroyWorldResponse*) override;
+  grpc::Status CastSonar(grpc::ServerContext*, const v1::CastSonarRequest*,
+                         v1::CastSonarResponse*) override;
+  grpc::Status CheckMotion(grpc::ServerContext*, const v1::CheckMotionRequest*,
+                           v1::CheckMotionResponse*) override;
+
+ private:
+  WorldRegistry* registry_;
+};
+
+}  // namespace auvhunt::server
+
+#endif  // AUVHUNT_SERVER_WORLD_SERVICE_H_

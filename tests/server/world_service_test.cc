@@ -1,0 +1,496 @@
+// End-to-end tests of the world service over real gRPC on loopback: a real
+// auvhunt-world process per test suite.
+#include <grpcpp/generic/generic_stub.h>
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <memory>
+#include <thread>
+
+#include "auvhunt/v1/world.grpc.pb.h"
+#include "geometry/scenarios.h"
+#include "remote/remote_batched_env.h"
+#include "sim/evaluation.h"
+#include "sim/local_batched_env.h"
+#include "sim/scripted_policy.h"
+#include "tests/server/server_process.h"
+
+namespace auvhunt {
+namespace {
+
+using testing::ServerProcess;
+
+class WorldServiceTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    server_ = new ServerProcess(0, {"--max-worlds", "20", "--max-envs", "64"});
+    ASSERT_GT(server_->port(), 0) << "could not start " << testing::WorldBinary();
+  }
+  static void TearDownTestSuite() {
+    EXPECT_EQ(server_->Stop(), 0) << "graceful shutdown on SIGTERM";
+    delete server_;
+  }
+  void SetUp() override {
+    channel_ = grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials());
+    stub_ = v1::WorldService::NewStub(channel_);
+  }
+  std::string CreateTrainingWorld(int num_envs, uint64_t seed = 0) {
+    v1::CreateWorldRequest request;
+    request.set_scenario("training");
+    request.mutable_config()->set_num_envs(num_envs);
+    request.mutable_config()->set_seed(seed);
+    v1::CreateWorldResponse response;
+    grpc::ClientContext context;
+    const grpc::Status s = stub_->CreateWorld(&context, request, &response);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return response.world_id();
+  }
+  grpc::Status Reset(const std::string& id, v1::StepResponse* response) {
+    v1::ResetRequest request;
+    request.set_world_id(id);
+    grpc::ClientContext context;
+    return stub_->Reset(&context, request, response);
+  }
+
+  static ServerProcess* server_;
+  std::shared_ptr<grpc::Channel> channel_;
+  std::unique_ptr<v1::WorldService::Stub> stub_;
+};
+
+ServerProcess* WorldServiceTest::server_ = nullptr;
+
+TEST_F(WorldServiceTest, HealthIsServing) {
+  // grpc.health.v1.Health/Check through the generic stub (no generated code).
+  grpc::GenericStub generic(channel_);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  // HealthCheckRequest{service: ""} is an empty message.
+  grpc::ByteBuffer request, response;
+  grpc::Slice empty("");
+  request = grpc::ByteBuffer(&empty, 1);
+  grpc::Status status;
+  std::atomic<bool> done{false};
+  generic.UnaryCall(&context, "/grpc.health.v1.Health/Check", grpc::StubOptions(), &request,
+                    &response, [&](grpc::Status s) {
+                      status = s;
+                      done = true;
+                    });
+  while (!done) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  ASSERT_TRUE(status.ok()) << status.error_message();
+  std::vector<grpc::Slice> slices;
+  ASSERT_TRUE(response.Dump(&slices).ok());
+  std::string bytes;
+  for (const auto& s : slices) bytes.append(reinterpret_cast<const char*>(s.begin()), s.size());
+  // HealthCheckResponse{status: SERVING (1)} encodes as field 1 varint 1.
+  EXPECT_EQ(bytes, std::string("\x08\x01", 2));
+}
+
+TEST_F(WorldServiceTest, ListsScenariosAndValidatesLayouts) {
+  v1::ListScenariosResponse list;
+  grpc::ClientContext c1;
+  ASSERT_TRUE(stub_->ListScenarios(&c1, v1::ListScenariosRequest(), &list).ok());
+  std::vector<std::string> names;
+  for (const auto& s : list.scenarios()) names.push_back(s.name());
+  EXPECT_NE(std::find(names.begin(), names.end(), "test-a-current"), names.end());
+
+  v1::ValidateLayoutRequest bad;
+  bad.set_layout_json(R"({"hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,600,5]},
+                          "obstacles": [{"rect": [100, 100, -3, 0.5]}]})");
+  v1::ValidateLayoutResponse verdict;
+  grpc::ClientContext c2;
+  ASSERT_TRUE(stub_->ValidateLayout(&c2, bad, &verdict).ok());
+  EXPECT_FALSE(verdict.valid());
+  EXPECT_NE(verdict.error().find("obstacles[0].rect[2]"), std::string::npos) << verdict.error();
+}
+
+// A table of bad requests: each must fail with the expected code and a
+// message naming the field, and leave the world as it was.
+TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
+  const std::string id = CreateTrainingWorld(2);
+  v1::StepResponse first;
+  ASSERT_TRUE(Reset(id, &first).ok());
+  const int per_world = 2 * 6 * 3;
+
+  struct Case {
+    const char* what;
+    std::function<grpc::Status(v1::WorldService::Stub*)> call;
+    grpc::StatusCode code;
+    const char* message;
+  };
+  auto step_with = [id](std::vector<float> actions, std::string world = "") {
+    return [=](v1::WorldService::Stub* stub) {
+      v1::StepRequest r;
+      r.set_world_id(world.empty() ? id : world);
+      r.mutable_actions()->Add(actions.begin(), actions.end());
+      v1::StepResponse out;
+      grpc::ClientContext c;
+      return stub->Step(&c, r, &out);
+    };
+  };
+  auto create_with = [](std::function<void(v1::CreateWorldRequest*)> fill) {
+    return [=](v1::WorldService::Stub* stub) {
+      v1::CreateWorldRequest r;
+      fill(&r);
+      v1::CreateWorldResponse out;
+      grpc::ClientContext c;
+      return stub->CreateWorld(&c, r, &out);
+    };
+  };
+  std::vector<float> nan_actions(per_world, 0.0f);
+  nan_actions[7] = std::nanf("");
+  std::vector<float> inf_actions(per_world, 0.0f);
+  inf_actions[per_world - 1] = INFINITY;
+  const Case cases[] = {
+      {"unknown world", step_with(std::vector<float>(per_world, 0.f), "w999999"),
+       grpc::StatusCode::NOT_FOUND, "world_id"},
+      {"empty world id",
+       [](v1::WorldService::Stub* stub) {
+         v1::StepRequest r;
+         v1::StepResponse out;
+         grpc::ClientContext c;
+         return stub->Step(&c, r, &out);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "world_id: required"},
+      {"too few actions", step_with(std::vector<float>(5, 0.f)), grpc::StatusCode::INVALID_ARGUMENT,
+       "actions: expected 36 numbers"},
+      {"NaN action", step_with(nan_actions), grpc::StatusCode::INVALID_ARGUMENT,
+       "actions[0][2][1]"},
+      {"Inf action", step_with(inf_actions), grpc::StatusCode::INVALID_ARGUMENT,
+       "actions[1][5][2]"},
+      {"unknown scenario", create_with([](auto* r) { r->set_scenario("trainign"); }),
+       grpc::StatusCode::NOT_FOUND, "scenario"},
+      {"no source", create_with([](auto*) {}), grpc::StatusCode::INVALID_ARGUMENT,
+       "scenario or layout_json"},
+      {"bad layout", create_with([](auto* r) { r->set_layout_json("{\"hunters\": 3}"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "layout_json: hunters"},
+      {"truncated layout", create_with([](auto* r) { r->set_layout_json("{\"hunters\": [[1,"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "invalid JSON"},
+      {"too many envs", create_with([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_num_envs(65);
+       }),
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "config.num_envs"},
+      {"negative latency", create_with([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_latency(-1);
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.latency"},
+      {"bad reward preset", create_with([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_reward("generous");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.reward"},
+      {"bad warmup", create_with([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_warmup("maybe");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.warmup"},
+      {"path as scenario", create_with([](auto* r) { r->set_scenario("../../etc/passwd"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "scenario"},
+      {"octomap over the wire", create_with([](auto* r) {
+         r->set_layout_json(
+             R"({"hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,600,5]},
+                                "octomap": {"file": "/etc/map.bt"}})");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "octomap"},
+      {"reset env out of range",
+       [id](v1::WorldService::Stub* stub) {
+         v1::ResetRequest r;
+         r.set_world_id(id);
+         r.add_envs(2);
+         v1::StepResponse out;
+         grpc::ClientContext c;
+         return stub->Reset(&c, r, &out);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "envs[0]: index 2 out of range"},
+      {"episodes without matching envs",
+       [id](v1::WorldService::Stub* stub) {
+         v1::ResetRequest r;
+         r.set_world_id(id);
+         r.add_envs(0);
+         r.add_episodes(3);
+         r.add_episodes(4);
+         v1::StepResponse out;
+         grpc::ClientContext c;
+         return stub->Reset(&c, r, &out);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "episodes"},
+      {"trajectory index too large",
+       [id](v1::WorldService::Stub* stub) {
+         v1::GetTrajectoryRequest r;
+         r.set_world_id(id);
+         r.set_index(5);
+         v1::GetTrajectoryResponse out;
+         grpc::ClientContext c;
+         return stub->GetTrajectory(&c, r, &out);
+       },
+       grpc::StatusCode::NOT_FOUND, "index"},
+      {"sonar pose NaN",
+       [](v1::WorldService::Stub* stub) {
+         v1::CastSonarRequest r;
+         r.mutable_geometry()->set_scenario("training");
+         r.mutable_pose()->set_x(std::nan(""));
+         v1::CastSonarResponse out;
+         grpc::ClientContext c;
+         return stub->CastSonar(&c, r, &out);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "pose"},
+      {"sonar bad backend",
+       [](v1::WorldService::Stub* stub) {
+         v1::CastSonarRequest r;
+         r.mutable_geometry()->set_scenario("training");
+         r.set_backend("laser");
+         v1::CastSonarResponse out;
+         grpc::ClientContext c;
+         return stub->CastSonar(&c, r, &out);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "backend"},
+      {"motion without geometry",
+       [](v1::WorldService::Stub* stub) {
+         v1::CheckMotionRequest r;
+         v1::CheckMotionResponse out;
+         grpc::ClientContext c;
+         return stub->CheckMotion(&c, r, &out);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "geometry"},
+      {"destroy unknown",
+       [](v1::WorldService::Stub* stub) {
+         v1::DestroyWorldRequest r;
+         r.set_world_id("nope");
+         v1::DestroyWorldResponse out;
+         grpc::ClientContext c;
+         return stub->DestroyWorld(&c, r, &out);
+       },
+       grpc::StatusCode::NOT_FOUND, "world_id"},
+  };
+  for (const Case& c : cases) {
+    const grpc::Status s = c.call(stub_.get());
+    EXPECT_EQ(s.error_code(), c.code) << c.what << ": " << s.error_message();
+    EXPECT_NE(s.error_message().find(c.message), std::string::npos)
+        << c.what << ": " << s.error_message();
+  }
+  // The world is unchanged: a valid step now matches a fresh world's first step.
+  const std::string twin = CreateTrainingWorld(2);
+  v1::StepResponse twin_first;
+  ASSERT_TRUE(Reset(twin, &twin_first).ok());
+  v1::StepRequest step;
+  for (int i = 0; i < per_world; ++i) step.add_actions(0.3f);
+  v1::StepResponse a, b;
+  step.set_world_id(id);
+  grpc::ClientContext ca, cb;
+  ASSERT_TRUE(stub_->Step(&ca, step, &a).ok());
+  step.set_world_id(twin);
+  ASSERT_TRUE(stub_->Step(&cb, step, &b).ok());
+  ASSERT_EQ(a.observation_size(), b.observation_size());
+  for (int i = 0; i < a.observation_size(); ++i) ASSERT_EQ(a.observation(i), b.observation(i));
+}
+
+TEST_F(WorldServiceTest, GeometryQueries) {
+  v1::CastSonarRequest sonar;
+  sonar.mutable_geometry()->set_scenario("training");
+  auto* pose = sonar.mutable_pose();
+  pose->set_x(100);
+  pose->set_y(200);
+  pose->set_z(50);
+  pose->set_heading(0);  // facing W1's west face at x = 121.7
+  v1::CastSonarResponse zones;
+  grpc::ClientContext c1;
+  ASSERT_TRUE(stub_->CastSonar(&c1, sonar, &zones).ok());
+  ASSERT_EQ(zones.zones_size(), 6);
+  EXPECT_NEAR(zones.nearest(), 21.7, 0.1);
+
+  v1::CheckMotionRequest motion;
+  motion.mutable_geometry()->set_scenario("training");
+  motion.mutable_from()->set_x(100);
+  motion.mutable_from()->set_y(200);
+  motion.mutable_from()->set_z(50);
+  motion.mutable_to()->set_x(130);
+  motion.mutable_to()->set_y(200);
+  motion.mutable_to()->set_z(50);
+  v1::CheckMotionResponse result;
+  grpc::ClientContext c2;
+  ASSERT_TRUE(stub_->CheckMotion(&c2, motion, &result).ok());
+  EXPECT_TRUE(result.collides());
+  EXPECT_GT(result.first_contact(), 0.5);
+  EXPECT_NEAR(result.clearance_from(), 21.7 - 2.0, 0.1);
+}
+
+TEST_F(WorldServiceTest, EightClientsStepConcurrently) {
+  std::vector<std::thread> clients;
+  std::atomic<int> failures{0};
+  for (int c = 0; c < 8; ++c) {
+    clients.emplace_back([&, c] {
+      auto stub = v1::WorldService::NewStub(
+          grpc::CreateChannel(server_->address(), grpc::InsecureChannelCredentials()));
+      v1::CreateWorldRequest create;
+      create.set_scenario(c % 2 ? "test-a" : "training");
+      create.mutable_config()->set_num_envs(4);
+      create.mutable_config()->set_seed(c);
+      v1::CreateWorldResponse world;
+      grpc::ClientContext cc;
+      if (!stub->CreateWorld(&cc, create, &world).ok()) {
+        ++failures;
+        return;
+      }
+      v1::ResetRequest reset;
+      reset.set_world_id(world.world_id());
+      v1::StepResponse out;
+      grpc::ClientContext rc;
+      if (!stub->Reset(&rc, reset, &out).ok()) ++failures;
+      for (int t = 0; t < 100; ++t) {
+        v1::StepRequest step;
+        step.set_world_id(world.world_id());
+        for (int k = 0; k < 4 * 6 * 3; ++k) step.add_actions(std::sin(t + k + c));
+        grpc::ClientContext sc;
+        if (!stub->Step(&sc, step, &out).ok() || out.observation_size() != 4 * 6 * 40) ++failures;
+      }
+      v1::DestroyWorldRequest destroy;
+      destroy.set_world_id(world.world_id());
+      v1::DestroyWorldResponse done;
+      grpc::ClientContext dc;
+      if (!stub->DestroyWorld(&dc, destroy, &done).ok()) ++failures;
+    });
+  }
+  for (auto& t : clients) t.join();
+  EXPECT_EQ(failures.load(), 0);
+}
+
+TEST_F(WorldServiceTest, WorldLimitIsResourceExhausted) {
+  std::vector<std::string> ids;
+  grpc::Status last;
+  for (int i = 0; i < 30 && last.ok(); ++i) {
+    v1::CreateWorldRequest r;
+    r.set_scenario("test-b");
+    v1::CreateWorldResponse out;
+    grpc::ClientContext c;
+    last = stub_->CreateWorld(&c, r, &out);
+    if (last.ok()) ids.push_back(out.world_id());
+  }
+  EXPECT_EQ(last.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(last.error_message().find("worlds"), std::string::npos);
+  for (const auto& id : ids) {
+    v1::DestroyWorldRequest r;
+    r.set_world_id(id);
+    v1::DestroyWorldResponse out;
+    grpc::ClientContext c;
+    EXPECT_TRUE(stub_->DestroyWorld(&c, r, &out).ok());
+  }
+}
+
+sim::BatchConfig JitteredConfig(int envs) {
+  sim::BatchConfig config;
+  config.num_envs = envs;
+  config.seed = 77;
+  config.episode.jitter = true;
+  config.episode.max_steps = 150;
+  return config;
+}
+
+std::vector<sim::EpisodeSummary> RunScripted(sim::BatchedEnv* env, const geometry::Layout& layout,
+                                             int episodes) {
+  sim::ScriptedPolicy policy(env->spec(), layout.volume, sim::VehicleParams{});
+  auto results = sim::RunEpisodes(env, &policy, episodes);
+  EXPECT_TRUE(results.ok()) << results.status();
+  return results.ok() ? *results : std::vector<sim::EpisodeSummary>{};
+}
+
+TEST_F(WorldServiceTest, RemoteEqualsInProcessForTheSameSeed) {
+  auto layout = *geometry::LoadScenario("training");
+  auto world = *geometry::World::Build(layout);
+  auto local = *sim::LocalBatchedEnv::Create(world, JitteredConfig(4));
+  const auto expected = RunScripted(local.get(), layout, 10);
+  for (bool streaming : {false, true}) {
+    remote::RemoteConfig rc;
+    rc.servers = {server_->address()};
+    rc.scenario = "training";
+    rc.batch = JitteredConfig(4);
+    rc.streaming = streaming;
+    auto remote = remote::RemoteBatchedEnv::Create(rc);
+    ASSERT_TRUE(remote.ok()) << remote.status();
+    const auto got = RunScripted(remote->get(), layout, 10);
+    ASSERT_EQ(got.size(), expected.size());
+    for (size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].outcome, expected[i].outcome) << i;
+      EXPECT_EQ(got[i].steps, expected[i].steps) << i;
+      EXPECT_EQ(got[i].mean_return, expected[i].mean_return) << i;
+    }
+  }
+}
+
+TEST(RemoteTest, SpreadOverTwoServersEqualsInProcess) {
+  ServerProcess a, b;
+  ASSERT_GT(a.port(), 0);
+  ASSERT_GT(b.port(), 0);
+  auto layout = *geometry::LoadScenario("test-a");
+  auto world = *geometry::World::Build(layout);
+  auto local = *sim::LocalBatchedEnv::Create(world, JitteredConfig(5));
+  const auto expected = RunScripted(local.get(), layout, 12);
+  remote::RemoteConfig rc;
+  rc.servers = {a.address(), b.address()};
+  rc.scenario = "test-a";
+  rc.batch = JitteredConfig(5);
+  auto remote = remote::RemoteBatchedEnv::Create(rc);
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  const auto got = RunScripted(remote->get(), layout, 12);
+  ASSERT_EQ(got.size(), expected.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].seed, expected[i].seed);
+    EXPECT_EQ(got[i].outcome, expected[i].outcome) << i;
+    EXPECT_EQ(got[i].steps, expected[i].steps) << i;
+  }
+}
+
+TEST(RemoteTest, SurvivesAServerRestartMidRun) {
+  auto server = std::make_unique<ServerProcess>();
+  ASSERT_GT(server->port(), 0);
+  const int port = server->port();
+  remote::RemoteConfig rc;
+  rc.servers = {server->address()};
+  rc.scenario = "training";
+  rc.batch = JitteredConfig(3);
+  auto remote = remote::RemoteBatchedEnv::Create(rc);
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  sim::BatchStep step;
+  ASSERT_TRUE((*remote)->Reset(&step).ok());
+  std::vector<float> actions(3 * 6 * 3, 0.2f);
+  for (int t = 0; t < 20; ++t) ASSERT_TRUE((*remote)->Step(actions, &step).ok());
+  server->Kill();
+  std::thread restart([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    server = std::make_unique<ServerProcess>(port);
+  });
+  const absl::Status during = (*remote)->Step(actions, &step);
+  restart.join();
+  ASSERT_GT(server->port(), 0);
+  ASSERT_TRUE(during.ok()) << during;
+  EXPECT_EQ((*remote)->recoveries(), 1);
+  EXPECT_TRUE(std::all_of(step.truncated.begin(), step.truncated.end(), [](auto t) { return t; }));
+  for (int t = 0; t < 20; ++t) ASSERT_TRUE((*remote)->Step(actions, &step).ok());
+}
+
+TEST(RemoteTest, AServerThatStaysAwayFailsClearly) {
+  auto server = std::make_unique<ServerProcess>();
+  ASSERT_GT(server->port(), 0);
+  remote::RemoteConfig rc;
+  rc.servers = {server->address()};
+  rc.scenario = "training";
+  rc.batch = JitteredConfig(1);
+  rc.reconnect_timeout_s = 2.0;
+  auto remote = remote::RemoteBatchedEnv::Create(rc);
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  sim::BatchStep step;
+  ASSERT_TRUE((*remote)->Reset(&step).ok());
+  server->Kill();
+  const auto start = std::chrono::steady_clock::now();
+  const absl::Status s = (*remote)->Step(std::vector<float>(18, 0.0f), &step);
+  const double waited =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(s.code(), absl::StatusCode::kUnavailable);
+  EXPECT_NE(s.message().find("did not come back"), std::string::npos) << s;
+  EXPECT_LT(waited, 30.0) << "no hang";
+}
+
+}  // namespace
+}  // namespace auvhunt
