@@ -10,3 +10,7 @@ set_target_properties(sim_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BI
 add_executable(remote_bench remote_bench.cc)
 target_link_libraries(remote_bench PRIVATE auvhunt_remote auvhunt_server benchmark::benchmark_main)
 set_target_properties(remote_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(learner_bench learner_bench.cc)
+target_link_libraries(learner_bench PRIVATE auvhunt_learner benchmark::benchmark_main)
+set_target_properties(learner_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

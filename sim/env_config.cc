@@ -35,15 +35,24 @@ absl::Status ParseRewardPreset(const std::string& name, RewardPreset* preset) {
     *preset = RewardPreset::kPaper;
   } else if (name == "shaped") {
     *preset = RewardPreset::kShaped;
+  } else if (name == "progress") {
+    *preset = RewardPreset::kProgress;
   } else {
     return absl::InvalidArgumentError(
-        absl::StrCat("reward: unknown preset \"", name, "\" (paper, shaped)"));
+        absl::StrCat("reward: unknown preset \"", name, "\" (paper, shaped, progress)"));
   }
   return absl::OkStatus();
 }
 
 const char* RewardPresetName(RewardPreset preset) {
-  return preset == RewardPreset::kShaped ? "shaped" : "paper";
+  switch (preset) {
+    case RewardPreset::kShaped:
+      return "shaped";
+    case RewardPreset::kProgress:
+      return "progress";
+    default:
+      return "paper";
+  }
 }
 
 EnvSpec MakeEnvSpec(int num_hunters, int max_steps, bool relative_bearing) {

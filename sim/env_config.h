@@ -16,6 +16,10 @@ namespace auvhunt::sim {
 enum class RewardPreset {
   kPaper,   // the paper's terms as written
   kShaped,  // potential shaping, positive per-step terms ×0.1, holding only < 10 m
+  // As kShaped, but the shaping term is Φ(s′) − Φ(s) (undiscounted): with γ < 1
+  // the SPEC's γΦ(s′) − Φ(s) pays (1 − γ)·d/100 per step for merely being far,
+  // and SAC was measured to learn to sit still for it (RESULTS.md).
+  kProgress,
 };
 
 // Names of the logged reward terms, in the order of StepResult::reward_terms.

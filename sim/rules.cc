@@ -47,7 +47,8 @@ bool IsCaptured(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunt
 
 void ComputeRewards(const RewardInputs& in, std::vector<float>* reward, std::vector<float>* terms) {
   const int n = static_cast<int>(in.hunters.size());
-  const bool shaped = in.preset == RewardPreset::kShaped;
+  const bool shaped = in.preset != RewardPreset::kPaper;
+  const double shaping_gamma = in.preset == RewardPreset::kProgress ? 1.0 : in.gamma;
   const double positive_scale = shaped ? 0.1 : 1.0;
   reward->assign(n, 0.0f);
   terms->assign(static_cast<size_t>(n) * kNumRewardTerms, 0.0f);
@@ -106,7 +107,7 @@ void ComputeRewards(const RewardInputs& in, std::vector<float>* reward, std::vec
     if (shaped) {
       const double phi_prev = -in.prev_target_dist[i] / 100.0;
       const double phi_next = terminal ? 0.0 : -d_target / 100.0;
-      shaping = in.gamma * phi_next - phi_prev;
+      shaping = shaping_gamma * phi_next - phi_prev;
     }
     const double t[kNumRewardTerms] = {safe,    encircle * positive_scale,
                                        holding, hunting > 0 ? hunting * positive_scale : hunting,

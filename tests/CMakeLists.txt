@@ -10,6 +10,7 @@ endfunction()
 add_subdirectory(geometry)
 add_subdirectory(sim)
 add_subdirectory(server)
+add_subdirectory(learner)
 
 # The Python plotting tool, on Debian's python3 (matplotlib, numpy).
 add_test(NAME python_plot

@@ -11,6 +11,8 @@
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
 #include "nlohmann/json.hpp"
+#include "learner/exported_actor.h"
+#include "learner/trainer.h"
 #include "remote/remote_batched_env.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
@@ -40,6 +42,7 @@ struct RunOptions {
   bool quiet = false;
   std::string server;
   bool streaming = false;
+  std::string checkpoint;
 };
 
 int Fail(const std::string& message) {
@@ -105,8 +108,18 @@ int Run(RunOptions opt) {
                                                    config.episode.vehicle, pc);
   } else if (opt.policy == "random") {
     policy = std::make_unique<sim::RandomPolicy>(env->spec(), opt.seed);
+  } else if (opt.policy == "learned") {
+    if (opt.checkpoint.empty()) return Fail("--policy learned needs --checkpoint DIR");
+    auto ckpt = learner::LatestCheckpoint(opt.checkpoint);
+    if (!ckpt.ok()) return Fail(std::string(ckpt.status().message()));
+    auto actor = learner::ExportedActor::Load(*ckpt);
+    if (!actor.ok()) return Fail(std::string(actor.status().message()));
+    if (auto s = actor->CheckCompatible(env->spec()); !s.ok()) {
+      return Fail(*ckpt + " is incompatible with this scenario: " + std::string(s.message()));
+    }
+    policy = std::make_unique<learner::LearnedPolicy>(*std::move(actor));
   } else {
-    return Fail("--policy: must be 'scripted' or 'random'");
+    return Fail("--policy: must be 'scripted', 'random' or 'learned'");
   }
 
   const auto start = std::chrono::steady_clock::now();
@@ -199,7 +212,8 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   auto* run = app->add_subcommand("run", "Run a policy for N episodes and print the summary");
   run->add_option("--scenario", opt->scenario, "scenario name or layout file")
       ->capture_default_str();
-  run->add_option("--policy", opt->policy, "scripted | random")->capture_default_str();
+  run->add_option("--policy", opt->policy, "scripted | random | learned")->capture_default_str();
+  run->add_option("--checkpoint", opt->checkpoint, "with --policy learned: run or checkpoint folder");
   run->add_option("--episodes", opt->episodes, "number of episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000000));

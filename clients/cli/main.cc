@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   auvhunt::cli::AddLayoutCommands(&app, &exit_code);
   auvhunt::cli::AddRunCommand(&app, &exit_code);
   auvhunt::cli::AddPlotCommand(&app, &exit_code);
+  auvhunt::cli::AddTrainCommands(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,18 @@
+# learner: SAC, replay buffer, trainer, checkpoints, exported actors.
+# libtorch is linked privately: only learner/*.cc include torch.
+add_library(auvhunt_learner
+  cpu_threads.cc
+  exported_actor.cc
+  replay_buffer.cc
+  sac_agent.cc
+  sac_config.cc
+  trainer.cc
+)
+target_include_directories(auvhunt_learner PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_learner
+  PUBLIC auvhunt_sim Eigen3::Eigen
+  PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json absl::strings absl::str_format
+          ${CMAKE_DL_LIBS})
+# torch/torch.h defines glog-style CHECK/LOG macros and warns a lot in its
+# own headers; keep it as a system include.
+target_include_directories(auvhunt_learner SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})

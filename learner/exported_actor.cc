@@ -1,0 +1,120 @@
+#include "learner/exported_actor.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "nlohmann/json.hpp"
+
+namespace auvhunt::learner {
+
+absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
+  nlohmann::json j = {{"format", "auvhunt.actors.v1"},
+                      {"algorithm", info.algorithm},
+                      {"scenario", info.scenario},
+                      {"num_hunters", info.num_hunters},
+                      {"obs_dim", info.obs_dim},
+                      {"hidden", info.hidden},
+                      {"members", info.members},
+                      {"observation", info.observation_names},
+                      {"latency", info.latency},
+                      {"update_period", info.update_period},
+                      {"reward", info.reward},
+                      {"relative_bearing", info.relative_bearing}};
+  const std::string path = dir + "/actors.json";
+  std::ofstream out(path);
+  out << j.dump(2) << "\n";
+  if (!out) return absl::InternalError(absl::StrCat(path, ": cannot write"));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
+  ExportedActor actor;
+  const std::string json_path = dir + "/actors.json";
+  std::ifstream in(json_path);
+  if (!in) return absl::NotFoundError(absl::StrCat(json_path, ": no exported actors here"));
+  nlohmann::json j;
+  try {
+    in >> j;
+    ActorInfo& i = actor.info_;
+    i.algorithm = j.at("algorithm").get<std::string>();
+    i.scenario = j.at("scenario").get<std::string>();
+    i.num_hunters = j.at("num_hunters").get<int>();
+    i.obs_dim = j.at("obs_dim").get<int>();
+    i.hidden = j.at("hidden").get<int>();
+    i.members = j.at("members").get<int>();
+    i.observation_names = j.at("observation").get<std::vector<std::string>>();
+    i.latency = j.at("latency").get<int>();
+    i.update_period = j.at("update_period").get<int>();
+    i.reward = j.at("reward").get<std::string>();
+    i.relative_bearing = j.at("relative_bearing").get<bool>();
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", e.what()));
+  }
+  const ActorInfo& i = actor.info_;
+  if (i.num_hunters < 1 || i.obs_dim < 1 || i.hidden < 1 ||
+      (i.members != 1 && i.members != i.num_hunters)) {
+    return absl::InvalidArgumentError(absl::StrCat(json_path, ": inconsistent sizes"));
+  }
+  const std::string bin_path = dir + "/actors.bin";
+  std::ifstream bin(bin_path, std::ios::binary);
+  if (!bin) return absl::NotFoundError(absl::StrCat(bin_path, ": missing"));
+  const int dims[4] = {i.obs_dim, i.hidden, i.hidden, 6};
+  for (int l = 0; l < 3; ++l) {
+    const int in_dim = dims[l], out_dim = dims[l + 1];
+    std::vector<float> w(static_cast<size_t>(i.members) * in_dim * out_dim);
+    std::vector<float> b(static_cast<size_t>(i.members) * out_dim);
+    bin.read(reinterpret_cast<char*>(w.data()), static_cast<std::streamsize>(w.size() * 4));
+    bin.read(reinterpret_cast<char*>(b.data()), static_cast<std::streamsize>(b.size() * 4));
+    if (!bin) return absl::InvalidArgumentError(absl::StrCat(bin_path, ": truncated"));
+    for (int e = 0; e < i.members; ++e) {
+      // Stored [in][out] row-major = Eigen column-major [out][in].
+      Eigen::Map<const Eigen::MatrixXf> m(w.data() + static_cast<size_t>(e) * in_dim * out_dim,
+                                          out_dim, in_dim);
+      actor.layers_[l].weight.push_back(m);
+      actor.layers_[l].bias.push_back(
+          Eigen::Map<const Eigen::VectorXf>(b.data() + static_cast<size_t>(e) * out_dim, out_dim));
+    }
+  }
+  return actor;
+}
+
+absl::Status ExportedActor::CheckCompatible(const sim::EnvSpec& spec) const {
+  if (spec.num_hunters != info_.num_hunters) {
+    return absl::InvalidArgumentError(absl::StrCat("num_hunters: the checkpoint has ",
+                                                   info_.num_hunters, ", this scenario ",
+                                                   spec.num_hunters));
+  }
+  if (spec.observation_size() != info_.obs_dim) {
+    return absl::InvalidArgumentError(absl::StrCat("observation size: the checkpoint has ",
+                                                   info_.obs_dim, ", this environment ",
+                                                   spec.observation_size()));
+  }
+  for (int k = 0; k < info_.obs_dim; ++k) {
+    if (spec.observation[k].name != info_.observation_names[k]) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "observation[", k, "]: the checkpoint has \"", info_.observation_names[k],
+          "\", this environment \"", spec.observation[k].name, "\""));
+    }
+  }
+  return absl::OkStatus();
+}
+
+void ExportedActor::Act(const std::vector<float>& obs, int num_envs,
+                        std::vector<float>* actions) const {
+  const int h = info_.num_hunters, d = info_.obs_dim;
+  actions->resize(static_cast<size_t>(num_envs) * h * 3);
+  Eigen::VectorXf x(d), y;
+  for (int k = 0; k < num_envs; ++k) {
+    for (int i = 0; i < h; ++i) {
+      const int e = info_.members == 1 ? 0 : i;
+      x = Eigen::Map<const Eigen::VectorXf>(obs.data() + (static_cast<size_t>(k) * h + i) * d, d);
+      y = (layers_[0].weight[e] * x + layers_[0].bias[e]).cwiseMax(0.0f);
+      y = (layers_[1].weight[e] * y + layers_[1].bias[e]).cwiseMax(0.0f);
+      y = layers_[2].weight[e] * y + layers_[2].bias[e];
+      for (int c = 0; c < 3; ++c) (*actions)[(static_cast<size_t>(k) * h + i) * 3 + c] = std::tanh(y[c]);
+    }
+  }
+}
+
+}  // namespace auvhunt::learner

@@ -1,0 +1,135 @@
+#include "learner/replay_buffer.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+
+namespace auvhunt::learner {
+
+ReplayBuffer::ReplayBuffer(int capacity, int num_hunters, int obs_dim, int global_dim)
+    : capacity_(capacity), h_(num_hunters), d_(obs_dim), g_(global_dim) {
+  const size_t c = capacity;
+  obs_.resize(c * h_ * d_);
+  action_.resize(c * h_ * 3);
+  reward_.resize(c * h_);
+  next_obs_.resize(c * h_ * d_);
+  done_.resize(c);
+  global_.resize(c * g_);
+  next_global_.resize(c * g_);
+}
+
+void ReplayBuffer::Add(const sim::BatchStep& before, const std::vector<float>& actions,
+                       const sim::BatchStep& after) {
+  const size_t n = after.terminated.size();
+  const size_t hd = static_cast<size_t>(h_) * d_;
+  const bool has_global = g_ > 0 && before.global_state.size() >= n * g_;
+  for (size_t k = 0; k < n; ++k) {
+    const size_t slot = next_;
+    const bool ended = after.terminated[k] || after.truncated[k];
+    std::copy_n(before.observation.begin() + k * hd, hd, obs_.begin() + slot * hd);
+    std::copy_n(actions.begin() + k * h_ * 3, h_ * 3, action_.begin() + slot * h_ * 3);
+    std::copy_n(after.reward.begin() + k * h_, h_, reward_.begin() + slot * h_);
+    const auto& next = ended ? after.final_observation : after.observation;
+    std::copy_n(next.begin() + k * hd, hd, next_obs_.begin() + slot * hd);
+    done_[slot] = after.terminated[k] ? 1.0f : 0.0f;
+    if (has_global) {
+      std::copy_n(before.global_state.begin() + k * g_, g_, global_.begin() + slot * g_);
+      const auto& ng = ended ? after.final_global_state : after.global_state;
+      std::copy_n(ng.begin() + k * g_, g_, next_global_.begin() + slot * g_);
+    }
+    next_ = (next_ + 1) % capacity_;
+    size_ = std::min<int64_t>(size_ + 1, capacity_);
+    ++added_;
+  }
+}
+
+void ReplayBuffer::Sample(int batch, std::mt19937_64* rng, TransitionBatch* out) const {
+  const size_t hd = static_cast<size_t>(h_) * d_;
+  out->size = batch;
+  out->obs.resize(batch * hd);
+  out->action.resize(batch * h_ * 3);
+  out->reward.resize(batch * h_);
+  out->next_obs.resize(batch * hd);
+  out->done.resize(batch);
+  out->global.resize(batch * g_);
+  out->next_global.resize(batch * g_);
+  std::uniform_int_distribution<int64_t> pick(0, size_ - 1);
+  for (int b = 0; b < batch; ++b) {
+    const size_t i = pick(*rng);
+    std::copy_n(obs_.begin() + i * hd, hd, out->obs.begin() + b * hd);
+    std::copy_n(action_.begin() + i * h_ * 3, h_ * 3, out->action.begin() + b * h_ * 3);
+    std::copy_n(reward_.begin() + i * h_, h_, out->reward.begin() + b * h_);
+    std::copy_n(next_obs_.begin() + i * hd, hd, out->next_obs.begin() + b * hd);
+    out->done[b] = done_[i];
+    std::copy_n(global_.begin() + i * g_, g_, out->global.begin() + b * g_);
+    std::copy_n(next_global_.begin() + i * g_, g_, out->next_global.begin() + b * g_);
+  }
+}
+
+namespace {
+constexpr char kMagic[8] = {'A', 'U', 'V', 'R', 'B', 'U', 'F', '1'};
+}
+
+absl::Status ReplayBuffer::Save(const std::string& path) const {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return absl::InternalError(absl::StrCat(path, ": cannot write"));
+  out.write(kMagic, 8);
+  const int64_t header[8] = {capacity_, h_, d_, g_, size_, next_, added_, 0};
+  out.write(reinterpret_cast<const char*>(header), sizeof header);
+  const int64_t used = size_;
+  auto write = [&](const std::vector<float>& v, int64_t per) {
+    out.write(reinterpret_cast<const char*>(v.data()),
+              static_cast<std::streamsize>(used * per * sizeof(float)));
+  };
+  // The ring fills from slot 0, so the first `size_` slots hold every entry.
+  write(obs_, h_ * d_);
+  write(action_, h_ * 3);
+  write(reward_, h_);
+  write(next_obs_, h_ * d_);
+  write(done_, 1);
+  write(global_, g_);
+  write(next_global_, g_);
+  if (!out) return absl::InternalError(absl::StrCat(path, ": write failed"));
+  return absl::OkStatus();
+}
+
+absl::Status ReplayBuffer::Load(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot read"));
+  char magic[8];
+  int64_t header[8];
+  in.read(magic, 8);
+  in.read(reinterpret_cast<char*>(header), sizeof header);
+  if (!in || !std::equal(magic, magic + 8, kMagic)) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": not a replay buffer file"));
+  }
+  if (header[1] != h_ || header[2] != d_ || header[3] != g_) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        path, ": shapes differ (hunters ", header[1], ", obs ", header[2], ", global ", header[3],
+        " vs ", h_, ", ", d_, ", ", g_, ")"));
+  }
+  if (header[0] != capacity_) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, ": capacity ", header[0], " differs from ", capacity_));
+  }
+  size_ = header[4];
+  next_ = header[5];
+  added_ = header[6];
+  auto read = [&](std::vector<float>& v, int64_t per) {
+    in.read(reinterpret_cast<char*>(v.data()),
+            static_cast<std::streamsize>(size_ * per * sizeof(float)));
+  };
+  read(obs_, h_ * d_);
+  read(action_, h_ * 3);
+  read(reward_, h_);
+  read(next_obs_, h_ * d_);
+  read(done_, 1);
+  read(global_, g_);
+  read(next_global_, g_);
+  if (!in) return absl::InvalidArgumentError(absl::StrCat(path, ": truncated"));
+  return absl::OkStatus();
+}
+
+}  // namespace auvhunt::learner

@@ -1,0 +1,58 @@
+// Replay buffer of batched transitions: per env step, every hunter's
+// observation, action, reward and next observation, the episode-end flag,
+// the global true state and the collaborators' information ages (for state
+// predictors). Torch-free; fixed capacity ring.
+#ifndef AUVHUNT_LEARNER_REPLAY_BUFFER_H_
+#define AUVHUNT_LEARNER_REPLAY_BUFFER_H_
+
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "sim/batched_env.h"
+
+namespace auvhunt::learner {
+
+// A sampled minibatch, row-major: B transitions.
+struct TransitionBatch {
+  int size = 0;
+  std::vector<float> obs;          // [B][H][D]
+  std::vector<float> action;       // [B][H][3]
+  std::vector<float> reward;       // [B][H]
+  std::vector<float> next_obs;     // [B][H][D]
+  std::vector<float> done;         // [B] 1 when the episode terminated (not truncated)
+  std::vector<float> global;       // [B][G]
+  std::vector<float> next_global;  // [B][G]
+};
+
+class ReplayBuffer {
+ public:
+  ReplayBuffer(int capacity, int num_hunters, int obs_dim, int global_dim);
+
+  // Adds the N transitions from `before` through `actions` to `after` (the
+  // output of the step). Ended envs take their next observation from
+  // after.final_observation.
+  void Add(const sim::BatchStep& before, const std::vector<float>& actions,
+           const sim::BatchStep& after);
+  // Samples `batch` transitions uniformly with replacement.
+  void Sample(int batch, std::mt19937_64* rng, TransitionBatch* out) const;
+
+  int64_t size() const { return size_; }
+  int capacity() const { return capacity_; }
+  int64_t total_added() const { return added_; }
+
+  // Binary save/load (a header with the shapes, then the arrays).
+  absl::Status Save(const std::string& path) const;
+  absl::Status Load(const std::string& path);
+
+ private:
+  int capacity_, h_, d_, g_;
+  int64_t size_ = 0, next_ = 0, added_ = 0;
+  std::vector<float> obs_, action_, reward_, next_obs_, done_, global_, next_global_;
+};
+
+}  // namespace auvhunt::learner
+
+#endif  // AUVHUNT_LEARNER_REPLAY_BUFFER_H_

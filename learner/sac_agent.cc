@@ -1,0 +1,338 @@
+#include "learner/sac_agent.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "absl/strings/str_cat.h"
+
+namespace auvhunt::learner {
+namespace {
+
+// Linear layers of E members applied at once: x [E, B, in] → [E, B, out].
+struct EnsembleLinearImpl : torch::nn::Module {
+  EnsembleLinearImpl(int members, int in, int out) {
+    const double bound = 1.0 / std::sqrt(static_cast<double>(in));
+    weight = register_parameter("weight", torch::empty({members, in, out}).uniform_(-bound, bound));
+    bias = register_parameter("bias", torch::empty({members, 1, out}).uniform_(-bound, bound));
+  }
+  torch::Tensor forward(const torch::Tensor& x) { return torch::baddbmm(bias, x, weight); }
+  torch::Tensor weight, bias;
+};
+TORCH_MODULE(EnsembleLinear);
+
+// Two hidden ReLU layers and a linear head, for E members.
+struct EnsembleMlpImpl : torch::nn::Module {
+  EnsembleMlpImpl(int members, int in, int hidden, int out)
+      : l1(register_module("l1", EnsembleLinear(members, in, hidden))),
+        l2(register_module("l2", EnsembleLinear(members, hidden, hidden))),
+        l3(register_module("l3", EnsembleLinear(members, hidden, out))) {}
+  torch::Tensor forward(torch::Tensor x) {
+    x = torch::relu(l1->forward(x));
+    x = torch::relu(l2->forward(x));
+    return l3->forward(x);
+  }
+  EnsembleLinear l1, l2, l3;
+};
+TORCH_MODULE(EnsembleMlp);
+
+// Per-hunter networks under a NetworkLayout: x [H, B, in] → [H, B, out].
+struct TeamMlpImpl : torch::nn::Module {
+  TeamMlpImpl(NetworkLayout layout, int hunters, int in, int hidden, int out)
+      : layout(layout), hunters(hunters) {
+    if (layout == NetworkLayout::kLoop) {
+      for (int i = 0; i < hunters; ++i) {
+        loop.push_back(register_module(absl::StrCat("h", i), EnsembleMlp(1, in, hidden, out)));
+      }
+    } else {
+      net = register_module("net", EnsembleMlp(layout == NetworkLayout::kShared ? 1 : hunters, in,
+                                               hidden, out));
+    }
+  }
+  torch::Tensor forward(const torch::Tensor& x) {
+    switch (layout) {
+      case NetworkLayout::kEnsemble:
+        return net->forward(x);
+      case NetworkLayout::kShared: {
+        const auto h = x.size(0), b = x.size(1);
+        return net->forward(x.reshape({1, h * b, x.size(2)})).reshape({h, b, -1});
+      }
+      case NetworkLayout::kLoop: {
+        std::vector<torch::Tensor> outs;
+        for (int i = 0; i < hunters; ++i) outs.push_back(loop[i]->forward(x.slice(0, i, i + 1)));
+        return torch::cat(outs, 0);
+      }
+    }
+    return x;
+  }
+  NetworkLayout layout;
+  int hunters;
+  EnsembleMlp net{nullptr};
+  std::vector<EnsembleMlp> loop;
+};
+TORCH_MODULE(TeamMlp);
+
+constexpr double kLogStdMin = -20.0, kLogStdMax = 2.0;
+
+}  // namespace
+
+struct SacAgent::Impl {
+  Impl(int hunters, int obs_dim, const SacConfig& c)
+      : h(hunters),
+        d(obs_dim),
+        critic_in(obs_dim + (c.critic == CriticInput::kPaper ? 3 * hunters : 3)),
+        actor(c.layout, hunters, obs_dim, c.hidden, 6),
+        q1(c.layout, hunters, critic_in, c.hidden, 1),
+        q2(c.layout, hunters, critic_in, c.hidden, 1),
+        q1_target(c.layout, hunters, critic_in, c.hidden, 1),
+        q2_target(c.layout, hunters, critic_in, c.hidden, 1),
+        log_alpha(torch::full({hunters, 1, 1}, std::log(c.initial_alpha)).set_requires_grad(true)),
+        actor_opt(actor->parameters(), torch::optim::AdamOptions(c.actor_lr)),
+        critic_opt(CriticParameters(), torch::optim::AdamOptions(c.critic_lr)),
+        alpha_opt({log_alpha}, torch::optim::AdamOptions(c.alpha_lr)) {
+    torch::NoGradGuard no_grad;
+    CopyInto(q1, q1_target);
+    CopyInto(q2, q2_target);
+    // Cyclic action order: joint action of hunter i lists i, i+1, … (mod H).
+    std::vector<int64_t> idx;
+    for (int i = 0; i < h; ++i)
+      for (int k = 0; k < h; ++k) idx.push_back((i + k) % h);
+    cyclic = torch::tensor(idx).reshape({h, 1, h, 1});
+  }
+
+  std::vector<torch::Tensor> CriticParameters() {
+    auto p = q1->parameters();
+    auto p2 = q2->parameters();
+    p.insert(p.end(), p2.begin(), p2.end());
+    return p;
+  }
+  static void CopyInto(TeamMlp& from, TeamMlp& to) {
+    auto src = from->parameters();
+    auto dst = to->parameters();
+    for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
+  }
+
+  // Samples tanh-squashed actions and their log-probabilities for obs [H, B, D].
+  std::pair<torch::Tensor, torch::Tensor> Sample(const torch::Tensor& obs) {
+    const auto out = actor->forward(obs);
+    const auto mean = out.slice(2, 0, 3);
+    const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
+    const auto std = log_std.exp();
+    const auto u = mean + std * torch::randn_like(mean);
+    const auto a = torch::tanh(u);
+    auto logp = (-0.5 * ((u - mean) / std).pow(2) - log_std - 0.5 * std::log(2 * M_PI)).sum(2, true);
+    // log(1 − tanh²u) = 2(log 2 − u − softplus(−2u)), the stable form.
+    logp = logp - (2.0 * (std::log(2.0) - u - torch::softplus(-2.0 * u))).sum(2, true);
+    return {a, logp};
+  }
+
+  // Critic input for obs [H, B, D] and either the hunters' own actions
+  // [H, B, 3] (own) with the others from `others` [B, H, 3].
+  torch::Tensor CriticInputOf(const torch::Tensor& obs, const torch::Tensor& own,
+                              const torch::Tensor& others, CriticInput kind) {
+    if (kind == CriticInput::kIndependent) return torch::cat({obs, own}, 2);
+    const auto b = obs.size(1);
+    // joint[i, :, j, :] = own[i] where j == i, else others[:, j].
+    auto base = others.unsqueeze(0).expand({h, b, h, 3});
+    auto eye = torch::eye(h).reshape({h, 1, h, 1});
+    auto joint = base * (1 - eye) + own.unsqueeze(2) * eye;
+    joint = joint.gather(2, cyclic.expand({h, b, h, 3}));
+    return torch::cat({obs, joint.reshape({h, b, 3 * h})}, 2);
+  }
+
+  int h, d, critic_in;
+  TeamMlp actor, q1, q2, q1_target, q2_target;
+  torch::Tensor log_alpha;
+  torch::optim::Adam actor_opt, critic_opt, alpha_opt;
+  torch::Tensor cyclic;
+  int64_t updates = 0;
+};
+
+SacAgent::SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed)
+    : config_(config) {
+  torch::manual_seed(seed);
+  impl_ = std::make_unique<Impl>(num_hunters, obs_dim, config);
+}
+
+SacAgent::~SacAgent() = default;
+
+void SacAgent::Act(const std::vector<float>& obs, int num_envs, bool deterministic,
+                   std::vector<float>* actions) {
+  torch::NoGradGuard no_grad;
+  const int h = impl_->h, d = impl_->d;
+  auto x = torch::from_blob(const_cast<float*>(obs.data()), {num_envs, h, d}).permute({1, 0, 2});
+  torch::Tensor a;
+  if (deterministic) {
+    a = torch::tanh(impl_->actor->forward(x.contiguous()).slice(2, 0, 3));
+  } else {
+    a = impl_->Sample(x.contiguous()).first;
+  }
+  a = a.permute({1, 0, 2}).contiguous();
+  actions->assign(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
+}
+
+UpdateStats SacAgent::Update(const TransitionBatch& batch) {
+  Impl& m = *impl_;
+  const int64_t b = batch.size, h = m.h, d = m.d;
+  auto view = [](const std::vector<float>& v, std::vector<int64_t> shape) {
+    return torch::from_blob(const_cast<float*>(v.data()), shape);
+  };
+  const auto obs = view(batch.obs, {b, h, d}).permute({1, 0, 2}).contiguous();
+  const auto next_obs = view(batch.next_obs, {b, h, d}).permute({1, 0, 2}).contiguous();
+  const auto act_bh = view(batch.action, {b, h, 3});
+  const auto act = act_bh.permute({1, 0, 2}).contiguous();
+  const auto reward = view(batch.reward, {b, h}).t().unsqueeze(2);
+  const auto not_done = (1 - view(batch.done, {1, b, 1}));
+  const double gamma = config_.gamma;
+
+  // Critics.
+  torch::Tensor target;
+  {
+    torch::NoGradGuard no_grad;
+    auto [a2, logp2] = m.Sample(next_obs);
+    const auto in2 = m.CriticInputOf(next_obs, a2, a2.permute({1, 0, 2}), config_.critic);
+    const auto q_next = torch::min(m.q1_target->forward(in2), m.q2_target->forward(in2));
+    target = reward + gamma * not_done * (q_next - m.log_alpha.exp() * logp2);
+  }
+  const auto in = m.CriticInputOf(obs, act, act_bh, config_.critic);
+  const auto critic_loss = ((m.q1->forward(in) - target).pow(2).mean({1, 2}) +
+                            (m.q2->forward(in) - target).pow(2).mean({1, 2}))
+                               .sum();
+  m.critic_opt.zero_grad();
+  critic_loss.backward();
+  m.critic_opt.step();
+
+  // Actors: the critic sees the hunter's new action, the others' from the buffer.
+  auto [a_new, logp] = m.Sample(obs);
+  const auto in_pi = m.CriticInputOf(obs, a_new, act_bh, config_.critic);
+  const auto q_pi = torch::min(m.q1->forward(in_pi), m.q2->forward(in_pi));
+  const auto alpha = m.log_alpha.exp().detach();
+  const auto actor_loss = (alpha * logp - q_pi).mean({1, 2}).sum();
+  m.actor_opt.zero_grad();
+  actor_loss.backward();
+  m.actor_opt.step();
+
+  // Temperatures.
+  const auto alpha_loss =
+      (-(m.log_alpha * (logp.detach() + config_.target_entropy))).mean({1, 2}).sum();
+  m.alpha_opt.zero_grad();
+  alpha_loss.backward();
+  m.alpha_opt.step();
+
+  // Targets.
+  {
+    torch::NoGradGuard no_grad;
+    const double tau = config_.tau;
+    for (auto [net, tgt] : {std::pair{&m.q1, &m.q1_target}, std::pair{&m.q2, &m.q2_target}}) {
+      auto src = (*net)->parameters();
+      auto dst = (*tgt)->parameters();
+      for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1 - tau).add_(src[i], tau);
+    }
+  }
+  ++m.updates;
+  UpdateStats stats;
+  stats.critic_loss = critic_loss.item<double>() / h;
+  stats.actor_loss = actor_loss.item<double>() / h;
+  stats.alpha_loss = alpha_loss.item<double>() / h;
+  stats.alpha = m.log_alpha.exp().mean().item<double>();
+  stats.entropy = -logp.mean().item<double>();
+  return stats;
+}
+
+absl::Status SacAgent::Save(const std::string& dir) const {
+  try {
+    Impl& m = *impl_;
+    torch::save(m.actor, dir + "/actor.pt");
+    torch::save(m.q1, dir + "/q1.pt");
+    torch::save(m.q2, dir + "/q2.pt");
+    torch::save(m.q1_target, dir + "/q1_target.pt");
+    torch::save(m.q2_target, dir + "/q2_target.pt");
+    torch::save(m.log_alpha, dir + "/log_alpha.pt");
+    torch::save(m.actor_opt, dir + "/actor_opt.pt");
+    torch::save(m.critic_opt, dir + "/critic_opt.pt");
+    torch::save(m.alpha_opt, dir + "/alpha_opt.pt");
+    auto generator = at::detail::getDefaultCPUGenerator();
+    torch::save(generator.get_state(), dir + "/torch_rng.pt");
+    torch::save(torch::tensor({m.updates}), dir + "/updates.pt");
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrCat(dir, ": saving the networks failed: ", e.what()));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SacAgent::Load(const std::string& dir) {
+  try {
+    Impl& m = *impl_;
+    torch::load(m.actor, dir + "/actor.pt");
+    torch::load(m.q1, dir + "/q1.pt");
+    torch::load(m.q2, dir + "/q2.pt");
+    torch::load(m.q1_target, dir + "/q1_target.pt");
+    torch::load(m.q2_target, dir + "/q2_target.pt");
+    torch::Tensor log_alpha;
+    torch::load(log_alpha, dir + "/log_alpha.pt");
+    {
+      torch::NoGradGuard no_grad;
+      m.log_alpha.copy_(log_alpha);
+    }
+    torch::load(m.actor_opt, dir + "/actor_opt.pt");
+    torch::load(m.critic_opt, dir + "/critic_opt.pt");
+    torch::load(m.alpha_opt, dir + "/alpha_opt.pt");
+    torch::Tensor rng;
+    torch::load(rng, dir + "/torch_rng.pt");
+    auto generator = at::detail::getDefaultCPUGenerator();
+    generator.set_state(rng);
+    torch::Tensor updates;
+    torch::load(updates, dir + "/updates.pt");
+    m.updates = updates.item<int64_t>();
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(dir, ": loading the networks failed (different sizes?): ", e.what()));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status SacAgent::ExportActors(const std::string& path) const {
+  // Layout: for each layer l1, l2, l3: weight [E][in][out] then bias [E][out],
+  // float32 little-endian; E = hunters (ensemble, loop) or 1 (shared).
+  std::ofstream out(path, std::ios::binary);
+  if (!out) return absl::InternalError(absl::StrCat(path, ": cannot write"));
+  torch::NoGradGuard no_grad;
+  Impl& m = *impl_;
+  auto write = [&](const torch::Tensor& t) {
+    const auto c = t.contiguous().to(torch::kFloat32);
+    out.write(reinterpret_cast<const char*>(c.data_ptr<float>()),
+              static_cast<std::streamsize>(c.numel() * sizeof(float)));
+  };
+  std::vector<EnsembleMlp> nets;
+  if (config_.layout == NetworkLayout::kLoop) {
+    nets = m.actor->loop;
+  } else {
+    nets = {m.actor->net};
+  }
+  for (const char* layer : {"l1", "l2", "l3"}) {
+    std::vector<torch::Tensor> w, bias;
+    for (auto& net : nets) {
+      auto* lin = net->named_children()[layer]->as<EnsembleLinearImpl>();
+      w.push_back(lin->weight);
+      bias.push_back(lin->bias);
+    }
+    write(torch::cat(w, 0));
+    write(torch::cat(bias, 0).squeeze(1));
+  }
+  if (!out) return absl::InternalError(absl::StrCat(path, ": write failed"));
+  return absl::OkStatus();
+}
+
+double SacAgent::ParameterChecksum() const {
+  torch::NoGradGuard no_grad;
+  double sum = 0.0;
+  for (auto* net : {&impl_->actor, &impl_->q1, &impl_->q2}) {
+    for (const auto& p : (*net)->parameters()) sum += p.pow(2).sum().item<double>();
+  }
+  return sum + impl_->log_alpha.sum().item<double>();
+}
+
+int64_t SacAgent::num_updates() const { return impl_->updates; }
+
+}  // namespace auvhunt::learner

@@ -1,0 +1,65 @@
+// Soft Actor-Critic for a team of hunters: one tanh-squashed Gaussian actor
+// and twin critics (with targets) per hunter, and a per-hunter entropy
+// temperature. Torch-free interface; libtorch lives in sac_agent.cc.
+#ifndef AUVHUNT_LEARNER_SAC_AGENT_H_
+#define AUVHUNT_LEARNER_SAC_AGENT_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/status.h"
+#include "learner/replay_buffer.h"
+#include "learner/sac_config.h"
+
+namespace auvhunt::learner {
+
+// Scalars from one update (averaged over hunters).
+struct UpdateStats {
+  double critic_loss = 0.0;
+  double actor_loss = 0.0;
+  double alpha_loss = 0.0;
+  double alpha = 0.0;
+  double entropy = 0.0;  // −mean log π
+};
+
+class SacAgent {
+ public:
+  // Seeds torch's generator with `seed`.
+  SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed);
+  ~SacAgent();
+  SacAgent(const SacAgent&) = delete;
+  SacAgent& operator=(const SacAgent&) = delete;
+
+  // Actions [N][H][3] in (−1, 1) for observations [N][H][D]: tanh of the
+  // mean when `deterministic`, a sample otherwise.
+  void Act(const std::vector<float>& obs, int num_envs, bool deterministic,
+           std::vector<float>* actions);
+
+  // One gradient step of critics, actors and temperatures on `batch`, then
+  // the Polyak update of the target critics.
+  UpdateStats Update(const TransitionBatch& batch);
+
+  // Networks, optimisers and torch's RNG state into / from folder `dir`.
+  absl::Status Save(const std::string& dir) const;
+  absl::Status Load(const std::string& dir);
+
+  // Writes the actors as plain float32 weights (actors.bin) that
+  // ExportedActor loads without torch. Layout documented in exported_actor.h.
+  absl::Status ExportActors(const std::string& path) const;
+
+  // A fingerprint of every parameter (sum of squares), for tests.
+  double ParameterChecksum() const;
+  int64_t num_updates() const;
+  const SacConfig& config() const { return config_; }
+
+ private:
+  struct Impl;
+  SacConfig config_;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace auvhunt::learner
+
+#endif  // AUVHUNT_LEARNER_SAC_AGENT_H_

@@ -1,0 +1,60 @@
+#include "learner/sac_config.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace auvhunt::learner {
+
+absl::Status SacConfig::Validate() const {
+  if (hidden < 1 || hidden > 4096) return absl::InvalidArgumentError("hidden: must be in [1, 4096]");
+  for (double lr : {actor_lr, critic_lr, alpha_lr}) {
+    if (!(lr > 0 && lr < 1)) return absl::InvalidArgumentError("learning rates: must be in (0, 1)");
+  }
+  if (!(gamma > 0 && gamma <= 1)) return absl::InvalidArgumentError("gamma: must be in (0, 1]");
+  if (!(tau > 0 && tau <= 1)) return absl::InvalidArgumentError("tau: must be in (0, 1]");
+  if (batch_size < 1 || batch_size > 65536) {
+    return absl::InvalidArgumentError("batch_size: must be in [1, 65536]");
+  }
+  if (!(initial_alpha > 0)) return absl::InvalidArgumentError("initial_alpha: must be > 0");
+  return absl::OkStatus();
+}
+
+const char* NetworkLayoutName(NetworkLayout layout) {
+  switch (layout) {
+    case NetworkLayout::kLoop:
+      return "loop";
+    case NetworkLayout::kEnsemble:
+      return "ensemble";
+    case NetworkLayout::kShared:
+      return "shared";
+  }
+  return "unknown";
+}
+
+const char* CriticInputName(CriticInput critic) {
+  return critic == CriticInput::kPaper ? "paper" : "independent";
+}
+
+absl::Status ParseNetworkLayout(const std::string& name, NetworkLayout* layout) {
+  for (auto l : {NetworkLayout::kLoop, NetworkLayout::kEnsemble, NetworkLayout::kShared}) {
+    if (name == NetworkLayoutName(l)) {
+      *layout = l;
+      return absl::OkStatus();
+    }
+  }
+  return absl::InvalidArgumentError(
+      absl::StrCat("networks: unknown \"", name, "\" (loop, ensemble, shared)"));
+}
+
+absl::Status ParseCriticInput(const std::string& name, CriticInput* critic) {
+  if (name == "paper") {
+    *critic = CriticInput::kPaper;
+  } else if (name == "independent") {
+    *critic = CriticInput::kIndependent;
+  } else {
+    return absl::InvalidArgumentError(
+        absl::StrCat("critic: unknown \"", name, "\" (paper, independent)"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace auvhunt::learner
