@@ -262,6 +262,24 @@ absl::Status SacAgent::Save(const std::string& dir) const {
 }
 
 absl::Status SacAgent::Load(const std::string& dir) {
+  // torch::load resizes parameters to what the file holds: compare shapes.
+  auto shapes = [this] {
+    std::vector<std::vector<int64_t>> out;
+    for (auto* net : {&impl_->actor, &impl_->q1, &impl_->q2}) {
+      for (const auto& p : (*net)->parameters()) out.push_back(p.sizes().vec());
+    }
+    return out;
+  };
+  const auto before = shapes();
+  auto status = LoadUnchecked(dir);
+  if (status.ok() && shapes() != before) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        dir, ": the saved networks have another shape (hidden size, hunters or observation)"));
+  }
+  return status;
+}
+
+absl::Status SacAgent::LoadUnchecked(const std::string& dir) {
   try {
     Impl& m = *impl_;
     torch::load(m.actor, dir + "/actor.pt");

@@ -56,6 +56,7 @@ class SacAgent {
 
  private:
   struct Impl;
+  absl::Status LoadUnchecked(const std::string& dir);
   SacConfig config_;
   std::unique_ptr<Impl> impl_;
 };

@@ -41,6 +41,7 @@ struct TrainOptions {
   int eval_every = 100;
   int eval_episodes = 20;
   double updates_per_step = 0;  // 0 = the preset's
+  bool relative_bearing = false;
   int warmup = -1;              // -1 = the preset's
   bool quiet = false;
 };
@@ -143,6 +144,7 @@ int RunTrain(const TrainOptions& opt) {
   bc.episode.delay.latency = opt.algo == "sac-oracle" ? 0 : opt.delay;
   bc.episode.delay.update_period = opt.algo == "sac-oracle" ? 1 : opt.update_period;
   bc.episode.jitter = true;
+  bc.episode.relative_bearing = opt.relative_bearing;
   if (auto s = sim::ParseRewardPreset(opt.reward, &bc.episode.reward); !s.ok()) {
     return Fail("train", std::string(s.message()));
   }
@@ -285,6 +287,8 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--updates-per-step", t->updates_per_step,
                     "gradient updates per transition (default: the preset's)");
   train->add_option("--warmup", t->warmup, "random-action transitions before updates");
+  train->add_flag("--relative-bearing", t->relative_bearing,
+                  "observation variant: bearings relative to the heading (phi - psi)");
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");
   train->callback([=]() { *exit_code = RunTrain(*t); });
 

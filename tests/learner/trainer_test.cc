@@ -1,0 +1,106 @@
+// The trainer: metrics, atomic checkpoints, resume, incompatible checkpoints.
+#include "learner/trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "geometry/scenarios.h"
+#include "learner/exported_actor.h"
+#include "sim/local_batched_env.h"
+
+namespace auvhunt::learner {
+namespace {
+
+namespace fs = std::filesystem;
+
+int CountLines(const fs::path& path) {
+  std::ifstream in(path);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) ++n;
+  return n;
+}
+
+struct TrainSetup {
+  std::shared_ptr<const geometry::World> world =
+      *geometry::World::Build(*geometry::LoadScenario("training"));
+  sim::BatchConfig batch() const {
+    sim::BatchConfig c;
+    c.num_envs = 2;
+    c.episode.max_steps = 20;
+    c.episode.jitter = true;
+    return c;
+  }
+  TrainConfig train(const std::string& dir, int episodes) const {
+    TrainConfig t;
+    t.out_dir = dir;
+    t.episodes = episodes;
+    t.warmup_steps = 20;
+    t.updates_per_step = 0.5;
+    t.replay_capacity = 1000;
+    t.checkpoint_every = 3;
+    t.eval_every = 0;
+    t.progress = false;
+    t.sac.hidden = 16;
+    t.sac.batch_size = 16;
+    t.scenario = "training";
+    t.episode = batch().episode;
+    return t;
+  }
+};
+
+TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
+  TrainSetup s;
+  const std::string dir = ::testing::TempDir() + "/train_run";
+  fs::remove_all(dir);
+  auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  auto first = Train(env.get(), nullptr, s.train(dir, 6));
+  ASSERT_TRUE(first.ok()) << first.status();
+  EXPECT_EQ(first->episodes, 6);
+  EXPECT_GT(first->updates, 0);
+  EXPECT_EQ(CountLines(fs::path(dir) / "metrics.csv"), 1 + 6);
+  auto latest = LatestCheckpoint(dir);
+  ASSERT_TRUE(latest.ok()) << latest.status();
+  EXPECT_TRUE(fs::exists(fs::path(*latest) / "replay.bin"));
+  EXPECT_TRUE(ExportedActor::Load(*latest).ok());
+  // No half-written checkpoint folders stay behind.
+  for (const auto& e : fs::directory_iterator(fs::path(dir) / "checkpoints")) {
+    EXPECT_EQ(e.path().string().find(".tmp"), std::string::npos) << e.path();
+  }
+
+  // Resume to 10 episodes: the counters continue, metrics are appended.
+  auto next_episode = CheckpointNextEpisode(dir);
+  ASSERT_TRUE(next_episode.ok());
+  sim::BatchConfig resumed = s.batch();
+  resumed.seed += *next_episode;
+  auto env2 = *sim::LocalBatchedEnv::Create(s.world, resumed);
+  TrainConfig again = s.train(dir, 10);
+  again.resume = true;
+  auto second = Train(env2.get(), nullptr, again);
+  ASSERT_TRUE(second.ok()) << second.status();
+  EXPECT_EQ(second->episodes, 10);
+  EXPECT_GT(second->updates, first->updates);
+  EXPECT_EQ(CountLines(fs::path(dir) / "metrics.csv"), 1 + 10);
+
+  // A checkpoint from another setup is refused, naming the difference.
+  TrainConfig other = s.train(dir, 12);
+  other.resume = true;
+  other.sac.hidden = 32;
+  auto refused = Train(env2.get(), nullptr, other);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("hidden"), std::string::npos) << refused.status();
+}
+
+TEST(TrainerTest, RejectsBadConfig) {
+  TrainSetup s;
+  auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  TrainConfig bad = s.train("", 5);
+  auto result = Train(env.get(), nullptr, bad);
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.status().message().find("out"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace auvhunt::learner
