@@ -1,6 +1,7 @@
 #include "geometry/layout.h"
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -357,6 +358,10 @@ absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLim
 }
 
 absl::StatusOr<Layout> LoadLayoutFile(const std::string& path, const LayoutLimits& limits) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    return absl::NotFoundError(absl::StrCat(path, ": is a directory, not a layout file"));
+  }
   std::ifstream in(path);
   if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open layout file"));
   std::stringstream ss;

@@ -32,8 +32,8 @@ BlasReport CheckBlas() {
     const auto start = std::chrono::steady_clock::now();
     auto c = torch::mm(a, b);
     (void)c.data_ptr<float>();
-    best = std::min(best,
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    best = std::min(
+        best, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
   report.gflops = 2.0 * 256 * 256 * 256 / best / 1e9;
   report.slow = report.gflops < 50.0;

@@ -9,18 +9,12 @@
 namespace auvhunt::learner {
 
 absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
-  nlohmann::json j = {{"format", "auvhunt.actors.v1"},
-                      {"algorithm", info.algorithm},
-                      {"scenario", info.scenario},
-                      {"num_hunters", info.num_hunters},
-                      {"obs_dim", info.obs_dim},
-                      {"hidden", info.hidden},
-                      {"members", info.members},
-                      {"observation", info.observation_names},
-                      {"latency", info.latency},
-                      {"update_period", info.update_period},
-                      {"reward", info.reward},
-                      {"relative_bearing", info.relative_bearing}};
+  nlohmann::json j = {{"format", "auvhunt.actors.v1"}, {"algorithm", info.algorithm},
+                      {"scenario", info.scenario},     {"num_hunters", info.num_hunters},
+                      {"obs_dim", info.obs_dim},       {"hidden", info.hidden},
+                      {"members", info.members},       {"observation", info.observation_names},
+                      {"latency", info.latency},       {"update_period", info.update_period},
+                      {"reward", info.reward},         {"relative_bearing", info.relative_bearing}};
   const std::string path = dir + "/actors.json";
   std::ofstream out(path);
   out << j.dump(2) << "\n";
@@ -92,9 +86,9 @@ absl::Status ExportedActor::CheckCompatible(const sim::EnvSpec& spec) const {
   }
   for (int k = 0; k < info_.obs_dim; ++k) {
     if (spec.observation[k].name != info_.observation_names[k]) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "observation[", k, "]: the checkpoint has \"", info_.observation_names[k],
-          "\", this environment \"", spec.observation[k].name, "\""));
+      return absl::InvalidArgumentError(
+          absl::StrCat("observation[", k, "]: the checkpoint has \"", info_.observation_names[k],
+                       "\", this environment \"", spec.observation[k].name, "\""));
     }
   }
   return absl::OkStatus();
@@ -112,7 +106,8 @@ void ExportedActor::Act(const std::vector<float>& obs, int num_envs,
       y = (layers_[0].weight[e] * x + layers_[0].bias[e]).cwiseMax(0.0f);
       y = (layers_[1].weight[e] * y + layers_[1].bias[e]).cwiseMax(0.0f);
       y = layers_[2].weight[e] * y + layers_[2].bias[e];
-      for (int c = 0; c < 3; ++c) (*actions)[(static_cast<size_t>(k) * h + i) * 3 + c] = std::tanh(y[c]);
+      for (int c = 0; c < 3; ++c)
+        (*actions)[(static_cast<size_t>(k) * h + i) * 3 + c] = std::tanh(y[c]);
     }
   }
 }

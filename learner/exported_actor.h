@@ -8,11 +8,10 @@
 #ifndef AUVHUNT_LEARNER_EXPORTED_ACTOR_H_
 #define AUVHUNT_LEARNER_EXPORTED_ACTOR_H_
 
+#include <Eigen/Core>
 #include <memory>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "absl/status/statusor.h"
 #include "sim/env_config.h"

@@ -106,9 +106,9 @@ absl::Status ReplayBuffer::Load(const std::string& path) {
     return absl::InvalidArgumentError(absl::StrCat(path, ": not a replay buffer file"));
   }
   if (header[1] != h_ || header[2] != d_ || header[3] != g_) {
-    return absl::InvalidArgumentError(absl::StrCat(
-        path, ": shapes differ (hunters ", header[1], ", obs ", header[2], ", global ", header[3],
-        " vs ", h_, ", ", d_, ", ", g_, ")"));
+    return absl::InvalidArgumentError(absl::StrCat(path, ": shapes differ (hunters ", header[1],
+                                                   ", obs ", header[2], ", global ", header[3],
+                                                   " vs ", h_, ", ", d_, ", ", g_, ")"));
   }
   if (header[0] != capacity_) {
     return absl::InvalidArgumentError(

@@ -46,8 +46,8 @@ struct TeamMlpImpl : torch::nn::Module {
         loop.push_back(register_module(absl::StrCat("h", i), EnsembleMlp(1, in, hidden, out)));
       }
     } else {
-      net = register_module("net", EnsembleMlp(layout == NetworkLayout::kShared ? 1 : hunters, in,
-                                               hidden, out));
+      net = register_module(
+          "net", EnsembleMlp(layout == NetworkLayout::kShared ? 1 : hunters, in, hidden, out));
     }
   }
   torch::Tensor forward(const torch::Tensor& x) {
@@ -121,7 +121,8 @@ struct SacAgent::Impl {
     const auto std = log_std.exp();
     const auto u = mean + std * torch::randn_like(mean);
     const auto a = torch::tanh(u);
-    auto logp = (-0.5 * ((u - mean) / std).pow(2) - log_std - 0.5 * std::log(2 * M_PI)).sum(2, true);
+    auto logp =
+        (-0.5 * ((u - mean) / std).pow(2) - log_std - 0.5 * std::log(2 * M_PI)).sum(2, true);
     // log(1 − tanh²u) = 2(log 2 − u − softplus(−2u)), the stable form.
     logp = logp - (2.0 * (std::log(2.0) - u - torch::softplus(-2.0 * u))).sum(2, true);
     return {a, logp};

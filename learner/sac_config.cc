@@ -5,7 +5,8 @@
 namespace auvhunt::learner {
 
 absl::Status SacConfig::Validate() const {
-  if (hidden < 1 || hidden > 4096) return absl::InvalidArgumentError("hidden: must be in [1, 4096]");
+  if (hidden < 1 || hidden > 4096)
+    return absl::InvalidArgumentError("hidden: must be in [1, 4096]");
   for (double lr : {actor_lr, critic_lr, alpha_lr}) {
     if (!(lr > 0 && lr < 1)) return absl::InvalidArgumentError("learning rates: must be in (0, 1)");
   }

@@ -23,15 +23,15 @@ enum class CriticInput {
 };
 
 struct SacConfig {
-  int hidden = 256;             // units per hidden layer (two layers)
+  int hidden = 256;  // units per hidden layer (two layers)
   double actor_lr = 3e-4;
   double critic_lr = 3e-4;
   double alpha_lr = 3e-4;
   double gamma = 0.99;
-  double tau = 0.01;            // Polyak factor (paper Table 1)
+  double tau = 0.01;  // Polyak factor (paper Table 1)
   int batch_size = 256;
   double initial_alpha = 1.0;
-  double target_entropy = -3.0; // −|A|
+  double target_entropy = -3.0;                   // −|A|
   NetworkLayout layout = NetworkLayout::kShared;  // fastest update (BENCHMARKS.md)
   CriticInput critic = CriticInput::kPaper;
   absl::Status Validate() const;

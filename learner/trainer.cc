@@ -153,9 +153,9 @@ absl::Status CheckSameSetup(const nlohmann::json& saved, const nlohmann::json& n
   for (const char* key : {"num_hunters", "observation", "latency", "update_period", "reward",
                           "hidden", "networks", "critic", "replay_capacity"}) {
     if (saved.value(key, nlohmann::json()) != now.value(key, nlohmann::json())) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "checkpoint: ", key, " is ", saved.value(key, nlohmann::json()).dump(), " there but ",
-          now.value(key, nlohmann::json()).dump(), " here"));
+      return absl::InvalidArgumentError(
+          absl::StrCat("checkpoint: ", key, " is ", saved.value(key, nlohmann::json()).dump(),
+                       " there but ", now.value(key, nlohmann::json()).dump(), " here"));
     }
   }
   return absl::OkStatus();
@@ -246,7 +246,8 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
       counters.updates_due = state.value("updates_due", 0.0);
       counters.wall_s = state.value("wall_s", 0.0);
       std::istringstream rs(state.value("rng", std::string()));
-      if (!(rs >> rng)) return absl::InvalidArgumentError(absl::StrCat(load_from, ": bad rng state"));
+      if (!(rs >> rng))
+        return absl::InvalidArgumentError(absl::StrCat(load_from, ": bad rng state"));
     }
   }
   const int start_episodes = counters.episodes;
@@ -254,10 +255,12 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
   const int64_t episode_offset = counters.next_episode;  // env numbers restart at 0
 
   std::string header = "episode,seed_episode,outcome,steps,reward_per_step,return";
-  for (int k = 0; k < sim::kNumRewardTerms; ++k) absl::StrAppend(&header, ",", sim::RewardTermName(k));
+  for (int k = 0; k < sim::kNumRewardTerms; ++k)
+    absl::StrAppend(&header, ",", sim::RewardTermName(k));
   absl::StrAppend(&header, ",env_steps,updates,critic_loss,actor_loss,alpha,entropy,wall_s");
-  MetricsLog metrics((fs::path(config.out_dir) / (finetune ? "finetune.csv" : "metrics.csv")).string(),
-                     header, start_episodes, !load_from.empty() && !finetune);
+  MetricsLog metrics(
+      (fs::path(config.out_dir) / (finetune ? "finetune.csv" : "metrics.csv")).string(), header,
+      start_episodes, !load_from.empty() && !finetune);
   MetricsLog evals((fs::path(config.out_dir) / "eval.csv").string(),
                    "episode,success,low,high,mean_steps,mean_reward_per_step", 1 << 30,
                    !load_from.empty() || finetune);
@@ -274,7 +277,8 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
   int successes = 0, finished_here = 0;
   std::vector<sim::EpisodeSummary> summaries;
   double recent_reward = 0.0;
-  int next_eval = config.eval_every > 0 ? (counters.episodes / config.eval_every + 1) * config.eval_every : -1;
+  int next_eval =
+      config.eval_every > 0 ? (counters.episodes / config.eval_every + 1) * config.eval_every : -1;
   int next_ckpt = config.checkpoint_every > 0
                       ? (counters.episodes / config.checkpoint_every + 1) * config.checkpoint_every
                       : -1;
@@ -303,17 +307,16 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
     ASSIGN_OR_RETURN(auto results, sim::RunEpisodes(eval_env, &policy, config.eval_episodes));
     const auto s = sim::Summarize(results);
     evals.Row(absl::StrFormat("%d,%.4f,%.4f,%.4f,%.1f,%.4f", counters.episodes, s.success.rate,
-                              s.success.low, s.success.high, s.mean_steps,
-                              s.mean_reward_per_step));
+                              s.success.low, s.success.high, s.mean_steps, s.mean_reward_per_step));
     if (config.progress) {
       std::fprintf(stderr, "  eval after %d episodes: success %.0f %% (%d/%d), mean steps %.0f\n",
-                   counters.episodes, 100 * s.success.rate, s.success.successes,
-                   s.success.trials, s.mean_steps);
+                   counters.episodes, 100 * s.success.rate, s.success.successes, s.success.trials,
+                   s.mean_steps);
     }
     return absl::OkStatus();
   };
 
-  while (finished_here < target - (finetune ? 0 : start_episodes) ) {
+  while (finished_here < target - (finetune ? 0 : start_episodes)) {
     if (warming && counters.env_steps < config.warmup_steps && load_from.empty()) {
       actions.resize(static_cast<size_t>(n) * h * 3);
       std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -355,7 +358,8 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
       ++finished_here;
     }
     counters.next_episode = episode_offset;
-    for (int64_t e : next.episode) counters.next_episode = std::max(counters.next_episode, e + episode_offset + 1);
+    for (int64_t e : next.episode)
+      counters.next_episode = std::max(counters.next_episode, e + episode_offset + 1);
 
     // Updates.
     if (counters.env_steps >= config.warmup_steps || !load_from.empty() || finetune) {

@@ -17,35 +17,35 @@
 namespace auvhunt::learner {
 
 struct TrainConfig {
-  std::string algorithm = "sac";  // recorded in checkpoints: sac, sac-oracle
-  std::string scenario;           // recorded in checkpoints
-  int episodes = 1500;            // training episodes to finish
-  int warmup_steps = 5000;        // transitions with random actions before updates
-  double updates_per_step = 0.25; // gradient updates per transition
-  int replay_capacity = 300000;   // transitions
-  int eval_every = 100;           // episodes between evaluations (0 = never)
-  int eval_episodes = 20;         // frozen episodes per evaluation
-  int checkpoint_every = 100;     // episodes between checkpoints (0 = only at the end)
-  int keep_checkpoints = 2;       // older checkpoints are deleted
-  uint64_t seed = 1;              // networks, sampling, warm-up actions
-  bool progress = true;           // a progress line on stderr every few seconds
-  double max_wall_s = 0.0;        // stop (with a checkpoint) after this long; 0 = no limit
-  std::string out_dir;            // run folder: metrics.csv, eval.csv, checkpoints/
-  bool resume = false;            // continue from out_dir's latest checkpoint
+  std::string algorithm = "sac";   // recorded in checkpoints: sac, sac-oracle
+  std::string scenario;            // recorded in checkpoints
+  int episodes = 1500;             // training episodes to finish
+  int warmup_steps = 5000;         // transitions with random actions before updates
+  double updates_per_step = 0.25;  // gradient updates per transition
+  int replay_capacity = 300000;    // transitions
+  int eval_every = 100;            // episodes between evaluations (0 = never)
+  int eval_episodes = 20;          // frozen episodes per evaluation
+  int checkpoint_every = 100;      // episodes between checkpoints (0 = only at the end)
+  int keep_checkpoints = 2;        // older checkpoints are deleted
+  uint64_t seed = 1;               // networks, sampling, warm-up actions
+  bool progress = true;            // a progress line on stderr every few seconds
+  double max_wall_s = 0.0;         // stop (with a checkpoint) after this long; 0 = no limit
+  std::string out_dir;             // run folder: metrics.csv, eval.csv, checkpoints/
+  bool resume = false;             // continue from out_dir's latest checkpoint
   SacConfig sac;
-  sim::EpisodeConfig episode;     // recorded in checkpoints (delay, reward preset)
+  sim::EpisodeConfig episode;  // recorded in checkpoints (delay, reward preset)
   absl::Status Validate() const;
 };
 
 struct TrainResult {
-  int episodes = 0;                 // finished training episodes (all sessions)
-  int64_t env_steps = 0;            // transitions
+  int episodes = 0;       // finished training episodes (all sessions)
+  int64_t env_steps = 0;  // transitions
   int64_t updates = 0;
-  int first_success_episode = -1;   // index of the first capture, −1 if none
-  sim::Proportion success;          // over the episodes of this call
-  double wall_s = 0.0;              // this call
-  double total_wall_s = 0.0;        // all sessions
-  bool finished = false;            // reached `episodes` (not stopped by max_wall_s)
+  int first_success_episode = -1;              // index of the first capture, −1 if none
+  sim::Proportion success;                     // over the episodes of this call
+  double wall_s = 0.0;                         // this call
+  double total_wall_s = 0.0;                   // all sessions
+  bool finished = false;                       // reached `episodes` (not stopped by max_wall_s)
   std::vector<sim::EpisodeSummary> summaries;  // the episodes of this call, in end order
 };
 

@@ -11,6 +11,7 @@ add_subdirectory(geometry)
 add_subdirectory(sim)
 add_subdirectory(server)
 add_subdirectory(learner)
+add_subdirectory(cli)
 
 # The Python plotting tool, on Debian's python3 (matplotlib, numpy).
 add_test(NAME python_plot

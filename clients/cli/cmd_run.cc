@@ -10,9 +10,9 @@
 #include "clients/cli/commands.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
-#include "nlohmann/json.hpp"
 #include "learner/exported_actor.h"
 #include "learner/trainer.h"
+#include "nlohmann/json.hpp"
 #include "remote/remote_batched_env.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
@@ -213,7 +213,8 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   run->add_option("--scenario", opt->scenario, "scenario name or layout file")
       ->capture_default_str();
   run->add_option("--policy", opt->policy, "scripted | random | learned")->capture_default_str();
-  run->add_option("--checkpoint", opt->checkpoint, "with --policy learned: run or checkpoint folder");
+  run->add_option("--checkpoint", opt->checkpoint,
+                  "with --policy learned: run or checkpoint folder");
   run->add_option("--episodes", opt->episodes, "number of episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000000));

@@ -42,7 +42,9 @@ struct TrainOptions {
   int eval_episodes = 20;
   double updates_per_step = 0;  // 0 = the preset's
   bool relative_bearing = false;
-  int warmup = -1;              // -1 = the preset's
+  double lr = 0;       // 0 = the preset's (3e-4)
+  int batch_size = 0;  // 0 = the preset's
+  int warmup = -1;     // -1 = the preset's
   bool quiet = false;
 };
 
@@ -81,14 +83,14 @@ void ReportBlas(bool quiet) {
                  "slow. Install libopenblas0-pthread (scripts/setup.sh does).\n",
                  blas.gflops, blas.library.c_str());
   } else if (!quiet) {
-    std::fprintf(stderr, "BLAS: %s, 256^3 sgemm %.1f GFLOP/s\n", blas.library.c_str(),
-                 blas.gflops);
+    std::fprintf(stderr, "BLAS: %s, 256^3 sgemm %.1f GFLOP/s\n", blas.library.c_str(), blas.gflops);
   }
 }
 
 int RunTrain(const TrainOptions& opt) {
   if (opt.algo != "sac" && opt.algo != "sac-oracle") {
-    return Fail("train", "--algo: must be 'sac' or 'sac-oracle' (s4ac and maddpg are not built yet)");
+    return Fail("train",
+                "--algo: must be 'sac' or 'sac-oracle' (s4ac and maddpg are not built yet)");
   }
   auto layout = geometry::LoadScenario(opt.scenario);
   if (!layout.ok()) return Fail("train", std::string(layout.status().message()));
@@ -131,6 +133,8 @@ int RunTrain(const TrainOptions& opt) {
   if (opt.hidden > 0) tc.sac.hidden = opt.hidden;
   if (opt.updates_per_step > 0) tc.updates_per_step = opt.updates_per_step;
   if (opt.warmup >= 0) tc.warmup_steps = opt.warmup;
+  if (opt.lr > 0) tc.sac.actor_lr = tc.sac.critic_lr = tc.sac.alpha_lr = opt.lr;
+  if (opt.batch_size > 0) tc.sac.batch_size = opt.batch_size;
   if (auto s = learner::ParseCriticInput(opt.critic, &tc.sac.critic); !s.ok()) {
     return Fail("train", std::string(s.message()));
   }
@@ -178,9 +182,10 @@ int RunTrain(const TrainOptions& opt) {
               result->first_success_episode < 0
                   ? "none"
                   : absl::StrFormat("episode %d", result->first_success_episode).c_str());
-  std::printf("training success    %.1f %% (95%% CI %.1f–%.1f %%) over this session's %d episodes\n",
-              100 * result->success.rate, 100 * result->success.low, 100 * result->success.high,
-              result->success.trials);
+  std::printf(
+      "training success    %.1f %% (95%% CI %.1f–%.1f %%) over this session's %d episodes\n",
+      100 * result->success.rate, 100 * result->success.low, 100 * result->success.high,
+      result->success.trials);
   std::printf("wall time           %.1f min (all sessions %.1f min)\n", result->wall_s / 60,
               result->total_wall_s / 60);
   return 0;
@@ -264,16 +269,20 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   auto t = std::make_shared<TrainOptions>();
   auto* train = app->add_subcommand("train", "Train SAC hunters (checkpoints are resumable)");
   train->add_option("--algo", t->algo, "sac | sac-oracle (no delay)")->capture_default_str();
-  train->add_option("--scenario", t->scenario, "scenario name or layout file")->capture_default_str();
+  train->add_option("--scenario", t->scenario, "scenario name or layout file")
+      ->capture_default_str();
   train->add_option("--episodes", t->episodes, "training episodes (default: the preset's)");
-  train->add_option("--out", t->out, "run folder (metrics.csv, eval.csv, checkpoints/)")->required();
+  train->add_option("--out", t->out, "run folder (metrics.csv, eval.csv, checkpoints/)")
+      ->required();
   train->add_flag("--resume", t->resume, "continue from the run folder's latest checkpoint");
   train->add_option("--preset", t->preset, "cpu-budget | paper")->capture_default_str();
   train->add_option("--server", t->server, "train in worlds of auvhunt-world servers ADDR[,ADDR]");
   train->add_option("--reward", t->reward, "paper | shaped")->capture_default_str();
-  train->add_option("--seed", t->seed, "seed of networks, sampling and episodes")->capture_default_str();
+  train->add_option("--seed", t->seed, "seed of networks, sampling and episodes")
+      ->capture_default_str();
   train->add_option("--envs", t->envs, "episodes stepped together (default: the preset's)");
-  train->add_option("--critic", t->critic, "paper (all actions) | independent")->capture_default_str();
+  train->add_option("--critic", t->critic, "paper (all actions) | independent")
+      ->capture_default_str();
   train->add_option("--networks", t->networks, "loop | ensemble | shared")->capture_default_str();
   train->add_option("--hidden", t->hidden, "hidden units per layer (default: the preset's)");
   train->add_option("--max-minutes", t->max_minutes, "stop with a checkpoint after this long");
@@ -287,6 +296,8 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--updates-per-step", t->updates_per_step,
                     "gradient updates per transition (default: the preset's)");
   train->add_option("--warmup", t->warmup, "random-action transitions before updates");
+  train->add_option("--lr", t->lr, "Adam learning rate of actors, critics and alpha");
+  train->add_option("--batch-size", t->batch_size, "minibatch size");
   train->add_flag("--relative-bearing", t->relative_bearing,
                   "observation variant: bearings relative to the heading (phi - psi)");
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");
@@ -295,7 +306,8 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   auto e = std::make_shared<EvalOptions>();
   auto* eval = app->add_subcommand("eval", "Evaluate trained hunters and print the summary table");
   eval->add_option("--checkpoint", e->checkpoint, "run folder or checkpoint folder")->required();
-  eval->add_option("--scenario", e->scenario, "scenario name or layout file")->capture_default_str();
+  eval->add_option("--scenario", e->scenario, "scenario name or layout file")
+      ->capture_default_str();
   eval->add_option("--episodes", e->episodes, "episodes")->capture_default_str();
   eval->add_option("--protocol", e->protocol,
                    "frozen (deterministic, no learning) | finetune (keep learning, SPEC §5)")

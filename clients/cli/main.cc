@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   auvhunt::cli::AddRunCommand(&app, &exit_code);
   auvhunt::cli::AddPlotCommand(&app, &exit_code);
   auvhunt::cli::AddTrainCommands(&app, &exit_code);
+  auvhunt::cli::AddRemoteLayoutCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -106,7 +106,8 @@ TEST(SacCheckpointTest, SaveLoadRoundTripAndTheSameNextUpdate) {
 }
 
 TEST(ExportedActorTest, MatchesTheAgentsDeterministicActions) {
-  for (NetworkLayout layout : {NetworkLayout::kLoop, NetworkLayout::kEnsemble, NetworkLayout::kShared}) {
+  for (NetworkLayout layout :
+       {NetworkLayout::kLoop, NetworkLayout::kEnsemble, NetworkLayout::kShared}) {
     SacConfig config;
     config.hidden = 24;
     config.layout = layout;

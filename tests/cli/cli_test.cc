@@ -1,0 +1,111 @@
+// The `auvhunt` command line as a user runs it: exit codes and messages for
+// good and bad input, never a crash; `layout` against a real world server.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "tests/server/server_process.h"
+
+namespace auvhunt {
+namespace {
+
+struct Result {
+  int exit_code = -1;
+  bool signalled = false;
+  std::string output;  // stdout and stderr
+};
+
+Result RunCli(const std::string& args) {
+  const char* dir = std::getenv("AUVHUNT_BIN_DIR");
+  const std::string cmd = std::string(dir ? dir : "build/bin") + "/auvhunt " + args + " 2>&1";
+  Result r;
+  std::FILE* p = popen(cmd.c_str(), "r");
+  char buf[4096];
+  while (std::fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
+  const int status = pclose(p);
+  r.signalled = WIFSIGNALED(status);
+  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
+  return r;
+}
+
+std::string WriteFile(const std::string& name, const std::string& text) {
+  const std::string path = ::testing::TempDir() + "/" + name;
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+TEST(CliTest, ValidateAcceptsTheShippedScenarios) {
+  for (const char* s : {"training", "test-a", "test-b", "test-a-current"}) {
+    const Result r = RunCli(std::string("validate ") + s);
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    EXPECT_NE(r.output.find("OK"), std::string::npos);
+  }
+}
+
+TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
+  std::string garbage;
+  for (int i = 0; i < 4096; ++i) garbage.push_back(static_cast<char>((i * 7919) % 256));
+  const std::pair<std::string, std::string> cases[] = {
+      {WriteFile("empty.json", ""), "invalid JSON"},
+      {WriteFile("garbage.json", garbage), "invalid JSON"},
+      {WriteFile("array.json", "[]"), "must be a JSON object"},
+      {WriteFile("deep.json", std::string(5000, '[') + std::string(5000, ']')), "invalid"},
+      {WriteFile("bad_rect.json",
+                 R"({"hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,600,5]},
+                     "obstacles": [{"rect": [100, 100, 0, 0.5]}]})"),
+       "obstacles[0].rect[2]: diagonal must be > 0"},
+      {::testing::TempDir() + "/does_not_exist.json", "cannot open"},
+      {::testing::TempDir(), "is a directory"},
+  };
+  for (const auto& [path, message] : cases) {
+    const Result r = RunCli("validate '" + path + "'");
+    EXPECT_FALSE(r.signalled) << path;
+    EXPECT_EQ(r.exit_code, 1) << path << ": " << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << path << ": " << r.output;
+  }
+}
+
+TEST(CliTest, EveryCommandHasHelp) {
+  for (const char* cmd : {"", "validate", "scenarios", "run", "plot", "train", "eval", "layout",
+                          "layout validate", "layout show"}) {
+    const Result r = RunCli(std::string(cmd) + " --help");
+    EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.output;
+    EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
+  }
+}
+
+TEST(CliTest, RunPrintsTheSummaryAndJson) {
+  const Result table = RunCli("run --scenario training --policy scripted --episodes 3 -q");
+  EXPECT_EQ(table.exit_code, 0) << table.output;
+  EXPECT_NE(table.output.find("success"), std::string::npos);
+  EXPECT_NE(table.output.find("95% CI"), std::string::npos);
+  const Result json = RunCli("run --scenario test-b --policy random --episodes 2 --json -q");
+  EXPECT_EQ(json.exit_code, 0) << json.output;
+  EXPECT_NE(json.output.find("\"episode\":1"), std::string::npos) << json.output;
+  EXPECT_NE(json.output.find("\"outcome\""), std::string::npos);
+  const Result bad = RunCli("run --policy telepathy --episodes 1");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("--policy"), std::string::npos);
+}
+
+TEST(CliTest, LayoutCommandsGoThroughTheServer) {
+  testing::ServerProcess server;
+  ASSERT_GT(server.port(), 0);
+  const std::string good = std::string(AUVHUNT_SCENARIO_DIR) + "/test-a.json";
+  const Result ok = RunCli("layout validate '" + good + "' --server " + server.address());
+  EXPECT_EQ(ok.exit_code, 0) << ok.output;
+  const Result show = RunCli("layout show '" + good + "' --server " + server.address());
+  EXPECT_EQ(show.exit_code, 0) << show.output;
+  EXPECT_NE(show.output.find("\"perception_m\""), std::string::npos) << "defaults filled in";
+  const std::string bad = WriteFile("bad_layout.json", R"({"hunters": [[1,1,1]]})");
+  const Result refused = RunCli("layout validate '" + bad + "' --server " + server.address());
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.output.find("evader"), std::string::npos) << refused.output;
+}
+
+}  // namespace
+}  // namespace auvhunt
