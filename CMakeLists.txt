@@ -25,10 +25,14 @@ find_package(CLI11 REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
 find_package(Torch REQUIRED)
+# OMPL gives variables (OMPL_INCLUDE_DIRS, OMPL_LIBRARIES), not a target; its
+# libraries name Boost serialization/filesystem/system (scripts/packages.txt).
+find_package(ompl REQUIRED)
 
 add_subdirectory(common)
 add_subdirectory(geometry)
 add_subdirectory(sim)
+add_subdirectory(planning)
 add_subdirectory(learner)
 add_subdirectory(proto)
 add_subdirectory(server)

@@ -9,6 +9,7 @@ endfunction()
 
 add_subdirectory(geometry)
 add_subdirectory(sim)
+add_subdirectory(planning)
 add_subdirectory(server)
 add_subdirectory(learner)
 

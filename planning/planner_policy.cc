@@ -1,0 +1,459 @@
+#include "planning/planner_policy.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "common/angles.h"
+
+namespace auvhunt::planning {
+namespace {
+
+Vec3 Flat(const Vec3& v) { return Vec3(v.x(), v.y(), 0.0); }
+
+// Largest λ ≥ 0 with |base + λ·dir| ≤ limit (dir a unit vector).
+double MaxAlong(const Vec3& base, const Vec3& dir, double limit) {
+  const double b = base.dot(dir);
+  const double disc = b * b - base.squaredNorm() + limit * limit;
+  return disc > 0.0 ? std::max(0.0, -b + std::sqrt(disc)) : 0.0;
+}
+
+double CrossZ(const Vec3& a, const Vec3& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Closest point to `p` on segment a–b, as a fraction of the segment.
+double ProjectOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
+  const Vec3 ab = b - a;
+  const double len2 = ab.squaredNorm();
+  return len2 > 1e-12 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+}
+
+}  // namespace
+
+struct PlannerPolicy::HunterMemory {
+  bool seen = false;
+  int steps = 0;                        // observations so far in the episode
+  Vec3 last_evader = Vec3::Zero();      // the evader's position one step ago
+  Vec3 evader_velocity = Vec3::Zero();  // from the last two positions, m/s
+  double progress = 0.0;                // this hunter's view of how far the ring has closed
+  bool has_own_state = false;
+  Vec3 last_self = Vec3::Zero();
+  Vec3 last_own_velocity = Vec3::Zero();
+  Vec3 drift = Vec3::Zero();  // estimated water current at the hunter, m/s
+  std::vector<Vec3> path;     // the path being followed (empty = none)
+  size_t segment = 0;         // the path segment the hunter is on
+  Vec3 path_goal = Vec3::Zero();
+  int since_plan = 0;  // steps since the last plan
+  int guard_side = 0;  // +1 / −1: the side the guard last turned to
+};
+
+struct PlannerPolicy::View {
+  Vec3 self;
+  double heading, u, w;
+  std::vector<Vec3> mates;  // cyclic order i+1 … (delayed)
+  Vec3 evader;
+  double sonar_bearing[6], sonar_distance[6];
+};
+
+PlannerPolicy::PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& world,
+                             const sim::VehicleParams& vehicle, const PlannerPolicyConfig& config)
+    : spec_(spec),
+      volume_(world.volume()),
+      vehicle_(vehicle),
+      config_(config),
+      checker_(world, config.validity),
+      guard_(world,
+             [&] {
+               ValidityConfig g = config.validity;
+               g.clearance_m = config.guard_clearance_m;
+               g.wall_margin_m = std::min(g.wall_margin_m, 2.0);
+               g.depth_margin_m = std::min(g.depth_margin_m, 1.0);
+               return g;
+             }()),
+      planner_(checker_) {}
+
+PlannerPolicy::~PlannerPolicy() = default;
+
+PlannerPolicy::View PlannerPolicy::Decode(const float* o) const {
+  const Vec3 size = volume_.Size();
+  const double lh = std::max(size.x(), size.y());
+  const double lz = size.z();
+  View v;
+  for (int a = 0; a < 3; ++a) v.self[a] = volume_.min[a] + (o[a] + 1.0) * 0.5 * size[a];
+  v.heading = o[3] * kPi;
+  v.u = (o[4] + 1.0) * 0.5 * vehicle_.u_max;
+  v.w = o[5] * vehicle_.w_max;
+  int n = 7;
+  auto target = [&]() {
+    double phi = o[n] * kPi;
+    if (config_.relative_bearing) phi += v.heading;
+    const double dp = o[n + 1] * lh, dz = o[n + 2] * lz;
+    n += 3;
+    return Vec3(v.self.x() + dp * std::cos(phi), v.self.y() + dp * std::sin(phi), v.self.z() + dz);
+  };
+  for (int k = 1; k < spec_.num_hunters; ++k) v.mates.push_back(target());
+  v.evader = target();
+  n += 3;  // centroid
+  for (int z = 0; z < 6; ++z) {
+    v.sonar_bearing[z] = o[n] * kPi / 4.0;
+    v.sonar_distance[z] = o[n + 1] * 50.0;
+    n += 2;
+  }
+  return v;
+}
+
+Vec3 PlannerPolicy::SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve,
+                                 const Vec3& slot, double holdoff) const {
+  // In the evader's frame: head for the slot, or for the tangent point of the
+  // hold-off disc when the straight line would cut through it.
+  const Vec3 q = Flat(self - evader);
+  const Vec3 s = Flat(slot - evader);
+  const Vec3 ve_h = Flat(ve);
+  const double range = q.norm();
+  Vec3 dir;
+  if (range < holdoff) {
+    const Vec3 out = range > 1e-6 ? Vec3(q / range) : Vec3(1.0, 0.0, 0.0);
+    const Vec3 side = Vec3(-out.y(), out.x(), 0.0) * (CrossZ(out, s) >= 0 ? 1.0 : -1.0);
+    dir = (out + 0.5 * side).normalized();
+  } else {
+    const Vec3 seg = s - q;
+    const double t = ProjectOnSegment(Vec3::Zero(), q, s);
+    Vec3 target = s;
+    if ((q + t * seg).norm() < holdoff && t > 0.0 && t < 1.0) {
+      const double a = std::atan2(q.y(), q.x());
+      const double spread = std::acos(std::clamp(holdoff / range, -1.0, 1.0));
+      const double turn = CrossZ(q, s) >= 0 ? 1.0 : -1.0;
+      target = holdoff * Vec3(std::cos(a + turn * spread), std::sin(a + turn * spread), 0.0);
+    }
+    const Vec3 to = target - q;
+    dir = to.norm() > 1e-6 ? Vec3(to.normalized()) : Vec3::Zero();
+  }
+  if (dir.isZero()) return ve_h;
+  const double closing =
+      std::min(MaxAlong(ve_h, dir, vehicle_.u_max), config_.gain * (s - q).norm());
+  return ve_h + closing * dir;
+}
+
+Vec3 PlannerPolicy::FollowPath(const View& view, HunterMemory* memory) const {
+  const std::vector<Vec3>& path = memory->path;
+  // Advance along the path to the segment nearest the hunter.
+  size_t best = memory->segment;
+  double best_d = 1e300, best_t = 0.0;
+  for (size_t i = memory->segment; i + 1 < path.size(); ++i) {
+    const double t = ProjectOnSegment(view.self, path[i], path[i + 1]);
+    const double d = (path[i] + t * (path[i + 1] - path[i]) - view.self).norm();
+    if (d < best_d) {
+      best_d = d;
+      best = i;
+      best_t = t;
+    }
+  }
+  memory->segment = best;
+  // Walk `lookahead` metres on from the projection.
+  double left = config_.lookahead_m;
+  Vec3 point = path[best] + best_t * (path[best + 1] - path[best]);
+  for (size_t i = best; i + 1 < path.size() && left > 0.0; ++i) {
+    const Vec3 next = path[i + 1];
+    const double d = (next - point).norm();
+    if (d >= left) {
+      point += left / d * (next - point);
+      left = 0.0;
+    } else {
+      point = next;
+      left -= d;
+    }
+  }
+  // Coordinated horizontal and vertical speed so both arrive together.
+  const Vec3 d = point - view.self;
+  const double th = std::hypot(d.x(), d.y()) / vehicle_.u_max;
+  const double tv = std::abs(d.z()) / vehicle_.w_max;
+  const double t = std::max({th, tv, 1.0});
+  return d / t;
+}
+
+Vec3 PlannerPolicy::AddSafety(const View& view, Vec3 desired) const {
+  const double push = vehicle_.u_max;
+  for (int z = 0; z < 6; ++z) {
+    const double d = view.sonar_distance[z];
+    if (d >= config_.avoid_range_m) continue;
+    const double a = view.heading + view.sonar_bearing[z];
+    const double strength = (config_.avoid_range_m - d) / config_.avoid_range_m;
+    desired -= 2.0 * push * strength * Vec3(std::cos(a), std::sin(a), 0.0);
+  }
+  for (const auto& m : view.mates) {
+    Vec3 away = view.self - m;
+    away.z() *= 0.5;
+    const double d = away.norm();
+    if (d < config_.mate_range_m && d > 1e-6) {
+      desired += 1.5 * push * (config_.mate_range_m - d) / config_.mate_range_m * away / d;
+    }
+  }
+  const Vec3 velocity(view.u * std::cos(view.heading), view.u * std::sin(view.heading), view.w);
+  const Vec3 ahead = view.self + config_.wall_lookahead_s * velocity;
+  for (int a = 0; a < 3; ++a) {
+    const double margin = a == 2 ? 3.0 : config_.wall_margin_m;
+    const double lo = volume_.min[a] + margin, hi = volume_.max[a] - margin;
+    if (ahead[a] < lo) desired[a] += push * std::min(2.0, (lo - ahead[a]) / margin + 0.5);
+    if (ahead[a] > hi) desired[a] -= push * std::min(2.0, (ahead[a] - hi) / margin + 0.5);
+  }
+  return desired;
+}
+
+Vec3 PlannerPolicy::Guard(const View& view, const Vec3& desired, int* side) const {
+  const double speed = std::hypot(desired.x(), desired.y());
+  if (!guard_.IsFree(view.self)) {
+    // Too near already: drop the part of the command towards the nearest
+    // box and back away from it.
+    const geometry::Box* nearest = nullptr;
+    double best = 1e300;
+    for (const auto& b : guard_.world().boxes()) {
+      const double d = b.Distance(view.self);
+      if (d < best) {
+        best = d;
+        nearest = &b;
+      }
+    }
+    if (nearest == nullptr || best > guard_.inflation_m()) return desired;
+    const Vec3 closest = view.self.cwiseMax(nearest->min).cwiseMin(nearest->max);
+    const Vec3 away = Flat(view.self - closest);
+    if (away.norm() < 1e-6) return desired;
+    const Vec3 n = away.normalized();
+    Vec3 out = desired - std::min(0.0, desired.dot(n)) * n;
+    return out + 0.5 * vehicle_.u_max * n;
+  }
+  const double run = config_.guard_horizon_s * std::max(speed, 1.0);
+  const double dz = config_.guard_horizon_s * desired.z();
+  auto clear = [&](double angle) {
+    const Vec3 end = view.self + Vec3(run * std::cos(angle), run * std::sin(angle), dz);
+    return guard_.MotionValid(view.self, end);
+  };
+  const double base = std::atan2(desired.y(), desired.x());
+  if (clear(base)) {
+    *side = 0;
+    return desired;
+  }
+  // Least turn that clears, on the side taken last time first (no dithering).
+  const int first = *side != 0 ? *side : 1;
+  for (int k = 1; k <= 18; ++k) {
+    for (int s : {first, -first}) {
+      const double angle = base + s * k * DegToRad(10.0);
+      if (clear(angle)) {
+        *side = s;
+        const double v = std::max(speed, 0.5);
+        return Vec3(v * std::cos(angle), v * std::sin(angle), desired.z());
+      }
+    }
+  }
+  return Vec3(0.0, 0.0, desired.z());
+}
+
+Vec3 PlannerPolicy::NearestFree(const Vec3& p, const std::vector<KeepOut>& keep_out) const {
+  if (checker_.IsValid(p, &keep_out)) return p;
+  // Rings of candidates at growing horizontal distances, then above/below.
+  for (double r = 4.0; r <= 60.0; r += 4.0) {
+    for (int k = 0; k < 16; ++k) {
+      const double a = 2.0 * kPi * k / 16;
+      const Vec3 c = p + r * Vec3(std::cos(a), std::sin(a), 0.0);
+      if (checker_.IsValid(c, &keep_out)) return c;
+    }
+  }
+  return p;
+}
+
+void PlannerPolicy::Replan(const View& view, const Vec3& goal, std::vector<KeepOut> keep_out,
+                           uint32_t seed, HunterMemory* memory) {
+  PlanRequest request;
+  // A hunter inside the inflation (passing an obstacle closely, pushed by a
+  // mate) plans from the nearest free point and heads there first.
+  request.start = NearestFree(view.self, {});
+  request.planner = config_.planner;
+  request.time_budget_s = config_.plan_budget_s;
+  request.rrtstar_cost_factor = config_.rrtstar_cost_factor;
+  request.seed = seed;
+  // Keep-out spheres holding the start or the goal would make the problem
+  // unsolvable; they are dropped.
+  const Vec3 target = NearestFree(goal, {});
+  keep_out.erase(std::remove_if(keep_out.begin(), keep_out.end(),
+                                [&](const KeepOut& k) {
+                                  return (view.self - k.centre).norm() < k.radius ||
+                                         (target - k.centre).norm() < k.radius;
+                                }),
+                 keep_out.end());
+  request.goal = NearestFree(target, keep_out);
+  request.keep_out = std::move(keep_out);
+  memory->path.clear();
+  memory->segment = 0;
+  memory->since_plan = 0;
+  memory->path_goal = goal;
+  auto result = planner_.Plan(request);
+  ++stats_.plans;
+  if (!result.ok()) {
+    ++stats_.errors;
+    return;
+  }
+  stats_.plan_time_s += result->plan_time_s;
+  stats_.max_plan_time_s = std::max(stats_.max_plan_time_s, result->plan_time_s);
+  if (!result->direct) {
+    ++stats_.ompl_plans;
+    stats_.ompl_time_s += result->plan_time_s;
+  }
+  ++stats_.outcomes[static_cast<int>(result->outcome)];
+  if (result->path.size() >= 2) {
+    memory->path = std::move(result->path);
+    if (memory->path.front() != view.self) memory->path.insert(memory->path.begin(), view.self);
+  }
+}
+
+void PlannerPolicy::ActHunter(const View& view, int64_t episode, int hunter, HunterMemory* memory,
+                              float* action) {
+  const int h = spec_.num_hunters;
+  const Vec3& e = view.evader;
+  if (!memory->seen) {
+    memory->seen = true;
+  } else {
+    memory->evader_velocity = e - memory->last_evader;  // one decision step = 1 s
+  }
+  memory->last_evader = e;
+  ++memory->steps;
+  const Vec3 own_velocity(view.u * std::cos(view.heading), view.u * std::sin(view.heading), view.w);
+  if (memory->has_own_state) {
+    const Vec3 drift =
+        view.self - memory->last_self - 0.5 * (own_velocity + memory->last_own_velocity);
+    memory->drift += config_.drift_smoothing * (drift - memory->drift);
+  }
+  memory->has_own_state = true;
+  memory->last_self = view.self;
+  memory->last_own_velocity = own_velocity;
+  const Vec3& ve = memory->evader_velocity;
+
+  // Slots in bearing order around the evader, the ring turned to fit the
+  // team; the shallower half of the team above, the deeper half below.
+  std::vector<const Vec3*> team = {&view.self};
+  for (const auto& m : view.mates) team.push_back(&m);
+  std::vector<double> bearing(h);
+  for (int k = 0; k < h; ++k) bearing[k] = std::atan2(team[k]->y() - e.y(), team[k]->x() - e.x());
+  std::vector<int> order(h);
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return bearing[a] < bearing[b]; });
+  const double spacing = 2.0 * kPi / h;
+  double sx = 0.0, sy = 0.0;
+  for (int r = 0; r < h; ++r) {
+    sx += std::cos(bearing[order[r]] - spacing * r);
+    sy += std::sin(bearing[order[r]] - spacing * r);
+  }
+  const double rotation = std::atan2(sy, sx);
+  std::vector<double> by_depth(h);
+  for (int k = 0; k < h; ++k) by_depth[k] = team[k]->z();
+  std::nth_element(by_depth.begin(), by_depth.begin() + h / 2, by_depth.end());
+  const double split = by_depth[h / 2];
+  int deeper = 0;
+  for (int k = 1; k < h; ++k) deeper += team[k]->z() > view.self.z() ? 1 : 0;
+  const double my_layer = deeper >= h / 2 ? -1.0 : 1.0;
+  double& progress = memory->progress;
+  auto slot_of = [&](const Vec3& centre, int rank, double side) {
+    const double radius =
+        config_.gather_radius_m + progress * (config_.capture_radius_m - config_.gather_radius_m);
+    const double layer =
+        config_.gather_layer_m + progress * (config_.capture_layer_m - config_.gather_layer_m);
+    const double angle = rotation + spacing * rank;
+    Vec3 p = centre + radius * Vec3(std::cos(angle), std::sin(angle), 0.0);
+    p.z() += side * layer;
+    for (int a = 0; a < 3; ++a) {
+      const double margin = a == 2 ? config_.slot_depth_margin_m : config_.slot_wall_margin_m;
+      p[a] = std::clamp(p[a], volume_.min[a] + margin, volume_.max[a] - margin);
+    }
+    return p;
+  };
+  double worst = 0.0;
+  for (int r = 0; r < h; ++r) {
+    const Vec3& p = *team[order[r]];
+    worst = std::max(worst, (slot_of(e, r, p.z() < split ? -1.0 : 1.0) - p).norm());
+  }
+  if (worst < config_.ready_distance_m) {
+    progress = std::min(1.0, progress + config_.close_rate);
+  } else if (progress < config_.commit_progress) {
+    progress = std::max(0.0, progress - config_.open_rate);
+  }
+  const int my_rank = static_cast<int>(std::find(order.begin(), order.end(), 0) - order.begin());
+  const Vec3 slot = slot_of(e, my_rank, my_layer);
+  const double off = (slot - view.self).norm();
+  const double reach = config_.evader_perception_m + config_.holdoff_margin_m;
+  double holdoff = 0.0;
+  if (progress == 0.0 && off > config_.ready_distance_m) {
+    const double dz = view.self.z() - e.z();
+    holdoff = std::sqrt(std::max(0.0, reach * reach - dz * dz));
+  }
+
+  Vec3 desired;
+  if (off < config_.track_distance_m && checker_.MotionValid(view.self, slot)) {
+    memory->path.clear();
+    desired = SlotVelocity(view.self, e, ve, slot, holdoff);
+    desired.z() = ve.z() + config_.depth_gain * (slot.z() - view.self.z());
+  } else {
+    // The slot around where the evader will be when the hunter gets there.
+    const double tau = std::min(config_.prediction_horizon_s, off / vehicle_.u_max);
+    Vec3 predicted = e + tau * ve;
+    for (int a = 0; a < 3; ++a)
+      predicted[a] = std::clamp(predicted[a], volume_.min[a], volume_.max[a]);
+    const Vec3 goal = slot_of(predicted, my_rank, my_layer);
+    std::vector<KeepOut> keep_out;
+    if (progress == 0.0) keep_out = {{e, reach}, {predicted, reach}};
+    ++memory->since_plan;
+    bool replan = memory->path.empty() || memory->since_plan >= config_.replan_period ||
+                  (goal - memory->path_goal).norm() > config_.goal_moved_m;
+    if (!replan) {
+      const size_t next = std::min(memory->segment + 1, memory->path.size() - 1);
+      replan = !checker_.MotionValid(view.self, memory->path[next]);
+    }
+    if (replan) {
+      const uint32_t seed =
+          static_cast<uint32_t>(episode * 1000003 + hunter * 7919 + memory->steps);
+      Replan(view, goal, std::move(keep_out), seed, memory);
+    }
+    if (!memory->path.empty()) {
+      desired = FollowPath(view, memory);
+    } else {
+      desired = SlotVelocity(view.self, e, ve, slot, holdoff);
+      desired.z() = ve.z() + config_.depth_gain * (slot.z() - view.self.z());
+    }
+  }
+  desired = Guard(view, AddSafety(view, desired), &memory->guard_side);
+  desired -= memory->drift;  // the command is relative to the water
+
+  const double psi_d = std::atan2(desired.y(), desired.x());
+  const double dpsi = WrapAngle(psi_d - view.heading);
+  double u_d = std::min(vehicle_.u_max, std::hypot(desired.x(), desired.y()));
+  // Slow down to turn: at full speed the turn radius is about 10 m.
+  if (std::abs(dpsi) > kPi / 2) {
+    u_d *= 0.3;
+  } else if (std::abs(dpsi) > kPi / 6) {
+    u_d *= 0.5 + 0.5 * std::cos(std::abs(dpsi) - kPi / 6);
+  }
+  const double w_d = std::clamp(desired.z(), -vehicle_.w_max, vehicle_.w_max);
+  const double step = 0.5 * kKnot;
+  action[0] = static_cast<float>(std::clamp((u_d - view.u) / step, -1.0, 1.0));
+  action[1] = static_cast<float>(std::clamp((w_d - view.w) / step, -1.0, 1.0));
+  action[2] = static_cast<float>(std::clamp(dpsi / DegToRad(15.0), -1.0, 1.0));
+}
+
+void PlannerPolicy::Act(const sim::BatchStep& step, std::vector<float>* actions) {
+  const int n = static_cast<int>(step.episode.size());
+  const int h = spec_.num_hunters;
+  const int d = spec_.observation_size();
+  actions->assign(static_cast<size_t>(n) * h * 3, 0.0f);
+  episode_.resize(n, -1);
+  memory_.resize(static_cast<size_t>(n) * h);
+  for (int k = 0; k < n; ++k) {
+    if (episode_[k] != step.episode[k]) {
+      episode_[k] = step.episode[k];
+      std::fill_n(memory_.begin() + static_cast<size_t>(k) * h, h, HunterMemory{});
+    }
+    const float* env_obs = step.observation.data() + static_cast<size_t>(k) * h * d;
+    for (int i = 0; i < h; ++i) {
+      const size_t slot = static_cast<size_t>(k) * h + i;
+      ActHunter(Decode(env_obs + i * d), step.episode[k], i, &memory_[slot],
+                actions->data() + slot * 3);
+    }
+  }
+}
+
+}  // namespace auvhunt::planning

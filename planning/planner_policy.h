@@ -1,0 +1,120 @@
+// The classical baseline (SPEC §8): planner hunters. Each hunter takes a slot
+// on an encirclement ring around the evader (slots assigned in bearing order,
+// so paths do not cross; the shallower half of the team a layer above the
+// evader, the deeper half a layer below, beyond its perception while the team
+// gathers, closing in together once every hunter holds its slot — the ring
+// of ScriptedPolicy). Far from its slot, or with an obstacle in the way, a
+// hunter plans a path with OMPL to the slot around the evader's predicted
+// position, keeping out of the evader's perception while gathering, and
+// follows it by steering at a lookahead point; it replans at a fixed period,
+// when the goal has moved, or when the way ahead is no longer valid. Near its
+// slot with a clear line it tracks the slot directly. The commands go
+// through the same (Δu, Δw, Δψ) limits as every learner.
+// It reads only the observation a learner gets (its own state, the evader's
+// position, delayed collaborators, sonar) and its memory of earlier
+// observations, plus the static map (the world's geometry, like a chart).
+#ifndef AUVHUNT_PLANNING_PLANNER_POLICY_H_
+#define AUVHUNT_PLANNING_PLANNER_POLICY_H_
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "planning/path_planner.h"
+#include "planning/validity_checker.h"
+#include "sim/env_config.h"
+#include "sim/policy.h"
+
+namespace auvhunt::planning {
+
+struct PlannerPolicyConfig {
+  // The ring (as ScriptedPolicyConfig; see there).
+  double evader_perception_m = 50.0;
+  double gather_radius_m = 32.0;
+  double gather_layer_m = 44.0;
+  double capture_radius_m = 25.0;
+  double capture_layer_m = 24.0;
+  double close_rate = 0.05;          // closing progress per step while all hold their slots
+  double open_rate = 0.02;           // progress given back per step while some hunter does not
+  double commit_progress = 0.5;      // beyond this progress the ring no longer reopens
+  double ready_distance_m = 10.0;    // a hunter "holds its slot" within this 3D distance
+  double holdoff_margin_m = 3.0;     // gathering hunters stay this far beyond perception
+  double gain = 0.3;                 // closing speed on the slot per metre, 1/s
+  double depth_gain = 0.3;           // heave towards the slot depth per metre, 1/s
+  double drift_smoothing = 0.2;      // weight of the newest sample in the current estimate
+  double slot_wall_margin_m = 15.0;  // slots are kept this far inside the x, y faces
+  double slot_depth_margin_m = 6.0;  // ... and the z faces
+  // Planning.
+  PlannerType planner = PlannerType::kRrtConnect;
+  double plan_budget_s = 0.01;         // per plan, (0, 10]
+  double rrtstar_cost_factor = 1.1;    // see PlanRequest
+  int replan_period = 10;              // steps between plans while following a path
+  double goal_moved_m = 10.0;          // replan sooner when the goal moved this far
+  double lookahead_m = 8.0;            // the path point steered at, ahead of the hunter
+  double track_distance_m = 15.0;      // nearer than this to a clear slot: track it directly
+  double prediction_horizon_s = 30.0;  // longest look ahead at the evader's motion
+  ValidityConfig validity;
+  // The last guard on every command: the run ahead over this many seconds
+  // must keep the capsule this clear of obstacles (a narrower inflation than
+  // planning uses), else the command turns by the least angle that is.
+  double guard_horizon_s = 8.0;
+  double guard_clearance_m = 2.0;
+  // Safety pushes added to the command.
+  double avoid_range_m = 5.0;     // sonar zones nearer than this push away
+  double mate_range_m = 12.0;     // collaborators nearer than this push away
+  double wall_margin_m = 8.0;     // faces push when the hunter would be nearer ...
+  double wall_lookahead_s = 4.0;  // ... this soon at its present velocity
+  bool relative_bearing = false;  // the observation variant in use
+};
+
+// What the policy's plans cost, summed since construction.
+struct PlanStats {
+  int64_t plans = 0;         // Plan calls
+  int64_t ompl_plans = 0;    // ... that ran OMPL (the straight motion was blocked)
+  double plan_time_s = 0.0;  // wall time of all Plan calls
+  double ompl_time_s = 0.0;  // ... of those that ran OMPL
+  double max_plan_time_s = 0.0;
+  std::array<int64_t, 5> outcomes{};  // by PlanOutcome
+  int64_t errors = 0;                 // Plan calls that returned an error (hunter tracked directly)
+};
+
+class PlannerPolicy : public sim::Policy {
+ public:
+  // `world` must outlive the policy; `vehicle` decodes the observation.
+  PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& world,
+                const sim::VehicleParams& vehicle, const PlannerPolicyConfig& config = {});
+  ~PlannerPolicy() override;
+  void Act(const sim::BatchStep& step, std::vector<float>* actions) override;
+  const PlanStats& stats() const { return stats_; }
+
+ private:
+  struct HunterMemory;
+  struct View;
+  View Decode(const float* obs) const;
+  void ActHunter(const View& view, int64_t episode, int hunter, HunterMemory* memory,
+                 float* action);
+  Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Vec3& slot,
+                    double holdoff) const;
+  Vec3 FollowPath(const View& view, HunterMemory* memory) const;
+  Vec3 AddSafety(const View& view, Vec3 desired) const;
+  Vec3 Guard(const View& view, const Vec3& desired, int* side) const;
+  Vec3 NearestFree(const Vec3& p, const std::vector<KeepOut>& keep_out) const;
+  void Replan(const View& view, const Vec3& goal, std::vector<KeepOut> keep_out, uint32_t seed,
+              HunterMemory* memory);
+
+  sim::EnvSpec spec_;
+  geometry::Box volume_;
+  sim::VehicleParams vehicle_;
+  PlannerPolicyConfig config_;
+  ValidityChecker checker_;
+  ValidityChecker guard_;
+  PathPlanner planner_;
+  PlanStats stats_;
+  std::vector<int64_t> episode_;      // per env: the episode its memory belongs to
+  std::vector<HunterMemory> memory_;  // [env][hunter]
+};
+
+}  // namespace auvhunt::planning
+
+#endif  // AUVHUNT_PLANNING_PLANNER_POLICY_H_
