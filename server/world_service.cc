@@ -1,11 +1,14 @@
 #include "server/world_service.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <exception>
 
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
+#include "planning/path_planner.h"
 #include "proto/wire.h"
 #include "server/grpc_status.h"
 #include "sim/trajectory.h"
@@ -302,6 +305,68 @@ grpc::Status WorldServiceImpl::CheckMotion(grpc::ServerContext*,
     response->set_first_contact(check.first_contact);
     response->set_clearance_from(world->Clearance(from));
     response->set_clearance_to(world->Clearance(to));
+    return absl::OkStatus();
+  });
+}
+
+grpc::Status WorldServiceImpl::PlanPath(grpc::ServerContext* context,
+                                        const v1::PlanPathRequest* request,
+                                        v1::PlanPathResponse* response) {
+  return Guarded("PlanPath", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry()));
+    ASSIGN_OR_RETURN(geometry::Pose start, PoseFromProto(request->start(), "start"));
+    ASSIGN_OR_RETURN(geometry::Pose goal, PoseFromProto(request->goal(), "goal"));
+    planning::PlanRequest plan;
+    plan.start = start.position;
+    plan.goal = goal.position;
+    if (!request->planner().empty()) {
+      ASSIGN_OR_RETURN(plan.planner, planning::ParsePlannerType(request->planner()));
+    }
+    const double budget = request->time_budget_s();
+    if (!(budget > 0.0 && budget <= 10.0)) {
+      return absl::InvalidArgumentError("time_budget_s: must be in (0, 10] s");
+    }
+    plan.time_budget_s = budget;
+    // The RPC deadline bounds the search too.
+    const auto deadline = context->deadline();
+    if (deadline != std::chrono::system_clock::time_point::max()) {
+      const double left =
+          std::chrono::duration<double>(deadline - std::chrono::system_clock::now()).count();
+      if (left <= 0.0) return absl::DeadlineExceededError("PlanPath: deadline already passed");
+      plan.time_budget_s = std::min(budget, 0.8 * left);
+    }
+    if (request->has_rrtstar_cost_factor()) {
+      plan.rrtstar_cost_factor = request->rrtstar_cost_factor();
+    }
+    plan.seed = request->seed();
+    planning::ValidityConfig validity;
+    if (request->clearance() != 0.0) {
+      if (!(request->clearance() > 0.0 && request->clearance() <= 100.0)) {
+        return absl::InvalidArgumentError("clearance: must be in (0, 100] m");
+      }
+      validity.clearance_m = request->clearance();
+    }
+    planning::ValidityChecker checker(*world, validity);
+    planning::PathPlanner planner(checker);
+    ASSIGN_OR_RETURN(planning::PlanResult result, planner.Plan(plan));
+    for (size_t i = 0; i < result.path.size(); ++i) {
+      const geometry::Vec3& p = result.path[i];
+      const size_t a = i + 1 < result.path.size() ? i : std::max<size_t>(i, 1) - 1;
+      const size_t b = std::min(a + 1, result.path.size() - 1);
+      const geometry::Vec3 d = result.path[b] - result.path[a];
+      v1::Pose* out = response->add_path();
+      out->set_x(p.x());
+      out->set_y(p.y());
+      out->set_z(p.z());
+      out->set_heading(std::atan2(d.y(), d.x()));
+    }
+    response->set_length(result.length);
+    response->set_plan_time_s(result.plan_time_s);
+    response->set_direct(result.direct);
+    static constexpr v1::PlanOutcome kOutcomes[] = {
+        v1::PLAN_OUTCOME_EXACT, v1::PLAN_OUTCOME_APPROXIMATE, v1::PLAN_OUTCOME_TIMEOUT,
+        v1::PLAN_OUTCOME_INVALID_START, v1::PLAN_OUTCOME_INVALID_GOAL};
+    response->set_outcome(kOutcomes[static_cast<int>(result.outcome)]);
     return absl::OkStatus();
   });
 }

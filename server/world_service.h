@@ -34,6 +34,8 @@ class WorldServiceImpl final : public v1::WorldService::Service {
                          v1::CastSonarResponse*) override;
   grpc::Status CheckMotion(grpc::ServerContext*, const v1::CheckMotionRequest*,
                            v1::CheckMotionResponse*) override;
+  grpc::Status PlanPath(grpc::ServerContext*, const v1::PlanPathRequest*,
+                        v1::PlanPathResponse*) override;
 
  private:
   WorldRegistry* registry_;

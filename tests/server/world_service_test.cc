@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <functional>
 #include <memory>
 #include <thread>
 
@@ -315,6 +316,76 @@ TEST_F(WorldServiceTest, GeometryQueries) {
   EXPECT_TRUE(result.collides());
   EXPECT_GT(result.first_contact(), 0.5);
   EXPECT_NEAR(result.clearance_from(), 21.7 - 2.0, 0.1);
+}
+
+TEST_F(WorldServiceTest, PlanPath) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  auto request_for = [](double x0, double y0, double x1, double y1) {
+    v1::PlanPathRequest r;
+    r.mutable_geometry()->set_scenario("training");
+    r.mutable_start()->set_x(x0);
+    r.mutable_start()->set_y(y0);
+    r.mutable_start()->set_z(100);
+    r.mutable_goal()->set_x(x1);
+    r.mutable_goal()->set_y(y1);
+    r.mutable_goal()->set_z(100);
+    r.set_time_budget_s(0.5);
+    return r;
+  };
+  // Round W1: every segment clear by the world's own capsule query.
+  for (const char* planner : {"", "rrtconnect", "rrtstar"}) {
+    v1::PlanPathRequest r = request_for(160, 170, 160, 230);
+    r.set_planner(planner);
+    v1::PlanPathResponse out;
+    grpc::ClientContext c;
+    ASSERT_TRUE(stub_->PlanPath(&c, r, &out).ok()) << planner;
+    EXPECT_EQ(out.outcome(), v1::PLAN_OUTCOME_EXACT) << planner;
+    ASSERT_GE(out.path_size(), 3) << planner;
+    EXPECT_GT(out.length(), 60.0);
+    for (int i = 0; i + 1 < out.path_size(); ++i) {
+      const auto& a = out.path(i);
+      const auto& b = out.path(i + 1);
+      const double heading = std::atan2(b.y() - a.y(), b.x() - a.x());
+      EXPECT_FALSE(
+          world->CheckMotion({{a.x(), a.y(), a.z()}, heading}, {{b.x(), b.y(), b.z()}, heading})
+              .collides)
+          << planner << " segment " << i;
+    }
+  }
+  // Outcomes are values.
+  struct Outcome {
+    v1::PlanPathRequest request;
+    v1::PlanOutcome outcome;
+  } outcomes[] = {{request_for(160, 200, 300, 450), v1::PLAN_OUTCOME_INVALID_START},
+                  {request_for(300, 450, 160, 200), v1::PLAN_OUTCOME_INVALID_GOAL}};
+  for (const auto& o : outcomes) {
+    v1::PlanPathResponse out;
+    grpc::ClientContext c;
+    ASSERT_TRUE(stub_->PlanPath(&c, o.request, &out).ok());
+    EXPECT_EQ(out.outcome(), o.outcome);
+    EXPECT_EQ(out.path_size(), 0);
+  }
+  // Bad requests name the field.
+  struct Bad {
+    std::function<void(v1::PlanPathRequest*)> edit;
+    const char* field;
+  } bad[] = {
+      {[](v1::PlanPathRequest* r) { r->set_time_budget_s(0); }, "time_budget_s"},
+      {[](v1::PlanPathRequest* r) { r->set_time_budget_s(11); }, "time_budget_s"},
+      {[](v1::PlanPathRequest* r) { r->set_planner("prm"); }, "planner"},
+      {[](v1::PlanPathRequest* r) { r->mutable_start()->set_x(NAN); }, "start"},
+      {[](v1::PlanPathRequest* r) { r->mutable_goal()->set_z(INFINITY); }, "goal"},
+      {[](v1::PlanPathRequest* r) { r->clear_geometry(); }, "geometry"},
+  };
+  for (const auto& b : bad) {
+    v1::PlanPathRequest r = request_for(160, 170, 160, 230);
+    b.edit(&r);
+    v1::PlanPathResponse out;
+    grpc::ClientContext c;
+    const grpc::Status s = stub_->PlanPath(&c, r, &out);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << b.field;
+    EXPECT_NE(s.error_message().find(b.field), std::string::npos) << s.error_message();
+  }
 }
 
 TEST_F(WorldServiceTest, EightClientsStepConcurrently) {
