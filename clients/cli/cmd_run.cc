@@ -10,9 +10,10 @@
 #include "clients/cli/commands.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
-#include "nlohmann/json.hpp"
 #include "learner/exported_actor.h"
 #include "learner/trainer.h"
+#include "nlohmann/json.hpp"
+#include "planning/planner_policy.h"
 #include "remote/remote_batched_env.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
@@ -43,6 +44,9 @@ struct RunOptions {
   std::string server;
   bool streaming = false;
   std::string checkpoint;
+  std::string planner = "rrtconnect";
+  double plan_budget_ms = 10.0;
+  int replan_period = 10;
 };
 
 int Fail(const std::string& message) {
@@ -101,7 +105,21 @@ int Run(RunOptions opt) {
   }
 
   std::unique_ptr<sim::Policy> policy;
-  if (opt.policy == "scripted") {
+  planning::PlannerPolicy* planner = nullptr;
+  if (opt.policy == "ompl") {
+    // The static map is read locally, also when the episodes run on a server.
+    planning::PlannerPolicyConfig pc;
+    auto type = planning::ParsePlannerType(opt.planner);
+    if (!type.ok()) return Fail("--" + std::string(type.status().message()));
+    pc.planner = *type;
+    pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
+    pc.replan_period = opt.replan_period;
+    pc.relative_bearing = opt.relative_bearing;
+    auto owned =
+        std::make_unique<planning::PlannerPolicy>(env->spec(), **world, config.episode.vehicle, pc);
+    planner = owned.get();
+    policy = std::move(owned);
+  } else if (opt.policy == "scripted") {
     sim::ScriptedPolicyConfig pc;
     pc.relative_bearing = opt.relative_bearing;
     policy = std::make_unique<sim::ScriptedPolicy>(env->spec(), layout->volume,
@@ -119,7 +137,7 @@ int Run(RunOptions opt) {
     }
     policy = std::make_unique<learner::LearnedPolicy>(*std::move(actor));
   } else {
-    return Fail("--policy: must be 'scripted', 'random' or 'learned'");
+    return Fail("--policy: must be 'scripted', 'random', 'learned' or 'ompl'");
   }
 
   const auto start = std::chrono::steady_clock::now();
@@ -192,6 +210,22 @@ int Run(RunOptions opt) {
                 static_cast<unsigned long long>(opt.seed));
     std::printf("%s", sim::FormatSummary(sim::Summarize(*results)).c_str());
     std::printf("wall time           %.1f s (%.0f env-steps/s)\n", secs, steps / secs);
+    if (planner != nullptr) {
+      const planning::PlanStats& ps = planner->stats();
+      const auto per = [](double total, int64_t n) { return n > 0 ? 1e3 * total / n : 0.0; };
+      std::printf("plans               %lld (%lld ran OMPL, %lld errors), %s, budget %.1f ms\n",
+                  static_cast<long long>(ps.plans), static_cast<long long>(ps.ompl_plans),
+                  static_cast<long long>(ps.errors), opt.planner.c_str(), opt.plan_budget_ms);
+      std::printf("plan time           mean %.3f ms, OMPL mean %.3f ms, max %.1f ms\n",
+                  per(ps.plan_time_s, ps.plans), per(ps.ompl_time_s, ps.ompl_plans),
+                  1e3 * ps.max_plan_time_s);
+      std::printf(
+          "plan outcomes       exact %lld, approximate %lld, timeout %lld, "
+          "invalid start %lld, invalid goal %lld\n",
+          static_cast<long long>(ps.outcomes[0]), static_cast<long long>(ps.outcomes[1]),
+          static_cast<long long>(ps.outcomes[2]), static_cast<long long>(ps.outcomes[3]),
+          static_cast<long long>(ps.outcomes[4]));
+    }
   }
   if (!opt.trajectory_out.empty()) {
     if (saved) {
@@ -212,8 +246,19 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   auto* run = app->add_subcommand("run", "Run a policy for N episodes and print the summary");
   run->add_option("--scenario", opt->scenario, "scenario name or layout file")
       ->capture_default_str();
-  run->add_option("--policy", opt->policy, "scripted | random | learned")->capture_default_str();
-  run->add_option("--checkpoint", opt->checkpoint, "with --policy learned: run or checkpoint folder");
+  run->add_option("--policy", opt->policy, "scripted | random | learned | ompl")
+      ->capture_default_str();
+  run->add_option("--planner", opt->planner, "with --policy ompl: rrtconnect | rrtstar")
+      ->capture_default_str();
+  run->add_option("--plan-budget-ms", opt->plan_budget_ms, "with --policy ompl: time per plan")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 10000.0));
+  run->add_option("--replan-period", opt->replan_period,
+                  "with --policy ompl: steps between plans while following a path")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000));
+  run->add_option("--checkpoint", opt->checkpoint,
+                  "with --policy learned: run or checkpoint folder");
   run->add_option("--episodes", opt->episodes, "number of episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000000));
