@@ -14,3 +14,7 @@ set_target_properties(remote_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT
 add_executable(learner_bench learner_bench.cc)
 target_link_libraries(learner_bench PRIVATE auvhunt_learner benchmark::benchmark_main)
 set_target_properties(learner_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+add_executable(planning_bench planning_bench.cc)
+target_link_libraries(planning_bench PRIVATE auvhunt_planning benchmark::benchmark_main)
+set_target_properties(planning_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
