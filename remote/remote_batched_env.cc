@@ -108,6 +108,9 @@ absl::Status RemoteBatchedEnv::Connect(Shard* shard) {
   // Reconnect quickly after a server restart.
   args.SetInt(GRPC_ARG_INITIAL_RECONNECT_BACKOFF_MS, 100);
   args.SetInt(GRPC_ARG_MAX_RECONNECT_BACKOFF_MS, 1000);
+  // A batch reply is ~100 KB at N = 64: open the HTTP/2 flow-control window
+  // wide so that it never waits for a window update.
+  args.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 << 20);
   shard->channel =
       grpc::CreateCustomChannel(shard->address, grpc::InsecureChannelCredentials(), args);
   shard->stub = v1::WorldService::NewStub(shard->channel);

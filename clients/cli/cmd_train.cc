@@ -80,7 +80,8 @@ void ReportBlas(bool quiet) {
   if (blas.slow) {
     std::fprintf(stderr,
                  "WARNING: a 256^3 sgemm ran at %.1f GFLOP/s (< 50) with %s; training will be "
-                 "slow. Install libopenblas0-pthread (scripts/setup.sh does).\n",
+                 "slow. Either the CPU is busy or this is not OpenBLAS (scripts/setup.sh installs "
+                 "libopenblas0-pthread).\n",
                  blas.gflops, blas.library.c_str());
   } else if (!quiet) {
     std::fprintf(stderr, "BLAS: %s, 256^3 sgemm %.1f GFLOP/s\n", blas.library.c_str(), blas.gflops);
