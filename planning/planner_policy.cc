@@ -46,20 +46,13 @@ struct PlannerPolicy::HunterMemory {
   int guard_side = 0;  // +1 / −1: the side the guard last turned to
 };
 
-struct PlannerPolicy::View {
-  Vec3 self;
-  double heading, u, w;
-  std::vector<Vec3> mates;  // cyclic order i+1 … (delayed)
-  Vec3 evader;
-  double sonar_bearing[6], sonar_distance[6];
-};
-
 PlannerPolicy::PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& world,
                              const sim::VehicleParams& vehicle, const PlannerPolicyConfig& config)
     : spec_(spec),
       volume_(world.volume()),
       vehicle_(vehicle),
       config_(config),
+      decoder_(spec, world.volume(), vehicle, config.relative_bearing),
       checker_(world, config.validity),
       guard_(world,
              [&] {
@@ -72,34 +65,6 @@ PlannerPolicy::PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& wo
       planner_(checker_) {}
 
 PlannerPolicy::~PlannerPolicy() = default;
-
-PlannerPolicy::View PlannerPolicy::Decode(const float* o) const {
-  const Vec3 size = volume_.Size();
-  const double lh = std::max(size.x(), size.y());
-  const double lz = size.z();
-  View v;
-  for (int a = 0; a < 3; ++a) v.self[a] = volume_.min[a] + (o[a] + 1.0) * 0.5 * size[a];
-  v.heading = o[3] * kPi;
-  v.u = (o[4] + 1.0) * 0.5 * vehicle_.u_max;
-  v.w = o[5] * vehicle_.w_max;
-  int n = 7;
-  auto target = [&]() {
-    double phi = o[n] * kPi;
-    if (config_.relative_bearing) phi += v.heading;
-    const double dp = o[n + 1] * lh, dz = o[n + 2] * lz;
-    n += 3;
-    return Vec3(v.self.x() + dp * std::cos(phi), v.self.y() + dp * std::sin(phi), v.self.z() + dz);
-  };
-  for (int k = 1; k < spec_.num_hunters; ++k) v.mates.push_back(target());
-  v.evader = target();
-  n += 3;  // centroid
-  for (int z = 0; z < 6; ++z) {
-    v.sonar_bearing[z] = o[n] * kPi / 4.0;
-    v.sonar_distance[z] = o[n + 1] * 50.0;
-    n += 2;
-  }
-  return v;
-}
 
 Vec3 PlannerPolicy::SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve,
                                  const Vec3& slot, double holdoff) const {
@@ -450,7 +415,7 @@ void PlannerPolicy::Act(const sim::BatchStep& step, std::vector<float>* actions)
     const float* env_obs = step.observation.data() + static_cast<size_t>(k) * h * d;
     for (int i = 0; i < h; ++i) {
       const size_t slot = static_cast<size_t>(k) * h + i;
-      ActHunter(Decode(env_obs + i * d), step.episode[k], i, &memory_[slot],
+      ActHunter(decoder_.Decode(env_obs + i * d), step.episode[k], i, &memory_[slot],
                 actions->data() + slot * 3);
     }
   }

@@ -24,6 +24,7 @@
 #include "planning/path_planner.h"
 #include "planning/validity_checker.h"
 #include "sim/env_config.h"
+#include "sim/observation_view.h"
 #include "sim/policy.h"
 
 namespace auvhunt::planning {
@@ -90,8 +91,7 @@ class PlannerPolicy : public sim::Policy {
 
  private:
   struct HunterMemory;
-  struct View;
-  View Decode(const float* obs) const;
+  using View = sim::ObservationView;
   void ActHunter(const View& view, int64_t episode, int hunter, HunterMemory* memory,
                  float* action);
   Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Vec3& slot,
@@ -107,6 +107,7 @@ class PlannerPolicy : public sim::Policy {
   geometry::Box volume_;
   sim::VehicleParams vehicle_;
   PlannerPolicyConfig config_;
+  sim::ObservationDecoder decoder_;
   ValidityChecker checker_;
   ValidityChecker guard_;
   PathPlanner planner_;

@@ -8,6 +8,7 @@ add_library(auvhunt_sim
   evader.cc
   evaluation.cc
   local_batched_env.cc
+  observation_view.cc
   outcome.cc
   rules.cc
   scripted_policy.cc

@@ -27,35 +27,11 @@ double CrossZ(const Vec3& a, const Vec3& b) { return a.x() * b.y() - a.y() * b.x
 
 ScriptedPolicy::ScriptedPolicy(const EnvSpec& spec, const geometry::Box& volume,
                                const VehicleParams& vehicle, const ScriptedPolicyConfig& config)
-    : spec_(spec), volume_(volume), vehicle_(vehicle), config_(config) {}
-
-ScriptedPolicy::View ScriptedPolicy::Decode(const float* o) const {
-  const Vec3 size = volume_.Size();
-  const double lh = std::max(size.x(), size.y());
-  const double lz = size.z();
-  View v;
-  for (int a = 0; a < 3; ++a) v.self[a] = volume_.min[a] + (o[a] + 1.0) * 0.5 * size[a];
-  v.heading = o[3] * kPi;
-  v.u = (o[4] + 1.0) * 0.5 * vehicle_.u_max;
-  v.w = o[5] * vehicle_.w_max;
-  int n = 7;
-  auto target = [&]() {
-    double phi = o[n] * kPi;
-    if (config_.relative_bearing) phi += v.heading;
-    const double dp = o[n + 1] * lh, dz = o[n + 2] * lz;
-    n += 3;
-    return Vec3(v.self.x() + dp * std::cos(phi), v.self.y() + dp * std::sin(phi), v.self.z() + dz);
-  };
-  for (int k = 1; k < spec_.num_hunters; ++k) v.mates.push_back(target());
-  v.evader = target();
-  n += 3;  // centroid: recomputed from the mates
-  for (int z = 0; z < 6; ++z) {
-    v.sonar_bearing[z] = o[n] * kPi / 4.0;
-    v.sonar_distance[z] = o[n + 1] * 50.0;
-    n += 2;
-  }
-  return v;
-}
+    : spec_(spec),
+      volume_(volume),
+      vehicle_(vehicle),
+      config_(config),
+      decoder_(spec, volume, vehicle, config.relative_bearing) {}
 
 Vec3 ScriptedPolicy::SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve,
                                   const Vec3& slot, double holdoff) const {
@@ -328,7 +304,7 @@ void ScriptedPolicy::Act(const BatchStep& step, std::vector<float>* actions) {
     const float* env_obs = step.observation.data() + static_cast<size_t>(k) * h * d;
     for (int i = 0; i < h; ++i) {
       const size_t slot = static_cast<size_t>(k) * h + i;
-      ActHunter(Decode(env_obs + i * d), &memory_[slot], actions->data() + slot * 3);
+      ActHunter(decoder_.Decode(env_obs + i * d), &memory_[slot], actions->data() + slot * 3);
     }
   }
 }

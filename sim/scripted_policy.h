@@ -24,6 +24,7 @@
 
 #include "geometry/box.h"
 #include "sim/env_config.h"
+#include "sim/observation_view.h"
 #include "sim/policy.h"
 
 namespace auvhunt::sim {
@@ -85,14 +86,7 @@ class ScriptedPolicy : public Policy {
     int detour_side = 0;  // +1 / −1: the side it last turned to round an obstacle
   };
   // Decoded view of one hunter's observation.
-  struct View {
-    Vec3 self;
-    double heading, u, w;
-    std::vector<Vec3> mates;  // cyclic order i+1 … (delayed)
-    Vec3 evader;
-    double sonar_bearing[6], sonar_distance[6];
-  };
-  View Decode(const float* obs) const;
+  using View = ObservationView;
   // Fills the hunter's action and updates its memory.
   void ActHunter(const View& view, HunterMemory* memory, float* action) const;
   // Horizontal velocity (z = 0) that brings the hunter to `slot` on the
@@ -113,6 +107,7 @@ class ScriptedPolicy : public Policy {
   geometry::Box volume_;
   VehicleParams vehicle_;
   ScriptedPolicyConfig config_;
+  ObservationDecoder decoder_;
   std::vector<int64_t> episode_;      // per env: the episode its memory belongs to
   std::vector<HunterMemory> memory_;  // [env][hunter]
 };
