@@ -3,6 +3,8 @@
 add_library(auvhunt_learner
   cpu_threads.cc
   exported_actor.cc
+  predictor_eval.cc
+  predictors.cc
   replay_buffer.cc
   sac_agent.cc
   sac_config.cc

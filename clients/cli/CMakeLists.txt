@@ -3,6 +3,7 @@ add_executable(auvhunt
   main.cc
   cmd_layout.cc
   cmd_plot.cc
+  cmd_predictors.cc
   cmd_remote_layout.cc
   cmd_run.cc
   cmd_train.cc

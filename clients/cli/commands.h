@@ -15,6 +15,8 @@ void AddLayoutCommands(CLI::App* app, int* exit_code);
 void AddRunCommand(CLI::App* app, int* exit_code);
 // `auvhunt plot`: trajectory views and training curves.
 void AddPlotCommand(CLI::App* app, int* exit_code);
+// `auvhunt predictors`: state predictors on recorded episodes.
+void AddPredictorsCommand(CLI::App* app, int* exit_code);
 // `auvhunt layout validate|show FILE --server ADDR`.
 void AddRemoteLayoutCommand(CLI::App* app, int* exit_code);
 // `auvhunt train` and `auvhunt eval`: SAC hunters.

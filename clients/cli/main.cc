@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   auvhunt::cli::AddPlotCommand(&app, &exit_code);
   auvhunt::cli::AddTrainCommands(&app, &exit_code);
   auvhunt::cli::AddRemoteLayoutCommand(&app, &exit_code);
+  auvhunt::cli::AddPredictorsCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,34 @@
+// Measures state predictors on recorded episodes: position error (m) against
+// the information's age, and time per prediction.
+#ifndef AUVHUNT_LEARNER_PREDICTOR_EVAL_H_
+#define AUVHUNT_LEARNER_PREDICTOR_EVAL_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "sim/delay.h"
+#include "sim/local_batched_env.h"
+
+namespace auvhunt::learner {
+
+struct PredictorReport {
+  std::string name;
+  std::map<int, double> mean_error_by_age;  // age (steps) → mean position error (m)
+  std::map<int, int> samples_by_age;
+  double mean_error = 0.0;  // over every prediction with age ≥ 1
+  double microseconds_per_prediction = 0.0;
+};
+
+// For every recorded episode and every hunter, replays the packets the delay
+// delivers (sent every update_period steps, received latency steps later,
+// nothing before the first arrival) and compares each step's prediction with
+// the true position.
+absl::StatusOr<std::vector<PredictorReport>> EvaluatePredictors(
+    const std::vector<sim::RecordedEpisode>& episodes, const sim::DelayConfig& delay,
+    const std::vector<std::string>& names, double dt = 1.0);
+
+}  // namespace auvhunt::learner
+
+#endif  // AUVHUNT_LEARNER_PREDICTOR_EVAL_H_
