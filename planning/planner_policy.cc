@@ -5,20 +5,14 @@
 #include <numeric>
 
 #include "common/angles.h"
+#include "sim/pursuit.h"
 
 namespace auvhunt::planning {
 namespace {
 
-Vec3 Flat(const Vec3& v) { return Vec3(v.x(), v.y(), 0.0); }
-
-// Largest λ ≥ 0 with |base + λ·dir| ≤ limit (dir a unit vector).
-double MaxAlong(const Vec3& base, const Vec3& dir, double limit) {
-  const double b = base.dot(dir);
-  const double disc = b * b - base.squaredNorm() + limit * limit;
-  return disc > 0.0 ? std::max(0.0, -b + std::sqrt(disc)) : 0.0;
-}
-
-double CrossZ(const Vec3& a, const Vec3& b) { return a.x() * b.y() - a.y() * b.x(); }
+using sim::CrossZ;
+using sim::Flat;
+using sim::MaxAlong;
 
 // Closest point to `p` on segment a–b, as a fraction of the segment.
 double ProjectOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
@@ -65,38 +59,6 @@ PlannerPolicy::PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& wo
       planner_(checker_) {}
 
 PlannerPolicy::~PlannerPolicy() = default;
-
-Vec3 PlannerPolicy::SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve,
-                                 const Vec3& slot, double holdoff) const {
-  // In the evader's frame: head for the slot, or for the tangent point of the
-  // hold-off disc when the straight line would cut through it.
-  const Vec3 q = Flat(self - evader);
-  const Vec3 s = Flat(slot - evader);
-  const Vec3 ve_h = Flat(ve);
-  const double range = q.norm();
-  Vec3 dir;
-  if (range < holdoff) {
-    const Vec3 out = range > 1e-6 ? Vec3(q / range) : Vec3(1.0, 0.0, 0.0);
-    const Vec3 side = Vec3(-out.y(), out.x(), 0.0) * (CrossZ(out, s) >= 0 ? 1.0 : -1.0);
-    dir = (out + 0.5 * side).normalized();
-  } else {
-    const Vec3 seg = s - q;
-    const double t = ProjectOnSegment(Vec3::Zero(), q, s);
-    Vec3 target = s;
-    if ((q + t * seg).norm() < holdoff && t > 0.0 && t < 1.0) {
-      const double a = std::atan2(q.y(), q.x());
-      const double spread = std::acos(std::clamp(holdoff / range, -1.0, 1.0));
-      const double turn = CrossZ(q, s) >= 0 ? 1.0 : -1.0;
-      target = holdoff * Vec3(std::cos(a + turn * spread), std::sin(a + turn * spread), 0.0);
-    }
-    const Vec3 to = target - q;
-    dir = to.norm() > 1e-6 ? Vec3(to.normalized()) : Vec3::Zero();
-  }
-  if (dir.isZero()) return ve_h;
-  const double closing =
-      std::min(MaxAlong(ve_h, dir, vehicle_.u_max), config_.gain * (s - q).norm());
-  return ve_h + closing * dir;
-}
 
 Vec3 PlannerPolicy::FollowPath(const View& view, HunterMemory* memory) const {
   const std::vector<Vec3>& path = memory->path;
@@ -351,7 +313,7 @@ void PlannerPolicy::ActHunter(const View& view, int64_t episode, int hunter, Hun
   Vec3 desired;
   if (off < config_.track_distance_m && checker_.MotionValid(view.self, slot)) {
     memory->path.clear();
-    desired = SlotVelocity(view.self, e, ve, slot, holdoff);
+    desired = sim::SlotVelocity(view.self, e, ve, slot, holdoff, config_.gain, vehicle_.u_max);
     desired.z() = ve.z() + config_.depth_gain * (slot.z() - view.self.z());
   } else {
     // The slot around where the evader will be when the hunter gets there.
@@ -377,7 +339,7 @@ void PlannerPolicy::ActHunter(const View& view, int64_t episode, int hunter, Hun
     if (!memory->path.empty()) {
       desired = FollowPath(view, memory);
     } else {
-      desired = SlotVelocity(view.self, e, ve, slot, holdoff);
+      desired = sim::SlotVelocity(view.self, e, ve, slot, holdoff, config_.gain, vehicle_.u_max);
       desired.z() = ve.z() + config_.depth_gain * (slot.z() - view.self.z());
     }
   }

@@ -94,8 +94,6 @@ class PlannerPolicy : public sim::Policy {
   using View = sim::ObservationView;
   void ActHunter(const View& view, int64_t episode, int hunter, HunterMemory* memory,
                  float* action);
-  Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Vec3& slot,
-                    double holdoff) const;
   Vec3 FollowPath(const View& view, HunterMemory* memory) const;
   Vec3 AddSafety(const View& view, Vec3 desired) const;
   Vec3 Guard(const View& view, const Vec3& desired, int* side) const;

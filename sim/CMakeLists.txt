@@ -10,6 +10,7 @@ add_library(auvhunt_sim
   local_batched_env.cc
   observation_view.cc
   outcome.cc
+  pursuit.cc
   rules.cc
   scripted_policy.cc
   thread_pool.cc

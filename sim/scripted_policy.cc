@@ -5,25 +5,9 @@
 #include <numeric>
 
 #include "common/angles.h"
+#include "sim/pursuit.h"
 
 namespace auvhunt::sim {
-namespace {
-
-// Horizontal part of `v`.
-Vec3 Flat(const Vec3& v) { return Vec3(v.x(), v.y(), 0.0); }
-
-// Largest λ ≥ 0 with |base + λ·dir| ≤ limit (dir a unit vector, |base| ≤
-// limit); 0 when base already exceeds the limit.
-double MaxAlong(const Vec3& base, const Vec3& dir, double limit) {
-  const double b = base.dot(dir);
-  const double disc = b * b - base.squaredNorm() + limit * limit;
-  return disc > 0.0 ? std::max(0.0, -b + std::sqrt(disc)) : 0.0;
-}
-
-// z component of a × b (counter-clockwise turn from a to b when positive).
-double CrossZ(const Vec3& a, const Vec3& b) { return a.x() * b.y() - a.y() * b.x(); }
-
-}  // namespace
 
 ScriptedPolicy::ScriptedPolicy(const EnvSpec& spec, const geometry::Box& volume,
                                const VehicleParams& vehicle, const ScriptedPolicyConfig& config)
@@ -32,43 +16,6 @@ ScriptedPolicy::ScriptedPolicy(const EnvSpec& spec, const geometry::Box& volume,
       vehicle_(vehicle),
       config_(config),
       decoder_(spec, volume, vehicle, config.relative_bearing) {}
-
-Vec3 ScriptedPolicy::SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve,
-                                  const Vec3& slot, double holdoff) const {
-  // Plan in the evader's frame, where the slot and the hold-off disc stand
-  // still: head for the slot, or for the tangent point of the disc on the
-  // slot's side when the straight line would cut through it.
-  const Vec3 q = Flat(self - evader);
-  const Vec3 s = Flat(slot - evader);
-  const Vec3 ve_h = Flat(ve);
-  const double range = q.norm();
-  Vec3 dir;
-  if (range < holdoff) {
-    // Inside the disc: out along the radius, drifting towards the slot side.
-    const Vec3 out = range > 1e-6 ? Vec3(q / range) : Vec3(1.0, 0.0, 0.0);
-    const Vec3 side = Vec3(-out.y(), out.x(), 0.0) * (CrossZ(out, s) >= 0 ? 1.0 : -1.0);
-    dir = (out + 0.5 * side).normalized();
-  } else {
-    const Vec3 seg = s - q;
-    const double len2 = seg.squaredNorm();
-    const double t = len2 > 1e-9 ? std::clamp(-q.dot(seg) / len2, 0.0, 1.0) : 0.0;
-    Vec3 target = s;
-    if ((q + t * seg).norm() < holdoff && t > 0.0 && t < 1.0) {
-      const double a = std::atan2(q.y(), q.x());
-      const double spread = std::acos(std::clamp(holdoff / range, -1.0, 1.0));
-      const double turn = CrossZ(q, s) >= 0 ? 1.0 : -1.0;
-      target = holdoff * Vec3(std::cos(a + turn * spread), std::sin(a + turn * spread), 0.0);
-    }
-    const Vec3 to = target - q;
-    dir = to.norm() > 1e-6 ? Vec3(to.normalized()) : Vec3::Zero();
-  }
-  if (dir.isZero()) return ve_h;
-  // Close on the slot at gain · distance, at most as fast as the hunter can
-  // while also keeping up with the evader.
-  const double closing =
-      std::min(MaxAlong(ve_h, dir, vehicle_.u_max), config_.gain * (s - q).norm());
-  return ve_h + closing * dir;
-}
 
 Vec3 ScriptedPolicy::AddSafety(const View& view, Vec3 desired) const {
   const double push = vehicle_.u_max;
@@ -271,7 +218,7 @@ void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* ac
     const double dz = view.self.z() - e.z();
     holdoff = std::sqrt(std::max(0.0, reach * reach - dz * dz));
   }
-  Vec3 desired = SlotVelocity(view.self, e, ve, slot, holdoff);
+  Vec3 desired = SlotVelocity(view.self, e, ve, slot, holdoff, config_.gain, vehicle_.u_max);
   desired.z() = ve.z() + config_.depth_gain * (slot.z() - view.self.z());
   desired = AddSafety(view, desired);
   RememberObstacles(view, memory);

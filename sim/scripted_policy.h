@@ -89,11 +89,6 @@ class ScriptedPolicy : public Policy {
   using View = ObservationView;
   // Fills the hunter's action and updates its memory.
   void ActHunter(const View& view, HunterMemory* memory, float* action) const;
-  // Horizontal velocity (z = 0) that brings the hunter to `slot` on the
-  // ring around `evader`, the evader moving at `ve`; the hunter stays
-  // outside `holdoff` metres of the evader on the way.
-  Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Vec3& slot,
-                    double holdoff) const;
   // `desired` plus pushes away from sonar hits, near collaborators and the
   // volume's faces.
   Vec3 AddSafety(const View& view, Vec3 desired) const;

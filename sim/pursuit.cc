@@ -1,0 +1,50 @@
+#include "sim/pursuit.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace auvhunt::sim {
+
+double MaxAlong(const Vec3& base, const Vec3& dir, double limit) {
+  const double b = base.dot(dir);
+  const double disc = b * b - base.squaredNorm() + limit * limit;
+  return disc > 0.0 ? std::max(0.0, -b + std::sqrt(disc)) : 0.0;
+}
+
+Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Vec3& slot,
+                  double holdoff, double gain, double u_max) {
+  // Plan in the evader's frame, where the slot and the hold-off disc stand
+  // still: head for the slot, or for the tangent point of the disc on the
+  // slot's side when the straight line would cut through it.
+  const Vec3 q = Flat(self - evader);
+  const Vec3 s = Flat(slot - evader);
+  const Vec3 ve_h = Flat(ve);
+  const double range = q.norm();
+  Vec3 dir;
+  if (range < holdoff) {
+    // Inside the disc: out along the radius, drifting towards the slot side.
+    const Vec3 out = range > 1e-6 ? Vec3(q / range) : Vec3(1.0, 0.0, 0.0);
+    const Vec3 side = Vec3(-out.y(), out.x(), 0.0) * (CrossZ(out, s) >= 0 ? 1.0 : -1.0);
+    dir = (out + 0.5 * side).normalized();
+  } else {
+    const Vec3 seg = s - q;
+    const double len2 = seg.squaredNorm();
+    const double t = len2 > 1e-9 ? std::clamp(-q.dot(seg) / len2, 0.0, 1.0) : 0.0;
+    Vec3 target = s;
+    if ((q + t * seg).norm() < holdoff && t > 0.0 && t < 1.0) {
+      const double a = std::atan2(q.y(), q.x());
+      const double spread = std::acos(std::clamp(holdoff / range, -1.0, 1.0));
+      const double turn = CrossZ(q, s) >= 0 ? 1.0 : -1.0;
+      target = holdoff * Vec3(std::cos(a + turn * spread), std::sin(a + turn * spread), 0.0);
+    }
+    const Vec3 to = target - q;
+    dir = to.norm() > 1e-6 ? Vec3(to.normalized()) : Vec3::Zero();
+  }
+  if (dir.isZero()) return ve_h;
+  // Close on the slot at gain · distance, at most as fast as the hunter can
+  // while also keeping up with the evader.
+  const double closing = std::min(MaxAlong(ve_h, dir, u_max), gain * (s - q).norm());
+  return ve_h + closing * dir;
+}
+
+}  // namespace auvhunt::sim

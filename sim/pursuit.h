@@ -1,0 +1,31 @@
+// Geometry shared by the geometric hunters (scripted, planner): horizontal
+// helpers and the velocity that brings a hunter to its ring slot.
+#ifndef AUVHUNT_SIM_PURSUIT_H_
+#define AUVHUNT_SIM_PURSUIT_H_
+
+#include "sim/vehicle.h"
+
+namespace auvhunt::sim {
+
+// Horizontal part of `v`.
+inline Vec3 Flat(const Vec3& v) { return Vec3(v.x(), v.y(), 0.0); }
+
+// z component of a × b (counter-clockwise turn from a to b when positive).
+inline double CrossZ(const Vec3& a, const Vec3& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+// Largest λ ≥ 0 with |base + λ·dir| ≤ limit (dir a unit vector); 0 when base
+// already exceeds the limit.
+double MaxAlong(const Vec3& base, const Vec3& dir, double limit);
+
+// Horizontal velocity (z = 0) that brings a hunter at `self` to `slot` on the
+// ring around `evader`, the evader moving at `ve`, staying outside `holdoff`
+// metres of the evader on the way (in the evader's frame: straight to the
+// slot, or to the tangent point of the hold-off disc on the slot's side).
+// It closes at gain·distance, at most as fast as `u_max` allows while also
+// keeping up with the evader.
+Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Vec3& slot,
+                  double holdoff, double gain, double u_max);
+
+}  // namespace auvhunt::sim
+
+#endif  // AUVHUNT_SIM_PURSUIT_H_
