@@ -14,7 +14,8 @@ absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
                       {"obs_dim", info.obs_dim},       {"hidden", info.hidden},
                       {"members", info.members},       {"observation", info.observation_names},
                       {"latency", info.latency},       {"update_period", info.update_period},
-                      {"reward", info.reward},         {"relative_bearing", info.relative_bearing}};
+                      {"reward", info.reward},         {"relative_bearing", info.relative_bearing},
+                      {"predictor", info.predictor}};
   const std::string path = dir + "/actors.json";
   std::ofstream out(path);
   out << j.dump(2) << "\n";
@@ -42,6 +43,8 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
     i.update_period = j.at("update_period").get<int>();
     i.reward = j.at("reward").get<std::string>();
     i.relative_bearing = j.at("relative_bearing").get<bool>();
+    i.predictor = j.value("predictor", std::string("hold"));
+    i.predictor = j.value("predictor", std::string("hold"));
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", e.what()));
   }

@@ -32,6 +32,7 @@ struct ActorInfo {
   int update_period = 1;
   std::string reward;
   bool relative_bearing = false;
+  std::string predictor = "hold";  // the observation's predictor slot in training
 };
 
 // Writes actors.json describing `info` into `dir`.

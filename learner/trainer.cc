@@ -50,6 +50,7 @@ nlohmann::json Describe(const TrainConfig& c, const sim::EnvSpec& spec) {
   for (const auto& f : spec.observation) names.push_back(f.name);
   return {{"algorithm", c.algorithm},
           {"scenario", c.scenario},
+          {"predictor", c.predictor},
           {"num_hunters", spec.num_hunters},
           {"observation", names},
           {"latency", c.episode.delay.latency},
@@ -110,6 +111,7 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
   info.update_period = config.episode.delay.update_period;
   info.reward = sim::RewardPresetName(config.episode.reward);
   info.relative_bearing = config.episode.relative_bearing;
+  info.predictor = config.predictor;
   RETURN_IF_ERROR(WriteActorInfo(tmp.string(), info));
   nlohmann::json state = Describe(config, spec);
   state["episodes"] = counters.episodes;
@@ -151,7 +153,7 @@ absl::StatusOr<nlohmann::json> ReadState(const std::string& ckpt) {
 // The first difference between a checkpoint's description and this run's.
 absl::Status CheckSameSetup(const nlohmann::json& saved, const nlohmann::json& now) {
   for (const char* key : {"num_hunters", "observation", "latency", "update_period", "reward",
-                          "hidden", "networks", "critic", "replay_capacity"}) {
+                          "predictor", "hidden", "networks", "critic", "replay_capacity"}) {
     if (saved.value(key, nlohmann::json()) != now.value(key, nlohmann::json())) {
       return absl::InvalidArgumentError(
           absl::StrCat("checkpoint: ", key, " is ", saved.value(key, nlohmann::json()).dump(),

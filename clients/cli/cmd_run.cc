@@ -11,6 +11,7 @@
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
 #include "learner/exported_actor.h"
+#include "learner/predicting_env.h"
 #include "learner/trainer.h"
 #include "nlohmann/json.hpp"
 #include "planning/planner_policy.h"
@@ -105,6 +106,10 @@ int Run(RunOptions opt) {
   }
 
   std::unique_ptr<sim::Policy> policy;
+  // Trained actors see their collaborators through the predictor they were
+  // trained with.
+  std::unique_ptr<learner::PredictingEnv> predicted;
+  sim::BatchedEnv* target = env.get();
   planning::PlannerPolicy* planner = nullptr;
   if (opt.policy == "ompl") {
     // The static map is read locally, also when the episodes run on a server.
@@ -134,6 +139,14 @@ int Run(RunOptions opt) {
     if (!actor.ok()) return Fail(std::string(actor.status().message()));
     if (auto s = actor->CheckCompatible(env->spec()); !s.ok()) {
       return Fail(*ckpt + " is incompatible with this scenario: " + std::string(s.message()));
+    }
+    if (actor->info().predictor != "hold") {
+      auto wrapped =
+          learner::PredictingEnv::Create(env.get(), actor->info().predictor, layout->volume,
+                                         opt.relative_bearing, config.episode.delay);
+      if (!wrapped.ok()) return Fail(std::string(wrapped.status().message()));
+      predicted = std::move(*wrapped);
+      target = predicted.get();
     }
     policy = std::make_unique<learner::LearnedPolicy>(*std::move(actor));
   } else {
@@ -187,7 +200,7 @@ int Run(RunOptions opt) {
                    steps / secs, eta);
     }
   };
-  auto results = sim::RunEpisodes(env.get(), policy.get(), opt.episodes, observer);
+  auto results = sim::RunEpisodes(target, policy.get(), opt.episodes, observer);
   if (!results.ok()) return Fail(std::string(results.status().message()));
   const double secs =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

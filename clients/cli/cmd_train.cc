@@ -12,6 +12,7 @@
 #include "geometry/world.h"
 #include "learner/cpu_threads.h"
 #include "learner/exported_actor.h"
+#include "learner/predicting_env.h"
 #include "learner/trainer.h"
 #include "nlohmann/json.hpp"
 #include "remote/remote_batched_env.h"
@@ -42,6 +43,7 @@ struct TrainOptions {
   int eval_episodes = 20;
   double updates_per_step = 0;  // 0 = the preset's
   bool relative_bearing = false;
+  std::string predictor = "hold";
   double lr = 0;       // 0 = the preset's (3e-4)
   int batch_size = 0;  // 0 = the preset's
   int warmup = -1;     // -1 = the preset's
@@ -160,20 +162,37 @@ int RunTrain(const TrainOptions& opt) {
   }
   auto env = MakeEnv(opt.server, *layout, bc);
   if (!env.ok()) return Fail("train", std::string(env.status().message()));
+  tc.predictor = opt.predictor;
+  std::unique_ptr<learner::PredictingEnv> predicted;
+  sim::BatchedEnv* train_env = env->get();
+  if (opt.predictor != "hold") {
+    auto wrapped = learner::PredictingEnv::Create(env->get(), opt.predictor, layout->volume,
+                                                  bc.episode.relative_bearing, bc.episode.delay);
+    if (!wrapped.ok()) return Fail("train", std::string(wrapped.status().message()));
+    predicted = std::move(*wrapped);
+    train_env = predicted.get();
+  }
   sim::BatchConfig ec = bc;
   ec.num_envs = std::min(10, std::max(1, opt.eval_episodes));
   ec.seed = 1000000;
   auto eval_env = MakeEnv("", *layout, ec);
   if (!eval_env.ok()) return Fail("train", std::string(eval_env.status().message()));
+  std::unique_ptr<learner::PredictingEnv> eval_predicted;
+  sim::BatchedEnv* eval_target = eval_env->get();
+  if (opt.predictor != "hold") {
+    eval_predicted = *learner::PredictingEnv::Create(eval_env->get(), opt.predictor, layout->volume,
+                                                     bc.episode.relative_bearing, bc.episode.delay);
+    eval_target = eval_predicted.get();
+  }
 
   ReportBlas(opt.quiet);
   std::fprintf(stderr,
                "training %s on %s: %d episodes, %d envs, preset %s, reward %s, delay L=%d, "
-               "critic %s, networks %s, hidden %d -> %s\n",
+               "predictor %s, critic %s, networks %s, hidden %d -> %s\n",
                opt.algo.c_str(), layout->name.c_str(), tc.episodes, envs, opt.preset.c_str(),
-               opt.reward.c_str(), bc.episode.delay.latency, opt.critic.c_str(),
-               opt.networks.c_str(), tc.sac.hidden, opt.out.c_str());
-  auto result = learner::Train(env->get(), eval_env->get(), tc);
+               opt.reward.c_str(), bc.episode.delay.latency, opt.predictor.c_str(),
+               opt.critic.c_str(), opt.networks.c_str(), tc.sac.hidden, opt.out.c_str());
+  auto result = learner::Train(train_env, eval_target, tc);
   if (!result.ok()) return Fail("train", std::string(result.status().message()));
   std::printf("episodes            %d%s\n", result->episodes,
               result->finished ? "" : " (stopped by --max-minutes; resume with --resume)");
@@ -228,10 +247,19 @@ int RunEval(const EvalOptions& opt) {
     return Fail("eval", absl::StrFormat("%s is incompatible with %s: %s", *ckpt, opt.scenario,
                                         s.message()));
   }
+  std::unique_ptr<learner::PredictingEnv> predicted;
+  sim::BatchedEnv* target = env->get();
+  if (info.predictor != "hold") {
+    auto wrapped = learner::PredictingEnv::Create(env->get(), info.predictor, layout->volume,
+                                                  info.relative_bearing, bc.episode.delay);
+    if (!wrapped.ok()) return Fail("eval", std::string(wrapped.status().message()));
+    predicted = std::move(*wrapped);
+    target = predicted.get();
+  }
   std::vector<sim::EpisodeSummary> episodes;
   if (opt.protocol == "frozen") {
     learner::LearnedPolicy policy(*actor);
-    auto results = sim::RunEpisodes(env->get(), &policy, opt.episodes);
+    auto results = sim::RunEpisodes(target, &policy, opt.episodes);
     if (!results.ok()) return Fail("eval", std::string(results.status().message()));
     episodes = *results;
   } else if (opt.protocol == "finetune") {
@@ -251,7 +279,8 @@ int RunEval(const EvalOptions& opt) {
     learner::ParseCriticInput(j.value("critic", "paper"), &tc.sac.critic).IgnoreError();
     tc.episode = bc.episode;
     tc.checkpoint_every = 0;
-    auto result = learner::Finetune(env->get(), *ckpt, opt.episodes, tc);
+    tc.predictor = info.predictor;
+    auto result = learner::Finetune(target, *ckpt, opt.episodes, tc);
     if (!result.ok()) return Fail("eval", std::string(result.status().message()));
     episodes = result->summaries;
   } else {
@@ -297,6 +326,10 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--updates-per-step", t->updates_per_step,
                     "gradient updates per transition (default: the preset's)");
   train->add_option("--warmup", t->warmup, "random-action transitions before updates");
+  train
+      ->add_option("--predictor", t->predictor,
+                   "the observation's predictor slot: hold | dead_reckoning | kalman | oracle")
+      ->capture_default_str();
   train->add_option("--lr", t->lr, "Adam learning rate of actors, critics and alpha");
   train->add_option("--batch-size", t->batch_size, "minibatch size");
   train->add_flag("--relative-bearing", t->relative_bearing,

@@ -1,0 +1,92 @@
+// The predictor slot: `hold` leaves the delayed observation as it is,
+// `oracle` turns it into the no-delay observation, others lie in between.
+#include "learner/predicting_env.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "geometry/scenarios.h"
+#include "sim/local_batched_env.h"
+#include "sim/policy.h"
+
+namespace auvhunt::learner {
+namespace {
+
+struct Pair {
+  std::unique_ptr<sim::LocalBatchedEnv> delayed, instant;
+};
+
+Pair MakeEnvs(std::shared_ptr<const geometry::World> world, int latency, int period) {
+  sim::BatchConfig c;
+  c.num_envs = 3;
+  c.seed = 21;
+  c.episode.jitter = true;
+  c.episode.max_steps = 40;  // several auto-resets within the test
+  c.episode.delay.latency = latency;
+  c.episode.delay.update_period = period;
+  Pair p;
+  p.delayed = *sim::LocalBatchedEnv::Create(world, c);
+  c.episode.delay.latency = 0;
+  c.episode.delay.update_period = 1;
+  p.instant = *sim::LocalBatchedEnv::Create(world, c);
+  return p;
+}
+
+double MaxDifference(const std::vector<float>& a, const std::vector<float>& b) {
+  double worst = 0;
+  for (size_t i = 0; i < a.size(); ++i) worst = std::max(worst, std::abs(double(a[i]) - b[i]));
+  return worst;
+}
+
+TEST(PredictingEnvTest, HoldKeepsAndOracleRemovesTheDelay) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  for (auto [latency, period] : {std::pair{2, 1}, std::pair{2, 2}, std::pair{4, 1}}) {
+    Pair envs = MakeEnvs(world, latency, period);
+    Pair raw = MakeEnvs(world, latency, period);
+    const sim::DelayConfig delay{latency, period, sim::Warmup::kTrue};
+    auto oracle =
+        *PredictingEnv::Create(envs.delayed.get(), "oracle", world->volume(), false, delay);
+    auto hold = *PredictingEnv::Create(raw.delayed.get(), "hold", world->volume(), false, delay);
+    sim::RandomPolicy policy(oracle->spec(), 5);
+    sim::BatchStep a, b, c, d;
+    ASSERT_TRUE(oracle->Reset(&a).ok());
+    ASSERT_TRUE(envs.instant->Reset(&b).ok());
+    ASSERT_TRUE(hold->Reset(&c).ok());
+    Pair plain = MakeEnvs(world, latency, period);
+    sim::LocalBatchedEnv& twin = *plain.delayed;
+    ASSERT_TRUE(twin.Reset(&d).ok());
+    std::vector<float> actions;
+    int ended = 0;
+    for (int t = 0; t < 100; ++t) {
+      policy.Act(a, &actions);
+      ASSERT_TRUE(oracle->Step(actions, &a).ok());
+      ASSERT_TRUE(envs.instant->Step(actions, &b).ok());
+      ASSERT_TRUE(hold->Step(actions, &c).ok());
+      ASSERT_TRUE(twin.Step(actions, &d).ok());
+      EXPECT_LT(MaxDifference(a.observation, b.observation), 2e-5) << "L=" << latency << " t=" << t;
+      EXPECT_LT(MaxDifference(c.observation, d.observation), 2e-5) << "hold changed it, t=" << t;
+      if (!a.ended.empty()) {
+        EXPECT_LT(MaxDifference(a.final_observation, b.final_observation), 2e-5);
+        ended += a.ended.size();
+      }
+    }
+    EXPECT_GT(ended, 0) << "auto-resets were exercised";
+  }
+}
+
+TEST(PredictingEnvTest, NeedsTheGlobalStateAndAKnownPredictor) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  sim::BatchConfig c;
+  c.global_state = false;
+  auto env = *sim::LocalBatchedEnv::Create(world, c);
+  EXPECT_FALSE(PredictingEnv::Create(env.get(), "tarot", world->volume(), false, {}).ok());
+  auto wrapped = *PredictingEnv::Create(env.get(), "dead_reckoning", world->volume(), false, {});
+  sim::BatchStep step;
+  const absl::Status s = wrapped->Reset(&step);
+  EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
+  EXPECT_NE(s.message().find("global state"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace auvhunt::learner
