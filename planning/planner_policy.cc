@@ -13,6 +13,8 @@ namespace {
 using sim::CrossZ;
 using sim::Flat;
 using sim::MaxAlong;
+using sim::OrderOnRing;
+using sim::RingOrder;
 
 // Closest point to `p` on segment a–b, as a fraction of the segment.
 double ProjectOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
@@ -256,18 +258,11 @@ void PlannerPolicy::ActHunter(const View& view, int64_t episode, int hunter, Hun
   // team; the shallower half of the team above, the deeper half below.
   std::vector<const Vec3*> team = {&view.self};
   for (const auto& m : view.mates) team.push_back(&m);
-  std::vector<double> bearing(h);
-  for (int k = 0; k < h; ++k) bearing[k] = std::atan2(team[k]->y() - e.y(), team[k]->x() - e.x());
-  std::vector<int> order(h);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return bearing[a] < bearing[b]; });
+  const RingOrder ring = OrderOnRing(team, e);
+  const std::vector<double>& bearing = ring.bearing;
+  const std::vector<int>& order = ring.order;
   const double spacing = 2.0 * kPi / h;
-  double sx = 0.0, sy = 0.0;
-  for (int r = 0; r < h; ++r) {
-    sx += std::cos(bearing[order[r]] - spacing * r);
-    sy += std::sin(bearing[order[r]] - spacing * r);
-  }
-  const double rotation = std::atan2(sy, sx);
+  const double rotation = ring.rotation;
   std::vector<double> by_depth(h);
   for (int k = 0; k < h; ++k) by_depth[k] = team[k]->z();
   std::nth_element(by_depth.begin(), by_depth.begin() + h / 2, by_depth.end());

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+
+#include "common/angles.h"
 
 namespace auvhunt::sim {
 
@@ -45,6 +48,28 @@ Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Ve
   // while also keeping up with the evader.
   const double closing = std::min(MaxAlong(ve_h, dir, u_max), gain * (s - q).norm());
   return ve_h + closing * dir;
+}
+
+RingOrder OrderOnRing(const std::vector<const Vec3*>& team, const Vec3& center) {
+  const int h = static_cast<int>(team.size());
+  RingOrder ring;
+  ring.bearing.resize(h);
+  for (int k = 0; k < h; ++k) {
+    ring.bearing[k] = std::atan2(team[k]->y() - center.y(), team[k]->x() - center.x());
+  }
+  ring.order.resize(h);
+  std::iota(ring.order.begin(), ring.order.end(), 0);
+  std::sort(ring.order.begin(), ring.order.end(),
+            [&](int a, int b) { return ring.bearing[a] < ring.bearing[b]; });
+  const double spacing = 2.0 * kPi / h;
+  double sx = 0.0, sy = 0.0;
+  for (int r = 0; r < h; ++r) {
+    const double a = ring.bearing[ring.order[r]] - spacing * r;
+    sx += std::cos(a);
+    sy += std::sin(a);
+  }
+  ring.rotation = std::atan2(sy, sx);
+  return ring;
 }
 
 }  // namespace auvhunt::sim

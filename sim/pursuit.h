@@ -3,6 +3,8 @@
 #ifndef AUVHUNT_SIM_PURSUIT_H_
 #define AUVHUNT_SIM_PURSUIT_H_
 
+#include <vector>
+
 #include "sim/vehicle.h"
 
 namespace auvhunt::sim {
@@ -25,6 +27,16 @@ double MaxAlong(const Vec3& base, const Vec3& dir, double limit);
 // keeping up with the evader.
 Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Vec3& slot,
                   double holdoff, double gain, double u_max);
+
+// A team (self first, then mates) in bearing order around a ring centre.
+struct RingOrder {
+  std::vector<double> bearing;  // per team member, rad (atan2 around the centre)
+  std::vector<int> order;       // team indices sorted by bearing
+  // The turn that best fits evenly spaced slots (2π/n apart, rank r at
+  // rotation + r·2π/n) to the sorted bearings (circular mean of the offsets).
+  double rotation = 0.0;
+};
+RingOrder OrderOnRing(const std::vector<const Vec3*>& team, const Vec3& center);
 
 }  // namespace auvhunt::sim
 

@@ -130,19 +130,11 @@ void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* ac
   // rank = position in bearing order. The ring is turned to fit the ranks.
   std::vector<const Vec3*> team = {&view.self};
   for (const auto& m : view.mates) team.push_back(&m);
-  std::vector<double> bearing(h);
-  for (int k = 0; k < h; ++k) bearing[k] = std::atan2(team[k]->y() - e.y(), team[k]->x() - e.x());
-  std::vector<int> order(h);
-  std::iota(order.begin(), order.end(), 0);
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return bearing[a] < bearing[b]; });
+  const RingOrder ring = OrderOnRing(team, e);
+  const std::vector<double>& bearing = ring.bearing;
+  const std::vector<int>& order = ring.order;
   const double spacing = 2.0 * kPi / h;
-  double sx = 0.0, sy = 0.0;
-  for (int r = 0; r < h; ++r) {
-    const double a = bearing[order[r]] - spacing * r;
-    sx += std::cos(a);
-    sy += std::sin(a);
-  }
-  const double rotation = std::atan2(sy, sx);
+  const double rotation = ring.rotation;
   // The shallower half of the team takes the upper layer, the deeper half
   // the lower one.
   int deeper = 0;
