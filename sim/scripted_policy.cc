@@ -131,7 +131,6 @@ void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* ac
   std::vector<const Vec3*> team = {&view.self};
   for (const auto& m : view.mates) team.push_back(&m);
   const RingOrder ring = OrderOnRing(team, e);
-  const std::vector<double>& bearing = ring.bearing;
   const std::vector<int>& order = ring.order;
   const double spacing = 2.0 * kPi / h;
   const double rotation = ring.rotation;
