@@ -26,15 +26,9 @@ double ProjectOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
 }  // namespace
 
 struct PlannerPolicy::HunterMemory {
-  bool seen = false;
-  int steps = 0;                        // observations so far in the episode
-  Vec3 last_evader = Vec3::Zero();      // the evader's position one step ago
-  Vec3 evader_velocity = Vec3::Zero();  // from the last two positions, m/s
-  double progress = 0.0;                // this hunter's view of how far the ring has closed
-  bool has_own_state = false;
-  Vec3 last_self = Vec3::Zero();
-  Vec3 last_own_velocity = Vec3::Zero();
-  Vec3 drift = Vec3::Zero();  // estimated water current at the hunter, m/s
+  sim::MotionTracker motion;  // the evader's velocity and the current, from its own history
+  int steps = 0;              // observations so far in the episode
+  double progress = 0.0;      // this hunter's view of how far the ring has closed
   std::vector<Vec3> path;     // the path being followed (empty = none)
   size_t segment = 0;         // the path segment the hunter is on
   Vec3 path_goal = Vec3::Zero();
@@ -236,23 +230,9 @@ void PlannerPolicy::ActHunter(const View& view, int64_t episode, int hunter, Hun
                               float* action) {
   const int h = spec_.num_hunters;
   const Vec3& e = view.evader;
-  if (!memory->seen) {
-    memory->seen = true;
-  } else {
-    memory->evader_velocity = e - memory->last_evader;  // one decision step = 1 s
-  }
-  memory->last_evader = e;
+  memory->motion.Update(view, config_.drift_smoothing);
   ++memory->steps;
-  const Vec3 own_velocity(view.u * std::cos(view.heading), view.u * std::sin(view.heading), view.w);
-  if (memory->has_own_state) {
-    const Vec3 drift =
-        view.self - memory->last_self - 0.5 * (own_velocity + memory->last_own_velocity);
-    memory->drift += config_.drift_smoothing * (drift - memory->drift);
-  }
-  memory->has_own_state = true;
-  memory->last_self = view.self;
-  memory->last_own_velocity = own_velocity;
-  const Vec3& ve = memory->evader_velocity;
+  const Vec3& ve = memory->motion.evader_velocity;
 
   // Slots in bearing order around the evader, the ring turned to fit the
   // team; the shallower half of the team above, the deeper half below.
@@ -338,7 +318,7 @@ void PlannerPolicy::ActHunter(const View& view, int64_t episode, int hunter, Hun
     }
   }
   desired = Guard(view, AddSafety(view, desired), &memory->guard_side);
-  desired -= memory->drift;  // the command is relative to the water
+  desired -= memory->motion.drift;  // the command is relative to the water
 
   const double psi_d = std::atan2(desired.y(), desired.x());
   const double dpsi = WrapAngle(psi_d - view.heading);

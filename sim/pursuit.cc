@@ -50,6 +50,19 @@ Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Ve
   return ve_h + closing * dir;
 }
 
+void MotionTracker::Update(const ObservationView& view, double smoothing) {
+  const Vec3 own_velocity(view.u * std::cos(view.heading), view.u * std::sin(view.heading), view.w);
+  if (seen) {
+    evader_velocity = view.evader - last_evader;
+    const Vec3 sample = view.self - last_self - 0.5 * (own_velocity + last_own_velocity);
+    drift += smoothing * (sample - drift);
+  }
+  seen = true;
+  last_evader = view.evader;
+  last_self = view.self;
+  last_own_velocity = own_velocity;
+}
+
 RingOrder OrderOnRing(const std::vector<const Vec3*>& team, const Vec3& center) {
   const int h = static_cast<int>(team.size());
   RingOrder ring;

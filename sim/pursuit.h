@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "sim/observation_view.h"
 #include "sim/vehicle.h"
 
 namespace auvhunt::sim {
@@ -27,6 +28,22 @@ double MaxAlong(const Vec3& base, const Vec3& dir, double limit);
 // keeping up with the evader.
 Vec3 SlotVelocity(const Vec3& self, const Vec3& evader, const Vec3& ve, const Vec3& slot,
                   double holdoff, double gain, double u_max);
+
+// What a hunter infers from its own observation history: the evader's
+// velocity from its last two positions, and the water current at the hunter
+// (its displacement over the last step minus what its water-relative velocity
+// accounts for, smoothed). Reset by value-initialising it each episode.
+struct MotionTracker {
+  bool seen = false;                      // an observation has been taken
+  Vec3 last_evader = Vec3::Zero();        // the evader's position one step ago
+  Vec3 evader_velocity = Vec3::Zero();    // m/s (one decision step = 1 s)
+  Vec3 last_self = Vec3::Zero();          // its own position one step ago
+  Vec3 last_own_velocity = Vec3::Zero();  // its own water-relative velocity then, m/s
+  Vec3 drift = Vec3::Zero();              // estimated water current at the hunter, m/s
+
+  // Takes this step's observation; `smoothing` is the newest drift sample's weight.
+  void Update(const ObservationView& view, double smoothing);
+};
 
 // A team (self first, then mates) in bearing order around a ring centre.
 struct RingOrder {

@@ -105,26 +105,8 @@ Vec3 ScriptedPolicy::SteerClear(const View& view, HunterMemory* memory, const Ve
 void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* action) const {
   const int h = spec_.num_hunters;
   const Vec3& e = view.evader;
-  if (!memory->seen) {
-    memory->seen = true;
-    memory->evader_velocity = Vec3::Zero();
-    memory->progress = 0.0;
-  } else {
-    memory->evader_velocity = e - memory->last_evader;  // one decision step = 1 s
-  }
-  memory->last_evader = e;
-  // Water current: the hunter's own displacement over the last step minus
-  // what its water-relative velocity accounts for, smoothed.
-  const Vec3 own_velocity(view.u * std::cos(view.heading), view.u * std::sin(view.heading), view.w);
-  if (memory->has_own_state) {
-    const Vec3 drift =
-        view.self - memory->last_self - 0.5 * (own_velocity + memory->last_own_velocity);
-    memory->drift += config_.drift_smoothing * (drift - memory->drift);
-  }
-  memory->has_own_state = true;
-  memory->last_self = view.self;
-  memory->last_own_velocity = own_velocity;
-  const Vec3& ve = memory->evader_velocity;
+  memory->motion.Update(view, config_.drift_smoothing);
+  const Vec3& ve = memory->motion.evader_velocity;
 
   // Bearings of every hunter (self first, then mates) around the evader;
   // rank = position in bearing order. The ring is turned to fit the ranks.
@@ -214,7 +196,7 @@ void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* ac
   desired = AddSafety(view, desired);
   RememberObstacles(view, memory);
   desired = SteerClear(view, memory, desired);
-  desired -= memory->drift;  // the command is relative to the water
+  desired -= memory->motion.drift;  // the command is relative to the water
 
   const double psi_d = std::atan2(desired.y(), desired.x());
   const double dpsi = WrapAngle(psi_d - view.heading);

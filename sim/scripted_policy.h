@@ -26,6 +26,7 @@
 #include "sim/env_config.h"
 #include "sim/observation_view.h"
 #include "sim/policy.h"
+#include "sim/pursuit.h"
 
 namespace auvhunt::sim {
 
@@ -74,16 +75,10 @@ class ScriptedPolicy : public Policy {
  private:
   // What one hunter remembers from its own earlier observations.
   struct HunterMemory {
-    bool seen = false;                    // false before the episode's first observation
-    Vec3 last_evader = Vec3::Zero();      // the evader's position one step ago
-    Vec3 evader_velocity = Vec3::Zero();  // estimated from the last two positions, m/s
-    double progress = 0.0;          // this hunter's view of how far the ring has closed, [0, 1]
-    bool has_own_state = false;     // last_self and last_own_velocity are set
-    Vec3 last_self = Vec3::Zero();  // its own position one step ago
-    Vec3 last_own_velocity = Vec3::Zero();  // its own water-relative velocity then, m/s
-    Vec3 drift = Vec3::Zero();              // estimated water current at the hunter, m/s
-    std::vector<Vec3> obstacle_hits;        // where its sonar has hit obstacles (z unused)
-    int detour_side = 0;  // +1 / −1: the side it last turned to round an obstacle
+    MotionTracker motion;             // the evader's velocity and the current, from its own history
+    double progress = 0.0;            // this hunter's view of how far the ring has closed, [0, 1]
+    std::vector<Vec3> obstacle_hits;  // where its sonar has hit obstacles (z unused)
+    int detour_side = 0;              // +1 / −1: the side it last turned to round an obstacle
   };
   // Decoded view of one hunter's observation.
   using View = ObservationView;
