@@ -3,6 +3,7 @@
 add_library(auvhunt_learner
   cpu_threads.cc
   exported_actor.cc
+  group_state.cc
   predicting_env.cc
   predictor_eval.cc
   predictors.cc
