@@ -1,8 +1,9 @@
-# learner: SAC, replay buffer, trainer, checkpoints, exported actors.
+# learner: SAC, replay buffer, trainer, checkpoints, exported actors, group-state pairs.
 # libtorch is linked privately: only learner/*.cc include torch.
 add_library(auvhunt_learner
   cpu_threads.cc
   exported_actor.cc
+  group_pair_buffer.cc
   group_state.cc
   predicting_env.cc
   predictor_eval.cc
