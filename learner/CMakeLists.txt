@@ -1,16 +1,19 @@
-# learner: SAC, replay buffer, trainer, checkpoints, exported actors, group-state pairs.
+# learner: SAC, replay buffer, trainer, checkpoints, exported actors, group predictors.
 # libtorch is linked privately: only learner/*.cc include torch.
 add_library(auvhunt_learner
   cpu_threads.cc
   exported_actor.cc
   group_pair_buffer.cc
+  group_predictor.cc
   group_state.cc
+  mlp_predictor.cc
   predicting_env.cc
   predictor_eval.cc
   predictors.cc
   replay_buffer.cc
   sac_agent.cc
   sac_config.cc
+  ssig_predictor.cc
   trainer.cc
 )
 target_include_directories(auvhunt_learner PUBLIC ${PROJECT_SOURCE_DIR})

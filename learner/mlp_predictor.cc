@@ -1,0 +1,203 @@
+#include "learner/mlp_predictor.h"
+
+#include <torch/torch.h>
+
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "learner/group_pair_buffer.h"
+
+namespace auvhunt::learner {
+namespace {
+
+// A linear layer initialised as torch's default (uniform ±1/√fan_in), drawn from `rng`.
+torch::nn::Linear SeededLinear(int in, int out, at::Generator rng) {
+  torch::nn::Linear layer(in, out);
+  torch::NoGradGuard no_grad;
+  const double bound = 1.0 / std::sqrt(static_cast<double>(in));
+  layer->weight.uniform_(-bound, bound, rng);
+  layer->bias.uniform_(-bound, bound, rng);
+  return layer;
+}
+
+// The residual MLP(s): state_dim → hidden → hidden → state_dim with ReLU.
+// Its last layer starts at zero, so an untrained model predicts `hold`.
+torch::nn::Sequential MakeResidualNet(int state_dim, int hidden, at::Generator rng) {
+  auto head = SeededLinear(hidden, state_dim, rng);
+  {
+    torch::NoGradGuard no_grad;
+    head->weight.zero_();
+    head->bias.zero_();
+  }
+  return torch::nn::Sequential(SeededLinear(state_dim, hidden, rng), torch::nn::ReLU(),
+                               SeededLinear(hidden, hidden, rng), torch::nn::ReLU(), head);
+}
+
+using Shapes = std::vector<std::pair<std::string, std::vector<int64_t>>>;
+
+Shapes ParameterShapes(const torch::nn::Module& net) {
+  Shapes out;
+  for (const auto& p : net.named_parameters()) out.emplace_back(p.key(), p.value().sizes().vec());
+  return out;
+}
+
+// OK when `net` still has the shapes `before`; else INVALID_ARGUMENT naming
+// the file and the first parameter that differs.
+absl::Status SameShapes(const std::string& file, const Shapes& before,
+                        const torch::nn::Module& net) {
+  const Shapes after = ParameterShapes(net);
+  for (size_t i = 0; i < before.size() && i < after.size(); ++i) {
+    if (before[i] != after[i]) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(file, ": saved ", after[i].first, " is [",
+                       absl::StrJoin(after[i].second, ", "), "], the config needs [",
+                       absl::StrJoin(before[i].second, ", "), "] (hidden or state_dim differ)"));
+    }
+  }
+  if (before.size() != after.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(file, ": another number of layers"));
+  }
+  return absl::OkStatus();
+}
+
+// Everything that learns or is saved: the network, its optimiser, the pairs,
+// the RNG and the step counter.
+struct MlpModel {
+  explicit MlpModel(const GroupPredictorConfig& c)
+      : rng(at::make_generator<at::CPUGeneratorImpl>(c.seed)),
+        net(MakeResidualNet(c.state_dim, c.hidden, rng)),
+        opt(net->parameters(), torch::optim::AdamOptions(c.lr)),
+        pairs(c.capacity, c.state_dim) {}
+
+  // f(s) = s + MLP(s), one step ahead.
+  torch::Tensor Step(const torch::Tensor& s) { return s + net->forward(s); }
+
+  at::Generator rng;
+  torch::nn::Sequential net;
+  torch::optim::Adam opt;
+  GroupPairBuffer pairs;
+  int64_t train_steps = 0;
+};
+
+class MlpPredictor final : public GroupPredictor {
+ public:
+  explicit MlpPredictor(const GroupPredictorConfig& config)
+      : config_(config), model_(std::make_unique<MlpModel>(config)) {}
+
+  const GroupPredictorConfig& config() const override { return config_; }
+
+  void AddPair(const float* state, const float* next_state) override {
+    model_->pairs.Add(state, next_state);
+  }
+  int64_t num_pairs() const override { return model_->pairs.total_added(); }
+  int64_t num_train_steps() const override { return model_->train_steps; }
+
+  GroupTrainStats TrainStep() override;
+  void Predict(const float* state, const float* next_state, int count, int horizon, float* out,
+               uint8_t* accepted) override;
+  absl::Status Save(const std::string& dir) const override;
+  absl::Status Load(const std::string& dir) override;
+
+ private:
+  GroupPredictorConfig config_;
+  std::unique_ptr<MlpModel> model_;
+};
+
+GroupTrainStats MlpPredictor::TrainStep() {
+  MlpModel& m = *model_;
+  const int64_t b = config_.batch_size, d = config_.state_dim, n = m.pairs.size();
+  if (n < b) return {};
+  const auto idx = torch::randint(n, {b}, m.rng, torch::kLong);
+  const auto s =
+      torch::from_blob(const_cast<float*>(m.pairs.states()), {n, d}).index_select(0, idx);
+  const auto s_next =
+      torch::from_blob(const_cast<float*>(m.pairs.next_states()), {n, d}).index_select(0, idx);
+  const auto loss = torch::mse_loss(m.Step(s), s_next);
+  m.opt.zero_grad();
+  loss.backward();
+  m.opt.step();
+  ++m.train_steps;
+  GroupTrainStats stats;
+  stats.generator_loss = loss.item<double>();
+  return stats;
+}
+
+void MlpPredictor::Predict(const float* /*state*/, const float* next_state, int count, int horizon,
+                           float* out, uint8_t* accepted) {
+  const int64_t n = count, d = config_.state_dim;
+  if (count <= 0) return;
+  std::memset(accepted, 1, n);
+  if (horizon <= 0) {
+    std::memcpy(out, next_state, n * d * sizeof(float));
+    return;
+  }
+  torch::NoGradGuard no_grad;
+  auto x = torch::from_blob(const_cast<float*>(next_state), {n, d});
+  for (int step = 0; step < horizon; ++step) x = model_->Step(x);
+  x = x.contiguous();
+  std::memcpy(out, x.data_ptr<float>(), n * d * sizeof(float));
+}
+
+absl::Status MlpPredictor::Save(const std::string& dir) const {
+  const std::string prefix = dir + "/mlp_";
+  try {
+    torch::save(model_->net, prefix + "net.pt");
+    torch::save(model_->opt, prefix + "opt.pt");
+    torch::save(model_->rng.get_state(), prefix + "rng.pt");
+  } catch (const c10::Error& e) {
+    return absl::InternalError(
+        absl::StrCat(dir, ": saving the mlp network failed: ", e.what_without_backtrace()));
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrCat(dir, ": saving the mlp network failed: ", e.what()));
+  }
+  if (absl::Status s = model_->pairs.Save(prefix + "pairs.bin"); !s.ok()) return s;
+  // The counters last: a folder without them is not a finished checkpoint.
+  try {
+    torch::save(torch::tensor({model_->train_steps}), prefix + "counters.pt");
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrCat(dir, ": saving the mlp counters failed: ", e.what()));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status MlpPredictor::Load(const std::string& dir) {
+  // Into a fresh model, swapped in only when everything matched.
+  auto fresh = std::make_unique<MlpModel>(config_);
+  const std::string prefix = dir + "/mlp_";
+  try {
+    torch::Tensor counters;
+    torch::load(counters, prefix + "counters.pt");
+    fresh->train_steps = counters.item<int64_t>();
+    // torch::load resizes parameters to what the file holds: compare shapes.
+    const Shapes before = ParameterShapes(*fresh->net);
+    torch::load(fresh->net, prefix + "net.pt");
+    if (absl::Status s = SameShapes(prefix + "net.pt", before, *fresh->net); !s.ok()) return s;
+    torch::load(fresh->opt, prefix + "opt.pt");
+    torch::Tensor rng_state;
+    torch::load(rng_state, prefix + "rng.pt");
+    fresh->rng.set_state(rng_state);
+  } catch (const c10::Error& e) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(dir, ": loading the mlp network failed (missing or of other sizes?): ",
+                     e.what_without_backtrace()));
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(dir, ": loading the mlp network failed: ", e.what()));
+  }
+  if (absl::Status s = fresh->pairs.Load(prefix + "pairs.bin"); !s.ok()) return s;
+  model_ = std::move(fresh);
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+std::unique_ptr<GroupPredictor> MakeMlpPredictor(const GroupPredictorConfig& config) {
+  return std::make_unique<MlpPredictor>(config);
+}
+
+}  // namespace auvhunt::learner

@@ -1,0 +1,18 @@
+// The `ssig` group predictor (SPEC §7): Super-Sampling Info-GAN after Causal
+// InfoGAN (REFERENCES §4). Torch-free declaration; libtorch is in the .cc.
+#ifndef AUVHUNT_LEARNER_SSIG_PREDICTOR_H_
+#define AUVHUNT_LEARNER_SSIG_PREDICTOR_H_
+
+#include <memory>
+
+#include "learner/group_predictor.h"
+
+namespace auvhunt::learner {
+
+// A new `ssig` predictor seeded from config.seed. `config` must be valid
+// (GroupPredictorConfig::Validate); GroupPredictor::Create checks it first.
+std::unique_ptr<GroupPredictor> MakeSsigPredictor(const GroupPredictorConfig& config);
+
+}  // namespace auvhunt::learner
+
+#endif  // AUVHUNT_LEARNER_SSIG_PREDICTOR_H_
