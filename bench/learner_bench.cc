@@ -1,11 +1,15 @@
 // One 6-hunter SAC update (loop vs ensemble vs shared networks; paper and
 // independent critics) and acting, with a 256³ sgemm under the same thread
-// settings in the same run for reference.
+// settings in the same run for reference; the learned group predictors'
+// (ssig, mlp) training step and prediction.
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <random>
+#include <vector>
 
 #include "learner/cpu_threads.h"
+#include "learner/group_predictor.h"
 #include "learner/replay_buffer.h"
 #include "learner/sac_agent.h"
 
@@ -81,6 +85,51 @@ void BM_ActEightEnvs(benchmark::State& state) {
   for (auto _ : state) agent.Act(obs, 8, false, &actions);
 }
 BENCHMARK(BM_ActEightEnvs)->Arg(128)->Arg(256)->Unit(benchmark::kMicrosecond);
+
+// A group predictor of `kind` (default sizes) holding 1000 random pairs.
+std::unique_ptr<GroupPredictor> FilledGroupPredictor(const char* kind) {
+  GroupPredictorConfig config;
+  config.kind = kind;
+  auto predictor = std::move(GroupPredictor::Create(config)).value();
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> s(config.state_dim), s_next(config.state_dim);
+  for (int i = 0; i < 1000; ++i) {
+    for (auto* v : {&s, &s_next})
+      for (auto& x : *v) x = u(rng);
+    predictor->AddPair(s.data(), s_next.data());
+  }
+  return predictor;
+}
+
+// One minibatch update (batch 100, hidden 128).
+void GroupTrainStep(benchmark::State& state, const char* kind) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  auto predictor = FilledGroupPredictor(kind);
+  for (auto _ : state) benchmark::DoNotOptimize(predictor->TrainStep());
+}
+void BM_SsigTrainStep(benchmark::State& state) { GroupTrainStep(state, "ssig"); }
+void BM_MlpTrainStep(benchmark::State& state) { GroupTrainStep(state, "mlp"); }
+BENCHMARK(BM_SsigTrainStep)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MlpTrainStep)->Unit(benchmark::kMicrosecond);
+
+// Predict for state.range(0) rows, horizon 2 (ssig: default fit_steps).
+void GroupPredict(benchmark::State& state, const char* kind) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  auto predictor = FilledGroupPredictor(kind);
+  for (int i = 0; i < 10; ++i) predictor->TrainStep();
+  const int rows = static_cast<int>(state.range(0)), d = predictor->config().state_dim;
+  std::vector<float> s(rows * d, 0.1f), s_next(rows * d, 0.2f), out(rows * d);
+  std::vector<uint8_t> accepted(rows);
+  for (auto _ : state) {
+    predictor->Predict(s.data(), s_next.data(), rows, 2, out.data(), accepted.data());
+    benchmark::DoNotOptimize(out.data());
+  }
+}
+void BM_SsigPredict(benchmark::State& state) { GroupPredict(state, "ssig"); }
+void BM_MlpPredict(benchmark::State& state) { GroupPredict(state, "mlp"); }
+BENCHMARK(BM_SsigPredict)->Arg(8)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_MlpPredict)->Arg(8)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace auvhunt::learner
