@@ -6,6 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/angles.h"
 #include "common/status_macros.h"
+#include "learner/group_state.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -31,33 +32,82 @@ struct PredictingEnv::EnvState {
   std::vector<std::vector<sim::VehicleState>> history;      // [t][hunter] true states
   std::vector<std::unique_ptr<StatePredictor>> predictors;  // per mate
   std::vector<int> delivered;  // per mate: newest step delivered to its predictor
+  int fed = 0;                 // learned predictor: newest step whose pair was fed
+  std::vector<sim::Vec3> estimate;  // per hunter, at the newest recorded step
 };
 
 PredictingEnv::PredictingEnv(sim::BatchedEnv* inner, std::string predictor,
                              const geometry::Box& volume, bool relative_bearing,
-                             const sim::DelayConfig& delay)
+                             const sim::DelayConfig& delay, GroupPredictorUse group)
     : inner_(inner),
       predictor_name_(std::move(predictor)),
       volume_(volume),
       relative_bearing_(relative_bearing),
-      delay_(delay) {}
+      delay_(delay),
+      group_(std::move(group)) {}
 
 PredictingEnv::~PredictingEnv() = default;
 
+bool PredictingEnv::IsLearned(const std::string& predictor) {
+  return predictor == "ssig" || predictor == "mlp";
+}
+
 absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::Create(
     sim::BatchedEnv* inner, const std::string& predictor, const geometry::Box& volume,
-    bool relative_bearing, const sim::DelayConfig& delay) {
-  RETURN_IF_ERROR(MakePredictor(predictor).status());
-  std::unique_ptr<PredictingEnv> env(
-      new PredictingEnv(inner, predictor, volume, relative_bearing, delay));
+    bool relative_bearing, const sim::DelayConfig& delay, GroupPredictorUse group) {
   const int h = inner->spec().num_hunters;
+  const bool learned = IsLearned(predictor);
+  if (learned) {
+    if (group.model == nullptr) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("predictor: ", predictor, " needs its model (GroupPredictorUse.model)"));
+    }
+    if (group.model->config().kind != predictor) {
+      return absl::InvalidArgumentError(absl::StrCat("predictor: the model is ",
+                                                     group.model->config().kind, ", not ",
+                                                     predictor));
+    }
+    if (group.model->config().state_dim != kGroupNumbersPerHunter * h) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("predictor: the model's state_dim is ", group.model->config().state_dim,
+                       " but ", h, " hunters need ", kGroupNumbersPerHunter * h));
+    }
+    if (delay.update_period != 1) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("predictor: ", predictor, " needs update_period 1 (consecutive packets)"));
+    }
+  } else {
+    RETURN_IF_ERROR(MakePredictor(predictor).status());
+  }
+  std::unique_ptr<PredictingEnv> env(
+      new PredictingEnv(inner, predictor, volume, relative_bearing, delay, std::move(group)));
   for (int k = 0; k < inner->num_envs(); ++k) {
     auto state = std::make_unique<EnvState>();
-    for (int j = 0; j < h; ++j) state->predictors.push_back(*MakePredictor(predictor));
+    if (!learned) {
+      for (int j = 0; j < h; ++j) state->predictors.push_back(*MakePredictor(predictor));
+    }
     state->delivered.assign(h, -1);
+    state->estimate.assign(h, sim::Vec3::Zero());
     env->envs_.push_back(std::move(state));
   }
   return env;
+}
+
+absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::ForCheckpoint(
+    sim::BatchedEnv* inner, const std::string& predictor, const std::string& checkpoint,
+    const geometry::Box& volume, bool relative_bearing, const sim::DelayConfig& delay,
+    bool learn) {
+  GroupPredictorUse use;
+  use.learn = learn;
+  if (IsLearned(predictor)) {
+    GroupPredictorConfig config;
+    config.kind = predictor;
+    config.state_dim = kGroupNumbersPerHunter * inner->spec().num_hunters;
+    ASSIGN_OR_RETURN(auto model, GroupPredictor::Create(config));
+    RETURN_IF_ERROR(model->Load(checkpoint));
+    use.model = std::move(model);
+  }
+  return Create(inner, predictor, volume, relative_bearing, delay, std::move(use));
 }
 
 absl::Status PredictingEnv::CheckGlobal(const sim::BatchStep& step) const {
@@ -75,6 +125,7 @@ void PredictingEnv::StartEpisode(int k, const float* global) {
   e.history.clear();
   for (auto& p : e.predictors) p->Reset();
   std::fill(e.delivered.begin(), e.delivered.end(), -1);
+  e.fed = 0;
   Record(k, global);
 }
 
@@ -86,16 +137,13 @@ void PredictingEnv::Record(int k, const float* global) {
   e.history.push_back(std::move(states));
 }
 
-void PredictingEnv::Rewrite(int k, float* obs) {
+void PredictingEnv::EstimatePerMate(int k) {
   EnvState& e = *envs_[k];
-  const int h = spec().num_hunters, d = spec().observation_size();
+  const int h = spec().num_hunters;
   const int t = static_cast<int>(e.history.size()) - 1;
-  const sim::Vec3 size = volume_.Size();
-  const double horizontal = std::max(size.x(), size.y()), vertical = size.z();
   // Deliver each mate's packets sent on the update grid up to the newest
   // one the delay has brought (the same for every observer), then predict.
   const int sent = sim::ObservedStep(delay_, t);
-  std::vector<sim::Vec3> estimate(h);
   for (int j = 0; j < h; ++j) {
     if (sent < e.delivered[j]) {
       // The warm-up's true states are over: the view falls back to the
@@ -111,8 +159,80 @@ void PredictingEnv::Rewrite(int k, float* obs) {
       }
       e.delivered[j] = sent;
     }
-    estimate[j] = e.predictors[j]->Predict(t, e.history[t][j]).position;
+    e.estimate[j] = e.predictors[j]->Predict(t, e.history[t][j]).position;
   }
+}
+
+void PredictingEnv::EstimateGroup(const std::vector<int>& ks) {
+  GroupPredictor& model = *group_.model;
+  const int h = spec().num_hunters, n = model.config().state_dim;
+  GroupStateScale scale;
+  scale.volume = volume_;
+  std::vector<float> a(n), b(n);
+  // Rows to predict, grouped by horizon (uniform after the warm-up).
+  std::vector<std::vector<int>> by_horizon(delay_.latency + delay_.update_period + 1);
+  for (int k : ks) {
+    EnvState& e = *envs_[k];
+    const int t = static_cast<int>(e.history.size()) - 1;
+    if (group_.learn) {
+      // Pairs (s − 1, s) whose newer state is at least L steps old.
+      for (int s = e.fed + 1; s <= t - delay_.latency; ++s) {
+        EncodeGroupState(e.history[s - 1], scale, a.data());
+        EncodeGroupState(e.history[s], scale, b.data());
+        model.AddPair(a.data(), b.data());
+        ++stats_.pairs_added;
+        stats_.min_pair_age = std::min(stats_.min_pair_age, t - s);
+        e.fed = s;
+      }
+    }
+    const int sent = sim::ObservedStep(delay_, t);
+    const int horizon = t - sent;
+    if (horizon == 0 || sent == 0) {
+      // Warm-up (true states) or no pair yet: the received states as they are.
+      for (int j = 0; j < h; ++j) e.estimate[j] = e.history[sent][j].position;
+      continue;
+    }
+    by_horizon[std::min<size_t>(horizon, by_horizon.size() - 1)].push_back(k);
+  }
+  for (size_t horizon = 1; horizon < by_horizon.size(); ++horizon) {
+    const std::vector<int>& rows = by_horizon[horizon];
+    if (rows.empty()) continue;
+    const int m = static_cast<int>(rows.size());
+    std::vector<float> first(static_cast<size_t>(m) * n), second(first.size()), out(first.size());
+    std::vector<uint8_t> accepted(m);
+    for (int r = 0; r < m; ++r) {
+      const EnvState& e = *envs_[rows[r]];
+      const int sent = sim::ObservedStep(delay_, static_cast<int>(e.history.size()) - 1);
+      EncodeGroupState(e.history[sent - 1], scale, first.data() + static_cast<size_t>(r) * n);
+      EncodeGroupState(e.history[sent], scale, second.data() + static_cast<size_t>(r) * n);
+    }
+    model.Predict(first.data(), second.data(), m, static_cast<int>(horizon), out.data(),
+                  accepted.data());
+    for (int r = 0; r < m; ++r) {
+      EnvState& e = *envs_[rows[r]];
+      for (int j = 0; j < h; ++j) {
+        e.estimate[j] = DecodeHunter(out.data() + static_cast<size_t>(r) * n, j, scale).position;
+      }
+      stats_.predictions += 1;
+      stats_.accepted += accepted[r];
+    }
+  }
+}
+
+void PredictingEnv::Estimate(const std::vector<int>& ks) {
+  if (group_.model != nullptr) {
+    EstimateGroup(ks);
+  } else {
+    for (int k : ks) EstimatePerMate(k);
+  }
+}
+
+void PredictingEnv::Rewrite(int k, float* obs) {
+  EnvState& e = *envs_[k];
+  const int h = spec().num_hunters, d = spec().observation_size();
+  const int t = static_cast<int>(e.history.size()) - 1;
+  const sim::Vec3 size = volume_.Size();
+  const double horizontal = std::max(size.x(), size.y()), vertical = size.z();
   for (int i = 0; i < h; ++i) {
     float* o = obs + static_cast<size_t>(i) * d;
     const sim::VehicleState& self = e.history[t][i];
@@ -127,8 +247,8 @@ void PredictingEnv::Rewrite(int k, float* obs) {
     sim::Vec3 centroid = self.position;
     for (int slot = 1; slot < h; ++slot) {
       const int j = (i + slot) % h;
-      write(7 + 3 * (slot - 1), estimate[j]);
-      centroid += estimate[j];
+      write(7 + 3 * (slot - 1), e.estimate[j]);
+      centroid += e.estimate[j];
     }
     write(7 + 3 * h, centroid / h);  // after the mates and the evader
   }
@@ -138,11 +258,14 @@ absl::Status PredictingEnv::Reset(sim::BatchStep* out) {
   RETURN_IF_ERROR(inner_->Reset(out));
   RETURN_IF_ERROR(CheckGlobal(*out));
   const int h = spec().num_hunters, d = spec().observation_size(), g = spec().global_state_size();
+  std::vector<int> all(num_envs());
   for (int k = 0; k < num_envs(); ++k) {
+    all[k] = k;
     StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g);
     envs_[k]->episode = out->episode[k];
-    Rewrite(k, out->observation.data() + static_cast<size_t>(k) * h * d);
   }
+  Estimate(all);
+  for (int k : all) Rewrite(k, out->observation.data() + static_cast<size_t>(k) * h * d);
   return absl::OkStatus();
 }
 
@@ -150,13 +273,16 @@ absl::Status PredictingEnv::ResetEnvs(const std::vector<int>& envs, sim::BatchSt
   RETURN_IF_ERROR(inner_->ResetEnvs(envs, out));
   RETURN_IF_ERROR(CheckGlobal(*out));
   const int h = spec().num_hunters, d = spec().observation_size(), g = spec().global_state_size();
+  std::vector<int> all(num_envs());
   for (int k = 0; k < num_envs(); ++k) {
+    all[k] = k;
     if (out->episode[k] != envs_[k]->episode) {
       StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g);
       envs_[k]->episode = out->episode[k];
     }
-    Rewrite(k, out->observation.data() + static_cast<size_t>(k) * h * d);
   }
+  Estimate(all);
+  for (int k : all) Rewrite(k, out->observation.data() + static_cast<size_t>(k) * h * d);
   return absl::OkStatus();
 }
 
@@ -164,20 +290,27 @@ absl::Status PredictingEnv::Step(const std::vector<float>& actions, sim::BatchSt
   RETURN_IF_ERROR(inner_->Step(actions, out));
   RETURN_IF_ERROR(CheckGlobal(*out));
   const int h = spec().num_hunters, d = spec().observation_size(), g = spec().global_state_size();
-  std::vector<uint8_t> ended(num_envs(), 0);
-  for (const auto& e : out->ended) ended[e.env] = 1;
+  std::vector<int> ended, all(num_envs());
+  for (const auto& e : out->ended) ended.push_back(e.env);
+  std::sort(ended.begin(), ended.end());
+  // The ended episodes' last observations first, then every env's current one.
+  for (int k : ended) Record(k, out->final_global_state.data() + static_cast<size_t>(k) * g);
+  Estimate(ended);
+  for (int k : ended) {
+    Rewrite(k, out->final_observation.data() + static_cast<size_t>(k) * h * d);
+    StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g);
+    envs_[k]->episode = out->episode[k];
+  }
   for (int k = 0; k < num_envs(); ++k) {
-    const size_t obs_at = static_cast<size_t>(k) * h * d;
-    if (ended[k]) {
-      // The ended episode's last observation, then the new episode's first.
-      Record(k, out->final_global_state.data() + static_cast<size_t>(k) * g);
-      Rewrite(k, out->final_observation.data() + obs_at);
-      StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g);
-      envs_[k]->episode = out->episode[k];
-    } else {
+    all[k] = k;
+    if (!std::binary_search(ended.begin(), ended.end(), k)) {
       Record(k, out->global_state.data() + static_cast<size_t>(k) * g);
     }
-    Rewrite(k, out->observation.data() + obs_at);
+  }
+  Estimate(all);
+  for (int k : all) Rewrite(k, out->observation.data() + static_cast<size_t>(k) * h * d);
+  if (group_.model != nullptr && group_.learn) {
+    for (int i = 0; i < group_.train_steps_per_step; ++i) group_.model->TrainStep();
   }
   return absl::OkStatus();
 }

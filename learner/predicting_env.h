@@ -5,6 +5,12 @@
 // packets are the true states of the steps the information ages name, read
 // from the global state the wrapped env reports (it must report it).
 // Rewards, flags and the global state pass through unchanged.
+//
+// The learned predictors (`ssig`, `mlp`) predict the whole group at once: one
+// prediction per env per step from the newest received pair of group
+// states, shared by every observer (the delay is uniform). While learning,
+// the env feeds them the pairs that have arrived (both steps at most t − L)
+// and runs their training minibatches.
 #ifndef AUVHUNT_LEARNER_PREDICTING_ENV_H_
 #define AUVHUNT_LEARNER_PREDICTING_ENV_H_
 
@@ -14,21 +20,54 @@
 
 #include "absl/status/statusor.h"
 #include "geometry/box.h"
+#include "learner/group_predictor.h"
 #include "learner/predictors.h"
 #include "sim/batched_env.h"
 #include "sim/delay.h"
 
 namespace auvhunt::learner {
 
+// How a learned group predictor takes part in a PredictingEnv.
+struct GroupPredictorUse {
+  std::shared_ptr<GroupPredictor> model;  // may be shared by a training and an eval env
+  bool learn = true;                      // feed arrived pairs and train; false = frozen
+  int train_steps_per_step = 1;           // minibatch updates per Step of the batch
+};
+
+// Counters of what the predictor slot did.
+struct PredictionStats {
+  int64_t predictions = 0;  // (env, step) predictions of a learned predictor
+  int64_t accepted = 0;     // of which accepted (the rest fell back to hold)
+  int64_t pairs_added = 0;  // training pairs fed to the learned predictor
+  // The smallest t − (step of a fed pair's newer state) over all fed pairs:
+  // the information age of the freshest training data (≥ L by design).
+  int min_pair_age = 1 << 30;
+  double acceptance() const { return predictions > 0 ? double(accepted) / predictions : 0.0; }
+};
+
 class PredictingEnv : public sim::BatchedEnv {
  public:
   // `inner` must outlive this; `volume`, `relative_bearing` and `delay` are
-  // those of its episodes. INVALID_ARGUMENT for an unknown predictor.
-  static absl::StatusOr<std::unique_ptr<PredictingEnv>> Create(sim::BatchedEnv* inner,
-                                                               const std::string& predictor,
-                                                               const geometry::Box& volume,
-                                                               bool relative_bearing,
-                                                               const sim::DelayConfig& delay);
+  // those of its episodes. INVALID_ARGUMENT for an unknown predictor, for
+  // `ssig` or `mlp` without `group.model` (or with a model of another state
+  // size), and for a learned predictor with an update period other than 1.
+  static absl::StatusOr<std::unique_ptr<PredictingEnv>> Create(
+      sim::BatchedEnv* inner, const std::string& predictor, const geometry::Box& volume,
+      bool relative_bearing, const sim::DelayConfig& delay, GroupPredictorUse group = {});
+
+  // True for the names that need a GroupPredictor (ssig, mlp).
+  static bool IsLearned(const std::string& predictor);
+
+  // The slot a checkpoint's actors were trained with: for ssig and mlp the
+  // model (default sizes, state_dim 7·hunters) is loaded from `checkpoint`,
+  // frozen unless `learn`.
+  static absl::StatusOr<std::unique_ptr<PredictingEnv>> ForCheckpoint(
+      sim::BatchedEnv* inner, const std::string& predictor, const std::string& checkpoint,
+      const geometry::Box& volume, bool relative_bearing, const sim::DelayConfig& delay,
+      bool learn = false);
+
+  // The learned predictor, if any (null for the per-mate ones).
+  const std::shared_ptr<GroupPredictor>& model() const { return group_.model; }
 
   ~PredictingEnv() override;
 
@@ -38,16 +77,27 @@ class PredictingEnv : public sim::BatchedEnv {
   absl::Status ResetEnvs(const std::vector<int>& envs, sim::BatchStep* out) override;
   absl::Status Step(const std::vector<float>& actions, sim::BatchStep* out) override;
 
+  const PredictionStats& stats() const { return stats_; }
+  // Stops (or resumes) feeding and training the learned predictor.
+  void set_learning(bool learn) { group_.learn = learn; }
+
  private:
   struct EnvState;
   PredictingEnv(sim::BatchedEnv* inner, std::string predictor, const geometry::Box& volume,
-                bool relative_bearing, const sim::DelayConfig& delay);
+                bool relative_bearing, const sim::DelayConfig& delay, GroupPredictorUse group);
   // Starts env k's history at the state in `global` (a new episode).
   void StartEpisode(int k, const float* global);
   // Appends the step's true states to env k's history.
   void Record(int k, const float* global);
+  // Estimates where env k's hunters are at its newest recorded step, from
+  // the packets delivered by then (per-mate predictors).
+  void EstimatePerMate(int k);
+  // The same for envs `ks` with the learned group predictor, in one batch;
+  // feeds it the pairs that arrived since the last call when learning.
+  void EstimateGroup(const std::vector<int>& ks);
+  void Estimate(const std::vector<int>& ks);
   // Rewrites the collaborator fields of env k's observation rows `obs`
-  // ([H][D]) from its history, as of its newest recorded step.
+  // ([H][D]) from its estimates.
   void Rewrite(int k, float* obs);
   absl::Status CheckGlobal(const sim::BatchStep& step) const;
 
@@ -56,6 +106,8 @@ class PredictingEnv : public sim::BatchedEnv {
   geometry::Box volume_;
   bool relative_bearing_;
   sim::DelayConfig delay_;
+  GroupPredictorUse group_;
+  PredictionStats stats_;
   std::vector<std::unique_ptr<EnvState>> envs_;
 };
 

@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "geometry/box.h"
+#include "learner/group_predictor.h"
 #include "sim/delay.h"
 #include "sim/local_batched_env.h"
 
@@ -19,6 +21,8 @@ struct PredictorReport {
   std::map<int, int> samples_by_age;
   double mean_error = 0.0;  // over every prediction with age ≥ 1
   double microseconds_per_prediction = 0.0;
+  double acceptance = -1.0;  // share of accepted predictions (ssig); −1 = always answers
+  int train_steps = 0;       // learned predictors: minibatches before measuring
 };
 
 // For every recorded episode and every hunter, replays the packets the delay
@@ -28,6 +32,16 @@ struct PredictorReport {
 absl::StatusOr<std::vector<PredictorReport>> EvaluatePredictors(
     const std::vector<sim::RecordedEpisode>& episodes, const sim::DelayConfig& delay,
     const std::vector<std::string>& names, double dt = 1.0);
+
+// A learned group predictor (ssig, mlp; update period 1): fed every pair of
+// consecutive group states of the `training` episodes, trained for
+// `train_steps` minibatches, then measured on `episodes` as above — the
+// prediction for step t comes from the pair (t − L − 1, t − L), horizon L.
+// Its time per prediction is the batched Predict call's per row.
+absl::StatusOr<PredictorReport> EvaluateGroupPredictor(
+    const std::vector<sim::RecordedEpisode>& training,
+    const std::vector<sim::RecordedEpisode>& episodes, const sim::DelayConfig& delay,
+    const geometry::Box& volume, const GroupPredictorConfig& config, int train_steps);
 
 }  // namespace auvhunt::learner
 

@@ -38,7 +38,7 @@ namespace {
 struct Counters {
   int episodes = 0;
   int64_t env_steps = 0;
-  int64_t next_episode = 0;  // episodes started (numbering for resumed envs)
+  int64_t next_episode = 0;  // oldest episode in progress (numbering for resumed envs)
   int first_success = -1;
   double updates_due = 0.0;
   double wall_s = 0.0;
@@ -99,6 +99,7 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
   RETURN_IF_ERROR(agent.Save(tmp.string()));
   RETURN_IF_ERROR(buffer.Save((tmp / "replay.bin").string()));
   RETURN_IF_ERROR(agent.ExportActors((tmp / "actors.bin").string()));
+  if (config.group_predictor != nullptr) RETURN_IF_ERROR(config.group_predictor->Save(tmp.string()));
   ActorInfo info;
   info.algorithm = config.algorithm;
   info.scenario = config.scenario;
@@ -239,6 +240,7 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
     ASSIGN_OR_RETURN(nlohmann::json state, ReadState(load_from));
     RETURN_IF_ERROR(CheckSameSetup(state, description));
     RETURN_IF_ERROR(agent.Load(load_from));
+    if (config.group_predictor != nullptr) RETURN_IF_ERROR(config.group_predictor->Load(load_from));
     if (!finetune) {
       RETURN_IF_ERROR(buffer.Load(load_from + "/replay.bin"));
       counters.episodes = state.value("episodes", 0);
@@ -359,9 +361,9 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
       ++counters.episodes;
       ++finished_here;
     }
-    counters.next_episode = episode_offset;
-    for (int64_t e : next.episode)
-      counters.next_episode = std::max(counters.next_episode, e + episode_offset + 1);
+    // A resumed run restarts the episodes in progress, from the oldest.
+    counters.next_episode = *std::min_element(next.episode.begin(), next.episode.end()) +
+                            episode_offset;
 
     // Updates.
     if (counters.env_steps >= config.warmup_steps || !load_from.empty() || finetune) {

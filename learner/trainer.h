@@ -5,10 +5,12 @@
 #define AUVHUNT_LEARNER_TRAINER_H_
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "learner/group_predictor.h"
 #include "learner/sac_config.h"
 #include "sim/batched_env.h"
 #include "sim/env_config.h"
@@ -35,6 +37,9 @@ struct TrainConfig {
   bool resume = false;             // continue from out_dir's latest checkpoint
   SacConfig sac;
   sim::EpisodeConfig episode;  // recorded in checkpoints (delay, reward preset)
+  // The learned predictor (ssig, mlp) the env's predictor slot uses, if any:
+  // saved in every checkpoint and restored on resume.
+  std::shared_ptr<GroupPredictor> group_predictor;
   absl::Status Validate() const;
 };
 
@@ -60,7 +65,10 @@ absl::StatusOr<TrainResult> Train(sim::BatchedEnv* env, sim::BatchedEnv* eval_en
 // it is a checkpoint folder). NOT_FOUND when there is none.
 absl::StatusOr<std::string> LatestCheckpoint(const std::string& path);
 
-// The number of episodes started before the checkpoint (to seed a resumed env).
+// The number of the oldest episode in progress at the checkpoint: a resumed
+// env seeded with seed + this number runs the episodes in progress again
+// from their start (with one env, a checkpoint falls between episodes and
+// the resumed run continues exactly).
 absl::StatusOr<int64_t> CheckpointNextEpisode(const std::string& run_dir);
 
 // Fine-tuning (the paper's test protocol, SPEC §5): loads the checkpoint,

@@ -12,6 +12,8 @@
 #include "geometry/world.h"
 #include "learner/cpu_threads.h"
 #include "learner/exported_actor.h"
+#include "learner/group_predictor.h"
+#include "learner/group_state.h"
 #include "learner/predicting_env.h"
 #include "learner/trainer.h"
 #include "nlohmann/json.hpp"
@@ -47,6 +49,7 @@ struct TrainOptions {
   double lr = 0;       // 0 = the preset's (3e-4)
   int batch_size = 0;  // 0 = the preset's
   int warmup = -1;     // -1 = the preset's
+  double initial_alpha = 0;  // 0 = SacConfig's (1.0)
   bool quiet = false;
 };
 
@@ -91,9 +94,15 @@ void ReportBlas(bool quiet) {
 }
 
 int RunTrain(const TrainOptions& opt) {
-  if (opt.algo != "sac" && opt.algo != "sac-oracle") {
-    return Fail("train",
-                "--algo: must be 'sac' or 'sac-oracle' (s4ac and maddpg are not built yet)");
+  if (opt.algo != "sac" && opt.algo != "sac-oracle" && opt.algo != "s4ac") {
+    return Fail("train", "--algo: must be 'sac', 'sac-oracle' or 's4ac' (maddpg is not built yet)");
+  }
+  std::string predictor = opt.predictor;
+  if (opt.algo == "s4ac") {
+    if (predictor != "hold" && predictor != "ssig") {
+      return Fail("train", "--predictor: s4ac is SAC with the ssig predictor");
+    }
+    predictor = "ssig";
   }
   auto layout = geometry::LoadScenario(opt.scenario);
   if (!layout.ok()) return Fail("train", std::string(layout.status().message()));
@@ -138,6 +147,7 @@ int RunTrain(const TrainOptions& opt) {
   if (opt.warmup >= 0) tc.warmup_steps = opt.warmup;
   if (opt.lr > 0) tc.sac.actor_lr = tc.sac.critic_lr = tc.sac.alpha_lr = opt.lr;
   if (opt.batch_size > 0) tc.sac.batch_size = opt.batch_size;
+  if (opt.initial_alpha > 0) tc.sac.initial_alpha = opt.initial_alpha;
   if (auto s = learner::ParseCriticInput(opt.critic, &tc.sac.critic); !s.ok()) {
     return Fail("train", std::string(s.message()));
   }
@@ -162,12 +172,24 @@ int RunTrain(const TrainOptions& opt) {
   }
   auto env = MakeEnv(opt.server, *layout, bc);
   if (!env.ok()) return Fail("train", std::string(env.status().message()));
-  tc.predictor = opt.predictor;
+  tc.predictor = predictor;
+  learner::GroupPredictorUse learned;
+  if (learner::PredictingEnv::IsLearned(predictor)) {
+    learner::GroupPredictorConfig gc;
+    gc.kind = predictor;
+    gc.state_dim = learner::kGroupNumbersPerHunter * (*env)->spec().num_hunters;
+    gc.seed = opt.seed;
+    auto model = learner::GroupPredictor::Create(gc);
+    if (!model.ok()) return Fail("train", std::string(model.status().message()));
+    learned.model = std::move(*model);
+    tc.group_predictor = learned.model;
+  }
   std::unique_ptr<learner::PredictingEnv> predicted;
   sim::BatchedEnv* train_env = env->get();
-  if (opt.predictor != "hold") {
-    auto wrapped = learner::PredictingEnv::Create(env->get(), opt.predictor, layout->volume,
-                                                  bc.episode.relative_bearing, bc.episode.delay);
+  if (predictor != "hold") {
+    auto wrapped = learner::PredictingEnv::Create(env->get(), predictor, layout->volume,
+                                                  bc.episode.relative_bearing, bc.episode.delay,
+                                                  learned);
     if (!wrapped.ok()) return Fail("train", std::string(wrapped.status().message()));
     predicted = std::move(*wrapped);
     train_env = predicted.get();
@@ -179,9 +201,12 @@ int RunTrain(const TrainOptions& opt) {
   if (!eval_env.ok()) return Fail("train", std::string(eval_env.status().message()));
   std::unique_ptr<learner::PredictingEnv> eval_predicted;
   sim::BatchedEnv* eval_target = eval_env->get();
-  if (opt.predictor != "hold") {
-    eval_predicted = *learner::PredictingEnv::Create(eval_env->get(), opt.predictor, layout->volume,
-                                                     bc.episode.relative_bearing, bc.episode.delay);
+  if (predictor != "hold") {
+    learner::GroupPredictorUse frozen = learned;
+    frozen.learn = false;  // evaluations use the model as it is, without feeding it
+    eval_predicted = *learner::PredictingEnv::Create(eval_env->get(), predictor, layout->volume,
+                                                     bc.episode.relative_bearing, bc.episode.delay,
+                                                     frozen);
     eval_target = eval_predicted.get();
   }
 
@@ -190,7 +215,7 @@ int RunTrain(const TrainOptions& opt) {
                "training %s on %s: %d episodes, %d envs, preset %s, reward %s, delay L=%d, "
                "predictor %s, critic %s, networks %s, hidden %d -> %s\n",
                opt.algo.c_str(), layout->name.c_str(), tc.episodes, envs, opt.preset.c_str(),
-               opt.reward.c_str(), bc.episode.delay.latency, opt.predictor.c_str(),
+               opt.reward.c_str(), bc.episode.delay.latency, predictor.c_str(),
                opt.critic.c_str(), opt.networks.c_str(), tc.sac.hidden, opt.out.c_str());
   auto result = learner::Train(train_env, eval_target, tc);
   if (!result.ok()) return Fail("train", std::string(result.status().message()));
@@ -208,6 +233,14 @@ int RunTrain(const TrainOptions& opt) {
       result->success.trials);
   std::printf("wall time           %.1f min (all sessions %.1f min)\n", result->wall_s / 60,
               result->total_wall_s / 60);
+  if (learned.model != nullptr) {
+    const learner::PredictionStats& ps = predicted->stats();
+    std::printf("predictor %-9s %lld predictions, %.1f %% accepted, %lld training pairs, %lld "
+                "minibatches\n",
+                predictor.c_str(), static_cast<long long>(ps.predictions), 100 * ps.acceptance(),
+                static_cast<long long>(ps.pairs_added),
+                static_cast<long long>(learned.model->num_train_steps()));
+  }
   return 0;
 }
 
@@ -250,8 +283,10 @@ int RunEval(const EvalOptions& opt) {
   std::unique_ptr<learner::PredictingEnv> predicted;
   sim::BatchedEnv* target = env->get();
   if (info.predictor != "hold") {
-    auto wrapped = learner::PredictingEnv::Create(env->get(), info.predictor, layout->volume,
-                                                  info.relative_bearing, bc.episode.delay);
+    // A learned predictor keeps learning only under the finetune protocol.
+    auto wrapped = learner::PredictingEnv::ForCheckpoint(
+        env->get(), info.predictor, *ckpt, layout->volume, info.relative_bearing,
+        bc.episode.delay, /*learn=*/opt.protocol == "finetune");
     if (!wrapped.ok()) return Fail("eval", std::string(wrapped.status().message()));
     predicted = std::move(*wrapped);
     target = predicted.get();
@@ -298,7 +333,8 @@ int RunEval(const EvalOptions& opt) {
 void AddTrainCommands(CLI::App* app, int* exit_code) {
   auto t = std::make_shared<TrainOptions>();
   auto* train = app->add_subcommand("train", "Train SAC hunters (checkpoints are resumable)");
-  train->add_option("--algo", t->algo, "sac | sac-oracle (no delay)")->capture_default_str();
+  train->add_option("--algo", t->algo, "sac | sac-oracle (no delay) | s4ac (sac + ssig)")
+      ->capture_default_str();
   train->add_option("--scenario", t->scenario, "scenario name or layout file")
       ->capture_default_str();
   train->add_option("--episodes", t->episodes, "training episodes (default: the preset's)");
@@ -328,10 +364,12 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--warmup", t->warmup, "random-action transitions before updates");
   train
       ->add_option("--predictor", t->predictor,
-                   "the observation's predictor slot: hold | dead_reckoning | kalman | oracle")
+                   "the observation's predictor slot: hold | dead_reckoning | kalman | mlp | "
+                   "ssig | oracle")
       ->capture_default_str();
   train->add_option("--lr", t->lr, "Adam learning rate of actors, critics and alpha");
   train->add_option("--batch-size", t->batch_size, "minibatch size");
+  train->add_option("--initial-alpha", t->initial_alpha, "initial entropy temperature (default 1)");
   train->add_flag("--relative-bearing", t->relative_bearing,
                   "observation variant: bearings relative to the heading (phi - psi)");
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");

@@ -88,5 +88,70 @@ TEST(PredictingEnvTest, NeedsTheGlobalStateAndAKnownPredictor) {
   EXPECT_NE(s.message().find("global state"), std::string::npos);
 }
 
+// The learned predictors see only pairs that have arrived: the newer state
+// of every pair fed to the model is at least L steps old when it is fed.
+TEST(PredictingEnvTest, LearnedPredictorsTrainOnlyOnArrivedPairs) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  for (int latency : {2, 4}) {
+    Pair envs = MakeEnvs(world, latency, 1);
+    const sim::DelayConfig delay{latency, 1, sim::Warmup::kTrue};
+    GroupPredictorConfig config;
+    config.kind = "mlp";
+    config.hidden = 16;
+    config.batch_size = 16;
+    GroupPredictorUse use;
+    use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
+    auto env = *PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false, delay, use);
+    sim::RandomPolicy policy(env->spec(), 3);
+    sim::BatchStep step;
+    ASSERT_TRUE(env->Reset(&step).ok());
+    std::vector<float> actions;
+    for (int t = 0; t < 100; ++t) {
+      policy.Act(step, &actions);
+      ASSERT_TRUE(env->Step(actions, &step).ok());
+    }
+    const PredictionStats& stats = env->stats();
+    EXPECT_GT(stats.pairs_added, 100);
+    EXPECT_EQ(stats.pairs_added, use.model->num_pairs());
+    EXPECT_GE(stats.min_pair_age, latency);
+    EXPECT_GT(stats.predictions, 0);
+    EXPECT_EQ(stats.accepted, stats.predictions);  // mlp always answers
+    EXPECT_GT(use.model->num_train_steps(), 0);
+
+    // Frozen: predictions go on, nothing more is fed or trained.
+    env->set_learning(false);
+    const int64_t pairs = stats.pairs_added, trained = use.model->num_train_steps();
+    for (int t = 0; t < 10; ++t) {
+      policy.Act(step, &actions);
+      ASSERT_TRUE(env->Step(actions, &step).ok());
+    }
+    EXPECT_EQ(env->stats().pairs_added, pairs);
+    EXPECT_EQ(use.model->num_train_steps(), trained);
+  }
+}
+
+TEST(PredictingEnvTest, LearnedPredictorsNeedAModelOfTheRightSize) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  Pair envs = MakeEnvs(world, 2, 1);
+  const sim::DelayConfig delay{2, 1, sim::Warmup::kTrue};
+  auto missing = PredictingEnv::Create(envs.delayed.get(), "ssig", world->volume(), false, delay);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("model"), std::string::npos);
+  GroupPredictorConfig config;
+  config.kind = "mlp";
+  config.state_dim = 14;  // two hunters, not six
+  GroupPredictorUse use;
+  use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
+  auto wrong = PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false, delay, use);
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.status().message().find("state_dim"), std::string::npos);
+  config.state_dim = 42;
+  use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
+  auto period = PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false,
+                                      sim::DelayConfig{2, 2, sim::Warmup::kTrue}, use);
+  ASSERT_FALSE(period.ok());
+  EXPECT_NE(period.status().message().find("update_period"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace auvhunt::learner

@@ -5,6 +5,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <sstream>
 
 #include "geometry/scenarios.h"
 #include "learner/exported_actor.h"
@@ -91,6 +93,49 @@ TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
   auto refused = Train(env2.get(), nullptr, other);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("hidden"), std::string::npos) << refused.status();
+}
+
+// With one env, a checkpoint falls between episodes, so an interrupted and
+// resumed run must reproduce the uninterrupted one bit for bit: the same
+// episodes, losses and final actor weights.
+TEST(TrainerTest, ResumeContinuesExactlyAsAnUninterruptedRun) {
+  TrainSetup s;
+  sim::BatchConfig one = s.batch();
+  one.num_envs = 1;
+  auto read = [](const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  // Drops the wall-clock column, the only one allowed to differ.
+  auto without_wall = [&](const fs::path& path) {
+    std::istringstream in(read(path));
+    std::string line, out;
+    while (std::getline(in, line)) out += line.substr(0, line.rfind(',')) + "\n";
+    return out;
+  };
+
+  const std::string straight = ::testing::TempDir() + "/train_straight";
+  fs::remove_all(straight);
+  auto env = *sim::LocalBatchedEnv::Create(s.world, one);
+  ASSERT_TRUE(Train(env.get(), nullptr, s.train(straight, 8)).ok());
+
+  const std::string split = ::testing::TempDir() + "/train_split";
+  fs::remove_all(split);
+  auto env_a = *sim::LocalBatchedEnv::Create(s.world, one);
+  ASSERT_TRUE(Train(env_a.get(), nullptr, s.train(split, 3)).ok());
+  sim::BatchConfig resumed = one;
+  resumed.seed += *CheckpointNextEpisode(split);
+  auto env_b = *sim::LocalBatchedEnv::Create(s.world, resumed);
+  TrainConfig again = s.train(split, 8);
+  again.resume = true;
+  auto second = Train(env_b.get(), nullptr, again);
+  ASSERT_TRUE(second.ok()) << second.status();
+
+  EXPECT_EQ(without_wall(fs::path(split) / "metrics.csv"),
+            without_wall(fs::path(straight) / "metrics.csv"));
+  const std::string actors_straight = read(fs::path(*LatestCheckpoint(straight)) / "actors.bin");
+  EXPECT_FALSE(actors_straight.empty());
+  EXPECT_EQ(read(fs::path(*LatestCheckpoint(split)) / "actors.bin"), actors_straight);
 }
 
 TEST(TrainerTest, RejectsBadConfig) {

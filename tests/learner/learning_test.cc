@@ -1,0 +1,109 @@
+// SAC learns: two hunters trained for a fixed number of episodes (so a
+// fixed number of transitions and updates, whatever the machine's speed)
+// catch a fleeing evader that the untrained networks never catch.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+
+#include "geometry/layout.h"
+#include "geometry/world.h"
+#include "learner/cpu_threads.h"
+#include "learner/exported_actor.h"
+#include "learner/sac_agent.h"
+#include "learner/trainer.h"
+#include "sim/evaluation.h"
+#include "sim/local_batched_env.h"
+
+namespace auvhunt::learner {
+namespace {
+
+// An empty 200 m box; the evader flees north at 1 kn from between two
+// hunters that start 30 m to its sides, heading north as well. Capture: both
+// hunters within 20 m (no bearing-gap rule).
+constexpr char kChase[] = R"({
+  "name": "learn-chase",
+  "volume": {"min": [0, 0, 0], "max": [200, 200, 200]},
+  "hunters": [{"pos": [70, 80, 100], "heading_deg": 90}, {"pos": [130, 80, 100], "heading_deg": 90}],
+  "evader": {"start": [100, 100, 100], "goal": [100, 400, 100], "speed_kn": 1},
+  "capture": {"radius_m": 20, "gap_rule": false, "depth_margin_m": 10},
+  "max_steps": 150
+})";
+
+constexpr int kEvalEpisodes = 50;
+
+sim::BatchConfig Batch(uint64_t seed, int envs) {
+  sim::BatchConfig c;
+  c.num_envs = envs;
+  c.seed = seed;
+  c.episode.jitter = true;
+  c.episode.relative_bearing = true;
+  c.episode.reward = sim::RewardPreset::kShaped;
+  return c;
+}
+
+TrainConfig Training(const std::string& dir) {
+  TrainConfig t;
+  t.out_dir = dir;
+  t.scenario = "learn-chase";
+  t.episodes = 400;  // about 44 000 transitions and as many updates
+  t.warmup_steps = 2000;
+  t.updates_per_step = 1.0;
+  t.replay_capacity = 100000;
+  t.eval_every = 0;
+  t.checkpoint_every = 0;
+  t.progress = false;
+  t.seed = 1;
+  t.sac.hidden = 64;
+  t.sac.batch_size = 256;
+  t.episode = Batch(0, 1).episode;
+  return t;
+}
+
+// Frozen success (deterministic actions, jittered starts, seeds 1 000 000 + e).
+double FrozenSuccess(std::shared_ptr<const geometry::World> world, sim::Policy* policy) {
+  auto env = *sim::LocalBatchedEnv::Create(world, Batch(1000000, 10));
+  auto results = sim::RunEpisodes(env.get(), policy, kEvalEpisodes);
+  EXPECT_TRUE(results.ok()) << results.status();
+  return sim::Summarize(*results).success.rate;
+}
+
+TEST(LearningTest, TwoHuntersLearnToCatchAFleeingEvader) {
+  ApplyThreadPolicy(ThreadPolicy{});  // as `auvhunt train`: one torch thread, deterministic
+  auto layout = geometry::ParseLayout(kChase);
+  ASSERT_TRUE(layout.ok()) << layout.status();
+  std::shared_ptr<const geometry::World> world = *geometry::World::Build(*layout);
+  const std::string dir = ::testing::TempDir() + "/learning_run";
+  std::filesystem::remove_all(dir);
+  const TrainConfig config = Training(dir);
+
+  // The same networks before any update (the trainer seeds them alike).
+  auto probe = *sim::LocalBatchedEnv::Create(world, Batch(0, 1));
+  struct Untrained : sim::Policy {
+    SacAgent agent;
+    Untrained(int h, int d, const SacConfig& c, uint64_t seed) : agent(h, d, c, seed) {}
+    void Act(const sim::BatchStep& s, std::vector<float>* a) override {
+      agent.Act(s.observation, static_cast<int>(s.episode.size()), true, a);
+    }
+  } untrained(probe->spec().num_hunters, probe->spec().observation_size(), config.sac, config.seed);
+  const double before = FrozenSuccess(world, &untrained);
+
+  auto env = *sim::LocalBatchedEnv::Create(world, Batch(1000003, 4));  // as `train --seed 1`
+  auto result = Train(env.get(), nullptr, config);
+  ASSERT_TRUE(result.ok()) << result.status();
+  auto actor = ExportedActor::Load(*LatestCheckpoint(dir));
+  ASSERT_TRUE(actor.ok()) << actor.status();
+  LearnedPolicy trained(*actor);
+  const double after = FrozenSuccess(world, &trained);
+
+  std::printf("frozen success over %d episodes: untrained %.0f %%, trained %.0f %% (%lld "
+              "transitions, %lld updates)\n",
+              kEvalEpisodes, 100 * before, 100 * after, static_cast<long long>(result->env_steps),
+              static_cast<long long>(result->updates));
+  EXPECT_LE(before, 0.10);
+  EXPECT_GE(after, 0.50) << "after " << result->env_steps << " transitions, " << result->updates
+                         << " updates";
+}
+
+}  // namespace
+}  // namespace auvhunt::learner
