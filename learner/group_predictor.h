@@ -73,7 +73,9 @@ class GroupPredictor {
 
   // Networks, optimisers and the stored pairs into / from folder `dir`
   // (files prefixed with the kind). Load fails with INVALID_ARGUMENT naming
-  // the mismatch when the saved sizes differ from config().
+  // the mismatch when the saved sizes differ from config(); a folder without
+  // the pairs file (<kind>_pairs.bin, left out of exported results) loads
+  // the networks with no stored pairs.
   virtual absl::Status Save(const std::string& dir) const = 0;
   virtual absl::Status Load(const std::string& dir) = 0;
 };

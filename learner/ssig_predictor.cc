@@ -3,6 +3,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <filesystem>
 #include <cstring>
 #include <string>
 #include <utility>
@@ -330,7 +331,10 @@ absl::Status SsigPredictor::Load(const std::string& dir) {
     return absl::InvalidArgumentError(
         absl::StrCat(dir, ": loading the ssig networks failed: ", e.what()));
   }
-  if (absl::Status s = fresh->pairs.Load(prefix + "pairs.bin"); !s.ok()) return s;
+  // Exported results leave the pairs out: the networks alone predict.
+  if (std::filesystem::exists(prefix + "pairs.bin")) {
+    if (absl::Status s = fresh->pairs.Load(prefix + "pairs.bin"); !s.ok()) return s;
+  }
   model_ = std::move(fresh);
   return absl::OkStatus();
 }

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "geometry/layout.h"
+#include "geometry/scenarios.h"
 #include "geometry/world.h"
 #include "learner/cpu_threads.h"
 #include "learner/exported_actor.h"
@@ -17,18 +17,6 @@
 
 namespace auvhunt::learner {
 namespace {
-
-// An empty 200 m box; the evader flees north at 1 kn from between two
-// hunters that start 30 m to its sides, heading north as well. Capture: both
-// hunters within 20 m (no bearing-gap rule).
-constexpr char kChase[] = R"({
-  "name": "learn-chase",
-  "volume": {"min": [0, 0, 0], "max": [200, 200, 200]},
-  "hunters": [{"pos": [70, 80, 100], "heading_deg": 90}, {"pos": [130, 80, 100], "heading_deg": 90}],
-  "evader": {"start": [100, 100, 100], "goal": [100, 400, 100], "speed_kn": 1},
-  "capture": {"radius_m": 20, "gap_rule": false, "depth_margin_m": 10},
-  "max_steps": 150
-})";
 
 constexpr int kEvalEpisodes = 50;
 
@@ -70,7 +58,10 @@ double FrozenSuccess(std::shared_ptr<const geometry::World> world, sim::Policy* 
 
 TEST(LearningTest, TwoHuntersLearnToCatchAFleeingEvader) {
   ApplyThreadPolicy(ThreadPolicy{});  // as `auvhunt train`: one torch thread, deterministic
-  auto layout = geometry::ParseLayout(kChase);
+  // scenarios/learn-chase.json: an empty 200 m box; the evader flees north
+  // at 1 kn from between two hunters that start 30 m to its sides, heading
+  // north as well. Capture: both hunters within 20 m (no bearing-gap rule).
+  auto layout = geometry::LoadScenario("learn-chase");
   ASSERT_TRUE(layout.ok()) << layout.status();
   std::shared_ptr<const geometry::World> world = *geometry::World::Build(*layout);
   const std::string dir = ::testing::TempDir() + "/learning_run";

@@ -10,6 +10,8 @@
 
 #include "geometry/scenarios.h"
 #include "learner/exported_actor.h"
+#include "learner/group_predictor.h"
+#include "learner/predicting_env.h"
 #include "sim/local_batched_env.h"
 
 namespace auvhunt::learner {
@@ -136,6 +138,50 @@ TEST(TrainerTest, ResumeContinuesExactlyAsAnUninterruptedRun) {
   const std::string actors_straight = read(fs::path(*LatestCheckpoint(straight)) / "actors.bin");
   EXPECT_FALSE(actors_straight.empty());
   EXPECT_EQ(read(fs::path(*LatestCheckpoint(split)) / "actors.bin"), actors_straight);
+}
+
+// A learned predictor's networks and training pairs travel with the
+// checkpoint and come back on resume.
+TEST(TrainerTest, CheckpointsCarryTheLearnedPredictor) {
+  TrainSetup s;
+  const std::string dir = ::testing::TempDir() + "/train_mlp";
+  fs::remove_all(dir);
+  auto make_model = [] {
+    GroupPredictorConfig c;
+    c.kind = "mlp";
+    c.hidden = 16;
+    c.batch_size = 16;
+    c.capacity = 5000;
+    return std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(c));
+  };
+  const sim::BatchConfig batch = s.batch();
+  auto env = *sim::LocalBatchedEnv::Create(s.world, batch);
+  GroupPredictorUse use;
+  use.model = make_model();
+  auto slot = *PredictingEnv::Create(env.get(), "mlp", s.world->volume(), false,
+                                     batch.episode.delay, use);
+  TrainConfig config = s.train(dir, 4);
+  config.predictor = "mlp";
+  config.group_predictor = use.model;
+  ASSERT_TRUE(Train(slot.get(), nullptr, config).ok());
+  const int64_t pairs = use.model->num_pairs(), steps = use.model->num_train_steps();
+  EXPECT_GT(pairs, 0);
+  EXPECT_GT(steps, 0);
+  EXPECT_TRUE(fs::exists(fs::path(*LatestCheckpoint(dir)) / "mlp_pairs.bin"));
+
+  // Resume with a fresh model: it comes back as saved, then keeps learning.
+  auto env2 = *sim::LocalBatchedEnv::Create(s.world, batch);
+  GroupPredictorUse fresh;
+  fresh.model = make_model();
+  auto slot2 = *PredictingEnv::Create(env2.get(), "mlp", s.world->volume(), false,
+                                      batch.episode.delay, fresh);
+  TrainConfig again = s.train(dir, 4);
+  again.predictor = "mlp";
+  again.group_predictor = fresh.model;
+  again.resume = true;
+  ASSERT_TRUE(Train(slot2.get(), nullptr, again).ok());  // already 4 episodes: loads only
+  EXPECT_EQ(fresh.model->num_pairs(), pairs);
+  EXPECT_EQ(fresh.model->num_train_steps(), steps);
 }
 
 TEST(TrainerTest, RejectsBadConfig) {
