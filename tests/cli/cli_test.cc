@@ -92,6 +92,32 @@ TEST(CliTest, RunPrintsTheSummaryAndJson) {
   EXPECT_NE(bad.output.find("--policy"), std::string::npos);
 }
 
+// S4AC end to end: a tiny training run writes SSIG into its checkpoint, and
+// eval and run --policy learned predict through the saved SSIG.
+TEST(CliTest, S4acTrainsAndEvaluatesThroughItsSavedPredictor) {
+  const std::string out = ::testing::TempDir() + "/s4ac_run";
+  std::system(("rm -rf " + out).c_str());
+  const Result train = RunCli(
+      "train --algo s4ac --scenario learn-chase --episodes 2 --envs 2 --warmup 50 --hidden 16 "
+      "--batch-size 32 --eval-every 0 -q --out " + out);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  EXPECT_NE(train.output.find("predictor ssig"), std::string::npos) << train.output;
+  std::ifstream latest(out + "/latest");
+  std::string name;
+  std::getline(latest, name);
+  EXPECT_TRUE(std::ifstream(out + "/checkpoints/" + name + "/ssig_generator.pt").good());
+  const Result eval = RunCli("eval --checkpoint " + out + " --scenario learn-chase --episodes 3");
+  EXPECT_EQ(eval.exit_code, 0) << eval.output;
+  EXPECT_NE(eval.output.find("success"), std::string::npos) << eval.output;
+  const Result run = RunCli("run --policy learned --checkpoint " + out +
+                            " --scenario learn-chase --episodes 2 -q");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  const Result wrong = RunCli("train --algo s4ac --predictor kalman --scenario learn-chase --out " +
+                              out + "-bad");
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_NE(wrong.output.find("--predictor"), std::string::npos) << wrong.output;
+}
+
 TEST(CliTest, LayoutCommandsGoThroughTheServer) {
   testing::ServerProcess server;
   ASSERT_GT(server.port(), 0);
