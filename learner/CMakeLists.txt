@@ -14,6 +14,7 @@ add_library(auvhunt_learner
   sac_agent.cc
   sac_config.cc
   ssig_predictor.cc
+  torch_layers.cc
   trainer.cc
 )
 target_include_directories(auvhunt_learner PUBLIC ${PROJECT_SOURCE_DIR})

@@ -3,28 +3,18 @@
 #include <torch/torch.h>
 
 #include <cmath>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_join.h"
 #include "learner/group_pair_buffer.h"
+#include "learner/torch_layers.h"
 
 namespace auvhunt::learner {
 namespace {
-
-// A linear layer initialised as torch's default (uniform ±1/√fan_in), drawn from `rng`.
-torch::nn::Linear SeededLinear(int in, int out, at::Generator rng) {
-  torch::nn::Linear layer(in, out);
-  torch::NoGradGuard no_grad;
-  const double bound = 1.0 / std::sqrt(static_cast<double>(in));
-  layer->weight.uniform_(-bound, bound, rng);
-  layer->bias.uniform_(-bound, bound, rng);
-  return layer;
-}
 
 // The residual MLP(s): state_dim → hidden → hidden → state_dim with ReLU.
 // Its last layer starts at zero, so an untrained model predicts `hold`.
@@ -37,33 +27,6 @@ torch::nn::Sequential MakeResidualNet(int state_dim, int hidden, at::Generator r
   }
   return torch::nn::Sequential(SeededLinear(state_dim, hidden, rng), torch::nn::ReLU(),
                                SeededLinear(hidden, hidden, rng), torch::nn::ReLU(), head);
-}
-
-using Shapes = std::vector<std::pair<std::string, std::vector<int64_t>>>;
-
-Shapes ParameterShapes(const torch::nn::Module& net) {
-  Shapes out;
-  for (const auto& p : net.named_parameters()) out.emplace_back(p.key(), p.value().sizes().vec());
-  return out;
-}
-
-// OK when `net` still has the shapes `before`; else INVALID_ARGUMENT naming
-// the file and the first parameter that differs.
-absl::Status SameShapes(const std::string& file, const Shapes& before,
-                        const torch::nn::Module& net) {
-  const Shapes after = ParameterShapes(net);
-  for (size_t i = 0; i < before.size() && i < after.size(); ++i) {
-    if (before[i] != after[i]) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(file, ": saved ", after[i].first, " is [",
-                       absl::StrJoin(after[i].second, ", "), "], the config needs [",
-                       absl::StrJoin(before[i].second, ", "), "] (hidden or state_dim differ)"));
-    }
-  }
-  if (before.size() != after.size()) {
-    return absl::InvalidArgumentError(absl::StrCat(file, ": another number of layers"));
-  }
-  return absl::OkStatus();
 }
 
 // Everything that learns or is saved: the network, its optimiser, the pairs,
@@ -175,9 +138,11 @@ absl::Status MlpPredictor::Load(const std::string& dir) {
     torch::load(counters, prefix + "counters.pt");
     fresh->train_steps = counters.item<int64_t>();
     // torch::load resizes parameters to what the file holds: compare shapes.
-    const Shapes before = ParameterShapes(*fresh->net);
+    const ParameterShapeList before = ParameterShapes(*fresh->net);
     torch::load(fresh->net, prefix + "net.pt");
-    if (absl::Status s = SameShapes(prefix + "net.pt", before, *fresh->net); !s.ok()) return s;
+    if (absl::Status s = SameShapes(prefix + "net.pt", before, *fresh->net, "hidden or state_dim");
+        !s.ok())
+      return s;
     torch::load(fresh->opt, prefix + "opt.pt");
     torch::Tensor rng_state;
     torch::load(rng_state, prefix + "rng.pt");

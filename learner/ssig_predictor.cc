@@ -3,15 +3,15 @@
 #include <torch/torch.h>
 
 #include <cmath>
-#include <filesystem>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_join.h"
 #include "learner/group_pair_buffer.h"
+#include "learner/torch_layers.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -26,16 +26,6 @@ constexpr double kTransitionStep = 0.1;
 constexpr double kLogVarMin = -10.0, kLogVarMax = 4.0;  // posterior log-variance clamp
 // Adam on the latents during the fit.
 constexpr double kFitBeta1 = 0.9, kFitBeta2 = 0.999, kFitEps = 1e-8;
-
-// A linear layer initialised as torch's default (uniform ±1/√fan_in), drawn from `rng`.
-torch::nn::Linear SeededLinear(int in, int out, at::Generator rng) {
-  torch::nn::Linear layer(in, out);
-  torch::NoGradGuard no_grad;
-  const double bound = 1.0 / std::sqrt(static_cast<double>(in));
-  layer->weight.uniform_(-bound, bound, rng);
-  layer->bias.uniform_(-bound, bound, rng);
-  return layer;
-}
 
 // in → hidden → hidden → out; LeakyReLU(slope) between layers (slope 0 = ReLU).
 torch::nn::Sequential MakeMlp(int in, int hidden, int out, double slope, at::Generator rng) {
@@ -60,33 +50,6 @@ torch::Tensor GaussianLogDensity(const torch::Tensor& x, const torch::Tensor& me
                                  const torch::Tensor& log_var) {
   return (-0.5 * (std::log(2.0 * M_PI) + log_var) - (x - mean).pow(2) / (2.0 * log_var.exp()))
       .sum(1);
-}
-
-using Shapes = std::vector<std::pair<std::string, std::vector<int64_t>>>;
-
-Shapes ParameterShapes(const torch::nn::Module& net) {
-  Shapes out;
-  for (const auto& p : net.named_parameters()) out.emplace_back(p.key(), p.value().sizes().vec());
-  return out;
-}
-
-// OK when `net` still has the shapes `before`; else INVALID_ARGUMENT naming
-// the file and the first parameter that differs.
-absl::Status SameShapes(const std::string& file, const Shapes& before,
-                        const torch::nn::Module& net) {
-  const Shapes after = ParameterShapes(net);
-  for (size_t i = 0; i < before.size() && i < after.size(); ++i) {
-    if (before[i] != after[i]) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          file, ": saved ", after[i].first, " is [", absl::StrJoin(after[i].second, ", "),
-          "], the config needs [", absl::StrJoin(before[i].second, ", "),
-          "] (hidden, state_dim, code_dim or noise_dim differ)"));
-    }
-  }
-  if (before.size() != after.size()) {
-    return absl::InvalidArgumentError(absl::StrCat(file, ": another number of layers"));
-  }
-  return absl::OkStatus();
 }
 
 // Everything that learns or is saved: networks, optimisers, pairs, RNG, counters.
@@ -314,9 +277,12 @@ absl::Status SsigPredictor::Load(const std::string& dir) {
     fresh->train_steps = counters.item<int64_t>();
     // torch::load resizes parameters to what the file holds: compare shapes.
     for (auto& [name, net] : fresh->Networks()) {
-      const Shapes before = ParameterShapes(*net);
+      const ParameterShapeList before = ParameterShapes(*net);
       torch::load(net, prefix + name + ".pt");
-      if (absl::Status s = SameShapes(prefix + name + ".pt", before, *net); !s.ok()) return s;
+      if (absl::Status s = SameShapes(prefix + name + ".pt", before, *net,
+                                      "hidden, state_dim, code_dim or noise_dim");
+          !s.ok())
+        return s;
     }
     torch::load(fresh->generator_opt, prefix + "generator_opt.pt");
     torch::load(fresh->discriminator_opt, prefix + "discriminator_opt.pt");

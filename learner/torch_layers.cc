@@ -1,0 +1,42 @@
+#include "learner/torch_layers.h"
+
+#include <cmath>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+
+namespace auvhunt::learner {
+
+torch::nn::Linear SeededLinear(int in, int out, at::Generator rng) {
+  torch::nn::Linear layer(in, out);
+  torch::NoGradGuard no_grad;
+  const double bound = 1.0 / std::sqrt(static_cast<double>(in));
+  layer->weight.uniform_(-bound, bound, rng);
+  layer->bias.uniform_(-bound, bound, rng);
+  return layer;
+}
+
+ParameterShapeList ParameterShapes(const torch::nn::Module& net) {
+  ParameterShapeList out;
+  for (const auto& p : net.named_parameters()) out.emplace_back(p.key(), p.value().sizes().vec());
+  return out;
+}
+
+absl::Status SameShapes(const std::string& file, const ParameterShapeList& before,
+                        const torch::nn::Module& net, const std::string& sizes_hint) {
+  const ParameterShapeList after = ParameterShapes(net);
+  for (size_t i = 0; i < before.size() && i < after.size(); ++i) {
+    if (before[i] != after[i]) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(file, ": saved ", after[i].first, " is [",
+                       absl::StrJoin(after[i].second, ", "), "], the config needs [",
+                       absl::StrJoin(before[i].second, ", "), "] (", sizes_hint, " differ)"));
+    }
+  }
+  if (before.size() != after.size()) {
+    return absl::InvalidArgumentError(absl::StrCat(file, ": another number of layers"));
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace auvhunt::learner
