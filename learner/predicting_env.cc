@@ -225,6 +225,15 @@ void PredictingEnv::Estimate(const std::vector<int>& ks) {
   } else {
     for (int k : ks) EstimatePerMate(k);
   }
+  for (int k : ks) {
+    const EnvState& e = *envs_[k];
+    const int t = static_cast<int>(e.history.size()) - 1;
+    if (sim::InformationAge(delay_, t) < 1) continue;
+    for (size_t j = 0; j < e.estimate.size(); ++j) {
+      stats_.position_error_sum += (e.estimate[j] - e.history[t][j].position).norm();
+      ++stats_.position_error_count;
+    }
+  }
 }
 
 void PredictingEnv::Rewrite(int k, float* obs) {

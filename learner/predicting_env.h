@@ -42,7 +42,14 @@ struct PredictionStats {
   // The smallest t − (step of a fed pair's newer state) over all fed pairs:
   // the information age of the freshest training data (≥ L by design).
   int min_pair_age = 1 << 30;
+  // Collaborator position error (m) of the estimates the policy saw, over
+  // every (env, step, observer-independent mate) with information age ≥ 1.
+  double position_error_sum = 0.0;
+  int64_t position_error_count = 0;
   double acceptance() const { return predictions > 0 ? double(accepted) / predictions : 0.0; }
+  double mean_position_error() const {
+    return position_error_count > 0 ? position_error_sum / position_error_count : 0.0;
+  }
 };
 
 class PredictingEnv : public sim::BatchedEnv {

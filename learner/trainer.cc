@@ -152,7 +152,9 @@ absl::StatusOr<nlohmann::json> ReadState(const std::string& ckpt) {
 }
 
 // The first difference between a checkpoint's description and this run's.
-absl::Status CheckSameSetup(const nlohmann::json& saved, const nlohmann::json& now) {
+absl::Status CheckSameSetup(nlohmann::json saved, const nlohmann::json& now) {
+  // Checkpoints from before the predictor slot had none: the stale view.
+  if (!saved.contains("predictor")) saved["predictor"] = "hold";
   for (const char* key : {"num_hunters", "observation", "latency", "update_period", "reward",
                           "predictor", "hidden", "networks", "critic", "replay_capacity"}) {
     if (saved.value(key, nlohmann::json()) != now.value(key, nlohmann::json())) {
@@ -255,6 +257,7 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
     }
   }
   const int start_episodes = counters.episodes;
+  const int64_t start_env_steps = counters.env_steps;
   const int target = finetune ? finetune_episodes : config.episodes;
   const int64_t episode_offset = counters.next_episode;  // env numbers restart at 0
 
@@ -398,7 +401,8 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
                    counters.episodes, finetune ? target : config.episodes,
                    static_cast<long long>(counters.env_steps),
                    static_cast<long long>(agent.num_updates()), recent.size(), recent_success,
-                   recent_reward, stats.alpha, counters.env_steps / std::max(1e-9, secs),
+                   recent_reward, stats.alpha,
+                   (counters.env_steps - start_env_steps) / std::max(1e-9, secs),
                    FormatDuration(rate * left).c_str());
     }
     if (config.max_wall_s > 0 && elapsed() > config.max_wall_s) {

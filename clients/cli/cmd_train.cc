@@ -233,6 +233,12 @@ int RunTrain(const TrainOptions& opt) {
       result->success.trials);
   std::printf("wall time           %.1f min (all sessions %.1f min)\n", result->wall_s / 60,
               result->total_wall_s / 60);
+  if (predicted != nullptr) {
+    std::printf("predictor error     %.2f m (mean collaborator position error the policy saw, "
+                "age >= 1, %lld estimates)\n",
+                predicted->stats().mean_position_error(),
+                static_cast<long long>(predicted->stats().position_error_count));
+  }
   if (learned.model != nullptr) {
     const learner::PredictionStats& ps = predicted->stats();
     std::printf("predictor %-9s %lld predictions, %.1f %% accepted, %lld training pairs, %lld "

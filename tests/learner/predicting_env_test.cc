@@ -72,6 +72,10 @@ TEST(PredictingEnvTest, HoldKeepsAndOracleRemovesTheDelay) {
       }
     }
     EXPECT_GT(ended, 0) << "auto-resets were exercised";
+    // The slot's own account of the error the policy saw.
+    EXPECT_GT(oracle->stats().position_error_count, 0);
+    EXPECT_LT(oracle->stats().mean_position_error(), 1e-9);
+    EXPECT_GT(hold->stats().mean_position_error(), 0.1);
   }
 }
 
