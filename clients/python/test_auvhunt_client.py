@@ -124,7 +124,8 @@ class WorldClientTest(WorldServerTestCase):
         self.assertIn("hunters", layout)
 
     def test_validate_layout(self):
-        layout = json.loads(self.client.list_scenarios()[0]["layout_json"])
+        scenarios = {s["name"]: s for s in self.client.list_scenarios()}
+        layout = json.loads(scenarios["training"]["layout_json"])
         good = self.client.validate_layout(layout)
         self.assertTrue(good["valid"], good["error"])
         self.assertTrue(good["normalized_json"])
