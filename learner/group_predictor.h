@@ -19,17 +19,17 @@ namespace auvhunt::learner {
 
 // Sizes and training settings. Plain data with documented defaults.
 struct GroupPredictorConfig {
-  std::string kind = "ssig";  // ssig | mlp
-  int state_dim = 42;         // 7 numbers per hunter (group_state.h)
-  int hidden = 128;           // units per hidden layer (two layers) of every network
-  int code_dim = 7;           // ssig: latent code u (Causal InfoGAN default c = 7)
-  int noise_dim = 2;          // ssig: generator noise z (Causal InfoGAN default)
-  double info_weight = 0.1;   // ssig: λ on the mutual-information bound
-  double lr = 2e-4;           // Adam learning rate (ssig: betas 0.5, 0.999)
-  int batch_size = 100;       // pairs per training minibatch
-  int capacity = 200000;      // stored pairs (oldest overwritten)
-  int fit_steps = 5;          // ssig: gradient steps of the latent fit per prediction
-  double fit_lr = 0.05;       // ssig: step size of the latent fit
+  std::string kind = "ssig";     // ssig | mlp
+  int state_dim = 42;            // 7 numbers per hunter (group_state.h)
+  int hidden = 128;              // units per hidden layer (two layers) of every network
+  int code_dim = 7;              // ssig: latent code u (Causal InfoGAN default c = 7)
+  int noise_dim = 2;             // ssig: generator noise z (Causal InfoGAN default)
+  double info_weight = 0.1;      // ssig: λ on the mutual-information bound
+  double lr = 2e-4;              // Adam learning rate (ssig: betas 0.5, 0.999)
+  int batch_size = 100;          // pairs per training minibatch
+  int capacity = 200000;         // stored pairs (oldest overwritten)
+  int fit_steps = 5;             // ssig: gradient steps of the latent fit per prediction
+  double fit_lr = 0.05;          // ssig: step size of the latent fit
   double accept_epsilon = 0.75;  // ssig: accept when the fit's L2 error < ε, else hold
   uint64_t seed = 1;
   absl::Status Validate() const;  // INVALID_ARGUMENT naming the field

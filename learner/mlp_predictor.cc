@@ -74,13 +74,9 @@ class MlpPredictor final : public GroupPredictor {
 
 GroupTrainStats MlpPredictor::TrainStep() {
   MlpModel& m = *model_;
-  const int64_t b = config_.batch_size, d = config_.state_dim, n = m.pairs.size();
-  if (n < b) return {};
-  const auto idx = torch::randint(n, {b}, m.rng, torch::kLong);
-  const auto s =
-      torch::from_blob(const_cast<float*>(m.pairs.states()), {n, d}).index_select(0, idx);
-  const auto s_next =
-      torch::from_blob(const_cast<float*>(m.pairs.next_states()), {n, d}).index_select(0, idx);
+  const int64_t b = config_.batch_size;
+  if (m.pairs.size() < b) return {};
+  const auto [s, s_next] = SamplePairs(m.pairs, b, m.rng);
   const auto loss = torch::mse_loss(m.Step(s), s_next);
   m.opt.zero_grad();
   loss.backward();

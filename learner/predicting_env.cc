@@ -31,8 +31,8 @@ struct PredictingEnv::EnvState {
   int64_t episode = -1;
   std::vector<std::vector<sim::VehicleState>> history;      // [t][hunter] true states
   std::vector<std::unique_ptr<StatePredictor>> predictors;  // per mate
-  std::vector<int> delivered;  // per mate: newest step delivered to its predictor
-  int fed = 0;                 // learned predictor: newest step whose pair was fed
+  std::vector<int> delivered;       // per mate: newest step delivered to its predictor
+  int fed = 0;                      // learned predictor: newest step whose pair was fed
   std::vector<sim::Vec3> estimate;  // per hunter, at the newest recorded step
 };
 
@@ -63,14 +63,13 @@ absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::Create(
           absl::StrCat("predictor: ", predictor, " needs its model (GroupPredictorUse.model)"));
     }
     if (group.model->config().kind != predictor) {
-      return absl::InvalidArgumentError(absl::StrCat("predictor: the model is ",
-                                                     group.model->config().kind, ", not ",
-                                                     predictor));
+      return absl::InvalidArgumentError(absl::StrCat(
+          "predictor: the model is ", group.model->config().kind, ", not ", predictor));
     }
     if (group.model->config().state_dim != kGroupNumbersPerHunter * h) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("predictor: the model's state_dim is ", group.model->config().state_dim,
-                       " but ", h, " hunters need ", kGroupNumbersPerHunter * h));
+      return absl::InvalidArgumentError(absl::StrCat("predictor: the model's state_dim is ",
+                                                     group.model->config().state_dim, " but ", h,
+                                                     " hunters need ", kGroupNumbersPerHunter * h));
     }
     if (delay.update_period != 1) {
       return absl::InvalidArgumentError(
@@ -95,8 +94,7 @@ absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::Create(
 
 absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::ForCheckpoint(
     sim::BatchedEnv* inner, const std::string& predictor, const std::string& checkpoint,
-    const geometry::Box& volume, bool relative_bearing, const sim::DelayConfig& delay,
-    bool learn) {
+    const geometry::Box& volume, bool relative_bearing, const sim::DelayConfig& delay, bool learn) {
   GroupPredictorUse use;
   use.learn = learn;
   if (IsLearned(predictor)) {

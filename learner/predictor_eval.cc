@@ -79,8 +79,8 @@ absl::StatusOr<PredictorReport> EvaluateGroupPredictor(
     std::vector<float> out(e.frames.size() * n);
     for (size_t t = 0; t < e.frames.size(); ++t) {
       if (static_cast<int>(e.frames[t].hunters.size()) * kGroupNumbersPerHunter != n) {
-        return absl::InvalidArgumentError(
-            absl::StrCat("state_dim ", n, " does not fit ", e.frames[t].hunters.size(), " hunters"));
+        return absl::InvalidArgumentError(absl::StrCat("state_dim ", n, " does not fit ",
+                                                       e.frames[t].hunters.size(), " hunters"));
       }
       EncodeGroupState(e.frames[t].hunters, scale, out.data() + t * n);
     }

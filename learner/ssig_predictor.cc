@@ -132,12 +132,8 @@ GroupTrainStats SsigPredictor::TrainStep() {
   if (m.pairs.size() < b) return {};
 
   // Real pairs, sampled uniformly with replacement.
-  const int64_t n = m.pairs.size();
-  const auto idx = torch::randint(n, {b}, m.rng, torch::kLong);
-  const auto real = torch::cat(
-      {torch::from_blob(const_cast<float*>(m.pairs.states()), {n, d}).index_select(0, idx),
-       torch::from_blob(const_cast<float*>(m.pairs.next_states()), {n, d}).index_select(0, idx)},
-      1);
+  const auto [real_s, real_next] = SamplePairs(m.pairs, b, m.rng);
+  const auto real = torch::cat({real_s, real_next}, 1);
 
   // Generated pairs: u ~ U(−1, 1)^k, u′ ~ Π(·|u) (reparameterised), z ~ N(0, I).
   const auto u = torch::rand({b, k}, m.rng) * 2.0 - 1.0;

@@ -16,6 +16,16 @@ torch::nn::Linear SeededLinear(int in, int out, at::Generator rng) {
   return layer;
 }
 
+std::pair<torch::Tensor, torch::Tensor> SamplePairs(const GroupPairBuffer& pairs, int64_t batch,
+                                                    at::Generator rng) {
+  const int64_t n = pairs.size(), d = pairs.state_dim();
+  const auto idx = torch::randint(n, {batch}, rng, torch::kLong);
+  auto rows = [&](const float* data) {
+    return torch::from_blob(const_cast<float*>(data), {n, d}).index_select(0, idx);
+  };
+  return {rows(pairs.states()), rows(pairs.next_states())};
+}
+
 ParameterShapeList ParameterShapes(const torch::nn::Module& net) {
   ParameterShapeList out;
   for (const auto& p : net.named_parameters()) out.emplace_back(p.key(), p.value().sizes().vec());

@@ -10,12 +10,18 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "learner/group_pair_buffer.h"
 
 namespace auvhunt::learner {
 
 // A linear layer initialised as torch's default (uniform ±1/√fan_in), drawn
 // from `rng` rather than torch's global generator.
 torch::nn::Linear SeededLinear(int in, int out, at::Generator rng);
+
+// `batch` stored pairs drawn uniformly with replacement (one randint from
+// `rng`): states and next states, each [batch][state_dim].
+std::pair<torch::Tensor, torch::Tensor> SamplePairs(const GroupPairBuffer& pairs, int64_t batch,
+                                                    at::Generator rng);
 
 // Parameter names and shapes of a module, in registration order.
 using ParameterShapeList = std::vector<std::pair<std::string, std::vector<int64_t>>>;

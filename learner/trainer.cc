@@ -99,7 +99,8 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
   RETURN_IF_ERROR(agent.Save(tmp.string()));
   RETURN_IF_ERROR(buffer.Save((tmp / "replay.bin").string()));
   RETURN_IF_ERROR(agent.ExportActors((tmp / "actors.bin").string()));
-  if (config.group_predictor != nullptr) RETURN_IF_ERROR(config.group_predictor->Save(tmp.string()));
+  if (config.group_predictor != nullptr)
+    RETURN_IF_ERROR(config.group_predictor->Save(tmp.string()));
   ActorInfo info;
   info.algorithm = config.algorithm;
   info.scenario = config.scenario;
@@ -365,8 +366,8 @@ absl::StatusOr<TrainResult> RunTraining(sim::BatchedEnv* env, sim::BatchedEnv* e
       ++finished_here;
     }
     // A resumed run restarts the episodes in progress, from the oldest.
-    counters.next_episode = *std::min_element(next.episode.begin(), next.episode.end()) +
-                            episode_offset;
+    counters.next_episode =
+        *std::min_element(next.episode.begin(), next.episode.end()) + episode_offset;
 
     // Updates.
     if (counters.env_steps >= config.warmup_steps || !load_from.empty() || finetune) {

@@ -24,8 +24,8 @@ struct PredictorOptions {
   int update_period = 1;
   int episodes = 20;
   uint64_t seed = 1000000;
-  int train_episodes = 100;  // recorded episodes (other seeds) the learned predictors train on
-  int train_steps = 3000;    // their minibatches
+  int train_episodes = 100;    // recorded episodes (other seeds) the learned predictors train on
+  int train_steps = 3000;      // their minibatches
   double ssig_epsilon = 0.75;  // ssig's acceptance threshold (paper Table 1)
 };
 

@@ -141,10 +141,9 @@ int Run(RunOptions opt) {
       return Fail(*ckpt + " is incompatible with this scenario: " + std::string(s.message()));
     }
     if (actor->info().predictor != "hold") {
-      auto wrapped = learner::PredictingEnv::ForCheckpoint(env.get(), actor->info().predictor,
-                                                           *ckpt, layout->volume,
-                                                           opt.relative_bearing,
-                                                           config.episode.delay);
+      auto wrapped = learner::PredictingEnv::ForCheckpoint(
+          env.get(), actor->info().predictor, *ckpt, layout->volume, opt.relative_bearing,
+          config.episode.delay);
       if (!wrapped.ok()) return Fail(std::string(wrapped.status().message()));
       predicted = std::move(*wrapped);
       target = predicted.get();

@@ -46,9 +46,9 @@ struct TrainOptions {
   double updates_per_step = 0;  // 0 = the preset's
   bool relative_bearing = false;
   std::string predictor = "hold";
-  double lr = 0;       // 0 = the preset's (3e-4)
-  int batch_size = 0;  // 0 = the preset's
-  int warmup = -1;     // -1 = the preset's
+  double lr = 0;             // 0 = the preset's (3e-4)
+  int batch_size = 0;        // 0 = the preset's
+  int warmup = -1;           // -1 = the preset's
   double initial_alpha = 0;  // 0 = SacConfig's (1.0)
   bool quiet = false;
 };
@@ -187,9 +187,9 @@ int RunTrain(const TrainOptions& opt) {
   std::unique_ptr<learner::PredictingEnv> predicted;
   sim::BatchedEnv* train_env = env->get();
   if (predictor != "hold") {
-    auto wrapped = learner::PredictingEnv::Create(env->get(), predictor, layout->volume,
-                                                  bc.episode.relative_bearing, bc.episode.delay,
-                                                  learned);
+    auto wrapped =
+        learner::PredictingEnv::Create(env->get(), predictor, layout->volume,
+                                       bc.episode.relative_bearing, bc.episode.delay, learned);
     if (!wrapped.ok()) return Fail("train", std::string(wrapped.status().message()));
     predicted = std::move(*wrapped);
     train_env = predicted.get();
@@ -204,9 +204,9 @@ int RunTrain(const TrainOptions& opt) {
   if (predictor != "hold") {
     learner::GroupPredictorUse frozen = learned;
     frozen.learn = false;  // evaluations use the model as it is, without feeding it
-    eval_predicted = *learner::PredictingEnv::Create(eval_env->get(), predictor, layout->volume,
-                                                     bc.episode.relative_bearing, bc.episode.delay,
-                                                     frozen);
+    eval_predicted =
+        *learner::PredictingEnv::Create(eval_env->get(), predictor, layout->volume,
+                                        bc.episode.relative_bearing, bc.episode.delay, frozen);
     eval_target = eval_predicted.get();
   }
 
@@ -215,8 +215,8 @@ int RunTrain(const TrainOptions& opt) {
                "training %s on %s: %d episodes, %d envs, preset %s, reward %s, delay L=%d, "
                "predictor %s, critic %s, networks %s, hidden %d -> %s\n",
                opt.algo.c_str(), layout->name.c_str(), tc.episodes, envs, opt.preset.c_str(),
-               opt.reward.c_str(), bc.episode.delay.latency, predictor.c_str(),
-               opt.critic.c_str(), opt.networks.c_str(), tc.sac.hidden, opt.out.c_str());
+               opt.reward.c_str(), bc.episode.delay.latency, predictor.c_str(), opt.critic.c_str(),
+               opt.networks.c_str(), tc.sac.hidden, opt.out.c_str());
   auto result = learner::Train(train_env, eval_target, tc);
   if (!result.ok()) return Fail("train", std::string(result.status().message()));
   std::printf("episodes            %d%s\n", result->episodes,
@@ -234,18 +234,20 @@ int RunTrain(const TrainOptions& opt) {
   std::printf("wall time           %.1f min (all sessions %.1f min)\n", result->wall_s / 60,
               result->total_wall_s / 60);
   if (predicted != nullptr) {
-    std::printf("predictor error     %.2f m (mean collaborator position error the policy saw, "
-                "age >= 1, %lld estimates)\n",
-                predicted->stats().mean_position_error(),
-                static_cast<long long>(predicted->stats().position_error_count));
+    std::printf(
+        "predictor error     %.2f m (mean collaborator position error the policy saw, "
+        "age >= 1, %lld estimates)\n",
+        predicted->stats().mean_position_error(),
+        static_cast<long long>(predicted->stats().position_error_count));
   }
   if (learned.model != nullptr) {
     const learner::PredictionStats& ps = predicted->stats();
-    std::printf("predictor %-9s %lld predictions, %.1f %% accepted, %lld training pairs, %lld "
-                "minibatches\n",
-                predictor.c_str(), static_cast<long long>(ps.predictions), 100 * ps.acceptance(),
-                static_cast<long long>(ps.pairs_added),
-                static_cast<long long>(learned.model->num_train_steps()));
+    std::printf(
+        "predictor %-9s %lld predictions, %.1f %% accepted, %lld training pairs, %lld "
+        "minibatches\n",
+        predictor.c_str(), static_cast<long long>(ps.predictions), 100 * ps.acceptance(),
+        static_cast<long long>(ps.pairs_added),
+        static_cast<long long>(learned.model->num_train_steps()));
   }
   return 0;
 }
@@ -291,8 +293,8 @@ int RunEval(const EvalOptions& opt) {
   if (info.predictor != "hold") {
     // A learned predictor keeps learning only under the finetune protocol.
     auto wrapped = learner::PredictingEnv::ForCheckpoint(
-        env->get(), info.predictor, *ckpt, layout->volume, info.relative_bearing,
-        bc.episode.delay, /*learn=*/opt.protocol == "finetune");
+        env->get(), info.predictor, *ckpt, layout->volume, info.relative_bearing, bc.episode.delay,
+        /*learn=*/opt.protocol == "finetune");
     if (!wrapped.ok()) return Fail("eval", std::string(wrapped.status().message()));
     predicted = std::move(*wrapped);
     target = predicted.get();

@@ -99,7 +99,8 @@ TEST(CliTest, S4acTrainsAndEvaluatesThroughItsSavedPredictor) {
   std::system(("rm -rf " + out).c_str());
   const Result train = RunCli(
       "train --algo s4ac --scenario learn-chase --episodes 2 --envs 2 --warmup 50 --hidden 16 "
-      "--batch-size 32 --eval-every 0 -q --out " + out);
+      "--batch-size 32 --eval-every 0 -q --out " +
+      out);
   ASSERT_EQ(train.exit_code, 0) << train.output;
   EXPECT_NE(train.output.find("predictor ssig"), std::string::npos) << train.output;
   std::ifstream latest(out + "/latest");
@@ -112,8 +113,8 @@ TEST(CliTest, S4acTrainsAndEvaluatesThroughItsSavedPredictor) {
   const Result run = RunCli("run --policy learned --checkpoint " + out +
                             " --scenario learn-chase --episodes 2 -q");
   EXPECT_EQ(run.exit_code, 0) << run.output;
-  const Result wrong = RunCli("train --algo s4ac --predictor kalman --scenario learn-chase --out " +
-                              out + "-bad");
+  const Result wrong =
+      RunCli("train --algo s4ac --predictor kalman --scenario learn-chase --out " + out + "-bad");
   EXPECT_EQ(wrong.exit_code, 2);
   EXPECT_NE(wrong.output.find("--predictor"), std::string::npos) << wrong.output;
 }

@@ -87,10 +87,11 @@ TEST(LearningTest, TwoHuntersLearnToCatchAFleeingEvader) {
   LearnedPolicy trained(*actor);
   const double after = FrozenSuccess(world, &trained);
 
-  std::printf("frozen success over %d episodes: untrained %.0f %%, trained %.0f %% (%lld "
-              "transitions, %lld updates)\n",
-              kEvalEpisodes, 100 * before, 100 * after, static_cast<long long>(result->env_steps),
-              static_cast<long long>(result->updates));
+  std::printf(
+      "frozen success over %d episodes: untrained %.0f %%, trained %.0f %% (%lld "
+      "transitions, %lld updates)\n",
+      kEvalEpisodes, 100 * before, 100 * after, static_cast<long long>(result->env_steps),
+      static_cast<long long>(result->updates));
   EXPECT_LE(before, 0.10);
   EXPECT_GE(after, 0.50) << "after " << result->env_steps << " transitions, " << result->updates
                          << " updates";

@@ -105,7 +105,8 @@ TEST(PredictingEnvTest, LearnedPredictorsTrainOnlyOnArrivedPairs) {
     config.batch_size = 16;
     GroupPredictorUse use;
     use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
-    auto env = *PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false, delay, use);
+    auto env =
+        *PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false, delay, use);
     sim::RandomPolicy policy(env->spec(), 3);
     sim::BatchStep step;
     ASSERT_TRUE(env->Reset(&step).ok());

@@ -154,34 +154,32 @@ TEST(TrainerTest, CheckpointsCarryTheLearnedPredictor) {
     c.capacity = 5000;
     return std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(c));
   };
-  const sim::BatchConfig batch = s.batch();
-  auto env = *sim::LocalBatchedEnv::Create(s.world, batch);
-  GroupPredictorUse use;
-  use.model = make_model();
-  auto slot = *PredictingEnv::Create(env.get(), "mlp", s.world->volume(), false,
-                                     batch.episode.delay, use);
-  TrainConfig config = s.train(dir, 4);
-  config.predictor = "mlp";
-  config.group_predictor = use.model;
-  ASSERT_TRUE(Train(slot.get(), nullptr, config).ok());
-  const int64_t pairs = use.model->num_pairs(), steps = use.model->num_train_steps();
+  // Trains (or, with `resume`, only reloads: the run already has its 4
+  // episodes) through an mlp slot with a fresh model, and returns the model.
+  auto run = [&](bool resume) {
+    const sim::BatchConfig batch = s.batch();
+    auto env = *sim::LocalBatchedEnv::Create(s.world, batch);
+    GroupPredictorUse use;
+    use.model = make_model();
+    auto slot = *PredictingEnv::Create(env.get(), "mlp", s.world->volume(), false,
+                                       batch.episode.delay, use);
+    TrainConfig config = s.train(dir, 4);
+    config.predictor = "mlp";
+    config.group_predictor = use.model;
+    config.resume = resume;
+    EXPECT_TRUE(Train(slot.get(), nullptr, config).ok());
+    return use.model;
+  };
+  const auto trained = run(false);
+  const int64_t pairs = trained->num_pairs(), steps = trained->num_train_steps();
   EXPECT_GT(pairs, 0);
   EXPECT_GT(steps, 0);
   EXPECT_TRUE(fs::exists(fs::path(*LatestCheckpoint(dir)) / "mlp_pairs.bin"));
 
-  // Resume with a fresh model: it comes back as saved, then keeps learning.
-  auto env2 = *sim::LocalBatchedEnv::Create(s.world, batch);
-  GroupPredictorUse fresh;
-  fresh.model = make_model();
-  auto slot2 = *PredictingEnv::Create(env2.get(), "mlp", s.world->volume(), false,
-                                      batch.episode.delay, fresh);
-  TrainConfig again = s.train(dir, 4);
-  again.predictor = "mlp";
-  again.group_predictor = fresh.model;
-  again.resume = true;
-  ASSERT_TRUE(Train(slot2.get(), nullptr, again).ok());  // already 4 episodes: loads only
-  EXPECT_EQ(fresh.model->num_pairs(), pairs);
-  EXPECT_EQ(fresh.model->num_train_steps(), steps);
+  // Resume with a fresh model: it comes back as saved.
+  const auto resumed = run(true);
+  EXPECT_EQ(resumed->num_pairs(), pairs);
+  EXPECT_EQ(resumed->num_train_steps(), steps);
 }
 
 TEST(TrainerTest, RejectsBadConfig) {
