@@ -1,5 +1,6 @@
 // Environment stepping: one env step and batched steps at N = 1, 16, 64, 256,
-// with the exact and the octree sonar. Items/s = env-steps/s.
+// with the exact and the octree sonar, and on a lossy acoustic channel.
+// Items/s = env-steps/s.
 #include <benchmark/benchmark.h>
 
 #include "geometry/scenarios.h"
@@ -9,7 +10,7 @@
 namespace auvhunt::sim {
 namespace {
 
-void StepBatch(benchmark::State& state, geometry::SonarBackend backend) {
+void StepBatch(benchmark::State& state, geometry::SonarBackend backend, bool lossy = false) {
   const int n = static_cast<int>(state.range(0));
   const int threads = static_cast<int>(state.range(1));
   geometry::WorldOptions options;
@@ -19,6 +20,10 @@ void StepBatch(benchmark::State& state, geometry::SonarBackend backend) {
   config.num_envs = n;
   config.num_threads = threads - 1;
   config.episode.jitter = true;
+  if (lossy) {
+    config.episode.delay.loss_probability = 0.5;
+    config.episode.delay.extra_latency_max = 2;
+  }
   auto env = *LocalBatchedEnv::Create(world, config);
   RandomPolicy policy(env->spec(), 1);
   BatchStep step;
@@ -34,6 +39,10 @@ void StepBatch(benchmark::State& state, geometry::SonarBackend backend) {
 
 void BM_StepExact(benchmark::State& state) { StepBatch(state, geometry::SonarBackend::kExact); }
 void BM_StepOctree(benchmark::State& state) { StepBatch(state, geometry::SonarBackend::kOctree); }
+// Loss 0.5 and 0..2 steps of extra latency on every link (sim/acoustic_links.h).
+void BM_StepExactLossy(benchmark::State& state) {
+  StepBatch(state, geometry::SonarBackend::kExact, /*lossy=*/true);
+}
 
 BENCHMARK(BM_StepExact)
     ->Args({1, 1})
@@ -44,6 +53,7 @@ BENCHMARK(BM_StepExact)
     ->Args({256, 2})
     ->UseRealTime();
 BENCHMARK(BM_StepOctree)->Args({1, 1})->Args({16, 1})->Args({64, 1})->Args({256, 1})->UseRealTime();
+BENCHMARK(BM_StepExactLossy)->Args({1, 1})->Args({64, 1})->UseRealTime();
 
 }  // namespace
 }  // namespace auvhunt::sim

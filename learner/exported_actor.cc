@@ -9,13 +9,21 @@
 namespace auvhunt::learner {
 
 absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
-  nlohmann::json j = {{"format", "auvhunt.actors.v1"}, {"algorithm", info.algorithm},
-                      {"scenario", info.scenario},     {"num_hunters", info.num_hunters},
-                      {"obs_dim", info.obs_dim},       {"hidden", info.hidden},
-                      {"members", info.members},       {"observation", info.observation_names},
-                      {"latency", info.latency},       {"update_period", info.update_period},
-                      {"reward", info.reward},         {"relative_bearing", info.relative_bearing},
-                      {"predictor", info.predictor}};
+  nlohmann::json j = {{"format", "auvhunt.actors.v1"},
+                      {"algorithm", info.algorithm},
+                      {"scenario", info.scenario},
+                      {"num_hunters", info.num_hunters},
+                      {"obs_dim", info.obs_dim},
+                      {"hidden", info.hidden},
+                      {"members", info.members},
+                      {"observation", info.observation_names},
+                      {"latency", info.latency},
+                      {"update_period", info.update_period},
+                      {"reward", info.reward},
+                      {"relative_bearing", info.relative_bearing},
+                      {"predictor", info.predictor},
+                      {"loss_probability", info.loss_probability},
+                      {"extra_latency_max", info.extra_latency_max}};
   const std::string path = dir + "/actors.json";
   std::ofstream out(path);
   out << j.dump(2) << "\n";
@@ -44,7 +52,8 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
     i.reward = j.at("reward").get<std::string>();
     i.relative_bearing = j.at("relative_bearing").get<bool>();
     i.predictor = j.value("predictor", std::string("hold"));
-    i.predictor = j.value("predictor", std::string("hold"));
+    i.loss_probability = j.value("loss_probability", 0.0);
+    i.extra_latency_max = j.value("extra_latency_max", 0);
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", e.what()));
   }

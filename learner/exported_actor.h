@@ -30,6 +30,8 @@ struct ActorInfo {
   std::vector<std::string> observation_names;
   int latency = 0;
   int update_period = 1;
+  double loss_probability = 0.0;  // lossy channel (0 in checkpoints from before it)
+  int extra_latency_max = 0;
   std::string reward;
   bool relative_bearing = false;
   std::string predictor = "hold";  // the observation's predictor slot in training

@@ -29,11 +29,19 @@ sim::VehicleState StateAt(const float* global, int hunter) {
 struct PredictingEnv::EnvState {
   int t = 0;  // steps into the episode
   int64_t episode = -1;
-  std::vector<std::vector<sim::VehicleState>> history;      // [t][hunter] true states
-  std::vector<std::unique_ptr<StatePredictor>> predictors;  // per mate
-  std::vector<int> delivered;       // per mate: newest step delivered to its predictor
+  std::vector<std::vector<sim::VehicleState>> history;  // [t][hunter] true states
+  std::vector<float> ages;  // [observer][slot] information ages at the newest recorded step
+  // Per link observer · H + mate (the diagonal unused):
+  std::vector<std::unique_ptr<StatePredictor>> predictors;
+  std::vector<int> delivered;       // newest step delivered to the link's predictor
+  std::vector<sim::Vec3> estimate;  // at the newest recorded step
   int fed = 0;                      // learned predictor: newest step whose pair was fed
-  std::vector<sim::Vec3> estimate;  // per hunter, at the newest recorded step
+  // The step the link's newest received packet carries.
+  int Seen(int observer, int mate, int h) const {
+    const int slot = (mate - observer + h) % h;  // 1 … H − 1
+    return static_cast<int>(history.size()) - 1 -
+           static_cast<int>(ages[static_cast<size_t>(observer) * (h - 1) + slot - 1]);
+  }
 };
 
 PredictingEnv::PredictingEnv(sim::BatchedEnv* inner, std::string predictor,
@@ -75,6 +83,12 @@ absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::Create(
       return absl::InvalidArgumentError(
           absl::StrCat("predictor: ", predictor, " needs update_period 1 (consecutive packets)"));
     }
+    if (!sim::IsUniform(delay)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("predictor: ", predictor,
+                       " predicts the whole group from one delay and needs a lossless channel "
+                       "(loss_probability 0, extra_latency_max 0)"));
+    }
   } else {
     RETURN_IF_ERROR(MakePredictor(predictor).status());
   }
@@ -83,10 +97,12 @@ absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::Create(
   for (int k = 0; k < inner->num_envs(); ++k) {
     auto state = std::make_unique<EnvState>();
     if (!learned) {
-      for (int j = 0; j < h; ++j) state->predictors.push_back(*MakePredictor(predictor));
+      for (int link = 0; link < h * h; ++link) {
+        state->predictors.push_back(*MakePredictor(predictor));
+      }
     }
-    state->delivered.assign(h, -1);
-    state->estimate.assign(h, sim::Vec3::Zero());
+    state->delivered.assign(h * h, -1);
+    state->estimate.assign(h * h, sim::Vec3::Zero());
     env->envs_.push_back(std::move(state));
   }
   return env;
@@ -114,50 +130,57 @@ absl::Status PredictingEnv::CheckGlobal(const sim::BatchStep& step) const {
     return absl::FailedPreconditionError(
         "predictor: the environment must report the global state (BatchConfig.global_state)");
   }
+  const int h = spec().num_hunters;
+  const size_t links = static_cast<size_t>(num_envs()) * h * (h - 1);
+  if (step.information_age.size() < links || step.final_information_age.size() < links) {
+    return absl::FailedPreconditionError(
+        "predictor: the environment must report the information ages (information_age, "
+        "final_information_age)");
+  }
   return absl::OkStatus();
 }
 
-void PredictingEnv::StartEpisode(int k, const float* global) {
+void PredictingEnv::StartEpisode(int k, const float* global, const float* ages) {
   EnvState& e = *envs_[k];
   e.t = 0;
   e.history.clear();
   for (auto& p : e.predictors) p->Reset();
   std::fill(e.delivered.begin(), e.delivered.end(), -1);
   e.fed = 0;
-  Record(k, global);
+  Record(k, global, ages);
 }
 
-void PredictingEnv::Record(int k, const float* global) {
+void PredictingEnv::Record(int k, const float* global, const float* ages) {
   EnvState& e = *envs_[k];
   const int h = spec().num_hunters;
   std::vector<sim::VehicleState> states(h);
   for (int j = 0; j < h; ++j) states[j] = StateAt(global, j);
   e.history.push_back(std::move(states));
+  e.ages.assign(ages, ages + h * (h - 1));
 }
 
 void PredictingEnv::EstimatePerMate(int k) {
   EnvState& e = *envs_[k];
   const int h = spec().num_hunters;
   const int t = static_cast<int>(e.history.size()) - 1;
-  // Deliver each mate's packets sent on the update grid up to the newest
-  // one the delay has brought (the same for every observer), then predict.
-  const int sent = sim::ObservedStep(delay_, t);
-  for (int j = 0; j < h; ++j) {
-    if (sent < e.delivered[j]) {
-      // The warm-up's true states are over: the view falls back to the
-      // packets the delay delivers, as the episode's observation does.
-      e.predictors[j]->Reset();
-      e.delivered[j] = -1;
-    }
-    if (sent > e.delivered[j]) {
-      for (int s = e.delivered[j] + 1; s <= sent; ++s) {
-        if (s == sent || s % delay_.update_period == 0) {
-          e.predictors[j]->Receive(Packet{s, e.history[s][j]});
-        }
+  // Each link's predictor receives the newest packet the link has brought
+  // (the step the information age names), then predicts to now.
+  for (int i = 0; i < h; ++i) {
+    for (int j = 0; j < h; ++j) {
+      if (j == i) continue;
+      const int link = i * h + j, seen = e.Seen(i, j, h);
+      if (seen < e.delivered[link]) {
+        // The warm-up's true states are over: the view falls back to the
+        // packets the delay delivers, as the episode's observation does.
+        e.predictors[link]->Reset();
+        e.delivered[link] = -1;
       }
-      e.delivered[j] = sent;
+      if (seen > e.delivered[link]) {
+        e.predictors[link]->Receive(Packet{seen, e.history[seen][j]});
+        e.delivered[link] = seen;
+      }
+      e.estimate[link] = e.predictors[link]->Predict(t, e.history[t][j]).position;
     }
-    e.estimate[j] = e.predictors[j]->Predict(t, e.history[t][j]).position;
   }
 }
 
@@ -187,7 +210,9 @@ void PredictingEnv::EstimateGroup(const std::vector<int>& ks) {
     const int horizon = t - sent;
     if (horizon == 0 || sent == 0) {
       // Warm-up (true states) or no pair yet: the received states as they are.
-      for (int j = 0; j < h; ++j) e.estimate[j] = e.history[sent][j].position;
+      for (int link = 0; link < h * h; ++link) {
+        e.estimate[link] = e.history[sent][link % h].position;
+      }
       continue;
     }
     by_horizon[std::min<size_t>(horizon, by_horizon.size() - 1)].push_back(k);
@@ -209,7 +234,9 @@ void PredictingEnv::EstimateGroup(const std::vector<int>& ks) {
     for (int r = 0; r < m; ++r) {
       EnvState& e = *envs_[rows[r]];
       for (int j = 0; j < h; ++j) {
-        e.estimate[j] = DecodeHunter(out.data() + static_cast<size_t>(r) * n, j, scale).position;
+        const sim::Vec3 p =
+            DecodeHunter(out.data() + static_cast<size_t>(r) * n, j, scale).position;
+        for (int i = 0; i < h; ++i) e.estimate[i * h + j] = p;
       }
       stats_.predictions += 1;
       stats_.accepted += accepted[r];
@@ -223,13 +250,16 @@ void PredictingEnv::Estimate(const std::vector<int>& ks) {
   } else {
     for (int k : ks) EstimatePerMate(k);
   }
+  const int h = spec().num_hunters;
   for (int k : ks) {
     const EnvState& e = *envs_[k];
     const int t = static_cast<int>(e.history.size()) - 1;
-    if (sim::InformationAge(delay_, t) < 1) continue;
-    for (size_t j = 0; j < e.estimate.size(); ++j) {
-      stats_.position_error_sum += (e.estimate[j] - e.history[t][j].position).norm();
-      ++stats_.position_error_count;
+    for (int i = 0; i < h; ++i) {
+      for (int j = 0; j < h; ++j) {
+        if (j == i || e.Seen(i, j, h) == t) continue;  // age 0: nothing to predict
+        stats_.position_error_sum += (e.estimate[i * h + j] - e.history[t][j].position).norm();
+        ++stats_.position_error_count;
+      }
     }
   }
 }
@@ -254,8 +284,8 @@ void PredictingEnv::Rewrite(int k, float* obs) {
     sim::Vec3 centroid = self.position;
     for (int slot = 1; slot < h; ++slot) {
       const int j = (i + slot) % h;
-      write(7 + 3 * (slot - 1), e.estimate[j]);
-      centroid += e.estimate[j];
+      write(7 + 3 * (slot - 1), e.estimate[i * h + j]);
+      centroid += e.estimate[i * h + j];
     }
     write(7 + 3 * h, centroid / h);  // after the mates and the evader
   }
@@ -265,10 +295,12 @@ absl::Status PredictingEnv::Reset(sim::BatchStep* out) {
   RETURN_IF_ERROR(inner_->Reset(out));
   RETURN_IF_ERROR(CheckGlobal(*out));
   const int h = spec().num_hunters, d = spec().observation_size(), g = spec().global_state_size();
+  const int a = h * (h - 1);
   std::vector<int> all(num_envs());
   for (int k = 0; k < num_envs(); ++k) {
     all[k] = k;
-    StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g);
+    StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g,
+                 out->information_age.data() + static_cast<size_t>(k) * a);
     envs_[k]->episode = out->episode[k];
   }
   Estimate(all);
@@ -280,11 +312,13 @@ absl::Status PredictingEnv::ResetEnvs(const std::vector<int>& envs, sim::BatchSt
   RETURN_IF_ERROR(inner_->ResetEnvs(envs, out));
   RETURN_IF_ERROR(CheckGlobal(*out));
   const int h = spec().num_hunters, d = spec().observation_size(), g = spec().global_state_size();
+  const int a = h * (h - 1);
   std::vector<int> all(num_envs());
   for (int k = 0; k < num_envs(); ++k) {
     all[k] = k;
     if (out->episode[k] != envs_[k]->episode) {
-      StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g);
+      StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g,
+                   out->information_age.data() + static_cast<size_t>(k) * a);
       envs_[k]->episode = out->episode[k];
     }
   }
@@ -297,21 +331,27 @@ absl::Status PredictingEnv::Step(const std::vector<float>& actions, sim::BatchSt
   RETURN_IF_ERROR(inner_->Step(actions, out));
   RETURN_IF_ERROR(CheckGlobal(*out));
   const int h = spec().num_hunters, d = spec().observation_size(), g = spec().global_state_size();
+  const int a = h * (h - 1);
   std::vector<int> ended, all(num_envs());
   for (const auto& e : out->ended) ended.push_back(e.env);
   std::sort(ended.begin(), ended.end());
   // The ended episodes' last observations first, then every env's current one.
-  for (int k : ended) Record(k, out->final_global_state.data() + static_cast<size_t>(k) * g);
+  for (int k : ended) {
+    Record(k, out->final_global_state.data() + static_cast<size_t>(k) * g,
+           out->final_information_age.data() + static_cast<size_t>(k) * a);
+  }
   Estimate(ended);
   for (int k : ended) {
     Rewrite(k, out->final_observation.data() + static_cast<size_t>(k) * h * d);
-    StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g);
+    StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g,
+                 out->information_age.data() + static_cast<size_t>(k) * a);
     envs_[k]->episode = out->episode[k];
   }
   for (int k = 0; k < num_envs(); ++k) {
     all[k] = k;
     if (!std::binary_search(ended.begin(), ended.end(), k)) {
-      Record(k, out->global_state.data() + static_cast<size_t>(k) * g);
+      Record(k, out->global_state.data() + static_cast<size_t>(k) * g,
+             out->information_age.data() + static_cast<size_t>(k) * a);
     }
   }
   Estimate(all);

@@ -6,9 +6,12 @@
 // from the global state the wrapped env reports (it must report it).
 // Rewards, flags and the global state pass through unchanged.
 //
+// The per-mate predictors run one instance per link (observer, mate), fed
+// the packets the information ages say that link holds, so a lossy channel
+// (DelayConfig.loss_probability, extra_latency_max) is followed link by link.
 // The learned predictors (`ssig`, `mlp`) predict the whole group at once: one
 // prediction per env per step from the newest received pair of group
-// states, shared by every observer (the delay is uniform). While learning,
+// states, shared by every observer (they need a uniform, lossless delay). While learning,
 // the env feeds them the pairs that have arrived (both steps at most t − L)
 // and runs their training minibatches.
 #ifndef AUVHUNT_LEARNER_PREDICTING_ENV_H_
@@ -92,12 +95,14 @@ class PredictingEnv : public sim::BatchedEnv {
   struct EnvState;
   PredictingEnv(sim::BatchedEnv* inner, std::string predictor, const geometry::Box& volume,
                 bool relative_bearing, const sim::DelayConfig& delay, GroupPredictorUse group);
-  // Starts env k's history at the state in `global` (a new episode).
-  void StartEpisode(int k, const float* global);
-  // Appends the step's true states to env k's history.
-  void Record(int k, const float* global);
-  // Estimates where env k's hunters are at its newest recorded step, from
-  // the packets delivered by then (per-mate predictors).
+  // Starts env k's history at the state in `global` and the information
+  // `ages` ([H][H − 1]) of a new episode.
+  void StartEpisode(int k, const float* global, const float* ages);
+  // Appends the step's true states to env k's history; keeps its ages.
+  void Record(int k, const float* global, const float* ages);
+  // Estimates, for every observer, where each collaborator is at env k's
+  // newest recorded step, from the packets that link has delivered
+  // (per-link predictors; the steps come from the information ages).
   void EstimatePerMate(int k);
   // The same for envs `ks` with the learned group predictor, in one batch;
   // feeds it the pairs that arrived since the last call when learning.

@@ -55,6 +55,8 @@ nlohmann::json Describe(const TrainConfig& c, const sim::EnvSpec& spec) {
           {"observation", names},
           {"latency", c.episode.delay.latency},
           {"update_period", c.episode.delay.update_period},
+          {"loss_probability", c.episode.delay.loss_probability},
+          {"extra_latency_max", c.episode.delay.extra_latency_max},
           {"reward", sim::RewardPresetName(c.episode.reward)},
           {"relative_bearing", c.episode.relative_bearing},
           {"hidden", c.sac.hidden},
@@ -111,6 +113,8 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
   for (const auto& f : spec.observation) info.observation_names.push_back(f.name);
   info.latency = config.episode.delay.latency;
   info.update_period = config.episode.delay.update_period;
+  info.loss_probability = config.episode.delay.loss_probability;
+  info.extra_latency_max = config.episode.delay.extra_latency_max;
   info.reward = sim::RewardPresetName(config.episode.reward);
   info.relative_bearing = config.episode.relative_bearing;
   info.predictor = config.predictor;
@@ -156,8 +160,12 @@ absl::StatusOr<nlohmann::json> ReadState(const std::string& ckpt) {
 absl::Status CheckSameSetup(nlohmann::json saved, const nlohmann::json& now) {
   // Checkpoints from before the predictor slot had none: the stale view.
   if (!saved.contains("predictor")) saved["predictor"] = "hold";
-  for (const char* key : {"num_hunters", "observation", "latency", "update_period", "reward",
-                          "predictor", "hidden", "networks", "critic", "replay_capacity"}) {
+  // ... and from before the lossy channel, a lossless one.
+  if (!saved.contains("loss_probability")) saved["loss_probability"] = 0.0;
+  if (!saved.contains("extra_latency_max")) saved["extra_latency_max"] = 0;
+  for (const char* key : {"num_hunters", "observation", "latency", "update_period",
+                          "loss_probability", "extra_latency_max", "reward", "predictor", "hidden",
+                          "networks", "critic", "replay_capacity"}) {
     if (saved.value(key, nlohmann::json()) != now.value(key, nlohmann::json())) {
       return absl::InvalidArgumentError(
           absl::StrCat("checkpoint: ", key, " is ", saved.value(key, nlohmann::json()).dump(),

@@ -109,10 +109,13 @@ void ToProto(const sim::BatchStep& step, const sim::EnvSpec& spec, bool global_s
   // Final observations travel only for the episodes that ended.
   const size_t row = static_cast<size_t>(spec.num_hunters) * spec.observation_size();
   const size_t g = spec.global_state_size();
+  const size_t links = static_cast<size_t>(spec.num_hunters) * (spec.num_hunters - 1);
   const bool send_global = global_state && !step.global_state.empty();
   for (const auto& e : step.ended) {
     const auto first = step.final_observation.begin() + e.env * row;
     out->mutable_final_observation()->Add(first, first + row);
+    const auto afirst = step.final_information_age.begin() + e.env * links;
+    out->mutable_final_information_age()->Add(afirst, afirst + links);
     if (send_global) {
       const auto gfirst = step.final_global_state.begin() + e.env * g;
       out->mutable_final_global_state()->Add(gfirst, gfirst + g);
@@ -146,8 +149,10 @@ absl::Status FromProto(const v1::StepResponse& in, sim::BatchStep* out) {
       return absl::InvalidArgumentError(absl::StrCat("ended.env: ", e.env(), " out of range"));
     }
   }
+  const size_t links = h > 0 ? h * (h - 1) : 0;
+  RETURN_IF_ERROR(CheckSize("information_age", in.information_age().size(), n * links));
   RETURN_IF_ERROR(
-      CheckSize("information_age", in.information_age().size(), h > 0 ? n * h * (h - 1) : 0));
+      CheckSize("final_information_age", in.final_information_age().size(), ended * links));
   RETURN_IF_ERROR(CheckSize("episode", in.episode().size(), n));
   Assign(in.observation(), &out->observation);
   Assign(in.reward(), &out->reward);
@@ -159,12 +164,15 @@ absl::Status FromProto(const v1::StepResponse& in, sim::BatchStep* out) {
   Assign(in.global_state(), &out->global_state);
   out->final_observation.assign(n * h * d, 0.0f);
   out->final_global_state.assign(n * g, 0.0f);
+  out->final_information_age.assign(n * links, 0.0f);
   for (size_t i = 0; i < ended; ++i) {
     const size_t env = in.ended(i).env();
     std::copy_n(in.final_observation().begin() + i * h * d, h * d,
                 out->final_observation.begin() + env * h * d);
     std::copy_n(in.final_global_state().begin() + i * g, g,
                 out->final_global_state.begin() + env * g);
+    std::copy_n(in.final_information_age().begin() + i * links, links,
+                out->final_information_age.begin() + env * links);
   }
   Assign(in.information_age(), &out->information_age);
   out->episode.assign(in.episode().begin(), in.episode().end());
@@ -187,6 +195,8 @@ absl::StatusOr<sim::BatchConfig> ConfigFromProto(const v1::WorldConfig& c,
   sim::EpisodeConfig& e = config.episode;
   if (c.has_latency()) e.delay.latency = c.latency();
   if (c.has_update_period()) e.delay.update_period = c.update_period();
+  e.delay.loss_probability = c.loss_probability();
+  e.delay.extra_latency_max = c.extra_latency_max();
   if (c.warmup() == "hold") {
     e.delay.warmup = sim::Warmup::kHold;
   } else if (!c.warmup().empty() && c.warmup() != "true") {
@@ -229,6 +239,8 @@ void ConfigToProto(const sim::BatchConfig& config, v1::WorldConfig* out) {
   out->set_num_envs(config.num_envs);
   out->set_latency(config.episode.delay.latency);
   out->set_update_period(config.episode.delay.update_period);
+  out->set_loss_probability(config.episode.delay.loss_probability);
+  out->set_extra_latency_max(config.episode.delay.extra_latency_max);
   out->set_warmup(config.episode.delay.warmup == sim::Warmup::kHold ? "hold" : "true");
   out->set_reward(sim::RewardPresetName(config.episode.reward));
   out->set_seed(config.seed);

@@ -197,6 +197,7 @@ void RemoteBatchedEnv::PrepareOutput(sim::BatchStep* out) const {
   out->global_state.assign(n * g, 0.0f);
   out->final_global_state.assign(n * g, 0.0f);
   out->information_age.assign(n * h * (h > 0 ? h - 1 : 0), 0.0f);
+  out->final_information_age.assign(n * h * (h > 0 ? h - 1 : 0), 0.0f);
   out->episode.assign(n, 0);
   out->ended.clear();
 }
@@ -222,6 +223,7 @@ void RemoteBatchedEnv::Merge(const Shard& shard, const sim::BatchStep& part,
     copy(part.final_global_state, out->final_global_state, g);
   }
   copy(part.information_age, out->information_age, h * (h - 1));
+  copy(part.final_information_age, out->final_information_age, h * (h - 1));
   copy(part.episode, out->episode, 1);
   for (auto e : part.ended) {
     e.env += shard.first_env;

@@ -1,6 +1,7 @@
 # sim: vehicles, evader, current, acoustic delay, rewards, termination and
 # batched episodes. No gRPC, no torch.
 add_library(auvhunt_sim
+  acoustic_links.cc
   current.cc
   delay.cc
   env_config.cc

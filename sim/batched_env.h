@@ -37,9 +37,10 @@ struct BatchStep {
   std::vector<float> final_observation;   // [N][H][D], valid where an episode ended
   std::vector<float> global_state;        // [N][G] (when requested)
   std::vector<float> final_global_state;  // [N][G] (when requested), valid where ended
-  std::vector<float> information_age;     // [N][H][H−1] steps
-  std::vector<int64_t> episode;           // [N] number of the episode now running
-  std::vector<EpisodeSummary> ended;      // episodes that ended in this step, by env index
+  std::vector<float> information_age;     // [N][H][H−1] steps, cyclic order of the observation
+  std::vector<float> final_information_age;  // [N][H][H−1], valid where an episode ended
+  std::vector<int64_t> episode;              // [N] number of the episode now running
+  std::vector<EpisodeSummary> ended;         // episodes that ended in this step, by env index
 };
 
 class BatchedEnv {

@@ -19,6 +19,12 @@ absl::Status EpisodeConfig::Validate() const {
   if (delay.update_period < 1 || delay.update_period > 100) {
     return absl::InvalidArgumentError("delay.update_period: must be in [1, 100] steps");
   }
+  if (!(delay.loss_probability >= 0.0 && delay.loss_probability < 1.0)) {
+    return absl::InvalidArgumentError("delay.loss_probability: must be in [0, 1)");
+  }
+  if (delay.extra_latency_max < 0 || delay.extra_latency_max > 100) {
+    return absl::InvalidArgumentError("delay.extra_latency_max: must be in [0, 100] steps");
+  }
   if (!(gamma > 0.0 && gamma <= 1.0)) return absl::InvalidArgumentError("gamma: must be in (0, 1]");
   if (max_steps < 0 || max_steps > 100000) {
     return absl::InvalidArgumentError("max_steps: must be in [0, 100000] (0 = layout's)");

@@ -25,7 +25,8 @@ Episode::Episode(std::shared_ptr<const geometry::World> world, const EpisodeConf
       current_(world_->layout().current, world_->volume().min.z(), world_->volume().Size().z()),
       num_hunters_(static_cast<int>(world_->layout().hunters.size())),
       max_steps_(config.max_steps > 0 ? config.max_steps : world_->layout().max_steps),
-      substeps_(dynamics_.SubStepsPerStep(config.dt)) {
+      substeps_(dynamics_.SubStepsPerStep(config.dt)),
+      links_(config.delay, num_hunters_) {
   AUVHUNT_CHECK(config_.Validate().ok());
   spec_ = MakeEnvSpec(num_hunters_, max_steps_, config.relative_bearing);
   hunters_.resize(num_hunters_);
@@ -33,7 +34,9 @@ Episode::Episode(std::shared_ptr<const geometry::World> world, const EpisodeConf
   refs_.resize(num_hunters_);
   sonar_.resize(num_hunters_);
   returns_.assign(num_hunters_, 0.0);
-  history_.assign(MaxAge(config_.delay) + 1, std::vector<VehicleState>(num_hunters_));
+  // A lossy link may hold the start state to the end: keep the whole episode.
+  const int kept = config_.delay.loss_probability > 0.0 ? max_steps_ : MaxAge(config_.delay);
+  history_.assign(kept + 1, std::vector<VehicleState>(num_hunters_));
   scratch_positions_.resize(num_hunters_);
 }
 
@@ -96,6 +99,7 @@ void Episode::Reset(uint64_t seed) {
   std::fill(returns_.begin(), returns_.end(), 0.0);
   StartPositions();
   for (auto& h : history_) h = hunters_;
+  links_.Reset(seed);
   ComputeSonar();
   for (int i = 0; i < num_hunters_; ++i) scratch_positions_[i] = hunters_[i].position;
   if (evader_policy_.PerceivesAny(evader_.position, scratch_positions_)) first_detection_ = 0;
@@ -198,6 +202,7 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
   out->truncated = event == Outcome::kTimeout;
 
   history_[t_ % history_.size()] = hunters_;
+  links_.Advance();
   ComputeSonar();
   for (int i = 0; i < num_hunters_; ++i) scratch_positions_[i] = hunters_[i].position;
   if (first_detection_ < 0) {
@@ -237,8 +242,6 @@ void Episode::WriteObservation(float* out) const {
   const double horizontal_scale = std::max(size.x(), size.y());
   const double vertical_scale = size.z();
   const VehicleParams& vp = dynamics_.params();
-  const int observed = ObservedStep(config_.delay, t_);
-  const std::vector<VehicleState>& seen = history_[observed % history_.size()];
   const int dim = spec_.observation_size();
   const double half_fov = DegToRad(world_->options().sonar.half_fov_deg);
   const double range = world_->options().sonar.range_m;
@@ -265,7 +268,8 @@ void Episode::WriteObservation(float* out) const {
     Vec3 centroid = s.position;
     for (int k = 1; k < num_hunters_; ++k) {
       const int j = (i + k) % num_hunters_;
-      const Vec3& mate = (j == i) ? s.position : seen[j].position;
+      const int seen = links_.ObservedStep(i, j);
+      const Vec3& mate = history_[seen % history_.size()][j].position;
       relative(mate);
       centroid += mate;
     }
@@ -296,8 +300,12 @@ void Episode::WriteGlobalState(float* out) const {
 }
 
 void Episode::WriteInformationAges(float* out) const {
-  const float age = static_cast<float>(InformationAge(config_.delay, t_));
-  std::fill(out, out + num_hunters_ * (num_hunters_ - 1), age);
+  for (int i = 0; i < num_hunters_; ++i) {
+    for (int k = 1; k < num_hunters_; ++k) {
+      const int j = (i + k) % num_hunters_;
+      *out++ = static_cast<float>(t_ - links_.ObservedStep(i, j));
+    }
+  }
 }
 
 }  // namespace auvhunt::sim

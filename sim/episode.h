@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "geometry/world.h"
+#include "sim/acoustic_links.h"
 #include "sim/current.h"
 #include "sim/env_config.h"
 #include "sim/evader.h"
@@ -111,6 +112,7 @@ class Episode {
   std::vector<double> returns_;
   // history_[s % history_.size()] holds the hunters' states at step s.
   std::vector<std::vector<VehicleState>> history_;
+  AcousticLinks links_;  // which step each hunter holds of each collaborator
   mutable std::vector<Vec3> scratch_positions_;
   RewardInputs reward_inputs_;
   bool record_ = false;

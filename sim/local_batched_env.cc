@@ -55,6 +55,7 @@ void LocalBatchedEnv::PrepareOutput(BatchStep* out) const {
   out->global_state.assign(n * g, 0.0f);
   out->final_global_state.assign(n * g, 0.0f);
   out->information_age.assign(n * h * (h - 1), 0.0f);
+  out->final_information_age.assign(n * h * (h - 1), 0.0f);
   out->episode.assign(n, 0);
   out->ended.clear();
 }
@@ -180,6 +181,7 @@ absl::Status LocalBatchedEnv::StepImpl(const std::vector<float>& actions, bool a
     if (e.done()) {
       e.WriteObservation(out->final_observation.data() + k * h * d);
       if (g > 0) e.WriteGlobalState(out->final_global_state.data() + k * g);
+      e.WriteInformationAges(out->final_information_age.data() + k * h * (h - 1));
     }
     WriteEnv(k, out);
   });

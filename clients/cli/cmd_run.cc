@@ -34,6 +34,8 @@ struct RunOptions {
   int trajectory_episode = 0;
   int delay = 2;
   int update_period = 1;
+  double loss = 0;        // packet loss probability per link
+  int extra_latency = 0;  // random extra latency, 0..max steps
   std::string warmup = "true";
   std::string reward = "paper";
   bool jitter = false;
@@ -74,6 +76,8 @@ int Run(RunOptions opt) {
   config.keep_trajectories = opt.trajectory_out.empty() ? 0 : config.num_envs;
   config.episode.delay.latency = opt.delay;
   config.episode.delay.update_period = opt.update_period;
+  config.episode.delay.loss_probability = opt.loss;
+  config.episode.delay.extra_latency_max = opt.extra_latency;
   if (opt.warmup == "hold") {
     config.episode.delay.warmup = sim::Warmup::kHold;
   } else if (opt.warmup != "true") {
@@ -217,10 +221,12 @@ int Run(RunOptions opt) {
       std::printf("%s\n", j.dump().c_str());
     }
   } else {
-    std::printf("scenario %s, policy %s, reward %s, delay L=%d P=%d, jitter %s, seed %llu\n",
-                layout->name.c_str(), opt.policy.c_str(), opt.reward.c_str(), opt.delay,
-                opt.update_period, opt.jitter ? "on" : "off",
-                static_cast<unsigned long long>(opt.seed));
+    std::printf(
+        "scenario %s, policy %s, reward %s, delay L=%d P=%d loss %g extra 0..%d, jitter %s, "
+        "seed %llu\n",
+        layout->name.c_str(), opt.policy.c_str(), opt.reward.c_str(), opt.delay, opt.update_period,
+        opt.loss, opt.extra_latency, opt.jitter ? "on" : "off",
+        static_cast<unsigned long long>(opt.seed));
     std::printf("%s", sim::FormatSummary(sim::Summarize(*results)).c_str());
     std::printf("wall time           %.1f s (%.0f env-steps/s)\n", secs, steps / secs);
     if (planner != nullptr) {
@@ -288,6 +294,11 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
   run->add_option("--warmup", opt->warmup, "before the first packet: true | hold")
+      ->capture_default_str();
+  run->add_option("--loss", opt->loss, "acoustic packet loss probability per link, [0, 1)")
+      ->capture_default_str();
+  run->add_option("--extra-latency", opt->extra_latency,
+                  "random extra latency per packet, uniform 0..N steps")
       ->capture_default_str();
   run->add_option("--reward", opt->reward, "paper | shaped")->capture_default_str();
   run->add_flag("--jitter", opt->jitter, "start jitter (SPEC §5)");

@@ -41,6 +41,8 @@ struct TrainOptions {
   double max_minutes = 0;
   int delay = 2;
   int update_period = 1;
+  double loss = 0;        // packet loss probability per link
+  int extra_latency = 0;  // random extra latency, 0..max steps
   int eval_every = 100;
   int eval_episodes = 20;
   double updates_per_step = 0;  // 0 = the preset's
@@ -160,6 +162,8 @@ int RunTrain(const TrainOptions& opt) {
   bc.global_state = true;
   bc.episode.delay.latency = opt.algo == "sac-oracle" ? 0 : opt.delay;
   bc.episode.delay.update_period = opt.algo == "sac-oracle" ? 1 : opt.update_period;
+  bc.episode.delay.loss_probability = opt.algo == "sac-oracle" ? 0.0 : opt.loss;
+  bc.episode.delay.extra_latency_max = opt.algo == "sac-oracle" ? 0 : opt.extra_latency;
   bc.episode.jitter = true;
   bc.episode.relative_bearing = opt.relative_bearing;
   if (auto s = sim::ParseRewardPreset(opt.reward, &bc.episode.reward); !s.ok()) {
@@ -212,10 +216,12 @@ int RunTrain(const TrainOptions& opt) {
 
   ReportBlas(opt.quiet);
   std::fprintf(stderr,
-               "training %s on %s: %d episodes, %d envs, preset %s, reward %s, delay L=%d, "
-               "predictor %s, critic %s, networks %s, hidden %d -> %s\n",
+               "training %s on %s: %d episodes, %d envs, preset %s, reward %s, delay L=%d "
+               "(loss %g, extra latency 0..%d), predictor %s, critic %s, networks %s, hidden %d "
+               "-> %s\n",
                opt.algo.c_str(), layout->name.c_str(), tc.episodes, envs, opt.preset.c_str(),
-               opt.reward.c_str(), bc.episode.delay.latency, predictor.c_str(), opt.critic.c_str(),
+               opt.reward.c_str(), bc.episode.delay.latency, bc.episode.delay.loss_probability,
+               bc.episode.delay.extra_latency_max, predictor.c_str(), opt.critic.c_str(),
                opt.networks.c_str(), tc.sac.hidden, opt.out.c_str());
   auto result = learner::Train(train_env, eval_target, tc);
   if (!result.ok()) return Fail("train", std::string(result.status().message()));
@@ -260,6 +266,8 @@ struct EvalOptions {
   std::string server;
   int envs = 16;
   int threads = 1;
+  double loss = -1;        // −1 = as trained
+  int extra_latency = -1;  // −1 = as trained
   bool json = false;
 };
 
@@ -276,6 +284,9 @@ int RunEval(const EvalOptions& opt) {
   bc.num_threads = std::max(0, opt.threads - 1);
   bc.episode.delay.latency = info.latency;
   bc.episode.delay.update_period = info.update_period;
+  bc.episode.delay.loss_probability = opt.loss >= 0 ? opt.loss : info.loss_probability;
+  bc.episode.delay.extra_latency_max =
+      opt.extra_latency >= 0 ? opt.extra_latency : info.extra_latency_max;
   bc.episode.relative_bearing = info.relative_bearing;
   if (auto s = sim::ParseRewardPreset(info.reward, &bc.episode.reward); !s.ok()) {
     return Fail("eval", std::string(s.message()));
@@ -351,7 +362,7 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_flag("--resume", t->resume, "continue from the run folder's latest checkpoint");
   train->add_option("--preset", t->preset, "cpu-budget | paper")->capture_default_str();
   train->add_option("--server", t->server, "train in worlds of auvhunt-world servers ADDR[,ADDR]");
-  train->add_option("--reward", t->reward, "paper | shaped")->capture_default_str();
+  train->add_option("--reward", t->reward, "paper | shaped | progress")->capture_default_str();
   train->add_option("--seed", t->seed, "seed of networks, sampling and episodes")
       ->capture_default_str();
   train->add_option("--envs", t->envs, "episodes stepped together (default: the preset's)");
@@ -362,6 +373,12 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--max-minutes", t->max_minutes, "stop with a checkpoint after this long");
   train->add_option("--delay", t->delay, "acoustic latency L (sac)")->capture_default_str();
   train->add_option("--update-period", t->update_period, "collaborator update period")
+      ->capture_default_str();
+  train->add_option("--loss", t->loss, "acoustic packet loss probability per link, [0, 1)")
+      ->capture_default_str();
+  train
+      ->add_option("--extra-latency", t->extra_latency,
+                   "random extra latency per packet, uniform 0..N steps")
       ->capture_default_str();
   train->add_option("--eval-every", t->eval_every, "episodes between frozen evaluations (0 = none)")
       ->capture_default_str();
@@ -395,6 +412,9 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   eval->add_option("--server", e->server, "evaluate in remote worlds ADDR[,ADDR]");
   eval->add_option("--envs", e->envs, "episodes stepped together")->capture_default_str();
   eval->add_option("--threads", e->threads, "threads stepping the batch")->capture_default_str();
+  eval->add_option("--loss", e->loss, "packet loss probability (default: as trained)");
+  eval->add_option("--extra-latency", e->extra_latency,
+                   "random extra latency 0..N steps (default: as trained)");
   eval->callback([=]() { *exit_code = RunEval(*e); });
 }
 

@@ -79,6 +79,8 @@ CONFIG_FIELDS = (
     "current_preset",
     "current_speed",
     "keep_trajectories",
+    "loss_probability",
+    "extra_latency_max",
 )
 
 _PROTO_RELATIVE = os.path.join("auvhunt", "v1", "world.proto")
@@ -342,6 +344,7 @@ class StepResult:
     final_global_state  [N, G]       float32 as final_observation, or None
                                      unless global state was requested
     information_age     [N, H, H-1]  float32 steps
+    final_information_age [N, H, H-1] float32 as final_observation
     episode             [N]          int64, the episode now running
     ended               list         dicts of the episodes ended this step
     has_final           [N]          bool, the rows of final_* that hold data
@@ -395,6 +398,11 @@ class StepResult:
         self.information_age = _packed(message.information_age,
                                        (n, h, max(h - 1, 0)),
                                        "information_age")
+        self.final_information_age = np.zeros((n, h, max(h - 1, 0)),
+                                              dtype=np.float32)
+        self.final_information_age[rows] = _packed(
+            message.final_information_age, (len(rows), h, max(h - 1, 0)),
+            "final_information_age")
         self.episode = _packed(message.episode, (n,), "episode",
                                dtype=np.int64)
 
@@ -513,8 +521,10 @@ class WorldClient:
                 update_period, warmup ("true" | "hold"), reward ("paper" |
                 "shaped"), seed (episode e uses seed + e), jitter,
                 relative_bearing, max_steps (0 = the layout's),
-                current_preset, current_speed, keep_trajectories. Unset
-                fields take the SPEC defaults.
+                current_preset, current_speed, keep_trajectories,
+                loss_probability and extra_latency_max (a lossy acoustic
+                channel, per packet and link). Unset fields take the SPEC
+                defaults.
 
         Returns:
             ``(world_id, Spec)``.

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "tests/server/server_process.h"
@@ -30,6 +31,14 @@ Result RunCli(const std::string& args) {
   r.signalled = WIFSIGNALED(status);
   if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
   return r;
+}
+
+// The newest checkpoint folder of a training run folder.
+std::string LatestCheckpoint(const std::string& run) {
+  std::ifstream latest(run + "/latest");
+  std::string name;
+  std::getline(latest, name);
+  return run + "/checkpoints/" + name;
 }
 
 std::string WriteFile(const std::string& name, const std::string& text) {
@@ -92,6 +101,36 @@ TEST(CliTest, RunPrintsTheSummaryAndJson) {
   EXPECT_NE(bad.output.find("--policy"), std::string::npos);
 }
 
+// A lossy channel is one flag away, trains with a per-link predictor, is
+// remembered by the checkpoint, and a bad value names the field.
+TEST(CliTest, LossyChannelTrainsEvaluatesAndRejectsBadValues) {
+  const std::string out = ::testing::TempDir() + "/lossy_run";
+  std::system(("rm -rf " + out).c_str());
+  const Result train = RunCli(
+      "train --scenario learn-chase --episodes 2 --envs 2 --warmup 50 --hidden 16 --batch-size 32 "
+      "--eval-every 0 -q --loss 0.5 --extra-latency 2 --predictor kalman --out " +
+      out);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  EXPECT_NE(train.output.find("loss 0.5, extra latency 0..2"), std::string::npos) << train.output;
+  std::ifstream actors(LatestCheckpoint(out) + "/actors.json");
+  const std::string info((std::istreambuf_iterator<char>(actors)), {});
+  EXPECT_NE(info.find("\"loss_probability\": 0.5"), std::string::npos) << info;
+  const Result eval = RunCli("eval --checkpoint " + out + " --scenario learn-chase --episodes 2");
+  EXPECT_EQ(eval.exit_code, 0) << eval.output;
+  const Result run = RunCli("run --scenario training --policy scripted --episodes 1 --loss 0.3 -q");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("loss 0.3"), std::string::npos) << run.output;
+  const Result bad = RunCli("run --scenario training --episodes 1 --loss 1.5 -q");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("loss_probability"), std::string::npos) << bad.output;
+  const Result ssig = RunCli(
+      "train --algo s4ac --scenario learn-chase --episodes 1 --loss 0.2 "
+      "--eval-every 0 -q --out " +
+      out + "-ssig");
+  EXPECT_EQ(ssig.exit_code, 2);
+  EXPECT_NE(ssig.output.find("lossless"), std::string::npos) << ssig.output;
+}
+
 // S4AC end to end: a tiny training run writes SSIG into its checkpoint, and
 // eval and run --policy learned predict through the saved SSIG.
 TEST(CliTest, S4acTrainsAndEvaluatesThroughItsSavedPredictor) {
@@ -103,10 +142,7 @@ TEST(CliTest, S4acTrainsAndEvaluatesThroughItsSavedPredictor) {
       out);
   ASSERT_EQ(train.exit_code, 0) << train.output;
   EXPECT_NE(train.output.find("predictor ssig"), std::string::npos) << train.output;
-  std::ifstream latest(out + "/latest");
-  std::string name;
-  std::getline(latest, name);
-  EXPECT_TRUE(std::ifstream(out + "/checkpoints/" + name + "/ssig_generator.pt").good());
+  EXPECT_TRUE(std::ifstream(LatestCheckpoint(out) + "/ssig_generator.pt").good());
   const Result eval = RunCli("eval --checkpoint " + out + " --scenario learn-chase --episodes 3");
   EXPECT_EQ(eval.exit_code, 0) << eval.output;
   EXPECT_NE(eval.output.find("success"), std::string::npos) << eval.output;

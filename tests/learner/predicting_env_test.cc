@@ -156,6 +156,65 @@ TEST(PredictingEnvTest, LearnedPredictorsNeedAModelOfTheRightSize) {
                                       sim::DelayConfig{2, 2, sim::Warmup::kTrue}, use);
   ASSERT_FALSE(period.ok());
   EXPECT_NE(period.status().message().find("update_period"), std::string::npos);
+  sim::DelayConfig lossy = delay;
+  lossy.loss_probability = 0.1;
+  auto lossy_model =
+      PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false, lossy, use);
+  ASSERT_FALSE(lossy_model.ok());
+  EXPECT_NE(lossy_model.status().message().find("loss_probability"), std::string::npos);
+}
+
+// On a lossy channel every link holds its own step: the per-link predictors
+// follow the information ages, so `hold` reproduces the episode's own view
+// and `oracle` still removes the delay, in final observations too.
+TEST(PredictingEnvTest, PerLinkPredictorsFollowALossyChannel) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  sim::BatchConfig c;
+  c.num_envs = 3;
+  c.seed = 33;
+  c.episode.jitter = true;
+  c.episode.max_steps = 40;
+  c.episode.delay.loss_probability = 0.4;
+  c.episode.delay.extra_latency_max = 2;
+  auto lossy_a = *sim::LocalBatchedEnv::Create(world, c);
+  auto lossy_b = *sim::LocalBatchedEnv::Create(world, c);
+  auto lossy_c = *sim::LocalBatchedEnv::Create(world, c);
+  sim::BatchConfig instant_config = c;
+  instant_config.episode.delay = sim::DelayConfig{0, 1, sim::Warmup::kTrue};
+  auto instant = *sim::LocalBatchedEnv::Create(world, instant_config);
+  const sim::DelayConfig& delay = c.episode.delay;
+  auto hold = *PredictingEnv::Create(lossy_a.get(), "hold", world->volume(), false, delay);
+  auto oracle = *PredictingEnv::Create(lossy_b.get(), "oracle", world->volume(), false, delay);
+  auto kalman = *PredictingEnv::Create(lossy_c.get(), "kalman", world->volume(), false, delay);
+  auto raw = *sim::LocalBatchedEnv::Create(world, c);
+  sim::RandomPolicy policy(hold->spec(), 9);
+  sim::BatchStep a, b, k, r, i;
+  ASSERT_TRUE(hold->Reset(&a).ok());
+  ASSERT_TRUE(oracle->Reset(&b).ok());
+  ASSERT_TRUE(kalman->Reset(&k).ok());
+  ASSERT_TRUE(raw->Reset(&r).ok());
+  ASSERT_TRUE(instant->Reset(&i).ok());
+  std::vector<float> actions;
+  int ended = 0;
+  for (int t = 0; t < 100; ++t) {
+    policy.Act(a, &actions);
+    ASSERT_TRUE(hold->Step(actions, &a).ok());
+    ASSERT_TRUE(oracle->Step(actions, &b).ok());
+    ASSERT_TRUE(kalman->Step(actions, &k).ok());
+    ASSERT_TRUE(raw->Step(actions, &r).ok());
+    ASSERT_TRUE(instant->Step(actions, &i).ok());
+    EXPECT_LT(MaxDifference(a.observation, r.observation), 2e-5) << "t=" << t;
+    EXPECT_LT(MaxDifference(b.observation, i.observation), 2e-5) << "t=" << t;
+    if (!a.ended.empty()) {
+      EXPECT_LT(MaxDifference(a.final_observation, r.final_observation), 2e-5);
+      EXPECT_LT(MaxDifference(b.final_observation, i.final_observation), 2e-5);
+      ended += a.ended.size();
+    }
+  }
+  EXPECT_GT(ended, 0);
+  EXPECT_LT(oracle->stats().mean_position_error(), 1e-9);
+  EXPECT_GT(hold->stats().mean_position_error(), 0.1);
+  EXPECT_LT(kalman->stats().mean_position_error(), hold->stats().mean_position_error());
 }
 
 }  // namespace

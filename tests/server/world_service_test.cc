@@ -4,6 +4,7 @@
 #include <grpcpp/grpcpp.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <functional>
@@ -178,6 +179,16 @@ TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
          r->mutable_config()->set_latency(-1);
        }),
        grpc::StatusCode::INVALID_ARGUMENT, "config.delay.latency"},
+      {"certain loss", create_with([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_loss_probability(1.0);
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.loss_probability"},
+      {"negative extra latency", create_with([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_extra_latency_max(-2);
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.extra_latency_max"},
       {"bad reward preset", create_with([](auto* r) {
          r->set_scenario("training");
          r->mutable_config()->set_reward("generous");
@@ -488,6 +499,39 @@ TEST_F(WorldServiceTest, RemoteEqualsInProcessForTheSameSeed) {
       EXPECT_EQ(got[i].mean_return, expected[i].mean_return) << i;
     }
   }
+}
+
+// A lossy acoustic channel gives the same per-link views and ages over gRPC,
+// also in the final rows of the episodes that end.
+TEST_F(WorldServiceTest, LossyChannelRemoteEqualsInProcess) {
+  auto layout = *geometry::LoadScenario("training");
+  auto world = *geometry::World::Build(layout);
+  sim::BatchConfig config = JitteredConfig(3);
+  config.episode.max_steps = 20;
+  config.episode.delay.loss_probability = 0.3;
+  config.episode.delay.extra_latency_max = 2;
+  auto local = *sim::LocalBatchedEnv::Create(world, config);
+  remote::RemoteConfig rc;
+  rc.servers = {server_->address()};
+  rc.scenario = "training";
+  rc.batch = config;
+  auto remote = remote::RemoteBatchedEnv::Create(rc);
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  sim::BatchStep a, b;
+  ASSERT_TRUE(local->Reset(&a).ok());
+  ASSERT_TRUE((*remote)->Reset(&b).ok());
+  std::vector<float> actions(3 * 6 * 3, 0.5f);
+  int ended = 0;
+  for (int t = 0; t < 45; ++t) {
+    ASSERT_TRUE(local->Step(actions, &a).ok());
+    ASSERT_TRUE((*remote)->Step(actions, &b).ok());
+    ASSERT_EQ(a.observation, b.observation) << "t=" << t;
+    ASSERT_EQ(a.information_age, b.information_age) << "t=" << t;
+    ASSERT_EQ(a.final_information_age, b.final_information_age) << "t=" << t;
+    ended += a.ended.size();
+  }
+  EXPECT_GT(ended, 0);
+  EXPECT_GT(*std::max_element(a.information_age.begin(), a.information_age.end()), 2.0f);
 }
 
 TEST(RemoteTest, SpreadOverTwoServersEqualsInProcess) {

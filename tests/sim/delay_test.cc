@@ -3,7 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <set>
+
 #include "geometry/scenarios.h"
+#include "sim/acoustic_links.h"
 #include "sim/local_batched_env.h"
 
 namespace auvhunt::sim {
@@ -50,9 +54,100 @@ TEST(DelayTest, ObservedStepFollowsLatencyPeriodAndWarmup) {
   }
 }
 
-// Runs one env with zero actions and checks each hunter's view of each
-// collaborator against the true positions recorded in the global state.
-void CheckObservedPositionsMatch(const DelayConfig& delay) {
+// The step link (i ← j) holds at each of `steps` steps, for one seed.
+std::vector<std::vector<int>> LinkSteps(const DelayConfig& config, int hunters, int steps,
+                                        uint64_t seed) {
+  AcousticLinks links(config, hunters);
+  links.Reset(seed);
+  std::vector<std::vector<int>> seen(steps);
+  for (int t = 0; t < steps; ++t) {
+    if (t > 0) links.Advance();
+    for (int i = 0; i < hunters; ++i) {
+      for (int j = 0; j < hunters; ++j) {
+        if (i != j) seen[t].push_back(links.ObservedStep(i, j));
+      }
+    }
+  }
+  return seen;
+}
+
+TEST(AcousticLinksTest, LosslessLinksAllSeeTheUniformStep) {
+  for (const DelayConfig config :
+       {DelayConfig{2, 1, Warmup::kTrue}, DelayConfig{2, 2, Warmup::kHold},
+        DelayConfig{0, 1, Warmup::kTrue}}) {
+    const auto seen = LinkSteps(config, 3, 20, 7);
+    for (int t = 0; t < 20; ++t) {
+      for (int s : seen[t]) EXPECT_EQ(s, ObservedStep(config, t)) << "t=" << t;
+    }
+  }
+}
+
+TEST(AcousticLinksTest, LossDropsPacketsPerLinkAtTheConfiguredRate) {
+  DelayConfig config{2, 1, Warmup::kTrue};
+  config.loss_probability = 0.3;
+  const int hunters = 4, steps = 400;
+  const auto seen = LinkSteps(config, hunters, steps, 11);
+  // A link's step only moves forward, never past t − L; each advance to a
+  // new step means a packet arrived. Count the arrivals (of steps ≥ 1).
+  int arrivals = 0, differing = 0;
+  for (size_t link = 0; link < seen[0].size(); ++link) {
+    for (int t = 2; t < steps; ++t) {
+      EXPECT_LE(seen[t][link], t - 2);
+      if (t > 2) {
+        EXPECT_GE(seen[t][link], seen[t - 1][link]);
+      }
+      if (t > 2 && seen[t][link] != seen[t - 1][link]) ++arrivals;
+      if (seen[t][link] != seen[t][0]) ++differing;
+    }
+  }
+  const double sent = static_cast<double>(seen[0].size()) * (steps - 3);
+  EXPECT_NEAR(arrivals / sent, 0.7, 0.03);
+  EXPECT_GT(differing, 0) << "links lose their packets independently";
+  // Deterministic in the seed, different across seeds.
+  EXPECT_EQ(LinkSteps(config, hunters, steps, 11), seen);
+  EXPECT_NE(LinkSteps(config, hunters, steps, 12), seen);
+}
+
+TEST(AcousticLinksTest, ExtraLatencyDelaysWithinItsBoundAndKeepsTheNewest) {
+  DelayConfig config{2, 1, Warmup::kTrue};
+  config.extra_latency_max = 3;
+  const auto seen = LinkSteps(config, 3, 200, 5);
+  std::vector<int> ages;
+  for (int t = 2; t < 200; ++t) {
+    for (size_t link = 0; link < seen[t].size(); ++link) {
+      const int age = t - seen[t][link];
+      EXPECT_GE(age, 2);
+      EXPECT_LE(age, 2 + 3) << "without loss a packet is at most L + max late";
+      if (t > 2) {
+        EXPECT_GE(seen[t][link], seen[t - 1][link]) << "an older packet never replaces a newer";
+      }
+      ages.push_back(age);
+    }
+  }
+  EXPECT_EQ(*std::min_element(ages.begin(), ages.end()), 2);
+  EXPECT_GE(*std::max_element(ages.begin(), ages.end()), 4);
+}
+
+TEST(DelayTest, LossyChannelSettingsAreValidated) {
+  EpisodeConfig config;
+  config.delay.loss_probability = 1.0;
+  EXPECT_NE(config.Validate().message().find("delay.loss_probability"), std::string::npos);
+  config.delay.loss_probability = -0.1;
+  EXPECT_NE(config.Validate().message().find("delay.loss_probability"), std::string::npos);
+  config.delay.loss_probability = 0.2;
+  config.delay.extra_latency_max = -1;
+  EXPECT_NE(config.Validate().message().find("delay.extra_latency_max"), std::string::npos);
+  config.delay.extra_latency_max = 101;
+  EXPECT_NE(config.Validate().message().find("delay.extra_latency_max"), std::string::npos);
+  config.delay.extra_latency_max = 3;
+  EXPECT_TRUE(config.Validate().ok());
+}
+
+// Runs one env with forward actions and checks each hunter's view of each
+// collaborator against the true positions recorded in the global state at
+// the step its reported information age names; on a uniform channel that
+// step is ObservedStep(delay, t). Returns the ages seen.
+std::set<int> CheckObservedPositionsMatch(const DelayConfig& delay, int steps = 15) {
   auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
   BatchConfig config;
   config.episode.delay = delay;
@@ -60,30 +155,35 @@ void CheckObservedPositionsMatch(const DelayConfig& delay) {
   const EnvSpec& spec = env->spec();
   const int h = spec.num_hunters, d = spec.observation_size();
   std::vector<std::vector<float>> globals;
+  std::set<int> ages_seen;
   BatchStep step;
-  ASSERT_TRUE(env->Reset(&step).ok());
+  EXPECT_TRUE(env->Reset(&step).ok());
   std::vector<float> actions(h * 3, 0.0f);
   for (int i = 0; i < h; ++i) actions[i * 3] = 1.0f;  // speed up: positions change
-  for (int t = 0; t < 15; ++t) {
+  for (int t = 0; t < steps; ++t) {
     globals.push_back(step.global_state);
-    const int seen = ObservedStep(delay, t);
     for (int i = 0; i < h; ++i) {
       const float* o = step.observation.data() + i * d;
       const float* me = globals[t].data() + i * 7;
       for (int k = 1; k < h; ++k) {
         const int j = (i + k) % h;
-        const float* mate = globals[seen].data() + j * 7;
+        const int age = static_cast<int>(step.information_age[i * (h - 1) + k - 1]);
+        if (IsUniform(delay)) EXPECT_EQ(age, t - ObservedStep(delay, t));
+        EXPECT_GE(age, 0);
+        EXPECT_LE(age, t);
+        if (age < 0 || age > t) return ages_seen;
+        ages_seen.insert(age);
+        const float* mate = globals[t - age].data() + j * 7;
         const double dx = mate[0] - me[0], dy = mate[1] - me[1], dz = mate[2] - me[2];
         const float* slot = o + 7 + 3 * (k - 1);
         EXPECT_NEAR(slot[0], std::atan2(dy, dx) / M_PI, 1e-5) << "t=" << t;
         EXPECT_NEAR(slot[1], std::hypot(dx, dy) / 500.0, 1e-5) << "t=" << t;
         EXPECT_NEAR(slot[2], dz / 200.0, 1e-5) << "t=" << t;
       }
-      const float* ages = step.information_age.data() + i * (h - 1);
-      EXPECT_EQ(ages[0], t - seen);
     }
-    ASSERT_TRUE(env->Step(actions, &step).ok());
+    EXPECT_TRUE(env->Step(actions, &step).ok());
   }
+  return ages_seen;
 }
 
 TEST(DelayTest, ObservationShowsExactlyTheDelayedStep) {
@@ -94,6 +194,13 @@ TEST(DelayTest, ObservationShowsExactlyTheDelayedStep) {
 }
 
 TEST(DelayTest, NoDelayEqualsTheOracle) { CheckObservedPositionsMatch({0, 1, Warmup::kTrue}); }
+
+TEST(DelayTest, LossyEpisodesShowEachLinkItsOwnStepAndReportIt) {
+  DelayConfig delay{2, 1, Warmup::kTrue};
+  delay.loss_probability = 0.5;
+  delay.extra_latency_max = 2;
+  EXPECT_GT(CheckObservedPositionsMatch(delay, 30).size(), 4u) << "loss and jitter spread the ages";
+}
 
 }  // namespace
 }  // namespace auvhunt::sim
