@@ -163,7 +163,7 @@ absl::StatusOr<std::unique_ptr<StatePredictor>> MakePredictor(const std::string&
   return absl::InvalidArgumentError(
       absl::StrCat("predictor: unknown \"", name,
                    "\" (hold, dead_reckoning, kalman, oracle; mlp and ssig are "
-                   "not built yet)"));
+                   "learned group predictors, see group_predictor.h)"));
 }
 
 }  // namespace auvhunt::learner
