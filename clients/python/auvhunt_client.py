@@ -840,7 +840,8 @@ class VectorEnv:
               steps, first_detection_step, mean_return,
               mean_reward_per_step) of the episodes ended in this step;
             * ``reward_terms`` [N, H, T] (names in ``spec.reward_terms``);
-            * ``information_age`` [N, H, H-1] steps;
+            * ``information_age`` [N, H, H-1] steps, and
+              ``final_information_age`` as ``final_observation``;
             * ``global_state`` [N, G] and ``final_global_state`` [N, G]
               when requested.
 
@@ -857,6 +858,7 @@ class VectorEnv:
         info = self._info(result)
         info.update({
             "final_observation": result.final_observation,
+            "final_information_age": result.final_information_age,
             "_final_observation": result.has_final,
             "outcome": result.outcome,
             "ended": result.ended,

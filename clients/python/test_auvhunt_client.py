@@ -339,6 +339,28 @@ class VectorEnvTest(WorldServerTestCase):
                 self.assertFalse(info["final_observation"][k].any())
                 np.testing.assert_array_equal(obs[k], obs_manual[k])
 
+    def test_lossy_channel_ages_per_link(self):
+        # Packet loss and extra latency: each link holds its own step, and
+        # an ended episode's final ages are those of its last observation.
+        lossy = dict(num_envs=2, seed=4, max_steps=12, loss_probability=0.5,
+                     extra_latency_max=2)
+        auto = self.make_env(**lossy)
+        manual = self.make_env(auto_reset=False, **lossy)
+        auto.reset()
+        manual.reset()
+        zeros = np.zeros(auto.action_shape, dtype=np.float32)
+        for _ in range(12):
+            _, _, _, truncated, info = auto.step(zeros)
+            _, _, _, _, info_manual = manual.step(zeros)
+        self.assertTrue(truncated.all())
+        np.testing.assert_array_equal(info["final_information_age"],
+                                      info_manual["information_age"])
+        self.assertGreater(len(np.unique(info_manual["information_age"])), 2)
+        with self.assertRaises(WorldError) as caught:
+            self.client.create_world(scenario="training", loss_probability=1.0)
+        self.assertEqual(caught.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("loss_probability", caught.exception.message)
+
     def test_bad_actions(self):
         env = self.make_env(num_envs=2)
         obs_before, _ = env.reset()
