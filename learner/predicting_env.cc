@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "common/angles.h"
@@ -190,8 +191,10 @@ void PredictingEnv::EstimateGroup(const std::vector<int>& ks) {
   GroupStateScale scale;
   scale.volume = volume_;
   std::vector<float> a(n), b(n);
-  // Rows to predict, grouped by horizon (uniform after the warm-up).
-  std::vector<std::vector<int>> by_horizon(delay_.latency + delay_.update_period + 1);
+  // Rows (env, step of the newest received state) to predict, grouped by
+  // horizon (uniform after the warm-up).
+  std::vector<std::vector<std::pair<int, int>>> by_horizon(delay_.latency + delay_.update_period +
+                                                           1);
   for (int k : ks) {
     EnvState& e = *envs_[k];
     const int t = static_cast<int>(e.history.size()) - 1;
@@ -206,7 +209,8 @@ void PredictingEnv::EstimateGroup(const std::vector<int>& ks) {
         e.fed = s;
       }
     }
-    const int sent = sim::ObservedStep(delay_, t);
+    // The channel is uniform (Create checks it): every link holds this step.
+    const int sent = h > 1 ? e.Seen(0, 1, h) : t;
     const int horizon = t - sent;
     if (horizon == 0 || sent == 0) {
       // Warm-up (true states) or no pair yet: the received states as they are.
@@ -215,24 +219,24 @@ void PredictingEnv::EstimateGroup(const std::vector<int>& ks) {
       }
       continue;
     }
-    by_horizon[std::min<size_t>(horizon, by_horizon.size() - 1)].push_back(k);
+    by_horizon[std::min<size_t>(horizon, by_horizon.size() - 1)].push_back({k, sent});
   }
   for (size_t horizon = 1; horizon < by_horizon.size(); ++horizon) {
-    const std::vector<int>& rows = by_horizon[horizon];
+    const std::vector<std::pair<int, int>>& rows = by_horizon[horizon];  // (env, sent)
     if (rows.empty()) continue;
     const int m = static_cast<int>(rows.size());
     std::vector<float> first(static_cast<size_t>(m) * n), second(first.size()), out(first.size());
     std::vector<uint8_t> accepted(m);
     for (int r = 0; r < m; ++r) {
-      const EnvState& e = *envs_[rows[r]];
-      const int sent = sim::ObservedStep(delay_, static_cast<int>(e.history.size()) - 1);
+      const auto [k, sent] = rows[r];
+      const EnvState& e = *envs_[k];
       EncodeGroupState(e.history[sent - 1], scale, first.data() + static_cast<size_t>(r) * n);
       EncodeGroupState(e.history[sent], scale, second.data() + static_cast<size_t>(r) * n);
     }
     model.Predict(first.data(), second.data(), m, static_cast<int>(horizon), out.data(),
                   accepted.data());
     for (int r = 0; r < m; ++r) {
-      EnvState& e = *envs_[rows[r]];
+      EnvState& e = *envs_[rows[r].first];
       for (int j = 0; j < h; ++j) {
         const sim::Vec3 p =
             DecodeHunter(out.data() + static_cast<size_t>(r) * n, j, scale).position;
