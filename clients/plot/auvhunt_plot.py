@@ -5,6 +5,7 @@ Runs with Debian's /usr/bin/python3 (matplotlib >= 3.6, numpy); nothing else is 
 
   auvhunt_plot.py trajectory run.json --out run.png [--title T]
   auvhunt_plot.py training s4ac.csv sac.jsonl --labels S4AC SAC --out fig9.png
+  auvhunt_plot.py sweep sweep.csv --out delay-sweep.png
 
 Frame (SPEC §1): x east, y north, z depth *down*; the 3D view draws depth downwards.
 Exit status: 0 on success, 1 for bad input (one-line message on stderr), 2 for bad usage.
@@ -36,6 +37,7 @@ EVADER_COLOUR = "#d62728"
 OBSTACLE_FACE, OBSTACLE_EDGE = "#9a9a9a", "#4d4d4d"
 RUN_COLOURS = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b"]
 TRAINING_KEYS = ("episode", "reward_per_step", "steps")  # "outcome" is optional
+SWEEP_KEYS = ("slot", "delay", "seed", "success")  # success in percent
 
 
 class PlotError(Exception):
@@ -461,6 +463,60 @@ def plot_training(runs, labels, out, window=100, separate=False, title=None, dpi
 
 
 # ----------------------------------------------------------------------------- CLI
+def load_sweep(path):
+    """Reads a delay-sweep CSV (slot, delay, seed, success %); returns {slot: [(delay, success)]}."""
+    reader = csv.DictReader(_read_text(path).splitlines())
+    header = [h.strip() for h in (reader.fieldnames or [])]
+    reader.fieldnames = header
+    for key in SWEEP_KEYS:
+        if key not in header:
+            raise PlotError(f"{path}: missing column '{key}' (header: {', '.join(header)})")
+    slots = {}
+    for n, r in enumerate(reader, 2):
+        if not any((v or "").strip() for v in r.values() if isinstance(v, str)):
+            continue
+        slot = (r["slot"] or "").strip()
+        if not slot:
+            raise PlotError(f"{path}:{n}: empty slot")
+        delay = _number(r["delay"], f"{path}:{n}: delay")
+        success = _number(r["success"], f"{path}:{n}: success")
+        if delay < 0:
+            raise PlotError(f"{path}:{n}: delay must be >= 0")
+        if not 0 <= success <= 100:
+            raise PlotError(f"{path}:{n}: success must be a percentage in [0, 100]")
+        slots.setdefault(slot, []).append((delay, success))
+    if not slots:
+        raise PlotError(f"{path}: no rows")
+    return slots
+
+
+def plot_sweep(slots, out, title=None, dpi=150):
+    """Success against delay: one dot per run, a line through each slot's means."""
+    delays = sorted({d for runs in slots.values() for d, _ in runs})
+    position = {d: i for i, d in enumerate(delays)}  # evenly spaced: 0, 1, 2, 4, 8
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    spread = 0.06
+    for k, (slot, runs) in enumerate(slots.items()):
+        colour = RUN_COLOURS[k % len(RUN_COLOURS)]
+        offset = (k - (len(slots) - 1) / 2) * spread
+        xs = [position[d] + offset for d, _ in runs]
+        ax.scatter(xs, [s for _, s in runs], s=18, color=colour, alpha=0.55, linewidths=0)
+        means = sorted((d, float(np.mean([s for dd, s in runs if dd == d])))
+                       for d in {d for d, _ in runs})
+        ax.plot([position[d] + offset for d, _ in means], [m for _, m in means], "-o",
+                color=colour, ms=4, lw=1.6, label=f"{slot} (mean)")
+    ax.set_xticks(range(len(delays)))
+    ax.set_xticklabels([f"{d:g}" for d in delays])
+    ax.set_xlabel("latency L (steps)")
+    ax.set_ylabel("frozen success (%)")
+    ax.set_ylim(-3, 103)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    ax.set_title(title or "success against delay (dots: single training seeds)")
+    fig.tight_layout()
+    _save(fig, out, dpi)
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="auvhunt_plot.py",
@@ -496,6 +552,16 @@ def build_parser():
                    help="one row of panels per file (paper Fig. 9 a-d) instead of overlaying")
     g.add_argument("--title", metavar="T", help="figure title")
     g.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    w = sub.add_parser(
+        "sweep", help="success against delay, per predictor slot",
+        description="Draw a delay sweep: frozen success (%%) against the latency L, one dot per "
+                    "training run and a line through each slot's means. Input: CSV with the "
+                    "columns slot, delay, seed, success (percent).")
+    w.add_argument("file", metavar="FILE", help="sweep CSV")
+    w.add_argument("--out", required=True, metavar="OUT",
+                   help="output image; the extension picks the format (.png, .svg, .pdf)")
+    w.add_argument("--title", metavar="T", help="figure title")
+    w.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
     return parser
 
 
@@ -507,6 +573,8 @@ def main(argv=None):
         _output_format(args.out)
         if args.command == "trajectory":
             plot_trajectory(load_trajectory(args.file), args.out, args.title, args.dpi)
+        elif args.command == "sweep":
+            plot_sweep(load_sweep(args.file), args.out, args.title, args.dpi)
         else:
             labels = args.labels or [os.path.splitext(os.path.basename(f))[0] for f in args.files]
             if len(labels) != len(args.files):

@@ -242,6 +242,32 @@ class TrainingTest(PlotTestCase):
         self.assertEqual(status, 0, err)
         self.assert_png(self.path("n.png"))
 
+    def test_sweep(self):
+        path = self.path("sweep.csv")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write("slot,delay,seed,success\n")
+            for slot, base in (("hold", 80.0), ("mlp", 85.0)):
+                for delay in (1, 2, 4, 8):
+                    for seed in (1, 2):
+                        f.write(f"{slot},{delay},{seed},{max(0.0, base - 9 * delay + seed)}\n")
+        status, err = self.run_main("sweep", path, "--out", self.path("sweep.png"))
+        self.assertEqual(status, 0, err)
+        self.assert_png(self.path("sweep.png"))
+        slots = auvhunt_plot.load_sweep(path)
+        self.assertEqual(sorted(slots), ["hold", "mlp"])
+        self.assertEqual(len(slots["hold"]), 8)
+
+    def test_sweep_bad_rows(self):
+        path = self.path("bad_sweep.csv")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write("slot,delay,seed,success\nhold,2,1,140\n")
+        self.assert_fails(self.run_cli("sweep", path, "--out", self.path("x.png")),
+                          "bad_sweep.csv:2", "percentage")
+        with open(path, "w", encoding="utf-8") as f:
+            f.write("slot,delay,success\nhold,2,40\n")
+        self.assert_fails(self.run_cli("sweep", path, "--out", self.path("x.png")),
+                          "missing column 'seed'")
+
     def test_moving_average(self):
         ma = auvhunt_plot.moving_average([1, 2, 3, 4, 5], 2)
         self.assertEqual(list(ma), [1.0, 1.5, 2.5, 3.5, 4.5])
