@@ -2,6 +2,9 @@
 
 #include <dlfcn.h>
 #include <torch/torch.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <chrono>
 
@@ -13,6 +16,13 @@ void ApplyThreadPolicy(const ThreadPolicy& policy) {
   if (auto fn = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
     fn(policy.openblas_threads);
   }
+#if defined(__GLIBC__)
+  if (policy.retain_freed_memory) {
+    // Fixed thresholds also switch off glibc's dynamic mmap threshold.
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest allowed value on 64-bit
+    mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  }
+#endif
 }
 
 BlasReport CheckBlas() {

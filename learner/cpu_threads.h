@@ -1,5 +1,6 @@
-// One CPU-thread policy for the whole process (torch intra-op threads,
-// OpenBLAS threads) and a start-up check of the BLAS that is loaded.
+// One CPU policy for the whole process (torch intra-op threads, OpenBLAS
+// threads, how the allocator keeps freed memory) and a start-up check of the
+// BLAS that is loaded.
 #ifndef AUVHUNT_LEARNER_CPU_THREADS_H_
 #define AUVHUNT_LEARNER_CPU_THREADS_H_
 
@@ -10,9 +11,15 @@ namespace auvhunt::learner {
 struct ThreadPolicy {
   int torch_threads = 1;     // torch intra-op threads
   int openblas_threads = 1;  // OpenBLAS threads (BENCHMARKS.md: 1 is as fast at h ≤ 128)
+  // glibc only: keep freed memory in the heap (no trimming, no mmap below
+  // 32 MB). An update frees and reallocates the same large temporaries; with
+  // glibc's defaults each time costs fresh zero-filled pages from the kernel
+  // (BENCHMARKS.md: the SAC update is about 3× faster with this on).
+  bool retain_freed_memory = true;
 };
 
-// Applies the policy (torch::set_num_threads, openblas_set_num_threads).
+// Applies the policy (torch::set_num_threads, openblas_set_num_threads,
+// mallopt).
 void ApplyThreadPolicy(const ThreadPolicy& policy);
 
 struct BlasReport {
