@@ -9,6 +9,7 @@
 #include "geometry/scenarios.h"
 #include "sim/acoustic_links.h"
 #include "sim/local_batched_env.h"
+#include "sim/policy.h"
 
 namespace auvhunt::sim {
 namespace {
@@ -126,6 +127,34 @@ TEST(AcousticLinksTest, ExtraLatencyDelaysWithinItsBoundAndKeepsTheNewest) {
   }
   EXPECT_EQ(*std::min_element(ages.begin(), ages.end()), 2);
   EXPECT_GE(*std::max_element(ages.begin(), ages.end()), 4);
+}
+
+// The per-link path with a loss that never happens sees exactly what the
+// uniform delay shows, episode after episode.
+TEST(DelayTest, ALinkThatNeverLosesEqualsTheUniformDelay) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("learn-chase"));
+  BatchConfig config;
+  config.num_envs = 3;
+  config.seed = 5;
+  config.episode.jitter = true;
+  config.episode.max_steps = 30;
+  auto uniform = *LocalBatchedEnv::Create(world, config);
+  config.episode.delay.loss_probability = 1e-15;
+  auto per_link = *LocalBatchedEnv::Create(world, config);
+  BatchStep a, b;
+  ASSERT_TRUE(uniform->Reset(&a).ok());
+  ASSERT_TRUE(per_link->Reset(&b).ok());
+  RandomPolicy policy(uniform->spec(), 3);
+  std::vector<float> actions;
+  for (int t = 0; t < 100; ++t) {
+    policy.Act(a, &actions);
+    ASSERT_TRUE(uniform->Step(actions, &a).ok());
+    ASSERT_TRUE(per_link->Step(actions, &b).ok());
+    ASSERT_EQ(a.observation, b.observation) << "t=" << t;
+    ASSERT_EQ(a.final_observation, b.final_observation) << "t=" << t;
+    ASSERT_EQ(a.information_age, b.information_age) << "t=" << t;
+    ASSERT_EQ(a.reward, b.reward) << "t=" << t;
+  }
 }
 
 TEST(DelayTest, LossyChannelSettingsAreValidated) {
