@@ -197,7 +197,9 @@ std::set<int> CheckObservedPositionsMatch(const DelayConfig& delay, int steps = 
       for (int k = 1; k < h; ++k) {
         const int j = (i + k) % h;
         const int age = static_cast<int>(step.information_age[i * (h - 1) + k - 1]);
-        if (IsUniform(delay)) EXPECT_EQ(age, t - ObservedStep(delay, t));
+        if (IsUniform(delay)) {
+          EXPECT_EQ(age, t - ObservedStep(delay, t));
+        }
         EXPECT_GE(age, 0);
         EXPECT_LE(age, t);
         if (age < 0 || age > t) return ages_seen;
