@@ -28,7 +28,6 @@ sim::VehicleState StateAt(const float* global, int hunter) {
 }  // namespace
 
 struct PredictingEnv::EnvState {
-  int t = 0;  // steps into the episode
   int64_t episode = -1;
   std::vector<std::vector<sim::VehicleState>> history;  // [t][hunter] true states
   std::vector<float> ages;  // [observer][slot] information ages at the newest recorded step
@@ -143,7 +142,6 @@ absl::Status PredictingEnv::CheckGlobal(const sim::BatchStep& step) const {
 
 void PredictingEnv::StartEpisode(int k, const float* global, const float* ages) {
   EnvState& e = *envs_[k];
-  e.t = 0;
   e.history.clear();
   for (auto& p : e.predictors) p->Reset();
   std::fill(e.delivered.begin(), e.delivered.end(), -1);

@@ -382,27 +382,28 @@ class StepResult:
                                  "ended.env: %d out of range [0, %d)" % (k, n))
         self.has_final = np.zeros(n, dtype=bool)
         self.has_final[rows] = True
-        self.final_observation = np.zeros((n, h, d), dtype=np.float32)
-        self.final_observation[rows] = _packed(
-            message.final_observation, (len(rows), h, d), "final_observation")
+
+        def spread(field, row_shape):
+            """A final_* field: one wire row per ended env, spread to
+            [N, ...] (zeros where none ended)."""
+            out = np.zeros((n,) + row_shape, dtype=np.float32)
+            out[rows] = _packed(getattr(message, field),
+                                (len(rows),) + row_shape, field)
+            return out
+
+        self.final_observation = spread("final_observation", (h, d))
         if g > 0:
             self.global_state = _packed(message.global_state, (n, g),
                                         "global_state")
-            self.final_global_state = np.zeros((n, g), dtype=np.float32)
-            self.final_global_state[rows] = _packed(
-                message.final_global_state, (len(rows), g),
-                "final_global_state")
+            self.final_global_state = spread("final_global_state", (g,))
         else:
             self.global_state = None
             self.final_global_state = None
         self.information_age = _packed(message.information_age,
                                        (n, h, max(h - 1, 0)),
                                        "information_age")
-        self.final_information_age = np.zeros((n, h, max(h - 1, 0)),
-                                              dtype=np.float32)
-        self.final_information_age[rows] = _packed(
-            message.final_information_age, (len(rows), h, max(h - 1, 0)),
-            "final_information_age")
+        self.final_information_age = spread("final_information_age",
+                                            (h, max(h - 1, 0)))
         self.episode = _packed(message.episode, (n,), "episode",
                                dtype=np.int64)
 
