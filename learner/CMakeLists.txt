@@ -1,6 +1,8 @@
 # learner: SAC, replay buffer, trainer, checkpoints, exported actors, group predictors.
 # libtorch is linked privately: only learner/*.cc include torch.
 add_library(auvhunt_learner
+  atomic_file.cc
+  checkpoint.cc
   cpu_threads.cc
   exported_actor.cc
   group_pair_buffer.cc
@@ -15,6 +17,8 @@ add_library(auvhunt_learner
   sac_config.cc
   ssig_predictor.cc
   torch_layers.cc
+  train_log.cc
+  train_presets.cc
   trainer.cc
 )
 target_include_directories(auvhunt_learner PUBLIC ${PROJECT_SOURCE_DIR})

@@ -4,12 +4,17 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "learner/atomic_file.h"
+#include "common/status_macros.h"
 #include "nlohmann/json.hpp"
+#include "sim/env_spec_json.h"
 
 namespace auvhunt::learner {
 
 absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
-  nlohmann::json j = {{"format", "auvhunt.actors.v1"},
+  if (!info.spec) return absl::InvalidArgumentError("actors.json: the spec is required");
+  const sim::EpisodeConfig& e = info.spec->episode;
+  nlohmann::json j = {{"format", kActorsFormatV2},
                       {"algorithm", info.algorithm},
                       {"scenario", info.scenario},
                       {"num_hunters", info.num_hunters},
@@ -17,19 +22,32 @@ absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
                       {"hidden", info.hidden},
                       {"members", info.members},
                       {"observation", info.observation_names},
-                      {"latency", info.latency},
-                      {"update_period", info.update_period},
-                      {"reward", info.reward},
-                      {"relative_bearing", info.relative_bearing},
+                      {"latency", e.delay.latency},
+                      {"update_period", e.delay.update_period},
+                      {"reward", sim::RewardPresetName(e.reward)},
+                      {"relative_bearing", e.relative_bearing},
                       {"predictor", info.predictor},
-                      {"loss_probability", info.loss_probability},
-                      {"extra_latency_max", info.extra_latency_max}};
-  const std::string path = dir + "/actors.json";
-  std::ofstream out(path);
-  out << j.dump(2) << "\n";
-  if (!out) return absl::InternalError(absl::StrCat(path, ": cannot write"));
-  return absl::OkStatus();
+                      {"loss_probability", e.delay.loss_probability},
+                      {"extra_latency_max", e.delay.extra_latency_max},
+                      {"env_spec", nlohmann::json::parse(sim::SpecToJson(*info.spec))}};
+  return WriteFileAtomically(dir + "/actors.json", j.dump(2) + "\n");
 }
+
+namespace {
+
+// The episode configuration an auvhunt.actors.v1 file describes by fields.
+absl::StatusOr<sim::EpisodeConfig> EpisodeFromFields(const nlohmann::json& j) {
+  sim::EpisodeConfig e;
+  e.delay.latency = j.at("latency").get<int>();
+  e.delay.update_period = j.at("update_period").get<int>();
+  e.delay.loss_probability = j.value("loss_probability", 0.0);
+  e.delay.extra_latency_max = j.value("extra_latency_max", 0);
+  e.relative_bearing = j.at("relative_bearing").get<bool>();
+  RETURN_IF_ERROR(sim::ParseRewardPreset(j.at("reward").get<std::string>(), &e.reward));
+  return e;
+}
+
+}  // namespace
 
 absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
   ExportedActor actor;
@@ -40,6 +58,12 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
   try {
     in >> j;
     ActorInfo& i = actor.info_;
+    i.format = j.value("format", std::string(kActorsFormatV1));
+    if (i.format != kActorsFormatV1 && i.format != kActorsFormatV2) {
+      return absl::InvalidArgumentError(absl::StrCat(json_path, ": format: unknown \"", i.format,
+                                                     "\" (", kActorsFormatV1, ", ",
+                                                     kActorsFormatV2, ")"));
+    }
     i.algorithm = j.at("algorithm").get<std::string>();
     i.scenario = j.at("scenario").get<std::string>();
     i.num_hunters = j.at("num_hunters").get<int>();
@@ -47,13 +71,19 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
     i.hidden = j.at("hidden").get<int>();
     i.members = j.at("members").get<int>();
     i.observation_names = j.at("observation").get<std::vector<std::string>>();
-    i.latency = j.at("latency").get<int>();
-    i.update_period = j.at("update_period").get<int>();
-    i.reward = j.at("reward").get<std::string>();
-    i.relative_bearing = j.at("relative_bearing").get<bool>();
     i.predictor = j.value("predictor", std::string("hold"));
-    i.loss_probability = j.value("loss_probability", 0.0);
-    i.extra_latency_max = j.value("extra_latency_max", 0);
+    if (i.format == kActorsFormatV2) {
+      absl::StatusOr<sim::EnvSpec> spec = sim::SpecFromJson(j.at("env_spec").dump());
+      if (!spec.ok()) return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", spec.status().message()));
+      i.spec = *std::move(spec);
+      i.episode = i.spec->episode;
+    } else {
+      absl::StatusOr<sim::EpisodeConfig> episode = EpisodeFromFields(j);
+      if (!episode.ok()) {
+        return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", episode.status().message()));
+      }
+      i.episode = *episode;
+    }
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", e.what()));
   }

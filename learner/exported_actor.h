@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,7 +20,11 @@
 
 namespace auvhunt::learner {
 
-// What a checkpoint says about the environment it was trained in.
+inline constexpr char kActorsFormatV1[] = "auvhunt.actors.v1";
+inline constexpr char kActorsFormatV2[] = "auvhunt.actors.v2";
+
+// What a checkpoint says about its actors and the environment they were
+// trained in.
 struct ActorInfo {
   std::string algorithm;  // sac, sac-oracle, ...
   std::string scenario;
@@ -28,16 +33,20 @@ struct ActorInfo {
   int hidden = 0;
   int members = 0;  // E
   std::vector<std::string> observation_names;
-  int latency = 0;
-  int update_period = 1;
-  double loss_probability = 0.0;  // lossy channel (0 in checkpoints from before it)
-  int extra_latency_max = 0;
-  std::string reward;
-  bool relative_bearing = false;
   std::string predictor = "hold";  // the observation's predictor slot in training
+  // The training episodes' configuration (delay, channel, reward,
+  // observation variant, vehicle): the spec's in auvhunt.actors.v2 files;
+  // in auvhunt.actors.v1 files their fields over today's defaults (a lossless
+  // channel where they predate it).
+  sim::EpisodeConfig episode;
+  // The training environment's whole spec (auvhunt.actors.v2 only).
+  std::optional<sim::EnvSpec> spec;
+  // The file's format name: "auvhunt.actors.v1" or "auvhunt.actors.v2".
+  std::string format;
 };
 
-// Writes actors.json describing `info` into `dir`.
+// Writes actors.json describing `info` into `dir` (auvhunt.actors.v2: the
+// v1 fields, kept for older readers, and the spec; `info.spec` must be set).
 absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info);
 
 class ExportedActor {

@@ -5,28 +5,10 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "common/angles.h"
 #include "common/status_macros.h"
 #include "learner/group_state.h"
 
 namespace auvhunt::learner {
-namespace {
-
-constexpr int kStateSize = 7;  // x, y, z, ψ, u, w, r per hunter in the global state
-
-sim::VehicleState StateAt(const float* global, int hunter) {
-  const float* s = global + hunter * kStateSize;
-  sim::VehicleState v;
-  v.position = sim::Vec3(s[0], s[1], s[2]);
-  v.heading = s[3];
-  v.u = s[4];
-  v.w = s[5];
-  v.r = s[6];
-  return v;
-}
-
-}  // namespace
-
 struct PredictingEnv::EnvState {
   int64_t episode = -1;
   std::vector<std::vector<sim::VehicleState>> history;  // [t][hunter] true states
@@ -45,13 +27,10 @@ struct PredictingEnv::EnvState {
 };
 
 PredictingEnv::PredictingEnv(sim::BatchedEnv* inner, std::string predictor,
-                             const geometry::Box& volume, bool relative_bearing,
-                             const sim::DelayConfig& delay, GroupPredictorUse group)
+                             GroupPredictorUse group)
     : inner_(inner),
       predictor_name_(std::move(predictor)),
-      volume_(volume),
-      relative_bearing_(relative_bearing),
-      delay_(delay),
+      codec_(inner->spec()),
       group_(std::move(group)) {}
 
 PredictingEnv::~PredictingEnv() = default;
@@ -60,10 +39,11 @@ bool PredictingEnv::IsLearned(const std::string& predictor) {
   return predictor == "ssig" || predictor == "mlp";
 }
 
-absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::Create(
-    sim::BatchedEnv* inner, const std::string& predictor, const geometry::Box& volume,
-    bool relative_bearing, const sim::DelayConfig& delay, GroupPredictorUse group) {
+absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::Create(sim::BatchedEnv* inner,
+                                                                     const std::string& predictor,
+                                                                     GroupPredictorUse group) {
   const int h = inner->spec().num_hunters;
+  const sim::DelayConfig& delay = inner->spec().episode.delay;
   const bool learned = IsLearned(predictor);
   if (learned) {
     if (group.model == nullptr) {
@@ -92,8 +72,7 @@ absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::Create(
   } else {
     RETURN_IF_ERROR(MakePredictor(predictor).status());
   }
-  std::unique_ptr<PredictingEnv> env(
-      new PredictingEnv(inner, predictor, volume, relative_bearing, delay, std::move(group)));
+  std::unique_ptr<PredictingEnv> env(new PredictingEnv(inner, predictor, std::move(group)));
   for (int k = 0; k < inner->num_envs(); ++k) {
     auto state = std::make_unique<EnvState>();
     if (!learned) {
@@ -110,7 +89,7 @@ absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::Create(
 
 absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::ForCheckpoint(
     sim::BatchedEnv* inner, const std::string& predictor, const std::string& checkpoint,
-    const geometry::Box& volume, bool relative_bearing, const sim::DelayConfig& delay, bool learn) {
+    bool learn) {
   GroupPredictorUse use;
   use.learn = learn;
   if (IsLearned(predictor)) {
@@ -121,7 +100,7 @@ absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::ForCheckpoint(
     RETURN_IF_ERROR(model->Load(checkpoint));
     use.model = std::move(model);
   }
-  return Create(inner, predictor, volume, relative_bearing, delay, std::move(use));
+  return Create(inner, predictor, std::move(use));
 }
 
 absl::Status PredictingEnv::CheckGlobal(const sim::BatchStep& step) const {
@@ -153,7 +132,7 @@ void PredictingEnv::Record(int k, const float* global, const float* ages) {
   EnvState& e = *envs_[k];
   const int h = spec().num_hunters;
   std::vector<sim::VehicleState> states(h);
-  for (int j = 0; j < h; ++j) states[j] = StateAt(global, j);
+  for (int j = 0; j < h; ++j) states[j] = codec_.HunterFromGlobal(global, j);
   e.history.push_back(std::move(states));
   e.ages.assign(ages, ages + h * (h - 1));
 }
@@ -187,18 +166,18 @@ void PredictingEnv::EstimateGroup(const std::vector<int>& ks) {
   GroupPredictor& model = *group_.model;
   const int h = spec().num_hunters, n = model.config().state_dim;
   GroupStateScale scale;
-  scale.volume = volume_;
+  scale.volume = spec().volume;
+  const sim::DelayConfig& delay = spec().episode.delay;
   std::vector<float> a(n), b(n);
   // Rows (env, step of the newest received state) to predict, grouped by
   // horizon (uniform after the warm-up).
-  std::vector<std::vector<std::pair<int, int>>> by_horizon(delay_.latency + delay_.update_period +
-                                                           1);
+  std::vector<std::vector<std::pair<int, int>>> by_horizon(delay.latency + delay.update_period + 1);
   for (int k : ks) {
     EnvState& e = *envs_[k];
     const int t = static_cast<int>(e.history.size()) - 1;
     if (group_.learn) {
       // Pairs (s − 1, s) whose newer state is at least L steps old.
-      for (int s = e.fed + 1; s <= t - delay_.latency; ++s) {
+      for (int s = e.fed + 1; s <= t - delay.latency; ++s) {
         EncodeGroupState(e.history[s - 1], scale, a.data());
         EncodeGroupState(e.history[s], scale, b.data());
         model.AddPair(a.data(), b.data());
@@ -270,26 +249,10 @@ void PredictingEnv::Rewrite(int k, float* obs) {
   EnvState& e = *envs_[k];
   const int h = spec().num_hunters, d = spec().observation_size();
   const int t = static_cast<int>(e.history.size()) - 1;
-  const sim::Vec3 size = volume_.Size();
-  const double horizontal = std::max(size.x(), size.y()), vertical = size.z();
+  std::vector<sim::Vec3> mates(h - 1);
   for (int i = 0; i < h; ++i) {
-    float* o = obs + static_cast<size_t>(i) * d;
-    const sim::VehicleState& self = e.history[t][i];
-    auto write = [&](int n, const sim::Vec3& target) {
-      const sim::Vec3 dv = target - self.position;
-      double phi = std::atan2(dv.y(), dv.x());
-      if (relative_bearing_) phi = WrapAngle(phi - self.heading);
-      o[n] = static_cast<float>(phi / kPi);
-      o[n + 1] = static_cast<float>(std::hypot(dv.x(), dv.y()) / horizontal);
-      o[n + 2] = static_cast<float>(dv.z() / vertical);
-    };
-    sim::Vec3 centroid = self.position;
-    for (int slot = 1; slot < h; ++slot) {
-      const int j = (i + slot) % h;
-      write(7 + 3 * (slot - 1), e.estimate[i * h + j]);
-      centroid += e.estimate[i * h + j];
-    }
-    write(7 + 3 * h, centroid / h);  // after the mates and the evader
+    for (int slot = 1; slot < h; ++slot) mates[slot - 1] = e.estimate[i * h + (i + slot) % h];
+    codec_.WriteMates(e.history[t][i], mates.data(), obs + static_cast<size_t>(i) * d);
   }
 }
 

@@ -22,11 +22,10 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "geometry/box.h"
 #include "learner/group_predictor.h"
 #include "learner/predictors.h"
 #include "sim/batched_env.h"
-#include "sim/delay.h"
+#include "sim/observation_codec.h"
 
 namespace auvhunt::learner {
 
@@ -57,13 +56,14 @@ struct PredictionStats {
 
 class PredictingEnv : public sim::BatchedEnv {
  public:
-  // `inner` must outlive this; `volume`, `relative_bearing` and `delay` are
-  // those of its episodes. INVALID_ARGUMENT for an unknown predictor, for
+  // `inner` must outlive this; its spec gives the volume, the observation
+  // variant and the channel. INVALID_ARGUMENT for an unknown predictor, for
   // `ssig` or `mlp` without `group.model` (or with a model of another state
-  // size), and for a learned predictor with an update period other than 1.
-  static absl::StatusOr<std::unique_ptr<PredictingEnv>> Create(
-      sim::BatchedEnv* inner, const std::string& predictor, const geometry::Box& volume,
-      bool relative_bearing, const sim::DelayConfig& delay, GroupPredictorUse group = {});
+  // size), and for a learned predictor with an update period other than 1
+  // or a lossy channel.
+  static absl::StatusOr<std::unique_ptr<PredictingEnv>> Create(sim::BatchedEnv* inner,
+                                                               const std::string& predictor,
+                                                               GroupPredictorUse group = {});
 
   // True for the names that need a GroupPredictor (ssig, mlp).
   static bool IsLearned(const std::string& predictor);
@@ -73,7 +73,6 @@ class PredictingEnv : public sim::BatchedEnv {
   // frozen unless `learn`.
   static absl::StatusOr<std::unique_ptr<PredictingEnv>> ForCheckpoint(
       sim::BatchedEnv* inner, const std::string& predictor, const std::string& checkpoint,
-      const geometry::Box& volume, bool relative_bearing, const sim::DelayConfig& delay,
       bool learn = false);
 
   // The learned predictor, if any (null for the per-mate ones).
@@ -93,8 +92,7 @@ class PredictingEnv : public sim::BatchedEnv {
 
  private:
   struct EnvState;
-  PredictingEnv(sim::BatchedEnv* inner, std::string predictor, const geometry::Box& volume,
-                bool relative_bearing, const sim::DelayConfig& delay, GroupPredictorUse group);
+  PredictingEnv(sim::BatchedEnv* inner, std::string predictor, GroupPredictorUse group);
   // Starts env k's history at the state in `global` and the information
   // `ages` ([H][H − 1]) of a new episode.
   void StartEpisode(int k, const float* global, const float* ages);
@@ -115,9 +113,7 @@ class PredictingEnv : public sim::BatchedEnv {
 
   sim::BatchedEnv* inner_;
   std::string predictor_name_;
-  geometry::Box volume_;
-  bool relative_bearing_;
-  sim::DelayConfig delay_;
+  sim::ObservationCodec codec_;
   GroupPredictorUse group_;
   PredictionStats stats_;
   std::vector<std::unique_ptr<EnvState>> envs_;

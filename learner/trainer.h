@@ -1,6 +1,7 @@
 // Training SAC hunters on any BatchedEnv (in-process or remote): warm-up,
 // updates per transition, periodic frozen evaluation, per-episode metrics,
-// a progress line, and atomic, resumable checkpoints. Torch-free interface.
+// a progress line, and atomic, resumable checkpoints (learner/checkpoint.h,
+// learner/train_log.h). Torch-free interface.
 #ifndef AUVHUNT_LEARNER_TRAINER_H_
 #define AUVHUNT_LEARNER_TRAINER_H_
 
@@ -57,19 +58,11 @@ struct TrainResult {
 
 // Trains on `env`; `eval_env` (may be null) runs the frozen evaluations with
 // deterministic actions. With resume, `env` should have been created with
-// seed + CheckpointNextEpisode(out_dir) so episode seeds continue.
+// seed + CheckpointNextEpisode(out_dir) (learner/checkpoint.h) so episode
+// seeds continue; a checkpoint of another setup is INVALID_ARGUMENT naming
+// the first differing field.
 absl::StatusOr<TrainResult> Train(sim::BatchedEnv* env, sim::BatchedEnv* eval_env,
                                   const TrainConfig& config);
-
-// The folder of the newest checkpoint of a run folder (or `path` itself when
-// it is a checkpoint folder). NOT_FOUND when there is none.
-absl::StatusOr<std::string> LatestCheckpoint(const std::string& path);
-
-// The number of the oldest episode in progress at the checkpoint: a resumed
-// env seeded with seed + this number runs the episodes in progress again
-// from their start (with one env, a checkpoint falls between episodes and
-// the resumed run continues exactly).
-absl::StatusOr<int64_t> CheckpointNextEpisode(const std::string& run_dir);
 
 // Fine-tuning (the paper's test protocol, SPEC §5): loads the checkpoint,
 // keeps training with stochastic actions on `env` for `episodes` episodes and

@@ -4,6 +4,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
+#include "sim/env_spec_json.h"
 
 namespace auvhunt::wire {
 
@@ -78,11 +79,16 @@ void ToProto(const sim::EnvSpec& spec, int num_envs, const std::string& layout_j
   FieldsToProto(spec.action, out->mutable_action());
   FieldsToProto(spec.global_state, out->mutable_global_state());
   out->set_max_steps(spec.max_steps);
+  out->set_spec_json(sim::SpecToJson(spec));
   for (int k = 0; k < sim::kNumRewardTerms; ++k) out->add_reward_terms(sim::RewardTermName(k));
   out->set_layout_json(layout_json);
 }
 
 sim::EnvSpec FromProto(const v1::EnvSpec& in) {
+  if (!in.spec_json().empty()) {
+    absl::StatusOr<sim::EnvSpec> full = sim::SpecFromJson(in.spec_json());
+    if (full.ok()) return *std::move(full);
+  }
   sim::EnvSpec spec;
   spec.num_hunters = in.num_hunters();
   spec.observation = FieldsFromProto(in.observation());

@@ -5,10 +5,12 @@ add_library(auvhunt_sim
   current.cc
   delay.cc
   env_config.cc
+  env_spec_json.cc
   episode.cc
   evader.cc
   evaluation.cc
   local_batched_env.cc
+  observation_codec.cc
   observation_view.cc
   outcome.cc
   pursuit.cc

@@ -61,10 +61,15 @@ const char* RewardPresetName(RewardPreset preset) {
   }
 }
 
-EnvSpec MakeEnvSpec(int num_hunters, int max_steps, bool relative_bearing) {
+EnvSpec MakeEnvSpec(int num_hunters, const EpisodeConfig& episode, const geometry::Box& volume,
+                    const geometry::SonarConfig& sonar) {
   EnvSpec spec;
   spec.num_hunters = num_hunters;
-  spec.max_steps = max_steps;
+  spec.max_steps = episode.max_steps;
+  spec.episode = episode;
+  spec.volume = volume;
+  spec.sonar = sonar;
+  const bool relative_bearing = episode.relative_bearing;
   auto& o = spec.observation;
   o.push_back({"x", -1, 1});
   o.push_back({"y", -1, 1});

@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "geometry/box.h"
+#include "geometry/sonar.h"
 #include "sim/delay.h"
 #include "sim/vehicle.h"
 
@@ -52,22 +54,32 @@ struct FieldSpec {
   float high;
 };
 
-// The shapes and meaning of what an environment exchanges (EnvPool-style
-// spec). Observations are [num_hunters][observation_size()], actions
-// [num_hunters][3] in [−1, 1], global state [global_state_size()].
+// An environment described by itself (EnvPool-style spec): the shapes and
+// meaning of what it exchanges and the resolved configuration of its
+// episodes. Observations are [num_hunters][observation_size()], actions
+// [num_hunters][3] in [−1, 1], global state [global_state_size()]. Every
+// consumer (codec, predictors, policies, checkpoints, the wire) reads what it
+// needs from here; sim/env_spec_json.h is its one JSON mapping.
 struct EnvSpec {
   int num_hunters = 0;
   std::vector<FieldSpec> observation;  // per hunter
   std::vector<FieldSpec> action;       // per hunter: du, dw, dpsi
   std::vector<FieldSpec> global_state;
-  int max_steps = 0;
+  int max_steps = 0;  // the resolved step limit (episode.max_steps is the same)
+  // The episodes' configuration, resolved: max_steps filled from the layout,
+  // vehicle limits with their defaults (HunterDynamics::params()).
+  EpisodeConfig episode;
+  geometry::Box volume;         // the layout's volume: the observation's position scale
+  geometry::SonarConfig sonar;  // the fan: the observation's sonar scales
   int observation_size() const { return static_cast<int>(observation.size()); }
   int action_size() const { return static_cast<int>(action.size()); }
   int global_state_size() const { return static_cast<int>(global_state.size()); }
 };
 
-// The spec of episodes with `num_hunters` hunters.
-EnvSpec MakeEnvSpec(int num_hunters, int max_steps, bool relative_bearing);
+// The spec of episodes with `num_hunters` hunters under the resolved
+// `episode` (max_steps > 0) in `volume`, sensing with `sonar`.
+EnvSpec MakeEnvSpec(int num_hunters, const EpisodeConfig& episode, const geometry::Box& volume,
+                    const geometry::SonarConfig& sonar);
 
 }  // namespace auvhunt::sim
 

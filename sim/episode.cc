@@ -28,7 +28,11 @@ Episode::Episode(std::shared_ptr<const geometry::World> world, const EpisodeConf
       substeps_(dynamics_.SubStepsPerStep(config.dt)),
       links_(config.delay, num_hunters_) {
   AUVHUNT_CHECK(config_.Validate().ok());
-  spec_ = MakeEnvSpec(num_hunters_, max_steps_, config.relative_bearing);
+  EpisodeConfig resolved = config_;
+  resolved.max_steps = max_steps_;
+  resolved.vehicle = dynamics_.params();
+  spec_ = MakeEnvSpec(num_hunters_, resolved, world_->volume(), world_->options().sonar);
+  codec_ = std::make_unique<ObservationCodec>(spec_);
   hunters_.resize(num_hunters_);
   controllers_.resize(num_hunters_);
   refs_.resize(num_hunters_);
@@ -38,6 +42,7 @@ Episode::Episode(std::shared_ptr<const geometry::World> world, const EpisodeConf
   const int kept = config_.delay.loss_probability > 0.0 ? max_steps_ : MaxAge(config_.delay);
   history_.assign(kept + 1, std::vector<VehicleState>(num_hunters_));
   scratch_positions_.resize(num_hunters_);
+  scratch_mates_.resize(num_hunters_);
 }
 
 void Episode::StartPositions() {
@@ -237,66 +242,21 @@ void Episode::ComputeRewards(const std::vector<double>& prev_target, double prev
 }
 
 void Episode::WriteObservation(float* out) const {
-  const geometry::Box& vol = world_->volume();
-  const Vec3 size = vol.Size();
-  const double horizontal_scale = std::max(size.x(), size.y());
-  const double vertical_scale = size.z();
-  const VehicleParams& vp = dynamics_.params();
   const int dim = spec_.observation_size();
-  const double half_fov = DegToRad(world_->options().sonar.half_fov_deg);
-  const double range = world_->options().sonar.range_m;
-
   for (int i = 0; i < num_hunters_; ++i) {
-    float* o = out + i * dim;
-    const VehicleState& s = hunters_[i];
-    int n = 0;
-    for (int a = 0; a < 3; ++a) {
-      o[n++] = static_cast<float>(2.0 * (s.position[a] - vol.min[a]) / size[a] - 1.0);
-    }
-    o[n++] = static_cast<float>(WrapAngle(s.heading) / kPi);
-    o[n++] = static_cast<float>(2.0 * s.u / vp.u_max - 1.0);
-    o[n++] = static_cast<float>(s.w / vp.w_max);
-    o[n++] = static_cast<float>(s.r / DegToRad(15.0));
-    auto relative = [&](const Vec3& target) {
-      const Vec3 d = target - s.position;
-      double phi = std::atan2(d.y(), d.x());
-      if (config_.relative_bearing) phi = WrapAngle(phi - s.heading);
-      o[n++] = static_cast<float>(phi / kPi);
-      o[n++] = static_cast<float>(std::hypot(d.x(), d.y()) / horizontal_scale);
-      o[n++] = static_cast<float>(d.z() / vertical_scale);
-    };
-    Vec3 centroid = s.position;
     for (int k = 1; k < num_hunters_; ++k) {
       const int j = (i + k) % num_hunters_;
       const int seen = links_.ObservedStep(i, j);
-      const Vec3& mate = history_[seen % history_.size()][j].position;
-      relative(mate);
-      centroid += mate;
+      scratch_mates_[k - 1] = history_[seen % history_.size()][j].position;
     }
-    relative(evader_.position);
-    relative(centroid / num_hunters_);
-    for (const auto& zone : sonar_[i].zones) {
-      o[n++] = static_cast<float>(zone.bearing / half_fov);
-      o[n++] = static_cast<float>(zone.distance / range);
-    }
-    AUVHUNT_CHECK(n == dim);
+    codec_->Encode(hunters_[i], scratch_mates_.data(), evader_.position, sonar_[i],
+                   out + i * dim);
   }
 }
 
 void Episode::WriteGlobalState(float* out) const {
-  int n = 0;
-  for (const auto& h : hunters_) {
-    out[n++] = static_cast<float>(h.position.x());
-    out[n++] = static_cast<float>(h.position.y());
-    out[n++] = static_cast<float>(h.position.z());
-    out[n++] = static_cast<float>(h.heading);
-    out[n++] = static_cast<float>(h.u);
-    out[n++] = static_cast<float>(h.w);
-    out[n++] = static_cast<float>(h.r);
-  }
-  for (int a = 0; a < 3; ++a) out[n++] = static_cast<float>(evader_.position[a]);
-  for (int a = 0; a < 3; ++a) out[n++] = static_cast<float>(evader_.velocity[a]);
-  out[n++] = static_cast<float>(static_cast<double>(t_) / max_steps_);
+  codec_->EncodeGlobalState(hunters_, evader_.position, evader_.velocity,
+                            static_cast<double>(t_) / max_steps_, out);
 }
 
 void Episode::WriteInformationAges(float* out) const {

@@ -15,6 +15,7 @@
 #include "sim/current.h"
 #include "sim/env_config.h"
 #include "sim/evader.h"
+#include "sim/observation_codec.h"
 #include "sim/outcome.h"
 #include "sim/rules.h"
 #include "sim/vehicle.h"
@@ -91,6 +92,7 @@ class Episode {
   std::shared_ptr<const geometry::World> world_;
   EpisodeConfig config_;
   EnvSpec spec_;
+  std::unique_ptr<const ObservationCodec> codec_;
   HunterDynamics dynamics_;
   EvaderPolicy evader_policy_;
   CurrentField current_;
@@ -114,6 +116,7 @@ class Episode {
   std::vector<std::vector<VehicleState>> history_;
   AcousticLinks links_;  // which step each hunter holds of each collaborator
   mutable std::vector<Vec3> scratch_positions_;
+  mutable std::vector<Vec3> scratch_mates_;  // one hunter's collaborators as it last heard of them
   RewardInputs reward_inputs_;
   bool record_ = false;
   std::vector<TrajectoryFrame> frames_;

@@ -4,6 +4,7 @@
 #define AUVHUNT_SIM_EVALUATION_H_
 
 #include <array>
+#include <cstdint>
 #include <functional>
 #include <vector>
 
@@ -12,6 +13,10 @@
 #include "sim/policy.h"
 
 namespace auvhunt::sim {
+
+// The frozen protocol (SPEC §5): deterministic actions, start jitter, and
+// episode e seeded kFrozenSeed + e. Every frozen figure uses these episodes.
+inline constexpr uint64_t kFrozenSeed = 1000000;
 
 // Called after every batched step with the step's output (for recording or
 // progress). May be empty.

@@ -1,29 +1,16 @@
-// A hunter's observation decoded back to world units: the inverse of the
-// normalisation in Episode::WriteObservation (SPEC §4.1), for policies that
-// reason geometrically (scripted, planner). It holds only what the
-// observation holds: collaborators as last heard of.
+// A hunter's observation decoded back to world units, for policies that
+// reason geometrically (scripted, planner): ObservationCodec::Decode with
+// the scales given one by one.
 #ifndef AUVHUNT_SIM_OBSERVATION_VIEW_H_
 #define AUVHUNT_SIM_OBSERVATION_VIEW_H_
-
-#include <vector>
 
 #include "geometry/box.h"
 #include "geometry/sonar.h"
 #include "sim/env_config.h"
+#include "sim/observation_codec.h"
 #include "sim/vehicle.h"
 
 namespace auvhunt::sim {
-
-struct ObservationView {
-  Vec3 self = Vec3::Zero();  // m
-  double heading = 0.0;      // rad
-  double u = 0.0, w = 0.0;   // m/s
-  double r = 0.0;            // rad/s
-  std::vector<Vec3> mates;   // cyclic order i+1 … (positions as last heard of)
-  Vec3 evader = Vec3::Zero();
-  double sonar_bearing[geometry::kSonarZones];   // rad, relative
-  double sonar_distance[geometry::kSonarZones];  // m (range when nothing is seen)
-};
 
 class ObservationDecoder {
  public:
@@ -33,14 +20,10 @@ class ObservationDecoder {
                      bool relative_bearing, const geometry::SonarConfig& sonar = {});
 
   // Decodes one hunter's spec.observation_size() numbers.
-  ObservationView Decode(const float* obs) const;
+  ObservationView Decode(const float* obs) const { return codec_.Decode(obs); }
 
  private:
-  int num_hunters_;
-  geometry::Box volume_;
-  VehicleParams vehicle_;
-  bool relative_bearing_;
-  geometry::SonarConfig sonar_;
+  ObservationCodec codec_;
 };
 
 }  // namespace auvhunt::sim

@@ -17,3 +17,11 @@ add_subdirectory(cli)
 # The Python plotting tool, on Debian's python3 (matplotlib, numpy).
 add_test(NAME python_plot
   COMMAND /usr/bin/python3 -m unittest discover -s ${PROJECT_SOURCE_DIR}/clients/plot -p "test_*.py")
+
+# Evaluation, episode by episode, against results recorded before the
+# environment described itself: scripted, OMPL and every exported actor.
+add_test(NAME evaluation_golden
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/evaluation_golden.py check)
+set_tests_properties(evaluation_golden PROPERTIES
+  ENVIRONMENT "AUVHUNT_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt;PYTHONDONTWRITEBYTECODE=1"
+  TIMEOUT 900)

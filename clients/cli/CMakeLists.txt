@@ -7,6 +7,7 @@ add_executable(auvhunt
   cmd_remote_layout.cc
   cmd_run.cc
   cmd_train.cc
+  env_stack.cc
 )
 target_link_libraries(auvhunt PRIVATE auvhunt_learner auvhunt_planning auvhunt_remote auvhunt_proto gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
   nlohmann_json::nlohmann_json absl::strings absl::str_format)

@@ -1,23 +1,19 @@
-// `auvhunt run`: runs a policy for N episodes in-process and prints the
-// summary table (and optionally one JSON object per episode).
+// `auvhunt run`: runs a policy for N episodes in-process or in remote worlds
+// and prints the summary table (and optionally one JSON object per episode).
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
-#include "geometry/scenarios.h"
-#include "geometry/world.h"
-#include "learner/exported_actor.h"
-#include "learner/predicting_env.h"
-#include "learner/trainer.h"
+#include "clients/cli/env_stack.h"
+#include "common/status_macros.h"
 #include "nlohmann/json.hpp"
 #include "planning/planner_policy.h"
-#include "remote/remote_batched_env.h"
 #include "sim/evaluation.h"
-#include "sim/local_batched_env.h"
 #include "sim/scripted_policy.h"
 #include "sim/trajectory.h"
 
@@ -32,15 +28,9 @@ struct RunOptions {
   bool json = false;
   std::string trajectory_out;
   int trajectory_episode = 0;
-  int delay = 2;
-  int update_period = 1;
-  double loss = 0;        // packet loss probability per link
-  int extra_latency = 0;  // random extra latency, 0..max steps
-  std::string warmup = "true";
-  std::string reward = "paper";
+  EpisodeFlags episode;
   bool jitter = false;
   std::string protocol;
-  bool relative_bearing = false;
   int envs = 16;
   int threads = 1;
   bool quiet = false;
@@ -57,160 +47,123 @@ int Fail(const std::string& message) {
   return 2;
 }
 
-int Run(RunOptions opt) {
-  if (!opt.protocol.empty()) {
-    if (opt.protocol != "frozen")
-      return Fail("--protocol: only 'frozen' runs here (finetune needs a learner)");
-    opt.jitter = true;
-    opt.seed = 1000000;
-  }
-  auto layout = geometry::LoadScenario(opt.scenario);
-  if (!layout.ok()) return Fail(std::string(layout.status().message()));
-  auto world = geometry::World::Build(*layout);
-  if (!world.ok()) return Fail(std::string(world.status().message()));
-
-  sim::BatchConfig config;
-  config.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
-  config.num_threads = std::max(0, opt.threads - 1);
-  config.seed = opt.seed;
-  config.keep_trajectories = opt.trajectory_out.empty() ? 0 : config.num_envs;
-  config.episode.delay.latency = opt.delay;
-  config.episode.delay.update_period = opt.update_period;
-  config.episode.delay.loss_probability = opt.loss;
-  config.episode.delay.extra_latency_max = opt.extra_latency;
-  if (opt.warmup == "hold") {
-    config.episode.delay.warmup = sim::Warmup::kHold;
-  } else if (opt.warmup != "true") {
-    return Fail("--warmup: must be 'true' or 'hold'");
-  }
-  config.episode.jitter = opt.jitter;
-  config.episode.relative_bearing = opt.relative_bearing;
-  if (auto s = sim::ParseRewardPreset(opt.reward, &config.episode.reward); !s.ok()) {
-    return Fail(std::string(s.message()));
-  }
-  std::unique_ptr<sim::BatchedEnv> env;
-  sim::LocalBatchedEnv* local = nullptr;
-  remote::RemoteBatchedEnv* remote_env = nullptr;
-  if (opt.server.empty()) {
-    auto created = sim::LocalBatchedEnv::Create(*world, config);
-    if (!created.ok()) return Fail(std::string(created.status().message()));
-    local = created->get();
-    env = std::move(*created);
-  } else {
-    remote::RemoteConfig rc;
-    rc.servers = remote::SplitServers(opt.server);
-    rc.layout_json = geometry::LayoutToJson(*layout);
-    rc.batch = config;
-    rc.streaming = opt.streaming;
-    rc.keep_trajectories = std::max(8, config.num_envs);
-    auto created = remote::RemoteBatchedEnv::Create(rc);
-    if (!created.ok()) return Fail(std::string(created.status().message()));
-    remote_env = created->get();
-    env = std::move(*created);
-  }
-
-  std::unique_ptr<sim::Policy> policy;
-  // Trained actors see their collaborators through the predictor they were
-  // trained with.
-  std::unique_ptr<learner::PredictingEnv> predicted;
-  sim::BatchedEnv* target = env.get();
-  planning::PlannerPolicy* planner = nullptr;
+// The policy `opt` names, for the episodes of `stack`; `*planner` is set for
+// the OMPL hunters.
+absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
+                                                        const EnvStack& stack,
+                                                        std::optional<LoadedActors>* actors,
+                                                        planning::PlannerPolicy** planner) {
+  const sim::EnvSpec& spec = stack.batch->spec();
   if (opt.policy == "ompl") {
     // The static map is read locally, also when the episodes run on a server.
     planning::PlannerPolicyConfig pc;
-    auto type = planning::ParsePlannerType(opt.planner);
-    if (!type.ok()) return Fail("--" + std::string(type.status().message()));
-    pc.planner = *type;
+    ASSIGN_OR_RETURN(pc.planner, planning::ParsePlannerType(opt.planner));
     pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
     pc.replan_period = opt.replan_period;
-    pc.relative_bearing = opt.relative_bearing;
-    auto owned =
-        std::make_unique<planning::PlannerPolicy>(env->spec(), **world, config.episode.vehicle, pc);
-    planner = owned.get();
-    policy = std::move(owned);
-  } else if (opt.policy == "scripted") {
+    pc.relative_bearing = spec.episode.relative_bearing;
+    auto owned = std::make_unique<planning::PlannerPolicy>(spec, *stack.world,
+                                                           spec.episode.vehicle, pc);
+    *planner = owned.get();
+    return owned;
+  }
+  if (opt.policy == "scripted") {
     sim::ScriptedPolicyConfig pc;
-    pc.relative_bearing = opt.relative_bearing;
-    policy = std::make_unique<sim::ScriptedPolicy>(env->spec(), layout->volume,
-                                                   config.episode.vehicle, pc);
-  } else if (opt.policy == "random") {
-    policy = std::make_unique<sim::RandomPolicy>(env->spec(), opt.seed);
-  } else if (opt.policy == "learned") {
-    if (opt.checkpoint.empty()) return Fail("--policy learned needs --checkpoint DIR");
-    auto ckpt = learner::LatestCheckpoint(opt.checkpoint);
-    if (!ckpt.ok()) return Fail(std::string(ckpt.status().message()));
-    auto actor = learner::ExportedActor::Load(*ckpt);
-    if (!actor.ok()) return Fail(std::string(actor.status().message()));
-    if (auto s = actor->CheckCompatible(env->spec()); !s.ok()) {
-      return Fail(*ckpt + " is incompatible with this scenario: " + std::string(s.message()));
+    pc.relative_bearing = spec.episode.relative_bearing;
+    return std::make_unique<sim::ScriptedPolicy>(spec, spec.volume, spec.episode.vehicle, pc);
+  }
+  if (opt.policy == "random") return std::make_unique<sim::RandomPolicy>(spec, opt.seed);
+  if (opt.policy == "learned") {
+    RETURN_IF_ERROR(CheckActorsServe(**actors, stack));
+    return std::make_unique<learner::LearnedPolicy>(std::move((*actors)->actor));
+  }
+  return absl::InvalidArgumentError("--policy: must be 'scripted', 'random', 'learned' or 'ompl'");
+}
+
+// Counts finished episodes, prints the progress line and saves the one
+// trajectory asked for.
+class RunObserver {
+ public:
+  RunObserver(const RunOptions& opt, const EnvStack& stack) : opt_(opt), stack_(stack) {}
+  void operator()(const sim::BatchStep& step) {
+    steps_ += stack_.batch->num_envs();
+    for (const auto& e : step.ended) {
+      if (e.episode >= opt_.episodes) continue;
+      ++finished_;
+      captures_ += e.outcome == sim::Outcome::kCapture;
     }
-    if (actor->info().predictor != "hold") {
-      auto wrapped = learner::PredictingEnv::ForCheckpoint(
-          env.get(), actor->info().predictor, *ckpt, layout->volume, opt.relative_bearing,
-          config.episode.delay);
-      if (!wrapped.ok()) return Fail(std::string(wrapped.status().message()));
-      predicted = std::move(*wrapped);
-      target = predicted.get();
+    if (!opt_.trajectory_out.empty() && !saved_) SaveTrajectory(step);
+    const auto now = std::chrono::steady_clock::now();
+    if (opt_.quiet || now - last_print_ <= std::chrono::seconds(2)) return;
+    last_print_ = now;
+    const double secs = seconds();
+    const double eta = finished_ > 0 ? secs * (opt_.episodes - finished_) / finished_ : 0.0;
+    std::fprintf(stderr, "  %d/%d episodes, success %.1f %%, %.0f env-steps/s, ETA %.0f s\n",
+                 finished_, opt_.episodes, finished_ ? 100.0 * captures_ / finished_ : 0.0,
+                 steps_ / secs, eta);
+  }
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+  long long steps() const { return steps_; }
+  bool saved() const { return saved_; }
+
+ private:
+  void SaveTrajectory(const sim::BatchStep& step) {
+    if (stack_.local != nullptr) {
+      for (const auto& rec : stack_.local->recorded()) {
+        if (rec.summary.episode != opt_.trajectory_episode) continue;
+        auto s = sim::WriteTrajectoryFile(opt_.trajectory_out, stack_.layout, rec,
+                                          stack_.batch->spec().episode.dt);
+        if (!s.ok()) std::fprintf(stderr, "auvhunt run: %s\n", std::string(s.message()).c_str());
+        saved_ = true;
+      }
+      return;
     }
-    policy = std::make_unique<learner::LearnedPolicy>(*std::move(actor));
-  } else {
-    return Fail("--policy: must be 'scripted', 'random', 'learned' or 'ompl'");
+    for (const auto& e : step.ended) {
+      if (e.episode != opt_.trajectory_episode) continue;
+      auto json = stack_.remote->FetchTrajectory(e.episode);
+      if (!json.ok()) {
+        std::fprintf(stderr, "auvhunt run: %s\n", std::string(json.status().message()).c_str());
+        continue;
+      }
+      std::FILE* f = std::fopen(opt_.trajectory_out.c_str(), "w");
+      if (f != nullptr) {
+        std::fputs(json->c_str(), f);
+        std::fclose(f);
+        saved_ = true;
+      }
+    }
   }
 
-  const auto start = std::chrono::steady_clock::now();
-  auto last_print = start;
-  int finished = 0, captures = 0;
-  long long steps = 0;
-  bool saved = false;
-  auto observer = [&](const sim::BatchStep& step) {
-    steps += env->num_envs();
-    for (const auto& e : step.ended) {
-      if (e.episode < opt.episodes) {
-        ++finished;
-        captures += e.outcome == sim::Outcome::kCapture;
-      }
-    }
-    if (!opt.trajectory_out.empty() && !saved && local != nullptr) {
-      for (const auto& rec : local->recorded()) {
-        if (rec.summary.episode != opt.trajectory_episode) continue;
-        auto s = sim::WriteTrajectoryFile(opt.trajectory_out, *layout, rec, config.episode.dt);
-        if (!s.ok()) std::fprintf(stderr, "auvhunt run: %s\n", std::string(s.message()).c_str());
-        saved = true;
-      }
-    }
-    if (!opt.trajectory_out.empty() && !saved && remote_env != nullptr) {
-      for (const auto& e : step.ended) {
-        if (e.episode != opt.trajectory_episode) continue;
-        auto json = remote_env->FetchTrajectory(e.episode);
-        if (!json.ok()) {
-          std::fprintf(stderr, "auvhunt run: %s\n", std::string(json.status().message()).c_str());
-          continue;
-        }
-        std::FILE* f = std::fopen(opt.trajectory_out.c_str(), "w");
-        if (f != nullptr) {
-          std::fputs(json->c_str(), f);
-          std::fclose(f);
-          saved = true;
-        }
-      }
-    }
-    const auto now = std::chrono::steady_clock::now();
-    if (!opt.quiet && now - last_print > std::chrono::seconds(2)) {
-      last_print = now;
-      const double secs = std::chrono::duration<double>(now - start).count();
-      const double eta = finished > 0 ? secs * (opt.episodes - finished) / finished : 0.0;
-      std::fprintf(stderr, "  %d/%d episodes, success %.1f %%, %.0f env-steps/s, ETA %.0f s\n",
-                   finished, opt.episodes, finished ? 100.0 * captures / finished : 0.0,
-                   steps / secs, eta);
-    }
-  };
-  auto results = sim::RunEpisodes(target, policy.get(), opt.episodes, observer);
-  if (!results.ok()) return Fail(std::string(results.status().message()));
-  const double secs =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const RunOptions& opt_;
+  const EnvStack& stack_;
+  const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_print_ = start_;
+  int finished_ = 0, captures_ = 0;
+  long long steps_ = 0;
+  bool saved_ = false;
+};
 
+void PrintPlanStats(const planning::PlanStats& ps, const RunOptions& opt) {
+  const auto per = [](double total, int64_t n) { return n > 0 ? 1e3 * total / n : 0.0; };
+  std::printf("plans               %lld (%lld ran OMPL, %lld errors), %s, budget %.1f ms\n",
+              static_cast<long long>(ps.plans), static_cast<long long>(ps.ompl_plans),
+              static_cast<long long>(ps.errors), opt.planner.c_str(), opt.plan_budget_ms);
+  std::printf("plan time           mean %.3f ms, OMPL mean %.3f ms, max %.1f ms\n",
+              per(ps.plan_time_s, ps.plans), per(ps.ompl_time_s, ps.ompl_plans),
+              1e3 * ps.max_plan_time_s);
+  std::printf(
+      "plan outcomes       exact %lld, approximate %lld, timeout %lld, "
+      "invalid start %lld, invalid goal %lld\n",
+      static_cast<long long>(ps.outcomes[0]), static_cast<long long>(ps.outcomes[1]),
+      static_cast<long long>(ps.outcomes[2]), static_cast<long long>(ps.outcomes[3]),
+      static_cast<long long>(ps.outcomes[4]));
+}
+
+void PrintResults(const RunOptions& opt, const EnvStack& stack,
+                  const std::vector<sim::EpisodeSummary>& results, const RunObserver& observer) {
   if (opt.json) {
-    for (const auto& e : *results) {
+    for (const auto& e : results) {
       nlohmann::json j = {{"episode", e.episode},
                           {"seed", e.seed},
                           {"outcome", sim::OutcomeName(e.outcome)},
@@ -220,41 +173,69 @@ int Run(RunOptions opt) {
                           {"first_detection_step", e.first_detection_step}};
       std::printf("%s\n", j.dump().c_str());
     }
-  } else {
-    std::printf(
-        "scenario %s, policy %s, reward %s, delay L=%d P=%d loss %g extra 0..%d, jitter %s, "
-        "seed %llu\n",
-        layout->name.c_str(), opt.policy.c_str(), opt.reward.c_str(), opt.delay, opt.update_period,
-        opt.loss, opt.extra_latency, opt.jitter ? "on" : "off",
-        static_cast<unsigned long long>(opt.seed));
-    std::printf("%s", sim::FormatSummary(sim::Summarize(*results)).c_str());
-    std::printf("wall time           %.1f s (%.0f env-steps/s)\n", secs, steps / secs);
-    if (planner != nullptr) {
-      const planning::PlanStats& ps = planner->stats();
-      const auto per = [](double total, int64_t n) { return n > 0 ? 1e3 * total / n : 0.0; };
-      std::printf("plans               %lld (%lld ran OMPL, %lld errors), %s, budget %.1f ms\n",
-                  static_cast<long long>(ps.plans), static_cast<long long>(ps.ompl_plans),
-                  static_cast<long long>(ps.errors), opt.planner.c_str(), opt.plan_budget_ms);
-      std::printf("plan time           mean %.3f ms, OMPL mean %.3f ms, max %.1f ms\n",
-                  per(ps.plan_time_s, ps.plans), per(ps.ompl_time_s, ps.ompl_plans),
-                  1e3 * ps.max_plan_time_s);
-      std::printf(
-          "plan outcomes       exact %lld, approximate %lld, timeout %lld, "
-          "invalid start %lld, invalid goal %lld\n",
-          static_cast<long long>(ps.outcomes[0]), static_cast<long long>(ps.outcomes[1]),
-          static_cast<long long>(ps.outcomes[2]), static_cast<long long>(ps.outcomes[3]),
-          static_cast<long long>(ps.outcomes[4]));
-    }
+    return;
   }
-  if (!opt.trajectory_out.empty()) {
-    if (saved) {
-      std::fprintf(stderr, "trajectory of episode %d written to %s\n", opt.trajectory_episode,
-                   opt.trajectory_out.c_str());
-    } else {
-      std::fprintf(stderr, "auvhunt run: episode %d was not recorded\n", opt.trajectory_episode);
-      return 1;
-    }
+  const sim::EpisodeConfig& ep = stack.batch->spec().episode;
+  std::printf(
+      "scenario %s, policy %s, reward %s, delay L=%d P=%d loss %g extra 0..%d, jitter %s, "
+      "seed %llu\n",
+      stack.layout.name.c_str(), opt.policy.c_str(), sim::RewardPresetName(ep.reward),
+      ep.delay.latency, ep.delay.update_period, ep.delay.loss_probability,
+      ep.delay.extra_latency_max, ep.jitter ? "on" : "off",
+      static_cast<unsigned long long>(opt.protocol.empty() ? opt.seed : sim::kFrozenSeed));
+  std::printf("%s", sim::FormatSummary(sim::Summarize(results)).c_str());
+  const double secs = observer.seconds();
+  std::printf("wall time           %.1f s (%.0f env-steps/s)\n", secs, observer.steps() / secs);
+}
+
+int Run(const RunOptions& opt) {
+  StackConfig sc;
+  sc.scenario = opt.scenario;
+  sc.server = opt.server;
+  sc.streaming = opt.streaming;
+  sc.batch.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
+  sc.batch.num_threads = std::max(0, opt.threads - 1);
+  sc.batch.seed = opt.seed;
+  sc.batch.keep_trajectories = opt.trajectory_out.empty() ? 0 : sc.batch.num_envs;
+  sc.remote_keep_trajectories = std::max(8, sc.batch.num_envs);
+  std::optional<LoadedActors> actors;
+  if (opt.policy == "learned") {
+    if (opt.checkpoint.empty()) return Fail("--policy learned needs --checkpoint DIR");
+    auto loaded = LoadActors(opt.checkpoint, opt.episode);
+    if (!loaded.ok()) return Fail(std::string(loaded.status().message()));
+    actors = *std::move(loaded);
+    for (const auto& note : actors->notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+    sc.batch.episode = actors->episode;
+    // Trained actors see their collaborators through the predictor they were
+    // trained with.
+    sc.predictor = actors->actor.info().predictor;
+    sc.predictor_checkpoint = actors->checkpoint;
+  } else if (auto s = opt.episode.Apply(&sc.batch.episode); !s.ok()) {
+    return Fail(std::string(s.message()));
   }
+  sc.batch.episode.jitter = opt.jitter;
+  if (!opt.protocol.empty() && opt.protocol != "frozen") {
+    return Fail("--protocol: only 'frozen' runs here (finetune needs a learner)");
+  }
+  if (auto s = ApplyProtocol(opt.protocol, &sc.batch); !s.ok()) return Fail(std::string(s.message()));
+  auto stack = BuildEnvStack(sc);
+  if (!stack.ok()) return Fail(std::string(stack.status().message()));
+  planning::PlannerPolicy* planner = nullptr;
+  auto policy = MakePolicy(opt, **stack, &actors, &planner);
+  if (!policy.ok()) return Fail(std::string(policy.status().message()));
+  RunObserver observer(opt, **stack);
+  auto results = sim::RunEpisodes((*stack)->env(), policy->get(), opt.episodes,
+                                  [&](const sim::BatchStep& s) { observer(s); });
+  if (!results.ok()) return Fail(std::string(results.status().message()));
+  PrintResults(opt, **stack, *results, observer);
+  if (planner != nullptr && !opt.json) PrintPlanStats(planner->stats(), opt);
+  if (opt.trajectory_out.empty()) return 0;
+  if (!observer.saved()) {
+    std::fprintf(stderr, "auvhunt run: episode %d was not recorded\n", opt.trajectory_episode);
+    return 1;
+  }
+  std::fprintf(stderr, "trajectory of episode %d written to %s\n", opt.trajectory_episode,
+               opt.trajectory_out.c_str());
   return 0;
 }
 
@@ -277,7 +258,8 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   run->add_option("--checkpoint", opt->checkpoint,
-                  "with --policy learned: run or checkpoint folder");
+                  "with --policy learned: run or checkpoint folder (its delay, channel, reward "
+                  "and observation variant are adopted; flags given override them)");
   run->add_option("--episodes", opt->episodes, "number of episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000000));
@@ -287,23 +269,9 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   run->add_option("--trajectory-episode", opt->trajectory_episode,
                   "which episode --trajectory-out records")
       ->capture_default_str();
-  run->add_option("--delay", opt->delay, "acoustic latency L in steps")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100));
-  run->add_option("--update-period", opt->update_period, "collaborator update period in steps")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100));
-  run->add_option("--warmup", opt->warmup, "before the first packet: true | hold")
-      ->capture_default_str();
-  run->add_option("--loss", opt->loss, "acoustic packet loss probability per link, [0, 1)")
-      ->capture_default_str();
-  run->add_option("--extra-latency", opt->extra_latency,
-                  "random extra latency per packet, uniform 0..N steps")
-      ->capture_default_str();
-  run->add_option("--reward", opt->reward, "paper | shaped")->capture_default_str();
+  opt->episode.Register(run, sim::EpisodeConfig{});
   run->add_flag("--jitter", opt->jitter, "start jitter (SPEC §5)");
   run->add_option("--protocol", opt->protocol, "frozen = jitter on, seeds 1000000 + e (SPEC §5)");
-  run->add_flag("--relative-bearing", opt->relative_bearing, "observation variant phi - psi");
   run->add_option("--envs", opt->envs, "episodes stepped together")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));

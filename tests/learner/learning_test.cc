@@ -11,6 +11,7 @@
 #include "learner/cpu_threads.h"
 #include "learner/exported_actor.h"
 #include "learner/sac_agent.h"
+#include "learner/checkpoint.h"
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"

@@ -44,10 +44,9 @@ TEST(PredictingEnvTest, HoldKeepsAndOracleRemovesTheDelay) {
   for (auto [latency, period] : {std::pair{2, 1}, std::pair{2, 2}, std::pair{4, 1}}) {
     Pair envs = MakeEnvs(world, latency, period);
     Pair raw = MakeEnvs(world, latency, period);
-    const sim::DelayConfig delay{latency, period, sim::Warmup::kTrue};
     auto oracle =
-        *PredictingEnv::Create(envs.delayed.get(), "oracle", world->volume(), false, delay);
-    auto hold = *PredictingEnv::Create(raw.delayed.get(), "hold", world->volume(), false, delay);
+        *PredictingEnv::Create(envs.delayed.get(), "oracle");
+    auto hold = *PredictingEnv::Create(raw.delayed.get(), "hold");
     sim::RandomPolicy policy(oracle->spec(), 5);
     sim::BatchStep a, b, c, d;
     ASSERT_TRUE(oracle->Reset(&a).ok());
@@ -84,8 +83,8 @@ TEST(PredictingEnvTest, NeedsTheGlobalStateAndAKnownPredictor) {
   sim::BatchConfig c;
   c.global_state = false;
   auto env = *sim::LocalBatchedEnv::Create(world, c);
-  EXPECT_FALSE(PredictingEnv::Create(env.get(), "tarot", world->volume(), false, {}).ok());
-  auto wrapped = *PredictingEnv::Create(env.get(), "dead_reckoning", world->volume(), false, {});
+  EXPECT_FALSE(PredictingEnv::Create(env.get(), "tarot").ok());
+  auto wrapped = *PredictingEnv::Create(env.get(), "dead_reckoning");
   sim::BatchStep step;
   const absl::Status s = wrapped->Reset(&step);
   EXPECT_EQ(s.code(), absl::StatusCode::kFailedPrecondition);
@@ -98,7 +97,6 @@ TEST(PredictingEnvTest, LearnedPredictorsTrainOnlyOnArrivedPairs) {
   auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
   for (int latency : {2, 4}) {
     Pair envs = MakeEnvs(world, latency, 1);
-    const sim::DelayConfig delay{latency, 1, sim::Warmup::kTrue};
     GroupPredictorConfig config;
     config.kind = "mlp";
     config.hidden = 16;
@@ -106,7 +104,7 @@ TEST(PredictingEnvTest, LearnedPredictorsTrainOnlyOnArrivedPairs) {
     GroupPredictorUse use;
     use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
     auto env =
-        *PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false, delay, use);
+        *PredictingEnv::Create(envs.delayed.get(), "mlp", use);
     sim::RandomPolicy policy(env->spec(), 3);
     sim::BatchStep step;
     ASSERT_TRUE(env->Reset(&step).ok());
@@ -138,8 +136,7 @@ TEST(PredictingEnvTest, LearnedPredictorsTrainOnlyOnArrivedPairs) {
 TEST(PredictingEnvTest, LearnedPredictorsNeedAModelOfTheRightSize) {
   auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
   Pair envs = MakeEnvs(world, 2, 1);
-  const sim::DelayConfig delay{2, 1, sim::Warmup::kTrue};
-  auto missing = PredictingEnv::Create(envs.delayed.get(), "ssig", world->volume(), false, delay);
+  auto missing = PredictingEnv::Create(envs.delayed.get(), "ssig");
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("model"), std::string::npos);
   GroupPredictorConfig config;
@@ -147,19 +144,19 @@ TEST(PredictingEnvTest, LearnedPredictorsNeedAModelOfTheRightSize) {
   config.state_dim = 14;  // two hunters, not six
   GroupPredictorUse use;
   use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
-  auto wrong = PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false, delay, use);
+  auto wrong = PredictingEnv::Create(envs.delayed.get(), "mlp", use);
   ASSERT_FALSE(wrong.ok());
   EXPECT_NE(wrong.status().message().find("state_dim"), std::string::npos);
   config.state_dim = 42;
   use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
-  auto period = PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false,
-                                      sim::DelayConfig{2, 2, sim::Warmup::kTrue}, use);
+  Pair periodic = MakeEnvs(world, 2, 2);
+  auto period = PredictingEnv::Create(periodic.delayed.get(), "mlp", use);
   ASSERT_FALSE(period.ok());
   EXPECT_NE(period.status().message().find("update_period"), std::string::npos);
-  sim::DelayConfig lossy = delay;
-  lossy.loss_probability = 0.1;
-  auto lossy_model =
-      PredictingEnv::Create(envs.delayed.get(), "mlp", world->volume(), false, lossy, use);
+  sim::BatchConfig lossy;
+  lossy.episode.delay.loss_probability = 0.1;
+  auto lossy_env = *sim::LocalBatchedEnv::Create(world, lossy);
+  auto lossy_model = PredictingEnv::Create(lossy_env.get(), "mlp", use);
   ASSERT_FALSE(lossy_model.ok());
   EXPECT_NE(lossy_model.status().message().find("loss_probability"), std::string::npos);
 }
@@ -182,10 +179,9 @@ TEST(PredictingEnvTest, PerLinkPredictorsFollowALossyChannel) {
   sim::BatchConfig instant_config = c;
   instant_config.episode.delay = sim::DelayConfig{0, 1, sim::Warmup::kTrue};
   auto instant = *sim::LocalBatchedEnv::Create(world, instant_config);
-  const sim::DelayConfig& delay = c.episode.delay;
-  auto hold = *PredictingEnv::Create(lossy_a.get(), "hold", world->volume(), false, delay);
-  auto oracle = *PredictingEnv::Create(lossy_b.get(), "oracle", world->volume(), false, delay);
-  auto kalman = *PredictingEnv::Create(lossy_c.get(), "kalman", world->volume(), false, delay);
+  auto hold = *PredictingEnv::Create(lossy_a.get(), "hold");
+  auto oracle = *PredictingEnv::Create(lossy_b.get(), "oracle");
+  auto kalman = *PredictingEnv::Create(lossy_c.get(), "kalman");
   auto raw = *sim::LocalBatchedEnv::Create(world, c);
   sim::RandomPolicy policy(hold->spec(), 9);
   sim::BatchStep a, b, k, r, i;

@@ -123,9 +123,15 @@ TEST(ExportedActorTest, MatchesTheAgentsDeterministicActions) {
     info.obs_dim = d;
     info.hidden = config.hidden;
     info.members = layout == NetworkLayout::kShared ? 1 : h;
-    const sim::EnvSpec spec = sim::MakeEnvSpec(h, 500, false);
+    auto make_spec = [](int hunters, bool relative_bearing) {
+      sim::EpisodeConfig episode;
+      episode.max_steps = 500;
+      episode.relative_bearing = relative_bearing;
+      return sim::MakeEnvSpec(hunters, episode, geometry::Box{}, geometry::SonarConfig{});
+    };
+    const sim::EnvSpec spec = make_spec(h, false);
     for (const auto& f : spec.observation) info.observation_names.push_back(f.name);
-    info.reward = "shaped";
+    info.spec = spec;
     ASSERT_TRUE(WriteActorInfo(dir, info).ok());
     auto actor = ExportedActor::Load(dir);
     ASSERT_TRUE(actor.ok()) << actor.status();
@@ -139,9 +145,9 @@ TEST(ExportedActorTest, MatchesTheAgentsDeterministicActions) {
     for (size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], expected[i], 1e-5) << i;
 
     EXPECT_TRUE(actor->CheckCompatible(spec).ok());
-    const absl::Status two = actor->CheckCompatible(sim::MakeEnvSpec(2, 500, false));
+    const absl::Status two = actor->CheckCompatible(make_spec(2, false));
     EXPECT_NE(two.message().find("num_hunters"), std::string::npos) << two;
-    const absl::Status rel = actor->CheckCompatible(sim::MakeEnvSpec(h, 500, true));
+    const absl::Status rel = actor->CheckCompatible(make_spec(h, true));
     EXPECT_NE(rel.message().find("observation[7]"), std::string::npos) << rel;
   }
 }

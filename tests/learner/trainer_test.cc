@@ -1,5 +1,6 @@
 // The trainer: metrics, atomic checkpoints, resume, incompatible checkpoints.
 #include "learner/trainer.h"
+#include "learner/checkpoint.h"
 
 #include <gtest/gtest.h>
 
@@ -95,6 +96,25 @@ TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
   auto refused = Train(env2.get(), nullptr, other);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("hidden"), std::string::npos) << refused.status();
+
+  // ... and so is one from another environment, naming the spec's field.
+  sim::BatchConfig lossy = resumed;
+  lossy.episode.delay.loss_probability = 0.2;
+  auto env3 = *sim::LocalBatchedEnv::Create(s.world, lossy);
+  auto other_env = Train(env3.get(), nullptr, again);
+  ASSERT_FALSE(other_env.ok());
+  EXPECT_NE(other_env.status().message().find("episode.delay.loss_probability is 0.0 there but 0.2"),
+            std::string::npos)
+      << other_env.status();
+  // The checkpoint records the spec, and its actors the same one.
+  auto spec = ReadCheckpointSpec(*LatestCheckpoint(dir));
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->episode.max_steps, 20);
+  auto actors = ExportedActor::Load(*LatestCheckpoint(dir));
+  ASSERT_TRUE(actors.ok());
+  EXPECT_EQ(actors->info().format, kActorsFormatV2);
+  ASSERT_TRUE(actors->info().spec.has_value());
+  EXPECT_EQ(actors->info().spec->observation_size(), spec->observation_size());
 }
 
 // With one env, a checkpoint falls between episodes, so an interrupted and
@@ -161,8 +181,7 @@ TEST(TrainerTest, CheckpointsCarryTheLearnedPredictor) {
     auto env = *sim::LocalBatchedEnv::Create(s.world, batch);
     GroupPredictorUse use;
     use.model = make_model();
-    auto slot = *PredictingEnv::Create(env.get(), "mlp", s.world->volume(), false,
-                                       batch.episode.delay, use);
+    auto slot = *PredictingEnv::Create(env.get(), "mlp", use);
     TrainConfig config = s.train(dir, 4);
     config.predictor = "mlp";
     config.group_predictor = use.model;

@@ -1,0 +1,164 @@
+#include "clients/cli/env_stack.h"
+
+#include <CLI/CLI.hpp>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/status_macros.h"
+#include "geometry/scenarios.h"
+#include "learner/checkpoint.h"
+#include "sim/evaluation.h"
+
+namespace auvhunt::cli {
+namespace {
+
+std::string WarmupName(sim::Warmup w) { return w == sim::Warmup::kHold ? "hold" : "true"; }
+
+// Sets `*field` to `value` when `option` was passed, noting a change.
+template <typename T>
+void Override(const CLI::Option* option, const char* flag, const T& value, T* field,
+              const std::string& adopted_from, std::vector<std::string>* overrides) {
+  if (option == nullptr || option->count() == 0) return;
+  if (!adopted_from.empty() && overrides != nullptr && !(*field == value)) {
+    std::ostringstream note;
+    note << std::boolalpha << flag << " " << value << " (" << adopted_from << " has " << *field
+         << ")";
+    overrides->push_back(note.str());
+  }
+  *field = value;
+}
+
+}  // namespace
+
+void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& defaults) {
+  values_ = defaults;
+  warmup_ = WarmupName(defaults.delay.warmup);
+  reward_ = sim::RewardPresetName(defaults.reward);
+  sim::DelayConfig& d = values_.delay;
+  delay_ = command->add_option("--delay", d.latency, "acoustic latency L in steps")
+               ->capture_default_str()
+               ->check(CLI::Range(0, 100));
+  update_period_ =
+      command->add_option("--update-period", d.update_period, "collaborator update period in steps")
+          ->capture_default_str()
+          ->check(CLI::Range(1, 100));
+  warmup_flag_ = command->add_option("--delay-warmup", warmup_,
+                                   "collaborators before the first packet arrives: true | hold")
+                     ->capture_default_str();
+  loss_ = command->add_option("--loss", d.loss_probability,
+                              "acoustic packet loss probability per link, [0, 1)")
+              ->capture_default_str();
+  extra_latency_ = command->add_option("--extra-latency", d.extra_latency_max,
+                                       "random extra latency per packet, uniform 0..N steps")
+                       ->capture_default_str();
+  reward_flag_ = command->add_option("--reward", reward_, "paper | shaped | progress")
+                     ->capture_default_str();
+  relative_bearing_ = command->add_flag("--relative-bearing", values_.relative_bearing,
+                                        "observation variant: bearings relative to the heading "
+                                        "(phi - psi)");
+}
+
+absl::Status EpisodeFlags::Apply(sim::EpisodeConfig* episode, const std::string& adopted_from,
+                                 std::vector<std::string>* overrides) const {
+  sim::DelayConfig& d = episode->delay;
+  Override(delay_, "--delay", values_.delay.latency, &d.latency, adopted_from, overrides);
+  Override(update_period_, "--update-period", values_.delay.update_period, &d.update_period,
+           adopted_from, overrides);
+  Override(loss_, "--loss", values_.delay.loss_probability, &d.loss_probability, adopted_from,
+           overrides);
+  Override(extra_latency_, "--extra-latency", values_.delay.extra_latency_max,
+           &d.extra_latency_max, adopted_from, overrides);
+  if (warmup_flag_ != nullptr && warmup_flag_->count() > 0) {
+    if (warmup_ != "true" && warmup_ != "hold") {
+      return absl::InvalidArgumentError("--delay-warmup: must be 'true' or 'hold'");
+    }
+    std::string now = WarmupName(d.warmup);
+    Override(warmup_flag_, "--delay-warmup", warmup_, &now, adopted_from, overrides);
+    d.warmup = now == "hold" ? sim::Warmup::kHold : sim::Warmup::kTrue;
+  }
+  if (reward_flag_ != nullptr && reward_flag_->count() > 0) {
+    sim::RewardPreset preset;
+    if (auto s = sim::ParseRewardPreset(reward_, &preset); !s.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("--", s.message()));
+    }
+    std::string now = sim::RewardPresetName(episode->reward);
+    Override(reward_flag_, "--reward", reward_, &now, adopted_from, overrides);
+    episode->reward = preset;
+  }
+  Override(relative_bearing_, "--relative-bearing", values_.relative_bearing,
+           &episode->relative_bearing, adopted_from, overrides);
+  return absl::OkStatus();
+}
+
+absl::Status ApplyProtocol(const std::string& protocol, sim::BatchConfig* batch) {
+  if (protocol.empty()) return absl::OkStatus();
+  if (protocol != "frozen" && protocol != "finetune") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--protocol: unknown \"", protocol, "\" (frozen, finetune)"));
+  }
+  batch->episode.jitter = true;
+  batch->seed = sim::kFrozenSeed;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& config) {
+  auto stack = std::make_unique<EnvStack>();
+  ASSIGN_OR_RETURN(stack->layout, geometry::LoadScenario(config.scenario));
+  ASSIGN_OR_RETURN(stack->world, geometry::World::Build(stack->layout));
+  if (config.server.empty()) {
+    ASSIGN_OR_RETURN(auto local, sim::LocalBatchedEnv::Create(stack->world, config.batch));
+    stack->local = local.get();
+    stack->batch = std::move(local);
+  } else {
+    remote::RemoteConfig rc;
+    rc.servers = remote::SplitServers(config.server);
+    rc.layout_json = geometry::LayoutToJson(stack->layout);
+    rc.batch = config.batch;
+    rc.streaming = config.streaming;
+    rc.keep_trajectories = config.remote_keep_trajectories;
+    ASSIGN_OR_RETURN(auto remote, remote::RemoteBatchedEnv::Create(rc));
+    stack->remote = remote.get();
+    stack->batch = std::move(remote);
+  }
+  if (config.predictor == "hold") return stack;
+  learner::GroupPredictorUse group = config.group;
+  group.learn = config.learn_predictor;
+  if (!config.predictor_checkpoint.empty()) {
+    ASSIGN_OR_RETURN(stack->predicted, learner::PredictingEnv::ForCheckpoint(
+                                           stack->batch.get(), config.predictor,
+                                           config.predictor_checkpoint, group.learn));
+  } else {
+    ASSIGN_OR_RETURN(stack->predicted, learner::PredictingEnv::Create(
+                                           stack->batch.get(), config.predictor, group));
+  }
+  return stack;
+}
+
+absl::StatusOr<LoadedActors> LoadActors(const std::string& path, const EpisodeFlags& flags) {
+  ASSIGN_OR_RETURN(std::string checkpoint, learner::LatestCheckpoint(path));
+  ASSIGN_OR_RETURN(learner::ExportedActor actor, learner::ExportedActor::Load(checkpoint));
+  LoadedActors loaded{checkpoint, std::move(actor), {}, {}};
+  const learner::ActorInfo& info = loaded.actor.info();
+  loaded.episode = info.episode;
+  // Layout fields come from the scenario, start jitter from the protocol.
+  loaded.episode.max_steps = 0;
+  loaded.episode.jitter = false;
+  if (info.format == learner::kActorsFormatV1) {
+    loaded.notes.push_back(absl::StrCat(
+        checkpoint, "/actors.json is ", learner::kActorsFormatV1,
+        ": its delay, channel, reward and observation variant are adopted, the rest of the "
+        "episode configuration is today's default"));
+  }
+  RETURN_IF_ERROR(flags.Apply(&loaded.episode, "the checkpoint", &loaded.notes));
+  return loaded;
+}
+
+absl::Status CheckActorsServe(const LoadedActors& actors, const EnvStack& stack) {
+  const absl::Status s = actors.actor.CheckCompatible(stack.batch->spec());
+  if (s.ok()) return s;
+  return absl::InvalidArgumentError(absl::StrCat(actors.checkpoint, " cannot drive ",
+                                                 stack.layout.name, ": ", s.message()));
+}
+
+}  // namespace auvhunt::cli

@@ -1,0 +1,117 @@
+// The one composition root of the command line: every command that runs
+// episodes (run, train, eval, predictors) describes them with the same
+// episode flags and builds scenario → world → batch (in-process or on world
+// servers) → the predictor slot its actors see through, here.
+#ifndef AUVHUNT_CLIENTS_CLI_ENV_STACK_H_
+#define AUVHUNT_CLIENTS_CLI_ENV_STACK_H_
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "geometry/layout.h"
+#include "geometry/world.h"
+#include "learner/exported_actor.h"
+#include "learner/group_predictor.h"
+#include "learner/predicting_env.h"
+#include "remote/remote_batched_env.h"
+#include "sim/local_batched_env.h"
+
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
+
+namespace auvhunt::cli {
+
+// The episode flags every command shares: --delay, --update-period,
+// --delay-warmup, --loss, --extra-latency, --reward, --relative-bearing. A flag
+// changes the episode configuration only when the user passed it, so what a
+// command starts from (its defaults, or a checkpoint's configuration) holds
+// otherwise.
+class EpisodeFlags {
+ public:
+  // Registers the flags on `command`, their help naming `defaults`'s values.
+  void Register(CLI::App* command, const sim::EpisodeConfig& defaults);
+
+  // Applies the flags the user passed to `episode`. With `adopted_from`
+  // (a checkpoint's name), every passed flag that changes a value is noted
+  // in `*overrides` ("--delay 4 (the checkpoint has 2)"). INVALID_ARGUMENT
+  // naming the flag for a bad value.
+  absl::Status Apply(sim::EpisodeConfig* episode, const std::string& adopted_from = "",
+                     std::vector<std::string>* overrides = nullptr) const;
+
+ private:
+  sim::EpisodeConfig values_;
+  std::string warmup_ = "true";
+  std::string reward_ = "paper";
+  CLI::Option* delay_ = nullptr;
+  CLI::Option* update_period_ = nullptr;
+  CLI::Option* warmup_flag_ = nullptr;
+  CLI::Option* loss_ = nullptr;
+  CLI::Option* extra_latency_ = nullptr;
+  CLI::Option* reward_flag_ = nullptr;
+  CLI::Option* relative_bearing_ = nullptr;
+};
+
+// Applies evaluation protocol `protocol` to a batch: "frozen" (and
+// "finetune", which evaluates the same episodes while learning) turn start
+// jitter on and seed episode e with sim::kFrozenSeed + e (SPEC §5); "" leaves
+// the batch as it is. INVALID_ARGUMENT naming --protocol otherwise.
+absl::Status ApplyProtocol(const std::string& protocol, sim::BatchConfig* batch);
+
+// What to build.
+struct StackConfig {
+  std::string scenario = "training";  // name or layout file
+  std::string server;                 // world servers ADDR[,ADDR]; empty = in-process
+  bool streaming = false;             // with a server: step through StepStream
+  int remote_keep_trajectories = 0;   // with a server: finished episodes kept for GetTrajectory
+  sim::BatchConfig batch;
+  // The predictor slot between the batch and the policy ("hold" = none).
+  std::string predictor = "hold";
+  // Its learned model (ssig, mlp): given here (group.model), or loaded from
+  // predictor_checkpoint; it keeps learning only with learn_predictor.
+  learner::GroupPredictorUse group;
+  std::string predictor_checkpoint;
+  bool learn_predictor = false;
+};
+
+// The built environment; `env()` is what a policy or learner drives.
+struct EnvStack {
+  geometry::Layout layout;
+  std::shared_ptr<const geometry::World> world;
+  std::unique_ptr<sim::BatchedEnv> batch;
+  sim::LocalBatchedEnv* local = nullptr;     // when in-process
+  remote::RemoteBatchedEnv* remote = nullptr;  // when on servers
+  std::unique_ptr<learner::PredictingEnv> predicted;  // when predictor != hold
+  sim::BatchedEnv* env() const { return predicted ? predicted.get() : batch.get(); }
+};
+
+// Builds the stack. Errors name the field or flag (scenario, config, predictor).
+absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& config);
+
+// Trained actors and the episodes they are to be run in.
+struct LoadedActors {
+  std::string checkpoint;  // the checkpoint folder
+  learner::ExportedActor actor;
+  // The checkpoint's episode configuration with the user's flags on top.
+  sim::EpisodeConfig episode;
+  // What the command should say: overridden fields, an older file read with
+  // today's defaults.
+  std::vector<std::string> notes;
+};
+
+// Loads the newest checkpoint of run or checkpoint folder `path` and adopts
+// its episode and observation configuration (delay, channel, reward,
+// observation variant, vehicle), applying only the flags the user passed.
+absl::StatusOr<LoadedActors> LoadActors(const std::string& path, const EpisodeFlags& flags);
+
+// OK when the actors can drive `stack` (hunters and observation fields as
+// trained); INVALID_ARGUMENT naming the first mismatch and the scenario.
+absl::Status CheckActorsServe(const LoadedActors& actors, const EnvStack& stack);
+
+}  // namespace auvhunt::cli
+
+#endif  // AUVHUNT_CLIENTS_CLI_ENV_STACK_H_

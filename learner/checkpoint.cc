@@ -1,0 +1,232 @@
+#include "learner/checkpoint.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/status_macros.h"
+#include "learner/atomic_file.h"
+#include "learner/exported_actor.h"
+#include "nlohmann/json.hpp"
+#include "sim/env_spec_json.h"
+
+namespace auvhunt::learner {
+namespace fs = std::filesystem;
+namespace {
+
+// Spec fields a checkpoint's actors and learner do not depend on.
+const std::vector<std::string>& LayoutFields() {
+  static const std::vector<std::string> kFields = {"max_steps", "volume", "episode.max_steps",
+                                                   "episode.jitter"};
+  return kFields;
+}
+
+// The learner's side of the run description (the environment's is the spec).
+nlohmann::json DescribeLearner(const TrainConfig& c) {
+  return {{"algorithm", c.algorithm},
+          {"scenario", c.scenario},
+          {"predictor", c.predictor},
+          {"hidden", c.sac.hidden},
+          {"networks", NetworkLayoutName(c.sac.layout)},
+          {"critic", CriticInputName(c.sac.critic)},
+          {"batch_size", c.sac.batch_size},
+          {"gamma", c.sac.gamma},
+          {"tau", c.sac.tau},
+          {"lr", c.sac.actor_lr},
+          {"warmup_steps", c.warmup_steps},
+          {"updates_per_step", c.updates_per_step},
+          {"replay_capacity", c.replay_capacity},
+          {"seed", c.seed}};
+}
+
+ActorInfo DescribeActors(const TrainConfig& config, const sim::EnvSpec& spec) {
+  ActorInfo info;
+  info.algorithm = config.algorithm;
+  info.scenario = config.scenario;
+  info.num_hunters = spec.num_hunters;
+  info.obs_dim = spec.observation_size();
+  info.hidden = config.sac.hidden;
+  info.members = config.sac.layout == NetworkLayout::kShared ? 1 : spec.num_hunters;
+  for (const auto& f : spec.observation) info.observation_names.push_back(f.name);
+  info.predictor = config.predictor;
+  info.episode = spec.episode;
+  info.spec = spec;
+  return info;
+}
+
+absl::StatusOr<nlohmann::json> ReadState(const std::string& ckpt) {
+  std::ifstream in(ckpt + "/state.json");
+  if (!in) return absl::NotFoundError(absl::StrCat(ckpt, ": no state.json"));
+  try {
+    nlohmann::json j;
+    in >> j;
+    return j;
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(absl::StrCat(ckpt, "/state.json: ", e.what()));
+  }
+}
+
+// Keeps the newest `keep` checkpoint folders under `root`.
+void Prune(const fs::path& root, int keep) {
+  std::error_code ec;
+  std::vector<fs::path> all;
+  for (const auto& e : fs::directory_iterator(root, ec)) {
+    const std::string n = e.path().filename().string();
+    if (n.rfind("ckpt-", 0) == 0 && n.find(".tmp") == std::string::npos) all.push_back(e.path());
+  }
+  std::sort(all.begin(), all.end());
+  for (size_t i = 0; i + keep < all.size(); ++i) fs::remove_all(all[i], ec);
+}
+
+// The first difference between the learner's description in `saved` and
+// `now`, over the keys a checkpoint cannot be resumed across.
+absl::Status CompareLearner(nlohmann::json saved, const nlohmann::json& now) {
+  // Checkpoints from before the predictor slot had none: the stale view.
+  if (!saved.contains("predictor")) saved["predictor"] = "hold";
+  for (const char* key : {"predictor", "hidden", "networks", "critic", "replay_capacity"}) {
+    if (saved.value(key, nlohmann::json()) != now.value(key, nlohmann::json())) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("checkpoint: ", key, " is ", saved.value(key, nlohmann::json()).dump(),
+                       " there but ", now.value(key, nlohmann::json()).dump(), " here"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+// Checkpoints from before the spec was recorded: their channel, reward and
+// observation fields against the spec (a lossless channel where absent).
+absl::Status CompareLegacyFields(const nlohmann::json& saved, const sim::EnvSpec& spec) {
+  std::vector<std::string> names;
+  for (const auto& f : spec.observation) names.push_back(f.name);
+  const sim::DelayConfig& d = spec.episode.delay;
+  const nlohmann::json now = {{"num_hunters", spec.num_hunters},
+                              {"observation", names},
+                              {"latency", d.latency},
+                              {"update_period", d.update_period},
+                              {"loss_probability", d.loss_probability},
+                              {"extra_latency_max", d.extra_latency_max},
+                              {"reward", sim::RewardPresetName(spec.episode.reward)}};
+  for (const auto& [key, value] : now.items()) {
+    nlohmann::json there = saved.value(key, nlohmann::json());
+    if (there.is_null() && key == "loss_probability") there = 0.0;
+    if (there.is_null() && key == "extra_latency_max") there = 0;
+    if (there != value) {
+      return absl::InvalidArgumentError(absl::StrCat("checkpoint: ", key, " is ", there.dump(),
+                                                     " there but ", value.dump(), " here"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec,
+                             const SacAgent& agent, const ReplayBuffer& buffer,
+                             const CheckpointCounters& counters) {
+  const fs::path root = fs::path(config.out_dir) / "checkpoints";
+  const std::string name = absl::StrFormat("ckpt-%06d", counters.episodes);
+  const fs::path tmp = root / (name + ".tmp");
+  const fs::path final_dir = root / name;
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) return absl::InternalError(absl::StrCat(tmp.string(), ": ", ec.message()));
+  RETURN_IF_ERROR(agent.Save(tmp.string()));
+  RETURN_IF_ERROR(buffer.Save((tmp / "replay.bin").string()));
+  RETURN_IF_ERROR(agent.ExportActors((tmp / "actors.bin").string()));
+  if (config.group_predictor != nullptr) {
+    RETURN_IF_ERROR(config.group_predictor->Save(tmp.string()));
+  }
+  RETURN_IF_ERROR(WriteActorInfo(tmp.string(), DescribeActors(config, spec)));
+  nlohmann::json state = DescribeLearner(config);
+  state["env_spec"] = nlohmann::json::parse(sim::SpecToJson(spec));
+  state["episodes"] = counters.episodes;
+  state["env_steps"] = counters.env_steps;
+  state["next_episode"] = counters.next_episode;
+  state["first_success"] = counters.first_success;
+  state["updates_due"] = counters.updates_due;
+  state["updates"] = agent.num_updates();
+  state["wall_s"] = counters.wall_s;
+  state["rng"] = counters.rng;
+  RETURN_IF_ERROR(WriteFileAtomically((tmp / "state.json").string(), state.dump(2) + "\n"));
+  fs::remove_all(final_dir, ec);
+  fs::rename(tmp, final_dir, ec);
+  if (ec) return absl::InternalError(absl::StrCat(final_dir.string(), ": ", ec.message()));
+  RETURN_IF_ERROR(
+      WriteFileAtomically((fs::path(config.out_dir) / "latest").string(), name + "\n"));
+  Prune(root, config.keep_checkpoints);
+  return absl::OkStatus();
+}
+
+absl::Status CheckSameSetup(const std::string& checkpoint, const TrainConfig& config,
+                            const sim::EnvSpec& spec) {
+  ASSIGN_OR_RETURN(nlohmann::json saved, ReadState(checkpoint));
+  RETURN_IF_ERROR(CompareLearner(saved, DescribeLearner(config)));
+  if (!saved.contains("env_spec")) return CompareLegacyFields(saved, spec);
+  ASSIGN_OR_RETURN(sim::EnvSpec there, sim::SpecFromJson(saved["env_spec"].dump()));
+  const std::string difference = sim::SpecDifference(there, spec, LayoutFields());
+  if (!difference.empty()) return absl::InvalidArgumentError("checkpoint: " + difference);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<CheckpointCounters> ReadCounters(const std::string& checkpoint) {
+  ASSIGN_OR_RETURN(nlohmann::json state, ReadState(checkpoint));
+  CheckpointCounters c;
+  c.episodes = state.value("episodes", 0);
+  c.env_steps = state.value("env_steps", int64_t{0});
+  c.next_episode = state.value("next_episode", int64_t{0});
+  c.first_success = state.value("first_success", -1);
+  c.updates_due = state.value("updates_due", 0.0);
+  c.wall_s = state.value("wall_s", 0.0);
+  c.rng = state.value("rng", std::string());
+  return c;
+}
+
+absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
+  ASSIGN_OR_RETURN(nlohmann::json j, ReadState(checkpoint));
+  TrainConfig c;
+  c.algorithm = j.value("algorithm", c.algorithm);
+  c.scenario = j.value("scenario", c.scenario);
+  c.predictor = j.value("predictor", c.predictor);
+  c.sac.hidden = j.value("hidden", 256);
+  c.sac.batch_size = j.value("batch_size", 256);
+  c.updates_per_step = j.value("updates_per_step", 0.25);
+  c.replay_capacity = j.value("replay_capacity", 300000);
+  RETURN_IF_ERROR(ParseNetworkLayout(j.value("networks", "ensemble"), &c.sac.layout));
+  RETURN_IF_ERROR(ParseCriticInput(j.value("critic", "paper"), &c.sac.critic));
+  return c;
+}
+
+absl::StatusOr<sim::EnvSpec> ReadCheckpointSpec(const std::string& checkpoint) {
+  ASSIGN_OR_RETURN(nlohmann::json state, ReadState(checkpoint));
+  if (!state.contains("env_spec")) {
+    return absl::NotFoundError(absl::StrCat(checkpoint, "/state.json: no env_spec"));
+  }
+  return sim::SpecFromJson(state["env_spec"].dump());
+}
+
+absl::StatusOr<std::string> LatestCheckpoint(const std::string& path) {
+  std::error_code ec;
+  if (fs::exists(fs::path(path) / "state.json", ec)) return path;
+  std::ifstream in(fs::path(path) / "latest");
+  std::string name;
+  if (!in || !std::getline(in, name) || name.empty()) {
+    return absl::NotFoundError(absl::StrCat(path, ": no checkpoint (no 'latest' file)"));
+  }
+  const fs::path dir = fs::path(path) / "checkpoints" / name;
+  if (!fs::exists(dir / "state.json", ec)) {
+    return absl::NotFoundError(absl::StrCat(dir.string(), ": checkpoint is missing"));
+  }
+  return dir.string();
+}
+
+absl::StatusOr<int64_t> CheckpointNextEpisode(const std::string& run_dir) {
+  ASSIGN_OR_RETURN(std::string ckpt, LatestCheckpoint(run_dir));
+  ASSIGN_OR_RETURN(CheckpointCounters counters, ReadCounters(ckpt));
+  return counters.next_episode;
+}
+
+}  // namespace auvhunt::learner

@@ -1,0 +1,74 @@
+// Training checkpoints (docs/learner.md): a run folder holds
+// checkpoints/ckpt-NNNNNN/ (networks, optimisers, replay, learned predictor,
+// exported actors, state.json) and a `latest` pointer. Every checkpoint is
+// written into a .tmp folder and renamed, so a kill never leaves a partial
+// one behind. state.json records the run description: the environment's
+// spec (sim/env_spec_json.h), the learner's sizes and the counters.
+#ifndef AUVHUNT_LEARNER_CHECKPOINT_H_
+#define AUVHUNT_LEARNER_CHECKPOINT_H_
+
+#include <cstdint>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "learner/replay_buffer.h"
+#include "learner/sac_agent.h"
+#include "learner/trainer.h"
+#include "sim/env_config.h"
+
+namespace auvhunt::learner {
+
+// Everything besides networks and replay that a checkpoint restores.
+struct CheckpointCounters {
+  int episodes = 0;          // finished training episodes
+  int64_t env_steps = 0;     // transitions
+  int64_t next_episode = 0;  // oldest episode in progress (numbering for resumed envs)
+  int first_success = -1;    // first capturing episode, −1 if none
+  double updates_due = 0.0;  // fractional updates carried over
+  double wall_s = 0.0;       // wall time of all sessions
+  std::string rng;           // the sampling generator's state (std::mt19937_64 text)
+};
+
+// Writes checkpoint ckpt-<counters.episodes> of `config.out_dir`
+// atomically, points `latest` at it and keeps the newest
+// config.keep_checkpoints. INTERNAL naming the path on failure.
+absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec,
+                             const SacAgent& agent, const ReplayBuffer& buffer,
+                             const CheckpointCounters& counters);
+
+// Checks that checkpoint folder `checkpoint` was written by a run like
+// (`config`, `spec`): INVALID_ARGUMENT naming the first differing field of
+// the spec or of the learner's sizes. Layout fields (volume, step limit) and
+// start jitter may differ (fine-tuning runs on other layouts). Checkpoints
+// from before the spec was recorded are compared by their fields.
+absl::Status CheckSameSetup(const std::string& checkpoint, const TrainConfig& config,
+                            const sim::EnvSpec& spec);
+
+// Reads the counters of checkpoint folder `checkpoint`. NOT_FOUND /
+// INVALID_ARGUMENT naming the file.
+absl::StatusOr<CheckpointCounters> ReadCounters(const std::string& checkpoint);
+
+// The spec recorded in checkpoint folder `checkpoint` (NOT_FOUND for a
+// checkpoint from before the spec was recorded).
+absl::StatusOr<sim::EnvSpec> ReadCheckpointSpec(const std::string& checkpoint);
+
+// The learner's configuration a checkpoint was trained with (algorithm,
+// scenario, predictor, network sizes and layout, critic, batch size,
+// updates per transition, replay capacity), for continuing it elsewhere
+// (fine-tuning); the rest keeps TrainConfig's defaults.
+absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint);
+
+// The folder of the newest checkpoint of a run folder (or `path` itself when
+// it is a checkpoint folder, i.e. holds state.json). NOT_FOUND
+// when there is none.
+absl::StatusOr<std::string> LatestCheckpoint(const std::string& path);
+
+// The number of the oldest episode in progress at the checkpoint: a resumed
+// env seeded with seed + this number runs the episodes in progress again
+// from their start (with one env, a checkpoint falls between episodes and
+// the resumed run continues exactly).
+absl::StatusOr<int64_t> CheckpointNextEpisode(const std::string& run_dir);
+
+}  // namespace auvhunt::learner
+
+#endif  // AUVHUNT_LEARNER_CHECKPOINT_H_

@@ -1,0 +1,65 @@
+#include "learner/train_log.h"
+
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "sim/outcome.h"
+
+namespace auvhunt::learner {
+
+CsvLog::CsvLog(const std::string& path, const std::string& header, int keep, bool resume) {
+  std::vector<std::string> rows;
+  if (resume) {
+    std::ifstream in(path);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line) && static_cast<int>(rows.size()) < keep) rows.push_back(line);
+  }
+  out_.open(path, std::ios::trunc);
+  out_ << header << "\n";
+  for (const auto& r : rows) out_ << r << "\n";
+  out_.flush();
+}
+
+void CsvLog::Row(const std::string& row) {
+  out_ << row << "\n";
+  out_.flush();
+}
+
+std::string MetricsHeader() {
+  std::string header = "episode,seed_episode,outcome,steps,reward_per_step,return";
+  for (int k = 0; k < sim::kNumRewardTerms; ++k) {
+    absl::StrAppend(&header, ",", sim::RewardTermName(k));
+  }
+  absl::StrAppend(&header, ",env_steps,updates,critic_loss,actor_loss,alpha,entropy,wall_s");
+  return header;
+}
+
+std::string EvalHeader() { return "episode,success,low,high,mean_steps,mean_reward_per_step"; }
+
+std::string EvalRow(int episodes, const sim::Proportion& success, double mean_steps,
+                    double mean_reward_per_step) {
+  return absl::StrFormat("%d,%.4f,%.4f,%.4f,%.1f,%.4f", episodes, success.rate, success.low,
+                         success.high, mean_steps, mean_reward_per_step);
+}
+
+std::string MetricsRow(const EpisodeRow& r) {
+  const sim::EpisodeSummary& e = *r.summary;
+  std::string row =
+      absl::StrFormat("%d,%d,%s,%d,%.5f,%.3f", r.index, r.seed_episode,
+                      sim::OutcomeName(e.outcome), e.steps, e.mean_reward_per_step, e.mean_return);
+  for (int t = 0; t < sim::kNumRewardTerms; ++t) absl::StrAppendFormat(&row, ",%.3f", r.term_sums[t]);
+  absl::StrAppendFormat(&row, ",%d,%d,%.4f,%.4f,%.5f,%.3f,%.1f", r.env_steps, r.updates,
+                        r.stats.critic_loss, r.stats.actor_loss, r.stats.alpha, r.stats.entropy,
+                        r.wall_s);
+  return row;
+}
+
+std::string FormatDuration(double s) {
+  if (s < 90) return absl::StrFormat("%.0f s", s);
+  if (s < 5400) return absl::StrFormat("%.0f min", s / 60);
+  return absl::StrFormat("%.1f h", s / 3600);
+}
+
+}  // namespace auvhunt::learner

@@ -1,0 +1,55 @@
+#include "learner/train_presets.h"
+
+#include "absl/strings/str_cat.h"
+
+namespace auvhunt::learner {
+
+absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int* num_envs) {
+  if (name == "paper") {
+    config->episodes = 6000;
+    config->warmup_steps = 1000;
+    config->updates_per_step = 1.0;
+    config->replay_capacity = 2048;
+    config->sac.hidden = 256;
+    config->sac.batch_size = 256;
+    *num_envs = 1;
+  } else if (name == "cpu-budget") {
+    config->episodes = 1500;
+    config->warmup_steps = 10000;
+    config->updates_per_step = 0.5;
+    config->replay_capacity = 300000;
+    config->sac.hidden = 128;
+    config->sac.batch_size = 256;
+    if (config->max_wall_s == 0) config->max_wall_s = 75 * 60;
+    *num_envs = 8;
+  } else {
+    return absl::InvalidArgumentError(
+        absl::StrCat("preset: unknown \"", name, "\" (cpu-budget, paper)"));
+  }
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::string> AlgorithmPredictor(const std::string& algorithm,
+                                               const std::string& requested) {
+  if (algorithm == "s4ac") {
+    if (requested != "hold" && requested != "ssig") {
+      return absl::InvalidArgumentError("predictor: s4ac is SAC with the ssig predictor");
+    }
+    return std::string("ssig");
+  }
+  if (algorithm != "sac" && algorithm != "sac-oracle") {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "algo: unknown \"", algorithm, "\" (sac, sac-oracle, s4ac; maddpg is not built yet)"));
+  }
+  return requested;
+}
+
+void ApplyAlgorithm(const std::string& algorithm, sim::EpisodeConfig* episode) {
+  if (algorithm != "sac-oracle") return;
+  episode->delay.latency = 0;
+  episode->delay.update_period = 1;
+  episode->delay.loss_probability = 0.0;
+  episode->delay.extra_latency_max = 0;
+}
+
+}  // namespace auvhunt::learner

@@ -1,0 +1,42 @@
+// Training presets and the rules that come with each algorithm's name, in
+// one place (docs/learner.md).
+#ifndef AUVHUNT_LEARNER_TRAIN_PRESETS_H_
+#define AUVHUNT_LEARNER_TRAIN_PRESETS_H_
+
+#include <cstdint>
+#include <string>
+
+#include "absl/status/statusor.h"
+#include "learner/trainer.h"
+#include "sim/env_config.h"
+
+namespace auvhunt::learner {
+
+// Applies preset `name` to `config` and `*num_envs`:
+//   cpu-budget  sized by measurement for <= 75 min on 2 cores (BENCHMARKS.md):
+//               1500 episodes, 8 envs, warm-up 10 000, 0.5 updates per
+//               transition, replay 300 000, hidden 128, batch 256, and a 75 min
+//               wall-time limit unless config->max_wall_s is set;
+//   paper       Table 1 of the paper: 6000 episodes, one env, an update per
+//               transition, replay 2048, hidden 256, batch 256, warm-up 1000.
+// INVALID_ARGUMENT ("preset: ...") for another name.
+absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int* num_envs);
+
+// The predictor slot `algorithm` trains with when `requested` is asked for:
+// s4ac is SAC with the ssig predictor (`requested` must be hold or ssig);
+// sac and sac-oracle use `requested`. INVALID_ARGUMENT naming --algo or
+// --predictor otherwise.
+absl::StatusOr<std::string> AlgorithmPredictor(const std::string& algorithm,
+                                               const std::string& requested);
+
+// The episodes `algorithm` trains in: sac-oracle sees its collaborators
+// without delay (L = 0, P_c = 1, a lossless channel); the others as given.
+void ApplyAlgorithm(const std::string& algorithm, sim::EpisodeConfig* episode);
+
+// The base episode seed of a training run with `seed` (its episodes use
+// this + e; evaluation episodes use sim::kFrozenSeed + e instead).
+inline uint64_t TrainingEpisodeSeed(uint64_t seed) { return seed * 1000003; }
+
+}  // namespace auvhunt::learner
+
+#endif  // AUVHUNT_LEARNER_TRAIN_PRESETS_H_

@@ -1,0 +1,132 @@
+#include "sim/observation_codec.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/angles.h"
+
+namespace auvhunt::sim {
+namespace {
+
+// Offsets of SPEC §4.1 (H hunters): own state, H − 1 collaborators, the
+// evader, the centroid (3 numbers each), then the sonar zones (2 each).
+constexpr int kOwnState = 7;
+constexpr int kTarget = 3;
+constexpr int kHunterState = 7;  // per hunter in the global state
+constexpr double kYawRateScale = 15.0;  // deg/s
+
+int MateOffset(int slot) { return kOwnState + kTarget * (slot - 1); }  // slot 1 … H − 1
+int EvaderOffset(int h) { return kOwnState + kTarget * (h - 1); }
+int CentroidOffset(int h) { return EvaderOffset(h) + kTarget; }
+int SonarOffset(int h) { return CentroidOffset(h) + kTarget; }
+
+}  // namespace
+
+ObservationCodec::ObservationCodec(const EnvSpec& spec)
+    : num_hunters_(spec.num_hunters),
+      volume_(spec.volume),
+      vehicle_(spec.episode.vehicle),
+      relative_bearing_(spec.episode.relative_bearing),
+      sonar_(spec.sonar) {}
+
+void ObservationCodec::WriteRelative(const VehicleState& self, const Vec3& target,
+                                     float* o) const {
+  const Vec3 size = volume_.Size();
+  const double horizontal_scale = std::max(size.x(), size.y());
+  const double vertical_scale = size.z();
+  const Vec3 d = target - self.position;
+  double phi = std::atan2(d.y(), d.x());
+  if (relative_bearing_) phi = WrapAngle(phi - self.heading);
+  o[0] = static_cast<float>(phi / kPi);
+  o[1] = static_cast<float>(std::hypot(d.x(), d.y()) / horizontal_scale);
+  o[2] = static_cast<float>(d.z() / vertical_scale);
+}
+
+void ObservationCodec::Encode(const VehicleState& s, const Vec3* mates, const Vec3& evader,
+                              const geometry::SonarReading& sonar, float* o) const {
+  const Vec3 size = volume_.Size();
+  for (int a = 0; a < 3; ++a) {
+    o[a] = static_cast<float>(2.0 * (s.position[a] - volume_.min[a]) / size[a] - 1.0);
+  }
+  o[3] = static_cast<float>(WrapAngle(s.heading) / kPi);
+  o[4] = static_cast<float>(2.0 * s.u / vehicle_.u_max - 1.0);
+  o[5] = static_cast<float>(s.w / vehicle_.w_max);
+  o[6] = static_cast<float>(s.r / DegToRad(kYawRateScale));
+  WriteMates(s, mates, o);
+  WriteRelative(s, evader, o + EvaderOffset(num_hunters_));
+  const double half_fov = DegToRad(sonar_.half_fov_deg);
+  float* z = o + SonarOffset(num_hunters_);
+  for (const auto& zone : sonar.zones) {
+    *z++ = static_cast<float>(zone.bearing / half_fov);
+    *z++ = static_cast<float>(zone.distance / sonar_.range_m);
+  }
+}
+
+void ObservationCodec::WriteMates(const VehicleState& self, const Vec3* mates, float* o) const {
+  Vec3 centroid = self.position;
+  for (int slot = 1; slot < num_hunters_; ++slot) {
+    WriteRelative(self, mates[slot - 1], o + MateOffset(slot));
+    centroid += mates[slot - 1];
+  }
+  WriteRelative(self, centroid / num_hunters_, o + CentroidOffset(num_hunters_));
+}
+
+ObservationView ObservationCodec::Decode(const float* o) const {
+  const Vec3 size = volume_.Size();
+  const double lh = std::max(size.x(), size.y());
+  const double lz = size.z();
+  ObservationView v;
+  for (int a = 0; a < 3; ++a) v.self[a] = volume_.min[a] + (o[a] + 1.0) * 0.5 * size[a];
+  v.heading = o[3] * kPi;
+  v.u = (o[4] + 1.0) * 0.5 * vehicle_.u_max;
+  v.w = o[5] * vehicle_.w_max;
+  v.r = o[6] * DegToRad(kYawRateScale);
+  auto target = [&](int n) {
+    double phi = o[n] * kPi;
+    if (relative_bearing_) phi += v.heading;
+    const double dp = o[n + 1] * lh, dz = o[n + 2] * lz;
+    return Vec3(v.self.x() + dp * std::cos(phi), v.self.y() + dp * std::sin(phi), v.self.z() + dz);
+  };
+  v.mates.reserve(num_hunters_ - 1);
+  for (int slot = 1; slot < num_hunters_; ++slot) v.mates.push_back(target(MateOffset(slot)));
+  v.evader = target(EvaderOffset(num_hunters_));
+  // The centroid follows from self and mates.
+  const double half_fov = DegToRad(sonar_.half_fov_deg);
+  const float* z = o + SonarOffset(num_hunters_);
+  for (int k = 0; k < geometry::kSonarZones; ++k) {
+    v.sonar_bearing[k] = z[2 * k] * half_fov;
+    v.sonar_distance[k] = z[2 * k + 1] * sonar_.range_m;
+  }
+  return v;
+}
+
+void ObservationCodec::EncodeGlobalState(const std::vector<VehicleState>& hunters,
+                                         const Vec3& evader, const Vec3& evader_velocity,
+                                         double t_fraction, float* out) const {
+  int n = 0;
+  for (const auto& h : hunters) {
+    out[n++] = static_cast<float>(h.position.x());
+    out[n++] = static_cast<float>(h.position.y());
+    out[n++] = static_cast<float>(h.position.z());
+    out[n++] = static_cast<float>(h.heading);
+    out[n++] = static_cast<float>(h.u);
+    out[n++] = static_cast<float>(h.w);
+    out[n++] = static_cast<float>(h.r);
+  }
+  for (int a = 0; a < 3; ++a) out[n++] = static_cast<float>(evader[a]);
+  for (int a = 0; a < 3; ++a) out[n++] = static_cast<float>(evader_velocity[a]);
+  out[n++] = static_cast<float>(t_fraction);
+}
+
+VehicleState ObservationCodec::HunterFromGlobal(const float* global, int hunter) const {
+  const float* s = global + hunter * kHunterState;
+  VehicleState v;
+  v.position = Vec3(s[0], s[1], s[2]);
+  v.heading = s[3];
+  v.u = s[4];
+  v.w = s[5];
+  v.r = s[6];
+  return v;
+}
+
+}  // namespace auvhunt::sim

@@ -1,0 +1,71 @@
+// The observation layout of SPEC §4.1, in one place: the only code that
+// knows where each number of a hunter's observation or of the global state
+// sits and how it is scaled. It encodes (the episode), decodes (the
+// geometric hunters), and rewrites a hunter's view of its collaborators (the
+// predictor slot), all from the environment's spec (volume, vehicle limits,
+// observation variant, sonar fan). Stateless and thread-safe.
+#ifndef AUVHUNT_SIM_OBSERVATION_CODEC_H_
+#define AUVHUNT_SIM_OBSERVATION_CODEC_H_
+
+#include <vector>
+
+#include "geometry/sonar.h"
+#include "sim/env_config.h"
+#include "sim/vehicle.h"
+
+namespace auvhunt::sim {
+
+// A hunter's observation in world units. It holds only what the observation
+// holds: collaborators as last heard of.
+struct ObservationView {
+  Vec3 self = Vec3::Zero();  // m
+  double heading = 0.0;      // rad
+  double u = 0.0, w = 0.0;   // m/s
+  double r = 0.0;            // rad/s
+  std::vector<Vec3> mates;   // cyclic order i+1 … (positions as last heard of)
+  Vec3 evader = Vec3::Zero();
+  double sonar_bearing[geometry::kSonarZones];   // rad, relative
+  double sonar_distance[geometry::kSonarZones];  // m (range when nothing is seen)
+};
+
+class ObservationCodec {
+ public:
+  // Takes what it needs of `spec` (num_hunters, volume, episode.vehicle,
+  // episode.relative_bearing, sonar); `spec` need not outlive it.
+  explicit ObservationCodec(const EnvSpec& spec);
+
+  // Writes one hunter's spec.observation_size() numbers: its own state, the
+  // collaborators' positions `mates` (H − 1, cyclic order, as last heard
+  // of), the evader's position, their centroid and the sonar zones.
+  void Encode(const VehicleState& self, const Vec3* mates, const Vec3& evader,
+              const geometry::SonarReading& sonar, float* obs) const;
+
+  // Rewrites the collaborator slots and the centroid of one hunter's
+  // observation `obs` for a hunter at `self` that believes its collaborators
+  // are at `mates` (H − 1, cyclic order); the rest is left as it is.
+  void WriteMates(const VehicleState& self, const Vec3* mates, float* obs) const;
+
+  // Decodes one hunter's observation back to world units.
+  ObservationView Decode(const float* obs) const;
+
+  // The global true state (SPEC §4.1): every hunter's (x, y, z, ψ, u, w, r),
+  // the evader's position and velocity, t / max_steps.
+  void EncodeGlobalState(const std::vector<VehicleState>& hunters, const Vec3& evader,
+                         const Vec3& evader_velocity, double t_fraction, float* global) const;
+  // Hunter `hunter`'s state as the global state `global` holds it.
+  VehicleState HunterFromGlobal(const float* global, int hunter) const;
+
+ private:
+  // Writes (ϕ, d_p, d_z) of `target` seen from `self` at obs[0..2].
+  void WriteRelative(const VehicleState& self, const Vec3& target, float* obs) const;
+
+  int num_hunters_;
+  geometry::Box volume_;
+  VehicleParams vehicle_;
+  bool relative_bearing_;
+  geometry::SonarConfig sonar_;
+};
+
+}  // namespace auvhunt::sim
+
+#endif  // AUVHUNT_SIM_OBSERVATION_CODEC_H_

@@ -1,0 +1,113 @@
+// The observation codec is the one place that knows the layout of SPEC §4.1:
+// what it encodes it decodes, its collaborator rewrite is the episode's own
+// encoding, and the episode's observation is its output.
+#include "sim/observation_codec.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "geometry/scenarios.h"
+#include "sim/local_batched_env.h"
+#include "sim/policy.h"
+
+namespace auvhunt::sim {
+namespace {
+
+EnvSpec TrainingSpec(bool relative_bearing) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  BatchConfig config;
+  config.episode.relative_bearing = relative_bearing;
+  return (*LocalBatchedEnv::Create(world, config))->spec();
+}
+
+TEST(ObservationCodecTest, DecodeInvertsEncode) {
+  for (bool relative : {false, true}) {
+    const EnvSpec spec = TrainingSpec(relative);
+    const ObservationCodec codec(spec);
+    VehicleState self;
+    self.position = Vec3(310, 120, 80);
+    self.heading = 0.7;
+    self.u = 1.5;
+    self.w = -0.2;
+    self.r = 0.05;
+    std::vector<Vec3> mates;
+    for (int k = 1; k < spec.num_hunters; ++k) mates.push_back(Vec3(300 + 9 * k, 150 - 7 * k, 90));
+    geometry::SonarReading sonar;
+    for (int z = 0; z < geometry::kSonarZones; ++z) sonar.zones[z] = {0.1 * z - 0.3, 10.0 + z, true};
+    std::vector<float> obs(spec.observation_size());
+    codec.Encode(self, mates.data(), Vec3(350, 160, 70), sonar, obs.data());
+    const ObservationView v = codec.Decode(obs.data());
+    EXPECT_NEAR(v.self.x(), 310, 1e-3);
+    EXPECT_NEAR(v.self.z(), 80, 1e-3);
+    EXPECT_NEAR(v.heading, 0.7, 1e-5);
+    EXPECT_NEAR(v.u, 1.5, 1e-5);
+    EXPECT_NEAR(v.r, 0.05, 1e-5);
+    ASSERT_EQ(v.mates.size(), mates.size());
+    for (size_t k = 0; k < mates.size(); ++k) EXPECT_LT((v.mates[k] - mates[k]).norm(), 1e-2);
+    EXPECT_LT((v.evader - Vec3(350, 160, 70)).norm(), 1e-2);
+    EXPECT_NEAR(v.sonar_distance[3], 13.0, 1e-4);
+    EXPECT_NEAR(v.sonar_bearing[0], -0.3, 1e-5);
+  }
+}
+
+TEST(ObservationCodecTest, WriteMatesChangesOnlyCollaboratorsAndCentroid) {
+  const EnvSpec spec = TrainingSpec(true);
+  const ObservationCodec codec(spec);
+  VehicleState self;
+  self.position = Vec3(100, 100, 100);
+  std::vector<Vec3> mates(spec.num_hunters - 1, Vec3(120, 90, 95));
+  std::vector<float> obs(spec.observation_size(), 0.5f);
+  const std::vector<float> before = obs;
+  codec.WriteMates(self, mates.data(), obs.data());
+  for (int k = 0; k < spec.observation_size(); ++k) {
+    const std::string& name = spec.observation[k].name;
+    const bool rewritten = name.rfind("mate", 0) == 0 || name.rfind("centroid", 0) == 0;
+    if (rewritten) {
+      EXPECT_NE(obs[k], before[k]) << name;
+    } else {
+      EXPECT_EQ(obs[k], before[k]) << name;
+    }
+  }
+}
+
+// Rewriting an episode's own observation with the positions it last heard
+// of, read back from the global state's history, gives it back bit for bit
+// (L = 0: the collaborators are where they are now).
+TEST(ObservationCodecTest, RewritingWithTheHeardPositionsIsTheIdentity) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  BatchConfig config;
+  config.num_envs = 2;
+  config.episode.delay.latency = 0;
+  config.episode.jitter = true;
+  auto env = *LocalBatchedEnv::Create(world, config);
+  const EnvSpec& spec = env->spec();
+  const ObservationCodec codec(spec);
+  RandomPolicy policy(spec, 3);
+  BatchStep step;
+  ASSERT_TRUE(env->Reset(&step).ok());
+  std::vector<float> actions;
+  const int h = spec.num_hunters, d = spec.observation_size(), g = spec.global_state_size();
+  for (int t = 0; t < 20; ++t) {
+    policy.Act(step, &actions);
+    ASSERT_TRUE(env->Step(actions, &step).ok());
+    for (int k = 0; k < config.num_envs; ++k) {
+      const float* global = step.global_state.data() + k * g;
+      std::vector<float> obs(step.observation.begin() + k * h * d,
+                             step.observation.begin() + (k + 1) * h * d);
+      const std::vector<float> original = obs;
+      for (int i = 0; i < h; ++i) {
+        std::vector<Vec3> mates;
+        for (int s = 1; s < h; ++s) mates.push_back(codec.HunterFromGlobal(global, (i + s) % h).position);
+        VehicleState self = codec.HunterFromGlobal(global, i);
+        codec.WriteMates(self, mates.data(), obs.data() + i * d);
+      }
+      // The global state holds float32 positions, the episode doubles: the
+      // rewrite agrees to float precision.
+      for (int n = 0; n < h * d; ++n) EXPECT_NEAR(obs[n], original[n], 2e-5) << n;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace auvhunt::sim
