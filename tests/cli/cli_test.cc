@@ -155,6 +155,33 @@ TEST(CliTest, S4acTrainsAndEvaluatesThroughItsSavedPredictor) {
   EXPECT_NE(wrong.output.find("--predictor"), std::string::npos) << wrong.output;
 }
 
+// Trained actors bring their episode configuration: no observation or
+// channel flags are needed, a flag given overrides and is reported, and a
+// layout the actors cannot drive is refused by name.
+TEST(CliTest, LearnedActorsBringTheirEpisodeConfiguration) {
+  const std::string ckpt = std::string(AUVHUNT_SCENARIO_DIR) + "/../results/sac-training";
+  const Result run = RunCli("run --policy learned --checkpoint " + ckpt +
+                            " --scenario training --episodes 2 --envs 2");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("auvhunt.actors.v1"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("reward progress, delay L=2"), std::string::npos) << run.output;
+  const Result eval =
+      RunCli("eval --checkpoint " + ckpt + " --scenario test-b --episodes 2 --envs 2");
+  EXPECT_EQ(eval.exit_code, 0) << eval.output;
+  EXPECT_NE(eval.output.find("success"), std::string::npos) << eval.output;
+  const Result overridden = RunCli("run --policy learned --checkpoint " + ckpt +
+                                   " --scenario training --episodes 1 --delay 4 -q");
+  EXPECT_EQ(overridden.exit_code, 0) << overridden.output;
+  EXPECT_NE(overridden.output.find("--delay 4 (the checkpoint has 2)"), std::string::npos)
+      << overridden.output;
+  EXPECT_NE(overridden.output.find("delay L=4"), std::string::npos) << overridden.output;
+  const Result wrong = RunCli("run --policy learned --checkpoint " + ckpt +
+                              " --scenario learn-chase --episodes 1 -q");
+  EXPECT_EQ(wrong.exit_code, 2) << wrong.output;
+  EXPECT_NE(wrong.output.find("cannot drive learn-chase: num_hunters"), std::string::npos)
+      << wrong.output;
+}
+
 TEST(CliTest, LayoutCommandsGoThroughTheServer) {
   testing::ServerProcess server;
   ASSERT_GT(server.port(), 0);
