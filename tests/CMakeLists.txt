@@ -25,3 +25,7 @@ add_test(NAME evaluation_golden
 set_tests_properties(evaluation_golden PROPERTIES
   ENVIRONMENT "AUVHUNT_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 900)
+
+# No function of the repository's C++ over 120 lines.
+add_test(NAME function_lengths
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --limit 120)
