@@ -11,7 +11,6 @@
 #include "auvhunt/v1/world.pb.h"
 #include "geometry/layout.h"
 #include "sim/batched_env.h"
-#include "sim/local_batched_env.h"
 
 namespace auvhunt::wire {
 

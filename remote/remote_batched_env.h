@@ -13,7 +13,6 @@
 #include "absl/status/statusor.h"
 #include "geometry/layout.h"
 #include "sim/batched_env.h"
-#include "sim/local_batched_env.h"
 
 namespace auvhunt::remote {
 

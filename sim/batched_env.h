@@ -13,6 +13,20 @@
 
 namespace auvhunt::sim {
 
+// How a batch of episodes is made: its size, seeds and episode settings.
+// Plain data with documented defaults; every implementation (in-process,
+// remote) and the world service take it. Validate() before use.
+struct BatchConfig {
+  int num_envs = 1;           // N, in [1, 4096]
+  uint64_t seed = 0;          // episode e uses seed + e
+  int num_threads = 0;        // pool workers besides the caller, [0, 256]; 0 = inline
+  bool global_state = true;   // fill global_state / final_global_state
+  int keep_trajectories = 0;  // recorded finished episodes kept, [0, 1000] (0 = none)
+  EpisodeConfig episode;
+  // INVALID_ARGUMENT naming the field when out of range (the episode's too).
+  absl::Status Validate() const;
+};
+
 // Summary of an episode that ended during a step.
 struct EpisodeSummary {
   int env = 0;          // env index in the batch

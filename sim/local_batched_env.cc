@@ -8,6 +8,7 @@
 
 namespace auvhunt::sim {
 
+// BatchConfig is declared in sim/batched_env.h.
 absl::Status BatchConfig::Validate() const {
   if (num_envs < 1 || num_envs > 4096) {
     return absl::InvalidArgumentError("num_envs: must be in [1, 4096]");

@@ -20,16 +20,6 @@ struct RecordedEpisode {
   std::vector<TrajectoryFrame> frames;
 };
 
-struct BatchConfig {
-  int num_envs = 1;           // N, in [1, 4096]
-  uint64_t seed = 0;          // episode e uses seed + e
-  int num_threads = 0;        // pool workers besides the caller; 0 = inline
-  bool global_state = true;   // fill global_state / final_global_state
-  int keep_trajectories = 0;  // recorded finished episodes kept (0 = none)
-  EpisodeConfig episode;
-  absl::Status Validate() const;
-};
-
 class LocalBatchedEnv : public BatchedEnv {
  public:
   // INVALID_ARGUMENT naming the field for a bad config.
