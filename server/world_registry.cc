@@ -1,10 +1,67 @@
 #include "server/world_registry.h"
 
+#include <utility>
+
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
 
 namespace auvhunt::server {
+
+HostedWorld::HostedWorld(std::string id, geometry::Layout layout,
+                         std::shared_ptr<const geometry::World> world,
+                         const sim::BatchConfig& config, std::unique_ptr<sim::LocalBatchedEnv> env)
+    : id_(std::move(id)),
+      layout_(std::move(layout)),
+      world_(std::move(world)),
+      config_(config),
+      spec_(env->spec()),
+      env_(std::move(env)) {}
+
+absl::Status HostedWorld::Reset(const std::vector<int>& envs, const std::vector<int64_t>& numbers,
+                                sim::BatchStep* out) {
+  absl::MutexLock lock(&mu_);
+  if (envs.empty()) {
+    if (!numbers.empty()) {
+      std::vector<int> all(config_.num_envs);
+      for (int k = 0; k < config_.num_envs; ++k) all[k] = k;
+      RETURN_IF_ERROR(env_->ResetEnvsAs(all, numbers, out));
+    } else {
+      RETURN_IF_ERROR(env_->Reset(out));
+    }
+    was_reset_ = true;
+    return absl::OkStatus();
+  }
+  if (!was_reset_) {
+    return absl::FailedPreconditionError("envs: reset every env once before choosing some");
+  }
+  if (numbers.empty()) return env_->ResetEnvs(envs, out);
+  return env_->ResetEnvsAs(envs, numbers, out);
+}
+
+absl::Status HostedWorld::Step(const std::vector<float>& actions, bool auto_reset,
+                               absl::FunctionRef<void(const sim::BatchStep&)> read) {
+  absl::MutexLock lock(&mu_);
+  if (!was_reset_) return absl::FailedPreconditionError("world_id: call Reset before Step");
+  if (auto_reset) {
+    RETURN_IF_ERROR(env_->Step(actions, &scratch_));
+  } else {
+    RETURN_IF_ERROR(env_->StepWithoutReset(actions, &scratch_));
+  }
+  read(scratch_);
+  return absl::OkStatus();
+}
+
+absl::StatusOr<sim::RecordedEpisode> HostedWorld::Recorded(int index) const {
+  if (index < 0) return absl::InvalidArgumentError("index: must be >= 0");
+  absl::MutexLock lock(&mu_);
+  const auto& recorded = env_->recorded();
+  if (index >= static_cast<int>(recorded.size())) {
+    return absl::NotFoundError(absl::StrCat("index: ", recorded.size(),
+                                            " finished episodes are kept, asked for #", index));
+  }
+  return recorded[recorded.size() - 1 - index];
+}
 
 WorldRegistry::WorldRegistry(const RegistryLimits& limits) : limits_(limits) {}
 
@@ -12,7 +69,7 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> WorldRegistry::SharedWorl
     const geometry::Layout& layout) {
   const std::string key = geometry::LayoutToJson(layout);
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     auto it = geometry_.find(key);
     if (it != geometry_.end()) {
       if (auto world = it->second.lock()) return world;
@@ -21,11 +78,26 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> WorldRegistry::SharedWorl
   // Build outside the lock (tens of ms); a concurrent build of the same
   // layout keeps whichever lands first.
   ASSIGN_OR_RETURN(std::shared_ptr<const geometry::World> built, geometry::World::Build(layout));
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto& slot = geometry_[key];
   if (auto existing = slot.lock()) return existing;
   slot = built;
   return built;
+}
+
+absl::Status WorldRegistry::CheckRoomFor(int num_envs) const {
+  if (static_cast<int>(worlds_.size()) >= limits_.max_worlds) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("worlds: the server hosts its limit of ", limits_.max_worlds, " worlds"));
+  }
+  int total = 0;
+  for (const auto& [id, e] : worlds_) total += e.world->config().num_envs;
+  if (total + num_envs > limits_.max_total_envs) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("config.num_envs: ", total, " envs are hosted; ", num_envs,
+                     " more exceed the server limit of ", limits_.max_total_envs));
+  }
+  return absl::OkStatus();
 }
 
 absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(const geometry::Layout& layout,
@@ -37,37 +109,24 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(const geometr
                                                      limits_.max_envs_per_world));
   }
   {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (static_cast<int>(worlds_.size()) >= limits_.max_worlds) {
-      return absl::ResourceExhaustedError(
-          absl::StrCat("worlds: the server hosts its limit of ", limits_.max_worlds, " worlds"));
-    }
-    int total = 0;
-    for (const auto& [id, e] : worlds_) total += e.world->config.num_envs;
-    if (total + config.num_envs > limits_.max_total_envs) {
-      return absl::ResourceExhaustedError(
-          absl::StrCat("config.num_envs: ", total, " envs are hosted; ", config.num_envs,
-                       " more exceed the server limit of ", limits_.max_total_envs));
-    }
+    absl::MutexLock lock(&mu_);
+    RETURN_IF_ERROR(CheckRoomFor(config.num_envs));
   }
-  ASSIGN_OR_RETURN(auto world, SharedWorld(layout));
-  auto hosted = std::make_shared<HostedWorld>();
-  hosted->layout = layout;
-  hosted->world = world;
-  hosted->config = config;
-  ASSIGN_OR_RETURN(hosted->env, sim::LocalBatchedEnv::Create(world, config));
-  std::lock_guard<std::mutex> lock(mu_);
-  if (static_cast<int>(worlds_.size()) >= limits_.max_worlds) {
-    return absl::ResourceExhaustedError(
-        absl::StrCat("worlds: the server hosts its limit of ", limits_.max_worlds, " worlds"));
-  }
-  hosted->id = absl::StrFormat("w%06d", next_id_++);
-  worlds_[hosted->id] = Entry{hosted, Clock::now()};
+  // Build outside the lock; the room is checked again before the world is
+  // added, since other worlds may have come meanwhile.
+  ASSIGN_OR_RETURN(std::shared_ptr<const geometry::World> world, SharedWorld(layout));
+  ASSIGN_OR_RETURN(std::unique_ptr<sim::LocalBatchedEnv> env,
+                   sim::LocalBatchedEnv::Create(world, config));
+  absl::MutexLock lock(&mu_);
+  RETURN_IF_ERROR(CheckRoomFor(config.num_envs));
+  auto hosted = std::make_shared<HostedWorld>(absl::StrFormat("w%06d", next_id_++), layout,
+                                              std::move(world), config, std::move(env));
+  worlds_[hosted->id()] = Entry{hosted, Clock::now()};
   return hosted;
 }
 
 absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::string& id) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = worlds_.find(id);
   if (it == worlds_.end()) {
     return absl::NotFoundError(
@@ -78,7 +137,7 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::strin
 }
 
 absl::Status WorldRegistry::Destroy(const std::string& id) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   if (worlds_.erase(id) == 0) {
     return absl::NotFoundError(absl::StrCat("world_id: no world \"", id, "\""));
   }
@@ -86,7 +145,7 @@ absl::Status WorldRegistry::Destroy(const std::string& id) {
 }
 
 int WorldRegistry::ExpireIdle(Clock::time_point now) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   int removed = 0;
   const auto ttl = std::chrono::duration<double>(limits_.idle_ttl_s);
   for (auto it = worlds_.begin(); it != worlds_.end();) {
@@ -101,7 +160,7 @@ int WorldRegistry::ExpireIdle(Clock::time_point now) {
 }
 
 int WorldRegistry::num_worlds() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   return static_cast<int>(worlds_.size());
 }
 

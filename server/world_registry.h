@@ -5,12 +5,16 @@
 #define AUVHUNT_SERVER_WORLD_REGISTRY_H_
 
 #include <chrono>
+#include <cstdint>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <string>
+#include <vector>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 #include "geometry/layout.h"
 #include "geometry/world.h"
 #include "sim/local_batched_env.h"
@@ -25,16 +29,52 @@ struct RegistryLimits {
   double idle_ttl_s = 900.0;      // a world unused this long is destroyed
 };
 
-// One hosted world: its layout, shared geometry and batch. `mu` guards `env`.
-struct HostedWorld {
-  std::string id;
-  geometry::Layout layout;
-  std::shared_ptr<const geometry::World> world;
-  sim::BatchConfig config;
-  std::mutex mu;
-  std::unique_ptr<sim::LocalBatchedEnv> env;  // guarded by mu
-  bool was_reset = false;                     // guarded by mu
-  sim::BatchStep scratch;                     // guarded by mu; reused by every step
+// One hosted world: its id, layout, shared geometry, batch config and spec,
+// fixed at creation and read without a lock, and its batch of episodes,
+// which every call below steps or reads under the world's own mutex.
+// Thread-safe.
+class HostedWorld {
+ public:
+  // `env` must have been created from `world` and `config`.
+  HostedWorld(std::string id, geometry::Layout layout, std::shared_ptr<const geometry::World> world,
+              const sim::BatchConfig& config, std::unique_ptr<sim::LocalBatchedEnv> env);
+  HostedWorld(const HostedWorld&) = delete;
+  HostedWorld& operator=(const HostedWorld&) = delete;
+
+  const std::string& id() const { return id_; }
+  const geometry::Layout& layout() const { return layout_; }
+  const std::shared_ptr<const geometry::World>& world() const { return world_; }
+  const sim::BatchConfig& config() const { return config_; }
+  const sim::EnvSpec& spec() const { return spec_; }
+
+  // Starts episodes into `out`. With `envs` empty: every env, numbered from
+  // 0 (or as `numbers`, one per env). Otherwise the chosen envs, with the
+  // next numbers (or as `numbers`): FAILED_PRECONDITION before every env was
+  // reset once. INVALID_ARGUMENT for a bad index or number (nothing changes).
+  absl::Status Reset(const std::vector<int>& envs, const std::vector<int64_t>& numbers,
+                     sim::BatchStep* out) ABSL_LOCKS_EXCLUDED(mu_);
+
+  // Steps every env (same-step auto-reset unless `auto_reset` is false) into
+  // the world's reused step and hands that to `read` before the lock is
+  // released. FAILED_PRECONDITION before the first Reset, INVALID_ARGUMENT
+  // for bad actions (nothing changes, `read` is not called).
+  absl::Status Step(const std::vector<float>& actions, bool auto_reset,
+                    absl::FunctionRef<void(const sim::BatchStep&)> read) ABSL_LOCKS_EXCLUDED(mu_);
+
+  // A copy of a kept finished episode, 0 = the newest. INVALID_ARGUMENT for
+  // a negative index, NOT_FOUND past the kept ones (both name `index`).
+  absl::StatusOr<sim::RecordedEpisode> Recorded(int index) const ABSL_LOCKS_EXCLUDED(mu_);
+
+ private:
+  const std::string id_;
+  const geometry::Layout layout_;
+  const std::shared_ptr<const geometry::World> world_;
+  const sim::BatchConfig config_;
+  const sim::EnvSpec spec_;
+  mutable absl::Mutex mu_;
+  std::unique_ptr<sim::LocalBatchedEnv> env_ ABSL_GUARDED_BY(mu_);
+  bool was_reset_ ABSL_GUARDED_BY(mu_) = false;
+  sim::BatchStep scratch_ ABSL_GUARDED_BY(mu_);  // reused by every step
 };
 
 class WorldRegistry {
@@ -42,20 +82,24 @@ class WorldRegistry {
   using Clock = std::chrono::steady_clock;
   explicit WorldRegistry(const RegistryLimits& limits = {});
 
+  // Every call below is thread-safe.
   // Hosts a new world. INVALID_ARGUMENT for a bad config, RESOURCE_EXHAUSTED
-  // over a limit. Thread-safe.
+  // over a limit.
   absl::StatusOr<std::shared_ptr<HostedWorld>> Create(const geometry::Layout& layout,
-                                                      const sim::BatchConfig& config);
+                                                      const sim::BatchConfig& config)
+      ABSL_LOCKS_EXCLUDED(mu_);
   // NOT_FOUND for an unknown (or expired) id; marks the world used.
-  absl::StatusOr<std::shared_ptr<HostedWorld>> Get(const std::string& id);
-  absl::Status Destroy(const std::string& id);
+  absl::StatusOr<std::shared_ptr<HostedWorld>> Get(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
+  // NOT_FOUND for an unknown id. A caller still holding the world keeps it
+  // alive until it lets go.
+  absl::Status Destroy(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
   // Destroys worlds idle for longer than the TTL at `now`; returns how many.
-  int ExpireIdle(Clock::time_point now);
+  int ExpireIdle(Clock::time_point now) ABSL_LOCKS_EXCLUDED(mu_);
   // The shared geometry of a layout, built once while any world uses it.
-  absl::StatusOr<std::shared_ptr<const geometry::World>> SharedWorld(
-      const geometry::Layout& layout);
+  absl::StatusOr<std::shared_ptr<const geometry::World>> SharedWorld(const geometry::Layout& layout)
+      ABSL_LOCKS_EXCLUDED(mu_);
 
-  int num_worlds() const;
+  int num_worlds() const ABSL_LOCKS_EXCLUDED(mu_);
   const RegistryLimits& limits() const { return limits_; }
 
  private:
@@ -63,11 +107,14 @@ class WorldRegistry {
     std::shared_ptr<HostedWorld> world;
     Clock::time_point last_used;
   };
-  RegistryLimits limits_;
-  mutable std::mutex mu_;
-  std::map<std::string, Entry> worlds_;                                   // guarded by mu_
-  std::map<std::string, std::weak_ptr<const geometry::World>> geometry_;  // guarded by mu_
-  uint64_t next_id_ = 1;                                                  // guarded by mu_
+  // RESOURCE_EXHAUSTED when one more world of `num_envs` envs is over a limit.
+  absl::Status CheckRoomFor(int num_envs) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+
+  const RegistryLimits limits_;
+  mutable absl::Mutex mu_;
+  std::map<std::string, Entry> worlds_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, std::weak_ptr<const geometry::World>> geometry_ ABSL_GUARDED_BY(mu_);
+  uint64_t next_id_ ABSL_GUARDED_BY(mu_) = 1;
 };
 
 }  // namespace auvhunt::server

@@ -116,8 +116,8 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext*,
                      LayoutFromSource(request->scenario(), request->layout_json()));
     ASSIGN_OR_RETURN(sim::BatchConfig config, wire::ConfigFromProto(request->config(), &layout));
     ASSIGN_OR_RETURN(auto hosted, registry_->Create(layout, config));
-    response->set_world_id(hosted->id);
-    wire::ToProto(hosted->env->spec(), config.num_envs, geometry::LayoutToJson(layout),
+    response->set_world_id(hosted->id());
+    wire::ToProto(hosted->spec(), config.num_envs, geometry::LayoutToJson(layout),
                   response->mutable_spec());
     return absl::OkStatus();
   });
@@ -128,8 +128,8 @@ grpc::Status WorldServiceImpl::GetSpec(grpc::ServerContext*, const v1::GetSpecRe
   return Guarded("GetSpec", [&]() -> absl::Status {
     RETURN_IF_ERROR(CheckWorldId(request->world_id()));
     ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
-    wire::ToProto(hosted->env->spec(), hosted->config.num_envs,
-                  geometry::LayoutToJson(hosted->layout), response->mutable_spec());
+    wire::ToProto(hosted->spec(), hosted->config().num_envs,
+                  geometry::LayoutToJson(hosted->layout()), response->mutable_spec());
     return absl::OkStatus();
   });
 }
@@ -139,30 +139,11 @@ grpc::Status WorldServiceImpl::Reset(grpc::ServerContext*, const v1::ResetReques
   return Guarded("Reset", [&]() -> absl::Status {
     RETURN_IF_ERROR(CheckWorldId(request->world_id()));
     ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
-    std::lock_guard<std::mutex> lock(hosted->mu);
     sim::BatchStep step;
     const std::vector<int> envs(request->envs().begin(), request->envs().end());
     const std::vector<int64_t> numbers(request->episodes().begin(), request->episodes().end());
-    if (envs.empty()) {
-      if (!numbers.empty()) {
-        std::vector<int> all(hosted->config.num_envs);
-        for (int k = 0; k < hosted->config.num_envs; ++k) all[k] = k;
-        RETURN_IF_ERROR(hosted->env->ResetEnvsAs(all, numbers, &step));
-      } else {
-        RETURN_IF_ERROR(hosted->env->Reset(&step));
-      }
-      hosted->was_reset = true;
-    } else {
-      if (!hosted->was_reset) {
-        return absl::FailedPreconditionError("envs: reset every env once before choosing some");
-      }
-      if (numbers.empty()) {
-        RETURN_IF_ERROR(hosted->env->ResetEnvs(envs, &step));
-      } else {
-        RETURN_IF_ERROR(hosted->env->ResetEnvsAs(envs, numbers, &step));
-      }
-    }
-    wire::ToProto(step, hosted->env->spec(), request->want_global_state(), response);
+    RETURN_IF_ERROR(hosted->Reset(envs, numbers, &step));
+    wire::ToProto(step, hosted->spec(), request->want_global_state(), response);
     return absl::OkStatus();
   });
 }
@@ -173,17 +154,10 @@ absl::Status StepHosted(WorldRegistry* registry, const v1::StepRequest& request,
                         v1::StepResponse* response) {
   RETURN_IF_ERROR(CheckWorldId(request.world_id()));
   ASSIGN_OR_RETURN(auto hosted, registry->Get(request.world_id()));
-  std::lock_guard<std::mutex> lock(hosted->mu);
-  if (!hosted->was_reset) return absl::FailedPreconditionError("world_id: call Reset before Step");
   const std::vector<float> actions(request.actions().begin(), request.actions().end());
-  sim::BatchStep& step = hosted->scratch;
-  if (request.no_auto_reset()) {
-    RETURN_IF_ERROR(hosted->env->StepWithoutReset(actions, &step));
-  } else {
-    RETURN_IF_ERROR(hosted->env->Step(actions, &step));
-  }
-  wire::ToProto(step, hosted->env->spec(), request.want_global_state(), response);
-  return absl::OkStatus();
+  return hosted->Step(actions, !request.no_auto_reset(), [&](const sim::BatchStep& step) {
+    wire::ToProto(step, hosted->spec(), request.want_global_state(), response);
+  });
 }
 
 }  // namespace
@@ -215,18 +189,10 @@ grpc::Status WorldServiceImpl::GetTrajectory(grpc::ServerContext*,
   return Guarded("GetTrajectory", [&]() -> absl::Status {
     RETURN_IF_ERROR(CheckWorldId(request->world_id()));
     ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
-    std::lock_guard<std::mutex> lock(hosted->mu);
-    const auto& recorded = hosted->env->recorded();
-    if (request->index() < 0) return absl::InvalidArgumentError("index: must be >= 0");
-    if (request->index() >= static_cast<int>(recorded.size())) {
-      return absl::NotFoundError(absl::StrCat("index: ", recorded.size(),
-                                              " finished episodes are kept, asked for #",
-                                              request->index()));
-    }
-    const auto& rec = recorded[recorded.size() - 1 - request->index()];
+    ASSIGN_OR_RETURN(const sim::RecordedEpisode rec, hosted->Recorded(request->index()));
     wire::ToProto(rec.summary, response->mutable_summary());
     response->set_trajectory_json(
-        sim::TrajectoryToJson(hosted->layout, rec, hosted->config.episode.dt));
+        sim::TrajectoryToJson(hosted->layout(), rec, hosted->config().episode.dt));
     return absl::OkStatus();
   });
 }
@@ -247,7 +213,7 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> GeometryOf(
   switch (source.source_case()) {
     case v1::GeometrySource::kWorldId: {
       ASSIGN_OR_RETURN(auto hosted, registry->Get(source.world_id()));
-      return hosted->world;
+      return hosted->world();
     }
     case v1::GeometrySource::kScenario:
     case v1::GeometrySource::kLayoutJson: {

@@ -1,0 +1,110 @@
+// The world registry without gRPC: limits under concurrent creation, the
+// hosted world's reset and step rules, kept trajectories, shared geometry.
+#include "server/world_registry.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <thread>
+#include <vector>
+
+#include "geometry/scenarios.h"
+
+namespace auvhunt::server {
+namespace {
+
+geometry::Layout Training() { return *geometry::LoadScenario("training"); }
+
+sim::BatchConfig Batch(int envs) {
+  sim::BatchConfig config;
+  config.num_envs = envs;
+  config.keep_trajectories = 2;
+  config.episode.max_steps = 5;
+  return config;
+}
+
+TEST(WorldRegistryTest, ConcurrentCreatesStayWithinTheLimits) {
+  RegistryLimits limits;
+  limits.max_worlds = 5;
+  limits.max_total_envs = 9;
+  WorldRegistry registry(limits);
+  std::atomic<int> created{0}, refused{0};
+  std::vector<std::thread> clients;
+  for (int c = 0; c < 8; ++c) {
+    clients.emplace_back([&] {
+      auto world = registry.Create(Training(), Batch(2));
+      if (world.ok()) {
+        ++created;
+      } else if (world.status().code() == absl::StatusCode::kResourceExhausted) {
+        ++refused;
+      }
+    });
+  }
+  for (auto& t : clients) t.join();
+  // 9 envs hold four worlds of two; the other four are refused.
+  EXPECT_EQ(created.load(), 4);
+  EXPECT_EQ(refused.load(), 4);
+  EXPECT_EQ(registry.num_worlds(), 4);
+}
+
+TEST(WorldRegistryTest, HostedWorldResetAndStepRules) {
+  WorldRegistry registry;
+  auto hosted = registry.Create(Training(), Batch(2));
+  ASSERT_TRUE(hosted.ok()) << hosted.status();
+  HostedWorld& world = **hosted;
+  EXPECT_EQ(world.config().num_envs, 2);
+  EXPECT_EQ(world.spec().num_hunters, 6);
+  const std::vector<float> actions(2 * 6 * 3, 0.0f);
+  auto ignore = [](const sim::BatchStep&) {};
+
+  EXPECT_EQ(world.Step(actions, true, ignore).code(), absl::StatusCode::kFailedPrecondition);
+  sim::BatchStep step;
+  EXPECT_EQ(world.Reset({1}, {}, &step).code(), absl::StatusCode::kFailedPrecondition);
+  ASSERT_TRUE(world.Reset({}, {}, &step).ok());
+  EXPECT_EQ(step.episode, (std::vector<int64_t>{0, 1}));
+  ASSERT_TRUE(world.Reset({1}, {7}, &step).ok());
+  EXPECT_EQ(step.episode, (std::vector<int64_t>{0, 7}));
+
+  int reads = 0;
+  EXPECT_EQ(world.Step({1.0f}, true, [&](const sim::BatchStep&) { ++reads; }).code(),
+            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(reads, 0) << "a refused step is not read";
+  for (int t = 0; t < 5; ++t) {
+    ASSERT_TRUE(world
+                    .Step(actions, true,
+                          [&](const sim::BatchStep& s) {
+                            ++reads;
+                            EXPECT_EQ(s.observation.size(),
+                                      2u * 6 * world.spec().observation_size());
+                          })
+                    .ok());
+  }
+  EXPECT_EQ(reads, 5);
+
+  // Both episodes ended at the step limit and are kept, the newest first.
+  auto newest = world.Recorded(0);
+  ASSERT_TRUE(newest.ok()) << newest.status();
+  EXPECT_EQ(newest->summary.episode, 7);
+  EXPECT_EQ(newest->summary.steps, 5);
+  EXPECT_EQ(world.Recorded(-1).status().code(), absl::StatusCode::kInvalidArgument);
+  const absl::Status past = world.Recorded(2).status();
+  EXPECT_EQ(past.code(), absl::StatusCode::kNotFound);
+  EXPECT_NE(past.message().find("index: 2 finished episodes are kept"), std::string::npos) << past;
+}
+
+TEST(WorldRegistryTest, WorldsOfOneLayoutShareTheirGeometry) {
+  WorldRegistry registry;
+  auto a = registry.Create(Training(), Batch(1));
+  auto b = registry.Create(Training(), Batch(1));
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_NE((*a)->id(), (*b)->id());
+  EXPECT_EQ((*a)->world(), (*b)->world());
+  EXPECT_TRUE(registry.Destroy((*a)->id()).ok());
+  EXPECT_EQ(registry.Get((*a)->id()).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_TRUE(registry.Get((*b)->id()).ok());
+  EXPECT_EQ(registry.ExpireIdle(WorldRegistry::Clock::now() + std::chrono::hours(1)), 1);
+  EXPECT_EQ(registry.num_worlds(), 0);
+}
+
+}  // namespace
+}  // namespace auvhunt::server
