@@ -11,6 +11,7 @@ add_subdirectory(geometry)
 add_subdirectory(sim)
 add_subdirectory(planning)
 add_subdirectory(server)
+add_subdirectory(remote)
 add_subdirectory(learner)
 add_subdirectory(cli)
 
