@@ -4,12 +4,11 @@
 
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
 #include "learner/group_pair_buffer.h"
 #include "learner/torch_layers.h"
 
@@ -40,6 +39,9 @@ struct MlpModel {
 
   // f(s) = s + MLP(s), one step ahead.
   torch::Tensor Step(const torch::Tensor& s) { return s + net->forward(s); }
+
+  // What a checkpoint holds (files mlp_net.pt, mlp_opt.pt, ...).
+  ModuleFiles Files() { return {{{"net", net}}, {{"opt", &opt}}, &rng, &pairs, &train_steps}; }
 
   at::Generator rng;
   torch::nn::Sequential net;
@@ -104,57 +106,13 @@ void MlpPredictor::Predict(const float* /*state*/, const float* next_state, int 
 }
 
 absl::Status MlpPredictor::Save(const std::string& dir) const {
-  const std::string prefix = dir + "/mlp_";
-  try {
-    torch::save(model_->net, prefix + "net.pt");
-    torch::save(model_->opt, prefix + "opt.pt");
-    torch::save(model_->rng.get_state(), prefix + "rng.pt");
-  } catch (const c10::Error& e) {
-    return absl::InternalError(
-        absl::StrCat(dir, ": saving the mlp network failed: ", e.what_without_backtrace()));
-  } catch (const std::exception& e) {
-    return absl::InternalError(absl::StrCat(dir, ": saving the mlp network failed: ", e.what()));
-  }
-  if (absl::Status s = model_->pairs.Save(prefix + "pairs.bin"); !s.ok()) return s;
-  // The counters last: a folder without them is not a finished checkpoint.
-  try {
-    torch::save(torch::tensor({model_->train_steps}), prefix + "counters.pt");
-  } catch (const std::exception& e) {
-    return absl::InternalError(absl::StrCat(dir, ": saving the mlp counters failed: ", e.what()));
-  }
-  return absl::OkStatus();
+  return SaveModules(dir, "mlp", model_->Files());
 }
 
 absl::Status MlpPredictor::Load(const std::string& dir) {
   // Into a fresh model, swapped in only when everything matched.
   auto fresh = std::make_unique<MlpModel>(config_);
-  const std::string prefix = dir + "/mlp_";
-  try {
-    torch::Tensor counters;
-    torch::load(counters, prefix + "counters.pt");
-    fresh->train_steps = counters.item<int64_t>();
-    // torch::load resizes parameters to what the file holds: compare shapes.
-    const ParameterShapeList before = ParameterShapes(*fresh->net);
-    torch::load(fresh->net, prefix + "net.pt");
-    if (absl::Status s = SameShapes(prefix + "net.pt", before, *fresh->net, "hidden or state_dim");
-        !s.ok())
-      return s;
-    torch::load(fresh->opt, prefix + "opt.pt");
-    torch::Tensor rng_state;
-    torch::load(rng_state, prefix + "rng.pt");
-    fresh->rng.set_state(rng_state);
-  } catch (const c10::Error& e) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(dir, ": loading the mlp network failed (missing or of other sizes?): ",
-                     e.what_without_backtrace()));
-  } catch (const std::exception& e) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(dir, ": loading the mlp network failed: ", e.what()));
-  }
-  // Exported results leave the pairs out: the networks alone predict.
-  if (std::filesystem::exists(prefix + "pairs.bin")) {
-    if (absl::Status s = fresh->pairs.Load(prefix + "pairs.bin"); !s.ok()) return s;
-  }
+  RETURN_IF_ERROR(LoadModules(dir, "mlp", "hidden or state_dim", fresh->Files()));
   model_ = std::move(fresh);
   return absl::OkStatus();
 }

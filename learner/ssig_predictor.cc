@@ -4,12 +4,11 @@
 
 #include <cmath>
 #include <cstring>
-#include <filesystem>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
 #include "learner/group_pair_buffer.h"
 #include "learner/torch_layers.h"
 
@@ -75,12 +74,16 @@ struct SsigModel {
     return out;
   }
 
-  // The networks by file-name stem.
-  std::vector<std::pair<std::string, torch::nn::Sequential>> Networks() const {
-    return {{"generator", generator},
-            {"discriminator", discriminator},
-            {"posterior", posterior},
-            {"transition", transition}};
+  // What a checkpoint holds (files ssig_generator.pt, ...).
+  ModuleFiles Files() {
+    return {{{"generator", generator},
+             {"discriminator", discriminator},
+             {"posterior", posterior},
+             {"transition", transition}},
+            {{"generator_opt", &generator_opt}, {"discriminator_opt", &discriminator_opt}},
+            &rng,
+            &pairs,
+            &train_steps};
   }
 
   // Mean of Π(·|u).
@@ -241,62 +244,14 @@ void SsigPredictor::Predict(const float* state, const float* next_state, int cou
 }
 
 absl::Status SsigPredictor::Save(const std::string& dir) const {
-  const std::string prefix = dir + "/ssig_";
-  try {
-    for (const auto& [name, net] : model_->Networks()) torch::save(net, prefix + name + ".pt");
-    torch::save(model_->generator_opt, prefix + "generator_opt.pt");
-    torch::save(model_->discriminator_opt, prefix + "discriminator_opt.pt");
-    torch::save(model_->rng.get_state(), prefix + "rng.pt");
-  } catch (const c10::Error& e) {
-    return absl::InternalError(
-        absl::StrCat(dir, ": saving the ssig networks failed: ", e.what_without_backtrace()));
-  } catch (const std::exception& e) {
-    return absl::InternalError(absl::StrCat(dir, ": saving the ssig networks failed: ", e.what()));
-  }
-  if (absl::Status s = model_->pairs.Save(prefix + "pairs.bin"); !s.ok()) return s;
-  // The counters last: a folder without them is not a finished checkpoint.
-  try {
-    torch::save(torch::tensor({model_->train_steps}), prefix + "counters.pt");
-  } catch (const std::exception& e) {
-    return absl::InternalError(absl::StrCat(dir, ": saving the ssig counters failed: ", e.what()));
-  }
-  return absl::OkStatus();
+  return SaveModules(dir, "ssig", model_->Files());
 }
 
 absl::Status SsigPredictor::Load(const std::string& dir) {
   // Into a fresh model, swapped in only when everything matched.
   auto fresh = std::make_unique<SsigModel>(config_);
-  const std::string prefix = dir + "/ssig_";
-  try {
-    torch::Tensor counters;
-    torch::load(counters, prefix + "counters.pt");
-    fresh->train_steps = counters.item<int64_t>();
-    // torch::load resizes parameters to what the file holds: compare shapes.
-    for (auto& [name, net] : fresh->Networks()) {
-      const ParameterShapeList before = ParameterShapes(*net);
-      torch::load(net, prefix + name + ".pt");
-      if (absl::Status s = SameShapes(prefix + name + ".pt", before, *net,
-                                      "hidden, state_dim, code_dim or noise_dim");
-          !s.ok())
-        return s;
-    }
-    torch::load(fresh->generator_opt, prefix + "generator_opt.pt");
-    torch::load(fresh->discriminator_opt, prefix + "discriminator_opt.pt");
-    torch::Tensor rng_state;
-    torch::load(rng_state, prefix + "rng.pt");
-    fresh->rng.set_state(rng_state);
-  } catch (const c10::Error& e) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(dir, ": loading the ssig networks failed (missing or of other sizes?): ",
-                     e.what_without_backtrace()));
-  } catch (const std::exception& e) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(dir, ": loading the ssig networks failed: ", e.what()));
-  }
-  // Exported results leave the pairs out: the networks alone predict.
-  if (std::filesystem::exists(prefix + "pairs.bin")) {
-    if (absl::Status s = fresh->pairs.Load(prefix + "pairs.bin"); !s.ok()) return s;
-  }
+  RETURN_IF_ERROR(
+      LoadModules(dir, "ssig", "hidden, state_dim, code_dim or noise_dim", fresh->Files()));
   model_ = std::move(fresh);
   return absl::OkStatus();
 }

@@ -1,10 +1,12 @@
-// Small libtorch helpers shared by the learned predictors. Includes torch:
-// only learner/*.cc may include this header.
+// Small libtorch helpers shared by the learned predictors: seeded layers,
+// minibatches of pairs and their checkpoint files. Includes torch: only
+// learner/*.cc may include this header.
 #ifndef AUVHUNT_LEARNER_TORCH_LAYERS_H_
 #define AUVHUNT_LEARNER_TORCH_LAYERS_H_
 
 #include <torch/torch.h>
 
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -33,6 +35,34 @@ ParameterShapeList ParameterShapes(const torch::nn::Module& net);
 // the sizes).
 absl::Status SameShapes(const std::string& file, const ParameterShapeList& before,
                         const torch::nn::Module& net, const std::string& sizes_hint);
+
+// The parts of a learned predictor that its checkpoint holds, each in a file
+// DIR/NAME_STEM: every network and optimiser (STEM.pt), the generator
+// (rng.pt), the stored pairs (pairs.bin) and the step counter (counters.pt).
+// Pointers to the model's own members; none may be null.
+struct ModuleFiles {
+  std::vector<std::pair<std::string, torch::nn::Sequential>> nets;
+  std::vector<std::pair<std::string, torch::optim::Optimizer*>> optimizers;
+  at::Generator* rng = nullptr;
+  GroupPairBuffer* pairs = nullptr;
+  int64_t* train_steps = nullptr;
+};
+
+// Writes every part of `files` into folder `dir` under names starting with
+// `name` + "_" (e.g. "mlp"), the counter last: a folder without it is not a
+// finished checkpoint. INTERNAL naming `dir`, `name` and the cause when a
+// write fails.
+absl::Status SaveModules(const std::string& dir, const std::string& name, const ModuleFiles& files);
+
+// Reads what SaveModules wrote into `files`, whose networks must have the
+// sizes the config sets: INVALID_ARGUMENT naming the file and `sizes_hint`
+// (the config fields that set the sizes) when a saved parameter has another
+// shape, or naming `dir` and `name` when a file is missing or unreadable.
+// The pairs are read only when their file exists (exported results leave
+// them out). On an error `files` may hold part of the checkpoint: load into
+// a fresh model and keep it only on success.
+absl::Status LoadModules(const std::string& dir, const std::string& name,
+                         const std::string& sizes_hint, const ModuleFiles& files);
 
 }  // namespace auvhunt::learner
 
