@@ -11,11 +11,13 @@ namespace auvhunt::learner {
 namespace {
 
 // Linear layers of E members applied at once: x [E, B, in] → [E, B, out].
+// Initialised uniform in ±1/√in from `rng`.
 struct EnsembleLinearImpl : torch::nn::Module {
-  EnsembleLinearImpl(int members, int in, int out) {
+  EnsembleLinearImpl(int members, int in, int out, at::Generator rng) {
     const double bound = 1.0 / std::sqrt(static_cast<double>(in));
-    weight = register_parameter("weight", torch::empty({members, in, out}).uniform_(-bound, bound));
-    bias = register_parameter("bias", torch::empty({members, 1, out}).uniform_(-bound, bound));
+    weight =
+        register_parameter("weight", torch::empty({members, in, out}).uniform_(-bound, bound, rng));
+    bias = register_parameter("bias", torch::empty({members, 1, out}).uniform_(-bound, bound, rng));
   }
   torch::Tensor forward(const torch::Tensor& x) { return torch::baddbmm(bias, x, weight); }
   torch::Tensor weight, bias;
@@ -24,10 +26,10 @@ TORCH_MODULE(EnsembleLinear);
 
 // Two hidden ReLU layers and a linear head, for E members.
 struct EnsembleMlpImpl : torch::nn::Module {
-  EnsembleMlpImpl(int members, int in, int hidden, int out)
-      : l1(register_module("l1", EnsembleLinear(members, in, hidden))),
-        l2(register_module("l2", EnsembleLinear(members, hidden, hidden))),
-        l3(register_module("l3", EnsembleLinear(members, hidden, out))) {}
+  EnsembleMlpImpl(int members, int in, int hidden, int out, at::Generator rng)
+      : l1(register_module("l1", EnsembleLinear(members, in, hidden, rng))),
+        l2(register_module("l2", EnsembleLinear(members, hidden, hidden, rng))),
+        l3(register_module("l3", EnsembleLinear(members, hidden, out, rng))) {}
   torch::Tensor forward(torch::Tensor x) {
     x = torch::relu(l1->forward(x));
     x = torch::relu(l2->forward(x));
@@ -39,15 +41,15 @@ TORCH_MODULE(EnsembleMlp);
 
 // Per-hunter networks under a NetworkLayout: x [H, B, in] → [H, B, out].
 struct TeamMlpImpl : torch::nn::Module {
-  TeamMlpImpl(NetworkLayout layout, int hunters, int in, int hidden, int out)
+  TeamMlpImpl(NetworkLayout layout, int hunters, int in, int hidden, int out, at::Generator rng)
       : layout(layout), hunters(hunters) {
     if (layout == NetworkLayout::kLoop) {
       for (int i = 0; i < hunters; ++i) {
-        loop.push_back(register_module(absl::StrCat("h", i), EnsembleMlp(1, in, hidden, out)));
+        loop.push_back(register_module(absl::StrCat("h", i), EnsembleMlp(1, in, hidden, out, rng)));
       }
     } else {
       net = register_module(
-          "net", EnsembleMlp(layout == NetworkLayout::kShared ? 1 : hunters, in, hidden, out));
+          "net", EnsembleMlp(layout == NetworkLayout::kShared ? 1 : hunters, in, hidden, out, rng));
     }
   }
   torch::Tensor forward(const torch::Tensor& x) {
@@ -78,15 +80,16 @@ constexpr double kLogStdMin = -20.0, kLogStdMax = 2.0;
 }  // namespace
 
 struct SacAgent::Impl {
-  Impl(int hunters, int obs_dim, const SacConfig& c)
+  Impl(int hunters, int obs_dim, const SacConfig& c, uint64_t seed)
       : h(hunters),
         d(obs_dim),
         critic_in(obs_dim + (c.critic == CriticInput::kPaper ? 3 * hunters : 3)),
-        actor(c.layout, hunters, obs_dim, c.hidden, 6),
-        q1(c.layout, hunters, critic_in, c.hidden, 1),
-        q2(c.layout, hunters, critic_in, c.hidden, 1),
-        q1_target(c.layout, hunters, critic_in, c.hidden, 1),
-        q2_target(c.layout, hunters, critic_in, c.hidden, 1),
+        rng(at::make_generator<at::CPUGeneratorImpl>(seed)),
+        actor(c.layout, hunters, obs_dim, c.hidden, 6, rng),
+        q1(c.layout, hunters, critic_in, c.hidden, 1, rng),
+        q2(c.layout, hunters, critic_in, c.hidden, 1, rng),
+        q1_target(c.layout, hunters, critic_in, c.hidden, 1, rng),
+        q2_target(c.layout, hunters, critic_in, c.hidden, 1, rng),
         log_alpha(torch::full({hunters, 1, 1}, std::log(c.initial_alpha)).set_requires_grad(true)),
         actor_opt(actor->parameters(), torch::optim::AdamOptions(c.actor_lr)),
         critic_opt(CriticParameters(), torch::optim::AdamOptions(c.critic_lr)),
@@ -119,7 +122,7 @@ struct SacAgent::Impl {
     const auto mean = out.slice(2, 0, 3);
     const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
     const auto std = log_std.exp();
-    const auto u = mean + std * torch::randn_like(mean);
+    const auto u = mean + std * torch::randn(mean.sizes(), rng, mean.options());
     const auto a = torch::tanh(u);
     auto logp =
         (-0.5 * ((u - mean) / std).pow(2) - log_std - 0.5 * std::log(2 * M_PI)).sum(2, true);
@@ -143,6 +146,7 @@ struct SacAgent::Impl {
   }
 
   int h, d, critic_in;
+  at::Generator rng;  // every random draw: initial weights, sampled actions
   TeamMlp actor, q1, q2, q1_target, q2_target;
   torch::Tensor log_alpha;
   torch::optim::Adam actor_opt, critic_opt, alpha_opt;
@@ -151,10 +155,7 @@ struct SacAgent::Impl {
 };
 
 SacAgent::SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed)
-    : config_(config) {
-  torch::manual_seed(seed);
-  impl_ = std::make_unique<Impl>(num_hunters, obs_dim, config);
-}
+    : config_(config), impl_(std::make_unique<Impl>(num_hunters, obs_dim, config, seed)) {}
 
 SacAgent::~SacAgent() = default;
 
@@ -253,8 +254,7 @@ absl::Status SacAgent::Save(const std::string& dir) const {
     torch::save(m.actor_opt, dir + "/actor_opt.pt");
     torch::save(m.critic_opt, dir + "/critic_opt.pt");
     torch::save(m.alpha_opt, dir + "/alpha_opt.pt");
-    auto generator = at::detail::getDefaultCPUGenerator();
-    torch::save(generator.get_state(), dir + "/torch_rng.pt");
+    torch::save(m.rng.get_state(), dir + "/torch_rng.pt");
     torch::save(torch::tensor({m.updates}), dir + "/updates.pt");
   } catch (const std::exception& e) {
     return absl::InternalError(absl::StrCat(dir, ": saving the networks failed: ", e.what()));
@@ -299,8 +299,7 @@ absl::Status SacAgent::LoadUnchecked(const std::string& dir) {
     torch::load(m.alpha_opt, dir + "/alpha_opt.pt");
     torch::Tensor rng;
     torch::load(rng, dir + "/torch_rng.pt");
-    auto generator = at::detail::getDefaultCPUGenerator();
-    generator.set_state(rng);
+    m.rng.set_state(rng);
     torch::Tensor updates;
     torch::load(updates, dir + "/updates.pt");
     m.updates = updates.item<int64_t>();

@@ -26,7 +26,9 @@ struct UpdateStats {
 
 class SacAgent {
  public:
-  // Seeds torch's generator with `seed`.
+  // Draws every random number (initial weights, sampled actions) from a
+  // generator of its own seeded with `seed`: agents of the same seed are
+  // alike, whatever else uses torch's global generator.
   SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed);
   ~SacAgent();
   SacAgent(const SacAgent&) = delete;
@@ -41,7 +43,8 @@ class SacAgent {
   // the Polyak update of the target critics.
   UpdateStats Update(const TransitionBatch& batch);
 
-  // Networks, optimisers and torch's RNG state into / from folder `dir`.
+  // Networks, optimisers and the generator's state into / from folder `dir`
+  // (torch_rng.pt holds the generator).
   absl::Status Save(const std::string& dir) const;
   absl::Status Load(const std::string& dir);
 

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <random>
+#include <vector>
 
 #include "learner/exported_actor.h"
 
@@ -86,7 +87,7 @@ TEST(SacCheckpointTest, SaveLoadRoundTripAndTheSameNextUpdate) {
   const double after_a = a.ParameterChecksum();
 
   // ...and a resumed one (fresh agent, then Load restores weights, optimiser
-  // state and torch's RNG) takes the very same update.
+  // state and the agent's generator) takes the very same update.
   SacAgent b(h, d, config, 999);
   ASSERT_TRUE(b.Load(dir).ok());
   EXPECT_EQ(b.num_updates(), 20);
@@ -103,6 +104,31 @@ TEST(SacCheckpointTest, SaveLoadRoundTripAndTheSameNextUpdate) {
   const absl::Status s = c.Load(dir);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("shape"), std::string::npos) << s;
+}
+
+// Each agent draws from a generator of its own: two agents of one seed make
+// the same weights and, called in turn, the same sampled actions.
+TEST(SacSeedTest, AgentsOfOneSeedAreAlikeWhateverIsDrawnBetween) {
+  SacConfig config;
+  config.hidden = 16;
+  const int h = 2, d = 4;
+  SacAgent a(h, d, config, 7);
+  SacAgent b(h, d, config, 7);
+  SacAgent other(h, d, config, 8);
+  EXPECT_EQ(a.ParameterChecksum(), b.ParameterChecksum());
+  EXPECT_NE(a.ParameterChecksum(), other.ParameterChecksum());
+  const std::vector<float> obs(3 * h * d, 0.1f);
+  for (int i = 0; i < 3; ++i) {
+    std::vector<float> from_a, from_other, from_b;
+    a.Act(obs, 3, false, &from_a);
+    other.Act(obs, 3, false, &from_other);
+    b.Act(obs, 3, false, &from_b);
+    EXPECT_EQ(from_a, from_b) << i;
+  }
+  std::mt19937 rng(4);
+  const TransitionBatch batch = BanditBatch(32, h, d, &rng, 0.3f);
+  EXPECT_EQ(a.Update(batch).actor_loss, b.Update(batch).actor_loss);
+  EXPECT_EQ(a.ParameterChecksum(), b.ParameterChecksum());
 }
 
 TEST(ExportedActorTest, MatchesTheAgentsDeterministicActions) {
