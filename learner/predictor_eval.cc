@@ -1,62 +1,131 @@
 #include "learner/predictor_eval.h"
 
 #include <chrono>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
 #include "learner/group_state.h"
 #include "learner/predictors.h"
+#include "sim/acoustic_links.h"
+#include "sim/env_config.h"
 
 namespace auvhunt::learner {
+
+namespace {
+
+// One link of a recorded episode to replay: the sender and, for every step t
+// of the episode, the step whose state of the sender the link holds at t.
+struct LinkReplay {
+  int sender = 0;
+  std::vector<int> observed;  // [frames]
+};
+
+// The links of `episode` under `delay`. A uniform channel's links are all
+// alike, so each sender is replayed once; otherwise every (receiver, sender)
+// link, through the channel itself seeded as the episode seeded it.
+std::vector<LinkReplay> ReplayLinks(const sim::RecordedEpisode& episode,
+                                    const sim::DelayConfig& delay) {
+  const int frames = static_cast<int>(episode.frames.size());
+  const int hunters = static_cast<int>(episode.frames.front().hunters.size());
+  std::vector<LinkReplay> links;
+  if (sim::IsUniform(delay)) {
+    for (int j = 0; j < hunters; ++j) {
+      LinkReplay link{j, std::vector<int>(frames)};
+      for (int t = 0; t < frames; ++t) link.observed[t] = sim::ObservedStep(delay, t);
+      links.push_back(std::move(link));
+    }
+    return links;
+  }
+  std::vector<std::pair<int, int>> pairs;  // (receiver, sender), by sender
+  for (int j = 0; j < hunters; ++j) {
+    for (int i = 0; i < hunters; ++i) {
+      if (i != j) pairs.push_back({i, j});
+    }
+  }
+  for (const auto& [i, j] : pairs) links.push_back(LinkReplay{j, {}});
+  sim::AcousticLinks channel(delay, hunters);
+  channel.Reset(episode.summary.seed);
+  for (int t = 0; t < frames; ++t) {
+    if (t > 0) channel.Advance();
+    for (size_t k = 0; k < pairs.size(); ++k) {
+      links[k].observed.push_back(channel.ObservedStep(pairs[k].first, pairs[k].second));
+    }
+  }
+  return links;
+}
+
+// Error sums of one predictor, by the age of the information it had.
+struct ErrorTally {
+  std::map<int, double> sums;
+  std::map<int, int> samples;
+  double error_sum = 0.0;  // age >= 1
+  long long count = 0;     // age >= 1
+  long long predictions = 0;
+  double seconds = 0.0;
+};
+
+// Replays one link into `predictor` (reset first) from step `first` on: it
+// receives each newer packet the link brings and predicts every step.
+void ReplayLink(const sim::RecordedEpisode& episode, const LinkReplay& link, int first,
+                StatePredictor* predictor, ErrorTally* tally) {
+  predictor->Reset();
+  int delivered = -1;
+  for (int t = first; t < static_cast<int>(episode.frames.size()); ++t) {
+    const int seen = link.observed[t];
+    if (seen > delivered) {
+      predictor->Receive(Packet{seen, episode.frames[seen].hunters[link.sender]});
+      delivered = seen;
+    }
+    const int age = t - seen;
+    const auto& truth = episode.frames[t].hunters[link.sender];
+    const auto start = std::chrono::steady_clock::now();
+    const sim::VehicleState guess = predictor->Predict(t, truth);
+    tally->seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    ++tally->predictions;
+    const double error = (guess.position - truth.position).norm();
+    tally->sums[age] += error;
+    tally->samples[age]++;
+    if (age >= 1) {
+      tally->error_sum += error;
+      ++tally->count;
+    }
+  }
+}
+
+}  // namespace
 
 absl::StatusOr<std::vector<PredictorReport>> EvaluatePredictors(
     const std::vector<sim::RecordedEpisode>& episodes, const sim::DelayConfig& delay,
     const std::vector<std::string>& names, double dt) {
+  sim::EpisodeConfig checked;  // the delay is checked as an episode's
+  checked.delay = delay;
+  RETURN_IF_ERROR(checked.Validate());
+  std::vector<std::vector<LinkReplay>> links;  // per episode
+  for (const auto& episode : episodes) {
+    links.push_back(episode.frames.empty() ? std::vector<LinkReplay>{}
+                                           : ReplayLinks(episode, delay));
+  }
   std::vector<PredictorReport> reports;
   for (const auto& name : names) {
     ASSIGN_OR_RETURN(std::unique_ptr<StatePredictor> predictor, MakePredictor(name, dt));
-    PredictorReport report;
-    report.name = name;
-    double error_sum = 0.0, seconds = 0.0;
-    long long count = 0, predictions = 0;
-    std::map<int, double> sums;
-    for (const auto& episode : episodes) {
-      const auto& frames = episode.frames;
-      if (frames.empty()) continue;
-      const int hunters = static_cast<int>(frames.front().hunters.size());
-      for (int j = 0; j < hunters; ++j) {
-        predictor->Reset();
-        int next_send = 0;
-        for (int t = 0; t < static_cast<int>(frames.size()); ++t) {
-          // Deliver every packet sent at s (s % P == 0) with s + L ≤ t.
-          while (next_send + delay.latency <= t && next_send < static_cast<int>(frames.size())) {
-            predictor->Receive(Packet{next_send, frames[next_send].hunters[j]});
-            next_send += delay.update_period;
-          }
-          if (next_send == 0) continue;  // nothing has arrived yet
-          const int newest = next_send - delay.update_period;
-          const int age = t - newest;
-          const auto& truth = frames[t].hunters[j];
-          const auto start = std::chrono::steady_clock::now();
-          const sim::VehicleState guess = predictor->Predict(t, truth);
-          seconds +=
-              std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-          ++predictions;
-          const double error = (guess.position - truth.position).norm();
-          sums[age] += error;
-          report.samples_by_age[age]++;
-          if (age >= 1) {
-            error_sum += error;
-            ++count;
-          }
-        }
+    ErrorTally tally;
+    for (size_t e = 0; e < episodes.size(); ++e) {
+      // Before step L the warm-up rule shows states no packet brought.
+      for (const LinkReplay& link : links[e]) {
+        ReplayLink(episodes[e], link, delay.latency, predictor.get(), &tally);
       }
     }
-    for (const auto& [age, sum] : sums) {
-      report.mean_error_by_age[age] = sum / report.samples_by_age[age];
+    PredictorReport report;
+    report.name = name;
+    report.samples_by_age = tally.samples;
+    for (const auto& [age, sum] : tally.sums) {
+      report.mean_error_by_age[age] = sum / tally.samples[age];
     }
-    report.mean_error = count > 0 ? error_sum / count : 0.0;
-    report.microseconds_per_prediction = predictions > 0 ? 1e6 * seconds / predictions : 0.0;
+    report.mean_error = tally.count > 0 ? tally.error_sum / tally.count : 0.0;
+    report.microseconds_per_prediction =
+        tally.predictions > 0 ? 1e6 * tally.seconds / tally.predictions : 0.0;
     reports.push_back(std::move(report));
   }
   return reports;
@@ -69,6 +138,17 @@ absl::StatusOr<PredictorReport> EvaluateGroupPredictor(
   if (delay.update_period != 1) {
     return absl::InvalidArgumentError(
         absl::StrCat(config.kind, " needs update_period 1 (consecutive packets)"));
+  }
+  // It predicts the whole group from one delay, as PredictingEnv does.
+  if (delay.loss_probability != 0.0) {
+    return absl::InvalidArgumentError(absl::StrCat("delay.loss_probability: ", config.kind,
+                                                   " needs a lossless channel (0), got ",
+                                                   delay.loss_probability));
+  }
+  if (delay.extra_latency_max != 0) {
+    return absl::InvalidArgumentError(absl::StrCat("delay.extra_latency_max: ", config.kind,
+                                                   " needs a lossless channel (0), got ",
+                                                   delay.extra_latency_max));
   }
   ASSIGN_OR_RETURN(std::unique_ptr<GroupPredictor> model, GroupPredictor::Create(config));
   GroupStateScale scale;

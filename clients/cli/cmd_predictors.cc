@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
@@ -11,6 +12,7 @@
 #include "learner/group_state.h"
 #include "learner/predictor_eval.h"
 #include "learner/predictors.h"
+#include "sim/delay.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
 #include "sim/scripted_policy.h"
@@ -22,6 +24,8 @@ struct PredictorOptions {
   std::string scenario = "training";
   int delay = 2;
   int update_period = 1;
+  double loss = 0.0;      // packet loss probability per link
+  int extra_latency = 0;  // random extra latency per packet, 0..N steps
   int episodes = 20;
   uint64_t seed = 1000000;
   int train_episodes = 100;    // recorded episodes (other seeds) the learned predictors train on
@@ -43,6 +47,11 @@ int RunPredictors(const PredictorOptions& opt) {
   config.episode.jitter = true;
   config.episode.delay.latency = opt.delay;
   config.episode.delay.update_period = opt.update_period;
+  config.episode.delay.loss_probability = opt.loss;
+  config.episode.delay.extra_latency_max = opt.extra_latency;
+  // mlp and ssig predict the whole group from one delay: lossless channels only.
+  const bool lossless = sim::IsUniform(config.episode.delay);
+  const bool learned = opt.update_period == 1 && opt.delay >= 1 && opt.train_episodes > 0;
   // Episodes of the scripted hunters, which see the same delayed states.
   auto record = [&](uint64_t seed, int count) -> absl::StatusOr<std::vector<sim::RecordedEpisode>> {
     sim::BatchConfig c = config;
@@ -61,7 +70,7 @@ int RunPredictors(const PredictorOptions& opt) {
   auto reports =
       learner::EvaluatePredictors(*recorded, config.episode.delay, learner::PredictorNames());
   if (!reports.ok()) return Fail(reports.status());
-  if (opt.update_period == 1 && opt.delay >= 1 && opt.train_episodes > 0) {
+  if (learned && lossless) {
     // The learned ones train on other episodes (seeds below the measured ones).
     auto training = record(opt.seed - 100000, opt.train_episodes);
     if (!training.ok()) return Fail(training.status());
@@ -77,9 +86,13 @@ int RunPredictors(const PredictorOptions& opt) {
     }
   }
   std::printf(
-      "scenario %s, scripted hunters, %zu episodes, delay L=%d P=%d: position error (m) by "
+      "scenario %s, scripted hunters, %zu episodes, delay L=%d P=%d%s: position error (m) by "
       "information age\n\n",
-      layout->name.c_str(), recorded->size(), opt.delay, opt.update_period);
+      layout->name.c_str(), recorded->size(), opt.delay, opt.update_period,
+      lossless ? ""
+               : absl::StrFormat(", loss %g, extra latency 0..%d (every link)", opt.loss,
+                                 opt.extra_latency)
+                     .c_str());
   std::printf("%-6s %9s", "age", "samples");
   for (const auto& r : *reports) std::printf(" %15s", r.name.c_str());
   std::printf("\n");
@@ -108,7 +121,11 @@ int RunPredictors(const PredictorOptions& opt) {
     }
   }
   std::printf("\n");
-  if (opt.update_period == 1 && opt.delay >= 1 && opt.train_episodes > 0) {
+  if (learned && !lossless) {
+    std::printf(
+        "\nmlp and ssig left out: they predict the whole group from one delay and need a "
+        "lossless channel.\n");
+  } else if (learned) {
     std::printf(
         "\nmlp and ssig trained on %d other episodes (seeds from %llu), %d minibatches; ssig "
         "falls back to hold when its fit's error is >= %.2f. ssig's time is per group (all "
@@ -133,6 +150,11 @@ void AddPredictorsCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--update-period", opt->update_period, "collaborator update period")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
+  cmd->add_option("--loss", opt->loss, "acoustic packet loss probability per link, [0, 1)")
+      ->capture_default_str();
+  cmd->add_option("--extra-latency", opt->extra_latency,
+                  "random extra latency per packet, uniform 0..N steps")
+      ->capture_default_str();
   cmd->add_option("--episodes", opt->episodes, "recorded episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
