@@ -1,11 +1,12 @@
-# The Python client of the world service (auvhunt_client.py), on Debian's
-# /usr/bin/python3 with python3-grpcio, python3-protobuf and numpy.
+# The Python client of the world service (the package auvhunt/), on
+# Debian's /usr/bin/python3 with python3-grpcio, python3-protobuf and numpy.
 #
 # The stubs are generated with the system protoc and grpc_python_plugin (not
-# grpc_tools) into ${PROJECT_BINARY_DIR}/python, with the package files
-# auvhunt/__init__.py and auvhunt/v1/__init__.py, so that
-# `import auvhunt.v1.world_pb2` works with that folder on sys.path (the
-# client adds the folder named by AUVHUNT_PYTHON_STUBS).
+# grpc_tools) into ${PROJECT_BINARY_DIR}/python/auvhunt/v1/. That folder is
+# never put on sys.path, so no package file is written at its top (it would
+# pass for the client's own auvhunt package): auvhunt/stubs.py adds the
+# folder named by AUVHUNT_PYTHON_STUBS (${PROJECT_BINARY_DIR}/python) to the
+# package's search path and imports the stubs as auvhunt.v1.
 #
 # The CTest test must be added after enable_testing() to be registered.
 set(AUVHUNT_PY_OUT ${PROJECT_BINARY_DIR}/python)
@@ -21,9 +22,7 @@ endif()
 
 set(AUVHUNT_PY_STUBS
   ${AUVHUNT_PY_OUT}/auvhunt/v1/world_pb2.py
-  ${AUVHUNT_PY_OUT}/auvhunt/v1/world_pb2_grpc.py
-  ${AUVHUNT_PY_OUT}/auvhunt/__init__.py
-  ${AUVHUNT_PY_OUT}/auvhunt/v1/__init__.py)
+  ${AUVHUNT_PY_OUT}/auvhunt/v1/world_pb2_grpc.py)
 add_custom_command(
   OUTPUT ${AUVHUNT_PY_STUBS}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${AUVHUNT_PY_OUT}/auvhunt/v1
@@ -33,9 +32,6 @@ add_custom_command(
     --grpc_out=${AUVHUNT_PY_OUT}
     --plugin=protoc-gen-grpc=${GRPC_PYTHON_PLUGIN}
     ${AUVHUNT_PY_PROTO}
-  COMMAND ${CMAKE_COMMAND} -E touch
-    ${AUVHUNT_PY_OUT}/auvhunt/__init__.py
-    ${AUVHUNT_PY_OUT}/auvhunt/v1/__init__.py
   DEPENDS ${AUVHUNT_PY_PROTO}
   COMMENT "Generating Python stubs from auvhunt/v1/world.proto"
   VERBATIM)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Random hunters in a remote world: a minimal use of auvhunt_client.
+"""Random hunters in a remote world: a minimal use of the auvhunt package.
 
 Connects to a running ``auvhunt-world``, creates a world of the training
 scenario with a batch of envs, steps them with uniform random actions and
@@ -16,7 +16,7 @@ import sys
 
 import numpy as np
 
-from auvhunt_client import VectorEnv, WorldError
+from auvhunt import VectorEnv, WorldError
 
 
 def parse_args(argv=None):

@@ -1,10 +1,11 @@
-"""Tests of auvhunt_client against a real auvhunt-world.
+"""Tests of the auvhunt package (the Python client) against a real
+auvhunt-world.
 
 Every test starts its own server on a free port (``--listen
 127.0.0.1:0``), reads the port from its first stdout line and stops it with
 SIGTERM. The binary is ``$AUVHUNT_WORLD_BIN`` (default
 ``/work/dev/build/bin/auvhunt-world``); the tests are skipped if it does not
-exist. The stubs are found as ``auvhunt_client`` finds them
+exist. The stubs are found as ``auvhunt.stubs`` finds them
 (``$AUVHUNT_PYTHON_STUBS``, or generated with protoc).
 
 Run: ``AUVHUNT_PYTHON_STUBS=build/python /usr/bin/python3 -m unittest
@@ -15,6 +16,7 @@ import json
 import os
 import re
 import select
+import shutil
 import signal
 import subprocess
 import sys
@@ -25,8 +27,8 @@ import unittest
 import grpc
 import numpy as np
 
-import auvhunt_client
-from auvhunt_client import ParallelEnv, VectorEnv, WorldClient, WorldError
+import auvhunt
+from auvhunt import ParallelEnv, VectorEnv, WorldClient, WorldError
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 WORLD_BIN = os.environ.get("AUVHUNT_WORLD_BIN",
@@ -86,6 +88,59 @@ def fixed_actions(shape, step):
     n = int(np.prod(shape))
     phase = np.arange(n, dtype=np.float64) * 0.37 + step * 0.11
     return np.sin(phase).astype(np.float32).reshape(shape)
+
+
+def run_python(code, **env_changes):
+    """Runs ``code`` in a fresh /usr/bin/python3 started in this folder, with
+    the environment changed as given (None removes a variable)."""
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+    for name, value in env_changes.items():
+        if value is None:
+            env.pop(name, None)
+        else:
+            env[name] = value
+    return subprocess.run([sys.executable, "-c", code], cwd=HERE, env=env,
+                          capture_output=True, text=True, timeout=60,
+                          check=False)
+
+
+class StubsTest(unittest.TestCase):
+    """The generated stubs load as the subpackage auvhunt.v1, beside (not
+    instead of) this package."""
+
+    def test_stubs_are_a_subpackage_of_the_client(self):
+        world_pb2, world_pb2_grpc = auvhunt.load_stubs()
+        self.assertEqual(world_pb2.__name__, "auvhunt.v1.world_pb2")
+        self.assertEqual(world_pb2_grpc.__name__, "auvhunt.v1.world_pb2_grpc")
+        self.assertEqual(os.path.dirname(os.path.abspath(auvhunt.__file__)),
+                         os.path.join(HERE, "auvhunt"))
+        folder = os.environ.get("AUVHUNT_PYTHON_STUBS")
+        if folder:
+            self.assertTrue(os.path.abspath(world_pb2.__file__).startswith(
+                os.path.abspath(folder) + os.sep), world_pb2.__file__)
+        self.assertIs(auvhunt.load_stubs()[0], world_pb2, "cached")
+
+    def test_a_folder_without_stubs_is_refused(self):
+        done = run_python("import auvhunt; auvhunt.load_stubs()",
+                          AUVHUNT_PYTHON_STUBS=tempfile.gettempdir())
+        self.assertNotEqual(done.returncode, 0)
+        self.assertIn("ImportError", done.stderr)
+        self.assertIn("holds no auvhunt/v1/world_pb2.py", done.stderr)
+
+    @unittest.skipUnless(shutil.which("protoc") and
+                         shutil.which("grpc_python_plugin"),
+                         "protoc or grpc_python_plugin not installed")
+    def test_generated_when_none_are_found(self):
+        done = run_python(
+            "import auvhunt; pb, _ = auvhunt.load_stubs(); "
+            "print(pb.__name__, pb.__file__); print(auvhunt.__file__)",
+            AUVHUNT_PYTHON_STUBS=None)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        stub_line, package_line = done.stdout.splitlines()
+        self.assertRegex(stub_line,
+                         r"^auvhunt\.v1\.world_pb2 \S*auvhunt-stubs-")
+        self.assertTrue(package_line.startswith(os.path.join(HERE, "auvhunt")),
+                        package_line)
 
 
 @unittest.skipUnless(os.path.isfile(WORLD_BIN),
@@ -460,7 +515,7 @@ class ExampleTest(WorldServerTestCase):
 
     def test_example_runs(self):
         env = dict(os.environ)
-        stubs = auvhunt_client.load_stubs()[0].__file__
+        stubs = auvhunt.load_stubs()[0].__file__
         env.setdefault("AUVHUNT_PYTHON_STUBS",
                        os.path.dirname(os.path.dirname(os.path.dirname(
                            os.path.abspath(stubs)))))

@@ -1,0 +1,61 @@
+"""Python client for the auvhunt world service (``auvhunt-world``).
+
+Three layers, each built on the one before:
+
+``WorldClient`` (``auvhunt.client``)
+    A thin wrapper around the gRPC stub of ``auvhunt.v1.WorldService``
+    (``proto/auvhunt/v1/world.proto``). Packed float32 fields come back as
+    numpy arrays shaped as the proto's header comment says, outcomes as names
+    (``"capture"``, ``"timeout"``, ...), and every gRPC error is re-raised as
+    a :class:`WorldError` carrying the status code and the server's message.
+
+``VectorEnv`` (``auvhunt.vector_env``)
+    A Gymnasium-style vector environment over one world (a batch of
+    ``num_envs`` episodes of six hunters each, stepped together).
+
+``ParallelEnv`` (``auvhunt.parallel_env``)
+    A PettingZoo-parallel-style per-agent view of one env of a ``VectorEnv``
+    (agents ``"hunter_0"`` ... ``"hunter_5"``).
+
+Episode numbering, seeds and auto-reset follow SPEC §4.4 exactly, as the
+server implements them:
+
+* Episodes are numbered e = 0, 1, ... in the order they start (ties by env
+  index) and episode e uses seed ``seed + e``. A reset of every env restarts
+  the numbering at 0, so env k runs episode k with seed ``seed + k``: a batch
+  of N equals N single runs with seeds ``seed`` ... ``seed + N - 1``.
+* Same-step auto-reset: when env k's episode ends during a step, that step's
+  reply carries the ended episode's reward, ``terminated``/``truncated`` and
+  outcome, plus its last observation in ``final_observation[k]`` (and
+  ``final_global_state[k]``), while ``observation[k]`` is already the first
+  observation of the next episode (the pre-1.0 Gymnasium convention, with
+  the final observation beside the new one, as in EnvPool).
+* ``terminated`` is every outcome but ``timeout``; ``truncated`` is
+  ``timeout`` (learners bootstrap through it).
+
+The generated stubs are found as ``auvhunt.stubs`` says: the folder named
+by the environment variable ``AUVHUNT_PYTHON_STUBS`` (the CMake target
+``python_stubs`` writes them to ``<build>/python``), then ``sys.path``, and
+as a last resort generated into a temporary folder with ``protoc`` and
+``grpc_python_plugin`` if both are installed. They become the subpackage
+``auvhunt.v1`` of this package.
+"""
+
+from .client import (CONFIG_FIELDS, DEFAULT_ADDRESS, Spec, StepResult,
+                     WorldClient, WorldError, outcome_name)
+from .parallel_env import ParallelEnv
+from .stubs import load_stubs
+from .vector_env import VectorEnv
+
+__all__ = [
+    "CONFIG_FIELDS",
+    "DEFAULT_ADDRESS",
+    "WorldError",
+    "Spec",
+    "StepResult",
+    "WorldClient",
+    "VectorEnv",
+    "ParallelEnv",
+    "load_stubs",
+    "outcome_name",
+]
