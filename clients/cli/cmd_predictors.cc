@@ -150,11 +150,6 @@ void AddPredictorsCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--update-period", opt->update_period, "collaborator update period")
       ->capture_default_str()
       ->check(CLI::Range(1, 100));
-  cmd->add_option("--loss", opt->loss, "acoustic packet loss probability per link, [0, 1)")
-      ->capture_default_str();
-  cmd->add_option("--extra-latency", opt->extra_latency,
-                  "random extra latency per packet, uniform 0..N steps")
-      ->capture_default_str();
   cmd->add_option("--episodes", opt->episodes, "recorded episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
@@ -170,6 +165,11 @@ void AddPredictorsCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--train-steps", opt->train_steps, "minibatches of the learned predictors")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
+  cmd->add_option("--loss", opt->loss, "acoustic packet loss probability per link, [0, 1)")
+      ->capture_default_str();
+  cmd->add_option("--extra-latency", opt->extra_latency,
+                  "random extra latency per packet, uniform 0..N steps")
+      ->capture_default_str();
   cmd->callback([=]() { *exit_code = RunPredictors(*opt); });
 }
 

@@ -101,14 +101,14 @@ RecordedWithAges RecordOneByOne(const sim::BatchConfig& config, int episodes, in
 // On a lossy channel every link is replayed as the episode saw it: the ages
 // of the predictions are exactly the environment's per-link ages.
 TEST(PredictorEvalTest, ALossyChannelIsReplayedLinkByLink) {
+  const sim::DelayConfig delay{2, 1, sim::Warmup::kTrue, /*loss_probability=*/0.4,
+                               /*extra_latency_max=*/2};
   sim::BatchConfig config;
   config.keep_trajectories = 3;
   config.seed = 40;
   config.episode.jitter = true;
   config.episode.max_steps = 80;
-  config.episode.delay.loss_probability = 0.4;
-  config.episode.delay.extra_latency_max = 2;
-  const sim::DelayConfig& delay = config.episode.delay;
+  config.episode.delay = delay;
   const RecordedWithAges recorded = RecordOneByOne(config, 3, delay.latency);
   ASSERT_EQ(recorded.episodes.size(), 3u);
 
