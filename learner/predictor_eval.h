@@ -20,7 +20,7 @@ struct PredictorReport {
   std::string name;
   std::map<int, double> mean_error_by_age;  // age (steps) → mean position error (m)
   std::map<int, int> samples_by_age;        // age (steps) → predictions made at it
-  double mean_error = 0.0;  // over every prediction with age ≥ 1
+  double mean_error = 0.0;                  // over every prediction with age ≥ 1
   double microseconds_per_prediction = 0.0;
   double acceptance = -1.0;  // share of accepted predictions (ssig); −1 = always answers
   int train_steps = 0;       // learned predictors: minibatches before measuring
