@@ -104,20 +104,42 @@ TEST_F(WorldServiceTest, ListsScenariosAndValidatesLayouts) {
   EXPECT_NE(verdict.error().find("obstacles[0].rect[2]"), std::string::npos) << verdict.error();
 }
 
-// A table of bad requests: each must fail with the expected code and a
-// message naming the field, and leave the world as it was.
-TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
+// A request that must fail with `code` and a message holding `message`.
+struct BadRequest {
+  const char* what;
+  std::function<grpc::Status(v1::WorldService::Stub*)> call;
+  grpc::StatusCode code;
+  const char* message;
+};
+
+void ExpectRefused(v1::WorldService::Stub* stub, const std::vector<BadRequest>& cases) {
+  for (const BadRequest& c : cases) {
+    const grpc::Status s = c.call(stub);
+    EXPECT_EQ(s.error_code(), c.code) << c.what << ": " << s.error_message();
+    EXPECT_NE(s.error_message().find(c.message), std::string::npos)
+        << c.what << ": " << s.error_message();
+  }
+}
+
+// A CreateWorld call with the request `fill` makes.
+std::function<grpc::Status(v1::WorldService::Stub*)> CreateWith(
+    std::function<void(v1::CreateWorldRequest*)> fill) {
+  return [=](v1::WorldService::Stub* stub) {
+    v1::CreateWorldRequest r;
+    fill(&r);
+    v1::CreateWorldResponse out;
+    grpc::ClientContext c;
+    return stub->CreateWorld(&c, r, &out);
+  };
+}
+
+// Bad requests to a world: each fails with a message naming the field and
+// leaves the world as it was.
+TEST_F(WorldServiceTest, BadWorldRequestsGetClearErrorsAndChangeNothing) {
   const std::string id = CreateTrainingWorld(2);
   v1::StepResponse first;
   ASSERT_TRUE(Reset(id, &first).ok());
   const int per_world = 2 * 6 * 3;
-
-  struct Case {
-    const char* what;
-    std::function<grpc::Status(v1::WorldService::Stub*)> call;
-    grpc::StatusCode code;
-    const char* message;
-  };
   auto step_with = [id](std::vector<float> actions, std::string world = "") {
     return [=](v1::WorldService::Stub* stub) {
       v1::StepRequest r;
@@ -128,20 +150,11 @@ TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
       return stub->Step(&c, r, &out);
     };
   };
-  auto create_with = [](std::function<void(v1::CreateWorldRequest*)> fill) {
-    return [=](v1::WorldService::Stub* stub) {
-      v1::CreateWorldRequest r;
-      fill(&r);
-      v1::CreateWorldResponse out;
-      grpc::ClientContext c;
-      return stub->CreateWorld(&c, r, &out);
-    };
-  };
   std::vector<float> nan_actions(per_world, 0.0f);
   nan_actions[7] = std::nanf("");
   std::vector<float> inf_actions(per_world, 0.0f);
   inf_actions[per_world - 1] = INFINITY;
-  const Case cases[] = {
+  const std::vector<BadRequest> cases = {
       {"unknown world", step_with(std::vector<float>(per_world, 0.f), "w999999"),
        grpc::StatusCode::NOT_FOUND, "world_id"},
       {"empty world id",
@@ -158,52 +171,6 @@ TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
        "actions[0][2][1]"},
       {"Inf action", step_with(inf_actions), grpc::StatusCode::INVALID_ARGUMENT,
        "actions[1][5][2]"},
-      {"unknown scenario", create_with([](auto* r) { r->set_scenario("trainign"); }),
-       grpc::StatusCode::NOT_FOUND, "scenario"},
-      {"no source", create_with([](auto*) {}), grpc::StatusCode::INVALID_ARGUMENT,
-       "scenario or layout_json"},
-      {"bad layout", create_with([](auto* r) { r->set_layout_json("{\"hunters\": 3}"); }),
-       grpc::StatusCode::INVALID_ARGUMENT, "layout_json: hunters"},
-      {"truncated layout", create_with([](auto* r) { r->set_layout_json("{\"hunters\": [[1,"); }),
-       grpc::StatusCode::INVALID_ARGUMENT, "invalid JSON"},
-      {"too many envs", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_num_envs(65);
-       }),
-       grpc::StatusCode::RESOURCE_EXHAUSTED, "config.num_envs"},
-      {"negative latency", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_latency(-1);
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.latency"},
-      {"certain loss", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_loss_probability(1.0);
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.loss_probability"},
-      {"negative extra latency", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_extra_latency_max(-2);
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.extra_latency_max"},
-      {"bad reward preset", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_reward("generous");
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.reward"},
-      {"bad warmup", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_warmup("maybe");
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.warmup"},
-      {"path as scenario", create_with([](auto* r) { r->set_scenario("../../etc/passwd"); }),
-       grpc::StatusCode::INVALID_ARGUMENT, "scenario"},
-      {"octomap over the wire", create_with([](auto* r) {
-         r->set_layout_json(
-             R"({"hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,600,5]},
-                                "octomap": {"file": "/etc/map.bt"}})");
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "octomap"},
       {"reset env out of range",
        [id](v1::WorldService::Stub* stub) {
          v1::ResetRequest r;
@@ -236,6 +203,83 @@ TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
          return stub->GetTrajectory(&c, r, &out);
        },
        grpc::StatusCode::NOT_FOUND, "index"},
+      {"destroy unknown",
+       [](v1::WorldService::Stub* stub) {
+         v1::DestroyWorldRequest r;
+         r.set_world_id("nope");
+         v1::DestroyWorldResponse out;
+         grpc::ClientContext c;
+         return stub->DestroyWorld(&c, r, &out);
+       },
+       grpc::StatusCode::NOT_FOUND, "world_id"},
+  };
+  ExpectRefused(stub_.get(), cases);
+  // The world is unchanged: a valid step now matches a fresh world's first step.
+  const std::string twin = CreateTrainingWorld(2);
+  v1::StepResponse twin_first;
+  ASSERT_TRUE(Reset(twin, &twin_first).ok());
+  v1::StepRequest step;
+  for (int i = 0; i < per_world; ++i) step.add_actions(0.3f);
+  v1::StepResponse a, b;
+  step.set_world_id(id);
+  grpc::ClientContext ca, cb;
+  ASSERT_TRUE(stub_->Step(&ca, step, &a).ok());
+  step.set_world_id(twin);
+  ASSERT_TRUE(stub_->Step(&cb, step, &b).ok());
+  ASSERT_EQ(a.observation_size(), b.observation_size());
+  for (int i = 0; i < a.observation_size(); ++i) ASSERT_EQ(a.observation(i), b.observation(i));
+}
+
+// Bad worlds to create and bad geometry queries: each fails with a message
+// naming the field.
+TEST_F(WorldServiceTest, BadCreateAndGeometryRequestsGetClearErrors) {
+  const std::vector<BadRequest> cases = {
+      {"unknown scenario", CreateWith([](auto* r) { r->set_scenario("trainign"); }),
+       grpc::StatusCode::NOT_FOUND, "scenario"},
+      {"no source", CreateWith([](auto*) {}), grpc::StatusCode::INVALID_ARGUMENT,
+       "scenario or layout_json"},
+      {"bad layout", CreateWith([](auto* r) { r->set_layout_json("{\"hunters\": 3}"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "layout_json: hunters"},
+      {"truncated layout", CreateWith([](auto* r) { r->set_layout_json("{\"hunters\": [[1,"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "invalid JSON"},
+      {"too many envs", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_num_envs(65);
+       }),
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "config.num_envs"},
+      {"negative latency", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_latency(-1);
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.latency"},
+      {"certain loss", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_loss_probability(1.0);
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.loss_probability"},
+      {"negative extra latency", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_extra_latency_max(-2);
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.extra_latency_max"},
+      {"bad reward preset", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_reward("generous");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.reward"},
+      {"bad warmup", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_warmup("maybe");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.warmup"},
+      {"path as scenario", CreateWith([](auto* r) { r->set_scenario("../../etc/passwd"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "scenario"},
+      {"octomap over the wire", CreateWith([](auto* r) {
+         r->set_layout_json(
+             R"({"hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,600,5]},
+                                "octomap": {"file": "/etc/map.bt"}})");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "octomap"},
       {"sonar pose NaN",
        [](v1::WorldService::Stub* stub) {
          v1::CastSonarRequest r;
@@ -264,36 +308,8 @@ TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
          return stub->CheckMotion(&c, r, &out);
        },
        grpc::StatusCode::INVALID_ARGUMENT, "geometry"},
-      {"destroy unknown",
-       [](v1::WorldService::Stub* stub) {
-         v1::DestroyWorldRequest r;
-         r.set_world_id("nope");
-         v1::DestroyWorldResponse out;
-         grpc::ClientContext c;
-         return stub->DestroyWorld(&c, r, &out);
-       },
-       grpc::StatusCode::NOT_FOUND, "world_id"},
   };
-  for (const Case& c : cases) {
-    const grpc::Status s = c.call(stub_.get());
-    EXPECT_EQ(s.error_code(), c.code) << c.what << ": " << s.error_message();
-    EXPECT_NE(s.error_message().find(c.message), std::string::npos)
-        << c.what << ": " << s.error_message();
-  }
-  // The world is unchanged: a valid step now matches a fresh world's first step.
-  const std::string twin = CreateTrainingWorld(2);
-  v1::StepResponse twin_first;
-  ASSERT_TRUE(Reset(twin, &twin_first).ok());
-  v1::StepRequest step;
-  for (int i = 0; i < per_world; ++i) step.add_actions(0.3f);
-  v1::StepResponse a, b;
-  step.set_world_id(id);
-  grpc::ClientContext ca, cb;
-  ASSERT_TRUE(stub_->Step(&ca, step, &a).ok());
-  step.set_world_id(twin);
-  ASSERT_TRUE(stub_->Step(&cb, step, &b).ok());
-  ASSERT_EQ(a.observation_size(), b.observation_size());
-  for (int i = 0; i < a.observation_size(); ++i) ASSERT_EQ(a.observation(i), b.observation(i));
+  ExpectRefused(stub_.get(), cases);
 }
 
 TEST_F(WorldServiceTest, GeometryQueries) {
