@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
+#include "sim/local_batched_env.h"
 
 namespace auvhunt::server {
 
@@ -17,6 +18,8 @@ HostedWorld::HostedWorld(std::string id, geometry::Layout layout,
       config_(config),
       spec_(env->spec()),
       env_(std::move(env)) {}
+
+HostedWorld::~HostedWorld() = default;
 
 absl::Status HostedWorld::Reset(const std::vector<int>& envs, const std::vector<int64_t>& numbers,
                                 sim::BatchStep* out) {

@@ -17,7 +17,12 @@
 #include "absl/synchronization/mutex.h"
 #include "geometry/layout.h"
 #include "geometry/world.h"
-#include "sim/local_batched_env.h"
+#include "sim/batched_env.h"
+
+namespace auvhunt::sim {
+class LocalBatchedEnv;   // sim/local_batched_env.h
+struct RecordedEpisode;  // sim/local_batched_env.h
+}  // namespace auvhunt::sim
 
 namespace auvhunt::server {
 
@@ -38,6 +43,7 @@ class HostedWorld {
   // `env` must have been created from `world` and `config`.
   HostedWorld(std::string id, geometry::Layout layout, std::shared_ptr<const geometry::World> world,
               const sim::BatchConfig& config, std::unique_ptr<sim::LocalBatchedEnv> env);
+  ~HostedWorld();
   HostedWorld(const HostedWorld&) = delete;
   HostedWorld& operator=(const HostedWorld&) = delete;
 

@@ -11,6 +11,7 @@
 #include "planning/path_planner.h"
 #include "proto/wire.h"
 #include "server/grpc_status.h"
+#include "sim/local_batched_env.h"
 #include "sim/trajectory.h"
 
 namespace auvhunt::server {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "geometry/scenarios.h"
+#include "sim/local_batched_env.h"
 
 namespace auvhunt::server {
 namespace {
