@@ -201,6 +201,22 @@ class WorldClientTest(WorldServerTestCase):
         self.assertEqual(again.observation_names, spec.observation_names)
         self.client.destroy_world(world_id)
 
+    def test_spec_carries_the_episode_configuration(self):
+        world_id, spec = self.client.create_world(
+            "learn-chase", latency=4, reward="progress", relative_bearing=True,
+            loss_probability=0.25)
+        self.assertEqual(spec.env_spec["format"], "auvhunt.env_spec.v1")
+        self.assertEqual(spec.episode["delay"]["latency"], 4)
+        self.assertEqual(spec.episode["delay"]["loss_probability"], 0.25)
+        self.assertEqual(spec.episode["reward"], "progress")
+        self.assertTrue(spec.episode["relative_bearing"])
+        self.assertEqual(spec.episode["max_steps"], 150)  # the layout's, resolved
+        self.assertEqual(spec.env_spec["volume"]["max"], [200.0, 200.0, 200.0])
+        names = [f["name"] for f in spec.env_spec["observation"]]
+        self.assertEqual(names, spec.observation_names)
+        self.assertEqual(self.client.get_spec(world_id).env_spec, spec.env_spec)
+        self.client.destroy_world(world_id)
+
     def test_unknown_world_is_not_found(self):
         for call in (lambda: self.client.get_spec("no-such-world"),
                      lambda: self.client.step("no-such-world",

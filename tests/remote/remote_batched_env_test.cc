@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "geometry/scenarios.h"
+#include "sim/env_spec_json.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
 #include "sim/scripted_policy.h"
@@ -70,6 +71,9 @@ TEST_F(RemoteBatchedEnvTest, EqualsInProcessForTheSameSeed) {
     rc.streaming = streaming;
     auto remote = remote::RemoteBatchedEnv::Create(rc);
     ASSERT_TRUE(remote.ok()) << remote.status();
+    // The remote env describes itself as the local one does, configuration
+    // included.
+    EXPECT_EQ(sim::SpecDifference(local->spec(), (*remote)->spec()), "");
     const auto got = RunScripted(remote->get(), layout, 10);
     ASSERT_EQ(got.size(), expected.size());
     for (size_t i = 0; i < got.size(); ++i) {

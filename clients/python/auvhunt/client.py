@@ -150,6 +150,11 @@ class Spec:
         reward_terms: names of the logged reward terms (``reward_terms``
             arrays have one entry per name, in this order).
         layout_json: the world's layout with every default filled in.
+        env_spec: the whole spec as a dict (format "auvhunt.env_spec.v1",
+            docs/simulation.md), with the resolved episode configuration
+            under "episode" (delay and channel, reward, observation variant,
+            vehicle), "volume" and "sonar".
+        episode: shorthand for env_spec["episode"].
     """
 
     def __init__(self, message):
@@ -158,6 +163,8 @@ class Spec:
         self.max_steps = message.max_steps
         self.reward_terms = list(message.reward_terms)
         self.layout_json = message.layout_json
+        self.env_spec = json.loads(message.spec_json) if message.spec_json else {}
+        self.episode = self.env_spec.get("episode", {})
         for part in ("observation", "action", "global_state"):
             fields = getattr(message, part)
             setattr(self, part + "_names", [f.name for f in fields])
