@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
+#include "clients/cli/env_stack.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
 #include "learner/group_predictor.h"
@@ -22,12 +23,9 @@ namespace {
 
 struct PredictorOptions {
   std::string scenario = "training";
-  int delay = 2;
-  int update_period = 1;
-  double loss = 0.0;      // packet loss probability per link
-  int extra_latency = 0;  // random extra latency per packet, 0..N steps
+  EpisodeFlags episode;  // the channel the recorded episodes are replayed through
   int episodes = 20;
-  uint64_t seed = 1000000;
+  uint64_t seed = sim::kFrozenSeed;
   int train_episodes = 100;    // recorded episodes (other seeds) the learned predictors train on
   int train_steps = 3000;      // their minibatches
   double ssig_epsilon = 0.75;  // ssig's acceptance threshold (paper Table 1)
@@ -44,14 +42,12 @@ int RunPredictors(const PredictorOptions& opt) {
   auto world = geometry::World::Build(*layout);
   if (!world.ok()) return Fail(world.status());
   sim::BatchConfig config;
+  if (auto s = opt.episode.Apply(&config.episode); !s.ok()) return Fail(s);
   config.episode.jitter = true;
-  config.episode.delay.latency = opt.delay;
-  config.episode.delay.update_period = opt.update_period;
-  config.episode.delay.loss_probability = opt.loss;
-  config.episode.delay.extra_latency_max = opt.extra_latency;
+  const sim::DelayConfig& delay = config.episode.delay;
   // mlp and ssig predict the whole group from one delay: lossless channels only.
   const bool lossless = sim::IsUniform(config.episode.delay);
-  const bool learned = opt.update_period == 1 && opt.delay >= 1 && opt.train_episodes > 0;
+  const bool learned = delay.update_period == 1 && delay.latency >= 1 && opt.train_episodes > 0;
   // Episodes of the scripted hunters, which see the same delayed states.
   auto record = [&](uint64_t seed, int count) -> absl::StatusOr<std::vector<sim::RecordedEpisode>> {
     sim::BatchConfig c = config;
@@ -88,10 +84,10 @@ int RunPredictors(const PredictorOptions& opt) {
   std::printf(
       "scenario %s, scripted hunters, %zu episodes, delay L=%d P=%d%s: position error (m) by "
       "information age\n\n",
-      layout->name.c_str(), recorded->size(), opt.delay, opt.update_period,
+      layout->name.c_str(), recorded->size(), delay.latency, delay.update_period,
       lossless ? ""
-               : absl::StrFormat(", loss %g, extra latency 0..%d (every link)", opt.loss,
-                                 opt.extra_latency)
+               : absl::StrFormat(", loss %g, extra latency 0..%d (every link)", delay.loss_probability,
+                                 delay.extra_latency_max)
                      .c_str());
   std::printf("%-6s %9s", "age", "samples");
   for (const auto& r : *reports) std::printf(" %15s", r.name.c_str());
@@ -144,12 +140,7 @@ void AddPredictorsCommand(CLI::App* app, int* exit_code) {
       "predictors", "Position error of the state predictors against the delay, side by side");
   cmd->add_option("--scenario", opt->scenario, "scenario name or layout file")
       ->capture_default_str();
-  cmd->add_option("--delay", opt->delay, "acoustic latency L in steps")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100));
-  cmd->add_option("--update-period", opt->update_period, "collaborator update period")
-      ->capture_default_str()
-      ->check(CLI::Range(1, 100));
+  opt->episode.Register(cmd, sim::EpisodeConfig{});
   cmd->add_option("--episodes", opt->episodes, "recorded episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
@@ -165,11 +156,6 @@ void AddPredictorsCommand(CLI::App* app, int* exit_code) {
   cmd->add_option("--train-steps", opt->train_steps, "minibatches of the learned predictors")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
-  cmd->add_option("--loss", opt->loss, "acoustic packet loss probability per link, [0, 1)")
-      ->capture_default_str();
-  cmd->add_option("--extra-latency", opt->extra_latency,
-                  "random extra latency per packet, uniform 0..N steps")
-      ->capture_default_str();
   cmd->callback([=]() { *exit_code = RunPredictors(*opt); });
 }
 
