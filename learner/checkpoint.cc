@@ -155,8 +155,7 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
   fs::remove_all(final_dir, ec);
   fs::rename(tmp, final_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(final_dir.string(), ": ", ec.message()));
-  RETURN_IF_ERROR(
-      WriteFileAtomically((fs::path(config.out_dir) / "latest").string(), name + "\n"));
+  RETURN_IF_ERROR(WriteFileAtomically((fs::path(config.out_dir) / "latest").string(), name + "\n"));
   Prune(root, config.keep_checkpoints);
   return absl::OkStatus();
 }

@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
-#include "learner/atomic_file.h"
 #include "common/status_macros.h"
+#include "learner/atomic_file.h"
 #include "nlohmann/json.hpp"
 #include "sim/env_spec_json.h"
 
@@ -61,8 +61,8 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
     i.format = j.value("format", std::string(kActorsFormatV1));
     if (i.format != kActorsFormatV1 && i.format != kActorsFormatV2) {
       return absl::InvalidArgumentError(absl::StrCat(json_path, ": format: unknown \"", i.format,
-                                                     "\" (", kActorsFormatV1, ", ",
-                                                     kActorsFormatV2, ")"));
+                                                     "\" (", kActorsFormatV1, ", ", kActorsFormatV2,
+                                                     ")"));
     }
     i.algorithm = j.at("algorithm").get<std::string>();
     i.scenario = j.at("scenario").get<std::string>();
@@ -74,13 +74,15 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
     i.predictor = j.value("predictor", std::string("hold"));
     if (i.format == kActorsFormatV2) {
       absl::StatusOr<sim::EnvSpec> spec = sim::SpecFromJson(j.at("env_spec").dump());
-      if (!spec.ok()) return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", spec.status().message()));
+      if (!spec.ok())
+        return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", spec.status().message()));
       i.spec = *std::move(spec);
       i.episode = i.spec->episode;
     } else {
       absl::StatusOr<sim::EpisodeConfig> episode = EpisodeFromFields(j);
       if (!episode.ok()) {
-        return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", episode.status().message()));
+        return absl::InvalidArgumentError(
+            absl::StrCat(json_path, ": ", episode.status().message()));
       }
       i.episode = *episode;
     }

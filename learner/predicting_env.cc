@@ -26,8 +26,7 @@ struct PredictingEnv::EnvState {
   }
 };
 
-PredictingEnv::PredictingEnv(sim::BatchedEnv* inner, std::string predictor,
-                             GroupPredictorUse group)
+PredictingEnv::PredictingEnv(sim::BatchedEnv* inner, std::string predictor, GroupPredictorUse group)
     : inner_(inner),
       predictor_name_(std::move(predictor)),
       codec_(inner->spec()),

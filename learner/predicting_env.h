@@ -71,9 +71,10 @@ class PredictingEnv : public sim::BatchedEnv {
   // The slot a checkpoint's actors were trained with: for ssig and mlp the
   // model (default sizes, state_dim 7·hunters) is loaded from `checkpoint`,
   // frozen unless `learn`.
-  static absl::StatusOr<std::unique_ptr<PredictingEnv>> ForCheckpoint(
-      sim::BatchedEnv* inner, const std::string& predictor, const std::string& checkpoint,
-      bool learn = false);
+  static absl::StatusOr<std::unique_ptr<PredictingEnv>> ForCheckpoint(sim::BatchedEnv* inner,
+                                                                      const std::string& predictor,
+                                                                      const std::string& checkpoint,
+                                                                      bool learn = false);
 
   // The learned predictor, if any (null for the per-mate ones).
   const std::shared_ptr<GroupPredictor>& model() const { return group_.model; }

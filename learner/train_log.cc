@@ -47,9 +47,10 @@ std::string EvalRow(int episodes, const sim::Proportion& success, double mean_st
 std::string MetricsRow(const EpisodeRow& r) {
   const sim::EpisodeSummary& e = *r.summary;
   std::string row =
-      absl::StrFormat("%d,%d,%s,%d,%.5f,%.3f", r.index, r.seed_episode,
-                      sim::OutcomeName(e.outcome), e.steps, e.mean_reward_per_step, e.mean_return);
-  for (int t = 0; t < sim::kNumRewardTerms; ++t) absl::StrAppendFormat(&row, ",%.3f", r.term_sums[t]);
+      absl::StrFormat("%d,%d,%s,%d,%.5f,%.3f", r.index, r.seed_episode, sim::OutcomeName(e.outcome),
+                      e.steps, e.mean_reward_per_step, e.mean_return);
+  for (int t = 0; t < sim::kNumRewardTerms; ++t)
+    absl::StrAppendFormat(&row, ",%.3f", r.term_sums[t]);
   absl::StrAppendFormat(&row, ",%d,%d,%.4f,%.4f,%.5f,%.3f,%.1f", r.env_steps, r.updates,
                         r.stats.critic_loss, r.stats.actor_loss, r.stats.alpha, r.stats.entropy,
                         r.wall_s);

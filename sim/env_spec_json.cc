@@ -20,8 +20,8 @@ Json FieldsToJson(const std::vector<FieldSpec>& fields) {
 std::vector<FieldSpec> FieldsFromJson(const Json& in) {
   std::vector<FieldSpec> out;
   for (const auto& f : in) {
-    out.push_back({f.at("name").get<std::string>(), f.at("low").get<float>(),
-                   f.at("high").get<float>()});
+    out.push_back(
+        {f.at("name").get<std::string>(), f.at("low").get<float>(), f.at("high").get<float>()});
   }
   return out;
 }
@@ -86,7 +86,8 @@ EpisodeConfig EpisodeFromJson(const Json& j) {
   e.max_steps = j.at("max_steps").get<int>();
   e.dt = j.at("dt").get<double>();
   const Json& vehicle = j.at("vehicle");
-  ForEachVehicleField(e.vehicle, [&](const char* name, double& x) { x = vehicle.at(name).get<double>(); });
+  ForEachVehicleField(e.vehicle,
+                      [&](const char* name, double& x) { x = vehicle.at(name).get<double>(); });
   return e;
 }
 

@@ -249,8 +249,7 @@ void Episode::WriteObservation(float* out) const {
       const int seen = links_.ObservedStep(i, j);
       scratch_mates_[k - 1] = history_[seen % history_.size()][j].position;
     }
-    codec_->Encode(hunters_[i], scratch_mates_.data(), evader_.position, sonar_[i],
-                   out + i * dim);
+    codec_->Encode(hunters_[i], scratch_mates_.data(), evader_.position, sonar_[i], out + i * dim);
   }
 }
 

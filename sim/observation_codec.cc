@@ -12,7 +12,7 @@ namespace {
 // evader, the centroid (3 numbers each), then the sonar zones (2 each).
 constexpr int kOwnState = 7;
 constexpr int kTarget = 3;
-constexpr int kHunterState = 7;  // per hunter in the global state
+constexpr int kHunterState = 7;         // per hunter in the global state
 constexpr double kYawRateScale = 15.0;  // deg/s
 
 int MateOffset(int slot) { return kOwnState + kTarget * (slot - 1); }  // slot 1 … H − 1
@@ -29,8 +29,7 @@ ObservationCodec::ObservationCodec(const EnvSpec& spec)
       relative_bearing_(spec.episode.relative_bearing),
       sonar_(spec.sonar) {}
 
-void ObservationCodec::WriteRelative(const VehicleState& self, const Vec3& target,
-                                     float* o) const {
+void ObservationCodec::WriteRelative(const VehicleState& self, const Vec3& target, float* o) const {
   const Vec3 size = volume_.Size();
   const double horizontal_scale = std::max(size.x(), size.y());
   const double vertical_scale = size.z();

@@ -86,8 +86,8 @@ int RunPredictors(const PredictorOptions& opt) {
       "information age\n\n",
       layout->name.c_str(), recorded->size(), delay.latency, delay.update_period,
       lossless ? ""
-               : absl::StrFormat(", loss %g, extra latency 0..%d (every link)", delay.loss_probability,
-                                 delay.extra_latency_max)
+               : absl::StrFormat(", loss %g, extra latency 0..%d (every link)",
+                                 delay.loss_probability, delay.extra_latency_max)
                      .c_str());
   std::printf("%-6s %9s", "age", "samples");
   for (const auto& r : *reports) std::printf(" %15s", r.name.c_str());

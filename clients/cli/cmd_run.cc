@@ -61,8 +61,8 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
     pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
     pc.replan_period = opt.replan_period;
     pc.relative_bearing = spec.episode.relative_bearing;
-    auto owned = std::make_unique<planning::PlannerPolicy>(spec, *stack.world,
-                                                           spec.episode.vehicle, pc);
+    auto owned =
+        std::make_unique<planning::PlannerPolicy>(spec, *stack.world, spec.episode.vehicle, pc);
     *planner = owned.get();
     return owned;
   }
@@ -217,7 +217,8 @@ int Run(const RunOptions& opt) {
   if (!opt.protocol.empty() && opt.protocol != "frozen") {
     return Fail("--protocol: only 'frozen' runs here (finetune needs a learner)");
   }
-  if (auto s = ApplyProtocol(opt.protocol, &sc.batch); !s.ok()) return Fail(std::string(s.message()));
+  if (auto s = ApplyProtocol(opt.protocol, &sc.batch); !s.ok())
+    return Fail(std::string(s.message()));
   auto stack = BuildEnvStack(sc);
   if (!stack.ok()) return Fail(std::string(stack.status().message()));
   planning::PlannerPolicy* planner = nullptr;

@@ -12,12 +12,12 @@
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
+#include "learner/checkpoint.h"
 #include "learner/cpu_threads.h"
 #include "learner/exported_actor.h"
 #include "learner/group_predictor.h"
 #include "learner/group_state.h"
 #include "learner/predicting_env.h"
-#include "learner/checkpoint.h"
 #include "learner/train_presets.h"
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
@@ -192,8 +192,8 @@ int RunTrain(const TrainOptions& opt) {
                "-> %s\n",
                opt.algo.c_str(), layout->name.c_str(), tc->episodes, envs, opt.preset.c_str(),
                sim::RewardPresetName(sc.batch.episode.reward), d.latency, d.loss_probability,
-               d.extra_latency_max, tc->predictor.c_str(), opt.critic.c_str(),
-               opt.networks.c_str(), tc->sac.hidden, opt.out.c_str());
+               d.extra_latency_max, tc->predictor.c_str(), opt.critic.c_str(), opt.networks.c_str(),
+               tc->sac.hidden, opt.out.c_str());
   auto result = learner::Train((*train)->env(), (*eval)->env(), *tc);
   if (!result.ok()) return Fail("train", result.status());
   PrintTrainResult(*result, **train, tc->predictor);

@@ -43,17 +43,20 @@ void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& default
       command->add_option("--update-period", d.update_period, "collaborator update period in steps")
           ->capture_default_str()
           ->check(CLI::Range(1, 100));
-  warmup_flag_ = command->add_option("--delay-warmup", warmup_,
-                                   "collaborators before the first packet arrives: true | hold")
+  warmup_flag_ = command
+                     ->add_option("--delay-warmup", warmup_,
+                                  "collaborators before the first packet arrives: true | hold")
                      ->capture_default_str();
-  loss_ = command->add_option("--loss", d.loss_probability,
-                              "acoustic packet loss probability per link, [0, 1)")
+  loss_ = command
+              ->add_option("--loss", d.loss_probability,
+                           "acoustic packet loss probability per link, [0, 1)")
               ->capture_default_str();
-  extra_latency_ = command->add_option("--extra-latency", d.extra_latency_max,
-                                       "random extra latency per packet, uniform 0..N steps")
+  extra_latency_ = command
+                       ->add_option("--extra-latency", d.extra_latency_max,
+                                    "random extra latency per packet, uniform 0..N steps")
                        ->capture_default_str();
-  reward_flag_ = command->add_option("--reward", reward_, "paper | shaped | progress")
-                     ->capture_default_str();
+  reward_flag_ =
+      command->add_option("--reward", reward_, "paper | shaped | progress")->capture_default_str();
   relative_bearing_ = command->add_flag("--relative-bearing", values_.relative_bearing,
                                         "observation variant: bearings relative to the heading "
                                         "(phi - psi)");
@@ -67,8 +70,8 @@ absl::Status EpisodeFlags::Apply(sim::EpisodeConfig* episode, const std::string&
            adopted_from, overrides);
   Override(loss_, "--loss", values_.delay.loss_probability, &d.loss_probability, adopted_from,
            overrides);
-  Override(extra_latency_, "--extra-latency", values_.delay.extra_latency_max,
-           &d.extra_latency_max, adopted_from, overrides);
+  Override(extra_latency_, "--extra-latency", values_.delay.extra_latency_max, &d.extra_latency_max,
+           adopted_from, overrides);
   if (warmup_flag_ != nullptr && warmup_flag_->count() > 0) {
     if (warmup_ != "true" && warmup_ != "hold") {
       return absl::InvalidArgumentError("--delay-warmup: must be 'true' or 'hold'");
@@ -129,8 +132,8 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
                                            stack->batch.get(), config.predictor,
                                            config.predictor_checkpoint, group.learn));
   } else {
-    ASSIGN_OR_RETURN(stack->predicted, learner::PredictingEnv::Create(
-                                           stack->batch.get(), config.predictor, group));
+    ASSIGN_OR_RETURN(stack->predicted,
+                     learner::PredictingEnv::Create(stack->batch.get(), config.predictor, group));
   }
   return stack;
 }
@@ -157,8 +160,8 @@ absl::StatusOr<LoadedActors> LoadActors(const std::string& path, const EpisodeFl
 absl::Status CheckActorsServe(const LoadedActors& actors, const EnvStack& stack) {
   const absl::Status s = actors.actor.CheckCompatible(stack.batch->spec());
   if (s.ok()) return s;
-  return absl::InvalidArgumentError(absl::StrCat(actors.checkpoint, " cannot drive ",
-                                                 stack.layout.name, ": ", s.message()));
+  return absl::InvalidArgumentError(
+      absl::StrCat(actors.checkpoint, " cannot drive ", stack.layout.name, ": ", s.message()));
 }
 
 }  // namespace auvhunt::cli

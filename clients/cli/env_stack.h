@@ -83,8 +83,8 @@ struct EnvStack {
   geometry::Layout layout;
   std::shared_ptr<const geometry::World> world;
   std::unique_ptr<sim::BatchedEnv> batch;
-  sim::LocalBatchedEnv* local = nullptr;     // when in-process
-  remote::RemoteBatchedEnv* remote = nullptr;  // when on servers
+  sim::LocalBatchedEnv* local = nullptr;              // when in-process
+  remote::RemoteBatchedEnv* remote = nullptr;         // when on servers
   std::unique_ptr<learner::PredictingEnv> predicted;  // when predictor != hold
   sim::BatchedEnv* env() const { return predicted ? predicted.get() : batch.get(); }
 };

@@ -44,8 +44,7 @@ TEST(PredictingEnvTest, HoldKeepsAndOracleRemovesTheDelay) {
   for (auto [latency, period] : {std::pair{2, 1}, std::pair{2, 2}, std::pair{4, 1}}) {
     Pair envs = MakeEnvs(world, latency, period);
     Pair raw = MakeEnvs(world, latency, period);
-    auto oracle =
-        *PredictingEnv::Create(envs.delayed.get(), "oracle");
+    auto oracle = *PredictingEnv::Create(envs.delayed.get(), "oracle");
     auto hold = *PredictingEnv::Create(raw.delayed.get(), "hold");
     sim::RandomPolicy policy(oracle->spec(), 5);
     sim::BatchStep a, b, c, d;
@@ -103,8 +102,7 @@ TEST(PredictingEnvTest, LearnedPredictorsTrainOnlyOnArrivedPairs) {
     config.batch_size = 16;
     GroupPredictorUse use;
     use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
-    auto env =
-        *PredictingEnv::Create(envs.delayed.get(), "mlp", use);
+    auto env = *PredictingEnv::Create(envs.delayed.get(), "mlp", use);
     sim::RandomPolicy policy(env->spec(), 3);
     sim::BatchStep step;
     ASSERT_TRUE(env->Reset(&step).ok());

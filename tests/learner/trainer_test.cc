@@ -1,6 +1,5 @@
 // The trainer: metrics, atomic checkpoints, resume, incompatible checkpoints.
 #include "learner/trainer.h"
-#include "learner/checkpoint.h"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +9,7 @@
 #include <sstream>
 
 #include "geometry/scenarios.h"
+#include "learner/checkpoint.h"
 #include "learner/exported_actor.h"
 #include "learner/group_predictor.h"
 #include "learner/predicting_env.h"
@@ -103,8 +103,9 @@ TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
   auto env3 = *sim::LocalBatchedEnv::Create(s.world, lossy);
   auto other_env = Train(env3.get(), nullptr, again);
   ASSERT_FALSE(other_env.ok());
-  EXPECT_NE(other_env.status().message().find("episode.delay.loss_probability is 0.0 there but 0.2"),
-            std::string::npos)
+  EXPECT_NE(
+      other_env.status().message().find("episode.delay.loss_probability is 0.0 there but 0.2"),
+      std::string::npos)
       << other_env.status();
   // The checkpoint records the spec, and its actors the same one.
   auto spec = ReadCheckpointSpec(*LatestCheckpoint(dir));

@@ -1,11 +1,10 @@
 // The environment describes itself: its spec carries the resolved episode
 // configuration, travels as one JSON value, and names the first field two
 // specs differ in.
-#include "sim/env_spec_json.h"
-
 #include <gtest/gtest.h>
 
 #include "geometry/scenarios.h"
+#include "sim/env_spec_json.h"
 #include "sim/local_batched_env.h"
 
 namespace auvhunt::sim {

@@ -34,7 +34,8 @@ TEST(ObservationCodecTest, DecodeInvertsEncode) {
     std::vector<Vec3> mates;
     for (int k = 1; k < spec.num_hunters; ++k) mates.push_back(Vec3(300 + 9 * k, 150 - 7 * k, 90));
     geometry::SonarReading sonar;
-    for (int z = 0; z < geometry::kSonarZones; ++z) sonar.zones[z] = {0.1 * z - 0.3, 10.0 + z, true};
+    for (int z = 0; z < geometry::kSonarZones; ++z)
+      sonar.zones[z] = {0.1 * z - 0.3, 10.0 + z, true};
     std::vector<float> obs(spec.observation_size());
     codec.Encode(self, mates.data(), Vec3(350, 160, 70), sonar, obs.data());
     const ObservationView v = codec.Decode(obs.data());
@@ -98,7 +99,8 @@ TEST(ObservationCodecTest, RewritingWithTheHeardPositionsIsTheIdentity) {
       const std::vector<float> original = obs;
       for (int i = 0; i < h; ++i) {
         std::vector<Vec3> mates;
-        for (int s = 1; s < h; ++s) mates.push_back(codec.HunterFromGlobal(global, (i + s) % h).position);
+        for (int s = 1; s < h; ++s)
+          mates.push_back(codec.HunterFromGlobal(global, (i + s) % h).position);
         VehicleState self = codec.HunterFromGlobal(global, i);
         codec.WriteMates(self, mates.data(), obs.data() + i * d);
       }
