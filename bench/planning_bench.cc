@@ -59,18 +59,19 @@ void Plan(benchmark::State& state, PlannerType type, ValidityBackend backend) {
   PlanRequest request;
   request.start = Vec3(200.0, 170.0, 90.0);
   request.goal = Vec3(200.0, 235.0, 90.0);
-  request.planner = type;
-  request.time_budget_s = 0.02;
+  request.planner = type;  // the default iteration budget
   uint32_t seed = 0;
-  double length = 0.0;
+  double length = 0.0, iterations = 0.0;
   int exact = 0;
   for (auto _ : state) {
     request.seed = ++seed;
     auto result = planner.Plan(request);
     length += result->length;
+    iterations += static_cast<double>(result->iterations);
     exact += result->outcome == PlanOutcome::kExact;
   }
   state.counters["path_m"] = length / state.iterations();
+  state.counters["plan_iterations"] = iterations / state.iterations();
   state.counters["exact"] = static_cast<double>(exact) / state.iterations();
 }
 void BM_PlanRrtConnect(benchmark::State& s) {

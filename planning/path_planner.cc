@@ -2,6 +2,7 @@
 
 #include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/terminationconditions/IterationTerminationCondition.h>
 #include <ompl/geometric/SimpleSetup.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/geometric/planners/rrt/RRTstar.h>
@@ -15,6 +16,7 @@
 #include <mutex>
 
 #include "absl/strings/str_format.h"
+#include "common/status_macros.h"
 
 namespace auvhunt::planning {
 namespace {
@@ -94,6 +96,139 @@ std::vector<Vec3> Shortcut(const ValidityChecker& checker, const std::vector<Vec
   return out;
 }
 
+// INVALID_ARGUMENT naming the first field of `request` out of its range.
+absl::Status ValidateRequest(const PlanRequest& request) {
+  if (!Finite(request.start)) return absl::InvalidArgumentError("start: must be finite");
+  if (!Finite(request.goal)) return absl::InvalidArgumentError("goal: must be finite");
+  if (request.budget == PlanBudget::kIterations &&
+      !(request.max_iterations >= 0 && request.max_iterations <= 1000000)) {
+    return absl::InvalidArgumentError("max_iterations: must be in [0, 1000000] (0 = default)");
+  }
+  if (request.budget == PlanBudget::kWallClock &&
+      !(request.time_budget_s > 0.0 && request.time_budget_s <= 10.0)) {
+    return absl::InvalidArgumentError("time_budget_s: must be in (0, 10] s");
+  }
+  if (!(request.time_cap_s == 0.0 || (request.time_cap_s > 0.0 && request.time_cap_s <= 10.0))) {
+    return absl::InvalidArgumentError("time_cap_s: must be 0 or in (0, 10] s");
+  }
+  if (!(request.rrtstar_cost_factor == 0.0 || request.rrtstar_cost_factor >= 1.0)) {
+    return absl::InvalidArgumentError("rrtstar_cost_factor: must be 0 or >= 1");
+  }
+  return absl::OkStatus();
+}
+
+// The request's budget as OMPL's termination condition, counting the checks
+// (one per planner iteration) in `*checks`. `iterations` must outlive the
+// returned condition.
+ob::PlannerTerminationCondition Budget(const PlanRequest& request,
+                                       ob::IterationTerminationCondition* iterations,
+                                       int64_t* checks) {
+  ob::PlannerTerminationCondition budget =
+      request.budget == PlanBudget::kIterations
+          ? ob::PlannerTerminationCondition(*iterations)
+          : ob::timedPlannerTerminationCondition(request.time_budget_s);
+  if (request.time_cap_s > 0.0) {
+    budget = ob::plannerOrTerminationCondition(
+        budget, ob::timedPlannerTerminationCondition(request.time_cap_s));
+  }
+  return ob::PlannerTerminationCondition([budget, checks] {
+    ++*checks;
+    return budget();
+  });
+}
+
+// OMPL's status as an outcome; false for statuses that are failures.
+bool OutcomeOf(ob::PlannerStatus status, PlanOutcome* outcome) {
+  switch (ob::PlannerStatus::StatusType(status)) {
+    case ob::PlannerStatus::EXACT_SOLUTION:
+      *outcome = PlanOutcome::kExact;
+      return true;
+    case ob::PlannerStatus::APPROXIMATE_SOLUTION:
+      *outcome = PlanOutcome::kApproximate;
+      return true;
+    case ob::PlannerStatus::TIMEOUT:
+      *outcome = PlanOutcome::kTimeout;
+      return true;
+    case ob::PlannerStatus::INVALID_START:
+      *outcome = PlanOutcome::kInvalidStart;
+      return true;
+    case ob::PlannerStatus::INVALID_GOAL:
+      *outcome = PlanOutcome::kInvalidGoal;
+      return true;
+    default:
+      return false;
+  }
+}
+
+// Start, goal and seed of a request, for error messages.
+std::string Describe(const PlanRequest& request) {
+  return absl::StrFormat("from (%g, %g, %g) to (%g, %g, %g), seed %u", request.start.x(),
+                         request.start.y(), request.start.z(), request.goal.x(), request.goal.y(),
+                         request.goal.z(), request.seed);
+}
+
+// The OMPL problem of `request` on `checker`, built and solved under the
+// request's budget; fills the outcome, the (unsimplified) path and the
+// iteration count. INTERNAL naming start, goal and seed when OMPL fails or
+// throws.
+absl::Status Search(const ValidityChecker& checker, const PlanRequest& request,
+                    PlanResult* result) {
+  try {
+    const geometry::Box& volume = checker.world().volume();
+    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
+    ob::RealVectorBounds bounds(3);
+    for (int a = 0; a < 3; ++a) {
+      bounds.setLow(a, volume.min[a]);
+      bounds.setHigh(a, volume.max[a]);
+    }
+    space->setBounds(bounds);
+    auto sampler_count = std::make_shared<uint32_t>(0);
+    const uint32_t seed = request.seed;
+    space->setStateSamplerAllocator([sampler_count, seed](const ob::StateSpace* s) {
+      return std::make_shared<SeededSampler>(s, seed * 7919u + (*sampler_count)++);
+    });
+    og::SimpleSetup setup(space);
+    const ob::SpaceInformationPtr& si = setup.getSpaceInformation();
+    setup.setStateValidityChecker(std::make_shared<Validity>(si, checker, &request.keep_out));
+    si->setStateValidityCheckingResolution(checker.config().motion_resolution_m /
+                                           space->getMaximumExtent());
+    ob::ScopedState<ob::RealVectorStateSpace> start(space), goal(space);
+    for (int a = 0; a < 3; ++a) {
+      start[a] = request.start[a];
+      goal[a] = request.goal[a];
+    }
+    setup.setStartAndGoalStates(start, goal, 0.5);
+    if (request.planner == PlannerType::kRrtStar) {
+      auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+      const double straight = (request.goal - request.start).norm();
+      objective->setCostThreshold(ob::Cost(request.rrtstar_cost_factor * straight));
+      setup.setOptimizationObjective(objective);
+      setup.setPlanner(std::make_shared<SeededRrtStar>(si, seed));
+    } else {
+      setup.setPlanner(std::make_shared<SeededRrtConnect>(si, seed));
+    }
+    ob::IterationTerminationCondition iterations(
+        static_cast<unsigned>(request.max_iterations > 0 ? request.max_iterations
+                                                         : DefaultPlanIterations(request.planner)));
+    const ob::PlannerStatus status = setup.solve(Budget(request, &iterations, &result->iterations));
+    if (!OutcomeOf(status, &result->outcome)) {
+      return absl::InternalError(absl::StrFormat("OMPL %s failed (%s) %s",
+                                                 PlannerTypeName(request.planner),
+                                                 status.asString(), Describe(request)));
+    }
+    if (result->outcome == PlanOutcome::kExact || result->outcome == PlanOutcome::kApproximate) {
+      for (const ob::State* s : setup.getSolutionPath().getStates()) {
+        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
+        result->path.emplace_back(v->values[0], v->values[1], v->values[2]);
+      }
+    }
+  } catch (const std::exception& e) {
+    return absl::InternalError(absl::StrFormat(
+        "OMPL %s threw %s: %s", PlannerTypeName(request.planner), Describe(request), e.what()));
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 absl::StatusOr<PlannerType> ParsePlannerType(const std::string& name) {
@@ -105,6 +240,21 @@ absl::StatusOr<PlannerType> ParsePlannerType(const std::string& name) {
 
 const char* PlannerTypeName(PlannerType type) {
   return type == PlannerType::kRrtStar ? "rrtstar" : "rrtconnect";
+}
+
+int DefaultPlanIterations(PlannerType type) {
+  return type == PlannerType::kRrtStar ? kRrtStarPlanIterations : kRrtConnectPlanIterations;
+}
+
+absl::StatusOr<PlanBudget> ParsePlanBudget(const std::string& name) {
+  if (name == "iterations") return PlanBudget::kIterations;
+  if (name == "wall") return PlanBudget::kWallClock;
+  return absl::InvalidArgumentError(
+      absl::StrFormat("budget: unknown \"%s\" (iterations, wall)", name));
+}
+
+const char* PlanBudgetName(PlanBudget budget) {
+  return budget == PlanBudget::kWallClock ? "wall" : "iterations";
 }
 
 const char* PlanOutcomeName(PlanOutcome outcome) {
@@ -132,18 +282,8 @@ double PathLength(const std::vector<Vec3>& path) {
 PathPlanner::PathPlanner(const ValidityChecker& checker) : checker_(checker) { SilenceOmpl(); }
 
 absl::StatusOr<PlanResult> PathPlanner::Plan(const PlanRequest& request) const {
-  if (!Finite(request.start)) return absl::InvalidArgumentError("start: must be finite");
-  if (!Finite(request.goal)) return absl::InvalidArgumentError("goal: must be finite");
-  if (!(request.time_budget_s > 0.0 && request.time_budget_s <= 10.0)) {
-    return absl::InvalidArgumentError("time_budget_s: must be in (0, 10] s");
-  }
-  if (!(request.rrtstar_cost_factor == 0.0 || request.rrtstar_cost_factor >= 1.0)) {
-    return absl::InvalidArgumentError("rrtstar_cost_factor: must be 0 or >= 1");
-  }
+  RETURN_IF_ERROR(ValidateRequest(request));
   const auto t0 = std::chrono::steady_clock::now();
-  auto elapsed = [&]() {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  };
   PlanResult result;
   const std::vector<KeepOut>* keep_out = &request.keep_out;
   if (!checker_.IsValid(request.start, keep_out)) {
@@ -154,88 +294,12 @@ absl::StatusOr<PlanResult> PathPlanner::Plan(const PlanRequest& request) const {
     result.outcome = PlanOutcome::kExact;
     result.path = {request.start, request.goal};
     result.direct = true;
-  }
-  if (result.outcome != PlanOutcome::kTimeout || result.direct) {
-    result.length = PathLength(result.path);
-    result.plan_time_s = elapsed();
-    return result;
-  }
-
-  try {
-    const geometry::Box& volume = checker_.world().volume();
-    auto space = std::make_shared<ob::RealVectorStateSpace>(3);
-    ob::RealVectorBounds bounds(3);
-    for (int a = 0; a < 3; ++a) {
-      bounds.setLow(a, volume.min[a]);
-      bounds.setHigh(a, volume.max[a]);
-    }
-    space->setBounds(bounds);
-    auto sampler_count = std::make_shared<uint32_t>(0);
-    const uint32_t seed = request.seed;
-    space->setStateSamplerAllocator([sampler_count, seed](const ob::StateSpace* s) {
-      return std::make_shared<SeededSampler>(s, seed * 7919u + (*sampler_count)++);
-    });
-    og::SimpleSetup setup(space);
-    const ob::SpaceInformationPtr& si = setup.getSpaceInformation();
-    setup.setStateValidityChecker(std::make_shared<Validity>(si, checker_, keep_out));
-    si->setStateValidityCheckingResolution(checker_.config().motion_resolution_m /
-                                           space->getMaximumExtent());
-    ob::ScopedState<ob::RealVectorStateSpace> start(space), goal(space);
-    for (int a = 0; a < 3; ++a) {
-      start[a] = request.start[a];
-      goal[a] = request.goal[a];
-    }
-    setup.setStartAndGoalStates(start, goal, 0.5);
-    if (request.planner == PlannerType::kRrtStar) {
-      auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
-      const double straight = (request.goal - request.start).norm();
-      objective->setCostThreshold(ob::Cost(request.rrtstar_cost_factor * straight));
-      setup.setOptimizationObjective(objective);
-      setup.setPlanner(std::make_shared<SeededRrtStar>(si, seed));
-    } else {
-      setup.setPlanner(std::make_shared<SeededRrtConnect>(si, seed));
-    }
-    const ob::PlannerStatus status =
-        setup.solve(ob::timedPlannerTerminationCondition(request.time_budget_s));
-    switch (ob::PlannerStatus::StatusType(status)) {
-      case ob::PlannerStatus::EXACT_SOLUTION:
-        result.outcome = PlanOutcome::kExact;
-        break;
-      case ob::PlannerStatus::APPROXIMATE_SOLUTION:
-        result.outcome = PlanOutcome::kApproximate;
-        break;
-      case ob::PlannerStatus::TIMEOUT:
-        result.outcome = PlanOutcome::kTimeout;
-        break;
-      case ob::PlannerStatus::INVALID_START:
-        result.outcome = PlanOutcome::kInvalidStart;
-        break;
-      case ob::PlannerStatus::INVALID_GOAL:
-        result.outcome = PlanOutcome::kInvalidGoal;
-        break;
-      default:
-        return absl::InternalError(
-            absl::StrFormat("OMPL %s failed (%s) from (%g, %g, %g) to (%g, %g, %g), seed %u",
-                            PlannerTypeName(request.planner), status.asString(), request.start.x(),
-                            request.start.y(), request.start.z(), request.goal.x(),
-                            request.goal.y(), request.goal.z(), seed));
-    }
-    if (result.outcome == PlanOutcome::kExact || result.outcome == PlanOutcome::kApproximate) {
-      og::PathGeometric& path = setup.getSolutionPath();
-      for (const ob::State* s : path.getStates()) {
-        const auto* v = s->as<ob::RealVectorStateSpace::StateType>();
-        result.path.emplace_back(v->values[0], v->values[1], v->values[2]);
-      }
-      if (request.simplify) result.path = Shortcut(checker_, result.path, keep_out);
-    }
-  } catch (const std::exception& e) {
-    return absl::InternalError(absl::StrFormat(
-        "OMPL %s threw from (%g, %g, %g) to (%g, %g, %g), seed %u: %s",
-        PlannerTypeName(request.planner), request.start.x(), request.start.y(), request.start.z(),
-        request.goal.x(), request.goal.y(), request.goal.z(), request.seed, e.what()));
+  } else {
+    RETURN_IF_ERROR(Search(checker_, request, &result));
+    if (request.simplify) result.path = Shortcut(checker_, result.path, keep_out);
   }
   result.length = PathLength(result.path);
-  result.plan_time_s = elapsed();
+  result.plan_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 

@@ -189,6 +189,8 @@ void PlannerPolicy::Replan(const View& view, const Vec3& goal, std::vector<KeepO
   // mate) plans from the nearest free point and heads there first.
   request.start = NearestFree(view.self, {});
   request.planner = config_.planner;
+  request.budget = config_.plan_budget;
+  request.max_iterations = config_.plan_iterations;
   request.time_budget_s = config_.plan_budget_s;
   request.rrtstar_cost_factor = config_.rrtstar_cost_factor;
   request.seed = seed;
@@ -218,6 +220,8 @@ void PlannerPolicy::Replan(const View& view, const Vec3& goal, std::vector<KeepO
   if (!result->direct) {
     ++stats_.ompl_plans;
     stats_.ompl_time_s += result->plan_time_s;
+    stats_.ompl_iterations += result->iterations;
+    stats_.max_plan_iterations = std::max(stats_.max_plan_iterations, result->iterations);
   }
   ++stats_.outcomes[static_cast<int>(result->outcome)];
   if (result->path.size() >= 2) {

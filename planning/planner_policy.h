@@ -48,7 +48,11 @@ struct PlannerPolicyConfig {
   double slot_depth_margin_m = 6.0;  // ... and the z faces
   // Planning.
   PlannerType planner = PlannerType::kRrtConnect;
-  double plan_budget_s = 0.01;         // per plan, (0, 10]
+  // What bounds each plan: planner iterations (the default; a seeded run
+  // repeats on any machine and under any load) or wall-clock time.
+  PlanBudget plan_budget = PlanBudget::kIterations;
+  int plan_iterations = 0;             // per plan, [0, 1000000]; 0 = the planner's default
+  double plan_budget_s = 0.01;         // per plan with kWallClock, (0, 10]
   double rrtstar_cost_factor = 1.1;    // see PlanRequest
   int replan_period = 10;              // steps between plans while following a path
   double goal_moved_m = 10.0;          // replan sooner when the goal moved this far
@@ -76,6 +80,8 @@ struct PlanStats {
   double plan_time_s = 0.0;  // wall time of all Plan calls
   double ompl_time_s = 0.0;  // ... of those that ran OMPL
   double max_plan_time_s = 0.0;
+  int64_t ompl_iterations = 0;        // planner iterations of all OMPL searches
+  int64_t max_plan_iterations = 0;    // ... of the longest one
   std::array<int64_t, 5> outcomes{};  // by PlanOutcome
   int64_t errors = 0;                 // Plan calls that returned an error (hunter tracked directly)
 };

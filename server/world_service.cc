@@ -322,19 +322,39 @@ grpc::Status WorldServiceImpl::PlanPath(grpc::ServerContext* context,
     if (!request->planner().empty()) {
       ASSIGN_OR_RETURN(plan.planner, planning::ParsePlannerType(request->planner()));
     }
-    const double budget = request->time_budget_s();
-    if (!(budget > 0.0 && budget <= 10.0)) {
-      return absl::InvalidArgumentError("time_budget_s: must be in (0, 10] s");
+    if (!request->budget().empty()) {
+      ASSIGN_OR_RETURN(plan.budget, planning::ParsePlanBudget(request->budget()));
     }
-    plan.time_budget_s = budget;
-    // The RPC deadline bounds the search too.
+    const double budget = request->time_budget_s();
+    // A wall-clock cap on the search: 10 s, time_budget_s under an iteration
+    // budget, and the RPC deadline.
+    double cap = 10.0;
+    if (plan.budget == planning::PlanBudget::kWallClock) {
+      if (!(budget > 0.0 && budget <= 10.0)) {
+        return absl::InvalidArgumentError("time_budget_s: must be in (0, 10] s");
+      }
+      plan.time_budget_s = budget;
+    } else {
+      if (!(budget == 0.0 || (budget > 0.0 && budget <= 10.0))) {
+        return absl::InvalidArgumentError(
+            "time_budget_s: must be 0 or in (0, 10] s with budget \"iterations\"");
+      }
+      if (request->max_iterations() > 1000000) {
+        return absl::InvalidArgumentError("max_iterations: must be at most 1000000");
+      }
+      if (request->max_iterations() != 0) {
+        plan.max_iterations = static_cast<int>(request->max_iterations());
+      }
+      if (budget > 0.0) cap = budget;
+    }
     const auto deadline = context->deadline();
     if (deadline != std::chrono::system_clock::time_point::max()) {
       const double left =
           std::chrono::duration<double>(deadline - std::chrono::system_clock::now()).count();
       if (left <= 0.0) return absl::DeadlineExceededError("PlanPath: deadline already passed");
-      plan.time_budget_s = std::min(budget, 0.8 * left);
+      cap = std::min(cap, 0.8 * left);
     }
+    plan.time_cap_s = cap;
     if (request->has_rrtstar_cost_factor()) {
       plan.rrtstar_cost_factor = request->rrtstar_cost_factor();
     }
@@ -363,6 +383,7 @@ grpc::Status WorldServiceImpl::PlanPath(grpc::ServerContext* context,
     response->set_length(result.length);
     response->set_plan_time_s(result.plan_time_s);
     response->set_direct(result.direct);
+    response->set_iterations(static_cast<uint32_t>(result.iterations));
     static constexpr v1::PlanOutcome kOutcomes[] = {
         v1::PLAN_OUTCOME_EXACT, v1::PLAN_OUTCOME_APPROXIMATE, v1::PLAN_OUTCOME_TIMEOUT,
         v1::PLAN_OUTCOME_INVALID_START, v1::PLAN_OUTCOME_INVALID_GOAL};

@@ -48,6 +48,8 @@ struct RunOptions {
   bool streaming = false;
   std::string checkpoint;
   std::string planner = "rrtconnect";
+  std::string plan_budget = "iterations";
+  int plan_iterations = 0;  // 0 = the planner's default
   double plan_budget_ms = 10.0;
   int replan_period = 10;
 };
@@ -55,6 +57,52 @@ struct RunOptions {
 int Fail(const std::string& message) {
   std::fprintf(stderr, "auvhunt run: %s\n", message.c_str());
   return 2;
+}
+
+// The planner hunters' configuration from the OMPL flags; the error names
+// the flag.
+absl::StatusOr<planning::PlannerPolicyConfig> PlannerConfigOf(const RunOptions& opt) {
+  planning::PlannerPolicyConfig pc;
+  auto type = planning::ParsePlannerType(opt.planner);
+  if (!type.ok()) return absl::InvalidArgumentError("--" + std::string(type.status().message()));
+  pc.planner = *type;
+  auto budget = planning::ParsePlanBudget(opt.plan_budget);
+  if (!budget.ok()) {
+    return absl::InvalidArgumentError("--plan-" + std::string(budget.status().message()));
+  }
+  pc.plan_budget = *budget;
+  pc.plan_iterations = opt.plan_iterations;
+  pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
+  pc.replan_period = opt.replan_period;
+  pc.relative_bearing = opt.relative_bearing;
+  return pc;
+}
+
+// The planner hunters' plan counts, times and outcomes, below the summary.
+void PrintPlanStats(const planning::PlanStats& ps, const RunOptions& opt) {
+  const auto per = [](double total, int64_t n) { return n > 0 ? 1e3 * total / n : 0.0; };
+  const auto type = planning::ParsePlannerType(opt.planner);
+  const int iterations = opt.plan_iterations > 0 || !type.ok()
+                             ? opt.plan_iterations
+                             : planning::DefaultPlanIterations(*type);
+  const std::string budget = opt.plan_budget == "wall"
+                                 ? absl::StrFormat("budget %.1f ms", opt.plan_budget_ms)
+                                 : absl::StrFormat("budget %d iterations", iterations);
+  std::printf("plans               %lld (%lld ran OMPL, %lld errors), %s, %s\n",
+              static_cast<long long>(ps.plans), static_cast<long long>(ps.ompl_plans),
+              static_cast<long long>(ps.errors), opt.planner.c_str(), budget.c_str());
+  std::printf("plan time           mean %.3f ms, OMPL mean %.3f ms, max %.1f ms\n",
+              per(ps.plan_time_s, ps.plans), per(ps.ompl_time_s, ps.ompl_plans),
+              1e3 * ps.max_plan_time_s);
+  std::printf("plan iterations     OMPL mean %.1f, max %lld\n",
+              ps.ompl_plans > 0 ? static_cast<double>(ps.ompl_iterations) / ps.ompl_plans : 0.0,
+              static_cast<long long>(ps.max_plan_iterations));
+  std::printf(
+      "plan outcomes       exact %lld, approximate %lld, timeout %lld, "
+      "invalid start %lld, invalid goal %lld\n",
+      static_cast<long long>(ps.outcomes[0]), static_cast<long long>(ps.outcomes[1]),
+      static_cast<long long>(ps.outcomes[2]), static_cast<long long>(ps.outcomes[3]),
+      static_cast<long long>(ps.outcomes[4]));
 }
 
 int Run(RunOptions opt) {
@@ -117,15 +165,10 @@ int Run(RunOptions opt) {
   planning::PlannerPolicy* planner = nullptr;
   if (opt.policy == "ompl") {
     // The static map is read locally, also when the episodes run on a server.
-    planning::PlannerPolicyConfig pc;
-    auto type = planning::ParsePlannerType(opt.planner);
-    if (!type.ok()) return Fail("--" + std::string(type.status().message()));
-    pc.planner = *type;
-    pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
-    pc.replan_period = opt.replan_period;
-    pc.relative_bearing = opt.relative_bearing;
-    auto owned =
-        std::make_unique<planning::PlannerPolicy>(env->spec(), **world, config.episode.vehicle, pc);
+    auto pc = PlannerConfigOf(opt);
+    if (!pc.ok()) return Fail(std::string(pc.status().message()));
+    auto owned = std::make_unique<planning::PlannerPolicy>(env->spec(), **world,
+                                                           config.episode.vehicle, *pc);
     planner = owned.get();
     policy = std::move(owned);
   } else if (opt.policy == "scripted") {
@@ -229,22 +272,7 @@ int Run(RunOptions opt) {
         static_cast<unsigned long long>(opt.seed));
     std::printf("%s", sim::FormatSummary(sim::Summarize(*results)).c_str());
     std::printf("wall time           %.1f s (%.0f env-steps/s)\n", secs, steps / secs);
-    if (planner != nullptr) {
-      const planning::PlanStats& ps = planner->stats();
-      const auto per = [](double total, int64_t n) { return n > 0 ? 1e3 * total / n : 0.0; };
-      std::printf("plans               %lld (%lld ran OMPL, %lld errors), %s, budget %.1f ms\n",
-                  static_cast<long long>(ps.plans), static_cast<long long>(ps.ompl_plans),
-                  static_cast<long long>(ps.errors), opt.planner.c_str(), opt.plan_budget_ms);
-      std::printf("plan time           mean %.3f ms, OMPL mean %.3f ms, max %.1f ms\n",
-                  per(ps.plan_time_s, ps.plans), per(ps.ompl_time_s, ps.ompl_plans),
-                  1e3 * ps.max_plan_time_s);
-      std::printf(
-          "plan outcomes       exact %lld, approximate %lld, timeout %lld, "
-          "invalid start %lld, invalid goal %lld\n",
-          static_cast<long long>(ps.outcomes[0]), static_cast<long long>(ps.outcomes[1]),
-          static_cast<long long>(ps.outcomes[2]), static_cast<long long>(ps.outcomes[3]),
-          static_cast<long long>(ps.outcomes[4]));
-    }
+    if (planner != nullptr) PrintPlanStats(planner->stats(), opt);
   }
   if (!opt.trajectory_out.empty()) {
     if (saved) {
@@ -269,7 +297,17 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   run->add_option("--planner", opt->planner, "with --policy ompl: rrtconnect | rrtstar")
       ->capture_default_str();
-  run->add_option("--plan-budget-ms", opt->plan_budget_ms, "with --policy ompl: time per plan")
+  run->add_option("--plan-budget", opt->plan_budget,
+                  "with --policy ompl: what bounds a plan: iterations (repeats on any machine) | "
+                  "wall (wall-clock time, --plan-budget-ms)")
+      ->capture_default_str();
+  run->add_option("--plan-iterations", opt->plan_iterations,
+                  "with --policy ompl --plan-budget iterations: planner iterations per plan, "
+                  "0 = the planner's default (rrtconnect 5000, rrtstar 400)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
+  run->add_option("--plan-budget-ms", opt->plan_budget_ms,
+                  "with --policy ompl --plan-budget wall: time per plan")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 10000.0));
   run->add_option("--replan-period", opt->replan_period,

@@ -1,11 +1,12 @@
 // The path planner: paths never meet obstacles (checked densely by the
 // world's own capsule query), invalid starts and goals are outcomes, bad
-// requests are errors, and the time budget holds.
+// requests are errors, and the iteration, wall-clock and cap budgets hold.
 #include "planning/path_planner.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <random>
 
 #include "geometry/scenarios.h"
@@ -56,7 +57,7 @@ TEST(PathPlannerTest, RandomQueriesGiveCollisionFreePaths) {
       do request.goal = Vec3(xy(rng), xy(rng), z(rng));
       while (!checker.IsValid(request.goal));
       request.seed = i;
-      request.time_budget_s = 0.2;
+      request.max_iterations = 100000;  // generous: every query here has a path
       auto result = planner.Plan(request);
       ASSERT_TRUE(result.ok()) << result.status();
       ASSERT_EQ(result->outcome, PlanOutcome::kExact) << scenario << " query " << i;
@@ -79,7 +80,6 @@ TEST(PathPlannerTest, RoutesAroundAWallWithBothPlanners) {
     request.start = Vec3(160.0, 170.0, 100.0);  // south of W1
     request.goal = Vec3(160.0, 230.0, 100.0);   // north of it
     request.planner = type;
-    request.time_budget_s = 0.5;
     auto result = planner.Plan(request);
     ASSERT_TRUE(result.ok());
     EXPECT_EQ(result->outcome, PlanOutcome::kExact) << PlannerTypeName(type);
@@ -117,28 +117,62 @@ TEST(PathPlannerTest, BadRequestsAreErrors) {
   auto world = Load("training");
   ValidityChecker checker(*world);
   PathPlanner planner(checker);
-  PlanRequest request;
-  request.start = Vec3(300, 450, 100);
-  request.goal = Vec3(310, 450, 100);
-  request.time_budget_s = 0.0;
-  EXPECT_NE(planner.Plan(request).status().message().find("time_budget_s"), std::string::npos);
-  request.time_budget_s = 11.0;
-  EXPECT_EQ(planner.Plan(request).status().code(), absl::StatusCode::kInvalidArgument);
-  request.time_budget_s = 0.01;
-  request.start.x() = std::nan("");
-  EXPECT_NE(planner.Plan(request).status().message().find("start"), std::string::npos);
+  PlanRequest good;
+  good.start = Vec3(300, 450, 100);
+  good.goal = Vec3(310, 450, 100);
+  ASSERT_TRUE(planner.Plan(good).ok());
+  struct Case {
+    std::function<void(PlanRequest*)> edit;
+    const char* field;
+  } cases[] = {
+      {[](PlanRequest* r) { r->max_iterations = -1; }, "max_iterations"},
+      {[](PlanRequest* r) { r->max_iterations = 1000001; }, "max_iterations"},
+      {[](PlanRequest* r) {
+         r->budget = PlanBudget::kWallClock;
+         r->time_budget_s = 0.0;
+       },
+       "time_budget_s"},
+      {[](PlanRequest* r) {
+         r->budget = PlanBudget::kWallClock;
+         r->time_budget_s = 11.0;
+       },
+       "time_budget_s"},
+      {[](PlanRequest* r) { r->time_cap_s = -1.0; }, "time_cap_s"},
+      {[](PlanRequest* r) { r->time_cap_s = std::nan(""); }, "time_cap_s"},
+      {[](PlanRequest* r) { r->rrtstar_cost_factor = 0.5; }, "rrtstar_cost_factor"},
+      {[](PlanRequest* r) { r->start.x() = std::nan(""); }, "start"},
+      {[](PlanRequest* r) { r->goal.z() = INFINITY; }, "goal"},
+  };
+  for (const Case& c : cases) {
+    PlanRequest request = good;
+    c.edit(&request);
+    auto result = planner.Plan(request);
+    EXPECT_EQ(result.status().code(), absl::StatusCode::kInvalidArgument) << c.field;
+    EXPECT_NE(result.status().message().find(c.field), std::string::npos)
+        << result.status().message();
+  }
+  // The unused budget is not checked.
+  PlanRequest wall = good;
+  wall.budget = PlanBudget::kWallClock;
+  wall.max_iterations = -1;
+  EXPECT_TRUE(planner.Plan(wall).ok());
 }
 
-TEST(PathPlannerTest, RespectsTheBudget) {
-  auto world = Load("training");
-  ValidityChecker checker(*world);
-  PathPlanner planner(checker);
-  // An unreachable goal: walled off by a shell of keep-out spheres 20 m
-  // round it, so the goal itself stays valid.
+TEST(PathPlannerTest, ParsesBudgetNames) {
+  EXPECT_EQ(*ParsePlanBudget("iterations"), PlanBudget::kIterations);
+  EXPECT_EQ(*ParsePlanBudget("wall"), PlanBudget::kWallClock);
+  EXPECT_STREQ(PlanBudgetName(PlanBudget::kWallClock), "wall");
+  auto bad = ParsePlanBudget("fast");
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("budget"), std::string::npos);
+}
+
+// An unreachable goal: walled off by a shell of keep-out spheres 20 m round
+// it, so the goal itself stays valid.
+PlanRequest WalledOffGoal() {
   PlanRequest request;
   request.start = Vec3(60.0, 60.0, 100.0);
   request.goal = Vec3(400.0, 450.0, 100.0);
-  request.time_budget_s = 0.05;
   for (int i = 0; i < 24; ++i) {
     for (int j = 1; j < 12; ++j) {
       const double a = 2.0 * M_PI * i / 24, b = M_PI * j / 12;
@@ -150,25 +184,94 @@ TEST(PathPlannerTest, RespectsTheBudget) {
   }
   request.keep_out.push_back({request.goal + Vec3(0, 0, 20), 6.0});
   request.keep_out.push_back({request.goal - Vec3(0, 0, 20), 6.0});
+  return request;
+}
+
+TEST(PathPlannerTest, StopsAtTheIterationBudget) {
+  auto world = Load("training");
+  ValidityChecker checker(*world);
+  PathPlanner planner(checker);
+  PlanRequest request = WalledOffGoal();
   for (PlannerType type : {PlannerType::kRrtConnect, PlannerType::kRrtStar}) {
-    request.planner = type;
-    auto result = planner.Plan(request);
-    ASSERT_TRUE(result.ok());
-    EXPECT_NE(result->outcome, PlanOutcome::kExact) << PlannerTypeName(type);
-    EXPECT_LT(result->plan_time_s, request.time_budget_s + 0.03) << PlannerTypeName(type);
+    for (int budget : {2000, 0}) {  // 0: the planner's default
+      request.planner = type;
+      request.max_iterations = budget;
+      auto result = planner.Plan(request);
+      ASSERT_TRUE(result.ok());
+      EXPECT_NE(result->outcome, PlanOutcome::kExact) << PlannerTypeName(type);
+      // One termination check past the budget says "stop".
+      EXPECT_EQ(result->iterations, (budget > 0 ? budget : DefaultPlanIterations(type)) + 1)
+          << PlannerTypeName(type) << " " << budget;
+    }
   }
+  EXPECT_EQ(DefaultPlanIterations(PlannerType::kRrtConnect), kRrtConnectPlanIterations);
+  EXPECT_EQ(DefaultPlanIterations(PlannerType::kRrtStar), kRrtStarPlanIterations);
   // RRT* with a cost threshold stops early on an open query; without one it
   // spends the whole budget.
   PlanRequest open;
   open.start = Vec3(160.0, 170.0, 100.0);
   open.goal = Vec3(160.0, 230.0, 100.0);
   open.planner = PlannerType::kRrtStar;
-  open.time_budget_s = 0.2;
+  open.max_iterations = 3000;
+  open.rrtstar_cost_factor = 4.0;  // round W1 is about twice the straight line
+  auto early = planner.Plan(open);
+  ASSERT_TRUE(early.ok());
+  EXPECT_EQ(early->outcome, PlanOutcome::kExact);
+  EXPECT_LT(early->iterations, open.max_iterations);
   open.rrtstar_cost_factor = 0.0;
   auto full = planner.Plan(open);
   ASSERT_TRUE(full.ok());
-  EXPECT_GT(full->plan_time_s, 0.9 * open.time_budget_s);
-  EXPECT_LT(full->plan_time_s, open.time_budget_s + 0.03);
+  EXPECT_EQ(full->outcome, PlanOutcome::kExact);
+  EXPECT_EQ(full->iterations, open.max_iterations + 1);
+  EXPECT_LE(full->length, early->length);
+}
+
+TEST(PathPlannerTest, SeededPlansRepeatUnderTheIterationBudget) {
+  auto world = Load("test-a");
+  ValidityChecker checker(*world);
+  PathPlanner planner(checker);
+  for (PlannerType type : {PlannerType::kRrtConnect, PlannerType::kRrtStar}) {
+    PlanRequest request;
+    request.start = Vec3(200.0, 170.0, 90.0);  // hunter A's start, south of W1
+    request.goal = Vec3(200.0, 235.0, 90.0);
+    request.planner = type;
+    request.rrtstar_cost_factor = 0.0;  // RRT* spends the whole budget
+    request.max_iterations = 1500;
+    for (uint32_t seed : {1u, 2u}) {
+      request.seed = seed;
+      auto first = planner.Plan(request);
+      auto second = planner.Plan(request);
+      ASSERT_TRUE(first.ok() && second.ok());
+      EXPECT_FALSE(first->direct);
+      EXPECT_EQ(first->outcome, second->outcome) << PlannerTypeName(type) << " seed " << seed;
+      EXPECT_EQ(first->path, second->path) << PlannerTypeName(type) << " seed " << seed;
+      EXPECT_EQ(first->iterations, second->iterations);
+    }
+  }
+}
+
+TEST(PathPlannerTest, WallClockBudgetAndCapStopTheSearch) {
+  auto world = Load("training");
+  ValidityChecker checker(*world);
+  PathPlanner planner(checker);
+  PlanRequest wall = WalledOffGoal();
+  wall.budget = PlanBudget::kWallClock;
+  wall.time_budget_s = 0.05;
+  // Capped by a tiny wall-clock cap, a huge iteration budget stops long
+  // before it is spent.
+  PlanRequest capped = WalledOffGoal();
+  capped.max_iterations = 1000000;
+  capped.time_cap_s = 0.02;
+  for (PlannerType type : {PlannerType::kRrtConnect, PlannerType::kRrtStar}) {
+    for (PlanRequest* request : {&wall, &capped}) {
+      request->planner = type;
+      auto result = planner.Plan(*request);
+      ASSERT_TRUE(result.ok());
+      EXPECT_NE(result->outcome, PlanOutcome::kExact) << PlannerTypeName(type);
+      EXPECT_GT(result->iterations, 0);
+    }
+    EXPECT_LT(planner.Plan(capped)->iterations, capped.max_iterations);
+  }
 }
 
 }  // namespace

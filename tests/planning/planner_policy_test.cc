@@ -1,8 +1,14 @@
-// The planner hunters: valid, repeatable actions from observations, and on
-// training they capture.
+// The planner hunters: valid actions from observations that repeat exactly,
+// also while other work keeps every core busy, and on training they capture.
 #include "planning/planner_policy.h"
 
 #include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+#include <vector>
 
 #include "geometry/scenarios.h"
 #include "sim/evaluation.h"
@@ -11,29 +17,90 @@
 namespace auvhunt::planning {
 namespace {
 
-TEST(PlannerPolicyTest, ActionsAreInRangeAndRepeatable) {
+// Two policies stepped in lockstep on test-a (2 envs, 60 steps) must give
+// the same actions, all in [-1, 1]; returns the first one's actions.
+std::vector<std::vector<float>> RunTwice(const PlannerPolicyConfig& pc, PlanStats* stats) {
   auto world = *geometry::World::Build(*geometry::LoadScenario("test-a"));
   sim::BatchConfig config;
   config.num_envs = 2;
   auto env = *sim::LocalBatchedEnv::Create(world, config);
-  PlannerPolicy a(env->spec(), *world, config.episode.vehicle);
-  PlannerPolicy b(env->spec(), *world, config.episode.vehicle);
+  PlannerPolicy a(env->spec(), *world, config.episode.vehicle, pc);
+  PlannerPolicy b(env->spec(), *world, config.episode.vehicle, pc);
   sim::BatchStep step;
-  ASSERT_TRUE(env->Reset(&step).ok());
+  EXPECT_TRUE(env->Reset(&step).ok());
+  std::vector<std::vector<float>> actions;
   std::vector<float> x, y;
   for (int t = 0; t < 60; ++t) {
     a.Act(step, &x);
     b.Act(step, &y);
-    ASSERT_EQ(x, y) << "step " << t;
+    EXPECT_EQ(x, y) << "step " << t;
     for (float v : x) {
-      ASSERT_GE(v, -1.0f);
-      ASSERT_LE(v, 1.0f);
+      EXPECT_GE(v, -1.0f);
+      EXPECT_LE(v, 1.0f);
     }
-    ASSERT_TRUE(env->Step(x, &step).ok());
+    actions.push_back(x);
+    EXPECT_TRUE(env->Step(x, &step).ok());
   }
-  EXPECT_GT(a.stats().plans, 0);
-  EXPECT_GT(a.stats().ompl_plans, 0);  // W1 blocks hunter A's straight line
-  EXPECT_EQ(a.stats().errors, 0);
+  *stats = a.stats();
+  return actions;
+}
+
+// Keeps `n` threads spinning (both cores of the test machine busy) until
+// destroyed, for at most two minutes.
+class BusyCores {
+ public:
+  explicit BusyCores(int n) {
+    for (int i = 0; i < n; ++i) {
+      threads_.emplace_back([this] {
+        const auto end = std::chrono::steady_clock::now() + std::chrono::minutes(2);
+        volatile double sink = 0.0;
+        while (!stop_.load(std::memory_order_relaxed) && std::chrono::steady_clock::now() < end) {
+          for (int k = 1; k < 100000; ++k) sink = sink + std::sqrt(static_cast<double>(k));
+        }
+      });
+    }
+  }
+  ~BusyCores() {
+    stop_ = true;
+    for (auto& t : threads_) t.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
+
+TEST(PlannerPolicyTest, ActionsAreInRangeAndRepeatable) {
+  PlanStats stats;
+  RunTwice({}, &stats);
+  EXPECT_GT(stats.plans, 0);
+  EXPECT_GT(stats.ompl_plans, 0);  // W1 blocks hunter A's straight line
+  EXPECT_EQ(stats.errors, 0);
+}
+
+// Under the iteration budget a run repeats however loaded the machine is:
+// the same actions with both cores kept busy as on an idle machine, also
+// with a budget small enough that plans run into it.
+TEST(PlannerPolicyTest, RepeatsWhileBothCoresAreBusy) {
+  PlannerPolicyConfig tight;
+  tight.plan_iterations = 40;
+  for (const PlannerPolicyConfig& pc : {PlannerPolicyConfig{}, tight}) {
+    PlanStats idle_stats, busy_stats;
+    const auto idle = RunTwice(pc, &idle_stats);
+    std::vector<std::vector<float>> busy;
+    {
+      BusyCores spin(2);
+      busy = RunTwice(pc, &busy_stats);
+    }
+    EXPECT_EQ(idle, busy) << pc.plan_iterations << " iterations";
+    EXPECT_EQ(idle_stats.outcomes, busy_stats.outcomes);
+    EXPECT_EQ(idle_stats.ompl_iterations, busy_stats.ompl_iterations);
+    EXPECT_GT(idle_stats.ompl_plans, 0);
+  }
+  // The tight budget did stop plans.
+  PlanStats stats;
+  RunTwice(tight, &stats);
+  EXPECT_EQ(stats.max_plan_iterations, tight.plan_iterations + 1);
 }
 
 TEST(PlannerPolicyTest, CapturesOnTraining) {

@@ -329,23 +329,25 @@ TEST_F(WorldServiceTest, GeometryQueries) {
   EXPECT_NEAR(result.clearance_from(), 21.7 - 2.0, 0.1);
 }
 
+// A PlanPath request on training from (x0, y0) to (x1, y1), both at 100 m.
+v1::PlanPathRequest PlanRequestFor(double x0, double y0, double x1, double y1) {
+  v1::PlanPathRequest r;
+  r.mutable_geometry()->set_scenario("training");
+  r.mutable_start()->set_x(x0);
+  r.mutable_start()->set_y(y0);
+  r.mutable_start()->set_z(100);
+  r.mutable_goal()->set_x(x1);
+  r.mutable_goal()->set_y(y1);
+  r.mutable_goal()->set_z(100);
+  r.set_time_budget_s(0.5);
+  return r;
+}
+
 TEST_F(WorldServiceTest, PlanPath) {
   auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
-  auto request_for = [](double x0, double y0, double x1, double y1) {
-    v1::PlanPathRequest r;
-    r.mutable_geometry()->set_scenario("training");
-    r.mutable_start()->set_x(x0);
-    r.mutable_start()->set_y(y0);
-    r.mutable_start()->set_z(100);
-    r.mutable_goal()->set_x(x1);
-    r.mutable_goal()->set_y(y1);
-    r.mutable_goal()->set_z(100);
-    r.set_time_budget_s(0.5);
-    return r;
-  };
   // Round W1: every segment clear by the world's own capsule query.
   for (const char* planner : {"", "rrtconnect", "rrtstar"}) {
-    v1::PlanPathRequest r = request_for(160, 170, 160, 230);
+    v1::PlanPathRequest r = PlanRequestFor(160, 170, 160, 230);
     r.set_planner(planner);
     v1::PlanPathResponse out;
     grpc::ClientContext c;
@@ -367,8 +369,8 @@ TEST_F(WorldServiceTest, PlanPath) {
   struct Outcome {
     v1::PlanPathRequest request;
     v1::PlanOutcome outcome;
-  } outcomes[] = {{request_for(160, 200, 300, 450), v1::PLAN_OUTCOME_INVALID_START},
-                  {request_for(300, 450, 160, 200), v1::PLAN_OUTCOME_INVALID_GOAL}};
+  } outcomes[] = {{PlanRequestFor(160, 200, 300, 450), v1::PLAN_OUTCOME_INVALID_START},
+                  {PlanRequestFor(300, 450, 160, 200), v1::PLAN_OUTCOME_INVALID_GOAL}};
   for (const auto& o : outcomes) {
     v1::PlanPathResponse out;
     grpc::ClientContext c;
@@ -381,21 +383,70 @@ TEST_F(WorldServiceTest, PlanPath) {
     std::function<void(v1::PlanPathRequest*)> edit;
     const char* field;
   } bad[] = {
-      {[](v1::PlanPathRequest* r) { r->set_time_budget_s(0); }, "time_budget_s"},
+      {[](v1::PlanPathRequest* r) {
+         r->set_budget("wall");
+         r->set_time_budget_s(0);
+       },
+       "time_budget_s"},
       {[](v1::PlanPathRequest* r) { r->set_time_budget_s(11); }, "time_budget_s"},
+      {[](v1::PlanPathRequest* r) { r->set_time_budget_s(-1); }, "time_budget_s"},
+      {[](v1::PlanPathRequest* r) { r->set_budget("fast"); }, "budget"},
+      {[](v1::PlanPathRequest* r) { r->set_max_iterations(1000001); }, "max_iterations"},
       {[](v1::PlanPathRequest* r) { r->set_planner("prm"); }, "planner"},
       {[](v1::PlanPathRequest* r) { r->mutable_start()->set_x(NAN); }, "start"},
       {[](v1::PlanPathRequest* r) { r->mutable_goal()->set_z(INFINITY); }, "goal"},
       {[](v1::PlanPathRequest* r) { r->clear_geometry(); }, "geometry"},
   };
   for (const auto& b : bad) {
-    v1::PlanPathRequest r = request_for(160, 170, 160, 230);
+    v1::PlanPathRequest r = PlanRequestFor(160, 170, 160, 230);
     b.edit(&r);
     v1::PlanPathResponse out;
     grpc::ClientContext c;
     const grpc::Status s = stub_->PlanPath(&c, r, &out);
     EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << b.field;
     EXPECT_NE(s.error_message().find(b.field), std::string::npos) << s.error_message();
+  }
+}
+
+TEST_F(WorldServiceTest, PlanPathBudgets) {
+  // Under the iteration budget (the default) a seeded request repeats; with
+  // the wall-clock budget it is answered too.
+  {
+    v1::PlanPathRequest r = PlanRequestFor(160, 170, 160, 230);
+    r.set_time_budget_s(0);  // no cap but the service's own
+    r.set_max_iterations(800);
+    r.set_seed(5);
+    v1::PlanPathResponse first, second;
+    grpc::ClientContext c1, c2;
+    ASSERT_TRUE(stub_->PlanPath(&c1, r, &first).ok());
+    ASSERT_TRUE(stub_->PlanPath(&c2, r, &second).ok());
+    EXPECT_FALSE(first.direct());
+    EXPECT_GT(first.iterations(), 0u);
+    EXPECT_LE(first.iterations(), 801u);
+    first.clear_plan_time_s();
+    second.clear_plan_time_s();
+    EXPECT_EQ(first.SerializeAsString(), second.SerializeAsString());
+    r.set_budget("wall");
+    r.set_time_budget_s(0.5);
+    v1::PlanPathResponse wall;
+    grpc::ClientContext c3;
+    ASSERT_TRUE(stub_->PlanPath(&c3, r, &wall).ok());
+    EXPECT_EQ(wall.outcome(), v1::PLAN_OUTCOME_EXACT);
+  }
+  // The RPC deadline caps an iteration budget that would take minutes (RRT*
+  // with no cost threshold spends all of it).
+  {
+    v1::PlanPathRequest r = PlanRequestFor(160, 170, 160, 230);
+    r.set_time_budget_s(0);
+    r.set_planner("rrtstar");
+    r.set_rrtstar_cost_factor(0.0);
+    r.set_max_iterations(1000000);
+    v1::PlanPathResponse out;
+    grpc::ClientContext c;
+    c.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(1));
+    ASSERT_TRUE(stub_->PlanPath(&c, r, &out).ok());
+    EXPECT_EQ(out.outcome(), v1::PLAN_OUTCOME_EXACT);
+    EXPECT_LT(out.iterations(), 1000000u);
   }
 }
 
