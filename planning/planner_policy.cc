@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numeric>
 
 #include "common/angles.h"
 #include "sim/pursuit.h"
@@ -10,11 +9,7 @@
 namespace auvhunt::planning {
 namespace {
 
-using sim::CrossZ;
 using sim::Flat;
-using sim::MaxAlong;
-using sim::OrderOnRing;
-using sim::RingOrder;
 
 // Closest point to `p` on segment a–b, as a fraction of the segment.
 double ProjectOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
@@ -42,7 +37,8 @@ PlannerPolicy::PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& wo
       volume_(world.volume()),
       vehicle_(vehicle),
       config_(config),
-      decoder_(spec, world.volume(), vehicle, config.relative_bearing),
+      decoder_(spec, world.volume(), vehicle, config.relative_bearing, world.options().sonar),
+      pursuit_(config.pursuit, world.volume(), vehicle, world.options().sonar),
       checker_(world, config.validity),
       guard_(world,
              [&] {
@@ -91,34 +87,6 @@ Vec3 PlannerPolicy::FollowPath(const View& view, HunterMemory* memory) const {
   const double tv = std::abs(d.z()) / vehicle_.w_max;
   const double t = std::max({th, tv, 1.0});
   return d / t;
-}
-
-Vec3 PlannerPolicy::AddSafety(const View& view, Vec3 desired) const {
-  const double push = vehicle_.u_max;
-  for (int z = 0; z < 6; ++z) {
-    const double d = view.sonar_distance[z];
-    if (d >= config_.avoid_range_m) continue;
-    const double a = view.heading + view.sonar_bearing[z];
-    const double strength = (config_.avoid_range_m - d) / config_.avoid_range_m;
-    desired -= 2.0 * push * strength * Vec3(std::cos(a), std::sin(a), 0.0);
-  }
-  for (const auto& m : view.mates) {
-    Vec3 away = view.self - m;
-    away.z() *= 0.5;
-    const double d = away.norm();
-    if (d < config_.mate_range_m && d > 1e-6) {
-      desired += 1.5 * push * (config_.mate_range_m - d) / config_.mate_range_m * away / d;
-    }
-  }
-  const Vec3 velocity(view.u * std::cos(view.heading), view.u * std::sin(view.heading), view.w);
-  const Vec3 ahead = view.self + config_.wall_lookahead_s * velocity;
-  for (int a = 0; a < 3; ++a) {
-    const double margin = a == 2 ? 3.0 : config_.wall_margin_m;
-    const double lo = volume_.min[a] + margin, hi = volume_.max[a] - margin;
-    if (ahead[a] < lo) desired[a] += push * std::min(2.0, (lo - ahead[a]) / margin + 0.5);
-    if (ahead[a] > hi) desired[a] -= push * std::min(2.0, (ahead[a] - hi) / margin + 0.5);
-  }
-  return desired;
 }
 
 Vec3 PlannerPolicy::Guard(const View& view, const Vec3& desired, int* side) const {
@@ -230,114 +198,63 @@ void PlannerPolicy::Replan(const View& view, const Vec3& goal, std::vector<KeepO
   }
 }
 
+Vec3 PlannerPolicy::Approach(const View& view, const sim::RingTeam& team, const Vec3& slot,
+                             double holdoff, int64_t episode, int hunter, HunterMemory* memory) {
+  const sim::RingPursuitConfig& ring = config_.pursuit;
+  const Vec3& e = view.evader;
+  const Vec3& ve = memory->motion.evader_velocity;
+  const double progress = memory->progress;
+  // The slot round where the evader will be when the hunter gets there.
+  const double off = (slot - view.self).norm();
+  const double tau = std::min(config_.prediction_horizon_s, off / vehicle_.u_max);
+  Vec3 predicted = e + tau * ve;
+  for (int a = 0; a < 3; ++a)
+    predicted[a] = std::clamp(predicted[a], volume_.min[a], volume_.max[a]);
+  const Vec3 goal =
+      pursuit_.Slot(team, predicted, team.my_rank, team.my_layer, progress, ring.gather_layer_m);
+  const double reach = ring.evader_perception_m + ring.holdoff_margin_m;
+  std::vector<KeepOut> keep_out;
+  if (progress == 0.0) keep_out = {{e, reach}, {predicted, reach}};
+  ++memory->since_plan;
+  bool replan = memory->path.empty() || memory->since_plan >= config_.replan_period ||
+                (goal - memory->path_goal).norm() > config_.goal_moved_m;
+  if (!replan) {
+    const size_t next = std::min(memory->segment + 1, memory->path.size() - 1);
+    replan = !checker_.MotionValid(view.self, memory->path[next]);
+  }
+  if (replan) {
+    const uint32_t seed = static_cast<uint32_t>(episode * 1000003 + hunter * 7919 + memory->steps);
+    Replan(view, goal, std::move(keep_out), seed, memory);
+  }
+  if (!memory->path.empty()) return FollowPath(view, memory);
+  return pursuit_.TrackSlot(view, ve, slot, holdoff);
+}
+
 void PlannerPolicy::ActHunter(const View& view, int64_t episode, int hunter, HunterMemory* memory,
                               float* action) {
-  const int h = spec_.num_hunters;
-  const Vec3& e = view.evader;
   memory->motion.Update(view, config_.drift_smoothing);
   ++memory->steps;
-  const Vec3& ve = memory->motion.evader_velocity;
-
   // Slots in bearing order around the evader, the ring turned to fit the
   // team; the shallower half of the team above, the deeper half below.
-  std::vector<const Vec3*> team = {&view.self};
-  for (const auto& m : view.mates) team.push_back(&m);
-  const RingOrder ring = OrderOnRing(team, e);
-  const std::vector<int>& order = ring.order;
-  const double spacing = 2.0 * kPi / h;
-  const double rotation = ring.rotation;
-  std::vector<double> by_depth(h);
-  for (int k = 0; k < h; ++k) by_depth[k] = team[k]->z();
-  std::nth_element(by_depth.begin(), by_depth.begin() + h / 2, by_depth.end());
-  const double split = by_depth[h / 2];
-  int deeper = 0;
-  for (int k = 1; k < h; ++k) deeper += team[k]->z() > view.self.z() ? 1 : 0;
-  const double my_layer = deeper >= h / 2 ? -1.0 : 1.0;
+  const sim::RingTeam team = pursuit_.Arrange(view);
   double& progress = memory->progress;
-  auto slot_of = [&](const Vec3& centre, int rank, double side) {
-    const double radius =
-        config_.gather_radius_m + progress * (config_.capture_radius_m - config_.gather_radius_m);
-    const double layer =
-        config_.gather_layer_m + progress * (config_.capture_layer_m - config_.gather_layer_m);
-    const double angle = rotation + spacing * rank;
-    Vec3 p = centre + radius * Vec3(std::cos(angle), std::sin(angle), 0.0);
-    p.z() += side * layer;
-    for (int a = 0; a < 3; ++a) {
-      const double margin = a == 2 ? config_.slot_depth_margin_m : config_.slot_wall_margin_m;
-      p[a] = std::clamp(p[a], volume_.min[a] + margin, volume_.max[a] - margin);
-    }
-    return p;
-  };
-  double worst = 0.0;
-  for (int r = 0; r < h; ++r) {
-    const Vec3& p = *team[order[r]];
-    worst = std::max(worst, (slot_of(e, r, p.z() < split ? -1.0 : 1.0) - p).norm());
-  }
-  if (worst < config_.ready_distance_m) {
-    progress = std::min(1.0, progress + config_.close_rate);
-  } else if (progress < config_.commit_progress) {
-    progress = std::max(0.0, progress - config_.open_rate);
-  }
-  const int my_rank = static_cast<int>(std::find(order.begin(), order.end(), 0) - order.begin());
-  const Vec3 slot = slot_of(e, my_rank, my_layer);
-  const double off = (slot - view.self).norm();
-  const double reach = config_.evader_perception_m + config_.holdoff_margin_m;
-  double holdoff = 0.0;
-  if (progress == 0.0 && off > config_.ready_distance_m) {
-    const double dz = view.self.z() - e.z();
-    holdoff = std::sqrt(std::max(0.0, reach * reach - dz * dz));
-  }
+  progress =
+      pursuit_.StepProgress(progress, pursuit_.MeasureOffSlots(team, view.evader, progress).worst);
+  const Vec3 slot = pursuit_.Slot(team, view.evader, team.my_rank, team.my_layer, progress,
+                                  config_.pursuit.gather_layer_m);
+  const double holdoff = pursuit_.Holdoff(view, progress, slot);
 
   Vec3 desired;
-  if (off < config_.track_distance_m && checker_.MotionValid(view.self, slot)) {
+  if ((slot - view.self).norm() < config_.track_distance_m &&
+      checker_.MotionValid(view.self, slot)) {
     memory->path.clear();
-    desired = sim::SlotVelocity(view.self, e, ve, slot, holdoff, config_.gain, vehicle_.u_max);
-    desired.z() = ve.z() + config_.depth_gain * (slot.z() - view.self.z());
+    desired = pursuit_.TrackSlot(view, memory->motion.evader_velocity, slot, holdoff);
   } else {
-    // The slot around where the evader will be when the hunter gets there.
-    const double tau = std::min(config_.prediction_horizon_s, off / vehicle_.u_max);
-    Vec3 predicted = e + tau * ve;
-    for (int a = 0; a < 3; ++a)
-      predicted[a] = std::clamp(predicted[a], volume_.min[a], volume_.max[a]);
-    const Vec3 goal = slot_of(predicted, my_rank, my_layer);
-    std::vector<KeepOut> keep_out;
-    if (progress == 0.0) keep_out = {{e, reach}, {predicted, reach}};
-    ++memory->since_plan;
-    bool replan = memory->path.empty() || memory->since_plan >= config_.replan_period ||
-                  (goal - memory->path_goal).norm() > config_.goal_moved_m;
-    if (!replan) {
-      const size_t next = std::min(memory->segment + 1, memory->path.size() - 1);
-      replan = !checker_.MotionValid(view.self, memory->path[next]);
-    }
-    if (replan) {
-      const uint32_t seed =
-          static_cast<uint32_t>(episode * 1000003 + hunter * 7919 + memory->steps);
-      Replan(view, goal, std::move(keep_out), seed, memory);
-    }
-    if (!memory->path.empty()) {
-      desired = FollowPath(view, memory);
-    } else {
-      desired = sim::SlotVelocity(view.self, e, ve, slot, holdoff, config_.gain, vehicle_.u_max);
-      desired.z() = ve.z() + config_.depth_gain * (slot.z() - view.self.z());
-    }
+    desired = Approach(view, team, slot, holdoff, episode, hunter, memory);
   }
-  desired = Guard(view, AddSafety(view, desired), &memory->guard_side);
+  desired = Guard(view, pursuit_.AddPushes(view, desired), &memory->guard_side);
   desired -= memory->motion.drift;  // the command is relative to the water
-
-  const double psi_d = std::atan2(desired.y(), desired.x());
-  const double dpsi = WrapAngle(psi_d - view.heading);
-  double u_d = std::min(vehicle_.u_max, std::hypot(desired.x(), desired.y()));
-  // Slow down to turn: at full speed the turn radius is about 10 m.
-  if (std::abs(dpsi) > kPi / 2) {
-    u_d *= 0.3;
-  } else if (std::abs(dpsi) > kPi / 6) {
-    u_d *= 0.5 + 0.5 * std::cos(std::abs(dpsi) - kPi / 6);
-  }
-  const double w_d = std::clamp(desired.z(), -vehicle_.w_max, vehicle_.w_max);
-  const double step = 0.5 * kKnot;
-  action[0] = static_cast<float>(std::clamp((u_d - view.u) / step, -1.0, 1.0));
-  action[1] = static_cast<float>(std::clamp((w_d - view.w) / step, -1.0, 1.0));
-  action[2] = static_cast<float>(std::clamp(dpsi / DegToRad(15.0), -1.0, 1.0));
+  pursuit_.ToAction(view, desired, action);
 }
 
 void PlannerPolicy::Act(const sim::BatchStep& step, std::vector<float>* actions) {

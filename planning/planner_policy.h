@@ -26,26 +26,27 @@
 #include "sim/env_config.h"
 #include "sim/observation_view.h"
 #include "sim/policy.h"
+#include "sim/ring_pursuit.h"
 
 namespace auvhunt::planning {
 
 struct PlannerPolicyConfig {
-  // The ring (as ScriptedPolicyConfig; see there).
-  double evader_perception_m = 50.0;
-  double gather_radius_m = 32.0;
-  double gather_layer_m = 44.0;
-  double capture_radius_m = 25.0;
-  double capture_layer_m = 24.0;
-  double close_rate = 0.05;          // closing progress per step while all hold their slots
-  double open_rate = 0.02;           // progress given back per step while some hunter does not
-  double commit_progress = 0.5;      // beyond this progress the ring no longer reopens
-  double ready_distance_m = 10.0;    // a hunter "holds its slot" within this 3D distance
-  double holdoff_margin_m = 3.0;     // gathering hunters stay this far beyond perception
-  double gain = 0.3;                 // closing speed on the slot per metre, 1/s
-  double depth_gain = 0.3;           // heave towards the slot depth per metre, 1/s
-  double drift_smoothing = 0.2;      // weight of the newest sample in the current estimate
-  double slot_wall_margin_m = 15.0;  // slots are kept this far inside the x, y faces
-  double slot_depth_margin_m = 6.0;  // ... and the z faces
+  // The ring (slots, layers, closing), the safety pushes and the turn
+  // slowdown: the scripted hunters' values but for those set here.
+  sim::RingPursuitConfig pursuit = [] {
+    sim::RingPursuitConfig c;
+    c.slot_wall_margin_m = 15.0;
+    c.slot_depth_margin_m = 6.0;
+    c.avoid_range_m = 5.0;
+    c.sidestep_gain = 0.0;
+    c.face_margin_m = 8.0;
+    c.face_depth_margin_m = 3.0;
+    c.face_lookahead_s = 4.0;
+    c.reverse_speed_factor = 0.3;
+    c.ease_turns = true;
+    return c;
+  }();
+  double drift_smoothing = 0.2;  // weight of the newest sample in the current estimate
   // Planning.
   PlannerType planner = PlannerType::kRrtConnect;
   // What bounds each plan: planner iterations (the default; a seeded run
@@ -65,11 +66,6 @@ struct PlannerPolicyConfig {
   // planning uses), else the command turns by the least angle that is.
   double guard_horizon_s = 8.0;
   double guard_clearance_m = 2.0;
-  // Safety pushes added to the command.
-  double avoid_range_m = 5.0;     // sonar zones nearer than this push away
-  double mate_range_m = 12.0;     // collaborators nearer than this push away
-  double wall_margin_m = 8.0;     // faces push when the hunter would be nearer ...
-  double wall_lookahead_s = 4.0;  // ... this soon at its present velocity
   bool relative_bearing = false;  // the observation variant in use
 };
 
@@ -100,8 +96,12 @@ class PlannerPolicy : public sim::Policy {
   using View = sim::ObservationView;
   void ActHunter(const View& view, int64_t episode, int hunter, HunterMemory* memory,
                  float* action);
+  // The velocity towards the slot round the evader's predicted position,
+  // along a path planned (or replanned) to it; the slot tracked directly
+  // when no path is found.
+  Vec3 Approach(const View& view, const sim::RingTeam& team, const Vec3& slot, double holdoff,
+                int64_t episode, int hunter, HunterMemory* memory);
   Vec3 FollowPath(const View& view, HunterMemory* memory) const;
-  Vec3 AddSafety(const View& view, Vec3 desired) const;
   Vec3 Guard(const View& view, const Vec3& desired, int* side) const;
   Vec3 NearestFree(const Vec3& p, const std::vector<KeepOut>& keep_out) const;
   void Replan(const View& view, const Vec3& goal, std::vector<KeepOut> keep_out, uint32_t seed,
@@ -112,6 +112,7 @@ class PlannerPolicy : public sim::Policy {
   sim::VehicleParams vehicle_;
   PlannerPolicyConfig config_;
   sim::ObservationDecoder decoder_;
+  sim::RingPursuit pursuit_;
   ValidityChecker checker_;
   ValidityChecker guard_;
   PathPlanner planner_;

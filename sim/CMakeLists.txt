@@ -12,6 +12,7 @@ add_library(auvhunt_sim
   observation_view.cc
   outcome.cc
   pursuit.cc
+  ring_pursuit.cc
   rules.cc
   scripted_policy.cc
   thread_pool.cc

@@ -23,51 +23,39 @@
 #include <vector>
 
 #include "geometry/box.h"
+#include "geometry/sonar.h"
 #include "sim/env_config.h"
 #include "sim/observation_view.h"
 #include "sim/policy.h"
 #include "sim/pursuit.h"
+#include "sim/ring_pursuit.h"
 
 namespace auvhunt::sim {
 
 struct ScriptedPolicyConfig {
-  // The ring: slots at a horizontal radius around the evader, the shallower
-  // half of the team a layer offset above the evader and the deeper half as
-  // much below it. Gathering radius and layer keep the team beyond the
-  // evader's perception (√(32² + 44²) ≈ 54 m); closed, every hunter is within
-  // the capture radius (√(25² + 24²) ≈ 35 m).
-  double evader_perception_m = 50.0;  // the evader's perception range (SPEC §3.3)
-  double gather_radius_m = 32.0;      // horizontal ring radius while gathering
-  double gather_layer_m = 44.0;       // layer offset while gathering
-  double capture_radius_m = 25.0;     // horizontal ring radius when closed
-  double capture_layer_m = 24.0;      // layer offset when closed
-  double herd_distance_m = 30.0;      // a hunter this far off its slot gets the evader herded
-  double herd_offset_m = 15.0;        // ... by moving the ring at most this far away from it
-  double herd_layer_m = 32.0;         // ... and bringing the layers this near the evader
-  double herd_gain = 0.5;             // offset per metre the hunter is beyond herd_distance
-  double herd_rest_m = 120.0;         // ... provided every other hunter is this near its slot
-  double drift_smoothing = 0.2;       // weight of the newest sample in the current estimate
-  double close_rate = 0.05;           // closing progress per step while all hold their slots
-  double open_rate = 0.02;            // progress given back per step while some hunter does not
-  double commit_progress = 0.5;       // beyond this progress the ring no longer reopens
-  double ready_distance_m = 10.0;     // a hunter "holds its slot" within this 3D distance
-  double holdoff_margin_m = 3.0;      // gathering hunters stay this far beyond perception
-  double gain = 0.3;                  // closing speed on the slot per metre of distance, 1/s
-  double depth_gain = 0.3;            // heave towards the slot depth per metre, 1/s
-  double avoid_range_m = 15.0;        // sonar zones nearer than this push away
-  double clear_lookahead_m = 25.0;    // the run ahead kept clear of remembered obstacles
-  double clearance_m = 6.0;           // ... by this much
-  int max_obstacle_hits = 400;        // remembered sonar hits per hunter (oldest dropped)
-  double mate_range_m = 12.0;         // collaborators nearer than this push away
-  double wall_margin_m = 20.0;        // slots are kept this far inside the volume's x, y faces
-  double depth_margin_m = 5.0;        // ... and this far inside its z faces
-  double wall_lookahead_s = 6.0;      // faces push when the hunter would be near them this soon
-  bool relative_bearing = false;      // the observation variant in use
+  // The ring (slots, layers, closing), the safety pushes and the turn
+  // slowdown; RingPursuitConfig's defaults are the scripted hunters' values.
+  RingPursuitConfig pursuit;
+  // Herding: while one hunter lags far behind and the rest hold their slots,
+  // the ring moves away from it.
+  double herd_distance_m = 30.0;  // a hunter this far off its slot gets the evader herded
+  double herd_offset_m = 15.0;    // ... by moving the ring at most this far away from it
+  double herd_layer_m = 32.0;     // ... and bringing the layers this near the evader
+  double herd_gain = 0.5;         // offset per metre the hunter is beyond herd_distance
+  double herd_rest_m = 120.0;     // ... provided every other hunter is this near its slot
+  double drift_smoothing = 0.2;   // weight of the newest sample in the current estimate
+  // Remembered sonar hits: the run ahead is kept clear of them.
+  double clear_lookahead_m = 25.0;  // the run ahead kept clear of remembered obstacles
+  double clearance_m = 6.0;         // ... by this much
+  int max_obstacle_hits = 400;      // remembered sonar hits per hunter (oldest dropped)
+  geometry::SonarConfig sonar;      // the fan the observations come from
+  bool relative_bearing = false;    // the observation variant in use
 };
 
 class ScriptedPolicy : public Policy {
  public:
-  // `volume` and `vehicle` decode the normalised observation.
+  // `volume`, `vehicle` and `config.sonar` decode the normalised
+  // observation; `volume` also bounds the ring's slots and the pushes.
   ScriptedPolicy(const EnvSpec& spec, const geometry::Box& volume, const VehicleParams& vehicle,
                  const ScriptedPolicyConfig& config = {});
   void Act(const BatchStep& step, std::vector<float>* actions) override;
@@ -84,9 +72,6 @@ class ScriptedPolicy : public Policy {
   using View = ObservationView;
   // Fills the hunter's action and updates its memory.
   void ActHunter(const View& view, HunterMemory* memory, float* action) const;
-  // `desired` plus pushes away from sonar hits, near collaborators and the
-  // volume's faces.
-  Vec3 AddSafety(const View& view, Vec3 desired) const;
   // Adds this step's sonar hits to the hunter's obstacle memory.
   void RememberObstacles(const View& view, HunterMemory* memory) const;
   // `desired` turned by the least angle (in the horizontal plane) for which
@@ -94,10 +79,9 @@ class ScriptedPolicy : public Policy {
   Vec3 SteerClear(const View& view, HunterMemory* memory, const Vec3& desired) const;
 
   EnvSpec spec_;
-  geometry::Box volume_;
-  VehicleParams vehicle_;
   ScriptedPolicyConfig config_;
   ObservationDecoder decoder_;
+  RingPursuit pursuit_;
   std::vector<int64_t> episode_;      // per env: the episode its memory belongs to
   std::vector<HunterMemory> memory_;  // [env][hunter]
 };

@@ -230,13 +230,13 @@ TEST(PathPlannerTest, SeededPlansRepeatUnderTheIterationBudget) {
   auto world = Load("test-a");
   ValidityChecker checker(*world);
   PathPlanner planner(checker);
+  PlanRequest request;
+  request.start = Vec3(200.0, 170.0, 90.0);  // hunter A's start, south of W1
+  request.goal = Vec3(200.0, 235.0, 90.0);
+  request.rrtstar_cost_factor = 0.0;  // RRT* spends the whole budget
+  request.max_iterations = 1500;
   for (PlannerType type : {PlannerType::kRrtConnect, PlannerType::kRrtStar}) {
-    PlanRequest request;
-    request.start = Vec3(200.0, 170.0, 90.0);  // hunter A's start, south of W1
-    request.goal = Vec3(200.0, 235.0, 90.0);
     request.planner = type;
-    request.rrtstar_cost_factor = 0.0;  // RRT* spends the whole budget
-    request.max_iterations = 1500;
     for (uint32_t seed : {1u, 2u}) {
       request.seed = seed;
       auto first = planner.Plan(request);

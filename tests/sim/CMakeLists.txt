@@ -1,4 +1,4 @@
 auvhunt_test(sim_test
   SOURCES vehicle_test.cc delay_test.cc rules_test.cc evader_test.cc episode_test.cc
-          batch_test.cc scripted_policy_test.cc
+          batch_test.cc scripted_policy_test.cc ring_pursuit_test.cc
   LIBS auvhunt_sim)
