@@ -3,13 +3,14 @@
 // so paths do not cross; the shallower half of the team a layer above the
 // evader, the deeper half a layer below, beyond its perception while the team
 // gathers, closing in together once every hunter holds its slot — the ring
-// of ScriptedPolicy). Far from its slot, or with an obstacle in the way, a
-// hunter plans a path with OMPL to the slot around the evader's predicted
-// position, keeping out of the evader's perception while gathering, and
-// follows it by steering at a lookahead point; it replans at a fixed period,
-// when the goal has moved, or when the way ahead is no longer valid. Near its
-// slot with a clear line it tracks the slot directly. The commands go
-// through the same (Δu, Δw, Δψ) limits as every learner.
+// of sim/ring_pursuit.h, shared with ScriptedPolicy). Far from its slot, or
+// with an obstacle in the way, a hunter plans a path with OMPL to the slot
+// around the evader's predicted position, keeping out of the evader's
+// perception while gathering, and follows it by steering at a lookahead
+// point; it replans at a fixed period, when the goal has moved, or when the
+// way ahead is no longer valid. Near its slot with a clear line it tracks the
+// slot directly. The commands go through the same (Δu, Δw, Δψ) limits as
+// every learner.
 // It reads only the observation a learner gets (its own state, the evader's
 // position, delayed collaborators, sonar) and its memory of earlier
 // observations, plus the static map (the world's geometry, like a chart).
