@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <random>
+#include <vector>
 
 #include "learner/exported_actor.h"
 
@@ -86,7 +87,7 @@ TEST(SacCheckpointTest, SaveLoadRoundTripAndTheSameNextUpdate) {
   const double after_a = a.ParameterChecksum();
 
   // ...and a resumed one (fresh agent, then Load restores weights, optimiser
-  // state and torch's RNG) takes the very same update.
+  // state and the agent's generator) takes the very same update.
   SacAgent b(h, d, config, 999);
   ASSERT_TRUE(b.Load(dir).ok());
   EXPECT_EQ(b.num_updates(), 20);
@@ -103,6 +104,31 @@ TEST(SacCheckpointTest, SaveLoadRoundTripAndTheSameNextUpdate) {
   const absl::Status s = c.Load(dir);
   EXPECT_FALSE(s.ok());
   EXPECT_NE(s.message().find("shape"), std::string::npos) << s;
+}
+
+// Each agent draws from a generator of its own: two agents of one seed make
+// the same weights and, called in turn, the same sampled actions.
+TEST(SacSeedTest, AgentsOfOneSeedAreAlikeWhateverIsDrawnBetween) {
+  SacConfig config;
+  config.hidden = 16;
+  const int h = 2, d = 4;
+  SacAgent a(h, d, config, 7);
+  SacAgent b(h, d, config, 7);
+  SacAgent other(h, d, config, 8);
+  EXPECT_EQ(a.ParameterChecksum(), b.ParameterChecksum());
+  EXPECT_NE(a.ParameterChecksum(), other.ParameterChecksum());
+  const std::vector<float> obs(3 * h * d, 0.1f);
+  for (int i = 0; i < 3; ++i) {
+    std::vector<float> from_a, from_other, from_b;
+    a.Act(obs, 3, false, &from_a);
+    other.Act(obs, 3, false, &from_other);
+    b.Act(obs, 3, false, &from_b);
+    EXPECT_EQ(from_a, from_b) << i;
+  }
+  std::mt19937 rng(4);
+  const TransitionBatch batch = BanditBatch(32, h, d, &rng, 0.3f);
+  EXPECT_EQ(a.Update(batch).actor_loss, b.Update(batch).actor_loss);
+  EXPECT_EQ(a.ParameterChecksum(), b.ParameterChecksum());
 }
 
 TEST(ExportedActorTest, MatchesTheAgentsDeterministicActions) {
@@ -123,9 +149,15 @@ TEST(ExportedActorTest, MatchesTheAgentsDeterministicActions) {
     info.obs_dim = d;
     info.hidden = config.hidden;
     info.members = layout == NetworkLayout::kShared ? 1 : h;
-    const sim::EnvSpec spec = sim::MakeEnvSpec(h, 500, false);
+    auto make_spec = [](int hunters, bool relative_bearing) {
+      sim::EpisodeConfig episode;
+      episode.max_steps = 500;
+      episode.relative_bearing = relative_bearing;
+      return sim::MakeEnvSpec(hunters, episode, geometry::Box{}, geometry::SonarConfig{});
+    };
+    const sim::EnvSpec spec = make_spec(h, false);
     for (const auto& f : spec.observation) info.observation_names.push_back(f.name);
-    info.reward = "shaped";
+    info.spec = spec;
     ASSERT_TRUE(WriteActorInfo(dir, info).ok());
     auto actor = ExportedActor::Load(dir);
     ASSERT_TRUE(actor.ok()) << actor.status();
@@ -139,9 +171,9 @@ TEST(ExportedActorTest, MatchesTheAgentsDeterministicActions) {
     for (size_t i = 0; i < got.size(); ++i) EXPECT_NEAR(got[i], expected[i], 1e-5) << i;
 
     EXPECT_TRUE(actor->CheckCompatible(spec).ok());
-    const absl::Status two = actor->CheckCompatible(sim::MakeEnvSpec(2, 500, false));
+    const absl::Status two = actor->CheckCompatible(make_spec(2, false));
     EXPECT_NE(two.message().find("num_hunters"), std::string::npos) << two;
-    const absl::Status rel = actor->CheckCompatible(sim::MakeEnvSpec(h, 500, true));
+    const absl::Status rel = actor->CheckCompatible(make_spec(h, true));
     EXPECT_NE(rel.message().find("observation[7]"), std::string::npos) << rel;
   }
 }

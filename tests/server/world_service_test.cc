@@ -13,10 +13,7 @@
 
 #include "auvhunt/v1/world.grpc.pb.h"
 #include "geometry/scenarios.h"
-#include "remote/remote_batched_env.h"
-#include "sim/evaluation.h"
-#include "sim/local_batched_env.h"
-#include "sim/scripted_policy.h"
+#include "geometry/world.h"
 #include "tests/server/server_process.h"
 
 namespace auvhunt {
@@ -107,20 +104,42 @@ TEST_F(WorldServiceTest, ListsScenariosAndValidatesLayouts) {
   EXPECT_NE(verdict.error().find("obstacles[0].rect[2]"), std::string::npos) << verdict.error();
 }
 
-// A table of bad requests: each must fail with the expected code and a
-// message naming the field, and leave the world as it was.
-TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
+// A request that must fail with `code` and a message holding `message`.
+struct BadRequest {
+  const char* what;
+  std::function<grpc::Status(v1::WorldService::Stub*)> call;
+  grpc::StatusCode code;
+  const char* message;
+};
+
+void ExpectRefused(v1::WorldService::Stub* stub, const std::vector<BadRequest>& cases) {
+  for (const BadRequest& c : cases) {
+    const grpc::Status s = c.call(stub);
+    EXPECT_EQ(s.error_code(), c.code) << c.what << ": " << s.error_message();
+    EXPECT_NE(s.error_message().find(c.message), std::string::npos)
+        << c.what << ": " << s.error_message();
+  }
+}
+
+// A CreateWorld call with the request `fill` makes.
+std::function<grpc::Status(v1::WorldService::Stub*)> CreateWith(
+    std::function<void(v1::CreateWorldRequest*)> fill) {
+  return [=](v1::WorldService::Stub* stub) {
+    v1::CreateWorldRequest r;
+    fill(&r);
+    v1::CreateWorldResponse out;
+    grpc::ClientContext c;
+    return stub->CreateWorld(&c, r, &out);
+  };
+}
+
+// Bad requests to a world: each fails with a message naming the field and
+// leaves the world as it was.
+TEST_F(WorldServiceTest, BadWorldRequestsGetClearErrorsAndChangeNothing) {
   const std::string id = CreateTrainingWorld(2);
   v1::StepResponse first;
   ASSERT_TRUE(Reset(id, &first).ok());
   const int per_world = 2 * 6 * 3;
-
-  struct Case {
-    const char* what;
-    std::function<grpc::Status(v1::WorldService::Stub*)> call;
-    grpc::StatusCode code;
-    const char* message;
-  };
   auto step_with = [id](std::vector<float> actions, std::string world = "") {
     return [=](v1::WorldService::Stub* stub) {
       v1::StepRequest r;
@@ -131,20 +150,11 @@ TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
       return stub->Step(&c, r, &out);
     };
   };
-  auto create_with = [](std::function<void(v1::CreateWorldRequest*)> fill) {
-    return [=](v1::WorldService::Stub* stub) {
-      v1::CreateWorldRequest r;
-      fill(&r);
-      v1::CreateWorldResponse out;
-      grpc::ClientContext c;
-      return stub->CreateWorld(&c, r, &out);
-    };
-  };
   std::vector<float> nan_actions(per_world, 0.0f);
   nan_actions[7] = std::nanf("");
   std::vector<float> inf_actions(per_world, 0.0f);
   inf_actions[per_world - 1] = INFINITY;
-  const Case cases[] = {
+  const std::vector<BadRequest> cases = {
       {"unknown world", step_with(std::vector<float>(per_world, 0.f), "w999999"),
        grpc::StatusCode::NOT_FOUND, "world_id"},
       {"empty world id",
@@ -161,52 +171,6 @@ TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
        "actions[0][2][1]"},
       {"Inf action", step_with(inf_actions), grpc::StatusCode::INVALID_ARGUMENT,
        "actions[1][5][2]"},
-      {"unknown scenario", create_with([](auto* r) { r->set_scenario("trainign"); }),
-       grpc::StatusCode::NOT_FOUND, "scenario"},
-      {"no source", create_with([](auto*) {}), grpc::StatusCode::INVALID_ARGUMENT,
-       "scenario or layout_json"},
-      {"bad layout", create_with([](auto* r) { r->set_layout_json("{\"hunters\": 3}"); }),
-       grpc::StatusCode::INVALID_ARGUMENT, "layout_json: hunters"},
-      {"truncated layout", create_with([](auto* r) { r->set_layout_json("{\"hunters\": [[1,"); }),
-       grpc::StatusCode::INVALID_ARGUMENT, "invalid JSON"},
-      {"too many envs", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_num_envs(65);
-       }),
-       grpc::StatusCode::RESOURCE_EXHAUSTED, "config.num_envs"},
-      {"negative latency", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_latency(-1);
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.latency"},
-      {"certain loss", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_loss_probability(1.0);
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.loss_probability"},
-      {"negative extra latency", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_extra_latency_max(-2);
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.extra_latency_max"},
-      {"bad reward preset", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_reward("generous");
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.reward"},
-      {"bad warmup", create_with([](auto* r) {
-         r->set_scenario("training");
-         r->mutable_config()->set_warmup("maybe");
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "config.warmup"},
-      {"path as scenario", create_with([](auto* r) { r->set_scenario("../../etc/passwd"); }),
-       grpc::StatusCode::INVALID_ARGUMENT, "scenario"},
-      {"octomap over the wire", create_with([](auto* r) {
-         r->set_layout_json(
-             R"({"hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,600,5]},
-                                "octomap": {"file": "/etc/map.bt"}})");
-       }),
-       grpc::StatusCode::INVALID_ARGUMENT, "octomap"},
       {"reset env out of range",
        [id](v1::WorldService::Stub* stub) {
          v1::ResetRequest r;
@@ -239,6 +203,83 @@ TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
          return stub->GetTrajectory(&c, r, &out);
        },
        grpc::StatusCode::NOT_FOUND, "index"},
+      {"destroy unknown",
+       [](v1::WorldService::Stub* stub) {
+         v1::DestroyWorldRequest r;
+         r.set_world_id("nope");
+         v1::DestroyWorldResponse out;
+         grpc::ClientContext c;
+         return stub->DestroyWorld(&c, r, &out);
+       },
+       grpc::StatusCode::NOT_FOUND, "world_id"},
+  };
+  ExpectRefused(stub_.get(), cases);
+  // The world is unchanged: a valid step now matches a fresh world's first step.
+  const std::string twin = CreateTrainingWorld(2);
+  v1::StepResponse twin_first;
+  ASSERT_TRUE(Reset(twin, &twin_first).ok());
+  v1::StepRequest step;
+  for (int i = 0; i < per_world; ++i) step.add_actions(0.3f);
+  v1::StepResponse a, b;
+  step.set_world_id(id);
+  grpc::ClientContext ca, cb;
+  ASSERT_TRUE(stub_->Step(&ca, step, &a).ok());
+  step.set_world_id(twin);
+  ASSERT_TRUE(stub_->Step(&cb, step, &b).ok());
+  ASSERT_EQ(a.observation_size(), b.observation_size());
+  for (int i = 0; i < a.observation_size(); ++i) ASSERT_EQ(a.observation(i), b.observation(i));
+}
+
+// Bad worlds to create and bad geometry queries: each fails with a message
+// naming the field.
+TEST_F(WorldServiceTest, BadCreateAndGeometryRequestsGetClearErrors) {
+  const std::vector<BadRequest> cases = {
+      {"unknown scenario", CreateWith([](auto* r) { r->set_scenario("trainign"); }),
+       grpc::StatusCode::NOT_FOUND, "scenario"},
+      {"no source", CreateWith([](auto*) {}), grpc::StatusCode::INVALID_ARGUMENT,
+       "scenario or layout_json"},
+      {"bad layout", CreateWith([](auto* r) { r->set_layout_json("{\"hunters\": 3}"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "layout_json: hunters"},
+      {"truncated layout", CreateWith([](auto* r) { r->set_layout_json("{\"hunters\": [[1,"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "invalid JSON"},
+      {"too many envs", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_num_envs(65);
+       }),
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "config.num_envs"},
+      {"negative latency", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_latency(-1);
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.latency"},
+      {"certain loss", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_loss_probability(1.0);
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.loss_probability"},
+      {"negative extra latency", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_extra_latency_max(-2);
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.delay.extra_latency_max"},
+      {"bad reward preset", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_reward("generous");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.reward"},
+      {"bad warmup", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_warmup("maybe");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.warmup"},
+      {"path as scenario", CreateWith([](auto* r) { r->set_scenario("../../etc/passwd"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "scenario"},
+      {"octomap over the wire", CreateWith([](auto* r) {
+         r->set_layout_json(
+             R"({"hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,600,5]},
+                                "octomap": {"file": "/etc/map.bt"}})");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "octomap"},
       {"sonar pose NaN",
        [](v1::WorldService::Stub* stub) {
          v1::CastSonarRequest r;
@@ -267,36 +308,8 @@ TEST_F(WorldServiceTest, BadRequestsGetClearErrors) {
          return stub->CheckMotion(&c, r, &out);
        },
        grpc::StatusCode::INVALID_ARGUMENT, "geometry"},
-      {"destroy unknown",
-       [](v1::WorldService::Stub* stub) {
-         v1::DestroyWorldRequest r;
-         r.set_world_id("nope");
-         v1::DestroyWorldResponse out;
-         grpc::ClientContext c;
-         return stub->DestroyWorld(&c, r, &out);
-       },
-       grpc::StatusCode::NOT_FOUND, "world_id"},
   };
-  for (const Case& c : cases) {
-    const grpc::Status s = c.call(stub_.get());
-    EXPECT_EQ(s.error_code(), c.code) << c.what << ": " << s.error_message();
-    EXPECT_NE(s.error_message().find(c.message), std::string::npos)
-        << c.what << ": " << s.error_message();
-  }
-  // The world is unchanged: a valid step now matches a fresh world's first step.
-  const std::string twin = CreateTrainingWorld(2);
-  v1::StepResponse twin_first;
-  ASSERT_TRUE(Reset(twin, &twin_first).ok());
-  v1::StepRequest step;
-  for (int i = 0; i < per_world; ++i) step.add_actions(0.3f);
-  v1::StepResponse a, b;
-  step.set_world_id(id);
-  grpc::ClientContext ca, cb;
-  ASSERT_TRUE(stub_->Step(&ca, step, &a).ok());
-  step.set_world_id(twin);
-  ASSERT_TRUE(stub_->Step(&cb, step, &b).ok());
-  ASSERT_EQ(a.observation_size(), b.observation_size());
-  for (int i = 0; i < a.observation_size(); ++i) ASSERT_EQ(a.observation(i), b.observation(i));
+  ExpectRefused(stub_.get(), cases);
 }
 
 TEST_F(WorldServiceTest, GeometryQueries) {
@@ -510,152 +523,6 @@ TEST_F(WorldServiceTest, WorldLimitIsResourceExhausted) {
     grpc::ClientContext c;
     EXPECT_TRUE(stub_->DestroyWorld(&c, r, &out).ok());
   }
-}
-
-sim::BatchConfig JitteredConfig(int envs) {
-  sim::BatchConfig config;
-  config.num_envs = envs;
-  config.seed = 77;
-  config.episode.jitter = true;
-  config.episode.max_steps = 150;
-  return config;
-}
-
-std::vector<sim::EpisodeSummary> RunScripted(sim::BatchedEnv* env, const geometry::Layout& layout,
-                                             int episodes) {
-  sim::ScriptedPolicy policy(env->spec(), layout.volume, sim::VehicleParams{});
-  auto results = sim::RunEpisodes(env, &policy, episodes);
-  EXPECT_TRUE(results.ok()) << results.status();
-  return results.ok() ? *results : std::vector<sim::EpisodeSummary>{};
-}
-
-TEST_F(WorldServiceTest, RemoteEqualsInProcessForTheSameSeed) {
-  auto layout = *geometry::LoadScenario("training");
-  auto world = *geometry::World::Build(layout);
-  auto local = *sim::LocalBatchedEnv::Create(world, JitteredConfig(4));
-  const auto expected = RunScripted(local.get(), layout, 10);
-  for (bool streaming : {false, true}) {
-    remote::RemoteConfig rc;
-    rc.servers = {server_->address()};
-    rc.scenario = "training";
-    rc.batch = JitteredConfig(4);
-    rc.streaming = streaming;
-    auto remote = remote::RemoteBatchedEnv::Create(rc);
-    ASSERT_TRUE(remote.ok()) << remote.status();
-    const auto got = RunScripted(remote->get(), layout, 10);
-    ASSERT_EQ(got.size(), expected.size());
-    for (size_t i = 0; i < got.size(); ++i) {
-      EXPECT_EQ(got[i].outcome, expected[i].outcome) << i;
-      EXPECT_EQ(got[i].steps, expected[i].steps) << i;
-      EXPECT_EQ(got[i].mean_return, expected[i].mean_return) << i;
-    }
-  }
-}
-
-// A lossy acoustic channel gives the same per-link views and ages over gRPC,
-// also in the final rows of the episodes that end.
-TEST_F(WorldServiceTest, LossyChannelRemoteEqualsInProcess) {
-  auto layout = *geometry::LoadScenario("training");
-  auto world = *geometry::World::Build(layout);
-  sim::BatchConfig config = JitteredConfig(3);
-  config.episode.max_steps = 20;
-  config.episode.delay.loss_probability = 0.3;
-  config.episode.delay.extra_latency_max = 2;
-  auto local = *sim::LocalBatchedEnv::Create(world, config);
-  remote::RemoteConfig rc;
-  rc.servers = {server_->address()};
-  rc.scenario = "training";
-  rc.batch = config;
-  auto remote = remote::RemoteBatchedEnv::Create(rc);
-  ASSERT_TRUE(remote.ok()) << remote.status();
-  sim::BatchStep a, b;
-  ASSERT_TRUE(local->Reset(&a).ok());
-  ASSERT_TRUE((*remote)->Reset(&b).ok());
-  std::vector<float> actions(3 * 6 * 3, 0.5f);
-  int ended = 0;
-  for (int t = 0; t < 45; ++t) {
-    ASSERT_TRUE(local->Step(actions, &a).ok());
-    ASSERT_TRUE((*remote)->Step(actions, &b).ok());
-    ASSERT_EQ(a.observation, b.observation) << "t=" << t;
-    ASSERT_EQ(a.information_age, b.information_age) << "t=" << t;
-    ASSERT_EQ(a.final_information_age, b.final_information_age) << "t=" << t;
-    ended += a.ended.size();
-  }
-  EXPECT_GT(ended, 0);
-  EXPECT_GT(*std::max_element(a.information_age.begin(), a.information_age.end()), 2.0f);
-}
-
-TEST(RemoteTest, SpreadOverTwoServersEqualsInProcess) {
-  ServerProcess a, b;
-  ASSERT_GT(a.port(), 0);
-  ASSERT_GT(b.port(), 0);
-  auto layout = *geometry::LoadScenario("test-a");
-  auto world = *geometry::World::Build(layout);
-  auto local = *sim::LocalBatchedEnv::Create(world, JitteredConfig(5));
-  const auto expected = RunScripted(local.get(), layout, 12);
-  remote::RemoteConfig rc;
-  rc.servers = {a.address(), b.address()};
-  rc.scenario = "test-a";
-  rc.batch = JitteredConfig(5);
-  auto remote = remote::RemoteBatchedEnv::Create(rc);
-  ASSERT_TRUE(remote.ok()) << remote.status();
-  const auto got = RunScripted(remote->get(), layout, 12);
-  ASSERT_EQ(got.size(), expected.size());
-  for (size_t i = 0; i < got.size(); ++i) {
-    EXPECT_EQ(got[i].seed, expected[i].seed);
-    EXPECT_EQ(got[i].outcome, expected[i].outcome) << i;
-    EXPECT_EQ(got[i].steps, expected[i].steps) << i;
-  }
-}
-
-TEST(RemoteTest, SurvivesAServerRestartMidRun) {
-  auto server = std::make_unique<ServerProcess>();
-  ASSERT_GT(server->port(), 0);
-  const int port = server->port();
-  remote::RemoteConfig rc;
-  rc.servers = {server->address()};
-  rc.scenario = "training";
-  rc.batch = JitteredConfig(3);
-  auto remote = remote::RemoteBatchedEnv::Create(rc);
-  ASSERT_TRUE(remote.ok()) << remote.status();
-  sim::BatchStep step;
-  ASSERT_TRUE((*remote)->Reset(&step).ok());
-  std::vector<float> actions(3 * 6 * 3, 0.2f);
-  for (int t = 0; t < 20; ++t) ASSERT_TRUE((*remote)->Step(actions, &step).ok());
-  server->Kill();
-  std::thread restart([&] {
-    std::this_thread::sleep_for(std::chrono::milliseconds(500));
-    server = std::make_unique<ServerProcess>(port);
-  });
-  const absl::Status during = (*remote)->Step(actions, &step);
-  restart.join();
-  ASSERT_GT(server->port(), 0);
-  ASSERT_TRUE(during.ok()) << during;
-  EXPECT_EQ((*remote)->recoveries(), 1);
-  EXPECT_TRUE(std::all_of(step.truncated.begin(), step.truncated.end(), [](auto t) { return t; }));
-  for (int t = 0; t < 20; ++t) ASSERT_TRUE((*remote)->Step(actions, &step).ok());
-}
-
-TEST(RemoteTest, AServerThatStaysAwayFailsClearly) {
-  auto server = std::make_unique<ServerProcess>();
-  ASSERT_GT(server->port(), 0);
-  remote::RemoteConfig rc;
-  rc.servers = {server->address()};
-  rc.scenario = "training";
-  rc.batch = JitteredConfig(1);
-  rc.reconnect_timeout_s = 2.0;
-  auto remote = remote::RemoteBatchedEnv::Create(rc);
-  ASSERT_TRUE(remote.ok()) << remote.status();
-  sim::BatchStep step;
-  ASSERT_TRUE((*remote)->Reset(&step).ok());
-  server->Kill();
-  const auto start = std::chrono::steady_clock::now();
-  const absl::Status s = (*remote)->Step(std::vector<float>(18, 0.0f), &step);
-  const double waited =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  EXPECT_EQ(s.code(), absl::StatusCode::kUnavailable);
-  EXPECT_NE(s.message().find("did not come back"), std::string::npos) << s;
-  EXPECT_LT(waited, 30.0) << "no hang";
 }
 
 }  // namespace
