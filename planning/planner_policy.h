@@ -3,13 +3,14 @@
 // so paths do not cross; the shallower half of the team a layer above the
 // evader, the deeper half a layer below, beyond its perception while the team
 // gathers, closing in together once every hunter holds its slot — the ring
-// of ScriptedPolicy). Far from its slot, or with an obstacle in the way, a
-// hunter plans a path with OMPL to the slot around the evader's predicted
-// position, keeping out of the evader's perception while gathering, and
-// follows it by steering at a lookahead point; it replans at a fixed period,
-// when the goal has moved, or when the way ahead is no longer valid. Near its
-// slot with a clear line it tracks the slot directly. The commands go
-// through the same (Δu, Δw, Δψ) limits as every learner.
+// of sim/ring_pursuit.h, shared with ScriptedPolicy). Far from its slot, or
+// with an obstacle in the way, a hunter plans a path with OMPL to the slot
+// around the evader's predicted position, keeping out of the evader's
+// perception while gathering, and follows it by steering at a lookahead
+// point; it replans at a fixed period, when the goal has moved, or when the
+// way ahead is no longer valid. Near its slot with a clear line it tracks the
+// slot directly. The commands go through the same (Δu, Δw, Δψ) limits as
+// every learner.
 // It reads only the observation a learner gets (its own state, the evader's
 // position, delayed collaborators, sonar) and its memory of earlier
 // observations, plus the static map (the world's geometry, like a chart).
@@ -26,29 +27,34 @@
 #include "sim/env_config.h"
 #include "sim/observation_view.h"
 #include "sim/policy.h"
+#include "sim/ring_pursuit.h"
 
 namespace auvhunt::planning {
 
 struct PlannerPolicyConfig {
-  // The ring (as ScriptedPolicyConfig; see there).
-  double evader_perception_m = 50.0;
-  double gather_radius_m = 32.0;
-  double gather_layer_m = 44.0;
-  double capture_radius_m = 25.0;
-  double capture_layer_m = 24.0;
-  double close_rate = 0.05;          // closing progress per step while all hold their slots
-  double open_rate = 0.02;           // progress given back per step while some hunter does not
-  double commit_progress = 0.5;      // beyond this progress the ring no longer reopens
-  double ready_distance_m = 10.0;    // a hunter "holds its slot" within this 3D distance
-  double holdoff_margin_m = 3.0;     // gathering hunters stay this far beyond perception
-  double gain = 0.3;                 // closing speed on the slot per metre, 1/s
-  double depth_gain = 0.3;           // heave towards the slot depth per metre, 1/s
-  double drift_smoothing = 0.2;      // weight of the newest sample in the current estimate
-  double slot_wall_margin_m = 15.0;  // slots are kept this far inside the x, y faces
-  double slot_depth_margin_m = 6.0;  // ... and the z faces
+  // The ring (slots, layers, closing), the safety pushes and the turn
+  // slowdown: the scripted hunters' values but for those set here.
+  sim::RingPursuitConfig pursuit = [] {
+    sim::RingPursuitConfig c;
+    c.slot_wall_margin_m = 15.0;
+    c.slot_depth_margin_m = 6.0;
+    c.avoid_range_m = 5.0;
+    c.sidestep_gain = 0.0;
+    c.face_margin_m = 8.0;
+    c.face_depth_margin_m = 3.0;
+    c.face_lookahead_s = 4.0;
+    c.reverse_speed_factor = 0.3;
+    c.ease_turns = true;
+    return c;
+  }();
+  double drift_smoothing = 0.2;  // weight of the newest sample in the current estimate
   // Planning.
   PlannerType planner = PlannerType::kRrtConnect;
-  double plan_budget_s = 0.01;         // per plan, (0, 10]
+  // What bounds each plan: planner iterations (the default; a seeded run
+  // repeats on any machine and under any load) or wall-clock time.
+  PlanBudget plan_budget = PlanBudget::kIterations;
+  int plan_iterations = 0;             // per plan, [0, 1000000]; 0 = the planner's default
+  double plan_budget_s = 0.01;         // per plan with kWallClock, (0, 10]
   double rrtstar_cost_factor = 1.1;    // see PlanRequest
   int replan_period = 10;              // steps between plans while following a path
   double goal_moved_m = 10.0;          // replan sooner when the goal moved this far
@@ -61,11 +67,6 @@ struct PlannerPolicyConfig {
   // planning uses), else the command turns by the least angle that is.
   double guard_horizon_s = 8.0;
   double guard_clearance_m = 2.0;
-  // Safety pushes added to the command.
-  double avoid_range_m = 5.0;     // sonar zones nearer than this push away
-  double mate_range_m = 12.0;     // collaborators nearer than this push away
-  double wall_margin_m = 8.0;     // faces push when the hunter would be nearer ...
-  double wall_lookahead_s = 4.0;  // ... this soon at its present velocity
   bool relative_bearing = false;  // the observation variant in use
 };
 
@@ -76,6 +77,8 @@ struct PlanStats {
   double plan_time_s = 0.0;  // wall time of all Plan calls
   double ompl_time_s = 0.0;  // ... of those that ran OMPL
   double max_plan_time_s = 0.0;
+  int64_t ompl_iterations = 0;        // planner iterations of all OMPL searches
+  int64_t max_plan_iterations = 0;    // ... of the longest one
   std::array<int64_t, 5> outcomes{};  // by PlanOutcome
   int64_t errors = 0;                 // Plan calls that returned an error (hunter tracked directly)
 };
@@ -94,8 +97,12 @@ class PlannerPolicy : public sim::Policy {
   using View = sim::ObservationView;
   void ActHunter(const View& view, int64_t episode, int hunter, HunterMemory* memory,
                  float* action);
+  // The velocity towards the slot round the evader's predicted position,
+  // along a path planned (or replanned) to it; the slot tracked directly
+  // when no path is found.
+  Vec3 Approach(const View& view, const sim::RingTeam& team, const Vec3& slot, double holdoff,
+                int64_t episode, int hunter, HunterMemory* memory);
   Vec3 FollowPath(const View& view, HunterMemory* memory) const;
-  Vec3 AddSafety(const View& view, Vec3 desired) const;
   Vec3 Guard(const View& view, const Vec3& desired, int* side) const;
   Vec3 NearestFree(const Vec3& p, const std::vector<KeepOut>& keep_out) const;
   void Replan(const View& view, const Vec3& goal, std::vector<KeepOut> keep_out, uint32_t seed,
@@ -106,6 +113,7 @@ class PlannerPolicy : public sim::Policy {
   sim::VehicleParams vehicle_;
   PlannerPolicyConfig config_;
   sim::ObservationDecoder decoder_;
+  sim::RingPursuit pursuit_;
   ValidityChecker checker_;
   ValidityChecker guard_;
   PathPlanner planner_;

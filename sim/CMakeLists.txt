@@ -14,6 +14,7 @@ add_library(auvhunt_sim
   observation_view.cc
   outcome.cc
   pursuit.cc
+  ring_pursuit.cc
   rules.cc
   scripted_policy.cc
   thread_pool.cc
