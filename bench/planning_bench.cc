@@ -98,7 +98,7 @@ void Episodes(benchmark::State& state, const char* scenario) {
   PlanStats stats;
   for (auto _ : state) {
     auto env = *sim::LocalBatchedEnv::Create(world, config);
-    PlannerPolicy policy(env->spec(), *world, config.episode.vehicle);
+    PlannerPolicy policy(env->spec(), *world);
     benchmark::DoNotOptimize(sim::RunEpisodes(env.get(), &policy, count));
     stats = policy.stats();
   }

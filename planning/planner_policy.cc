@@ -32,13 +32,13 @@ struct PlannerPolicy::HunterMemory {
 };
 
 PlannerPolicy::PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& world,
-                             const sim::VehicleParams& vehicle, const PlannerPolicyConfig& config)
+                             const PlannerPolicyConfig& config)
     : spec_(spec),
-      volume_(world.volume()),
-      vehicle_(vehicle),
+      volume_(spec.volume),
+      vehicle_(spec.episode.vehicle),
       config_(config),
-      decoder_(spec, world.volume(), vehicle, config.relative_bearing, world.options().sonar),
-      pursuit_(config.pursuit, world.volume(), vehicle, world.options().sonar),
+      codec_(spec),
+      pursuit_(config.pursuit, spec),
       checker_(world, config.validity),
       guard_(world,
              [&] {
@@ -272,7 +272,7 @@ void PlannerPolicy::Act(const sim::BatchStep& step, std::vector<float>* actions)
     const float* env_obs = step.observation.data() + static_cast<size_t>(k) * h * d;
     for (int i = 0; i < h; ++i) {
       const size_t slot = static_cast<size_t>(k) * h + i;
-      ActHunter(decoder_.Decode(env_obs + i * d), step.episode[k], i, &memory_[slot],
+      ActHunter(codec_.Decode(env_obs + i * d), step.episode[k], i, &memory_[slot],
                 actions->data() + slot * 3);
     }
   }

@@ -25,7 +25,7 @@
 #include "planning/path_planner.h"
 #include "planning/validity_checker.h"
 #include "sim/env_config.h"
-#include "sim/observation_view.h"
+#include "sim/observation_codec.h"
 #include "sim/policy.h"
 #include "sim/ring_pursuit.h"
 
@@ -67,7 +67,6 @@ struct PlannerPolicyConfig {
   // planning uses), else the command turns by the least angle that is.
   double guard_horizon_s = 8.0;
   double guard_clearance_m = 2.0;
-  bool relative_bearing = false;  // the observation variant in use
 };
 
 // What the policy's plans cost, summed since construction.
@@ -85,9 +84,10 @@ struct PlanStats {
 
 class PlannerPolicy : public sim::Policy {
  public:
-  // `world` must outlive the policy; `vehicle` decodes the observation.
+  // For episodes of `spec` (its codec decodes the observation) in `world`
+  // (the static map), which must outlive the policy.
   PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& world,
-                const sim::VehicleParams& vehicle, const PlannerPolicyConfig& config = {});
+                const PlannerPolicyConfig& config = {});
   ~PlannerPolicy() override;
   void Act(const sim::BatchStep& step, std::vector<float>* actions) override;
   const PlanStats& stats() const { return stats_; }
@@ -112,7 +112,7 @@ class PlannerPolicy : public sim::Policy {
   geometry::Box volume_;
   sim::VehicleParams vehicle_;
   PlannerPolicyConfig config_;
-  sim::ObservationDecoder decoder_;
+  sim::ObservationCodec codec_;
   sim::RingPursuit pursuit_;
   ValidityChecker checker_;
   ValidityChecker guard_;

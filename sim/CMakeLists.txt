@@ -11,7 +11,6 @@ add_library(auvhunt_sim
   evaluation.cc
   local_batched_env.cc
   observation_codec.cc
-  observation_view.cc
   outcome.cc
   pursuit.cc
   ring_pursuit.cc

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "sim/observation_view.h"
+#include "sim/observation_codec.h"
 #include "sim/vehicle.h"
 
 namespace auvhunt::sim {

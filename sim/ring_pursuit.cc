@@ -7,9 +7,8 @@
 
 namespace auvhunt::sim {
 
-RingPursuit::RingPursuit(const RingPursuitConfig& config, const geometry::Box& volume,
-                         const VehicleParams& vehicle, const geometry::SonarConfig& sonar)
-    : config_(config), volume_(volume), vehicle_(vehicle), sonar_(sonar) {}
+RingPursuit::RingPursuit(const RingPursuitConfig& config, const EnvSpec& spec)
+    : config_(config), volume_(spec.volume), vehicle_(spec.episode.vehicle), sonar_(spec.sonar) {}
 
 RingTeam RingPursuit::Arrange(const ObservationView& view) const {
   RingTeam t;

@@ -19,7 +19,8 @@
 
 #include "geometry/box.h"
 #include "geometry/sonar.h"
-#include "sim/observation_view.h"
+#include "sim/env_config.h"
+#include "sim/observation_codec.h"
 #include "sim/pursuit.h"
 #include "sim/vehicle.h"
 
@@ -79,11 +80,10 @@ struct OffSlots {
 
 class RingPursuit {
  public:
-  // `volume` bounds the slots and pushes; `vehicle` gives the speed limits;
-  // `sonar` is the fan the observations come from (its range means nothing
-  // seen).
-  RingPursuit(const RingPursuitConfig& config, const geometry::Box& volume,
-              const VehicleParams& vehicle, const geometry::SonarConfig& sonar);
+  // From the environment's spec: its volume bounds the slots and pushes,
+  // its vehicle gives the speed limits, its sonar is the fan the
+  // observations come from (its range means nothing seen).
+  RingPursuit(const RingPursuitConfig& config, const EnvSpec& spec);
 
   const RingPursuitConfig& config() const { return config_; }
 

@@ -8,12 +8,8 @@
 
 namespace auvhunt::sim {
 
-ScriptedPolicy::ScriptedPolicy(const EnvSpec& spec, const geometry::Box& volume,
-                               const VehicleParams& vehicle, const ScriptedPolicyConfig& config)
-    : spec_(spec),
-      config_(config),
-      decoder_(spec, volume, vehicle, config.relative_bearing, config.sonar),
-      pursuit_(config.pursuit, volume, vehicle, config.sonar) {}
+ScriptedPolicy::ScriptedPolicy(const EnvSpec& spec, const ScriptedPolicyConfig& config)
+    : spec_(spec), config_(config), codec_(spec), pursuit_(config.pursuit, spec) {}
 
 void ScriptedPolicy::RememberObstacles(const View& view, HunterMemory* memory) const {
   std::vector<Vec3>& hits = memory->obstacle_hits;
@@ -121,7 +117,7 @@ void ScriptedPolicy::Act(const BatchStep& step, std::vector<float>* actions) {
     const float* env_obs = step.observation.data() + static_cast<size_t>(k) * h * d;
     for (int i = 0; i < h; ++i) {
       const size_t slot = static_cast<size_t>(k) * h + i;
-      ActHunter(decoder_.Decode(env_obs + i * d), &memory_[slot], actions->data() + slot * 3);
+      ActHunter(codec_.Decode(env_obs + i * d), &memory_[slot], actions->data() + slot * 3);
     }
   }
 }

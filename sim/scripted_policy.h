@@ -25,7 +25,7 @@
 #include "geometry/box.h"
 #include "geometry/sonar.h"
 #include "sim/env_config.h"
-#include "sim/observation_view.h"
+#include "sim/observation_codec.h"
 #include "sim/policy.h"
 #include "sim/pursuit.h"
 #include "sim/ring_pursuit.h"
@@ -48,16 +48,13 @@ struct ScriptedPolicyConfig {
   double clear_lookahead_m = 25.0;  // the run ahead kept clear of remembered obstacles
   double clearance_m = 6.0;         // ... by this much
   int max_obstacle_hits = 400;      // remembered sonar hits per hunter (oldest dropped)
-  geometry::SonarConfig sonar;      // the fan the observations come from
-  bool relative_bearing = false;    // the observation variant in use
 };
 
 class ScriptedPolicy : public Policy {
  public:
-  // `volume`, `vehicle` and `config.sonar` decode the normalised
-  // observation; `volume` also bounds the ring's slots and the pushes.
-  ScriptedPolicy(const EnvSpec& spec, const geometry::Box& volume, const VehicleParams& vehicle,
-                 const ScriptedPolicyConfig& config = {});
+  // For episodes of `spec`: its codec decodes the observation, its volume
+  // bounds the ring's slots and the pushes.
+  explicit ScriptedPolicy(const EnvSpec& spec, const ScriptedPolicyConfig& config = {});
   void Act(const BatchStep& step, std::vector<float>* actions) override;
 
  private:
@@ -80,7 +77,7 @@ class ScriptedPolicy : public Policy {
 
   EnvSpec spec_;
   ScriptedPolicyConfig config_;
-  ObservationDecoder decoder_;
+  ObservationCodec codec_;
   RingPursuit pursuit_;
   std::vector<int64_t> episode_;      // per env: the episode its memory belongs to
   std::vector<HunterMemory> memory_;  // [env][hunter]

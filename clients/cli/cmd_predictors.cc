@@ -56,7 +56,7 @@ int RunPredictors(const PredictorOptions& opt) {
     c.keep_trajectories = count;
     auto recorder = sim::LocalBatchedEnv::Create(*world, c);
     if (!recorder.ok()) return recorder.status();
-    sim::ScriptedPolicy policy((*recorder)->spec(), layout->volume, c.episode.vehicle);
+    sim::ScriptedPolicy policy((*recorder)->spec());
     if (auto r = sim::RunEpisodes(recorder->get(), &policy, count); !r.ok()) return r.status();
     return std::vector<sim::RecordedEpisode>((*recorder)->recorded().begin(),
                                              (*recorder)->recorded().end());

@@ -68,17 +68,11 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
     pc.plan_iterations = opt.plan_iterations;
     pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
     pc.replan_period = opt.replan_period;
-    pc.relative_bearing = spec.episode.relative_bearing;
-    auto owned =
-        std::make_unique<planning::PlannerPolicy>(spec, *stack.world, spec.episode.vehicle, pc);
+    auto owned = std::make_unique<planning::PlannerPolicy>(spec, *stack.world, pc);
     *planner = owned.get();
     return owned;
   }
-  if (opt.policy == "scripted") {
-    sim::ScriptedPolicyConfig pc;
-    pc.relative_bearing = spec.episode.relative_bearing;
-    return std::make_unique<sim::ScriptedPolicy>(spec, spec.volume, spec.episode.vehicle, pc);
-  }
+  if (opt.policy == "scripted") return std::make_unique<sim::ScriptedPolicy>(spec);
   if (opt.policy == "random") return std::make_unique<sim::RandomPolicy>(spec, opt.seed);
   if (opt.policy == "learned") {
     RETURN_IF_ERROR(CheckActorsServe(**actors, stack));

@@ -52,7 +52,7 @@ TEST(PredictorsTest, OnRecordedEpisodesDeadReckoningBeatsHold) {
   config.keep_trajectories = 4;
   config.episode.jitter = true;
   auto env = *sim::LocalBatchedEnv::Create(world, config);
-  sim::ScriptedPolicy policy(env->spec(), world->volume(), config.episode.vehicle);
+  sim::ScriptedPolicy policy(env->spec());
   ASSERT_TRUE(sim::RunEpisodes(env.get(), &policy, 4).ok());
   std::vector<sim::RecordedEpisode> recorded(env->recorded().begin(), env->recorded().end());
   for (int latency : {2, 4}) {
@@ -81,7 +81,7 @@ struct RecordedWithAges {
 RecordedWithAges RecordOneByOne(const sim::BatchConfig& config, int episodes, int from) {
   auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
   auto env = *sim::LocalBatchedEnv::Create(world, config);
-  sim::ScriptedPolicy policy(env->spec(), world->volume(), config.episode.vehicle);
+  sim::ScriptedPolicy policy(env->spec());
   RecordedWithAges out;
   sim::BatchStep step;
   std::vector<float> actions;

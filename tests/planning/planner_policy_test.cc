@@ -24,8 +24,8 @@ std::vector<std::vector<float>> RunTwice(const PlannerPolicyConfig& pc, PlanStat
   sim::BatchConfig config;
   config.num_envs = 2;
   auto env = *sim::LocalBatchedEnv::Create(world, config);
-  PlannerPolicy a(env->spec(), *world, config.episode.vehicle, pc);
-  PlannerPolicy b(env->spec(), *world, config.episode.vehicle, pc);
+  PlannerPolicy a(env->spec(), *world, pc);
+  PlannerPolicy b(env->spec(), *world, pc);
   sim::BatchStep step;
   EXPECT_TRUE(env->Reset(&step).ok());
   std::vector<std::vector<float>> actions;
@@ -110,7 +110,7 @@ TEST(PlannerPolicyTest, CapturesOnTraining) {
   config.episode.jitter = true;
   config.seed = 1000000;
   auto env = *sim::LocalBatchedEnv::Create(world, config);
-  PlannerPolicy policy(env->spec(), *world, config.episode.vehicle);
+  PlannerPolicy policy(env->spec(), *world);
   auto results = sim::RunEpisodes(env.get(), &policy, 16);
   ASSERT_TRUE(results.ok());
   const sim::EvaluationSummary summary = sim::Summarize(*results);

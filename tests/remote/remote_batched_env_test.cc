@@ -50,9 +50,9 @@ sim::BatchConfig JitteredConfig(int envs) {
   return config;
 }
 
-std::vector<sim::EpisodeSummary> RunScripted(sim::BatchedEnv* env, const geometry::Layout& layout,
-                                             int episodes) {
-  sim::ScriptedPolicy policy(env->spec(), layout.volume, sim::VehicleParams{});
+// The scripted hunters on `env`, decoding with the spec it reports.
+std::vector<sim::EpisodeSummary> RunScripted(sim::BatchedEnv* env, int episodes) {
+  sim::ScriptedPolicy policy(env->spec());
   auto results = sim::RunEpisodes(env, &policy, episodes);
   EXPECT_TRUE(results.ok()) << results.status();
   return results.ok() ? *results : std::vector<sim::EpisodeSummary>{};
@@ -62,7 +62,7 @@ TEST_F(RemoteBatchedEnvTest, EqualsInProcessForTheSameSeed) {
   auto layout = *geometry::LoadScenario("training");
   auto world = *geometry::World::Build(layout);
   auto local = *sim::LocalBatchedEnv::Create(world, JitteredConfig(4));
-  const auto expected = RunScripted(local.get(), layout, 10);
+  const auto expected = RunScripted(local.get(), 10);
   for (bool streaming : {false, true}) {
     remote::RemoteConfig rc;
     rc.servers = {server_->address()};
@@ -74,7 +74,7 @@ TEST_F(RemoteBatchedEnvTest, EqualsInProcessForTheSameSeed) {
     // The remote env describes itself as the local one does, configuration
     // included.
     EXPECT_EQ(sim::SpecDifference(local->spec(), (*remote)->spec()), "");
-    const auto got = RunScripted(remote->get(), layout, 10);
+    const auto got = RunScripted(remote->get(), 10);
     ASSERT_EQ(got.size(), expected.size());
     for (size_t i = 0; i < got.size(); ++i) {
       EXPECT_EQ(got[i].outcome, expected[i].outcome) << i;
@@ -124,14 +124,14 @@ TEST(RemoteBatchedEnvServersTest, SpreadOverTwoServersEqualsInProcess) {
   auto layout = *geometry::LoadScenario("test-a");
   auto world = *geometry::World::Build(layout);
   auto local = *sim::LocalBatchedEnv::Create(world, JitteredConfig(5));
-  const auto expected = RunScripted(local.get(), layout, 12);
+  const auto expected = RunScripted(local.get(), 12);
   remote::RemoteConfig rc;
   rc.servers = {a.address(), b.address()};
   rc.scenario = "test-a";
   rc.batch = JitteredConfig(5);
   auto remote = remote::RemoteBatchedEnv::Create(rc);
   ASSERT_TRUE(remote.ok()) << remote.status();
-  const auto got = RunScripted(remote->get(), layout, 12);
+  const auto got = RunScripted(remote->get(), 12);
   ASSERT_EQ(got.size(), expected.size());
   for (size_t i = 0; i < got.size(); ++i) {
     EXPECT_EQ(got[i].seed, expected[i].seed);

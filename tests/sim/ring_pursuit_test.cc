@@ -37,7 +37,9 @@ Vec3 Around(double bearing_deg, double radius, double dz) {
 }
 
 RingPursuit Make(const RingPursuitConfig& config = {}, const geometry::SonarConfig& sonar = {}) {
-  return RingPursuit(config, kVolume, VehicleParams{}, sonar);
+  EpisodeConfig episode;
+  episode.max_steps = 500;
+  return RingPursuit(config, MakeEnvSpec(6, episode, kVolume, sonar));
 }
 
 TEST(RingPursuitTest, SlotsFollowTheTeamInBearingOrderOnTwoLayers) {

@@ -16,8 +16,8 @@ TEST(ScriptedPolicyTest, ActionsAreInRangeAndDeterministic) {
   BatchConfig config;
   config.num_envs = 2;
   auto env = *LocalBatchedEnv::Create(world, config);
-  ScriptedPolicy a(env->spec(), world->volume(), config.episode.vehicle);
-  ScriptedPolicy b(env->spec(), world->volume(), config.episode.vehicle);
+  ScriptedPolicy a(env->spec());
+  ScriptedPolicy b(env->spec());
   BatchStep step;
   ASSERT_TRUE(env->Reset(&step).ok());
   std::vector<float> x, y;
@@ -38,7 +38,7 @@ TEST(ScriptedPolicyTest, ClosesInOnTheEvader) {
   BatchConfig config;
   config.keep_trajectories = 1;
   auto env = *LocalBatchedEnv::Create(world, config);
-  ScriptedPolicy policy(env->spec(), world->volume(), config.episode.vehicle);
+  ScriptedPolicy policy(env->spec());
   ASSERT_TRUE(RunEpisodes(env.get(), &policy, 1).ok());
   const auto& frames = env->recorded().back().frames;
   auto mean_distance = [](const TrajectoryFrame& f) {
