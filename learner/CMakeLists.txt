@@ -8,6 +8,7 @@ add_library(auvhunt_learner
   group_pair_buffer.cc
   group_predictor.cc
   group_state.cc
+  jump_start.cc
   mlp_predictor.cc
   predicting_env.cc
   predictor_eval.cc

@@ -39,6 +39,8 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
           {"warmup_steps", c.warmup_steps},
           {"updates_per_step", c.updates_per_step},
           {"replay_capacity", c.replay_capacity},
+          {"guide", c.jump_start.guide ? c.jump_start.guide_name : "none"},
+          {"guide_steps", c.jump_start.guide ? c.jump_start.steps : 0},
           {"seed", c.seed}};
 }
 
@@ -151,6 +153,8 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
   state["updates"] = agent.num_updates();
   state["wall_s"] = counters.wall_s;
   state["rng"] = counters.rng;
+  state["guide_handover"] = counters.guide_handover;
+  state["guide_window"] = counters.guide_window;
   RETURN_IF_ERROR(WriteFileAtomically((tmp / "state.json").string(), state.dump(2) + "\n"));
   fs::remove_all(final_dir, ec);
   fs::rename(tmp, final_dir, ec);
@@ -181,6 +185,8 @@ absl::StatusOr<CheckpointCounters> ReadCounters(const std::string& checkpoint) {
   c.updates_due = state.value("updates_due", 0.0);
   c.wall_s = state.value("wall_s", 0.0);
   c.rng = state.value("rng", std::string());
+  c.guide_handover = state.value("guide_handover", -1);
+  c.guide_window = state.value("guide_window", std::string());
   return c;
 }
 

@@ -27,6 +27,8 @@ struct CheckpointCounters {
   double updates_due = 0.0;  // fractional updates carried over
   double wall_s = 0.0;       // wall time of all sessions
   std::string rng;           // the sampling generator's state (std::mt19937_64 text)
+  int guide_handover = -1;   // the jump-start's handover step H (−1: no guide)
+  std::string guide_window;  // its outcomes since the last drop of H ("0110…")
 };
 
 // Writes checkpoint ckpt-<counters.episodes> of `config.out_dir`

@@ -48,6 +48,19 @@ struct EpisodeRow {
 };
 std::string MetricsRow(const EpisodeRow& row);
 
+// What the progress line of a training run shows.
+struct ProgressInfo {
+  int episodes = 0, target = 0;
+  int64_t env_steps = 0, updates = 0;
+  int recent = 0, recent_successes = 0;  // over the last `recent` episodes
+  double reward_per_step = 0.0;          // a running mean
+  double alpha = 0.0;
+  double steps_per_s = 0.0;
+  double eta_s = 0.0;
+  int guide_handover = -1;  // the jump-start's H (−1: no guide)
+};
+std::string ProgressLine(const ProgressInfo& p);
+
 // "42 s", "12 min", "1.5 h".
 std::string FormatDuration(double seconds);
 

@@ -4,6 +4,17 @@
 
 namespace auvhunt::learner {
 
+absl::Status TrainConfig::Validate() const {
+  if (episodes < 1) return absl::InvalidArgumentError("episodes: must be >= 1");
+  if (warmup_steps < 0) return absl::InvalidArgumentError("warmup_steps: must be >= 0");
+  if (!(updates_per_step >= 0 && updates_per_step <= 64)) {
+    return absl::InvalidArgumentError("updates_per_step: must be in [0, 64]");
+  }
+  if (replay_capacity < 1000) return absl::InvalidArgumentError("replay_capacity: must be >= 1000");
+  if (out_dir.empty()) return absl::InvalidArgumentError("out: a run folder is required");
+  return sac.Validate();
+}
+
 absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int* num_envs) {
   if (name == "paper") {
     config->episodes = 6000;

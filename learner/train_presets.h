@@ -1,5 +1,6 @@
-// Training presets and the rules that come with each algorithm's name, in
-// one place (docs/learner.md).
+// Training presets, the rules that come with each algorithm's name and the
+// trainer configuration's validation (TrainConfig::Validate), in one place
+// (docs/learner.md).
 #ifndef AUVHUNT_LEARNER_TRAIN_PRESETS_H_
 #define AUVHUNT_LEARNER_TRAIN_PRESETS_H_
 

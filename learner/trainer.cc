@@ -21,17 +21,6 @@ namespace auvhunt::learner {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
-absl::Status TrainConfig::Validate() const {
-  if (episodes < 1) return absl::InvalidArgumentError("episodes: must be >= 1");
-  if (warmup_steps < 0) return absl::InvalidArgumentError("warmup_steps: must be >= 0");
-  if (!(updates_per_step >= 0 && updates_per_step <= 64)) {
-    return absl::InvalidArgumentError("updates_per_step: must be in [0, 64]");
-  }
-  if (replay_capacity < 1000) return absl::InvalidArgumentError("replay_capacity: must be >= 1000");
-  if (out_dir.empty()) return absl::InvalidArgumentError("out: a run folder is required");
-  return sac.Validate();
-}
-
 namespace {
 
 // One training (or fine-tuning) session: the agent, its replay and
@@ -50,6 +39,7 @@ class TrainingLoop {
         buffer_(config.replay_capacity, spec_.num_hunters, spec_.observation_size(),
                 spec_.global_state_size()),
         rng_(config.seed ^ 0x9e3779b97f4a7c15ULL),
+        jump_start_(finetune ? JumpStartConfig{} : config.jump_start, env->num_envs()),
         term_sums_(static_cast<size_t>(env->num_envs()) * sim::kNumRewardTerms, 0.0) {}
 
   // Restores from checkpoint folder `from` (empty = a fresh run) and runs
@@ -75,6 +65,7 @@ class TrainingLoop {
   ReplayBuffer buffer_;
   CheckpointCounters counters_;
   std::mt19937_64 rng_;
+  JumpStart jump_start_;
   bool loaded_ = false;
   int64_t episode_offset_ = 0;  // env numbers restart at 0 after a resume
   int target_ = 0, start_episodes_ = 0, finished_here_ = 0, successes_ = 0;
@@ -102,6 +93,9 @@ absl::Status TrainingLoop::Load(const std::string& from) {
   ASSIGN_OR_RETURN(counters_, ReadCounters(from));
   std::istringstream rs(counters_.rng);
   if (!(rs >> rng_)) return absl::InvalidArgumentError(absl::StrCat(from, ": bad rng state"));
+  if (counters_.guide_handover >= 0) {
+    jump_start_.Restore(counters_.guide_handover, counters_.guide_window);
+  }
   return absl::OkStatus();
 }
 
@@ -152,6 +146,7 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   result.wall_s = Elapsed();
   result.total_wall_s = counters_.wall_s + result.wall_s;
   result.finished = !stopped_by_time;
+  result.guide_handover = jump_start_.active() ? jump_start_.handover() : -1;
   result.summaries = std::move(summaries_);
   return result;
 }
@@ -165,7 +160,9 @@ absl::Status TrainingLoop::Step() {
   } else {
     agent_.Act(step_.observation, n, /*deterministic=*/false, &actions_);
   }
+  jump_start_.Apply(step_, &actions_);
   RETURN_IF_ERROR(env_->Step(actions_, &next_));
+  jump_start_.Advance(next_);
   buffer_.Add(step_, actions_, next_);
   counters_.env_steps += n;
   for (int k = 0; k < n; ++k) {
@@ -223,6 +220,8 @@ absl::Status TrainingLoop::Checkpoint() {
   std::ostringstream rs;
   rs << rng_;
   counters_.rng = rs.str();
+  counters_.guide_handover = jump_start_.active() ? jump_start_.handover() : -1;
+  counters_.guide_window = jump_start_.SaveWindow();
   CheckpointCounters c = counters_;
   c.wall_s = counters_.wall_s + Elapsed();
   return WriteCheckpoint(config_, spec_, agent_, buffer_, c);
@@ -252,19 +251,19 @@ void TrainingLoop::PrintProgress() {
   const auto now = Clock::now();
   if (!config_.progress || now - last_progress_ <= std::chrono::seconds(10)) return;
   last_progress_ = now;
-  const double secs = Elapsed();
-  const double rate = finished_here_ > 0 ? secs / finished_here_ : 0.0;
-  int recent_success = 0;
-  for (int r : recent_) recent_success += r;
-  std::fprintf(stderr,
-               "  episode %d/%d | %lld transitions | %lld updates | success(last %zu) %d | "
-               "reward/step %.3f | alpha %.3f | %.0f steps/s | ETA %s\n",
-               counters_.episodes, finetune_ ? target_ : config_.episodes,
-               static_cast<long long>(counters_.env_steps),
-               static_cast<long long>(agent_.num_updates()), recent_.size(), recent_success,
-               recent_reward_, stats_.alpha,
-               (counters_.env_steps - start_env_steps_) / std::max(1e-9, secs),
-               FormatDuration(rate * (target_ - finished_here_)).c_str());
+  ProgressInfo p;
+  p.episodes = counters_.episodes;
+  p.target = finetune_ ? target_ : config_.episodes;
+  p.env_steps = counters_.env_steps;
+  p.updates = agent_.num_updates();
+  p.recent = static_cast<int>(recent_.size());
+  p.recent_successes = static_cast<int>(std::count(recent_.begin(), recent_.end(), 1));
+  p.reward_per_step = recent_reward_;
+  p.alpha = stats_.alpha;
+  p.steps_per_s = (counters_.env_steps - start_env_steps_) / std::max(1e-9, Elapsed());
+  p.eta_s = finished_here_ > 0 ? Elapsed() / finished_here_ * (target_ - finished_here_) : 0.0;
+  p.guide_handover = jump_start_.active() ? jump_start_.handover() : -1;
+  std::fprintf(stderr, "%s\n", ProgressLine(p).c_str());
 }
 
 }  // namespace
@@ -272,6 +271,7 @@ void TrainingLoop::PrintProgress() {
 absl::StatusOr<TrainResult> Train(sim::BatchedEnv* env, sim::BatchedEnv* eval_env,
                                   const TrainConfig& config) {
   RETURN_IF_ERROR(config.Validate());
+  RETURN_IF_ERROR(config.jump_start.Validate(env->spec().max_steps));
   std::string load_from;
   if (config.resume) {
     auto latest = LatestCheckpoint(config.out_dir);

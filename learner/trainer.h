@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "learner/group_predictor.h"
+#include "learner/jump_start.h"
 #include "learner/sac_config.h"
 #include "sim/batched_env.h"
 #include "sim/env_config.h"
@@ -41,6 +42,9 @@ struct TrainConfig {
   // The learned predictor (ssig, mlp) the env's predictor slot uses, if any:
   // saved in every checkpoint and restored on resume.
   std::shared_ptr<GroupPredictor> group_predictor;
+  // Jump-start: a guide acts for the first steps of each training episode
+  // (learner/jump_start.h); none by default. Fine-tuning never uses it.
+  JumpStartConfig jump_start;
   absl::Status Validate() const;
 };
 
@@ -53,6 +57,7 @@ struct TrainResult {
   double wall_s = 0.0;                         // this call
   double total_wall_s = 0.0;                   // all sessions
   bool finished = false;                       // reached `episodes` (not stopped by max_wall_s)
+  int guide_handover = -1;                     // the jump-start's H at the end (−1: no guide)
   std::vector<sim::EpisodeSummary> summaries;  // the episodes of this call, in end order
 };
 

@@ -21,6 +21,7 @@
 #include "learner/train_presets.h"
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
+#include "sim/scripted_policy.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -44,12 +45,33 @@ struct TrainOptions {
   int eval_episodes = 20;
   double updates_per_step = 0;  // 0 = the preset's
   std::string predictor = "hold";
-  double lr = 0;             // 0 = the preset's (3e-4)
-  int batch_size = 0;        // 0 = the preset's
-  int warmup = -1;           // -1 = the preset's
-  double initial_alpha = 0;  // 0 = SacConfig's (1.0)
+  double lr = 0;               // 0 = the preset's (3e-4)
+  int batch_size = 0;          // 0 = the preset's
+  int warmup = -1;             // -1 = the preset's
+  double initial_alpha = 0;    // 0 = SacConfig's (1.0)
+  std::string guide = "none";  // jump-start guide: none | scripted
+  int guide_steps = 200;       // its first handover step H
   bool quiet = false;
 };
+
+// The jump-start guide `opt` asks for, acting on `env`'s episodes.
+absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
+                      learner::TrainConfig* tc) {
+  if (opt.guide == "none") return absl::OkStatus();
+  if (opt.guide != "scripted") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--guide: unknown \"", opt.guide, "\" (none, scripted)"));
+  }
+  const int max_steps = env.spec().max_steps;
+  if (opt.guide_steps < 0 || opt.guide_steps > max_steps) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--guide-steps: must be in [0, ", max_steps, "] (the layout's max_steps)"));
+  }
+  tc->jump_start.guide = std::make_shared<sim::ScriptedPolicy>(env.spec());
+  tc->jump_start.guide_name = opt.guide;
+  tc->jump_start.steps = opt.guide_steps;
+  return absl::OkStatus();
+}
 
 int Fail(const std::string& what, const absl::Status& status) {
   std::fprintf(stderr, "auvhunt %s: %s\n", what.c_str(), std::string(status.message()).c_str());
@@ -132,6 +154,9 @@ void PrintTrainResult(const learner::TrainResult& result, const EnvStack& stack,
       result.success.trials);
   std::printf("wall time           %.1f min (all sessions %.1f min)\n", result.wall_s / 60,
               result.total_wall_s / 60);
+  if (result.guide_handover >= 0) {
+    std::printf("guide handover      step %d at the end\n", result.guide_handover);
+  }
   if (stack.predicted == nullptr) return;
   const learner::PredictionStats& ps = stack.predicted->stats();
   std::printf(
@@ -177,6 +202,7 @@ int RunTrain(const TrainOptions& opt) {
   sc.learn_predictor = true;
   auto train = BuildEnvStack(sc);
   if (!train.ok()) return Fail("train", train.status());
+  if (auto s = AddGuide(opt, *(*train)->env(), &*tc); !s.ok()) return Fail("train", s);
   StackConfig ec = sc;
   ec.server.clear();
   ec.batch.num_envs = std::min(10, std::max(1, opt.eval_episodes));
@@ -296,6 +322,16 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--lr", t->lr, "Adam learning rate of actors, critics and alpha");
   train->add_option("--batch-size", t->batch_size, "minibatch size");
   train->add_option("--initial-alpha", t->initial_alpha, "initial entropy temperature (default 1)");
+  train
+      ->add_option("--guide", t->guide,
+                   "jump-start: none | scripted (the scripted hunters act for the first "
+                   "--guide-steps steps of each training episode, SPEC §10.2)")
+      ->capture_default_str();
+  train
+      ->add_option("--guide-steps", t->guide_steps,
+                   "the guide's first handover step H, in [0, max_steps]; it drops by 20 each "
+                   "time 60 % of the last 100 training episodes capture")
+      ->capture_default_str();
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");
   train->callback([=]() { *exit_code = RunTrain(*t); });
 

@@ -182,6 +182,31 @@ TEST(CliTest, LearnedActorsBringTheirEpisodeConfiguration) {
       << wrong.output;
 }
 
+// Jump-start: the scripted hunters guide the first steps of each training
+// episode; a handover outside the episode is refused by flag, nothing written.
+TEST(CliTest, TrainsWithAGuideAndRefusesAHandoverOutsideTheEpisode) {
+  const std::string out = ::testing::TempDir() + "/guided_run";
+  std::system(("rm -rf " + out + " " + out + "-bad").c_str());
+  const Result train = RunCli(
+      "train --scenario learn-chase --episodes 2 --envs 2 --warmup 50 --hidden 16 --batch-size 32 "
+      "--eval-every 0 -q --guide scripted --guide-steps 40 --out " +
+      out);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  EXPECT_NE(train.output.find("guide handover      step 40"), std::string::npos) << train.output;
+  std::ifstream state(LatestCheckpoint(out) + "/state.json");
+  const std::string text((std::istreambuf_iterator<char>(state)), {});
+  EXPECT_NE(text.find("\"guide\": \"scripted\""), std::string::npos) << text;
+  const Result bad = RunCli(
+      "train --scenario learn-chase --guide scripted --guide-steps 151 --out " + out + "-bad");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--guide-steps: must be in [0, 150]"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::ifstream(out + "-bad/latest").good());
+  const Result unknown =
+      RunCli("train --scenario learn-chase --guide oracle --out " + out + "-bad");
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
+  EXPECT_NE(unknown.output.find("--guide: unknown"), std::string::npos) << unknown.output;
+}
+
 TEST(CliTest, LayoutCommandsGoThroughTheServer) {
   testing::ServerProcess server;
   ASSERT_GT(server.port(), 0);
