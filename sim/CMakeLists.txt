@@ -2,6 +2,7 @@
 # batched episodes. No gRPC, no torch.
 add_library(auvhunt_sim
   acoustic_links.cc
+  batched_env.cc
   current.cc
   delay.cc
   env_config.cc

@@ -9,19 +9,6 @@
 namespace auvhunt::sim {
 
 // BatchConfig is declared in sim/batched_env.h.
-absl::Status BatchConfig::Validate() const {
-  if (num_envs < 1 || num_envs > 4096) {
-    return absl::InvalidArgumentError("num_envs: must be in [1, 4096]");
-  }
-  if (num_threads < 0 || num_threads > 256) {
-    return absl::InvalidArgumentError("num_threads: must be in [0, 256]");
-  }
-  if (keep_trajectories < 0 || keep_trajectories > 1000) {
-    return absl::InvalidArgumentError("keep_trajectories: must be in [0, 1000]");
-  }
-  return episode.Validate();
-}
-
 absl::StatusOr<std::unique_ptr<LocalBatchedEnv>> LocalBatchedEnv::Create(
     std::shared_ptr<const geometry::World> world, const BatchConfig& config) {
   if (world == nullptr) return absl::InvalidArgumentError("world: must not be null");

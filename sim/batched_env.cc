@@ -1,0 +1,18 @@
+#include "sim/batched_env.h"
+
+namespace auvhunt::sim {
+
+absl::Status BatchConfig::Validate() const {
+  if (num_envs < 1 || num_envs > 4096) {
+    return absl::InvalidArgumentError("num_envs: must be in [1, 4096]");
+  }
+  if (num_threads < 0 || num_threads > 256) {
+    return absl::InvalidArgumentError("num_threads: must be in [0, 256]");
+  }
+  if (keep_trajectories < 0 || keep_trajectories > 1000) {
+    return absl::InvalidArgumentError("keep_trajectories: must be in [0, 1000]");
+  }
+  return episode.Validate();
+}
+
+}  // namespace auvhunt::sim
