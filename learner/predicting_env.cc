@@ -248,10 +248,10 @@ void PredictingEnv::Rewrite(int k, float* obs) {
   EnvState& e = *envs_[k];
   const int h = spec().num_hunters, d = spec().observation_size();
   const int t = static_cast<int>(e.history.size()) - 1;
-  std::vector<sim::Vec3> mates(h - 1);
+  mates_.resize(h - 1);
   for (int i = 0; i < h; ++i) {
-    for (int slot = 1; slot < h; ++slot) mates[slot - 1] = e.estimate[i * h + (i + slot) % h];
-    codec_.WriteMates(e.history[t][i], mates.data(), obs + static_cast<size_t>(i) * d);
+    for (int slot = 1; slot < h; ++slot) mates_[slot - 1] = e.estimate[i * h + (i + slot) % h];
+    codec_.WriteMates(e.history[t][i], mates_.data(), obs + static_cast<size_t>(i) * d);
   }
 }
 

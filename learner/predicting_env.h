@@ -115,6 +115,7 @@ class PredictingEnv : public sim::BatchedEnv {
   sim::BatchedEnv* inner_;
   std::string predictor_name_;
   sim::ObservationCodec codec_;
+  std::vector<sim::Vec3> mates_;  // Rewrite's scratch: one observer's estimates, cyclic order
   GroupPredictorUse group_;
   PredictionStats stats_;
   std::vector<std::unique_ptr<EnvState>> envs_;

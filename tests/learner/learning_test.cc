@@ -8,10 +8,10 @@
 
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
+#include "learner/checkpoint.h"
 #include "learner/cpu_threads.h"
 #include "learner/exported_actor.h"
 #include "learner/sac_agent.h"
-#include "learner/checkpoint.h"
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
