@@ -4,11 +4,14 @@ add_library(auvhunt_learner
   atomic_file.cc
   checkpoint.cc
   cpu_threads.cc
+  demo_file.cc
+  demo_render.cc
   exported_actor.cc
   group_pair_buffer.cc
   group_predictor.cc
   group_state.cc
   jump_start.cc
+  minibatch.cc
   mlp_predictor.cc
   predicting_env.cc
   predictor_eval.cc

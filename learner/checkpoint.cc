@@ -32,6 +32,10 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
           {"hidden", c.sac.hidden},
           {"networks", NetworkLayoutName(c.sac.layout)},
           {"critic", CriticInputName(c.sac.critic)},
+          {"critic_layer_norm", c.sac.critic_layer_norm},
+          {"entropy_backup", c.sac.entropy_backup},
+          {"target_entropy", c.sac.target_entropy},
+          {"initial_alpha", c.sac.initial_alpha},
           {"batch_size", c.sac.batch_size},
           {"gamma", c.sac.gamma},
           {"tau", c.sac.tau},
@@ -41,6 +45,16 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
           {"replay_capacity", c.replay_capacity},
           {"guide", c.jump_start.guide ? c.jump_start.guide_name : "none"},
           {"guide_steps", c.jump_start.guide ? c.jump_start.steps : 0},
+          {"residual", c.residual_base},
+          {"residual_scale", c.residual_base.empty() ? 0.0 : c.residual_scale},
+          {"demos", c.demos.active() ? c.demos.file : ""},
+          {"demo_view", c.demos.active() ? c.demos.view : ""},
+          {"demo_rows", c.demos.active() ? c.demos.rows->size() : 0},
+          {"demo_fraction", c.demos.active() ? c.demos.fraction : 0.0},
+          {"pretrain_actor_steps", c.demos.active() ? c.demos.pretrain_actor_steps : 0},
+          {"pretrain_critic_steps", c.demos.active() ? c.demos.pretrain_critic_steps : 0},
+          {"bc_weight", c.demos.active() ? c.demos.bc_weight : 0.0},
+          {"bc_anneal_episodes", c.demos.active() ? c.demos.bc_anneal_episodes : 0},
           {"seed", c.seed}};
 }
 
@@ -56,6 +70,9 @@ ActorInfo DescribeActors(const TrainConfig& config, const sim::EnvSpec& spec) {
   info.predictor = config.predictor;
   info.episode = spec.episode;
   info.spec = spec;
+  info.residual_base = config.residual_base;
+  info.residual_scale = config.residual_base.empty() ? 0.0 : config.residual_scale;
+  info.options_json = DescribeLearner(config).dump();
   return info;
 }
 
@@ -88,7 +105,9 @@ void Prune(const fs::path& root, int keep) {
 absl::Status CompareLearner(nlohmann::json saved, const nlohmann::json& now) {
   // Checkpoints from before the predictor slot had none: the stale view.
   if (!saved.contains("predictor")) saved["predictor"] = "hold";
-  for (const char* key : {"predictor", "hidden", "networks", "critic", "replay_capacity"}) {
+  if (!saved.contains("critic_layer_norm")) saved["critic_layer_norm"] = false;
+  for (const char* key :
+       {"predictor", "hidden", "networks", "critic", "critic_layer_norm", "replay_capacity"}) {
     if (saved.value(key, nlohmann::json()) != now.value(key, nlohmann::json())) {
       return absl::InvalidArgumentError(
           absl::StrCat("checkpoint: ", key, " is ", saved.value(key, nlohmann::json()).dump(),
@@ -202,6 +221,10 @@ absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
   c.replay_capacity = j.value("replay_capacity", 300000);
   RETURN_IF_ERROR(ParseNetworkLayout(j.value("networks", "ensemble"), &c.sac.layout));
   RETURN_IF_ERROR(ParseCriticInput(j.value("critic", "paper"), &c.sac.critic));
+  c.sac.critic_layer_norm = j.value("critic_layer_norm", false);
+  c.sac.entropy_backup = j.value("entropy_backup", true);
+  c.sac.target_entropy = j.value("target_entropy", c.sac.target_entropy);
+  c.sac.initial_alpha = j.value("initial_alpha", c.sac.initial_alpha);
   return c;
 }
 

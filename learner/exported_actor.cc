@@ -30,6 +30,10 @@ absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
                       {"loss_probability", e.delay.loss_probability},
                       {"extra_latency_max", e.delay.extra_latency_max},
                       {"env_spec", nlohmann::json::parse(sim::SpecToJson(*info.spec))}};
+  if (!info.residual_base.empty()) {
+    j["residual"] = {{"base", info.residual_base}, {"scale", info.residual_scale}};
+  }
+  if (!info.options_json.empty()) j["options"] = nlohmann::json::parse(info.options_json);
   return WriteFileAtomically(dir + "/actors.json", j.dump(2) + "\n");
 }
 
@@ -72,6 +76,11 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
     i.members = j.at("members").get<int>();
     i.observation_names = j.at("observation").get<std::vector<std::string>>();
     i.predictor = j.value("predictor", std::string("hold"));
+    if (j.contains("residual")) {
+      i.residual_base = j["residual"].at("base").get<std::string>();
+      i.residual_scale = j["residual"].at("scale").get<double>();
+    }
+    if (j.contains("options")) i.options_json = j["options"].dump();
     if (i.format == kActorsFormatV2) {
       absl::StatusOr<sim::EnvSpec> spec = sim::SpecFromJson(j.at("env_spec").dump());
       if (!spec.ok())

@@ -43,6 +43,14 @@ struct ActorInfo {
   std::optional<sim::EnvSpec> spec;
   // The file's format name: "auvhunt.actors.v1" or "auvhunt.actors.v2".
   std::string format;
+  // Residual actors (SPEC §10.2): the scripted variant they add to and their
+  // scale ("" = plain actors). The actors' observation then ends with the
+  // base's actions (sim::ResidualEnv).
+  std::string residual_base;
+  double residual_scale = 0.0;
+  // The training run's options as JSON (algorithm, critic, demos, guide, …;
+  // "" when the file predates it), for the record.
+  std::string options_json;
 };
 
 // Writes actors.json describing `info` into `dir` (auvhunt.actors.v2: the

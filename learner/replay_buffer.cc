@@ -55,6 +55,9 @@ void ReplayBuffer::Sample(int batch, std::mt19937_64* rng, TransitionBatch* out)
   out->done.resize(batch);
   out->global.resize(batch * g_);
   out->next_global.resize(batch * g_);
+  out->central.clear();
+  out->next_central.clear();
+  out->demo.clear();
   std::uniform_int_distribution<int64_t> pick(0, size_ - 1);
   for (int b = 0; b < batch; ++b) {
     const size_t i = pick(*rng);
@@ -66,6 +69,23 @@ void ReplayBuffer::Sample(int batch, std::mt19937_64* rng, TransitionBatch* out)
     std::copy_n(global_.begin() + i * g_, g_, out->global.begin() + b * g_);
     std::copy_n(next_global_.begin() + i * g_, g_, out->next_global.begin() + b * g_);
   }
+}
+
+void AppendBatch(const TransitionBatch& more, TransitionBatch* batch) {
+  auto append = [](const std::vector<float>& from, std::vector<float>* to) {
+    to->insert(to->end(), from.begin(), from.end());
+  };
+  append(more.obs, &batch->obs);
+  append(more.action, &batch->action);
+  append(more.reward, &batch->reward);
+  append(more.next_obs, &batch->next_obs);
+  append(more.done, &batch->done);
+  append(more.global, &batch->global);
+  append(more.next_global, &batch->next_global);
+  append(more.central, &batch->central);
+  append(more.next_central, &batch->next_central);
+  append(more.demo, &batch->demo);
+  batch->size += more.size;
 }
 
 namespace {

@@ -25,7 +25,19 @@ struct TransitionBatch {
   std::vector<float> done;         // [B] 1 when the episode terminated (not truncated)
   std::vector<float> global;       // [B][G]
   std::vector<float> next_global;  // [B][G]
+  // Filled by the trainer for a central critic (CriticInput::kCentral):
+  // every hunter's sim::ObservationCodec::CentralState of global and
+  // next_global, [B][H][C]; empty otherwise.
+  std::vector<float> central;
+  std::vector<float> next_central;
+  // [B] 1 for rows from demonstrations (the Q-filtered cloning term); empty
+  // when there are none.
+  std::vector<float> demo;
 };
+
+// Appends `more`'s rows to `batch` (same shapes), for minibatches drawn from
+// two buffers.
+void AppendBatch(const TransitionBatch& more, TransitionBatch* batch);
 
 class ReplayBuffer {
  public:
@@ -42,6 +54,9 @@ class ReplayBuffer {
   int64_t size() const { return size_; }
   int capacity() const { return capacity_; }
   int64_t total_added() const { return added_; }
+  int num_hunters() const { return h_; }
+  int obs_dim() const { return d_; }
+  int global_dim() const { return g_; }
 
   // Binary save/load (a header with the shapes, then the arrays).
   absl::Status Save(const std::string& path) const;

@@ -24,32 +24,54 @@ struct EnsembleLinearImpl : torch::nn::Module {
 };
 TORCH_MODULE(EnsembleLinear);
 
-// Two hidden ReLU layers and a linear head, for E members.
+// Two hidden ReLU layers and a linear head, for E members; optionally a
+// LayerNorm (per-member gain and bias) after each hidden layer.
 struct EnsembleMlpImpl : torch::nn::Module {
-  EnsembleMlpImpl(int members, int in, int hidden, int out, at::Generator rng)
+  EnsembleMlpImpl(int members, int in, int hidden, int out, at::Generator rng,
+                  bool layer_norm = false)
       : l1(register_module("l1", EnsembleLinear(members, in, hidden, rng))),
         l2(register_module("l2", EnsembleLinear(members, hidden, hidden, rng))),
-        l3(register_module("l3", EnsembleLinear(members, hidden, out, rng))) {}
+        l3(register_module("l3", EnsembleLinear(members, hidden, out, rng))),
+        layer_norm(layer_norm) {
+    if (layer_norm) {
+      for (int k = 0; k < 2; ++k) {
+        gain[k] = register_parameter(absl::StrCat("ln", k + 1, "_gain"),
+                                     torch::ones({members, 1, hidden}));
+        shift[k] = register_parameter(absl::StrCat("ln", k + 1, "_bias"),
+                                      torch::zeros({members, 1, hidden}));
+      }
+    }
+  }
+  torch::Tensor Normalize(const torch::Tensor& x, int k) {
+    if (!layer_norm) return x;
+    const auto mean = x.mean(-1, true);
+    const auto var = (x - mean).pow(2).mean(-1, true);
+    return (x - mean) * torch::rsqrt(var + 1e-5) * gain[k] + shift[k];
+  }
   torch::Tensor forward(torch::Tensor x) {
-    x = torch::relu(l1->forward(x));
-    x = torch::relu(l2->forward(x));
+    x = torch::relu(Normalize(l1->forward(x), 0));
+    x = torch::relu(Normalize(l2->forward(x), 1));
     return l3->forward(x);
   }
   EnsembleLinear l1, l2, l3;
+  bool layer_norm;
+  torch::Tensor gain[2], shift[2];
 };
 TORCH_MODULE(EnsembleMlp);
 
 // Per-hunter networks under a NetworkLayout: x [H, B, in] → [H, B, out].
 struct TeamMlpImpl : torch::nn::Module {
-  TeamMlpImpl(NetworkLayout layout, int hunters, int in, int hidden, int out, at::Generator rng)
+  TeamMlpImpl(NetworkLayout layout, int hunters, int in, int hidden, int out, at::Generator rng,
+              bool layer_norm = false)
       : layout(layout), hunters(hunters) {
     if (layout == NetworkLayout::kLoop) {
       for (int i = 0; i < hunters; ++i) {
-        loop.push_back(register_module(absl::StrCat("h", i), EnsembleMlp(1, in, hidden, out, rng)));
+        loop.push_back(register_module(absl::StrCat("h", i),
+                                       EnsembleMlp(1, in, hidden, out, rng, layer_norm)));
       }
     } else {
-      net = register_module(
-          "net", EnsembleMlp(layout == NetworkLayout::kShared ? 1 : hunters, in, hidden, out, rng));
+      net = register_module("net", EnsembleMlp(layout == NetworkLayout::kShared ? 1 : hunters, in,
+                                               hidden, out, rng, layer_norm));
     }
   }
   torch::Tensor forward(const torch::Tensor& x) {
@@ -80,16 +102,17 @@ constexpr double kLogStdMin = -20.0, kLogStdMax = 2.0;
 }  // namespace
 
 struct SacAgent::Impl {
-  Impl(int hunters, int obs_dim, const SacConfig& c, uint64_t seed)
+  Impl(int hunters, int obs_dim, const SacConfig& c, uint64_t seed, int central_dim)
       : h(hunters),
         d(obs_dim),
-        critic_in(obs_dim + (c.critic == CriticInput::kPaper ? 3 * hunters : 3)),
+        c_dim(c.critic == CriticInput::kCentral ? central_dim : 0),
+        critic_in(c_dim + obs_dim + (c.critic == CriticInput::kIndependent ? 3 : 3 * hunters)),
         rng(at::make_generator<at::CPUGeneratorImpl>(seed)),
         actor(c.layout, hunters, obs_dim, c.hidden, 6, rng),
-        q1(c.layout, hunters, critic_in, c.hidden, 1, rng),
-        q2(c.layout, hunters, critic_in, c.hidden, 1, rng),
-        q1_target(c.layout, hunters, critic_in, c.hidden, 1, rng),
-        q2_target(c.layout, hunters, critic_in, c.hidden, 1, rng),
+        q1(c.layout, hunters, critic_in, c.hidden, 1, rng, c.critic_layer_norm),
+        q2(c.layout, hunters, critic_in, c.hidden, 1, rng, c.critic_layer_norm),
+        q1_target(c.layout, hunters, critic_in, c.hidden, 1, rng, c.critic_layer_norm),
+        q2_target(c.layout, hunters, critic_in, c.hidden, 1, rng, c.critic_layer_norm),
         log_alpha(torch::full({hunters, 1, 1}, std::log(c.initial_alpha)).set_requires_grad(true)),
         actor_opt(actor->parameters(), torch::optim::AdamOptions(c.actor_lr)),
         critic_opt(CriticParameters(), torch::optim::AdamOptions(c.critic_lr)),
@@ -97,6 +120,14 @@ struct SacAgent::Impl {
     torch::NoGradGuard no_grad;
     CopyInto(q1, q1_target);
     CopyInto(q2, q2_target);
+    if (c.zero_actor_head) {
+      std::vector<EnsembleMlp> nets =
+          c.layout == NetworkLayout::kLoop ? actor->loop : std::vector<EnsembleMlp>{actor->net};
+      for (auto& net : nets) {
+        net->l3->weight.zero_();
+        net->l3->bias.zero_();
+      }
+    }
     // Cyclic action order: joint action of hunter i lists i, i+1, … (mod H).
     std::vector<int64_t> idx;
     for (int i = 0; i < h; ++i)
@@ -131,10 +162,24 @@ struct SacAgent::Impl {
     return {a, logp};
   }
 
+  // Log-probability [H, B, 1] of actions `a` [H, B, 3] in (−1, 1) under the
+  // tanh-Gaussian of obs [H, B, D].
+  torch::Tensor LogProb(const torch::Tensor& obs, const torch::Tensor& a) {
+    const auto out = actor->forward(obs);
+    const auto mean = out.slice(2, 0, 3);
+    const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
+    const auto u = torch::atanh(a);
+    auto logp = (-0.5 * ((u - mean) / log_std.exp()).pow(2) - log_std - 0.5 * std::log(2 * M_PI))
+                    .sum(2, true);
+    return logp - (2.0 * (std::log(2.0) - u - torch::softplus(-2.0 * u))).sum(2, true);
+  }
+
   // Critic input for obs [H, B, D] and either the hunters' own actions
-  // [H, B, 3] (own) with the others from `others` [B, H, 3].
+  // [H, B, 3] (own) with the others from `others` [B, H, 3]; `central` is
+  // [H, B, C] for CriticInput::kCentral (undefined otherwise).
   torch::Tensor CriticInputOf(const torch::Tensor& obs, const torch::Tensor& own,
-                              const torch::Tensor& others, CriticInput kind) {
+                              const torch::Tensor& others, CriticInput kind,
+                              const torch::Tensor& central = {}) {
     if (kind == CriticInput::kIndependent) return torch::cat({obs, own}, 2);
     const auto b = obs.size(1);
     // joint[i, :, j, :] = own[i] where j == i, else others[:, j].
@@ -142,10 +187,18 @@ struct SacAgent::Impl {
     auto eye = torch::eye(h).reshape({h, 1, h, 1});
     auto joint = base * (1 - eye) + own.unsqueeze(2) * eye;
     joint = joint.gather(2, cyclic.expand({h, b, h, 3}));
+    if (kind == CriticInput::kCentral) {
+      return torch::cat({central, obs, joint.reshape({h, b, 3 * h})}, 2);
+    }
     return torch::cat({obs, joint.reshape({h, b, 3 * h})}, 2);
   }
 
-  int h, d, critic_in;
+  // The actors' and temperatures' step of Update (after the critics').
+  void UpdateActor(const SacConfig& config, const TransitionBatch& batch, const torch::Tensor& obs,
+                   const torch::Tensor& act, const torch::Tensor& act_bh,
+                   const torch::Tensor& central, const UpdateOptions& options, UpdateStats* stats);
+
+  int h, d, c_dim, critic_in;
   at::Generator rng;  // every random draw: initial weights, sampled actions
   TeamMlp actor, q1, q2, q1_target, q2_target;
   torch::Tensor log_alpha;
@@ -154,8 +207,10 @@ struct SacAgent::Impl {
   int64_t updates = 0;
 };
 
-SacAgent::SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed)
-    : config_(config), impl_(std::make_unique<Impl>(num_hunters, obs_dim, config, seed)) {}
+SacAgent::SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed,
+                   int central_dim)
+    : config_(config),
+      impl_(std::make_unique<Impl>(num_hunters, obs_dim, config, seed, central_dim)) {}
 
 SacAgent::~SacAgent() = default;
 
@@ -174,7 +229,7 @@ void SacAgent::Act(const std::vector<float>& obs, int num_envs, bool determinist
   actions->assign(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
 }
 
-UpdateStats SacAgent::Update(const TransitionBatch& batch) {
+UpdateStats SacAgent::Update(const TransitionBatch& batch, const UpdateOptions& options) {
   Impl& m = *impl_;
   const int64_t b = batch.size, h = m.h, d = m.d;
   auto view = [](const std::vector<float>& v, std::vector<int64_t> shape) {
@@ -187,40 +242,34 @@ UpdateStats SacAgent::Update(const TransitionBatch& batch) {
   const auto reward = view(batch.reward, {b, h}).t().unsqueeze(2);
   const auto not_done = (1 - view(batch.done, {1, b, 1}));
   const double gamma = config_.gamma;
+  torch::Tensor central, next_central;
+  if (config_.critic == CriticInput::kCentral) {
+    central = view(batch.central, {b, h, m.c_dim}).permute({1, 0, 2}).contiguous();
+    next_central = view(batch.next_central, {b, h, m.c_dim}).permute({1, 0, 2}).contiguous();
+  }
 
   // Critics.
   torch::Tensor target;
   {
     torch::NoGradGuard no_grad;
     auto [a2, logp2] = m.Sample(next_obs);
-    const auto in2 = m.CriticInputOf(next_obs, a2, a2.permute({1, 0, 2}), config_.critic);
-    const auto q_next = torch::min(m.q1_target->forward(in2), m.q2_target->forward(in2));
-    target = reward + gamma * not_done * (q_next - m.log_alpha.exp() * logp2);
+    const auto in2 =
+        m.CriticInputOf(next_obs, a2, a2.permute({1, 0, 2}), config_.critic, next_central);
+    auto soft = torch::min(m.q1_target->forward(in2), m.q2_target->forward(in2));
+    if (config_.entropy_backup) soft = soft - m.log_alpha.exp() * logp2;
+    target = reward + gamma * not_done * soft;
   }
-  const auto in = m.CriticInputOf(obs, act, act_bh, config_.critic);
+  const auto in = m.CriticInputOf(obs, act, act_bh, config_.critic, central);
   const auto critic_loss = ((m.q1->forward(in) - target).pow(2).mean({1, 2}) +
                             (m.q2->forward(in) - target).pow(2).mean({1, 2}))
                                .sum();
   m.critic_opt.zero_grad();
   critic_loss.backward();
   m.critic_opt.step();
-
-  // Actors: the critic sees the hunter's new action, the others' from the buffer.
-  auto [a_new, logp] = m.Sample(obs);
-  const auto in_pi = m.CriticInputOf(obs, a_new, act_bh, config_.critic);
-  const auto q_pi = torch::min(m.q1->forward(in_pi), m.q2->forward(in_pi));
-  const auto alpha = m.log_alpha.exp().detach();
-  const auto actor_loss = (alpha * logp - q_pi).mean({1, 2}).sum();
-  m.actor_opt.zero_grad();
-  actor_loss.backward();
-  m.actor_opt.step();
-
-  // Temperatures.
-  const auto alpha_loss =
-      (-(m.log_alpha * (logp.detach() + config_.target_entropy))).mean({1, 2}).sum();
-  m.alpha_opt.zero_grad();
-  alpha_loss.backward();
-  m.alpha_opt.step();
+  UpdateStats stats;
+  stats.critic_loss = critic_loss.item<double>() / h;
+  if (!options.critic_only)
+    m.UpdateActor(config_, batch, obs, act, act_bh, central, options, &stats);
 
   // Targets.
   {
@@ -233,13 +282,75 @@ UpdateStats SacAgent::Update(const TransitionBatch& batch) {
     }
   }
   ++m.updates;
-  UpdateStats stats;
-  stats.critic_loss = critic_loss.item<double>() / h;
-  stats.actor_loss = actor_loss.item<double>() / h;
-  stats.alpha_loss = alpha_loss.item<double>() / h;
   stats.alpha = m.log_alpha.exp().mean().item<double>();
-  stats.entropy = -logp.mean().item<double>();
   return stats;
+}
+
+void SacAgent::Impl::UpdateActor(const SacConfig& config, const TransitionBatch& batch,
+                                 const torch::Tensor& obs, const torch::Tensor& act,
+                                 const torch::Tensor& act_bh, const torch::Tensor& central,
+                                 const UpdateOptions& options, UpdateStats* stats) {
+  Impl& m = *this;
+  const int64_t b = batch.size;
+  // Actors: the critic sees the hunter's new action, the others' from the buffer.
+  auto [a_new, logp] = m.Sample(obs);
+  const auto in_pi = m.CriticInputOf(obs, a_new, act_bh, config.critic, central);
+  const auto q_pi = torch::min(m.q1->forward(in_pi), m.q2->forward(in_pi));
+  const auto alpha = m.log_alpha.exp().detach();
+  auto actor_loss = (alpha * logp - q_pi).mean({1, 2}).sum();
+  if (options.bc_weight > 0 && static_cast<int64_t>(batch.demo.size()) == b) {
+    // Q-filtered cloning on the demo rows: pull μ(o) = tanh(mean) towards
+    // the demonstrated action where the critic prefers it.
+    const auto mask =
+        torch::from_blob(const_cast<float*>(batch.demo.data()), {1, b, 1}).expand({h, b, 1});
+    const auto mu = torch::tanh(m.actor->forward(obs).slice(2, 0, 3));
+    torch::Tensor filter;
+    {
+      torch::NoGradGuard no_grad;
+      const auto in_demo = m.CriticInputOf(obs, act, act_bh, config.critic, central);
+      const auto in_mu = m.CriticInputOf(obs, mu.detach(), act_bh, config.critic, central);
+      const auto q_demo = torch::min(m.q1->forward(in_demo), m.q2->forward(in_demo));
+      const auto q_mu = torch::min(m.q1->forward(in_mu), m.q2->forward(in_mu));
+      filter = (q_demo > q_mu).to(torch::kFloat32) * mask;
+    }
+    const double rows = std::max(1.0, mask.sum().item<double>() / h);
+    const auto bc = (filter * (mu - act).pow(2).sum(2, true)).sum({1, 2}) / rows;
+    actor_loss = actor_loss + options.bc_weight * bc.sum();
+    stats->bc_loss = bc.sum().item<double>() / h;
+    stats->q_filter = filter.sum().item<double>() / std::max(1.0, mask.sum().item<double>());
+  }
+  m.actor_opt.zero_grad();
+  actor_loss.backward();
+  m.actor_opt.step();
+
+  // Temperatures.
+  const auto alpha_loss =
+      (-(m.log_alpha * (logp.detach() + config.target_entropy))).mean({1, 2}).sum();
+  m.alpha_opt.zero_grad();
+  alpha_loss.backward();
+  m.alpha_opt.step();
+  stats->actor_loss = actor_loss.item<double>() / h;
+  stats->alpha_loss = alpha_loss.item<double>() / h;
+  stats->entropy = -logp.mean().item<double>();
+}
+
+double SacAgent::PretrainActor(const TransitionBatch& batch) {
+  Impl& m = *impl_;
+  const int64_t b = batch.size, h = m.h, d = m.d;
+  const auto obs = torch::from_blob(const_cast<float*>(batch.obs.data()), {b, h, d})
+                       .permute({1, 0, 2})
+                       .contiguous();
+  // Demonstrated actions are clipped to ±(1 − 1e-3) when recorded; the
+  // clamp keeps atanh finite for any other source.
+  const auto act = torch::from_blob(const_cast<float*>(batch.action.data()), {b, h, 3})
+                       .permute({1, 0, 2})
+                       .clamp(-1 + 1e-6, 1 - 1e-6)
+                       .contiguous();
+  const auto loss = -m.LogProb(obs, act).mean({1, 2}).sum();
+  m.actor_opt.zero_grad();
+  loss.backward();
+  m.actor_opt.step();
+  return loss.item<double>() / h;
 }
 
 absl::Status SacAgent::Save(const std::string& dir) const {

@@ -21,7 +21,9 @@ struct UpdateStats {
   double actor_loss = 0.0;
   double alpha_loss = 0.0;
   double alpha = 0.0;
-  double entropy = 0.0;  // −mean log π
+  double entropy = 0.0;   // −mean log π
+  double bc_loss = 0.0;   // the Q-filtered cloning term (before its weight)
+  double q_filter = 0.0;  // share of demo rows the Q-filter let through
 };
 
 class SacAgent {
@@ -29,7 +31,10 @@ class SacAgent {
   // Draws every random number (initial weights, sampled actions) from a
   // generator of its own seeded with `seed`: agents of the same seed are
   // alike, whatever else uses torch's global generator.
-  SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed);
+  // `central_dim` sizes the central critic's state (CriticInput::kCentral,
+  // sim::ObservationCodec::central_state_size()); unused otherwise.
+  SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed,
+           int central_dim = 0);
   ~SacAgent();
   SacAgent(const SacAgent&) = delete;
   SacAgent& operator=(const SacAgent&) = delete;
@@ -40,8 +45,14 @@ class SacAgent {
            std::vector<float>* actions);
 
   // One gradient step of critics, actors and temperatures on `batch`, then
-  // the Polyak update of the target critics.
-  UpdateStats Update(const TransitionBatch& batch);
+  // the Polyak update of the target critics; `options` adds the Q-filtered
+  // cloning term or restricts the step to the critics.
+  UpdateStats Update(const TransitionBatch& batch, const UpdateOptions& options = {});
+
+  // One behaviour-cloning step of the actors on `batch`: maximises
+  // log π(a | o) of its actions (SPEC §10.2). Returns the negative
+  // log-likelihood per hunter and row.
+  double PretrainActor(const TransitionBatch& batch);
 
   // Networks, optimisers and the generator's state into / from folder `dir`
   // (torch_rng.pt holds the generator).

@@ -15,6 +15,9 @@ absl::Status SacConfig::Validate() const {
   if (batch_size < 1 || batch_size > 65536) {
     return absl::InvalidArgumentError("batch_size: must be in [1, 65536]");
   }
+  if (!(target_entropy > -100 && target_entropy < 100)) {
+    return absl::InvalidArgumentError("target_entropy: must be in (-100, 100)");
+  }
   if (!(initial_alpha > 0)) return absl::InvalidArgumentError("initial_alpha: must be > 0");
   return absl::OkStatus();
 }
@@ -32,7 +35,15 @@ const char* NetworkLayoutName(NetworkLayout layout) {
 }
 
 const char* CriticInputName(CriticInput critic) {
-  return critic == CriticInput::kPaper ? "paper" : "independent";
+  switch (critic) {
+    case CriticInput::kPaper:
+      return "paper";
+    case CriticInput::kIndependent:
+      return "independent";
+    case CriticInput::kCentral:
+      return "central";
+  }
+  return "unknown";
 }
 
 absl::Status ParseNetworkLayout(const std::string& name, NetworkLayout* layout) {
@@ -51,9 +62,11 @@ absl::Status ParseCriticInput(const std::string& name, CriticInput* critic) {
     *critic = CriticInput::kPaper;
   } else if (name == "independent") {
     *critic = CriticInput::kIndependent;
+  } else if (name == "central") {
+    *critic = CriticInput::kCentral;
   } else {
     return absl::InvalidArgumentError(
-        absl::StrCat("critic: unknown \"", name, "\" (paper, independent)"));
+        absl::StrCat("critic: unknown \"", name, "\" (paper, independent, central)"));
   }
   return absl::OkStatus();
 }

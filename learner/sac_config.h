@@ -20,6 +20,10 @@ enum class NetworkLayout {
 enum class CriticInput {
   kPaper,        // Q^i(o_i, a_1..a_H): every hunter's action (cyclic order from i)
   kIndependent,  // Q^i(o_i, a_i)
+  // Q^i(g_i, o_i, a_1..a_H) (SPEC §10.1, training only): g_i the normalised
+  // global state with the hunters' blocks in cyclic order from i
+  // (sim::ObservationCodec::CentralState); joint actions as kPaper.
+  kCentral,
 };
 
 struct SacConfig {
@@ -34,6 +38,13 @@ struct SacConfig {
   double target_entropy = -3.0;                   // −|A|
   NetworkLayout layout = NetworkLayout::kShared;  // fastest update (BENCHMARKS.md)
   CriticInput critic = CriticInput::kPaper;
+  bool critic_layer_norm = false;  // LayerNorm after each hidden layer of the critics
+  // The soft value's −α·log π in the critics' target; false drops it (SPEC
+  // §10.1 --no-entropy-backup).
+  bool entropy_backup = true;
+  // Zero the actors' last layer at the start (residual actors: the mean
+  // residual starts at 0).
+  bool zero_actor_head = false;
   absl::Status Validate() const;
 };
 
@@ -41,6 +52,14 @@ const char* NetworkLayoutName(NetworkLayout layout);
 const char* CriticInputName(CriticInput critic);
 absl::Status ParseNetworkLayout(const std::string& name, NetworkLayout* layout);
 absl::Status ParseCriticInput(const std::string& name, CriticInput* critic);
+
+// What one SacAgent::Update does besides plain SAC.
+struct UpdateOptions {
+  // Weight λ of the Q-filtered cloning term on the rows TransitionBatch::demo
+  // marks (SPEC §10.2): λ·1[Q(o, a_demo) > Q(o, μ(o))]·‖μ(o) − a_demo‖².
+  double bc_weight = 0.0;
+  bool critic_only = false;  // train the critics (and targets) only: critic pretraining
+};
 
 }  // namespace auvhunt::learner
 

@@ -1,6 +1,7 @@
 #include "learner/train_presets.h"
 
 #include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
 
 namespace auvhunt::learner {
 
@@ -12,6 +13,7 @@ absl::Status TrainConfig::Validate() const {
   }
   if (replay_capacity < 1000) return absl::InvalidArgumentError("replay_capacity: must be >= 1000");
   if (out_dir.empty()) return absl::InvalidArgumentError("out: a run folder is required");
+  if (absl::Status s = demos.Validate(); !s.ok()) return s;
   return sac.Validate();
 }
 
@@ -33,11 +35,30 @@ absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int*
     config->sac.batch_size = 256;
     if (config->max_wall_s == 0) config->max_wall_s = 75 * 60;
     *num_envs = 8;
+  } else if (name == "bootstrap") {
+    RETURN_IF_ERROR(ApplyTrainPreset("cpu-budget", config, num_envs));
+    config->max_wall_s = config->max_wall_s == 75 * 60 ? 150 * 60 : config->max_wall_s;
+    config->episodes = 1000;
+    config->warmup_steps = 0;  // the cloned actor acts from the start
+    config->sac.critic = CriticInput::kCentral;
+    config->sac.critic_layer_norm = true;
+    config->sac.target_entropy = -1.5;
+    config->sac.entropy_backup = false;
+    config->sac.initial_alpha = 0.01;
+    config->demos.fraction = 0.5;
+    config->demos.pretrain_actor_steps = 5000;
+    config->demos.pretrain_critic_steps = 2000;
+    config->demos.bc_weight = 1.0;
+    config->demos.bc_anneal_episodes = 500;
   } else {
     return absl::InvalidArgumentError(
-        absl::StrCat("preset: unknown \"", name, "\" (cpu-budget, paper)"));
+        absl::StrCat("preset: unknown \"", name, "\" (cpu-budget, paper, bootstrap)"));
   }
   return absl::OkStatus();
+}
+
+sim::RewardPreset PresetReward(const std::string& name) {
+  return name == "bootstrap" ? sim::RewardPreset::kTeam : sim::RewardPreset::kShaped;
 }
 
 absl::StatusOr<std::string> AlgorithmPredictor(const std::string& algorithm,

@@ -19,9 +19,21 @@ namespace auvhunt::learner {
 //               transition, replay 300 000, hidden 128, batch 256, and a 75 min
 //               wall-time limit unless config->max_wall_s is set;
 //   paper       Table 1 of the paper: 6000 episodes, one env, an update per
-//               transition, replay 2048, hidden 256, batch 256, warm-up 1000.
+//               transition, replay 2048, hidden 256, batch 256, warm-up 1000;
+//   bootstrap   cpu-budget's sizes with the fixes of SPEC §10.1 and the
+//               demonstration settings of §10.2 (docs/learner.md lists them):
+//               1000 episodes, no warm-up, central critic with LayerNorm,
+//               entropy target −1.5 without the entropy backup, initial α
+//               0.01, demo share 0.5, 5000 cloning and 2000 critic steps,
+//               Q-filtered cloning λ = 1 annealed over 500 episodes, and a
+//               150 min limit unless config->max_wall_s is set. Its reward is
+//               PresetReward's.
 // INVALID_ARGUMENT ("preset: ...") for another name.
 absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int* num_envs);
+
+// The reward preset a training preset trains with unless --reward says
+// otherwise: team for bootstrap, shaped for the others.
+sim::RewardPreset PresetReward(const std::string& name);
 
 // The predictor slot `algorithm` trains with when `requested` is asked for:
 // s4ac is SAC with the ssig predictor (`requested` must be hold or ssig);

@@ -13,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
 #include "learner/checkpoint.h"
+#include "learner/minibatch.h"
 #include "learner/replay_buffer.h"
 #include "learner/sac_agent.h"
 #include "learner/train_log.h"
@@ -35,9 +36,12 @@ class TrainingLoop {
         config_(config),
         spec_(env->spec()),
         finetune_(finetune),
-        agent_(spec_.num_hunters, spec_.observation_size(), config.sac, config.seed),
+        agent_(spec_.num_hunters, spec_.observation_size(), config.sac, config.seed,
+               sim::ObservationCodec(spec_).central_state_size()),
         buffer_(config.replay_capacity, spec_.num_hunters, spec_.observation_size(),
                 spec_.global_state_size()),
+        sampler_(spec_, config.sac.critic == CriticInput::kCentral,
+                 finetune ? DemoConfig{} : config.demos),
         rng_(config.seed ^ 0x9e3779b97f4a7c15ULL),
         jump_start_(finetune ? JumpStartConfig{} : config.jump_start, env->num_envs()),
         term_sums_(static_cast<size_t>(env->num_envs()) * sim::kNumRewardTerms, 0.0) {}
@@ -63,6 +67,7 @@ class TrainingLoop {
   const bool finetune_;
   SacAgent agent_;
   ReplayBuffer buffer_;
+  MinibatchSampler sampler_;
   CheckpointCounters counters_;
   std::mt19937_64 rng_;
   JumpStart jump_start_;
@@ -104,6 +109,9 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   fs::create_directories(config_.out_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(config_.out_dir, ": ", ec.message()));
   RETURN_IF_ERROR(Load(from));
+  if (!loaded_ && !finetune_) {
+    Pretrain(config_.demos, config_.sac.batch_size, &sampler_, &agent_, &rng_, !config_.progress);
+  }
   start_episodes_ = counters_.episodes;
   start_env_steps_ = counters_.env_steps;
   target_ = target - (finetune_ ? 0 : start_episodes_);
@@ -179,9 +187,11 @@ absl::Status TrainingLoop::Step() {
       *std::min_element(next_.episode.begin(), next_.episode.end()) + episode_offset_;
   if (counters_.env_steps >= config_.warmup_steps || loaded_ || finetune_) {
     counters_.updates_due += n * config_.updates_per_step;
-    while (counters_.updates_due >= 1.0 && buffer_.size() >= config_.sac.batch_size) {
-      buffer_.Sample(config_.sac.batch_size, &rng_, &batch_);
-      stats_ = agent_.Update(batch_);
+    UpdateOptions options;
+    options.bc_weight = finetune_ ? 0.0 : config_.demos.BcWeightAt(counters_.episodes);
+    while (counters_.updates_due >= 1.0 && sampler_.Ready(buffer_, config_.sac.batch_size)) {
+      sampler_.Sample(buffer_, config_.sac.batch_size, &rng_, &batch_);
+      stats_ = agent_.Update(batch_, options);
       counters_.updates_due -= 1.0;
     }
   }

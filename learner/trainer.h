@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "learner/group_predictor.h"
 #include "learner/jump_start.h"
+#include "learner/minibatch.h"
 #include "learner/sac_config.h"
 #include "sim/batched_env.h"
 #include "sim/env_config.h"
@@ -45,6 +46,13 @@ struct TrainConfig {
   // Jump-start: a guide acts for the first steps of each training episode
   // (learner/jump_start.h); none by default. Fine-tuning never uses it.
   JumpStartConfig jump_start;
+  // Demonstrations: minibatch share, pretraining, Q-filtered cloning
+  // (learner/minibatch.h); none by default. Fine-tuning never uses them.
+  DemoConfig demos;
+  // Residual actors (sim::ResidualEnv wraps the env given to Train): the base's
+  // name and the scale, recorded in checkpoints and exported actors.
+  std::string residual_base;
+  double residual_scale = 0.3;
   absl::Status Validate() const;
 };
 

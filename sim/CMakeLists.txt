@@ -16,6 +16,7 @@ add_library(auvhunt_sim
   pursuit.cc
   ring_pursuit.cc
   rules.cc
+  residual_env.cc
   scripted_policy.cc
   thread_pool.cc
   trajectory.cc

@@ -29,6 +29,9 @@ absl::Status EpisodeConfig::Validate() const {
   if (max_steps < 0 || max_steps > 100000) {
     return absl::InvalidArgumentError("max_steps: must be in [0, 100000] (0 = layout's)");
   }
+  if (team_potential && reward != RewardPreset::kTeam) {
+    return absl::InvalidArgumentError("team_potential: needs reward team");
+  }
   if (!(dt > 0.0 && dt <= 10.0)) return absl::InvalidArgumentError("dt: must be in (0, 10] s");
   if (!(vehicle.substep_s > 0.0 && vehicle.substep_s <= 0.1)) {
     return absl::InvalidArgumentError("vehicle.substep_s: must be in (0, 0.1] s");
@@ -43,9 +46,11 @@ absl::Status ParseRewardPreset(const std::string& name, RewardPreset* preset) {
     *preset = RewardPreset::kShaped;
   } else if (name == "progress") {
     *preset = RewardPreset::kProgress;
+  } else if (name == "team") {
+    *preset = RewardPreset::kTeam;
   } else {
     return absl::InvalidArgumentError(
-        absl::StrCat("reward: unknown preset \"", name, "\" (paper, shaped, progress)"));
+        absl::StrCat("reward: unknown preset \"", name, "\" (paper, shaped, progress, team)"));
   }
   return absl::OkStatus();
 }
@@ -56,6 +61,8 @@ const char* RewardPresetName(RewardPreset preset) {
       return "shaped";
     case RewardPreset::kProgress:
       return "progress";
+    case RewardPreset::kTeam:
+      return "team";
     default:
       return "paper";
   }

@@ -22,6 +22,12 @@ enum class RewardPreset {
   // the SPEC's γΦ(s′) − Φ(s) pays (1 − γ)·d/100 per step for merely being far,
   // and SAC was measured to learn to sit still for it (RESULTS.md).
   kProgress,
+  // As kProgress (undiscounted shaping) with the hunting −1 scaled by 0.1 like
+  // the positive per-step terms, and Φ set to 0 only at capture: at the other
+  // terminals Φ keeps its last value, so an escape or a collision pays no
+  // shaping bonus (a terminal reward, not policy-invariant shaping; SPEC
+  // §10.1). EpisodeConfig::team_potential adds the team capture margin to Φ.
+  kTeam,
 };
 
 // Names of the logged reward terms, in the order of StepResult::reward_terms.
@@ -36,14 +42,18 @@ struct EpisodeConfig {
   double gamma = 0.99;                         // discount used by the shaping term, (0, 1]
   bool jitter = false;                         // start jitter of SPEC §5
   bool relative_bearing = false;               // observation variant: ϕ − ψ instead of ϕ
-  int max_steps = 0;                           // 0 = the layout's max_steps
-  double dt = 1.0;                             // decision step, s
-  VehicleParams vehicle;                       // hunter dynamics
+  // Reward `team` only: Φ_i = −d_i/100 + Φ_team with Φ_team = −[max(0, max_j d_j − R)
+  // + R·max(0, gap − G)/G]/100 (R capture radius, G max gap; the gap term is 0
+  // without the layout's gap rule), SPEC §10.1.
+  bool team_potential = false;
+  int max_steps = 0;      // 0 = the layout's max_steps
+  double dt = 1.0;        // decision step, s
+  VehicleParams vehicle;  // hunter dynamics
   // INVALID_ARGUMENT naming the field when out of range.
   absl::Status Validate() const;
 };
 
-// Parses "paper" / "shaped".
+// Parses "paper" / "shaped" / "progress" / "team".
 absl::Status ParseRewardPreset(const std::string& name, RewardPreset* preset);
 const char* RewardPresetName(RewardPreset preset);
 

@@ -65,6 +65,7 @@ Json EpisodeToJson(const EpisodeConfig& e) {
           {"gamma", e.gamma},
           {"jitter", e.jitter},
           {"relative_bearing", e.relative_bearing},
+          {"team_potential", e.team_potential},
           {"max_steps", e.max_steps},
           {"dt", e.dt},
           {"vehicle", vehicle}};
@@ -83,6 +84,7 @@ EpisodeConfig EpisodeFromJson(const Json& j) {
   e.gamma = j.at("gamma").get<double>();
   e.jitter = j.at("jitter").get<bool>();
   e.relative_bearing = j.at("relative_bearing").get<bool>();
+  e.team_potential = j.value("team_potential", false);  // absent before reward `team`
   e.max_steps = j.at("max_steps").get<int>();
   e.dt = j.at("dt").get<double>();
   const Json& vehicle = j.at("vehicle");

@@ -151,6 +151,10 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
     scratch_positions_[i] = hunters_[i].position;
   }
   const double prev_centroid = CentroidToEvader();
+  if (config_.team_potential) {
+    reward_inputs_.prev_hunters = scratch_positions_;
+    reward_inputs_.prev_evader = evader_.position;
+  }
 
   // Simultaneous decisions.
   const Vec3 evader_velocity =
@@ -237,6 +241,8 @@ void Episode::ComputeRewards(const std::vector<double>& prev_target, double prev
   in.prev_centroid_dist = prev_centroid;
   in.evader = evader_.position;
   in.outcome = outcome_;
+  in.team_potential = config_.team_potential;
+  in.capture = world_->layout().capture;
   sim::ComputeRewards(in, &out->reward, &out->reward_terms);
   for (int i = 0; i < num_hunters_; ++i) returns_[i] += out->reward[i];
 }

@@ -128,4 +128,26 @@ VehicleState ObservationCodec::HunterFromGlobal(const float* global, int hunter)
   return v;
 }
 
+void ObservationCodec::CentralState(const float* global, int first, float* out) const {
+  const Vec3 size = volume_.Size();
+  auto position = [&](const float* p) {
+    for (int a = 0; a < 3; ++a) {
+      *out++ = static_cast<float>(2.0 * (p[a] - volume_.min[a]) / size[a] - 1.0);
+    }
+  };
+  for (int k = 0; k < num_hunters_; ++k) {
+    const float* s = global + ((first + k) % num_hunters_) * kHunterState;
+    position(s);
+    *out++ = static_cast<float>(std::cos(s[3]));
+    *out++ = static_cast<float>(std::sin(s[3]));
+    *out++ = static_cast<float>(2.0 * s[4] / vehicle_.u_max - 1.0);
+    *out++ = static_cast<float>(s[5] / vehicle_.w_max);
+    *out++ = static_cast<float>(s[6] / DegToRad(kYawRateScale));
+  }
+  const float* e = global + num_hunters_ * kHunterState;
+  position(e);
+  for (int a = 0; a < 3; ++a) *out++ = static_cast<float>(e[3 + a] / vehicle_.u_max);
+  *out++ = e[6];
+}
+
 }  // namespace auvhunt::sim

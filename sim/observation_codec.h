@@ -55,6 +55,16 @@ class ObservationCodec {
   // Hunter `hunter`'s state as the global state `global` holds it.
   VehicleState HunterFromGlobal(const float* global, int hunter) const;
 
+  // Numbers of CentralState: 8 per hunter, 7 for the evader and the clock.
+  int central_state_size() const { return 8 * num_hunters_ + 7; }
+  // The global state normalised for a centralised critic (SPEC §10.1) as
+  // hunter `first` sees it: the hunters' blocks in cyclic order first,
+  // first + 1, … (mod H), each (x, y, z) scaled as the observation, cos ψ,
+  // sin ψ, u and w and r by their limits as the observation; then the
+  // evader's position (as the hunters'), its velocity divided by the hunters'
+  // u_max, and t / max_steps. Writes central_state_size() numbers.
+  void CentralState(const float* global, int first, float* out) const;
+
  private:
   // Writes (ϕ, d_p, d_z) of `target` seen from `self` at obs[0..2].
   void WriteRelative(const VehicleState& self, const Vec3& target, float* obs) const;

@@ -45,11 +45,27 @@ bool IsCaptured(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunt
   return LargestBearingGap(hunters, evader) <= DegToRad(rule.max_gap_deg) + 1e-9;
 }
 
+double TeamPotential(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunters,
+                     const Vec3& evader) {
+  double farthest = 0.0;
+  for (const auto& p : hunters) farthest = std::max(farthest, (p - evader).norm());
+  const double radius = rule.radius_m;
+  double margin = std::max(0.0, farthest - radius);
+  if (rule.gap_rule && rule.max_gap_deg > 0) {
+    const double max_gap = DegToRad(rule.max_gap_deg);
+    margin += radius * std::max(0.0, LargestBearingGap(hunters, evader) - max_gap) / max_gap;
+  }
+  return -margin / 100.0;
+}
+
 void ComputeRewards(const RewardInputs& in, std::vector<float>* reward, std::vector<float>* terms) {
   const int n = static_cast<int>(in.hunters.size());
   const bool shaped = in.preset != RewardPreset::kPaper;
-  const double shaping_gamma = in.preset == RewardPreset::kProgress ? 1.0 : in.gamma;
+  const bool team = in.preset == RewardPreset::kTeam;
+  const bool undiscounted = in.preset == RewardPreset::kProgress || team;
+  const double shaping_gamma = undiscounted ? 1.0 : in.gamma;
   const double positive_scale = shaped ? 0.1 : 1.0;
+  const double negative_hunting_scale = team ? 0.1 : 1.0;
   reward->assign(n, 0.0f);
   terms->assign(static_cast<size_t>(n) * kNumRewardTerms, 0.0f);
   if (n == 0) return;
@@ -74,6 +90,13 @@ void ComputeRewards(const RewardInputs& in, std::vector<float>* reward, std::vec
       break;
   }
   const bool terminal = in.outcome != Outcome::kNone && in.outcome != Outcome::kTimeout;
+  // `team` zeroes Φ only at capture; the others at every terminal but timeout.
+  const bool phi_zero = team ? in.outcome == Outcome::kCapture : terminal;
+  double team_prev = 0.0, team_next = 0.0;
+  if (team && in.team_potential) {
+    team_prev = TeamPotential(in.capture, in.prev_hunters, in.prev_evader);
+    team_next = TeamPotential(in.capture, in.hunters, in.evader);
+  }
 
   for (int i = 0; i < n; ++i) {
     const Vec3& p = in.hunters[i];
@@ -99,14 +122,15 @@ void ComputeRewards(const RewardInputs& in, std::vector<float>* reward, std::vec
       } else if (centroid_dist < in.prev_centroid_dist) {
         hunting = 1.0;
       } else {
-        hunting = -1.0;
+        hunting = -1.0 * negative_hunting_scale;
       }
     }
-    // Potential-based shaping γΦ(s′) − Φ(s), Φ = −d/100, Φ = 0 at terminal states.
+    // Potential-based shaping γΦ(s′) − Φ(s), Φ = −d/100 (+ Φ_team), Φ = 0 at
+    // terminal states (`team`: at capture only).
     double shaping = 0.0;
     if (shaped) {
-      const double phi_prev = -in.prev_target_dist[i] / 100.0;
-      const double phi_next = terminal ? 0.0 : -d_target / 100.0;
+      const double phi_prev = -in.prev_target_dist[i] / 100.0 + team_prev;
+      const double phi_next = phi_zero ? 0.0 : -d_target / 100.0 + team_next;
       shaping = shaping_gamma * phi_next - phi_prev;
     }
     const double t[kNumRewardTerms] = {safe,    encircle * positive_scale,

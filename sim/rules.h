@@ -33,7 +33,19 @@ struct RewardInputs {
   Vec3 evader = Vec3::Zero();            // after the step
   std::vector<double> nearest_obstacle;  // each hunter's nearest sonar hit (range if none)
   Outcome outcome = Outcome::kNone;      // how the step ended the episode, if it did
+  // Reward `team` with its team potential: the capture rule and the state
+  // before the step.
+  bool team_potential = false;
+  geometry::CaptureSpec capture;
+  std::vector<Vec3> prev_hunters;
+  Vec3 prev_evader = Vec3::Zero();
 };
+
+// The team capture-margin potential of reward `team` (SPEC §10.1):
+// −[max(0, max_j d_j − R) + R·max(0, gap − G)/G]/100, the gap term 0 when
+// `rule` has no gap rule.
+double TeamPotential(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunters,
+                     const Vec3& evader);
 
 // Per-hunter terms in the order of RewardTermName (safe, encircle, holding,
 // hunting, finish, shaping); `terms` is [H][kNumRewardTerms], `reward` [H]

@@ -3,10 +3,31 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
 #include "common/angles.h"
 #include "sim/pursuit.h"
 
 namespace auvhunt::sim {
+
+bool IsScriptedVariant(const std::string& name) {
+  return name == "scripted" || name == "scripted-fit";
+}
+
+absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
+                                                     const geometry::CaptureSpec& capture) {
+  ScriptedPolicyConfig config;
+  if (name == "scripted") return config;
+  if (name != "scripted-fit") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--policy: unknown scripted variant \"", name, "\" (scripted, scripted-fit)"));
+  }
+  RingPursuitConfig& p = config.pursuit;
+  const double slot = std::hypot(p.capture_radius_m, p.capture_layer_m);
+  const double scale = std::min(1.0, 0.85 * capture.radius_m / slot);
+  p.capture_radius_m *= scale;
+  p.capture_layer_m *= scale;
+  return config;
+}
 
 ScriptedPolicy::ScriptedPolicy(const EnvSpec& spec, const ScriptedPolicyConfig& config)
     : spec_(spec), config_(config), codec_(spec), pursuit_(config.pursuit, spec) {}

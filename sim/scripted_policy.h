@@ -20,9 +20,12 @@
 #define AUVHUNT_SIM_SCRIPTED_POLICY_H_
 
 #include <cstdint>
+#include <string>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "geometry/box.h"
+#include "geometry/layout.h"
 #include "geometry/sonar.h"
 #include "sim/env_config.h"
 #include "sim/observation_codec.h"
@@ -49,6 +52,17 @@ struct ScriptedPolicyConfig {
   double clearance_m = 6.0;         // ... by this much
   int max_obstacle_hits = 400;      // remembered sonar hits per hunter (oldest dropped)
 };
+
+// The named scripted variants: "scripted" (the defaults above) and
+// "scripted-fit", whose closed ring is scaled down (never up) so that a
+// hunter on its slot sits within 85 % of the layout's capture radius (the
+// default ring's slots are √(25² + 24²) ≈ 35 m from the evader: enough for
+// the 40 m rule, not for a 20 m one). INVALID_ARGUMENT naming --policy for
+// another name.
+absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
+                                                     const geometry::CaptureSpec& capture);
+// True for the names ScriptedVariant accepts.
+bool IsScriptedVariant(const std::string& name);
 
 class ScriptedPolicy : public Policy {
  public:

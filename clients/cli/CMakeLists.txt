@@ -1,6 +1,7 @@
 # The `auvhunt` command-line client: one binary, one file per subcommand.
 add_executable(auvhunt
   main.cc
+  cmd_demos.cc
   cmd_layout.cc
   cmd_plot.cc
   cmd_predictors.cc
@@ -8,6 +9,7 @@ add_executable(auvhunt
   cmd_run.cc
   cmd_train.cc
   env_stack.cc
+  learning_flags.cc
 )
 target_link_libraries(auvhunt PRIVATE auvhunt_learner auvhunt_planning auvhunt_remote auvhunt_proto gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
   nlohmann_json::nlohmann_json absl::strings absl::str_format)

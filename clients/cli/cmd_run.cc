@@ -72,13 +72,17 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
     *planner = owned.get();
     return owned;
   }
-  if (opt.policy == "scripted") return std::make_unique<sim::ScriptedPolicy>(spec);
+  if (sim::IsScriptedVariant(opt.policy)) {
+    ASSIGN_OR_RETURN(auto config, sim::ScriptedVariant(opt.policy, stack.layout.capture));
+    return std::make_unique<sim::ScriptedPolicy>(spec, config);
+  }
   if (opt.policy == "random") return std::make_unique<sim::RandomPolicy>(spec, opt.seed);
   if (opt.policy == "learned") {
     RETURN_IF_ERROR(CheckActorsServe(**actors, stack));
     return std::make_unique<learner::LearnedPolicy>(std::move((*actors)->actor));
   }
-  return absl::InvalidArgumentError("--policy: must be 'scripted', 'random', 'learned' or 'ompl'");
+  return absl::InvalidArgumentError(
+      "--policy: must be 'scripted', 'scripted-fit', 'random', 'learned' or 'ompl'");
 }
 
 // Counts finished episodes, prints the progress line and saves the one
@@ -222,6 +226,8 @@ int Run(const RunOptions& opt) {
     // trained with.
     sc.predictor = actors->actor.info().predictor;
     sc.predictor_checkpoint = actors->checkpoint;
+    sc.residual_base = actors->actor.info().residual_base;
+    sc.residual_scale = actors->actor.info().residual_scale;
   } else if (auto s = opt.episode.Apply(&sc.batch.episode); !s.ok()) {
     return Fail(std::string(s.message()));
   }
@@ -259,7 +265,9 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   auto* run = app->add_subcommand("run", "Run a policy for N episodes and print the summary");
   run->add_option("--scenario", opt->scenario, "scenario name or layout file")
       ->capture_default_str();
-  run->add_option("--policy", opt->policy, "scripted | random | learned | ompl")
+  run->add_option(
+         "--policy", opt->policy,
+         "scripted | scripted-fit (ring sized to the capture radius) | random | learned | ompl")
       ->capture_default_str();
   run->add_option("--planner", opt->planner, "with --policy ompl: rrtconnect | rrtstar")
       ->capture_default_str();

@@ -9,6 +9,7 @@
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
+#include "clients/cli/learning_flags.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
@@ -36,38 +37,42 @@ struct TrainOptions {
   std::string server;
   EpisodeFlags episode;
   uint64_t seed = 1;
-  int envs = 0;  // 0 = the preset's
-  std::string critic = "paper";
+  int envs = 0;        // 0 = the preset's
+  std::string critic;  // empty = the preset's (paper; bootstrap: central)
   std::string networks = "shared";
   int hidden = 0;
   double max_minutes = 0;
   int eval_every = 100;
-  int eval_episodes = 20;
-  double updates_per_step = 0;  // 0 = the preset's
+  int eval_episodes = 200;       // milestone evaluations, SPEC §10.1
+  double updates_per_step = -1;  // < 0 = the preset's
   std::string predictor = "hold";
-  double lr = 0;               // 0 = the preset's (3e-4)
-  int batch_size = 0;          // 0 = the preset's
-  int warmup = -1;             // -1 = the preset's
-  double initial_alpha = 0;    // 0 = SacConfig's (1.0)
-  std::string guide = "none";  // jump-start guide: none | scripted
-  int guide_steps = 200;       // its first handover step H
+  double lr = 0;                  // 0 = the preset's (3e-4)
+  int batch_size = 0;             // 0 = the preset's
+  int warmup = -1;                // -1 = the preset's
+  double initial_alpha = 0;       // 0 = SacConfig's (1.0)
+  std::string guide = "none";     // jump-start guide: none | scripted
+  int guide_steps = 200;          // its first handover step H
+  std::string residual = "none";  // residual hunters' base: none | scripted | scripted-fit
+  double residual_scale = 0.3;
+  LearningFlags learning;
   bool quiet = false;
 };
 
 // The jump-start guide `opt` asks for, acting on `env`'s episodes.
 absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
-                      learner::TrainConfig* tc) {
+                      const geometry::CaptureSpec& capture, learner::TrainConfig* tc) {
   if (opt.guide == "none") return absl::OkStatus();
-  if (opt.guide != "scripted") {
+  if (!sim::IsScriptedVariant(opt.guide)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("--guide: unknown \"", opt.guide, "\" (none, scripted)"));
+        absl::StrCat("--guide: unknown \"", opt.guide, "\" (none, scripted, scripted-fit)"));
   }
   const int max_steps = env.spec().max_steps;
   if (opt.guide_steps < 0 || opt.guide_steps > max_steps) {
     return absl::InvalidArgumentError(
         absl::StrCat("--guide-steps: must be in [0, ", max_steps, "] (the layout's max_steps)"));
   }
-  tc->jump_start.guide = std::make_shared<sim::ScriptedPolicy>(env.spec());
+  ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(opt.guide, capture));
+  tc->jump_start.guide = std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);
   tc->jump_start.guide_name = opt.guide;
   tc->jump_start.steps = opt.guide_steps;
   return absl::OkStatus();
@@ -113,12 +118,15 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   if (opt.episodes > 0) tc.episodes = opt.episodes;
   if (opt.envs > 0) *envs = opt.envs;
   if (opt.hidden > 0) tc.sac.hidden = opt.hidden;
-  if (opt.updates_per_step > 0) tc.updates_per_step = opt.updates_per_step;
+  if (opt.updates_per_step >= 0) tc.updates_per_step = opt.updates_per_step;
   if (opt.warmup >= 0) tc.warmup_steps = opt.warmup;
   if (opt.lr > 0) tc.sac.actor_lr = tc.sac.critic_lr = tc.sac.alpha_lr = opt.lr;
   if (opt.batch_size > 0) tc.sac.batch_size = opt.batch_size;
   if (opt.initial_alpha > 0) tc.sac.initial_alpha = opt.initial_alpha;
-  RETURN_IF_ERROR(AsFlag(learner::ParseCriticInput(opt.critic, &tc.sac.critic)));
+  if (!opt.critic.empty()) {
+    RETURN_IF_ERROR(AsFlag(learner::ParseCriticInput(opt.critic, &tc.sac.critic)));
+  }
+  RETURN_IF_ERROR(opt.learning.ApplySac(&tc));
   RETURN_IF_ERROR(AsFlag(learner::ParseNetworkLayout(opt.networks, &tc.sac.layout)));
   auto predictor = learner::AlgorithmPredictor(opt.algo, opt.predictor);
   RETURN_IF_ERROR(AsFlag(predictor.status()));
@@ -185,7 +193,7 @@ int RunTrain(const TrainOptions& opt) {
   sc.batch.num_envs = envs;
   sc.batch.seed = learner::TrainingEpisodeSeed(opt.seed);
   sc.batch.global_state = true;
-  sc.batch.episode.reward = sim::RewardPreset::kShaped;
+  sc.batch.episode.reward = learner::PresetReward(opt.preset);
   if (auto s = opt.episode.Apply(&sc.batch.episode); !s.ok()) return Fail("train", s);
   learner::ApplyAlgorithm(opt.algo, &sc.batch.episode);
   sc.batch.episode.jitter = true;
@@ -200,12 +208,33 @@ int RunTrain(const TrainOptions& opt) {
   sc.predictor = tc->predictor;
   sc.group.model = *model;
   sc.learn_predictor = true;
+  if (opt.residual != "none") {
+    if (!sim::IsScriptedVariant(opt.residual)) {
+      return Fail("train",
+                  absl::InvalidArgumentError(absl::StrCat("--residual: unknown \"", opt.residual,
+                                                          "\" (none, scripted, scripted-fit)")));
+    }
+    if (!(opt.residual_scale > 0 && opt.residual_scale <= 1)) {
+      return Fail("train", absl::InvalidArgumentError("--residual-scale: must be in (0, 1]"));
+    }
+    if (!opt.learning.demos_file().empty()) {
+      return Fail("train", absl::InvalidArgumentError(
+                               "--demos: not with --residual (a demo file holds no base actions)"));
+    }
+    sc.residual_base = tc->residual_base = opt.residual;
+    sc.residual_scale = tc->residual_scale = opt.residual_scale;
+    tc->sac.zero_actor_head = true;
+  }
   auto train = BuildEnvStack(sc);
   if (!train.ok()) return Fail("train", train.status());
-  if (auto s = AddGuide(opt, *(*train)->env(), &*tc); !s.ok()) return Fail("train", s);
+  if (auto s = AddGuide(opt, *(*train)->env(), (*train)->layout.capture, &*tc); !s.ok())
+    return Fail("train", s);
+  if (auto s = opt.learning.LoadDemos((*train)->env()->spec(), &*tc); !s.ok()) {
+    return Fail("train", s);
+  }
   StackConfig ec = sc;
   ec.server.clear();
-  ec.batch.num_envs = std::min(10, std::max(1, opt.eval_episodes));
+  ec.batch.num_envs = std::min(20, std::max(1, opt.eval_episodes));
   ec.learn_predictor = false;  // evaluations use the model as it is, without feeding it
   if (auto s = ApplyProtocol("frozen", &ec.batch); !s.ok()) return Fail("train", s);
   auto eval = BuildEnvStack(ec);
@@ -218,8 +247,8 @@ int RunTrain(const TrainOptions& opt) {
                "-> %s\n",
                opt.algo.c_str(), layout->name.c_str(), tc->episodes, envs, opt.preset.c_str(),
                sim::RewardPresetName(sc.batch.episode.reward), d.latency, d.loss_probability,
-               d.extra_latency_max, tc->predictor.c_str(), opt.critic.c_str(), opt.networks.c_str(),
-               tc->sac.hidden, opt.out.c_str());
+               d.extra_latency_max, tc->predictor.c_str(), learner::CriticInputName(tc->sac.critic),
+               opt.networks.c_str(), tc->sac.hidden, opt.out.c_str());
   auto result = learner::Train((*train)->env(), (*eval)->env(), *tc);
   if (!result.ok()) return Fail("train", result.status());
   PrintTrainResult(*result, **train, tc->predictor);
@@ -252,6 +281,8 @@ int RunEval(const EvalOptions& opt) {
   // A learned predictor keeps learning only under the finetune protocol.
   sc.predictor = info.predictor;
   sc.predictor_checkpoint = actors->checkpoint;
+  sc.residual_base = info.residual_base;
+  sc.residual_scale = info.residual_scale;
   sc.learn_predictor = opt.protocol == "finetune";
   auto stack = BuildEnvStack(sc);
   if (!stack.ok()) return Fail("eval", stack.status());
@@ -294,13 +325,19 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--out", t->out, "run folder (metrics.csv, eval.csv, checkpoints/)")
       ->required();
   train->add_flag("--resume", t->resume, "continue from the run folder's latest checkpoint");
-  train->add_option("--preset", t->preset, "cpu-budget | paper")->capture_default_str();
+  train
+      ->add_option("--preset", t->preset,
+                   "cpu-budget | paper | bootstrap (cpu-budget sizes with SPEC §10's fixes: "
+                   "central critic with LayerNorm, entropy target -1.5 without backup, reward "
+                   "team; meant with --demos)")
+      ->capture_default_str();
   train->add_option("--server", t->server, "train in worlds of auvhunt-world servers ADDR[,ADDR]");
   train->add_option("--seed", t->seed, "seed of networks, sampling and episodes")
       ->capture_default_str();
   train->add_option("--envs", t->envs, "episodes stepped together (default: the preset's)");
-  train->add_option("--critic", t->critic, "paper (all actions) | independent")
-      ->capture_default_str();
+  train->add_option("--critic", t->critic,
+                    "paper (all actions) | independent | central (normalised global state "
+                    "from the hunter's side + all actions; default: the preset's)");
   train->add_option("--networks", t->networks, "loop | ensemble | shared")->capture_default_str();
   train->add_option("--hidden", t->hidden, "hidden units per layer (default: the preset's)");
   train->add_option("--max-minutes", t->max_minutes, "stop with a checkpoint after this long");
@@ -309,7 +346,9 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   t->episode.Register(train, train_defaults);
   train->add_option("--eval-every", t->eval_every, "episodes between frozen evaluations (0 = none)")
       ->capture_default_str();
-  train->add_option("--eval-episodes", t->eval_episodes, "episodes per evaluation")
+  train
+      ->add_option("--eval-episodes", t->eval_episodes,
+                   "frozen episodes per evaluation (no guide, no demos)")
       ->capture_default_str();
   train->add_option("--updates-per-step", t->updates_per_step,
                     "gradient updates per transition (default: the preset's)");
@@ -323,15 +362,24 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--batch-size", t->batch_size, "minibatch size");
   train->add_option("--initial-alpha", t->initial_alpha, "initial entropy temperature (default 1)");
   train
-      ->add_option("--guide", t->guide,
-                   "jump-start: none | scripted (the scripted hunters act for the first "
-                   "--guide-steps steps of each training episode, SPEC §10.2)")
+      ->add_option(
+          "--guide", t->guide,
+          "jump-start: none | scripted | scripted-fit (the scripted hunters act for the first "
+          "--guide-steps steps of each training episode, SPEC §10.2)")
       ->capture_default_str();
   train
       ->add_option("--guide-steps", t->guide_steps,
                    "the guide's first handover step H, in [0, max_steps]; it drops by 20 each "
                    "time 60 % of the last 100 training episodes capture")
       ->capture_default_str();
+  train
+      ->add_option("--residual", t->residual,
+                   "residual hunters: none | scripted | scripted-fit (action = clip(base + "
+                   "scale*actor); the actor also sees the base's action; SPEC §10.2)")
+      ->capture_default_str();
+  train->add_option("--residual-scale", t->residual_scale, "the residual's scale, in (0, 1]")
+      ->capture_default_str();
+  t->learning.Register(train);
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");
   train->callback([=]() { *exit_code = RunTrain(*t); });
 

@@ -19,6 +19,8 @@ void AddPlotCommand(CLI::App* app, int* exit_code);
 void AddPredictorsCommand(CLI::App* app, int* exit_code);
 // `auvhunt layout validate|show FILE --server ADDR`.
 void AddRemoteLayoutCommand(CLI::App* app, int* exit_code);
+// `auvhunt demos`: demonstrations of the scripted or OMPL hunters.
+void AddDemosCommand(CLI::App* app, int* exit_code);
 // `auvhunt train` and `auvhunt eval`: SAC hunters.
 void AddTrainCommands(CLI::App* app, int* exit_code);
 

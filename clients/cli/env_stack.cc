@@ -1,6 +1,7 @@
 #include "clients/cli/env_stack.h"
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
@@ -9,6 +10,7 @@
 #include "geometry/scenarios.h"
 #include "learner/checkpoint.h"
 #include "sim/evaluation.h"
+#include "sim/scripted_policy.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -56,7 +58,12 @@ void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& default
                                     "random extra latency per packet, uniform 0..N steps")
                        ->capture_default_str();
   reward_flag_ =
-      command->add_option("--reward", reward_, "paper | shaped | progress")->capture_default_str();
+      command
+          ->add_option("--reward", reward_, "paper | shaped | progress | team (SPEC §4.2, §10.1)")
+          ->capture_default_str();
+  team_potential_ = command->add_flag(
+      "--team-potential", values_.team_potential,
+      "reward team: add the team capture margin (farthest hunter, bearing gap) to the potential");
   relative_bearing_ = command->add_flag("--relative-bearing", values_.relative_bearing,
                                         "observation variant: bearings relative to the heading "
                                         "(phi - psi)");
@@ -91,6 +98,11 @@ absl::Status EpisodeFlags::Apply(sim::EpisodeConfig* episode, const std::string&
   }
   Override(relative_bearing_, "--relative-bearing", values_.relative_bearing,
            &episode->relative_bearing, adopted_from, overrides);
+  Override(team_potential_, "--team-potential", values_.team_potential, &episode->team_potential,
+           adopted_from, overrides);
+  if (episode->team_potential && episode->reward != sim::RewardPreset::kTeam) {
+    return absl::InvalidArgumentError("--team-potential: needs --reward team");
+  }
   return absl::OkStatus();
 }
 
@@ -109,6 +121,12 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
   auto stack = std::make_unique<EnvStack>();
   ASSIGN_OR_RETURN(stack->layout, geometry::LoadScenario(config.scenario));
   ASSIGN_OR_RETURN(stack->world, geometry::World::Build(stack->layout));
+  if (config.batch.episode.team_potential && !stack->layout.capture.gap_rule) {
+    std::fprintf(stderr,
+                 "note: --team-potential on %s: the layout has no gap rule, so the potential's "
+                 "gap term is 0 (only the farthest hunter's margin counts)\n",
+                 stack->layout.name.c_str());
+  }
   if (config.server.empty()) {
     ASSIGN_OR_RETURN(auto local, sim::LocalBatchedEnv::Create(stack->world, config.batch));
     stack->local = local.get();
@@ -124,16 +142,31 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
     stack->remote = remote.get();
     stack->batch = std::move(remote);
   }
+  sim::BatchedEnv* world_view = stack->batch.get();
+  if (!config.residual_base.empty()) {
+    sim::ResidualConfig rc;
+    ASSIGN_OR_RETURN(auto variant,
+                     sim::ScriptedVariant(config.residual_base, stack->layout.capture));
+    rc.base = std::make_shared<sim::ScriptedPolicy>(world_view->spec(), variant);
+    rc.base_name = config.residual_base;
+    rc.scale = config.residual_scale;
+    auto residual = sim::ResidualEnv::Create(world_view, rc);
+    if (!residual.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("--", residual.status().message()));
+    }
+    stack->residual = *std::move(residual);
+    world_view = stack->residual.get();
+  }
   if (config.predictor == "hold") return stack;
   learner::GroupPredictorUse group = config.group;
   group.learn = config.learn_predictor;
   if (!config.predictor_checkpoint.empty()) {
-    ASSIGN_OR_RETURN(stack->predicted, learner::PredictingEnv::ForCheckpoint(
-                                           stack->batch.get(), config.predictor,
-                                           config.predictor_checkpoint, group.learn));
+    ASSIGN_OR_RETURN(stack->predicted,
+                     learner::PredictingEnv::ForCheckpoint(
+                         world_view, config.predictor, config.predictor_checkpoint, group.learn));
   } else {
     ASSIGN_OR_RETURN(stack->predicted,
-                     learner::PredictingEnv::Create(stack->batch.get(), config.predictor, group));
+                     learner::PredictingEnv::Create(world_view, config.predictor, group));
   }
   return stack;
 }
@@ -158,7 +191,7 @@ absl::StatusOr<LoadedActors> LoadActors(const std::string& path, const EpisodeFl
 }
 
 absl::Status CheckActorsServe(const LoadedActors& actors, const EnvStack& stack) {
-  const absl::Status s = actors.actor.CheckCompatible(stack.batch->spec());
+  const absl::Status s = actors.actor.CheckCompatible(stack.env()->spec());
   if (s.ok()) return s;
   return absl::InvalidArgumentError(
       absl::StrCat(actors.checkpoint, " cannot drive ", stack.layout.name, ": ", s.message()));

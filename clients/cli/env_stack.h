@@ -18,6 +18,7 @@
 #include "learner/predicting_env.h"
 #include "remote/remote_batched_env.h"
 #include "sim/local_batched_env.h"
+#include "sim/residual_env.h"
 
 namespace CLI {
 class App;
@@ -27,7 +28,8 @@ class Option;
 namespace auvhunt::cli {
 
 // The episode flags every command shares: --delay, --update-period,
-// --delay-warmup, --loss, --extra-latency, --reward, --relative-bearing. A flag
+// --delay-warmup, --loss, --extra-latency, --reward, --team-potential,
+// --relative-bearing. A flag
 // changes the episode configuration only when the user passed it, so what a
 // command starts from (its defaults, or a checkpoint's configuration) holds
 // otherwise.
@@ -54,6 +56,7 @@ class EpisodeFlags {
   CLI::Option* extra_latency_ = nullptr;
   CLI::Option* reward_flag_ = nullptr;
   CLI::Option* relative_bearing_ = nullptr;
+  CLI::Option* team_potential_ = nullptr;
 };
 
 // Applies evaluation protocol `protocol` to a batch: "frozen" (and
@@ -76,6 +79,10 @@ struct StackConfig {
   learner::GroupPredictorUse group;
   std::string predictor_checkpoint;
   bool learn_predictor = false;
+  // Residual hunters (sim::ResidualEnv) between the batch and the slot: the
+  // scripted variant that acts on the world's view ("" = none) and the scale.
+  std::string residual_base;
+  double residual_scale = 0.3;
 };
 
 // The built environment; `env()` is what a policy or learner drives.
@@ -85,8 +92,12 @@ struct EnvStack {
   std::unique_ptr<sim::BatchedEnv> batch;
   sim::LocalBatchedEnv* local = nullptr;              // when in-process
   remote::RemoteBatchedEnv* remote = nullptr;         // when on servers
+  std::unique_ptr<sim::ResidualEnv> residual;         // when residual_base is set
   std::unique_ptr<learner::PredictingEnv> predicted;  // when predictor != hold
-  sim::BatchedEnv* env() const { return predicted ? predicted.get() : batch.get(); }
+  sim::BatchedEnv* env() const {
+    if (predicted) return predicted.get();
+    return residual ? static_cast<sim::BatchedEnv*>(residual.get()) : batch.get();
+  }
 };
 
 // Builds the stack. Errors name the field or flag (scenario, config, predictor).

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <string>
@@ -79,8 +80,8 @@ TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
 }
 
 TEST(CliTest, EveryCommandHasHelp) {
-  for (const char* cmd : {"", "validate", "scenarios", "run", "plot", "train", "eval", "layout",
-                          "layout validate", "layout show"}) {
+  for (const char* cmd : {"", "validate", "scenarios", "run", "plot", "train", "eval", "demos",
+                          "predictors", "layout", "layout validate", "layout show"}) {
     const Result r = RunCli(std::string(cmd) + " --help");
     EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -205,6 +206,86 @@ TEST(CliTest, TrainsWithAGuideAndRefusesAHandoverOutsideTheEpisode) {
       RunCli("train --scenario learn-chase --guide oracle --out " + out + "-bad");
   EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
   EXPECT_NE(unknown.output.find("--guide: unknown"), std::string::npos) << unknown.output;
+}
+
+// Demonstrations: recorded, trained from (with the fixes of SPEC §10 and a
+// residual), and refused with the flag or field named when they cannot be
+// used; a refused run writes nothing.
+TEST(CliTest, DemosTrainAndRefuseWhatTheyCannotBe) {
+  const std::string dir = ::testing::TempDir() + "/cli_demos";
+  std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  const std::string demos = dir + "/chase.demos";
+  const Result rec = RunCli(
+      "demos --policy scripted-fit --scenario learn-chase --episodes 4 "
+      "--reward team -q --out " +
+      demos);
+  ASSERT_EQ(rec.exit_code, 0) << rec.output;
+  EXPECT_NE(rec.output.find("4 episodes of scripted-fit on learn-chase"), std::string::npos)
+      << rec.output;
+  const std::string common =
+      " --scenario learn-chase --episodes 2 --envs 2 --hidden 16 --batch-size 32 --eval-every 0 "
+      "-q --demos " +
+      demos + " ";
+  const std::string out = dir + "/run";
+  const Result train = RunCli(
+      "train --preset bootstrap --pretrain-actor-steps 20 "
+      "--pretrain-critic-steps 10" +
+      common + "--out " + out);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  std::ifstream state(LatestCheckpoint(out) + "/state.json");
+  const std::string text((std::istreambuf_iterator<char>(state)), {});
+  for (const char* field : {"\"critic\": \"central\"", "\"critic_layer_norm\": true",
+                            "\"pretrain_actor_steps\": 20", "\"reward\": \"team\""}) {
+    EXPECT_NE(text.find(field), std::string::npos) << field << "\n" << text;
+  }
+  const Result eval = RunCli("eval --checkpoint " + out + " --scenario learn-chase --episodes 2");
+  EXPECT_EQ(eval.exit_code, 0) << eval.output;
+
+  // Residual actors: trained, then run through the same wrapper.
+  const std::string plain =
+      " --scenario learn-chase --episodes 2 --envs 2 --hidden 16 --batch-size 32 --eval-every 0 "
+      "--warmup 50 -q ";
+  const Result residual =
+      RunCli("train --residual scripted-fit --reward team" + plain + "--out " + dir + "/residual");
+  ASSERT_EQ(residual.exit_code, 0) << residual.output;
+  const Result run = RunCli("run --policy learned --checkpoint " + dir +
+                            "/residual --scenario learn-chase --episodes 2 -q");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+
+  struct Bad {
+    std::string args, message;
+  } bad[] = {
+      {"--reward team --demo-fraction 1.5", "--demo-fraction: must be in [0, 1]"},
+      {"--reward team --residual scripted --residual-scale 0",
+       "--residual-scale: must be in (0, 1]"},
+      {"--reward team --residual scripted --residual-scale 1.5",
+       "--residual-scale: must be in (0, 1]"},
+      {"--reward team --delay 0", "episode.delay.latency is 2 there but 0 here"},
+      {"--reward shaped", "episode.reward is"},
+      {"--reward team --residual scripted", "--demos: not with --residual"},
+  };
+  for (const auto& b : bad) {
+    const Result r = RunCli("train " + b.args + common + "--out " + dir + "/bad");
+    EXPECT_EQ(r.exit_code, 2) << b.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(b.message), std::string::npos) << b.args << "\n" << r.output;
+  }
+  const Result missing = RunCli("train --scenario learn-chase -q --demos " + dir +
+                                "/none.demos --out " + dir + "/bad");
+  EXPECT_NE(missing.output.find("--demos: "), std::string::npos) << missing.output;
+  std::filesystem::copy_file(demos, dir + "/cut.demos");
+  std::filesystem::resize_file(dir + "/cut.demos", std::filesystem::file_size(demos) - 1000);
+  const Result cut = RunCli("train --scenario learn-chase --reward team -q --demos " + dir +
+                            "/cut.demos --out " + dir + "/bad");
+  EXPECT_NE(cut.output.find("truncated"), std::string::npos) << cut.output;
+  EXPECT_FALSE(std::ifstream(dir + "/bad/latest").good());
+  const Result note = RunCli(
+      "run --scenario learn-chase --episodes 1 -q --reward team "
+      "--team-potential --policy scripted-fit");
+  EXPECT_EQ(note.exit_code, 0) << note.output;
+  EXPECT_NE(note.output.find("no gap rule"), std::string::npos) << note.output;
+  const Result needs_team = RunCli("run --scenario learn-chase --episodes 1 -q --team-potential");
+  EXPECT_NE(needs_team.output.find("--team-potential: needs --reward team"), std::string::npos)
+      << needs_team.output;
 }
 
 TEST(CliTest, LayoutCommandsGoThroughTheServer) {

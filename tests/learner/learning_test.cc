@@ -15,6 +15,8 @@
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
+#include "sim/residual_env.h"
+#include "sim/scripted_policy.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -96,6 +98,67 @@ TEST(LearningTest, TwoHuntersLearnToCatchAFleeingEvader) {
   EXPECT_LE(before, 0.10);
   EXPECT_GE(after, 0.50) << "after " << result->env_steps << " transitions, " << result->updates
                          << " updates";
+}
+
+// Residual hunters (SPEC §10.2) on the scripted hunters sized to the 20 m
+// capture radius (`scripted-fit`; the default ring sits 35 m out and never
+// captures here): after a short training they still capture with their
+// base, where the from-scratch twin of the same length has not learned to.
+// (Cloning the stateful scripted hunters into a memoryless actor does not
+// capture here: RESULTS.md, M0.)
+TEST(LearningTest, ResidualHuntersKeepTheirBaseWhereTheirFromScratchTwinFails) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  auto layout = geometry::LoadScenario("learn-chase");
+  ASSERT_TRUE(layout.ok()) << layout.status();
+  std::shared_ptr<const geometry::World> world = *geometry::World::Build(*layout);
+  const sim::ScriptedPolicyConfig fit = *sim::ScriptedVariant("scripted-fit", layout->capture);
+
+  // Wraps `inner` so that its actions are residuals on scripted-fit.
+  auto wrap = [&](sim::BatchedEnv* inner) {
+    sim::ResidualConfig rc;
+    rc.base = std::make_shared<sim::ScriptedPolicy>(inner->spec(), fit);
+    rc.base_name = "scripted-fit";
+    return *sim::ResidualEnv::Create(inner, rc);
+  };
+  auto run = [&](bool residual, const std::string& name) {
+    const std::string dir = ::testing::TempDir() + "/" + name;
+    std::filesystem::remove_all(dir);
+    TrainConfig config = Training(dir);
+    config.episodes = 40;
+    auto world_env = *sim::LocalBatchedEnv::Create(world, Batch(1000003, 4));
+    std::unique_ptr<sim::ResidualEnv> wrapped;
+    sim::BatchedEnv* env = world_env.get();
+    if (residual) {
+      config.residual_base = "scripted-fit";
+      config.sac.zero_actor_head = true;
+      wrapped = wrap(env);
+      env = wrapped.get();
+    }
+    auto result = Train(env, nullptr, config);
+    EXPECT_TRUE(result.ok()) << result.status();
+    auto actor = ExportedActor::Load(*LatestCheckpoint(dir));
+    EXPECT_TRUE(actor.ok()) << actor.status();
+    EXPECT_EQ(actor->info().residual_base, residual ? "scripted-fit" : "");
+    LearnedPolicy policy(*actor);
+    auto eval_world = *sim::LocalBatchedEnv::Create(world, Batch(1000000, 10));
+    std::unique_ptr<sim::ResidualEnv> eval_wrapped;
+    sim::BatchedEnv* eval = eval_world.get();
+    if (residual) {
+      eval_wrapped = wrap(eval);
+      eval = eval_wrapped.get();
+    }
+    auto results = sim::RunEpisodes(eval, &policy, kEvalEpisodes);
+    EXPECT_TRUE(results.ok()) << results.status();
+    return sim::Summarize(*results).success.rate;
+  };
+  const double scratch = run(false, "scratch_run");
+  const double residual = run(true, "residual_run");
+  std::printf(
+      "frozen success after 40 episodes over %d episodes: from scratch %.0f %%, "
+      "residual on scripted-fit %.0f %%\n",
+      kEvalEpisodes, 100 * scratch, 100 * residual);
+  EXPECT_GT(residual, scratch);
+  EXPECT_GE(residual, 0.8);
 }
 
 }  // namespace

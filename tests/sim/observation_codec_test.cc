@@ -113,3 +113,44 @@ TEST(ObservationCodecTest, RewritingWithTheHeardPositionsIsTheIdentity) {
 
 }  // namespace
 }  // namespace auvhunt::sim
+
+namespace auvhunt::sim {
+namespace {
+
+// The central critic's state: hunter `first`'s block comes first, then the
+// others in cyclic order; positions as the observation's, ψ as cos / sin.
+TEST(ObservationCodecTest, CentralStateStartsAtTheHunterItIsFor) {
+  const EnvSpec spec = TrainingSpec(false);
+  const ObservationCodec codec(spec);
+  const int h = spec.num_hunters;
+  std::vector<VehicleState> hunters(h);
+  for (int i = 0; i < h; ++i) {
+    hunters[i].position = Vec3(100 + 10 * i, 200, 50 + i);
+    hunters[i].heading = 0.3 * i;
+    hunters[i].u = 0.2 * i;
+  }
+  std::vector<float> global(spec.global_state_size());
+  codec.EncodeGlobalState(hunters, Vec3(250, 250, 100), Vec3(2, 0, 0), 0.5, global.data());
+  const int c = codec.central_state_size();
+  ASSERT_EQ(c, 8 * h + 7);
+  std::vector<float> from0(c), from2(c);
+  codec.CentralState(global.data(), 0, from0.data());
+  codec.CentralState(global.data(), 2, from2.data());
+  for (int k = 0; k < h; ++k) {
+    for (int n = 0; n < 8; ++n) EXPECT_EQ(from2[8 * k + n], from0[8 * ((k + 2) % h) + n]) << k;
+  }
+  // Hunter 2's own block: x as the observation scales it, cos ψ, sin ψ.
+  std::vector<float> obs(spec.observation_size());
+  geometry::SonarReading sonar;
+  std::vector<Vec3> mates(h - 1, Vec3(0, 0, 0));
+  codec.Encode(hunters[2], mates.data(), Vec3(250, 250, 100), sonar, obs.data());
+  EXPECT_FLOAT_EQ(from2[0], obs[0]);
+  EXPECT_FLOAT_EQ(from2[3], std::cos(0.6f));
+  EXPECT_FLOAT_EQ(from2[4], std::sin(0.6f));
+  // The evader and the clock close every hunter's state alike.
+  for (int n = 8 * h; n < c; ++n) EXPECT_EQ(from0[n], from2[n]);
+  EXPECT_FLOAT_EQ(from0[c - 1], 0.5f);
+}
+
+}  // namespace
+}  // namespace auvhunt::sim

@@ -201,3 +201,64 @@ TEST(RewardTest, ShapedPerStepTermsNeverOutweighCapture) {
 
 }  // namespace
 }  // namespace auvhunt::sim
+
+namespace auvhunt::sim {
+namespace {
+
+// `team` (SPEC §10.1): the hunting −1 scaled like the positive terms,
+// undiscounted shaping, Φ zeroed only at capture.
+TEST(TeamRewardTest, EscapePaysNoBonusAndCaptureDoes) {
+  std::vector<float> reward, terms;
+  RewardInputs in;
+  in.preset = RewardPreset::kTeam;
+  in.gamma = 0.99;
+  in.hunters = {{0, 0, 100}, {300, 0, 100}};
+  in.nearest_obstacle = {100, 100};
+  in.evader = {20, 0, 100};
+  in.prev_target_dist = {25, 270};  // hunter 1 moved away: 280 now
+  in.prev_centroid_dist = 100;      // the centroid (150, 0) is 130 m away: farther
+  ComputeRewards(in, &reward, &terms);
+  EXPECT_FLOAT_EQ(Term(terms, 0, "hunting"), 0.2f);
+  EXPECT_FLOAT_EQ(Term(terms, 1, "hunting"), -0.1f);
+  EXPECT_NEAR(Term(terms, 0, "shaping"), -20.0 / 100 + 25.0 / 100, 1e-6);  // γ_s = 1
+  // An escape (and a collision) keep Φ: the last step pays the same difference.
+  for (Outcome o : {Outcome::kEvaderEscape, Outcome::kOutOfBounds}) {
+    in.outcome = o;
+    ComputeRewards(in, &reward, &terms);
+    EXPECT_NEAR(Term(terms, 1, "shaping"), -280.0 / 100 + 270.0 / 100, 1e-5) << OutcomeName(o);
+  }
+  // `progress` zeroes Φ there: an escape pays hunter 1 +2.7.
+  in.preset = RewardPreset::kProgress;
+  in.outcome = Outcome::kEvaderEscape;
+  ComputeRewards(in, &reward, &terms);
+  EXPECT_NEAR(Term(terms, 1, "shaping"), 2.7, 1e-5);
+  // A capture zeroes Φ in `team` as well.
+  in.preset = RewardPreset::kTeam;
+  in.outcome = Outcome::kCapture;
+  ComputeRewards(in, &reward, &terms);
+  EXPECT_NEAR(Term(terms, 1, "shaping"), 2.7, 1e-5);
+}
+
+TEST(TeamRewardTest, TeamPotentialCountsTheFarthestHunterAndTheGap) {
+  geometry::CaptureSpec rule;  // 40 m, gap rule 120°
+  const Vec3 evader(0, 0, 100);
+  // Six hunters on a 30 m ring: within the radius, no gap over 60°.
+  EXPECT_DOUBLE_EQ(TeamPotential(rule, Ring(evader, 6, 30, 0, 60), evader), 0.0);
+  // One of them 60 m out: 20 m beyond the radius.
+  auto hunters = Ring(evader, 6, 30, 0, 60);
+  hunters[0] = evader + Vec3(60, 0, 0);
+  EXPECT_NEAR(TeamPotential(rule, hunters, evader), -0.2, 1e-9);
+  // All on one side: a 300° gap, (300 − 120)/120 · 40 m beyond.
+  std::vector<Vec3> side;
+  for (int k = 0; k < 6; ++k) {
+    const double a = DegToRad(12.0 * k);
+    side.push_back(evader + 30 * Vec3(std::cos(a), std::sin(a), 0));
+  }
+  EXPECT_NEAR(TeamPotential(rule, side, evader), -40.0 * (300.0 - 120.0) / 120.0 / 100, 1e-6);
+  // Without the gap rule the gap term is 0.
+  rule.gap_rule = false;
+  EXPECT_DOUBLE_EQ(TeamPotential(rule, side, evader), 0.0);
+}
+
+}  // namespace
+}  // namespace auvhunt::sim

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "geometry/scenarios.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
@@ -50,6 +52,26 @@ TEST(ScriptedPolicyTest, ClosesInOnTheEvader) {
   double closest = start;
   for (const auto& f : frames) closest = std::min(closest, mean_distance(f));
   EXPECT_LT(closest, 0.5 * start);
+}
+
+}  // namespace
+}  // namespace auvhunt::sim
+
+namespace auvhunt::sim {
+namespace {
+
+TEST(ScriptedVariantTest, FitSizesTheClosedRingToTheCaptureRadius) {
+  geometry::CaptureSpec capture;
+  capture.radius_m = 20;
+  auto fit = ScriptedVariant("scripted-fit", capture);
+  ASSERT_TRUE(fit.ok()) << fit.status();
+  EXPECT_LE(std::hypot(fit->pursuit.capture_radius_m, fit->pursuit.capture_layer_m), 17.0 + 1e-9);
+  // The default ring already fits 40 m: never scaled up.
+  capture.radius_m = 100;
+  auto wide = ScriptedVariant("scripted-fit", capture);
+  EXPECT_EQ(wide->pursuit.capture_radius_m, ScriptedPolicyConfig{}.pursuit.capture_radius_m);
+  const absl::Status bad = ScriptedVariant("scripted-wide", capture).status();
+  EXPECT_NE(bad.message().find("--policy"), std::string::npos) << bad;
 }
 
 }  // namespace

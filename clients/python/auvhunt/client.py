@@ -43,6 +43,7 @@ CONFIG_FIELDS = (
     "keep_trajectories",
     "loss_probability",
     "extra_latency_max",
+    "team_potential",
 )
 
 

@@ -1,0 +1,122 @@
+// `auvhunt demos`: record what the scripted or OMPL hunters do, from the
+// world's view, for training from demonstrations (SPEC §10.2).
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
+#include "clients/cli/commands.h"
+#include "clients/cli/env_stack.h"
+#include "learner/demo_file.h"
+#include "planning/planner_policy.h"
+#include "sim/scripted_policy.h"
+
+namespace auvhunt::cli {
+namespace {
+
+struct DemosOptions {
+  std::string policy = "scripted";
+  std::string scenario = "training";
+  int episodes = 200;
+  std::string out;
+  std::string predictor_from;
+  int envs = 16;
+  EpisodeFlags episode;
+  bool quiet = false;
+  std::string command;
+};
+
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "auvhunt demos: %s\n", std::string(status.message()).c_str());
+  return 2;
+}
+
+int RunDemos(const DemosOptions& opt) {
+  if (opt.episodes < 1 || opt.episodes > 100000) {
+    return Fail(absl::InvalidArgumentError("--episodes: must be in [1, 100000]"));
+  }
+  if (!sim::IsScriptedVariant(opt.policy) && opt.policy != "ompl") {
+    return Fail(absl::InvalidArgumentError(
+        absl::StrCat("--policy: unknown \"", opt.policy, "\" (scripted, scripted-fit, ompl)")));
+  }
+  StackConfig sc;
+  sc.scenario = opt.scenario;
+  sc.batch.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
+  sc.batch.seed = learner::kDemoSeed;
+  sc.batch.global_state = true;
+  sc.batch.episode.reward = sim::RewardPreset::kShaped;  // as `train`
+  if (auto s = opt.episode.Apply(&sc.batch.episode); !s.ok()) return Fail(s);
+  sc.batch.episode.jitter = true;
+  auto stack = BuildEnvStack(sc);
+  if (!stack.ok()) return Fail(stack.status());
+  const sim::EnvSpec& spec = (*stack)->env()->spec();
+  std::unique_ptr<sim::Policy> policy;
+  if (opt.policy == "ompl") {
+    policy = std::make_unique<planning::PlannerPolicy>(spec, *(*stack)->world,
+                                                       planning::PlannerPolicyConfig{});
+  } else {
+    auto variant = sim::ScriptedVariant(opt.policy, (*stack)->layout.capture);
+    if (!variant.ok()) return Fail(variant.status());
+    policy = std::make_unique<sim::ScriptedPolicy>(spec, *variant);
+  }
+  if (!opt.quiet) {
+    std::fprintf(stderr, "recording %d episodes of the %s hunters on %s (seeds %llu + e) ...\n",
+                 opt.episodes, opt.policy.c_str(), (*stack)->layout.name.c_str(),
+                 static_cast<unsigned long long>(learner::kDemoSeed));
+  }
+  auto episodes = learner::RecordDemos((*stack)->env(), policy.get(), opt.episodes);
+  if (!episodes.ok()) return Fail(episodes.status());
+  learner::DemoSet demos;
+  demos.header.spec = spec;
+  demos.header.policy = opt.policy;
+  demos.header.scenario = (*stack)->layout.name;
+  demos.header.predictor_from = opt.predictor_from;
+  demos.header.command = opt.command;
+  demos.episodes = std::move(*episodes);
+  if (auto s = learner::WriteDemos(opt.out, demos); !s.ok()) return Fail(s);
+  std::printf("%s: %zu episodes of %s on %s, %lld transitions, %d captured (%.1f %%)\n",
+              opt.out.c_str(), demos.episodes.size(), opt.policy.c_str(),
+              demos.header.scenario.c_str(), static_cast<long long>(demos.rows()),
+              demos.successes(), 100.0 * demos.successes() / demos.episodes.size());
+  return 0;
+}
+
+}  // namespace
+
+void AddDemosCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<DemosOptions>();
+  auto* demos = app->add_subcommand(
+      "demos",
+      "Record demonstrations of the scripted or OMPL hunters for `train --demos` (episode seeds "
+      "2000000 + e, start jitter on, every outcome kept; SPEC §10.2)");
+  demos->add_option("--policy", o->policy, "scripted | scripted-fit | ompl")->capture_default_str();
+  demos->add_option("--scenario", o->scenario, "scenario name or layout file")
+      ->capture_default_str();
+  demos->add_option("--episodes", o->episodes, "episodes to record")->capture_default_str();
+  demos->add_option("--out", o->out, "demo file to write")->required();
+  demos->add_option("--predictor-from", o->predictor_from,
+                    "checkpoint of a trained ssig/mlp predictor that renders the demos for runs "
+                    "with that predictor (otherwise they see the hold view)");
+  demos->add_option("--envs", o->envs, "episodes stepped together")->capture_default_str();
+  sim::EpisodeConfig defaults;
+  defaults.reward = sim::RewardPreset::kShaped;
+  o->episode.Register(demos, defaults);
+  demos->add_flag("-q,--quiet", o->quiet, "no progress line");
+  demos->callback([=]() {
+    std::vector<std::string> args;
+    for (const auto* opt : demos->get_options()) {
+      if (opt->count() == 0 || opt->get_name() == "--help") continue;
+      if (opt->get_type_size() == 0) {
+        args.push_back(opt->get_name());
+      } else {
+        args.push_back(absl::StrCat(opt->get_name(), " ", absl::StrJoin(opt->results(), " ")));
+      }
+    }
+    o->command = absl::StrCat("auvhunt demos ", absl::StrJoin(args, " "));
+    *exit_code = RunDemos(*o);
+  });
+}
+
+}  // namespace auvhunt::cli

@@ -1,0 +1,107 @@
+#include "clients/cli/learning_flags.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+
+#include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
+#include "learner/demo_file.h"
+#include "learner/demo_render.h"
+#include "learner/group_predictor.h"
+#include "learner/group_state.h"
+#include "learner/predicting_env.h"
+
+namespace auvhunt::cli {
+namespace {
+
+bool Passed(const CLI::Option* o) { return o != nullptr && o->count() > 0; }
+
+// "demo_fraction: must be …" as "--demo-fraction: must be …".
+absl::Status AsFlag(const absl::Status& s) {
+  std::string m(s.message());
+  const size_t colon = std::min(m.find(':'), m.size());
+  std::replace(m.begin(), m.begin() + colon, '_', '-');
+  return absl::InvalidArgumentError(absl::StrCat("--", m));
+}
+
+}  // namespace
+
+void LearningFlags::Register(CLI::App* t) {
+  layer_norm_flag_ = t->add_flag("--critic-layer-norm", layer_norm_,
+                                 "LayerNorm after each hidden layer of the critics");
+  no_entropy_backup_flag_ = t->add_flag(
+      "--no-entropy-backup", no_entropy_backup_,
+      "drop alpha*log pi from the critics' target (the soft value's per-step entropy term)");
+  target_entropy_flag_ =
+      t->add_option("--target-entropy", target_entropy_,
+                    "SAC's entropy target (default -3 = -|A|; SPEC §10.1: -1.5)");
+  t->add_option("--demos", demos_,
+                "demonstrations recorded by `auvhunt demos` (same env spec), mixed into every "
+                "minibatch");
+  demo_fraction_flag_ = t->add_option("--demo-fraction", demo_fraction_,
+                                      "share of every minibatch from the demos, [0, 1]")
+                            ->capture_default_str();
+  pretrain_actor_flag_ = t->add_option("--pretrain-actor-steps", pretrain_actor_steps_,
+                                       "behaviour-cloning steps on the demos before training");
+  pretrain_critic_flag_ = t->add_option("--pretrain-critic-steps", pretrain_critic_steps_,
+                                        "TD steps of the critics on the demos, after cloning");
+  bc_weight_flag_ = t->add_option("--bc-weight", bc_weight_,
+                                  "weight of the Q-filtered cloning term on demo rows (0 = off)");
+  bc_anneal_flag_ = t->add_option("--bc-anneal-episodes", bc_anneal_episodes_,
+                                  "the cloning weight falls linearly to 0 over these episodes "
+                                  "(0 = constant)");
+}
+
+absl::Status LearningFlags::ApplySac(learner::TrainConfig* c) const {
+  if (Passed(layer_norm_flag_)) c->sac.critic_layer_norm = layer_norm_;
+  if (Passed(no_entropy_backup_flag_)) c->sac.entropy_backup = !no_entropy_backup_;
+  if (Passed(target_entropy_flag_)) c->sac.target_entropy = target_entropy_;
+  learner::DemoConfig& d = c->demos;
+  if (Passed(demo_fraction_flag_)) d.fraction = demo_fraction_;
+  if (Passed(pretrain_actor_flag_)) d.pretrain_actor_steps = pretrain_actor_steps_;
+  if (Passed(pretrain_critic_flag_)) d.pretrain_critic_steps = pretrain_critic_steps_;
+  if (Passed(bc_weight_flag_)) d.bc_weight = bc_weight_;
+  if (Passed(bc_anneal_flag_)) d.bc_anneal_episodes = bc_anneal_episodes_;
+  if (absl::Status s = d.Validate(); !s.ok()) return AsFlag(s);
+  if (demos_.empty() &&
+      (Passed(pretrain_actor_flag_) || Passed(pretrain_critic_flag_) || Passed(bc_weight_flag_))) {
+    return absl::InvalidArgumentError(
+        "--demos: --pretrain-actor-steps, --pretrain-critic-steps and --bc-weight need a demo "
+        "file");
+  }
+  return absl::OkStatus();
+}
+
+absl::Status LearningFlags::LoadDemos(const sim::EnvSpec& spec, learner::TrainConfig* c) const {
+  if (demos_.empty()) return absl::OkStatus();
+  auto demos = learner::ReadDemos(demos_);
+  if (!demos.ok())
+    return absl::Status(demos.status().code(), absl::StrCat("--demos: ", demos.status().message()));
+  if (absl::Status s = learner::CheckDemosMatch(*demos, spec); !s.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--demos ", demos_, ": ", s.message()));
+  }
+  std::shared_ptr<learner::GroupPredictor> frozen;
+  if (learner::PredictingEnv::IsLearned(c->predictor) && !demos->header.predictor_from.empty()) {
+    learner::GroupPredictorConfig gc;
+    gc.kind = c->predictor;
+    gc.state_dim = learner::kGroupNumbersPerHunter * spec.num_hunters;
+    ASSIGN_OR_RETURN(auto model, learner::GroupPredictor::Create(gc));
+    RETURN_IF_ERROR(model->Load(demos->header.predictor_from));
+    frozen = std::move(model);
+  }
+  ASSIGN_OR_RETURN(learner::RenderedDemos rendered,
+                   learner::RenderDemos(*demos, c->predictor, frozen));
+  c->demos.file = demos_;
+  c->demos.view = rendered.view;
+  c->demos.rows = std::move(rendered.rows);
+  std::fprintf(stderr,
+               "demos: %d episodes of %s (%d captured), %lld transitions, rendered through the "
+               "%s view\n",
+               rendered.episodes, demos->header.policy.c_str(), rendered.successes,
+               static_cast<long long>(c->demos.rows->size()), c->demos.view.c_str());
+  return absl::OkStatus();
+}
+
+}  // namespace auvhunt::cli

@@ -1,0 +1,56 @@
+// The `train` flags of the learning variants of SPEC §10: the critic's
+// LayerNorm and entropy options, and demonstrations (file, minibatch share,
+// pretraining, Q-filtered cloning). Registered on `train`, applied to its
+// TrainConfig once the training env's spec is known.
+#ifndef AUVHUNT_CLIENTS_CLI_LEARNING_FLAGS_H_
+#define AUVHUNT_CLIENTS_CLI_LEARNING_FLAGS_H_
+
+#include <string>
+
+#include "absl/status/status.h"
+#include "learner/trainer.h"
+#include "sim/env_config.h"
+
+namespace CLI {
+class App;
+class Option;
+}  // namespace CLI
+
+namespace auvhunt::cli {
+
+class LearningFlags {
+ public:
+  void Register(CLI::App* command);
+
+  // Applies the flags passed on top of the preset's values in `config`.
+  // INVALID_ARGUMENT naming the flag for a bad value.
+  absl::Status ApplySac(learner::TrainConfig* config) const;
+
+  // Loads, checks against `spec` (the training env's, naming the first
+  // differing field) and renders the demo file through `config->predictor`'s
+  // slot. Nothing is written. No-op without --demos.
+  absl::Status LoadDemos(const sim::EnvSpec& spec, learner::TrainConfig* config) const;
+
+  const std::string& demos_file() const { return demos_; }
+
+ private:
+  std::string demos_;
+  double demo_fraction_ = 0.5;
+  int pretrain_actor_steps_ = 0, pretrain_critic_steps_ = 0;
+  double bc_weight_ = 0.0;
+  int bc_anneal_episodes_ = 0;
+  double target_entropy_ = 0.0;
+  bool layer_norm_ = false, no_entropy_backup_ = false;
+  CLI::Option* demo_fraction_flag_ = nullptr;
+  CLI::Option* pretrain_actor_flag_ = nullptr;
+  CLI::Option* pretrain_critic_flag_ = nullptr;
+  CLI::Option* bc_weight_flag_ = nullptr;
+  CLI::Option* bc_anneal_flag_ = nullptr;
+  CLI::Option* target_entropy_flag_ = nullptr;
+  CLI::Option* layer_norm_flag_ = nullptr;
+  CLI::Option* no_entropy_backup_flag_ = nullptr;
+};
+
+}  // namespace auvhunt::cli
+
+#endif  // AUVHUNT_CLIENTS_CLI_LEARNING_FLAGS_H_
