@@ -98,6 +98,10 @@ EnvSpec MakeEnvSpec(int num_hunters, const EpisodeConfig& episode, const geometr
     o.push_back({absl::StrCat("sonar", z, ".delta"), -1, 1});
     o.push_back({absl::StrCat("sonar", z, ".d"), 0, 1});
   }
+  if (episode.evader_velocity) {
+    o.push_back({"evader.v_forward", -2, 2});
+    o.push_back({"evader.v_left", -2, 2});
+  }
   spec.action = {{"du", -1, 1}, {"dw", -1, 1}, {"dpsi", -1, 1}};
   auto& g = spec.global_state;
   for (int i = 0; i < num_hunters; ++i) {

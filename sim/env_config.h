@@ -42,6 +42,10 @@ struct EpisodeConfig {
   double gamma = 0.99;                         // discount used by the shaping term, (0, 1]
   bool jitter = false;                         // start jitter of SPEC §5
   bool relative_bearing = false;               // observation variant: ϕ − ψ instead of ϕ
+  // Observation variant (SPEC §10.1): two more numbers per hunter, the
+  // evader's horizontal velocity in the hunter's frame from its own two
+  // newest observations (0 on the first step), divided by the evader's speed.
+  bool evader_velocity = false;
   // Reward `team` only: Φ_i = −d_i/100 + Φ_team with Φ_team = −[max(0, max_j d_j − R)
   // + R·max(0, gap − G)/G]/100 (R capture radius, G max gap; the gap term is 0
   // without the layout's gap rule), SPEC §10.1.

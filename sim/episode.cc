@@ -69,6 +69,8 @@ void Episode::StartPositions() {
     evader_turn = DegToRad(30.0) * unit(rng_);
   }
   evader_ = evader_policy_.Start(evader_start);
+  evader_seen_before_ = evader_.position;  // the first observation's velocity is 0
+  evader_speed_ = std::max(1e-6, layout.evader.speed_kn * 0.514444);
   if (evader_turn != 0.0) {
     evader_.velocity = Eigen::AngleAxisd(evader_turn, Vec3::UnitZ()) * evader_.velocity;
   }
@@ -151,6 +153,7 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
     scratch_positions_[i] = hunters_[i].position;
   }
   const double prev_centroid = CentroidToEvader();
+  evader_seen_before_ = evader_.position;
   if (config_.team_potential) {
     reward_inputs_.prev_hunters = scratch_positions_;
     reward_inputs_.prev_evader = evader_.position;
@@ -249,13 +252,16 @@ void Episode::ComputeRewards(const std::vector<double>& prev_target, double prev
 
 void Episode::WriteObservation(float* out) const {
   const int dim = spec_.observation_size();
+  Vec3 seen_velocity = (evader_.position - evader_seen_before_) / (config_.dt * evader_speed_);
+  seen_velocity.z() = 0.0;
   for (int i = 0; i < num_hunters_; ++i) {
     for (int k = 1; k < num_hunters_; ++k) {
       const int j = (i + k) % num_hunters_;
       const int seen = links_.ObservedStep(i, j);
       scratch_mates_[k - 1] = history_[seen % history_.size()][j].position;
     }
-    codec_->Encode(hunters_[i], scratch_mates_.data(), evader_.position, sonar_[i], out + i * dim);
+    codec_->Encode(hunters_[i], scratch_mates_.data(), evader_.position, sonar_[i], out + i * dim,
+                   seen_velocity);
   }
 }
 

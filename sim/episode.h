@@ -110,6 +110,8 @@ class Episode {
   std::vector<ControllerState> controllers_;
   std::vector<ControlRefs> refs_;
   EvaderState evader_;
+  Vec3 evader_seen_before_ = Vec3::Zero();  // the evader at the previous observation
+  double evader_speed_ = 1.0;               // m/s, the evader_velocity variant's scale
   std::vector<geometry::SonarReading> sonar_;
   std::vector<double> returns_;
   // history_[s % history_.size()] holds the hunters' states at step s.

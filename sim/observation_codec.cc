@@ -27,6 +27,7 @@ ObservationCodec::ObservationCodec(const EnvSpec& spec)
       volume_(spec.volume),
       vehicle_(spec.episode.vehicle),
       relative_bearing_(spec.episode.relative_bearing),
+      evader_velocity_(spec.episode.evader_velocity),
       sonar_(spec.sonar) {}
 
 void ObservationCodec::WriteRelative(const VehicleState& self, const Vec3& target, float* o) const {
@@ -42,7 +43,8 @@ void ObservationCodec::WriteRelative(const VehicleState& self, const Vec3& targe
 }
 
 void ObservationCodec::Encode(const VehicleState& s, const Vec3* mates, const Vec3& evader,
-                              const geometry::SonarReading& sonar, float* o) const {
+                              const geometry::SonarReading& sonar, float* o,
+                              const Vec3& evader_velocity) const {
   const Vec3 size = volume_.Size();
   for (int a = 0; a < 3; ++a) {
     o[a] = static_cast<float>(2.0 * (s.position[a] - volume_.min[a]) / size[a] - 1.0);
@@ -58,6 +60,11 @@ void ObservationCodec::Encode(const VehicleState& s, const Vec3* mates, const Ve
   for (const auto& zone : sonar.zones) {
     *z++ = static_cast<float>(zone.bearing / half_fov);
     *z++ = static_cast<float>(zone.distance / sonar_.range_m);
+  }
+  if (evader_velocity_) {
+    const double c = std::cos(s.heading), sn = std::sin(s.heading);
+    *z++ = static_cast<float>(c * evader_velocity.x() + sn * evader_velocity.y());
+    *z++ = static_cast<float>(-sn * evader_velocity.x() + c * evader_velocity.y());
   }
 }
 

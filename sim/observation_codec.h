@@ -37,8 +37,11 @@ class ObservationCodec {
   // Writes one hunter's spec.observation_size() numbers: its own state, the
   // collaborators' positions `mates` (H − 1, cyclic order, as last heard
   // of), the evader's position, their centroid and the sonar zones.
+  // With the evader_velocity variant, `evader_velocity` (world frame, already
+  // divided by the evader's speed) is written in the hunter's frame last.
   void Encode(const VehicleState& self, const Vec3* mates, const Vec3& evader,
-              const geometry::SonarReading& sonar, float* obs) const;
+              const geometry::SonarReading& sonar, float* obs,
+              const Vec3& evader_velocity = Vec3::Zero()) const;
 
   // Rewrites the collaborator slots and the centroid of one hunter's
   // observation `obs` for a hunter at `self` that believes its collaborators
@@ -73,6 +76,7 @@ class ObservationCodec {
   geometry::Box volume_;
   VehicleParams vehicle_;
   bool relative_bearing_;
+  bool evader_velocity_;
   geometry::SonarConfig sonar_;
 };
 

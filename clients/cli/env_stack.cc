@@ -61,6 +61,10 @@ void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& default
       command
           ->add_option("--reward", reward_, "paper | shaped | progress | team (SPEC §4.2, §10.1)")
           ->capture_default_str();
+  evader_velocity_ = command->add_flag(
+      "--evader-velocity", values_.evader_velocity,
+      "observation variant: the evader's horizontal velocity in the hunter's frame, from its "
+      "two newest observations (2 more numbers per hunter)");
   team_potential_ = command->add_flag(
       "--team-potential", values_.team_potential,
       "reward team: add the team capture margin (farthest hunter, bearing gap) to the potential");
@@ -98,6 +102,8 @@ absl::Status EpisodeFlags::Apply(sim::EpisodeConfig* episode, const std::string&
   }
   Override(relative_bearing_, "--relative-bearing", values_.relative_bearing,
            &episode->relative_bearing, adopted_from, overrides);
+  Override(evader_velocity_, "--evader-velocity", values_.evader_velocity,
+           &episode->evader_velocity, adopted_from, overrides);
   Override(team_potential_, "--team-potential", values_.team_potential, &episode->team_potential,
            adopted_from, overrides);
   if (episode->team_potential && episode->reward != sim::RewardPreset::kTeam) {

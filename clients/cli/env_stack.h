@@ -57,6 +57,7 @@ class EpisodeFlags {
   CLI::Option* reward_flag_ = nullptr;
   CLI::Option* relative_bearing_ = nullptr;
   CLI::Option* team_potential_ = nullptr;
+  CLI::Option* evader_velocity_ = nullptr;
 };
 
 // Applies evaluation protocol `protocol` to a batch: "frozen" (and

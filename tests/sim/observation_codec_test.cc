@@ -154,3 +154,43 @@ TEST(ObservationCodecTest, CentralStateStartsAtTheHunterItIsFor) {
 
 }  // namespace
 }  // namespace auvhunt::sim
+
+namespace auvhunt::sim {
+namespace {
+
+// Variant evader_velocity: two more numbers, 0 on the first step, then the
+// evader's horizontal velocity over its speed, in each hunter's own frame
+// (so rotated back by ψ it is the same world vector for every hunter).
+TEST(ObservationCodecTest, EvaderVelocityVariantIsInTheHuntersFrame) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+  BatchConfig config;
+  config.episode.evader_velocity = true;
+  auto env = *LocalBatchedEnv::Create(world, config);
+  const EnvSpec& spec = env->spec();
+  const int d = spec.observation_size();
+  ASSERT_EQ(d, 42);
+  EXPECT_EQ(spec.observation[d - 2].name, "evader.v_forward");
+  BatchStep step;
+  ASSERT_TRUE(env->Reset(&step).ok());
+  for (int i = 0; i < spec.num_hunters; ++i) {
+    EXPECT_EQ(step.observation[i * d + d - 2], 0.0f);
+    EXPECT_EQ(step.observation[i * d + d - 1], 0.0f);
+  }
+  std::vector<float> actions(spec.num_hunters * 3, 0.0f);
+  ASSERT_TRUE(env->Step(actions, &step).ok());
+  const ObservationCodec codec(spec);
+  Vec3 first = Vec3::Zero();
+  for (int i = 0; i < spec.num_hunters; ++i) {
+    const float* o = &step.observation[i * d];
+    const double psi = codec.Decode(o).heading;
+    const double f = o[d - 2], l = o[d - 1];
+    const Vec3 world_v(std::cos(psi) * f - std::sin(psi) * l, std::sin(psi) * f + std::cos(psi) * l,
+                       0);
+    EXPECT_NEAR(world_v.norm(), 1.0, 0.05) << "the evader runs at its speed in still water";
+    if (i == 0) first = world_v;
+    EXPECT_NEAR((world_v - first).norm(), 0.0, 1e-4) << i;
+  }
+}
+
+}  // namespace
+}  // namespace auvhunt::sim

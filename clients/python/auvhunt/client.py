@@ -44,6 +44,7 @@ CONFIG_FIELDS = (
     "loss_probability",
     "extra_latency_max",
     "team_potential",
+    "evader_velocity",
 )
 
 
