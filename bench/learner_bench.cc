@@ -1,7 +1,7 @@
 // One 6-hunter SAC update (loop vs ensemble vs shared networks; paper and
-// independent critics) and acting, with a 256³ sgemm under the same thread
-// settings in the same run for reference; the learned group predictors'
-// (ssig, mlp) training step and prediction.
+// independent critics; the bootstrap preset's central critic) and acting, with a 256³ sgemm under
+// the same thread settings in the same run for reference; the learned group predictors' (ssig, mlp)
+// training step and prediction.
 #include <benchmark/benchmark.h>
 
 #include <memory>
@@ -64,6 +64,41 @@ void BM_SacUpdate(benchmark::State& state) {
 BENCHMARK(BM_SacUpdate)
     ->ArgsProduct({{0, 1, 2}, {0, 1}, {256}, {1, 2}})
     ->ArgsProduct({{0, 1, 2}, {0}, {64, 128}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The bootstrap preset's update: shared networks, hidden 128, the central
+// critic (with and without LayerNorm) and the Q-filtered cloning term on
+// half the rows, against the paper critic of the same size.
+void BM_SacUpdateBootstrap(benchmark::State& state) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  const bool central = state.range(0) != 0, layer_norm = state.range(1) != 0;
+  SacConfig config;
+  config.hidden = 128;
+  config.critic = central ? CriticInput::kCentral : CriticInput::kPaper;
+  config.critic_layer_norm = layer_norm;
+  const int c = 8 * kHunters + 7;
+  SacAgent agent(kHunters, kObs, config, 1, c);
+  TransitionBatch batch = RandomBatch(config.batch_size);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (auto* v : {&batch.central, &batch.next_central}) {
+    v->resize(static_cast<size_t>(config.batch_size) * kHunters * c);
+    for (auto& x : *v) x = u(rng);
+  }
+  batch.demo.assign(config.batch_size, 0.0f);
+  std::fill(batch.demo.begin(), batch.demo.begin() + config.batch_size / 2, 1.0f);
+  UpdateOptions options;
+  options.bc_weight = state.range(2) != 0 ? 5.0 : 0.0;
+  for (auto _ : state) benchmark::DoNotOptimize(agent.Update(batch, options));
+  state.SetLabel(std::string(central ? "central" : "paper") + (layer_norm ? "+layernorm" : "") +
+                 (options.bc_weight > 0 ? "+qfilter" : ""));
+}
+BENCHMARK(BM_SacUpdateBootstrap)
+    ->Args({0, 0, 0})
+    ->Args({1, 0, 0})
+    ->Args({1, 1, 0})
+    ->Args({1, 1, 1})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -36,8 +36,9 @@ absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int*
     if (config->max_wall_s == 0) config->max_wall_s = 75 * 60;
     *num_envs = 8;
   } else if (name == "bootstrap") {
+    const double wall_limit = config->max_wall_s;  // the user's, if set
     RETURN_IF_ERROR(ApplyTrainPreset("cpu-budget", config, num_envs));
-    config->max_wall_s = config->max_wall_s == 75 * 60 ? 150 * 60 : config->max_wall_s;
+    config->max_wall_s = wall_limit > 0 ? wall_limit : 150 * 60;
     config->episodes = 1000;
     config->warmup_steps = 0;  // the cloned actor acts from the start
     config->sac.critic = CriticInput::kCentral;
@@ -48,7 +49,7 @@ absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int*
     config->demos.fraction = 0.5;
     config->demos.pretrain_actor_steps = 5000;
     config->demos.pretrain_critic_steps = 2000;
-    config->demos.bc_weight = 1.0;
+    config->demos.bc_weight = 5.0;
     config->demos.bc_anneal_episodes = 500;
   } else {
     return absl::InvalidArgumentError(

@@ -25,7 +25,7 @@ namespace auvhunt::learner {
 //               1000 episodes, no warm-up, central critic with LayerNorm,
 //               entropy target −1.5 without the entropy backup, initial α
 //               0.01, demo share 0.5, 5000 cloning and 2000 critic steps,
-//               Q-filtered cloning λ = 1 annealed over 500 episodes, and a
+//               Q-filtered cloning λ = 5 annealed over 500 episodes, and a
 //               150 min limit unless config->max_wall_s is set. Its reward is
 //               PresetReward's.
 // INVALID_ARGUMENT ("preset: ...") for another name.

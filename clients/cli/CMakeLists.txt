@@ -2,6 +2,7 @@
 add_executable(auvhunt
   main.cc
   cmd_demos.cc
+  cmd_eval.cc
   cmd_layout.cc
   cmd_plot.cc
   cmd_predictors.cc

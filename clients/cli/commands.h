@@ -21,8 +21,10 @@ void AddPredictorsCommand(CLI::App* app, int* exit_code);
 void AddRemoteLayoutCommand(CLI::App* app, int* exit_code);
 // `auvhunt demos`: demonstrations of the scripted or OMPL hunters.
 void AddDemosCommand(CLI::App* app, int* exit_code);
-// `auvhunt train` and `auvhunt eval`: SAC hunters.
+// `auvhunt train`: SAC hunters.
 void AddTrainCommands(CLI::App* app, int* exit_code);
+// `auvhunt eval`: trained hunters under a protocol.
+void AddEvalCommand(CLI::App* app, int* exit_code);
 
 }  // namespace auvhunt::cli
 

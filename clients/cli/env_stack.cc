@@ -9,6 +9,7 @@
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "learner/checkpoint.h"
+#include "learner/cpu_threads.h"
 #include "sim/evaluation.h"
 #include "sim/scripted_policy.h"
 
@@ -194,6 +195,20 @@ absl::StatusOr<LoadedActors> LoadActors(const std::string& path, const EpisodeFl
   }
   RETURN_IF_ERROR(flags.Apply(&loaded.episode, "the checkpoint", &loaded.notes));
   return loaded;
+}
+
+void ReportBlas(bool quiet) {
+  learner::ApplyThreadPolicy(learner::ThreadPolicy{});
+  const learner::BlasReport blas = learner::CheckBlas();
+  if (blas.slow) {
+    std::fprintf(stderr,
+                 "WARNING: a 256^3 sgemm ran at %.1f GFLOP/s (< 50) with %s; training will be "
+                 "slow. Either the CPU is busy or this is not OpenBLAS (scripts/setup.sh installs "
+                 "libopenblas0-pthread).\n",
+                 blas.gflops, blas.library.c_str());
+  } else if (!quiet) {
+    std::fprintf(stderr, "BLAS: %s, 256^3 sgemm %.1f GFLOP/s\n", blas.library.c_str(), blas.gflops);
+  }
 }
 
 absl::Status CheckActorsServe(const LoadedActors& actors, const EnvStack& stack) {

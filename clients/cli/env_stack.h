@@ -120,6 +120,11 @@ struct LoadedActors {
 // observation variant, vehicle), applying only the flags the user passed.
 absl::StatusOr<LoadedActors> LoadActors(const std::string& path, const EpisodeFlags& flags);
 
+// Applies the learners' CPU policy (learner/cpu_threads.h) and reports the
+// BLAS library and its sgemm rate on stderr (unless `quiet`); warns, quiet
+// or not, when it is slow.
+void ReportBlas(bool quiet);
+
 // OK when the actors can drive `stack` (hunters and observation fields as
 // trained); INVALID_ARGUMENT naming the first mismatch and the scenario.
 absl::Status CheckActorsServe(const LoadedActors& actors, const EnvStack& stack);

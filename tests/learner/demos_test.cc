@@ -263,5 +263,18 @@ TEST(CentralCriticTest, UpdatesWithLayerNormAndTheQFilterAreFinite) {
   EXPECT_EQ(before, after);
 }
 
+// Residual actors start with a zero last layer: the deterministic residual
+// is exactly 0, so the actions are the base's.
+TEST(CloningTest, AZeroHeadActsWithExactlyZero) {
+  SacConfig config;
+  config.hidden = 16;
+  config.zero_actor_head = true;
+  SacAgent agent(3, 7, config, 4);
+  std::vector<float> obs(5 * 3 * 7, 0.3f), actions;
+  agent.Act(obs, 5, true, &actions);
+  ASSERT_EQ(actions.size(), 5u * 3 * 3);
+  for (float a : actions) EXPECT_EQ(a, 0.0f);
+}
+
 }  // namespace
 }  // namespace auvhunt::learner
