@@ -44,9 +44,8 @@ struct EnsembleMlpImpl : torch::nn::Module {
   }
   torch::Tensor Normalize(const torch::Tensor& x, int k) {
     if (!layer_norm) return x;
-    const auto mean = x.mean(-1, true);
-    const auto var = (x - mean).pow(2).mean(-1, true);
-    return (x - mean) * torch::rsqrt(var + 1e-5) * gain[k] + shift[k];
+    // The fused kernel normalises; the per-member gain and bias follow.
+    return torch::addcmul(shift[k], torch::layer_norm(x, {x.size(-1)}), gain[k]);
   }
   torch::Tensor forward(torch::Tensor x) {
     x = torch::relu(Normalize(l1->forward(x), 0));
