@@ -36,16 +36,18 @@ MinibatchSampler::MinibatchSampler(const sim::EnvSpec& spec, bool central, const
       central_(central),
       demos_(demos) {}
 
+int MinibatchSampler::FromDemos(int size) const {
+  return demos_.active() ? static_cast<int>(std::lround(demos_.fraction * size)) : 0;
+}
+
 bool MinibatchSampler::Ready(const ReplayBuffer& online, int size) const {
-  const int from_demos =
-      demos_.active() ? static_cast<int>(std::lround(demos_.fraction * size)) : 0;
+  const int from_demos = FromDemos(size);
   return from_demos == size || online.size() >= std::max(1, size - from_demos);
 }
 
 void MinibatchSampler::Sample(const ReplayBuffer& online, int size, std::mt19937_64* rng,
                               TransitionBatch* batch) {
-  const int from_demos =
-      demos_.active() ? static_cast<int>(std::lround(demos_.fraction * size)) : 0;
+  const int from_demos = FromDemos(size);
   const int from_online = size - from_demos;
   if (from_online > 0) {
     online.Sample(from_online, rng, batch);

@@ -51,6 +51,8 @@ class MinibatchSampler {
 
  private:
   void FillCentral(TransitionBatch* batch) const;
+  // Rows of a batch of `size` that come from the demos.
+  int FromDemos(int size) const;
 
   sim::ObservationCodec codec_;
   int num_hunters_, global_dim_;

@@ -146,31 +146,35 @@ struct SacAgent::Impl {
     for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
   }
 
-  // Samples tanh-squashed actions and their log-probabilities for obs [H, B, D].
-  std::pair<torch::Tensor, torch::Tensor> Sample(const torch::Tensor& obs) {
+  // log π of tanh(u) [H, B, 1] under the tanh-squashed Gaussian (mean,
+  // log_std, std = exp(log_std)).
+  static torch::Tensor TanhGaussianLogProb(const torch::Tensor& mean, const torch::Tensor& log_std,
+                                           const torch::Tensor& std, const torch::Tensor& u) {
+    const auto logp =
+        (-0.5 * ((u - mean) / std).pow(2) - log_std - 0.5 * std::log(2 * M_PI)).sum(2, true);
+    // log(1 − tanh²u) = 2(log 2 − u − softplus(−2u)), the stable form.
+    return logp - (2.0 * (std::log(2.0) - u - torch::softplus(-2.0 * u))).sum(2, true);
+  }
+
+  // Samples tanh-squashed actions and their log-probabilities for obs
+  // [H, B, D]; `mean_out`, when given, receives the Gaussian's mean (before tanh).
+  std::pair<torch::Tensor, torch::Tensor> Sample(const torch::Tensor& obs,
+                                                 torch::Tensor* mean_out = nullptr) {
     const auto out = actor->forward(obs);
     const auto mean = out.slice(2, 0, 3);
     const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
     const auto std = log_std.exp();
     const auto u = mean + std * torch::randn(mean.sizes(), rng, mean.options());
-    const auto a = torch::tanh(u);
-    auto logp =
-        (-0.5 * ((u - mean) / std).pow(2) - log_std - 0.5 * std::log(2 * M_PI)).sum(2, true);
-    // log(1 − tanh²u) = 2(log 2 − u − softplus(−2u)), the stable form.
-    logp = logp - (2.0 * (std::log(2.0) - u - torch::softplus(-2.0 * u))).sum(2, true);
-    return {a, logp};
+    if (mean_out != nullptr) *mean_out = mean;
+    return {torch::tanh(u), TanhGaussianLogProb(mean, log_std, std, u)};
   }
 
   // Log-probability [H, B, 1] of actions `a` [H, B, 3] in (−1, 1) under the
   // tanh-Gaussian of obs [H, B, D].
   torch::Tensor LogProb(const torch::Tensor& obs, const torch::Tensor& a) {
     const auto out = actor->forward(obs);
-    const auto mean = out.slice(2, 0, 3);
     const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
-    const auto u = torch::atanh(a);
-    auto logp = (-0.5 * ((u - mean) / log_std.exp()).pow(2) - log_std - 0.5 * std::log(2 * M_PI))
-                    .sum(2, true);
-    return logp - (2.0 * (std::log(2.0) - u - torch::softplus(-2.0 * u))).sum(2, true);
+    return TanhGaussianLogProb(out.slice(2, 0, 3), log_std, log_std.exp(), torch::atanh(a));
   }
 
   // Critic input for obs [H, B, D] and either the hunters' own actions
@@ -193,9 +197,11 @@ struct SacAgent::Impl {
   }
 
   // The actors' and temperatures' step of Update (after the critics').
+  // `in_buffer` is the critics' input with the buffer's actions.
   void UpdateActor(const SacConfig& config, const TransitionBatch& batch, const torch::Tensor& obs,
                    const torch::Tensor& act, const torch::Tensor& act_bh,
-                   const torch::Tensor& central, const UpdateOptions& options, UpdateStats* stats);
+                   const torch::Tensor& central, const torch::Tensor& in_buffer,
+                   const UpdateOptions& options, UpdateStats* stats);
 
   int h, d, c_dim, critic_in;
   at::Generator rng;  // every random draw: initial weights, sampled actions
@@ -268,7 +274,7 @@ UpdateStats SacAgent::Update(const TransitionBatch& batch, const UpdateOptions& 
   UpdateStats stats;
   stats.critic_loss = critic_loss.item<double>() / h;
   if (!options.critic_only)
-    m.UpdateActor(config_, batch, obs, act, act_bh, central, options, &stats);
+    m.UpdateActor(config_, batch, obs, act, act_bh, central, in, options, &stats);
 
   // Targets.
   {
@@ -288,11 +294,13 @@ UpdateStats SacAgent::Update(const TransitionBatch& batch, const UpdateOptions& 
 void SacAgent::Impl::UpdateActor(const SacConfig& config, const TransitionBatch& batch,
                                  const torch::Tensor& obs, const torch::Tensor& act,
                                  const torch::Tensor& act_bh, const torch::Tensor& central,
-                                 const UpdateOptions& options, UpdateStats* stats) {
+                                 const torch::Tensor& in_buffer, const UpdateOptions& options,
+                                 UpdateStats* stats) {
   Impl& m = *this;
   const int64_t b = batch.size;
   // Actors: the critic sees the hunter's new action, the others' from the buffer.
-  auto [a_new, logp] = m.Sample(obs);
+  torch::Tensor mean;
+  auto [a_new, logp] = m.Sample(obs, &mean);
   const auto in_pi = m.CriticInputOf(obs, a_new, act_bh, config.critic, central);
   const auto q_pi = torch::min(m.q1->forward(in_pi), m.q2->forward(in_pi));
   const auto alpha = m.log_alpha.exp().detach();
@@ -302,13 +310,12 @@ void SacAgent::Impl::UpdateActor(const SacConfig& config, const TransitionBatch&
     // the demonstrated action where the critic prefers it.
     const auto mask =
         torch::from_blob(const_cast<float*>(batch.demo.data()), {1, b, 1}).expand({h, b, 1});
-    const auto mu = torch::tanh(m.actor->forward(obs).slice(2, 0, 3));
+    const auto mu = torch::tanh(mean);
     torch::Tensor filter;
     {
       torch::NoGradGuard no_grad;
-      const auto in_demo = m.CriticInputOf(obs, act, act_bh, config.critic, central);
       const auto in_mu = m.CriticInputOf(obs, mu.detach(), act_bh, config.critic, central);
-      const auto q_demo = torch::min(m.q1->forward(in_demo), m.q2->forward(in_demo));
+      const auto q_demo = torch::min(m.q1->forward(in_buffer), m.q2->forward(in_buffer));
       const auto q_mu = torch::min(m.q1->forward(in_mu), m.q2->forward(in_mu));
       filter = (q_demo > q_mu).to(torch::kFloat32) * mask;
     }

@@ -85,7 +85,7 @@ EpisodeConfig EpisodeFromJson(const Json& j) {
   e.gamma = j.at("gamma").get<double>();
   e.jitter = j.at("jitter").get<bool>();
   e.relative_bearing = j.at("relative_bearing").get<bool>();
-  e.team_potential = j.value("team_potential", false);  // absent before reward `team`
+  e.team_potential = j.value("team_potential", false);    // absent before reward `team`
   e.evader_velocity = j.value("evader_velocity", false);  // absent before the variant
   e.max_steps = j.at("max_steps").get<int>();
   e.dt = j.at("dt").get<double>();

@@ -47,37 +47,28 @@ ResidualEnv::ResidualEnv(BatchedEnv* inner, ResidualConfig config)
 
 void ResidualEnv::Augment(bool after_step, BatchStep* out) {
   const int n = num_envs(), h = spec_.num_hunters, d = inner_->spec().observation_size();
-  last_base_ = base_;
-  config_.base->Act(raw_, &base_);
-  Widen(raw_.observation, base_, n * h, d, &out->observation);
+  std::swap(last_base_, base_);
+  config_.base->Act(*out, &base_);  // the world's view, before widening
+  scratch_.swap(out->observation);
+  Widen(scratch_, base_, n * h, d, &out->observation);
   if (after_step) {
     // Final observations (valid where an episode ended) with the base action
     // of that episode's last step.
-    Widen(raw_.final_observation, last_base_, n * h, d, &out->final_observation);
+    scratch_.swap(out->final_observation);
+    Widen(scratch_, last_base_, n * h, d, &out->final_observation);
   } else {
     out->final_observation = out->observation;
   }
-  out->reward = raw_.reward;
-  out->reward_terms = raw_.reward_terms;
-  out->terminated = raw_.terminated;
-  out->truncated = raw_.truncated;
-  out->outcome = raw_.outcome;
-  out->global_state = raw_.global_state;
-  out->final_global_state = raw_.final_global_state;
-  out->information_age = raw_.information_age;
-  out->final_information_age = raw_.final_information_age;
-  out->episode = raw_.episode;
-  out->ended = raw_.ended;
 }
 
 absl::Status ResidualEnv::Reset(BatchStep* out) {
-  if (absl::Status s = inner_->Reset(&raw_); !s.ok()) return s;
+  if (absl::Status s = inner_->Reset(out); !s.ok()) return s;
   Augment(false, out);
   return absl::OkStatus();
 }
 
 absl::Status ResidualEnv::ResetEnvs(const std::vector<int>& envs, BatchStep* out) {
-  if (absl::Status s = inner_->ResetEnvs(envs, &raw_); !s.ok()) return s;
+  if (absl::Status s = inner_->ResetEnvs(envs, out); !s.ok()) return s;
   Augment(false, out);
   return absl::OkStatus();
 }
@@ -95,7 +86,7 @@ absl::Status ResidualEnv::Step(const std::vector<float>& actions, BatchStep* out
     }
     combined_[k] = std::clamp(base_[k] + scale * actions[k], -1.0f, 1.0f);
   }
-  if (absl::Status s = inner_->Step(combined_, &raw_); !s.ok()) return s;
+  if (absl::Status s = inner_->Step(combined_, out); !s.ok()) return s;
   Augment(true, out);
   return absl::OkStatus();
 }

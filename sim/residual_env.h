@@ -47,15 +47,15 @@ class ResidualEnv : public BatchedEnv {
 
  private:
   ResidualEnv(BatchedEnv* inner, ResidualConfig config);
-  // Asks the base about `raw_` and writes `out` from it: every array as the
-  // inner env's, observations widened by the base actions.
+  // Asks the base about `out` (the inner env's output, the world's view) and
+  // widens its observations by the base actions.
   void Augment(bool after_step, BatchStep* out);
 
   BatchedEnv* inner_;
   ResidualConfig config_;
   EnvSpec spec_;
-  BatchStep raw_;
   std::vector<float> base_, last_base_, combined_;
+  std::vector<float> scratch_;  // the unwidened observations
 };
 
 }  // namespace auvhunt::sim
