@@ -45,6 +45,7 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
           {"replay_capacity", c.replay_capacity},
           {"guide", c.jump_start.guide ? c.jump_start.guide_name : "none"},
           {"guide_steps", c.jump_start.guide ? c.jump_start.steps : 0},
+          {"dagger", c.dagger.expert_name.empty() ? "none" : c.dagger.expert_name},
           {"residual", c.residual_base},
           {"residual_scale", c.residual_base.empty() ? 0.0 : c.residual_scale},
           {"demos", c.demos.active() ? c.demos.file : ""},
@@ -106,8 +107,9 @@ absl::Status CompareLearner(nlohmann::json saved, const nlohmann::json& now) {
   // Checkpoints from before the predictor slot had none: the stale view.
   if (!saved.contains("predictor")) saved["predictor"] = "hold";
   if (!saved.contains("critic_layer_norm")) saved["critic_layer_norm"] = false;
-  for (const char* key :
-       {"predictor", "hidden", "networks", "critic", "critic_layer_norm", "replay_capacity"}) {
+  if (!saved.contains("dagger")) saved["dagger"] = "none";
+  for (const char* key : {"predictor", "hidden", "networks", "critic", "critic_layer_norm",
+                          "replay_capacity", "dagger"}) {
     if (saved.value(key, nlohmann::json()) != now.value(key, nlohmann::json())) {
       return absl::InvalidArgumentError(
           absl::StrCat("checkpoint: ", key, " is ", saved.value(key, nlohmann::json()).dump(),
@@ -225,6 +227,9 @@ absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
   c.sac.entropy_backup = j.value("entropy_backup", true);
   c.sac.target_entropy = j.value("target_entropy", c.sac.target_entropy);
   c.sac.initial_alpha = j.value("initial_alpha", c.sac.initial_alpha);
+  // Fine-tuning a DAgger run keeps its name (the expert is not called).
+  const std::string dagger = j.value("dagger", "none");
+  if (dagger != "none") c.dagger.expert_name = dagger;
   return c;
 }
 

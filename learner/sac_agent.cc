@@ -359,6 +359,34 @@ double SacAgent::PretrainActor(const TransitionBatch& batch) {
   return loss.item<double>() / h;
 }
 
+double SacAgent::ImitationUpdate(const TransitionBatch& batch) {
+  Impl& m = *impl_;
+  const int64_t b = batch.size, h = m.h, d = m.d;
+  const auto obs = torch::from_blob(const_cast<float*>(batch.obs.data()), {b, h, d})
+                       .permute({1, 0, 2})
+                       .contiguous();
+  const auto label = torch::from_blob(const_cast<float*>(batch.action.data()), {b, h, 3})
+                         .permute({1, 0, 2})
+                         .clamp(-1 + 1e-6, 1 - 1e-6)
+                         .contiguous();
+  const auto out = m.actor->forward(obs);
+  const auto mean = out.slice(2, 0, 3);
+  const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
+  // The deterministic action tanh(mean) by squared error (the scripted labels
+  // are mostly saturated, where a likelihood would chase atanh(±0.999)); the
+  // spread by the likelihood of the labels around that mean, held fixed.
+  const auto squared = (torch::tanh(mean) - label).pow(2).sum(2).mean(1);
+  const auto nll =
+      -Impl::TanhGaussianLogProb(mean.detach(), log_std, log_std.exp(), torch::atanh(label))
+           .mean({1, 2});
+  const auto loss = (squared + nll).sum();
+  m.actor_opt.zero_grad();
+  loss.backward();
+  m.actor_opt.step();
+  ++m.updates;
+  return squared.sum().item<double>() / h;
+}
+
 absl::Status SacAgent::Save(const std::string& dir) const {
   try {
     Impl& m = *impl_;

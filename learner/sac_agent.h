@@ -53,6 +53,11 @@ class SacAgent {
   // log π(a | o) of its actions (SPEC §10.2). Returns the negative
   // log-likelihood per hunter and row.
   double PretrainActor(const TransitionBatch& batch);
+  // One DAgger step of the actors on expert-labelled rows (`batch`'s
+  // actions): squared error of tanh(mean) to the label, plus the likelihood
+  // of the label for the spread (the mean held fixed there). Counted in
+  // num_updates(); returns the squared error per hunter and row.
+  double ImitationUpdate(const TransitionBatch& batch);
 
   // Networks, optimisers and the generator's state into / from folder `dir`
   // (torch_rng.pt holds the generator).

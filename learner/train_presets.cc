@@ -14,6 +14,12 @@ absl::Status TrainConfig::Validate() const {
   if (replay_capacity < 1000) return absl::InvalidArgumentError("replay_capacity: must be >= 1000");
   if (out_dir.empty()) return absl::InvalidArgumentError("out: a run folder is required");
   if (absl::Status s = demos.Validate(); !s.ok()) return s;
+  if (dagger.active() && jump_start.guide != nullptr) {
+    return absl::InvalidArgumentError("dagger: not with a guide (the learner acts every step)");
+  }
+  if (dagger.active() && !residual_base.empty()) {
+    return absl::InvalidArgumentError("dagger: not with a residual (its labels are full actions)");
+  }
   return sac.Validate();
 }
 

@@ -13,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
 #include "learner/checkpoint.h"
+#include "learner/demo_file.h"
 #include "learner/minibatch.h"
 #include "learner/replay_buffer.h"
 #include "learner/sac_agent.h"
@@ -43,6 +44,7 @@ class TrainingLoop {
         sampler_(spec_, config.sac.critic == CriticInput::kCentral,
                  finetune ? DemoConfig{} : config.demos),
         rng_(config.seed ^ 0x9e3779b97f4a7c15ULL),
+        dagger_(!finetune && config.dagger.active()),
         jump_start_(finetune ? JumpStartConfig{} : config.jump_start, env->num_envs()),
         term_sums_(static_cast<size_t>(env->num_envs()) * sim::kNumRewardTerms, 0.0) {}
 
@@ -70,6 +72,7 @@ class TrainingLoop {
   MinibatchSampler sampler_;
   CheckpointCounters counters_;
   std::mt19937_64 rng_;
+  const bool dagger_;  // the expert labels this session's rows (never when fine-tuning)
   JumpStart jump_start_;
   bool loaded_ = false;
   int64_t episode_offset_ = 0;  // env numbers restart at 0 after a resume
@@ -78,6 +81,7 @@ class TrainingLoop {
   std::unique_ptr<CsvLog> metrics_, evals_;
   sim::BatchStep step_, next_;
   std::vector<float> actions_;
+  std::vector<float> labels_;      // DAgger: the expert's actions on step_
   std::vector<double> term_sums_;  // [env][term] of the running episodes
   TransitionBatch batch_;
   UpdateStats stats_;
@@ -161,7 +165,7 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
 
 absl::Status TrainingLoop::Step() {
   const int n = env_->num_envs(), h = spec_.num_hunters;
-  if (!finetune_ && !loaded_ && counters_.env_steps < config_.warmup_steps) {
+  if (!finetune_ && !dagger_ && !loaded_ && counters_.env_steps < config_.warmup_steps) {
     actions_.resize(static_cast<size_t>(n) * h * 3);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     for (auto& a : actions_) a = u(rng_);
@@ -169,9 +173,13 @@ absl::Status TrainingLoop::Step() {
     agent_.Act(step_.observation, n, /*deterministic=*/false, &actions_);
   }
   jump_start_.Apply(step_, &actions_);
+  if (dagger_) {
+    config_.dagger.expert->Act(step_, &labels_);
+    for (float& a : labels_) a = std::clamp(a, -kDemoActionLimit, kDemoActionLimit);
+  }
   RETURN_IF_ERROR(env_->Step(actions_, &next_));
   jump_start_.Advance(next_);
-  buffer_.Add(step_, actions_, next_);
+  buffer_.Add(step_, dagger_ ? labels_ : actions_, next_);
   counters_.env_steps += n;
   for (int k = 0; k < n; ++k) {
     for (int i = 0; i < h; ++i) {
@@ -185,7 +193,14 @@ absl::Status TrainingLoop::Step() {
   // A resumed run restarts the episodes in progress, from the oldest.
   counters_.next_episode =
       *std::min_element(next_.episode.begin(), next_.episode.end()) + episode_offset_;
-  if (counters_.env_steps >= config_.warmup_steps || loaded_ || finetune_) {
+  if (dagger_) {
+    counters_.updates_due += n * config_.updates_per_step;
+    while (counters_.updates_due >= 1.0 && sampler_.Ready(buffer_, config_.sac.batch_size)) {
+      sampler_.Sample(buffer_, config_.sac.batch_size, &rng_, &batch_);
+      stats_.actor_loss = agent_.ImitationUpdate(batch_);
+      counters_.updates_due -= 1.0;
+    }
+  } else if (counters_.env_steps >= config_.warmup_steps || loaded_ || finetune_) {
     counters_.updates_due += n * config_.updates_per_step;
     UpdateOptions options;
     options.bc_weight = finetune_ ? 0.0 : config_.demos.BcWeightAt(counters_.episodes);

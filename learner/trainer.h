@@ -21,6 +21,19 @@
 
 namespace auvhunt::learner {
 
+// DAgger (imitation with expert relabelling): an expert policy is called on
+// every observation of the learner's own training episodes, so its memory of
+// the episode stays current, and its action (clipped like a demo's) is what
+// the replay stores for that row; the actors maximise log π(label | o) on
+// those rows (and on the demos' share of each minibatch), the critics and the
+// temperature are not trained. The learner acts from the first step (no
+// random warm-up); evaluations and fine-tuning never call the expert.
+struct DaggerConfig {
+  std::shared_ptr<sim::Policy> expert;  // null = no DAgger
+  std::string expert_name;              // recorded in checkpoints and results ("" = none)
+  bool active() const { return expert != nullptr; }
+};
+
 struct TrainConfig {
   std::string algorithm = "sac";   // recorded in checkpoints: sac, sac-oracle
   std::string scenario;            // recorded in checkpoints
@@ -49,6 +62,9 @@ struct TrainConfig {
   // Demonstrations: minibatch share, pretraining, Q-filtered cloning
   // (learner/minibatch.h); none by default. Fine-tuning never uses them.
   DemoConfig demos;
+  // DAgger with a scripted expert; none by default. Not with a guide or a
+  // residual.
+  DaggerConfig dagger;
   // Residual actors (sim::ResidualEnv wraps the env given to Train): the base's
   // name and the scale, recorded in checkpoints and exported actors.
   std::string residual_base;

@@ -53,6 +53,7 @@ struct TrainOptions {
   int guide_steps = 200;          // its first handover step H
   std::string residual = "none";  // residual hunters' base: none | scripted | scripted-fit
   double residual_scale = 0.3;
+  std::string dagger = "none";  // DAgger's expert: none | scripted | scripted-fit
   LearningFlags learning;
   bool quiet = false;
 };
@@ -74,6 +75,22 @@ absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
   tc->jump_start.guide = std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);
   tc->jump_start.guide_name = opt.guide;
   tc->jump_start.steps = opt.guide_steps;
+  return absl::OkStatus();
+}
+
+// The DAgger expert `opt` asks for, labelling `env`'s episodes.
+absl::Status AddDagger(const TrainOptions& opt, const sim::BatchedEnv& env,
+                       const geometry::CaptureSpec& capture, learner::TrainConfig* tc) {
+  if (opt.dagger == "none") return absl::OkStatus();
+  if (!sim::IsScriptedVariant(opt.dagger)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--dagger: unknown \"", opt.dagger, "\" (none, scripted, scripted-fit)"));
+  }
+  if (opt.guide != "none") return absl::InvalidArgumentError("--dagger: not with --guide");
+  if (opt.residual != "none") return absl::InvalidArgumentError("--dagger: not with --residual");
+  ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(opt.dagger, capture));
+  tc->dagger.expert = std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);
+  tc->dagger.expert_name = opt.dagger;
   return absl::OkStatus();
 }
 
@@ -214,6 +231,8 @@ int RunTrain(const TrainOptions& opt) {
   if (!train.ok()) return Fail("train", train.status());
   if (auto s = AddGuide(opt, *(*train)->env(), (*train)->layout.capture, &*tc); !s.ok())
     return Fail("train", s);
+  if (auto s = AddDagger(opt, *(*train)->env(), (*train)->layout.capture, &*tc); !s.ok())
+    return Fail("train", s);
   if (auto s = opt.learning.LoadDemos((*train)->env()->spec(), &*tc); !s.ok()) {
     return Fail("train", s);
   }
@@ -234,6 +253,12 @@ int RunTrain(const TrainOptions& opt) {
                sim::RewardPresetName(sc.batch.episode.reward), d.latency, d.loss_probability,
                d.extra_latency_max, tc->predictor.c_str(), learner::CriticInputName(tc->sac.critic),
                opt.networks.c_str(), tc->sac.hidden, opt.out.c_str());
+  if (tc->dagger.active()) {
+    std::fprintf(stderr,
+                 "DAgger: %s labels every observation of the learner's episodes; the actors "
+                 "imitate, the critics are not trained\n",
+                 tc->dagger.expert_name.c_str());
+  }
   auto result = learner::Train((*train)->env(), (*eval)->env(), *tc);
   if (!result.ok()) return Fail("train", result.status());
   PrintTrainResult(*result, **train, tc->predictor);
@@ -306,6 +331,12 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
                    "scale*actor); the actor also sees the base's action; SPEC §10.2)")
       ->capture_default_str();
   train->add_option("--residual-scale", t->residual_scale, "the residual's scale, in (0, 1]")
+      ->capture_default_str();
+  train
+      ->add_option("--dagger", t->dagger,
+                   "imitation with expert relabelling: none | scripted | scripted-fit (the "
+                   "expert labels every observation of the learner's own episodes; the actors "
+                   "maximise log pi(label); no critics, no warm-up)")
       ->capture_default_str();
   t->learning.Register(train);
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "tests/server/server_process.h"
 
@@ -206,6 +208,31 @@ TEST(CliTest, TrainsWithAGuideAndRefusesAHandoverOutsideTheEpisode) {
       RunCli("train --scenario learn-chase --guide oracle --out " + out + "-bad");
   EXPECT_EQ(unknown.exit_code, 2) << unknown.output;
   EXPECT_NE(unknown.output.find("--guide: unknown"), std::string::npos) << unknown.output;
+}
+
+// DAgger: the scripted hunters label the learner's episodes; the run names
+// its expert; an unknown expert or one with a guide is refused by flag.
+TEST(CliTest, TrainsWithDaggerAndRefusesWhatItCannotBe) {
+  const std::string out = ::testing::TempDir() + "/dagger_run";
+  std::system(("rm -rf " + out + " " + out + "-bad").c_str());
+  const Result train = RunCli(
+      "train --scenario learn-chase --episodes 2 --envs 2 --hidden 16 --batch-size 32 "
+      "--eval-every 0 -q --dagger scripted-fit --out " +
+      out);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  EXPECT_NE(train.output.find("DAgger: scripted-fit labels"), std::string::npos) << train.output;
+  std::ifstream state(LatestCheckpoint(out) + "/state.json");
+  const std::string text((std::istreambuf_iterator<char>(state)), {});
+  EXPECT_NE(text.find("\"dagger\": \"scripted-fit\""), std::string::npos) << text;
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"--dagger oracle", "--dagger: unknown \"oracle\""},
+           {"--dagger scripted --guide scripted --guide-steps 40", "--dagger: not with --guide"},
+           {"--dagger scripted --residual scripted", "--dagger: not with --residual"}}) {
+    const Result bad = RunCli("train --scenario learn-chase -q " + args + " --out " + out + "-bad");
+    EXPECT_EQ(bad.exit_code, 2) << args << "\n" << bad.output;
+    EXPECT_NE(bad.output.find(message), std::string::npos) << args << "\n" << bad.output;
+  }
+  EXPECT_FALSE(std::ifstream(out + "-bad/latest").good());
 }
 
 // Demonstrations: recorded, trained from (with the fixes of SPEC §10 and a

@@ -1,0 +1,153 @@
+// DAgger: the expert labels every observation of the learner's own episodes;
+// the learner acts; the replay (and so every imitation update) holds the
+// labels; the run's checkpoints name the expert and refuse to be resumed
+// without it.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "geometry/scenarios.h"
+#include "learner/checkpoint.h"
+#include "learner/replay_buffer.h"
+#include "learner/trainer.h"
+#include "nlohmann/json.hpp"
+#include "sim/local_batched_env.h"
+
+namespace auvhunt::learner {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr float kExpertAction = 0.25f;
+
+// An expert that always asks for the same action, counting its calls.
+struct ConstantExpert : sim::Policy {
+  int calls = 0;
+  int num_hunters = 0;
+  void Act(const sim::BatchStep& step, std::vector<float>* actions) override {
+    ++calls;
+    actions->assign(step.episode.size() * num_hunters * 3, kExpertAction);
+  }
+};
+
+// Counts the steps and how many executed actions were the expert's.
+class CountingEnv : public sim::BatchedEnv {
+ public:
+  explicit CountingEnv(sim::BatchedEnv* inner) : inner_(inner) {}
+  const sim::EnvSpec& spec() const override { return inner_->spec(); }
+  int num_envs() const override { return inner_->num_envs(); }
+  absl::Status Reset(sim::BatchStep* out) override { return inner_->Reset(out); }
+  absl::Status ResetEnvs(const std::vector<int>& envs, sim::BatchStep* out) override {
+    return inner_->ResetEnvs(envs, out);
+  }
+  absl::Status Step(const std::vector<float>& actions, sim::BatchStep* out) override {
+    ++steps;
+    for (float a : actions) expert_like += a == kExpertAction;
+    total += static_cast<int64_t>(actions.size());
+    return inner_->Step(actions, out);
+  }
+  int steps = 0;
+  int64_t expert_like = 0, total = 0;
+
+ private:
+  sim::BatchedEnv* inner_;
+};
+
+struct DaggerSetup {
+  std::shared_ptr<const geometry::World> world =
+      *geometry::World::Build(*geometry::LoadScenario("training"));
+  sim::BatchConfig batch() const {
+    sim::BatchConfig c;
+    c.num_envs = 2;
+    c.episode.max_steps = 15;
+    c.episode.jitter = true;
+    return c;
+  }
+  TrainConfig train(const std::string& dir, int episodes) const {
+    TrainConfig t;
+    t.out_dir = dir;
+    t.episodes = episodes;
+    t.warmup_steps = 1000;  // DAgger has no warm-up: the learner acts at once
+    t.updates_per_step = 0.5;
+    t.replay_capacity = 1000;
+    t.checkpoint_every = 0;
+    t.eval_every = 0;
+    t.progress = false;
+    t.sac.hidden = 16;
+    t.sac.batch_size = 16;
+    t.scenario = "training";
+    t.episode = batch().episode;
+    return t;
+  }
+};
+
+TEST(DaggerTest, TheLearnerActsAndTheReplayHoldsTheExpertsLabels) {
+  DaggerSetup s;
+  auto world_env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  CountingEnv env(world_env.get());
+  auto expert = std::make_shared<ConstantExpert>();
+  expert->num_hunters = env.spec().num_hunters;
+  const std::string dir = ::testing::TempDir() + "/dagger_run";
+  fs::remove_all(dir);
+  TrainConfig config = s.train(dir, 6);
+  config.dagger.expert = expert;
+  config.dagger.expert_name = "constant";
+  auto result = Train(&env, nullptr, config);
+  ASSERT_TRUE(result.ok()) << result.status();
+
+  EXPECT_EQ(expert->calls, env.steps);  // every step, so its memory stays current
+  EXPECT_EQ(env.expert_like, 0) << "the learner's own (sampled) actions are executed";
+  EXPECT_GT(result->updates, 0) << "imitation updates from the first step, no warm-up";
+
+  const std::string ckpt = *LatestCheckpoint(dir);
+  ReplayBuffer replay(config.replay_capacity, env.spec().num_hunters, env.spec().observation_size(),
+                      env.spec().global_state_size());
+  ASSERT_TRUE(replay.Load(ckpt + "/replay.bin").ok());
+  ASSERT_GT(replay.size(), 0);
+  std::mt19937_64 rng(3);
+  TransitionBatch batch;
+  replay.Sample(64, &rng, &batch);
+  for (float a : batch.action) ASSERT_FLOAT_EQ(a, kExpertAction);
+
+  std::ifstream in(ckpt + "/state.json");
+  const nlohmann::json state = nlohmann::json::parse(in);
+  EXPECT_EQ(state.at("dagger"), "constant") << state.dump();
+}
+
+TEST(DaggerTest, ResumingWithoutTheExpertIsRefusedNamingDagger) {
+  DaggerSetup s;
+  const std::string dir = ::testing::TempDir() + "/dagger_resume";
+  fs::remove_all(dir);
+  auto expert = std::make_shared<ConstantExpert>();
+  {
+    auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+    expert->num_hunters = env->spec().num_hunters;
+    TrainConfig config = s.train(dir, 2);
+    config.dagger.expert = expert;
+    config.dagger.expert_name = "constant";
+    ASSERT_TRUE(Train(env.get(), nullptr, config).ok());
+  }
+  auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  TrainConfig again = s.train(dir, 4);
+  again.resume = true;
+  auto result = Train(env.get(), nullptr, again);
+  ASSERT_FALSE(result.ok());
+  EXPECT_NE(result.status().message().find("dagger"), std::string::npos) << result.status();
+}
+
+TEST(DaggerTest, NotWithAGuideOrAResidual) {
+  DaggerSetup s;
+  TrainConfig config = s.train(::testing::TempDir() + "/dagger_bad", 2);
+  config.dagger.expert = std::make_shared<ConstantExpert>();
+  config.dagger.expert_name = "constant";
+  TrainConfig guided = config;
+  guided.jump_start.guide = std::make_shared<ConstantExpert>();
+  EXPECT_NE(guided.Validate().message().find("dagger"), std::string::npos);
+  TrainConfig residual = config;
+  residual.residual_base = "scripted";
+  EXPECT_NE(residual.Validate().message().find("dagger"), std::string::npos);
+  EXPECT_TRUE(config.Validate().ok());
+}
+
+}  // namespace
+}  // namespace auvhunt::learner
