@@ -46,6 +46,7 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
           {"guide", c.jump_start.guide ? c.jump_start.guide_name : "none"},
           {"guide_steps", c.jump_start.guide ? c.jump_start.steps : 0},
           {"dagger", c.dagger.expert_name.empty() ? "none" : c.dagger.expert_name},
+          {"dagger_loss", c.dagger.squared_error ? "squared" : "likelihood"},
           {"residual", c.residual_base},
           {"residual_scale", c.residual_base.empty() ? 0.0 : c.residual_scale},
           {"demos", c.demos.active() ? c.demos.file : ""},

@@ -359,6 +359,12 @@ double SacAgent::PretrainActor(const TransitionBatch& batch) {
   return loss.item<double>() / h;
 }
 
+double SacAgent::LikelihoodUpdate(const TransitionBatch& batch) {
+  const double nll = PretrainActor(batch);
+  ++impl_->updates;
+  return nll;
+}
+
 double SacAgent::ImitationUpdate(const TransitionBatch& batch) {
   Impl& m = *impl_;
   const int64_t b = batch.size, h = m.h, d = m.d;

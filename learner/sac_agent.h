@@ -58,6 +58,9 @@ class SacAgent {
   // of the label for the spread (the mean held fixed there). Counted in
   // num_updates(); returns the squared error per hunter and row.
   double ImitationUpdate(const TransitionBatch& batch);
+  // PretrainActor counted as an update (DAgger with the likelihood loss);
+  // returns the negative log-likelihood per hunter and row.
+  double LikelihoodUpdate(const TransitionBatch& batch);
 
   // Networks, optimisers and the generator's state into / from folder `dir`
   // (torch_rng.pt holds the generator).

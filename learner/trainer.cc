@@ -197,7 +197,8 @@ absl::Status TrainingLoop::Step() {
     counters_.updates_due += n * config_.updates_per_step;
     while (counters_.updates_due >= 1.0 && sampler_.Ready(buffer_, config_.sac.batch_size)) {
       sampler_.Sample(buffer_, config_.sac.batch_size, &rng_, &batch_);
-      stats_.actor_loss = agent_.ImitationUpdate(batch_);
+      stats_.actor_loss = config_.dagger.squared_error ? agent_.ImitationUpdate(batch_)
+                                                       : agent_.LikelihoodUpdate(batch_);
       counters_.updates_due -= 1.0;
     }
   } else if (counters_.env_steps >= config_.warmup_steps || loaded_ || finetune_) {

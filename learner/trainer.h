@@ -31,6 +31,10 @@ namespace auvhunt::learner {
 struct DaggerConfig {
   std::shared_ptr<sim::Policy> expert;  // null = no DAgger
   std::string expert_name;              // recorded in checkpoints and results ("" = none)
+  // The imitation loss: true = SacAgent::ImitationUpdate (squared error of
+  // tanh(mean), likelihood for the spread), false = SacAgent::PretrainActor's
+  // likelihood of the label alone.
+  bool squared_error = true;
   bool active() const { return expert != nullptr; }
 };
 

@@ -53,7 +53,8 @@ struct TrainOptions {
   int guide_steps = 200;          // its first handover step H
   std::string residual = "none";  // residual hunters' base: none | scripted | scripted-fit
   double residual_scale = 0.3;
-  std::string dagger = "none";  // DAgger's expert: none | scripted | scripted-fit
+  std::string dagger = "none";          // DAgger's expert: none | scripted | scripted-fit
+  std::string dagger_loss = "squared";  // DAgger's imitation loss: squared | likelihood
   LearningFlags learning;
   bool quiet = false;
 };
@@ -91,6 +92,11 @@ absl::Status AddDagger(const TrainOptions& opt, const sim::BatchedEnv& env,
   ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(opt.dagger, capture));
   tc->dagger.expert = std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);
   tc->dagger.expert_name = opt.dagger;
+  if (opt.dagger_loss != "squared" && opt.dagger_loss != "likelihood") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--dagger-loss: unknown \"", opt.dagger_loss, "\" (squared, likelihood)"));
+  }
+  tc->dagger.squared_error = opt.dagger_loss == "squared";
   return absl::OkStatus();
 }
 
@@ -336,7 +342,12 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
       ->add_option("--dagger", t->dagger,
                    "imitation with expert relabelling: none | scripted | scripted-fit (the "
                    "expert labels every observation of the learner's own episodes; the actors "
-                   "maximise log pi(label); no critics, no warm-up)")
+                   "imitate the labels by --dagger-loss; no critics, no warm-up)")
+      ->capture_default_str();
+  train
+      ->add_option("--dagger-loss", t->dagger_loss,
+                   "squared (error of tanh(mean) to the label, likelihood for the spread) | "
+                   "likelihood (log pi(label) alone, as cloning)")
       ->capture_default_str();
   t->learning.Register(train);
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");

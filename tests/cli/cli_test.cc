@@ -226,6 +226,7 @@ TEST(CliTest, TrainsWithDaggerAndRefusesWhatItCannotBe) {
   EXPECT_NE(text.find("\"dagger\": \"scripted-fit\""), std::string::npos) << text;
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"--dagger oracle", "--dagger: unknown \"oracle\""},
+           {"--dagger scripted --dagger-loss l1", "--dagger-loss: unknown \"l1\""},
            {"--dagger scripted --guide scripted --guide-steps 40", "--dagger: not with --guide"},
            {"--dagger scripted --residual scripted", "--dagger: not with --residual"}}) {
     const Result bad = RunCli("train --scenario learn-chase -q " + args + " --out " + out + "-bad");
