@@ -47,6 +47,7 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
           {"guide_steps", c.jump_start.guide ? c.jump_start.steps : 0},
           {"dagger", c.dagger.expert_name.empty() ? "none" : c.dagger.expert_name},
           {"dagger_loss", c.dagger.squared_error ? "squared" : "likelihood"},
+          {"dagger_learner", c.dagger.sac ? "sac" : "imitation"},
           {"residual", c.residual_base},
           {"residual_scale", c.residual_base.empty() ? 0.0 : c.residual_scale},
           {"demos", c.demos.active() ? c.demos.file : ""},
@@ -55,8 +56,8 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
           {"demo_fraction", c.demos.active() ? c.demos.fraction : 0.0},
           {"pretrain_actor_steps", c.demos.active() ? c.demos.pretrain_actor_steps : 0},
           {"pretrain_critic_steps", c.demos.active() ? c.demos.pretrain_critic_steps : 0},
-          {"bc_weight", c.demos.active() ? c.demos.bc_weight : 0.0},
-          {"bc_anneal_episodes", c.demos.active() ? c.demos.bc_anneal_episodes : 0},
+          {"bc_weight", c.demos.active() || c.dagger.sac ? c.demos.bc_weight : 0.0},
+          {"bc_anneal_episodes", c.demos.active() || c.dagger.sac ? c.demos.bc_anneal_episodes : 0},
           {"seed", c.seed}};
 }
 
@@ -109,8 +110,9 @@ absl::Status CompareLearner(nlohmann::json saved, const nlohmann::json& now) {
   if (!saved.contains("predictor")) saved["predictor"] = "hold";
   if (!saved.contains("critic_layer_norm")) saved["critic_layer_norm"] = false;
   if (!saved.contains("dagger")) saved["dagger"] = "none";
+  if (!saved.contains("dagger_learner")) saved["dagger_learner"] = "imitation";
   for (const char* key : {"predictor", "hidden", "networks", "critic", "critic_layer_norm",
-                          "replay_capacity", "dagger"}) {
+                          "replay_capacity", "dagger", "dagger_learner"}) {
     if (saved.value(key, nlohmann::json()) != now.value(key, nlohmann::json())) {
       return absl::InvalidArgumentError(
           absl::StrCat("checkpoint: ", key, " is ", saved.value(key, nlohmann::json()).dump(),
@@ -231,6 +233,7 @@ absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
   // Fine-tuning a DAgger run keeps its name (the expert is not called).
   const std::string dagger = j.value("dagger", "none");
   if (dagger != "none") c.dagger.expert_name = dagger;
+  c.dagger.sac = j.value("dagger_learner", "imitation") == "sac";
   return c;
 }
 

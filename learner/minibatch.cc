@@ -58,6 +58,8 @@ void MinibatchSampler::Sample(const ReplayBuffer& online, int size, std::mt19937
     batch->demo.assign(from_online, 0.0f);
     demos_.rows->Sample(from_demos, rng, &demo_part_);
     demo_part_.demo.assign(from_demos, 1.0f);
+    // With labelled online rows the demo rows' labels are their own actions.
+    demo_part_.label = batch->label.empty() ? std::vector<float>() : demo_part_.action;
     AppendBatch(demo_part_, batch);
   }
   FillCentral(batch);

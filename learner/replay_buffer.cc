@@ -8,8 +8,9 @@
 
 namespace auvhunt::learner {
 
-ReplayBuffer::ReplayBuffer(int capacity, int num_hunters, int obs_dim, int global_dim)
-    : capacity_(capacity), h_(num_hunters), d_(obs_dim), g_(global_dim) {
+ReplayBuffer::ReplayBuffer(int capacity, int num_hunters, int obs_dim, int global_dim,
+                           bool labelled)
+    : capacity_(capacity), h_(num_hunters), d_(obs_dim), g_(global_dim), labelled_(labelled) {
   const size_t c = capacity;
   obs_.resize(c * h_ * d_);
   action_.resize(c * h_ * 3);
@@ -18,10 +19,11 @@ ReplayBuffer::ReplayBuffer(int capacity, int num_hunters, int obs_dim, int globa
   done_.resize(c);
   global_.resize(c * g_);
   next_global_.resize(c * g_);
+  if (labelled_) label_.resize(c * h_ * 3);
 }
 
 void ReplayBuffer::Add(const sim::BatchStep& before, const std::vector<float>& actions,
-                       const sim::BatchStep& after) {
+                       const sim::BatchStep& after, const std::vector<float>* labels) {
   const size_t n = after.terminated.size();
   const size_t hd = static_cast<size_t>(h_) * d_;
   const bool has_global = g_ > 0 && before.global_state.size() >= n * g_;
@@ -30,6 +32,9 @@ void ReplayBuffer::Add(const sim::BatchStep& before, const std::vector<float>& a
     const bool ended = after.terminated[k] || after.truncated[k];
     std::copy_n(before.observation.begin() + k * hd, hd, obs_.begin() + slot * hd);
     std::copy_n(actions.begin() + k * h_ * 3, h_ * 3, action_.begin() + slot * h_ * 3);
+    if (labelled_) {
+      std::copy_n(labels->begin() + k * h_ * 3, h_ * 3, label_.begin() + slot * h_ * 3);
+    }
     std::copy_n(after.reward.begin() + k * h_, h_, reward_.begin() + slot * h_);
     const auto& next = ended ? after.final_observation : after.observation;
     std::copy_n(next.begin() + k * hd, hd, next_obs_.begin() + slot * hd);
@@ -58,6 +63,7 @@ void ReplayBuffer::Sample(int batch, std::mt19937_64* rng, TransitionBatch* out)
   out->central.clear();
   out->next_central.clear();
   out->demo.clear();
+  out->label.resize(labelled_ ? batch * h_ * 3 : 0);
   std::uniform_int_distribution<int64_t> pick(0, size_ - 1);
   for (int b = 0; b < batch; ++b) {
     const size_t i = pick(*rng);
@@ -68,6 +74,9 @@ void ReplayBuffer::Sample(int batch, std::mt19937_64* rng, TransitionBatch* out)
     out->done[b] = done_[i];
     std::copy_n(global_.begin() + i * g_, g_, out->global.begin() + b * g_);
     std::copy_n(next_global_.begin() + i * g_, g_, out->next_global.begin() + b * g_);
+    if (labelled_) {
+      std::copy_n(label_.begin() + i * h_ * 3, h_ * 3, out->label.begin() + b * h_ * 3);
+    }
   }
 }
 
@@ -85,6 +94,7 @@ void AppendBatch(const TransitionBatch& more, TransitionBatch* batch) {
   append(more.central, &batch->central);
   append(more.next_central, &batch->next_central);
   append(more.demo, &batch->demo);
+  append(more.label, &batch->label);
   batch->size += more.size;
 }
 
@@ -96,7 +106,7 @@ absl::Status ReplayBuffer::Save(const std::string& path) const {
   std::ofstream out(path, std::ios::binary);
   if (!out) return absl::InternalError(absl::StrCat(path, ": cannot write"));
   out.write(kMagic, 8);
-  const int64_t header[8] = {capacity_, h_, d_, g_, size_, next_, added_, 0};
+  const int64_t header[8] = {capacity_, h_, d_, g_, size_, next_, added_, labelled_ ? 1 : 0};
   out.write(reinterpret_cast<const char*>(header), sizeof header);
   const int64_t used = size_;
   auto write = [&](const std::vector<float>& v, int64_t per) {
@@ -111,6 +121,7 @@ absl::Status ReplayBuffer::Save(const std::string& path) const {
   write(done_, 1);
   write(global_, g_);
   write(next_global_, g_);
+  if (labelled_) write(label_, h_ * 3);
   if (!out) return absl::InternalError(absl::StrCat(path, ": write failed"));
   return absl::OkStatus();
 }
@@ -130,6 +141,11 @@ absl::Status ReplayBuffer::Load(const std::string& path) {
                                                    ", obs ", header[2], ", global ", header[3],
                                                    " vs ", h_, ", ", d_, ", ", g_, ")"));
   }
+  if ((header[7] != 0) != labelled_) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(path, header[7] != 0 ? ": rows hold expert labels, this buffer's do not"
+                                          : ": rows hold no expert labels, this buffer's do"));
+  }
   if (header[0] != capacity_) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": capacity ", header[0], " differs from ", capacity_));
@@ -148,6 +164,7 @@ absl::Status ReplayBuffer::Load(const std::string& path) {
   read(done_, 1);
   read(global_, g_);
   read(next_global_, g_);
+  if (labelled_) read(label_, h_ * 3);
   if (!in) return absl::InvalidArgumentError(absl::StrCat(path, ": truncated"));
   return absl::OkStatus();
 }

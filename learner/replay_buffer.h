@@ -33,6 +33,9 @@ struct TransitionBatch {
   // [B] 1 for rows from demonstrations (the Q-filtered cloning term); empty
   // when there are none.
   std::vector<float> demo;
+  // [B][H][3] an expert's action for every row (DAgger with SAC: the target
+  // of the cloning term); empty when the buffer holds no labels.
+  std::vector<float> label;
 };
 
 // Appends `more`'s rows to `batch` (same shapes), for minibatches drawn from
@@ -41,13 +44,14 @@ void AppendBatch(const TransitionBatch& more, TransitionBatch* batch);
 
 class ReplayBuffer {
  public:
-  ReplayBuffer(int capacity, int num_hunters, int obs_dim, int global_dim);
+  // `labelled`: every row also holds an expert's action (Add's `labels`).
+  ReplayBuffer(int capacity, int num_hunters, int obs_dim, int global_dim, bool labelled = false);
 
   // Adds the N transitions from `before` through `actions` to `after` (the
   // output of the step). Ended envs take their next observation from
-  // after.final_observation.
+  // after.final_observation. A labelled buffer needs `labels` ([N][H][3]).
   void Add(const sim::BatchStep& before, const std::vector<float>& actions,
-           const sim::BatchStep& after);
+           const sim::BatchStep& after, const std::vector<float>* labels = nullptr);
   // Samples `batch` transitions uniformly with replacement.
   void Sample(int batch, std::mt19937_64* rng, TransitionBatch* out) const;
 
@@ -57,15 +61,18 @@ class ReplayBuffer {
   int num_hunters() const { return h_; }
   int obs_dim() const { return d_; }
   int global_dim() const { return g_; }
+  bool labelled() const { return labelled_; }
 
-  // Binary save/load (a header with the shapes, then the arrays).
+  // Binary save/load (a header with the shapes and whether rows are labelled,
+  // then the arrays).
   absl::Status Save(const std::string& path) const;
   absl::Status Load(const std::string& path);
 
  private:
   int capacity_, h_, d_, g_;
+  bool labelled_;
   int64_t size_ = 0, next_ = 0, added_ = 0;
-  std::vector<float> obs_, action_, reward_, next_obs_, done_, global_, next_global_;
+  std::vector<float> obs_, action_, reward_, next_obs_, done_, global_, next_global_, label_;
 };
 
 }  // namespace auvhunt::learner

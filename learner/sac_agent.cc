@@ -305,22 +305,34 @@ void SacAgent::Impl::UpdateActor(const SacConfig& config, const TransitionBatch&
   const auto q_pi = torch::min(m.q1->forward(in_pi), m.q2->forward(in_pi));
   const auto alpha = m.log_alpha.exp().detach();
   auto actor_loss = (alpha * logp - q_pi).mean({1, 2}).sum();
-  if (options.bc_weight > 0 && static_cast<int64_t>(batch.demo.size()) == b) {
-    // Q-filtered cloning on the demo rows: pull μ(o) = tanh(mean) towards
-    // the demonstrated action where the critic prefers it.
-    const auto mask =
-        torch::from_blob(const_cast<float*>(batch.demo.data()), {1, b, 1}).expand({h, b, 1});
+  const bool labelled = static_cast<int64_t>(batch.label.size()) == b * h * 3;
+  if (options.bc_weight > 0 && (labelled || static_cast<int64_t>(batch.demo.size()) == b)) {
+    // Q-filtered cloning: pull μ(o) = tanh(mean) towards the target action
+    // where the critic prefers it. The target is the expert's label on every
+    // row when the batch has labels (DAgger), else the demonstrated action
+    // on the demo rows.
+    torch::Tensor target = act, mask;
+    if (labelled) {
+      target = torch::from_blob(const_cast<float*>(batch.label.data()), {b, h, 3})
+                   .permute({1, 0, 2})
+                   .contiguous();
+      mask = torch::ones({h, b, 1});
+    } else {
+      mask = torch::from_blob(const_cast<float*>(batch.demo.data()), {1, b, 1}).expand({h, b, 1});
+    }
     const auto mu = torch::tanh(mean);
     torch::Tensor filter;
     {
       torch::NoGradGuard no_grad;
       const auto in_mu = m.CriticInputOf(obs, mu.detach(), act_bh, config.critic, central);
-      const auto q_demo = torch::min(m.q1->forward(in_buffer), m.q2->forward(in_buffer));
+      const auto in_target =
+          labelled ? m.CriticInputOf(obs, target, act_bh, config.critic, central) : in_buffer;
+      const auto q_target = torch::min(m.q1->forward(in_target), m.q2->forward(in_target));
       const auto q_mu = torch::min(m.q1->forward(in_mu), m.q2->forward(in_mu));
-      filter = (q_demo > q_mu).to(torch::kFloat32) * mask;
+      filter = (q_target > q_mu).to(torch::kFloat32) * mask;
     }
     const double rows = std::max(1.0, mask.sum().item<double>() / h);
-    const auto bc = (filter * (mu - act).pow(2).sum(2, true)).sum({1, 2}) / rows;
+    const auto bc = (filter * (mu - target).pow(2).sum(2, true)).sum({1, 2}) / rows;
     actor_loss = actor_loss + options.bc_weight * bc.sum();
     stats->bc_loss = bc.sum().item<double>() / h;
     stats->q_filter = filter.sum().item<double>() / std::max(1.0, mask.sum().item<double>());

@@ -17,6 +17,9 @@ absl::Status TrainConfig::Validate() const {
   if (dagger.active() && jump_start.guide != nullptr) {
     return absl::InvalidArgumentError("dagger: not with a guide (the learner acts every step)");
   }
+  if (dagger.active() && dagger.sac && !(demos.bc_weight > 0)) {
+    return absl::InvalidArgumentError("bc_weight: DAgger with SAC needs a cloning weight > 0");
+  }
   if (dagger.active() && !residual_base.empty()) {
     return absl::InvalidArgumentError("dagger: not with a residual (its labels are full actions)");
   }

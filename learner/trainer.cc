@@ -40,11 +40,13 @@ class TrainingLoop {
         agent_(spec_.num_hunters, spec_.observation_size(), config.sac, config.seed,
                sim::ObservationCodec(spec_).central_state_size()),
         buffer_(config.replay_capacity, spec_.num_hunters, spec_.observation_size(),
-                spec_.global_state_size()),
+                spec_.global_state_size(),
+                /*labelled=*/!finetune && config.dagger.active() && config.dagger.sac),
         sampler_(spec_, config.sac.critic == CriticInput::kCentral,
                  finetune ? DemoConfig{} : config.demos),
         rng_(config.seed ^ 0x9e3779b97f4a7c15ULL),
         dagger_(!finetune && config.dagger.active()),
+        imitate_(dagger_ && !config.dagger.sac),
         jump_start_(finetune ? JumpStartConfig{} : config.jump_start, env->num_envs()),
         term_sums_(static_cast<size_t>(env->num_envs()) * sim::kNumRewardTerms, 0.0) {}
 
@@ -72,7 +74,8 @@ class TrainingLoop {
   MinibatchSampler sampler_;
   CheckpointCounters counters_;
   std::mt19937_64 rng_;
-  const bool dagger_;  // the expert labels this session's rows (never when fine-tuning)
+  const bool dagger_;   // the expert labels this session's rows (never when fine-tuning)
+  const bool imitate_;  // ... and the actors only imitate (no critics, no warm-up)
   JumpStart jump_start_;
   bool loaded_ = false;
   int64_t episode_offset_ = 0;  // env numbers restart at 0 after a resume
@@ -165,7 +168,7 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
 
 absl::Status TrainingLoop::Step() {
   const int n = env_->num_envs(), h = spec_.num_hunters;
-  if (!finetune_ && !dagger_ && !loaded_ && counters_.env_steps < config_.warmup_steps) {
+  if (!finetune_ && !imitate_ && !loaded_ && counters_.env_steps < config_.warmup_steps) {
     actions_.resize(static_cast<size_t>(n) * h * 3);
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     for (auto& a : actions_) a = u(rng_);
@@ -179,7 +182,11 @@ absl::Status TrainingLoop::Step() {
   }
   RETURN_IF_ERROR(env_->Step(actions_, &next_));
   jump_start_.Advance(next_);
-  buffer_.Add(step_, dagger_ ? labels_ : actions_, next_);
+  if (imitate_) {
+    buffer_.Add(step_, labels_, next_);
+  } else {
+    buffer_.Add(step_, actions_, next_, dagger_ ? &labels_ : nullptr);
+  }
   counters_.env_steps += n;
   for (int k = 0; k < n; ++k) {
     for (int i = 0; i < h; ++i) {
@@ -193,7 +200,7 @@ absl::Status TrainingLoop::Step() {
   // A resumed run restarts the episodes in progress, from the oldest.
   counters_.next_episode =
       *std::min_element(next_.episode.begin(), next_.episode.end()) + episode_offset_;
-  if (dagger_) {
+  if (imitate_) {
     counters_.updates_due += n * config_.updates_per_step;
     while (counters_.updates_due >= 1.0 && sampler_.Ready(buffer_, config_.sac.batch_size)) {
       sampler_.Sample(buffer_, config_.sac.batch_size, &rng_, &batch_);

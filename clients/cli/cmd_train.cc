@@ -53,8 +53,9 @@ struct TrainOptions {
   int guide_steps = 200;          // its first handover step H
   std::string residual = "none";  // residual hunters' base: none | scripted | scripted-fit
   double residual_scale = 0.3;
-  std::string dagger = "none";          // DAgger's expert: none | scripted | scripted-fit
-  std::string dagger_loss = "squared";  // DAgger's imitation loss: squared | likelihood
+  std::string dagger = "none";               // DAgger's expert: none | scripted | scripted-fit
+  std::string dagger_loss = "squared";       // DAgger's imitation loss: squared | likelihood
+  std::string dagger_learner = "imitation";  // DAgger's learner: imitation | sac
   LearningFlags learning;
   bool quiet = false;
 };
@@ -97,6 +98,13 @@ absl::Status AddDagger(const TrainOptions& opt, const sim::BatchedEnv& env,
         absl::StrCat("--dagger-loss: unknown \"", opt.dagger_loss, "\" (squared, likelihood)"));
   }
   tc->dagger.squared_error = opt.dagger_loss == "squared";
+  if (opt.dagger_learner != "imitation" && opt.dagger_learner != "sac") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--dagger-learner: unknown \"", opt.dagger_learner, "\" (imitation, sac)"));
+  }
+  if (tc->dagger.sac && !(tc->demos.bc_weight > 0)) {
+    return absl::InvalidArgumentError("--bc-weight: --dagger-learner sac needs a weight > 0");
+  }
   return absl::OkStatus();
 }
 
@@ -134,6 +142,7 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   if (!opt.critic.empty()) {
     RETURN_IF_ERROR(AsFlag(learner::ParseCriticInput(opt.critic, &tc.sac.critic)));
   }
+  tc.dagger.sac = opt.dagger != "none" && opt.dagger_learner == "sac";
   RETURN_IF_ERROR(opt.learning.ApplySac(&tc));
   RETURN_IF_ERROR(AsFlag(learner::ParseNetworkLayout(opt.networks, &tc.sac.layout)));
   auto predictor = learner::AlgorithmPredictor(opt.algo, opt.predictor);
@@ -260,10 +269,10 @@ int RunTrain(const TrainOptions& opt) {
                d.extra_latency_max, tc->predictor.c_str(), learner::CriticInputName(tc->sac.critic),
                opt.networks.c_str(), tc->sac.hidden, opt.out.c_str());
   if (tc->dagger.active()) {
-    std::fprintf(stderr,
-                 "DAgger: %s labels every observation of the learner's episodes; the actors "
-                 "imitate, the critics are not trained\n",
-                 tc->dagger.expert_name.c_str());
+    std::fprintf(stderr, "DAgger: %s labels every observation of the learner's episodes; %s\n",
+                 tc->dagger.expert_name.c_str(),
+                 tc->dagger.sac ? "SAC with the labels as its cloning target"
+                                : "the actors imitate, the critics are not trained");
   }
   auto result = learner::Train((*train)->env(), (*eval)->env(), *tc);
   if (!result.ok()) return Fail("train", result.status());
@@ -348,6 +357,12 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
       ->add_option("--dagger-loss", t->dagger_loss,
                    "squared (error of tanh(mean) to the label, likelihood for the spread) | "
                    "likelihood (log pi(label) alone, as cloning)")
+      ->capture_default_str();
+  train
+      ->add_option("--dagger-learner", t->dagger_learner,
+                   "imitation (the actors only imitate) | sac (SAC on the executed actions, the "
+                   "labels the target of the Q-filtered cloning term on every row, weight "
+                   "--bc-weight annealed over --bc-anneal-episodes)")
       ->capture_default_str();
   t->learning.Register(train);
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");

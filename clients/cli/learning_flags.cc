@@ -65,11 +65,13 @@ absl::Status LearningFlags::ApplySac(learner::TrainConfig* c) const {
   if (Passed(bc_weight_flag_)) d.bc_weight = bc_weight_;
   if (Passed(bc_anneal_flag_)) d.bc_anneal_episodes = bc_anneal_episodes_;
   if (absl::Status s = d.Validate(); !s.ok()) return AsFlag(s);
+  // DAgger with SAC takes its cloning targets from the expert's labels.
+  const bool bc_needs_demos = Passed(bc_weight_flag_) && !c->dagger.sac;
   if (demos_.empty() &&
-      (Passed(pretrain_actor_flag_) || Passed(pretrain_critic_flag_) || Passed(bc_weight_flag_))) {
+      (Passed(pretrain_actor_flag_) || Passed(pretrain_critic_flag_) || bc_needs_demos)) {
     return absl::InvalidArgumentError(
         "--demos: --pretrain-actor-steps, --pretrain-critic-steps and --bc-weight need a demo "
-        "file");
+        "file (--bc-weight also works with --dagger-learner sac)");
   }
   return absl::OkStatus();
 }

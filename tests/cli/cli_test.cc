@@ -227,6 +227,8 @@ TEST(CliTest, TrainsWithDaggerAndRefusesWhatItCannotBe) {
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"--dagger oracle", "--dagger: unknown \"oracle\""},
            {"--dagger scripted --dagger-loss l1", "--dagger-loss: unknown \"l1\""},
+           {"--dagger scripted --dagger-learner ppo", "--dagger-learner: unknown \"ppo\""},
+           {"--dagger scripted --dagger-learner sac", "--bc-weight: --dagger-learner sac needs"},
            {"--dagger scripted --guide scripted --guide-steps 40", "--dagger: not with --guide"},
            {"--dagger scripted --residual scripted", "--dagger: not with --residual"}}) {
     const Result bad = RunCli("train --scenario learn-chase -q " + args + " --out " + out + "-bad");

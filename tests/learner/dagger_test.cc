@@ -114,6 +114,48 @@ TEST(DaggerTest, TheLearnerActsAndTheReplayHoldsTheExpertsLabels) {
   EXPECT_EQ(state.at("dagger"), "constant") << state.dump();
 }
 
+TEST(DaggerTest, WithSacTheReplayKeepsTheExecutedActionsAndTheLabelsBesideThem) {
+  DaggerSetup s;
+  auto world_env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  CountingEnv env(world_env.get());
+  auto expert = std::make_shared<ConstantExpert>();
+  expert->num_hunters = env.spec().num_hunters;
+  const std::string dir = ::testing::TempDir() + "/dagger_sac_run";
+  fs::remove_all(dir);
+  TrainConfig config = s.train(dir, 6);
+  config.warmup_steps = 20;
+  config.dagger.expert = expert;
+  config.dagger.expert_name = "constant";
+  config.dagger.sac = true;
+  config.demos.bc_weight = 1.0;
+  auto result = Train(&env, nullptr, config);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_EQ(expert->calls, env.steps);
+  EXPECT_GT(result->updates, 0);
+
+  const std::string ckpt = *LatestCheckpoint(dir);
+  const auto& spec = env.spec();
+  ReplayBuffer replay(config.replay_capacity, spec.num_hunters, spec.observation_size(),
+                      spec.global_state_size(), /*labelled=*/true);
+  ASSERT_TRUE(replay.Load(ckpt + "/replay.bin").ok());
+  std::mt19937_64 rng(3);
+  TransitionBatch batch;
+  replay.Sample(64, &rng, &batch);
+  ASSERT_EQ(batch.label.size(), batch.action.size());
+  for (float a : batch.label) ASSERT_FLOAT_EQ(a, kExpertAction);
+  int executed_like_label = 0;
+  for (float a : batch.action) executed_like_label += a == kExpertAction;
+  EXPECT_EQ(executed_like_label, 0) << "the replay's actions are the executed ones";
+  ReplayBuffer unlabelled(config.replay_capacity, spec.num_hunters, spec.observation_size(),
+                          spec.global_state_size());
+  const absl::Status refused = unlabelled.Load(ckpt + "/replay.bin");
+  EXPECT_NE(refused.message().find("expert labels"), std::string::npos) << refused;
+
+  TrainConfig no_weight = config;
+  no_weight.demos.bc_weight = 0.0;
+  EXPECT_NE(no_weight.Validate().message().find("bc_weight"), std::string::npos);
+}
+
 TEST(DaggerTest, ResumingWithoutTheExpertIsRefusedNamingDagger) {
   DaggerSetup s;
   const std::string dir = ::testing::TempDir() + "/dagger_resume";
