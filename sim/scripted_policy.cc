@@ -10,16 +10,21 @@
 namespace auvhunt::sim {
 
 bool IsScriptedVariant(const std::string& name) {
-  return name == "scripted" || name == "scripted-fit";
+  return name == "scripted" || name == "scripted-fit" || name == "scripted-reactive";
 }
 
 absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
                                                      const geometry::CaptureSpec& capture) {
   ScriptedPolicyConfig config;
   if (name == "scripted") return config;
+  if (name == "scripted-reactive") {
+    config.max_obstacle_hits = 1;
+    return config;
+  }
   if (name != "scripted-fit") {
     return absl::InvalidArgumentError(
-        absl::StrCat("--policy: unknown scripted variant \"", name, "\" (scripted, scripted-fit)"));
+        absl::StrCat("--policy: unknown scripted variant \"", name,
+                     "\" (scripted, scripted-fit, scripted-reactive)"));
   }
   RingPursuitConfig& p = config.pursuit;
   const double slot = std::hypot(p.capture_radius_m, p.capture_layer_m);

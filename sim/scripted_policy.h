@@ -53,11 +53,13 @@ struct ScriptedPolicyConfig {
   int max_obstacle_hits = 400;      // remembered sonar hits per hunter (oldest dropped)
 };
 
-// The named scripted variants: "scripted" (the defaults above) and
+// The named scripted variants: "scripted" (the defaults above);
 // "scripted-fit", whose closed ring is scaled down (never up) so that a
 // hunter on its slot sits within 85 % of the layout's capture radius (the
 // default ring's slots are √(25² + 24²) ≈ 35 m from the evader: enough for
-// the 40 m rule, not for a 20 m one). INVALID_ARGUMENT naming --policy for
+// the 40 m rule, not for a 20 m one); and "scripted-reactive", which
+// remembers only its newest sonar hit (max_obstacle_hits = 1), to measure
+// what the obstacle memory is worth. INVALID_ARGUMENT naming --policy for
 // another name.
 absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
                                                      const geometry::CaptureSpec& capture);

@@ -70,6 +70,10 @@ TEST(ScriptedVariantTest, FitSizesTheClosedRingToTheCaptureRadius) {
   capture.radius_m = 100;
   auto wide = ScriptedVariant("scripted-fit", capture);
   EXPECT_EQ(wide->pursuit.capture_radius_m, ScriptedPolicyConfig{}.pursuit.capture_radius_m);
+  auto reactive = ScriptedVariant("scripted-reactive", capture);
+  ASSERT_TRUE(reactive.ok()) << reactive.status();
+  EXPECT_EQ(reactive->max_obstacle_hits, 1);
+  EXPECT_TRUE(IsScriptedVariant("scripted-reactive"));
   const absl::Status bad = ScriptedVariant("scripted-wide", capture).status();
   EXPECT_NE(bad.message().find("--policy"), std::string::npos) << bad;
 }
