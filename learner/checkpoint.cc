@@ -188,6 +188,21 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
   return absl::OkStatus();
 }
 
+absl::Status CheckSameDemos(const std::string& checkpoint, const TrainConfig& config) {
+  ASSIGN_OR_RETURN(nlohmann::json saved, ReadState(checkpoint));
+  const nlohmann::json now = DescribeLearner(config);
+  for (const char* key : {"demo_rows", "demo_view"}) {
+    const nlohmann::json there = saved.value(key, now.value(key, nlohmann::json()));
+    if (there != now.value(key, nlohmann::json())) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--demos: the checkpoint was trained with ", saved.value("demo_rows", 0), " demo rows (",
+          saved.value("demos", std::string()), ", view ", saved.value("demo_view", std::string()),
+          "), this run has ", now.value("demo_rows", 0), "; resume with the same --demos file"));
+    }
+  }
+  return absl::OkStatus();
+}
+
 absl::Status CheckSameSetup(const std::string& checkpoint, const TrainConfig& config,
                             const sim::EnvSpec& spec) {
   ASSIGN_OR_RETURN(nlohmann::json saved, ReadState(checkpoint));

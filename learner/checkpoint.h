@@ -46,6 +46,12 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
 absl::Status CheckSameSetup(const std::string& checkpoint, const TrainConfig& config,
                             const sim::EnvSpec& spec);
 
+// For resuming (not fine-tuning): INVALID_ARGUMENT naming --demos when the
+// checkpoint was trained with demonstrations and `config` has none (or other
+// ones: a different number of rows or view), so a resumed run does not
+// silently drop its demo share, pretraining being done already.
+absl::Status CheckSameDemos(const std::string& checkpoint, const TrainConfig& config);
+
 // Reads the counters of checkpoint folder `checkpoint`. NOT_FOUND /
 // INVALID_ARGUMENT naming the file.
 absl::StatusOr<CheckpointCounters> ReadCounters(const std::string& checkpoint);

@@ -101,6 +101,7 @@ absl::Status TrainingLoop::Load(const std::string& from) {
   if (config_.group_predictor != nullptr) RETURN_IF_ERROR(config_.group_predictor->Load(from));
   loaded_ = true;
   if (finetune_) return absl::OkStatus();
+  RETURN_IF_ERROR(CheckSameDemos(from, config_));
   RETURN_IF_ERROR(buffer_.Load(from + "/replay.bin"));
   ASSIGN_OR_RETURN(counters_, ReadCounters(from));
   std::istringstream rs(counters_.rng);
