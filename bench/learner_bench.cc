@@ -1,9 +1,11 @@
 // One 6-hunter SAC update (loop vs ensemble vs shared networks; paper and
-// independent critics; the bootstrap preset's central critic) and acting, with a 256³ sgemm under
-// the same thread settings in the same run for reference; the learned group predictors' (ssig, mlp)
-// training step and prediction.
+// independent critics; the bootstrap preset's central critic), DAgger's
+// imitation update and acting, with a 256³ sgemm under the same thread
+// settings in the same run for reference; the learned group predictors'
+// (ssig, mlp) training step and prediction.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <memory>
 #include <random>
 #include <vector>
@@ -99,6 +101,28 @@ BENCHMARK(BM_SacUpdateBootstrap)
     ->Args({1, 0, 0})
     ->Args({1, 1, 0})
     ->Args({1, 1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// DAgger's update: the actors alone (squared error plus the spread's
+// likelihood, or the likelihood alone), shared networks of hidden 128 and 256.
+void BM_DaggerUpdate(benchmark::State& state) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  SacConfig config;
+  config.hidden = static_cast<int>(state.range(0));
+  SacAgent agent(kHunters, kObs, config, 1);
+  TransitionBatch batch = RandomBatch(config.batch_size);
+  for (auto& a : batch.action) a = std::clamp(a, -0.999f, 0.999f);
+  const bool squared = state.range(1) != 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(squared ? agent.ImitationUpdate(batch)
+                                     : agent.LikelihoodUpdate(batch));
+  }
+  state.SetLabel(std::string(squared ? "squared" : "likelihood") + "/h" +
+                 std::to_string(config.hidden));
+}
+BENCHMARK(BM_DaggerUpdate)
+    ->ArgsProduct({{128, 256}, {1, 0}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
