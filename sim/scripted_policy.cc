@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "absl/strings/str_cat.h"
 #include "common/angles.h"
@@ -10,21 +11,27 @@
 namespace auvhunt::sim {
 
 bool IsScriptedVariant(const std::string& name) {
-  return name == "scripted" || name == "scripted-fit" || name == "scripted-reactive";
+  return name == "scripted" || name == "scripted-fit" || name == "scripted-reactive" ||
+         name == "scripted-nomotion" || name == "scripted-noprogress" ||
+         name == "scripted-memoryless";
 }
 
 absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
                                                      const geometry::CaptureSpec& capture) {
   ScriptedPolicyConfig config;
   if (name == "scripted") return config;
-  if (name == "scripted-reactive") {
-    config.max_obstacle_hits = 1;
+  if (name == "scripted-reactive" || name == "scripted-nomotion" || name == "scripted-noprogress" ||
+      name == "scripted-memoryless") {
+    config.max_obstacle_hits = 0;
+    config.forget_motion = name == "scripted-nomotion" || name == "scripted-memoryless";
+    config.fit_progress = name == "scripted-noprogress" || name == "scripted-memoryless";
     return config;
   }
   if (name != "scripted-fit") {
     return absl::InvalidArgumentError(
         absl::StrCat("--policy: unknown scripted variant \"", name,
-                     "\" (scripted, scripted-fit, scripted-reactive)"));
+                     "\" (scripted, scripted-fit, scripted-reactive, scripted-nomotion, "
+                     "scripted-noprogress, scripted-memoryless)"));
   }
   RingPursuitConfig& p = config.pursuit;
   const double slot = std::hypot(p.capture_radius_m, p.capture_layer_m);
@@ -39,6 +46,7 @@ ScriptedPolicy::ScriptedPolicy(const EnvSpec& spec, const ScriptedPolicyConfig& 
 
 void ScriptedPolicy::RememberObstacles(const View& view, HunterMemory* memory) const {
   std::vector<Vec3>& hits = memory->obstacle_hits;
+  if (config_.max_obstacle_hits == 0) hits.clear();  // this step's hits only
   for (int z = 0; z < geometry::kSonarZones; ++z) {
     if (!pursuit_.SonarHit(view, z)) continue;
     const double d = view.sonar_distance[z];
@@ -48,8 +56,8 @@ void ScriptedPolicy::RememberObstacles(const View& view, HunterMemory* memory) c
     for (const auto& old : hits) known |= (old - hit).squaredNorm() < 1.0;
     if (!known) hits.push_back(hit);
   }
-  const size_t cap = static_cast<size_t>(std::max(1, config_.max_obstacle_hits));
-  if (hits.size() > cap) hits.erase(hits.begin(), hits.end() - cap);
+  const size_t cap = static_cast<size_t>(config_.max_obstacle_hits);
+  if (cap > 0 && hits.size() > cap) hits.erase(hits.begin(), hits.end() - cap);
 }
 
 Vec3 ScriptedPolicy::SteerClear(const View& view, HunterMemory* memory, const Vec3& desired) const {
@@ -89,10 +97,26 @@ Vec3 ScriptedPolicy::SteerClear(const View& view, HunterMemory* memory, const Ve
 void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* action) const {
   const RingPursuitConfig& ring = config_.pursuit;
   const Vec3& e = view.evader;
+  if (config_.forget_motion) {
+    memory->motion = MotionTracker{};  // no velocity, no current from earlier steps
+    memory->detour_side = 0;
+  }
   memory->motion.Update(view, config_.drift_smoothing);
   const Vec3& ve = memory->motion.evader_velocity;
   const RingTeam team = pursuit_.Arrange(view);
   double& progress = memory->progress;
+  if (config_.fit_progress) {
+    // The ring the team fits best now, on a 0.05 grid.
+    double best = std::numeric_limits<double>::infinity();
+    for (int k = 0; k <= 20; ++k) {
+      const double p = 0.05 * k;
+      const double worst = pursuit_.MeasureOffSlots(team, e, p).worst;
+      if (worst < best) {
+        best = worst;
+        progress = p;
+      }
+    }
+  }
   // How far each hunter (as last heard of) is off its slot; the worst one is
   // the laggard.
   const OffSlots off = pursuit_.MeasureOffSlots(team, e, progress);

@@ -50,17 +50,26 @@ struct ScriptedPolicyConfig {
   // Remembered sonar hits: the run ahead is kept clear of them.
   double clear_lookahead_m = 25.0;  // the run ahead kept clear of remembered obstacles
   double clearance_m = 6.0;         // ... by this much
-  int max_obstacle_hits = 400;      // remembered sonar hits per hunter (oldest dropped)
+  int max_obstacle_hits =
+      400;  // remembered sonar hits per hunter (oldest dropped; 0 = this step's only)
+  // Memory ablations. forget_motion: each step the hunter forgets the
+  // evader's velocity, the current and its detour side (they stay 0).
+  // fit_progress: the ring's progress is, before being stepped as usual, the
+  // one whose slots the team (as last heard of) fits best now (0.05 grid).
+  // Both, with max_obstacle_hits = 0: the action depends on the observation
+  // alone.
+  bool forget_motion = false;
+  bool fit_progress = false;
 };
 
 // The named scripted variants: "scripted" (the defaults above);
 // "scripted-fit", whose closed ring is scaled down (never up) so that a
 // hunter on its slot sits within 85 % of the layout's capture radius (the
 // default ring's slots are √(25² + 24²) ≈ 35 m from the evader: enough for
-// the 40 m rule, not for a 20 m one); and "scripted-reactive", which
-// remembers only its newest sonar hit (max_obstacle_hits = 1), to measure
-// what the obstacle memory is worth. INVALID_ARGUMENT naming --policy for
-// another name.
+// the 40 m rule, not for a 20 m one); and the memory ablations
+// "scripted-reactive" (only this step's sonar hits, max_obstacle_hits = 0), "scripted-nomotion"
+// (reactive + forget_motion), "scripted-noprogress" (reactive + fit_progress) and
+// "scripted-memoryless" (all three). INVALID_ARGUMENT naming --policy for another name.
 absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
                                                      const geometry::CaptureSpec& capture);
 // True for the names ScriptedVariant accepts.

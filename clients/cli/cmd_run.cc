@@ -82,8 +82,8 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
     return std::make_unique<learner::LearnedPolicy>(std::move((*actors)->actor));
   }
   return absl::InvalidArgumentError(
-      "--policy: must be 'scripted', 'scripted-fit', 'scripted-reactive', 'random', 'learned' "
-      "or 'ompl'");
+      "--policy: must be 'scripted', 'scripted-fit', 'scripted-reactive', 'scripted-nomotion', "
+      "'scripted-noprogress', 'scripted-memoryless', 'random', 'learned' or 'ompl'");
 }
 
 // Counts finished episodes, prints the progress line and saves the one
@@ -268,8 +268,9 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   run->add_option(
          "--policy", opt->policy,
-         "scripted | scripted-fit (ring sized to the capture radius) | scripted-reactive (only "
-         "the newest sonar hit remembered) | random | learned | ompl")
+         "scripted | scripted-fit (ring sized to the capture radius) | scripted-reactive | "
+         "scripted-nomotion | scripted-noprogress | scripted-memoryless (memory ablations, "
+         "sim/scripted_policy.h) | random | learned | ompl")
       ->capture_default_str();
   run->add_option("--planner", opt->planner, "with --policy ompl: rrtconnect | rrtstar")
       ->capture_default_str();

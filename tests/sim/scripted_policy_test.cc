@@ -54,6 +54,36 @@ TEST(ScriptedPolicyTest, ClosesInOnTheEvader) {
   EXPECT_LT(closest, 0.5 * start);
 }
 
+// scripted-memoryless acts on its observation alone: a policy that has
+// followed the episode from its start and one that sees only the present
+// step give the same actions, bit for bit (the default scripted hunters,
+// which remember, do not).
+TEST(ScriptedPolicyTest, TheMemorylessVariantActsOnItsObservationAlone) {
+  const auto layout = *geometry::LoadScenario("training");
+  auto world = *geometry::World::Build(layout);
+  BatchConfig config;
+  config.num_envs = 2;
+  config.episode.jitter = true;
+  auto env = *LocalBatchedEnv::Create(world, config);
+  const auto memoryless = *ScriptedVariant("scripted-memoryless", layout.capture);
+  ScriptedPolicy followed(env->spec(), memoryless), remembering(env->spec());
+  BatchStep step;
+  ASSERT_TRUE(env->Reset(&step).ok());
+  std::vector<float> a, b, c, d;
+  int differed = 0;
+  for (int t = 0; t < 120; ++t) {
+    followed.Act(step, &a);
+    remembering.Act(step, &c);
+    ScriptedPolicy fresh(env->spec(), memoryless), fresh_remembering(env->spec());
+    fresh.Act(step, &b);
+    fresh_remembering.Act(step, &d);
+    ASSERT_EQ(a, b) << "step " << t;
+    differed += c != d;
+    ASSERT_TRUE(env->Step(a, &step).ok());
+  }
+  EXPECT_GT(differed, 0) << "the default scripted hunters use their memory";
+}
+
 }  // namespace
 }  // namespace auvhunt::sim
 
@@ -72,8 +102,19 @@ TEST(ScriptedVariantTest, FitSizesTheClosedRingToTheCaptureRadius) {
   EXPECT_EQ(wide->pursuit.capture_radius_m, ScriptedPolicyConfig{}.pursuit.capture_radius_m);
   auto reactive = ScriptedVariant("scripted-reactive", capture);
   ASSERT_TRUE(reactive.ok()) << reactive.status();
-  EXPECT_EQ(reactive->max_obstacle_hits, 1);
-  EXPECT_TRUE(IsScriptedVariant("scripted-reactive"));
+  EXPECT_EQ(reactive->max_obstacle_hits, 0);
+  EXPECT_FALSE(reactive->forget_motion || reactive->fit_progress);
+  const auto nomotion = *ScriptedVariant("scripted-nomotion", capture);
+  EXPECT_TRUE(nomotion.forget_motion && !nomotion.fit_progress);
+  const auto noprogress = *ScriptedVariant("scripted-noprogress", capture);
+  EXPECT_TRUE(!noprogress.forget_motion && noprogress.fit_progress);
+  const auto memoryless = *ScriptedVariant("scripted-memoryless", capture);
+  EXPECT_TRUE(memoryless.forget_motion && memoryless.fit_progress);
+  EXPECT_EQ(memoryless.max_obstacle_hits, 0);
+  for (const char* name :
+       {"scripted-reactive", "scripted-nomotion", "scripted-noprogress", "scripted-memoryless"}) {
+    EXPECT_TRUE(IsScriptedVariant(name)) << name;
+  }
   const absl::Status bad = ScriptedVariant("scripted-wide", capture).status();
   EXPECT_NE(bad.message().find("--policy"), std::string::npos) << bad;
 }
