@@ -39,7 +39,8 @@ int RunDemos(const DemosOptions& opt) {
   }
   if (!sim::IsScriptedVariant(opt.policy) && opt.policy != "ompl") {
     return Fail(absl::InvalidArgumentError(
-        absl::StrCat("--policy: unknown \"", opt.policy, "\" (scripted, scripted-fit, ompl)")));
+        absl::StrCat("--policy: unknown \"", opt.policy,
+                     "\" (a scripted variant: scripted, scripted-fit, ...; or ompl)")));
   }
   StackConfig sc;
   sc.scenario = opt.scenario;
@@ -91,7 +92,11 @@ void AddDemosCommand(CLI::App* app, int* exit_code) {
       "demos",
       "Record demonstrations of the scripted or OMPL hunters for `train --demos` (episode seeds "
       "2000000 + e, start jitter on, every outcome kept; SPEC §10.2)");
-  demos->add_option("--policy", o->policy, "scripted | scripted-fit | ompl")->capture_default_str();
+  demos
+      ->add_option("--policy", o->policy,
+                   "a scripted variant (scripted, scripted-fit, the memory ablations of "
+                   "`run --policy`) | ompl")
+      ->capture_default_str();
   demos->add_option("--scenario", o->scenario, "scenario name or layout file")
       ->capture_default_str();
   demos->add_option("--episodes", o->episodes, "episodes to record")->capture_default_str();

@@ -86,7 +86,8 @@ absl::Status AddDagger(const TrainOptions& opt, const sim::BatchedEnv& env,
   if (opt.dagger == "none") return absl::OkStatus();
   if (!sim::IsScriptedVariant(opt.dagger)) {
     return absl::InvalidArgumentError(
-        absl::StrCat("--dagger: unknown \"", opt.dagger, "\" (none, scripted, scripted-fit)"));
+        absl::StrCat("--dagger: unknown \"", opt.dagger,
+                     "\" (none or a scripted variant: scripted, scripted-fit, ...)"));
   }
   if (opt.guide != "none") return absl::InvalidArgumentError("--dagger: not with --guide");
   if (opt.residual != "none") return absl::InvalidArgumentError("--dagger: not with --residual");
@@ -349,7 +350,7 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   train
       ->add_option("--dagger", t->dagger,
-                   "imitation with expert relabelling: none | scripted | scripted-fit (the "
+                   "imitation with expert relabelling: none | a scripted variant (the "
                    "expert labels every observation of the learner's own episodes; the actors "
                    "imitate the labels by --dagger-loss; no critics, no warm-up)")
       ->capture_default_str();
