@@ -517,6 +517,58 @@ def plot_sweep(slots, out, title=None, dpi=150):
     _save(fig, out, dpi)
 
 
+def load_milestones(path):
+    """Reads a run's eval.csv (episode, success in [0, 1], ...); returns [(episode, percent)]."""
+    reader = csv.DictReader(_read_text(path).splitlines())
+    header = [h.strip() for h in (reader.fieldnames or [])]
+    reader.fieldnames = header
+    for key in ("episode", "success"):
+        if key not in header:
+            raise PlotError(f"{path}: missing column '{key}' (header: {', '.join(header)})")
+    points = []
+    for n, r in enumerate(reader, 2):
+        episode = _number(r["episode"], f"{path}:{n}: episode")
+        success = _number(r["success"], f"{path}:{n}: success")
+        if not 0 <= success <= 1:
+            raise PlotError(f"{path}:{n}: success must be a share in [0, 1]")
+        points.append((episode, 100 * success))
+    if not points:
+        raise PlotError(f"{path}: no rows")
+    return points
+
+
+def parse_reference(text):
+    """'NAME=PERCENT' -> (name, percent)."""
+    name, sep, value = text.rpartition("=")
+    if not sep or not name:
+        raise PlotError(f"--reference: '{text}' is not NAME=PERCENT")
+    percent = _number(value, f"--reference {name}")
+    if not 0 <= percent <= 100:
+        raise PlotError(f"--reference {name}: must be a percentage in [0, 100]")
+    return name, percent
+
+
+def plot_milestones(runs, labels, references, out, title=None, dpi=150):
+    """Frozen success of the milestone evaluations against training episodes, one line per
+    run, with horizontal reference lines (e.g. the scripted hunters' success)."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for k, (points, label) in enumerate(zip(runs, labels)):
+        ax.plot([e for e, _ in points], [v for _, v in points], "-o", ms=3, lw=1.4,
+                color=RUN_COLOURS[k % len(RUN_COLOURS)], label=label)
+    for k, (name, percent) in enumerate(references):
+        ax.axhline(percent, ls="--", lw=1.0, color="0.35" if k == 0 else "0.6")
+        ax.annotate(f"{name} {percent:g} %", (0.01, percent), xycoords=("axes fraction", "data"),
+                    xytext=(0, 3), textcoords="offset points", fontsize=8, color="0.3")
+    ax.set_xlabel("training episodes")
+    ax.set_ylabel("frozen success (%)")
+    ax.set_ylim(-3, 103)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8, loc="center right")
+    ax.set_title(title or "milestone evaluations (frozen)")
+    fig.tight_layout()
+    _save(fig, out, dpi)
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="auvhunt_plot.py",
@@ -562,6 +614,20 @@ def build_parser():
                    help="output image; the extension picks the format (.png, .svg, .pdf)")
     w.add_argument("--title", metavar="T", help="figure title")
     w.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    m = sub.add_parser(
+        "milestones", help="frozen success of the milestone evaluations, per run",
+        description="Draw the milestone evaluations of training runs: frozen success (%%) "
+                    "against training episodes, one line per run's eval.csv (columns episode, "
+                    "success as a share), with dashed reference lines.")
+    m.add_argument("files", nargs="+", metavar="FILE", help="eval.csv of each run")
+    m.add_argument("--out", required=True, metavar="OUT",
+                   help="output image; the extension picks the format (.png, .svg, .pdf)")
+    m.add_argument("--labels", nargs="+", metavar="LABEL",
+                   help="one name per file (default: the folder names)")
+    m.add_argument("--reference", action="append", default=[], metavar="NAME=PERCENT",
+                   help="a horizontal line, e.g. 'scripted=94.7' (repeatable)")
+    m.add_argument("--title", metavar="T", help="figure title")
+    m.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
     return parser
 
 
@@ -575,6 +641,14 @@ def main(argv=None):
             plot_trajectory(load_trajectory(args.file), args.out, args.title, args.dpi)
         elif args.command == "sweep":
             plot_sweep(load_sweep(args.file), args.out, args.title, args.dpi)
+        elif args.command == "milestones":
+            labels = args.labels or [os.path.basename(os.path.dirname(os.path.abspath(f)))
+                                     for f in args.files]
+            if len(labels) != len(args.files):
+                raise PlotError(f"--labels: {len(labels)} labels for {len(args.files)} files")
+            references = [parse_reference(r) for r in args.reference]
+            plot_milestones([load_milestones(f) for f in args.files], labels, references,
+                            args.out, args.title, args.dpi)
         else:
             labels = args.labels or [os.path.splitext(os.path.basename(f))[0] for f in args.files]
             if len(labels) != len(args.files):

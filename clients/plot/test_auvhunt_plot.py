@@ -303,6 +303,32 @@ class TrainingTest(PlotTestCase):
         self.assertIn("--labels", err)
 
 
+class MilestonesTest(PlotTestCase):
+    def rows(self, shares):
+        return [{"episode": 100 * (k + 1), "success": s, "low": 0, "high": 1, "mean_steps": 200,
+                 "mean_reward_per_step": 0} for k, s in enumerate(shares)]
+
+    def test_draws_runs_and_references(self):
+        a = self.write_csv("a.csv", self.rows([0.0, 0.1, 0.25]))
+        b = self.write_csv("b.csv", self.rows([0.0, 0.05]))
+        out = self.path("m.png")
+        status, err = self.run_main("milestones", a, b, "--labels", "s1", "s2", "--reference",
+                                    "scripted=94.7", "--out", out)
+        self.assertEqual(status, 0, err)
+        self.assert_png(out)
+        self.assertEqual(auvhunt_plot.load_milestones(a), [(100, 0.0), (200, 10.0), (300, 25.0)])
+
+    def test_bad_input_is_one_clear_line(self):
+        bad = self.write_csv("bad.csv", self.rows([1.5]))
+        result = self.run_cli("milestones", bad, "--out", self.path("x.png"))
+        self.assert_fails(result, "success must be a share in [0, 1]")
+        good = self.write_csv("good.csv", self.rows([0.5]))
+        result = self.run_cli("milestones", good, "--reference", "scripted", "--out",
+                              self.path("x.png"))
+        self.assert_fails(result, "--reference", "NAME=PERCENT")
+        self.assertFalse(os.path.exists(self.path("x.png")))
+
+
 class CliTest(PlotTestCase):
     def test_help(self):
         for argv in (["--help"], ["trajectory", "--help"], ["training", "--help"]):
