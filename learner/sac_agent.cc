@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 
@@ -352,18 +353,30 @@ void SacAgent::Impl::UpdateActor(const SacConfig& config, const TransitionBatch&
   stats->entropy = -logp.mean().item<double>();
 }
 
+namespace {
+
+// `batch`'s observations [H, B, D] and actions [H, B, 3] for the actors'
+// cloning steps. Demonstrated actions are clipped to ±(1 − 1e-3) when
+// recorded; the clamp keeps atanh finite for any other source.
+std::pair<torch::Tensor, torch::Tensor> CloningTensors(const TransitionBatch& batch, int64_t h,
+                                                       int64_t d) {
+  const int64_t b = batch.size;
+  auto obs = torch::from_blob(const_cast<float*>(batch.obs.data()), {b, h, d})
+                 .permute({1, 0, 2})
+                 .contiguous();
+  auto act = torch::from_blob(const_cast<float*>(batch.action.data()), {b, h, 3})
+                 .permute({1, 0, 2})
+                 .clamp(-1 + 1e-6, 1 - 1e-6)
+                 .contiguous();
+  return {obs, act};
+}
+
+}  // namespace
+
 double SacAgent::PretrainActor(const TransitionBatch& batch) {
   Impl& m = *impl_;
-  const int64_t b = batch.size, h = m.h, d = m.d;
-  const auto obs = torch::from_blob(const_cast<float*>(batch.obs.data()), {b, h, d})
-                       .permute({1, 0, 2})
-                       .contiguous();
-  // Demonstrated actions are clipped to ±(1 − 1e-3) when recorded; the
-  // clamp keeps atanh finite for any other source.
-  const auto act = torch::from_blob(const_cast<float*>(batch.action.data()), {b, h, 3})
-                       .permute({1, 0, 2})
-                       .clamp(-1 + 1e-6, 1 - 1e-6)
-                       .contiguous();
+  const int64_t h = m.h;
+  const auto [obs, act] = CloningTensors(batch, h, m.d);
   const auto loss = -m.LogProb(obs, act).mean({1, 2}).sum();
   m.actor_opt.zero_grad();
   loss.backward();
@@ -379,14 +392,8 @@ double SacAgent::LikelihoodUpdate(const TransitionBatch& batch) {
 
 double SacAgent::ImitationUpdate(const TransitionBatch& batch) {
   Impl& m = *impl_;
-  const int64_t b = batch.size, h = m.h, d = m.d;
-  const auto obs = torch::from_blob(const_cast<float*>(batch.obs.data()), {b, h, d})
-                       .permute({1, 0, 2})
-                       .contiguous();
-  const auto label = torch::from_blob(const_cast<float*>(batch.action.data()), {b, h, 3})
-                         .permute({1, 0, 2})
-                         .clamp(-1 + 1e-6, 1 - 1e-6)
-                         .contiguous();
+  const int64_t h = m.h;
+  const auto [obs, label] = CloningTensors(batch, h, m.d);
   const auto out = m.actor->forward(obs);
   const auto mean = out.slice(2, 0, 3);
   const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
