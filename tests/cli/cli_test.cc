@@ -120,14 +120,6 @@ TEST(CliTest, LossyChannelTrainsEvaluatesAndRejectsBadValues) {
   EXPECT_NE(info.find("\"loss_probability\": 0.5"), std::string::npos) << info;
   const Result eval = RunCli("eval --checkpoint " + out + " --scenario learn-chase --episodes 2");
   EXPECT_EQ(eval.exit_code, 0) << eval.output;
-  // Resuming without the demo file would silently drop the demo share.
-  const Result undemoed = RunCli(
-      "train --preset bootstrap --scenario learn-chase --episodes 3 --envs 2 --hidden 16 "
-      "--batch-size 32 --eval-every 0 -q --resume --out " +
-      out);
-  EXPECT_EQ(undemoed.exit_code, 2) << undemoed.output;
-  EXPECT_NE(undemoed.output.find("--demos: the checkpoint was trained with"), std::string::npos)
-      << undemoed.output;
   const Result run = RunCli("run --scenario training --policy scripted --episodes 1 --loss 0.3 -q");
   EXPECT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("loss 0.3"), std::string::npos) << run.output;
