@@ -60,21 +60,30 @@ struct TrainOptions {
   bool quiet = false;
 };
 
+// The scripted variant `name` that flag `flag` asks for, acting on `env`'s
+// episodes; INVALID_ARGUMENT naming the flag for an unknown name.
+absl::StatusOr<std::shared_ptr<sim::ScriptedPolicy>> ScriptedByFlag(
+    const std::string& flag, const std::string& name, const sim::BatchedEnv& env,
+    const geometry::CaptureSpec& capture) {
+  if (!sim::IsScriptedVariant(name)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(flag, ": unknown \"", name,
+                     "\" (none or a scripted variant: scripted, scripted-fit, ...)"));
+  }
+  ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(name, capture));
+  return std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);
+}
+
 // The jump-start guide `opt` asks for, acting on `env`'s episodes.
 absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
                       const geometry::CaptureSpec& capture, learner::TrainConfig* tc) {
   if (opt.guide == "none") return absl::OkStatus();
-  if (!sim::IsScriptedVariant(opt.guide)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--guide: unknown \"", opt.guide, "\" (none, scripted, scripted-fit)"));
-  }
+  ASSIGN_OR_RETURN(tc->jump_start.guide, ScriptedByFlag("--guide", opt.guide, env, capture));
   const int max_steps = env.spec().max_steps;
   if (opt.guide_steps < 0 || opt.guide_steps > max_steps) {
     return absl::InvalidArgumentError(
         absl::StrCat("--guide-steps: must be in [0, ", max_steps, "] (the layout's max_steps)"));
   }
-  ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(opt.guide, capture));
-  tc->jump_start.guide = std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);
   tc->jump_start.guide_name = opt.guide;
   tc->jump_start.steps = opt.guide_steps;
   return absl::OkStatus();
@@ -84,15 +93,9 @@ absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
 absl::Status AddDagger(const TrainOptions& opt, const sim::BatchedEnv& env,
                        const geometry::CaptureSpec& capture, learner::TrainConfig* tc) {
   if (opt.dagger == "none") return absl::OkStatus();
-  if (!sim::IsScriptedVariant(opt.dagger)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--dagger: unknown \"", opt.dagger,
-                     "\" (none or a scripted variant: scripted, scripted-fit, ...)"));
-  }
+  ASSIGN_OR_RETURN(tc->dagger.expert, ScriptedByFlag("--dagger", opt.dagger, env, capture));
   if (opt.guide != "none") return absl::InvalidArgumentError("--dagger: not with --guide");
   if (opt.residual != "none") return absl::InvalidArgumentError("--dagger: not with --residual");
-  ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(opt.dagger, capture));
-  tc->dagger.expert = std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);
   tc->dagger.expert_name = opt.dagger;
   if (opt.dagger_loss != "squared" && opt.dagger_loss != "likelihood") {
     return absl::InvalidArgumentError(
