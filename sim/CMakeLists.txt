@@ -14,6 +14,7 @@ add_library(auvhunt_sim
   observation_codec.cc
   outcome.cc
   pursuit.cc
+  ring_progress.cc
   ring_pursuit.cc
   rules.cc
   residual_env.cc

@@ -102,6 +102,7 @@ EnvSpec MakeEnvSpec(int num_hunters, const EpisodeConfig& episode, const geometr
     o.push_back({"evader.v_forward", -2, 2});
     o.push_back({"evader.v_left", -2, 2});
   }
+  if (episode.ring_progress) o.push_back({"ring.progress", 0, 1});
   spec.action = {{"du", -1, 1}, {"dw", -1, 1}, {"dpsi", -1, 1}};
   auto& g = spec.global_state;
   for (int i = 0; i < num_hunters; ++i) {

@@ -46,6 +46,11 @@ struct EpisodeConfig {
   // evader's horizontal velocity in the hunter's frame from its own two
   // newest observations (0 on the first step), divided by the evader's speed.
   bool evader_velocity = false;
+  // Observation variant (SPEC §10.1): one more number per hunter, last, the
+  // ring's closing progress in [0, 1] as the scripted hunters' filter holds
+  // it after this observation (RingProgressFilter): what they remember of
+  // how far the ring has closed, made observable.
+  bool ring_progress = false;
   // Reward `team` only: Φ_i = −d_i/100 + Φ_team with Φ_team = −[max(0, max_j d_j − R)
   // + R·max(0, gap − G)/G]/100 (R capture radius, G max gap; the gap term is 0
   // without the layout's gap rule), SPEC §10.1.

@@ -67,6 +67,7 @@ Json EpisodeToJson(const EpisodeConfig& e) {
           {"relative_bearing", e.relative_bearing},
           {"team_potential", e.team_potential},
           {"evader_velocity", e.evader_velocity},
+          {"ring_progress", e.ring_progress},
           {"max_steps", e.max_steps},
           {"dt", e.dt},
           {"vehicle", vehicle}};
@@ -87,6 +88,7 @@ EpisodeConfig EpisodeFromJson(const Json& j) {
   e.relative_bearing = j.at("relative_bearing").get<bool>();
   e.team_potential = j.value("team_potential", false);    // absent before reward `team`
   e.evader_velocity = j.value("evader_velocity", false);  // absent before the variant
+  e.ring_progress = j.value("ring_progress", false);      // absent before the variant
   e.max_steps = j.at("max_steps").get<int>();
   e.dt = j.at("dt").get<double>();
   const Json& vehicle = j.at("vehicle");

@@ -43,6 +43,10 @@ Episode::Episode(std::shared_ptr<const geometry::World> world, const EpisodeConf
   history_.assign(kept + 1, std::vector<VehicleState>(num_hunters_));
   scratch_positions_.resize(num_hunters_);
   scratch_mates_.resize(num_hunters_);
+  if (config_.ring_progress) {
+    ring_progress_ = std::make_unique<RingProgressFilter>(spec_);
+    scratch_observation_.resize(spec_.observation_size());
+  }
 }
 
 void Episode::StartPositions() {
@@ -110,6 +114,10 @@ void Episode::Reset(uint64_t seed) {
   ComputeSonar();
   for (int i = 0; i < num_hunters_; ++i) scratch_positions_[i] = hunters_[i].position;
   if (evader_policy_.PerceivesAny(evader_.position, scratch_positions_)) first_detection_ = 0;
+  if (ring_progress_) {
+    ring_progress_->Reset();
+    StepRingProgress();
+  }
   frames_.clear();
   if (record_) Record();
 }
@@ -226,7 +234,15 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
     }
   }
   ComputeRewards(prev_target, prev_centroid, out);
+  if (ring_progress_) StepRingProgress();
   if (record_) Record();
+}
+
+void Episode::StepRingProgress() {
+  for (int i = 0; i < num_hunters_; ++i) {
+    EncodeHunter(i, ring_progress_->progress(i), scratch_observation_.data());
+    ring_progress_->Step(i, codec_->Decode(scratch_observation_.data()));
+  }
 }
 
 void Episode::ComputeRewards(const std::vector<double>& prev_target, double prev_centroid,
@@ -250,18 +266,22 @@ void Episode::ComputeRewards(const std::vector<double>& prev_target, double prev
   for (int i = 0; i < num_hunters_; ++i) returns_[i] += out->reward[i];
 }
 
-void Episode::WriteObservation(float* out) const {
-  const int dim = spec_.observation_size();
+void Episode::EncodeHunter(int i, double progress, float* out) const {
   Vec3 seen_velocity = (evader_.position - evader_seen_before_) / (config_.dt * evader_speed_);
   seen_velocity.z() = 0.0;
+  for (int k = 1; k < num_hunters_; ++k) {
+    const int j = (i + k) % num_hunters_;
+    const int seen = links_.ObservedStep(i, j);
+    scratch_mates_[k - 1] = history_[seen % history_.size()][j].position;
+  }
+  codec_->Encode(hunters_[i], scratch_mates_.data(), evader_.position, sonar_[i], out,
+                 seen_velocity, progress);
+}
+
+void Episode::WriteObservation(float* out) const {
+  const int dim = spec_.observation_size();
   for (int i = 0; i < num_hunters_; ++i) {
-    for (int k = 1; k < num_hunters_; ++k) {
-      const int j = (i + k) % num_hunters_;
-      const int seen = links_.ObservedStep(i, j);
-      scratch_mates_[k - 1] = history_[seen % history_.size()][j].position;
-    }
-    codec_->Encode(hunters_[i], scratch_mates_.data(), evader_.position, sonar_[i], out + i * dim,
-                   seen_velocity);
+    EncodeHunter(i, ring_progress_ ? ring_progress_->progress(i) : 0.0, out + i * dim);
   }
 }
 

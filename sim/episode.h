@@ -17,6 +17,7 @@
 #include "sim/evader.h"
 #include "sim/observation_codec.h"
 #include "sim/outcome.h"
+#include "sim/ring_progress.h"
 #include "sim/rules.h"
 #include "sim/vehicle.h"
 
@@ -88,6 +89,11 @@ class Episode {
   void ComputeRewards(const std::vector<double>& prev_target_dist, double prev_centroid_dist,
                       EpisodeStep* out);
   double CentroidToEvader() const;
+  // Writes hunter `hunter`'s observation with ring progress `progress`.
+  void EncodeHunter(int hunter, double progress, float* out) const;
+  // The ring_progress variant: steps every hunter's progress on its new
+  // observation.
+  void StepRingProgress();
 
   std::shared_ptr<const geometry::World> world_;
   EpisodeConfig config_;
@@ -119,6 +125,8 @@ class Episode {
   AcousticLinks links_;  // which step each hunter holds of each collaborator
   mutable std::vector<Vec3> scratch_positions_;
   mutable std::vector<Vec3> scratch_mates_;  // one hunter's collaborators as it last heard of them
+  std::unique_ptr<RingProgressFilter> ring_progress_;  // the ring_progress variant only
+  std::vector<float> scratch_observation_;             // one hunter's, for the filter
   RewardInputs reward_inputs_;
   bool record_ = false;
   std::vector<TrajectoryFrame> frames_;

@@ -28,6 +28,7 @@ ObservationCodec::ObservationCodec(const EnvSpec& spec)
       vehicle_(spec.episode.vehicle),
       relative_bearing_(spec.episode.relative_bearing),
       evader_velocity_(spec.episode.evader_velocity),
+      ring_progress_(spec.episode.ring_progress),
       sonar_(spec.sonar) {}
 
 void ObservationCodec::WriteRelative(const VehicleState& self, const Vec3& target, float* o) const {
@@ -44,7 +45,7 @@ void ObservationCodec::WriteRelative(const VehicleState& self, const Vec3& targe
 
 void ObservationCodec::Encode(const VehicleState& s, const Vec3* mates, const Vec3& evader,
                               const geometry::SonarReading& sonar, float* o,
-                              const Vec3& evader_velocity) const {
+                              const Vec3& evader_velocity, double ring_progress) const {
   const Vec3 size = volume_.Size();
   for (int a = 0; a < 3; ++a) {
     o[a] = static_cast<float>(2.0 * (s.position[a] - volume_.min[a]) / size[a] - 1.0);
@@ -66,6 +67,7 @@ void ObservationCodec::Encode(const VehicleState& s, const Vec3* mates, const Ve
     *z++ = static_cast<float>(c * evader_velocity.x() + sn * evader_velocity.y());
     *z++ = static_cast<float>(-sn * evader_velocity.x() + c * evader_velocity.y());
   }
+  if (ring_progress_) *z++ = static_cast<float>(ring_progress);
 }
 
 void ObservationCodec::WriteMates(const VehicleState& self, const Vec3* mates, float* o) const {

@@ -38,10 +38,11 @@ class ObservationCodec {
   // collaborators' positions `mates` (H − 1, cyclic order, as last heard
   // of), the evader's position, their centroid and the sonar zones.
   // With the evader_velocity variant, `evader_velocity` (world frame, already
-  // divided by the evader's speed) is written in the hunter's frame last.
+  // divided by the evader's speed) is written in the hunter's frame; with the
+  // ring_progress variant, `ring_progress` ([0, 1]) after it, last.
   void Encode(const VehicleState& self, const Vec3* mates, const Vec3& evader,
               const geometry::SonarReading& sonar, float* obs,
-              const Vec3& evader_velocity = Vec3::Zero()) const;
+              const Vec3& evader_velocity = Vec3::Zero(), double ring_progress = 0.0) const;
 
   // Rewrites the collaborator slots and the centroid of one hunter's
   // observation `obs` for a hunter at `self` that believes its collaborators
@@ -77,6 +78,7 @@ class ObservationCodec {
   VehicleParams vehicle_;
   bool relative_bearing_;
   bool evader_velocity_;
+  bool ring_progress_;
   geometry::SonarConfig sonar_;
 };
 

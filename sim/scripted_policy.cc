@@ -152,6 +152,11 @@ void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* ac
   pursuit_.ToAction(view, desired, action);
 }
 
+double ScriptedPolicy::progress(int env, int hunter) const {
+  const size_t slot = static_cast<size_t>(env) * spec_.num_hunters + hunter;
+  return slot < memory_.size() ? memory_[slot].progress : 0.0;
+}
+
 void ScriptedPolicy::Act(const BatchStep& step, std::vector<float>* actions) {
   const int n = static_cast<int>(step.episode.size());
   const int h = spec_.num_hunters;

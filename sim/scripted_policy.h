@@ -81,6 +81,9 @@ class ScriptedPolicy : public Policy {
   // bounds the ring's slots and the pushes.
   explicit ScriptedPolicy(const EnvSpec& spec, const ScriptedPolicyConfig& config = {});
   void Act(const BatchStep& step, std::vector<float>* actions) override;
+  // How far hunter `hunter` of env `env` believes the ring has closed, [0, 1],
+  // after its last Act (0 before any).
+  double progress(int env, int hunter) const;
 
  private:
   // What one hunter remembers from its own earlier observations.

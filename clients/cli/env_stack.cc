@@ -66,6 +66,10 @@ void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& default
       "--evader-velocity", values_.evader_velocity,
       "observation variant: the evader's horizontal velocity in the hunter's frame, from its "
       "two newest observations (2 more numbers per hunter)");
+  ring_progress_ = command->add_flag(
+      "--ring-progress", values_.ring_progress,
+      "observation variant: the ring's closing progress as the scripted hunters' filter holds it "
+      "(1 more number per hunter)");
   team_potential_ = command->add_flag(
       "--team-potential", values_.team_potential,
       "reward team: add the team capture margin (farthest hunter, bearing gap) to the potential");
@@ -105,6 +109,8 @@ absl::Status EpisodeFlags::Apply(sim::EpisodeConfig* episode, const std::string&
            &episode->relative_bearing, adopted_from, overrides);
   Override(evader_velocity_, "--evader-velocity", values_.evader_velocity,
            &episode->evader_velocity, adopted_from, overrides);
+  Override(ring_progress_, "--ring-progress", values_.ring_progress, &episode->ring_progress,
+           adopted_from, overrides);
   Override(team_potential_, "--team-potential", values_.team_potential, &episode->team_potential,
            adopted_from, overrides);
   if (episode->team_potential && episode->reward != sim::RewardPreset::kTeam) {

@@ -58,6 +58,7 @@ class EpisodeFlags {
   CLI::Option* relative_bearing_ = nullptr;
   CLI::Option* team_potential_ = nullptr;
   CLI::Option* evader_velocity_ = nullptr;
+  CLI::Option* ring_progress_ = nullptr;
 };
 
 // Applies evaluation protocol `protocol` to a batch: "frozen" (and

@@ -41,6 +41,7 @@ TEST(EnvSpecTest, JsonRoundTripsExactly) {
   episode.delay.loss_probability = 0.1;  // not exact in binary
   episode.delay.warmup = Warmup::kHold;
   episode.gamma = 0.97;
+  episode.ring_progress = true;
   const EnvSpec spec = SpecOf("test-a-current", episode);
   const std::string json = SpecToJson(spec);
   auto back = SpecFromJson(json);
@@ -49,6 +50,8 @@ TEST(EnvSpecTest, JsonRoundTripsExactly) {
   EXPECT_EQ(SpecToJson(*back), json);
   EXPECT_EQ(back->episode.delay.loss_probability, 0.1);
   EXPECT_EQ(back->episode.delay.warmup, Warmup::kHold);
+  EXPECT_TRUE(back->episode.ring_progress);
+  EXPECT_EQ(back->observation_size(), spec.observation_size());
   EXPECT_EQ(back->global_state.size(), spec.global_state.size());
 }
 

@@ -84,6 +84,39 @@ TEST(ScriptedPolicyTest, TheMemorylessVariantActsOnItsObservationAlone) {
   EXPECT_GT(differed, 0) << "the default scripted hunters use their memory";
 }
 
+TEST(ScriptedPolicyTest, TheRingProgressObservationIsWhatTheScriptedHuntersRemember) {
+  const auto layout = *geometry::LoadScenario("training");
+  auto world = *geometry::World::Build(layout);
+  BatchConfig config;
+  config.num_envs = 2;
+  config.episode.jitter = true;
+  config.episode.ring_progress = true;
+  auto env = *LocalBatchedEnv::Create(world, config);
+  const int h = env->spec().num_hunters, d = env->spec().observation_size();
+  ASSERT_EQ(env->spec().observation.back().name, "ring.progress");
+  ScriptedPolicy scripted(env->spec());
+  BatchStep step;
+  ASSERT_TRUE(env->Reset(&step).ok());
+  std::vector<float> actions;
+  double most = 0.0;
+  int captures = 0;
+  for (int t = 0; t < 400 && captures == 0; ++t) {
+    scripted.Act(step, &actions);
+    for (int k = 0; k < 2; ++k) {
+      for (int i = 0; i < h; ++i) {
+        const float seen = step.observation[(static_cast<size_t>(k) * h + i) * d + d - 1];
+        ASSERT_EQ(seen, static_cast<float>(scripted.progress(k, i)))
+            << "step " << t << ", env " << k << ", hunter " << i;
+        most = std::max(most, static_cast<double>(seen));
+      }
+    }
+    ASSERT_TRUE(env->Step(actions, &step).ok());
+    for (auto outcome : step.outcome) captures += outcome == Outcome::kCapture;
+  }
+  EXPECT_EQ(most, 1.0) << "the ring closes before the capture";
+  EXPECT_GT(captures, 0);
+}
+
 }  // namespace
 }  // namespace auvhunt::sim
 

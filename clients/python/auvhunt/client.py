@@ -45,6 +45,7 @@ CONFIG_FIELDS = (
     "extra_latency_max",
     "team_potential",
     "evader_velocity",
+    "ring_progress",
 )
 
 
