@@ -149,6 +149,54 @@ absl::Status CompareLegacyFields(const nlohmann::json& saved, const sim::EnvSpec
 
 }  // namespace
 
+namespace {
+
+// A checkpoint's state.json: the learner, the spec and the counters.
+nlohmann::json DescribeState(const TrainConfig& config, const sim::EnvSpec& spec,
+                             const SacAgent& agent, const CheckpointCounters& counters) {
+  nlohmann::json state = DescribeLearner(config);
+  state["env_spec"] = nlohmann::json::parse(sim::SpecToJson(spec));
+  state["episodes"] = counters.episodes;
+  state["env_steps"] = counters.env_steps;
+  state["next_episode"] = counters.next_episode;
+  state["first_success"] = counters.first_success;
+  state["updates_due"] = counters.updates_due;
+  state["updates"] = agent.num_updates();
+  state["wall_s"] = counters.wall_s;
+  state["rng"] = counters.rng;
+  state["guide_handover"] = counters.guide_handover;
+  state["guide_window"] = counters.guide_window;
+  return state;
+}
+
+}  // namespace
+
+absl::Status WriteBestActors(const TrainConfig& config, const sim::EnvSpec& spec,
+                             const SacAgent& agent, const CheckpointCounters& counters,
+                             double milestone_success) {
+  const fs::path final_dir = fs::path(config.out_dir) / "best";
+  const fs::path tmp = fs::path(config.out_dir) / "best.tmp";
+  std::error_code ec;
+  fs::remove_all(tmp, ec);
+  fs::create_directories(tmp, ec);
+  if (ec) return absl::InternalError(absl::StrCat(tmp.string(), ": ", ec.message()));
+  RETURN_IF_ERROR(agent.ExportActors((tmp / "actors.bin").string()));
+  RETURN_IF_ERROR(WriteActorInfo(tmp.string(), DescribeActors(config, spec)));
+  nlohmann::json state = DescribeState(config, spec, agent, counters);
+  state["milestone_success"] = milestone_success;
+  RETURN_IF_ERROR(WriteFileAtomically((tmp / "state.json").string(), state.dump(2) + "\n"));
+  fs::remove_all(final_dir, ec);
+  fs::rename(tmp, final_dir, ec);
+  if (ec) return absl::InternalError(absl::StrCat(final_dir.string(), ": ", ec.message()));
+  return absl::OkStatus();
+}
+
+double BestMilestoneSuccess(const std::string& out_dir) {
+  auto state = ReadState((fs::path(out_dir) / "best").string());
+  if (!state.ok()) return -1.0;
+  return state->value("milestone_success", -1.0);
+}
+
 absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec,
                              const SacAgent& agent, const ReplayBuffer& buffer,
                              const CheckpointCounters& counters) {
@@ -167,18 +215,7 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
     RETURN_IF_ERROR(config.group_predictor->Save(tmp.string()));
   }
   RETURN_IF_ERROR(WriteActorInfo(tmp.string(), DescribeActors(config, spec)));
-  nlohmann::json state = DescribeLearner(config);
-  state["env_spec"] = nlohmann::json::parse(sim::SpecToJson(spec));
-  state["episodes"] = counters.episodes;
-  state["env_steps"] = counters.env_steps;
-  state["next_episode"] = counters.next_episode;
-  state["first_success"] = counters.first_success;
-  state["updates_due"] = counters.updates_due;
-  state["updates"] = agent.num_updates();
-  state["wall_s"] = counters.wall_s;
-  state["rng"] = counters.rng;
-  state["guide_handover"] = counters.guide_handover;
-  state["guide_window"] = counters.guide_window;
+  const nlohmann::json state = DescribeState(config, spec, agent, counters);
   RETURN_IF_ERROR(WriteFileAtomically((tmp / "state.json").string(), state.dump(2) + "\n"));
   fs::remove_all(final_dir, ec);
   fs::rename(tmp, final_dir, ec);

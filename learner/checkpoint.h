@@ -38,6 +38,17 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
                              const SacAgent& agent, const ReplayBuffer& buffer,
                              const CheckpointCounters& counters);
 
+// Writes the actors of the best milestone evaluation so far to folder
+// `config.out_dir`/best atomically: actors.bin, actors.json and a state.json
+// like a checkpoint's with "milestone_success" (its success rate, [0, 1]), so
+// a run whose later milestones fall back still holds its best team (an
+// actors folder: `eval --checkpoint RUN/best`). INTERNAL naming the path.
+absl::Status WriteBestActors(const TrainConfig& config, const sim::EnvSpec& spec,
+                             const SacAgent& agent, const CheckpointCounters& counters,
+                             double milestone_success);
+// The milestone success of `out_dir`/best, −1 when there is none.
+double BestMilestoneSuccess(const std::string& out_dir);
+
 // Checks that checkpoint folder `checkpoint` was written by a run like
 // (`config`, `spec`): INVALID_ARGUMENT naming the first differing field of
 // the spec or of the learner's sizes. Layout fields (volume, step limit) and

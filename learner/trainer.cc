@@ -80,6 +80,7 @@ class TrainingLoop {
   bool loaded_ = false;
   int64_t episode_offset_ = 0;  // env numbers restart at 0 after a resume
   int target_ = 0, start_episodes_ = 0, finished_here_ = 0, successes_ = 0;
+  double best_milestone_ = -1.0;  // success of the actors in out_dir/best
   int64_t start_env_steps_ = 0;
   std::unique_ptr<CsvLog> metrics_, evals_;
   sim::BatchStep step_, next_;
@@ -129,6 +130,10 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
                                       MetricsHeader(), start_episodes_, loaded_ && !finetune_);
   evals_ = std::make_unique<CsvLog>((out / "eval.csv").string(), EvalHeader(), 1 << 30,
                                     loaded_ || finetune_);
+  if (!finetune_) {
+    if (!loaded_) fs::remove_all(out / "best", ec);  // an earlier run's
+    best_milestone_ = loaded_ ? BestMilestoneSuccess(config_.out_dir) : -1.0;
+  }
   RETURN_IF_ERROR(env_->Reset(&step_));
   start_ = last_progress_ = Clock::now();
   auto next_at = [&](int every) {
@@ -273,6 +278,12 @@ absl::Status TrainingLoop::Evaluate() {
   ASSIGN_OR_RETURN(auto results, sim::RunEpisodes(eval_env_, &policy, config_.eval_episodes));
   const auto s = sim::Summarize(results);
   evals_->Row(EvalRow(counters_.episodes, s.success, s.mean_steps, s.mean_reward_per_step));
+  if (!finetune_ && s.success.successes > 0 && s.success.rate > best_milestone_) {
+    best_milestone_ = s.success.rate;
+    CheckpointCounters c = counters_;
+    c.wall_s = counters_.wall_s + Elapsed();
+    RETURN_IF_ERROR(WriteBestActors(config_, spec_, agent_, c, best_milestone_));
+  }
   if (config_.progress) {
     std::fprintf(stderr, "  eval after %d episodes: success %.0f %% (%d/%d), mean steps %.0f\n",
                  counters_.episodes, 100 * s.success.rate, s.success.successes, s.success.trials,

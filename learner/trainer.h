@@ -59,7 +59,7 @@ struct TrainConfig {
   uint64_t seed = 1;               // networks, sampling, warm-up actions
   bool progress = true;            // a progress line on stderr every few seconds
   double max_wall_s = 0.0;         // stop (with a checkpoint) after this long; 0 = no limit
-  std::string out_dir;             // run folder: metrics.csv, eval.csv, checkpoints/
+  std::string out_dir;             // run folder: metrics.csv, eval.csv, checkpoints/, best/
   bool resume = false;             // continue from out_dir's latest checkpoint
   SacConfig sac;
   sim::EpisodeConfig episode;  // recorded in checkpoints (delay, reward preset)

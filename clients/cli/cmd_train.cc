@@ -294,7 +294,10 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--scenario", t->scenario, "scenario name or layout file")
       ->capture_default_str();
   train->add_option("--episodes", t->episodes, "training episodes (default: the preset's)");
-  train->add_option("--out", t->out, "run folder (metrics.csv, eval.csv, checkpoints/)")
+  train
+      ->add_option(
+          "--out", t->out,
+          "run folder (metrics.csv, eval.csv, checkpoints/, best/: the best milestone's actors)")
       ->required();
   train->add_flag("--resume", t->resume, "continue from the run folder's latest checkpoint");
   train

@@ -3,8 +3,11 @@
 // catch a fleeing evader that the untrained networks never catch.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
@@ -159,6 +162,56 @@ TEST(LearningTest, ResidualHuntersKeepTheirBaseWhereTheirFromScratchTwinFails) {
       kEvalEpisodes, 100 * scratch, 100 * residual);
   EXPECT_GT(residual, scratch);
   EXPECT_GE(residual, 0.8);
+}
+
+// The run keeps the actors of its best milestone evaluation in best/, an
+// actors folder whose milestone success is the best row of eval.csv.
+TEST(LearningTest, TheBestMilestonesActorsAreKept) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  auto layout = geometry::LoadScenario("learn-chase");
+  ASSERT_TRUE(layout.ok()) << layout.status();
+  std::shared_ptr<const geometry::World> world = *geometry::World::Build(*layout);
+  const sim::ScriptedPolicyConfig fit = *sim::ScriptedVariant("scripted-fit", layout->capture);
+  auto wrap = [&](sim::BatchedEnv* inner) {
+    sim::ResidualConfig rc;
+    rc.base = std::make_shared<sim::ScriptedPolicy>(inner->spec(), fit);
+    rc.base_name = "scripted-fit";
+    return *sim::ResidualEnv::Create(inner, rc);
+  };
+  const std::string dir = ::testing::TempDir() + "/best_run";
+  std::filesystem::remove_all(dir);
+  TrainConfig config = Training(dir);
+  config.episodes = 24;
+  config.eval_every = 8;
+  config.eval_episodes = 10;
+  config.residual_base = "scripted-fit";
+  config.sac.zero_actor_head = true;
+  auto world_env = *sim::LocalBatchedEnv::Create(world, Batch(1000003, 4));
+  auto eval_world = *sim::LocalBatchedEnv::Create(world, Batch(1000000, 5));
+  auto env = wrap(world_env.get());
+  auto eval = wrap(eval_world.get());
+  auto result = Train(env.get(), eval.get(), config);
+  ASSERT_TRUE(result.ok()) << result.status();
+
+  std::ifstream csv(dir + "/eval.csv");
+  std::string line;
+  std::getline(csv, line);  // header
+  double best = 0.0;
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::istringstream fields(line);
+    std::string episode, success;
+    std::getline(fields, episode, ',');
+    std::getline(fields, success, ',');
+    best = std::max(best, std::stod(success));
+    ++rows;
+  }
+  ASSERT_EQ(rows, 3);
+  ASSERT_GT(best, 0.0) << "the residual on scripted-fit captures from the start";
+  EXPECT_NEAR(BestMilestoneSuccess(dir), best, 1e-4);
+  auto actor = ExportedActor::Load(dir + "/best");
+  ASSERT_TRUE(actor.ok()) << actor.status();
+  EXPECT_EQ(actor->info().residual_base, "scripted-fit");
 }
 
 }  // namespace
