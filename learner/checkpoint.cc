@@ -48,6 +48,7 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
           {"dagger", c.dagger.expert_name.empty() ? "none" : c.dagger.expert_name},
           {"dagger_loss", c.dagger.squared_error ? "squared" : "likelihood"},
           {"dagger_learner", c.dagger.sac ? "sac" : "imitation"},
+          {"actor_input_norm", c.actor_input_norm},
           {"residual", c.residual_base},
           {"residual_scale", c.residual_base.empty() ? 0.0 : c.residual_scale},
           {"demos", c.demos.active() ? c.demos.file : ""},

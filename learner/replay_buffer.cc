@@ -1,6 +1,7 @@
 #include "learner/replay_buffer.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -167,6 +168,26 @@ absl::Status ReplayBuffer::Load(const std::string& path) {
   if (labelled_) read(label_, h_ * 3);
   if (!in) return absl::InvalidArgumentError(absl::StrCat(path, ": truncated"));
   return absl::OkStatus();
+}
+
+void ReplayBuffer::ObservationMoments(std::vector<float>* mean, std::vector<float>* std) const {
+  mean->clear();
+  std->clear();
+  if (size_ == 0) return;
+  std::vector<double> sum(d_, 0.0), squares(d_, 0.0);
+  const int64_t vectors = size_ * h_;
+  for (int64_t v = 0; v < vectors; ++v) {
+    const float* o = obs_.data() + v * d_;
+    for (int k = 0; k < d_; ++k) {
+      sum[k] += o[k];
+      squares[k] += static_cast<double>(o[k]) * o[k];
+    }
+  }
+  for (int k = 0; k < d_; ++k) {
+    const double m = sum[k] / vectors;
+    mean->push_back(static_cast<float>(m));
+    std->push_back(static_cast<float>(std::sqrt(std::max(0.0, squares[k] / vectors - m * m))));
+  }
 }
 
 }  // namespace auvhunt::learner

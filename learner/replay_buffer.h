@@ -63,6 +63,10 @@ class ReplayBuffer {
   int global_dim() const { return g_; }
   bool labelled() const { return labelled_; }
 
+  // The mean and standard deviation of every observation number over the
+  // held rows and hunters (`obs_dim()` each; empty when the buffer is).
+  void ObservationMoments(std::vector<float>* mean, std::vector<float>* std) const;
+
   // Binary save/load (a header with the shapes and whether rows are labelled,
   // then the arrays).
   absl::Status Save(const std::string& path) const;

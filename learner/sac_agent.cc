@@ -3,10 +3,12 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "common/check.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -133,6 +135,8 @@ struct SacAgent::Impl {
     for (int i = 0; i < h; ++i)
       for (int k = 0; k < h; ++k) idx.push_back((i + k) % h);
     cyclic = torch::tensor(idx).reshape({h, 1, h, 1});
+    input_shift = torch::zeros({1, 1, obs_dim});
+    input_scale = torch::ones({1, 1, obs_dim});
   }
 
   std::vector<torch::Tensor> CriticParameters() {
@@ -157,11 +161,16 @@ struct SacAgent::Impl {
     return logp - (2.0 * (std::log(2.0) - u - torch::softplus(-2.0 * u))).sum(2, true);
   }
 
+  // The actors' output [H, B, 6] for obs [H, B, D], standardised first.
+  torch::Tensor ActorForward(const torch::Tensor& obs) {
+    return actor->forward((obs - input_shift) * input_scale);
+  }
+
   // Samples tanh-squashed actions and their log-probabilities for obs
   // [H, B, D]; `mean_out`, when given, receives the Gaussian's mean (before tanh).
   std::pair<torch::Tensor, torch::Tensor> Sample(const torch::Tensor& obs,
                                                  torch::Tensor* mean_out = nullptr) {
-    const auto out = actor->forward(obs);
+    const auto out = ActorForward(obs);
     const auto mean = out.slice(2, 0, 3);
     const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
     const auto std = log_std.exp();
@@ -173,7 +182,7 @@ struct SacAgent::Impl {
   // Log-probability [H, B, 1] of actions `a` [H, B, 3] in (−1, 1) under the
   // tanh-Gaussian of obs [H, B, D].
   torch::Tensor LogProb(const torch::Tensor& obs, const torch::Tensor& a) {
-    const auto out = actor->forward(obs);
+    const auto out = ActorForward(obs);
     const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
     return TanhGaussianLogProb(out.slice(2, 0, 3), log_std, log_std.exp(), torch::atanh(a));
   }
@@ -210,6 +219,8 @@ struct SacAgent::Impl {
   torch::Tensor log_alpha;
   torch::optim::Adam actor_opt, critic_opt, alpha_opt;
   torch::Tensor cyclic;
+  // The actors' input standardisation, [1, 1, D]: (x − shift) · scale.
+  torch::Tensor input_shift, input_scale;
   int64_t updates = 0;
 };
 
@@ -227,7 +238,7 @@ void SacAgent::Act(const std::vector<float>& obs, int num_envs, bool determinist
   auto x = torch::from_blob(const_cast<float*>(obs.data()), {num_envs, h, d}).permute({1, 0, 2});
   torch::Tensor a;
   if (deterministic) {
-    a = torch::tanh(impl_->actor->forward(x.contiguous()).slice(2, 0, 3));
+    a = torch::tanh(impl_->ActorForward(x.contiguous()).slice(2, 0, 3));
   } else {
     a = impl_->Sample(x.contiguous()).first;
   }
@@ -394,7 +405,7 @@ double SacAgent::ImitationUpdate(const TransitionBatch& batch) {
   Impl& m = *impl_;
   const int64_t h = m.h;
   const auto [obs, label] = CloningTensors(batch, h, m.d);
-  const auto out = m.actor->forward(obs);
+  const auto out = m.ActorForward(obs);
   const auto mean = out.slice(2, 0, 3);
   const auto log_std = out.slice(2, 3, 6).clamp(kLogStdMin, kLogStdMax);
   // The deterministic action tanh(mean) by squared error (the scripted labels
@@ -426,6 +437,7 @@ absl::Status SacAgent::Save(const std::string& dir) const {
     torch::save(m.alpha_opt, dir + "/alpha_opt.pt");
     torch::save(m.rng.get_state(), dir + "/torch_rng.pt");
     torch::save(torch::tensor({m.updates}), dir + "/updates.pt");
+    torch::save(torch::cat({m.input_shift, m.input_scale}, 0), dir + "/actor_input.pt");
   } catch (const std::exception& e) {
     return absl::InternalError(absl::StrCat(dir, ": saving the networks failed: ", e.what()));
   }
@@ -473,6 +485,16 @@ absl::Status SacAgent::LoadUnchecked(const std::string& dir) {
     torch::Tensor updates;
     torch::load(updates, dir + "/updates.pt");
     m.updates = updates.item<int64_t>();
+    if (std::filesystem::exists(dir + "/actor_input.pt")) {  // absent before standardisation
+      torch::Tensor input;
+      torch::load(input, dir + "/actor_input.pt");
+      if (input.sizes() != torch::IntArrayRef({2, 1, m.d})) {
+        return absl::InvalidArgumentError(
+            absl::StrCat(dir, "/actor_input.pt: not the actors' input size"));
+      }
+      m.input_shift = input.slice(0, 0, 1).clone();
+      m.input_scale = input.slice(0, 1, 2).clone();
+    }
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(
         absl::StrCat(dir, ": loading the networks failed (different sizes?): ", e.what()));
@@ -502,6 +524,13 @@ absl::Status SacAgent::ExportActors(const std::string& path) const {
     std::vector<torch::Tensor> w, bias;
     for (auto& net : nets) {
       auto* lin = net->named_children()[layer]->as<EnsembleLinearImpl>();
+      if (std::string(layer) == "l1") {
+        // The standardisation folded in: W' = diag(scale)·W, b' = b − shift·W'.
+        const auto scaled = lin->weight * m.input_scale.reshape({1, m.d, 1});
+        w.push_back(scaled);
+        bias.push_back(lin->bias - torch::matmul(m.input_shift.reshape({1, 1, m.d}), scaled));
+        continue;
+      }
       w.push_back(lin->weight);
       bias.push_back(lin->bias);
     }
@@ -522,5 +551,12 @@ double SacAgent::ParameterChecksum() const {
 }
 
 int64_t SacAgent::num_updates() const { return impl_->updates; }
+
+void SacAgent::SetActorInput(const std::vector<float>& mean, const std::vector<float>& scale) {
+  AUVHUNT_CHECK(static_cast<int>(mean.size()) == impl_->d &&
+                static_cast<int>(scale.size()) == impl_->d);
+  impl_->input_shift = torch::tensor(mean).reshape({1, 1, impl_->d});
+  impl_->input_scale = torch::tensor(scale).reshape({1, 1, impl_->d});
+}
 
 }  // namespace auvhunt::learner

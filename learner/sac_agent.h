@@ -67,6 +67,13 @@ class SacAgent {
   absl::Status Save(const std::string& dir) const;
   absl::Status Load(const std::string& dir);
 
+  // Standardises the actors' input: observation number k becomes
+  // (x_k − mean[k]) · scale[k] before their first layer (identity until
+  // set). Saved and loaded with the networks (actor_input.pt); exported
+  // actors have it folded into their first layer. Sizes must be the
+  // observation's.
+  void SetActorInput(const std::vector<float>& mean, const std::vector<float>& scale);
+
   // Writes the actors as plain float32 weights (actors.bin) that
   // ExportedActor loads without torch. Layout documented in exported_actor.h.
   absl::Status ExportActors(const std::string& path) const;

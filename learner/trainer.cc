@@ -118,6 +118,16 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   fs::create_directories(config_.out_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(config_.out_dir, ": ", ec.message()));
   RETURN_IF_ERROR(Load(from));
+  if (config_.actor_input_norm && !loaded_ && !finetune_) {
+    if (!config_.demos.active()) {
+      return absl::InvalidArgumentError(
+          "--actor-input-norm: needs --demos (the standardisation is the demos' moments)");
+    }
+    std::vector<float> mean, std, scale;
+    config_.demos.rows->ObservationMoments(&mean, &std);
+    for (float s : std) scale.push_back(1.0f / std::max(s, kMinInputStd));
+    agent_.SetActorInput(mean, scale);
+  }
   if (!loaded_ && !finetune_) {
     Pretrain(config_.demos, config_.sac.batch_size, &sampler_, &agent_, &rng_, !config_.progress);
   }

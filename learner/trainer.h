@@ -44,6 +44,11 @@ struct DaggerConfig {
   bool active() const { return expert != nullptr; }
 };
 
+// The least standard deviation actor_input_norm divides by (the observation's
+// numbers lie in [−2, 2]): a number the demos hold constant is amplified at
+// most 20 times.
+inline constexpr float kMinInputStd = 0.05f;
+
 struct TrainConfig {
   std::string algorithm = "sac";   // recorded in checkpoints: sac, sac-oracle
   std::string scenario;            // recorded in checkpoints
@@ -75,6 +80,12 @@ struct TrainConfig {
   // DAgger with a scripted expert; none by default. Not with a guide or a
   // residual.
   DaggerConfig dagger;
+  // Standardise the actors' input by the demos' moments before pretraining:
+  // (x − mean) / max(std, kMinInputStd) per observation number
+  // (SacAgent::SetActorInput; needs demos). The observation's distances are
+  // scaled by the volume (a 10 m slot error is 0.04 of a 500 m box), which
+  // a cloning MLP resolves slowly.
+  bool actor_input_norm = false;
   // Residual actors (sim::ResidualEnv wraps the env given to Train): the base's
   // name and the scale, recorded in checkpoints and exported actors.
   std::string residual_base;

@@ -56,6 +56,7 @@ struct TrainOptions {
   std::string dagger = "none";               // DAgger's expert: none | scripted | scripted-fit
   std::string dagger_loss = "squared";       // DAgger's imitation loss: squared | likelihood
   std::string dagger_learner = "imitation";  // DAgger's learner: imitation | sac
+  bool actor_input_norm = false;             // standardise the actors' input by the demos
   LearningFlags learning;
   bool quiet = false;
 };
@@ -147,6 +148,7 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
     RETURN_IF_ERROR(AsFlag(learner::ParseCriticInput(opt.critic, &tc.sac.critic)));
   }
   tc.dagger.sac = opt.dagger != "none" && opt.dagger_learner == "sac";
+  tc.actor_input_norm = opt.actor_input_norm;
   RETURN_IF_ERROR(opt.learning.ApplySac(&tc));
   RETURN_IF_ERROR(AsFlag(learner::ParseNetworkLayout(opt.networks, &tc.sac.layout)));
   auto predictor = learner::AlgorithmPredictor(opt.algo, opt.predictor);
@@ -229,6 +231,11 @@ int RunTrain(const TrainOptions& opt) {
   sc.predictor = tc->predictor;
   sc.group.model = *model;
   sc.learn_predictor = true;
+  if (opt.actor_input_norm && opt.learning.demos_file().empty()) {
+    return Fail("train", absl::InvalidArgumentError(
+                             "--actor-input-norm: needs --demos (the standardisation is the "
+                             "demos' moments)"));
+  }
   if (opt.residual != "none") {
     if (!sim::IsScriptedVariant(opt.residual)) {
       return Fail("train",
@@ -371,6 +378,9 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
                    "labels the target of the Q-filtered cloning term on every row, weight "
                    "--bc-weight annealed over --bc-anneal-episodes)")
       ->capture_default_str();
+  train->add_flag("--actor-input-norm", t->actor_input_norm,
+                  "standardise the actors' input by the demos' mean and standard deviation "
+                  "(floored at 0.05) before pretraining; needs --demos");
   t->learning.Register(train);
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");
   train->callback([=]() { *exit_code = RunTrain(*t); });

@@ -77,6 +77,7 @@ TEST(SacCheckpointTest, SaveLoadRoundTripAndTheSameNextUpdate) {
   const int h = 3, d = 5;
   std::mt19937 rng(2);
   SacAgent a(h, d, config, 11);
+  a.SetActorInput({0.1f, -0.2f, 0.3f, 0.0f, 0.5f}, {2.0f, 0.5f, 1.0f, 4.0f, 1.5f});
   for (int i = 0; i < 20; ++i) a.Update(BanditBatch(32, h, d, &rng, 0.3f));
   const std::string dir = TempDir("sac_ckpt");
   ASSERT_TRUE(a.Save(dir).ok());
@@ -96,6 +97,11 @@ TEST(SacCheckpointTest, SaveLoadRoundTripAndTheSameNextUpdate) {
   EXPECT_EQ(sa.actor_loss, sb.actor_loss);
   EXPECT_EQ(sa.alpha, sb.alpha);
   EXPECT_EQ(after_a, b.ParameterChecksum());
+  const std::vector<float> obs(2 * h * d, 0.7f);
+  std::vector<float> from_a, from_b;
+  a.Act(obs, 2, true, &from_a);
+  b.Act(obs, 2, true, &from_b);
+  EXPECT_EQ(from_a, from_b) << "the input standardisation is restored";
 
   // Loading networks of another size fails with a clear message.
   SacConfig bigger = config;
@@ -140,6 +146,13 @@ TEST(ExportedActorTest, MatchesTheAgentsDeterministicActions) {
     const int h = 6, d = 40;
     SacAgent agent(h, d, config, 4);
     std::mt19937 rng(8);
+    // A standardised input, folded into the exported first layer.
+    std::vector<float> mean(d), scale(d);
+    for (int k = 0; k < d; ++k) {
+      mean[k] = 0.05f * (k % 7) - 0.1f;
+      scale[k] = 0.5f + 0.25f * (k % 5);
+    }
+    agent.SetActorInput(mean, scale);
     for (int i = 0; i < 5; ++i) agent.Update(BanditBatch(16, h, d, &rng, 0.0f));
     const std::string dir = TempDir(std::string("actors_") + NetworkLayoutName(layout));
     ASSERT_TRUE(agent.ExportActors(dir + "/actors.bin").ok());
