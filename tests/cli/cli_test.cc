@@ -217,20 +217,22 @@ TEST(CliTest, TrainsWithDaggerAndRefusesWhatItCannotBe) {
   std::system(("rm -rf " + out + " " + out + "-bad").c_str());
   const Result train = RunCli(
       "train --scenario learn-chase --episodes 2 --envs 2 --hidden 16 --batch-size 32 "
-      "--eval-every 0 -q --dagger scripted-fit --out " +
+      "--eval-every 0 -q --dagger scripted-fit --ring-progress --out " +
       out);
   ASSERT_EQ(train.exit_code, 0) << train.output;
   EXPECT_NE(train.output.find("DAgger: scripted-fit labels"), std::string::npos) << train.output;
   std::ifstream state(LatestCheckpoint(out) + "/state.json");
   const std::string text((std::istreambuf_iterator<char>(state)), {});
   EXPECT_NE(text.find("\"dagger\": \"scripted-fit\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"ring_progress\": true"), std::string::npos) << text;
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"--dagger oracle", "--dagger: unknown \"oracle\""},
            {"--dagger scripted --dagger-loss l1", "--dagger-loss: unknown \"l1\""},
            {"--dagger scripted --dagger-learner ppo", "--dagger-learner: unknown \"ppo\""},
            {"--dagger scripted --dagger-learner sac", "--bc-weight: --dagger-learner sac needs"},
            {"--dagger scripted --guide scripted --guide-steps 40", "--dagger: not with --guide"},
-           {"--dagger scripted --residual scripted", "--dagger: not with --residual"}}) {
+           {"--dagger scripted --residual scripted", "--dagger: not with --residual"},
+           {"--dagger scripted --actor-input-norm", "--actor-input-norm: needs --demos"}}) {
     const Result bad = RunCli("train --scenario learn-chase -q " + args + " --out " + out + "-bad");
     EXPECT_EQ(bad.exit_code, 2) << args << "\n" << bad.output;
     EXPECT_NE(bad.output.find(message), std::string::npos) << args << "\n" << bad.output;
@@ -259,13 +261,15 @@ TEST(CliTest, DemosTrainAndRefuseWhatTheyCannotBe) {
   const std::string out = dir + "/run";
   const Result train = RunCli(
       "train --preset bootstrap --pretrain-actor-steps 20 "
-      "--pretrain-critic-steps 10" +
+      "--pretrain-critic-steps 10 --actor-input-norm" +
       common + "--out " + out);
   ASSERT_EQ(train.exit_code, 0) << train.output;
   std::ifstream state(LatestCheckpoint(out) + "/state.json");
   const std::string text((std::istreambuf_iterator<char>(state)), {});
-  for (const char* field : {"\"critic\": \"central\"", "\"critic_layer_norm\": true",
-                            "\"pretrain_actor_steps\": 20", "\"reward\": \"team\""}) {
+  EXPECT_TRUE(std::filesystem::exists(LatestCheckpoint(out) + "/actor_input.pt"));
+  for (const char* field :
+       {"\"critic\": \"central\"", "\"critic_layer_norm\": true", "\"pretrain_actor_steps\": 20",
+        "\"reward\": \"team\"", "\"actor_input_norm\": true"}) {
     EXPECT_NE(text.find(field), std::string::npos) << field << "\n" << text;
   }
   const Result eval = RunCli("eval --checkpoint " + out + " --scenario learn-chase --episodes 2");
