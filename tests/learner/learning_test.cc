@@ -54,6 +54,16 @@ TrainConfig Training(const std::string& dir) {
   return t;
 }
 
+// `inner` with its actions residuals on scripted-fit.
+std::unique_ptr<sim::ResidualEnv> OnScriptedFit(sim::BatchedEnv* inner,
+                                                const geometry::CaptureSpec& capture) {
+  sim::ResidualConfig rc;
+  rc.base = std::make_shared<sim::ScriptedPolicy>(inner->spec(),
+                                                  *sim::ScriptedVariant("scripted-fit", capture));
+  rc.base_name = "scripted-fit";
+  return *sim::ResidualEnv::Create(inner, rc);
+}
+
 // Frozen success (deterministic actions, jittered starts, seeds 1 000 000 + e).
 double FrozenSuccess(std::shared_ptr<const geometry::World> world, sim::Policy* policy) {
   auto env = *sim::LocalBatchedEnv::Create(world, Batch(1000000, 10));
@@ -114,15 +124,7 @@ TEST(LearningTest, ResidualHuntersKeepTheirBaseWhereTheirFromScratchTwinFails) {
   auto layout = geometry::LoadScenario("learn-chase");
   ASSERT_TRUE(layout.ok()) << layout.status();
   std::shared_ptr<const geometry::World> world = *geometry::World::Build(*layout);
-  const sim::ScriptedPolicyConfig fit = *sim::ScriptedVariant("scripted-fit", layout->capture);
-
-  // Wraps `inner` so that its actions are residuals on scripted-fit.
-  auto wrap = [&](sim::BatchedEnv* inner) {
-    sim::ResidualConfig rc;
-    rc.base = std::make_shared<sim::ScriptedPolicy>(inner->spec(), fit);
-    rc.base_name = "scripted-fit";
-    return *sim::ResidualEnv::Create(inner, rc);
-  };
+  auto wrap = [&](sim::BatchedEnv* inner) { return OnScriptedFit(inner, layout->capture); };
   auto run = [&](bool residual, const std::string& name) {
     const std::string dir = ::testing::TempDir() + "/" + name;
     std::filesystem::remove_all(dir);
@@ -171,13 +173,7 @@ TEST(LearningTest, TheBestMilestonesActorsAreKept) {
   auto layout = geometry::LoadScenario("learn-chase");
   ASSERT_TRUE(layout.ok()) << layout.status();
   std::shared_ptr<const geometry::World> world = *geometry::World::Build(*layout);
-  const sim::ScriptedPolicyConfig fit = *sim::ScriptedVariant("scripted-fit", layout->capture);
-  auto wrap = [&](sim::BatchedEnv* inner) {
-    sim::ResidualConfig rc;
-    rc.base = std::make_shared<sim::ScriptedPolicy>(inner->spec(), fit);
-    rc.base_name = "scripted-fit";
-    return *sim::ResidualEnv::Create(inner, rc);
-  };
+  auto wrap = [&](sim::BatchedEnv* inner) { return OnScriptedFit(inner, layout->capture); };
   const std::string dir = ::testing::TempDir() + "/best_run";
   std::filesystem::remove_all(dir);
   TrainConfig config = Training(dir);
