@@ -1,5 +1,7 @@
 #include "sim/ring_progress.h"
 
+#include <algorithm>
+
 namespace auvhunt::sim {
 
 RingProgressFilter::RingProgressFilter(const EnvSpec& spec)

@@ -507,12 +507,18 @@ def plot_sweep(slots, out, title=None, dpi=150):
                 color=colour, ms=4, lw=1.6, label=f"{slot} (mean)")
     ax.set_xticks(range(len(delays)))
     ax.set_xticklabels([f"{d:g}" for d in delays])
-    ax.set_xlabel("latency L (steps)")
+    _finish_success_plot(fig, ax, "latency L (steps)", "best",
+                         title or "success against delay (dots: single training seeds)", out, dpi)
+
+
+def _finish_success_plot(fig, ax, xlabel, legend_loc, title, out, dpi):
+    """Labels a frozen-success axis (0-100 %), adds grid, legend and title, and saves."""
+    ax.set_xlabel(xlabel)
     ax.set_ylabel("frozen success (%)")
     ax.set_ylim(-3, 103)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
-    ax.set_title(title or "success against delay (dots: single training seeds)")
+    ax.legend(fontsize=8, loc=legend_loc)
+    ax.set_title(title)
     fig.tight_layout()
     _save(fig, out, dpi)
 
@@ -559,14 +565,8 @@ def plot_milestones(runs, labels, references, out, title=None, dpi=150):
         ax.axhline(percent, ls="--", lw=1.0, color="0.35" if k == 0 else "0.6")
         ax.annotate(f"{name} {percent:g} %", (0.01, percent), xycoords=("axes fraction", "data"),
                     xytext=(0, 3), textcoords="offset points", fontsize=8, color="0.3")
-    ax.set_xlabel("training episodes")
-    ax.set_ylabel("frozen success (%)")
-    ax.set_ylim(-3, 103)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=8, loc="center right")
-    ax.set_title(title or "milestone evaluations (frozen)")
-    fig.tight_layout()
-    _save(fig, out, dpi)
+    _finish_success_plot(fig, ax, "training episodes", "center right",
+                         title or "milestone evaluations (frozen)", out, dpi)
 
 
 def build_parser():
