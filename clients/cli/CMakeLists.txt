@@ -4,6 +4,7 @@ add_executable(auvhunt
   cmd_demos.cc
   cmd_eval.cc
   cmd_layout.cc
+  cmd_layout_generate.cc
   cmd_plot.cc
   cmd_predictors.cc
   cmd_remote_layout.cc

@@ -7,6 +7,7 @@
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "geometry/layout.h"
+#include "geometry/reach_ratio.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
 
@@ -27,6 +28,20 @@ void PrintLayoutSummary(const geometry::Layout& layout) {
       layout.max_steps);
 }
 
+// The layout's difficulty index (SPEC §11.1), with a warning at >= 1.
+void PrintReachRatio(const geometry::Layout& layout) {
+  const geometry::ReachReport reach = geometry::ComputeReachRatio(layout);
+  if (reach.slowest_hunter < 0) return;
+  std::printf(
+      "  reach ratio %.3f: every hunter can reach the evader's unchased course by %.1f s "
+      "(hunter %d last) of its %.1f s escape\n",
+      reach.ratio, reach.hunter_times_s[reach.slowest_hunter], reach.slowest_hunter,
+      reach.escape_time_s);
+  if (reach.unreachable()) {
+    std::printf("  warning: %s\n", geometry::kUnreachableWarning);
+  }
+}
+
 int RunValidate(const std::string& file, bool quiet) {
   auto layout = geometry::LoadScenario(file);
   if (!layout.ok()) {
@@ -45,6 +60,7 @@ int RunValidate(const std::string& file, bool quiet) {
         (*world)->octree_leaf_count(), (*world)->options().octree_resolution_m,
         (*world)->octree_memory_bytes() / 1e6,
         (*world)->default_sonar_backend() == geometry::SonarBackend::kExact ? "exact" : "octree");
+    PrintReachRatio(*layout);
     std::printf("OK\n");
   }
   return 0;

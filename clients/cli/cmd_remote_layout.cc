@@ -52,8 +52,10 @@ int RunLayout(const std::string& action, const std::string& file, const std::str
 }  // namespace
 
 void AddRemoteLayoutCommand(CLI::App* app, int* exit_code) {
-  auto* layout = app->add_subcommand("layout", "Check or show a layout through a world service");
+  auto* layout = app->add_subcommand(
+      "layout", "Check or show a layout through a world service, or generate layouts");
   layout->require_subcommand(1);
+  AddLayoutGenerateCommand(layout, exit_code);
   for (const char* action : {"validate", "show"}) {
     auto file = std::make_shared<std::string>();
     auto server = std::make_shared<std::string>("127.0.0.1:50051");

@@ -17,8 +17,10 @@ void AddRunCommand(CLI::App* app, int* exit_code);
 void AddPlotCommand(CLI::App* app, int* exit_code);
 // `auvhunt predictors`: state predictors on recorded episodes.
 void AddPredictorsCommand(CLI::App* app, int* exit_code);
-// `auvhunt layout validate|show FILE --server ADDR`.
+// `auvhunt layout validate|show FILE --server ADDR` and `layout generate`.
 void AddRemoteLayoutCommand(CLI::App* app, int* exit_code);
+// `auvhunt layout generate`, registered on the `layout` subcommand.
+void AddLayoutGenerateCommand(CLI::App* layout, int* exit_code);
 // `auvhunt demos`: demonstrations of the scripted or OMPL hunters.
 void AddDemosCommand(CLI::App* app, int* exit_code);
 // `auvhunt train`: SAC hunters.

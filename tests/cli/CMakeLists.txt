@@ -1,4 +1,5 @@
 auvhunt_test(cli_test SOURCES cli_test.cc)
 target_include_directories(cli_test PRIVATE ${PROJECT_SOURCE_DIR})
-target_compile_definitions(cli_test PRIVATE AUVHUNT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios")
+target_compile_definitions(cli_test PRIVATE AUVHUNT_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/scenarios"
+  AUVHUNT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test auvhunt auvhunt-world)

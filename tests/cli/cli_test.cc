@@ -58,6 +58,73 @@ TEST(CliTest, ValidateAcceptsTheShippedScenarios) {
   }
 }
 
+TEST(CliTest, ValidatePrintsTheReachRatioAndWarnsWhenTheHuntersCannotReach) {
+  const Result training = RunCli("validate training");
+  EXPECT_NE(training.output.find("reach ratio 0.343"), std::string::npos) << training.output;
+  EXPECT_EQ(training.output.find("warning"), std::string::npos) << training.output;
+  // Every hunter 230 m behind an evader 1 kn slower than them: valid, but unreachable.
+  const std::string behind = WriteFile("behind.json", R"({
+      "hunters": [[240, 20, 100], [260, 20, 100]],
+      "evader": {"start": [250, 250, 100], "goal": [250, 505, 100]}})");
+  const Result r = RunCli("validate '" + behind + "'");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("reach ratio 1.000"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("warning: the hunters cannot reach the evader's unchased course before "
+                          "it escapes"),
+            std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("OK"), std::string::npos) << r.output;
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(CliTest, LayoutGenerateWritesTheSameValidFilesForASeed) {
+  const std::string a = ::testing::TempDir() + "/gen-a";
+  const std::string b = ::testing::TempDir() + "/gen-b";
+  std::filesystem::remove_all(a);
+  std::filesystem::remove_all(b);
+  const Result first = RunCli("layout generate --seed 3000000 --count 3 --out '" + a + "'");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find("reach ratio"), std::string::npos) << first.output;
+  ASSERT_EQ(RunCli("layout generate --seed 3000000 --count 3 -q --out '" + b + "'").exit_code, 0);
+  for (const char* name : {"gen-3000000.json", "gen-3000001.json", "gen-3000002.json"}) {
+    const std::string text = ReadFile(a + "/" + name);
+    ASSERT_FALSE(text.empty()) << name;
+    EXPECT_EQ(text, ReadFile(b + "/" + name)) << name;
+    const Result v = RunCli("validate '" + a + "/" + name + "'");
+    EXPECT_EQ(v.exit_code, 0) << v.output;
+    EXPECT_EQ(v.output.find("warning"), std::string::npos) << v.output;
+  }
+  EXPECT_EQ(
+      ReadFile(a + "/gen-3000000.json"),
+      ReadFile(std::string(AUVHUNT_SOURCE_DIR) + "/tests/geometry/testdata/gen-3000000.json"));
+}
+
+TEST(CliTest, LayoutGenerateRefusesWhatItCannotMakeAndWritesNothing) {
+  const std::string out = ::testing::TempDir() + "/gen-refused";
+  std::filesystem::remove_all(out);
+  const std::pair<std::string, std::string> cases[] = {
+      {"--count 0", "--count must be in [1, 10000]"},
+      {"--count 10001", "--count must be in [1, 10000]"},
+      {"--seed -1", "--seed must be >= 0"},
+      {"--hunters 0", "--hunters: must be in [1, 64]"},
+      {"--max-reach-ratio 0", "--max-reach-ratio: must be in (0, 1]"},
+      {"--current gulf", "--current: unknown preset"},
+      {"--max-reach-ratio 0.01 --count 2",
+       "--max-reach-ratio: no layout of seed 3000000 at or below 0.01 in 10000 tries"},
+  };
+  for (const auto& [flags, message] : cases) {
+    const Result r = RunCli("layout generate " + flags + " --out '" + out + "'");
+    EXPECT_FALSE(r.signalled) << flags;
+    EXPECT_NE(r.exit_code, 0) << flags;
+    EXPECT_NE(r.output.find(message), std::string::npos) << flags << ": " << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << flags;
+  }
+}
+
 TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
   std::string garbage;
   for (int i = 0; i < 4096; ++i) garbage.push_back(static_cast<char>((i * 7919) % 256));
@@ -82,8 +149,9 @@ TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
 }
 
 TEST(CliTest, EveryCommandHasHelp) {
-  for (const char* cmd : {"", "validate", "scenarios", "run", "plot", "train", "eval", "demos",
-                          "predictors", "layout", "layout validate", "layout show"}) {
+  for (const char* cmd :
+       {"", "validate", "scenarios", "run", "plot", "train", "eval", "demos", "predictors",
+        "layout", "layout validate", "layout show", "layout generate"}) {
     const Result r = RunCli(std::string(cmd) + " --help");
     EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
