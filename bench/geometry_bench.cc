@@ -84,14 +84,25 @@ void BM_CapsuleCollidesNearObstacle(benchmark::State& state) {
 }
 BENCHMARK(BM_CapsuleCollidesNearObstacle);
 
+// A world as episodes use it: exact sonar, so no octree is built.
 void BM_BuildTrainingWorld(benchmark::State& state) {
+  auto layout = *LoadScenario("training");
+  for (auto _ : state) benchmark::DoNotOptimize(World::Build(layout));
+}
+BENCHMARK(BM_BuildTrainingWorld)->Unit(benchmark::kMicrosecond);
+
+// A world and its octree (built on first use), at a voxel size of arg/10 m.
+void BM_BuildTrainingWorldWithOctree(benchmark::State& state) {
   auto layout = *LoadScenario("training");
   WorldOptions options;
   options.octree_resolution_m = state.range(0) / 10.0;
-  for (auto _ : state) benchmark::DoNotOptimize(World::Build(layout, options));
+  for (auto _ : state) {
+    auto world = World::Build(layout, options);
+    benchmark::DoNotOptimize((*world)->octree_leaf_count());
+  }
   state.SetLabel("octree surfaces at " + std::to_string(state.range(0) / 10.0) + " m");
 }
-BENCHMARK(BM_BuildTrainingWorld)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BuildTrainingWorldWithOctree)->Arg(5)->Arg(10)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace auvhunt::geometry

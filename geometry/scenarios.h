@@ -23,6 +23,24 @@ std::vector<std::string> ListScenarios();
 absl::StatusOr<Layout> LoadScenario(const std::string& name_or_file,
                                     const LayoutLimits& limits = {});
 
+// Largest COUNT of a generated set "gen:SEED:COUNT".
+inline constexpr int kMaxGeneratedSetSize = 10000;
+
+// True for a generated set's name, "gen:..." (well formed or not).
+bool IsGeneratedSetName(const std::string& name);
+
+// The layouts a run's episodes cycle through (episode e uses layout e mod
+// count, SPEC §11.2):
+//   "gen:SEED:COUNT"   layouts SEED … SEED+COUNT−1 of geometry/layout_generator.h
+//                      with its defaults, 1 <= COUNT <= kMaxGeneratedSetSize;
+//   a folder           its *.json files sorted by name (at least one);
+//   anything else      one shipped scenario or layout file (LoadScenario).
+// Every layout of a set shares the first one's volume, hunter count,
+// max_steps and capture rule. INVALID_ARGUMENT / NOT_FOUND starting with
+// "scenario" (a malformed name) or the offending file.
+absl::StatusOr<std::vector<Layout>> LoadLayoutSet(const std::string& name_or_folder,
+                                                  const LayoutLimits& limits = {});
+
 }  // namespace auvhunt::geometry
 
 #endif  // AUVHUNT_GEOMETRY_SCENARIOS_H_

@@ -1,9 +1,11 @@
 #include "geometry/world.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <mutex>
 
 #include "absl/strings/str_cat.h"
 #include "common/angles.h"
@@ -71,8 +73,12 @@ void InsertBoxSurface(const Box& box, const Box& volume, double res, octomap::Oc
 }  // namespace
 
 struct World::Impl {
-  std::shared_ptr<octomap::OcTree> octree;  // null when not built
-  bool octree_is_map = false;               // loaded from a .bt file
+  // Loaded with a .bt map at Build; for box layouts built on first use
+  // (OctreeOrNull), once, whichever thread asks first.
+  std::shared_ptr<octomap::OcTree> octree;
+  std::once_flag octree_once;
+  std::atomic<bool> octree_built{false};
+  bool octree_is_map = false;  // loaded from a .bt file
   std::vector<std::unique_ptr<CollisionObject>> box_objects;
   std::unique_ptr<CollisionObject> octree_object;  // for a .bt map
   std::shared_ptr<fcl::Capsuled> capsule;
@@ -121,15 +127,9 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
     }
     impl.octree = tree;
     impl.octree_is_map = true;
+    impl.octree_built = true;
     auto fcl_tree = std::make_shared<fcl::OcTreed>(tree);
     impl.octree_object = std::make_unique<CollisionObject>(fcl_tree, fcl::Transform3d::Identity());
-  } else if (options.build_octree) {
-    auto tree = std::make_shared<octomap::OcTree>(options.octree_resolution_m);
-    for (const auto& b : world->boxes_) {
-      InsertBoxSurface(b, layout.volume, options.octree_resolution_m, tree.get());
-    }
-    tree->updateInnerOccupancy();
-    impl.octree = tree;
   }
 
   switch (options.sonar_backend) {
@@ -145,7 +145,7 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
       world->default_backend_ = SonarBackend::kExact;
       break;
     case SonarBackend::kOctree:
-      if (!impl.octree) {
+      if (!world->has_octree()) {
         return absl::InvalidArgumentError("sonar_backend: octree requested but build_octree=false");
       }
       world->default_backend_ = SonarBackend::kOctree;
@@ -167,20 +167,39 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
   return std::shared_ptr<const World>(std::move(world));
 }
 
-bool World::has_octree() const { return impl_->octree != nullptr; }
+bool World::has_octree() const { return impl_->octree_is_map || options_.build_octree; }
+
+bool World::octree_built() const { return impl_->octree_built.load(std::memory_order_acquire); }
+
+const octomap::OcTree* World::OctreeOrNull() const {
+  if (impl_->octree_is_map) return impl_->octree.get();
+  if (!options_.build_octree) return nullptr;
+  std::call_once(impl_->octree_once, [this] {
+    auto tree = std::make_shared<octomap::OcTree>(options_.octree_resolution_m);
+    for (const auto& b : boxes_) {
+      InsertBoxSurface(b, layout_.volume, options_.octree_resolution_m, tree.get());
+    }
+    tree->updateInnerOccupancy();
+    impl_->octree = tree;
+    impl_->octree_built.store(true, std::memory_order_release);
+  });
+  return impl_->octree.get();
+}
 
 size_t World::octree_leaf_count() const {
-  return impl_->octree ? impl_->octree->getNumLeafNodes() : 0;
+  const octomap::OcTree* tree = OctreeOrNull();
+  return tree ? tree->getNumLeafNodes() : 0;
 }
 
 size_t World::octree_memory_bytes() const {
-  return impl_->octree ? impl_->octree->memoryUsage() : 0;
+  const octomap::OcTree* tree = OctreeOrNull();
+  return tree ? tree->memoryUsage() : 0;
 }
 
 double World::CastRay(const Vec3& origin, const Vec3& direction, double max_range,
                       SonarBackend backend) const {
   if (backend == SonarBackend::kAuto) backend = default_backend_;
-  if (backend == SonarBackend::kOctree && !impl_->octree) backend = default_backend_;
+  if (backend == SonarBackend::kOctree && !has_octree()) backend = default_backend_;
   if (backend == SonarBackend::kExact && impl_->octree_is_map) backend = SonarBackend::kOctree;
   if (backend == SonarBackend::kExact) {
     double best = max_range;
@@ -192,13 +211,14 @@ double World::CastRay(const Vec3& origin, const Vec3& direction, double max_rang
   }
   const octomap::point3d o(origin.x(), origin.y(), origin.z());
   const octomap::point3d d(direction.x(), direction.y(), direction.z());
+  const octomap::OcTree* tree = OctreeOrNull();
   octomap::point3d center;
-  if (!impl_->octree->castRay(o, d, center, /*ignoreUnknownCells=*/true, max_range)) {
+  if (!tree->castRay(o, d, center, /*ignoreUnknownCells=*/true, max_range)) {
     return max_range;
   }
   octomap::point3d hit;
   double dist;
-  if (impl_->octree->getRayIntersection(o, d, center, hit)) {
+  if (tree->getRayIntersection(o, d, center, hit)) {
     dist = (hit - o).norm();
   } else {
     dist = (center - o).norm();
@@ -210,7 +230,7 @@ SonarReading World::CastSonar(const Pose& pose) const { return CastSonar(pose, d
 
 SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
   if (backend == SonarBackend::kAuto) backend = default_backend_;
-  if (backend == SonarBackend::kOctree && !impl_->octree) backend = default_backend_;
+  if (backend == SonarBackend::kOctree && !has_octree()) backend = default_backend_;
   if (backend == SonarBackend::kExact && impl_->octree_is_map) backend = SonarBackend::kOctree;
   const SonarConfig& cfg = options_.sonar;
   const double half_fov = DegToRad(cfg.half_fov_deg);

@@ -14,6 +14,10 @@
 #include "geometry/layout.h"
 #include "geometry/sonar.h"
 
+namespace octomap {
+class OcTree;
+}  // namespace octomap
+
 namespace auvhunt::geometry {
 
 // A vehicle's position and heading ψ (rad, from +x towards +y).
@@ -69,11 +73,17 @@ class World {
   // The obstacle boxes (empty for a pure .bt map).
   const std::vector<Box>& boxes() const { return boxes_; }
   const Box& volume() const { return layout_.volume; }
-  // True when an octree is available (built or loaded).
+  // True when an octree is available: loaded from a .bt map, or (for box
+  // layouts with build_octree) built from the boxes on first use — octree
+  // sonar, octree_leaf_count(), octree_memory_bytes() — once, thread-safely.
   bool has_octree() const;
+  // True once the octree exists (a .bt map, or a box octree something asked
+  // for): worlds that never cast octree sonar never pay for one.
+  bool octree_built() const;
   // The default backend after resolving kAuto.
   SonarBackend default_sonar_backend() const { return default_backend_; }
-  // Number of occupied leaves and memory use of the octree (0 without one).
+  // Number of occupied leaves and memory use of the octree (0 without one);
+  // building it if it is not built yet.
   size_t octree_leaf_count() const;
   size_t octree_memory_bytes() const;
 
@@ -104,6 +114,8 @@ class World {
  private:
   struct Impl;
   World(Layout layout, WorldOptions options);
+  // The octree, built on first call for box layouts; null without one.
+  const octomap::OcTree* OctreeOrNull() const;
 
   Layout layout_;
   WorldOptions options_;

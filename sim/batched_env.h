@@ -22,6 +22,9 @@ struct BatchConfig {
   int num_threads = 0;        // pool workers besides the caller, [0, 256]; 0 = inline
   bool global_state = true;   // fill global_state / final_global_state
   int keep_trajectories = 0;  // recorded finished episodes kept, [0, 1000] (0 = none)
+  // With a set of layouts, episode e runs on layout (e + layout_offset) mod
+  // the set's size (a resumed run keeps its layouts' order), >= 0.
+  int64_t layout_offset = 0;
   EpisodeConfig episode;
   // INVALID_ARGUMENT naming the field when out of range (the episode's too).
   absl::Status Validate() const;

@@ -43,6 +43,8 @@ class Episode {
  public:
   // `world` must outlive the episode; `config` must be valid.
   Episode(std::shared_ptr<const geometry::World> world, const EpisodeConfig& config);
+  // The world the episode runs in.
+  const std::shared_ptr<const geometry::World>& world() const { return world_; }
 
   const EnvSpec& spec() const { return spec_; }
   int num_hunters() const { return num_hunters_; }

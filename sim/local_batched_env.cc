@@ -12,17 +12,37 @@ namespace auvhunt::sim {
 absl::StatusOr<std::unique_ptr<LocalBatchedEnv>> LocalBatchedEnv::Create(
     std::shared_ptr<const geometry::World> world, const BatchConfig& config) {
   if (world == nullptr) return absl::InvalidArgumentError("world: must not be null");
-  RETURN_IF_ERROR(config.Validate());
-  return std::unique_ptr<LocalBatchedEnv>(new LocalBatchedEnv(std::move(world), config));
+  return Create(std::vector<std::shared_ptr<const geometry::World>>{std::move(world)}, config);
 }
 
-LocalBatchedEnv::LocalBatchedEnv(std::shared_ptr<const geometry::World> world,
+absl::StatusOr<std::unique_ptr<LocalBatchedEnv>> LocalBatchedEnv::Create(
+    std::vector<std::shared_ptr<const geometry::World>> worlds, const BatchConfig& config) {
+  if (worlds.empty()) return absl::InvalidArgumentError("worlds: at least one is required");
+  for (size_t k = 0; k < worlds.size(); ++k) {
+    if (worlds[k] == nullptr) {
+      return absl::InvalidArgumentError(absl::StrCat("worlds[", k, "]: must not be null"));
+    }
+    const geometry::Layout& first = worlds[0]->layout();
+    const geometry::Layout& layout = worlds[k]->layout();
+    if (layout.hunters.size() != first.hunters.size() || layout.max_steps != first.max_steps ||
+        layout.volume.min != first.volume.min || layout.volume.max != first.volume.max) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("worlds[", k, "]: ", layout.name,
+                       " differs from the first world's hunter count, max_steps or volume"));
+    }
+  }
+  RETURN_IF_ERROR(config.Validate());
+  return std::unique_ptr<LocalBatchedEnv>(new LocalBatchedEnv(std::move(worlds), config));
+}
+
+LocalBatchedEnv::LocalBatchedEnv(std::vector<std::shared_ptr<const geometry::World>> worlds,
                                  const BatchConfig& config)
-    : world_(std::move(world)), config_(config), pool_(config.num_threads) {
+    : worlds_(std::move(worlds)), config_(config), pool_(config.num_threads) {
   for (int k = 0; k < config.num_envs; ++k) {
-    episodes_.push_back(std::make_unique<Episode>(world_, config.episode));
+    episodes_.push_back(std::make_unique<Episode>(worlds_.front(), config.episode));
     episodes_.back()->set_record(config.keep_trajectories > 0);
   }
+  spec_ = episodes_.front()->spec();
   episode_numbers_.assign(config.num_envs, 0);
   steps_.resize(config.num_envs);
 }
@@ -50,6 +70,12 @@ void LocalBatchedEnv::PrepareOutput(BatchStep* out) const {
 
 void LocalBatchedEnv::StartEpisode(int env, int64_t number) {
   episode_numbers_[env] = number;
+  const auto& world =
+      worlds_[static_cast<uint64_t>(number + config_.layout_offset) % worlds_.size()];
+  if (episodes_[env]->world() != world) {
+    episodes_[env] = std::make_unique<Episode>(world, config_.episode);
+    episodes_[env]->set_record(config_.keep_trajectories > 0);
+  }
   episodes_[env]->Reset(config_.seed + static_cast<uint64_t>(number));
 }
 
@@ -190,7 +216,7 @@ absl::Status LocalBatchedEnv::StepImpl(const std::vector<float>& actions, bool a
     sum.mean_reward_per_step = sum.mean_return / std::max(1, e.t());
     out->ended.push_back(sum);
     if (config_.keep_trajectories > 0) {
-      recorded_.push_back(RecordedEpisode{sum, e.trajectory()});
+      recorded_.push_back(RecordedEpisode{sum, e.trajectory(), e.world()});
       while (static_cast<int>(recorded_.size()) > config_.keep_trajectories) recorded_.pop_front();
     }
     if (auto_reset) episode_numbers_[k] = next_episode_++;

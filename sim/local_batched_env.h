@@ -14,10 +14,11 @@
 
 namespace auvhunt::sim {
 
-// A finished episode's recorded trajectory.
+// A finished episode's recorded trajectory and the world it ran in.
 struct RecordedEpisode {
   EpisodeSummary summary;
   std::vector<TrajectoryFrame> frames;
+  std::shared_ptr<const geometry::World> world;
 };
 
 class LocalBatchedEnv : public BatchedEnv {
@@ -25,8 +26,13 @@ class LocalBatchedEnv : public BatchedEnv {
   // INVALID_ARGUMENT naming the field for a bad config.
   static absl::StatusOr<std::unique_ptr<LocalBatchedEnv>> Create(
       std::shared_ptr<const geometry::World> world, const BatchConfig& config);
+  // Episodes over a set of worlds: episode e runs in worlds[(e +
+  // config.layout_offset) mod worlds.size()]. The worlds must share volume,
+  // hunter count and max_steps (INVALID_ARGUMENT naming worlds[k] otherwise).
+  static absl::StatusOr<std::unique_ptr<LocalBatchedEnv>> Create(
+      std::vector<std::shared_ptr<const geometry::World>> worlds, const BatchConfig& config);
 
-  const EnvSpec& spec() const override { return episodes_.front()->spec(); }
+  const EnvSpec& spec() const override { return spec_; }
   int num_envs() const override { return static_cast<int>(episodes_.size()); }
   absl::Status Reset(BatchStep* out) override;
   absl::Status ResetEnvs(const std::vector<int>& envs, BatchStep* out) override;
@@ -48,18 +54,22 @@ class LocalBatchedEnv : public BatchedEnv {
   const std::deque<RecordedEpisode>& recorded() const { return recorded_; }
   // The episode running in env k (read-only view, e.g. for planners).
   const Episode& episode(int k) const { return *episodes_[k]; }
-  const geometry::World& world() const { return *world_; }
+  // The first world of the set (the only one without a set).
+  const geometry::World& world() const { return *worlds_.front(); }
+  int num_worlds() const { return static_cast<int>(worlds_.size()); }
 
  private:
-  LocalBatchedEnv(std::shared_ptr<const geometry::World> world, const BatchConfig& config);
+  LocalBatchedEnv(std::vector<std::shared_ptr<const geometry::World>> worlds,
+                  const BatchConfig& config);
   void PrepareOutput(BatchStep* out) const;
   void StartEpisode(int env, int64_t number);
   void WriteEnv(int env, BatchStep* out) const;
   absl::Status CheckEnvs(const std::vector<int>& envs) const;
   absl::Status StepImpl(const std::vector<float>& actions, bool auto_reset, BatchStep* out);
 
-  std::shared_ptr<const geometry::World> world_;
+  std::vector<std::shared_ptr<const geometry::World>> worlds_;
   BatchConfig config_;
+  EnvSpec spec_;
   std::vector<std::unique_ptr<Episode>> episodes_;
   std::vector<int64_t> episode_numbers_;
   std::vector<EpisodeStep> steps_;

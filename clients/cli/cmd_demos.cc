@@ -55,6 +55,11 @@ int RunDemos(const DemosOptions& opt) {
   const sim::EnvSpec& spec = (*stack)->env()->spec();
   std::unique_ptr<sim::Policy> policy;
   if (opt.policy == "ompl") {
+    if ((*stack)->layouts.size() > 1) {
+      return Fail(absl::InvalidArgumentError(absl::StrCat("--policy ompl: plans on one layout; ",
+                                                          (*stack)->scenario_name, " is a set of ",
+                                                          (*stack)->layouts.size())));
+    }
     policy = std::make_unique<planning::PlannerPolicy>(spec, *(*stack)->world,
                                                        planning::PlannerPolicyConfig{});
   } else {
@@ -64,7 +69,7 @@ int RunDemos(const DemosOptions& opt) {
   }
   if (!opt.quiet) {
     std::fprintf(stderr, "recording %d episodes of the %s hunters on %s (seeds %llu + e) ...\n",
-                 opt.episodes, opt.policy.c_str(), (*stack)->layout.name.c_str(),
+                 opt.episodes, opt.policy.c_str(), (*stack)->scenario_name.c_str(),
                  static_cast<unsigned long long>(learner::kDemoSeed));
   }
   auto episodes = learner::RecordDemos((*stack)->env(), policy.get(), opt.episodes);
@@ -72,7 +77,7 @@ int RunDemos(const DemosOptions& opt) {
   learner::DemoSet demos;
   demos.header.spec = spec;
   demos.header.policy = opt.policy;
-  demos.header.scenario = (*stack)->layout.name;
+  demos.header.scenario = (*stack)->scenario_name;
   demos.header.predictor_from = opt.predictor_from;
   demos.header.command = opt.command;
   demos.episodes = std::move(*episodes);
@@ -97,7 +102,10 @@ void AddDemosCommand(CLI::App* app, int* exit_code) {
                    "a scripted variant (scripted, scripted-fit, the memory ablations of "
                    "`run --policy`) | ompl")
       ->capture_default_str();
-  demos->add_option("--scenario", o->scenario, "scenario name or layout file")
+  demos
+      ->add_option("--scenario", o->scenario,
+                   "scenario name or layout file, or a set: gen:SEED:COUNT or a folder of layouts "
+                   "(episode e on layout e mod COUNT)")
       ->capture_default_str();
   demos->add_option("--episodes", o->episodes, "episodes to record")->capture_default_str();
   demos->add_option("--out", o->out, "demo file to write")->required();

@@ -63,8 +63,8 @@ int RunEval(const EvalOptions& opt) {
     ReportBlas(true);
     auto tc = learner::ReadTrainConfig(actors->checkpoint);
     if (!tc.ok()) return Fail("eval", tc.status());
-    tc->scenario = (*stack)->layout.name;
-    tc->out_dir = opt.checkpoint + "/finetune-" + (*stack)->layout.name;
+    tc->scenario = (*stack)->scenario_name;
+    tc->out_dir = opt.checkpoint + "/finetune-" + (*stack)->scenario_name;
     tc->episode = sc.batch.episode;
     tc->checkpoint_every = 0;
     auto result = learner::Finetune((*stack)->env(), actors->checkpoint, opt.episodes, *tc);
@@ -73,7 +73,7 @@ int RunEval(const EvalOptions& opt) {
   }
   std::printf("checkpoint %s (%s trained on %s), scenario %s, protocol %s\n",
               actors->checkpoint.c_str(), info.algorithm.c_str(), info.scenario.c_str(),
-              (*stack)->layout.name.c_str(), opt.protocol.c_str());
+              (*stack)->scenario_name.c_str(), opt.protocol.c_str());
   std::printf("%s", sim::FormatSummary(sim::Summarize(episodes)).c_str());
   return 0;
 }
@@ -87,7 +87,9 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
       "Evaluate trained hunters and print the summary table (the checkpoint's delay, channel, "
       "reward and observation variant are adopted; episode flags given override them)");
   eval->add_option("--checkpoint", e->checkpoint, "run folder or checkpoint folder")->required();
-  eval->add_option("--scenario", e->scenario, "scenario name or layout file")
+  eval->add_option("--scenario", e->scenario,
+                   "scenario name or layout file, or a set: gen:SEED:COUNT or a folder of layouts "
+                   "(episode e on layout e mod COUNT)")
       ->capture_default_str();
   eval->add_option("--episodes", e->episodes, "episodes")->capture_default_str();
   eval->add_option("--protocol", e->protocol,

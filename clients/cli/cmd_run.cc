@@ -68,6 +68,11 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
     pc.plan_iterations = opt.plan_iterations;
     pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
     pc.replan_period = opt.replan_period;
+    if (stack.layouts.size() > 1) {
+      return absl::InvalidArgumentError(absl::StrCat("--policy ompl: plans on one layout; ",
+                                                     stack.scenario_name, " is a set of ",
+                                                     stack.layouts.size()));
+    }
     auto owned = std::make_unique<planning::PlannerPolicy>(spec, *stack.world, pc);
     *planner = owned.get();
     return owned;
@@ -119,7 +124,7 @@ class RunObserver {
     if (stack_.local != nullptr) {
       for (const auto& rec : stack_.local->recorded()) {
         if (rec.summary.episode != opt_.trajectory_episode) continue;
-        auto s = sim::WriteTrajectoryFile(opt_.trajectory_out, stack_.layout, rec,
+        auto s = sim::WriteTrajectoryFile(opt_.trajectory_out, rec.world->layout(), rec,
                                           stack_.batch->spec().episode.dt);
         if (!s.ok()) std::fprintf(stderr, "auvhunt run: %s\n", std::string(s.message()).c_str());
         saved_ = true;
@@ -196,7 +201,7 @@ void PrintResults(const RunOptions& opt, const EnvStack& stack,
   std::printf(
       "scenario %s, policy %s, reward %s, delay L=%d P=%d loss %g extra 0..%d, jitter %s, "
       "seed %llu\n",
-      stack.layout.name.c_str(), opt.policy.c_str(), sim::RewardPresetName(ep.reward),
+      stack.scenario_name.c_str(), opt.policy.c_str(), sim::RewardPresetName(ep.reward),
       ep.delay.latency, ep.delay.update_period, ep.delay.loss_probability,
       ep.delay.extra_latency_max, ep.jitter ? "on" : "off",
       static_cast<unsigned long long>(opt.protocol.empty() ? opt.seed : sim::kFrozenSeed));
@@ -264,7 +269,9 @@ int Run(const RunOptions& opt) {
 void AddRunCommand(CLI::App* app, int* exit_code) {
   auto opt = std::make_shared<RunOptions>();
   auto* run = app->add_subcommand("run", "Run a policy for N episodes and print the summary");
-  run->add_option("--scenario", opt->scenario, "scenario name or layout file")
+  run->add_option("--scenario", opt->scenario,
+                  "scenario name or layout file, or a set: gen:SEED:COUNT or a folder of layouts "
+                  "(episode e on layout e mod COUNT)")
       ->capture_default_str();
   run->add_option(
          "--policy", opt->policy,

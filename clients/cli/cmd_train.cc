@@ -207,9 +207,10 @@ int RunTrain(const TrainOptions& opt) {
   int envs = 8;
   auto tc = MakeTrainConfig(opt, &envs);
   if (!tc.ok()) return Fail("train", tc.status());
-  auto layout = geometry::LoadScenario(opt.scenario);
-  if (!layout.ok()) return Fail("train", layout.status());
-  tc->scenario = layout->name;
+  auto layouts = geometry::LoadLayoutSet(opt.scenario);
+  if (!layouts.ok()) return Fail("train", layouts.status());
+  const geometry::Layout* layout = &layouts->front();
+  tc->scenario = layouts->size() == 1 ? layout->name : opt.scenario;
   StackConfig sc;
   sc.scenario = opt.scenario;
   sc.server = opt.server;
@@ -223,7 +224,10 @@ int RunTrain(const TrainOptions& opt) {
   tc->episode = sc.batch.episode;
   if (opt.resume) {
     auto next = learner::CheckpointNextEpisode(opt.out);
-    if (next.ok()) sc.batch.seed += *next;
+    if (next.ok()) {
+      sc.batch.seed += *next;
+      sc.batch.layout_offset = *next;
+    }
   }
   auto model = MakeGroupModel(tc->predictor, static_cast<int>(layout->hunters.size()), opt.seed);
   if (!model.ok()) return Fail("train", model.status());
@@ -266,6 +270,7 @@ int RunTrain(const TrainOptions& opt) {
   ec.server.clear();
   ec.batch.num_envs = std::min(20, std::max(1, opt.eval_episodes));
   ec.learn_predictor = false;  // evaluations use the model as it is, without feeding it
+  ec.batch.layout_offset = 0;
   if (auto s = ApplyProtocol("frozen", &ec.batch); !s.ok()) return Fail("train", s);
   auto eval = BuildEnvStack(ec);
   if (!eval.ok()) return Fail("train", eval.status());
@@ -275,7 +280,7 @@ int RunTrain(const TrainOptions& opt) {
                "training %s on %s: %d episodes, %d envs, preset %s, reward %s, delay L=%d "
                "(loss %g, extra latency 0..%d), predictor %s, critic %s, networks %s, hidden %d "
                "-> %s\n",
-               opt.algo.c_str(), layout->name.c_str(), tc->episodes, envs, opt.preset.c_str(),
+               opt.algo.c_str(), tc->scenario.c_str(), tc->episodes, envs, opt.preset.c_str(),
                sim::RewardPresetName(sc.batch.episode.reward), d.latency, d.loss_probability,
                d.extra_latency_max, tc->predictor.c_str(), learner::CriticInputName(tc->sac.critic),
                opt.networks.c_str(), tc->sac.hidden, opt.out.c_str());
@@ -298,7 +303,10 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   auto* train = app->add_subcommand("train", "Train SAC hunters (checkpoints are resumable)");
   train->add_option("--algo", t->algo, "sac | sac-oracle (no delay) | s4ac (sac + ssig)")
       ->capture_default_str();
-  train->add_option("--scenario", t->scenario, "scenario name or layout file")
+  train
+      ->add_option("--scenario", t->scenario,
+                   "scenario name or layout file, or a set: gen:SEED:COUNT or a folder of "
+                   "layouts (episode e trains on layout e mod COUNT)")
       ->capture_default_str();
   train->add_option("--episodes", t->episodes, "training episodes (default: the preset's)");
   train

@@ -132,8 +132,14 @@ absl::Status ApplyProtocol(const std::string& protocol, sim::BatchConfig* batch)
 
 absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& config) {
   auto stack = std::make_unique<EnvStack>();
-  ASSIGN_OR_RETURN(stack->layout, geometry::LoadScenario(config.scenario));
-  ASSIGN_OR_RETURN(stack->world, geometry::World::Build(stack->layout));
+  ASSIGN_OR_RETURN(stack->layouts, geometry::LoadLayoutSet(config.scenario));
+  for (const auto& layout : stack->layouts) {
+    ASSIGN_OR_RETURN(auto world, geometry::World::Build(layout));
+    stack->worlds.push_back(std::move(world));
+  }
+  stack->layout = stack->layouts.front();
+  stack->world = stack->worlds.front();
+  stack->scenario_name = stack->layouts.size() == 1 ? stack->layout.name : config.scenario;
   if (config.batch.episode.team_potential && !stack->layout.capture.gap_rule) {
     std::fprintf(stderr,
                  "note: --team-potential on %s: the layout has no gap rule, so the potential's "
@@ -141,10 +147,15 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
                  stack->layout.name.c_str());
   }
   if (config.server.empty()) {
-    ASSIGN_OR_RETURN(auto local, sim::LocalBatchedEnv::Create(stack->world, config.batch));
+    ASSIGN_OR_RETURN(auto local, sim::LocalBatchedEnv::Create(stack->worlds, config.batch));
     stack->local = local.get();
     stack->batch = std::move(local);
   } else {
+    if (stack->layouts.size() > 1) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--server: a set of layouts (", config.scenario,
+                       ") runs in-process only; give one layout to step remote worlds"));
+    }
     remote::RemoteConfig rc;
     rc.servers = remote::SplitServers(config.server);
     rc.layout_json = geometry::LayoutToJson(stack->layout);

@@ -69,10 +69,12 @@ absl::Status ApplyProtocol(const std::string& protocol, sim::BatchConfig* batch)
 
 // What to build.
 struct StackConfig {
-  std::string scenario = "training";  // name or layout file
-  std::string server;                 // world servers ADDR[,ADDR]; empty = in-process
-  bool streaming = false;             // with a server: step through StepStream
-  int remote_keep_trajectories = 0;   // with a server: finished episodes kept for GetTrajectory
+  // A scenario name or layout file, or a set of layouts the episodes cycle
+  // through: "gen:SEED:COUNT" or a folder (geometry::LoadLayoutSet).
+  std::string scenario = "training";
+  std::string server;                // world servers ADDR[,ADDR]; empty = in-process
+  bool streaming = false;            // with a server: step through StepStream
+  int remote_keep_trajectories = 0;  // with a server: finished episodes kept for GetTrajectory
   sim::BatchConfig batch;
   // The predictor slot between the batch and the policy ("hold" = none).
   std::string predictor = "hold";
@@ -89,8 +91,12 @@ struct StackConfig {
 
 // The built environment; `env()` is what a policy or learner drives.
 struct EnvStack {
-  geometry::Layout layout;
-  std::shared_ptr<const geometry::World> world;
+  geometry::Layout layout;                                     // the first of `layouts`
+  std::shared_ptr<const geometry::World> world;                // the first of `worlds`
+  std::vector<geometry::Layout> layouts;                       // the scenario's set (often one)
+  std::vector<std::shared_ptr<const geometry::World>> worlds;  // one per layout
+  // What tables call the episodes' layouts: the layout's name, or the set's.
+  std::string scenario_name;
   std::unique_ptr<sim::BatchedEnv> batch;
   sim::LocalBatchedEnv* local = nullptr;              // when in-process
   remote::RemoteBatchedEnv* remote = nullptr;         // when on servers

@@ -125,6 +125,45 @@ TEST(CliTest, LayoutGenerateRefusesWhatItCannotMakeAndWritesNothing) {
   }
 }
 
+TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
+  const Result run =
+      RunCli("run --scenario gen:5000000:3 --policy scripted --episodes 6 --protocol frozen -q");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_NE(run.output.find("scenario gen:5000000:3"), std::string::npos) << run.output;
+  EXPECT_NE(run.output.find("episodes            6"), std::string::npos) << run.output;
+
+  const std::string out = ::testing::TempDir() + "/gen_run";
+  std::filesystem::remove_all(out);
+  const Result train = RunCli(
+      "train --scenario gen:3000000:4 --episodes 4 --envs 2 --warmup 50 --hidden 16 "
+      "--batch-size 32 --eval-every 0 -q --out " +
+      out);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  EXPECT_NE(train.output.find("on gen:3000000:4"), std::string::npos) << train.output;
+  const Result eval = RunCli("eval --checkpoint " + out + " --scenario gen:5000000:2 --episodes 2");
+  EXPECT_EQ(eval.exit_code, 0) << eval.output;
+  EXPECT_NE(eval.output.find("trained on gen:3000000:4), scenario gen:5000000:2"),
+            std::string::npos)
+      << eval.output;
+
+  const std::pair<std::string, std::string> refused[] = {
+      {"run --scenario gen:5000000:0 --episodes 1", "COUNT must be in [1, 10000], got 0"},
+      {"run --scenario gen:x:2 --episodes 1", "is not gen:SEED:COUNT"},
+      {"run --scenario gen:5000000:2 --policy ompl --episodes 1", "--policy ompl: plans on one"},
+      {"run --scenario gen:5000000:2 --server 127.0.0.1:1 --episodes 1",
+       "--server: a set of layouts"},
+      {"train --scenario gen:5000000:10001 --episodes 1 --out " + out + "-bad",
+       "COUNT must be in [1, 10000]"},
+  };
+  for (const auto& [args, message] : refused) {
+    const Result r = RunCli(args);
+    EXPECT_FALSE(r.signalled) << args;
+    EXPECT_NE(r.exit_code, 0) << args;
+    EXPECT_NE(r.output.find(message), std::string::npos) << args << ": " << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "-bad"));
+}
+
 TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
   std::string garbage;
   for (int i = 0; i < 4096; ++i) garbage.push_back(static_cast<char>((i * 7919) % 256));

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
+#include "geometry/layout_generator.h"
 #include "geometry/world.h"
 
 namespace auvhunt::geometry {
@@ -41,6 +45,63 @@ TEST(ScenariosTest, UnknownNameIsNotFoundAndListsKnown) {
   ASSERT_FALSE(layout.ok());
   EXPECT_EQ(layout.status().code(), absl::StatusCode::kNotFound);
   EXPECT_NE(layout.status().message().find("training"), std::string::npos);
+}
+
+TEST(ScenariosTest, LayoutSetsAreGeneratedFoldersOrOneScenario) {
+  auto generated = LoadLayoutSet("gen:3000000:3");
+  ASSERT_TRUE(generated.ok()) << generated.status();
+  ASSERT_EQ(generated->size(), 3u);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(LayoutToJson((*generated)[k]), LayoutToJson(GenerateLayout(3000000 + k)->layout));
+  }
+  auto one = LoadLayoutSet("test-b");
+  ASSERT_TRUE(one.ok());
+  ASSERT_EQ(one->size(), 1u);
+  EXPECT_EQ(one->front().name, "test-b");
+
+  // A folder: its *.json sorted by name, other files ignored.
+  const std::string folder = ::testing::TempDir() + "/layout-set";
+  std::filesystem::remove_all(folder);
+  std::filesystem::create_directories(folder);
+  std::ofstream(folder + "/b.json") << LayoutToJson((*generated)[1]);
+  std::ofstream(folder + "/a.json") << LayoutToJson((*generated)[0]);
+  std::ofstream(folder + "/notes.txt") << "not a layout";
+  auto from_folder = LoadLayoutSet(folder);
+  ASSERT_TRUE(from_folder.ok()) << from_folder.status();
+  ASSERT_EQ(from_folder->size(), 2u);
+  EXPECT_EQ((*from_folder)[0].name, (*generated)[0].name);
+  EXPECT_EQ((*from_folder)[1].name, (*generated)[1].name);
+
+  // Layouts a batch cannot share are refused, naming the field.
+  Layout longer = (*generated)[2];
+  longer.max_steps = 600;
+  std::ofstream(folder + "/c.json") << LayoutToJson(longer);
+  auto mixed = LoadLayoutSet(folder);
+  EXPECT_EQ(mixed.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(mixed.status().message().find("max_steps differs"), std::string::npos)
+      << mixed.status();
+}
+
+TEST(ScenariosTest, BadLayoutSetNamesSayWhatIsWrong) {
+  const std::pair<std::string, std::string> cases[] = {
+      {"gen:", "is not gen:SEED:COUNT"},
+      {"gen:abc:3", "is not gen:SEED:COUNT"},
+      {"gen:-5:3", "is not gen:SEED:COUNT"},
+      {"gen:5:3:1", "is not gen:SEED:COUNT"},
+      {"gen:5:0", "COUNT must be in [1, 10000], got 0"},
+      {"gen:5:10001", "COUNT must be in [1, 10000], got 10001"},
+      {"gen:18446744073709551615:2", "SEED + COUNT overflows"},
+  };
+  for (const auto& [name, message] : cases) {
+    auto set = LoadLayoutSet(name);
+    EXPECT_EQ(set.status().code(), absl::StatusCode::kInvalidArgument) << name;
+    EXPECT_EQ(set.status().message().rfind("scenario: ", 0), 0u) << set.status();
+    EXPECT_NE(set.status().message().find(message), std::string::npos) << set.status();
+  }
+  const std::string empty = ::testing::TempDir() + "/empty-layout-set";
+  std::filesystem::create_directories(empty);
+  EXPECT_NE(LoadLayoutSet(empty).status().message().find("holds no *.json layout"),
+            std::string::npos);
 }
 
 }  // namespace

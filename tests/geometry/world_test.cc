@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <thread>
+#include <vector>
 
 #include "common/angles.h"
 #include "fcl/geometry/shape/capsule.h"
@@ -159,6 +161,38 @@ TEST(WorldTest, LoadsOctomapFileAsObstacleMap) {
   exact.sonar_backend = SonarBackend::kExact;
   EXPECT_EQ(World::Build(layout, exact).status().code(), absl::StatusCode::kInvalidArgument);
   std::remove(path.c_str());
+}
+
+TEST(WorldTest, BuildsItsOctreeOnlyWhenSomethingAsksForIt) {
+  const auto world = BuildOrDie(ThinWallLayout());
+  EXPECT_TRUE(world->has_octree());
+  EXPECT_FALSE(world->octree_built());
+  // Exact sonar and collision checks never need it.
+  const Pose facing_wall{{45, 50, 50}, 0.0};
+  const SonarReading exact = world->CastSonar(facing_wall);
+  EXPECT_FALSE(world->CapsuleCollides(facing_wall));
+  EXPECT_FALSE(world->octree_built());
+  // Octree sonar builds it, once, from threads asking at the same time.
+  std::vector<std::thread> threads;
+  std::vector<SonarReading> readings(4);
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back(
+        [&, t] { readings[t] = world->CastSonar(facing_wall, SonarBackend::kOctree); });
+  }
+  for (auto& thread : threads) thread.join();
+  EXPECT_TRUE(world->octree_built());
+  EXPECT_GT(world->octree_leaf_count(), 0u);
+  for (const auto& reading : readings) {
+    EXPECT_NEAR(reading.nearest, exact.nearest, std::sqrt(3.0));
+    EXPECT_EQ(reading.nearest, readings[0].nearest);
+  }
+  // Without build_octree there is none to build.
+  WorldOptions no_octree;
+  no_octree.build_octree = false;
+  const auto exact_only = BuildOrDie(ThinWallLayout(), no_octree);
+  EXPECT_FALSE(exact_only->has_octree());
+  EXPECT_EQ(exact_only->octree_leaf_count(), 0u);
+  EXPECT_FALSE(exact_only->octree_built());
 }
 
 TEST(WorldTest, RejectsBadOptions) {

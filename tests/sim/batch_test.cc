@@ -95,6 +95,56 @@ TEST(BatchTest, ABatchOfNEqualsNSingleRuns) {
   }
 }
 
+TEST(BatchTest, ASetOfLayoutsEqualsItsLayoutsRunOneByOne) {
+  auto layouts = geometry::LoadLayoutSet("gen:3000000:3");
+  ASSERT_TRUE(layouts.ok()) << layouts.status();
+  std::vector<std::shared_ptr<const geometry::World>> worlds;
+  for (const auto& layout : *layouts) worlds.push_back(*geometry::World::Build(layout));
+  BatchConfig config;
+  config.num_envs = 4;
+  config.seed = 300;
+  config.keep_trajectories = 20;
+  config.layout_offset = 1;
+  config.episode.jitter = true;
+  config.episode.max_steps = 80;
+  auto set = LocalBatchedEnv::Create(worlds, config);
+  ASSERT_TRUE(set.ok()) << set.status();
+  EXPECT_EQ((*set)->num_worlds(), 3);
+  ObservationDrivenPolicy policy((*set)->spec());
+  const int n = 7;
+  auto together = RunEpisodes(set->get(), &policy, n);
+  ASSERT_TRUE(together.ok()) << together.status();
+  for (int e = 0; e < n; ++e) {
+    const int layout = (e + 1) % 3;
+    for (const auto& recorded : (*set)->recorded()) {
+      if (recorded.summary.episode == e) EXPECT_EQ(recorded.world, worlds[layout]) << e;
+    }
+    BatchConfig one = config;
+    one.num_envs = 1;
+    one.seed = 300 + e;
+    one.layout_offset = 0;
+    auto single = LocalBatchedEnv::Create(worlds[layout], one);
+    ASSERT_TRUE(single.ok());
+    auto alone = RunEpisodes(single->get(), &policy, 1);
+    ASSERT_TRUE(alone.ok());
+    const EpisodeSummary& a = (*together)[e];
+    const EpisodeSummary& b = (*alone)[0];
+    EXPECT_EQ(a.seed, b.seed);
+    EXPECT_EQ(a.outcome, b.outcome) << e;
+    EXPECT_EQ(a.steps, b.steps) << e;
+    EXPECT_EQ(a.mean_return, b.mean_return) << e;
+  }
+  // Layouts the batch cannot share are refused, naming the world.
+  geometry::Layout five = (*layouts)[0];
+  five.hunters.pop_back();
+  auto mixed = LocalBatchedEnv::Create({worlds[0], *geometry::World::Build(five)}, config);
+  EXPECT_EQ(mixed.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(mixed.status().message().find("worlds[1]"), std::string::npos) << mixed.status();
+  config.layout_offset = -1;
+  EXPECT_EQ(LocalBatchedEnv::Create(worlds, config).status().code(),
+            absl::StatusCode::kInvalidArgument);
+}
+
 TEST(BatchTest, AutoResetKeepsTheSeedSequence) {
   auto env = MakeEnv(3, 500, 0, 0, /*max_steps=*/7);
   const int h = env->spec().num_hunters, d = env->spec().observation_size();
