@@ -105,6 +105,12 @@ absl::Status WorldRegistry::CheckRoomFor(int num_envs) const {
 
 absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(const geometry::Layout& layout,
                                                                    const sim::BatchConfig& config) {
+  return Create(std::vector<geometry::Layout>{layout}, config);
+}
+
+absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
+    const std::vector<geometry::Layout>& layouts, const sim::BatchConfig& config) {
+  if (layouts.empty()) return absl::InvalidArgumentError("layouts: at least one is required");
   RETURN_IF_ERROR(config.Validate());
   if (config.num_envs > limits_.max_envs_per_world) {
     return absl::ResourceExhaustedError(absl::StrCat("config.num_envs: ", config.num_envs,
@@ -117,13 +123,18 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(const geometr
   }
   // Build outside the lock; the room is checked again before the world is
   // added, since other worlds may have come meanwhile.
-  ASSIGN_OR_RETURN(std::shared_ptr<const geometry::World> world, SharedWorld(layout));
+  std::vector<std::shared_ptr<const geometry::World>> worlds;
+  for (const auto& layout : layouts) {
+    ASSIGN_OR_RETURN(std::shared_ptr<const geometry::World> world, SharedWorld(layout));
+    worlds.push_back(std::move(world));
+  }
+  std::shared_ptr<const geometry::World> first = worlds.front();
   ASSIGN_OR_RETURN(std::unique_ptr<sim::LocalBatchedEnv> env,
-                   sim::LocalBatchedEnv::Create(world, config));
+                   sim::LocalBatchedEnv::Create(std::move(worlds), config));
   absl::MutexLock lock(&mu_);
   RETURN_IF_ERROR(CheckRoomFor(config.num_envs));
-  auto hosted = std::make_shared<HostedWorld>(absl::StrFormat("w%06d", next_id_++), layout,
-                                              std::move(world), config, std::move(env));
+  auto hosted = std::make_shared<HostedWorld>(absl::StrFormat("w%06d", next_id_++), layouts.front(),
+                                              std::move(first), config, std::move(env));
   worlds_[hosted->id()] = Entry{hosted, Clock::now()};
   return hosted;
 }

@@ -94,6 +94,11 @@ class WorldRegistry {
   absl::StatusOr<std::shared_ptr<HostedWorld>> Create(const geometry::Layout& layout,
                                                       const sim::BatchConfig& config)
       ABSL_LOCKS_EXCLUDED(mu_);
+  // Hosts a world over a set of layouts (sim::LocalBatchedEnv's episode e on
+  // layout (e + config.layout_offset) mod count); its layout() is the first.
+  absl::StatusOr<std::shared_ptr<HostedWorld>> Create(const std::vector<geometry::Layout>& layouts,
+                                                      const sim::BatchConfig& config)
+      ABSL_LOCKS_EXCLUDED(mu_);
   // NOT_FOUND for an unknown (or expired) id; marks the world used.
   absl::StatusOr<std::shared_ptr<HostedWorld>> Get(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
   // NOT_FOUND for an unknown id. A caller still holding the world keeps it

@@ -113,12 +113,21 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext*,
                                            const v1::CreateWorldRequest* request,
                                            v1::CreateWorldResponse* response) {
   return Guarded("CreateWorld", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(geometry::Layout layout,
-                     LayoutFromSource(request->scenario(), request->layout_json()));
-    ASSIGN_OR_RETURN(sim::BatchConfig config, wire::ConfigFromProto(request->config(), &layout));
-    ASSIGN_OR_RETURN(auto hosted, registry_->Create(layout, config));
+    std::vector<geometry::Layout> layouts;
+    if (geometry::IsGeneratedSetName(request->scenario())) {
+      ASSIGN_OR_RETURN(layouts, geometry::LoadLayoutSet(request->scenario()));
+    } else {
+      ASSIGN_OR_RETURN(geometry::Layout layout,
+                       LayoutFromSource(request->scenario(), request->layout_json()));
+      layouts.push_back(std::move(layout));
+    }
+    sim::BatchConfig config;
+    for (auto& layout : layouts) {
+      ASSIGN_OR_RETURN(config, wire::ConfigFromProto(request->config(), &layout));
+    }
+    ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config));
     response->set_world_id(hosted->id());
-    wire::ToProto(hosted->spec(), config.num_envs, geometry::LayoutToJson(layout),
+    wire::ToProto(hosted->spec(), config.num_envs, geometry::LayoutToJson(layouts.front()),
                   response->mutable_spec());
     return absl::OkStatus();
   });
@@ -192,8 +201,8 @@ grpc::Status WorldServiceImpl::GetTrajectory(grpc::ServerContext*,
     ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
     ASSIGN_OR_RETURN(const sim::RecordedEpisode rec, hosted->Recorded(request->index()));
     wire::ToProto(rec.summary, response->mutable_summary());
-    response->set_trajectory_json(
-        sim::TrajectoryToJson(hosted->layout(), rec, hosted->config().episode.dt));
+    response->set_trajectory_json(sim::TrajectoryToJson(
+        rec.world ? rec.world->layout() : hosted->layout(), rec, hosted->config().episode.dt));
     return absl::OkStatus();
   });
 }

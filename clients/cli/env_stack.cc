@@ -151,14 +151,20 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
     stack->local = local.get();
     stack->batch = std::move(local);
   } else {
-    if (stack->layouts.size() > 1) {
-      return absl::InvalidArgumentError(
-          absl::StrCat("--server: a set of layouts (", config.scenario,
-                       ") runs in-process only; give one layout to step remote worlds"));
+    const bool generated = geometry::IsGeneratedSetName(config.scenario);
+    if (stack->layouts.size() > 1 && !generated) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--server: a folder of layouts (", config.scenario,
+          ") runs in-process only; name a generated set gen:SEED:COUNT, which the servers make "
+          "themselves"));
     }
     remote::RemoteConfig rc;
     rc.servers = remote::SplitServers(config.server);
-    rc.layout_json = geometry::LayoutToJson(stack->layout);
+    if (generated) {
+      rc.scenario = config.scenario;
+    } else {
+      rc.layout_json = geometry::LayoutToJson(stack->layout);
+    }
     rc.batch = config.batch;
     rc.streaming = config.streaming;
     rc.keep_trajectories = config.remote_keep_trajectories;

@@ -217,6 +217,28 @@ class WorldClientTest(WorldServerTestCase):
         self.assertEqual(self.client.get_spec(world_id).env_spec, spec.env_spec)
         self.client.destroy_world(world_id)
 
+    def test_a_generated_set_of_layouts(self):
+        # The server makes the set from its name; episode e runs on layout
+        # (e + layout_offset) mod COUNT, and its trajectory names that layout.
+        world_id, spec = self.client.create_world(
+            "gen:5000000:3", num_envs=1, max_steps=2, layout_offset=1)
+        self.assertEqual(spec.num_hunters, 6)
+        self.assertTrue(json.loads(spec.layout_json)["name"]
+                        .startswith("gen-5000000-reach-"))
+        self.client.reset(world_id)
+        for _ in range(2):
+            self.client.step(world_id, np.zeros((1, 6, 3)))
+        summary, trajectory = self.client.get_trajectory(world_id)
+        self.assertEqual(summary["episode"], 0)
+        self.assertTrue(trajectory["layout"]["name"]
+                        .startswith("gen-5000001-reach-"))
+        self.client.destroy_world(world_id)
+        with self.assertRaises(WorldError) as caught:
+            self.client.create_world("gen:5000000:0")
+        self.assertEqual(caught.exception.code,
+                         grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("COUNT must be in [1, 10000]", caught.exception.message)
+
     def test_unknown_world_is_not_found(self):
         for call in (lambda: self.client.get_spec("no-such-world"),
                      lambda: self.client.step("no-such-world",

@@ -140,6 +140,45 @@ TEST(RemoteBatchedEnvServersTest, SpreadOverTwoServersEqualsInProcess) {
   }
 }
 
+// A generated set of layouts, made by the servers from its name, runs the
+// same episodes on the same layouts as in-process, spread over two servers.
+TEST(RemoteBatchedEnvServersTest, AGeneratedSetOverTwoServersEqualsInProcess) {
+  ServerProcess a, b;
+  ASSERT_GT(a.port(), 0);
+  ASSERT_GT(b.port(), 0);
+  std::vector<std::shared_ptr<const geometry::World>> worlds;
+  const auto layouts = geometry::LoadLayoutSet("gen:5000000:3");
+  ASSERT_TRUE(layouts.ok()) << layouts.status();
+  for (const auto& layout : *layouts) {
+    worlds.push_back(*geometry::World::Build(layout));
+  }
+  sim::BatchConfig config = JitteredConfig(4);
+  config.layout_offset = 2;
+  auto local = *sim::LocalBatchedEnv::Create(worlds, config);
+  const auto expected = RunScripted(local.get(), 9);
+  remote::RemoteConfig rc;
+  rc.servers = {a.address(), b.address()};
+  rc.scenario = "gen:5000000:3";
+  rc.batch = config;
+  auto remote = remote::RemoteBatchedEnv::Create(rc);
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  EXPECT_EQ((*remote)->layout().name, worlds[0]->layout().name);
+  const auto got = RunScripted(remote->get(), 9);
+  ASSERT_EQ(got.size(), expected.size());
+  for (size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].seed, expected[i].seed);
+    EXPECT_EQ(got[i].outcome, expected[i].outcome) << i;
+    EXPECT_EQ(got[i].steps, expected[i].steps) << i;
+    EXPECT_EQ(got[i].mean_return, expected[i].mean_return) << i;
+  }
+  // A malformed set is refused by the server, naming the field.
+  rc.scenario = "gen:5000000:0";
+  auto bad = remote::RemoteBatchedEnv::Create(rc);
+  EXPECT_EQ(bad.status().code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(bad.status().message().find("scenario: \"gen:5000000:0\": COUNT"), std::string::npos)
+      << bad.status();
+}
+
 TEST(RemoteBatchedEnvServersTest, SurvivesAServerRestartMidRun) {
   auto server = std::make_unique<ServerProcess>();
   ASSERT_GT(server->port(), 0);

@@ -46,6 +46,7 @@ CONFIG_FIELDS = (
     "team_potential",
     "evader_velocity",
     "ring_progress",
+    "layout_offset",
 )
 
 
@@ -391,7 +392,8 @@ class WorldClient:
 
         Args:
             scenario: a shipped scenario name (``"training"``, ``"test-a"``,
-                ...), or
+                ...), a generated set ``"gen:SEED:COUNT"`` the server makes
+                (episode e on layout (e + layout_offset) mod COUNT), or
             layout_json: a layout as JSON text or a dict.
             **config: ``WorldConfig`` fields: num_envs, latency,
                 update_period, warmup ("true" | "hold"), reward ("paper" |
