@@ -11,6 +11,7 @@
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
 #include "common/status_macros.h"
+#include "geometry/reach_ratio.h"
 #include "nlohmann/json.hpp"
 #include "planning/planner_policy.h"
 #include "sim/evaluation.h"
@@ -185,8 +186,14 @@ void PrintPlanStats(const planning::PlanStats& ps, const RunOptions& opt) {
 void PrintResults(const RunOptions& opt, const EnvStack& stack,
                   const std::vector<sim::EpisodeSummary>& results, const RunObserver& observer) {
   if (opt.json) {
+    std::vector<double> reach;  // per layout of the set
+    for (const auto& layout : stack.layouts)
+      reach.push_back(geometry::ComputeReachRatio(layout).ratio);
     for (const auto& e : results) {
+      const size_t layout = static_cast<size_t>(e.episode) % stack.layouts.size();
       nlohmann::json j = {{"episode", e.episode},
+                          {"layout", stack.layouts[layout].name},
+                          {"reach_ratio", reach[layout]},
                           {"seed", e.seed},
                           {"outcome", sim::OutcomeName(e.outcome)},
                           {"steps", e.steps},

@@ -569,6 +569,49 @@ def plot_milestones(runs, labels, references, out, title=None, dpi=150):
                          title or "milestone evaluations (frozen)", out, dpi)
 
 
+def load_reach(path):
+    """Reads `auvhunt run --json` lines (keys layout, reach_ratio, outcome); returns
+    [(reach ratio, success percent, episodes)] per layout."""
+    per_layout = {}
+    for n, line in enumerate(_read_text(path).splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            row = json.loads(line)
+        except json.JSONDecodeError as e:
+            raise PlotError(f"{path}:{n}: not JSON ({e.msg})") from None
+        if not isinstance(row, dict):
+            raise PlotError(f"{path}:{n}: expected a JSON object per line")
+        for key in ("layout", "reach_ratio", "outcome"):
+            _require(row, key, f"{path}:{n}")
+        ratio = _number(row["reach_ratio"], f"{path}:{n}: reach_ratio")
+        entry = per_layout.setdefault(str(row["layout"]), [ratio, 0, 0])
+        entry[1] += row["outcome"] == "capture"
+        entry[2] += 1
+    if not per_layout:
+        raise PlotError(f"{path}: no episodes")
+    return sorted((r, 100.0 * c / t, t) for r, c, t in per_layout.values())
+
+
+def plot_reach(runs, labels, out, title=None, dpi=150):
+    """Success per layout against its reach ratio (one dot per layout), one colour per run,
+    with each run's mean over ratio bins of 0.05 as a line."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for k, (points, label) in enumerate(zip(runs, labels)):
+        colour = RUN_COLOURS[k % len(RUN_COLOURS)]
+        ratios = np.array([r for r, _, _ in points])
+        success = np.array([s for _, s, _ in points])
+        jitter = (k - (len(runs) - 1) / 2) * 0.002
+        ax.scatter(ratios + jitter, success, s=14, color=colour, alpha=0.45, linewidths=0)
+        bins = np.floor(ratios / 0.05)
+        centres = sorted(set(bins))
+        ax.plot([(b + 0.5) * 0.05 for b in centres],
+                [float(success[bins == b].mean()) for b in centres], "-o", ms=4, lw=1.6,
+                color=colour, label=f"{label} (mean {success.mean():.1f} %)")
+    _finish_success_plot(fig, ax, "reach ratio (SPEC §11.1)", "best",
+                         title or "success per layout against its reach ratio", out, dpi)
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="auvhunt_plot.py",
@@ -628,6 +671,19 @@ def build_parser():
                    help="a horizontal line, e.g. 'scripted=94.7' (repeatable)")
     m.add_argument("--title", metavar="T", help="figure title")
     m.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    r = sub.add_parser(
+        "reach", help="success per layout against its reach ratio, per method",
+        description="Draw success per layout (one dot per layout) against the layout's reach "
+                    "ratio, with each method's mean over ratio bins of 0.05. Input: the "
+                    "output of `auvhunt run --json` on a set of layouts (one JSON object per "
+                    "episode with layout, reach_ratio and outcome), one file per method.")
+    r.add_argument("files", nargs="+", metavar="FILE", help="`auvhunt run --json` output")
+    r.add_argument("--out", required=True, metavar="OUT",
+                   help="output image; the extension picks the format (.png, .svg, .pdf)")
+    r.add_argument("--labels", nargs="+", metavar="LABEL",
+                   help="one name per file (default: the file names)")
+    r.add_argument("--title", metavar="T", help="figure title")
+    r.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
     return parser
 
 
@@ -641,6 +697,12 @@ def main(argv=None):
             plot_trajectory(load_trajectory(args.file), args.out, args.title, args.dpi)
         elif args.command == "sweep":
             plot_sweep(load_sweep(args.file), args.out, args.title, args.dpi)
+        elif args.command == "reach":
+            labels = args.labels or [os.path.splitext(os.path.basename(f))[0] for f in args.files]
+            if len(labels) != len(args.files):
+                raise PlotError(f"--labels: {len(labels)} labels for {len(args.files)} files")
+            plot_reach([load_reach(f) for f in args.files], labels, args.out, args.title,
+                       args.dpi)
         elif args.command == "milestones":
             labels = args.labels or [os.path.basename(os.path.dirname(os.path.abspath(f)))
                                      for f in args.files]

@@ -329,6 +329,35 @@ class MilestonesTest(PlotTestCase):
         self.assertFalse(os.path.exists(self.path("x.png")))
 
 
+class ReachTest(PlotTestCase):
+    def episodes(self, name, rows):
+        path = self.path(name)
+        with open(path, "w") as f:
+            for layout, ratio, outcome in rows:
+                f.write(json.dumps({"episode": 0, "layout": layout, "reach_ratio": ratio,
+                                    "outcome": outcome, "steps": 100}) + "\n")
+        return path
+
+    def test_one_dot_per_layout(self):
+        a = self.episodes("a.jsonl", [("g1", 0.31, "capture"), ("g1", 0.31, "evader_escape"),
+                                      ("g2", 0.42, "capture"), ("g2", 0.42, "capture")])
+        b = self.episodes("b.jsonl", [("g1", 0.31, "timeout"), ("g2", 0.42, "capture")])
+        out = self.path("r.png")
+        status, err = self.run_main("reach", a, b, "--labels", "scripted", "learned",
+                                    "--out", out)
+        self.assertEqual(status, 0, err)
+        self.assert_png(out)
+        self.assertEqual(auvhunt_plot.load_reach(a), [(0.31, 50.0, 2), (0.42, 100.0, 2)])
+
+    def test_bad_input_is_one_clear_line(self):
+        bad = self.path("bad.jsonl")
+        with open(bad, "w") as f:
+            f.write(json.dumps({"layout": "g1", "outcome": "capture"}) + "\n")
+        result = self.run_cli("reach", bad, "--out", self.path("x.png"))
+        self.assert_fails(result, "reach_ratio")
+        self.assertFalse(os.path.exists(self.path("x.png")))
+
+
 class CliTest(PlotTestCase):
     def test_help(self):
         for argv in (["--help"], ["trajectory", "--help"], ["training", "--help"]):
