@@ -1,6 +1,7 @@
 // `auvhunt train`: SAC hunters trained on in-process or remote worlds.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -29,7 +30,8 @@ namespace {
 struct TrainOptions {
   std::string algo = "sac";
   std::string scenario = "training";
-  int episodes = 0;  // 0 = the preset's
+  std::string layouts;  // a folder of layouts instead of --scenario
+  int episodes = 0;     // 0 = the preset's
   std::string out;
   bool resume = false;
   std::string preset = "cpu-budget";
@@ -207,12 +209,24 @@ int RunTrain(const TrainOptions& opt) {
   int envs = 8;
   auto tc = MakeTrainConfig(opt, &envs);
   if (!tc.ok()) return Fail("train", tc.status());
-  auto layouts = geometry::LoadLayoutSet(opt.scenario);
-  if (!layouts.ok()) return Fail("train", layouts.status());
+  if (!opt.layouts.empty()) {
+    std::error_code error;
+    if (!std::filesystem::is_directory(opt.layouts, error)) {
+      return Fail("train", absl::InvalidArgumentError(absl::StrCat("--layouts: \"", opt.layouts,
+                                                                   "\" is not a readable folder")));
+    }
+  }
+  const std::string scenario = opt.layouts.empty() ? opt.scenario : opt.layouts;
+  auto layouts = geometry::LoadLayoutSet(scenario);
+  if (!layouts.ok()) {
+    if (opt.layouts.empty()) return Fail("train", layouts.status());
+    return Fail("train", absl::Status(layouts.status().code(),
+                                      absl::StrCat("--layouts: ", layouts.status().message())));
+  }
   const geometry::Layout* layout = &layouts->front();
-  tc->scenario = layouts->size() == 1 ? layout->name : opt.scenario;
+  tc->scenario = layouts->size() == 1 ? layout->name : scenario;
   StackConfig sc;
-  sc.scenario = opt.scenario;
+  sc.scenario = scenario;
   sc.server = opt.server;
   sc.batch.num_envs = envs;
   sc.batch.seed = learner::TrainingEpisodeSeed(opt.seed);
@@ -308,6 +322,11 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
                    "scenario name or layout file, or a set: gen:SEED:COUNT or a folder of "
                    "layouts (episode e trains on layout e mod COUNT)")
       ->capture_default_str();
+  train
+      ->add_option("--layouts", t->layouts,
+                   "a folder of layouts to train across (its *.json sorted by name; same "
+                   "volume, hunter count, max_steps and capture rule), instead of --scenario")
+      ->excludes("--scenario");
   train->add_option("--episodes", t->episodes, "training episodes (default: the preset's)");
   train
       ->add_option(

@@ -140,6 +140,15 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
       out);
   ASSERT_EQ(train.exit_code, 0) << train.output;
   EXPECT_NE(train.output.find("on gen:3000000:4"), std::string::npos) << train.output;
+  const std::string folder = ::testing::TempDir() + "/gen_folder";
+  std::filesystem::remove_all(folder);
+  ASSERT_EQ(RunCli("layout generate --seed 3000000 --count 2 -q --out " + folder).exit_code, 0);
+  const Result across = RunCli("train --layouts " + folder +
+                               " --episodes 2 --envs 2 --warmup 50 --hidden 16 --batch-size 32 "
+                               "--eval-every 0 -q --out " +
+                               out + "-folder");
+  ASSERT_EQ(across.exit_code, 0) << across.output;
+  EXPECT_NE(across.output.find("on " + folder), std::string::npos) << across.output;
   const Result eval = RunCli("eval --checkpoint " + out + " --scenario gen:5000000:2 --episodes 2");
   EXPECT_EQ(eval.exit_code, 0) << eval.output;
   EXPECT_NE(eval.output.find("trained on gen:3000000:4), scenario gen:5000000:2"),
@@ -150,10 +159,16 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
       {"run --scenario gen:5000000:0 --episodes 1", "COUNT must be in [1, 10000], got 0"},
       {"run --scenario gen:x:2 --episodes 1", "is not gen:SEED:COUNT"},
       {"run --scenario gen:5000000:2 --policy ompl --episodes 1", "--policy ompl: plans on one"},
-      {"run --scenario gen:5000000:2 --server 127.0.0.1:1 --episodes 1",
-       "--server: a set of layouts"},
+      {"run --scenario " + folder + " --server 127.0.0.1:1 --episodes 1",
+       "--server: a folder of layouts"},
       {"train --scenario gen:5000000:10001 --episodes 1 --out " + out + "-bad",
        "COUNT must be in [1, 10000]"},
+      {"train --layouts /no/such/folder --episodes 1 --out " + out + "-bad",
+       "--layouts: \"/no/such/folder\" is not a readable folder"},
+      {"train --layouts " + ::testing::TempDir() + "/gen_run --episodes 1 --out " + out + "-bad",
+       "--layouts: scenario: folder"},
+      {"train --layouts " + folder + " --scenario training --episodes 1 --out " + out + "-bad",
+       "excludes"},
   };
   for (const auto& [args, message] : refused) {
     const Result r = RunCli(args);
