@@ -327,6 +327,22 @@ def _number(value, where):
     return x
 
 
+def _json_lines(path, text):
+    """(line number, object) for every non-empty line of a JSONL text."""
+    rows = []
+    for n, line in enumerate(text.splitlines(), 1):
+        if not line.strip():
+            continue
+        try:
+            obj = json.loads(line)
+        except json.JSONDecodeError as e:
+            raise PlotError(f"{path}:{n}: bad JSON at column {e.colno}: {e.msg}") from None
+        if not isinstance(obj, dict):
+            raise PlotError(f"{path}:{n}: expected a JSON object")
+        rows.append((n, obj))
+    return rows
+
+
 def load_training(path):
     """Reads a CSV (with header) or JSONL training log; returns sorted columns as arrays."""
     text = _read_text(path)
@@ -335,16 +351,7 @@ def load_training(path):
         ext != ".csv" and text.lstrip().startswith("{"))
     rows = []  # (line number, dict)
     if is_jsonl:
-        for n, line in enumerate(text.splitlines(), 1):
-            if not line.strip():
-                continue
-            try:
-                obj = json.loads(line)
-            except json.JSONDecodeError as e:
-                raise PlotError(f"{path}:{n}: bad JSON at column {e.colno}: {e.msg}") from None
-            if not isinstance(obj, dict):
-                raise PlotError(f"{path}:{n}: expected a JSON object")
-            rows.append((n, obj))
+        rows = _json_lines(path, text)
     else:
         reader = csv.DictReader(text.splitlines())
         header = [h.strip() for h in (reader.fieldnames or [])]
@@ -573,15 +580,7 @@ def load_reach(path):
     """Reads `auvhunt run --json` lines (keys layout, reach_ratio, outcome); returns
     [(reach ratio, success percent, episodes)] per layout."""
     per_layout = {}
-    for n, line in enumerate(_read_text(path).splitlines(), 1):
-        if not line.strip():
-            continue
-        try:
-            row = json.loads(line)
-        except json.JSONDecodeError as e:
-            raise PlotError(f"{path}:{n}: not JSON ({e.msg})") from None
-        if not isinstance(row, dict):
-            raise PlotError(f"{path}:{n}: expected a JSON object per line")
+    for n, row in _json_lines(path, _read_text(path)):
         for key in ("layout", "reach_ratio", "outcome"):
             _require(row, key, f"{path}:{n}")
         ratio = _number(row["reach_ratio"], f"{path}:{n}: reach_ratio")
@@ -687,6 +686,18 @@ def build_parser():
     return parser
 
 
+def _labels(args, default):
+    """--labels, or `default(file)` for each file; one per file."""
+    labels = args.labels or [default(f) for f in args.files]
+    if len(labels) != len(args.files):
+        raise PlotError(f"--labels: {len(labels)} labels for {len(args.files)} files")
+    return labels
+
+
+def _file_stem(path):
+    return os.path.splitext(os.path.basename(path))[0]
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
@@ -698,23 +709,16 @@ def main(argv=None):
         elif args.command == "sweep":
             plot_sweep(load_sweep(args.file), args.out, args.title, args.dpi)
         elif args.command == "reach":
-            labels = args.labels or [os.path.splitext(os.path.basename(f))[0] for f in args.files]
-            if len(labels) != len(args.files):
-                raise PlotError(f"--labels: {len(labels)} labels for {len(args.files)} files")
+            labels = _labels(args, _file_stem)
             plot_reach([load_reach(f) for f in args.files], labels, args.out, args.title,
                        args.dpi)
         elif args.command == "milestones":
-            labels = args.labels or [os.path.basename(os.path.dirname(os.path.abspath(f)))
-                                     for f in args.files]
-            if len(labels) != len(args.files):
-                raise PlotError(f"--labels: {len(labels)} labels for {len(args.files)} files")
+            labels = _labels(args, lambda f: os.path.basename(os.path.dirname(os.path.abspath(f))))
             references = [parse_reference(r) for r in args.reference]
             plot_milestones([load_milestones(f) for f in args.files], labels, references,
                             args.out, args.title, args.dpi)
         else:
-            labels = args.labels or [os.path.splitext(os.path.basename(f))[0] for f in args.files]
-            if len(labels) != len(args.files):
-                raise PlotError(f"--labels: {len(labels)} labels for {len(args.files)} files")
+            labels = _labels(args, _file_stem)
             if args.window < 1:
                 raise PlotError("--window must be >= 1")
             runs = [load_training(f) for f in args.files]

@@ -134,19 +134,16 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
 
   const std::string out = ::testing::TempDir() + "/gen_run";
   std::filesystem::remove_all(out);
-  const Result train = RunCli(
-      "train --scenario gen:3000000:4 --episodes 4 --envs 2 --warmup 50 --hidden 16 "
-      "--batch-size 32 --eval-every 0 -q --out " +
-      out);
+  const std::string tiny = " --envs 2 --warmup 50 --hidden 16 --batch-size 32 --eval-every 0 -q";
+  const Result train =
+      RunCli("train --scenario gen:3000000:4 --episodes 4" + tiny + " --out " + out);
   ASSERT_EQ(train.exit_code, 0) << train.output;
   EXPECT_NE(train.output.find("on gen:3000000:4"), std::string::npos) << train.output;
   const std::string folder = ::testing::TempDir() + "/gen_folder";
   std::filesystem::remove_all(folder);
   ASSERT_EQ(RunCli("layout generate --seed 3000000 --count 2 -q --out " + folder).exit_code, 0);
-  const Result across = RunCli("train --layouts " + folder +
-                               " --episodes 2 --envs 2 --warmup 50 --hidden 16 --batch-size 32 "
-                               "--eval-every 0 -q --out " +
-                               out + "-folder");
+  const Result across =
+      RunCli("train --layouts " + folder + " --episodes 2" + tiny + " --out " + out + "-folder");
   ASSERT_EQ(across.exit_code, 0) << across.output;
   EXPECT_NE(across.output.find("on " + folder), std::string::npos) << across.output;
   const Result eval = RunCli("eval --checkpoint " + out + " --scenario gen:5000000:2 --episodes 2");
