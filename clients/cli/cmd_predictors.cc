@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
@@ -37,8 +38,14 @@ int Fail(const absl::Status& status) {
 }
 
 int RunPredictors(const PredictorOptions& opt) {
-  auto layout = geometry::LoadScenario(opt.scenario);
-  if (!layout.ok()) return Fail(layout.status());
+  auto layouts = geometry::LoadLayoutSet(opt.scenario);
+  if (!layouts.ok()) return Fail(layouts.status());
+  if (layouts->size() > 1) {
+    return Fail(absl::InvalidArgumentError(
+        absl::StrCat("--scenario: the predictors are compared on one layout; ", opt.scenario,
+                     " is a set of ", layouts->size())));
+  }
+  const geometry::Layout* layout = &layouts->front();
   auto world = geometry::World::Build(*layout);
   if (!world.ok()) return Fail(world.status());
   sim::BatchConfig config;

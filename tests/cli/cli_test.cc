@@ -155,6 +155,7 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
   const std::pair<std::string, std::string> refused[] = {
       {"run --scenario gen:5000000:0 --episodes 1", "COUNT must be in [1, 10000], got 0"},
       {"run --scenario gen:x:2 --episodes 1", "is not gen:SEED:COUNT"},
+      {"predictors --scenario gen:5000000:2", "--scenario: the predictors are compared on one"},
       {"run --scenario gen:5000000:2 --policy ompl --episodes 1", "--policy ompl: plans on one"},
       {"run --scenario " + folder + " --server 127.0.0.1:1 --episodes 1",
        "--server: a folder of layouts"},
