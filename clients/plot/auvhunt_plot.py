@@ -611,6 +611,17 @@ def plot_reach(runs, labels, out, title=None, dpi=150):
                          title or "success per layout against its reach ratio", out, dpi)
 
 
+def _add_output_args(command, labels_default=None, title_help="figure title"):
+    """--out, --title, --dpi (and --labels, one per input file, when labels_default is given)."""
+    command.add_argument("--out", required=True, metavar="OUT",
+                         help="output image; the extension picks the format (.png, .svg, .pdf)")
+    if labels_default:
+        command.add_argument("--labels", nargs="+", metavar="LABEL",
+                             help=f"one name per file (default: {labels_default})")
+    command.add_argument("--title", metavar="T", help=title_help)
+    command.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+
+
 def build_parser():
     parser = argparse.ArgumentParser(
         prog="auvhunt_plot.py",
@@ -624,10 +635,7 @@ def build_parser():
                     "with obstacles, hunters A-F, evader, goal direction and capture/end point; "
                     "3D view with translucent obstacle prisms and depth drawn downwards.")
     t.add_argument("file", metavar="FILE", help="trajectory JSON (format auvhunt.trajectory.v1)")
-    t.add_argument("--out", required=True, metavar="OUT",
-                   help="output image; the extension picks the format (.png, .svg, .pdf)")
-    t.add_argument("--title", metavar="T", help="heading above the scenario/seed/outcome line")
-    t.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    _add_output_args(t, title_help="heading above the scenario/seed/outcome line")
     g = sub.add_parser(
         "training", help="training curves (reward per step, steps per episode)",
         description="Draw training curves: (a) mean reward per step per episode and (b) steps "
@@ -636,40 +644,27 @@ def build_parser():
                     "Input: CSV with a header or JSONL, keys episode, reward_per_step, steps and "
                     "optionally outcome; other keys are ignored. Several files are overlaid.")
     g.add_argument("files", nargs="+", metavar="FILE", help="training log(s), .csv or .jsonl")
-    g.add_argument("--out", required=True, metavar="OUT",
-                   help="output image; the extension picks the format (.png, .svg, .pdf)")
-    g.add_argument("--labels", nargs="+", metavar="LABEL",
-                   help="one name per file (default: the file names)")
     g.add_argument("--window", type=int, default=100,
                    help="moving-average window in episodes (default 100)")
     g.add_argument("--separate", action="store_true",
                    help="one row of panels per file (paper Fig. 9 a-d) instead of overlaying")
-    g.add_argument("--title", metavar="T", help="figure title")
-    g.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    _add_output_args(g, labels_default="the file names")
     w = sub.add_parser(
         "sweep", help="success against delay, per predictor slot",
         description="Draw a delay sweep: frozen success (%%) against the latency L, one dot per "
                     "training run and a line through each slot's means. Input: CSV with the "
                     "columns slot, delay, seed, success (percent).")
     w.add_argument("file", metavar="FILE", help="sweep CSV")
-    w.add_argument("--out", required=True, metavar="OUT",
-                   help="output image; the extension picks the format (.png, .svg, .pdf)")
-    w.add_argument("--title", metavar="T", help="figure title")
-    w.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    _add_output_args(w)
     m = sub.add_parser(
         "milestones", help="frozen success of the milestone evaluations, per run",
         description="Draw the milestone evaluations of training runs: frozen success (%%) "
                     "against training episodes, one line per run's eval.csv (columns episode, "
                     "success as a share), with dashed reference lines.")
     m.add_argument("files", nargs="+", metavar="FILE", help="eval.csv of each run")
-    m.add_argument("--out", required=True, metavar="OUT",
-                   help="output image; the extension picks the format (.png, .svg, .pdf)")
-    m.add_argument("--labels", nargs="+", metavar="LABEL",
-                   help="one name per file (default: the folder names)")
     m.add_argument("--reference", action="append", default=[], metavar="NAME=PERCENT",
                    help="a horizontal line, e.g. 'scripted=94.7' (repeatable)")
-    m.add_argument("--title", metavar="T", help="figure title")
-    m.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    _add_output_args(m, labels_default="the folder names")
     r = sub.add_parser(
         "reach", help="success per layout against its reach ratio, per method",
         description="Draw success per layout (one dot per layout) against the layout's reach "
@@ -677,12 +672,7 @@ def build_parser():
                     "output of `auvhunt run --json` on a set of layouts (one JSON object per "
                     "episode with layout, reach_ratio and outcome), one file per method.")
     r.add_argument("files", nargs="+", metavar="FILE", help="`auvhunt run --json` output")
-    r.add_argument("--out", required=True, metavar="OUT",
-                   help="output image; the extension picks the format (.png, .svg, .pdf)")
-    r.add_argument("--labels", nargs="+", metavar="LABEL",
-                   help="one name per file (default: the file names)")
-    r.add_argument("--title", metavar="T", help="figure title")
-    r.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
+    _add_output_args(r, labels_default="the file names")
     return parser
 
 
