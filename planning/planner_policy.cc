@@ -31,24 +31,45 @@ struct PlannerPolicy::HunterMemory {
   int guard_side = 0;  // +1 / −1: the side the guard last turned to
 };
 
+struct PlannerPolicy::MapTools {
+  MapTools(const geometry::World& world, const PlannerPolicyConfig& config)
+      : checker(world, config.validity),
+        guard(world,
+              [&] {
+                ValidityConfig g = config.validity;
+                g.clearance_m = config.guard_clearance_m;
+                g.wall_margin_m = std::min(g.wall_margin_m, 2.0);
+                g.depth_margin_m = std::min(g.depth_margin_m, 1.0);
+                return g;
+              }()),
+        planner(checker) {}
+  ValidityChecker checker;
+  ValidityChecker guard;  // the narrower last guard on every command
+  PathPlanner planner;
+};
+
 PlannerPolicy::PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& world,
                              const PlannerPolicyConfig& config)
+    : PlannerPolicy(spec, std::vector<const geometry::World*>{&world}, 0, config) {}
+
+PlannerPolicy::PlannerPolicy(const sim::EnvSpec& spec, std::vector<const geometry::World*> worlds,
+                             int64_t layout_offset, const PlannerPolicyConfig& config)
     : spec_(spec),
       volume_(spec.volume),
       vehicle_(spec.episode.vehicle),
       config_(config),
       codec_(spec),
       pursuit_(config.pursuit, spec),
-      checker_(world, config.validity),
-      guard_(world,
-             [&] {
-               ValidityConfig g = config.validity;
-               g.clearance_m = config.guard_clearance_m;
-               g.wall_margin_m = std::min(g.wall_margin_m, 2.0);
-               g.depth_margin_m = std::min(g.depth_margin_m, 1.0);
-               return g;
-             }()),
-      planner_(checker_) {}
+      worlds_(std::move(worlds)),
+      layout_offset_(layout_offset),
+      tools_(worlds_.size()) {}
+
+PlannerPolicy::MapTools& PlannerPolicy::ToolsFor(int64_t episode) {
+  const int64_t n = static_cast<int64_t>(worlds_.size());
+  const size_t k = static_cast<size_t>(((episode + layout_offset_) % n + n) % n);
+  if (tools_[k] == nullptr) tools_[k] = std::make_unique<MapTools>(*worlds_[k], config_);
+  return *tools_[k];
+}
 
 PlannerPolicy::~PlannerPolicy() = default;
 
@@ -91,19 +112,19 @@ Vec3 PlannerPolicy::FollowPath(const View& view, HunterMemory* memory) const {
 
 Vec3 PlannerPolicy::Guard(const View& view, const Vec3& desired, int* side) const {
   const double speed = std::hypot(desired.x(), desired.y());
-  if (!guard_.IsFree(view.self)) {
+  if (!map_->guard.IsFree(view.self)) {
     // Too near already: drop the part of the command towards the nearest
     // box and back away from it.
     const geometry::Box* nearest = nullptr;
     double best = 1e300;
-    for (const auto& b : guard_.world().boxes()) {
+    for (const auto& b : map_->guard.world().boxes()) {
       const double d = b.Distance(view.self);
       if (d < best) {
         best = d;
         nearest = &b;
       }
     }
-    if (nearest == nullptr || best > guard_.inflation_m()) return desired;
+    if (nearest == nullptr || best > map_->guard.inflation_m()) return desired;
     const Vec3 closest = view.self.cwiseMax(nearest->min).cwiseMin(nearest->max);
     const Vec3 away = Flat(view.self - closest);
     if (away.norm() < 1e-6) return desired;
@@ -115,7 +136,7 @@ Vec3 PlannerPolicy::Guard(const View& view, const Vec3& desired, int* side) cons
   const double dz = config_.guard_horizon_s * desired.z();
   auto clear = [&](double angle) {
     const Vec3 end = view.self + Vec3(run * std::cos(angle), run * std::sin(angle), dz);
-    return guard_.MotionValid(view.self, end);
+    return map_->guard.MotionValid(view.self, end);
   };
   const double base = std::atan2(desired.y(), desired.x());
   if (clear(base)) {
@@ -138,13 +159,13 @@ Vec3 PlannerPolicy::Guard(const View& view, const Vec3& desired, int* side) cons
 }
 
 Vec3 PlannerPolicy::NearestFree(const Vec3& p, const std::vector<KeepOut>& keep_out) const {
-  if (checker_.IsValid(p, &keep_out)) return p;
+  if (map_->checker.IsValid(p, &keep_out)) return p;
   // Rings of candidates at growing horizontal distances, then above/below.
   for (double r = 4.0; r <= 60.0; r += 4.0) {
     for (int k = 0; k < 16; ++k) {
       const double a = 2.0 * kPi * k / 16;
       const Vec3 c = p + r * Vec3(std::cos(a), std::sin(a), 0.0);
-      if (checker_.IsValid(c, &keep_out)) return c;
+      if (map_->checker.IsValid(c, &keep_out)) return c;
     }
   }
   return p;
@@ -177,7 +198,7 @@ void PlannerPolicy::Replan(const View& view, const Vec3& goal, std::vector<KeepO
   memory->segment = 0;
   memory->since_plan = 0;
   memory->path_goal = goal;
-  auto result = planner_.Plan(request);
+  auto result = map_->planner.Plan(request);
   ++stats_.plans;
   if (!result.ok()) {
     ++stats_.errors;
@@ -210,8 +231,10 @@ Vec3 PlannerPolicy::Approach(const View& view, const sim::RingTeam& team, const 
   Vec3 predicted = e + tau * ve;
   for (int a = 0; a < 3; ++a)
     predicted[a] = std::clamp(predicted[a], volume_.min[a], volume_.max[a]);
-  const Vec3 goal =
-      pursuit_.Slot(team, predicted, team.my_rank, team.my_layer, progress, ring.gather_layer_m);
+  const Vec3 centre = pursuit_.Centre(predicted, progress);
+  const Vec3 goal = pursuit_.ShapeSlot(
+      view, team, hunter, centre, progress,
+      pursuit_.Slot(team, centre, team.my_rank, team.my_layer, progress, ring.gather_layer_m));
   const double reach = ring.evader_perception_m + ring.holdoff_margin_m;
   std::vector<KeepOut> keep_out;
   if (progress == 0.0) keep_out = {{e, reach}, {predicted, reach}};
@@ -220,7 +243,7 @@ Vec3 PlannerPolicy::Approach(const View& view, const sim::RingTeam& team, const 
                 (goal - memory->path_goal).norm() > config_.goal_moved_m;
   if (!replan) {
     const size_t next = std::min(memory->segment + 1, memory->path.size() - 1);
-    replan = !checker_.MotionValid(view.self, memory->path[next]);
+    replan = !map_->checker.MotionValid(view.self, memory->path[next]);
   }
   if (replan) {
     const uint32_t seed = static_cast<uint32_t>(episode * 1000003 + hunter * 7919 + memory->steps);
@@ -240,13 +263,15 @@ void PlannerPolicy::ActHunter(const View& view, int64_t episode, int hunter, Hun
   double& progress = memory->progress;
   progress =
       pursuit_.StepProgress(progress, pursuit_.MeasureOffSlots(team, view.evader, progress).worst);
-  const Vec3 slot = pursuit_.Slot(team, view.evader, team.my_rank, team.my_layer, progress,
-                                  config_.pursuit.gather_layer_m);
+  const Vec3 centre = pursuit_.Centre(view.evader, progress);
+  const Vec3 slot = pursuit_.ShapeSlot(view, team, hunter, centre, progress,
+                                       pursuit_.Slot(team, centre, team.my_rank, team.my_layer,
+                                                     progress, config_.pursuit.gather_layer_m));
   const double holdoff = pursuit_.Holdoff(view, progress, slot);
 
   Vec3 desired;
   if ((slot - view.self).norm() < config_.track_distance_m &&
-      checker_.MotionValid(view.self, slot)) {
+      map_->checker.MotionValid(view.self, slot)) {
     memory->path.clear();
     desired = pursuit_.TrackSlot(view, memory->motion.evader_velocity, slot, holdoff);
   } else {
@@ -270,6 +295,7 @@ void PlannerPolicy::Act(const sim::BatchStep& step, std::vector<float>* actions)
       std::fill_n(memory_.begin() + static_cast<size_t>(k) * h, h, HunterMemory{});
     }
     const float* env_obs = step.observation.data() + static_cast<size_t>(k) * h * d;
+    map_ = &ToolsFor(step.episode[k]);
     for (int i = 0; i < h; ++i) {
       const size_t slot = static_cast<size_t>(k) * h + i;
       ActHunter(codec_.Decode(env_obs + i * d), step.episode[k], i, &memory_[slot],

@@ -88,12 +88,22 @@ class PlannerPolicy : public sim::Policy {
   // (the static map), which must outlive the policy.
   PlannerPolicy(const sim::EnvSpec& spec, const geometry::World& world,
                 const PlannerPolicyConfig& config = {});
+  // For episodes over a set of worlds, as sim::LocalBatchedEnv runs them:
+  // episode e in worlds[(e + layout_offset) mod worlds.size()] (at least
+  // one; they must outlive the policy). Each world's planner is built the
+  // first time an episode needs it.
+  PlannerPolicy(const sim::EnvSpec& spec, std::vector<const geometry::World*> worlds,
+                int64_t layout_offset, const PlannerPolicyConfig& config = {});
   ~PlannerPolicy() override;
   void Act(const sim::BatchStep& step, std::vector<float>* actions) override;
   const PlanStats& stats() const { return stats_; }
 
  private:
   struct HunterMemory;
+  // One world's validity checkers and planner.
+  struct MapTools;
+  // The tools of the world episode `episode` runs in.
+  MapTools& ToolsFor(int64_t episode);
   using View = sim::ObservationView;
   void ActHunter(const View& view, int64_t episode, int hunter, HunterMemory* memory,
                  float* action);
@@ -114,9 +124,10 @@ class PlannerPolicy : public sim::Policy {
   PlannerPolicyConfig config_;
   sim::ObservationCodec codec_;
   sim::RingPursuit pursuit_;
-  ValidityChecker checker_;
-  ValidityChecker guard_;
-  PathPlanner planner_;
+  std::vector<const geometry::World*> worlds_;
+  int64_t layout_offset_ = 0;
+  std::vector<std::unique_ptr<MapTools>> tools_;  // per world, built when first needed
+  MapTools* map_ = nullptr;                       // the tools of the env being acted for
   PlanStats stats_;
   std::vector<int64_t> episode_;      // per env: the episode its memory belongs to
   std::vector<HunterMemory> memory_;  // [env][hunter]

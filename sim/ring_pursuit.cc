@@ -65,10 +65,74 @@ OffSlots RingPursuit::MeasureOffSlots(const RingTeam& team, const Vec3& evader,
   return off;
 }
 
+RingPursuitConfig WithV2Closing(RingPursuitConfig base) {
+  base.ready_distance_m = 60.0;
+  base.close_when_committed = true;
+  base.steer_offset_m = 6.0;
+  base.closing_reach_m = 38.0;
+  base.balance_layers = true;
+  base.layer_stagger_m = 1.2;
+  return base;
+}
+
 double RingPursuit::StepProgress(double progress, double worst) const {
-  if (worst < config_.ready_distance_m) return std::min(1.0, progress + config_.close_rate);
-  if (progress < config_.commit_progress) return std::max(0.0, progress - config_.open_rate);
-  return progress;
+  const bool committed = progress > config_.commit_progress;
+  double next = progress;
+  if (worst < config_.ready_distance_m) {
+    next = std::min(1.0, progress + config_.close_rate);
+  } else if (!committed) {
+    next = std::max(0.0, progress - config_.open_rate);
+  }
+  if (committed && config_.close_when_committed) next = std::min(1.0, next + config_.close_rate);
+  return next;
+}
+
+Vec3 RingPursuit::Centre(const Vec3& evader, double progress) const {
+  if (progress <= 0.0 || config_.steer_offset_m <= 0.0) return evader;
+  const Vec3 outwards = Flat(evader - volume_.Center());
+  if (outwards.norm() <= 1e-6) return evader;
+  return evader + config_.steer_offset_m * outwards.normalized();
+}
+
+Vec3 RingPursuit::ShapeSlot(const ObservationView& view, const RingTeam& team, int hunter,
+                            const Vec3& centre, double progress, Vec3 slot) const {
+  const RingPursuitConfig& c = config_;
+  const Vec3& e = view.evader;
+  const double z_min = volume_.min.z() + c.slot_depth_margin_m;
+  const double z_max = volume_.max.z() - c.slot_depth_margin_m;
+  const bool committed = progress > c.commit_progress;
+  if (committed && c.balance_layers) {
+    double sum = 0.0;
+    int count = 0;
+    for (const Vec3* m : team.team) {
+      const double dz = m->z() - e.z();
+      if ((dz > 0.0) == (team.my_layer > 0.0)) continue;
+      sum += std::abs(dz);
+      ++count;
+    }
+    const double wanted = count > 0 ? sum / count - c.layer_slack_m : 0.0;
+    if (std::abs(slot.z() - e.z()) < wanted) {
+      slot.z() = std::clamp(e.z() + team.my_layer * wanted, z_min, z_max);
+    }
+  }
+  if (c.layer_stagger_m > 0.0) {
+    slot.z() =
+        std::clamp(slot.z() + team.my_layer * c.layer_stagger_m * (hunter - 2.5), z_min, z_max);
+  }
+  if (committed && c.closing_reach_m > 0.0) {
+    const double dz = view.self.z() - e.z();
+    const Vec3 radial = Flat(slot - centre);
+    const double r = radial.norm();
+    const double layer = std::abs(slot.z() - e.z());
+    if (std::abs(dz) > layer && r > 1e-6) {
+      const double reach2 = std::min(c.closing_reach_m * c.closing_reach_m, r * r + layer * layer);
+      const double wanted = std::sqrt(std::max(0.0, reach2 - dz * dz));
+      const double shrunk = std::clamp(wanted, std::min(r, c.min_closing_radius_m), r);
+      slot.x() = centre.x() + radial.x() * shrunk / r;
+      slot.y() = centre.y() + radial.y() * shrunk / r;
+    }
+  }
+  return slot;
 }
 
 double RingPursuit::Holdoff(const ObservationView& view, double progress, const Vec3& slot) const {

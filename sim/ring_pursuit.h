@@ -59,7 +59,39 @@ struct RingPursuitConfig {
   // between 30° and 90°.
   double reverse_speed_factor = 0.5;
   bool ease_turns = false;
+  // Closing, as the v2 hunters do it (WithV2Closing; the defaults here, off,
+  // are the original ring). The evader flees the centroid of the hunters it
+  // perceives at full strength once that centroid is within 10 m of it
+  // (SPEC §3.3), so a closing team can steer it.
+  // Beyond the commit progress the ring goes on closing while a hunter is
+  // off its slot (false: it waits for every hunter to hold its slot again).
+  bool close_when_committed = false;
+  // While the ring closes its centre sits this far from the evader towards
+  // the volume's nearest faces (horizontally), so that the evader heads
+  // inwards; 0 = centred on the evader.
+  double steer_offset_m = 0.0;
+  // Committed, a hunter that lags in depth behind its layer comes in
+  // horizontally instead, so that it would be at most closing_reach_m from
+  // the evader (never nearer than min_closing_radius_m horizontally); 0 = off.
+  double closing_reach_m = 0.0;
+  double min_closing_radius_m = 12.0;
+  // Committed, a hunter holds its layer no nearer to the evader's depth than
+  // the other layer's mean offset less layer_slack_m (the team's centroid
+  // stays near the evader's depth, so it does not flee up or down faster than
+  // the lagging layer can follow).
+  bool balance_layers = false;
+  double layer_slack_m = 6.0;
+  // Hunter i holds its layer (i − 2.5)·layer_stagger_m farther from the
+  // evader's depth, so that two hunters crossing on the ring pass at
+  // different depths.
+  double layer_stagger_m = 0.0;
 };
+
+// `base` with the v2 ring: closing as soon as every hunter is within 60 m of
+// its slot and then not stopping, the evader steered inwards by 6 m, depth
+// laggards closing in horizontally to 38 m, balanced layers, layers staggered
+// by 1.2 m per hunter.
+RingPursuitConfig WithV2Closing(RingPursuitConfig base);
 
 // One hunter's view of the team on the ring this step. `team` points into
 // the ObservationView it was made from, which must outlive it.
@@ -102,8 +134,19 @@ class RingPursuit {
   OffSlots MeasureOffSlots(const RingTeam& team, const Vec3& evader, double progress) const;
 
   // `progress` one step on: closing while `worst` < ready distance, else
-  // opening unless beyond the commit progress; in [0, 1].
+  // opening unless beyond the commit progress (closing on there with
+  // close_when_committed); in [0, 1].
   double StepProgress(double progress, double worst) const;
+
+  // The ring's centre at `progress`: the evader, moved by steer_offset_m
+  // while the ring closes.
+  Vec3 Centre(const Vec3& evader, double progress) const;
+
+  // `slot` (of hunter `hunter` of `view`'s team, round `centre`) with the
+  // layer balance, the stagger and the depth laggard's horizontal closing
+  // the config asks for, kept inside the volume.
+  Vec3 ShapeSlot(const ObservationView& view, const RingTeam& team, int hunter, const Vec3& centre,
+                 double progress, Vec3 slot) const;
 
   // The hold-off radius round the evader for a hunter heading for `slot`:
   // while the ring is open (progress 0) and the hunter is off its slot, the

@@ -10,8 +10,44 @@
 
 namespace auvhunt::sim {
 
+namespace {
+
+// The parts of "scripted-v2" that "scripted-v2-without-PART" turns back to
+// the "scripted" hunters' setting, in the order the header lists them.
+constexpr const char* kV2Parts[] = {"early-close", "keep-closing", "steer",      "depth-lag",
+                                    "balance",     "stagger",      "steer-first"};
+constexpr const char kV2Without[] = "scripted-v2-without-";
+
+ScriptedPolicyConfig ScriptedV2(const std::string& without) {
+  const RingPursuitConfig old;
+  ScriptedPolicyConfig config;
+  RingPursuitConfig& p = config.pursuit;
+  p = WithV2Closing(p);
+  if (without == "early-close") p.ready_distance_m = old.ready_distance_m;
+  if (without == "keep-closing") p.close_when_committed = old.close_when_committed;
+  if (without == "steer") p.steer_offset_m = old.steer_offset_m;
+  if (without == "depth-lag") p.closing_reach_m = old.closing_reach_m;
+  if (without == "balance") p.balance_layers = old.balance_layers;
+  if (without == "stagger") p.layer_stagger_m = old.layer_stagger_m;
+  config.steer_before_pushes = without != "steer-first";
+  return config;
+}
+
+// The PART of a "scripted-v2-without-PART" name, or "" for another name.
+std::string V2PartRemoved(const std::string& name) {
+  if (name.rfind(kV2Without, 0) != 0) return "";
+  const std::string part = name.substr(sizeof(kV2Without) - 1);
+  for (const char* known : kV2Parts) {
+    if (part == known) return part;
+  }
+  return "";
+}
+
+}  // namespace
+
 bool IsScriptedVariant(const std::string& name) {
-  return name == "scripted" || name == "scripted-fit" || name == "scripted-reactive" ||
+  return name == "scripted" || name == "scripted-fit" || name == "scripted-v2" ||
+         !V2PartRemoved(name).empty() || name == "scripted-reactive" ||
          name == "scripted-nomotion" || name == "scripted-noprogress" ||
          name == "scripted-memoryless";
 }
@@ -20,6 +56,8 @@ absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
                                                      const geometry::CaptureSpec& capture) {
   ScriptedPolicyConfig config;
   if (name == "scripted") return config;
+  if (name == "scripted-v2") return ScriptedV2("");
+  if (const std::string part = V2PartRemoved(name); !part.empty()) return ScriptedV2(part);
   if (name == "scripted-reactive" || name == "scripted-nomotion" || name == "scripted-noprogress" ||
       name == "scripted-memoryless") {
     config.max_obstacle_hits = 0;
@@ -30,7 +68,8 @@ absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
   if (name != "scripted-fit") {
     return absl::InvalidArgumentError(
         absl::StrCat("--policy: unknown scripted variant \"", name,
-                     "\" (scripted, scripted-fit, scripted-reactive, scripted-nomotion, "
+                     "\" (scripted, scripted-v2, scripted-v2-without-PART, scripted-fit, "
+                     "scripted-reactive, scripted-nomotion, "
                      "scripted-noprogress, scripted-memoryless)"));
   }
   RingPursuitConfig& p = config.pursuit;
@@ -94,7 +133,8 @@ Vec3 ScriptedPolicy::SteerClear(const View& view, HunterMemory* memory, const Ve
   return Vec3(0.0, 0.0, desired.z());  // boxed in: stop and let the sonar push
 }
 
-void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* action) const {
+void ScriptedPolicy::ActHunter(const View& view, int hunter, HunterMemory* memory,
+                               float* action) const {
   const RingPursuitConfig& ring = config_.pursuit;
   const Vec3& e = view.evader;
   if (config_.forget_motion) {
@@ -136,18 +176,25 @@ void ScriptedPolicy::ActHunter(const View& view, HunterMemory* memory, float* ac
   // Close the ring while every hunter holds its slot; open it again while
   // some hunter is off it, unless the team is already committed.
   progress = pursuit_.StepProgress(progress, off.worst);
+  centre += pursuit_.Centre(e, progress) - e;  // the steering offset while the ring closes
   const double gather_layer =
       ring.gather_layer_m + herd * (config_.herd_layer_m - ring.gather_layer_m);
-  const Vec3 slot =
-      pursuit_.Slot(team, centre, team.my_rank, team.my_layer, progress, gather_layer);
+  const Vec3 slot = pursuit_.ShapeSlot(
+      view, team, hunter, centre, progress,
+      pursuit_.Slot(team, centre, team.my_rank, team.my_layer, progress, gather_layer));
 
   // Off its slot while the ring is open, the hunter keeps out of the
   // evader's perception on the way.
   const double holdoff = pursuit_.Holdoff(view, progress, slot);
   Vec3 desired = pursuit_.TrackSlot(view, ve, slot, holdoff);
-  desired = pursuit_.AddPushes(view, desired);
   RememberObstacles(view, memory);
-  desired = SteerClear(view, memory, desired);
+  if (config_.steer_before_pushes) {
+    // Round the remembered obstacles first, then add the pushes: a slot behind
+    // an obstacle's face then does not hold the hunter still against it.
+    desired = pursuit_.AddPushes(view, SteerClear(view, memory, desired));
+  } else {
+    desired = SteerClear(view, memory, pursuit_.AddPushes(view, desired));
+  }
   desired -= memory->motion.drift;  // the command is relative to the water
   pursuit_.ToAction(view, desired, action);
 }
@@ -172,7 +219,7 @@ void ScriptedPolicy::Act(const BatchStep& step, std::vector<float>* actions) {
     const float* env_obs = step.observation.data() + static_cast<size_t>(k) * h * d;
     for (int i = 0; i < h; ++i) {
       const size_t slot = static_cast<size_t>(k) * h + i;
-      ActHunter(codec_.Decode(env_obs + i * d), &memory_[slot], actions->data() + slot * 3);
+      ActHunter(codec_.Decode(env_obs + i * d), i, &memory_[slot], actions->data() + slot * 3);
     }
   }
 }

@@ -60,9 +60,20 @@ struct ScriptedPolicyConfig {
   // alone.
   bool forget_motion = false;
   bool fit_progress = false;
+  // Steer clear of remembered obstacles before adding the safety pushes
+  // (false: after them, where a push away from a face and the pull to a slot
+  // behind it can cancel and hold the hunter still against the face).
+  bool steer_before_pushes = false;
 };
 
 // The named scripted variants: "scripted" (the defaults above);
+// "scripted-v2", which closes the ring as soon as every hunter is within 60 m
+// of its slot (ready_distance_m) and then does not stop, steers the evader
+// inwards, balances and staggers its layers, closes in horizontally when it
+// lags in depth (pursuit = WithV2Closing(defaults)), and rounds remembered
+// obstacles before the pushes (steer_before_pushes; docs/simulation.md);
+// "scripted-v2-without-PART", scripted-v2 with one part set back to the "scripted" value, PART one
+// of early-close, keep-closing, steer, depth-lag, balance, stagger, steer-first (ablations);
 // "scripted-fit", whose closed ring is scaled down (never up) so that a
 // hunter on its slot sits within 85 % of the layout's capture radius (the
 // default ring's slots are √(25² + 24²) ≈ 35 m from the evader: enough for
@@ -96,7 +107,8 @@ class ScriptedPolicy : public Policy {
   // Decoded view of one hunter's observation.
   using View = ObservationView;
   // Fills the hunter's action and updates its memory.
-  void ActHunter(const View& view, HunterMemory* memory, float* action) const;
+  // `hunter` is the hunter's index in its team.
+  void ActHunter(const View& view, int hunter, HunterMemory* memory, float* action) const;
   // Adds this step's sonar hits to the hunter's obstacle memory.
   void RememberObstacles(const View& view, HunterMemory* memory) const;
   // `desired` turned by the least angle (in the horizontal plane) for which

@@ -55,13 +55,10 @@ int RunDemos(const DemosOptions& opt) {
   const sim::EnvSpec& spec = (*stack)->env()->spec();
   std::unique_ptr<sim::Policy> policy;
   if (opt.policy == "ompl") {
-    if ((*stack)->layouts.size() > 1) {
-      return Fail(absl::InvalidArgumentError(absl::StrCat("--policy ompl: plans on one layout; ",
-                                                          (*stack)->scenario_name, " is a set of ",
-                                                          (*stack)->layouts.size())));
-    }
-    policy = std::make_unique<planning::PlannerPolicy>(spec, *(*stack)->world,
-                                                       planning::PlannerPolicyConfig{});
+    std::vector<const geometry::World*> maps;
+    for (const auto& w : (*stack)->worlds) maps.push_back(w.get());
+    policy = std::make_unique<planning::PlannerPolicy>(
+        spec, std::move(maps), (*stack)->layout_offset, planning::PlannerPolicyConfig{});
   } else {
     auto variant = sim::ScriptedVariant(opt.policy, (*stack)->layout.capture);
     if (!variant.ok()) return Fail(variant.status());
@@ -99,7 +96,7 @@ void AddDemosCommand(CLI::App* app, int* exit_code) {
       "2000000 + e, start jitter on, every outcome kept; SPEC §10.2)");
   demos
       ->add_option("--policy", o->policy,
-                   "a scripted variant (scripted, scripted-fit, the memory ablations of "
+                   "a scripted variant (scripted, scripted-v2, scripted-fit, the ablations of "
                    "`run --policy`) | ompl")
       ->capture_default_str();
   demos

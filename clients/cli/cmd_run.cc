@@ -57,9 +57,10 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
                                                         std::optional<LoadedActors>* actors,
                                                         planning::PlannerPolicy** planner) {
   const sim::EnvSpec& spec = stack.batch->spec();
-  if (opt.policy == "ompl") {
+  if (opt.policy == "ompl" || opt.policy == "ompl-v2") {
     // The static map is read locally, also when the episodes run on a server.
     planning::PlannerPolicyConfig pc;
+    if (opt.policy == "ompl-v2") pc.pursuit = sim::WithV2Closing(pc.pursuit);
     ASSIGN_OR_RETURN(pc.planner, planning::ParsePlannerType(opt.planner));
     auto budget = planning::ParsePlanBudget(opt.plan_budget);
     if (!budget.ok()) {
@@ -69,12 +70,10 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
     pc.plan_iterations = opt.plan_iterations;
     pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
     pc.replan_period = opt.replan_period;
-    if (stack.layouts.size() > 1) {
-      return absl::InvalidArgumentError(absl::StrCat("--policy ompl: plans on one layout; ",
-                                                     stack.scenario_name, " is a set of ",
-                                                     stack.layouts.size()));
-    }
-    auto owned = std::make_unique<planning::PlannerPolicy>(spec, *stack.world, pc);
+    std::vector<const geometry::World*> maps;
+    for (const auto& w : stack.worlds) maps.push_back(w.get());
+    auto owned =
+        std::make_unique<planning::PlannerPolicy>(spec, std::move(maps), stack.layout_offset, pc);
     *planner = owned.get();
     return owned;
   }
@@ -88,8 +87,9 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
     return std::make_unique<learner::LearnedPolicy>(std::move((*actors)->actor));
   }
   return absl::InvalidArgumentError(
-      "--policy: must be 'scripted', 'scripted-fit', 'scripted-reactive', 'scripted-nomotion', "
-      "'scripted-noprogress', 'scripted-memoryless', 'random', 'learned' or 'ompl'");
+      "--policy: must be 'scripted', 'scripted-v2', 'scripted-v2-without-PART', 'scripted-fit', "
+      "'scripted-reactive', 'scripted-nomotion', 'scripted-noprogress', 'scripted-memoryless', "
+      "'random', 'learned', 'ompl' or 'ompl-v2'");
 }
 
 // Counts finished episodes, prints the progress line and saves the one
@@ -282,9 +282,13 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   run->add_option(
          "--policy", opt->policy,
-         "scripted | scripted-fit (ring sized to the capture radius) | scripted-reactive | "
+         "scripted | scripted-v2 (closes early, steers the evader inwards, rounds obstacles "
+         "first: holds up on new layouts) | scripted-v2-without-PART (ablations: early-close, "
+         "keep-closing, steer, depth-lag, balance, stagger, steer-first) | "
+         "scripted-fit (ring sized to the capture radius) | scripted-reactive | "
          "scripted-nomotion | scripted-noprogress | scripted-memoryless (memory ablations, "
-         "sim/scripted_policy.h) | random | learned | ompl")
+         "sim/scripted_policy.h) | random | learned | ompl | ompl-v2 (the planner hunters on "
+         "scripted-v2's ring)")
       ->capture_default_str();
   run->add_option("--planner", opt->planner, "with --policy ompl: rrtconnect | rrtstar")
       ->capture_default_str();

@@ -138,6 +138,7 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
     stack->worlds.push_back(std::move(world));
   }
   stack->layout = stack->layouts.front();
+  stack->layout_offset = config.batch.layout_offset;
   stack->world = stack->worlds.front();
   stack->scenario_name = stack->layouts.size() == 1 ? stack->layout.name : config.scenario;
   if (config.batch.episode.team_potential && !stack->layout.capture.gap_rule) {

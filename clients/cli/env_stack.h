@@ -95,6 +95,7 @@ struct EnvStack {
   std::shared_ptr<const geometry::World> world;                // the first of `worlds`
   std::vector<geometry::Layout> layouts;                       // the scenario's set (often one)
   std::vector<std::shared_ptr<const geometry::World>> worlds;  // one per layout
+  int64_t layout_offset = 0;  // episode e runs in worlds[(e + layout_offset) mod size]
   // What tables call the episodes' layouts: the layout's name, or the set's.
   std::string scenario_name;
   std::unique_ptr<sim::BatchedEnv> batch;

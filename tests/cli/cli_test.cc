@@ -131,6 +131,12 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
   ASSERT_EQ(run.exit_code, 0) << run.output;
   EXPECT_NE(run.output.find("scenario gen:5000000:3"), std::string::npos) << run.output;
   EXPECT_NE(run.output.find("episodes            6"), std::string::npos) << run.output;
+  for (const char* policy : {"ompl", "ompl-v2", "scripted-v2"}) {
+    const Result r = RunCli(std::string("run --scenario gen:5000000:2 --policy ") + policy +
+                            " --episodes 2 --protocol frozen -q");
+    EXPECT_EQ(r.exit_code, 0) << policy << ": " << r.output;
+    EXPECT_NE(r.output.find("policy " + std::string(policy)), std::string::npos) << r.output;
+  }
 
   const std::string out = ::testing::TempDir() + "/gen_run";
   std::filesystem::remove_all(out);
@@ -156,7 +162,6 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
       {"run --scenario gen:5000000:0 --episodes 1", "COUNT must be in [1, 10000], got 0"},
       {"run --scenario gen:x:2 --episodes 1", "is not gen:SEED:COUNT"},
       {"predictors --scenario gen:5000000:2", "--scenario: the predictors are compared on one"},
-      {"run --scenario gen:5000000:2 --policy ompl --episodes 1", "--policy ompl: plans on one"},
       {"run --scenario " + folder + " --server 127.0.0.1:1 --episodes 1",
        "--server: a folder of layouts"},
       {"train --scenario gen:5000000:10001 --episodes 1 --out " + out + "-bad",

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -117,6 +118,58 @@ TEST(PlannerPolicyTest, CapturesOnTraining) {
   // 1000-episode figure in RESULTS.md; here a floor well below it.
   EXPECT_GE(summary.success.successes, 4);
   EXPECT_LE(summary.outcome_counts[static_cast<int>(sim::Outcome::kObstacleCollision)], 3);
+}
+
+// On the v2 ring the planner hunters capture on test-a, where the original
+// ring's capture about one episode in ten (RESULTS.md).
+TEST(PlannerPolicyTest, TheV2RingCapturesOnTestA) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("test-a"));
+  sim::BatchConfig config;
+  config.num_envs = 8;
+  config.episode.jitter = true;
+  config.seed = 1000000;
+  auto captures = [&](const PlannerPolicyConfig& pc) {
+    auto env = *sim::LocalBatchedEnv::Create(world, config);
+    PlannerPolicy policy(env->spec(), *world, pc);
+    const auto results = *sim::RunEpisodes(env.get(), &policy, 16);
+    return sim::Summarize(results).success.successes;
+  };
+  PlannerPolicyConfig v2;
+  v2.pursuit = sim::WithV2Closing(v2.pursuit);
+  const int old = captures(PlannerPolicyConfig{}), now = captures(v2);
+  EXPECT_GE(now, 5);
+  EXPECT_GT(now, old + 2) << "original ring " << old << " of 16";
+}
+
+// Over a set of layouts, episode e plans on world e mod size: in the
+// episode on the second layout, a policy given the set acts exactly as one
+// given that layout alone, and in the first one it does not.
+TEST(PlannerPolicyTest, PlansEachEpisodeOnItsOwnLayout) {
+  std::vector<std::shared_ptr<const geometry::World>> worlds;
+  const std::vector<geometry::Layout> layouts = *geometry::LoadLayoutSet("gen:5000000:2");
+  for (const auto& layout : layouts) {
+    worlds.push_back(*geometry::World::Build(layout));
+  }
+  sim::BatchConfig config;
+  config.num_envs = 2;  // env k runs episode k, on layout k
+  auto env = *sim::LocalBatchedEnv::Create(worlds, config);
+  PlannerPolicy set(env->spec(), {worlds[0].get(), worlds[1].get()}, 0);
+  PlannerPolicy second(env->spec(), *worlds[1]);
+  sim::BatchStep step;
+  ASSERT_TRUE(env->Reset(&step).ok());
+  const int h = env->spec().num_hunters;
+  std::vector<float> a, b;
+  int first_differs = 0;
+  for (int t = 0; t < 120; ++t) {
+    ASSERT_EQ(step.episode[1], 1);
+    set.Act(step, &a);
+    second.Act(step, &b);
+    ASSERT_TRUE(std::equal(a.begin() + 3 * h, a.end(), b.begin() + 3 * h)) << "step " << t;
+    first_differs += !std::equal(a.begin(), a.begin() + 3 * h, b.begin());
+    ASSERT_TRUE(env->Step(a, &step).ok());
+    if (step.episode[0] != 0 || step.episode[1] != 1) break;
+  }
+  EXPECT_GT(first_differs, 0) << "the first layout's map differs from the second's";
 }
 
 }  // namespace

@@ -117,11 +117,125 @@ TEST(ScriptedPolicyTest, TheRingProgressObservationIsWhatTheScriptedHuntersRemem
   EXPECT_GT(captures, 0);
 }
 
+// Captures of `count` frozen-protocol episodes (jitter, seeds 1 000 000 + e)
+// of `variant` on the layouts `worlds` (episode e on layout e mod size).
+int FrozenCaptures(const std::vector<std::shared_ptr<const geometry::World>>& worlds,
+                   const std::string& variant, int count) {
+  BatchConfig config;
+  config.num_envs = 8;
+  config.seed = 1000000;
+  config.episode.jitter = true;
+  auto env = *LocalBatchedEnv::Create(worlds, config);
+  ScriptedPolicy policy(env->spec(), *ScriptedVariant(variant, worlds[0]->layout().capture));
+  const auto episodes = *RunEpisodes(env.get(), &policy, count);
+  int captures = 0;
+  for (const auto& e : episodes) captures += e.outcome == Outcome::kCapture;
+  return captures;
+}
+
+// The worlds of a scenario name or a gen:SEED:COUNT set.
+std::vector<std::shared_ptr<const geometry::World>> Worlds(const std::string& name) {
+  std::vector<geometry::Layout> layouts;
+  if (geometry::IsGeneratedSetName(name)) {
+    layouts = *geometry::LoadLayoutSet(name);
+  } else {
+    layouts.push_back(*geometry::LoadScenario(name));
+  }
+  std::vector<std::shared_ptr<const geometry::World>> worlds;
+  for (const auto& layout : layouts) {
+    worlds.push_back(*geometry::World::Build(layout));
+  }
+  return worlds;
+}
+
+// scripted-v2 holds up where the scripted hunters fall apart: on test-a
+// (11 % for scripted over 1000 frozen episodes, RESULTS.md) and on generated
+// layouts neither was tuned on.
+TEST(ScriptedPolicyTest, TheV2HuntersCaptureOnLayoutsTheScriptedOnesFailOn) {
+  const auto test_a = Worlds("test-a");
+  const int v1 = FrozenCaptures(test_a, "scripted", 24);
+  const int v2 = FrozenCaptures(test_a, "scripted-v2", 24);
+  EXPECT_GE(v2, 16) << "scripted-v2 on test-a";
+  EXPECT_GT(v2, v1 + 8) << "scripted " << v1 << " of 24";
+  const auto generated = Worlds("gen:6000000:24");
+  const int g1 = FrozenCaptures(generated, "scripted", 24);
+  const int g2 = FrozenCaptures(generated, "scripted-v2", 24);
+  EXPECT_GE(g2, 14) << "scripted-v2 on gen:6000000:24";
+  EXPECT_GT(g2, g1 + 6) << "scripted " << g1 << " of 24";
+}
+
+// The longest run of steps hunter `hunter` stays horizontally within
+// `radius` of where the run began.
+int LongestStandstill(const std::vector<TrajectoryFrame>& frames, int hunter, double radius) {
+  int longest = 0;
+  size_t start = 0;
+  for (size_t t = 1; t < frames.size(); ++t) {
+    const Vec3& anchor = frames[start].hunters[hunter].position;
+    if (Flat(frames[t].hunters[hunter].position - anchor).norm() > radius) start = t;
+    longest = std::max(longest, static_cast<int>(t - start));
+  }
+  return longest;
+}
+
+// Test-a's frozen episode 1: the scripted hunter A is held against W1's east
+// face, its slot behind the face, for the rest of the episode (the push off
+// the face and the pull to the slot cancel; it only moves up and down).
+// scripted-v2 steers round the face first and never stands still that long.
+TEST(ScriptedPolicyTest, TheV2HuntersAreNotHeldAgainstAFace) {
+  const auto test_a = Worlds("test-a");
+  auto pinned = [&](const std::string& variant) {
+    BatchConfig config;
+    config.num_envs = 1;
+    config.seed = 1000001;
+    config.episode.jitter = true;
+    config.keep_trajectories = 1;
+    auto env = *LocalBatchedEnv::Create(test_a, config);
+    ScriptedPolicy policy(env->spec(), *ScriptedVariant(variant, test_a[0]->layout().capture));
+    EXPECT_TRUE(RunEpisodes(env.get(), &policy, 1).ok());
+    const auto& frames = env->recorded().back().frames;
+    int longest = 0;
+    for (int i = 0; i < env->spec().num_hunters; ++i) {
+      longest = std::max(longest, LongestStandstill(frames, i, 5.0));
+    }
+    return longest;
+  };
+  EXPECT_GT(pinned("scripted"), 200) << "the case this test is about";
+  EXPECT_LT(pinned("scripted-v2"), 60);
+}
+
 }  // namespace
 }  // namespace auvhunt::sim
 
 namespace auvhunt::sim {
 namespace {
+
+// Each "scripted-v2-without-PART" sets exactly its part back.
+TEST(ScriptedVariantTest, EachV2AblationSetsOnePartBack) {
+  const geometry::CaptureSpec capture;
+  const ScriptedPolicyConfig v1 = *ScriptedVariant("scripted", capture);
+  const ScriptedPolicyConfig v2 = *ScriptedVariant("scripted-v2", capture);
+  auto parts = [](const ScriptedPolicyConfig& c) {
+    return std::vector<double>{
+        c.pursuit.ready_distance_m,       double(c.pursuit.close_when_committed),
+        c.pursuit.steer_offset_m,         c.pursuit.closing_reach_m,
+        double(c.pursuit.balance_layers), c.pursuit.layer_stagger_m,
+        double(c.steer_before_pushes)};
+  };
+  const std::vector<double> old = parts(v1), all = parts(v2);
+  const char* names[] = {"early-close", "keep-closing", "steer",      "depth-lag",
+                         "balance",     "stagger",      "steer-first"};
+  for (int k = 0; k < 7; ++k) {
+    ASSERT_NE(old[k], all[k]) << names[k];
+    const std::string name = std::string("scripted-v2-without-") + names[k];
+    ASSERT_TRUE(IsScriptedVariant(name)) << name;
+    const std::vector<double> got = parts(*ScriptedVariant(name, capture));
+    for (int j = 0; j < 7; ++j) EXPECT_EQ(got[j], j == k ? old[j] : all[j]) << name << " " << j;
+  }
+  EXPECT_FALSE(IsScriptedVariant("scripted-v2-without-"));
+  EXPECT_FALSE(IsScriptedVariant("scripted-v2-without-speed"));
+  const absl::Status bad = ScriptedVariant("scripted-v2-without-speed", capture).status();
+  EXPECT_NE(bad.message().find("--policy"), std::string::npos) << bad;
+}
 
 TEST(ScriptedVariantTest, FitSizesTheClosedRingToTheCaptureRadius) {
   geometry::CaptureSpec capture;
