@@ -104,17 +104,21 @@ TEST(PlannerPolicyTest, RepeatsWhileBothCoresAreBusy) {
   EXPECT_EQ(stats.max_plan_iterations, tight.plan_iterations + 1);
 }
 
-TEST(PlannerPolicyTest, CapturesOnTraining) {
-  auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+// 16 frozen-protocol episodes (jitter, seeds 1 000 000 + e) of the planner
+// hunters configured by `pc` on `scenario`.
+sim::EvaluationSummary FrozenRun(const std::string& scenario, const PlannerPolicyConfig& pc) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario(scenario));
   sim::BatchConfig config;
   config.num_envs = 8;
   config.episode.jitter = true;
   config.seed = 1000000;
   auto env = *sim::LocalBatchedEnv::Create(world, config);
-  PlannerPolicy policy(env->spec(), *world);
-  auto results = sim::RunEpisodes(env.get(), &policy, 16);
-  ASSERT_TRUE(results.ok());
-  const sim::EvaluationSummary summary = sim::Summarize(*results);
+  PlannerPolicy policy(env->spec(), *world, pc);
+  return sim::Summarize(*sim::RunEpisodes(env.get(), &policy, 16));
+}
+
+TEST(PlannerPolicyTest, CapturesOnTraining) {
+  const sim::EvaluationSummary summary = FrozenRun("training", PlannerPolicyConfig{});
   // 1000-episode figure in RESULTS.md; here a floor well below it.
   EXPECT_GE(summary.success.successes, 4);
   EXPECT_LE(summary.outcome_counts[static_cast<int>(sim::Outcome::kObstacleCollision)], 3);
@@ -123,16 +127,8 @@ TEST(PlannerPolicyTest, CapturesOnTraining) {
 // On the v2 ring the planner hunters capture on test-a, where the original
 // ring's capture about one episode in ten (RESULTS.md).
 TEST(PlannerPolicyTest, TheV2RingCapturesOnTestA) {
-  auto world = *geometry::World::Build(*geometry::LoadScenario("test-a"));
-  sim::BatchConfig config;
-  config.num_envs = 8;
-  config.episode.jitter = true;
-  config.seed = 1000000;
-  auto captures = [&](const PlannerPolicyConfig& pc) {
-    auto env = *sim::LocalBatchedEnv::Create(world, config);
-    PlannerPolicy policy(env->spec(), *world, pc);
-    const auto results = *sim::RunEpisodes(env.get(), &policy, 16);
-    return sim::Summarize(results).success.successes;
+  auto captures = [](const PlannerPolicyConfig& pc) {
+    return FrozenRun("test-a", pc).success.successes;
   };
   PlannerPolicyConfig v2;
   v2.pursuit = sim::WithV2Closing(v2.pursuit);
