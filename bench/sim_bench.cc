@@ -1,11 +1,12 @@
 // Environment stepping: one env step and batched steps at N = 1, 16, 64, 256,
-// with the exact and the octree sonar, and on a lossy acoustic channel.
-// Items/s = env-steps/s.
+// with the exact and the octree sonar, and on a lossy acoustic channel; the
+// scripted hunters' action choice. Items/s = env-steps/s.
 #include <benchmark/benchmark.h>
 
 #include "geometry/scenarios.h"
 #include "sim/local_batched_env.h"
 #include "sim/policy.h"
+#include "sim/scripted_policy.h"
 
 namespace auvhunt::sim {
 namespace {
@@ -54,6 +55,34 @@ BENCHMARK(BM_StepExact)
     ->UseRealTime();
 BENCHMARK(BM_StepOctree)->Args({1, 1})->Args({16, 1})->Args({64, 1})->Args({256, 1})->UseRealTime();
 BENCHMARK(BM_StepExactLossy)->Args({1, 1})->Args({64, 1})->UseRealTime();
+
+// The scripted hunters choosing a batch's actions (16 envs × 6 hunters) on
+// test-a: what a DAgger teacher costs per step. Items/s = env-steps/s.
+void ScriptedAct(benchmark::State& state, const std::string& variant) {
+  const auto layout = *geometry::LoadScenario("test-a");
+  auto world = *geometry::World::Build(layout);
+  BatchConfig config;
+  config.num_envs = 16;
+  config.episode.jitter = true;
+  auto env = *LocalBatchedEnv::Create(world, config);
+  ScriptedPolicy policy(env->spec(), *ScriptedVariant(variant, layout.capture));
+  BatchStep step;
+  (void)env->Reset(&step);
+  std::vector<float> actions;
+  for (int t = 0; t < 60; ++t) {  // into the episode: obstacles remembered, a ring formed
+    policy.Act(step, &actions);
+    (void)env->Step(actions, &step);
+  }
+  for (auto _ : state) {
+    policy.Act(step, &actions);
+    benchmark::DoNotOptimize(actions.data());
+  }
+  state.SetItemsProcessed(state.iterations() * config.num_envs);
+}
+void BM_ScriptedAct(benchmark::State& state) { ScriptedAct(state, "scripted"); }
+void BM_ScriptedV2Act(benchmark::State& state) { ScriptedAct(state, "scripted-v2"); }
+BENCHMARK(BM_ScriptedAct);
+BENCHMARK(BM_ScriptedV2Act);
 
 }  // namespace
 }  // namespace auvhunt::sim
