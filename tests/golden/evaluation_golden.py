@@ -3,13 +3,14 @@
 
 `record` runs every case with today's binary and writes
 `evaluation_golden.jsonl`: the scripted hunters and the OMPL planner on every
-shipped scenario, and every exported actor under results/ on every shipped
+shipped scenario, the same on the v2 ring (scripted-v2, ompl-v2) also on six
+generated layouts, and every exported actor under results/ on every shipped
 scenario with its number of hunters, a few frozen episodes each. `check`
 (the CTest test) runs the same cases again and compares every episode's
 outcome, steps, return and first detection exactly. Learned cases run with
 no observation or channel flags: the command must adopt them from the actors.
 
-    tests/golden/evaluation_golden.py record [--only scripted,learned,ompl]
+    tests/golden/evaluation_golden.py record [--only scripted,learned,ompl,v2]
     tests/golden/evaluation_golden.py check
 Environment: AUVHUNT_BIN (default build/bin/auvhunt).
 """
@@ -26,6 +27,7 @@ GOLDEN = os.path.join(HERE, "evaluation_golden.jsonl")
 SCENARIOS = ["training", "test-a", "test-b", "test-a-current", "learn-chase"]
 EPISODES = {"scripted": 6, "ompl": 4, "learned": 3}
 COMMON = ["--protocol", "frozen", "--threads", "1", "-q", "--json"]
+V2_SETS = ["gen:5000000:6"]  # the v2 hunters also on generated layouts
 
 
 def hunters_of(scenario):
@@ -51,6 +53,14 @@ def cases():
         n = EPISODES["scripted"]
         base = ["run", "--scenario", s, "--policy", "scripted", "--episodes", str(n), "--envs", str(n)]
         out.append({"case": f"scripted/{s}", "kind": "scripted", "args": base + COMMON})
+    for s in SCENARIOS + V2_SETS:
+        n = EPISODES["scripted"]
+        base = ["run", "--scenario", s, "--policy", "scripted-v2", "--episodes", str(n), "--envs", str(n)]
+        out.append({"case": f"scripted-v2/{s}", "kind": "v2", "args": base + COMMON})
+    for s in ["training", "test-a"] + V2_SETS:
+        n = EPISODES["ompl"]
+        base = ["run", "--scenario", s, "--policy", "ompl-v2", "--episodes", str(n), "--envs", str(n)]
+        out.append({"case": f"ompl-v2/{s}", "kind": "v2", "args": base + COMMON})
     for s in SCENARIOS:
         n = EPISODES["ompl"]
         base = ["run", "--scenario", s, "--policy", "ompl", "--episodes", str(n), "--envs", str(n)]
@@ -139,7 +149,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("record", help="run every case and write the recorded results")
-    r.add_argument("--only", default="scripted,learned,ompl", help="kinds to record")
+    r.add_argument("--only", default="scripted,learned,ompl,v2", help="kinds to record")
     sub.add_parser("check", help="compare every case with the recorded results")
     a = p.parse_args()
     if a.cmd == "record":
