@@ -283,9 +283,11 @@ absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
   c.sac.entropy_backup = j.value("entropy_backup", true);
   c.sac.target_entropy = j.value("target_entropy", c.sac.target_entropy);
   c.sac.initial_alpha = j.value("initial_alpha", c.sac.initial_alpha);
-  // Fine-tuning a DAgger run keeps its name (the expert is not called).
+  // A DAgger run's expert, by name: fine-tuning builds it again to label the
+  // test episodes (learner/trainer.h, Finetune).
   const std::string dagger = j.value("dagger", "none");
   if (dagger != "none") c.dagger.expert_name = dagger;
+  c.dagger.squared_error = j.value("dagger_loss", "squared") == "squared";
   c.dagger.sac = j.value("dagger_learner", "imitation") == "sac";
   return c;
 }

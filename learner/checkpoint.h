@@ -73,7 +73,8 @@ absl::StatusOr<sim::EnvSpec> ReadCheckpointSpec(const std::string& checkpoint);
 
 // The learner's configuration a checkpoint was trained with (algorithm,
 // scenario, predictor, network sizes and layout, critic, batch size,
-// updates per transition, replay capacity), for continuing it elsewhere
+// updates per transition, replay capacity, the DAgger expert's name and
+// loss), for continuing it elsewhere
 // (fine-tuning); the rest keeps TrainConfig's defaults.
 absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint);
 

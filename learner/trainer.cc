@@ -41,11 +41,11 @@ class TrainingLoop {
                sim::ObservationCodec(spec_).central_state_size()),
         buffer_(config.replay_capacity, spec_.num_hunters, spec_.observation_size(),
                 spec_.global_state_size(),
-                /*labelled=*/!finetune && config.dagger.active() && config.dagger.sac),
+                /*labelled=*/config.dagger.active() && config.dagger.sac),
         sampler_(spec_, config.sac.critic == CriticInput::kCentral,
                  finetune ? DemoConfig{} : config.demos),
         rng_(config.seed ^ 0x9e3779b97f4a7c15ULL),
-        dagger_(!finetune && config.dagger.active()),
+        dagger_(config.dagger.active()),
         imitate_(dagger_ && !config.dagger.sac),
         jump_start_(finetune ? JumpStartConfig{} : config.jump_start, env->num_envs()),
         term_sums_(static_cast<size_t>(env->num_envs()) * sim::kNumRewardTerms, 0.0) {}
@@ -74,7 +74,7 @@ class TrainingLoop {
   MinibatchSampler sampler_;
   CheckpointCounters counters_;
   std::mt19937_64 rng_;
-  const bool dagger_;   // the expert labels this session's rows (never when fine-tuning)
+  const bool dagger_;   // the expert labels this session's rows (also when fine-tuning)
   const bool imitate_;  // ... and the actors only imitate (no critics, no warm-up)
   JumpStart jump_start_;
   bool loaded_ = false;
@@ -343,6 +343,12 @@ absl::StatusOr<TrainResult> Train(sim::BatchedEnv* env, sim::BatchedEnv* eval_en
 absl::StatusOr<TrainResult> Finetune(sim::BatchedEnv* env, const std::string& checkpoint,
                                      int episodes, const TrainConfig& config) {
   RETURN_IF_ERROR(config.Validate());
+  if (!config.dagger.expert_name.empty() && !config.dagger.active()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("finetune: ", checkpoint, " learned by DAgger on ", config.dagger.expert_name,
+                     "; that expert must label the fine-tuning episodes (its critics were never "
+                     "trained)"));
+  }
   ASSIGN_OR_RETURN(std::string ckpt, LatestCheckpoint(checkpoint));
   TrainingLoop loop(env, nullptr, config, /*finetune=*/true);
   return loop.Run(ckpt, episodes);

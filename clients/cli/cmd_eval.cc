@@ -67,6 +67,15 @@ int RunEval(const EvalOptions& opt) {
     tc->out_dir = opt.checkpoint + "/finetune-" + (*stack)->scenario_name;
     tc->episode = sc.batch.episode;
     tc->checkpoint_every = 0;
+    // A DAgger run keeps learning by its rule: its expert labels the test episodes.
+    if (!tc->dagger.expert_name.empty()) {
+      auto expert = ScriptedByFlag("the checkpoint's dagger", tc->dagger.expert_name,
+                                   *(*stack)->env(), (*stack)->layout.capture);
+      if (!expert.ok()) return Fail("eval", expert.status());
+      tc->dagger.expert = *std::move(expert);
+      std::fprintf(stderr, "finetune: %s labels the test episodes and the actors keep imitating\n",
+                   tc->dagger.expert_name.c_str());
+    }
     auto result = learner::Finetune((*stack)->env(), actors->checkpoint, opt.episodes, *tc);
     if (!result.ok()) return Fail("eval", result.status());
     episodes = result->summaries;
@@ -92,8 +101,10 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
                    "(episode e on layout e mod COUNT)")
       ->capture_default_str();
   eval->add_option("--episodes", e->episodes, "episodes")->capture_default_str();
-  eval->add_option("--protocol", e->protocol,
-                   "frozen (deterministic, no learning) | finetune (keep learning, SPEC §5)")
+  eval->add_option(
+          "--protocol", e->protocol,
+          "frozen (deterministic, no learning) | finetune (keep learning, SPEC §5; a DAgger "
+          "checkpoint keeps imitating its expert, which labels the test episodes)")
       ->capture_default_str();
   eval->add_option("--server", e->server, "evaluate in remote worlds ADDR[,ADDR]");
   eval->add_option("--envs", e->envs, "episodes stepped together")->capture_default_str();

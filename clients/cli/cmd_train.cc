@@ -63,20 +63,6 @@ struct TrainOptions {
   bool quiet = false;
 };
 
-// The scripted variant `name` that flag `flag` asks for, acting on `env`'s
-// episodes; INVALID_ARGUMENT naming the flag for an unknown name.
-absl::StatusOr<std::shared_ptr<sim::ScriptedPolicy>> ScriptedByFlag(
-    const std::string& flag, const std::string& name, const sim::BatchedEnv& env,
-    const geometry::CaptureSpec& capture) {
-  if (!sim::IsScriptedVariant(name)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(flag, ": unknown \"", name,
-                     "\" (none or a scripted variant: scripted, scripted-fit, ...)"));
-  }
-  ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(name, capture));
-  return std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);
-}
-
 // The jump-start guide `opt` asks for, acting on `env`'s episodes.
 absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
                       const geometry::CaptureSpec& capture, learner::TrainConfig* tc) {

@@ -221,6 +221,18 @@ absl::StatusOr<LoadedActors> LoadActors(const std::string& path, const EpisodeFl
   return loaded;
 }
 
+absl::StatusOr<std::shared_ptr<sim::ScriptedPolicy>> ScriptedByFlag(
+    const std::string& flag, const std::string& name, const sim::BatchedEnv& env,
+    const geometry::CaptureSpec& capture) {
+  if (!sim::IsScriptedVariant(name)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(flag, ": unknown \"", name,
+                     "\" (none or a scripted variant: scripted, scripted-fit, ...)"));
+  }
+  ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(name, capture));
+  return std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);
+}
+
 void ReportBlas(bool quiet) {
   learner::ApplyThreadPolicy(learner::ThreadPolicy{});
   const learner::BlasReport blas = learner::CheckBlas();

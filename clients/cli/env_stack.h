@@ -19,6 +19,7 @@
 #include "remote/remote_batched_env.h"
 #include "sim/local_batched_env.h"
 #include "sim/residual_env.h"
+#include "sim/scripted_policy.h"
 
 namespace CLI {
 class App;
@@ -127,6 +128,13 @@ struct LoadedActors {
 // its episode and observation configuration (delay, channel, reward,
 // observation variant, vehicle), applying only the flags the user passed.
 absl::StatusOr<LoadedActors> LoadActors(const std::string& path, const EpisodeFlags& flags);
+
+// The scripted variant `name` that flag `flag` asks for (a DAgger expert, a
+// jump-start guide), acting on `env`'s episodes with the layout's capture
+// rule; INVALID_ARGUMENT naming the flag for an unknown name.
+absl::StatusOr<std::shared_ptr<sim::ScriptedPolicy>> ScriptedByFlag(
+    const std::string& flag, const std::string& name, const sim::BatchedEnv& env,
+    const geometry::CaptureSpec& capture);
 
 // Applies the learners' CPU policy (learner/cpu_threads.h) and reports the
 // BLAS library and its sgemm rate on stderr (unless `quiet`); warns, quiet

@@ -336,7 +336,8 @@ TEST(CliTest, TrainsWithAGuideAndRefusesAHandoverOutsideTheEpisode) {
 }
 
 // DAgger: the scripted hunters label the learner's episodes; the run names
-// its expert; an unknown expert or one with a guide is refused by flag.
+// its expert, and fine-tuning it keeps that expert; an unknown expert or one
+// with a guide is refused by flag.
 TEST(CliTest, TrainsWithDaggerAndRefusesWhatItCannotBe) {
   const std::string out = ::testing::TempDir() + "/dagger_run";
   std::system(("rm -rf " + out + " " + out + "-bad").c_str());
@@ -350,6 +351,15 @@ TEST(CliTest, TrainsWithDaggerAndRefusesWhatItCannotBe) {
   const std::string text((std::istreambuf_iterator<char>(state)), {});
   EXPECT_NE(text.find("\"dagger\": \"scripted-fit\""), std::string::npos) << text;
   EXPECT_NE(text.find("\"ring_progress\": true"), std::string::npos) << text;
+  // Fine-tuning keeps the rule: the expert, built again by name, labels the test episodes.
+  const Result finetune =
+      RunCli("eval --checkpoint " + out +
+             " --scenario learn-chase --episodes 2 --envs 2 --protocol finetune");
+  ASSERT_EQ(finetune.exit_code, 0) << finetune.output;
+  EXPECT_NE(finetune.output.find("finetune: scripted-fit labels the test episodes"),
+            std::string::npos)
+      << finetune.output;
+  EXPECT_NE(finetune.output.find("episodes            2"), std::string::npos) << finetune.output;
   for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
            {"--dagger oracle", "--dagger: unknown \"oracle\""},
            {"--dagger scripted --dagger-loss l1", "--dagger-loss: unknown \"l1\""},

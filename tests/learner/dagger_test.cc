@@ -4,9 +4,13 @@
 // without it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
+#include "absl/strings/str_split.h"
 #include "geometry/scenarios.h"
 #include "learner/checkpoint.h"
 #include "learner/replay_buffer.h"
@@ -175,6 +179,61 @@ TEST(DaggerTest, ResumingWithoutTheExpertIsRefusedNamingDagger) {
   auto result = Train(env.get(), nullptr, again);
   ASSERT_FALSE(result.ok());
   EXPECT_NE(result.status().message().find("dagger"), std::string::npos) << result.status();
+}
+
+// Fine-tuning a DAgger checkpoint keeps its rule: the expert labels the test
+// episodes and the actors imitate (its critics were never trained, so SAC
+// updates would start from random critics); without the expert it is refused.
+TEST(DaggerTest, FineTuningKeepsImitatingTheExpert) {
+  DaggerSetup s;
+  const std::string dir = ::testing::TempDir() + "/dagger_finetune";
+  fs::remove_all(dir);
+  auto expert = std::make_shared<ConstantExpert>();
+  {
+    auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+    expert->num_hunters = env->spec().num_hunters;
+    TrainConfig config = s.train(dir, 2);
+    config.dagger.expert = expert;
+    config.dagger.expert_name = "constant";
+    ASSERT_TRUE(Train(env.get(), nullptr, config).ok());
+  }
+  const std::string ckpt = *LatestCheckpoint(dir);
+  auto saved = ReadTrainConfig(ckpt);
+  ASSERT_TRUE(saved.ok()) << saved.status();
+  EXPECT_EQ(saved->dagger.expert_name, "constant");
+  saved->out_dir = dir + "/finetune";
+  saved->checkpoint_every = 0;
+  saved->progress = false;
+  saved->episode = s.batch().episode;
+
+  auto world_env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  CountingEnv env(world_env.get());
+  auto refused = Finetune(&env, dir, 2, *saved);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("DAgger"), std::string::npos) << refused.status();
+
+  expert->calls = 0;
+  saved->dagger.expert = expert;
+  auto result = Finetune(&env, dir, 4, *saved);
+  ASSERT_TRUE(result.ok()) << result.status();
+  EXPECT_GE(result->summaries.size(), 4u);
+  EXPECT_EQ(expert->calls, env.steps);
+  EXPECT_EQ(env.expert_like, 0) << "the learner's own actions are executed";
+  EXPECT_GT(result->updates, 0);
+
+  std::ifstream csv(dir + "/finetune/finetune.csv");
+  std::string line;
+  ASSERT_TRUE(std::getline(csv, line));
+  std::vector<std::string> header = absl::StrSplit(line, ',');
+  const auto column = std::find(header.begin(), header.end(), "critic_loss") - header.begin();
+  ASSERT_LT(column, static_cast<int64_t>(header.size()));
+  int rows = 0;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> cells = absl::StrSplit(line, ',');
+    EXPECT_EQ(std::stod(cells.at(column)), 0.0) << "no critic update while imitating: " << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, static_cast<int>(result->summaries.size()));
 }
 
 TEST(DaggerTest, NotWithAGuideOrAResidual) {
