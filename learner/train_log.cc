@@ -2,24 +2,36 @@
 
 #include <vector>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/status_macros.h"
+#include "learner/atomic_file.h"
 #include "sim/outcome.h"
 
 namespace auvhunt::learner {
 
-CsvLog::CsvLog(const std::string& path, const std::string& header, int keep, bool resume) {
-  std::vector<std::string> rows;
-  if (resume) {
+absl::StatusOr<std::unique_ptr<CsvLog>> CsvLog::Open(const std::string& path,
+                                                     const std::string& header,
+                                                     const KeptRows& kept) {
+  std::string start = header + "\n";
+  if (kept.resume) {
     std::ifstream in(path);
     std::string line;
     std::getline(in, line);  // header
-    while (std::getline(in, line) && static_cast<int>(rows.size()) < keep) rows.push_back(line);
+    for (int64_t rows = 0; rows < kept.max_rows && std::getline(in, line); ++rows) {
+      if (in.eof()) break;  // no newline: a row torn by a kill
+      int64_t first = 0;
+      if (!absl::SimpleAtoi(line.substr(0, line.find(',')), &first)) break;
+      if (first > kept.max_first_column) continue;
+      absl::StrAppend(&start, line, "\n");
+    }
   }
-  out_.open(path, std::ios::trunc);
-  out_ << header << "\n";
-  for (const auto& r : rows) out_ << r << "\n";
-  out_.flush();
+  RETURN_IF_ERROR(WriteFileAtomically(path, start));
+  std::unique_ptr<CsvLog> log(new CsvLog());
+  log->out_.open(path, std::ios::app);
+  if (!log->out_) return absl::InternalError(absl::StrCat(path, ": cannot open for appending"));
+  return log;
 }
 
 void CsvLog::Row(const std::string& row) {

@@ -5,23 +5,40 @@
 
 #include <cstdint>
 #include <fstream>
+#include <limits>
+#include <memory>
 #include <string>
 
+#include "absl/status/statusor.h"
 #include "learner/sac_agent.h"
 #include "sim/batched_env.h"
 #include "sim/evaluation.h"
 
 namespace auvhunt::learner {
 
+// Which rows of an existing CSV file a resumed run keeps.
+struct KeptRows {
+  bool resume = false;  // false: the file starts afresh (header only)
+  int64_t max_rows = std::numeric_limits<int64_t>::max();  // the first this many data rows
+  // ... and of those only rows whose first column (an episode count) is at
+  // most this: eval.csv drops the evaluations made after the checkpoint.
+  int64_t max_first_column = std::numeric_limits<int64_t>::max();
+};
+
 // A CSV file written row by row, flushed after each.
 class CsvLog {
  public:
-  // Opens `path` with `header`; when `resume`, keeps the first `keep` rows
-  // already there (the episodes before the checkpoint) and drops the rest.
-  CsvLog(const std::string& path, const std::string& header, int keep, bool resume);
+  // Opens `path` with `header` and the rows `kept` keeps of the file already
+  // there. The new start is written to path.tmp and renamed over `path`, so
+  // the file is never truncated in place: a kill while opening leaves the old
+  // file or the new one, whole. INTERNAL naming the path on failure.
+  static absl::StatusOr<std::unique_ptr<CsvLog>> Open(const std::string& path,
+                                                      const std::string& header,
+                                                      const KeptRows& kept);
   void Row(const std::string& row);
 
  private:
+  CsvLog() = default;
   std::ofstream out_;
 };
 

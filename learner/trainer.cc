@@ -136,10 +136,16 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   target_ = target - (finetune_ ? 0 : start_episodes_);
   episode_offset_ = counters_.next_episode;
   const fs::path out(config_.out_dir);
-  metrics_ = std::make_unique<CsvLog>((out / (finetune_ ? "finetune.csv" : "metrics.csv")).string(),
-                                      MetricsHeader(), start_episodes_, loaded_ && !finetune_);
-  evals_ = std::make_unique<CsvLog>((out / "eval.csv").string(), EvalHeader(), 1 << 30,
-                                    loaded_ || finetune_);
+  KeptRows metrics_rows;  // the episodes before the checkpoint
+  metrics_rows.resume = loaded_ && !finetune_;
+  metrics_rows.max_rows = start_episodes_;
+  ASSIGN_OR_RETURN(metrics_,
+                   CsvLog::Open((out / (finetune_ ? "finetune.csv" : "metrics.csv")).string(),
+                                MetricsHeader(), metrics_rows));
+  KeptRows eval_rows;  // the evaluations made up to the checkpoint
+  eval_rows.resume = loaded_ || finetune_;
+  eval_rows.max_first_column = finetune_ ? eval_rows.max_first_column : start_episodes_;
+  ASSIGN_OR_RETURN(evals_, CsvLog::Open((out / "eval.csv").string(), EvalHeader(), eval_rows));
   if (!finetune_) {
     if (!loaded_) fs::remove_all(out / "best", ec);  // an earlier run's
     best_milestone_ = loaded_ ? BestMilestoneSuccess(config_.out_dir) : -1.0;
