@@ -83,6 +83,16 @@ struct DaggerSetup {
     t.episode = batch().episode;
     return t;
   }
+  // Two episodes of DAgger on `expert` into `dir`.
+  absl::Status TrainTwoEpisodes(const std::string& dir,
+                                const std::shared_ptr<ConstantExpert>& expert) const {
+    auto env = *sim::LocalBatchedEnv::Create(world, batch());
+    expert->num_hunters = env->spec().num_hunters;
+    TrainConfig config = train(dir, 2);
+    config.dagger.expert = expert;
+    config.dagger.expert_name = "constant";
+    return Train(env.get(), nullptr, config).status();
+  }
 };
 
 TEST(DaggerTest, TheLearnerActsAndTheReplayHoldsTheExpertsLabels) {
@@ -165,14 +175,7 @@ TEST(DaggerTest, ResumingWithoutTheExpertIsRefusedNamingDagger) {
   const std::string dir = ::testing::TempDir() + "/dagger_resume";
   fs::remove_all(dir);
   auto expert = std::make_shared<ConstantExpert>();
-  {
-    auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
-    expert->num_hunters = env->spec().num_hunters;
-    TrainConfig config = s.train(dir, 2);
-    config.dagger.expert = expert;
-    config.dagger.expert_name = "constant";
-    ASSERT_TRUE(Train(env.get(), nullptr, config).ok());
-  }
+  ASSERT_TRUE(s.TrainTwoEpisodes(dir, expert).ok());
   auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
   TrainConfig again = s.train(dir, 4);
   again.resume = true;
@@ -189,14 +192,7 @@ TEST(DaggerTest, FineTuningKeepsImitatingTheExpert) {
   const std::string dir = ::testing::TempDir() + "/dagger_finetune";
   fs::remove_all(dir);
   auto expert = std::make_shared<ConstantExpert>();
-  {
-    auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
-    expert->num_hunters = env->spec().num_hunters;
-    TrainConfig config = s.train(dir, 2);
-    config.dagger.expert = expert;
-    config.dagger.expert_name = "constant";
-    ASSERT_TRUE(Train(env.get(), nullptr, config).ok());
-  }
+  ASSERT_TRUE(s.TrainTwoEpisodes(dir, expert).ok());
   const std::string ckpt = *LatestCheckpoint(dir);
   auto saved = ReadTrainConfig(ckpt);
   ASSERT_TRUE(saved.ok()) << saved.status();
