@@ -15,7 +15,7 @@ absl::StatusOr<std::unique_ptr<CsvLog>> CsvLog::Open(const std::string& path,
                                                      const std::string& header,
                                                      const KeptRows& kept) {
   std::string start = header + "\n";
-  if (kept.resume) {
+  if (kept.max_rows > 0) {
     std::ifstream in(path);
     std::string line;
     std::getline(in, line);  // header

@@ -16,10 +16,10 @@
 
 namespace auvhunt::learner {
 
-// Which rows of an existing CSV file a resumed run keeps.
+// Which rows of an existing CSV file a resumed run keeps (by default none:
+// the file starts afresh, header only).
 struct KeptRows {
-  bool resume = false;  // false: the file starts afresh (header only)
-  int64_t max_rows = std::numeric_limits<int64_t>::max();  // the first this many data rows
+  int64_t max_rows = 0;  // the first this many data rows
   // ... and of those only rows whose first column (an episode count) is at
   // most this: eval.csv drops the evaluations made after the checkpoint.
   int64_t max_first_column = std::numeric_limits<int64_t>::max();

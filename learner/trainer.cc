@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <deque>
 #include <filesystem>
+#include <limits>
 #include <memory>
 #include <random>
 #include <sstream>
@@ -137,14 +138,13 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   episode_offset_ = counters_.next_episode;
   const fs::path out(config_.out_dir);
   KeptRows metrics_rows;  // the episodes before the checkpoint
-  metrics_rows.resume = loaded_ && !finetune_;
-  metrics_rows.max_rows = start_episodes_;
+  if (loaded_ && !finetune_) metrics_rows.max_rows = start_episodes_;
   ASSIGN_OR_RETURN(metrics_,
                    CsvLog::Open((out / (finetune_ ? "finetune.csv" : "metrics.csv")).string(),
                                 MetricsHeader(), metrics_rows));
   KeptRows eval_rows;  // the evaluations made up to the checkpoint
-  eval_rows.resume = loaded_ || finetune_;
-  eval_rows.max_first_column = finetune_ ? eval_rows.max_first_column : start_episodes_;
+  if (loaded_ || finetune_) eval_rows.max_rows = std::numeric_limits<int64_t>::max();
+  if (!finetune_) eval_rows.max_first_column = start_episodes_;
   ASSIGN_OR_RETURN(evals_, CsvLog::Open((out / "eval.csv").string(), EvalHeader(), eval_rows));
   if (!finetune_) {
     if (!loaded_) fs::remove_all(out / "best", ec);  // an earlier run's

@@ -35,7 +35,6 @@ TEST(CsvLogTest, AResumedLogKeepsTheRowsBeforeTheCheckpointAndAppends) {
   Write(path, "episode,x\n0,a\n1,b\n2,c\n3,d\n");
   const ino_t before = Inode(path);
   KeptRows kept;
-  kept.resume = true;
   kept.max_rows = 2;
   auto log = CsvLog::Open(path, "episode,x", kept);
   ASSERT_TRUE(log.ok()) << log.status();
@@ -50,7 +49,7 @@ TEST(CsvLogTest, EvaluationsAfterTheCheckpointAreDropped) {
   const std::string path = ::testing::TempDir() + "/csv_log_eval.csv";
   Write(path, "episode,success\n100,0.1\n200,0.2\n300,0.3\n");
   KeptRows kept;
-  kept.resume = true;
+  kept.max_rows = 10;
   kept.max_first_column = 250;  // the checkpoint's episodes
   ASSERT_TRUE(CsvLog::Open(path, "episode,success", kept).ok());
   EXPECT_EQ(Read(path), "episode,success\n100,0.1\n200,0.2\n");
@@ -63,7 +62,6 @@ TEST(CsvLogTest, AFreshLogHoldsOnlyItsHeaderAndATornLastRowIsDropped) {
   EXPECT_EQ(Read(path), "episode,x\n");
   Write(path, "episode,x\n0,a\n1,b\n2");  // killed mid-row
   KeptRows kept;
-  kept.resume = true;
   kept.max_rows = 3;
   ASSERT_TRUE(CsvLog::Open(path, "episode,x", kept).ok());
   EXPECT_EQ(Read(path), "episode,x\n0,a\n1,b\n");
