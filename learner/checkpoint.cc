@@ -29,6 +29,7 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
   return {{"algorithm", c.algorithm},
           {"scenario", c.scenario},
           {"predictor", c.predictor},
+          {"preset", c.preset},
           {"hidden", c.sac.hidden},
           {"networks", NetworkLayoutName(c.sac.layout)},
           {"critic", CriticInputName(c.sac.critic)},

@@ -1,6 +1,9 @@
 #include "learner/train_presets.h"
 
+#include <algorithm>
+
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "common/status_macros.h"
 
 namespace auvhunt::learner {
@@ -60,15 +63,70 @@ absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int*
     config->demos.pretrain_critic_steps = 2000;
     config->demos.bc_weight = 5.0;
     config->demos.bc_anneal_episodes = 500;
+  } else if (name == "bootstrap-dagger") {
+    const double wall_limit = config->max_wall_s;
+    RETURN_IF_ERROR(ApplyTrainPreset("bootstrap", config, num_envs));
+    config->max_wall_s = wall_limit > 0 ? wall_limit : 45 * 60;
+    config->episodes = 4000;
+    config->sac.hidden = 256;
+    config->demos.fraction = 0.25;
+    config->demos.pretrain_critic_steps = 0;  // DAgger trains no critic
   } else {
-    return absl::InvalidArgumentError(
-        absl::StrCat("preset: unknown \"", name, "\" (cpu-budget, paper, bootstrap)"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "preset: unknown \"", name, "\" (cpu-budget, paper, bootstrap, bootstrap-dagger)"));
   }
   return absl::OkStatus();
 }
 
 sim::RewardPreset PresetReward(const std::string& name) {
-  return name == "bootstrap" ? sim::RewardPreset::kTeam : sim::RewardPreset::kShaped;
+  return name == "bootstrap" || name == "bootstrap-dagger" ? sim::RewardPreset::kTeam
+                                                           : sim::RewardPreset::kShaped;
+}
+
+std::vector<std::string> PresetParts(const std::string& name) {
+  if (name != "bootstrap-dagger") return {};
+  return {"dagger", "demos", "evader-velocity", "relative-bearing", "input-norm"};
+}
+
+absl::StatusOr<PresetRecipe> ApplyPresetRecipe(const std::string& name,
+                                               const std::vector<std::string>& leave_out,
+                                               sim::EpisodeConfig* episode) {
+  const std::vector<std::string> parts = PresetParts(name);
+  std::vector<std::string> kept = parts;
+  for (size_t i = 0; i < leave_out.size(); ++i) {
+    const std::string& part = leave_out[i];
+    if (parts.empty()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("leave-out: preset ", name, " has no parts to leave out"));
+    }
+    if (std::find(leave_out.begin(), leave_out.begin() + i, part) != leave_out.begin() + i) {
+      return absl::InvalidArgumentError(absl::StrCat("leave-out: \"", part, "\" named twice"));
+    }
+    auto at = std::find(kept.begin(), kept.end(), part);
+    if (at == kept.end()) {
+      return absl::InvalidArgumentError(absl::StrCat("leave-out: ", name, " has no part \"", part,
+                                                     "\" (", absl::StrJoin(parts, ", "), ")"));
+    }
+    kept.erase(at);
+  }
+  PresetRecipe recipe;
+  if (parts.empty()) return recipe;
+  auto has = [&](const char* part) {
+    return std::find(kept.begin(), kept.end(), part) != kept.end();
+  };
+  if (has("dagger")) recipe.dagger_expert = "scripted-v2";
+  recipe.demos_left_out = !has("demos");
+  recipe.needs_demos = !recipe.demos_left_out;
+  recipe.actor_input_norm = has("input-norm") && recipe.needs_demos;
+  if (has("evader-velocity")) episode->evader_velocity = true;
+  if (has("relative-bearing")) episode->relative_bearing = true;
+  return recipe;
+}
+
+std::string PresetLabel(const std::string& name, const std::vector<std::string>& leave_out) {
+  std::string label = name;
+  for (const std::string& part : leave_out) absl::StrAppend(&label, " -", part);
+  return label;
 }
 
 absl::StatusOr<std::string> AlgorithmPredictor(const std::string& algorithm,

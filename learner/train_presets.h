@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "learner/trainer.h"
@@ -27,13 +28,50 @@ namespace auvhunt::learner {
 //               0.01, demo share 0.5, 5000 cloning and 2000 critic steps,
 //               Q-filtered cloning λ = 5 annealed over 500 episodes, and a
 //               150 min limit unless config->max_wall_s is set. Its reward is
-//               PresetReward's.
+//               PresetReward's;
+//   bootstrap-dagger  bootstrap's, frozen after the measurements of
+//               RESULTS.md as the recipe whose teams capture: 4000 episodes,
+//               hidden 256, demo share 0.25, 5000 cloning and no critic steps, a
+//               45 min limit unless config->max_wall_s is set; with
+//               PresetRecipe's parts (DAgger on scripted-v2, the observation
+//               variants, the input standardisation).
 // INVALID_ARGUMENT ("preset: ...") for another name.
 absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int* num_envs);
 
 // The reward preset a training preset trains with unless --reward says
-// otherwise: team for bootstrap, shaped for the others.
+// otherwise: team for bootstrap and bootstrap-dagger, shaped for the others.
 sim::RewardPreset PresetReward(const std::string& name);
+
+// What a preset fixes beyond TrainConfig's sizes, after its parts left out.
+struct PresetRecipe {
+  std::string dagger_expert = "none";  // the DAgger teacher; "none" = no DAgger
+  bool actor_input_norm = false;       // standardise the actors' input by the demos
+  bool needs_demos = false;            // its cloning and demo share need a demo file
+  bool demos_left_out = false;         // a demo file is refused (--leave-out demos)
+};
+
+// The parts of bootstrap-dagger that ApplyPresetRecipe can leave out, one
+// training run each in the leave-one-out ablation (docs/learner.md):
+//   dagger            the teacher's labels (SAC learns from the demos instead)
+//   demos             the demo file: no cloning, demo share or standardisation
+//   evader-velocity   the observation variant --evader-velocity
+//   relative-bearing  the observation variant --relative-bearing
+//   input-norm        the actors' input standardisation
+std::vector<std::string> PresetParts(const std::string& name);
+
+// Applies what preset `name` fixes beyond ApplyTrainPreset to `episode` (its
+// observation variants) and returns the rest, without the parts named in
+// `leave_out`. Presets without parts leave `episode` as it is and return
+// PresetRecipe's defaults. INVALID_ARGUMENT ("leave-out: ...") for a part the
+// preset does not have (or any part of a preset without parts) or one named
+// twice.
+absl::StatusOr<PresetRecipe> ApplyPresetRecipe(const std::string& name,
+                                               const std::vector<std::string>& leave_out,
+                                               sim::EpisodeConfig* episode);
+
+// How a run names its preset in state.json: "bootstrap-dagger" or, with parts
+// left out, "bootstrap-dagger -dagger -demos".
+std::string PresetLabel(const std::string& name, const std::vector<std::string>& leave_out);
 
 // The predictor slot `algorithm` trains with when `requested` is asked for:
 // s4ac is SAC with the ssig predictor (`requested` must be hold or ssig);

@@ -53,6 +53,7 @@ struct TrainConfig {
   std::string algorithm = "sac";   // recorded in checkpoints: sac, sac-oracle
   std::string scenario;            // recorded in checkpoints
   std::string predictor = "hold";  // recorded in checkpoints: the observation's predictor slot
+  std::string preset;              // recorded in checkpoints: its name and parts left out
   int episodes = 1500;             // training episodes to finish
   int warmup_steps = 5000;         // transitions with random actions before updates
   double updates_per_step = 0.25;  // gradient updates per transition

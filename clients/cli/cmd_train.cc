@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -35,6 +36,7 @@ struct TrainOptions {
   std::string out;
   bool resume = false;
   std::string preset = "cpu-budget";
+  std::vector<std::string> leave_out;  // parts of the preset's recipe not applied
   std::string server;
   EpisodeFlags episode;
   uint64_t seed = 1;
@@ -55,10 +57,11 @@ struct TrainOptions {
   int guide_steps = 200;          // its first handover step H
   std::string residual = "none";  // residual hunters' base: none | scripted | scripted-fit
   double residual_scale = 0.3;
-  std::string dagger = "none";               // DAgger's expert: none | scripted | scripted-fit
+  std::string dagger;  // DAgger's expert ("" = the preset's): none | a scripted variant
   std::string dagger_loss = "squared";       // DAgger's imitation loss: squared | likelihood
   std::string dagger_learner = "imitation";  // DAgger's learner: imitation | sac
   bool actor_input_norm = false;             // standardise the actors' input by the demos
+  learner::PresetRecipe recipe;              // the preset's parts, set by RunTrain
   LearningFlags learning;
   bool quiet = false;
 };
@@ -78,14 +81,20 @@ absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
   return absl::OkStatus();
 }
 
+// The DAgger expert: --dagger's, else the preset's.
+std::string DaggerExpert(const TrainOptions& opt) {
+  return opt.dagger.empty() ? opt.recipe.dagger_expert : opt.dagger;
+}
+
 // The DAgger expert `opt` asks for, labelling `env`'s episodes.
 absl::Status AddDagger(const TrainOptions& opt, const sim::BatchedEnv& env,
                        const geometry::CaptureSpec& capture, learner::TrainConfig* tc) {
-  if (opt.dagger == "none") return absl::OkStatus();
-  ASSIGN_OR_RETURN(tc->dagger.expert, ScriptedByFlag("--dagger", opt.dagger, env, capture));
+  const std::string expert = DaggerExpert(opt);
+  if (expert == "none") return absl::OkStatus();
+  ASSIGN_OR_RETURN(tc->dagger.expert, ScriptedByFlag("--dagger", expert, env, capture));
   if (opt.guide != "none") return absl::InvalidArgumentError("--dagger: not with --guide");
   if (opt.residual != "none") return absl::InvalidArgumentError("--dagger: not with --residual");
-  tc->dagger.expert_name = opt.dagger;
+  tc->dagger.expert_name = expert;
   if (opt.dagger_loss != "squared" && opt.dagger_loss != "likelihood") {
     return absl::InvalidArgumentError(
         absl::StrCat("--dagger-loss: unknown \"", opt.dagger_loss, "\" (squared, likelihood)"));
@@ -135,8 +144,9 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   if (!opt.critic.empty()) {
     RETURN_IF_ERROR(AsFlag(learner::ParseCriticInput(opt.critic, &tc.sac.critic)));
   }
-  tc.dagger.sac = opt.dagger != "none" && opt.dagger_learner == "sac";
-  tc.actor_input_norm = opt.actor_input_norm;
+  tc.preset = learner::PresetLabel(opt.preset, opt.leave_out);
+  tc.dagger.sac = DaggerExpert(opt) != "none" && opt.dagger_learner == "sac";
+  tc.actor_input_norm = opt.actor_input_norm || opt.recipe.actor_input_norm;
   RETURN_IF_ERROR(opt.learning.ApplySac(&tc));
   RETURN_IF_ERROR(AsFlag(learner::ParseNetworkLayout(opt.networks, &tc.sac.layout)));
   auto predictor = learner::AlgorithmPredictor(opt.algo, opt.predictor);
@@ -191,7 +201,22 @@ void PrintTrainResult(const learner::TrainResult& result, const EnvStack& stack,
       static_cast<long long>(ps.pairs_added), static_cast<long long>(model->num_train_steps()));
 }
 
-int RunTrain(const TrainOptions& opt) {
+int RunTrain(TrainOptions opt) {
+  sim::EpisodeConfig episode;
+  episode.reward = learner::PresetReward(opt.preset);
+  auto recipe = learner::ApplyPresetRecipe(opt.preset, opt.leave_out, &episode);
+  if (!recipe.ok()) return Fail("train", AsFlag(recipe.status()));
+  opt.recipe = *recipe;
+  if (recipe->demos_left_out && !opt.learning.demos_file().empty()) {
+    return Fail("train", absl::InvalidArgumentError(
+                             "--demos: the preset's demos are left out (--leave-out demos)"));
+  }
+  if (recipe->needs_demos && opt.learning.demos_file().empty()) {
+    return Fail("train", absl::InvalidArgumentError(absl::StrCat(
+                             "--demos: preset ", opt.preset,
+                             " clones a demo file (auvhunt demos --policy scripted-v2 ...; "
+                             "or --leave-out demos)")));
+  }
   int envs = 8;
   auto tc = MakeTrainConfig(opt, &envs);
   if (!tc.ok()) return Fail("train", tc.status());
@@ -217,7 +242,7 @@ int RunTrain(const TrainOptions& opt) {
   sc.batch.num_envs = envs;
   sc.batch.seed = learner::TrainingEpisodeSeed(opt.seed);
   sc.batch.global_state = true;
-  sc.batch.episode.reward = learner::PresetReward(opt.preset);
+  sc.batch.episode = episode;
   if (auto s = opt.episode.Apply(&sc.batch.episode); !s.ok()) return Fail("train", s);
   learner::ApplyAlgorithm(opt.algo, &sc.batch.episode);
   sc.batch.episode.jitter = true;
@@ -235,7 +260,7 @@ int RunTrain(const TrainOptions& opt) {
   sc.predictor = tc->predictor;
   sc.group.model = *model;
   sc.learn_predictor = true;
-  if (opt.actor_input_norm && opt.learning.demos_file().empty()) {
+  if (tc->actor_input_norm && opt.learning.demos_file().empty()) {
     return Fail("train", absl::InvalidArgumentError(
                              "--actor-input-norm: needs --demos (the standardisation is the "
                              "demos' moments)"));
@@ -324,8 +349,15 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
       ->add_option("--preset", t->preset,
                    "cpu-budget | paper | bootstrap (cpu-budget sizes with SPEC §10's fixes: "
                    "central critic with LayerNorm, entropy target -1.5 without backup, reward "
-                   "team; meant with --demos)")
+                   "team; meant with --demos) | bootstrap-dagger (bootstrap with DAgger on "
+                   "scripted-v2, --relative-bearing --evader-velocity --actor-input-norm, "
+                   "hidden 256, demo share 0.25, 4000 episodes, 45 min; needs --demos)")
       ->capture_default_str();
+  train
+      ->add_option("--leave-out", t->leave_out,
+                   "parts of bootstrap-dagger not applied, comma-separated: dagger | demos | "
+                   "evader-velocity | relative-bearing | input-norm (the leave-one-out rows)")
+      ->delimiter(',');
   train->add_option("--server", t->server, "train in worlds of auvhunt-world servers ADDR[,ADDR]");
   train->add_option("--seed", t->seed, "seed of networks, sampling and episodes")
       ->capture_default_str();
@@ -374,12 +406,11 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   train->add_option("--residual-scale", t->residual_scale, "the residual's scale, in (0, 1]")
       ->capture_default_str();
-  train
-      ->add_option("--dagger", t->dagger,
-                   "imitation with expert relabelling: none | a scripted variant (the "
-                   "expert labels every observation of the learner's own episodes; the actors "
-                   "imitate the labels by --dagger-loss; no critics, no warm-up)")
-      ->capture_default_str();
+  train->add_option("--dagger", t->dagger,
+                    "imitation with expert relabelling: none | a scripted variant (the "
+                    "expert labels every observation of the learner's own episodes; the actors "
+                    "imitate the labels by --dagger-loss; no critics, no warm-up; default: the "
+                    "preset's, none but for bootstrap-dagger)");
   train
       ->add_option("--dagger-loss", t->dagger_loss,
                    "squared (error of tanh(mean) to the label, likelihood for the spread) | "

@@ -375,6 +375,71 @@ TEST(CliTest, TrainsWithDaggerAndRefusesWhatItCannotBe) {
   EXPECT_FALSE(std::ifstream(out + "-bad/latest").good());
 }
 
+// The bootstrap-dagger preset: its recipe is recorded in state.json, each of
+// its parts can be left out, and what it cannot be is refused naming the flag,
+// nothing written.
+TEST(CliTest, BootstrapDaggerPresetRecordsItsRecipeAndLeavesPartsOut) {
+  const std::string dir = ::testing::TempDir() + "/cli_bootstrap_dagger";
+  std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
+  const std::string demos = dir + "/chase.demos";
+  const Result rec = RunCli(
+      "demos --policy scripted-v2 --scenario learn-chase --episodes 4 --reward team "
+      "--relative-bearing --evader-velocity -q --out " +
+      demos);
+  ASSERT_EQ(rec.exit_code, 0) << rec.output;
+  const std::string common =
+      "train --preset bootstrap-dagger --scenario learn-chase --episodes 2 --envs 2 --hidden 16 "
+      "--batch-size 32 --eval-every 0 -q ";
+  const std::string with_demos = "--pretrain-actor-steps 20 --demos " + demos;
+  auto state_of = [](const std::string& run) {
+    std::ifstream in(LatestCheckpoint(run) + "/state.json");
+    return std::string((std::istreambuf_iterator<char>(in)), {});
+  };
+  const Result full = RunCli(common + with_demos + " --out " + dir + "/full");
+  ASSERT_EQ(full.exit_code, 0) << full.output;
+  EXPECT_NE(full.output.find("DAgger: scripted-v2 labels"), std::string::npos) << full.output;
+  const std::string state = state_of(dir + "/full");
+  for (const char* field :
+       {"\"preset\": \"bootstrap-dagger\"", "\"dagger\": \"scripted-v2\"",
+        "\"actor_input_norm\": true", "\"evader_velocity\": true", "\"relative_bearing\": true",
+        "\"demo_fraction\": 0.25", "\"reward\": \"team\""}) {
+    EXPECT_NE(state.find(field), std::string::npos) << field << "\n" << state;
+  }
+  const Result no_teacher = RunCli(common + "--leave-out dagger,input-norm " + with_demos +
+                                   " --out " + dir + "/no-dagger");
+  ASSERT_EQ(no_teacher.exit_code, 0) << no_teacher.output;
+  const std::string sac = state_of(dir + "/no-dagger");
+  for (const char* field : {"\"preset\": \"bootstrap-dagger -dagger -input-norm\"",
+                            "\"dagger\": \"none\"", "\"actor_input_norm\": false"}) {
+    EXPECT_NE(sac.find(field), std::string::npos) << field << "\n" << sac;
+  }
+  const Result no_demos =
+      RunCli(common + "--leave-out demos,evader-velocity --out " + dir + "/no-demos");
+  ASSERT_EQ(no_demos.exit_code, 0) << no_demos.output;
+  const std::string bare = state_of(dir + "/no-demos");
+  for (const char* field : {"\"demos\": \"\"", "\"evader_velocity\": false",
+                            "\"actor_input_norm\": false", "\"dagger\": \"scripted-v2\""}) {
+    EXPECT_NE(bare.find(field), std::string::npos) << field << "\n" << bare;
+  }
+  const std::string bad = dir + "/bad";
+  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+           {"", "--demos: preset bootstrap-dagger clones a demo file"},
+           {"--leave-out demos --demos " + demos, "--demos: the preset's demos are left out"},
+           {"--leave-out wings --demos " + demos, "--leave-out: bootstrap-dagger has no part"},
+           {"--leave-out dagger,dagger --demos " + demos, "--leave-out: \"dagger\" named twice"},
+           {"--leave-out evader-velocity --demos " + demos,
+            "demos: observation has 30 entries there but 28"}}) {
+    const Result r = RunCli(common + args + " --out " + bad);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;
+  }
+  const Result other = RunCli("train --scenario learn-chase --leave-out dagger -q --out " + bad);
+  EXPECT_EQ(other.exit_code, 2) << other.output;
+  EXPECT_NE(other.output.find("--leave-out: preset cpu-budget has no parts"), std::string::npos)
+      << other.output;
+  EXPECT_FALSE(std::ifstream(bad + "/latest").good());
+}
+
 // Demonstrations: recorded, trained from (with the fixes of SPEC §10 and a
 // residual), and refused with the flag or field named when they cannot be
 // used; a refused run writes nothing.
