@@ -8,6 +8,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/file_guard.h"
 #include "common/status_macros.h"
 #include "nlohmann/json.hpp"
 
@@ -58,6 +59,15 @@ absl::StatusOr<double> Number(const json& j, const std::string& path) {
   return v;
 }
 
+// A number that is a coordinate or a length: within ±kMaxCoordinateM.
+absl::StatusOr<double> Coordinate(const json& j, const std::string& path) {
+  ASSIGN_OR_RETURN(const double v, Number(j, path));
+  if (std::abs(v) > kMaxCoordinateM) {
+    return FieldError(path, absl::StrFormat("must be within ±%g m", kMaxCoordinateM));
+  }
+  return v;
+}
+
 absl::StatusOr<double> OptionalNumber(const json& obj, const std::string& key,
                                       const std::string& path, double fallback) {
   auto it = obj.find(key);
@@ -74,7 +84,7 @@ absl::StatusOr<Vec3> Vector3(const json& j, const std::string& path) {
   }
   Vec3 v;
   for (int i = 0; i < 3; ++i) {
-    ASSIGN_OR_RETURN(v[i], Number(j[i], absl::StrCat(path, "[", i, "]")));
+    ASSIGN_OR_RETURN(v[i], Coordinate(j[i], absl::StrCat(path, "[", i, "]")));
   }
   return v;
 }
@@ -176,9 +186,10 @@ absl::Status ParseObstacle(const json& o, const std::string& path, const Box& vo
     if (!r.is_array() || r.size() != 4) {
       return FieldError(rp, "must be [X, Y, H, Θ] (4 numbers)");
     }
-    for (int i = 0; i < 4; ++i) {
-      ASSIGN_OR_RETURN(spec->rect[i], Number(r[i], absl::StrCat(rp, "[", i, "]")));
+    for (int i = 0; i < 3; ++i) {
+      ASSIGN_OR_RETURN(spec->rect[i], Coordinate(r[i], absl::StrCat(rp, "[", i, "]")));
     }
+    ASSIGN_OR_RETURN(spec->rect[3], Number(r[3], rp + "[3]"));
     if (spec->rect[2] <= 0) return FieldError(rp + "[2]", "diagonal must be > 0");
     if (spec->rect[3] <= 0) return FieldError(rp + "[3]", "aspect ratio must be > 0");
     spec->from_rect = true;
@@ -358,10 +369,7 @@ absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLim
 }
 
 absl::StatusOr<Layout> LoadLayoutFile(const std::string& path, const LayoutLimits& limits) {
-  std::error_code ec;
-  if (std::filesystem::is_directory(path, ec)) {
-    return absl::NotFoundError(absl::StrCat(path, ": is a directory, not a layout file"));
-  }
+  RETURN_IF_ERROR(CheckRegularFile(path, limits.max_file_bytes, "layout file"));
   std::ifstream in(path);
   if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open layout file"));
   std::stringstream ss;

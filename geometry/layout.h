@@ -4,6 +4,7 @@
 #ifndef AUVHUNT_GEOMETRY_LAYOUT_H_
 #define AUVHUNT_GEOMETRY_LAYOUT_H_
 
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -70,11 +71,18 @@ struct Layout {
   std::optional<OctomapSpec> octomap;
 };
 
+// Every coordinate and length of a layout (volume corners, starts, goals,
+// obstacle corners, rect centres and diagonals) lies within ±this (m), so
+// every number derived from it stays finite (docs/layouts.md).
+inline constexpr double kMaxCoordinateM = 10000.0;
+
 // Limits a layout must respect (SPEC §9, configurable).
 struct LayoutLimits {
   int max_hunters = 64;
   int max_obstacles = 4096;
   int max_steps = 100000;
+  // LoadLayoutFile reads regular files of at most this many bytes.
+  uint64_t max_file_bytes = 64ull << 20;
   // Starts must keep at least this distance (m) from every obstacle: the
   // safety capsule's half length (SPEC §3.1).
   double start_clearance_m = 2.0;
@@ -87,7 +95,9 @@ struct LayoutLimits {
 absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLimits& limits = {},
                                    const std::string& base_dir = ".");
 
-// Reads and parses a layout file. NOT_FOUND if the file cannot be read.
+// Reads and parses a layout file. NOT_FOUND if the file cannot be read,
+// INVALID_ARGUMENT for a directory, FIFO or device, RESOURCE_EXHAUSTED for a
+// file over limits.max_file_bytes (nothing read).
 absl::StatusOr<Layout> LoadLayoutFile(const std::string& path, const LayoutLimits& limits = {});
 
 // Serialises a layout to JSON text that ParseLayout reads back to an equal

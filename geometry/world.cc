@@ -8,7 +8,10 @@
 #include <mutex>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "common/angles.h"
+#include "common/file_guard.h"
+#include "common/status_macros.h"
 #include "fcl/geometry/octree/octree.h"
 #include "fcl/geometry/shape/box.h"
 #include "fcl/geometry/shape/capsule.h"
@@ -38,12 +41,17 @@ fcl::Transform3d CapsuleTransform(const Pose& pose) {
 // Samples lie on the faces, no further apart than a voxel, so the occupied
 // voxels cover the whole surface without gaps and reach at most one voxel
 // beyond it.
+// Samples along [a, b] at `res`: the intervals' count (at least one).
+double AxisIntervals(double a, double b, double res) {
+  return std::max(1.0, std::ceil((b - a) / res));
+}
+
 void InsertBoxSurface(const Box& box, const Box& volume, double res, octomap::OcTree* tree) {
   const Vec3 lo = box.min.cwiseMax(volume.min);
   const Vec3 hi = box.max.cwiseMin(volume.max);
   auto axis_samples = [res](double a, double b) {
     std::vector<double> s;
-    const int n = std::max(1, static_cast<int>(std::ceil((b - a) / res)));
+    const int n = static_cast<int>(AxisIntervals(a, b, res));
     for (int i = 0; i <= n; ++i) s.push_back(a + (b - a) * i / n);
     return s;
   };
@@ -71,6 +79,19 @@ void InsertBoxSurface(const Box& box, const Box& volume, double res, octomap::Oc
 }
 
 }  // namespace
+
+int64_t OctreeSurfacePoints(const Layout& layout, double resolution_m) {
+  double points = 0;  // as a double: a bad layout must not overflow the estimate
+  for (const auto& o : layout.obstacles) {
+    const Vec3 lo = o.box.min.cwiseMax(layout.volume.min);
+    const Vec3 hi = o.box.max.cwiseMin(layout.volume.max);
+    const double x = AxisIntervals(lo.x(), hi.x(), resolution_m) + 1;
+    const double y = AxisIntervals(lo.y(), hi.y(), resolution_m) + 1;
+    const double z = AxisIntervals(lo.z(), hi.z(), resolution_m) + 1;
+    points += 2 * (y * z + x * z + x * y);
+  }
+  return points >= 9e18 ? INT64_MAX : static_cast<int64_t>(points);
+}
 
 struct World::Impl {
   // Loaded with a .bt map at Build; for box layouts built on first use
@@ -101,6 +122,22 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
       options.sonar.half_fov_deg >= 180 || options.sonar.rays_per_zone < 1) {
     return absl::InvalidArgumentError(
         "sonar: range_m > 0, half_fov_deg in (0, 180) and rays_per_zone >= 1 are required");
+  }
+  if (options.build_octree && !layout.obstacles.empty()) {
+    const int64_t points = OctreeSurfacePoints(layout, options.octree_resolution_m);
+    if (points > options.max_octree_points) {
+      return absl::ResourceExhaustedError(absl::StrFormat(
+          "obstacles: their surfaces mark %d octree cells at %g m, over the limit of %d "
+          "(WorldOptions.max_octree_points: fewer or smaller obstacles, or a coarser resolution)",
+          points, options.octree_resolution_m, options.max_octree_points));
+    }
+  }
+  if (layout.octomap) {
+    if (absl::Status s =
+            CheckRegularFile(layout.octomap->file, options.max_map_bytes, "binary OctoMap");
+        !s.ok()) {
+      return absl::Status(s.code(), absl::StrCat("octomap.file: ", s.message()));
+    }
   }
   std::shared_ptr<World> world(new World(layout, options));
   Impl& impl = *world->impl_;

@@ -5,6 +5,7 @@
 #ifndef AUVHUNT_GEOMETRY_WORLD_H_
 #define AUVHUNT_GEOMETRY_WORLD_H_
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -41,6 +42,13 @@ struct WorldOptions {
   // Build the octree even when the layout's boxes make it unnecessary for
   // the chosen sonar backend (needed for octree sonar or comparisons).
   bool build_octree = true;
+  // The most cells a box octree may mark (OctreeSurfacePoints): Build refuses
+  // a layout over it with RESOURCE_EXHAUSTED before any work, since one box
+  // of 5000 x 5000 m takes > 3 GB at 1 m. 4 million marks take ~0.3 s.
+  int64_t max_octree_points = 4'000'000;
+  // A layout's .bt map is read only when it is a regular file of at most
+  // this many bytes.
+  uint64_t max_map_bytes = 512ull << 20;
   // Which back-end CastSonar uses by default. kAuto = exact ray-box tests
   // when the obstacles are boxes only, the octree when a .bt map is loaded.
   SonarBackend sonar_backend = SonarBackend::kAuto;
@@ -56,11 +64,18 @@ struct MotionCheck {
   double first_contact = 1.0;
 };
 
+// The cells a box octree of `layout` at `resolution_m` marks: every obstacle's
+// surface clipped to the volume, sampled at the resolution (an upper bound on
+// its leaves and the work of building it).
+int64_t OctreeSurfacePoints(const Layout& layout, double resolution_m);
+
 class World {
  public:
   // Builds the world of a validated layout (from ParseLayout).
   // INVALID_ARGUMENT for bad options; NOT_FOUND / INVALID_ARGUMENT when the
-  // layout's .bt map cannot be read.
+  // layout's .bt map cannot be read; RESOURCE_EXHAUSTED ("obstacles: ...")
+  // when its box octree would mark more than options.max_octree_points
+  // cells, or its map is over options.max_map_bytes.
   static absl::StatusOr<std::shared_ptr<const World>> Build(const Layout& layout,
                                                             const WorldOptions& options = {});
 

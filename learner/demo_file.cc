@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "common/file_guard.h"
 #include "common/status_macros.h"
 #include "learner/atomic_file.h"
 #include "nlohmann/json.hpp"
@@ -14,6 +15,10 @@
 
 namespace auvhunt::learner {
 namespace {
+
+// A demo file is read only when it is a regular file of at most this size
+// (200 episodes on `training` take 39 MB).
+constexpr uint64_t kMaxDemoFileBytes = 8ull << 30;
 
 struct Shape {
   int h, d, g, links;
@@ -145,6 +150,7 @@ absl::Status WriteDemos(const std::string& path, const DemoSet& demos) {
 }
 
 absl::StatusOr<DemoSet> ReadDemos(const std::string& path) {
+  RETURN_IF_ERROR(CheckRegularFile(path, kMaxDemoFileBytes, "demo file"));
   std::ifstream in(path, std::ios::binary);
   if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot read the demo file"));
   std::string format, header_line;

@@ -68,7 +68,8 @@ absl::StatusOr<std::vector<DemoEpisode>> RecordDemos(sim::BatchedEnv* env, sim::
 absl::Status WriteDemos(const std::string& path, const DemoSet& demos);
 
 // Reads a demo file: NOT_FOUND for a missing file, INVALID_ARGUMENT naming
-// the file for another format, a corrupt header or a truncated body.
+// the file for a FIFO or device (nothing read), another format, a corrupt
+// header or a truncated body; RESOURCE_EXHAUSTED over 8 GB.
 absl::StatusOr<DemoSet> ReadDemos(const std::string& path);
 
 // OK when `demos` were recorded in episodes of `spec`; otherwise

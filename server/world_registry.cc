@@ -75,17 +75,61 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> WorldRegistry::SharedWorl
     absl::MutexLock lock(&mu_);
     auto it = geometry_.find(key);
     if (it != geometry_.end()) {
-      if (auto world = it->second.lock()) return world;
+      it->second.last_used = ++geometry_tick_;
+      return it->second.world;
     }
   }
   // Build outside the lock (tens of ms); a concurrent build of the same
   // layout keeps whichever lands first.
   ASSIGN_OR_RETURN(std::shared_ptr<const geometry::World> built, geometry::World::Build(layout));
   absl::MutexLock lock(&mu_);
-  auto& slot = geometry_[key];
-  if (auto existing = slot.lock()) return existing;
-  slot = built;
-  return built;
+  CachedGeometry& slot = geometry_[key];
+  if (slot.world == nullptr) slot.world = std::move(built);
+  slot.last_used = ++geometry_tick_;
+  std::shared_ptr<const geometry::World> world = slot.world;
+  EvictGeometry();
+  return world;
+}
+
+namespace {
+
+// What one cached geometry is counted as: its key, its boxes and, once
+// built, its octree (never built here to be measured).
+size_t CachedBytes(const std::string& key, const geometry::World& world) {
+  constexpr size_t kBytesPerBox = 1024;  // the box, its FCL object and shape
+  size_t bytes = key.size() + world.boxes().size() * kBytesPerBox;
+  if (world.octree_built()) bytes += world.octree_memory_bytes();
+  return bytes;
+}
+
+}  // namespace
+
+size_t WorldRegistry::GeometryBytes() const {
+  size_t total = 0;
+  for (const auto& [key, cached] : geometry_) total += CachedBytes(key, *cached.world);
+  return total;
+}
+
+void WorldRegistry::EvictGeometry() {
+  size_t total = GeometryBytes();
+  while (geometry_.size() > 1 && total > limits_.geometry_cache_bytes) {
+    auto oldest = geometry_.begin();
+    for (auto it = geometry_.begin(); it != geometry_.end(); ++it) {
+      if (it->second.last_used < oldest->second.last_used) oldest = it;
+    }
+    total -= CachedBytes(oldest->first, *oldest->second.world);
+    geometry_.erase(oldest);
+  }
+}
+
+int WorldRegistry::geometry_cache_entries() const {
+  absl::MutexLock lock(&mu_);
+  return static_cast<int>(geometry_.size());
+}
+
+size_t WorldRegistry::geometry_cache_bytes() const {
+  absl::MutexLock lock(&mu_);
+  return GeometryBytes();
 }
 
 absl::Status WorldRegistry::CheckRoomFor(int num_envs) const {

@@ -32,6 +32,9 @@ struct RegistryLimits {
   int max_envs_per_world = 1024;  // num_envs of one world
   int max_total_envs = 4096;      // over all worlds
   double idle_ttl_s = 900.0;      // a world unused this long is destroyed
+  // The geometry cache (SharedWorld) keeps the most recently used layouts'
+  // worlds up to this many bytes (their layout text, boxes and built octree).
+  size_t geometry_cache_bytes = 256u << 20;
 };
 
 // One hosted world: its id, layout, shared geometry, batch config and spec,
@@ -106,11 +109,16 @@ class WorldRegistry {
   absl::Status Destroy(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
   // Destroys worlds idle for longer than the TTL at `now`; returns how many.
   int ExpireIdle(Clock::time_point now) ABSL_LOCKS_EXCLUDED(mu_);
-  // The shared geometry of a layout, built once while any world uses it.
+  // The shared geometry of a layout: built once and kept in a cache of the
+  // most recently used layouts within limits().geometry_cache_bytes (a world
+  // holds its geometry whether or not the cache still does).
   absl::StatusOr<std::shared_ptr<const geometry::World>> SharedWorld(const geometry::Layout& layout)
       ABSL_LOCKS_EXCLUDED(mu_);
 
   int num_worlds() const ABSL_LOCKS_EXCLUDED(mu_);
+  // The geometry cache's layouts and their bytes as counted against the limit.
+  int geometry_cache_entries() const ABSL_LOCKS_EXCLUDED(mu_);
+  size_t geometry_cache_bytes() const ABSL_LOCKS_EXCLUDED(mu_);
   const RegistryLimits& limits() const { return limits_; }
 
  private:
@@ -118,13 +126,22 @@ class WorldRegistry {
     std::shared_ptr<HostedWorld> world;
     Clock::time_point last_used;
   };
+  struct CachedGeometry {
+    std::shared_ptr<const geometry::World> world;
+    uint64_t last_used = 0;  // geometry_tick_ at the last lookup
+  };
+  // Drops the least recently used geometry until the cache fits its limit,
+  // keeping the newest entry.
+  void EvictGeometry() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  size_t GeometryBytes() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // RESOURCE_EXHAUSTED when one more world of `num_envs` envs is over a limit.
   absl::Status CheckRoomFor(int num_envs) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const RegistryLimits limits_;
   mutable absl::Mutex mu_;
   std::map<std::string, Entry> worlds_ ABSL_GUARDED_BY(mu_);
-  std::map<std::string, std::weak_ptr<const geometry::World>> geometry_ ABSL_GUARDED_BY(mu_);
+  std::map<std::string, CachedGeometry> geometry_ ABSL_GUARDED_BY(mu_);  // by layout JSON
+  uint64_t geometry_tick_ ABSL_GUARDED_BY(mu_) = 0;
   uint64_t next_id_ ABSL_GUARDED_BY(mu_) = 1;
 };
 

@@ -55,10 +55,14 @@ int RunValidate(const std::string& file, bool quiet) {
   }
   if (!quiet) {
     PrintLayoutSummary(*layout);
+    const geometry::WorldOptions& options = (*world)->options();
     std::printf(
-        "  octree: %zu occupied leaves at %.2f m, %.1f MB; sonar backend: %s\n",
-        (*world)->octree_leaf_count(), (*world)->options().octree_resolution_m,
+        "  octree: %zu occupied leaves at %.2f m, %.1f MB (%lld surface cells marked, limit "
+        "%lld); sonar backend: %s\n",
+        (*world)->octree_leaf_count(), options.octree_resolution_m,
         (*world)->octree_memory_bytes() / 1e6,
+        static_cast<long long>(geometry::OctreeSurfacePoints(*layout, options.octree_resolution_m)),
+        static_cast<long long>(options.max_octree_points),
         (*world)->default_sonar_backend() == geometry::SonarBackend::kExact ? "exact" : "octree");
     PrintReachRatio(*layout);
     std::printf("OK\n");

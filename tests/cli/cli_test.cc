@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cctype>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -185,6 +186,8 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
 TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
   std::string garbage;
   for (int i = 0; i < 4096; ++i) garbage.push_back(static_cast<char>((i * 7919) % 256));
+  const std::string fifo = ::testing::TempDir() + "/layout.fifo";
+  std::system(("rm -f " + fifo + " && mkfifo " + fifo).c_str());
   const std::pair<std::string, std::string> cases[] = {
       {WriteFile("empty.json", ""), "invalid JSON"},
       {WriteFile("garbage.json", garbage), "invalid JSON"},
@@ -196,6 +199,16 @@ TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
        "obstacles[0].rect[2]: diagonal must be > 0"},
       {::testing::TempDir() + "/does_not_exist.json", "cannot open"},
       {::testing::TempDir(), "is a directory"},
+      {"/dev/zero", "is not a regular file"},
+      {fifo, "is not a regular file (a FIFO"},
+      {WriteFile("slab.json",
+                 R"({"volume": {"min": [0, 0, 0], "max": [5000, 5000, 200]},
+                     "hunters": [[10, 10, 50]], "evader": {"start": [20, 20, 50], "goal": [30, 30, 50]},
+                     "obstacles": [{"box": {"min": [100, 100, 0], "max": [4900, 4900, 200]}}]})"),
+       "obstacles: their surfaces mark"},
+      {WriteFile("far.json", R"({"volume": {"min": [0, 0, 0], "max": [1e308, 500, 200]},
+                                 "hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,6,5]}})"),
+       "volume.max[0]: must be within"},
   };
   for (const auto& [path, message] : cases) {
     const Result r = RunCli("validate '" + path + "'");
@@ -373,6 +386,56 @@ TEST(CliTest, TrainsWithDaggerAndRefusesWhatItCannotBe) {
     EXPECT_NE(bad.output.find(message), std::string::npos) << args << "\n" << bad.output;
   }
   EXPECT_FALSE(std::ifstream(out + "-bad/latest").good());
+}
+
+// The episode numbers of a run's metrics.csv, its whole rows only (a kill may
+// tear the last one); -1 for a row whose first column is not a number.
+std::vector<int> LoggedEpisodes(const std::string& run) {
+  std::ifstream in(run + "/metrics.csv", std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), {});
+  std::vector<int> episodes;
+  size_t at = text.find('\n');  // past the header
+  while (at != std::string::npos) {
+    const size_t end = text.find('\n', at + 1);
+    if (end == std::string::npos) break;
+    const std::string row = text.substr(at + 1, end - at - 1);
+    episodes.push_back(row.empty() || !std::isdigit(row[0]) ? -1 : std::stoi(row));
+    at = end;
+  }
+  return episodes;
+}
+
+// A resuming `train` killed at any moment (at startup, while it rewrites its
+// logs, while it appends) loses no row of the checkpoint's episodes, and a
+// final resume logs each episode once.
+TEST(CliTest, KillingAResumingTrainLosesNoLogRow) {
+  const std::string out = ::testing::TempDir() + "/kill_resume";
+  std::system(("rm -rf " + out).c_str());
+  const std::string args =
+      "train --scenario learn-chase --envs 2 --hidden 16 --batch-size 32 --eval-every 2 "
+      "--eval-episodes 2 --warmup 50 -q --out " +
+      out;
+  const Result first = RunCli(args + " --episodes 4");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  const std::vector<int> kept = {0, 1, 2, 3};
+  ASSERT_EQ(LoggedEpisodes(out), kept);
+  const char* dir = std::getenv("AUVHUNT_BIN_DIR");
+  const std::string bin = std::string(dir ? dir : "build/bin") + "/auvhunt ";
+  for (int k = 0; k < 12; ++k) {
+    const double delay_s = 0.05 + 0.12 * k;
+    const std::string kill = "{ " + bin + args + " --episodes 400 --resume > /dev/null 2>&1 & " +
+                             "pid=$!; sleep " + std::to_string(delay_s) +
+                             "; kill -9 $pid; wait $pid; } 2> /dev/null";
+    std::system(kill.c_str());
+    const std::vector<int> rows = LoggedEpisodes(out);
+    ASSERT_GE(rows.size(), kept.size()) << "killed after " << delay_s << " s";
+    for (size_t i = 0; i < rows.size(); ++i) {
+      EXPECT_EQ(rows[i], static_cast<int>(i)) << "row " << i << ", killed after " << delay_s;
+    }
+  }
+  const Result last = RunCli(args + " --episodes 8 --resume");
+  ASSERT_EQ(last.exit_code, 0) << last.output;
+  EXPECT_EQ(LoggedEpisodes(out), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
 }
 
 // The bootstrap-dagger preset: its recipe is recorded in state.json, each of

@@ -2,7 +2,11 @@
 #include "geometry/layout.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <string>
 
 namespace auvhunt::geometry {
@@ -117,6 +121,15 @@ INSTANTIATE_TEST_SUITE_P(
                       "must be a number"},
         BadLayoutCase{"number overflow", ValidLayout(R"([{"rect": [1e999, 200, 80, 0.3]}])"),
                       "(document)", "overflow"},
+        BadLayoutCase{"a huge volume",
+                      R"({"volume": {"min": [0, 0, 0], "max": [1e308, 500, 200]},
+                          "hunters": [[1,1,1]], "evader": {"start": [2,2,2], "goal": [3,3,3]}})",
+                      "volume.max[0]", "within ±10000 m"},
+        BadLayoutCase{"a far evader goal",
+                      R"({"hunters": [[1,1,1]], "evader": {"start": [2,2,2], "goal": [3,-2e4,3]}})",
+                      "evader.goal[1]", "within ±10000 m"},
+        BadLayoutCase{"a huge rect diagonal", ValidLayout(R"([{"rect": [160, 200, 1e12, 0.3]}])"),
+                      "obstacles[0].rect[2]", "within ±10000 m"},
         BadLayoutCase{"box with zero size",
                       ValidLayout(R"([{"box": {"min": [10, 10, 0], "max": [10, 30, 200]}}])"),
                       "obstacles[0].box.max[0]", "size must be > 0"},
@@ -186,6 +199,50 @@ INSTANTIATE_TEST_SUITE_P(
       }
       return name;
     });
+
+// The layout reader opens only regular files within its size limit: a FIFO
+// does not block it, a device does not feed it without end, and a file over
+// the limit is refused before a byte is read.
+TEST(LayoutTest, LoadLayoutFileReadsOnlyRegularFilesWithinTheLimit) {
+  auto code_and_message = [](const std::string& path, const LayoutLimits& limits = {}) {
+    auto layout = LoadLayoutFile(path, limits);
+    EXPECT_FALSE(layout.ok()) << path;
+    return std::make_pair(layout.status().code(), std::string(layout.status().message()));
+  };
+  auto [device, device_message] = code_and_message("/dev/zero");
+  EXPECT_EQ(device, absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(device_message.find("not a regular file"), std::string::npos) << device_message;
+
+  const std::string fifo = ::testing::TempDir() + "/layout_fifo";
+  std::remove(fifo.c_str());
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  auto [pipe, pipe_message] = code_and_message(fifo);
+  EXPECT_EQ(pipe, absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(pipe_message.find("FIFO"), std::string::npos) << pipe_message;
+  std::remove(fifo.c_str());
+
+  auto [folder, folder_message] = code_and_message(::testing::TempDir());
+  EXPECT_EQ(folder, absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(folder_message.find("is a directory"), std::string::npos) << folder_message;
+  EXPECT_EQ(code_and_message(::testing::TempDir() + "/no-such.json").first,
+            absl::StatusCode::kNotFound);
+
+  // A valid layout file one byte over the limit is refused, at the limit read.
+  const std::string file = ::testing::TempDir() + "/layout_limit.json";
+  const std::string text = ValidLayout();
+  std::ofstream(file) << text;
+  LayoutLimits tight;
+  tight.max_file_bytes = text.size() - 1;
+  auto [big, big_message] = code_and_message(file, tight);
+  EXPECT_EQ(big, absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(big_message.find("over the limit"), std::string::npos) << big_message;
+  tight.max_file_bytes = text.size();
+  EXPECT_TRUE(LoadLayoutFile(file, tight).ok());
+  // The default limit (64 MB) holds for a sparse file that takes no space.
+  std::filesystem::resize_file(file, (64ull << 20) + 1);
+  EXPECT_EQ(code_and_message(file).first, absl::StatusCode::kResourceExhausted);
+  std::remove(file.c_str());
+}
 
 }  // namespace
 }  // namespace auvhunt::geometry

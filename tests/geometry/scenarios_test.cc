@@ -25,6 +25,25 @@ TEST(ScenariosTest, ShipsThePaperScenarios) {
   }
 }
 
+// Every shipped layout, and generated ones, builds within the default octree
+// budget (WorldOptions.max_octree_points).
+TEST(ScenariosTest, EveryShippedLayoutFitsTheOctreeBudget) {
+  const WorldOptions defaults;
+  for (const auto& name : ListScenarios()) {
+    auto layout = LoadScenario(name);
+    ASSERT_TRUE(layout.ok()) << name << ": " << layout.status();
+    EXPECT_LE(OctreeSurfacePoints(*layout, defaults.octree_resolution_m),
+              defaults.max_octree_points)
+        << name;
+  }
+  auto suite = LoadLayoutSet("gen:5000000:20");
+  ASSERT_TRUE(suite.ok()) << suite.status();
+  for (const auto& layout : *suite) {
+    EXPECT_LE(OctreeSurfacePoints(layout, defaults.octree_resolution_m), defaults.max_octree_points)
+        << layout.name;
+  }
+}
+
 TEST(ScenariosTest, PaperFacts) {
   auto training = *LoadScenario("training");
   EXPECT_NEAR(training.obstacles[0].box.Size().x(), 76.63, 0.005);

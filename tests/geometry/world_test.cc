@@ -195,6 +195,42 @@ TEST(WorldTest, BuildsItsOctreeOnlyWhenSomethingAsksForIt) {
   EXPECT_FALSE(exact_only->octree_built());
 }
 
+// A layout whose box octree would mark more cells than the budget is refused
+// before any work (one 5000 x 5000 m box takes > 3 GB at 1 m), naming the
+// field; without an octree to build, it is not.
+TEST(WorldTest, RefusesAnOctreeOverItsBudgetBeforeBuildingIt) {
+  Layout wide;
+  wide.volume = Box{{0, 0, 0}, {5000, 5000, 200}};
+  wide.hunters = {HunterStart{{10, 10, 50}, std::nullopt}};
+  wide.evader.start = Vec3(20, 20, 50);
+  wide.evader.goal = Vec3(30, 30, 50);
+  ObstacleSpec slab;
+  slab.box = Box{{100, 100, 0}, {4900, 4900, 200}};
+  wide.obstacles = {slab};
+  const int64_t points = OctreeSurfacePoints(wide, 1.0);
+  EXPECT_GT(points, 2 * 4800LL * 4800LL);  // the slab's top and bottom alone
+  auto refused = World::Build(wide);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_EQ(refused.status().message().rfind("obstacles:", 0), 0u) << refused.status();
+  // A coarser octree fits; so does a world that never builds one.
+  WorldOptions coarse;
+  coarse.octree_resolution_m = 10.0;
+  EXPECT_LE(OctreeSurfacePoints(wide, 10.0), coarse.max_octree_points);
+  EXPECT_TRUE(World::Build(wide, coarse).ok());
+  WorldOptions no_octree;
+  no_octree.build_octree = false;
+  EXPECT_TRUE(World::Build(wide, no_octree).ok());
+  // The estimate bounds the leaves the octree gets.
+  const auto wall = BuildOrDie(ThinWallLayout());
+  EXPECT_LE(static_cast<int64_t>(wall->octree_leaf_count()),
+            OctreeSurfacePoints(ThinWallLayout(), 1.0));
+  WorldOptions tight;
+  tight.max_octree_points = OctreeSurfacePoints(ThinWallLayout(), 1.0) - 1;
+  EXPECT_EQ(World::Build(ThinWallLayout(), tight).status().code(),
+            absl::StatusCode::kResourceExhausted);
+}
+
 TEST(WorldTest, RejectsBadOptions) {
   WorldOptions options;
   options.octree_resolution_m = 0;

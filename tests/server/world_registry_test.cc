@@ -107,5 +107,34 @@ TEST(WorldRegistryTest, WorldsOfOneLayoutShareTheirGeometry) {
   EXPECT_EQ(registry.num_worlds(), 0);
 }
 
+// The geometry cache keeps the most recently used layouts within its byte
+// limit: 30 layouts of ~100 KB each (long names) through a 1 MB cache leave at
+// most 1 MB (plus the newest), the newest cached, the oldest rebuilt.
+TEST(WorldRegistryTest, TheGeometryCacheStaysWithinItsByteLimit) {
+  RegistryLimits limits;
+  limits.geometry_cache_bytes = 1 << 20;
+  WorldRegistry registry(limits);
+  auto layout_named = [](int i) {
+    geometry::Layout layout = Training();
+    layout.name = std::string(100000, 'a' + i % 26) + std::to_string(i);
+    return layout;
+  };
+  auto first = registry.SharedWorld(layout_named(0));
+  ASSERT_TRUE(first.ok()) << first.status();
+  std::shared_ptr<const geometry::World> last;
+  for (int i = 1; i < 30; ++i) {
+    auto world = registry.SharedWorld(layout_named(i));
+    ASSERT_TRUE(world.ok()) << world.status();
+    last = *world;
+    EXPECT_LE(registry.geometry_cache_bytes(), limits.geometry_cache_bytes + 200000) << i;
+  }
+  EXPECT_GT(registry.geometry_cache_entries(), 1);
+  EXPECT_LT(registry.geometry_cache_entries(), 30);
+  EXPECT_EQ(*registry.SharedWorld(layout_named(29)), last);   // still cached
+  EXPECT_NE(*registry.SharedWorld(layout_named(0)), *first);  // evicted, built again
+  // A world keeps its geometry after the cache lets go of it.
+  EXPECT_EQ((*first)->layout().name, layout_named(0).name);
+}
+
 }  // namespace
 }  // namespace auvhunt::server

@@ -232,6 +232,12 @@ TEST_F(WorldServiceTest, BadWorldRequestsGetClearErrorsAndChangeNothing) {
 
 // Bad worlds to create and bad geometry queries: each fails with a message
 // naming the field.
+// 243 bytes that asked for a > 3 GB octree before the cost was bounded.
+constexpr char kSlabLayout[] =
+    R"({"volume": {"min": [0, 0, 0], "max": [5000, 5000, 200]}, "hunters": [[10, 10, 50]],
+        "evader": {"start": [20, 20, 50], "goal": [30, 30, 50]},
+        "obstacles": [{"box": {"min": [100, 100, 0], "max": [4900, 4900, 200]}}]})";
+
 TEST_F(WorldServiceTest, BadCreateAndGeometryRequestsGetClearErrors) {
   const std::vector<BadRequest> cases = {
       {"unknown scenario", CreateWith([](auto* r) { r->set_scenario("trainign"); }),
@@ -280,6 +286,20 @@ TEST_F(WorldServiceTest, BadCreateAndGeometryRequestsGetClearErrors) {
                                 "octomap": {"file": "/etc/map.bt"}})");
        }),
        grpc::StatusCode::INVALID_ARGUMENT, "octomap"},
+      {"one box too large to mesh", CreateWith([](auto* r) { r->set_layout_json(kSlabLayout); }),
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "obstacles"},
+      {"sonar in a box too large to mesh",
+       [](v1::WorldService::Stub* stub) {
+         v1::CastSonarRequest r;
+         r.mutable_geometry()->set_layout_json(kSlabLayout);
+         r.mutable_pose()->set_x(10);
+         r.mutable_pose()->set_y(10);
+         r.mutable_pose()->set_z(50);
+         v1::CastSonarResponse out;
+         grpc::ClientContext c;
+         return stub->CastSonar(&c, r, &out);
+       },
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "obstacles"},
       {"sonar pose NaN",
        [](v1::WorldService::Stub* stub) {
          v1::CastSonarRequest r;
