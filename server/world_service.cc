@@ -109,7 +109,7 @@ grpc::Status WorldServiceImpl::ValidateLayout(grpc::ServerContext*,
   });
 }
 
-grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext*,
+grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
                                            const v1::CreateWorldRequest* request,
                                            v1::CreateWorldResponse* response) {
   return Guarded("CreateWorld", [&]() -> absl::Status {
@@ -126,6 +126,13 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext*,
       ASSIGN_OR_RETURN(config, wire::ConfigFromProto(request->config(), &layout));
     }
     ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config));
+    // A call that ended while its world was built cannot tell anyone the id:
+    // keep no world for it (it would hold a slot until the TTL).
+    if (context->IsCancelled() || std::chrono::system_clock::now() > context->deadline()) {
+      registry_->Destroy(hosted->id()).IgnoreError();
+      return absl::DeadlineExceededError(
+          "deadline: the call ended before its world was built; no world is kept");
+    }
     response->set_world_id(hosted->id());
     wire::ToProto(hosted->spec(), config.num_envs, geometry::LayoutToJson(layouts.front()),
                   response->mutable_spec());

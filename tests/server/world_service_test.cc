@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <memory>
@@ -521,6 +522,56 @@ TEST_F(WorldServiceTest, EightClientsStepConcurrently) {
   }
   for (auto& t : clients) t.join();
   EXPECT_EQ(failures.load(), 0);
+}
+
+// A CreateWorld whose deadline passes while its world is built keeps no
+// world: after 20 such calls the server has as many free slots as before.
+// Each asks for layouts no call has built (generated ones, tens of ms), so
+// its world is ready only after its 0.5 ms.
+TEST_F(WorldServiceTest, AWorldBuiltAfterItsDeadlineIsNotKept) {
+  auto free_slots = [&] {
+    std::vector<std::string> ids;
+    for (int i = 0; i < 30; ++i) {
+      v1::CreateWorldRequest r;
+      r.set_scenario("training");
+      v1::CreateWorldResponse out;
+      grpc::ClientContext c;
+      if (!stub_->CreateWorld(&c, r, &out).ok()) break;
+      ids.push_back(out.world_id());
+    }
+    for (const auto& id : ids) {
+      v1::DestroyWorldRequest r;
+      r.set_world_id(id);
+      v1::DestroyWorldResponse out;
+      grpc::ClientContext c;
+      EXPECT_TRUE(stub_->DestroyWorld(&c, r, &out).ok());
+    }
+    return ids.size();
+  };
+  const size_t before = free_slots();
+  ASSERT_GT(before, 0u);
+  int timed_out = 0;
+  for (int i = 0; i < 20; ++i) {
+    v1::CreateWorldRequest r;
+    r.set_scenario("gen:" + std::to_string(8100000 + 4 * i) + ":4");
+    r.mutable_config()->set_num_envs(32);
+    v1::CreateWorldResponse out;
+    grpc::ClientContext c;
+    c.set_deadline(std::chrono::system_clock::now() + std::chrono::microseconds(500));
+    const grpc::Status s = stub_->CreateWorld(&c, r, &out);
+    if (s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) ++timed_out;
+    if (s.ok()) {
+      v1::DestroyWorldRequest destroy;
+      destroy.set_world_id(out.world_id());
+      v1::DestroyWorldResponse done;
+      grpc::ClientContext dc;
+      EXPECT_TRUE(stub_->DestroyWorld(&dc, destroy, &done).ok());
+    }
+  }
+  EXPECT_GT(timed_out, 0);
+  // Let the server finish the calls the client gave up on.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(free_slots(), before);
 }
 
 TEST_F(WorldServiceTest, WorldLimitIsResourceExhausted) {
