@@ -5,6 +5,7 @@
 #include <fstream>
 #include <set>
 #include <sstream>
+#include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -319,13 +320,69 @@ Box RectToBox(double x, double y, double diagonal, double aspect, const Box& vol
   return b;
 }
 
+// Where a JSON parse is, so a syntax error or number overflow names the field
+// it stopped in ("obstacles[0].rect[0]"), as the checks after parsing do.
+class JsonPath {
+ public:
+  bool Track(json::parse_event_t event, const json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+        frames_.push_back(Frame{false, 0, ""});
+        break;
+      case json::parse_event_t::array_start:
+        frames_.push_back(Frame{true, 0, ""});
+        break;
+      case json::parse_event_t::key:
+        if (!frames_.empty()) frames_.back().key = parsed.get<std::string>();
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        if (!frames_.empty()) frames_.pop_back();
+        Advance();
+        break;
+      case json::parse_event_t::value:
+        Advance();
+        break;
+    }
+    return true;
+  }
+
+  // The field being parsed, "(document)" at the top; long paths cut at 200.
+  std::string Path() const {
+    std::string path;
+    for (const Frame& f : frames_) {
+      if (f.is_array) {
+        absl::StrAppend(&path, "[", f.index, "]");
+      } else if (!f.key.empty()) {
+        absl::StrAppend(&path, path.empty() ? "" : ".", f.key);
+      }
+      if (path.size() > 200) return path.substr(0, 200) + "…";
+    }
+    return path.empty() ? "(document)" : path;
+  }
+
+ private:
+  struct Frame {
+    bool is_array;
+    int index;        // elements of an array completed
+    std::string key;  // an object's current key
+  };
+  void Advance() {
+    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().index;
+  }
+  std::vector<Frame> frames_;
+};
+
 absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLimits& limits,
                                    const std::string& base_dir) {
   json root;
+  JsonPath where;
   try {
-    root = json::parse(json_text);
+    root = json::parse(json_text, [&where](int, json::parse_event_t event, json& parsed) {
+      return where.Track(event, parsed);
+    });
   } catch (const json::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat("(document): invalid JSON: ", e.what()));
+    return absl::InvalidArgumentError(absl::StrCat(where.Path(), ": invalid JSON: ", e.what()));
   }
   if (!root.is_object()) {
     return FieldError("(document)", absl::StrCat("must be a JSON object, got ", TypeName(root)));

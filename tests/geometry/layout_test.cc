@@ -102,7 +102,10 @@ const std::string kFourObstacles =
 INSTANTIATE_TEST_SUITE_P(
     Table, BadLayoutTest,
     ::testing::Values(
-        BadLayoutCase{"truncated JSON", ValidLayout().substr(0, 60), "(document)", "invalid JSON"},
+        BadLayoutCase{"truncated JSON", ValidLayout().substr(0, 60), "volume.max", "invalid JSON"},
+        BadLayoutCase{"a syntax error in an obstacle",
+                      ValidLayout(R"([{"rect": [160, 200, 80, 0.3]}, {"rect": [1, 2,, 3]}])"),
+                      "obstacles[1].rect[2]", "invalid JSON"},
         BadLayoutCase{"not an object", "[1, 2]", "(document)", "must be a JSON object"},
         BadLayoutCase{"unknown top-level key",
                       ValidLayout("[]", "[[50, 55, 65]]", R"(, "obstacels": [])"), "obstacels",
@@ -120,7 +123,7 @@ INSTANTIATE_TEST_SUITE_P(
                       ValidLayout(R"([{"rect": [160, "200", 80, 0.3]}])"), "obstacles[0].rect[1]",
                       "must be a number"},
         BadLayoutCase{"number overflow", ValidLayout(R"([{"rect": [1e999, 200, 80, 0.3]}])"),
-                      "(document)", "overflow"},
+                      "obstacles[0].rect[0]", "overflow"},
         BadLayoutCase{"a huge volume",
                       R"({"volume": {"min": [0, 0, 0], "max": [1e308, 500, 200]},
                           "hunters": [[1,1,1]], "evader": {"start": [2,2,2], "goal": [3,3,3]}})",
