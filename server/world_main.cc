@@ -6,6 +6,7 @@
 #include <signal.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <condition_variable>
 #include <cstdio>
@@ -41,6 +42,12 @@ int main(int argc, char** argv) {
   app.add_option("--threads", threads, "threads polling for requests")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
+  int max_threads = 64;
+  app.add_option("--max-handler-threads", max_threads,
+                 "threads serving calls at once, pollers included (a call past them is "
+                 "RESOURCE_EXHAUSTED)")
+      ->capture_default_str()
+      ->check(CLI::Range(2, 4096));
   CLI11_PARSE(app, argc, argv);
 
   // Signals are taken by a dedicated thread with sigwait.
@@ -65,6 +72,11 @@ int main(int argc, char** argv) {
   // Pollers wait for requests; gRPC adds handler threads as load needs.
   builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MIN_POLLERS, 1);
   builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, threads);
+  // A bound on the threads gRPC adds for concurrent calls (50 concurrent
+  // PlanPath calls took a --threads 1 server from 13 to 63 threads).
+  grpc::ResourceQuota quota("auvhunt-world");
+  quota.SetMaxThreads(std::max(max_threads, threads + 1));
+  builder.SetResourceQuota(quota);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <fstream>
 #include <functional>
 #include <memory>
 #include <thread>
@@ -594,6 +595,73 @@ TEST_F(WorldServiceTest, WorldLimitIsResourceExhausted) {
     grpc::ClientContext c;
     EXPECT_TRUE(stub_->DestroyWorld(&c, r, &out).ok());
   }
+}
+
+// The threads of a process, from /proc.
+int ThreadsOf(pid_t pid) {
+  std::ifstream status("/proc/" + std::to_string(pid) + "/status");
+  std::string line;
+  while (std::getline(status, line)) {
+    if (line.rfind("Threads:", 0) == 0) return std::atoi(line.c_str() + 8);
+  }
+  return -1;
+}
+
+// 50 concurrent PlanPath calls on a server capped at 6 handler threads: its
+// threads stay within the cap over its idle count (uncapped, they grow by
+// one per call), and every call is answered, refused as RESOURCE_EXHAUSTED or
+// ends at its deadline, nothing else.
+TEST(WorldServiceThreadsTest, ConcurrentCallsStayWithinTheHandlerThreadCap) {
+  ServerProcess server(0, {"--threads", "1", "--max-handler-threads", "6"});
+  ASSERT_GT(server.port(), 0);
+  auto channel = grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials());
+  auto stub = v1::WorldService::NewStub(channel);
+  {
+    v1::PlanPathRequest warm = PlanRequestFor(160, 170, 160, 230);
+    v1::PlanPathResponse out;
+    grpc::ClientContext c;
+    ASSERT_TRUE(stub->PlanPath(&c, warm, &out).ok());
+  }
+  const int idle = ThreadsOf(server.pid());
+  ASSERT_GT(idle, 0);
+  std::atomic<int> answered{0}, exhausted{0}, other{0};
+  std::atomic<bool> done{false};
+  int peak = idle;
+  std::thread sampler([&] {
+    while (!done) {
+      peak = std::max(peak, ThreadsOf(server.pid()));
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  std::vector<std::thread> clients;
+  for (int i = 0; i < 50; ++i) {
+    clients.emplace_back([&, i] {
+      // RRT* without a cost threshold plans until the call's deadline.
+      v1::PlanPathRequest r = PlanRequestFor(160, 170, 160, 230);
+      r.set_time_budget_s(0);
+      r.set_planner("rrtstar");
+      r.set_rrtstar_cost_factor(0.0);
+      r.set_max_iterations(1000000);
+      r.set_seed(i);
+      v1::PlanPathResponse out;
+      grpc::ClientContext c;
+      c.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(400));
+      const grpc::Status s = stub->PlanPath(&c, r, &out);
+      if (s.ok()) {
+        ++answered;
+      } else if (s.error_code() == grpc::StatusCode::RESOURCE_EXHAUSTED) {
+        ++exhausted;
+      } else if (s.error_code() != grpc::StatusCode::DEADLINE_EXCEEDED) {
+        ++other;
+      }
+    });
+  }
+  for (auto& t : clients) t.join();
+  done = true;
+  sampler.join();
+  EXPECT_EQ(other.load(), 0);
+  EXPECT_GT(answered.load(), 0);
+  EXPECT_LE(peak, idle + 6) << "idle " << idle << ", peak " << peak;
 }
 
 }  // namespace
