@@ -48,6 +48,13 @@ class WorldServiceTest : public ::testing::Test {
     EXPECT_TRUE(s.ok()) << s.error_message();
     return response.world_id();
   }
+  grpc::Status DestroyWorld(const std::string& id) {
+    v1::DestroyWorldRequest request;
+    request.set_world_id(id);
+    v1::DestroyWorldResponse response;
+    grpc::ClientContext context;
+    return stub_->DestroyWorld(&context, request, &response);
+  }
   grpc::Status Reset(const std::string& id, v1::StepResponse* response) {
     v1::ResetRequest request;
     request.set_world_id(id);
@@ -540,13 +547,7 @@ TEST_F(WorldServiceTest, AWorldBuiltAfterItsDeadlineIsNotKept) {
       if (!stub_->CreateWorld(&c, r, &out).ok()) break;
       ids.push_back(out.world_id());
     }
-    for (const auto& id : ids) {
-      v1::DestroyWorldRequest r;
-      r.set_world_id(id);
-      v1::DestroyWorldResponse out;
-      grpc::ClientContext c;
-      EXPECT_TRUE(stub_->DestroyWorld(&c, r, &out).ok());
-    }
+    for (const auto& id : ids) EXPECT_TRUE(DestroyWorld(id).ok());
     return ids.size();
   };
   const size_t before = free_slots();
@@ -561,13 +562,7 @@ TEST_F(WorldServiceTest, AWorldBuiltAfterItsDeadlineIsNotKept) {
     c.set_deadline(std::chrono::system_clock::now() + std::chrono::microseconds(500));
     const grpc::Status s = stub_->CreateWorld(&c, r, &out);
     if (s.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) ++timed_out;
-    if (s.ok()) {
-      v1::DestroyWorldRequest destroy;
-      destroy.set_world_id(out.world_id());
-      v1::DestroyWorldResponse done;
-      grpc::ClientContext dc;
-      EXPECT_TRUE(stub_->DestroyWorld(&dc, destroy, &done).ok());
-    }
+    if (s.ok()) EXPECT_TRUE(DestroyWorld(out.world_id()).ok());
   }
   EXPECT_GT(timed_out, 0);
   // Let the server finish the calls the client gave up on.
@@ -588,13 +583,7 @@ TEST_F(WorldServiceTest, WorldLimitIsResourceExhausted) {
   }
   EXPECT_EQ(last.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
   EXPECT_NE(last.error_message().find("worlds"), std::string::npos);
-  for (const auto& id : ids) {
-    v1::DestroyWorldRequest r;
-    r.set_world_id(id);
-    v1::DestroyWorldResponse out;
-    grpc::ClientContext c;
-    EXPECT_TRUE(stub_->DestroyWorld(&c, r, &out).ok());
-  }
+  for (const auto& id : ids) EXPECT_TRUE(DestroyWorld(id).ok());
 }
 
 // The threads of a process, from /proc.
