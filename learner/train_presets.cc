@@ -115,9 +115,8 @@ absl::StatusOr<PresetRecipe> ApplyPresetRecipe(const std::string& name,
     return std::find(kept.begin(), kept.end(), part) != kept.end();
   };
   if (has("dagger")) recipe.dagger_expert = "scripted-v2";
-  recipe.demos_left_out = !has("demos");
-  recipe.needs_demos = !recipe.demos_left_out;
-  recipe.actor_input_norm = has("input-norm") && recipe.needs_demos;
+  recipe.demos = has("demos") ? PresetRecipe::Demos::kRequired : PresetRecipe::Demos::kRefused;
+  recipe.actor_input_norm = has("input-norm") && has("demos");
   if (has("evader-velocity")) episode->evader_velocity = true;
   if (has("relative-bearing")) episode->relative_bearing = true;
   return recipe;

@@ -46,8 +46,9 @@ sim::RewardPreset PresetReward(const std::string& name);
 struct PresetRecipe {
   std::string dagger_expert = "none";  // the DAgger teacher; "none" = no DAgger
   bool actor_input_norm = false;       // standardise the actors' input by the demos
-  bool needs_demos = false;            // its cloning and demo share need a demo file
-  bool demos_left_out = false;         // a demo file is refused (--leave-out demos)
+  // A demo file is optional, required (its cloning and demo share), or
+  // refused (--leave-out demos).
+  enum class Demos { kOptional, kRequired, kRefused } demos = Demos::kOptional;
 };
 
 // The parts of bootstrap-dagger that ApplyPresetRecipe can leave out, one

@@ -207,11 +207,12 @@ int RunTrain(TrainOptions opt) {
   auto recipe = learner::ApplyPresetRecipe(opt.preset, opt.leave_out, &episode);
   if (!recipe.ok()) return Fail("train", AsFlag(recipe.status()));
   opt.recipe = *recipe;
-  if (recipe->demos_left_out && !opt.learning.demos_file().empty()) {
+  using Demos = learner::PresetRecipe::Demos;
+  if (recipe->demos == Demos::kRefused && !opt.learning.demos_file().empty()) {
     return Fail("train", absl::InvalidArgumentError(
                              "--demos: the preset's demos are left out (--leave-out demos)"));
   }
-  if (recipe->needs_demos && opt.learning.demos_file().empty()) {
+  if (recipe->demos == Demos::kRequired && opt.learning.demos_file().empty()) {
     return Fail("train", absl::InvalidArgumentError(absl::StrCat(
                              "--demos: preset ", opt.preset,
                              " clones a demo file (auvhunt demos --policy scripted-v2 ...; "
