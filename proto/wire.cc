@@ -187,6 +187,19 @@ absl::Status FromProto(const v1::StepResponse& in, sim::BatchStep* out) {
   return absl::OkStatus();
 }
 
+size_t StepReplyBytesBound(const sim::EnvSpec& spec, int num_envs, bool global_state) {
+  const size_t n = static_cast<size_t>(num_envs);
+  const size_t h = static_cast<size_t>(spec.num_hunters);
+  const size_t links = h * (h > 0 ? h - 1 : 0);
+  // float32 arrays; the final_* ones are as large as their live twins.
+  size_t floats = 2 * n * h * spec.observation_size() + n * h + n * h * sim::kNumRewardTerms +
+                  2 * n * links;
+  if (global_state) floats += 2 * n * spec.global_state_size();
+  constexpr size_t kPerEnv = 3 + 10 + 80;  // flags and outcome, episode, EpisodeSummary
+  constexpr size_t kFramingBytes = 256;     // shape fields, tags and lengths
+  return 4 * floats + kPerEnv * n + kFramingBytes;
+}
+
 absl::StatusOr<sim::BatchConfig> ConfigFromProto(const v1::WorldConfig& c,
                                                  geometry::Layout* layout) {
   sim::BatchConfig config;
@@ -194,7 +207,7 @@ absl::StatusOr<sim::BatchConfig> ConfigFromProto(const v1::WorldConfig& c,
   if (config.num_envs < 0) return absl::InvalidArgumentError("config.num_envs: must be >= 1");
   config.seed = c.seed();
   config.global_state = true;
-  config.keep_trajectories = c.has_keep_trajectories() ? c.keep_trajectories() : 8;
+  config.keep_trajectories = c.keep_trajectories();  // recording is off unless asked for
   if (c.keep_trajectories() < 0 || c.keep_trajectories() > 1000) {
     return absl::InvalidArgumentError("config.keep_trajectories: must be in [0, 1000]");
   }

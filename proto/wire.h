@@ -27,6 +27,10 @@ sim::EnvSpec FromProto(const v1::EnvSpec& in);
 // Fills a response from a batch step; global state only when `global_state`.
 void ToProto(const sim::BatchStep& step, const sim::EnvSpec& spec, bool global_state,
              v1::StepResponse* out);
+// An upper bound on the serialized size of a Reset or Step reply of a world
+// of `num_envs` envs with this spec, every env ending in the step (its final
+// arrays filled), with global state when `global_state`.
+size_t StepReplyBytesBound(const sim::EnvSpec& spec, int num_envs, bool global_state);
 // Reads a response back, checking every array's size against the shape it
 // declares (INVALID_ARGUMENT naming the field otherwise).
 absl::Status FromProto(const v1::StepResponse& in, sim::BatchStep* out);

@@ -24,7 +24,7 @@ struct RemoteConfig {
   bool streaming = false;             // step through StepStream instead of unary Step
   double rpc_timeout_s = 60.0;        // deadline of each call
   double reconnect_timeout_s = 20.0;  // how long a vanished server is waited for
-  int keep_trajectories = 8;          // finished episodes each server keeps
+  int keep_trajectories = 0;          // finished episodes each server keeps (0 = no recording)
 };
 
 class RemoteBatchedEnv : public sim::BatchedEnv {

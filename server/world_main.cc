@@ -36,12 +36,20 @@ int main(int argc, char** argv) {
   app.add_option("--ttl", limits.idle_ttl_s, "seconds before an idle world is destroyed")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e7));
-  app.add_option("--max-message-mb", max_message_mb, "largest request accepted (MiB)")
+  app.add_option("--max-message-mb", max_message_mb,
+                 "largest request accepted and reply sent (MiB); a world whose replies could "
+                 "be larger is refused")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
   app.add_option("--threads", threads, "threads polling for requests")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
+  int max_recording_mb = static_cast<int>(limits.max_recording_bytes >> 20);
+  app.add_option("--max-recording-mb", max_recording_mb,
+                 "memory trajectory recording (keep_trajectories) may hold over all worlds, "
+                 "counted at each world's bound (MiB)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1 << 20));
   int max_threads = 64;
   app.add_option("--max-handler-threads", max_threads,
                  "threads serving calls at once, pollers included (a call past them is "
@@ -49,6 +57,7 @@ int main(int argc, char** argv) {
       ->capture_default_str()
       ->check(CLI::Range(2, 4096));
   CLI11_PARSE(app, argc, argv);
+  limits.max_recording_bytes = static_cast<size_t>(max_recording_mb) << 20;
 
   // Signals are taken by a dedicated thread with sigwait.
   sigset_t signals;
@@ -58,7 +67,9 @@ int main(int argc, char** argv) {
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
   auvhunt::server::WorldRegistry registry(limits);
-  auvhunt::server::WorldServiceImpl service(&registry);
+  auvhunt::server::WorldServiceOptions service_options;
+  service_options.max_reply_bytes = static_cast<size_t>(max_message_mb) << 20;
+  auvhunt::server::WorldServiceImpl service(&registry, service_options);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;

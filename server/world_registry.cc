@@ -17,6 +17,7 @@ HostedWorld::HostedWorld(std::string id, geometry::Layout layout,
       world_(std::move(world)),
       config_(config),
       spec_(env->spec()),
+      recording_bytes_(env->recording_bytes_bound()),
       env_(std::move(env)) {}
 
 HostedWorld::~HostedWorld() = default;
@@ -132,17 +133,29 @@ size_t WorldRegistry::geometry_cache_bytes() const {
   return GeometryBytes();
 }
 
-absl::Status WorldRegistry::CheckRoomFor(int num_envs) const {
+absl::Status WorldRegistry::CheckRoomFor(int num_envs, size_t recording_bytes) const {
   if (static_cast<int>(worlds_.size()) >= limits_.max_worlds) {
     return absl::ResourceExhaustedError(
         absl::StrCat("worlds: the server hosts its limit of ", limits_.max_worlds, " worlds"));
   }
   int total = 0;
-  for (const auto& [id, e] : worlds_) total += e.world->config().num_envs;
+  size_t recording = 0;
+  for (const auto& [id, e] : worlds_) {
+    total += e.world->config().num_envs;
+    recording += e.world->recording_bytes();
+  }
   if (total + num_envs > limits_.max_total_envs) {
     return absl::ResourceExhaustedError(
         absl::StrCat("config.num_envs: ", total, " envs are hosted; ", num_envs,
                      " more exceed the server limit of ", limits_.max_total_envs));
+  }
+  if (recording + recording_bytes > limits_.max_recording_bytes) {
+    constexpr double kMiB = 1 << 20;
+    return absl::ResourceExhaustedError(absl::StrFormat(
+        "config.keep_trajectories: recording in this world can hold %.1f MiB, with %.1f MiB "
+        "held by other worlds over the server's recording budget of %.1f MiB (record fewer "
+        "episodes or envs, or none)",
+        recording_bytes / kMiB, recording / kMiB, limits_.max_recording_bytes / kMiB));
   }
   return absl::OkStatus();
 }
@@ -163,7 +176,7 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
   }
   {
     absl::MutexLock lock(&mu_);
-    RETURN_IF_ERROR(CheckRoomFor(config.num_envs));
+    RETURN_IF_ERROR(CheckRoomFor(config.num_envs, 0));
   }
   // Build outside the lock; the room is checked again before the world is
   // added, since other worlds may have come meanwhile.
@@ -176,7 +189,7 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
   ASSIGN_OR_RETURN(std::unique_ptr<sim::LocalBatchedEnv> env,
                    sim::LocalBatchedEnv::Create(std::move(worlds), config));
   absl::MutexLock lock(&mu_);
-  RETURN_IF_ERROR(CheckRoomFor(config.num_envs));
+  RETURN_IF_ERROR(CheckRoomFor(config.num_envs, env->recording_bytes_bound()));
   auto hosted = std::make_shared<HostedWorld>(absl::StrFormat("w%06d", next_id_++), layouts.front(),
                                               std::move(first), config, std::move(env));
   worlds_[hosted->id()] = Entry{hosted, Clock::now()};

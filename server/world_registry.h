@@ -35,6 +35,9 @@ struct RegistryLimits {
   // The geometry cache (SharedWorld) keeps the most recently used layouts'
   // worlds up to this many bytes (their layout text, boxes and built octree).
   size_t geometry_cache_bytes = 256u << 20;
+  // Trajectory recording (keep_trajectories > 0) over all worlds, counted
+  // at each world's bound (sim::LocalBatchedEnv::recording_bytes_bound).
+  size_t max_recording_bytes = size_t{1} << 30;
 };
 
 // One hosted world: its id, layout, shared geometry, batch config and spec,
@@ -55,6 +58,8 @@ class HostedWorld {
   const std::shared_ptr<const geometry::World>& world() const { return world_; }
   const sim::BatchConfig& config() const { return config_; }
   const sim::EnvSpec& spec() const { return spec_; }
+  // The most memory the world's trajectory recording can hold (0 = none).
+  size_t recording_bytes() const { return recording_bytes_; }
 
   // Starts episodes into `out`. With `envs` empty: every env, numbered from
   // 0 (or as `numbers`, one per env). Otherwise the chosen envs, with the
@@ -80,6 +85,7 @@ class HostedWorld {
   const std::shared_ptr<const geometry::World> world_;
   const sim::BatchConfig config_;
   const sim::EnvSpec spec_;
+  const size_t recording_bytes_;
   mutable absl::Mutex mu_;
   std::unique_ptr<sim::LocalBatchedEnv> env_ ABSL_GUARDED_BY(mu_);
   bool was_reset_ ABSL_GUARDED_BY(mu_) = false;
@@ -134,8 +140,10 @@ class WorldRegistry {
   // keeping the newest entry.
   void EvictGeometry() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   size_t GeometryBytes() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
-  // RESOURCE_EXHAUSTED when one more world of `num_envs` envs is over a limit.
-  absl::Status CheckRoomFor(int num_envs) const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // RESOURCE_EXHAUSTED when one more world of `num_envs` envs recording up
+  // to `recording_bytes` is over a limit.
+  absl::Status CheckRoomFor(int num_envs, size_t recording_bytes) const
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const RegistryLimits limits_;
   mutable absl::Mutex mu_;

@@ -6,6 +6,7 @@
 #include <exception>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "planning/path_planner.h"
@@ -54,6 +55,19 @@ absl::StatusOr<geometry::Layout> LayoutFromSource(const std::string& scenario,
         "layout_json.octomap: server-side map files cannot be named by a remote client");
   }
   return layout;
+}
+
+// RESOURCE_EXHAUSTED when a reply of this world could exceed the send limit
+// (`field` names what makes it so).
+absl::Status CheckReplyFits(const HostedWorld& world, bool global_state, size_t limit,
+                            const char* field) {
+  const size_t bound = wire::StepReplyBytesBound(world.spec(), world.config().num_envs, global_state);
+  if (bound <= limit) return absl::OkStatus();
+  constexpr double kMiB = 1 << 20;
+  return absl::ResourceExhaustedError(absl::StrFormat(
+      "%s: a reply of %d envs%s can be %.2f MiB, over the server's send limit of %.2f MiB",
+      field, world.config().num_envs, global_state ? " with global state" : "", bound / kMiB,
+      limit / kMiB));
 }
 
 absl::Status CheckWorldId(const std::string& id) {
@@ -126,6 +140,12 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
       ASSIGN_OR_RETURN(config, wire::ConfigFromProto(request->config(), &layout));
     }
     ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config));
+    if (absl::Status fits =
+            CheckReplyFits(*hosted, false, options_.max_reply_bytes, "config.num_envs");
+        !fits.ok()) {
+      registry_->Destroy(hosted->id()).IgnoreError();
+      return fits;
+    }
     // A call that ended while its world was built cannot tell anyone the id:
     // keep no world for it (it would hold a slot until the TTL).
     if (context->IsCancelled() || std::chrono::system_clock::now() > context->deadline()) {
@@ -156,6 +176,8 @@ grpc::Status WorldServiceImpl::Reset(grpc::ServerContext*, const v1::ResetReques
   return Guarded("Reset", [&]() -> absl::Status {
     RETURN_IF_ERROR(CheckWorldId(request->world_id()));
     ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
+    RETURN_IF_ERROR(CheckReplyFits(*hosted, request->want_global_state(),
+                                   options_.max_reply_bytes, "want_global_state"));
     sim::BatchStep step;
     const std::vector<int> envs(request->envs().begin(), request->envs().end());
     const std::vector<int64_t> numbers(request->episodes().begin(), request->episodes().end());
@@ -167,10 +189,12 @@ grpc::Status WorldServiceImpl::Reset(grpc::ServerContext*, const v1::ResetReques
 
 namespace {
 
-absl::Status StepHosted(WorldRegistry* registry, const v1::StepRequest& request,
-                        v1::StepResponse* response) {
+absl::Status StepHosted(WorldRegistry* registry, size_t max_reply_bytes,
+                        const v1::StepRequest& request, v1::StepResponse* response) {
   RETURN_IF_ERROR(CheckWorldId(request.world_id()));
   ASSIGN_OR_RETURN(auto hosted, registry->Get(request.world_id()));
+  RETURN_IF_ERROR(
+      CheckReplyFits(*hosted, request.want_global_state(), max_reply_bytes, "want_global_state"));
   const std::vector<float> actions(request.actions().begin(), request.actions().end());
   return hosted->Step(actions, !request.no_auto_reset(), [&](const sim::BatchStep& step) {
     wire::ToProto(step, hosted->spec(), request.want_global_state(), response);
@@ -181,7 +205,9 @@ absl::Status StepHosted(WorldRegistry* registry, const v1::StepRequest& request,
 
 grpc::Status WorldServiceImpl::Step(grpc::ServerContext*, const v1::StepRequest* request,
                                     v1::StepResponse* response) {
-  return Guarded("Step", [&]() { return StepHosted(registry_, *request, response); });
+  return Guarded("Step", [&]() {
+    return StepHosted(registry_, options_.max_reply_bytes, *request, response);
+  });
 }
 
 grpc::Status WorldServiceImpl::StepStream(
@@ -193,7 +219,7 @@ grpc::Status WorldServiceImpl::StepStream(
     while (!context->IsCancelled() && stream->Read(&request)) {
       response.Clear();
       // A bad request ends the stream with its error; nothing changed.
-      RETURN_IF_ERROR(StepHosted(registry_, request, &response));
+      RETURN_IF_ERROR(StepHosted(registry_, options_.max_reply_bytes, request, &response));
       if (!stream->Write(response)) break;
     }
     return absl::OkStatus();

@@ -9,10 +9,18 @@
 
 namespace auvhunt::server {
 
+// What the service is allowed to send.
+struct WorldServiceOptions {
+  // The server's send limit: a world whose Reset or Step reply could be
+  // larger is refused (RESOURCE_EXHAUSTED) before any state changes.
+  size_t max_reply_bytes = size_t{64} << 20;
+};
+
 class WorldServiceImpl final : public v1::WorldService::Service {
  public:
   // `registry` must outlive the service.
-  explicit WorldServiceImpl(WorldRegistry* registry) : registry_(registry) {}
+  explicit WorldServiceImpl(WorldRegistry* registry, const WorldServiceOptions& options = {})
+      : registry_(registry), options_(options) {}
 
   grpc::Status ListScenarios(grpc::ServerContext*, const v1::ListScenariosRequest*,
                              v1::ListScenariosResponse*) override;
@@ -39,6 +47,7 @@ class WorldServiceImpl final : public v1::WorldService::Service {
 
  private:
   WorldRegistry* registry_;
+  const WorldServiceOptions options_;
 };
 
 }  // namespace auvhunt::server

@@ -12,7 +12,9 @@ absl::Status BatchConfig::Validate() const {
   if (keep_trajectories < 0 || keep_trajectories > 1000) {
     return absl::InvalidArgumentError("keep_trajectories: must be in [0, 1000]");
   }
-  if (layout_offset < 0) return absl::InvalidArgumentError("layout_offset: must be >= 0");
+  if (layout_offset < 0 || layout_offset > kMaxEpisodeNumber) {
+    return absl::InvalidArgumentError("layout_offset: must be in [0, 2^53]");
+  }
   return episode.Validate();
 }
 

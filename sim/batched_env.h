@@ -13,6 +13,11 @@
 
 namespace auvhunt::sim {
 
+// The largest episode number (and layout offset) a batch takes: 2^53, so
+// that numbers, their sums and their JSON/double forms stay exact and never
+// overflow however long a batch runs after it.
+inline constexpr int64_t kMaxEpisodeNumber = int64_t{1} << 53;
+
 // How a batch of episodes is made: its size, seeds and episode settings.
 // Plain data with documented defaults; every implementation (in-process,
 // remote) and the world service take it. Validate() before use.
@@ -23,7 +28,8 @@ struct BatchConfig {
   bool global_state = true;   // fill global_state / final_global_state
   int keep_trajectories = 0;  // recorded finished episodes kept, [0, 1000] (0 = none)
   // With a set of layouts, episode e runs on layout (e + layout_offset) mod
-  // the set's size (a resumed run keeps its layouts' order), >= 0.
+  // the set's size (a resumed run keeps its layouts' order), in
+  // [0, kMaxEpisodeNumber].
   int64_t layout_offset = 0;
   EpisodeConfig episode;
   // INVALID_ARGUMENT naming the field when out of range (the episode's too).

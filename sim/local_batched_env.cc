@@ -127,6 +127,18 @@ absl::Status LocalBatchedEnv::ResetEnvs(const std::vector<int>& envs, BatchStep*
   return absl::OkStatus();
 }
 
+size_t LocalBatchedEnv::recording_bytes_bound() const {
+  if (config_.keep_trajectories == 0) return 0;
+  // A frame, its hunters' states and the allocation around them; a running
+  // episode's frame vector may hold twice its frames while it grows.
+  constexpr size_t kAllocationBytes = 32;
+  const size_t frame = sizeof(TrajectoryFrame) + kAllocationBytes +
+                       static_cast<size_t>(spec_.num_hunters) * sizeof(VehicleState);
+  const size_t frames = static_cast<size_t>(spec_.max_steps) + 1;
+  return (2 * static_cast<size_t>(num_envs()) + static_cast<size_t>(config_.keep_trajectories)) *
+         frames * frame;
+}
+
 absl::Status LocalBatchedEnv::ResetEnvsAs(const std::vector<int>& envs,
                                           const std::vector<int64_t>& numbers, BatchStep* out) {
   RETURN_IF_ERROR(CheckEnvs(envs));
@@ -135,8 +147,8 @@ absl::Status LocalBatchedEnv::ResetEnvsAs(const std::vector<int>& envs,
                                                    " numbers (one per env), got ", numbers.size()));
   }
   for (size_t i = 0; i < numbers.size(); ++i) {
-    if (numbers[i] < 0) {
-      return absl::InvalidArgumentError(absl::StrCat("episodes[", i, "]: must be >= 0"));
+    if (numbers[i] < 0 || numbers[i] > kMaxEpisodeNumber) {
+      return absl::InvalidArgumentError(absl::StrCat("episodes[", i, "]: must be in [0, 2^53]"));
     }
   }
   PrepareOutput(out);

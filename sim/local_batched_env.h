@@ -45,12 +45,16 @@ class LocalBatchedEnv : public BatchedEnv {
 
   // Restarts the chosen envs as the given episode numbers (seed + number),
   // for clients that number episodes across several batches. `numbers`
-  // must have one entry per env, each >= 0.
+  // must have one entry per env, each in [0, kMaxEpisodeNumber].
   absl::Status ResetEnvsAs(const std::vector<int>& envs, const std::vector<int64_t>& numbers,
                            BatchStep* out);
 
   // The last finished episodes' trajectories, oldest first (at most
   // keep_trajectories).
+  // An upper bound on the bytes recording holds: each env's running episode
+  // and keep_trajectories finished ones, each at most max_steps + 1 frames;
+  // 0 without recording.
+  size_t recording_bytes_bound() const;
   const std::deque<RecordedEpisode>& recorded() const { return recorded_; }
   // The episode running in env k (read-only view, e.g. for planners).
   const Episode& episode(int k) const { return *episodes_[k]; }

@@ -226,7 +226,7 @@ int Run(const RunOptions& opt) {
   sc.batch.num_threads = std::max(0, opt.threads - 1);
   sc.batch.seed = opt.seed;
   sc.batch.keep_trajectories = opt.trajectory_out.empty() ? 0 : sc.batch.num_envs;
-  sc.remote_keep_trajectories = std::max(8, sc.batch.num_envs);
+  sc.remote_keep_trajectories = opt.trajectory_out.empty() ? 0 : std::max(8, sc.batch.num_envs);
   std::optional<LoadedActors> actors;
   if (opt.policy == "learned") {
     if (opt.checkpoint.empty()) return Fail("--policy learned needs --checkpoint DIR");

@@ -221,7 +221,8 @@ class WorldClientTest(WorldServerTestCase):
         # The server makes the set from its name; episode e runs on layout
         # (e + layout_offset) mod COUNT, and its trajectory names that layout.
         world_id, spec = self.client.create_world(
-            "gen:5000000:3", num_envs=1, max_steps=2, layout_offset=1)
+            "gen:5000000:3", num_envs=1, max_steps=2, layout_offset=1,
+            keep_trajectories=1)
         self.assertEqual(spec.num_hunters, 6)
         self.assertTrue(json.loads(spec.layout_json)["name"]
                         .startswith("gen-5000000-reach-"))
@@ -270,7 +271,15 @@ class WorldClientTest(WorldServerTestCase):
         self.assertEqual(motion["first_contact"], 1.0)
 
     def test_trajectory_after_an_episode(self):
-        env = self.make_env(num_envs=1, max_steps=3)
+        # Recording is off unless asked for.
+        quiet = self.make_env(num_envs=1, max_steps=3)
+        quiet.reset()
+        for _ in range(3):
+            quiet.step(np.zeros(quiet.action_shape))
+        with self.assertRaises(WorldError) as caught:
+            quiet.get_trajectory()
+        self.assertEqual(caught.exception.code, grpc.StatusCode.NOT_FOUND)
+        env = self.make_env(num_envs=1, max_steps=3, keep_trajectories=1)
         env.reset()
         with self.assertRaises(WorldError) as caught:
             env.get_trajectory()

@@ -136,5 +136,34 @@ TEST(WorldRegistryTest, TheGeometryCacheStaysWithinItsByteLimit) {
   EXPECT_EQ((*first)->layout().name, layout_named(0).name);
 }
 
+TEST(WorldRegistryTest, RecordingCountsAgainstItsBudget) {
+  size_t one_world = 0;
+  {
+    WorldRegistry probe;
+    auto world = probe.Create(Training(), Batch(2));
+    ASSERT_TRUE(world.ok()) << world.status();
+    one_world = (*world)->recording_bytes();
+  }
+  ASSERT_GT(one_world, 0u);
+  RegistryLimits limits;
+  limits.max_recording_bytes = one_world + one_world / 2;
+  WorldRegistry registry(limits);
+  auto first = registry.Create(Training(), Batch(2));
+  ASSERT_TRUE(first.ok()) << first.status();
+  auto second = registry.Create(Training(), Batch(2));
+  ASSERT_EQ(second.status().code(), absl::StatusCode::kResourceExhausted);
+  EXPECT_NE(second.status().message().find("config.keep_trajectories"), std::string::npos)
+      << second.status();
+  // A world that records nothing is not counted; a freed budget is reused.
+  sim::BatchConfig silent = Batch(2);
+  silent.keep_trajectories = 0;
+  auto quiet = registry.Create(Training(), silent);
+  ASSERT_TRUE(quiet.ok()) << quiet.status();
+  EXPECT_EQ((*quiet)->recording_bytes(), 0u);
+  ASSERT_TRUE(registry.Destroy((*first)->id()).ok());
+  first->reset();
+  EXPECT_TRUE(registry.Create(Training(), Batch(2)).ok());
+}
+
 }  // namespace
 }  // namespace auvhunt::server

@@ -10,12 +10,14 @@
 #include <cmath>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <thread>
 
 #include "auvhunt/v1/world.grpc.pb.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
+#include "proto/wire.h"
 #include "tests/server/server_process.h"
 
 namespace auvhunt {
@@ -202,6 +204,17 @@ TEST_F(WorldServiceTest, BadWorldRequestsGetClearErrorsAndChangeNothing) {
          return stub->Reset(&c, r, &out);
        },
        grpc::StatusCode::INVALID_ARGUMENT, "episodes"},
+      {"an episode number that would overflow",
+       [id](v1::WorldService::Stub* stub) {
+         v1::ResetRequest r;
+         r.set_world_id(id);
+         r.add_envs(0);
+         r.add_episodes(std::numeric_limits<int64_t>::max());
+         v1::StepResponse out;
+         grpc::ClientContext c;
+         return stub->Reset(&c, r, &out);
+       },
+       grpc::StatusCode::INVALID_ARGUMENT, "episodes[0]: must be in [0, 2^53]"},
       {"trajectory index too large",
        [id](v1::WorldService::Stub* stub) {
          v1::GetTrajectoryRequest r;
@@ -282,6 +295,11 @@ TEST_F(WorldServiceTest, BadCreateAndGeometryRequestsGetClearErrors) {
          r->mutable_config()->set_reward("generous");
        }),
        grpc::StatusCode::INVALID_ARGUMENT, "config.reward"},
+      {"layout offset past 2^53", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_layout_offset(std::numeric_limits<int64_t>::max());
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "layout_offset"},
       {"bad warmup", CreateWith([](auto* r) {
          r->set_scenario("training");
          r->mutable_config()->set_warmup("maybe");
@@ -570,6 +588,39 @@ TEST_F(WorldServiceTest, AWorldBuiltAfterItsDeadlineIsNotKept) {
   EXPECT_EQ(free_slots(), before);
 }
 
+// Recording is off unless asked for: an ended episode leaves no trajectory.
+TEST_F(WorldServiceTest, WorldsRecordNothingUnlessAsked) {
+  for (bool keep : {false, true}) {
+    v1::CreateWorldRequest r;
+    r.set_scenario("training");
+    r.mutable_config()->set_max_steps(2);
+    if (keep) r.mutable_config()->set_keep_trajectories(1);
+    v1::CreateWorldResponse created;
+    grpc::ClientContext c;
+    ASSERT_TRUE(stub_->CreateWorld(&c, r, &created).ok());
+    v1::StepResponse out;
+    ASSERT_TRUE(Reset(created.world_id(), &out).ok());
+    for (int t = 0; t < 2; ++t) {
+      v1::StepRequest step;
+      step.set_world_id(created.world_id());
+      for (int i = 0; i < 6 * 3; ++i) step.add_actions(0.0f);
+      grpc::ClientContext cs;
+      ASSERT_TRUE(stub_->Step(&cs, step, &out).ok());
+    }
+    ASSERT_EQ(out.ended_size(), 1);
+    v1::GetTrajectoryRequest get;
+    get.set_world_id(created.world_id());
+    v1::GetTrajectoryResponse trajectory;
+    grpc::ClientContext cg;
+    const grpc::Status s = stub_->GetTrajectory(&cg, get, &trajectory);
+    EXPECT_EQ(s.ok(), keep) << s.error_message();
+    if (!keep) {
+      EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+    }
+    EXPECT_TRUE(DestroyWorld(created.world_id()).ok());
+  }
+}
+
 TEST_F(WorldServiceTest, WorldLimitIsResourceExhausted) {
   std::vector<std::string> ids;
   grpc::Status last;
@@ -600,6 +651,64 @@ int ThreadsOf(pid_t pid) {
 // threads stay within the cap over its idle count (uncapped, they grow by
 // one per call), and every call is answered, refused as RESOURCE_EXHAUSTED or
 // ends at its deadline, nothing else.
+// Replies that could exceed the server's send limit are refused before any
+// state changes: a world too large to reply at all is not created, and a
+// Reset asking for global state the limit cannot hold resets nothing.
+TEST(WorldServiceReplyLimitTest, RepliesOverTheSendLimitAreRefusedFirst) {
+  ServerProcess server(0, {"--max-message-mb", "1", "--max-envs", "4096", "--max-total-envs",
+                           "8192"});
+  ASSERT_GT(server.port(), 0);
+  auto stub = v1::WorldService::NewStub(
+      grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+  auto create = [&](int envs, v1::CreateWorldResponse* out) {
+    v1::CreateWorldRequest r;
+    r.set_scenario("training");
+    r.mutable_config()->set_num_envs(envs);
+    grpc::ClientContext c;
+    return stub->CreateWorld(&c, r, out);
+  };
+  v1::CreateWorldResponse small;
+  ASSERT_TRUE(create(1, &small).ok());
+  const sim::EnvSpec spec = wire::FromProto(small.spec());
+  constexpr size_t kLimit = 1 << 20;
+  int envs = 1;
+  while (wire::StepReplyBytesBound(spec, envs, true) <= kLimit) ++envs;
+  ASSERT_LE(wire::StepReplyBytesBound(spec, envs, false), kLimit) << envs;
+
+  v1::CreateWorldResponse huge;
+  const grpc::Status refused = create(4096, &huge);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(refused.error_message().find("config.num_envs"), std::string::npos)
+      << refused.error_message();
+
+  v1::CreateWorldResponse world;
+  ASSERT_TRUE(create(envs, &world).ok());
+  v1::ResetRequest reset;
+  reset.set_world_id(world.world_id());
+  v1::StepResponse out;
+  {
+    grpc::ClientContext c;
+    ASSERT_TRUE(stub->Reset(&c, reset, &out).ok());
+  }
+  reset.add_envs(0);
+  reset.set_want_global_state(true);
+  {
+    grpc::ClientContext c;
+    const grpc::Status s = stub->Reset(&c, reset, &out);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+    EXPECT_NE(s.error_message().find("want_global_state"), std::string::npos) << s.error_message();
+  }
+  // Env 0 still runs episode 0: the refused Reset did not restart it.
+  v1::StepRequest step;
+  step.set_world_id(world.world_id());
+  for (int i = 0; i < envs * 6 * 3; ++i) step.add_actions(0.0f);
+  grpc::ClientContext c;
+  ASSERT_TRUE(stub->Step(&c, step, &out).ok());
+  ASSERT_EQ(out.episode_size(), envs);
+  EXPECT_EQ(out.episode(0), 0);
+  EXPECT_LE(out.ByteSizeLong(), kLimit);
+}
+
 TEST(WorldServiceThreadsTest, ConcurrentCallsStayWithinTheHandlerThreadCap) {
   ServerProcess server(0, {"--threads", "1", "--max-handler-threads", "6"});
   ASSERT_GT(server.port(), 0);

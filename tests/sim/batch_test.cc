@@ -145,6 +145,27 @@ TEST(BatchTest, ASetOfLayoutsEqualsItsLayoutsRunOneByOne) {
             absl::StatusCode::kInvalidArgument);
 }
 
+// The recording bound holds what recording really keeps: every kept frame
+// with its hunters' states, for episodes that run to the step limit.
+TEST(BatchTest, RecordingStaysWithinItsBound) {
+  EXPECT_EQ(MakeEnv(3, 1)->recording_bytes_bound(), 0u);
+  auto env = MakeEnv(3, 1, 0, 4, 40);
+  ObservationDrivenPolicy policy(env->spec());
+  ASSERT_TRUE(RunEpisodes(env.get(), &policy, 9).ok());
+  ASSERT_EQ(env->recorded().size(), 4u);
+  size_t held = 0;
+  for (const auto& rec : env->recorded()) {
+    for (const auto& frame : rec.frames) {
+      held += sizeof(frame) + frame.hunters.size() * sizeof(VehicleState);
+    }
+  }
+  for (int k = 0; k < env->num_envs(); ++k) {
+    held += env->episode(k).trajectory().capacity() * sizeof(TrajectoryFrame);
+  }
+  EXPECT_GT(held, 0u);
+  EXPECT_LE(held, env->recording_bytes_bound());
+}
+
 TEST(BatchTest, AutoResetKeepsTheSeedSequence) {
   auto env = MakeEnv(3, 500, 0, 0, /*max_steps=*/7);
   const int h = env->spec().num_hunters, d = env->spec().observation_size();

@@ -399,7 +399,8 @@ class WorldClient:
                 update_period, warmup ("true" | "hold"), reward ("paper" |
                 "shaped"), seed (episode e uses seed + e), jitter,
                 relative_bearing, max_steps (0 = the layout's),
-                current_preset, current_speed, keep_trajectories,
+                current_preset, current_speed, keep_trajectories (finished
+                episodes kept for get_trajectory; default 0, nothing recorded),
                 loss_probability and extra_latency_max (a lossy acoustic
                 channel, per packet and link). Unset fields take the SPEC
                 defaults.
