@@ -30,3 +30,8 @@ target_compile_options(auvhunt_proto PRIVATE -w)
 add_library(auvhunt_wire wire.cc)
 target_include_directories(auvhunt_wire PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_wire PUBLIC auvhunt_proto auvhunt_sim PRIVATE absl::strings)
+
+# TLS and bearer tokens for both ends of the services.
+add_library(auvhunt_credentials credentials.cc)
+target_include_directories(auvhunt_credentials PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_credentials PUBLIC gRPC::grpc++ auvhunt_common PRIVATE absl::strings)

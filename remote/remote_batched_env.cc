@@ -11,6 +11,7 @@
 #include "absl/strings/str_split.h"
 #include "auvhunt/v1/world.grpc.pb.h"
 #include "common/status_macros.h"
+#include "proto/credentials.h"
 #include "proto/wire.h"
 
 namespace auvhunt::remote {
@@ -111,8 +112,7 @@ absl::Status RemoteBatchedEnv::Connect(Shard* shard) {
   // A batch reply is ~100 KB at N = 64: open the HTTP/2 flow-control window
   // wide so that it never waits for a window update.
   args.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 << 20);
-  shard->channel =
-      grpc::CreateCustomChannel(shard->address, grpc::InsecureChannelCredentials(), args);
+  ASSIGN_OR_RETURN(shard->channel, wire::OpenChannel(shard->address, config_.security, args));
   shard->stub = v1::WorldService::NewStub(shard->channel);
   shard->stream.reset();
   shard->stream_context.reset();

@@ -12,6 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "geometry/layout.h"
+#include "proto/security.h"
 #include "sim/batched_env.h"
 
 namespace auvhunt::remote {
@@ -25,6 +26,7 @@ struct RemoteConfig {
   double rpc_timeout_s = 60.0;        // deadline of each call
   double reconnect_timeout_s = 20.0;  // how long a vanished server is waited for
   int keep_trajectories = 0;          // finished episodes each server keeps (0 = no recording)
+  wire::ClientSecurity security;       // TLS and bearer token (default: plaintext, none)
 };
 
 class RemoteBatchedEnv : public sim::BatchedEnv {

@@ -5,7 +5,7 @@ add_library(auvhunt_server
 )
 target_include_directories(auvhunt_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_server
-  PUBLIC auvhunt_wire auvhunt_sim gRPC::grpc++
+  PUBLIC auvhunt_wire auvhunt_credentials auvhunt_sim gRPC::grpc++
   PRIVATE auvhunt_planning absl::strings absl::str_format absl::synchronization)
 
 add_executable(auvhunt-world world_main.cc)

@@ -50,6 +50,17 @@ int main(int argc, char** argv) {
                  "counted at each world's bound (MiB)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1 << 20));
+  auvhunt::wire::ServerSecurity security;
+  app.add_option("--tls-cert", security.tls_cert_file,
+                 "PEM certificate chain: serve TLS only (with --tls-key)");
+  app.add_option("--tls-key", security.tls_key_file, "PEM private key of --tls-cert");
+  app.add_option("--tls-client-ca", security.tls_client_ca_file,
+                 "PEM roots: require client certificates that chain to them (mutual TLS)");
+  app.add_option("--auth-token-file", security.auth_token_file,
+                 "accepted bearer tokens, one per line: every call but health must carry one "
+                 "(metadata authorization: Bearer TOKEN), and a world belongs to its creator's");
+  app.add_flag("--insecure", security.insecure,
+               "allow a --listen address other machines can reach without TLS");
   int max_threads = 64;
   app.add_option("--max-handler-threads", max_threads,
                  "threads serving calls at once, pollers included (a call past them is "
@@ -69,12 +80,25 @@ int main(int argc, char** argv) {
   auvhunt::server::WorldRegistry registry(limits);
   auvhunt::server::WorldServiceOptions service_options;
   service_options.max_reply_bytes = static_cast<size_t>(max_message_mb) << 20;
+  auto credentials = auvhunt::wire::MakeServerCredentials(security, listen);
+  if (!credentials.ok()) {
+    std::fprintf(stderr, "auvhunt-world: %s\n", std::string(credentials.status().message()).c_str());
+    return 2;
+  }
+  if (!security.auth_token_file.empty()) {
+    auto tokens = auvhunt::wire::ReadServerTokens(security.auth_token_file);
+    if (!tokens.ok()) {
+      std::fprintf(stderr, "auvhunt-world: %s\n", std::string(tokens.status().message()).c_str());
+      return 2;
+    }
+    service_options.tokens = auvhunt::wire::TokenCheck(*std::move(tokens));
+  }
   auvhunt::server::WorldServiceImpl service(&registry, service_options);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.AddListeningPort(listen, *credentials, &port);
   builder.SetMaxReceiveMessageSize(max_message_mb * 1024 * 1024);
   builder.SetMaxSendMessageSize(max_message_mb * 1024 * 1024);
   // Batch replies are large: a wide flow-control window avoids a wait for a

@@ -1,5 +1,6 @@
 #include "server/world_registry.h"
 
+#include <random>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
@@ -9,10 +10,11 @@
 
 namespace auvhunt::server {
 
-HostedWorld::HostedWorld(std::string id, geometry::Layout layout,
+HostedWorld::HostedWorld(std::string id, std::string owner, geometry::Layout layout,
                          std::shared_ptr<const geometry::World> world,
                          const sim::BatchConfig& config, std::unique_ptr<sim::LocalBatchedEnv> env)
     : id_(std::move(id)),
+      owner_(std::move(owner)),
       layout_(std::move(layout)),
       world_(std::move(world)),
       config_(config),
@@ -160,13 +162,27 @@ absl::Status WorldRegistry::CheckRoomFor(int num_envs, size_t recording_bytes) c
   return absl::OkStatus();
 }
 
+namespace {
+
+// "w" and 128 bits from the operating system's random source, in hex.
+std::string RandomWorldId() {
+  std::random_device source;
+  std::string id = "w";
+  for (int k = 0; k < 4; ++k) absl::StrAppendFormat(&id, "%08x", source());
+  return id;
+}
+
+}  // namespace
+
 absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(const geometry::Layout& layout,
-                                                                   const sim::BatchConfig& config) {
-  return Create(std::vector<geometry::Layout>{layout}, config);
+                                                                   const sim::BatchConfig& config,
+                                                                   const std::string& owner) {
+  return Create(std::vector<geometry::Layout>{layout}, config, owner);
 }
 
 absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
-    const std::vector<geometry::Layout>& layouts, const sim::BatchConfig& config) {
+    const std::vector<geometry::Layout>& layouts, const sim::BatchConfig& config,
+    const std::string& owner) {
   if (layouts.empty()) return absl::InvalidArgumentError("layouts: at least one is required");
   RETURN_IF_ERROR(config.Validate());
   if (config.num_envs > limits_.max_envs_per_world) {
@@ -190,16 +206,19 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
                    sim::LocalBatchedEnv::Create(std::move(worlds), config));
   absl::MutexLock lock(&mu_);
   RETURN_IF_ERROR(CheckRoomFor(config.num_envs, env->recording_bytes_bound()));
-  auto hosted = std::make_shared<HostedWorld>(absl::StrFormat("w%06d", next_id_++), layouts.front(),
+  std::string id = RandomWorldId();
+  while (worlds_.count(id) > 0) id = RandomWorldId();
+  auto hosted = std::make_shared<HostedWorld>(std::move(id), owner, layouts.front(),
                                               std::move(first), config, std::move(env));
   worlds_[hosted->id()] = Entry{hosted, Clock::now()};
   return hosted;
 }
 
-absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::string& id) {
+absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::string& id,
+                                                                const std::string& owner) {
   absl::MutexLock lock(&mu_);
   auto it = worlds_.find(id);
-  if (it == worlds_.end()) {
+  if (it == worlds_.end() || it->second.world->owner() != owner) {
     return absl::NotFoundError(
         absl::StrCat("world_id: no world \"", id, "\" (never created, destroyed, or expired)"));
   }
@@ -207,11 +226,13 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::strin
   return it->second.world;
 }
 
-absl::Status WorldRegistry::Destroy(const std::string& id) {
+absl::Status WorldRegistry::Destroy(const std::string& id, const std::string& owner) {
   absl::MutexLock lock(&mu_);
-  if (worlds_.erase(id) == 0) {
+  auto it = worlds_.find(id);
+  if (it == worlds_.end() || it->second.world->owner() != owner) {
     return absl::NotFoundError(absl::StrCat("world_id: no world \"", id, "\""));
   }
+  worlds_.erase(it);
   return absl::OkStatus();
 }
 

@@ -46,14 +46,17 @@ struct RegistryLimits {
 // Thread-safe.
 class HostedWorld {
  public:
-  // `env` must have been created from `world` and `config`.
-  HostedWorld(std::string id, geometry::Layout layout, std::shared_ptr<const geometry::World> world,
-              const sim::BatchConfig& config, std::unique_ptr<sim::LocalBatchedEnv> env);
+  // `env` must have been created from `world` and `config`; `owner` is the
+  // identity of the caller that created it ("" = anyone holding the id).
+  HostedWorld(std::string id, std::string owner, geometry::Layout layout,
+              std::shared_ptr<const geometry::World> world, const sim::BatchConfig& config,
+              std::unique_ptr<sim::LocalBatchedEnv> env);
   ~HostedWorld();
   HostedWorld(const HostedWorld&) = delete;
   HostedWorld& operator=(const HostedWorld&) = delete;
 
   const std::string& id() const { return id_; }
+  const std::string& owner() const { return owner_; }
   const geometry::Layout& layout() const { return layout_; }
   const std::shared_ptr<const geometry::World>& world() const { return world_; }
   const sim::BatchConfig& config() const { return config_; }
@@ -81,6 +84,7 @@ class HostedWorld {
 
  private:
   const std::string id_;
+  const std::string owner_;
   const geometry::Layout layout_;
   const std::shared_ptr<const geometry::World> world_;
   const sim::BatchConfig config_;
@@ -97,22 +101,32 @@ class WorldRegistry {
   using Clock = std::chrono::steady_clock;
   explicit WorldRegistry(const RegistryLimits& limits = {});
 
-  // Every call below is thread-safe.
+  // Every call below is thread-safe. A world belongs to the `owner` that
+  // created it (a caller's identity, e.g. its bearer token; "" when callers
+  // have none): to any other owner it does not exist (NOT_FOUND). Ids are
+  // "w" and 32 hex digits, 128 random bits, so one cannot be guessed.
+  //
   // Hosts a new world. INVALID_ARGUMENT for a bad config, RESOURCE_EXHAUSTED
   // over a limit.
   absl::StatusOr<std::shared_ptr<HostedWorld>> Create(const geometry::Layout& layout,
-                                                      const sim::BatchConfig& config)
+                                                      const sim::BatchConfig& config,
+                                                      const std::string& owner = "")
       ABSL_LOCKS_EXCLUDED(mu_);
   // Hosts a world over a set of layouts (sim::LocalBatchedEnv's episode e on
   // layout (e + config.layout_offset) mod count); its layout() is the first.
   absl::StatusOr<std::shared_ptr<HostedWorld>> Create(const std::vector<geometry::Layout>& layouts,
-                                                      const sim::BatchConfig& config)
+                                                      const sim::BatchConfig& config,
+                                                      const std::string& owner = "")
       ABSL_LOCKS_EXCLUDED(mu_);
-  // NOT_FOUND for an unknown (or expired) id; marks the world used.
-  absl::StatusOr<std::shared_ptr<HostedWorld>> Get(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
-  // NOT_FOUND for an unknown id. A caller still holding the world keeps it
-  // alive until it lets go.
-  absl::Status Destroy(const std::string& id) ABSL_LOCKS_EXCLUDED(mu_);
+  // NOT_FOUND for an unknown (or expired) id or another owner's world; marks
+  // the world used.
+  absl::StatusOr<std::shared_ptr<HostedWorld>> Get(const std::string& id,
+                                                   const std::string& owner = "")
+      ABSL_LOCKS_EXCLUDED(mu_);
+  // NOT_FOUND as Get. A caller still holding the world keeps it alive until
+  // it lets go.
+  absl::Status Destroy(const std::string& id, const std::string& owner = "")
+      ABSL_LOCKS_EXCLUDED(mu_);
   // Destroys worlds idle for longer than the TTL at `now`; returns how many.
   int ExpireIdle(Clock::time_point now) ABSL_LOCKS_EXCLUDED(mu_);
   // The shared geometry of a layout: built once and kept in a cache of the
@@ -150,7 +164,6 @@ class WorldRegistry {
   std::map<std::string, Entry> worlds_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, CachedGeometry> geometry_ ABSL_GUARDED_BY(mu_);  // by layout JSON
   uint64_t geometry_tick_ ABSL_GUARDED_BY(mu_) = 0;
-  uint64_t next_id_ ABSL_GUARDED_BY(mu_) = 1;
 };
 
 }  // namespace auvhunt::server

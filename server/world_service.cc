@@ -85,9 +85,10 @@ absl::StatusOr<geometry::Pose> PoseFromProto(const v1::Pose& p, const char* fiel
 
 }  // namespace
 
-grpc::Status WorldServiceImpl::ListScenarios(grpc::ServerContext*, const v1::ListScenariosRequest*,
+grpc::Status WorldServiceImpl::ListScenarios(grpc::ServerContext* context, const v1::ListScenariosRequest*,
                                              v1::ListScenariosResponse* response) {
   return Guarded("ListScenarios", [&]() -> absl::Status {
+    RETURN_IF_ERROR(options_.tokens.Caller(*context).status());
     for (const auto& name : geometry::ListScenarios()) {
       auto layout = geometry::LoadScenario(name);
       if (!layout.ok()) continue;
@@ -101,10 +102,11 @@ grpc::Status WorldServiceImpl::ListScenarios(grpc::ServerContext*, const v1::Lis
   });
 }
 
-grpc::Status WorldServiceImpl::ValidateLayout(grpc::ServerContext*,
+grpc::Status WorldServiceImpl::ValidateLayout(grpc::ServerContext* context,
                                               const v1::ValidateLayoutRequest* request,
                                               v1::ValidateLayoutResponse* response) {
   return Guarded("ValidateLayout", [&]() -> absl::Status {
+    RETURN_IF_ERROR(options_.tokens.Caller(*context).status());
     if (request->layout_json().empty()) return absl::InvalidArgumentError("layout_json: required");
     auto layout = geometry::ParseLayout(request->layout_json());
     if (!layout.ok()) {
@@ -127,6 +129,7 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
                                            const v1::CreateWorldRequest* request,
                                            v1::CreateWorldResponse* response) {
   return Guarded("CreateWorld", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
     std::vector<geometry::Layout> layouts;
     if (geometry::IsGeneratedSetName(request->scenario())) {
       ASSIGN_OR_RETURN(layouts, geometry::LoadLayoutSet(request->scenario()));
@@ -139,17 +142,17 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
     for (auto& layout : layouts) {
       ASSIGN_OR_RETURN(config, wire::ConfigFromProto(request->config(), &layout));
     }
-    ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config));
+    ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config, owner));
     if (absl::Status fits =
             CheckReplyFits(*hosted, false, options_.max_reply_bytes, "config.num_envs");
         !fits.ok()) {
-      registry_->Destroy(hosted->id()).IgnoreError();
+      registry_->Destroy(hosted->id(), owner).IgnoreError();
       return fits;
     }
     // A call that ended while its world was built cannot tell anyone the id:
     // keep no world for it (it would hold a slot until the TTL).
     if (context->IsCancelled() || std::chrono::system_clock::now() > context->deadline()) {
-      registry_->Destroy(hosted->id()).IgnoreError();
+      registry_->Destroy(hosted->id(), owner).IgnoreError();
       return absl::DeadlineExceededError(
           "deadline: the call ended before its world was built; no world is kept");
     }
@@ -160,22 +163,24 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
   });
 }
 
-grpc::Status WorldServiceImpl::GetSpec(grpc::ServerContext*, const v1::GetSpecRequest* request,
+grpc::Status WorldServiceImpl::GetSpec(grpc::ServerContext* context, const v1::GetSpecRequest* request,
                                        v1::GetSpecResponse* response) {
   return Guarded("GetSpec", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
     RETURN_IF_ERROR(CheckWorldId(request->world_id()));
-    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
+    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
     wire::ToProto(hosted->spec(), hosted->config().num_envs,
                   geometry::LayoutToJson(hosted->layout()), response->mutable_spec());
     return absl::OkStatus();
   });
 }
 
-grpc::Status WorldServiceImpl::Reset(grpc::ServerContext*, const v1::ResetRequest* request,
+grpc::Status WorldServiceImpl::Reset(grpc::ServerContext* context, const v1::ResetRequest* request,
                                      v1::StepResponse* response) {
   return Guarded("Reset", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
     RETURN_IF_ERROR(CheckWorldId(request->world_id()));
-    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
+    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
     RETURN_IF_ERROR(CheckReplyFits(*hosted, request->want_global_state(),
                                    options_.max_reply_bytes, "want_global_state"));
     sim::BatchStep step;
@@ -189,10 +194,10 @@ grpc::Status WorldServiceImpl::Reset(grpc::ServerContext*, const v1::ResetReques
 
 namespace {
 
-absl::Status StepHosted(WorldRegistry* registry, size_t max_reply_bytes,
+absl::Status StepHosted(WorldRegistry* registry, size_t max_reply_bytes, const std::string& owner,
                         const v1::StepRequest& request, v1::StepResponse* response) {
   RETURN_IF_ERROR(CheckWorldId(request.world_id()));
-  ASSIGN_OR_RETURN(auto hosted, registry->Get(request.world_id()));
+  ASSIGN_OR_RETURN(auto hosted, registry->Get(request.world_id(), owner));
   RETURN_IF_ERROR(
       CheckReplyFits(*hosted, request.want_global_state(), max_reply_bytes, "want_global_state"));
   const std::vector<float> actions(request.actions().begin(), request.actions().end());
@@ -203,10 +208,11 @@ absl::Status StepHosted(WorldRegistry* registry, size_t max_reply_bytes,
 
 }  // namespace
 
-grpc::Status WorldServiceImpl::Step(grpc::ServerContext*, const v1::StepRequest* request,
+grpc::Status WorldServiceImpl::Step(grpc::ServerContext* context, const v1::StepRequest* request,
                                     v1::StepResponse* response) {
-  return Guarded("Step", [&]() {
-    return StepHosted(registry_, options_.max_reply_bytes, *request, response);
+  return Guarded("Step", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
+    return StepHosted(registry_, options_.max_reply_bytes, owner, *request, response);
   });
 }
 
@@ -214,24 +220,26 @@ grpc::Status WorldServiceImpl::StepStream(
     grpc::ServerContext* context,
     grpc::ServerReaderWriter<v1::StepResponse, v1::StepRequest>* stream) {
   return Guarded("StepStream", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
     v1::StepRequest request;
     v1::StepResponse response;
     while (!context->IsCancelled() && stream->Read(&request)) {
       response.Clear();
       // A bad request ends the stream with its error; nothing changed.
-      RETURN_IF_ERROR(StepHosted(registry_, options_.max_reply_bytes, request, &response));
+      RETURN_IF_ERROR(StepHosted(registry_, options_.max_reply_bytes, owner, request, &response));
       if (!stream->Write(response)) break;
     }
     return absl::OkStatus();
   });
 }
 
-grpc::Status WorldServiceImpl::GetTrajectory(grpc::ServerContext*,
+grpc::Status WorldServiceImpl::GetTrajectory(grpc::ServerContext* context,
                                              const v1::GetTrajectoryRequest* request,
                                              v1::GetTrajectoryResponse* response) {
   return Guarded("GetTrajectory", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
     RETURN_IF_ERROR(CheckWorldId(request->world_id()));
-    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id()));
+    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
     ASSIGN_OR_RETURN(const sim::RecordedEpisode rec, hosted->Recorded(request->index()));
     wire::ToProto(rec.summary, response->mutable_summary());
     response->set_trajectory_json(sim::TrajectoryToJson(
@@ -240,22 +248,23 @@ grpc::Status WorldServiceImpl::GetTrajectory(grpc::ServerContext*,
   });
 }
 
-grpc::Status WorldServiceImpl::DestroyWorld(grpc::ServerContext*,
+grpc::Status WorldServiceImpl::DestroyWorld(grpc::ServerContext* context,
                                             const v1::DestroyWorldRequest* request,
                                             v1::DestroyWorldResponse*) {
   return Guarded("DestroyWorld", [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
     RETURN_IF_ERROR(CheckWorldId(request->world_id()));
-    return registry_->Destroy(request->world_id());
+    return registry_->Destroy(request->world_id(), owner);
   });
 }
 
 namespace {
 
 absl::StatusOr<std::shared_ptr<const geometry::World>> GeometryOf(
-    WorldRegistry* registry, const v1::GeometrySource& source) {
+    WorldRegistry* registry, const v1::GeometrySource& source, const std::string& owner) {
   switch (source.source_case()) {
     case v1::GeometrySource::kWorldId: {
-      ASSIGN_OR_RETURN(auto hosted, registry->Get(source.world_id()));
+      ASSIGN_OR_RETURN(auto hosted, registry->Get(source.world_id(), owner));
       return hosted->world();
     }
     case v1::GeometrySource::kScenario:
@@ -272,10 +281,11 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> GeometryOf(
 
 }  // namespace
 
-grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext*, const v1::CastSonarRequest* request,
+grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext* context, const v1::CastSonarRequest* request,
                                          v1::CastSonarResponse* response) {
   return Guarded("CastSonar", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry()));
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
+    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
     ASSIGN_OR_RETURN(geometry::Pose pose, PoseFromProto(request->pose(), "pose"));
     geometry::SonarBackend backend = geometry::SonarBackend::kAuto;
     const std::string& b = request->backend();
@@ -299,11 +309,12 @@ grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext*, const v1::CastSon
   });
 }
 
-grpc::Status WorldServiceImpl::CheckMotion(grpc::ServerContext*,
+grpc::Status WorldServiceImpl::CheckMotion(grpc::ServerContext* context,
                                            const v1::CheckMotionRequest* request,
                                            v1::CheckMotionResponse* response) {
   return Guarded("CheckMotion", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry()));
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
+    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
     ASSIGN_OR_RETURN(geometry::Pose from, PoseFromProto(request->from(), "from"));
     ASSIGN_OR_RETURN(geometry::Pose to, PoseFromProto(request->to(), "to"));
     if ((to.position - from.position).norm() > 1000.0) {
@@ -322,7 +333,8 @@ grpc::Status WorldServiceImpl::PlanPath(grpc::ServerContext* context,
                                         const v1::PlanPathRequest* request,
                                         v1::PlanPathResponse* response) {
   return Guarded("PlanPath", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry()));
+    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
+    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
     ASSIGN_OR_RETURN(geometry::Pose start, PoseFromProto(request->start(), "start"));
     ASSIGN_OR_RETURN(geometry::Pose goal, PoseFromProto(request->goal(), "goal"));
     planning::PlanRequest plan;

@@ -1,10 +1,12 @@
 // The gRPC WorldService: converts messages to core structs, delegates to the
 // WorldRegistry and the hosted batches, converts back. Every request is
-// validated; no exception leaves a handler.
+// validated (its bearer token first, when the server takes tokens); no
+// exception leaves a handler.
 #ifndef AUVHUNT_SERVER_WORLD_SERVICE_H_
 #define AUVHUNT_SERVER_WORLD_SERVICE_H_
 
 #include "auvhunt/v1/world.grpc.pb.h"
+#include "proto/credentials.h"
 #include "server/world_registry.h"
 
 namespace auvhunt::server {
@@ -14,6 +16,9 @@ struct WorldServiceOptions {
   // The server's send limit: a world whose Reset or Step reply could be
   // larger is refused (RESOURCE_EXHAUSTED) before any state changes.
   size_t max_reply_bytes = size_t{64} << 20;
+  // The bearer tokens every call but health must carry (none = no check). A
+  // world belongs to the token that created it: other tokens cannot see it.
+  wire::TokenCheck tokens;
 };
 
 class WorldServiceImpl final : public v1::WorldService::Service {

@@ -8,6 +8,7 @@
 
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
+#include "clients/cli/server_flags.h"
 #include "learner/checkpoint.h"
 #include "learner/exported_actor.h"
 #include "learner/trainer.h"
@@ -27,6 +28,7 @@ struct EvalOptions {
   int episodes = 1000;
   std::string protocol = "frozen";
   std::string server;
+  wire::ClientSecurity security;
   int envs = 16;
   int threads = 1;
   EpisodeFlags episode;
@@ -40,6 +42,7 @@ int RunEval(const EvalOptions& opt) {
   StackConfig sc;
   sc.scenario = opt.scenario;
   sc.server = opt.server;
+  sc.security = opt.security;
   sc.batch.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
   sc.batch.num_threads = std::max(0, opt.threads - 1);
   sc.batch.episode = actors->episode;
@@ -107,6 +110,7 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
           "checkpoint keeps imitating its expert, which labels the test episodes)")
       ->capture_default_str();
   eval->add_option("--server", e->server, "evaluate in remote worlds ADDR[,ADDR]");
+  AddServerSecurityFlags(eval, &e->security);
   eval->add_option("--envs", e->envs, "episodes stepped together")->capture_default_str();
   eval->add_option("--threads", e->threads, "threads stepping the batch")->capture_default_str();
   e->episode.Register(eval, sim::EpisodeConfig{});

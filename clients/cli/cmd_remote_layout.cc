@@ -12,11 +12,14 @@
 
 #include "auvhunt/v1/world.grpc.pb.h"
 #include "clients/cli/commands.h"
+#include "clients/cli/server_flags.h"
+#include "proto/credentials.h"
 
 namespace auvhunt::cli {
 namespace {
 
-int RunLayout(const std::string& action, const std::string& file, const std::string& server) {
+int RunLayout(const std::string& action, const std::string& file, const std::string& server,
+              const wire::ClientSecurity& security) {
   std::ifstream in(file);
   if (!in) {
     std::fprintf(stderr, "auvhunt layout: %s: cannot read\n", file.c_str());
@@ -24,8 +27,12 @@ int RunLayout(const std::string& action, const std::string& file, const std::str
   }
   std::stringstream text;
   text << in.rdbuf();
-  auto stub =
-      v1::WorldService::NewStub(grpc::CreateChannel(server, grpc::InsecureChannelCredentials()));
+  auto channel = wire::OpenChannel(server, security);
+  if (!channel.ok()) {
+    std::fprintf(stderr, "auvhunt layout: %s\n", std::string(channel.status().message()).c_str());
+    return 2;
+  }
+  auto stub = v1::WorldService::NewStub(*channel);
   grpc::ClientContext context;
   context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(20));
   v1::ValidateLayoutRequest request;
@@ -65,8 +72,10 @@ void AddRemoteLayoutCommand(CLI::App* app, int* exit_code) {
                     : "Validate a layout file on the server (exit 1 with the field if bad)");
     sub->add_option("FILE", *file, "layout JSON file")->required();
     sub->add_option("--server", *server, "auvhunt-world address")->capture_default_str();
+    auto security = std::make_shared<wire::ClientSecurity>();
+    AddServerSecurityFlags(sub, security.get());
     const std::string name = action;
-    sub->callback([=]() { *exit_code = RunLayout(name, *file, *server); });
+    sub->callback([=]() { *exit_code = RunLayout(name, *file, *server, *security); });
   }
 }
 

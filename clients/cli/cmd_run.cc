@@ -10,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
+#include "clients/cli/server_flags.h"
 #include "common/status_macros.h"
 #include "geometry/reach_ratio.h"
 #include "nlohmann/json.hpp"
@@ -36,6 +37,7 @@ struct RunOptions {
   int threads = 1;
   bool quiet = false;
   std::string server;
+  wire::ClientSecurity security;
   bool streaming = false;
   std::string checkpoint;
   std::string planner = "rrtconnect";
@@ -221,6 +223,7 @@ int Run(const RunOptions& opt) {
   StackConfig sc;
   sc.scenario = opt.scenario;
   sc.server = opt.server;
+  sc.security = opt.security;
   sc.streaming = opt.streaming;
   sc.batch.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
   sc.batch.num_threads = std::max(0, opt.threads - 1);
@@ -334,6 +337,7 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   run->add_option("--server", opt->server,
                   "run in worlds hosted by auvhunt-world servers: ADDR[,ADDR...]");
   run->add_flag("--streaming", opt->streaming, "with --server: step through StepStream");
+  AddServerSecurityFlags(run, &opt->security);
   run->callback([=]() { *exit_code = Run(*opt); });
 }
 

@@ -10,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
+#include "clients/cli/server_flags.h"
 #include "clients/cli/learning_flags.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
@@ -38,6 +39,7 @@ struct TrainOptions {
   std::string preset = "cpu-budget";
   std::vector<std::string> leave_out;  // parts of the preset's recipe not applied
   std::string server;
+  wire::ClientSecurity security;
   EpisodeFlags episode;
   uint64_t seed = 1;
   int envs = 0;        // 0 = the preset's
@@ -240,6 +242,7 @@ int RunTrain(TrainOptions opt) {
   StackConfig sc;
   sc.scenario = scenario;
   sc.server = opt.server;
+  sc.security = opt.security;
   sc.batch.num_envs = envs;
   sc.batch.seed = learner::TrainingEpisodeSeed(opt.seed);
   sc.batch.global_state = true;
@@ -360,6 +363,7 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
                    "evader-velocity | relative-bearing | input-norm (the leave-one-out rows)")
       ->delimiter(',');
   train->add_option("--server", t->server, "train in worlds of auvhunt-world servers ADDR[,ADDR]");
+  AddServerSecurityFlags(train, &t->security);
   train->add_option("--seed", t->seed, "seed of networks, sampling and episodes")
       ->capture_default_str();
   train->add_option("--envs", t->envs, "episodes stepped together (default: the preset's)");

@@ -169,6 +169,7 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
     rc.batch = config.batch;
     rc.streaming = config.streaming;
     rc.keep_trajectories = config.remote_keep_trajectories;
+    rc.security = config.security;
     ASSIGN_OR_RETURN(auto remote, remote::RemoteBatchedEnv::Create(rc));
     stack->remote = remote.get();
     stack->batch = std::move(remote);

@@ -74,6 +74,7 @@ struct StackConfig {
   // through: "gen:SEED:COUNT" or a folder (geometry::LoadLayoutSet).
   std::string scenario = "training";
   std::string server;                // world servers ADDR[,ADDR]; empty = in-process
+  wire::ClientSecurity security;     // with a server: TLS and bearer token
   bool streaming = false;            // with a server: step through StepStream
   int remote_keep_trajectories = 0;  // with a server: finished episodes kept for GetTrajectory
   sim::BatchConfig batch;

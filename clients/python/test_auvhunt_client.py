@@ -38,14 +38,15 @@ START_TIMEOUT_S = 15.0
 STOP_TIMEOUT_S = 10.0
 
 
-def start_server():
-    """Starts auvhunt-world on a free port.
+def start_server(*flags):
+    """Starts auvhunt-world on a free port, with extra ``flags``.
 
     Returns ``(process, address, stderr file)``; raises RuntimeError with
     the server's stderr if it does not report its port in time.
     """
     stderr = tempfile.TemporaryFile()
-    process = subprocess.Popen([WORLD_BIN, "--listen", "127.0.0.1:0"],
+    process = subprocess.Popen([WORLD_BIN, "--listen", "127.0.0.1:0",
+                                *flags],
                                stdout=subprocess.PIPE, stderr=stderr,
                                bufsize=0)
     line = b""
@@ -582,6 +583,59 @@ class ExampleTest(WorldServerTestCase):
             capture_output=True, text=True, timeout=60, check=False)
         self.assertEqual(done.returncode, 0, done.stderr)
         self.assertIn("--address", done.stdout)
+
+
+class SecureServerTest(unittest.TestCase):
+    """A server behind TLS and bearer tokens, with a certificate made by
+    Debian's openssl at test time."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="auvhunt-tls-")
+        self.cert = os.path.join(self.dir, "server.pem")
+        self.key = os.path.join(self.dir, "server.key")
+        subprocess.run(
+            ["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes",
+             "-days", "1", "-subj", "/CN=server", "-addext",
+             "subjectAltName=IP:127.0.0.1", "-keyout", self.key, "-out",
+             self.cert], check=True, capture_output=True)
+        self.tokens = {}
+        for name in ("server", "alpha", "beta", "wrong"):
+            path = os.path.join(self.dir, name + ".token")
+            text = ("alpha-token\nbeta-token\n" if name == "server"
+                    else name + "-token\n")
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+            self.tokens[name] = path
+        self.server, self.address, self._stderr = start_server(
+            "--tls-cert", self.cert, "--tls-key", self.key,
+            "--auth-token-file", self.tokens["server"])
+
+    def tearDown(self):
+        stop_server(self.server)
+        self._stderr.close()
+        shutil.rmtree(self.dir)
+
+    def client(self, token):
+        return WorldClient(self.address, timeout=10.0, tls_ca_file=self.cert,
+                           auth_token_file=self.tokens.get(token))
+
+    def test_tokens_guard_calls_and_worlds(self):
+        with self.client("alpha") as alpha, self.client("beta") as beta:
+            world_id, spec = alpha.create_world("training", num_envs=1)
+            self.assertRegex(world_id, r"^w[0-9a-f]{32}$")
+            alpha.reset(world_id)
+            alpha.step(world_id, np.zeros((1, spec.num_hunters, 3)))
+            with self.assertRaises(WorldError) as caught:
+                beta.step(world_id, np.zeros((1, spec.num_hunters, 3)))
+            self.assertEqual(caught.exception.code, grpc.StatusCode.NOT_FOUND)
+            for token in (None, "wrong"):
+                with self.client(token) as stranger:
+                    with self.assertRaises(WorldError) as caught:
+                        stranger.list_scenarios()
+                    self.assertEqual(caught.exception.code,
+                                     grpc.StatusCode.UNAUTHENTICATED)
+                    self.assertIn("authorization", str(caught.exception))
+            alpha.destroy_world(world_id)
 
 
 if __name__ == "__main__":

@@ -301,6 +301,13 @@ class WorldClient:
         timeout: deadline of each call in seconds (None: no deadline).
         max_message_mb: largest reply accepted (the server's default limit
             is 64 MiB).
+        tls_ca_file: PEM roots the server's certificate must chain to; given,
+            the channel is TLS (a server started with ``--tls-cert``).
+        tls_cert_file, tls_key_file: this client's certificate and key, for
+            a server that requires them (``--tls-client-ca``).
+        auth_token_file: a file whose first line is the bearer token sent
+            with every call (a server started with ``--auth-token-file``).
+            A world belongs to the token that created it.
 
     Every method raises :class:`WorldError` if the server refuses the call
     (a refused request changes no state on the server). Usable as a context
@@ -308,22 +315,50 @@ class WorldClient:
     """
 
     def __init__(self, address=DEFAULT_ADDRESS, timeout=30.0,
-                 max_message_mb=64):
+                 max_message_mb=64, tls_ca_file=None, tls_cert_file=None,
+                 tls_key_file=None, auth_token_file=None):
         self._pb, pb_grpc = load_stubs()
         self.address = address
         self.timeout = timeout
         size = int(max_message_mb) * 1024 * 1024
-        self._channel = grpc.insecure_channel(address, options=[
+        options = [
             ("grpc.max_receive_message_length", size),
             ("grpc.max_send_message_length", size),
-        ])
+        ]
+        self._metadata = None
+        if auth_token_file is not None:
+            with open(auth_token_file, encoding="utf-8") as f:
+                token = f.readline().strip()
+            if not token:
+                raise ValueError("auth_token_file: %s: its first line is empty"
+                                 % auth_token_file)
+            self._metadata = (("authorization", "Bearer " + token),)
+        if (tls_cert_file is None) != (tls_key_file is None):
+            raise ValueError("tls_cert_file / tls_key_file: give both or neither")
+        if tls_ca_file is not None:
+            def read(path):
+                if path is None:
+                    return None
+                with open(path, "rb") as f:
+                    return f.read()
+            credentials = grpc.ssl_channel_credentials(
+                root_certificates=read(tls_ca_file),
+                private_key=read(tls_key_file),
+                certificate_chain=read(tls_cert_file))
+            self._channel = grpc.secure_channel(address, credentials,
+                                                options=options)
+        elif tls_cert_file is not None:
+            raise ValueError("tls_cert_file: needs tls_ca_file (TLS)")
+        else:
+            self._channel = grpc.insecure_channel(address, options=options)
         self._stub = pb_grpc.WorldServiceStub(self._channel)
 
     # -- plumbing -----------------------------------------------------------
 
     def _call(self, rpc, request):
         try:
-            return getattr(self._stub, rpc)(request, timeout=self.timeout)
+            return getattr(self._stub, rpc)(request, timeout=self.timeout,
+                                            metadata=self._metadata)
         except grpc.RpcError as error:
             code = error.code() if hasattr(error, "code") else None
             details = error.details() if hasattr(error, "details") else None
