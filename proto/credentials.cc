@@ -135,7 +135,7 @@ absl::StatusOr<std::vector<std::string>> ReadServerTokens(const std::string& pat
 
 TokenCheck::TokenCheck(std::vector<std::string> tokens) : tokens_(std::move(tokens)) {}
 
-absl::StatusOr<std::string> TokenCheck::Caller(const grpc::ServerContext& context) const {
+absl::StatusOr<std::string> TokenCheck::Caller(const grpc::ServerContextBase& context) const {
   if (tokens_.empty()) return std::string();
   const auto& metadata = context.client_metadata();
   auto it = metadata.find(kAuthorization);

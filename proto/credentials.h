@@ -39,7 +39,7 @@ class TokenCheck {
   // The caller's identity: the token of its `authorization: Bearer TOKEN`
   // metadata, or "" when no tokens are configured. UNAUTHENTICATED naming
   // `authorization` when the token is missing or not one of the accepted.
-  absl::StatusOr<std::string> Caller(const grpc::ServerContext& context) const;
+  absl::StatusOr<std::string> Caller(const grpc::ServerContextBase& context) const;
 
  private:
   std::vector<std::string> tokens_;

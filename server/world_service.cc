@@ -216,21 +216,80 @@ grpc::Status WorldServiceImpl::Step(grpc::ServerContext* context, const v1::Step
   });
 }
 
-grpc::Status WorldServiceImpl::StepStream(
-    grpc::ServerContext* context,
-    grpc::ServerReaderWriter<v1::StepResponse, v1::StepRequest>* stream) {
-  return Guarded("StepStream", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    v1::StepRequest request;
-    v1::StepResponse response;
-    while (!context->IsCancelled() && stream->Read(&request)) {
-      response.Clear();
-      // A bad request ends the stream with its error; nothing changed.
-      RETURN_IF_ERROR(StepHosted(registry_, options_.max_reply_bytes, owner, request, &response));
-      if (!stream->Write(response)) break;
+namespace {
+
+// One StepStream call: reads raw messages so that one which is not a
+// StepRequest ends the stream with INVALID_ARGUMENT (a typed stream drops
+// it and ends OK), steps each request and writes its reply, in order. A bad
+// request ends the stream with its error; nothing changed.
+class StepStreamReactor final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
+ public:
+  StepStreamReactor(WorldRegistry* registry, size_t max_reply_bytes, std::string owner)
+      : registry_(registry), max_reply_bytes_(max_reply_bytes), owner_(std::move(owner)) {
+    StartRead(&in_);
+  }
+
+  void OnReadDone(bool ok) override {
+    if (!ok) {  // the client closed its side (or the call ended)
+      Finish(grpc::Status::OK);
+      return;
     }
-    return absl::OkStatus();
-  });
+    const grpc::Status status = Guarded("StepStream", [&]() -> absl::Status {
+      v1::StepRequest request;
+      if (!grpc::SerializationTraits<v1::StepRequest>::Deserialize(&in_, &request).ok()) {
+        return absl::InvalidArgumentError(
+            absl::StrCat("request #", requests_, ": not a StepRequest (the bytes do not parse)"));
+      }
+      ++requests_;
+      v1::StepResponse response;
+      RETURN_IF_ERROR(StepHosted(registry_, max_reply_bytes_, owner_, request, &response));
+      bool own_buffer = false;
+      out_.Clear();  // the previous reply, written already
+      if (!grpc::SerializationTraits<v1::StepResponse>::Serialize(response, &out_, &own_buffer)
+               .ok()) {
+        return absl::InternalError("StepStream: the reply does not serialize");
+      }
+      return absl::OkStatus();
+    });
+    if (!status.ok()) {
+      Finish(status);
+      return;
+    }
+    StartWrite(&out_);
+  }
+
+  void OnWriteDone(bool ok) override {
+    if (!ok) {
+      Finish(grpc::Status(grpc::StatusCode::CANCELLED, "StepStream: the client went away"));
+      return;
+    }
+    StartRead(&in_);
+  }
+
+  void OnDone() override { delete this; }
+
+ private:
+  WorldRegistry* const registry_;
+  const size_t max_reply_bytes_;
+  const std::string owner_;
+  int64_t requests_ = 0;
+  grpc::ByteBuffer in_, out_;
+};
+
+// A stream refused before its first read (e.g. a missing token).
+class RefusedStream final : public grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer> {
+ public:
+  explicit RefusedStream(const absl::Status& status) { Finish(ToGrpcStatus(status)); }
+  void OnDone() override { delete this; }
+};
+
+}  // namespace
+
+grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* WorldServiceImpl::StepStream(
+    grpc::CallbackServerContext* context) {
+  absl::StatusOr<std::string> owner = options_.tokens.Caller(*context);
+  if (!owner.ok()) return new RefusedStream(owner.status());
+  return new StepStreamReactor(registry_, options_.max_reply_bytes, *std::move(owner));
 }
 
 grpc::Status WorldServiceImpl::GetTrajectory(grpc::ServerContext* context,

@@ -21,7 +21,11 @@ struct WorldServiceOptions {
   wire::TokenCheck tokens;
 };
 
-class WorldServiceImpl final : public v1::WorldService::Service {
+// StepStream is served through the callback API on raw messages (a
+// malformed message must end the stream with INVALID_ARGUMENT); every other
+// method is synchronous.
+class WorldServiceImpl final
+    : public v1::WorldService::WithRawCallbackMethod_StepStream<v1::WorldService::Service> {
  public:
   // `registry` must outlive the service.
   explicit WorldServiceImpl(WorldRegistry* registry, const WorldServiceOptions& options = {})
@@ -37,8 +41,8 @@ class WorldServiceImpl final : public v1::WorldService::Service {
                        v1::GetSpecResponse*) override;
   grpc::Status Reset(grpc::ServerContext*, const v1::ResetRequest*, v1::StepResponse*) override;
   grpc::Status Step(grpc::ServerContext*, const v1::StepRequest*, v1::StepResponse*) override;
-  grpc::Status StepStream(grpc::ServerContext*,
-                          grpc::ServerReaderWriter<v1::StepResponse, v1::StepRequest>*) override;
+  grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* StepStream(
+      grpc::CallbackServerContext* context) override;
   grpc::Status GetTrajectory(grpc::ServerContext*, const v1::GetTrajectoryRequest*,
                              v1::GetTrajectoryResponse*) override;
   grpc::Status DestroyWorld(grpc::ServerContext*, const v1::DestroyWorldRequest*,

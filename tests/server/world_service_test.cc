@@ -588,6 +588,75 @@ TEST_F(WorldServiceTest, AWorldBuiltAfterItsDeadlineIsNotKept) {
   EXPECT_EQ(free_slots(), before);
 }
 
+// A StepStream call that sends `messages` as raw bytes, then reads every
+// reply; returns its final status and counts the replies.
+grpc::Status RawStepStream(const std::shared_ptr<grpc::Channel>& channel,
+                           const std::vector<std::string>& messages, int* replies) {
+  grpc::GenericStub generic(channel);
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
+  grpc::CompletionQueue cq;
+  auto call = generic.PrepareCall(&context, "/auvhunt.v1.WorldService/StepStream", &cq);
+  void* tag = nullptr;
+  bool ok = false;
+  auto wait = [&] { return cq.Next(&tag, &ok) && ok; };
+  call->StartCall(reinterpret_cast<void*>(1));
+  wait();
+  for (const std::string& bytes : messages) {
+    grpc::Slice slice(bytes);
+    grpc::ByteBuffer buffer(&slice, 1);
+    call->Write(buffer, reinterpret_cast<void*>(2));
+    if (!wait()) break;
+  }
+  call->WritesDone(reinterpret_cast<void*>(3));
+  wait();
+  *replies = 0;
+  for (;;) {
+    grpc::ByteBuffer reply;
+    call->Read(&reply, reinterpret_cast<void*>(4));
+    if (!wait()) break;
+    ++*replies;
+  }
+  grpc::Status status;
+  call->Finish(&status, reinterpret_cast<void*>(5));
+  wait();
+  cq.Shutdown();
+  while (cq.Next(&tag, &ok)) {
+  }
+  return status;
+}
+
+// StepStream steps each request in order; a message that is not a
+// StepRequest ends it with INVALID_ARGUMENT, as does a bad request.
+TEST_F(WorldServiceTest, StepStreamRefusesWhatIsNotAStepRequest) {
+  const std::string id = CreateTrainingWorld(1);
+  v1::StepResponse first;
+  ASSERT_TRUE(Reset(id, &first).ok());
+  v1::StepRequest step;
+  step.set_world_id(id);
+  for (int i = 0; i < 6 * 3; ++i) step.add_actions(0.1f);
+  const std::string good = step.SerializeAsString();
+  int replies = 0;
+  grpc::Status s = RawStepStream(channel_, {good, good, good}, &replies);
+  EXPECT_TRUE(s.ok()) << s.error_message();
+  EXPECT_EQ(replies, 3);
+  // Field 2 (the packed actions) 3 bytes long: no float32 array.
+  const std::string garbage("\x12\x03abc", 5);
+  s = RawStepStream(channel_, {good, garbage, good}, &replies);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  EXPECT_NE(s.error_message().find("request #1"), std::string::npos) << s.error_message();
+  EXPECT_EQ(replies, 1);
+  s = RawStepStream(channel_, {std::string("\xff\xff\xff\xff", 4)}, &replies);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
+  v1::StepRequest few = step;
+  few.mutable_actions()->Truncate(5);
+  s = RawStepStream(channel_, {good, few.SerializeAsString()}, &replies);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(s.error_message().find("actions"), std::string::npos) << s.error_message();
+  EXPECT_EQ(replies, 1);
+  EXPECT_TRUE(DestroyWorld(id).ok());
+}
+
 // Recording is off unless asked for: an ended episode leaves no trajectory.
 TEST_F(WorldServiceTest, WorldsRecordNothingUnlessAsked) {
   for (bool keep : {false, true}) {
