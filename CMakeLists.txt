@@ -14,6 +14,20 @@ option(AUVHUNT_BUILD_BENCH "Build the Google Benchmark cases" ON)
 
 add_compile_options(-Wall -Wextra)
 
+# A sanitizer build (scripts/sanitize.sh): e.g. "address,undefined" or "thread".
+set(AUVHUNT_SANITIZE "" CACHE STRING "sanitizers for every target (-fsanitize=...), empty = none")
+if(AUVHUNT_SANITIZE)
+  add_compile_options(-fsanitize=${AUVHUNT_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${AUVHUNT_SANITIZE})
+endif()
+# libFuzzer harnesses under fuzz/ (clang; scripts/fuzz.sh): every target is
+# compiled with the fuzzer's coverage, only the harnesses link its main.
+option(AUVHUNT_FUZZ "Build the libFuzzer harnesses (needs clang)" OFF)
+if(AUVHUNT_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(absl REQUIRED)
@@ -45,6 +59,9 @@ if(AUVHUNT_BUILD_TESTS)
   include(GoogleTest)
   add_subdirectory(tests)
   add_subdirectory(clients/python)
+endif()
+if(AUVHUNT_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 if(AUVHUNT_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -18,3 +18,9 @@ set_target_properties(learner_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJEC
 add_executable(planning_bench planning_bench.cc)
 target_link_libraries(planning_bench PRIVATE auvhunt_planning benchmark::benchmark_main)
 set_target_properties(planning_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# Not a Google Benchmark: concurrent clients against a running server
+# (scripts/load.sh), for the load figure of BENCHMARKS.md.
+add_executable(world_load world_load.cc)
+target_link_libraries(world_load PRIVATE auvhunt_proto auvhunt_credentials gRPC::grpc++ CLI11::CLI11)
+set_target_properties(world_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <random>
+#include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -26,11 +27,23 @@ class PortableUniform {
 
 double Horizontal(const Vec3& a, const Vec3& b) { return std::hypot(a.x() - b.x(), a.y() - b.y()); }
 
+// A point uniform in the box [x] × [y] × [z], drawn z first, then y, then x:
+// the order the first generated sets were made in (a compiler was left to
+// order the three draws as constructor arguments, and gcc's is right to left;
+// clang's is not, which a sanitizer build showed).
+Vec3 DrawPoint(PortableUniform& rng, std::pair<double, double> x, std::pair<double, double> y,
+               std::pair<double, double> z) {
+  const double pz = rng.Between(z.first, z.second);
+  const double py = rng.Between(y.first, y.second);
+  const double px = rng.Between(x.first, x.second);
+  return Vec3(px, py, pz);
+}
+
 // One try of the sampling order GenerateLayout documents; false when a redraw
 // limit was hit.
 bool DrawLayout(PortableUniform& rng, const LayoutGeneratorConfig& config, Layout* layout) {
   EvaderSpec& evader = layout->evader;
-  evader.start = Vec3(rng.Between(150, 350), rng.Between(150, 350), rng.Between(60, 140));
+  evader.start = DrawPoint(rng, {150, 350}, {150, 350}, {60, 140});
 
   bool placed = false;
   for (int k = 0; k < kMaxRedraws && !placed; ++k) {
@@ -61,7 +74,7 @@ bool DrawLayout(PortableUniform& rng, const LayoutGeneratorConfig& config, Layou
   for (int i = 0; i < config.hunters; ++i) {
     placed = false;
     for (int k = 0; k < kMaxRedraws && !placed; ++k) {
-      const Vec3 p(rng.Between(20, 480), rng.Between(20, 480), rng.Between(30, 170));
+      const Vec3 p = DrawPoint(rng, {20, 480}, {20, 480}, {30, 170});
       placed = Horizontal(p, evader.start) >= 120.0;
       for (const auto& h : layout->hunters) placed = placed && (h.pos - p).norm() >= 40.0;
       if (placed) layout->hunters.push_back(HunterStart{p, std::nullopt});

@@ -34,11 +34,12 @@ absl::Status ValidateGeneratorConfig(const LayoutGeneratorConfig& config);
 
 // The layout of `seed`. The RNG is std::mt19937_64 seeded with `seed`, its
 // doubles (x >> 11)·2⁻⁵³. One try draws, in this order:
-//   the evader start (x, y, z) in [150, 350]² × [60, 140];
+//   the evader start in [150, 350]² × [60, 140] (its z drawn first, then y,
+//     then x, as for every point below);
 //   its goal: a face (−x, +x, −y, +y), a position along it in [50, 450] and a
 //     depth in [40, 160], 5 m outside the face, redrawn until >= 230 m
 //     (horizontally) from the start;
-//   each hunter (x, y, z) in [20, 480]² × [30, 170], redrawn until >= 120 m
+//   each hunter in [20, 480]² × [30, 170] (z, y, x), redrawn until >= 120 m
 //     (horizontally) from the evader and >= 40 m (3D) from the earlier ones;
 //   each obstacle W(X, Y, H, Θ), X, Y in [60, 440], H in [40, 80], Θ in
 //     [0.3, 0.7], redrawn until its centre is >= 60 m from the evader, >= 50 m

@@ -34,7 +34,8 @@ absl::StatusOr<std::vector<std::string>> ReadServerTokens(const std::string& pat
 class TokenCheck {
  public:
   // No tokens: every call is accepted and has the empty identity.
-  explicit TokenCheck(std::vector<std::string> tokens = {});
+  TokenCheck() = default;
+  explicit TokenCheck(std::vector<std::string> tokens);
   bool enabled() const { return !tokens_.empty(); }
   // The caller's identity: the token of its `authorization: Bearer TOKEN`
   // metadata, or "" when no tokens are configured. UNAUTHENTICATED naming

@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Runs the whole test suite: builds the Release tree (installing missing
-# packages first), then every GoogleTest and Python test through CTest.
+# packages first), then every GoogleTest and Python test through CTest, then
+# the geometry, sim and planning suites under ASan + UBSan (scripts/sanitize.sh)
+# and 30 s of each libFuzzer harness (scripts/fuzz.sh).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 root="$(dirname "$here")"
@@ -8,3 +10,5 @@ build_dir="${AUVHUNT_BUILD_DIR:-$root/build}"
 "$here/setup.sh"
 cd "$build_dir"
 ctest --output-on-failure -j"$(nproc)" --timeout 600
+"$here/sanitize.sh"
+for target in layout_fuzz config_fuzz step_fuzz; do "$here/fuzz.sh" "$target" 30; done
