@@ -166,6 +166,29 @@ TEST(BatchTest, RecordingStaysWithinItsBound) {
   EXPECT_LE(held, env->recording_bytes_bound());
 }
 
+// Finite actions of any size are clipped to [-1, 1] (SPEC §3.1): ±1e30
+// steps exactly as ±1 does.
+TEST(BatchTest, HugeActionsAreClippedToTheUnitBox) {
+  auto huge = MakeEnv(2, 5);
+  auto unit = MakeEnv(2, 5);
+  BatchStep a, b;
+  ASSERT_TRUE(huge->Reset(&a).ok());
+  ASSERT_TRUE(unit->Reset(&b).ok());
+  const size_t n = 2 * huge->spec().num_hunters * 3;
+  std::vector<float> big(n), one(n);
+  for (int t = 0; t < 20; ++t) {
+    for (size_t k = 0; k < n; ++k) {
+      const bool up = (k + t) % 3 != 0;
+      big[k] = up ? 1e30f : -1e30f;
+      one[k] = up ? 1.0f : -1.0f;
+    }
+    ASSERT_TRUE(huge->Step(big, &a).ok());
+    ASSERT_TRUE(unit->Step(one, &b).ok());
+    ASSERT_EQ(a.observation, b.observation) << t;
+    ASSERT_EQ(a.reward, b.reward) << t;
+  }
+}
+
 TEST(BatchTest, AutoResetKeepsTheSeedSequence) {
   auto env = MakeEnv(3, 500, 0, 0, /*max_steps=*/7);
   const int h = env->spec().num_hunters, d = env->spec().observation_size();
