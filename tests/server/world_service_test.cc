@@ -641,7 +641,7 @@ TEST_F(WorldServiceTest, StepStreamRefusesWhatIsNotAStepRequest) {
   EXPECT_TRUE(s.ok()) << s.error_message();
   EXPECT_EQ(replies, 3);
   // Field 2 (the packed actions) 3 bytes long: no float32 array.
-  const std::string garbage("\x12\x03abc", 5);
+  const std::string garbage("\x12\x03" "abc", 5);
   s = RawStepStream(channel_, {good, garbage, good}, &replies);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
   EXPECT_NE(s.error_message().find("request #1"), std::string::npos) << s.error_message();
