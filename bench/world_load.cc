@@ -143,9 +143,10 @@ int main(int argc, char** argv) {
     if (first_error.empty()) first_error = r.first_error;
   }
   const double steps = static_cast<double>(all.size());
-  std::printf("clients %d x envs %d x steps %d: %.0f Step calls in %.1f s, %d errors%s%s\n",
-              config.clients, config.envs, config.steps, steps, seconds, errors,
-              first_error.empty() ? "" : " (first: ", first_error.empty() ? "" : first_error.c_str());
+  std::printf(
+      "clients %d x envs %d x steps %d: %.0f Step calls in %.1f s, %d errors%s%s\n", config.clients,
+      config.envs, config.steps, steps, seconds, errors,
+      first_error.empty() ? "" : " (first: ", first_error.empty() ? "" : first_error.c_str());
   if (!first_error.empty()) std::printf(")\n");
   std::printf("Step latency p50 %.2f ms, p99 %.2f ms, max %.2f ms; %.0f env-steps/s\n",
               Percentile(&all, 0.50), Percentile(&all, 0.99), Percentile(&all, 1.0),

@@ -103,8 +103,7 @@ absl::StatusOr<std::shared_ptr<grpc::ServerCredentials>> MakeServerCredentials(
   if (!security.tls_client_ca_file.empty()) {
     ASSIGN_OR_RETURN(options.pem_root_certs,
                      ReadSmallFile(security.tls_client_ca_file, "--tls-client-ca"));
-    options.client_certificate_request =
-        GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
+    options.client_certificate_request = GRPC_SSL_REQUEST_AND_REQUIRE_CLIENT_CERTIFICATE_AND_VERIFY;
   }
   return grpc::SslServerCredentials(options);
 }
@@ -121,14 +120,16 @@ absl::StatusOr<std::vector<std::string>> ReadServerTokens(const std::string& pat
     if (token.empty() || token[0] == '#') continue;
     for (char c : token) {
       if (absl::ascii_isspace(static_cast<unsigned char>(c)) || !absl::ascii_isprint(c)) {
-        return absl::InvalidArgumentError(absl::StrCat(
-            "--auth-token-file: ", path, ":", number, ": a token is printable text without spaces"));
+        return absl::InvalidArgumentError(
+            absl::StrCat("--auth-token-file: ", path, ":", number,
+                         ": a token is printable text without spaces"));
       }
     }
     tokens.push_back(token);
   }
   if (tokens.empty()) {
-    return absl::InvalidArgumentError(absl::StrCat("--auth-token-file: ", path, ": holds no token"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--auth-token-file: ", path, ": holds no token"));
   }
   return tokens;
 }
@@ -154,12 +155,13 @@ absl::StatusOr<std::string> TokenCheck::Caller(const grpc::ServerContextBase& co
       if (diff == 0) return accepted;
     }
   }
-  return absl::UnauthenticatedError("authorization: the bearer token is not one this server accepts");
+  return absl::UnauthenticatedError(
+      "authorization: the bearer token is not one this server accepts");
 }
 
 absl::StatusOr<std::shared_ptr<grpc::Channel>> OpenChannel(const std::string& address,
-                                                          const ClientSecurity& security,
-                                                          const grpc::ChannelArguments& args) {
+                                                           const ClientSecurity& security,
+                                                           const grpc::ChannelArguments& args) {
   std::shared_ptr<grpc::ChannelCredentials> credentials = grpc::InsecureChannelCredentials();
   if (!security.tls_ca_file.empty()) {
     grpc::SslCredentialsOptions options;

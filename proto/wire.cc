@@ -192,11 +192,11 @@ size_t StepReplyBytesBound(const sim::EnvSpec& spec, int num_envs, bool global_s
   const size_t h = static_cast<size_t>(spec.num_hunters);
   const size_t links = h * (h > 0 ? h - 1 : 0);
   // float32 arrays; the final_* ones are as large as their live twins.
-  size_t floats = 2 * n * h * spec.observation_size() + n * h + n * h * sim::kNumRewardTerms +
-                  2 * n * links;
+  size_t floats =
+      2 * n * h * spec.observation_size() + n * h + n * h * sim::kNumRewardTerms + 2 * n * links;
   if (global_state) floats += 2 * n * spec.global_state_size();
   constexpr size_t kPerEnv = 3 + 10 + 80;  // flags and outcome, episode, EpisodeSummary
-  constexpr size_t kFramingBytes = 256;     // shape fields, tags and lengths
+  constexpr size_t kFramingBytes = 256;    // shape fields, tags and lengths
   return 4 * floats + kPerEnv * n + kFramingBytes;
 }
 

@@ -26,7 +26,7 @@ struct RemoteConfig {
   double rpc_timeout_s = 60.0;        // deadline of each call
   double reconnect_timeout_s = 20.0;  // how long a vanished server is waited for
   int keep_trajectories = 0;          // finished episodes each server keeps (0 = no recording)
-  wire::ClientSecurity security;       // TLS and bearer token (default: plaintext, none)
+  wire::ClientSecurity security;      // TLS and bearer token (default: plaintext, none)
 };
 
 class RemoteBatchedEnv : public sim::BatchedEnv {

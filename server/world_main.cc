@@ -82,7 +82,8 @@ int main(int argc, char** argv) {
   service_options.max_reply_bytes = static_cast<size_t>(max_message_mb) << 20;
   auto credentials = auvhunt::wire::MakeServerCredentials(security, listen);
   if (!credentials.ok()) {
-    std::fprintf(stderr, "auvhunt-world: %s\n", std::string(credentials.status().message()).c_str());
+    std::fprintf(stderr, "auvhunt-world: %s\n",
+                 std::string(credentials.status().message()).c_str());
     return 2;
   }
   if (!security.auth_token_file.empty()) {

@@ -61,12 +61,13 @@ absl::StatusOr<geometry::Layout> LayoutFromSource(const std::string& scenario,
 // (`field` names what makes it so).
 absl::Status CheckReplyFits(const HostedWorld& world, bool global_state, size_t limit,
                             const char* field) {
-  const size_t bound = wire::StepReplyBytesBound(world.spec(), world.config().num_envs, global_state);
+  const size_t bound =
+      wire::StepReplyBytesBound(world.spec(), world.config().num_envs, global_state);
   if (bound <= limit) return absl::OkStatus();
   constexpr double kMiB = 1 << 20;
   return absl::ResourceExhaustedError(absl::StrFormat(
-      "%s: a reply of %d envs%s can be %.2f MiB, over the server's send limit of %.2f MiB",
-      field, world.config().num_envs, global_state ? " with global state" : "", bound / kMiB,
+      "%s: a reply of %d envs%s can be %.2f MiB, over the server's send limit of %.2f MiB", field,
+      world.config().num_envs, global_state ? " with global state" : "", bound / kMiB,
       limit / kMiB));
 }
 
@@ -85,7 +86,8 @@ absl::StatusOr<geometry::Pose> PoseFromProto(const v1::Pose& p, const char* fiel
 
 }  // namespace
 
-grpc::Status WorldServiceImpl::ListScenarios(grpc::ServerContext* context, const v1::ListScenariosRequest*,
+grpc::Status WorldServiceImpl::ListScenarios(grpc::ServerContext* context,
+                                             const v1::ListScenariosRequest*,
                                              v1::ListScenariosResponse* response) {
   return Guarded("ListScenarios", [&]() -> absl::Status {
     RETURN_IF_ERROR(options_.tokens.Caller(*context).status());
@@ -163,7 +165,8 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
   });
 }
 
-grpc::Status WorldServiceImpl::GetSpec(grpc::ServerContext* context, const v1::GetSpecRequest* request,
+grpc::Status WorldServiceImpl::GetSpec(grpc::ServerContext* context,
+                                       const v1::GetSpecRequest* request,
                                        v1::GetSpecResponse* response) {
   return Guarded("GetSpec", [&]() -> absl::Status {
     ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
@@ -181,8 +184,8 @@ grpc::Status WorldServiceImpl::Reset(grpc::ServerContext* context, const v1::Res
     ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
     RETURN_IF_ERROR(CheckWorldId(request->world_id()));
     ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
-    RETURN_IF_ERROR(CheckReplyFits(*hosted, request->want_global_state(),
-                                   options_.max_reply_bytes, "want_global_state"));
+    RETURN_IF_ERROR(CheckReplyFits(*hosted, request->want_global_state(), options_.max_reply_bytes,
+                                   "want_global_state"));
     sim::BatchStep step;
     const std::vector<int> envs(request->envs().begin(), request->envs().end());
     const std::vector<int64_t> numbers(request->episodes().begin(), request->episodes().end());
@@ -319,8 +322,9 @@ grpc::Status WorldServiceImpl::DestroyWorld(grpc::ServerContext* context,
 
 namespace {
 
-absl::StatusOr<std::shared_ptr<const geometry::World>> GeometryOf(
-    WorldRegistry* registry, const v1::GeometrySource& source, const std::string& owner) {
+absl::StatusOr<std::shared_ptr<const geometry::World>> GeometryOf(WorldRegistry* registry,
+                                                                  const v1::GeometrySource& source,
+                                                                  const std::string& owner) {
   switch (source.source_case()) {
     case v1::GeometrySource::kWorldId: {
       ASSIGN_OR_RETURN(auto hosted, registry->Get(source.world_id(), owner));
@@ -340,7 +344,8 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> GeometryOf(
 
 }  // namespace
 
-grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext* context, const v1::CastSonarRequest* request,
+grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext* context,
+                                         const v1::CastSonarRequest* request,
                                          v1::CastSonarResponse* response) {
   return Guarded("CastSonar", [&]() -> absl::Status {
     ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));

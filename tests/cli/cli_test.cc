@@ -614,29 +614,30 @@ TEST(CliTest, ServerCommandsSpeakTlsAndTokens) {
   const std::string cert = WriteFile("tls_server.pem", "");
   const std::string key = WriteFile("tls_server.key", "");
   ASSERT_EQ(std::system(("openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=server "
-                         "-addext subjectAltName=IP:127.0.0.1 -keyout '" + key + "' -out '" +
-                         cert + "' > /dev/null 2>&1")
+                         "-addext subjectAltName=IP:127.0.0.1 -keyout '" +
+                         key + "' -out '" + cert + "' > /dev/null 2>&1")
                             .c_str()),
             0);
   const std::string tokens = WriteFile("tls_tokens", "cli-token\n");
   const std::string wrong = WriteFile("tls_wrong", "not-the-token\n");
-  testing::ServerProcess server(0, {"--tls-cert", cert, "--tls-key", key, "--auth-token-file",
-                                    tokens});
+  testing::ServerProcess server(
+      0, {"--tls-cert", cert, "--tls-key", key, "--auth-token-file", tokens});
   ASSERT_GT(server.port(), 0);
   const std::string good = std::string(AUVHUNT_SCENARIO_DIR) + "/test-a.json";
   const std::string tls = " --server " + server.address() + " --tls-ca '" + cert + "'";
-  const Result ok = RunCli("layout validate '" + good + "'" + tls + " --auth-token-file '" +
-                           tokens + "'");
+  const Result ok =
+      RunCli("layout validate '" + good + "'" + tls + " --auth-token-file '" + tokens + "'");
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   const Result refused =
       RunCli("layout validate '" + good + "'" + tls + " --auth-token-file '" + wrong + "'");
   EXPECT_EQ(refused.exit_code, 2) << refused.output;
   EXPECT_NE(refused.output.find("authorization"), std::string::npos) << refused.output;
-  const Result run = RunCli("run --policy scripted --scenario training --episodes 1"
-                            " -q" + tls + " --auth-token-file '" + tokens + "'");
+  const Result run = RunCli(
+      "run --policy scripted --scenario training --episodes 1"
+      " -q" +
+      tls + " --auth-token-file '" + tokens + "'");
   EXPECT_EQ(run.exit_code, 0) << run.output;
-  const Result no_token =
-      RunCli("run --policy scripted --scenario training --episodes 1 -q" + tls);
+  const Result no_token = RunCli("run --policy scripted --scenario training --episodes 1 -q" + tls);
   EXPECT_NE(no_token.exit_code, 0);
   EXPECT_NE(no_token.output.find("authorization"), std::string::npos) << no_token.output;
 }

@@ -641,7 +641,10 @@ TEST_F(WorldServiceTest, StepStreamRefusesWhatIsNotAStepRequest) {
   EXPECT_TRUE(s.ok()) << s.error_message();
   EXPECT_EQ(replies, 3);
   // Field 2 (the packed actions) 3 bytes long: no float32 array.
-  const std::string garbage("\x12\x03" "abc", 5);
+  const std::string garbage(
+      "\x12\x03"
+      "abc",
+      5);
   s = RawStepStream(channel_, {good, garbage, good}, &replies);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << s.error_message();
   EXPECT_NE(s.error_message().find("request #1"), std::string::npos) << s.error_message();
@@ -724,8 +727,8 @@ int ThreadsOf(pid_t pid) {
 // state changes: a world too large to reply at all is not created, and a
 // Reset asking for global state the limit cannot hold resets nothing.
 TEST(WorldServiceReplyLimitTest, RepliesOverTheSendLimitAreRefusedFirst) {
-  ServerProcess server(0, {"--max-message-mb", "1", "--max-envs", "4096", "--max-total-envs",
-                           "8192"});
+  ServerProcess server(0,
+                       {"--max-message-mb", "1", "--max-envs", "4096", "--max-total-envs", "8192"});
   ASSERT_GT(server.port(), 0);
   auto stub = v1::WorldService::NewStub(
       grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
