@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -151,6 +152,8 @@ absl::Status WriteDemos(const std::string& path, const DemoSet& demos) {
 
 absl::StatusOr<DemoSet> ReadDemos(const std::string& path) {
   RETURN_IF_ERROR(CheckRegularFile(path, kMaxDemoFileBytes, "demo file"));
+  std::error_code size_error;
+  const uint64_t file_bytes = std::filesystem::file_size(path, size_error);
   std::ifstream in(path, std::ios::binary);
   if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot read the demo file"));
   std::string format, header_line;
@@ -194,6 +197,17 @@ absl::StatusOr<DemoSet> ReadDemos(const std::string& path) {
     e.truncated = fields[3] != 0;
     e.outcome = static_cast<sim::Outcome>(fields[4]);
     const size_t states = static_cast<size_t>(t) + 1;
+    // What the episode declares must be in the file before any of it is
+    // allocated (a 100-byte file cannot ask for gigabytes).
+    const uint64_t declared =
+        sizeof(float) * (states * (static_cast<size_t>(s.h) * s.d + s.g + s.links) +
+                         static_cast<size_t>(t) * s.h * 4);
+    const std::streamoff at = in.tellg();
+    if (at < 0 || declared > file_bytes - static_cast<uint64_t>(at)) {
+      return absl::InvalidArgumentError(absl::StrCat(path, ": truncated at episode ", i, " of ",
+                                                     episodes, " (it declares ", declared,
+                                                     " bytes, the file holds fewer)"));
+    }
     if (!ReadArray(in, states * s.h * s.d, &e.observation) ||
         !ReadArray(in, states * s.g, &e.global_state) ||
         !ReadArray(in, states * s.links, &e.information_age) ||

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 
 #include "absl/strings/str_cat.h"
@@ -151,9 +152,27 @@ absl::Status ReplayBuffer::Load(const std::string& path) {
     return absl::InvalidArgumentError(
         absl::StrCat(path, ": capacity ", header[0], " differs from ", capacity_));
   }
-  size_ = header[4];
-  next_ = header[5];
-  added_ = header[6];
+  const int64_t size = header[4], next = header[5], added = header[6];
+  if (size < 0 || size > capacity_ || next < 0 || next >= std::max<int64_t>(capacity_, 1) ||
+      added < size) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": corrupt header: size ", size, ", next ",
+                                                   next, ", added ", added, " in a buffer of ",
+                                                   capacity_));
+  }
+  // The file must hold exactly the rows its header declares, checked before
+  // anything is read or changed.
+  const int64_t floats_per_row = 2 * h_ * d_ + h_ * 3 + h_ + 1 + 2 * g_ + (labelled_ ? h_ * 3 : 0);
+  const uint64_t expected = 8 + sizeof header + static_cast<uint64_t>(size) * floats_per_row * 4;
+  std::error_code ec;
+  const uint64_t actual = std::filesystem::file_size(path, ec);
+  if (ec || actual != expected) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": holds ", actual, " bytes, its header ",
+                                                   "declares ", expected,
+                                                   " (truncated or corrupt)"));
+  }
+  size_ = size;
+  next_ = next;
+  added_ = added;
   auto read = [&](std::vector<float>& v, int64_t per) {
     in.read(reinterpret_cast<char*>(v.data()),
             static_cast<std::streamsize>(size_ * per * sizeof(float)));

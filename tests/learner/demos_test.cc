@@ -110,6 +110,29 @@ TEST(DemoFileTest, MissingCorruptAndTruncatedFilesAreClearErrors) {
   const absl::Status truncated = ReadDemos(path).status();
   EXPECT_EQ(truncated.code(), absl::StatusCode::kInvalidArgument);
   EXPECT_NE(truncated.message().find("truncated"), std::string::npos) << truncated;
+
+  // An episode that declares far more steps than the file holds is refused
+  // before anything is allocated for it: the header line, then one episode
+  // of 10^6 steps in 40 bytes.
+  ASSERT_TRUE(WriteDemos(path, Record()).ok());
+  std::string head;
+  {
+    std::ifstream in(path, std::ios::binary);
+    std::string line;
+    std::getline(in, line);
+    head = line + "\n";
+    std::getline(in, line);
+    head += line + "\n";
+  }
+  {
+    std::ofstream out(path, std::ios::binary);
+    out << head;
+    const int64_t episode[5] = {0, 1000000, 1, 0, 1};
+    out.write(reinterpret_cast<const char*>(episode), sizeof episode);
+  }
+  const absl::Status huge = ReadDemos(path).status();
+  EXPECT_EQ(huge.code(), absl::StatusCode::kInvalidArgument);
+  EXPECT_NE(huge.message().find("declares"), std::string::npos) << huge;
 }
 
 // Rows sampled alike from two buffers of the same rows.

@@ -3,6 +3,9 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
+
 #include "geometry/scenarios.h"
 #include "sim/local_batched_env.h"
 #include "sim/policy.h"
@@ -53,6 +56,29 @@ TEST(ReplayBufferTest, StoresFinalObservationsAndRoundTrips) {
 
   ReplayBuffer other(1000, 2, spec.observation_size(), spec.global_state_size());
   EXPECT_NE(other.Load(path).message().find("shapes differ"), std::string::npos);
+
+  // A header that declares more rows than the buffer holds, or than the file
+  // holds, is refused before anything is read or changed.
+  // The header's fields: capacity, hunters, obs, global, size, next, added, labelled.
+  auto patched = [&](int64_t size, int64_t next, int64_t added) {
+    const std::string copy = ::testing::TempDir() + "/replay-patched.bin";
+    std::filesystem::copy_file(path, copy, std::filesystem::copy_options::overwrite_existing);
+    std::fstream f(copy, std::ios::in | std::ios::out | std::ios::binary);
+    const int64_t fields[3] = {size, next, added};
+    f.seekp(8 + 8 * 4);
+    f.write(reinterpret_cast<const char*>(fields), sizeof fields);
+    return copy;
+  };
+  ReplayBuffer target(1000, spec.num_hunters, spec.observation_size(), spec.global_state_size());
+  const absl::Status over = target.Load(patched(int64_t{1} << 30, 12, int64_t{1} << 30));
+  EXPECT_NE(over.message().find("corrupt header"), std::string::npos) << over;
+  const absl::Status more = target.Load(patched(13, 13, 13));
+  EXPECT_NE(more.message().find("its header declares"), std::string::npos) << more;
+  EXPECT_EQ(target.size(), 0);
+  const std::string cut = patched(12, 12, 12);
+  std::filesystem::resize_file(cut, std::filesystem::file_size(cut) - 4);
+  EXPECT_NE(target.Load(cut).message().find("truncated or corrupt"), std::string::npos);
+  EXPECT_EQ(target.size(), 0);
 }
 
 }  // namespace
