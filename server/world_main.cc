@@ -11,64 +11,85 @@
 #include <condition_variable>
 #include <cstdio>
 #include <mutex>
+#include <string>
 #include <thread>
 
 #include "server/world_registry.h"
 #include "server/world_service.h"
 
-int main(int argc, char** argv) {
-  CLI::App app{"auvhunt-world: the world service (batched hunting episodes over gRPC)"};
+namespace {
+
+// The server's settings, as the flags fill them.
+struct WorldFlags {
   std::string listen = "127.0.0.1:50051";
   auvhunt::server::RegistryLimits limits;
   int max_message_mb = 64;
   int threads = 4;
-  app.add_option("--listen", listen, "address to serve on (port 0 picks a free port)")
+  int max_recording_mb =
+      static_cast<int>(auvhunt::server::RegistryLimits{}.max_recording_bytes >> 20);
+  int max_threads = 64;
+  auvhunt::wire::ServerSecurity security;
+};
+
+void AddFlags(CLI::App* app, WorldFlags* f) {
+  app->add_option("--listen", f->listen, "address to serve on (port 0 picks a free port)")
       ->capture_default_str();
-  app.add_option("--max-worlds", limits.max_worlds, "worlds hosted at once")
+  app->add_option("--max-worlds", f->limits.max_worlds, "worlds hosted at once")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
-  app.add_option("--max-envs", limits.max_envs_per_world, "envs in one world")
+  app->add_option("--max-envs", f->limits.max_envs_per_world, "envs in one world")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
-  app.add_option("--max-total-envs", limits.max_total_envs, "envs over all worlds")
+  app->add_option("--max-total-envs", f->limits.max_total_envs, "envs over all worlds")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
-  app.add_option("--ttl", limits.idle_ttl_s, "seconds before an idle world is destroyed")
+  app->add_option("--ttl", f->limits.idle_ttl_s, "seconds before an idle world is destroyed")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e7));
-  app.add_option("--max-message-mb", max_message_mb,
-                 "largest request accepted and reply sent (MiB); a world whose replies could "
-                 "be larger is refused")
+  app->add_option("--max-message-mb", f->max_message_mb,
+                  "largest request accepted and reply sent (MiB); a world whose replies could "
+                  "be larger is refused")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
-  app.add_option("--threads", threads, "threads polling for requests")
+  app->add_option("--threads", f->threads, "threads polling for requests")
       ->capture_default_str()
       ->check(CLI::Range(1, 256));
-  int max_recording_mb = static_cast<int>(limits.max_recording_bytes >> 20);
-  app.add_option("--max-recording-mb", max_recording_mb,
-                 "memory trajectory recording (keep_trajectories) may hold over all worlds, "
-                 "counted at each world's bound (MiB)")
+  app->add_option("--max-recording-mb", f->max_recording_mb,
+                  "memory trajectory recording (keep_trajectories) may hold over all worlds, "
+                  "counted at each world's bound (MiB)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1 << 20));
-  auvhunt::wire::ServerSecurity security;
-  app.add_option("--tls-cert", security.tls_cert_file,
-                 "PEM certificate chain: serve TLS only (with --tls-key)");
-  app.add_option("--tls-key", security.tls_key_file, "PEM private key of --tls-cert");
-  app.add_option("--tls-client-ca", security.tls_client_ca_file,
-                 "PEM roots: require client certificates that chain to them (mutual TLS)");
-  app.add_option("--auth-token-file", security.auth_token_file,
-                 "accepted bearer tokens, one per line: every call but health must carry one "
-                 "(metadata authorization: Bearer TOKEN), and a world belongs to its creator's");
-  app.add_flag("--insecure", security.insecure,
-               "allow a --listen address other machines can reach without TLS");
-  int max_threads = 64;
-  app.add_option("--max-handler-threads", max_threads,
-                 "threads serving calls at once, pollers included (a call past them is "
-                 "RESOURCE_EXHAUSTED)")
+  app->add_option("--tls-cert", f->security.tls_cert_file,
+                  "PEM certificate chain: serve TLS only (with --tls-key)");
+  app->add_option("--tls-key", f->security.tls_key_file, "PEM private key of --tls-cert");
+  app->add_option("--tls-client-ca", f->security.tls_client_ca_file,
+                  "PEM roots: require client certificates that chain to them (mutual TLS)");
+  app->add_option("--auth-token-file", f->security.auth_token_file,
+                  "accepted bearer tokens, one per line: every call but health must carry one "
+                  "(metadata authorization: Bearer TOKEN), and a world belongs to its creator's");
+  app->add_flag("--insecure", f->security.insecure,
+                "allow a --listen address other machines can reach without TLS");
+  app->add_option("--max-handler-threads", f->max_threads,
+                  "threads serving calls at once, pollers included (a call past them is "
+                  "RESOURCE_EXHAUSTED)")
       ->capture_default_str()
       ->check(CLI::Range(2, 4096));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"auvhunt-world: the world service (batched hunting episodes over gRPC)"};
+  WorldFlags flags;
+  AddFlags(&app, &flags);
   CLI11_PARSE(app, argc, argv);
-  limits.max_recording_bytes = static_cast<size_t>(max_recording_mb) << 20;
+  const std::string& listen = flags.listen;
+  auvhunt::server::RegistryLimits limits = flags.limits;
+  limits.max_recording_bytes = static_cast<size_t>(flags.max_recording_mb) << 20;
+  const int max_message_mb = flags.max_message_mb;
+  const int threads = flags.threads;
+  const int max_threads = flags.max_threads;
+  const auvhunt::wire::ServerSecurity& security = flags.security;
 
   // Signals are taken by a dedicated thread with sigwait.
   sigset_t signals;

@@ -203,23 +203,30 @@ void PrintTrainResult(const learner::TrainResult& result, const EnvStack& stack,
       static_cast<long long>(ps.pairs_added), static_cast<long long>(model->num_train_steps()));
 }
 
+// INVALID_ARGUMENT naming --demos when the preset's recipe refuses a demo
+// file given or requires one not given.
+absl::Status CheckPresetDemos(const TrainOptions& opt, const learner::PresetRecipe& recipe) {
+  using Demos = learner::PresetRecipe::Demos;
+  if (recipe.demos == Demos::kRefused && !opt.learning.demos_file().empty()) {
+    return absl::InvalidArgumentError(
+        "--demos: the preset's demos are left out (--leave-out demos)");
+  }
+  if (recipe.demos == Demos::kRequired && opt.learning.demos_file().empty()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--demos: preset ", opt.preset,
+                     " clones a demo file (auvhunt demos --policy scripted-v2 ...; "
+                     "or --leave-out demos)"));
+  }
+  return absl::OkStatus();
+}
+
 int RunTrain(TrainOptions opt) {
   sim::EpisodeConfig episode;
   episode.reward = learner::PresetReward(opt.preset);
   auto recipe = learner::ApplyPresetRecipe(opt.preset, opt.leave_out, &episode);
   if (!recipe.ok()) return Fail("train", AsFlag(recipe.status()));
   opt.recipe = *recipe;
-  using Demos = learner::PresetRecipe::Demos;
-  if (recipe->demos == Demos::kRefused && !opt.learning.demos_file().empty()) {
-    return Fail("train", absl::InvalidArgumentError(
-                             "--demos: the preset's demos are left out (--leave-out demos)"));
-  }
-  if (recipe->demos == Demos::kRequired && opt.learning.demos_file().empty()) {
-    return Fail("train", absl::InvalidArgumentError(absl::StrCat(
-                             "--demos: preset ", opt.preset,
-                             " clones a demo file (auvhunt demos --policy scripted-v2 ...; "
-                             "or --leave-out demos)")));
-  }
+  if (auto s = CheckPresetDemos(opt, *recipe); !s.ok()) return Fail("train", s);
   int envs = 8;
   auto tc = MakeTrainConfig(opt, &envs);
   if (!tc.ok()) return Fail("train", tc.status());
