@@ -6,10 +6,13 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <system_error>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 
@@ -43,6 +46,19 @@ inline absl::Status CheckRegularFile(const std::string& path, uint64_t max_bytes
                         size / 1048576.0, max_bytes / 1048576.0));
   }
   return absl::OkStatus();
+}
+
+// The whole text of `path` after CheckRegularFile passes (its errors as
+// they are); NOT_FOUND when the file cannot be opened or read.
+inline absl::StatusOr<std::string> ReadRegularFile(const std::string& path, uint64_t max_bytes,
+                                                   const std::string& what) {
+  if (absl::Status s = CheckRegularFile(path, max_bytes, what); !s.ok()) return s;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open ", what));
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return absl::NotFoundError(absl::StrCat(path, ": cannot read ", what));
+  return text.str();
 }
 
 }  // namespace auvhunt

@@ -426,14 +426,11 @@ absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLim
 }
 
 absl::StatusOr<Layout> LoadLayoutFile(const std::string& path, const LayoutLimits& limits) {
-  RETURN_IF_ERROR(CheckRegularFile(path, limits.max_file_bytes, "layout file"));
-  std::ifstream in(path);
-  if (!in) return absl::NotFoundError(absl::StrCat(path, ": cannot open layout file"));
-  std::stringstream ss;
-  ss << in.rdbuf();
+  ASSIGN_OR_RETURN(const std::string text,
+                   ReadRegularFile(path, limits.max_file_bytes, "layout file"));
   const auto slash = path.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "." : path.substr(0, slash);
-  auto layout = ParseLayout(ss.str(), limits, dir);
+  auto layout = ParseLayout(text, limits, dir);
   if (!layout.ok()) {
     return absl::Status(layout.status().code(),
                         absl::StrCat(path, ": ", layout.status().message()));

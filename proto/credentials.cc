@@ -23,16 +23,10 @@ constexpr char kBearer[] = "Bearer ";
 
 // The text of a PEM or token file, or INVALID_ARGUMENT naming `field`.
 absl::StatusOr<std::string> ReadSmallFile(const std::string& path, const char* field) {
-  if (absl::Status s = CheckRegularFile(path, kMaxPemBytes, field); !s.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": ", s.message()));
-  }
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (!in.good() && !in.eof()) {
-    return absl::InvalidArgumentError(absl::StrCat(field, ": ", path, ": cannot read"));
-  }
-  return text.str();
+  absl::StatusOr<std::string> text = ReadRegularFile(path, kMaxPemBytes, field);
+  if (!text.ok())
+    return absl::InvalidArgumentError(absl::StrCat(field, ": ", text.status().message()));
+  return text;
 }
 
 // Adds the bearer token to every call's initial metadata.

@@ -83,13 +83,7 @@ int main(int argc, char** argv) {
   WorldFlags flags;
   AddFlags(&app, &flags);
   CLI11_PARSE(app, argc, argv);
-  const std::string& listen = flags.listen;
-  auvhunt::server::RegistryLimits limits = flags.limits;
-  limits.max_recording_bytes = static_cast<size_t>(flags.max_recording_mb) << 20;
-  const int max_message_mb = flags.max_message_mb;
-  const int threads = flags.threads;
-  const int max_threads = flags.max_threads;
-  const auvhunt::wire::ServerSecurity& security = flags.security;
+  flags.limits.max_recording_bytes = static_cast<size_t>(flags.max_recording_mb) << 20;
 
   // Signals are taken by a dedicated thread with sigwait.
   sigset_t signals;
@@ -98,17 +92,17 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGTERM);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-  auvhunt::server::WorldRegistry registry(limits);
+  auvhunt::server::WorldRegistry registry(flags.limits);
   auvhunt::server::WorldServiceOptions service_options;
-  service_options.max_reply_bytes = static_cast<size_t>(max_message_mb) << 20;
-  auto credentials = auvhunt::wire::MakeServerCredentials(security, listen);
+  service_options.max_reply_bytes = static_cast<size_t>(flags.max_message_mb) << 20;
+  auto credentials = auvhunt::wire::MakeServerCredentials(flags.security, flags.listen);
   if (!credentials.ok()) {
     std::fprintf(stderr, "auvhunt-world: %s\n",
                  std::string(credentials.status().message()).c_str());
     return 2;
   }
-  if (!security.auth_token_file.empty()) {
-    auto tokens = auvhunt::wire::ReadServerTokens(security.auth_token_file);
+  if (!flags.security.auth_token_file.empty()) {
+    auto tokens = auvhunt::wire::ReadServerTokens(flags.security.auth_token_file);
     if (!tokens.ok()) {
       std::fprintf(stderr, "auvhunt-world: %s\n", std::string(tokens.status().message()).c_str());
       return 2;
@@ -120,27 +114,27 @@ int main(int argc, char** argv) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, *credentials, &port);
-  builder.SetMaxReceiveMessageSize(max_message_mb * 1024 * 1024);
-  builder.SetMaxSendMessageSize(max_message_mb * 1024 * 1024);
+  builder.AddListeningPort(flags.listen, *credentials, &port);
+  builder.SetMaxReceiveMessageSize(flags.max_message_mb * 1024 * 1024);
+  builder.SetMaxSendMessageSize(flags.max_message_mb * 1024 * 1024);
   // Batch replies are large: a wide flow-control window avoids a wait for a
   // window update on every step.
   builder.AddChannelArgument(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 << 20);
   // Pollers wait for requests; gRPC adds handler threads as load needs.
   builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MIN_POLLERS, 1);
-  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, threads);
+  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, flags.threads);
   // A bound on the threads gRPC adds for concurrent calls (50 concurrent
   // PlanPath calls took a --threads 1 server from 13 to 63 threads).
   grpc::ResourceQuota quota("auvhunt-world");
-  quota.SetMaxThreads(std::max(max_threads, threads + 1));
+  quota.SetMaxThreads(std::max(flags.max_threads, flags.threads + 1));
   builder.SetResourceQuota(quota);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
-    std::fprintf(stderr, "auvhunt-world: cannot listen on %s\n", listen.c_str());
+    std::fprintf(stderr, "auvhunt-world: cannot listen on %s\n", flags.listen.c_str());
     return 1;
   }
-  const std::string host = listen.substr(0, listen.rfind(':'));
+  const std::string host = flags.listen.substr(0, flags.listen.rfind(':'));
   std::printf("auvhunt-world listening on %s:%d\n", host.c_str(), port);
   std::fflush(stdout);
 

@@ -214,11 +214,17 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
   return hosted;
 }
 
+std::map<std::string, WorldRegistry::Entry>::iterator WorldRegistry::FindOwned(
+    const std::string& id, const std::string& owner) {
+  auto it = worlds_.find(id);
+  return it != worlds_.end() && it->second.world->owner() == owner ? it : worlds_.end();
+}
+
 absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::string& id,
                                                                 const std::string& owner) {
   absl::MutexLock lock(&mu_);
-  auto it = worlds_.find(id);
-  if (it == worlds_.end() || it->second.world->owner() != owner) {
+  auto it = FindOwned(id, owner);
+  if (it == worlds_.end()) {
     return absl::NotFoundError(
         absl::StrCat("world_id: no world \"", id, "\" (never created, destroyed, or expired)"));
   }
@@ -228,8 +234,8 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::strin
 
 absl::Status WorldRegistry::Destroy(const std::string& id, const std::string& owner) {
   absl::MutexLock lock(&mu_);
-  auto it = worlds_.find(id);
-  if (it == worlds_.end() || it->second.world->owner() != owner) {
+  auto it = FindOwned(id, owner);
+  if (it == worlds_.end()) {
     return absl::NotFoundError(absl::StrCat("world_id: no world \"", id, "\""));
   }
   worlds_.erase(it);

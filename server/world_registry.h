@@ -154,6 +154,9 @@ class WorldRegistry {
   // keeping the newest entry.
   void EvictGeometry() ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   size_t GeometryBytes() const ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // The entry of world `id` if `owner` owns it, else worlds_.end().
+  std::map<std::string, Entry>::iterator FindOwned(const std::string& id, const std::string& owner)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // RESOURCE_EXHAUSTED when one more world of `num_envs` envs recording up
   // to `recording_bytes` is over a limit.
   absl::Status CheckRoomFor(int num_envs, size_t recording_bytes) const

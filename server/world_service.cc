@@ -31,6 +31,17 @@ grpc::Status Guarded(const char* rpc, Fn&& fn) {
   }
 }
 
+// Guarded, once the call's bearer token is checked: `fn` gets the caller's
+// identity (the owner of the worlds it may see).
+template <typename Fn>
+grpc::Status GuardedCall(const char* rpc, const wire::TokenCheck& tokens,
+                         const grpc::ServerContextBase& context, Fn&& fn) {
+  return Guarded(rpc, [&]() -> absl::Status {
+    ASSIGN_OR_RETURN(const std::string owner, tokens.Caller(context));
+    return fn(owner);
+  });
+}
+
 absl::StatusOr<geometry::Layout> LayoutFromSource(const std::string& scenario,
                                                   const std::string& layout_json) {
   if (!scenario.empty()) {
@@ -89,110 +100,111 @@ absl::StatusOr<geometry::Pose> PoseFromProto(const v1::Pose& p, const char* fiel
 grpc::Status WorldServiceImpl::ListScenarios(grpc::ServerContext* context,
                                              const v1::ListScenariosRequest*,
                                              v1::ListScenariosResponse* response) {
-  return Guarded("ListScenarios", [&]() -> absl::Status {
-    RETURN_IF_ERROR(options_.tokens.Caller(*context).status());
-    for (const auto& name : geometry::ListScenarios()) {
-      auto layout = geometry::LoadScenario(name);
-      if (!layout.ok()) continue;
-      auto* s = response->add_scenarios();
-      s->set_name(name);
-      s->set_num_hunters(static_cast<int>(layout->hunters.size()));
-      s->set_num_obstacles(static_cast<int>(layout->obstacles.size()));
-      s->set_layout_json(geometry::LayoutToJson(*layout));
-    }
-    return absl::OkStatus();
-  });
+  return GuardedCall("ListScenarios", options_.tokens, *context,
+                     [&](const std::string&) -> absl::Status {
+                       for (const auto& name : geometry::ListScenarios()) {
+                         auto layout = geometry::LoadScenario(name);
+                         if (!layout.ok()) continue;
+                         auto* s = response->add_scenarios();
+                         s->set_name(name);
+                         s->set_num_hunters(static_cast<int>(layout->hunters.size()));
+                         s->set_num_obstacles(static_cast<int>(layout->obstacles.size()));
+                         s->set_layout_json(geometry::LayoutToJson(*layout));
+                       }
+                       return absl::OkStatus();
+                     });
 }
 
 grpc::Status WorldServiceImpl::ValidateLayout(grpc::ServerContext* context,
                                               const v1::ValidateLayoutRequest* request,
                                               v1::ValidateLayoutResponse* response) {
-  return Guarded("ValidateLayout", [&]() -> absl::Status {
-    RETURN_IF_ERROR(options_.tokens.Caller(*context).status());
-    if (request->layout_json().empty()) return absl::InvalidArgumentError("layout_json: required");
-    auto layout = geometry::ParseLayout(request->layout_json());
-    if (!layout.ok()) {
-      response->set_valid(false);
-      response->set_error(std::string(layout.status().message()));
-      return absl::OkStatus();
-    }
-    if (layout->octomap) {
-      response->set_valid(false);
-      response->set_error("octomap: map files are not accepted over the wire");
-      return absl::OkStatus();
-    }
-    response->set_valid(true);
-    response->set_normalized_json(geometry::LayoutToJson(*layout));
-    return absl::OkStatus();
-  });
+  return GuardedCall("ValidateLayout", options_.tokens, *context,
+                     [&](const std::string&) -> absl::Status {
+                       if (request->layout_json().empty())
+                         return absl::InvalidArgumentError("layout_json: required");
+                       auto layout = geometry::ParseLayout(request->layout_json());
+                       if (!layout.ok()) {
+                         response->set_valid(false);
+                         response->set_error(std::string(layout.status().message()));
+                         return absl::OkStatus();
+                       }
+                       if (layout->octomap) {
+                         response->set_valid(false);
+                         response->set_error("octomap: map files are not accepted over the wire");
+                         return absl::OkStatus();
+                       }
+                       response->set_valid(true);
+                       response->set_normalized_json(geometry::LayoutToJson(*layout));
+                       return absl::OkStatus();
+                     });
 }
 
 grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
                                            const v1::CreateWorldRequest* request,
                                            v1::CreateWorldResponse* response) {
-  return Guarded("CreateWorld", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    std::vector<geometry::Layout> layouts;
-    if (geometry::IsGeneratedSetName(request->scenario())) {
-      ASSIGN_OR_RETURN(layouts, geometry::LoadLayoutSet(request->scenario()));
-    } else {
-      ASSIGN_OR_RETURN(geometry::Layout layout,
-                       LayoutFromSource(request->scenario(), request->layout_json()));
-      layouts.push_back(std::move(layout));
-    }
-    sim::BatchConfig config;
-    for (auto& layout : layouts) {
-      ASSIGN_OR_RETURN(config, wire::ConfigFromProto(request->config(), &layout));
-    }
-    ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config, owner));
-    if (absl::Status fits =
-            CheckReplyFits(*hosted, false, options_.max_reply_bytes, "config.num_envs");
-        !fits.ok()) {
-      registry_->Destroy(hosted->id(), owner).IgnoreError();
-      return fits;
-    }
-    // A call that ended while its world was built cannot tell anyone the id:
-    // keep no world for it (it would hold a slot until the TTL).
-    if (context->IsCancelled() || std::chrono::system_clock::now() > context->deadline()) {
-      registry_->Destroy(hosted->id(), owner).IgnoreError();
-      return absl::DeadlineExceededError(
-          "deadline: the call ended before its world was built; no world is kept");
-    }
-    response->set_world_id(hosted->id());
-    wire::ToProto(hosted->spec(), config.num_envs, geometry::LayoutToJson(layouts.front()),
-                  response->mutable_spec());
-    return absl::OkStatus();
-  });
+  return GuardedCall(
+      "CreateWorld", options_.tokens, *context, [&](const std::string& owner) -> absl::Status {
+        std::vector<geometry::Layout> layouts;
+        if (geometry::IsGeneratedSetName(request->scenario())) {
+          ASSIGN_OR_RETURN(layouts, geometry::LoadLayoutSet(request->scenario()));
+        } else {
+          ASSIGN_OR_RETURN(geometry::Layout layout,
+                           LayoutFromSource(request->scenario(), request->layout_json()));
+          layouts.push_back(std::move(layout));
+        }
+        sim::BatchConfig config;
+        for (auto& layout : layouts) {
+          ASSIGN_OR_RETURN(config, wire::ConfigFromProto(request->config(), &layout));
+        }
+        ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config, owner));
+        if (absl::Status fits =
+                CheckReplyFits(*hosted, false, options_.max_reply_bytes, "config.num_envs");
+            !fits.ok()) {
+          registry_->Destroy(hosted->id(), owner).IgnoreError();
+          return fits;
+        }
+        // A call that ended while its world was built cannot tell anyone the id:
+        // keep no world for it (it would hold a slot until the TTL).
+        if (context->IsCancelled() || std::chrono::system_clock::now() > context->deadline()) {
+          registry_->Destroy(hosted->id(), owner).IgnoreError();
+          return absl::DeadlineExceededError(
+              "deadline: the call ended before its world was built; no world is kept");
+        }
+        response->set_world_id(hosted->id());
+        wire::ToProto(hosted->spec(), config.num_envs, geometry::LayoutToJson(layouts.front()),
+                      response->mutable_spec());
+        return absl::OkStatus();
+      });
 }
 
 grpc::Status WorldServiceImpl::GetSpec(grpc::ServerContext* context,
                                        const v1::GetSpecRequest* request,
                                        v1::GetSpecResponse* response) {
-  return Guarded("GetSpec", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    RETURN_IF_ERROR(CheckWorldId(request->world_id()));
-    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
-    wire::ToProto(hosted->spec(), hosted->config().num_envs,
-                  geometry::LayoutToJson(hosted->layout()), response->mutable_spec());
-    return absl::OkStatus();
-  });
+  return GuardedCall(
+      "GetSpec", options_.tokens, *context, [&](const std::string& owner) -> absl::Status {
+        RETURN_IF_ERROR(CheckWorldId(request->world_id()));
+        ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
+        wire::ToProto(hosted->spec(), hosted->config().num_envs,
+                      geometry::LayoutToJson(hosted->layout()), response->mutable_spec());
+        return absl::OkStatus();
+      });
 }
 
 grpc::Status WorldServiceImpl::Reset(grpc::ServerContext* context, const v1::ResetRequest* request,
                                      v1::StepResponse* response) {
-  return Guarded("Reset", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    RETURN_IF_ERROR(CheckWorldId(request->world_id()));
-    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
-    RETURN_IF_ERROR(CheckReplyFits(*hosted, request->want_global_state(), options_.max_reply_bytes,
-                                   "want_global_state"));
-    sim::BatchStep step;
-    const std::vector<int> envs(request->envs().begin(), request->envs().end());
-    const std::vector<int64_t> numbers(request->episodes().begin(), request->episodes().end());
-    RETURN_IF_ERROR(hosted->Reset(envs, numbers, &step));
-    wire::ToProto(step, hosted->spec(), request->want_global_state(), response);
-    return absl::OkStatus();
-  });
+  return GuardedCall(
+      "Reset", options_.tokens, *context, [&](const std::string& owner) -> absl::Status {
+        RETURN_IF_ERROR(CheckWorldId(request->world_id()));
+        ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
+        RETURN_IF_ERROR(CheckReplyFits(*hosted, request->want_global_state(),
+                                       options_.max_reply_bytes, "want_global_state"));
+        sim::BatchStep step;
+        const std::vector<int> envs(request->envs().begin(), request->envs().end());
+        const std::vector<int64_t> numbers(request->episodes().begin(), request->episodes().end());
+        RETURN_IF_ERROR(hosted->Reset(envs, numbers, &step));
+        wire::ToProto(step, hosted->spec(), request->want_global_state(), response);
+        return absl::OkStatus();
+      });
 }
 
 namespace {
@@ -213,10 +225,10 @@ absl::Status StepHosted(WorldRegistry* registry, size_t max_reply_bytes, const s
 
 grpc::Status WorldServiceImpl::Step(grpc::ServerContext* context, const v1::StepRequest* request,
                                     v1::StepResponse* response) {
-  return Guarded("Step", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    return StepHosted(registry_, options_.max_reply_bytes, owner, *request, response);
-  });
+  return GuardedCall(
+      "Step", options_.tokens, *context, [&](const std::string& owner) -> absl::Status {
+        return StepHosted(registry_, options_.max_reply_bytes, owner, *request, response);
+      });
 }
 
 namespace {
@@ -298,26 +310,26 @@ grpc::ServerBidiReactor<grpc::ByteBuffer, grpc::ByteBuffer>* WorldServiceImpl::S
 grpc::Status WorldServiceImpl::GetTrajectory(grpc::ServerContext* context,
                                              const v1::GetTrajectoryRequest* request,
                                              v1::GetTrajectoryResponse* response) {
-  return Guarded("GetTrajectory", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    RETURN_IF_ERROR(CheckWorldId(request->world_id()));
-    ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
-    ASSIGN_OR_RETURN(const sim::RecordedEpisode rec, hosted->Recorded(request->index()));
-    wire::ToProto(rec.summary, response->mutable_summary());
-    response->set_trajectory_json(sim::TrajectoryToJson(
-        rec.world ? rec.world->layout() : hosted->layout(), rec, hosted->config().episode.dt));
-    return absl::OkStatus();
-  });
+  return GuardedCall(
+      "GetTrajectory", options_.tokens, *context, [&](const std::string& owner) -> absl::Status {
+        RETURN_IF_ERROR(CheckWorldId(request->world_id()));
+        ASSIGN_OR_RETURN(auto hosted, registry_->Get(request->world_id(), owner));
+        ASSIGN_OR_RETURN(const sim::RecordedEpisode rec, hosted->Recorded(request->index()));
+        wire::ToProto(rec.summary, response->mutable_summary());
+        response->set_trajectory_json(sim::TrajectoryToJson(
+            rec.world ? rec.world->layout() : hosted->layout(), rec, hosted->config().episode.dt));
+        return absl::OkStatus();
+      });
 }
 
 grpc::Status WorldServiceImpl::DestroyWorld(grpc::ServerContext* context,
                                             const v1::DestroyWorldRequest* request,
                                             v1::DestroyWorldResponse*) {
-  return Guarded("DestroyWorld", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    RETURN_IF_ERROR(CheckWorldId(request->world_id()));
-    return registry_->Destroy(request->world_id(), owner);
-  });
+  return GuardedCall("DestroyWorld", options_.tokens, *context,
+                     [&](const std::string& owner) -> absl::Status {
+                       RETURN_IF_ERROR(CheckWorldId(request->world_id()));
+                       return registry_->Destroy(request->world_id(), owner);
+                     });
 }
 
 namespace {
@@ -347,134 +359,134 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> GeometryOf(WorldRegistry*
 grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext* context,
                                          const v1::CastSonarRequest* request,
                                          v1::CastSonarResponse* response) {
-  return Guarded("CastSonar", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
-    ASSIGN_OR_RETURN(geometry::Pose pose, PoseFromProto(request->pose(), "pose"));
-    geometry::SonarBackend backend = geometry::SonarBackend::kAuto;
-    const std::string& b = request->backend();
-    if (b == "exact") {
-      backend = geometry::SonarBackend::kExact;
-    } else if (b == "octree") {
-      backend = geometry::SonarBackend::kOctree;
-    } else if (!b.empty() && b != "auto") {
-      return absl::InvalidArgumentError(
-          absl::StrCat("backend: unknown \"", b, "\" (auto, exact, octree)"));
-    }
-    const geometry::SonarReading reading = world->CastSonar(pose, backend);
-    for (const auto& z : reading.zones) {
-      auto* out = response->add_zones();
-      out->set_bearing(z.bearing);
-      out->set_distance(z.distance);
-      out->set_hit(z.hit);
-    }
-    response->set_nearest(reading.nearest);
-    return absl::OkStatus();
-  });
+  return GuardedCall(
+      "CastSonar", options_.tokens, *context, [&](const std::string& owner) -> absl::Status {
+        ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
+        ASSIGN_OR_RETURN(geometry::Pose pose, PoseFromProto(request->pose(), "pose"));
+        geometry::SonarBackend backend = geometry::SonarBackend::kAuto;
+        const std::string& b = request->backend();
+        if (b == "exact") {
+          backend = geometry::SonarBackend::kExact;
+        } else if (b == "octree") {
+          backend = geometry::SonarBackend::kOctree;
+        } else if (!b.empty() && b != "auto") {
+          return absl::InvalidArgumentError(
+              absl::StrCat("backend: unknown \"", b, "\" (auto, exact, octree)"));
+        }
+        const geometry::SonarReading reading = world->CastSonar(pose, backend);
+        for (const auto& z : reading.zones) {
+          auto* out = response->add_zones();
+          out->set_bearing(z.bearing);
+          out->set_distance(z.distance);
+          out->set_hit(z.hit);
+        }
+        response->set_nearest(reading.nearest);
+        return absl::OkStatus();
+      });
 }
 
 grpc::Status WorldServiceImpl::CheckMotion(grpc::ServerContext* context,
                                            const v1::CheckMotionRequest* request,
                                            v1::CheckMotionResponse* response) {
-  return Guarded("CheckMotion", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
-    ASSIGN_OR_RETURN(geometry::Pose from, PoseFromProto(request->from(), "from"));
-    ASSIGN_OR_RETURN(geometry::Pose to, PoseFromProto(request->to(), "to"));
-    if ((to.position - from.position).norm() > 1000.0) {
-      return absl::InvalidArgumentError("to: motion longer than 1000 m");
-    }
-    const geometry::MotionCheck check = world->CheckMotion(from, to);
-    response->set_collides(check.collides);
-    response->set_first_contact(check.first_contact);
-    response->set_clearance_from(world->Clearance(from));
-    response->set_clearance_to(world->Clearance(to));
-    return absl::OkStatus();
-  });
+  return GuardedCall(
+      "CheckMotion", options_.tokens, *context, [&](const std::string& owner) -> absl::Status {
+        ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
+        ASSIGN_OR_RETURN(geometry::Pose from, PoseFromProto(request->from(), "from"));
+        ASSIGN_OR_RETURN(geometry::Pose to, PoseFromProto(request->to(), "to"));
+        if ((to.position - from.position).norm() > 1000.0) {
+          return absl::InvalidArgumentError("to: motion longer than 1000 m");
+        }
+        const geometry::MotionCheck check = world->CheckMotion(from, to);
+        response->set_collides(check.collides);
+        response->set_first_contact(check.first_contact);
+        response->set_clearance_from(world->Clearance(from));
+        response->set_clearance_to(world->Clearance(to));
+        return absl::OkStatus();
+      });
 }
 
 grpc::Status WorldServiceImpl::PlanPath(grpc::ServerContext* context,
                                         const v1::PlanPathRequest* request,
                                         v1::PlanPathResponse* response) {
-  return Guarded("PlanPath", [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, options_.tokens.Caller(*context));
-    ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
-    ASSIGN_OR_RETURN(geometry::Pose start, PoseFromProto(request->start(), "start"));
-    ASSIGN_OR_RETURN(geometry::Pose goal, PoseFromProto(request->goal(), "goal"));
-    planning::PlanRequest plan;
-    plan.start = start.position;
-    plan.goal = goal.position;
-    if (!request->planner().empty()) {
-      ASSIGN_OR_RETURN(plan.planner, planning::ParsePlannerType(request->planner()));
-    }
-    if (!request->budget().empty()) {
-      ASSIGN_OR_RETURN(plan.budget, planning::ParsePlanBudget(request->budget()));
-    }
-    const double budget = request->time_budget_s();
-    // A wall-clock cap on the search: 10 s, time_budget_s under an iteration
-    // budget, and the RPC deadline.
-    double cap = 10.0;
-    if (plan.budget == planning::PlanBudget::kWallClock) {
-      if (!(budget > 0.0 && budget <= 10.0)) {
-        return absl::InvalidArgumentError("time_budget_s: must be in (0, 10] s");
-      }
-      plan.time_budget_s = budget;
-    } else {
-      if (!(budget == 0.0 || (budget > 0.0 && budget <= 10.0))) {
-        return absl::InvalidArgumentError(
-            "time_budget_s: must be 0 or in (0, 10] s with budget \"iterations\"");
-      }
-      if (request->max_iterations() > 1000000) {
-        return absl::InvalidArgumentError("max_iterations: must be at most 1000000");
-      }
-      if (request->max_iterations() != 0) {
-        plan.max_iterations = static_cast<int>(request->max_iterations());
-      }
-      if (budget > 0.0) cap = budget;
-    }
-    const auto deadline = context->deadline();
-    if (deadline != std::chrono::system_clock::time_point::max()) {
-      const double left =
-          std::chrono::duration<double>(deadline - std::chrono::system_clock::now()).count();
-      if (left <= 0.0) return absl::DeadlineExceededError("PlanPath: deadline already passed");
-      cap = std::min(cap, 0.8 * left);
-    }
-    plan.time_cap_s = cap;
-    if (request->has_rrtstar_cost_factor()) {
-      plan.rrtstar_cost_factor = request->rrtstar_cost_factor();
-    }
-    plan.seed = request->seed();
-    planning::ValidityConfig validity;
-    if (request->clearance() != 0.0) {
-      if (!(request->clearance() > 0.0 && request->clearance() <= 100.0)) {
-        return absl::InvalidArgumentError("clearance: must be in (0, 100] m");
-      }
-      validity.clearance_m = request->clearance();
-    }
-    planning::ValidityChecker checker(*world, validity);
-    planning::PathPlanner planner(checker);
-    ASSIGN_OR_RETURN(planning::PlanResult result, planner.Plan(plan));
-    for (size_t i = 0; i < result.path.size(); ++i) {
-      const geometry::Vec3& p = result.path[i];
-      const size_t a = i + 1 < result.path.size() ? i : std::max<size_t>(i, 1) - 1;
-      const size_t b = std::min(a + 1, result.path.size() - 1);
-      const geometry::Vec3 d = result.path[b] - result.path[a];
-      v1::Pose* out = response->add_path();
-      out->set_x(p.x());
-      out->set_y(p.y());
-      out->set_z(p.z());
-      out->set_heading(std::atan2(d.y(), d.x()));
-    }
-    response->set_length(result.length);
-    response->set_plan_time_s(result.plan_time_s);
-    response->set_direct(result.direct);
-    response->set_iterations(static_cast<uint32_t>(result.iterations));
-    static constexpr v1::PlanOutcome kOutcomes[] = {
-        v1::PLAN_OUTCOME_EXACT, v1::PLAN_OUTCOME_APPROXIMATE, v1::PLAN_OUTCOME_TIMEOUT,
-        v1::PLAN_OUTCOME_INVALID_START, v1::PLAN_OUTCOME_INVALID_GOAL};
-    response->set_outcome(kOutcomes[static_cast<int>(result.outcome)]);
-    return absl::OkStatus();
-  });
+  return GuardedCall(
+      "PlanPath", options_.tokens, *context, [&](const std::string& owner) -> absl::Status {
+        ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
+        ASSIGN_OR_RETURN(geometry::Pose start, PoseFromProto(request->start(), "start"));
+        ASSIGN_OR_RETURN(geometry::Pose goal, PoseFromProto(request->goal(), "goal"));
+        planning::PlanRequest plan;
+        plan.start = start.position;
+        plan.goal = goal.position;
+        if (!request->planner().empty()) {
+          ASSIGN_OR_RETURN(plan.planner, planning::ParsePlannerType(request->planner()));
+        }
+        if (!request->budget().empty()) {
+          ASSIGN_OR_RETURN(plan.budget, planning::ParsePlanBudget(request->budget()));
+        }
+        const double budget = request->time_budget_s();
+        // A wall-clock cap on the search: 10 s, time_budget_s under an iteration
+        // budget, and the RPC deadline.
+        double cap = 10.0;
+        if (plan.budget == planning::PlanBudget::kWallClock) {
+          if (!(budget > 0.0 && budget <= 10.0)) {
+            return absl::InvalidArgumentError("time_budget_s: must be in (0, 10] s");
+          }
+          plan.time_budget_s = budget;
+        } else {
+          if (!(budget == 0.0 || (budget > 0.0 && budget <= 10.0))) {
+            return absl::InvalidArgumentError(
+                "time_budget_s: must be 0 or in (0, 10] s with budget \"iterations\"");
+          }
+          if (request->max_iterations() > 1000000) {
+            return absl::InvalidArgumentError("max_iterations: must be at most 1000000");
+          }
+          if (request->max_iterations() != 0) {
+            plan.max_iterations = static_cast<int>(request->max_iterations());
+          }
+          if (budget > 0.0) cap = budget;
+        }
+        const auto deadline = context->deadline();
+        if (deadline != std::chrono::system_clock::time_point::max()) {
+          const double left =
+              std::chrono::duration<double>(deadline - std::chrono::system_clock::now()).count();
+          if (left <= 0.0) return absl::DeadlineExceededError("PlanPath: deadline already passed");
+          cap = std::min(cap, 0.8 * left);
+        }
+        plan.time_cap_s = cap;
+        if (request->has_rrtstar_cost_factor()) {
+          plan.rrtstar_cost_factor = request->rrtstar_cost_factor();
+        }
+        plan.seed = request->seed();
+        planning::ValidityConfig validity;
+        if (request->clearance() != 0.0) {
+          if (!(request->clearance() > 0.0 && request->clearance() <= 100.0)) {
+            return absl::InvalidArgumentError("clearance: must be in (0, 100] m");
+          }
+          validity.clearance_m = request->clearance();
+        }
+        planning::ValidityChecker checker(*world, validity);
+        planning::PathPlanner planner(checker);
+        ASSIGN_OR_RETURN(planning::PlanResult result, planner.Plan(plan));
+        for (size_t i = 0; i < result.path.size(); ++i) {
+          const geometry::Vec3& p = result.path[i];
+          const size_t a = i + 1 < result.path.size() ? i : std::max<size_t>(i, 1) - 1;
+          const size_t b = std::min(a + 1, result.path.size() - 1);
+          const geometry::Vec3 d = result.path[b] - result.path[a];
+          v1::Pose* out = response->add_path();
+          out->set_x(p.x());
+          out->set_y(p.y());
+          out->set_z(p.z());
+          out->set_heading(std::atan2(d.y(), d.x()));
+        }
+        response->set_length(result.length);
+        response->set_plan_time_s(result.plan_time_s);
+        response->set_direct(result.direct);
+        response->set_iterations(static_cast<uint32_t>(result.iterations));
+        static constexpr v1::PlanOutcome kOutcomes[] = {
+            v1::PLAN_OUTCOME_EXACT, v1::PLAN_OUTCOME_APPROXIMATE, v1::PLAN_OUTCOME_TIMEOUT,
+            v1::PLAN_OUTCOME_INVALID_START, v1::PLAN_OUTCOME_INVALID_GOAL};
+        response->set_outcome(kOutcomes[static_cast<int>(result.outcome)]);
+        return absl::OkStatus();
+      });
 }
 
 }  // namespace auvhunt::server
