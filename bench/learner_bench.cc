@@ -1,8 +1,8 @@
 // One 6-hunter SAC update (loop vs ensemble vs shared networks; paper and
-// independent critics; the bootstrap preset's central critic), DAgger's
-// imitation update and acting, with a 256³ sgemm under the same thread
-// settings in the same run for reference; the learned group predictors'
-// (ssig, mlp) training step and prediction.
+// independent critics; the bootstrap preset's central critic), MADDPG's
+// update beside SAC's, DAgger's imitation update and acting, with a 256³
+// sgemm under the same thread settings in the same run for reference; the
+// learned group predictors' (ssig, mlp) training step and prediction.
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
@@ -12,6 +12,7 @@
 
 #include "learner/cpu_threads.h"
 #include "learner/group_predictor.h"
+#include "learner/maddpg_agent.h"
 #include "learner/replay_buffer.h"
 #include "learner/sac_agent.h"
 
@@ -101,6 +102,41 @@ BENCHMARK(BM_SacUpdateBootstrap)
     ->Args({1, 0, 0})
     ->Args({1, 1, 0})
     ->Args({1, 1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// MADDPG's update against SAC's at the same sizes (hidden 128 and 256,
+// batch 256): shared networks (the default) or an ensemble, MADDPG's joint
+// critic or its global variant, and SAC's paper critic beside them.
+void BM_MaddpgUpdate(benchmark::State& state) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  SacConfig config;
+  config.hidden = static_cast<int>(state.range(0));
+  config.layout = static_cast<NetworkLayout>(state.range(1));
+  const int learner = static_cast<int>(state.range(2));  // 0 joint, 1 global, 2 SAC paper
+  config.critic = learner == 0   ? CriticInput::kJoint
+                  : learner == 1 ? CriticInput::kGlobal
+                                 : CriticInput::kPaper;
+  const int c = 8 * kHunters + 7;
+  std::unique_ptr<TeamAgent> agent;
+  if (learner == 2) {
+    agent = std::make_unique<SacAgent>(kHunters, kObs, config, 1, c);
+  } else {
+    agent = std::make_unique<MaddpgAgent>(kHunters, kObs, config, MaddpgConfig{}, 1, c);
+  }
+  TransitionBatch batch = RandomBatch(config.batch_size);
+  std::mt19937 rng(2);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (auto* v : {&batch.central, &batch.next_central}) {
+    v->resize(static_cast<size_t>(config.batch_size) * kHunters * c);
+    for (auto& x : *v) x = u(rng);
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(agent->Update(batch));
+  state.SetLabel(std::string(learner == 2 ? "sac/" : "maddpg/") + CriticInputName(config.critic) +
+                 "/" + NetworkLayoutName(config.layout) + "/h" + std::to_string(config.hidden));
+}
+BENCHMARK(BM_MaddpgUpdate)
+    ->ArgsProduct({{128, 256}, {2, 1}, {0, 1, 2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

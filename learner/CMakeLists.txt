@@ -1,4 +1,4 @@
-# learner: SAC, replay buffer, trainer, checkpoints, exported actors, group predictors.
+# learner: SAC, MADDPG, replay buffer, trainer, checkpoints, exported actors, group predictors.
 # libtorch is linked privately: only learner/*.cc include torch.
 add_library(auvhunt_learner
   atomic_file.cc
@@ -11,6 +11,8 @@ add_library(auvhunt_learner
   group_predictor.cc
   group_state.cc
   jump_start.cc
+  maddpg_agent.cc
+  maddpg_config.cc
   minibatch.cc
   mlp_predictor.cc
   predicting_env.cc
@@ -20,6 +22,8 @@ add_library(auvhunt_learner
   sac_agent.cc
   sac_config.cc
   ssig_predictor.cc
+  team_agent.cc
+  team_networks.cc
   torch_layers.cc
   train_log.cc
   train_presets.cc

@@ -26,50 +26,63 @@ const std::vector<std::string>& LayoutFields() {
 
 // The learner's side of the run description (the environment's is the spec).
 nlohmann::json DescribeLearner(const TrainConfig& c) {
-  return {{"algorithm", c.algorithm},
-          {"scenario", c.scenario},
-          {"predictor", c.predictor},
-          {"preset", c.preset},
-          {"hidden", c.sac.hidden},
-          {"networks", NetworkLayoutName(c.sac.layout)},
-          {"critic", CriticInputName(c.sac.critic)},
-          {"critic_layer_norm", c.sac.critic_layer_norm},
-          {"entropy_backup", c.sac.entropy_backup},
-          {"target_entropy", c.sac.target_entropy},
-          {"initial_alpha", c.sac.initial_alpha},
-          {"batch_size", c.sac.batch_size},
-          {"gamma", c.sac.gamma},
-          {"tau", c.sac.tau},
-          {"lr", c.sac.actor_lr},
-          {"warmup_steps", c.warmup_steps},
-          {"updates_per_step", c.updates_per_step},
-          {"replay_capacity", c.replay_capacity},
-          {"guide", c.jump_start.guide ? c.jump_start.guide_name : "none"},
-          {"guide_steps", c.jump_start.guide ? c.jump_start.steps : 0},
-          {"dagger", c.dagger.expert_name.empty() ? "none" : c.dagger.expert_name},
-          {"dagger_loss", c.dagger.squared_error ? "squared" : "likelihood"},
-          {"dagger_learner", c.dagger.sac ? "sac" : "imitation"},
-          {"actor_input_norm", c.actor_input_norm},
-          {"residual", c.residual_base},
-          {"residual_scale", c.residual_base.empty() ? 0.0 : c.residual_scale},
-          {"demos", c.demos.active() ? c.demos.file : ""},
-          {"demo_view", c.demos.active() ? c.demos.view : ""},
-          {"demo_rows", c.demos.active() ? c.demos.rows->size() : 0},
-          {"demo_fraction", c.demos.active() ? c.demos.fraction : 0.0},
-          {"pretrain_actor_steps", c.demos.active() ? c.demos.pretrain_actor_steps : 0},
-          {"pretrain_critic_steps", c.demos.active() ? c.demos.pretrain_critic_steps : 0},
-          {"bc_weight", c.demos.active() || c.dagger.sac ? c.demos.bc_weight : 0.0},
-          {"bc_anneal_episodes", c.demos.active() || c.dagger.sac ? c.demos.bc_anneal_episodes : 0},
-          {"seed", c.seed}};
+  nlohmann::json j = {
+      {"algorithm", c.algorithm},
+      {"learner", c.algorithm == "maddpg" ? "maddpg" : "sac"},
+      {"scenario", c.scenario},
+      {"predictor", c.predictor},
+      {"preset", c.preset},
+      {"hidden", c.sac.hidden},
+      {"networks", NetworkLayoutName(c.sac.layout)},
+      {"critic", CriticInputName(c.sac.critic)},
+      {"critic_layer_norm", c.sac.critic_layer_norm},
+      {"entropy_backup", c.sac.entropy_backup},
+      {"target_entropy", c.sac.target_entropy},
+      {"initial_alpha", c.sac.initial_alpha},
+      {"batch_size", c.sac.batch_size},
+      {"gamma", c.sac.gamma},
+      {"tau", c.sac.tau},
+      {"lr", c.sac.actor_lr},
+      {"critic_lr", c.sac.critic_lr},
+      {"warmup_steps", c.warmup_steps},
+      {"updates_per_step", c.updates_per_step},
+      {"replay_capacity", c.replay_capacity},
+      {"guide", c.jump_start.guide ? c.jump_start.guide_name : "none"},
+      {"guide_steps", c.jump_start.guide ? c.jump_start.steps : 0},
+      {"dagger", c.dagger.expert_name.empty() ? "none" : c.dagger.expert_name},
+      {"dagger_loss", c.dagger.squared_error ? "squared" : "likelihood"},
+      {"dagger_learner", c.dagger.sac ? "sac" : "imitation"},
+      {"actor_input_norm", c.actor_input_norm},
+      {"residual", c.residual_base},
+      {"residual_scale", c.residual_base.empty() ? 0.0 : c.residual_scale},
+      {"demos", c.demos.active() ? c.demos.file : ""},
+      {"demo_view", c.demos.active() ? c.demos.view : ""},
+      {"demo_rows", c.demos.active() ? c.demos.rows->size() : 0},
+      {"demo_fraction", c.demos.active() ? c.demos.fraction : 0.0},
+      {"pretrain_actor_steps", c.demos.active() ? c.demos.pretrain_actor_steps : 0},
+      {"pretrain_critic_steps", c.demos.active() ? c.demos.pretrain_critic_steps : 0},
+      {"bc_weight", c.demos.active() || c.dagger.sac ? c.demos.bc_weight : 0.0},
+      {"bc_anneal_episodes", c.demos.active() || c.dagger.sac ? c.demos.bc_anneal_episodes : 0},
+      {"seed", c.seed}};
+  if (c.algorithm == "maddpg") {
+    j["noise_start"] = c.maddpg.noise_start;
+    j["noise_end"] = c.maddpg.noise_end;
+    j["noise_decay_transitions"] = c.maddpg.noise_decay_transitions;
+    j["grad_clip"] = c.maddpg.grad_clip;
+    j["action_l2"] = c.maddpg.action_l2;
+  }
+  return j;
 }
 
-ActorInfo DescribeActors(const TrainConfig& config, const sim::EnvSpec& spec) {
+ActorInfo DescribeActors(const TrainConfig& config, const sim::EnvSpec& spec,
+                         const TeamAgent& agent) {
   ActorInfo info;
   info.algorithm = config.algorithm;
   info.scenario = config.scenario;
   info.num_hunters = spec.num_hunters;
   info.obs_dim = spec.observation_size();
   info.hidden = config.sac.hidden;
+  info.outputs = agent.actor_outputs();
   info.members = config.sac.layout == NetworkLayout::kShared ? 1 : spec.num_hunters;
   for (const auto& f : spec.observation) info.observation_names.push_back(f.name);
   info.predictor = config.predictor;
@@ -113,8 +126,9 @@ absl::Status CompareLearner(nlohmann::json saved, const nlohmann::json& now) {
   if (!saved.contains("critic_layer_norm")) saved["critic_layer_norm"] = false;
   if (!saved.contains("dagger")) saved["dagger"] = "none";
   if (!saved.contains("dagger_learner")) saved["dagger_learner"] = "imitation";
-  for (const char* key : {"predictor", "hidden", "networks", "critic", "critic_layer_norm",
-                          "replay_capacity", "dagger", "dagger_learner"}) {
+  if (!saved.contains("learner")) saved["learner"] = "sac";
+  for (const char* key : {"learner", "predictor", "hidden", "networks", "critic",
+                          "critic_layer_norm", "replay_capacity", "dagger", "dagger_learner"}) {
     if (saved.value(key, nlohmann::json()) != now.value(key, nlohmann::json())) {
       return absl::InvalidArgumentError(
           absl::StrCat("checkpoint: ", key, " is ", saved.value(key, nlohmann::json()).dump(),
@@ -155,7 +169,7 @@ namespace {
 
 // A checkpoint's state.json: the learner, the spec and the counters.
 nlohmann::json DescribeState(const TrainConfig& config, const sim::EnvSpec& spec,
-                             const SacAgent& agent, const CheckpointCounters& counters) {
+                             const TeamAgent& agent, const CheckpointCounters& counters) {
   nlohmann::json state = DescribeLearner(config);
   state["env_spec"] = nlohmann::json::parse(sim::SpecToJson(spec));
   state["episodes"] = counters.episodes;
@@ -174,7 +188,7 @@ nlohmann::json DescribeState(const TrainConfig& config, const sim::EnvSpec& spec
 }  // namespace
 
 absl::Status WriteBestActors(const TrainConfig& config, const sim::EnvSpec& spec,
-                             const SacAgent& agent, const CheckpointCounters& counters,
+                             const TeamAgent& agent, const CheckpointCounters& counters,
                              double milestone_success) {
   const fs::path final_dir = fs::path(config.out_dir) / "best";
   const fs::path tmp = fs::path(config.out_dir) / "best.tmp";
@@ -183,7 +197,7 @@ absl::Status WriteBestActors(const TrainConfig& config, const sim::EnvSpec& spec
   fs::create_directories(tmp, ec);
   if (ec) return absl::InternalError(absl::StrCat(tmp.string(), ": ", ec.message()));
   RETURN_IF_ERROR(agent.ExportActors((tmp / "actors.bin").string()));
-  RETURN_IF_ERROR(WriteActorInfo(tmp.string(), DescribeActors(config, spec)));
+  RETURN_IF_ERROR(WriteActorInfo(tmp.string(), DescribeActors(config, spec, agent)));
   nlohmann::json state = DescribeState(config, spec, agent, counters);
   state["milestone_success"] = milestone_success;
   RETURN_IF_ERROR(WriteFileAtomically((tmp / "state.json").string(), state.dump(2) + "\n"));
@@ -200,7 +214,7 @@ double BestMilestoneSuccess(const std::string& out_dir) {
 }
 
 absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec,
-                             const SacAgent& agent, const ReplayBuffer& buffer,
+                             const TeamAgent& agent, const ReplayBuffer& buffer,
                              const CheckpointCounters& counters) {
   const fs::path root = fs::path(config.out_dir) / "checkpoints";
   const std::string name = absl::StrFormat("ckpt-%06d", counters.episodes);
@@ -216,7 +230,7 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
   if (config.group_predictor != nullptr) {
     RETURN_IF_ERROR(config.group_predictor->Save(tmp.string()));
   }
-  RETURN_IF_ERROR(WriteActorInfo(tmp.string(), DescribeActors(config, spec)));
+  RETURN_IF_ERROR(WriteActorInfo(tmp.string(), DescribeActors(config, spec, agent)));
   const nlohmann::json state = DescribeState(config, spec, agent, counters);
   RETURN_IF_ERROR(WriteFileAtomically((tmp / "state.json").string(), state.dump(2) + "\n"));
   fs::remove_all(final_dir, ec);
@@ -284,6 +298,18 @@ absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
   c.sac.entropy_backup = j.value("entropy_backup", true);
   c.sac.target_entropy = j.value("target_entropy", c.sac.target_entropy);
   c.sac.initial_alpha = j.value("initial_alpha", c.sac.initial_alpha);
+  if (c.algorithm == "maddpg") {
+    c.sac.actor_lr = j.value("lr", c.sac.actor_lr);
+    c.sac.critic_lr = j.value("critic_lr", c.sac.critic_lr);
+    c.sac.gamma = j.value("gamma", c.sac.gamma);
+    c.sac.tau = j.value("tau", c.sac.tau);
+    c.maddpg.noise_start = j.value("noise_start", c.maddpg.noise_start);
+    c.maddpg.noise_end = j.value("noise_end", c.maddpg.noise_end);
+    c.maddpg.noise_decay_transitions =
+        j.value("noise_decay_transitions", c.maddpg.noise_decay_transitions);
+    c.maddpg.grad_clip = j.value("grad_clip", c.maddpg.grad_clip);
+    c.maddpg.action_l2 = j.value("action_l2", c.maddpg.action_l2);
+  }
   // A DAgger run's expert, by name: fine-tuning builds it again to label the
   // test episodes (learner/trainer.h, Finetune).
   const std::string dagger = j.value("dagger", "none");

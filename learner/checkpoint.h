@@ -12,7 +12,7 @@
 
 #include "absl/status/statusor.h"
 #include "learner/replay_buffer.h"
-#include "learner/sac_agent.h"
+#include "learner/team_agent.h"
 #include "learner/trainer.h"
 #include "sim/env_config.h"
 
@@ -35,7 +35,7 @@ struct CheckpointCounters {
 // atomically, points `latest` at it and keeps the newest
 // config.keep_checkpoints. INTERNAL naming the path on failure.
 absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec,
-                             const SacAgent& agent, const ReplayBuffer& buffer,
+                             const TeamAgent& agent, const ReplayBuffer& buffer,
                              const CheckpointCounters& counters);
 
 // Writes the actors of the best milestone evaluation so far to folder
@@ -44,7 +44,7 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
 // a run whose later milestones fall back still holds its best team (an
 // actors folder: `eval --checkpoint RUN/best`). INTERNAL naming the path.
 absl::Status WriteBestActors(const TrainConfig& config, const sim::EnvSpec& spec,
-                             const SacAgent& agent, const CheckpointCounters& counters,
+                             const TeamAgent& agent, const CheckpointCounters& counters,
                              double milestone_success);
 // The milestone success of `out_dir`/best, −1 when there is none.
 double BestMilestoneSuccess(const std::string& out_dir);

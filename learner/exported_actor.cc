@@ -21,6 +21,7 @@ absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
                       {"obs_dim", info.obs_dim},
                       {"hidden", info.hidden},
                       {"members", info.members},
+                      {"outputs", info.outputs},
                       {"observation", info.observation_names},
                       {"latency", e.delay.latency},
                       {"update_period", e.delay.update_period},
@@ -74,6 +75,7 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
     i.obs_dim = j.at("obs_dim").get<int>();
     i.hidden = j.at("hidden").get<int>();
     i.members = j.at("members").get<int>();
+    i.outputs = j.value("outputs", 6);
     i.observation_names = j.at("observation").get<std::vector<std::string>>();
     i.predictor = j.value("predictor", std::string("hold"));
     if (j.contains("residual")) {
@@ -100,13 +102,13 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
   }
   const ActorInfo& i = actor.info_;
   if (i.num_hunters < 1 || i.obs_dim < 1 || i.hidden < 1 ||
-      (i.members != 1 && i.members != i.num_hunters)) {
+      (i.members != 1 && i.members != i.num_hunters) || (i.outputs != 3 && i.outputs != 6)) {
     return absl::InvalidArgumentError(absl::StrCat(json_path, ": inconsistent sizes"));
   }
   const std::string bin_path = dir + "/actors.bin";
   std::ifstream bin(bin_path, std::ios::binary);
   if (!bin) return absl::NotFoundError(absl::StrCat(bin_path, ": missing"));
-  const int dims[4] = {i.obs_dim, i.hidden, i.hidden, 6};
+  const int dims[4] = {i.obs_dim, i.hidden, i.hidden, i.outputs};
   for (int l = 0; l < 3; ++l) {
     const int in_dim = dims[l], out_dim = dims[l + 1];
     std::vector<float> w(static_cast<size_t>(i.members) * in_dim * out_dim);

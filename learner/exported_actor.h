@@ -3,8 +3,9 @@
 // Eigen, no torch and no trainer. Deterministic actions: tanh of the mean.
 //
 // actors.bin holds, for layers l1 (D → hidden), l2 (hidden → hidden),
-// l3 (hidden → 6: 3 means, 3 log-stds): weight [E][in][out] then bias
-// [E][out], where E = num_hunters, or 1 when the actor is shared.
+// l3 (hidden → 6: 3 means, 3 log-stds; or hidden → 3 for a deterministic
+// actor, actors.json's "outputs"): weight [E][in][out] then bias [E][out],
+// where E = num_hunters, or 1 when the actor is shared.
 #ifndef AUVHUNT_LEARNER_EXPORTED_ACTOR_H_
 #define AUVHUNT_LEARNER_EXPORTED_ACTOR_H_
 
@@ -32,6 +33,9 @@ struct ActorInfo {
   int obs_dim = 0;
   int hidden = 0;
   int members = 0;  // E
+  // Outputs of the last layer: 6 (a SAC actor: three means, then three
+  // log-stds) or 3 (a deterministic actor: the action before tanh).
+  int outputs = 6;
   std::vector<std::string> observation_names;
   std::string predictor = "hold";  // the observation's predictor slot in training
   // The training episodes' configuration (delay, channel, reward,

@@ -87,7 +87,7 @@ void MinibatchSampler::FillCentral(TransitionBatch* batch) const {
   }
 }
 
-void Pretrain(const DemoConfig& demos, int batch_size, MinibatchSampler* sampler, SacAgent* agent,
+void Pretrain(const DemoConfig& demos, int batch_size, MinibatchSampler* sampler, TeamAgent* agent,
               std::mt19937_64* rng, bool quiet) {
   if (!demos.active()) return;
   using Clock = std::chrono::steady_clock;
@@ -98,7 +98,7 @@ void Pretrain(const DemoConfig& demos, int batch_size, MinibatchSampler* sampler
     sampler->SampleDemos(batch_size, rng, &batch);
     loss = agent->PretrainActor(batch);
     if (!quiet && ((k + 1) % 1000 == 0 || k + 1 == demos.pretrain_actor_steps)) {
-      std::fprintf(stderr, "  cloning %d/%d: -log pi(a_demo) %.3f per hunter\n", k + 1,
+      std::fprintf(stderr, "  cloning %d/%d: loss %.3f per hunter\n", k + 1,
                    demos.pretrain_actor_steps, loss);
     }
   }

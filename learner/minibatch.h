@@ -13,7 +13,7 @@
 
 #include "absl/status/status.h"
 #include "learner/replay_buffer.h"
-#include "learner/sac_agent.h"
+#include "learner/team_agent.h"
 #include "sim/env_config.h"
 #include "sim/observation_codec.h"
 
@@ -64,7 +64,7 @@ class MinibatchSampler {
 // Pretraining on the demos before online training: behaviour cloning of the
 // actors, then TD steps of the critics; prints a line per phase unless
 // `quiet`.
-void Pretrain(const DemoConfig& demos, int batch_size, MinibatchSampler* sampler, SacAgent* agent,
+void Pretrain(const DemoConfig& demos, int batch_size, MinibatchSampler* sampler, TeamAgent* agent,
               std::mt19937_64* rng, bool quiet);
 
 }  // namespace auvhunt::learner

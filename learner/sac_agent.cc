@@ -4,100 +4,14 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <utility>
 
 #include "absl/strings/str_cat.h"
 #include "common/check.h"
+#include "learner/team_networks.h"
 
 namespace auvhunt::learner {
 namespace {
-
-// Linear layers of E members applied at once: x [E, B, in] → [E, B, out].
-// Initialised uniform in ±1/√in from `rng`.
-struct EnsembleLinearImpl : torch::nn::Module {
-  EnsembleLinearImpl(int members, int in, int out, at::Generator rng) {
-    const double bound = 1.0 / std::sqrt(static_cast<double>(in));
-    weight =
-        register_parameter("weight", torch::empty({members, in, out}).uniform_(-bound, bound, rng));
-    bias = register_parameter("bias", torch::empty({members, 1, out}).uniform_(-bound, bound, rng));
-  }
-  torch::Tensor forward(const torch::Tensor& x) { return torch::baddbmm(bias, x, weight); }
-  torch::Tensor weight, bias;
-};
-TORCH_MODULE(EnsembleLinear);
-
-// Two hidden ReLU layers and a linear head, for E members; optionally a
-// LayerNorm (per-member gain and bias) after each hidden layer.
-struct EnsembleMlpImpl : torch::nn::Module {
-  EnsembleMlpImpl(int members, int in, int hidden, int out, at::Generator rng,
-                  bool layer_norm = false)
-      : l1(register_module("l1", EnsembleLinear(members, in, hidden, rng))),
-        l2(register_module("l2", EnsembleLinear(members, hidden, hidden, rng))),
-        l3(register_module("l3", EnsembleLinear(members, hidden, out, rng))),
-        layer_norm(layer_norm) {
-    if (layer_norm) {
-      for (int k = 0; k < 2; ++k) {
-        gain[k] = register_parameter(absl::StrCat("ln", k + 1, "_gain"),
-                                     torch::ones({members, 1, hidden}));
-        shift[k] = register_parameter(absl::StrCat("ln", k + 1, "_bias"),
-                                      torch::zeros({members, 1, hidden}));
-      }
-    }
-  }
-  torch::Tensor Normalize(const torch::Tensor& x, int k) {
-    if (!layer_norm) return x;
-    // The fused kernel normalises; the per-member gain and bias follow.
-    return torch::addcmul(shift[k], torch::layer_norm(x, {x.size(-1)}), gain[k]);
-  }
-  torch::Tensor forward(torch::Tensor x) {
-    x = torch::relu(Normalize(l1->forward(x), 0));
-    x = torch::relu(Normalize(l2->forward(x), 1));
-    return l3->forward(x);
-  }
-  EnsembleLinear l1, l2, l3;
-  bool layer_norm;
-  torch::Tensor gain[2], shift[2];
-};
-TORCH_MODULE(EnsembleMlp);
-
-// Per-hunter networks under a NetworkLayout: x [H, B, in] → [H, B, out].
-struct TeamMlpImpl : torch::nn::Module {
-  TeamMlpImpl(NetworkLayout layout, int hunters, int in, int hidden, int out, at::Generator rng,
-              bool layer_norm = false)
-      : layout(layout), hunters(hunters) {
-    if (layout == NetworkLayout::kLoop) {
-      for (int i = 0; i < hunters; ++i) {
-        loop.push_back(register_module(absl::StrCat("h", i),
-                                       EnsembleMlp(1, in, hidden, out, rng, layer_norm)));
-      }
-    } else {
-      net = register_module("net", EnsembleMlp(layout == NetworkLayout::kShared ? 1 : hunters, in,
-                                               hidden, out, rng, layer_norm));
-    }
-  }
-  torch::Tensor forward(const torch::Tensor& x) {
-    switch (layout) {
-      case NetworkLayout::kEnsemble:
-        return net->forward(x);
-      case NetworkLayout::kShared: {
-        const auto h = x.size(0), b = x.size(1);
-        return net->forward(x.reshape({1, h * b, x.size(2)})).reshape({h, b, -1});
-      }
-      case NetworkLayout::kLoop: {
-        std::vector<torch::Tensor> outs;
-        for (int i = 0; i < hunters; ++i) outs.push_back(loop[i]->forward(x.slice(0, i, i + 1)));
-        return torch::cat(outs, 0);
-      }
-    }
-    return x;
-  }
-  NetworkLayout layout;
-  int hunters;
-  EnsembleMlp net{nullptr};
-  std::vector<EnsembleMlp> loop;
-};
-TORCH_MODULE(TeamMlp);
 
 constexpr double kLogStdMin = -20.0, kLogStdMax = 2.0;
 
@@ -107,34 +21,21 @@ struct SacAgent::Impl {
   Impl(int hunters, int obs_dim, const SacConfig& c, uint64_t seed, int central_dim)
       : h(hunters),
         d(obs_dim),
-        c_dim(c.critic == CriticInput::kCentral ? central_dim : 0),
-        critic_in(c_dim + obs_dim + (c.critic == CriticInput::kIndependent ? 3 : 3 * hunters)),
+        c_dim(NeedsCentralState(c.critic) ? central_dim : 0),
+        inputs(c.critic, hunters, obs_dim, central_dim),
         rng(at::make_generator<at::CPUGeneratorImpl>(seed)),
         actor(c.layout, hunters, obs_dim, c.hidden, 6, rng),
-        q1(c.layout, hunters, critic_in, c.hidden, 1, rng, c.critic_layer_norm),
-        q2(c.layout, hunters, critic_in, c.hidden, 1, rng, c.critic_layer_norm),
-        q1_target(c.layout, hunters, critic_in, c.hidden, 1, rng, c.critic_layer_norm),
-        q2_target(c.layout, hunters, critic_in, c.hidden, 1, rng, c.critic_layer_norm),
+        q1(c.layout, hunters, inputs.size(), c.hidden, 1, rng, c.critic_layer_norm),
+        q2(c.layout, hunters, inputs.size(), c.hidden, 1, rng, c.critic_layer_norm),
+        q1_target(c.layout, hunters, inputs.size(), c.hidden, 1, rng, c.critic_layer_norm),
+        q2_target(c.layout, hunters, inputs.size(), c.hidden, 1, rng, c.critic_layer_norm),
         log_alpha(torch::full({hunters, 1, 1}, std::log(c.initial_alpha)).set_requires_grad(true)),
         actor_opt(actor->parameters(), torch::optim::AdamOptions(c.actor_lr)),
         critic_opt(CriticParameters(), torch::optim::AdamOptions(c.critic_lr)),
         alpha_opt({log_alpha}, torch::optim::AdamOptions(c.alpha_lr)) {
-    torch::NoGradGuard no_grad;
-    CopyInto(q1, q1_target);
-    CopyInto(q2, q2_target);
-    if (c.zero_actor_head) {
-      std::vector<EnsembleMlp> nets =
-          c.layout == NetworkLayout::kLoop ? actor->loop : std::vector<EnsembleMlp>{actor->net};
-      for (auto& net : nets) {
-        net->l3->weight.zero_();
-        net->l3->bias.zero_();
-      }
-    }
-    // Cyclic action order: joint action of hunter i lists i, i+1, … (mod H).
-    std::vector<int64_t> idx;
-    for (int i = 0; i < h; ++i)
-      for (int k = 0; k < h; ++k) idx.push_back((i + k) % h);
-    cyclic = torch::tensor(idx).reshape({h, 1, h, 1});
+    CopyParameters(q1, q1_target);
+    CopyParameters(q2, q2_target);
+    if (c.zero_actor_head) ZeroHead(actor);
     input_shift = torch::zeros({1, 1, obs_dim});
     input_scale = torch::ones({1, 1, obs_dim});
   }
@@ -145,12 +46,6 @@ struct SacAgent::Impl {
     p.insert(p.end(), p2.begin(), p2.end());
     return p;
   }
-  static void CopyInto(TeamMlp& from, TeamMlp& to) {
-    auto src = from->parameters();
-    auto dst = to->parameters();
-    for (size_t i = 0; i < src.size(); ++i) dst[i].copy_(src[i]);
-  }
-
   // log π of tanh(u) [H, B, 1] under the tanh-squashed Gaussian (mean,
   // log_std, std = exp(log_std)).
   static torch::Tensor TanhGaussianLogProb(const torch::Tensor& mean, const torch::Tensor& log_std,
@@ -187,25 +82,6 @@ struct SacAgent::Impl {
     return TanhGaussianLogProb(out.slice(2, 0, 3), log_std, log_std.exp(), torch::atanh(a));
   }
 
-  // Critic input for obs [H, B, D] and either the hunters' own actions
-  // [H, B, 3] (own) with the others from `others` [B, H, 3]; `central` is
-  // [H, B, C] for CriticInput::kCentral (undefined otherwise).
-  torch::Tensor CriticInputOf(const torch::Tensor& obs, const torch::Tensor& own,
-                              const torch::Tensor& others, CriticInput kind,
-                              const torch::Tensor& central = {}) {
-    if (kind == CriticInput::kIndependent) return torch::cat({obs, own}, 2);
-    const auto b = obs.size(1);
-    // joint[i, :, j, :] = own[i] where j == i, else others[:, j].
-    auto base = others.unsqueeze(0).expand({h, b, h, 3});
-    auto eye = torch::eye(h).reshape({h, 1, h, 1});
-    auto joint = base * (1 - eye) + own.unsqueeze(2) * eye;
-    joint = joint.gather(2, cyclic.expand({h, b, h, 3}));
-    if (kind == CriticInput::kCentral) {
-      return torch::cat({central, obs, joint.reshape({h, b, 3 * h})}, 2);
-    }
-    return torch::cat({obs, joint.reshape({h, b, 3 * h})}, 2);
-  }
-
   // The actors' and temperatures' step of Update (after the critics').
   // `in_buffer` is the critics' input with the buffer's actions.
   void UpdateActor(const SacConfig& config, const TransitionBatch& batch, const torch::Tensor& obs,
@@ -213,12 +89,12 @@ struct SacAgent::Impl {
                    const torch::Tensor& central, const torch::Tensor& in_buffer,
                    const UpdateOptions& options, UpdateStats* stats);
 
-  int h, d, c_dim, critic_in;
+  int h, d, c_dim;
+  CriticInputs inputs;
   at::Generator rng;  // every random draw: initial weights, sampled actions
   TeamMlp actor, q1, q2, q1_target, q2_target;
   torch::Tensor log_alpha;
   torch::optim::Adam actor_opt, critic_opt, alpha_opt;
-  torch::Tensor cyclic;
   // The actors' input standardisation, [1, 1, D]: (x − shift) · scale.
   torch::Tensor input_shift, input_scale;
   int64_t updates = 0;
@@ -260,7 +136,7 @@ UpdateStats SacAgent::Update(const TransitionBatch& batch, const UpdateOptions& 
   const auto not_done = (1 - view(batch.done, {1, b, 1}));
   const double gamma = config_.gamma;
   torch::Tensor central, next_central;
-  if (config_.critic == CriticInput::kCentral) {
+  if (NeedsCentralState(config_.critic)) {
     central = view(batch.central, {b, h, m.c_dim}).permute({1, 0, 2}).contiguous();
     next_central = view(batch.next_central, {b, h, m.c_dim}).permute({1, 0, 2}).contiguous();
   }
@@ -270,13 +146,12 @@ UpdateStats SacAgent::Update(const TransitionBatch& batch, const UpdateOptions& 
   {
     torch::NoGradGuard no_grad;
     auto [a2, logp2] = m.Sample(next_obs);
-    const auto in2 =
-        m.CriticInputOf(next_obs, a2, a2.permute({1, 0, 2}), config_.critic, next_central);
+    const auto in2 = m.inputs.Of(next_obs, a2, a2.permute({1, 0, 2}), next_central);
     auto soft = torch::min(m.q1_target->forward(in2), m.q2_target->forward(in2));
     if (config_.entropy_backup) soft = soft - m.log_alpha.exp() * logp2;
     target = reward + gamma * not_done * soft;
   }
-  const auto in = m.CriticInputOf(obs, act, act_bh, config_.critic, central);
+  const auto in = m.inputs.Of(obs, act, act_bh, central);
   const auto critic_loss = ((m.q1->forward(in) - target).pow(2).mean({1, 2}) +
                             (m.q2->forward(in) - target).pow(2).mean({1, 2}))
                                .sum();
@@ -289,15 +164,8 @@ UpdateStats SacAgent::Update(const TransitionBatch& batch, const UpdateOptions& 
     m.UpdateActor(config_, batch, obs, act, act_bh, central, in, options, &stats);
 
   // Targets.
-  {
-    torch::NoGradGuard no_grad;
-    const double tau = config_.tau;
-    for (auto [net, tgt] : {std::pair{&m.q1, &m.q1_target}, std::pair{&m.q2, &m.q2_target}}) {
-      auto src = (*net)->parameters();
-      auto dst = (*tgt)->parameters();
-      for (size_t i = 0; i < src.size(); ++i) dst[i].mul_(1 - tau).add_(src[i], tau);
-    }
-  }
+  PolyakUpdate(m.q1, m.q1_target, config_.tau);
+  PolyakUpdate(m.q2, m.q2_target, config_.tau);
   ++m.updates;
   stats.alpha = m.log_alpha.exp().mean().item<double>();
   return stats;
@@ -313,7 +181,7 @@ void SacAgent::Impl::UpdateActor(const SacConfig& config, const TransitionBatch&
   // Actors: the critic sees the hunter's new action, the others' from the buffer.
   torch::Tensor mean;
   auto [a_new, logp] = m.Sample(obs, &mean);
-  const auto in_pi = m.CriticInputOf(obs, a_new, act_bh, config.critic, central);
+  const auto in_pi = m.inputs.Of(obs, a_new, act_bh, central);
   const auto q_pi = torch::min(m.q1->forward(in_pi), m.q2->forward(in_pi));
   const auto alpha = m.log_alpha.exp().detach();
   auto actor_loss = (alpha * logp - q_pi).mean({1, 2}).sum();
@@ -336,9 +204,8 @@ void SacAgent::Impl::UpdateActor(const SacConfig& config, const TransitionBatch&
     torch::Tensor filter;
     {
       torch::NoGradGuard no_grad;
-      const auto in_mu = m.CriticInputOf(obs, mu.detach(), act_bh, config.critic, central);
-      const auto in_target =
-          labelled ? m.CriticInputOf(obs, target, act_bh, config.critic, central) : in_buffer;
+      const auto in_mu = m.inputs.Of(obs, mu.detach(), act_bh, central);
+      const auto in_target = labelled ? m.inputs.Of(obs, target, act_bh, central) : in_buffer;
       const auto q_target = torch::min(m.q1->forward(in_target), m.q2->forward(in_target));
       const auto q_mu = torch::min(m.q1->forward(in_mu), m.q2->forward(in_mu));
       filter = (q_target > q_mu).to(torch::kFloat32) * mask;
@@ -503,42 +370,7 @@ absl::Status SacAgent::LoadUnchecked(const std::string& dir) {
 }
 
 absl::Status SacAgent::ExportActors(const std::string& path) const {
-  // Layout: for each layer l1, l2, l3: weight [E][in][out] then bias [E][out],
-  // float32 little-endian; E = hunters (ensemble, loop) or 1 (shared).
-  std::ofstream out(path, std::ios::binary);
-  if (!out) return absl::InternalError(absl::StrCat(path, ": cannot write"));
-  torch::NoGradGuard no_grad;
-  Impl& m = *impl_;
-  auto write = [&](const torch::Tensor& t) {
-    const auto c = t.contiguous().to(torch::kFloat32);
-    out.write(reinterpret_cast<const char*>(c.data_ptr<float>()),
-              static_cast<std::streamsize>(c.numel() * sizeof(float)));
-  };
-  std::vector<EnsembleMlp> nets;
-  if (config_.layout == NetworkLayout::kLoop) {
-    nets = m.actor->loop;
-  } else {
-    nets = {m.actor->net};
-  }
-  for (const char* layer : {"l1", "l2", "l3"}) {
-    std::vector<torch::Tensor> w, bias;
-    for (auto& net : nets) {
-      auto* lin = net->named_children()[layer]->as<EnsembleLinearImpl>();
-      if (std::string(layer) == "l1") {
-        // The standardisation folded in: W' = diag(scale)·W, b' = b − shift·W'.
-        const auto scaled = lin->weight * m.input_scale.reshape({1, m.d, 1});
-        w.push_back(scaled);
-        bias.push_back(lin->bias - torch::matmul(m.input_shift.reshape({1, 1, m.d}), scaled));
-        continue;
-      }
-      w.push_back(lin->weight);
-      bias.push_back(lin->bias);
-    }
-    write(torch::cat(w, 0));
-    write(torch::cat(bias, 0).squeeze(1));
-  }
-  if (!out) return absl::InternalError(absl::StrCat(path, ": write failed"));
-  return absl::OkStatus();
+  return WriteExportedActors(impl_->actor, impl_->input_shift, impl_->input_scale, path);
 }
 
 double SacAgent::ParameterChecksum() const {

@@ -12,21 +12,11 @@
 #include "absl/status/status.h"
 #include "learner/replay_buffer.h"
 #include "learner/sac_config.h"
+#include "learner/team_agent.h"
 
 namespace auvhunt::learner {
 
-// Scalars from one update (averaged over hunters).
-struct UpdateStats {
-  double critic_loss = 0.0;
-  double actor_loss = 0.0;
-  double alpha_loss = 0.0;
-  double alpha = 0.0;
-  double entropy = 0.0;   // −mean log π
-  double bc_loss = 0.0;   // the Q-filtered cloning term (before its weight)
-  double q_filter = 0.0;  // share of demo rows the Q-filter let through
-};
-
-class SacAgent {
+class SacAgent : public TeamAgent {
  public:
   // Draws every random number (initial weights, sampled actions) from a
   // generator of its own seeded with `seed`: agents of the same seed are
@@ -35,52 +25,53 @@ class SacAgent {
   // sim::ObservationCodec::central_state_size()); unused otherwise.
   SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed,
            int central_dim = 0);
-  ~SacAgent();
+  ~SacAgent() override;
   SacAgent(const SacAgent&) = delete;
   SacAgent& operator=(const SacAgent&) = delete;
 
   // Actions [N][H][3] in (−1, 1) for observations [N][H][D]: tanh of the
   // mean when `deterministic`, a sample otherwise.
   void Act(const std::vector<float>& obs, int num_envs, bool deterministic,
-           std::vector<float>* actions);
+           std::vector<float>* actions) override;
 
   // One gradient step of critics, actors and temperatures on `batch`, then
   // the Polyak update of the target critics; `options` adds the Q-filtered
   // cloning term or restricts the step to the critics.
-  UpdateStats Update(const TransitionBatch& batch, const UpdateOptions& options = {});
+  UpdateStats Update(const TransitionBatch& batch, const UpdateOptions& options = {}) override;
 
   // One behaviour-cloning step of the actors on `batch`: maximises
   // log π(a | o) of its actions (SPEC §10.2). Returns the negative
   // log-likelihood per hunter and row.
-  double PretrainActor(const TransitionBatch& batch);
+  double PretrainActor(const TransitionBatch& batch) override;
   // One DAgger step of the actors on expert-labelled rows (`batch`'s
   // actions): squared error of tanh(mean) to the label, plus the likelihood
   // of the label for the spread (the mean held fixed there). Counted in
   // num_updates(); returns the squared error per hunter and row.
-  double ImitationUpdate(const TransitionBatch& batch);
+  double ImitationUpdate(const TransitionBatch& batch) override;
   // PretrainActor counted as an update (DAgger with the likelihood loss);
   // returns the negative log-likelihood per hunter and row.
-  double LikelihoodUpdate(const TransitionBatch& batch);
+  double LikelihoodUpdate(const TransitionBatch& batch) override;
 
   // Networks, optimisers and the generator's state into / from folder `dir`
   // (torch_rng.pt holds the generator).
-  absl::Status Save(const std::string& dir) const;
-  absl::Status Load(const std::string& dir);
+  absl::Status Save(const std::string& dir) const override;
+  absl::Status Load(const std::string& dir) override;
 
   // Standardises the actors' input: observation number k becomes
   // (x_k − mean[k]) · scale[k] before their first layer (identity until
   // set). Saved and loaded with the networks (actor_input.pt); exported
   // actors have it folded into their first layer. Sizes must be the
   // observation's.
-  void SetActorInput(const std::vector<float>& mean, const std::vector<float>& scale);
+  void SetActorInput(const std::vector<float>& mean, const std::vector<float>& scale) override;
 
   // Writes the actors as plain float32 weights (actors.bin) that
   // ExportedActor loads without torch. Layout documented in exported_actor.h.
-  absl::Status ExportActors(const std::string& path) const;
+  absl::Status ExportActors(const std::string& path) const override;
+  int actor_outputs() const override { return 6; }
 
   // A fingerprint of every parameter (sum of squares), for tests.
-  double ParameterChecksum() const;
-  int64_t num_updates() const;
+  double ParameterChecksum() const override;
+  int64_t num_updates() const override;
   const SacConfig& config() const { return config_; }
 
  private:

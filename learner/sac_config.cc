@@ -42,6 +42,10 @@ const char* CriticInputName(CriticInput critic) {
       return "independent";
     case CriticInput::kCentral:
       return "central";
+    case CriticInput::kJoint:
+      return "joint";
+    case CriticInput::kGlobal:
+      return "global";
   }
   return "unknown";
 }
@@ -58,17 +62,15 @@ absl::Status ParseNetworkLayout(const std::string& name, NetworkLayout* layout) 
 }
 
 absl::Status ParseCriticInput(const std::string& name, CriticInput* critic) {
-  if (name == "paper") {
-    *critic = CriticInput::kPaper;
-  } else if (name == "independent") {
-    *critic = CriticInput::kIndependent;
-  } else if (name == "central") {
-    *critic = CriticInput::kCentral;
-  } else {
-    return absl::InvalidArgumentError(
-        absl::StrCat("critic: unknown \"", name, "\" (paper, independent, central)"));
+  for (auto c : {CriticInput::kPaper, CriticInput::kIndependent, CriticInput::kCentral,
+                 CriticInput::kJoint, CriticInput::kGlobal}) {
+    if (name == CriticInputName(c)) {
+      *critic = c;
+      return absl::OkStatus();
+    }
   }
-  return absl::OkStatus();
+  return absl::InvalidArgumentError(
+      absl::StrCat("critic: unknown \"", name, "\" (paper, independent, central, joint, global)"));
 }
 
 }  // namespace auvhunt::learner

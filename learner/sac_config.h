@@ -24,7 +24,18 @@ enum class CriticInput {
   // global state with the hunters' blocks in cyclic order from i
   // (sim::ObservationCodec::CentralState); joint actions as kPaper.
   kCentral,
+  // Q^i(o_i, o_{i+1}, …, a_1..a_H) (MADDPG's critic, SPEC §6): every
+  // hunter's observation and action, both in cyclic order from i.
+  kJoint,
+  // Q^i(g_i, a_1..a_H) (MADDPG's `global` variant): the global state as
+  // kCentral's, without the hunter's own observation.
+  kGlobal,
 };
+
+// Whether the critic reads the global state (the minibatch must carry it).
+inline bool NeedsCentralState(CriticInput critic) {
+  return critic == CriticInput::kCentral || critic == CriticInput::kGlobal;
+}
 
 struct SacConfig {
   int hidden = 256;  // units per hidden layer (two layers)

@@ -26,6 +26,7 @@ absl::Status TrainConfig::Validate() const {
   if (dagger.active() && !residual_base.empty()) {
     return absl::InvalidArgumentError("dagger: not with a residual (its labels are full actions)");
   }
+  if (algorithm == "maddpg") RETURN_IF_ERROR(maddpg.Validate());
   return sac.Validate();
 }
 
@@ -136,11 +137,16 @@ absl::StatusOr<std::string> AlgorithmPredictor(const std::string& algorithm,
     }
     return std::string("ssig");
   }
-  if (algorithm != "sac" && algorithm != "sac-oracle") {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "algo: unknown \"", algorithm, "\" (sac, sac-oracle, s4ac; maddpg is not built yet)"));
+  if (algorithm != "sac" && algorithm != "sac-oracle" && algorithm != "maddpg") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("algo: unknown \"", algorithm, "\" (sac, sac-oracle, s4ac, maddpg)"));
   }
   return requested;
+}
+
+void ApplyAlgorithmLearner(const std::string& algorithm, TrainConfig* config) {
+  if (algorithm != "maddpg") return;
+  if (config->sac.critic == CriticInput::kPaper) config->sac.critic = CriticInput::kJoint;
 }
 
 void ApplyAlgorithm(const std::string& algorithm, sim::EpisodeConfig* episode) {

@@ -76,10 +76,16 @@ std::string PresetLabel(const std::string& name, const std::vector<std::string>&
 
 // The predictor slot `algorithm` trains with when `requested` is asked for:
 // s4ac is SAC with the ssig predictor (`requested` must be hold or ssig);
-// sac and sac-oracle use `requested`. INVALID_ARGUMENT naming --algo or
+// sac, sac-oracle and maddpg use `requested`. INVALID_ARGUMENT naming --algo or
 // --predictor otherwise.
 absl::StatusOr<std::string> AlgorithmPredictor(const std::string& algorithm,
                                                const std::string& requested);
+
+// What `algorithm` changes in a preset's learner before the flags apply:
+// maddpg trains with MADDPG's joint critic where the preset has the paper's
+// (its sizes and learning rates are the preset's, the paper's Table 1
+// values by default); the SAC family keeps the preset's.
+void ApplyAlgorithmLearner(const std::string& algorithm, TrainConfig* config);
 
 // The episodes `algorithm` trains in: sac-oracle sees its collaborators
 // without delay (L = 0, P_c = 1, a lossless channel); the others as given.

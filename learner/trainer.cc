@@ -17,7 +17,7 @@
 #include "learner/demo_file.h"
 #include "learner/minibatch.h"
 #include "learner/replay_buffer.h"
-#include "learner/sac_agent.h"
+#include "learner/team_agent.h"
 #include "learner/train_log.h"
 
 namespace auvhunt::learner {
@@ -38,12 +38,13 @@ class TrainingLoop {
         config_(config),
         spec_(env->spec()),
         finetune_(finetune),
-        agent_(spec_.num_hunters, spec_.observation_size(), config.sac, config.seed,
-               sim::ObservationCodec(spec_).central_state_size()),
+        agent_(MakeTeamAgent(config.algorithm, spec_.num_hunters, spec_.observation_size(),
+                             config.sac, config.maddpg, config.seed,
+                             sim::ObservationCodec(spec_).central_state_size())),
         buffer_(config.replay_capacity, spec_.num_hunters, spec_.observation_size(),
                 spec_.global_state_size(),
                 /*labelled=*/config.dagger.active() && config.dagger.sac),
-        sampler_(spec_, config.sac.critic == CriticInput::kCentral,
+        sampler_(spec_, NeedsCentralState(config.sac.critic),
                  finetune ? DemoConfig{} : config.demos),
         rng_(config.seed ^ 0x9e3779b97f4a7c15ULL),
         dagger_(config.dagger.active()),
@@ -70,7 +71,7 @@ class TrainingLoop {
   const TrainConfig& config_;
   const sim::EnvSpec spec_;
   const bool finetune_;
-  SacAgent agent_;
+  std::unique_ptr<TeamAgent> agent_;
   ReplayBuffer buffer_;
   MinibatchSampler sampler_;
   CheckpointCounters counters_;
@@ -99,7 +100,7 @@ class TrainingLoop {
 absl::Status TrainingLoop::Load(const std::string& from) {
   if (from.empty()) return absl::OkStatus();
   RETURN_IF_ERROR(CheckSameSetup(from, config_, spec_));
-  RETURN_IF_ERROR(agent_.Load(from));
+  RETURN_IF_ERROR(agent_->Load(from));
   if (config_.group_predictor != nullptr) RETURN_IF_ERROR(config_.group_predictor->Load(from));
   loaded_ = true;
   if (finetune_) return absl::OkStatus();
@@ -127,10 +128,11 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
     std::vector<float> mean, std, scale;
     config_.demos.rows->ObservationMoments(&mean, &std);
     for (float s : std) scale.push_back(1.0f / std::max(s, kMinInputStd));
-    agent_.SetActorInput(mean, scale);
+    agent_->SetActorInput(mean, scale);
   }
   if (!loaded_ && !finetune_) {
-    Pretrain(config_.demos, config_.sac.batch_size, &sampler_, &agent_, &rng_, !config_.progress);
+    Pretrain(config_.demos, config_.sac.batch_size, &sampler_, agent_.get(), &rng_,
+             !config_.progress);
   }
   start_episodes_ = counters_.episodes;
   start_env_steps_ = counters_.env_steps;
@@ -177,7 +179,7 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   TrainResult result;
   result.episodes = counters_.episodes;
   result.env_steps = counters_.env_steps;
-  result.updates = agent_.num_updates();
+  result.updates = agent_->num_updates();
   result.first_success_episode = counters_.first_success;
   result.success = sim::WilsonInterval(successes_, finished_here_);
   result.wall_s = Elapsed();
@@ -195,7 +197,7 @@ absl::Status TrainingLoop::Step() {
     std::uniform_real_distribution<float> u(-1.0f, 1.0f);
     for (auto& a : actions_) a = u(rng_);
   } else {
-    agent_.Act(step_.observation, n, /*deterministic=*/false, &actions_);
+    agent_->Act(step_.observation, n, /*deterministic=*/false, &actions_);
   }
   jump_start_.Apply(step_, &actions_);
   if (dagger_) {
@@ -226,8 +228,8 @@ absl::Status TrainingLoop::Step() {
     counters_.updates_due += n * config_.updates_per_step;
     while (counters_.updates_due >= 1.0 && sampler_.Ready(buffer_, config_.sac.batch_size)) {
       sampler_.Sample(buffer_, config_.sac.batch_size, &rng_, &batch_);
-      stats_.actor_loss = config_.dagger.squared_error ? agent_.ImitationUpdate(batch_)
-                                                       : agent_.LikelihoodUpdate(batch_);
+      stats_.actor_loss = config_.dagger.squared_error ? agent_->ImitationUpdate(batch_)
+                                                       : agent_->LikelihoodUpdate(batch_);
       counters_.updates_due -= 1.0;
     }
   } else if (counters_.env_steps >= config_.warmup_steps || loaded_ || finetune_) {
@@ -236,7 +238,7 @@ absl::Status TrainingLoop::Step() {
     options.bc_weight = finetune_ ? 0.0 : config_.demos.BcWeightAt(counters_.episodes);
     while (counters_.updates_due >= 1.0 && sampler_.Ready(buffer_, config_.sac.batch_size)) {
       sampler_.Sample(buffer_, config_.sac.batch_size, &rng_, &batch_);
-      stats_ = agent_.Update(batch_, options);
+      stats_ = agent_->Update(batch_, options);
       counters_.updates_due -= 1.0;
     }
   }
@@ -259,7 +261,7 @@ void TrainingLoop::RecordEnded() {
     row.summary = &e;
     row.term_sums = sums;
     row.env_steps = counters_.env_steps;
-    row.updates = agent_.num_updates();
+    row.updates = agent_->num_updates();
     row.stats = stats_;
     row.wall_s = counters_.wall_s + Elapsed();
     metrics_->Row(MetricsRow(row));
@@ -279,18 +281,18 @@ absl::Status TrainingLoop::Checkpoint() {
   counters_.guide_window = jump_start_.SaveWindow();
   CheckpointCounters c = counters_;
   c.wall_s = counters_.wall_s + Elapsed();
-  return WriteCheckpoint(config_, spec_, agent_, buffer_, c);
+  return WriteCheckpoint(config_, spec_, *agent_, buffer_, c);
 }
 
 absl::Status TrainingLoop::Evaluate() {
   if (eval_env_ == nullptr) return absl::OkStatus();
   struct Deterministic : sim::Policy {
-    SacAgent* agent;
+    TeamAgent* agent;
     void Act(const sim::BatchStep& s, std::vector<float>* a) override {
       agent->Act(s.observation, static_cast<int>(s.episode.size()), true, a);
     }
   } policy;
-  policy.agent = &agent_;
+  policy.agent = agent_.get();
   ASSIGN_OR_RETURN(auto results, sim::RunEpisodes(eval_env_, &policy, config_.eval_episodes));
   const auto s = sim::Summarize(results);
   evals_->Row(EvalRow(counters_.episodes, s.success, s.mean_steps, s.mean_reward_per_step));
@@ -298,7 +300,7 @@ absl::Status TrainingLoop::Evaluate() {
     best_milestone_ = s.success.rate;
     CheckpointCounters c = counters_;
     c.wall_s = counters_.wall_s + Elapsed();
-    RETURN_IF_ERROR(WriteBestActors(config_, spec_, agent_, c, best_milestone_));
+    RETURN_IF_ERROR(WriteBestActors(config_, spec_, *agent_, c, best_milestone_));
   }
   if (config_.progress) {
     std::fprintf(stderr, "  eval after %d episodes: success %.0f %% (%d/%d), mean steps %.0f\n",
@@ -316,7 +318,7 @@ void TrainingLoop::PrintProgress() {
   p.episodes = counters_.episodes;
   p.target = finetune_ ? target_ : config_.episodes;
   p.env_steps = counters_.env_steps;
-  p.updates = agent_.num_updates();
+  p.updates = agent_->num_updates();
   p.recent = static_cast<int>(recent_.size());
   p.recent_successes = static_cast<int>(std::count(recent_.begin(), recent_.end(), 1));
   p.reward_per_step = recent_reward_;

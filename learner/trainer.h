@@ -13,6 +13,7 @@
 #include "absl/status/statusor.h"
 #include "learner/group_predictor.h"
 #include "learner/jump_start.h"
+#include "learner/maddpg_config.h"
 #include "learner/minibatch.h"
 #include "learner/sac_config.h"
 #include "sim/batched_env.h"
@@ -50,7 +51,7 @@ struct DaggerConfig {
 inline constexpr float kMinInputStd = 0.05f;
 
 struct TrainConfig {
-  std::string algorithm = "sac";   // recorded in checkpoints: sac, sac-oracle
+  std::string algorithm = "sac";   // recorded in checkpoints: sac, sac-oracle, s4ac, maddpg
   std::string scenario;            // recorded in checkpoints
   std::string predictor = "hold";  // recorded in checkpoints: the observation's predictor slot
   std::string preset;              // recorded in checkpoints: its name and parts left out
@@ -67,7 +68,10 @@ struct TrainConfig {
   double max_wall_s = 0.0;         // stop (with a checkpoint) after this long; 0 = no limit
   std::string out_dir;             // run folder: metrics.csv, eval.csv, checkpoints/, best/
   bool resume = false;             // continue from out_dir's latest checkpoint
+  // The networks: SAC's settings, and MADDPG's sizes, learning rates, γ, τ,
+  // batch, layout and critic input (algorithm "maddpg").
   SacConfig sac;
+  MaddpgConfig maddpg;         // what MADDPG adds (algorithm "maddpg" only)
   sim::EpisodeConfig episode;  // recorded in checkpoints (delay, reward preset)
   // The learned predictor (ssig, mlp) the env's predictor slot uses, if any:
   // saved in every checkpoint and restored on resume.

@@ -55,6 +55,9 @@ struct TrainOptions {
   int batch_size = 0;             // 0 = the preset's
   int warmup = -1;                // -1 = the preset's
   double initial_alpha = 0;       // 0 = SacConfig's (1.0)
+  double noise = -1;              // MADDPG's first exploration σ (< 0 = MaddpgConfig's)
+  double noise_end = -1;          // its last (< 0 = MaddpgConfig's)
+  int64_t noise_decay = -1;       // transitions it falls over (< 0 = MaddpgConfig's)
   std::string guide = "none";     // jump-start guide: none | scripted
   int guide_steps = 200;          // its first handover step H
   std::string residual = "none";  // residual hunters' base: none | scripted | scripted-fit
@@ -135,6 +138,14 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   tc.eval_every = opt.eval_every;
   tc.eval_episodes = opt.eval_episodes;
   RETURN_IF_ERROR(AsFlag(learner::ApplyTrainPreset(opt.preset, &tc, envs)));
+  learner::ApplyAlgorithmLearner(opt.algo, &tc);
+  if (opt.noise >= 0) tc.maddpg.noise_start = opt.noise;
+  if (opt.noise_end >= 0) tc.maddpg.noise_end = opt.noise_end;
+  if (opt.noise_decay >= 0) tc.maddpg.noise_decay_transitions = opt.noise_decay;
+  if (opt.algo != "maddpg" && (opt.noise >= 0 || opt.noise_end >= 0 || opt.noise_decay >= 0)) {
+    return absl::InvalidArgumentError("--noise: MADDPG's exploration noise (--algo maddpg)");
+  }
+  if (opt.algo == "maddpg") RETURN_IF_ERROR(AsFlag(tc.maddpg.Validate()));
   if (opt.episodes > 0) tc.episodes = opt.episodes;
   if (opt.envs > 0) *envs = opt.envs;
   if (opt.hidden > 0) tc.sac.hidden = opt.hidden;
@@ -336,8 +347,12 @@ int RunTrain(TrainOptions opt) {
 
 void AddTrainCommands(CLI::App* app, int* exit_code) {
   auto t = std::make_shared<TrainOptions>();
-  auto* train = app->add_subcommand("train", "Train SAC hunters (checkpoints are resumable)");
-  train->add_option("--algo", t->algo, "sac | sac-oracle (no delay) | s4ac (sac + ssig)")
+  auto* train =
+      app->add_subcommand("train", "Train SAC or MADDPG hunters (checkpoints are resumable)");
+  train
+      ->add_option("--algo", t->algo,
+                   "sac | sac-oracle (no delay) | s4ac (sac + ssig) | maddpg (deterministic "
+                   "actors with exploration noise, joint critics)")
       ->capture_default_str();
   train
       ->add_option("--scenario", t->scenario,
@@ -376,7 +391,9 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--envs", t->envs, "episodes stepped together (default: the preset's)");
   train->add_option("--critic", t->critic,
                     "paper (all actions) | independent | central (normalised global state "
-                    "from the hunter's side + all actions; default: the preset's)");
+                    "from the hunter's side + all actions) | joint (all observations + all "
+                    "actions; maddpg's default) | global (the global state + all actions); "
+                    "default: the preset's");
   train->add_option("--networks", t->networks, "loop | ensemble | shared")->capture_default_str();
   train->add_option("--hidden", t->hidden, "hidden units per layer (default: the preset's)");
   train->add_option("--max-minutes", t->max_minutes, "stop with a checkpoint after this long");
@@ -400,6 +417,12 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--lr", t->lr, "Adam learning rate of actors, critics and alpha");
   train->add_option("--batch-size", t->batch_size, "minibatch size");
   train->add_option("--initial-alpha", t->initial_alpha, "initial entropy temperature (default 1)");
+  train->add_option("--noise", t->noise,
+                    "maddpg: the exploration noise's first sigma, in [0, 1] (default 0.3)");
+  train->add_option("--noise-end", t->noise_end,
+                    "maddpg: its sigma after --noise-decay transitions, in [0, 1] (default 0.05)");
+  train->add_option("--noise-decay", t->noise_decay,
+                    "maddpg: transitions over which sigma falls linearly (default 300000)");
   train
       ->add_option(
           "--guide", t->guide,

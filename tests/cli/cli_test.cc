@@ -348,6 +348,45 @@ TEST(CliTest, TrainsWithAGuideAndRefusesAHandoverOutsideTheEpisode) {
   EXPECT_NE(unknown.output.find("--guide: unknown"), std::string::npos) << unknown.output;
 }
 
+// MADDPG through the CLI: trained, evaluated frozen and fine-tuned from its
+// folder, its options recorded; MADDPG's flags refused out of range or for
+// another learner.
+TEST(CliTest, TrainsMaddpgAndEvaluatesAndFinetunesIt) {
+  const std::string out = ::testing::TempDir() + "/maddpg_run";
+  std::system(("rm -rf " + out + " " + out + "-bad").c_str());
+  const std::string common =
+      " --scenario learn-chase --episodes 2 --envs 2 --warmup 50 --hidden 16 --batch-size 32 "
+      "--eval-every 0 -q ";
+  const Result train = RunCli("train --algo maddpg --noise 0.2" + common + "--out " + out);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  const std::string text = ReadFile(LatestCheckpoint(out) + "/state.json");
+  EXPECT_NE(text.find("\"learner\": \"maddpg\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"critic\": \"joint\""), std::string::npos) << text;
+  EXPECT_NE(text.find("\"noise_start\": 0.2"), std::string::npos) << text;
+  const Result frozen =
+      RunCli("eval --checkpoint " + out + " --scenario learn-chase --episodes 2 --envs 2");
+  ASSERT_EQ(frozen.exit_code, 0) << frozen.output;
+  const Result finetune =
+      RunCli("eval --checkpoint " + out +
+             " --scenario learn-chase --episodes 2 --envs 2 --protocol finetune");
+  ASSERT_EQ(finetune.exit_code, 0) << finetune.output;
+  EXPECT_NE(finetune.output.find("episodes            2"), std::string::npos) << finetune.output;
+
+  struct Bad {
+    std::string args, message;
+  } bad[] = {
+      {"--algo maddpg --noise 1.5", "--noise: σ must be in [0, 1]"},
+      {"--algo sac --noise 0.2", "--noise: MADDPG's exploration noise (--algo maddpg)"},
+      {"--algo maddpg --critic everything", "--critic: unknown \"everything\""},
+  };
+  for (const auto& b : bad) {
+    const Result r = RunCli("train " + b.args + common + "--out " + out + "-bad");
+    EXPECT_EQ(r.exit_code, 2) << b.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(b.message), std::string::npos) << b.args << "\n" << r.output;
+    EXPECT_FALSE(std::ifstream(out + "-bad/latest").good()) << b.args;
+  }
+}
+
 // DAgger: the scripted hunters label the learner's episodes; the run names
 // its expert, and fine-tuning it keeps that expert; an unknown expert or one
 // with a guide is refused by flag.

@@ -1,5 +1,5 @@
 auvhunt_test(learner_test
-  SOURCES sac_agent_test.cc replay_buffer_test.cc trainer_test.cc predictors_test.cc predicting_env_test.cc
+  SOURCES sac_agent_test.cc maddpg_agent_test.cc replay_buffer_test.cc trainer_test.cc predictors_test.cc predicting_env_test.cc
           group_predictor_test.cc jump_start_test.cc demos_test.cc dagger_test.cc
           train_log_test.cc
   LIBS auvhunt_learner)

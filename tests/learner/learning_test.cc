@@ -14,6 +14,7 @@
 #include "learner/checkpoint.h"
 #include "learner/cpu_threads.h"
 #include "learner/exported_actor.h"
+#include "learner/maddpg_agent.h"
 #include "learner/sac_agent.h"
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
@@ -25,6 +26,7 @@ namespace auvhunt::learner {
 namespace {
 
 constexpr int kEvalEpisodes = 50;
+constexpr int kMaddpgEpisodes = 400;
 
 sim::BatchConfig Batch(uint64_t seed, int envs) {
   sim::BatchConfig c;
@@ -111,6 +113,50 @@ TEST(LearningTest, TwoHuntersLearnToCatchAFleeingEvader) {
   EXPECT_LE(before, 0.10);
   EXPECT_GE(after, 0.50) << "after " << result->env_steps << " transitions, " << result->updates
                          << " updates";
+}
+
+// MADDPG learns the same pursuit: trained for a fixed number of episodes
+// (deterministic actors, joint critics, exploration noise falling over the
+// run), its frozen team catches the evader its untrained networks never
+// catch.
+TEST(LearningTest, MaddpgHuntersLearnToCatchAFleeingEvader) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  auto layout = geometry::LoadScenario("learn-chase");
+  ASSERT_TRUE(layout.ok()) << layout.status();
+  std::shared_ptr<const geometry::World> world = *geometry::World::Build(*layout);
+  const std::string dir = ::testing::TempDir() + "/maddpg_learning_run";
+  std::filesystem::remove_all(dir);
+  TrainConfig config = Training(dir);
+  config.algorithm = "maddpg";
+  config.episodes = kMaddpgEpisodes;
+  config.sac.critic = CriticInput::kJoint;
+  config.maddpg.noise_decay_transitions = 30000;
+
+  auto probe = *sim::LocalBatchedEnv::Create(world, Batch(0, 1));
+  struct Untrained : sim::Policy {
+    MaddpgAgent agent;
+    Untrained(int h, int d, const TrainConfig& c) : agent(h, d, c.sac, c.maddpg, c.seed) {}
+    void Act(const sim::BatchStep& s, std::vector<float>* a) override {
+      agent.Act(s.observation, static_cast<int>(s.episode.size()), true, a);
+    }
+  } untrained(probe->spec().num_hunters, probe->spec().observation_size(), config);
+  const double before = FrozenSuccess(world, &untrained);
+
+  auto env = *sim::LocalBatchedEnv::Create(world, Batch(1000003, 4));
+  auto result = Train(env.get(), nullptr, config);
+  ASSERT_TRUE(result.ok()) << result.status();
+  auto actor = ExportedActor::Load(*LatestCheckpoint(dir));
+  ASSERT_TRUE(actor.ok()) << actor.status();
+  EXPECT_EQ(actor->info().algorithm, "maddpg");
+  LearnedPolicy trained(*actor);
+  const double after = FrozenSuccess(world, &trained);
+  std::printf(
+      "maddpg: frozen success over %d episodes: untrained %.0f %%, trained %.0f %% (%lld "
+      "transitions, %lld updates)\n",
+      kEvalEpisodes, 100 * before, 100 * after, static_cast<long long>(result->env_steps),
+      static_cast<long long>(result->updates));
+  EXPECT_LE(before, 0.10);
+  EXPECT_GE(after, 0.50) << "after " << result->env_steps << " transitions";
 }
 
 // Residual hunters (SPEC §10.2) on the scripted hunters sized to the 20 m

@@ -96,6 +96,14 @@ TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
   auto refused = Train(env2.get(), nullptr, other);
   ASSERT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("hidden"), std::string::npos) << refused.status();
+  TrainConfig as_maddpg = s.train(dir, 12);
+  as_maddpg.resume = true;
+  as_maddpg.algorithm = "maddpg";
+  auto other_learner = Train(env2.get(), nullptr, as_maddpg);
+  ASSERT_FALSE(other_learner.ok());
+  EXPECT_NE(other_learner.status().message().find("learner is \"sac\" there but \"maddpg\""),
+            std::string::npos)
+      << other_learner.status();
 
   // ... and so is one from another environment, naming the spec's field.
   sim::BatchConfig lossy = resumed;
@@ -121,8 +129,19 @@ TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
 // With one env, a checkpoint falls between episodes, so an interrupted and
 // resumed run must reproduce the uninterrupted one bit for bit: the same
 // episodes, losses and final actor weights.
-TEST(TrainerTest, ResumeContinuesExactlyAsAnUninterruptedRun) {
+// Both learners (SAC, MADDPG): a run stopped and resumed writes the same
+// metrics and the same actors as one that never stopped.
+class TrainerResumeTest : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(TrainerResumeTest, ResumeContinuesExactlyAsAnUninterruptedRun) {
   TrainSetup s;
+  const std::string algorithm = GetParam();
+  auto train = [&](const std::string& dir, int episodes) {
+    TrainConfig t = s.train(dir, episodes);
+    t.algorithm = algorithm;
+    if (algorithm == "maddpg") t.sac.critic = CriticInput::kJoint;
+    return t;
+  };
   sim::BatchConfig one = s.batch();
   one.num_envs = 1;
   auto read = [](const fs::path& path) {
@@ -137,19 +156,19 @@ TEST(TrainerTest, ResumeContinuesExactlyAsAnUninterruptedRun) {
     return out;
   };
 
-  const std::string straight = ::testing::TempDir() + "/train_straight";
+  const std::string straight = ::testing::TempDir() + "/train_straight_" + algorithm;
   fs::remove_all(straight);
   auto env = *sim::LocalBatchedEnv::Create(s.world, one);
-  ASSERT_TRUE(Train(env.get(), nullptr, s.train(straight, 8)).ok());
+  ASSERT_TRUE(Train(env.get(), nullptr, train(straight, 8)).ok());
 
-  const std::string split = ::testing::TempDir() + "/train_split";
+  const std::string split = ::testing::TempDir() + "/train_split_" + algorithm;
   fs::remove_all(split);
   auto env_a = *sim::LocalBatchedEnv::Create(s.world, one);
-  ASSERT_TRUE(Train(env_a.get(), nullptr, s.train(split, 3)).ok());
+  ASSERT_TRUE(Train(env_a.get(), nullptr, train(split, 3)).ok());
   sim::BatchConfig resumed = one;
   resumed.seed += *CheckpointNextEpisode(split);
   auto env_b = *sim::LocalBatchedEnv::Create(s.world, resumed);
-  TrainConfig again = s.train(split, 8);
+  TrainConfig again = train(split, 8);
   again.resume = true;
   auto second = Train(env_b.get(), nullptr, again);
   ASSERT_TRUE(second.ok()) << second.status();
@@ -163,6 +182,9 @@ TEST(TrainerTest, ResumeContinuesExactlyAsAnUninterruptedRun) {
 
 // A learned predictor's networks and training pairs travel with the
 // checkpoint and come back on resume.
+
+INSTANTIATE_TEST_SUITE_P(Learners, TrainerResumeTest, ::testing::Values("sac", "maddpg"));
+
 TEST(TrainerTest, CheckpointsCarryTheLearnedPredictor) {
   TrainSetup s;
   const std::string dir = ::testing::TempDir() + "/train_mlp";
