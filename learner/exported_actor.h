@@ -1,6 +1,7 @@
 // Trained actors as a deployment loads them: plain float32 weights
 // (actors.bin) and a description (actors.json) in a folder, evaluated with
-// Eigen, no torch and no trainer. Deterministic actions: tanh of the mean.
+// Eigen, no torch and no trainer. Deterministic actions: tanh of the mean
+// (SAC) or of the action (MADDPG).
 //
 // actors.bin holds, for layers l1 (D → hidden), l2 (hidden → hidden),
 // l3 (hidden → 6: 3 means, 3 log-stds; or hidden → 3 for a deterministic

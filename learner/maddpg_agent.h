@@ -33,8 +33,8 @@ class MaddpgAgent : public TeamAgent {
   MaddpgAgent& operator=(const MaddpgAgent&) = delete;
 
   // tanh(μ(o)) when `deterministic`; else that plus N(0, σ²) per component,
-  // clipped to ±1, σ = exploration_noise() (then advanced by num_envs·H/H =
-  // num_envs transitions).
+  // clipped to ±1, with σ = exploration_noise(), whose schedule then moves on
+  // by num_envs transitions.
   void Act(const std::vector<float>& obs, int num_envs, bool deterministic,
            std::vector<float>* actions) override;
   // Critics: y = r + γ(1 − d)·Q'_i(o′, μ′(o′)); actors: −Q_i with only a_i

@@ -20,7 +20,9 @@ struct MaddpgConfig {
   double noise_start = 0.3;
   double noise_end = 0.05;
   int64_t noise_decay_transitions = 300000;
-  // Gradient-norm clip of critics and actors (openai/maddpg's 0.5).
+  // Gradient-norm clip of critics and actors: one norm over all of a team
+  // network's parameters (every hunter's, with the loop or ensemble layout),
+  // at openai/maddpg's 0.5 (which clips each variable by its own norm).
   double grad_clip = 0.5;
   // Weight of the squared pre-tanh action in the actors' loss (openai's
   // 1e-3): keeps the actors off tanh's flat tails.

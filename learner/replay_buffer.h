@@ -25,7 +25,8 @@ struct TransitionBatch {
   std::vector<float> done;         // [B] 1 when the episode terminated (not truncated)
   std::vector<float> global;       // [B][G]
   std::vector<float> next_global;  // [B][G]
-  // Filled by the trainer for a central critic (CriticInput::kCentral):
+  // Filled by the trainer for a critic that reads the global state
+  // (NeedsCentralState: CriticInput::kCentral, kGlobal):
   // every hunter's sim::ObservationCodec::CentralState of global and
   // next_global, [B][H][C]; empty otherwise.
   std::vector<float> central;

@@ -21,8 +21,8 @@ class SacAgent : public TeamAgent {
   // Draws every random number (initial weights, sampled actions) from a
   // generator of its own seeded with `seed`: agents of the same seed are
   // alike, whatever else uses torch's global generator.
-  // `central_dim` sizes the central critic's state (CriticInput::kCentral,
-  // sim::ObservationCodec::central_state_size()); unused otherwise.
+  // `central_dim` sizes the global state of the critics that read it
+  // (NeedsCentralState; sim::ObservationCodec::central_state_size()).
   SacAgent(int num_hunters, int obs_dim, const SacConfig& config, uint64_t seed,
            int central_dim = 0);
   ~SacAgent() override;

@@ -16,7 +16,7 @@ enum class NetworkLayout {
   kShared,    // one network for every hunter (parameter sharing)
 };
 
-// What each hunter's critic sees besides its own observation.
+// What each hunter's critic reads (SAC and MADDPG alike).
 enum class CriticInput {
   kPaper,        // Q^i(o_i, a_1..a_H): every hunter's action (cyclic order from i)
   kIndependent,  // Q^i(o_i, a_i)
@@ -64,7 +64,7 @@ const char* CriticInputName(CriticInput critic);
 absl::Status ParseNetworkLayout(const std::string& name, NetworkLayout* layout);
 absl::Status ParseCriticInput(const std::string& name, CriticInput* critic);
 
-// What one SacAgent::Update does besides plain SAC.
+// What one TeamAgent::Update does besides the plain algorithm.
 struct UpdateOptions {
   // Weight λ of the Q-filtered cloning term on the rows TransitionBatch::demo
   // marks (SPEC §10.2): λ·1[Q(o, a_demo) > Q(o, μ(o))]·‖μ(o) − a_demo‖².

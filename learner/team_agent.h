@@ -49,10 +49,12 @@ class TeamAgent {
   // num_updates(). Returns the loss per hunter and row.
   virtual double PretrainActor(const TransitionBatch& batch) = 0;
   // One DAgger step of the actors on expert-labelled rows (`batch`'s
-  // actions), squared error of the deterministic action to the label.
-  // Counted in num_updates(); returns the squared error per hunter and row.
+  // actions): squared error of the deterministic action to the label (SAC
+  // adds the likelihood of the label for its spread). Counted in
+  // num_updates(); returns the squared error per hunter and row.
   virtual double ImitationUpdate(const TransitionBatch& batch) = 0;
-  // PretrainActor counted as an update (DAgger with the likelihood loss).
+  // DAgger with the likelihood loss, counted as an update (MADDPG, which has
+  // no likelihood, takes its ImitationUpdate).
   virtual double LikelihoodUpdate(const TransitionBatch& batch) = 0;
 
   // Networks, optimisers, counters and the generator's state into / from

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "common/check.h"
 
 namespace auvhunt::learner {
 
@@ -78,6 +79,7 @@ std::vector<EnsembleMlp> TeamMlpImpl::members() const {
 
 CriticInputs::CriticInputs(CriticInput kind, int hunters, int obs_dim, int central_dim)
     : kind_(kind), h_(hunters) {
+  AUVHUNT_CHECK(!NeedsCentralState(kind) || central_dim > 0);
   const int c = NeedsCentralState(kind) ? central_dim : 0;
   switch (kind) {
     case CriticInput::kIndependent:

@@ -130,12 +130,17 @@ absl::Status RemoteBatchedEnv::CreateShardWorld(Shard* shard) {
   request.mutable_config()->set_num_envs(shard->num_envs);
   request.mutable_config()->set_keep_trajectories(config_.keep_trajectories);
   v1::CreateWorldResponse response;
-  const auto deadline = std::chrono::system_clock::now() +
-                        std::chrono::milliseconds(static_cast<int>(1000 * config_.rpc_timeout_s));
+  const double wait_s = std::min(config_.rpc_timeout_s, config_.connect_timeout_s);
   grpc::ClientContext context;
-  context.set_deadline(deadline);
+  context.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::milliseconds(static_cast<int>(1000 * wait_s)));
   context.set_wait_for_ready(true);  // a server still starting is waited for
-  RETURN_IF_ERROR(FromGrpc(shard->stub->CreateWorld(&context, request, &response), shard->address));
+  const grpc::Status created = shard->stub->CreateWorld(&context, request, &response);
+  if (created.error_code() == grpc::StatusCode::DEADLINE_EXCEEDED) {
+    return absl::UnavailableError(
+        absl::StrCat("no world server answered at ", shard->address, " within ", wait_s, " s"));
+  }
+  RETURN_IF_ERROR(FromGrpc(created, shard->address));
   shard->world_id = response.world_id();
   spec_ = wire::FromProto(response.spec());
   auto layout = geometry::ParseLayout(response.spec().layout_json());

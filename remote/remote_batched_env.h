@@ -18,12 +18,13 @@
 namespace auvhunt::remote {
 
 struct RemoteConfig {
-  std::vector<std::string> servers;   // host:port, at least one
-  std::string scenario;               // a shipped scenario name, or
-  std::string layout_json;            // an inline layout
-  sim::BatchConfig batch;             // num_envs is the total over all servers
-  bool streaming = false;             // step through StepStream instead of unary Step
-  double rpc_timeout_s = 60.0;        // deadline of each call
+  std::vector<std::string> servers;  // host:port, at least one
+  std::string scenario;              // a shipped scenario name, or
+  std::string layout_json;           // an inline layout
+  sim::BatchConfig batch;            // num_envs is the total over all servers
+  bool streaming = false;            // step through StepStream instead of unary Step
+  double rpc_timeout_s = 60.0;       // deadline of each call
+  double connect_timeout_s = 10.0;   // how long a server not (yet) answering is waited for at start
   double reconnect_timeout_s = 20.0;  // how long a vanished server is waited for
   int keep_trajectories = 0;          // finished episodes each server keeps (0 = no recording)
   wire::ClientSecurity security;      // TLS and bearer token (default: plaintext, none)

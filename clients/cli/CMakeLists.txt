@@ -1,6 +1,7 @@
 # The `auvhunt` command-line client: one binary, one file per subcommand.
 add_executable(auvhunt
   main.cc
+  cmd_compare.cc
   cmd_demos.cc
   cmd_eval.cc
   cmd_layout.cc
@@ -12,6 +13,7 @@ add_executable(auvhunt
   cmd_train.cc
   env_stack.cc
   learning_flags.cc
+  method_eval.cc
   server_flags.cc
 )
 target_link_libraries(auvhunt PRIVATE auvhunt_learner auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11

@@ -6,12 +6,11 @@
 #include <string>
 #include <vector>
 
+#include "absl/strings/str_cat.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
+#include "clients/cli/method_eval.h"
 #include "clients/cli/server_flags.h"
-#include "learner/checkpoint.h"
-#include "learner/exported_actor.h"
-#include "learner/trainer.h"
 #include "sim/evaluation.h"
 
 namespace auvhunt::cli {
@@ -35,58 +34,27 @@ struct EvalOptions {
 };
 
 int RunEval(const EvalOptions& opt) {
-  auto actors = LoadActors(opt.checkpoint, opt.episode);
-  if (!actors.ok()) return Fail("eval", actors.status());
-  for (const auto& note : actors->notes) std::fprintf(stderr, "note: %s\n", note.c_str());
-  const learner::ActorInfo& info = actors->actor.info();
-  StackConfig sc;
-  sc.scenario = opt.scenario;
-  sc.server = opt.server;
-  sc.security = opt.security;
-  sc.batch.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
-  sc.batch.num_threads = std::max(0, opt.threads - 1);
-  sc.batch.episode = actors->episode;
-  if (auto s = ApplyProtocol(opt.protocol, &sc.batch); !s.ok()) return Fail("eval", s);
-  // A learned predictor keeps learning only under the finetune protocol.
-  sc.predictor = info.predictor;
-  sc.predictor_checkpoint = actors->checkpoint;
-  sc.residual_base = info.residual_base;
-  sc.residual_scale = info.residual_scale;
-  sc.learn_predictor = opt.protocol == "finetune";
-  auto stack = BuildEnvStack(sc);
-  if (!stack.ok()) return Fail("eval", stack.status());
-  if (auto s = CheckActorsServe(*actors, **stack); !s.ok()) return Fail("eval", s);
-  std::vector<sim::EpisodeSummary> episodes;
-  if (opt.protocol == "frozen") {
-    learner::LearnedPolicy policy(actors->actor);
-    auto results = sim::RunEpisodes((*stack)->env(), &policy, opt.episodes);
-    if (!results.ok()) return Fail("eval", results.status());
-    episodes = *results;
-  } else {
-    ReportBlas(true);
-    auto tc = learner::ReadTrainConfig(actors->checkpoint);
-    if (!tc.ok()) return Fail("eval", tc.status());
-    tc->scenario = (*stack)->scenario_name;
-    tc->out_dir = opt.checkpoint + "/finetune-" + (*stack)->scenario_name;
-    tc->episode = sc.batch.episode;
-    tc->checkpoint_every = 0;
-    // A DAgger run keeps learning by its rule: its expert labels the test episodes.
-    if (!tc->dagger.expert_name.empty()) {
-      auto expert = ScriptedByFlag("the checkpoint's dagger", tc->dagger.expert_name,
-                                   *(*stack)->env(), (*stack)->layout.capture);
-      if (!expert.ok()) return Fail("eval", expert.status());
-      tc->dagger.expert = *std::move(expert);
-      std::fprintf(stderr, "finetune: %s labels the test episodes and the actors keep imitating\n",
-                   tc->dagger.expert_name.c_str());
-    }
-    auto result = learner::Finetune((*stack)->env(), actors->checkpoint, opt.episodes, *tc);
-    if (!result.ok()) return Fail("eval", result.status());
-    episodes = result->summaries;
+  if (!IsActorsFolder(opt.checkpoint)) {
+    return Fail("eval", absl::NotFoundError(absl::StrCat("--checkpoint: \"", opt.checkpoint,
+                                                         "\" is not a folder")));
   }
-  std::printf("checkpoint %s (%s trained on %s), scenario %s, protocol %s\n",
-              actors->checkpoint.c_str(), info.algorithm.c_str(), info.scenario.c_str(),
-              (*stack)->scenario_name.c_str(), opt.protocol.c_str());
-  std::printf("%s", sim::FormatSummary(sim::Summarize(episodes)).c_str());
+  MethodEvalConfig config;
+  config.method = opt.checkpoint;
+  config.scenario = opt.scenario;
+  config.protocol = opt.protocol;
+  config.episodes = opt.episodes;
+  config.envs = opt.envs;
+  config.threads = opt.threads;
+  config.server = opt.server;
+  config.security = opt.security;
+  config.episode = opt.episode;
+  if (opt.protocol == "finetune") ReportBlas(true);
+  auto result = EvaluateMethod(config);
+  if (!result.ok()) return Fail("eval", result.status());
+  for (const auto& note : result->notes) std::fprintf(stderr, "note: %s\n", note.c_str());
+  std::printf("checkpoint %s, scenario %s, protocol %s\n", result->description.c_str(),
+              result->scenario_name.c_str(), opt.protocol.c_str());
+  std::printf("%s", sim::FormatSummary(sim::Summarize(result->episodes)).c_str());
   return 0;
 }
 

@@ -10,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
+#include "clients/cli/method_eval.h"
 #include "clients/cli/server_flags.h"
 #include "common/status_macros.h"
 #include "geometry/reach_ratio.h"
@@ -60,9 +61,7 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
                                                         planning::PlannerPolicy** planner) {
   const sim::EnvSpec& spec = stack.batch->spec();
   if (opt.policy == "ompl" || opt.policy == "ompl-v2") {
-    // The static map is read locally, also when the episodes run on a server.
     planning::PlannerPolicyConfig pc;
-    if (opt.policy == "ompl-v2") pc.pursuit = sim::WithV2Closing(pc.pursuit);
     ASSIGN_OR_RETURN(pc.planner, planning::ParsePlannerType(opt.planner));
     auto budget = planning::ParsePlanBudget(opt.plan_budget);
     if (!budget.ok()) {
@@ -72,17 +71,9 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
     pc.plan_iterations = opt.plan_iterations;
     pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
     pc.replan_period = opt.replan_period;
-    std::vector<const geometry::World*> maps;
-    for (const auto& w : stack.worlds) maps.push_back(w.get());
-    auto owned =
-        std::make_unique<planning::PlannerPolicy>(spec, std::move(maps), stack.layout_offset, pc);
-    *planner = owned.get();
-    return owned;
+    return MakeBaselinePolicy(opt.policy, stack, pc, planner);
   }
-  if (sim::IsScriptedVariant(opt.policy)) {
-    ASSIGN_OR_RETURN(auto config, sim::ScriptedVariant(opt.policy, stack.layout.capture));
-    return std::make_unique<sim::ScriptedPolicy>(spec, config);
-  }
+  if (sim::IsScriptedVariant(opt.policy)) return MakeBaselinePolicy(opt.policy, stack);
   if (opt.policy == "random") return std::make_unique<sim::RandomPolicy>(spec, opt.seed);
   if (opt.policy == "learned") {
     RETURN_IF_ERROR(CheckActorsServe(**actors, stack));

@@ -51,13 +51,16 @@ struct TrainOptions {
   int eval_episodes = 200;       // milestone evaluations, SPEC §10.1
   double updates_per_step = -1;  // < 0 = the preset's
   std::string predictor = "hold";
-  double lr = 0;                  // 0 = the preset's (3e-4)
-  int batch_size = 0;             // 0 = the preset's
-  int warmup = -1;                // -1 = the preset's
-  double initial_alpha = 0;       // 0 = SacConfig's (1.0)
-  double noise = -1;              // MADDPG's first exploration σ (< 0 = MaddpgConfig's)
-  double noise_end = -1;          // its last (< 0 = MaddpgConfig's)
-  int64_t noise_decay = -1;       // transitions it falls over (< 0 = MaddpgConfig's)
+  double lr = 0;             // 0 = the preset's (3e-4)
+  int batch_size = 0;        // 0 = the preset's
+  int warmup = -1;           // -1 = the preset's
+  double initial_alpha = 0;  // 0 = SacConfig's (1.0)
+  // MADDPG's exploration noise: the first σ, the last, and the transitions
+  // it falls over; each applies only when given (noise_given).
+  double noise = 0.3;
+  double noise_end = 0.05;
+  int64_t noise_decay = 300000;
+  bool noise_given[3] = {false, false, false};
   std::string guide = "none";     // jump-start guide: none | scripted
   int guide_steps = 200;          // its first handover step H
   std::string residual = "none";  // residual hunters' base: none | scripted | scripted-fit
@@ -126,6 +129,35 @@ absl::Status AsFlag(const absl::Status& status) {
   return absl::InvalidArgumentError(absl::StrCat("--", status.message()));
 }
 
+// MADDPG's flags onto `tc`: refused for another learner, and checked.
+absl::Status ApplyMaddpgFlags(const TrainOptions& opt, learner::TrainConfig* tc) {
+  const char* names[3] = {"--noise", "--noise-end", "--noise-decay"};
+  for (int k = 0; k < 3; ++k) {
+    if (opt.noise_given[k] && opt.algo != "maddpg") {
+      return absl::InvalidArgumentError(
+          absl::StrCat(names[k], ": MADDPG's exploration noise (--algo maddpg)"));
+    }
+  }
+  if (opt.algo != "maddpg") return absl::OkStatus();
+  if (opt.dagger_loss != "squared") {
+    return absl::InvalidArgumentError(
+        "--dagger-loss: maddpg's deterministic actors imitate by squared error only");
+  }
+  if (opt.noise_given[0]) tc->maddpg.noise_start = opt.noise;
+  if (opt.noise_given[1]) tc->maddpg.noise_end = opt.noise_end;
+  if (opt.noise_given[2]) tc->maddpg.noise_decay_transitions = opt.noise_decay;
+  if (!(tc->maddpg.noise_start >= 0 && tc->maddpg.noise_start <= 1)) {
+    return absl::InvalidArgumentError("--noise: σ must be in [0, 1]");
+  }
+  if (!(tc->maddpg.noise_end >= 0 && tc->maddpg.noise_end <= 1)) {
+    return absl::InvalidArgumentError("--noise-end: σ must be in [0, 1]");
+  }
+  if (tc->maddpg.noise_decay_transitions < 0) {
+    return absl::InvalidArgumentError("--noise-decay: must be >= 0");
+  }
+  return AsFlag(tc->maddpg.Validate());
+}
+
 // The trainer's configuration: the preset, then the flags given.
 absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, int* envs) {
   learner::TrainConfig tc;
@@ -139,13 +171,7 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   tc.eval_episodes = opt.eval_episodes;
   RETURN_IF_ERROR(AsFlag(learner::ApplyTrainPreset(opt.preset, &tc, envs)));
   learner::ApplyAlgorithmLearner(opt.algo, &tc);
-  if (opt.noise >= 0) tc.maddpg.noise_start = opt.noise;
-  if (opt.noise_end >= 0) tc.maddpg.noise_end = opt.noise_end;
-  if (opt.noise_decay >= 0) tc.maddpg.noise_decay_transitions = opt.noise_decay;
-  if (opt.algo != "maddpg" && (opt.noise >= 0 || opt.noise_end >= 0 || opt.noise_decay >= 0)) {
-    return absl::InvalidArgumentError("--noise: MADDPG's exploration noise (--algo maddpg)");
-  }
-  if (opt.algo == "maddpg") RETURN_IF_ERROR(AsFlag(tc.maddpg.Validate()));
+  RETURN_IF_ERROR(ApplyMaddpgFlags(opt, &tc));
   if (opt.episodes > 0) tc.episodes = opt.episodes;
   if (opt.envs > 0) *envs = opt.envs;
   if (opt.hidden > 0) tc.sac.hidden = opt.hidden;
@@ -289,9 +315,11 @@ int RunTrain(TrainOptions opt) {
   }
   if (opt.residual != "none") {
     if (!sim::IsScriptedVariant(opt.residual)) {
-      return Fail("train",
-                  absl::InvalidArgumentError(absl::StrCat("--residual: unknown \"", opt.residual,
-                                                          "\" (none, scripted, scripted-fit)")));
+      return Fail(
+          "train",
+          absl::InvalidArgumentError(absl::StrCat(
+              "--residual: unknown \"", opt.residual,
+              "\" (none or a scripted variant: scripted, scripted-v2, scripted-fit, ...)")));
     }
     if (!(opt.residual_scale > 0 && opt.residual_scale <= 1)) {
       return Fail("train", absl::InvalidArgumentError("--residual-scale: must be in (0, 1]"));
@@ -341,6 +369,49 @@ int RunTrain(TrainOptions opt) {
   if (!result.ok()) return Fail("train", result.status());
   PrintTrainResult(*result, **train, tc->predictor);
   return 0;
+}
+
+// The flags that make the scripted hunters help a learner: jump-start,
+// residual, DAgger and the actors' input standardisation (SPEC §10.2).
+void AddScriptedHelpFlags(CLI::App* train, TrainOptions* t) {
+  train
+      ->add_option("--guide", t->guide,
+                   "jump-start: none | a scripted variant (scripted, scripted-v2, scripted-fit, "
+                   "...: it acts "
+                   "for the first --guide-steps steps of each training episode, SPEC §10.2)")
+      ->capture_default_str();
+  train
+      ->add_option("--guide-steps", t->guide_steps,
+                   "the guide's first handover step H, in [0, max_steps]; it drops by 20 each "
+                   "time 60 % of the last 100 training episodes capture")
+      ->capture_default_str();
+  train
+      ->add_option(
+          "--residual", t->residual,
+          "residual hunters: none | a scripted variant (scripted, scripted-v2, ...; action = "
+          "clip(base + scale*actor); the actor also sees the base's action; SPEC §10.2)")
+      ->capture_default_str();
+  train->add_option("--residual-scale", t->residual_scale, "the residual's scale, in (0, 1]")
+      ->capture_default_str();
+  train->add_option("--dagger", t->dagger,
+                    "imitation with expert relabelling: none | a scripted variant (the "
+                    "expert labels every observation of the learner's own episodes; the actors "
+                    "imitate the labels by --dagger-loss; no critics, no warm-up; default: the "
+                    "preset's, none but for bootstrap-dagger)");
+  train
+      ->add_option("--dagger-loss", t->dagger_loss,
+                   "squared (error of tanh(mean) to the label, likelihood for the spread) | "
+                   "likelihood (log pi(label) alone, as cloning)")
+      ->capture_default_str();
+  train
+      ->add_option("--dagger-learner", t->dagger_learner,
+                   "imitation (the actors only imitate) | sac (SAC on the executed actions, the "
+                   "labels the target of the Q-filtered cloning term on every row, weight "
+                   "--bc-weight annealed over --bc-anneal-episodes)")
+      ->capture_default_str();
+  train->add_flag("--actor-input-norm", t->actor_input_norm,
+                  "standardise the actors' input by the demos' mean and standard deviation "
+                  "(floored at 0.05) before pretraining; needs --demos");
 }
 
 }  // namespace
@@ -417,52 +488,26 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--lr", t->lr, "Adam learning rate of actors, critics and alpha");
   train->add_option("--batch-size", t->batch_size, "minibatch size");
   train->add_option("--initial-alpha", t->initial_alpha, "initial entropy temperature (default 1)");
-  train->add_option("--noise", t->noise,
-                    "maddpg: the exploration noise's first sigma, in [0, 1] (default 0.3)");
-  train->add_option("--noise-end", t->noise_end,
-                    "maddpg: its sigma after --noise-decay transitions, in [0, 1] (default 0.05)");
-  train->add_option("--noise-decay", t->noise_decay,
-                    "maddpg: transitions over which sigma falls linearly (default 300000)");
-  train
-      ->add_option(
-          "--guide", t->guide,
-          "jump-start: none | scripted | scripted-fit (the scripted hunters act for the first "
-          "--guide-steps steps of each training episode, SPEC §10.2)")
-      ->capture_default_str();
-  train
-      ->add_option("--guide-steps", t->guide_steps,
-                   "the guide's first handover step H, in [0, max_steps]; it drops by 20 each "
-                   "time 60 % of the last 100 training episodes capture")
-      ->capture_default_str();
-  train
-      ->add_option("--residual", t->residual,
-                   "residual hunters: none | scripted | scripted-fit (action = clip(base + "
-                   "scale*actor); the actor also sees the base's action; SPEC §10.2)")
-      ->capture_default_str();
-  train->add_option("--residual-scale", t->residual_scale, "the residual's scale, in (0, 1]")
-      ->capture_default_str();
-  train->add_option("--dagger", t->dagger,
-                    "imitation with expert relabelling: none | a scripted variant (the "
-                    "expert labels every observation of the learner's own episodes; the actors "
-                    "imitate the labels by --dagger-loss; no critics, no warm-up; default: the "
-                    "preset's, none but for bootstrap-dagger)");
-  train
-      ->add_option("--dagger-loss", t->dagger_loss,
-                   "squared (error of tanh(mean) to the label, likelihood for the spread) | "
-                   "likelihood (log pi(label) alone, as cloning)")
-      ->capture_default_str();
-  train
-      ->add_option("--dagger-learner", t->dagger_learner,
-                   "imitation (the actors only imitate) | sac (SAC on the executed actions, the "
-                   "labels the target of the Q-filtered cloning term on every row, weight "
-                   "--bc-weight annealed over --bc-anneal-episodes)")
-      ->capture_default_str();
-  train->add_flag("--actor-input-norm", t->actor_input_norm,
-                  "standardise the actors' input by the demos' mean and standard deviation "
-                  "(floored at 0.05) before pretraining; needs --demos");
+  CLI::Option* noise_flags[3] = {
+      train
+          ->add_option("--noise", t->noise,
+                       "maddpg: the exploration noise's first sigma, in [0, 1]")
+          ->capture_default_str(),
+      train
+          ->add_option("--noise-end", t->noise_end,
+                       "maddpg: its sigma after --noise-decay transitions, in [0, 1]")
+          ->capture_default_str(),
+      train
+          ->add_option("--noise-decay", t->noise_decay,
+                       "maddpg: transitions over which sigma falls linearly")
+          ->capture_default_str()};
+  AddScriptedHelpFlags(train, t.get());
   t->learning.Register(train);
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");
-  train->callback([=]() { *exit_code = RunTrain(*t); });
+  train->callback([=]() {
+    for (int k = 0; k < 3; ++k) t->noise_given[k] = noise_flags[k]->count() > 0;
+    *exit_code = RunTrain(*t);
+  });
 }
 
 }  // namespace auvhunt::cli

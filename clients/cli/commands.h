@@ -23,10 +23,12 @@ void AddRemoteLayoutCommand(CLI::App* app, int* exit_code);
 void AddLayoutGenerateCommand(CLI::App* layout, int* exit_code);
 // `auvhunt demos`: demonstrations of the scripted or OMPL hunters.
 void AddDemosCommand(CLI::App* app, int* exit_code);
-// `auvhunt train`: SAC hunters.
+// `auvhunt train`: SAC and MADDPG hunters.
 void AddTrainCommands(CLI::App* app, int* exit_code);
 // `auvhunt eval`: trained hunters under a protocol.
 void AddEvalCommand(CLI::App* app, int* exit_code);
+// `auvhunt compare`: methods × scenarios under one protocol, tables and plots.
+void AddCompareCommand(CLI::App* app, int* exit_code);
 
 }  // namespace auvhunt::cli
 

@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   auvhunt::cli::AddPlotCommand(&app, &exit_code);
   auvhunt::cli::AddTrainCommands(&app, &exit_code);
   auvhunt::cli::AddEvalCommand(&app, &exit_code);
+  auvhunt::cli::AddCompareCommand(&app, &exit_code);
   auvhunt::cli::AddDemosCommand(&app, &exit_code);
   auvhunt::cli::AddRemoteLayoutCommand(&app, &exit_code);
   auvhunt::cli::AddPredictorsCommand(&app, &exit_code);

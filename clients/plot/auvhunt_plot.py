@@ -611,6 +611,112 @@ def plot_reach(runs, labels, out, title=None, dpi=150):
                          title or "success per layout against its reach ratio", out, dpi)
 
 
+# The paper's Table 5 (SPEC §2): success (%) on test-a with and without the current, online
+# (finetune) figures; drawn beside the finetune cells of methods of the same algorithm.
+PAPER_TABLE5 = {("s4ac", "test-a"): 86.7, ("s4ac", "test-a-current"): 85.3,
+                ("maddpg", "test-a"): 77.5, ("maddpg", "test-a-current"): 65.2}
+
+
+def load_compare(folder):
+    """Reads `auvhunt compare`'s table.csv and cells/*.json in `folder`; returns
+    (rows of table.csv as dicts, {(method, scenario): [hunting steps of the captures]},
+    {method: algorithm or None})."""
+    path = os.path.join(folder, "table.csv")
+    rows = list(csv.DictReader(_read_text(path).splitlines()))
+    if not rows:
+        raise PlotError(f"{path}: no rows")
+    for key in ("method", "scenario", "protocol", "success", "low", "high"):
+        if key not in rows[0]:
+            raise PlotError(f"{path}: missing column '{key}'")
+    steps, algorithms = {}, {}
+    cells = os.path.join(folder, "cells")
+    for name in sorted(os.listdir(cells)) if os.path.isdir(cells) else []:
+        if not name.endswith(".json"):
+            continue
+        try:
+            cell = json.loads(_read_text(os.path.join(cells, name)))
+            key = (cell["label"], cell["scenario_name"])
+            steps[key] = [e["steps"] for e in cell["episodes"] if e["outcome"] == "capture"]
+            match = [a for a in ("s4ac", "maddpg") if f"({a} trained" in cell["description"]]
+            algorithms[cell["label"]] = match[0] if match else None
+        except (KeyError, TypeError, ValueError) as e:
+            raise PlotError(f"{cells}/{name}: {e}")
+    return rows, steps, algorithms
+
+
+def _ordered(rows, key):
+    seen = []
+    for r in rows:
+        if r[key] not in seen:
+            seen.append(r[key])
+    return seen
+
+
+def plot_compare_success(rows, algorithms, out, dpi=150):
+    """Grouped bars: success (%) per scenario, one bar per method with its Wilson interval;
+    under the finetune protocol the paper's Table 5 figures as markers."""
+    methods, scenarios = _ordered(rows, "method"), _ordered(rows, "scenario")
+    width = 0.8 / len(methods)
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.6 * len(scenarios) + 2), 4.5))
+    finetune = rows[0]["protocol"] == "finetune"
+    marked = False
+    for k, m in enumerate(methods):
+        xs, ys, lo, hi = [], [], [], []
+        for j, sc in enumerate(scenarios):
+            r = next((r for r in rows if r["method"] == m and r["scenario"] == sc), None)
+            if r is None:
+                continue
+            v = 100 * float(r["success"])
+            xs.append(j - 0.4 + (k + 0.5) * width)
+            ys.append(v)
+            lo.append(v - 100 * float(r["low"]))
+            hi.append(100 * float(r["high"]) - v)
+            paper = PAPER_TABLE5.get((algorithms.get(m), sc))
+            if finetune and paper is not None:
+                ax.plot(xs[-1], paper, "k*", ms=9, label=None if marked else "the paper's Table 5")
+                marked = True
+        ax.bar(xs, ys, width * 0.9, yerr=[lo, hi], capsize=3,
+               color=RUN_COLOURS[k % len(RUN_COLOURS)], label=m)
+    ax.set_xticks(range(len(scenarios)))
+    ax.set_xticklabels(scenarios)
+    ax.set_ylabel(f"success, {rows[0]['protocol']} (%)")
+    ax.set_ylim(0, 105)
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3)
+    ax.set_title("success with 95 % Wilson intervals")
+    fig.tight_layout()
+    _save(fig, out, dpi)
+
+
+def plot_compare_steps(rows, steps, out, dpi=150):
+    """Box plots of the capturing episodes' hunting steps, per scenario and method."""
+    methods, scenarios = _ordered(rows, "method"), _ordered(rows, "scenario")
+    width = 0.8 / len(methods)
+    fig, ax = plt.subplots(figsize=(max(6.0, 1.6 * len(scenarios) + 2), 4.5))
+    for k, m in enumerate(methods):
+        colour = RUN_COLOURS[k % len(RUN_COLOURS)]
+        data, xs = [], []
+        for j, sc in enumerate(scenarios):
+            values = steps.get((m, sc), [])
+            if values:
+                data.append(values)
+                xs.append(j - 0.4 + (k + 0.5) * width)
+        if data:
+            ax.boxplot(data, positions=xs, widths=width * 0.8, patch_artist=True,
+                       boxprops={"facecolor": colour, "alpha": 0.6}, medianprops={"color": "k"},
+                       flierprops={"markersize": 2})
+        ax.plot([], [], "s", color=colour, label=m)
+    ax.set_xticks(range(len(scenarios)))
+    ax.set_xticklabels(scenarios)
+    ax.set_xlim(-0.6, len(scenarios) - 0.4)
+    ax.set_ylabel("hunting steps of the captures")
+    ax.grid(axis="y", alpha=0.3)
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=3)
+    ax.set_title("hunting steps (captures only)")
+    fig.tight_layout()
+    _save(fig, out, dpi)
+
+
 def _add_output_args(command, labels_default=None, title_help="figure title"):
     """--out, --title, --dpi (and --labels, one per input file, when labels_default is given)."""
     command.add_argument("--out", required=True, metavar="OUT",
@@ -673,6 +779,14 @@ def build_parser():
                     "episode with layout, reach_ratio and outcome), one file per method.")
     r.add_argument("files", nargs="+", metavar="FILE", help="`auvhunt run --json` output")
     _add_output_args(r, labels_default="the file names")
+    c = sub.add_parser(
+        "compare", help="success and hunting steps of an `auvhunt compare` folder",
+        description="Draw FOLDER/success.png (grouped bars with Wilson intervals; the paper's "
+                    "Table 5 as markers under the finetune protocol) and FOLDER/steps.png "
+                    "(box plots of the captures' hunting steps) from an `auvhunt compare` "
+                    "folder's table.csv and cells/.")
+    c.add_argument("folder", metavar="FOLDER", help="the folder `auvhunt compare --out` wrote")
+    c.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
     return parser
 
 
@@ -693,6 +807,12 @@ def main(argv=None):
     try:
         if args.dpi <= 0:
             raise PlotError("--dpi must be > 0")
+        if args.command == "compare":
+            rows, steps, algorithms = load_compare(args.folder)
+            plot_compare_success(rows, algorithms, os.path.join(args.folder, "success.png"),
+                                 args.dpi)
+            plot_compare_steps(rows, steps, os.path.join(args.folder, "steps.png"), args.dpi)
+            return 0
         _output_format(args.out)
         if args.command == "trajectory":
             plot_trajectory(load_trajectory(args.file), args.out, args.title, args.dpi)

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -220,8 +221,8 @@ TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
 
 TEST(CliTest, EveryCommandHasHelp) {
   for (const char* cmd :
-       {"", "validate", "scenarios", "run", "plot", "train", "eval", "demos", "predictors",
-        "layout", "layout validate", "layout show", "layout generate"}) {
+       {"", "validate", "scenarios", "run", "plot", "train", "eval", "compare", "demos",
+        "predictors", "layout", "layout validate", "layout show", "layout generate"}) {
     const Result r = RunCli(std::string(cmd) + " --help");
     EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -376,6 +377,11 @@ TEST(CliTest, TrainsMaddpgAndEvaluatesAndFinetunesIt) {
     std::string args, message;
   } bad[] = {
       {"--algo maddpg --noise 1.5", "--noise: σ must be in [0, 1]"},
+      {"--algo maddpg --noise -0.2", "--noise: σ must be in [0, 1]"},
+      {"--algo maddpg --noise-end nan", "--noise-end: σ must be in [0, 1]"},
+      {"--algo maddpg --noise-decay -5", "--noise-decay: must be >= 0"},
+      {"--algo maddpg --dagger-loss likelihood", "--dagger-loss: maddpg's deterministic actors"},
+      {"--algo sac --noise-end 0.1", "--noise-end: MADDPG's exploration noise (--algo maddpg)"},
       {"--algo sac --noise 0.2", "--noise: MADDPG's exploration noise (--algo maddpg)"},
       {"--algo maddpg --critic everything", "--critic: unknown \"everything\""},
   };
@@ -679,6 +685,142 @@ TEST(CliTest, ServerCommandsSpeakTlsAndTokens) {
   const Result no_token = RunCli("run --policy scripted --scenario training --episodes 1 -q" + tls);
   EXPECT_NE(no_token.exit_code, 0);
   EXPECT_NE(no_token.output.find("authorization"), std::string::npos) << no_token.output;
+}
+
+}  // namespace
+}  // namespace auvhunt
+
+namespace auvhunt {
+namespace {
+
+// The rows of a compare folder's table.csv without the wall-time column.
+std::vector<std::string> TableRows(const std::string& dir) {
+  std::istringstream in(ReadFile(dir + "/table.csv"));
+  std::vector<std::string> rows;
+  std::string line;
+  while (std::getline(in, line)) rows.push_back(line.substr(0, line.rfind(',')));
+  return rows;
+}
+
+// The "successes" column of `method` on `scenario` in table.csv (−1 if absent).
+int TableSuccesses(const std::string& dir, const std::string& method, const std::string& scenario) {
+  for (const std::string& row : TableRows(dir)) {
+    if (row.rfind(method + "," + scenario + ",", 0) != 0) continue;
+    std::istringstream fields(row);
+    std::string field;
+    for (int k = 0; k < 5 && std::getline(fields, field, ','); ++k) {
+    }
+    return std::stoi(field);
+  }
+  return -1;
+}
+
+// `auvhunt compare` on a small grid: its table agrees with `auvhunt run` and
+// `auvhunt eval` for the same episodes, a restart keeps the finished cells,
+// and the same grid over a world server gives the same numbers.
+TEST(CompareTest, TablesAgreeWithRunAndEvalInProcessAndOverAServer) {
+  const std::string root = ::testing::TempDir() + "/compare";
+  std::system(("rm -rf " + root).c_str());
+  const std::string run = root + "/tiny-sac";
+  const Result train = RunCli(
+      "train --scenario training --episodes 2 --envs 2 --warmup 50 --hidden 16 --batch-size 32 "
+      "--eval-every 0 -q --out " +
+      run);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  const std::string grid = " --methods scripted-v2," + run +
+                           " --scenarios training,test-b --episodes 4 --envs 2 -q --out ";
+  const Result first = RunCli("compare" + grid + root + "/local");
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  for (const char* name : {"table.md", "table.csv", "success.png", "steps.png"}) {
+    EXPECT_TRUE(std::filesystem::exists(root + "/local/" + name)) << name;
+  }
+  EXPECT_EQ(TableRows(root + "/local").size(), 1u + 4u);
+  EXPECT_NE(ReadFile(root + "/local/table.md").find("| scripted-v2 | test-b |"), std::string::npos);
+
+  // The cells are the episodes `run` and `eval` give for the same protocol.
+  const Result runs = RunCli(
+      "run --policy scripted-v2 --scenario test-b --episodes 4 --protocol frozen --envs 2 "
+      "-q --json");
+  ASSERT_EQ(runs.exit_code, 0) << runs.output;
+  int captures = 0;
+  for (size_t at = runs.output.find("\"capture\""); at != std::string::npos;
+       at = runs.output.find("\"capture\"", at + 1)) {
+    ++captures;
+  }
+  EXPECT_EQ(TableSuccesses(root + "/local", "scripted-v2", "test-b"), captures);
+  const Result eval =
+      RunCli("eval --checkpoint " + run + " --scenario training --episodes 4 --envs 2");
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  const int learned = TableSuccesses(root + "/local", "tiny-sac", "training");
+  EXPECT_NE(eval.output.find(", " + std::to_string(learned) + " of 4)"), std::string::npos)
+      << eval.output;
+
+  // A restart with the same --out keeps every finished cell.
+  const Result again = RunCli("compare" + grid + root + "/local");
+  ASSERT_EQ(again.exit_code, 0) << again.output;
+  const std::string cells = ReadFile(root + "/local/cells/scripted-v2__test-b.json");
+  EXPECT_FALSE(cells.empty());
+
+  testing::ServerProcess server;
+  ASSERT_GT(server.port(), 0);
+  const Result remote = RunCli("compare" + grid + root + "/remote --server " + server.address());
+  ASSERT_EQ(remote.exit_code, 0) << remote.output;
+  EXPECT_EQ(TableRows(root + "/remote"), TableRows(root + "/local"));
+}
+
+// Bad methods, actors for another team, an unreachable server and an
+// --out that cannot be written: clear errors, finished cells kept.
+TEST(CompareTest, RefusesWhatItCannotCompareAndKeepsFinishedCells) {
+  const std::string root = ::testing::TempDir() + "/compare_bad";
+  std::system(("rm -rf " + root).c_str());
+  const std::string chase = root + "/chase";
+  const Result train = RunCli(
+      "train --scenario learn-chase --episodes 2 --envs 2 --warmup 50 --hidden 16 --batch-size 32 "
+      "--eval-every 0 -q --out " +
+      chase);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  struct Bad {
+    std::string args, message;
+  } bad[] = {
+      {"--methods scripted,dijkstra --scenarios training", "--methods: unknown \"dijkstra\""},
+      {"--methods scripted --scenarios training --protocol online", "--protocol: unknown"},
+      {"--methods scripted --scenarios training --protocol finetune", "only frozen evaluates it"},
+      {"--methods scripted --scenarios nowhere", "nowhere"},
+      {"--methods scripted," + chase + " --scenarios training", "chase on training: "},
+      {"--methods scripted," + chase + " --scenarios training",
+       "cannot drive training: num_hunters"},
+  };
+  for (const auto& b : bad) {
+    const Result r =
+        RunCli("compare " + b.args + " --episodes 2 --envs 2 -q --no-plots --out " + root + "/out");
+    EXPECT_EQ(r.exit_code, 2) << b.args << "\n" << r.output;
+    EXPECT_NE(r.output.find(b.message), std::string::npos) << b.args << "\n" << r.output;
+  }
+  // The scripted cell finished before the learned one failed: it is kept.
+  EXPECT_TRUE(std::filesystem::exists(root + "/out/cells/scripted__training.json"));
+  const Result unreachable = RunCli(
+      "compare --methods scripted --scenarios training --episodes 2 -q --no-plots "
+      "--server 127.0.0.1:1 --out " +
+      root + "/remote");
+  EXPECT_EQ(unreachable.exit_code, 2) << unreachable.output;
+  EXPECT_NE(unreachable.output.find("no world server answered at 127.0.0.1:1 within 10 s"),
+            std::string::npos)
+      << unreachable.output;
+
+  // An --out whose table cannot be written (a folder stands where the file
+  // goes): an error naming --out, the cells kept.
+  std::filesystem::create_directories(root + "/out/table.csv/x");
+  const Result blocked = RunCli(
+      "compare --methods scripted --scenarios training --episodes 2 --envs 2 -q --no-plots --out " +
+      root + "/out");
+  EXPECT_EQ(blocked.exit_code, 2) << blocked.output;
+  EXPECT_NE(blocked.output.find("--out: "), std::string::npos) << blocked.output;
+  EXPECT_TRUE(std::filesystem::exists(root + "/out/cells/scripted__training.json"));
+  const Result nowhere =
+      RunCli("compare --methods scripted --scenarios training --episodes 2 -q --out " + root +
+             "/out/cells/scripted__training.json/sub");
+  EXPECT_EQ(nowhere.exit_code, 2) << nowhere.output;
+  EXPECT_NE(nowhere.output.find("--out: "), std::string::npos) << nowhere.output;
 }
 
 }  // namespace

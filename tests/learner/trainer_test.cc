@@ -180,11 +180,10 @@ TEST_P(TrainerResumeTest, ResumeContinuesExactlyAsAnUninterruptedRun) {
   EXPECT_EQ(read(fs::path(*LatestCheckpoint(split)) / "actors.bin"), actors_straight);
 }
 
-// A learned predictor's networks and training pairs travel with the
-// checkpoint and come back on resume.
-
 INSTANTIATE_TEST_SUITE_P(Learners, TrainerResumeTest, ::testing::Values("sac", "maddpg"));
 
+// A learned predictor's networks and training pairs travel with the
+// checkpoint and come back on resume.
 TEST(TrainerTest, CheckpointsCarryTheLearnedPredictor) {
   TrainSetup s;
   const std::string dir = ::testing::TempDir() + "/train_mlp";

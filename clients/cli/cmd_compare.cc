@@ -1,0 +1,400 @@
+// `auvhunt compare`: methods × scenarios under one protocol (SPEC §5), one
+// cell per pair, into a folder: table.md, table.csv, cells/ (one JSON file per
+// finished cell, so a restarted comparison skips what it has), success.png
+// and steps.png (through the plotting tool).
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
+#include "absl/strings/str_split.h"
+#include "clients/cli/commands.h"
+#include "clients/cli/method_eval.h"
+#include "clients/cli/server_flags.h"
+#include "common/status_macros.h"
+#include "nlohmann/json.hpp"
+#include "sim/evaluation.h"
+#include "sim/outcome.h"
+#include "sim/scripted_policy.h"
+
+namespace auvhunt::cli {
+namespace {
+namespace fs = std::filesystem;
+
+struct CompareOptions {
+  std::string methods = "scripted,scripted-v2,ompl";
+  std::string scenarios = "training,test-a,test-b,test-a-current";
+  std::string protocol = "frozen";
+  int episodes = 1000;
+  int envs = 16;
+  int threads = 1;
+  std::string server;
+  wire::ClientSecurity security;
+  std::string out;
+  bool plots = true;
+  bool quiet = false;
+};
+
+int Fail(const absl::Status& status) {
+  std::fprintf(stderr, "auvhunt compare: %s\n", std::string(status.message()).c_str());
+  return 2;
+}
+
+// One cell: what a method did on a scenario, episode by episode.
+struct Cell {
+  std::string method;    // as given
+  std::string label;     // a run folder's name, or the policy's
+  std::string scenario;  // as given
+  std::string scenario_name;
+  std::string description;
+  double wall_s = 0.0;
+  std::vector<sim::EpisodeSummary> episodes;
+};
+
+// A method's name in tables: a folder's last component, or the policy.
+std::string MethodLabel(const std::string& method) {
+  if (!IsActorsFolder(method)) return method;
+  fs::path p = fs::path(method).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();
+  return p.filename().string();
+}
+
+// A file-name-safe form of `text`.
+std::string Slug(const std::string& text) {
+  std::string out;
+  for (char c : text) out += std::isalnum(static_cast<unsigned char>(c)) || c == '-' ? c : '_';
+  return out;
+}
+
+nlohmann::json CellToJson(const Cell& c, const std::string& protocol) {
+  nlohmann::json episodes = nlohmann::json::array();
+  for (const auto& e : c.episodes) {
+    episodes.push_back({{"episode", e.episode},
+                        {"seed", e.seed},
+                        {"outcome", sim::OutcomeName(e.outcome)},
+                        {"steps", e.steps},
+                        {"first_detection_step", e.first_detection_step},
+                        {"reward_per_step", e.mean_reward_per_step}});
+  }
+  return {{"method", c.method},     {"label", c.label},
+          {"scenario", c.scenario}, {"scenario_name", c.scenario_name},
+          {"protocol", protocol},   {"description", c.description},
+          {"wall_s", c.wall_s},     {"episodes", episodes}};
+}
+
+absl::StatusOr<Cell> CellFromJson(const nlohmann::json& j) {
+  Cell c;
+  try {
+    c.method = j.at("method").get<std::string>();
+    c.label = j.at("label").get<std::string>();
+    c.scenario = j.at("scenario").get<std::string>();
+    c.scenario_name = j.at("scenario_name").get<std::string>();
+    c.description = j.at("description").get<std::string>();
+    c.wall_s = j.at("wall_s").get<double>();
+    for (const auto& e : j.at("episodes")) {
+      sim::EpisodeSummary s;
+      s.episode = e.at("episode").get<int64_t>();
+      s.seed = e.at("seed").get<uint64_t>();
+      const auto outcome = sim::OutcomeFromName(e.at("outcome").get<std::string>());
+      if (!outcome) return absl::InvalidArgumentError("unknown outcome");
+      s.outcome = *outcome;
+      s.steps = e.at("steps").get<int>();
+      s.first_detection_step = e.at("first_detection_step").get<int>();
+      s.mean_reward_per_step = e.at("reward_per_step").get<double>();
+      c.episodes.push_back(s);
+    }
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(e.what());
+  }
+  return c;
+}
+
+// Writes `text` to `path` through a temporary file and a rename.
+absl::Status WriteAtomically(const fs::path& path, const std::string& text) {
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << text;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      return absl::InternalError(absl::StrCat("--out: cannot write ", path.string()));
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) return absl::InternalError(absl::StrCat("--out: ", path.string(), ": ", ec.message()));
+  return absl::OkStatus();
+}
+
+// The median of the capturing episodes' steps (0 when none).
+double MedianHuntingSteps(const std::vector<sim::EpisodeSummary>& episodes) {
+  std::vector<int> steps;
+  for (const auto& e : episodes)
+    if (e.outcome == sim::Outcome::kCapture) steps.push_back(e.steps);
+  if (steps.empty()) return 0.0;
+  std::sort(steps.begin(), steps.end());
+  const size_t n = steps.size();
+  return n % 2 ? steps[n / 2] : 0.5 * (steps[n / 2 - 1] + steps[n / 2]);
+}
+
+std::string TableCsv(const std::vector<Cell>& cells, const std::string& protocol) {
+  std::string out = "method,scenario,protocol,episodes,successes,success,low,high";
+  for (int k = 0; k < sim::kNumOutcomes; ++k) {
+    const auto o = static_cast<sim::Outcome>(k);
+    if (o != sim::Outcome::kNone) absl::StrAppend(&out, ",", sim::OutcomeName(o));
+  }
+  absl::StrAppend(&out,
+                  ",min_hunting_steps,mean_hunting_steps,median_hunting_steps,"
+                  "mean_steps_from_detection,wall_s\n");
+  for (const Cell& c : cells) {
+    const sim::EvaluationSummary s = sim::Summarize(c.episodes);
+    absl::StrAppendFormat(&out, "%s,%s,%s,%d,%d,%.4f,%.4f,%.4f", c.label, c.scenario_name, protocol,
+                          s.success.trials, s.success.successes, s.success.rate, s.success.low,
+                          s.success.high);
+    for (int k = 0; k < sim::kNumOutcomes; ++k) {
+      if (static_cast<sim::Outcome>(k) != sim::Outcome::kNone) {
+        absl::StrAppend(&out, ",", s.outcome_counts[k]);
+      }
+    }
+    absl::StrAppendFormat(&out, ",%d,%.1f,%.1f,%.1f,%.1f\n", s.min_hunting_steps,
+                          s.mean_hunting_steps, MedianHuntingSteps(c.episodes),
+                          s.mean_steps_from_detection, c.wall_s);
+  }
+  return out;
+}
+
+std::string TableMarkdown(const std::vector<Cell>& cells, const std::string& protocol,
+                          const std::string& command) {
+  std::string out = absl::StrCat("Protocol `", protocol,
+                                 "` (SPEC §5), success with its 95 % Wilson interval.\n\n```\n",
+                                 command, "\n```\n\n");
+  absl::StrAppend(&out,
+                  "| method | scenario | success (95 % CI) | episodes ending in | hunting steps "
+                  "min / mean / median | from detection |\n|---|---|---|---|---|---|\n");
+  for (const Cell& c : cells) {
+    const sim::EvaluationSummary s = sim::Summarize(c.episodes);
+    std::vector<std::string> ends;
+    for (int k = 0; k < sim::kNumOutcomes; ++k) {
+      const auto o = static_cast<sim::Outcome>(k);
+      if (o != sim::Outcome::kNone && s.outcome_counts[k] > 0) {
+        ends.push_back(absl::StrCat(s.outcome_counts[k], " ", sim::OutcomeName(o)));
+      }
+    }
+    const std::string steps =
+        s.success.successes > 0
+            ? absl::StrFormat("%d / %.1f / %.1f", s.min_hunting_steps, s.mean_hunting_steps,
+                              MedianHuntingSteps(c.episodes))
+            : "–";
+    const std::string detection =
+        s.success.successes > 0 ? absl::StrFormat("%.1f", s.mean_steps_from_detection) : "–";
+    absl::StrAppendFormat(&out, "| %s | %s | %.1f %% (%.1f–%.1f), %d of %d | %s | %s | %s |\n",
+                          c.label, c.scenario_name, 100 * s.success.rate, 100 * s.success.low,
+                          100 * s.success.high, s.success.successes, s.success.trials,
+                          absl::StrJoin(ends, ", "), steps, detection);
+  }
+  return out;
+}
+
+// Prints "cell i/n: ..., ETA" every few seconds while a cell runs.
+class Progress {
+ public:
+  Progress(int cells, int episodes, bool quiet)
+      : cells_(cells), episodes_(episodes), quiet_(quiet) {}
+  void StartCell(int index, const std::string& what) {
+    index_ = index;
+    what_ = what;
+    finished_ = 0;
+  }
+  void operator()(const sim::BatchStep& step) {
+    for (const auto& e : step.ended) finished_ += e.episode < episodes_;
+    const auto now = Clock::now();
+    if (quiet_ || now - last_ <= std::chrono::seconds(5)) return;
+    last_ = now;
+    const double done = done_cells_ + std::min(1.0, static_cast<double>(finished_) / episodes_);
+    const double secs = std::chrono::duration<double>(now - start_).count();
+    std::fprintf(stderr, "  cell %d/%d %s: %d/%d episodes, ETA %.0f s\n", index_ + 1, cells_,
+                 what_.c_str(), std::min(finished_, episodes_), episodes_,
+                 done > 0 ? secs / done * (ran_cells_ - done) : 0.0);
+  }
+  void CellDone(bool ran) { done_cells_ += ran; }
+  void SetCellsToRun(int n) { ran_cells_ = n; }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  int cells_, episodes_;
+  bool quiet_;
+  int index_ = 0, finished_ = 0, ran_cells_ = 0;
+  double done_cells_ = 0;
+  std::string what_;
+  Clock::time_point start_ = Clock::now(), last_ = start_;
+};
+
+// The cell of (method, scenario): read from `file` when an earlier run of the
+// same comparison finished it, else evaluated and written there.
+absl::StatusOr<Cell> RunCell(const CompareOptions& opt, const std::string& method,
+                             const std::string& scenario, const fs::path& file, Progress* progress,
+                             bool* ran) {
+  *ran = false;
+  if (fs::exists(file)) {
+    std::ifstream in(file);
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    if (!j.is_discarded() && j.value("protocol", "") == opt.protocol &&
+        j.value("method", "") == method && j.value("scenario", "") == scenario &&
+        j.value("episodes", nlohmann::json::array()).size() == static_cast<size_t>(opt.episodes)) {
+      auto cell = CellFromJson(j);
+      if (cell.ok()) return cell;
+    }
+  }
+  MethodEvalConfig config;
+  config.method = method;
+  config.scenario = scenario;
+  config.protocol = opt.protocol;
+  config.episodes = opt.episodes;
+  config.envs = opt.envs;
+  config.threads = opt.threads;
+  config.server = opt.server;
+  config.security = opt.security;
+  const auto start = std::chrono::steady_clock::now();
+  auto result = EvaluateMethod(config, [&](const sim::BatchStep& s) { (*progress)(s); });
+  if (!result.ok()) {
+    return absl::Status(result.status().code(), absl::StrCat(MethodLabel(method), " on ", scenario,
+                                                             ": ", result.status().message()));
+  }
+  Cell cell;
+  cell.method = method;
+  cell.label = MethodLabel(method);
+  cell.scenario = scenario;
+  cell.scenario_name = result->scenario_name;
+  cell.description = result->description;
+  cell.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  cell.episodes = std::move(result->episodes);
+  RETURN_IF_ERROR(WriteAtomically(file, CellToJson(cell, opt.protocol).dump() + "\n"));
+  *ran = true;
+  return cell;
+}
+
+// Draws success.png and steps.png through the plotting tool; a missing
+// matplotlib is a warning, not an error (the tables are written).
+void DrawPlots(const fs::path& out) {
+  const std::string command = absl::StrCat("/usr/bin/python3 '", AUVHUNT_PLOT_SCRIPT, "' compare '",
+                                           out.string(), "' > /dev/null");
+  if (std::system(command.c_str()) != 0) {
+    std::fprintf(stderr,
+                 "auvhunt compare: warning: the plots were not drawn (python3-matplotlib?); "
+                 "the tables are written\n");
+  }
+}
+
+int RunCompare(const CompareOptions& opt, const std::string& command) {
+  const std::vector<std::string> methods = absl::StrSplit(opt.methods, ',', absl::SkipEmpty());
+  const std::vector<std::string> scenarios = absl::StrSplit(opt.scenarios, ',', absl::SkipEmpty());
+  if (methods.empty()) return Fail(absl::InvalidArgumentError("--methods: none given"));
+  if (scenarios.empty()) return Fail(absl::InvalidArgumentError("--scenarios: none given"));
+  if (opt.episodes < 1) return Fail(absl::InvalidArgumentError("--episodes: must be >= 1"));
+  if (opt.protocol != "frozen" && opt.protocol != "finetune") {
+    return Fail(absl::InvalidArgumentError(
+        absl::StrCat("--protocol: unknown \"", opt.protocol, "\" (frozen, finetune)")));
+  }
+  for (const auto& m : methods) {
+    if (!IsActorsFolder(m) && m != "ompl" && m != "ompl-v2" && !sim::IsScriptedVariant(m)) {
+      return Fail(absl::InvalidArgumentError(absl::StrCat(
+          "--methods: unknown \"", m,
+          "\" (a scripted variant such as scripted or scripted-v2, ompl, ompl-v2, or a run "
+          "folder)")));
+    }
+  }
+  for (size_t i = 0; i < methods.size(); ++i) {
+    for (size_t k = 0; k < i; ++k) {
+      if (MethodLabel(methods[i]) == MethodLabel(methods[k])) {
+        return Fail(absl::InvalidArgumentError(
+            absl::StrCat("--methods: \"", methods[k], "\" and \"", methods[i], "\" share the name ",
+                         MethodLabel(methods[i]), " in tables (give the folders other names)")));
+      }
+    }
+  }
+  const fs::path out(opt.out), cells_dir = fs::path(opt.out) / "cells";
+  std::error_code ec;
+  fs::create_directories(cells_dir, ec);
+  if (ec) return Fail(absl::InternalError(absl::StrCat("--out: ", opt.out, ": ", ec.message())));
+  Progress progress(static_cast<int>(methods.size() * scenarios.size()), opt.episodes, opt.quiet);
+  int to_run = 0;
+  for (const auto& m : methods)
+    for (const auto& s : scenarios)
+      to_run += !fs::exists(cells_dir / (Slug(MethodLabel(m)) + "__" + Slug(s) + ".json"));
+  progress.SetCellsToRun(to_run);
+  std::vector<Cell> cells;
+  int index = 0;
+  for (const auto& m : methods) {
+    for (const auto& s : scenarios) {
+      const fs::path file = cells_dir / (Slug(MethodLabel(m)) + "__" + Slug(s) + ".json");
+      progress.StartCell(index++, MethodLabel(m) + " on " + s);
+      bool ran = false;
+      auto cell = RunCell(opt, m, s, file, &progress, &ran);
+      if (!cell.ok()) return Fail(cell.status());
+      progress.CellDone(ran);
+      const sim::Proportion p = sim::Summarize(cell->episodes).success;
+      if (!opt.quiet) {
+        std::fprintf(stderr, "%s %s on %s: %.1f %% (%d of %d)\n", ran ? "done" : "kept",
+                     cell->label.c_str(), cell->scenario_name.c_str(), 100 * p.rate, p.successes,
+                     p.trials);
+      }
+      cells.push_back(*std::move(cell));
+    }
+  }
+  if (auto s = WriteAtomically(out / "table.csv", TableCsv(cells, opt.protocol)); !s.ok())
+    return Fail(s);
+  const std::string table = TableMarkdown(cells, opt.protocol, command);
+  if (auto s = WriteAtomically(out / "table.md", table); !s.ok()) return Fail(s);
+  if (opt.plots) DrawPlots(out);
+  std::printf("%s", table.c_str());
+  return 0;
+}
+
+}  // namespace
+
+void AddCompareCommand(CLI::App* app, int* exit_code) {
+  auto opt = std::make_shared<CompareOptions>();
+  auto* cmp = app->add_subcommand(
+      "compare",
+      "Evaluate methods on scenarios under one protocol: table.md, table.csv, success.png, "
+      "steps.png in --out (a restarted comparison keeps the cells it finished)");
+  cmp->add_option("--methods", opt->methods,
+                  "comma-separated: scripted variants (scripted, scripted-v2, ...), ompl, ompl-v2, "
+                  "run folders (a run names its algorithm and predictor)")
+      ->capture_default_str();
+  cmp->add_option("--scenarios", opt->scenarios,
+                  "comma-separated: scenario names, layout files, gen:SEED:COUNT sets, folders")
+      ->capture_default_str();
+  cmp->add_option("--protocol", opt->protocol,
+                  "frozen (deterministic, no learning) | finetune (run folders keep learning, "
+                  "SPEC §5; the scripted and OMPL hunters only run frozen)")
+      ->capture_default_str();
+  cmp->add_option("--episodes", opt->episodes, "episodes per cell")->capture_default_str();
+  cmp->add_option("--envs", opt->envs, "episodes stepped together")->capture_default_str();
+  cmp->add_option("--threads", opt->threads, "threads stepping the batch")->capture_default_str();
+  cmp->add_option("--server", opt->server, "evaluate in remote worlds ADDR[,ADDR]");
+  AddServerSecurityFlags(cmp, &opt->security);
+  cmp->add_option("--out", opt->out, "output folder")->required();
+  cmp->add_flag("!--no-plots", opt->plots, "write the tables only");
+  cmp->add_flag("-q,--quiet", opt->quiet, "no progress lines");
+  cmp->callback([=]() {
+    // The command as typed, written above the table.
+    *exit_code = RunCompare(*opt, "auvhunt compare --methods " + opt->methods + " --scenarios " +
+                                      opt->scenarios + " --protocol " + opt->protocol +
+                                      " --episodes " + std::to_string(opt->episodes));
+  });
+}
+
+}  // namespace auvhunt::cli

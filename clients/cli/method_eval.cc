@@ -1,0 +1,135 @@
+#include "clients/cli/method_eval.h"
+
+#include <algorithm>
+#include <filesystem>
+
+#include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
+#include "learner/checkpoint.h"
+#include "learner/exported_actor.h"
+#include "learner/trainer.h"
+#include "sim/ring_pursuit.h"
+#include "sim/scripted_policy.h"
+
+namespace auvhunt::cli {
+namespace {
+
+// The batch every method's episodes share: the protocol's seeds and jitter.
+absl::Status BaseStack(const MethodEvalConfig& config, StackConfig* sc) {
+  sc->scenario = config.scenario;
+  sc->server = config.server;
+  sc->security = config.security;
+  sc->batch.num_envs = std::max(1, std::min(config.envs, config.episodes));
+  sc->batch.num_threads = std::max(0, config.threads - 1);
+  return ApplyProtocol(config.protocol, &sc->batch);
+}
+
+absl::StatusOr<MethodEvalResult> EvaluateBaseline(const MethodEvalConfig& config,
+                                                  const sim::StepObserver& observer) {
+  if (config.protocol != "frozen") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--protocol: ", config.method, " does not learn; only frozen evaluates it"));
+  }
+  StackConfig sc;
+  RETURN_IF_ERROR(BaseStack(config, &sc));
+  RETURN_IF_ERROR(config.episode.Apply(&sc.batch.episode));
+  sc.batch.episode.jitter = true;
+  ASSIGN_OR_RETURN(auto stack, BuildEnvStack(sc));
+  ASSIGN_OR_RETURN(auto policy, MakeBaselinePolicy(config.method, *stack));
+  MethodEvalResult result;
+  ASSIGN_OR_RETURN(result.episodes,
+                   sim::RunEpisodes(stack->env(), policy.get(), config.episodes, observer));
+  result.scenario_name = stack->scenario_name;
+  result.description = config.method;
+  return result;
+}
+
+absl::StatusOr<MethodEvalResult> EvaluateActors(const MethodEvalConfig& config,
+                                                const sim::StepObserver& observer) {
+  ASSIGN_OR_RETURN(LoadedActors actors, LoadActors(config.method, config.episode));
+  const learner::ActorInfo& info = actors.actor.info();
+  StackConfig sc;
+  RETURN_IF_ERROR(BaseStack(config, &sc));
+  sc.batch.episode = actors.episode;
+  RETURN_IF_ERROR(ApplyProtocol(config.protocol, &sc.batch));
+  // A learned predictor keeps learning only under the finetune protocol.
+  sc.predictor = info.predictor;
+  sc.predictor_checkpoint = actors.checkpoint;
+  sc.residual_base = info.residual_base;
+  sc.residual_scale = info.residual_scale;
+  sc.learn_predictor = config.protocol == "finetune";
+  ASSIGN_OR_RETURN(auto stack, BuildEnvStack(sc));
+  RETURN_IF_ERROR(CheckActorsServe(actors, *stack));
+  MethodEvalResult result;
+  result.scenario_name = stack->scenario_name;
+  result.description =
+      absl::StrCat(actors.checkpoint, " (", info.algorithm, " trained on ", info.scenario, ")");
+  result.notes = actors.notes;
+  if (config.protocol == "frozen") {
+    learner::LearnedPolicy policy(actors.actor);
+    ASSIGN_OR_RETURN(result.episodes,
+                     sim::RunEpisodes(stack->env(), &policy, config.episodes, observer));
+    return result;
+  }
+  ReportBlas(true);
+  ASSIGN_OR_RETURN(learner::TrainConfig tc, learner::ReadTrainConfig(actors.checkpoint));
+  tc.scenario = stack->scenario_name;
+  tc.out_dir = config.method + "/finetune-" + stack->scenario_name;
+  tc.episode = sc.batch.episode;
+  tc.checkpoint_every = 0;
+  // A DAgger run keeps learning by its rule: its expert labels the test episodes.
+  if (!tc.dagger.expert_name.empty()) {
+    ASSIGN_OR_RETURN(tc.dagger.expert,
+                     ScriptedByFlag("the checkpoint's dagger", tc.dagger.expert_name, *stack->env(),
+                                    stack->layout.capture));
+    result.notes.push_back(absl::StrCat("finetune: ", tc.dagger.expert_name,
+                                        " labels the test episodes and the actors keep imitating"));
+  }
+  ASSIGN_OR_RETURN(auto trained,
+                   learner::Finetune(stack->env(), actors.checkpoint, config.episodes, tc));
+  result.episodes = std::move(trained.summaries);
+  return result;
+}
+
+}  // namespace
+
+bool IsActorsFolder(const std::string& method) {
+  std::error_code ec;
+  return std::filesystem::is_directory(method, ec);
+}
+
+absl::StatusOr<std::unique_ptr<sim::Policy>> MakeBaselinePolicy(
+    const std::string& name, const EnvStack& stack, planning::PlannerPolicyConfig planner_config,
+    planning::PlannerPolicy** planner) {
+  const sim::EnvSpec& spec = stack.batch->spec();
+  if (name == "ompl" || name == "ompl-v2") {
+    // The static map is read locally, also when the episodes run on a server.
+    if (name == "ompl-v2") planner_config.pursuit = sim::WithV2Closing(planner_config.pursuit);
+    std::vector<const geometry::World*> maps;
+    for (const auto& w : stack.worlds) maps.push_back(w.get());
+    auto owned = std::make_unique<planning::PlannerPolicy>(spec, std::move(maps),
+                                                           stack.layout_offset, planner_config);
+    if (planner != nullptr) *planner = owned.get();
+    return owned;
+  }
+  if (sim::IsScriptedVariant(name)) {
+    ASSIGN_OR_RETURN(auto config, sim::ScriptedVariant(name, stack.layout.capture));
+    return std::make_unique<sim::ScriptedPolicy>(spec, config);
+  }
+  return absl::InvalidArgumentError(absl::StrCat(
+      "unknown method \"", name,
+      "\" (a scripted variant such as scripted or scripted-v2, ompl, ompl-v2, or a run folder)"));
+}
+
+absl::StatusOr<MethodEvalResult> EvaluateMethod(const MethodEvalConfig& config,
+                                                const sim::StepObserver& observer) {
+  if (config.episodes < 1) return absl::InvalidArgumentError("--episodes: must be >= 1");
+  if (config.protocol != "frozen" && config.protocol != "finetune") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--protocol: unknown \"", config.protocol, "\" (frozen, finetune)"));
+  }
+  if (IsActorsFolder(config.method)) return EvaluateActors(config, observer);
+  return EvaluateBaseline(config, observer);
+}
+
+}  // namespace auvhunt::cli

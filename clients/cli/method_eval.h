@@ -1,0 +1,63 @@
+// One method evaluated on one scenario under a protocol of SPEC §5, whatever
+// the method is: a scripted variant, the OMPL hunters, or trained actors in a
+// run folder (adopting the episodes they were trained in). `auvhunt eval` and
+// `auvhunt compare` evaluate through here, so a comparison's cell and the
+// command a user would type for it give the same episodes.
+#ifndef AUVHUNT_CLIENTS_CLI_METHOD_EVAL_H_
+#define AUVHUNT_CLIENTS_CLI_METHOD_EVAL_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "clients/cli/env_stack.h"
+#include "planning/planner_policy.h"
+#include "proto/security.h"
+#include "sim/evaluation.h"
+
+namespace auvhunt::cli {
+
+// What to evaluate and how.
+struct MethodEvalConfig {
+  // A scripted variant (scripted, scripted-v2, ...), ompl or ompl-v2, or a
+  // run / checkpoint / actors folder.
+  std::string method;
+  std::string scenario = "test-a";  // as everywhere: a name, a file, gen:SEED:COUNT, a folder
+  std::string protocol = "frozen";  // frozen | finetune (finetune: trained actors only)
+  int episodes = 1000;
+  int envs = 16;
+  int threads = 1;
+  std::string server;             // world servers ADDR[,ADDR]; empty = in-process
+  wire::ClientSecurity security;  // with a server
+  EpisodeFlags episode;           // trained actors: flags over their episode configuration
+};
+
+// What came out.
+struct MethodEvalResult {
+  std::vector<sim::EpisodeSummary> episodes;  // in episode order (finetune: in end order)
+  std::string scenario_name;                  // the scenario as tables name it
+  std::string description;         // "scripted-v2" or "CHECKPOINT (sac trained on training)"
+  std::vector<std::string> notes;  // what the user should be told (adopted fields)
+};
+
+// Whether `method` names a folder of trained actors rather than a policy.
+bool IsActorsFolder(const std::string& method);
+
+// The policy `name` (a scripted variant, ompl or ompl-v2) for `stack`'s
+// episodes; `planner_config` for the OMPL hunters (ompl-v2 closes its ring as
+// scripted-v2). `*planner` (may be null) is set for the OMPL hunters.
+// INVALID_ARGUMENT for another name.
+absl::StatusOr<std::unique_ptr<sim::Policy>> MakeBaselinePolicy(
+    const std::string& name, const EnvStack& stack,
+    planning::PlannerPolicyConfig planner_config = {}, planning::PlannerPolicy** planner = nullptr);
+
+// Evaluates `config.method` on `config.scenario`. Errors name the method or
+// the flag (INVALID_ARGUMENT, NOT_FOUND for a folder without actors,
+// UNAVAILABLE for an unreachable server).
+absl::StatusOr<MethodEvalResult> EvaluateMethod(const MethodEvalConfig& config,
+                                                const sim::StepObserver& observer = {});
+
+}  // namespace auvhunt::cli
+
+#endif  // AUVHUNT_CLIENTS_CLI_METHOD_EVAL_H_
