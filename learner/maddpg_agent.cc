@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "common/check.h"
+#include "common/status_macros.h"
 #include "learner/team_networks.h"
 
 namespace auvhunt::learner {
@@ -31,13 +31,11 @@ struct MaddpgAgent::Impl {
       ZeroHead(actor);
       ZeroHead(actor_target);
     }
-    input_shift = torch::zeros({1, 1, obs_dim});
-    input_scale = torch::ones({1, 1, obs_dim});
   }
 
   // The actors' pre-tanh action [H, B, 3] for obs [H, B, D], standardised first.
   torch::Tensor ActorForward(TeamMlp& net, const torch::Tensor& obs) {
-    return net->forward((obs - input_shift) * input_scale);
+    return net->forward(input.Apply(obs));
   }
 
   // One squared-error step of tanh(μ(o)) towards `batch`'s actions; the
@@ -59,8 +57,7 @@ struct MaddpgAgent::Impl {
   at::Generator rng;  // every random draw: initial weights, exploration noise
   TeamMlp actor, critic, actor_target, critic_target;
   torch::optim::Adam actor_opt, critic_opt;
-  // The actors' input standardisation, [1, 1, D]: (x − shift) · scale.
-  torch::Tensor input_shift, input_scale;
+  ActorInput input{d};  // the actors' input standardisation
   int64_t updates = 0;
   int64_t acted = 0;  // transitions acted in with exploration noise
 };
@@ -196,7 +193,7 @@ absl::Status MaddpgAgent::Save(const std::string& dir) const {
     torch::save(m.critic_opt, dir + "/critic_opt.pt");
     torch::save(m.rng.get_state(), dir + "/torch_rng.pt");
     torch::save(torch::tensor({m.updates, m.acted}), dir + "/maddpg_counters.pt");
-    torch::save(torch::cat({m.input_shift, m.input_scale}, 0), dir + "/actor_input.pt");
+    m.input.Save(dir + "/actor_input.pt");
   } catch (const std::exception& e) {
     return absl::InternalError(absl::StrCat(dir, ": saving the networks failed: ", e.what()));
   }
@@ -246,14 +243,7 @@ absl::Status MaddpgAgent::LoadUnchecked(const std::string& dir) {
     }
     m.updates = counters[0].item<int64_t>();
     m.acted = counters[1].item<int64_t>();
-    torch::Tensor input;
-    torch::load(input, dir + "/actor_input.pt");
-    if (input.sizes() != torch::IntArrayRef({2, 1, m.d})) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(dir, "/actor_input.pt: not the actors' input size"));
-    }
-    m.input_shift = input.slice(0, 0, 1).clone();
-    m.input_scale = input.slice(0, 1, 2).clone();
+    RETURN_IF_ERROR(m.input.Load(dir + "/actor_input.pt"));
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(
         absl::StrCat(dir, ": loading the networks failed (different sizes?): ", e.what()));
@@ -262,14 +252,11 @@ absl::Status MaddpgAgent::LoadUnchecked(const std::string& dir) {
 }
 
 void MaddpgAgent::SetActorInput(const std::vector<float>& mean, const std::vector<float>& scale) {
-  AUVHUNT_CHECK(static_cast<int>(mean.size()) == impl_->d &&
-                static_cast<int>(scale.size()) == impl_->d);
-  impl_->input_shift = torch::tensor(mean).reshape({1, 1, impl_->d});
-  impl_->input_scale = torch::tensor(scale).reshape({1, 1, impl_->d});
+  impl_->input.Set(mean, scale);
 }
 
 absl::Status MaddpgAgent::ExportActors(const std::string& path) const {
-  return WriteExportedActors(impl_->actor, impl_->input_shift, impl_->input_scale, path);
+  return WriteExportedActors(impl_->actor, impl_->input, path);
 }
 
 double MaddpgAgent::ParameterChecksum() const {

@@ -7,7 +7,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
-#include "common/check.h"
+#include "common/status_macros.h"
 #include "learner/team_networks.h"
 
 namespace auvhunt::learner {
@@ -36,8 +36,6 @@ struct SacAgent::Impl {
     CopyParameters(q1, q1_target);
     CopyParameters(q2, q2_target);
     if (c.zero_actor_head) ZeroHead(actor);
-    input_shift = torch::zeros({1, 1, obs_dim});
-    input_scale = torch::ones({1, 1, obs_dim});
   }
 
   std::vector<torch::Tensor> CriticParameters() {
@@ -57,9 +55,7 @@ struct SacAgent::Impl {
   }
 
   // The actors' output [H, B, 6] for obs [H, B, D], standardised first.
-  torch::Tensor ActorForward(const torch::Tensor& obs) {
-    return actor->forward((obs - input_shift) * input_scale);
-  }
+  torch::Tensor ActorForward(const torch::Tensor& obs) { return actor->forward(input.Apply(obs)); }
 
   // Samples tanh-squashed actions and their log-probabilities for obs
   // [H, B, D]; `mean_out`, when given, receives the Gaussian's mean (before tanh).
@@ -95,8 +91,7 @@ struct SacAgent::Impl {
   TeamMlp actor, q1, q2, q1_target, q2_target;
   torch::Tensor log_alpha;
   torch::optim::Adam actor_opt, critic_opt, alpha_opt;
-  // The actors' input standardisation, [1, 1, D]: (x − shift) · scale.
-  torch::Tensor input_shift, input_scale;
+  ActorInput input{d};  // the actors' input standardisation
   int64_t updates = 0;
 };
 
@@ -304,7 +299,7 @@ absl::Status SacAgent::Save(const std::string& dir) const {
     torch::save(m.alpha_opt, dir + "/alpha_opt.pt");
     torch::save(m.rng.get_state(), dir + "/torch_rng.pt");
     torch::save(torch::tensor({m.updates}), dir + "/updates.pt");
-    torch::save(torch::cat({m.input_shift, m.input_scale}, 0), dir + "/actor_input.pt");
+    m.input.Save(dir + "/actor_input.pt");
   } catch (const std::exception& e) {
     return absl::InternalError(absl::StrCat(dir, ": saving the networks failed: ", e.what()));
   }
@@ -353,14 +348,7 @@ absl::Status SacAgent::LoadUnchecked(const std::string& dir) {
     torch::load(updates, dir + "/updates.pt");
     m.updates = updates.item<int64_t>();
     if (std::filesystem::exists(dir + "/actor_input.pt")) {  // absent before standardisation
-      torch::Tensor input;
-      torch::load(input, dir + "/actor_input.pt");
-      if (input.sizes() != torch::IntArrayRef({2, 1, m.d})) {
-        return absl::InvalidArgumentError(
-            absl::StrCat(dir, "/actor_input.pt: not the actors' input size"));
-      }
-      m.input_shift = input.slice(0, 0, 1).clone();
-      m.input_scale = input.slice(0, 1, 2).clone();
+      RETURN_IF_ERROR(m.input.Load(dir + "/actor_input.pt"));
     }
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(
@@ -370,7 +358,7 @@ absl::Status SacAgent::LoadUnchecked(const std::string& dir) {
 }
 
 absl::Status SacAgent::ExportActors(const std::string& path) const {
-  return WriteExportedActors(impl_->actor, impl_->input_shift, impl_->input_scale, path);
+  return WriteExportedActors(impl_->actor, impl_->input, path);
 }
 
 double SacAgent::ParameterChecksum() const {
@@ -385,10 +373,7 @@ double SacAgent::ParameterChecksum() const {
 int64_t SacAgent::num_updates() const { return impl_->updates; }
 
 void SacAgent::SetActorInput(const std::vector<float>& mean, const std::vector<float>& scale) {
-  AUVHUNT_CHECK(static_cast<int>(mean.size()) == impl_->d &&
-                static_cast<int>(scale.size()) == impl_->d);
-  impl_->input_shift = torch::tensor(mean).reshape({1, 1, impl_->d});
-  impl_->input_scale = torch::tensor(scale).reshape({1, 1, impl_->d});
+  impl_->input.Set(mean, scale);
 }
 
 }  // namespace auvhunt::learner

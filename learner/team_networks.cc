@@ -132,6 +132,31 @@ torch::Tensor CriticInputs::Of(const torch::Tensor& obs, const torch::Tensor& ow
   }
 }
 
+ActorInput::ActorInput(int obs_dim)
+    : obs_dim(obs_dim), shift(torch::zeros({1, 1, obs_dim})), scale(torch::ones({1, 1, obs_dim})) {}
+
+void ActorInput::Set(const std::vector<float>& mean, const std::vector<float>& factor) {
+  AUVHUNT_CHECK(static_cast<int>(mean.size()) == obs_dim &&
+                static_cast<int>(factor.size()) == obs_dim);
+  shift = torch::tensor(mean).reshape({1, 1, obs_dim});
+  scale = torch::tensor(factor).reshape({1, 1, obs_dim});
+}
+
+void ActorInput::Save(const std::string& path) const {
+  torch::save(torch::cat({shift, scale}, 0), path);
+}
+
+absl::Status ActorInput::Load(const std::string& path) {
+  torch::Tensor input;
+  torch::load(input, path);
+  if (input.sizes() != torch::IntArrayRef({2, 1, obs_dim})) {
+    return absl::InvalidArgumentError(absl::StrCat(path, ": not the actors' input size"));
+  }
+  shift = input.slice(0, 0, 1).clone();
+  scale = input.slice(0, 1, 2).clone();
+  return absl::OkStatus();
+}
+
 torch::Tensor HunterMajor(const std::vector<float>& rows, int64_t b, int64_t h, int64_t k) {
   return torch::from_blob(const_cast<float*>(rows.data()), {b, h, k})
       .permute({1, 0, 2})
@@ -160,8 +185,10 @@ void ZeroHead(const TeamMlp& net) {
   }
 }
 
-absl::Status WriteExportedActors(const TeamMlp& actor, const torch::Tensor& shift,
-                                 const torch::Tensor& scale, const std::string& path) {
+absl::Status WriteExportedActors(const TeamMlp& actor, const ActorInput& input,
+                                 const std::string& path) {
+  const torch::Tensor& shift = input.shift;
+  const torch::Tensor& scale = input.scale;
   // Layout: for each layer l1, l2, l3: weight [E][in][out] then bias [E][out],
   // float32 little-endian; E = hunters (ensemble, loop) or 1 (shared).
   std::ofstream out(path, std::ios::binary);

@@ -75,6 +75,22 @@ class CriticInputs {
   torch::Tensor cyclic_;  // [H, 1, H, 1]: hunter k of row i is (i + k) mod H
 };
 
+// The actors' input standardisation: observation number k becomes
+// (x_k − shift[k]) · scale[k] before the first layer (identity until set).
+struct ActorInput {
+  explicit ActorInput(int obs_dim);
+  // The standardised input of obs [H, B, D].
+  torch::Tensor Apply(const torch::Tensor& obs) const { return (obs - shift) * scale; }
+  void Set(const std::vector<float>& mean, const std::vector<float>& factor);
+  // Into / from `path` (one [2, 1, D] tensor). Load: INVALID_ARGUMENT naming
+  // the file when its size is not the observation's; torch errors propagate
+  // as exceptions, like torch::load's.
+  void Save(const std::string& path) const;
+  absl::Status Load(const std::string& path);
+  int obs_dim;
+  torch::Tensor shift, scale;  // [1, 1, D]
+};
+
 // [B][H][K] numbers as the networks' [H, B, K] tensor (a copy).
 torch::Tensor HunterMajor(const std::vector<float>& rows, int64_t b, int64_t h, int64_t k);
 
@@ -86,10 +102,10 @@ void PolyakUpdate(const TeamMlp& net, const TeamMlp& target, double tau);
 void ZeroHead(const TeamMlp& net);
 
 // Writes `actor` to `path` in exported_actor.h's layout, the input
-// standardisation (x − shift)·scale (each [1, 1, D]) folded into the first
-// layer. INTERNAL naming the path on failure.
-absl::Status WriteExportedActors(const TeamMlp& actor, const torch::Tensor& shift,
-                                 const torch::Tensor& scale, const std::string& path);
+// standardisation folded into the first layer. INTERNAL naming the path on
+// failure.
+absl::Status WriteExportedActors(const TeamMlp& actor, const ActorInput& input,
+                                 const std::string& path);
 
 }  // namespace auvhunt::learner
 
