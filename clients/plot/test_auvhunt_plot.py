@@ -358,6 +358,50 @@ class ReachTest(PlotTestCase):
         self.assertFalse(os.path.exists(self.path("x.png")))
 
 
+class CompareTest(PlotTestCase):
+    def write_compare(self, protocol="frozen"):
+        """A two-method, two-scenario `auvhunt compare` folder."""
+        folder = self.path("cmp")
+        os.makedirs(os.path.join(folder, "cells"))
+        rows = []
+        for method, description in (("scripted", "scripted"),
+                                     ("run-s1", "run-s1/ckpt (s4ac trained on training)")):
+            for k, scenario in enumerate(("test-a", "test-a-current")):
+                steps = [120 + 10 * i + k for i in range(5)]
+                outcomes = ["capture"] * 4 + ["timeout"]
+                self.write_json(f"cmp/cells/{method}__{scenario}.json", {
+                    "method": method, "label": method, "scenario": scenario,
+                    "scenario_name": scenario, "protocol": protocol,
+                    "description": description, "wall_s": 0.1,
+                    "episodes": [{"episode": i, "outcome": o, "steps": n}
+                                 for i, (o, n) in enumerate(zip(outcomes, steps))]})
+                rows.append({"method": method, "scenario": scenario, "protocol": protocol,
+                             "success": 0.8, "low": 0.38, "high": 0.96})
+        with open(os.path.join(folder, "table.csv"), "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        return folder
+
+    def test_success_and_steps_figures(self):
+        for protocol in ("frozen", "finetune"):
+            folder = self.write_compare(protocol)
+            status, err = self.run_main("compare", folder)
+            self.assertEqual(status, 0, err)
+            self.assert_png(os.path.join(folder, "success.png"))
+            self.assert_png(os.path.join(folder, "steps.png"))
+            rows, steps, algorithms = auvhunt_plot.load_compare(folder)
+            self.assertEqual(len(rows), 4)
+            self.assertEqual(steps[("scripted", "test-a")], [120, 130, 140, 150])
+            self.assertEqual(algorithms, {"scripted": None, "run-s1": "s4ac"})
+            self._tmp.cleanup()
+            os.makedirs(self.tmp)
+
+    def test_a_folder_without_table_is_one_clear_line(self):
+        result = self.run_cli("compare", self.tmp)
+        self.assert_fails(result, "table.csv")
+
+
 class CliTest(PlotTestCase):
     def test_help(self):
         for argv in (["--help"], ["trajectory", "--help"], ["training", "--help"]):
