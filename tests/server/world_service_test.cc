@@ -552,8 +552,11 @@ TEST_F(WorldServiceTest, EightClientsStepConcurrently) {
 
 // A CreateWorld whose deadline passes while its world is built keeps no
 // world: after 20 such calls the server has as many free slots as before.
-// Each asks for layouts no call has built (generated ones, tens of ms), so
-// its world is ready only after its 0.5 ms.
+// Each asks for 16 layouts no call has built (generated ones, 10-60 ms), so
+// its world is ready well after its 0.5 ms: the server's view of a deadline
+// is up to ~2 ms later than the client's (it counts from when the call
+// arrived), and a world built inside that gap is answered, lost by the
+// client, and left to the TTL.
 TEST_F(WorldServiceTest, AWorldBuiltAfterItsDeadlineIsNotKept) {
   auto free_slots = [&] {
     std::vector<std::string> ids;
@@ -573,7 +576,7 @@ TEST_F(WorldServiceTest, AWorldBuiltAfterItsDeadlineIsNotKept) {
   int timed_out = 0;
   for (int i = 0; i < 20; ++i) {
     v1::CreateWorldRequest r;
-    r.set_scenario("gen:" + std::to_string(8100000 + 4 * i) + ":4");
+    r.set_scenario("gen:" + std::to_string(8100000 + 16 * i) + ":16");
     r.mutable_config()->set_num_envs(32);
     v1::CreateWorldResponse out;
     grpc::ClientContext c;
@@ -583,9 +586,14 @@ TEST_F(WorldServiceTest, AWorldBuiltAfterItsDeadlineIsNotKept) {
     if (s.ok()) EXPECT_TRUE(DestroyWorld(out.world_id()).ok());
   }
   EXPECT_GT(timed_out, 0);
-  // Let the server finish the calls the client gave up on.
-  std::this_thread::sleep_for(std::chrono::milliseconds(500));
-  EXPECT_EQ(free_slots(), before);
+  // The server finishes the calls the client gave up on in its own time (a
+  // loaded machine takes seconds); a kept world would hold its slot until the TTL.
+  size_t after = 0;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while ((after = free_slots()) != before && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  }
+  EXPECT_EQ(after, before);
 }
 
 // A StepStream call that sends `messages` as raw bytes, then reads every
