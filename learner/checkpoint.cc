@@ -187,11 +187,11 @@ nlohmann::json DescribeState(const TrainConfig& config, const sim::EnvSpec& spec
 
 }  // namespace
 
-absl::Status WriteBestActors(const TrainConfig& config, const sim::EnvSpec& spec,
-                             const TeamAgent& agent, const CheckpointCounters& counters,
-                             double milestone_success) {
-  const fs::path final_dir = fs::path(config.out_dir) / "best";
-  const fs::path tmp = fs::path(config.out_dir) / "best.tmp";
+absl::Status WriteActorsFolder(const TrainConfig& config, const sim::EnvSpec& spec,
+                               const TeamAgent& agent, const CheckpointCounters& counters,
+                               const std::string& name, const nlohmann::json& extra) {
+  const fs::path final_dir = fs::path(config.out_dir) / name;
+  const fs::path tmp = fs::path(config.out_dir) / (name + ".tmp");
   std::error_code ec;
   fs::remove_all(tmp, ec);
   fs::create_directories(tmp, ec);
@@ -199,12 +199,19 @@ absl::Status WriteBestActors(const TrainConfig& config, const sim::EnvSpec& spec
   RETURN_IF_ERROR(agent.ExportActors((tmp / "actors.bin").string()));
   RETURN_IF_ERROR(WriteActorInfo(tmp.string(), DescribeActors(config, spec, agent)));
   nlohmann::json state = DescribeState(config, spec, agent, counters);
-  state["milestone_success"] = milestone_success;
+  state.update(extra);
   RETURN_IF_ERROR(WriteFileAtomically((tmp / "state.json").string(), state.dump(2) + "\n"));
   fs::remove_all(final_dir, ec);
   fs::rename(tmp, final_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(final_dir.string(), ": ", ec.message()));
   return absl::OkStatus();
+}
+
+absl::Status WriteBestActors(const TrainConfig& config, const sim::EnvSpec& spec,
+                             const TeamAgent& agent, const CheckpointCounters& counters,
+                             double milestone_success) {
+  return WriteActorsFolder(config, spec, agent, counters, "best",
+                           {{"milestone_success", milestone_success}});
 }
 
 double BestMilestoneSuccess(const std::string& out_dir) {

@@ -14,6 +14,7 @@
 #include "learner/replay_buffer.h"
 #include "learner/team_agent.h"
 #include "learner/trainer.h"
+#include "nlohmann/json.hpp"
 #include "sim/env_config.h"
 
 namespace auvhunt::learner {
@@ -46,6 +47,12 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
 absl::Status WriteBestActors(const TrainConfig& config, const sim::EnvSpec& spec,
                              const TeamAgent& agent, const CheckpointCounters& counters,
                              double milestone_success);
+// Writes `agent`'s actors to folder `config.out_dir`/`name` atomically, as
+// WriteBestActors does, with `extra` merged into its state.json: the team a
+// fine-tuning run ends with is `FINETUNE_DIR/actors`. INTERNAL naming the path.
+absl::Status WriteActorsFolder(const TrainConfig& config, const sim::EnvSpec& spec,
+                               const TeamAgent& agent, const CheckpointCounters& counters,
+                               const std::string& name, const nlohmann::json& extra);
 // The milestone success of `out_dir`/best, −1 when there is none.
 double BestMilestoneSuccess(const std::string& out_dir);
 

@@ -176,6 +176,15 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
     }
   }
   RETURN_IF_ERROR(Checkpoint());
+  if (finetune_) {
+    // The team fine-tuning ends with, as an actors folder (`eval --checkpoint
+    // FINETUNE_DIR/actors`).
+    CheckpointCounters c = counters_;
+    c.wall_s = counters_.wall_s + Elapsed();
+    RETURN_IF_ERROR(WriteActorsFolder(
+        config_, spec_, *agent_, c, "actors",
+        {{"finetuned_on", config_.scenario}, {"finetune_episodes", finished_here_}}));
+  }
   TrainResult result;
   result.episodes = counters_.episodes;
   result.env_steps = counters_.env_steps;

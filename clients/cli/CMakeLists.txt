@@ -14,6 +14,7 @@ add_executable(auvhunt
   env_stack.cc
   learning_flags.cc
   method_eval.cc
+  trajectory_saver.cc
   server_flags.cc
 )
 target_link_libraries(auvhunt PRIVATE auvhunt_learner auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11

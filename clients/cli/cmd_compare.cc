@@ -1,7 +1,8 @@
 // `auvhunt compare`: methods × scenarios under one protocol (SPEC §5), one
 // cell per pair, into a folder: table.md, table.csv, cells/ (one JSON file per
 // finished cell, so a restarted comparison skips what it has), success.png
-// and steps.png (through the plotting tool).
+// and steps.png (through the plotting tool), and trajectories/: one episode
+// of every cell, the same episode seed for every method, as JSON and figure.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cctype>
@@ -43,6 +44,8 @@ struct CompareOptions {
   std::string out;
   bool plots = true;
   bool quiet = false;
+  int trajectory_episode = 0;  // the episode every method's trajectory figure shows
+  bool trajectories = true;
 };
 
 int Fail(const absl::Status& status) {
@@ -285,6 +288,51 @@ absl::StatusOr<Cell> RunCell(const CompareOptions& opt, const std::string& metho
   return cell;
 }
 
+// The actors a cell's trajectory figure shows: the method itself, or under
+// finetune the team its fine-tuning on `scenario_name` ended with.
+std::string TrajectoryMethod(const CompareOptions& opt, const std::string& method,
+                             const std::string& scenario_name) {
+  if (opt.protocol != "finetune" || !IsActorsFolder(method)) return method;
+  return (fs::path(method) / ("finetune-" + scenario_name) / "actors").string();
+}
+
+// Records episode opt.trajectory_episode of `cell`'s method, frozen, into
+// `file` unless an earlier run did. A fine-tuned team that cannot be run
+// (not kept by an older auvhunt, a learned predictor's model not beside it)
+// gets a warning and no figure.
+absl::Status EnsureTrajectory(const CompareOptions& opt, const Cell& cell, const fs::path& file) {
+  if (fs::exists(file)) return absl::OkStatus();
+  MethodEvalConfig config;
+  config.method = TrajectoryMethod(opt, cell.method, cell.scenario_name);
+  if (config.method != cell.method && !IsActorsFolder(config.method)) {
+    std::fprintf(stderr, "auvhunt compare: warning: no trajectory for %s on %s: %s is missing\n",
+                 cell.label.c_str(), cell.scenario_name.c_str(), config.method.c_str());
+    return absl::OkStatus();
+  }
+  config.scenario = cell.scenario;
+  config.episodes = opt.trajectory_episode + 1;
+  config.envs = opt.envs;
+  config.threads = opt.threads;
+  config.server = opt.server;
+  config.security = opt.security;
+  config.trajectory_out = file.string();
+  config.trajectory_episode = opt.trajectory_episode;
+  auto result = EvaluateMethod(config);
+  if (!result.ok() && config.method != cell.method) {
+    // A fine-tuned team whose predictor's model was not kept beside it.
+    std::fprintf(stderr, "auvhunt compare: warning: no trajectory for %s on %s: %s\n",
+                 cell.label.c_str(), cell.scenario_name.c_str(),
+                 std::string(result.status().message()).c_str());
+    return absl::OkStatus();
+  }
+  if (!result.ok()) {
+    return absl::Status(result.status().code(),
+                        absl::StrCat(cell.label, " on ", cell.scenario,
+                                     ", its trajectory: ", result.status().message()));
+  }
+  return absl::OkStatus();
+}
+
 // Draws success.png and steps.png through the plotting tool; a missing
 // matplotlib is a warning, not an error (the tables are written).
 void DrawPlots(const fs::path& out) {
@@ -324,9 +372,14 @@ int RunCompare(const CompareOptions& opt, const std::string& command) {
       }
     }
   }
-  const fs::path out(opt.out), cells_dir = fs::path(opt.out) / "cells";
+  if (opt.trajectory_episode < 0 || opt.trajectory_episode >= opt.episodes) {
+    return Fail(absl::InvalidArgumentError(absl::StrCat(
+        "--trajectory-episode: must be in [0, --episodes) = [0, ", opt.episodes, ")")));
+  }
+  const fs::path out(opt.out), cells_dir = out / "cells", trajectories_dir = out / "trajectories";
   std::error_code ec;
   fs::create_directories(cells_dir, ec);
+  if (!ec && opt.trajectories) fs::create_directories(trajectories_dir, ec);
   if (ec) return Fail(absl::InternalError(absl::StrCat("--out: ", opt.out, ": ", ec.message())));
   Progress progress(static_cast<int>(methods.size() * scenarios.size()), opt.episodes, opt.quiet);
   int to_run = 0;
@@ -338,11 +391,14 @@ int RunCompare(const CompareOptions& opt, const std::string& command) {
   int index = 0;
   for (const auto& m : methods) {
     for (const auto& s : scenarios) {
-      const fs::path file = cells_dir / (Slug(MethodLabel(m)) + "__" + Slug(s) + ".json");
+      const std::string name = Slug(MethodLabel(m)) + "__" + Slug(s) + ".json";
       progress.StartCell(index++, MethodLabel(m) + " on " + s);
       bool ran = false;
-      auto cell = RunCell(opt, m, s, file, &progress, &ran);
+      auto cell = RunCell(opt, m, s, cells_dir / name, &progress, &ran);
       if (!cell.ok()) return Fail(cell.status());
+      if (opt.trajectories) {
+        if (auto t = EnsureTrajectory(opt, *cell, trajectories_dir / name); !t.ok()) return Fail(t);
+      }
       progress.CellDone(ran);
       const sim::Proportion p = sim::Summarize(cell->episodes).success;
       if (!opt.quiet) {
@@ -388,6 +444,12 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
   AddServerSecurityFlags(cmp, &opt->security);
   cmp->add_option("--out", opt->out, "output folder")->required();
   cmp->add_flag("!--no-plots", opt->plots, "write the tables only");
+  cmp->add_option("--trajectory-episode", opt->trajectory_episode,
+                  "the episode (same seed for every method) each method's trajectory figure "
+                  "shows, run frozen; under finetune, by the team fine-tuning ended with")
+      ->capture_default_str();
+  cmp->add_flag("!--no-trajectories", opt->trajectories,
+                "record no trajectories (trajectories/METHOD__SCENARIO.json and .png)");
   cmp->add_flag("-q,--quiet", opt->quiet, "no progress lines");
   cmp->callback([=]() {
     // The command as typed, written above the table.

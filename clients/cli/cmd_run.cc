@@ -12,13 +12,13 @@
 #include "clients/cli/env_stack.h"
 #include "clients/cli/method_eval.h"
 #include "clients/cli/server_flags.h"
+#include "clients/cli/trajectory_saver.h"
 #include "common/status_macros.h"
 #include "geometry/reach_ratio.h"
 #include "nlohmann/json.hpp"
 #include "planning/planner_policy.h"
 #include "sim/evaluation.h"
 #include "sim/scripted_policy.h"
-#include "sim/trajectory.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -97,7 +97,7 @@ class RunObserver {
       ++finished_;
       captures_ += e.outcome == sim::Outcome::kCapture;
     }
-    if (!opt_.trajectory_out.empty() && !saved_) SaveTrajectory(step);
+    if (!opt_.trajectory_out.empty()) saver_(step);
     const auto now = std::chrono::steady_clock::now();
     if (opt_.quiet || now - last_print_ <= std::chrono::seconds(2)) return;
     last_print_ = now;
@@ -111,43 +111,16 @@ class RunObserver {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
   }
   long long steps() const { return steps_; }
-  bool saved() const { return saved_; }
+  const TrajectorySaver& saver() const { return saver_; }
 
  private:
-  void SaveTrajectory(const sim::BatchStep& step) {
-    if (stack_.local != nullptr) {
-      for (const auto& rec : stack_.local->recorded()) {
-        if (rec.summary.episode != opt_.trajectory_episode) continue;
-        auto s = sim::WriteTrajectoryFile(opt_.trajectory_out, rec.world->layout(), rec,
-                                          stack_.batch->spec().episode.dt);
-        if (!s.ok()) std::fprintf(stderr, "auvhunt run: %s\n", std::string(s.message()).c_str());
-        saved_ = true;
-      }
-      return;
-    }
-    for (const auto& e : step.ended) {
-      if (e.episode != opt_.trajectory_episode) continue;
-      auto json = stack_.remote->FetchTrajectory(e.episode);
-      if (!json.ok()) {
-        std::fprintf(stderr, "auvhunt run: %s\n", std::string(json.status().message()).c_str());
-        continue;
-      }
-      std::FILE* f = std::fopen(opt_.trajectory_out.c_str(), "w");
-      if (f != nullptr) {
-        std::fputs(json->c_str(), f);
-        std::fclose(f);
-        saved_ = true;
-      }
-    }
-  }
-
   const RunOptions& opt_;
   const EnvStack& stack_;
+  TrajectorySaver saver_{stack_, opt_.trajectory_episode, opt_.trajectory_out};
   const std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::chrono::steady_clock::time_point last_print_ = start_;
   int finished_ = 0, captures_ = 0;
   long long steps_ = 0;
-  bool saved_ = false;
 };
 
 void PrintPlanStats(const planning::PlanStats& ps, const RunOptions& opt) {
@@ -219,8 +192,10 @@ int Run(const RunOptions& opt) {
   sc.batch.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
   sc.batch.num_threads = std::max(0, opt.threads - 1);
   sc.batch.seed = opt.seed;
-  sc.batch.keep_trajectories = opt.trajectory_out.empty() ? 0 : sc.batch.num_envs;
-  sc.remote_keep_trajectories = opt.trajectory_out.empty() ? 0 : std::max(8, sc.batch.num_envs);
+  if (!opt.trajectory_out.empty()) {
+    sc.batch.keep_trajectories = LocalTrajectoriesToKeep(sc.batch.num_envs);
+    sc.remote_keep_trajectories = RemoteTrajectoriesToKeep(sc.batch.num_envs);
+  }
   std::optional<LoadedActors> actors;
   if (opt.policy == "learned") {
     if (opt.checkpoint.empty()) return Fail("--policy learned needs --checkpoint DIR");
@@ -256,7 +231,9 @@ int Run(const RunOptions& opt) {
   PrintResults(opt, **stack, *results, observer);
   if (planner != nullptr && !opt.json) PrintPlanStats(planner->stats(), opt);
   if (opt.trajectory_out.empty()) return 0;
-  if (!observer.saved()) {
+  if (!observer.saver().saved()) {
+    if (!observer.saver().status().ok())
+      return Fail(std::string(observer.saver().status().message()));
     std::fprintf(stderr, "auvhunt run: episode %d was not recorded\n", opt.trajectory_episode);
     return 1;
   }

@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "absl/strings/str_cat.h"
+#include "clients/cli/trajectory_saver.h"
 #include "common/status_macros.h"
 #include "learner/checkpoint.h"
 #include "learner/exported_actor.h"
@@ -21,26 +22,60 @@ absl::Status BaseStack(const MethodEvalConfig& config, StackConfig* sc) {
   sc->security = config.security;
   sc->batch.num_envs = std::max(1, std::min(config.envs, config.episodes));
   sc->batch.num_threads = std::max(0, config.threads - 1);
+  if (!config.trajectory_out.empty()) {
+    if (config.protocol != "frozen") {
+      return absl::InvalidArgumentError("trajectory_out: only frozen episodes are recorded");
+    }
+    if (config.trajectory_episode < 0 || config.trajectory_episode >= config.episodes) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("trajectory_episode: ", config.trajectory_episode, " is not among the ",
+                       config.episodes, " episodes"));
+    }
+    sc->batch.keep_trajectories = LocalTrajectoriesToKeep(sc->batch.num_envs);
+    sc->remote_keep_trajectories = RemoteTrajectoriesToKeep(sc->batch.num_envs);
+  }
   return ApplyProtocol(config.protocol, &sc->batch);
+}
+
+// Runs `policy` for the episodes `config` asks, saving the trajectory asked for.
+absl::StatusOr<std::vector<sim::EpisodeSummary>> RunAndRecord(const MethodEvalConfig& config,
+                                                              const EnvStack& stack,
+                                                              sim::Policy* policy,
+                                                              const sim::StepObserver& observer) {
+  TrajectorySaver saver(stack, config.trajectory_episode, config.trajectory_out);
+  ASSIGN_OR_RETURN(auto episodes, sim::RunEpisodes(stack.env(), policy, config.episodes,
+                                                   [&](const sim::BatchStep& s) {
+                                                     if (!config.trajectory_out.empty()) saver(s);
+                                                     if (observer) observer(s);
+                                                   }));
+  RETURN_IF_ERROR(saver.status());
+  if (!config.trajectory_out.empty() && !saver.saved()) {
+    return absl::InternalError(absl::StrCat("trajectory_episode: episode ",
+                                            config.trajectory_episode, " was not recorded"));
+  }
+  return episodes;
 }
 
 absl::StatusOr<MethodEvalResult> EvaluateBaseline(const MethodEvalConfig& config,
                                                   const sim::StepObserver& observer) {
-  if (config.protocol != "frozen") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--protocol: ", config.method, " does not learn; only frozen evaluates it"));
-  }
+  // It does not learn: its finetune episodes are its frozen ones.
+  MethodEvalConfig frozen = config;
+  frozen.protocol = "frozen";
   StackConfig sc;
-  RETURN_IF_ERROR(BaseStack(config, &sc));
+  RETURN_IF_ERROR(BaseStack(frozen, &sc));
   RETURN_IF_ERROR(config.episode.Apply(&sc.batch.episode));
   sc.batch.episode.jitter = true;
   ASSIGN_OR_RETURN(auto stack, BuildEnvStack(sc));
   ASSIGN_OR_RETURN(auto policy, MakeBaselinePolicy(config.method, *stack));
   MethodEvalResult result;
-  ASSIGN_OR_RETURN(result.episodes,
-                   sim::RunEpisodes(stack->env(), policy.get(), config.episodes, observer));
+  ASSIGN_OR_RETURN(result.episodes, RunAndRecord(frozen, *stack, policy.get(), observer));
   result.scenario_name = stack->scenario_name;
   result.description = config.method;
+  if (config.protocol != "frozen") {
+    result.description += " (does not learn: frozen episodes)";
+    result.notes.push_back(absl::StrCat(config.method, " does not learn: under ", config.protocol,
+                                        " it runs its frozen episodes"));
+  }
   return result;
 }
 
@@ -67,8 +102,7 @@ absl::StatusOr<MethodEvalResult> EvaluateActors(const MethodEvalConfig& config,
   result.notes = actors.notes;
   if (config.protocol == "frozen") {
     learner::LearnedPolicy policy(actors.actor);
-    ASSIGN_OR_RETURN(result.episodes,
-                     sim::RunEpisodes(stack->env(), &policy, config.episodes, observer));
+    ASSIGN_OR_RETURN(result.episodes, RunAndRecord(config, *stack, &policy, observer));
     return result;
   }
   ReportBlas(true);

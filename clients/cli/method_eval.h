@@ -31,6 +31,10 @@ struct MethodEvalConfig {
   std::string server;             // world servers ADDR[,ADDR]; empty = in-process
   wire::ClientSecurity security;  // with a server
   EpisodeFlags episode;           // trained actors: flags over their episode configuration
+  // When set, the trajectory of episode `trajectory_episode` (sim/trajectory.h's
+  // JSON) is written there; frozen episodes only.
+  std::string trajectory_out;
+  int trajectory_episode = 0;
 };
 
 // What came out.
@@ -52,7 +56,9 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakeBaselinePolicy(
     const std::string& name, const EnvStack& stack,
     planning::PlannerPolicyConfig planner_config = {}, planning::PlannerPolicy** planner = nullptr);
 
-// Evaluates `config.method` on `config.scenario`. Errors name the method or
+// Evaluates `config.method` on `config.scenario`. The scripted and OMPL
+// hunters do not learn: under `finetune` they run their frozen episodes (the
+// same seeds and jitter) and say so in the notes. Errors name the method or
 // the flag (INVALID_ARGUMENT, NOT_FOUND for a folder without actors,
 // UNAVAILABLE for an unreachable server).
 absl::StatusOr<MethodEvalResult> EvaluateMethod(const MethodEvalConfig& config,

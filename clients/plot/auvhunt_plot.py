@@ -644,6 +644,30 @@ def load_compare(folder):
     return rows, steps, algorithms
 
 
+def plot_compare_trajectories(folder, dpi=150):
+    """Draws FOLDER/trajectories/NAME.png for every cells/NAME.json with a recorded
+    trajectories/NAME.json (skipping figures newer than their file); returns their count."""
+    cells, tdir = os.path.join(folder, "cells"), os.path.join(folder, "trajectories")
+    drawn = 0
+    for name in sorted(os.listdir(cells)) if os.path.isdir(cells) else []:
+        path = os.path.join(tdir, name)
+        if not name.endswith(".json") or not os.path.isfile(path):
+            continue
+        png = path[:-len(".json")] + ".png"
+        if os.path.isfile(png) and os.path.getmtime(png) >= os.path.getmtime(path):
+            continue
+        try:
+            cell = json.loads(_read_text(os.path.join(cells, name)))
+            label, scenario, protocol = cell["label"], cell["scenario_name"], cell["protocol"]
+        except (KeyError, TypeError, ValueError) as e:
+            raise PlotError(f"{cells}/{name}: {e}")
+        what = "the team fine-tuning ended with, " if protocol == "finetune" else ""
+        plot_trajectory(load_trajectory(path), png,
+                        f"{label} on {scenario} ({protocol}; {what}run frozen)", dpi)
+        drawn += 1
+    return drawn
+
+
 def _ordered(rows, key):
     seen = []
     for r in rows:
@@ -784,7 +808,8 @@ def build_parser():
         description="Draw FOLDER/success.png (grouped bars with Wilson intervals; the paper's "
                     "Table 5 as markers under the finetune protocol) and FOLDER/steps.png "
                     "(box plots of the captures' hunting steps) from an `auvhunt compare` "
-                    "folder's table.csv and cells/.")
+                    "folder's table.csv and cells/, and FOLDER/trajectories/NAME.png for each "
+                    "recorded trajectories/NAME.json (Fig. 10-15 style).")
     c.add_argument("folder", metavar="FOLDER", help="the folder `auvhunt compare --out` wrote")
     c.add_argument("--dpi", type=int, default=150, help="raster resolution (default 150)")
     return parser
@@ -812,6 +837,7 @@ def main(argv=None):
             plot_compare_success(rows, algorithms, os.path.join(args.folder, "success.png"),
                                  args.dpi)
             plot_compare_steps(rows, steps, os.path.join(args.folder, "steps.png"), args.dpi)
+            plot_compare_trajectories(args.folder, args.dpi)
             return 0
         _output_format(args.out)
         if args.command == "trajectory":

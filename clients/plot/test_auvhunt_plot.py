@@ -10,6 +10,7 @@ import io
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -396,6 +397,19 @@ class CompareTest(PlotTestCase):
             self.assertEqual(algorithms, {"scripted": None, "run-s1": "s4ac"})
             self._tmp.cleanup()
             os.makedirs(self.tmp)
+
+    def test_recorded_trajectories_get_figures(self):
+        folder = self.write_compare("finetune")
+        os.makedirs(os.path.join(folder, "trajectories"))
+        shutil.copy(os.path.join(HERE, "sample_trajectory.json"),
+                    os.path.join(folder, "trajectories", "run-s1__test-a.json"))
+        status, err = self.run_main("compare", folder)
+        self.assertEqual(status, 0, err)
+        self.assert_png(os.path.join(folder, "trajectories", "run-s1__test-a.png"))
+        self.assertEqual(sorted(os.listdir(os.path.join(folder, "trajectories"))),
+                         ["run-s1__test-a.json", "run-s1__test-a.png"])
+        # A figure newer than its trajectory is kept, not drawn again.
+        self.assertEqual(auvhunt_plot.plot_compare_trajectories(folder), 0)
 
     def test_a_folder_without_table_is_one_clear_line(self):
         result = self.run_cli("compare", self.tmp)

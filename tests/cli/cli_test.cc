@@ -14,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "nlohmann/json.hpp"
 #include "tests/server/server_process.h"
 
 namespace auvhunt {
@@ -715,6 +716,19 @@ int TableSuccesses(const std::string& dir, const std::string& method, const std:
   return -1;
 }
 
+// Episode 0 of compare folder `dir`'s cell `name` and the outcome and steps of
+// its recorded trajectory, as "outcome/steps" each.
+std::pair<std::string, std::string> CellAndTrajectory(const std::string& dir,
+                                                      const std::string& name) {
+  const auto cell = nlohmann::json::parse(ReadFile(dir + "/cells/" + name + ".json"));
+  const auto trajectory = nlohmann::json::parse(ReadFile(dir + "/trajectories/" + name + ".json"));
+  const auto& first = cell.at("episodes").at(0);
+  return {
+      first.at("outcome").get<std::string>() + "/" + std::to_string(first.at("steps").get<int>()),
+      trajectory.at("outcome").get<std::string>() + "/" +
+          std::to_string(trajectory.at("steps").get<int>())};
+}
+
 // `auvhunt compare` on a small grid: its table agrees with `auvhunt run` and
 // `auvhunt eval` for the same episodes, a restart keeps the finished cells,
 // and the same grid over a world server gives the same numbers.
@@ -735,6 +749,13 @@ TEST(CompareTest, TablesAgreeWithRunAndEvalInProcessAndOverAServer) {
     EXPECT_TRUE(std::filesystem::exists(root + "/local/" + name)) << name;
   }
   EXPECT_EQ(TableRows(root + "/local").size(), 1u + 4u);
+  // Every cell's trajectory figure shows its own episode 0.
+  for (const char* name :
+       {"scripted-v2__training", "scripted-v2__test-b", "tiny-sac__training", "tiny-sac__test-b"}) {
+    EXPECT_TRUE(std::filesystem::exists(root + "/local/trajectories/" + name + ".png")) << name;
+    const auto [cell, trajectory] = CellAndTrajectory(root + "/local", name);
+    EXPECT_EQ(cell, trajectory) << name;
+  }
   EXPECT_NE(ReadFile(root + "/local/table.md").find("| scripted-v2 | test-b |"), std::string::npos);
 
   // The cells are the episodes `run` and `eval` give for the same protocol.
@@ -766,6 +787,49 @@ TEST(CompareTest, TablesAgreeWithRunAndEvalInProcessAndOverAServer) {
   const Result remote = RunCli("compare" + grid + root + "/remote --server " + server.address());
   ASSERT_EQ(remote.exit_code, 0) << remote.output;
   EXPECT_EQ(TableRows(root + "/remote"), TableRows(root + "/local"));
+  EXPECT_EQ(CellAndTrajectory(root + "/remote", "tiny-sac__test-b"),
+            CellAndTrajectory(root + "/local", "tiny-sac__test-b"));
+}
+
+// Under finetune a run folder keeps learning (the cell is what `eval
+// --protocol finetune` gives, its trajectory shows the team fine-tuning ended
+// with) and the scripted hunters, which do not learn, run their frozen
+// episodes.
+TEST(CompareTest, FinetuneCellsKeepLearningAndBaselinesRunFrozen) {
+  const std::string root = ::testing::TempDir() + "/compare_finetune";
+  std::system(("rm -rf " + root).c_str());
+  const std::string run = root + "/chase";
+  const Result train = RunCli(
+      "train --scenario learn-chase --episodes 2 --envs 2 --warmup 50 --hidden 16 --batch-size 32 "
+      "--eval-every 0 -q --out " +
+      run);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  const std::string grid =
+      " --methods scripted," + run + " --scenarios learn-chase --episodes 3 --envs 2 -q --out ";
+  const Result finetune = RunCli("compare" + grid + root + "/finetune --protocol finetune");
+  ASSERT_EQ(finetune.exit_code, 0) << finetune.output;
+  const Result frozen = RunCli("compare" + grid + root + "/frozen");
+  ASSERT_EQ(frozen.exit_code, 0) << frozen.output;
+  std::vector<std::string> tuned = TableRows(root + "/finetune"),
+                           fixed = TableRows(root + "/frozen");
+  ASSERT_EQ(tuned.size(), 3u);
+  ASSERT_EQ(fixed.size(), 3u);
+  EXPECT_EQ(tuned[1].replace(tuned[1].find(",finetune,"), 10, ",frozen,"), fixed[1]);
+  EXPECT_NE(ReadFile(root + "/finetune/cells/scripted__learn-chase.json").find("does not learn"),
+            std::string::npos);
+
+  EXPECT_TRUE(std::filesystem::exists(run + "/finetune-learn-chase/actors/actors.bin"));
+  EXPECT_TRUE(std::filesystem::exists(root + "/finetune/trajectories/chase__learn-chase.png"));
+  const Result tuned_team = RunCli("eval --checkpoint " + run +
+                                   "/finetune-learn-chase/actors --scenario learn-chase "
+                                   "--episodes 1 --envs 2");
+  ASSERT_EQ(tuned_team.exit_code, 0) << tuned_team.output;
+  const Result eval = RunCli("eval --checkpoint " + run +
+                             " --scenario learn-chase --episodes 3 --envs 2 --protocol finetune");
+  ASSERT_EQ(eval.exit_code, 0) << eval.output;
+  const int learned = TableSuccesses(root + "/finetune", "chase", "learn-chase");
+  EXPECT_NE(eval.output.find(", " + std::to_string(learned) + " of "), std::string::npos)
+      << eval.output;
 }
 
 // Bad methods, actors for another team, an unreachable server and an
@@ -784,7 +848,8 @@ TEST(CompareTest, RefusesWhatItCannotCompareAndKeepsFinishedCells) {
   } bad[] = {
       {"--methods scripted,dijkstra --scenarios training", "--methods: unknown \"dijkstra\""},
       {"--methods scripted --scenarios training --protocol online", "--protocol: unknown"},
-      {"--methods scripted --scenarios training --protocol finetune", "only frozen evaluates it"},
+      {"--methods scripted --scenarios training --trajectory-episode 2",
+       "--trajectory-episode: must be in [0, --episodes) = [0, 2)"},
       {"--methods scripted --scenarios nowhere", "nowhere"},
       {"--methods scripted," + chase + " --scenarios training", "chase on training: "},
       {"--methods scripted," + chase + " --scenarios training",
