@@ -178,11 +178,43 @@ std::string TableCsv(const std::vector<Cell>& cells, const std::string& protocol
   return out;
 }
 
+// Success per method (rows) and scenario (columns), in the order given.
+std::string SuccessGrid(const std::vector<Cell>& cells) {
+  std::vector<std::string> methods, scenarios;
+  for (const Cell& c : cells) {
+    if (std::find(methods.begin(), methods.end(), c.label) == methods.end()) {
+      methods.push_back(c.label);
+    }
+    if (std::find(scenarios.begin(), scenarios.end(), c.scenario_name) == scenarios.end()) {
+      scenarios.push_back(c.scenario_name);
+    }
+  }
+  std::string out = absl::StrCat("| method | ", absl::StrJoin(scenarios, " | "), " |\n|---|");
+  for (size_t k = 0; k < scenarios.size(); ++k) out += "---|";
+  out += "\n";
+  for (const std::string& m : methods) {
+    absl::StrAppend(&out, "| ", m, " |");
+    for (const std::string& sc : scenarios) {
+      auto it = std::find_if(cells.begin(), cells.end(),
+                             [&](const Cell& c) { return c.label == m && c.scenario_name == sc; });
+      if (it == cells.end()) {
+        out += " – |";
+        continue;
+      }
+      const sim::Proportion p = sim::Summarize(it->episodes).success;
+      absl::StrAppendFormat(&out, " %.1f %% (%.1f–%.1f) |", 100 * p.rate, 100 * p.low,
+                            100 * p.high);
+    }
+    out += "\n";
+  }
+  return out;
+}
+
 std::string TableMarkdown(const std::vector<Cell>& cells, const std::string& protocol,
                           const std::string& command) {
   std::string out = absl::StrCat("Protocol `", protocol,
                                  "` (SPEC §5), success with its 95 % Wilson interval.\n\n```\n",
-                                 command, "\n```\n\n");
+                                 command, "\n```\n\n", SuccessGrid(cells), "\n");
   absl::StrAppend(&out,
                   "| method | scenario | success (95 % CI) | episodes ending in | hunting steps "
                   "min / mean / median | from detection |\n|---|---|---|---|---|---|\n");
