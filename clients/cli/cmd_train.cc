@@ -139,6 +139,12 @@ absl::Status ApplyMaddpgFlags(const TrainOptions& opt, learner::TrainConfig* tc)
     }
   }
   if (opt.algo != "maddpg") return absl::OkStatus();
+  std::string entropy = opt.learning.EntropyFlagPassed();
+  if (entropy.empty() && opt.initial_alpha > 0) entropy = "--initial-alpha";
+  if (!entropy.empty()) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        entropy, ": SAC's entropy setting; maddpg's deterministic actors explore by --noise"));
+  }
   if (opt.dagger_loss != "squared") {
     return absl::InvalidArgumentError(
         "--dagger-loss: maddpg's deterministic actors imitate by squared error only");

@@ -76,6 +76,12 @@ absl::Status LearningFlags::ApplySac(learner::TrainConfig* c) const {
   return absl::OkStatus();
 }
 
+std::string LearningFlags::EntropyFlagPassed() const {
+  if (Passed(target_entropy_flag_)) return "--target-entropy";
+  if (Passed(no_entropy_backup_flag_)) return "--no-entropy-backup";
+  return "";
+}
+
 absl::Status LearningFlags::LoadDemos(const sim::EnvSpec& spec, learner::TrainConfig* c) const {
   if (demos_.empty()) return absl::OkStatus();
   auto demos = learner::ReadDemos(demos_);

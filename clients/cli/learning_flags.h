@@ -32,6 +32,9 @@ class LearningFlags {
   absl::Status LoadDemos(const sim::EnvSpec& spec, learner::TrainConfig* config) const;
 
   const std::string& demos_file() const { return demos_; }
+  // The entropy flag passed (--target-entropy, --no-entropy-backup: SAC's
+  // only), or "" when neither was.
+  std::string EntropyFlagPassed() const;
 
  private:
   std::string demos_;
