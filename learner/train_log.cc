@@ -72,9 +72,9 @@ std::string MetricsRow(const EpisodeRow& r) {
 std::string ProgressLine(const ProgressInfo& p) {
   std::string line = absl::StrFormat(
       "  episode %d/%d | %d transitions | %d updates | success(last %d) %d | reward/step %.3f | "
-      "alpha %.3f | %.0f steps/s",
+      "%s %.3f | %.0f steps/s",
       p.episodes, p.target, p.env_steps, p.updates, p.recent, p.recent_successes, p.reward_per_step,
-      p.alpha, p.steps_per_s);
+      p.alpha_name, p.alpha, p.steps_per_s);
   if (p.guide_handover >= 0) absl::StrAppendFormat(&line, " | guide H %d", p.guide_handover);
   absl::StrAppend(&line, " | ETA ", FormatDuration(p.eta_s));
   return line;

@@ -72,6 +72,7 @@ struct ProgressInfo {
   int recent = 0, recent_successes = 0;  // over the last `recent` episodes
   double reward_per_step = 0.0;          // a running mean
   double alpha = 0.0;
+  std::string alpha_name = "alpha";  // what `alpha` is: SAC's temperature, MADDPG's "noise"
   double steps_per_s = 0.0;
   double eta_s = 0.0;
   int guide_handover = -1;  // the jump-start's H (−1: no guide)

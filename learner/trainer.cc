@@ -332,6 +332,7 @@ void TrainingLoop::PrintProgress() {
   p.recent_successes = static_cast<int>(std::count(recent_.begin(), recent_.end(), 1));
   p.reward_per_step = recent_reward_;
   p.alpha = stats_.alpha;
+  if (config_.algorithm == "maddpg") p.alpha_name = "noise";
   p.steps_per_s = (counters_.env_steps - start_env_steps_) / std::max(1e-9, Elapsed());
   p.eta_s = finished_here_ > 0 ? Elapsed() / finished_here_ * (target_ - finished_here_) : 0.0;
   p.guide_handover = jump_start_.active() ? jump_start_.handover() : -1;

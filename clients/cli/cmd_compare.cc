@@ -35,12 +35,9 @@ namespace fs = std::filesystem;
 struct CompareOptions {
   std::string methods = "scripted,scripted-v2,ompl";
   std::string scenarios = "training,test-a,test-b,test-a-current";
-  std::string protocol = "frozen";
-  int episodes = 1000;
-  int envs = 16;
-  int threads = 1;
-  std::string server;
-  wire::ClientSecurity security;
+  // Every cell's protocol, episodes, batch and servers (method and scenario
+  // are the cell's).
+  MethodEvalConfig eval;
   std::string out;
   bool plots = true;
   bool quiet = false;
@@ -285,22 +282,17 @@ absl::StatusOr<Cell> RunCell(const CompareOptions& opt, const std::string& metho
   if (fs::exists(file)) {
     std::ifstream in(file);
     nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-    if (!j.is_discarded() && j.value("protocol", "") == opt.protocol &&
+    if (!j.is_discarded() && j.value("protocol", "") == opt.eval.protocol &&
         j.value("method", "") == method && j.value("scenario", "") == scenario &&
-        j.value("episodes", nlohmann::json::array()).size() == static_cast<size_t>(opt.episodes)) {
+        j.value("episodes", nlohmann::json::array()).size() ==
+            static_cast<size_t>(opt.eval.episodes)) {
       auto cell = CellFromJson(j);
       if (cell.ok()) return cell;
     }
   }
-  MethodEvalConfig config;
+  MethodEvalConfig config = opt.eval;
   config.method = method;
   config.scenario = scenario;
-  config.protocol = opt.protocol;
-  config.episodes = opt.episodes;
-  config.envs = opt.envs;
-  config.threads = opt.threads;
-  config.server = opt.server;
-  config.security = opt.security;
   const auto start = std::chrono::steady_clock::now();
   auto result = EvaluateMethod(config, [&](const sim::BatchStep& s) { (*progress)(s); });
   if (!result.ok()) {
@@ -315,7 +307,7 @@ absl::StatusOr<Cell> RunCell(const CompareOptions& opt, const std::string& metho
   cell.description = result->description;
   cell.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   cell.episodes = std::move(result->episodes);
-  RETURN_IF_ERROR(WriteAtomically(file, CellToJson(cell, opt.protocol).dump() + "\n"));
+  RETURN_IF_ERROR(WriteAtomically(file, CellToJson(cell, opt.eval.protocol).dump() + "\n"));
   *ran = true;
   return cell;
 }
@@ -324,7 +316,7 @@ absl::StatusOr<Cell> RunCell(const CompareOptions& opt, const std::string& metho
 // finetune the team its fine-tuning on `scenario_name` ended with.
 std::string TrajectoryMethod(const CompareOptions& opt, const std::string& method,
                              const std::string& scenario_name) {
-  if (opt.protocol != "finetune" || !IsActorsFolder(method)) return method;
+  if (opt.eval.protocol != "finetune" || !IsActorsFolder(method)) return method;
   return (fs::path(method) / ("finetune-" + scenario_name) / "actors").string();
 }
 
@@ -334,8 +326,9 @@ std::string TrajectoryMethod(const CompareOptions& opt, const std::string& metho
 // gets a warning and no figure.
 absl::Status EnsureTrajectory(const CompareOptions& opt, const Cell& cell, const fs::path& file) {
   if (fs::exists(file)) return absl::OkStatus();
-  MethodEvalConfig config;
+  MethodEvalConfig config = opt.eval;
   config.method = TrajectoryMethod(opt, cell.method, cell.scenario_name);
+  config.protocol = "frozen";
   if (config.method != cell.method && !IsActorsFolder(config.method)) {
     std::fprintf(stderr, "auvhunt compare: warning: no trajectory for %s on %s: %s is missing\n",
                  cell.label.c_str(), cell.scenario_name.c_str(), config.method.c_str());
@@ -343,10 +336,6 @@ absl::Status EnsureTrajectory(const CompareOptions& opt, const Cell& cell, const
   }
   config.scenario = cell.scenario;
   config.episodes = opt.trajectory_episode + 1;
-  config.envs = opt.envs;
-  config.threads = opt.threads;
-  config.server = opt.server;
-  config.security = opt.security;
   config.trajectory_out = file.string();
   config.trajectory_episode = opt.trajectory_episode;
   auto result = EvaluateMethod(config);
@@ -382,10 +371,10 @@ int RunCompare(const CompareOptions& opt, const std::string& command) {
   const std::vector<std::string> scenarios = absl::StrSplit(opt.scenarios, ',', absl::SkipEmpty());
   if (methods.empty()) return Fail(absl::InvalidArgumentError("--methods: none given"));
   if (scenarios.empty()) return Fail(absl::InvalidArgumentError("--scenarios: none given"));
-  if (opt.episodes < 1) return Fail(absl::InvalidArgumentError("--episodes: must be >= 1"));
-  if (opt.protocol != "frozen" && opt.protocol != "finetune") {
+  if (opt.eval.episodes < 1) return Fail(absl::InvalidArgumentError("--episodes: must be >= 1"));
+  if (opt.eval.protocol != "frozen" && opt.eval.protocol != "finetune") {
     return Fail(absl::InvalidArgumentError(
-        absl::StrCat("--protocol: unknown \"", opt.protocol, "\" (frozen, finetune)")));
+        absl::StrCat("--protocol: unknown \"", opt.eval.protocol, "\" (frozen, finetune)")));
   }
   for (const auto& m : methods) {
     if (!IsActorsFolder(m) && m != "ompl" && m != "ompl-v2" && !sim::IsScriptedVariant(m)) {
@@ -404,16 +393,17 @@ int RunCompare(const CompareOptions& opt, const std::string& command) {
       }
     }
   }
-  if (opt.trajectory_episode < 0 || opt.trajectory_episode >= opt.episodes) {
+  if (opt.trajectory_episode < 0 || opt.trajectory_episode >= opt.eval.episodes) {
     return Fail(absl::InvalidArgumentError(absl::StrCat(
-        "--trajectory-episode: must be in [0, --episodes) = [0, ", opt.episodes, ")")));
+        "--trajectory-episode: must be in [0, --episodes) = [0, ", opt.eval.episodes, ")")));
   }
   const fs::path out(opt.out), cells_dir = out / "cells", trajectories_dir = out / "trajectories";
   std::error_code ec;
   fs::create_directories(cells_dir, ec);
   if (!ec && opt.trajectories) fs::create_directories(trajectories_dir, ec);
   if (ec) return Fail(absl::InternalError(absl::StrCat("--out: ", opt.out, ": ", ec.message())));
-  Progress progress(static_cast<int>(methods.size() * scenarios.size()), opt.episodes, opt.quiet);
+  Progress progress(static_cast<int>(methods.size() * scenarios.size()), opt.eval.episodes,
+                    opt.quiet);
   int to_run = 0;
   for (const auto& m : methods)
     for (const auto& s : scenarios)
@@ -441,9 +431,9 @@ int RunCompare(const CompareOptions& opt, const std::string& command) {
       cells.push_back(*std::move(cell));
     }
   }
-  if (auto s = WriteAtomically(out / "table.csv", TableCsv(cells, opt.protocol)); !s.ok())
+  if (auto s = WriteAtomically(out / "table.csv", TableCsv(cells, opt.eval.protocol)); !s.ok())
     return Fail(s);
-  const std::string table = TableMarkdown(cells, opt.protocol, command);
+  const std::string table = TableMarkdown(cells, opt.eval.protocol, command);
   if (auto s = WriteAtomically(out / "table.md", table); !s.ok()) return Fail(s);
   if (opt.plots) DrawPlots(out);
   std::printf("%s", table.c_str());
@@ -465,15 +455,16 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
   cmp->add_option("--scenarios", opt->scenarios,
                   "comma-separated: scenario names, layout files, gen:SEED:COUNT sets, folders")
       ->capture_default_str();
-  cmp->add_option("--protocol", opt->protocol,
+  cmp->add_option("--protocol", opt->eval.protocol,
                   "frozen (deterministic, no learning) | finetune (run folders keep learning, "
                   "SPEC §5; the scripted and OMPL hunters only run frozen)")
       ->capture_default_str();
-  cmp->add_option("--episodes", opt->episodes, "episodes per cell")->capture_default_str();
-  cmp->add_option("--envs", opt->envs, "episodes stepped together")->capture_default_str();
-  cmp->add_option("--threads", opt->threads, "threads stepping the batch")->capture_default_str();
-  cmp->add_option("--server", opt->server, "evaluate in remote worlds ADDR[,ADDR]");
-  AddServerSecurityFlags(cmp, &opt->security);
+  cmp->add_option("--episodes", opt->eval.episodes, "episodes per cell")->capture_default_str();
+  cmp->add_option("--envs", opt->eval.envs, "episodes stepped together")->capture_default_str();
+  cmp->add_option("--threads", opt->eval.threads, "threads stepping the batch")
+      ->capture_default_str();
+  cmp->add_option("--server", opt->eval.server, "evaluate in remote worlds ADDR[,ADDR]");
+  AddServerSecurityFlags(cmp, &opt->eval.security);
   cmp->add_option("--out", opt->out, "output folder")->required();
   cmp->add_flag("!--no-plots", opt->plots, "write the tables only");
   cmp->add_option("--trajectory-episode", opt->trajectory_episode,
@@ -486,8 +477,8 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
   cmp->callback([=]() {
     // The command as typed, written above the table.
     *exit_code = RunCompare(*opt, "auvhunt compare --methods " + opt->methods + " --scenarios " +
-                                      opt->scenarios + " --protocol " + opt->protocol +
-                                      " --episodes " + std::to_string(opt->episodes));
+                                      opt->scenarios + " --protocol " + opt->eval.protocol +
+                                      " --episodes " + std::to_string(opt->eval.episodes));
   });
 }
 
