@@ -661,9 +661,9 @@ def plot_compare_trajectories(folder, dpi=150):
             label, scenario, protocol = cell["label"], cell["scenario_name"], cell["protocol"]
         except (KeyError, TypeError, ValueError) as e:
             raise PlotError(f"{cells}/{name}: {e}")
-        what = "the team fine-tuning ended with, " if protocol == "finetune" else ""
-        plot_trajectory(load_trajectory(path), png,
-                        f"{label} on {scenario} ({protocol}; {what}run frozen)", dpi)
+        what = ": the team fine-tuning ended with, run frozen" if protocol == "finetune" else ""
+        plot_trajectory(load_trajectory(path), png, f"{label} on {scenario} ({protocol}{what})",
+                        dpi)
         drawn += 1
     return drawn
 
