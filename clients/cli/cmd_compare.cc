@@ -23,6 +23,7 @@
 #include "clients/cli/method_eval.h"
 #include "clients/cli/server_flags.h"
 #include "common/status_macros.h"
+#include "learner/atomic_file.h"
 #include "nlohmann/json.hpp"
 #include "sim/evaluation.h"
 #include "sim/outcome.h"
@@ -119,23 +120,11 @@ absl::StatusOr<Cell> CellFromJson(const nlohmann::json& j) {
   return c;
 }
 
-// Writes `text` to `path` through a temporary file and a rename.
+// Writes `text` to `path` atomically; an error names --out.
 absl::Status WriteAtomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      return absl::InternalError(absl::StrCat("--out: cannot write ", path.string()));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return absl::InternalError(absl::StrCat("--out: ", path.string(), ": ", ec.message()));
-  return absl::OkStatus();
+  absl::Status s = learner::WriteFileAtomically(path.string(), text);
+  if (s.ok()) return s;
+  return absl::Status(s.code(), absl::StrCat("--out: ", s.message()));
 }
 
 // The median of the capturing episodes' steps (0 when none).
