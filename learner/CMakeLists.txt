@@ -1,7 +1,6 @@
 # learner: SAC, MADDPG, replay buffer, trainer, checkpoints, exported actors, group predictors.
 # libtorch is linked privately: only learner/*.cc include torch.
 add_library(auvhunt_learner
-  atomic_file.cc
   checkpoint.cc
   cpu_threads.cc
   demo_file.cc

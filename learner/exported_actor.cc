@@ -5,7 +5,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
-#include "learner/atomic_file.h"
+#include "common/atomic_file.h"
 #include "nlohmann/json.hpp"
 #include "sim/env_spec_json.h"
 

@@ -6,7 +6,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
-#include "learner/atomic_file.h"
+#include "common/atomic_file.h"
 #include "sim/outcome.h"
 
 namespace auvhunt::learner {

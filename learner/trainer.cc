@@ -158,7 +158,7 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
     return every > 0 ? (counters_.episodes / every + 1) * every : -1;
   };
   int next_eval = next_at(config_.eval_every), next_ckpt = next_at(config_.checkpoint_every);
-  bool stopped_by_time = false;
+  bool stopped_by_time = false, stopped_by_request = false;
   while (finished_here_ < target_) {
     RETURN_IF_ERROR(Step());
     if (next_eval > 0 && counters_.episodes >= next_eval) {
@@ -172,6 +172,10 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
     PrintProgress();
     if (config_.max_wall_s > 0 && Elapsed() > config_.max_wall_s) {
       stopped_by_time = true;
+      break;
+    }
+    if (config_.stop_requested && config_.stop_requested()) {
+      stopped_by_request = true;
       break;
     }
   }
@@ -193,7 +197,8 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   result.success = sim::WilsonInterval(successes_, finished_here_);
   result.wall_s = Elapsed();
   result.total_wall_s = counters_.wall_s + result.wall_s;
-  result.finished = !stopped_by_time;
+  result.finished = !stopped_by_time && !stopped_by_request;
+  result.stop_requested = stopped_by_request;
   result.guide_handover = jump_start_.active() ? jump_start_.handover() : -1;
   result.summaries = std::move(summaries_);
   return result;

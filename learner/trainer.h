@@ -6,6 +6,7 @@
 #define AUVHUNT_LEARNER_TRAINER_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -66,8 +67,12 @@ struct TrainConfig {
   uint64_t seed = 1;               // networks, sampling, warm-up actions
   bool progress = true;            // a progress line on stderr every few seconds
   double max_wall_s = 0.0;         // stop (with a checkpoint) after this long; 0 = no limit
-  std::string out_dir;             // run folder: metrics.csv, eval.csv, checkpoints/, best/
-  bool resume = false;             // continue from out_dir's latest checkpoint
+  // Polled after every batch step: true = checkpoint and stop, as max_wall_s
+  // does (a SIGTERM to `auvhunt train`, StopRun of the learner service).
+  // Null = never.
+  std::function<bool()> stop_requested;
+  std::string out_dir;  // run folder: metrics.csv, eval.csv, checkpoints/, best/
+  bool resume = false;  // continue from out_dir's latest checkpoint
   // The networks: SAC's settings, and MADDPG's sizes, learning rates, γ, τ,
   // batch, layout and critic input (algorithm "maddpg").
   SacConfig sac;
@@ -106,7 +111,8 @@ struct TrainResult {
   sim::Proportion success;                     // over the episodes of this call
   double wall_s = 0.0;                         // this call
   double total_wall_s = 0.0;                   // all sessions
-  bool finished = false;                       // reached `episodes` (not stopped by max_wall_s)
+  bool finished = false;                       // reached `episodes` (not stopped early)
+  bool stop_requested = false;                 // stopped by config.stop_requested
   int guide_handover = -1;                     // the jump-start's H at the end (−1: no guide)
   std::vector<sim::EpisodeSummary> summaries;  // the episodes of this call, in end order
 };

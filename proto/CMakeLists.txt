@@ -1,13 +1,15 @@
 # proto: the gRPC/Protobuf contract (package auvhunt.v1), generated into its
 # own target. Only server/, remote/ and clients/ link it.
-set(AUVHUNT_PROTO ${CMAKE_CURRENT_SOURCE_DIR}/auvhunt/v1/world.proto)
+set(AUVHUNT_PROTOS
+  ${CMAKE_CURRENT_SOURCE_DIR}/auvhunt/v1/world.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/auvhunt/v1/learner.proto)
 set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
-set(GEN_SRCS
-  ${GEN_DIR}/auvhunt/v1/world.pb.cc
-  ${GEN_DIR}/auvhunt/v1/world.grpc.pb.cc)
-set(GEN_HDRS
-  ${GEN_DIR}/auvhunt/v1/world.pb.h
-  ${GEN_DIR}/auvhunt/v1/world.grpc.pb.h)
+set(GEN_SRCS)
+set(GEN_HDRS)
+foreach(name world learner)
+  list(APPEND GEN_SRCS ${GEN_DIR}/auvhunt/v1/${name}.pb.cc ${GEN_DIR}/auvhunt/v1/${name}.grpc.pb.cc)
+  list(APPEND GEN_HDRS ${GEN_DIR}/auvhunt/v1/${name}.pb.h ${GEN_DIR}/auvhunt/v1/${name}.grpc.pb.h)
+endforeach()
 find_program(GRPC_CPP_PLUGIN grpc_cpp_plugin REQUIRED)
 add_custom_command(
   OUTPUT ${GEN_SRCS} ${GEN_HDRS}
@@ -17,9 +19,9 @@ add_custom_command(
     --cpp_out=${GEN_DIR}
     --grpc_out=${GEN_DIR}
     --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN}
-    ${AUVHUNT_PROTO}
-  DEPENDS ${AUVHUNT_PROTO}
-  COMMENT "Generating C++ from auvhunt/v1/world.proto")
+    ${AUVHUNT_PROTOS}
+  DEPENDS ${AUVHUNT_PROTOS}
+  COMMENT "Generating C++ from auvhunt/v1/{world,learner}.proto")
 add_library(auvhunt_proto ${GEN_SRCS})
 target_include_directories(auvhunt_proto PUBLIC ${GEN_DIR})
 target_link_libraries(auvhunt_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)

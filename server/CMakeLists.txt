@@ -11,3 +11,23 @@ target_link_libraries(auvhunt_server
 add_executable(auvhunt-world world_main.cc)
 target_link_libraries(auvhunt-world PRIVATE auvhunt_server gRPC::grpc++_reflection CLI11::CLI11)
 set_target_properties(auvhunt-world PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The learner service: runs `auvhunt train` / `auvhunt eval` as child jobs,
+# so it links neither torch nor the learner.
+add_library(auvhunt_learner_service
+  child_processes.cc
+  job_requests.cc
+  learner_evaluate.cc
+  learner_service.cc
+  run_store.cc
+)
+target_include_directories(auvhunt_learner_service PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_learner_service
+  PUBLIC auvhunt_proto auvhunt_credentials auvhunt_common gRPC::grpc++
+  PRIVATE auvhunt_geometry nlohmann_json::nlohmann_json absl::strings absl::str_format)
+
+add_executable(auvhunt-learner learner_main.cc)
+target_link_libraries(auvhunt-learner PRIVATE auvhunt_learner_service gRPC::grpc++_reflection CLI11::CLI11)
+set_target_properties(auvhunt-learner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# Its jobs run the CLI.
+add_dependencies(auvhunt-learner auvhunt)

@@ -12,35 +12,12 @@
 #include "planning/path_planner.h"
 #include "proto/wire.h"
 #include "server/grpc_status.h"
+#include "server/guarded_call.h"
 #include "sim/local_batched_env.h"
 #include "sim/trajectory.h"
 
 namespace auvhunt::server {
 namespace {
-
-// Runs a handler body, turning its Status into grpc::Status and any escaping
-// exception into INTERNAL, so that no input can take the server down.
-template <typename Fn>
-grpc::Status Guarded(const char* rpc, Fn&& fn) {
-  try {
-    return ToGrpcStatus(fn());
-  } catch (const std::exception& e) {
-    return grpc::Status(grpc::StatusCode::INTERNAL, absl::StrCat(rpc, ": ", e.what()));
-  } catch (...) {
-    return grpc::Status(grpc::StatusCode::INTERNAL, absl::StrCat(rpc, ": unknown error"));
-  }
-}
-
-// Guarded, once the call's bearer token is checked: `fn` gets the caller's
-// identity (the owner of the worlds it may see).
-template <typename Fn>
-grpc::Status GuardedCall(const char* rpc, const wire::TokenCheck& tokens,
-                         const grpc::ServerContextBase& context, Fn&& fn) {
-  return Guarded(rpc, [&]() -> absl::Status {
-    ASSIGN_OR_RETURN(const std::string owner, tokens.Caller(context));
-    return fn(owner);
-  });
-}
 
 absl::StatusOr<geometry::Layout> LayoutFromSource(const std::string& scenario,
                                                   const std::string& layout_json) {

@@ -1,9 +1,9 @@
 #include "sim/trajectory.h"
 
 #include <cstdio>
-#include <fstream>
 
 #include "absl/strings/str_cat.h"
+#include "common/atomic_file.h"
 #include "nlohmann/json.hpp"
 
 namespace auvhunt::sim {
@@ -40,17 +40,7 @@ std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpiso
 
 absl::Status WriteTrajectoryFile(const std::string& path, const geometry::Layout& layout,
                                  const RecordedEpisode& episode, double dt) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    if (!out) return absl::NotFoundError(absl::StrCat(path, ": cannot write"));
-    out << TrajectoryToJson(layout, episode, dt) << "\n";
-    if (!out) return absl::InternalError(absl::StrCat(path, ": write failed"));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    return absl::InternalError(absl::StrCat(path, ": rename failed"));
-  }
-  return absl::OkStatus();
+  return WriteFileAtomically(path, TrajectoryToJson(layout, episode, dt) + "\n");
 }
 
 }  // namespace auvhunt::sim

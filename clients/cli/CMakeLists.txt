@@ -4,6 +4,7 @@ add_executable(auvhunt
   cmd_compare.cc
   cmd_demos.cc
   cmd_eval.cc
+  cmd_jobs.cc
   cmd_layout.cc
   cmd_layout_generate.cc
   cmd_plot.cc
@@ -16,6 +17,7 @@ add_executable(auvhunt
   method_eval.cc
   trajectory_saver.cc
   server_flags.cc
+  stop_signals.cc
 )
 target_link_libraries(auvhunt PRIVATE auvhunt_learner auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
   nlohmann_json::nlohmann_json absl::strings absl::str_format)

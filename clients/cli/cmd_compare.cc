@@ -22,8 +22,8 @@
 #include "clients/cli/commands.h"
 #include "clients/cli/method_eval.h"
 #include "clients/cli/server_flags.h"
+#include "common/atomic_file.h"
 #include "common/status_macros.h"
-#include "learner/atomic_file.h"
 #include "nlohmann/json.hpp"
 #include "sim/evaluation.h"
 #include "sim/outcome.h"
@@ -122,7 +122,7 @@ absl::StatusOr<Cell> CellFromJson(const nlohmann::json& j) {
 
 // Writes `text` to `path` atomically; an error names --out.
 absl::Status WriteAtomically(const fs::path& path, const std::string& text) {
-  absl::Status s = learner::WriteFileAtomically(path.string(), text);
+  absl::Status s = WriteFileAtomically(path.string(), text);
   if (s.ok()) return s;
   return absl::Status(s.code(), absl::StrCat("--out: ", s.message()));
 }

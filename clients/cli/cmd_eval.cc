@@ -1,6 +1,7 @@
 // `auvhunt eval`: trained hunters evaluated under a protocol of SPEC §5, in
 // the episodes they were trained in.
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -11,7 +12,10 @@
 #include "clients/cli/env_stack.h"
 #include "clients/cli/method_eval.h"
 #include "clients/cli/server_flags.h"
+#include "common/atomic_file.h"
+#include "nlohmann/json.hpp"
 #include "sim/evaluation.h"
+#include "sim/outcome.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -22,8 +26,60 @@ int Fail(const std::string& what, const absl::Status& status) {
 }
 
 struct EvalOptions {
-  MethodEvalConfig eval;  // its method is --checkpoint
+  MethodEvalConfig eval;      // its method is --checkpoint
+  std::string progress_file;  // rewritten with the episodes done while it runs
+  std::string summary_json;   // the summary as JSON, at the end
 };
+
+// Rewrites `path` with {"episodes_done", "episodes"} at most every 0.2 s (and
+// for the last episode), from the frozen episodes' steps.
+class ProgressFile {
+ public:
+  ProgressFile(std::string path, int episodes) : path_(std::move(path)), episodes_(episodes) {
+    Write();
+  }
+  void operator()(const sim::BatchStep& step) {
+    for (const auto& e : step.ended) done_ += e.episode < episodes_;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_ < std::chrono::milliseconds(200) && done_ < episodes_) return;
+    last_ = now;
+    Write();
+  }
+
+ private:
+  void Write() {
+    const nlohmann::json j = {{"episodes_done", std::min(done_, episodes_)},
+                              {"episodes", episodes_}};
+    (void)WriteFileAtomically(path_, j.dump() + "\n");  // progress is best effort
+  }
+  std::string path_;
+  int episodes_, done_ = 0;
+  std::chrono::steady_clock::time_point last_{};
+};
+
+// What `auvhunt eval` prints, as JSON (the learner service's Evaluate).
+nlohmann::json SummaryJson(const EvalOptions& opt, const MethodEvalResult& result) {
+  const sim::EvaluationSummary s = sim::Summarize(result.episodes);
+  nlohmann::json outcomes = nlohmann::json::object();
+  for (int k = 0; k < sim::kNumOutcomes; ++k) {
+    outcomes[sim::OutcomeName(static_cast<sim::Outcome>(k))] = s.outcome_counts[k];
+  }
+  return {{"description", result.description},
+          {"scenario_name", result.scenario_name},
+          {"protocol", opt.eval.protocol},
+          {"episodes", s.success.trials},
+          {"successes", s.success.successes},
+          {"success", s.success.rate},
+          {"success_low", s.success.low},
+          {"success_high", s.success.high},
+          {"outcomes", outcomes},
+          {"min_hunting_steps", s.min_hunting_steps},
+          {"mean_hunting_steps", s.mean_hunting_steps},
+          {"mean_steps_from_detection", s.mean_steps_from_detection},
+          {"mean_reward_per_step", s.mean_reward_per_step},
+          {"table", sim::FormatSummary(s)},
+          {"notes", result.notes}};
+}
 
 int RunEval(const EvalOptions& opt) {
   if (!IsActorsFolder(opt.eval.method)) {
@@ -31,8 +87,15 @@ int RunEval(const EvalOptions& opt) {
                                                          "\" is not a folder")));
   }
   if (opt.eval.protocol == "finetune") ReportBlas(true);
-  auto result = EvaluateMethod(opt.eval);
+  sim::StepObserver observer;
+  if (!opt.progress_file.empty()) observer = ProgressFile(opt.progress_file, opt.eval.episodes);
+  auto result = EvaluateMethod(opt.eval, observer);
   if (!result.ok()) return Fail("eval", result.status());
+  if (!opt.summary_json.empty()) {
+    auto s = WriteFileAtomically(opt.summary_json, SummaryJson(opt, *result).dump(2) + "\n");
+    if (!s.ok())
+      return Fail("eval", absl::Status(s.code(), absl::StrCat("--summary-json: ", s.message())));
+  }
   for (const auto& note : result->notes) std::fprintf(stderr, "note: %s\n", note.c_str());
   std::printf("checkpoint %s, scenario %s, protocol %s\n", result->description.c_str(),
               result->scenario_name.c_str(), opt.eval.protocol.c_str());
@@ -65,6 +128,12 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   eval->add_option("--threads", e->eval.threads, "threads stepping the batch")
       ->capture_default_str();
   e->eval.episode.Register(eval, sim::EpisodeConfig{});
+  eval->add_option("--progress-file", e->progress_file,
+                   "a file rewritten with the episodes done while it runs (JSON; frozen: as "
+                   "episodes end, finetune: at the end)");
+  eval->add_option("--summary-json", e->summary_json,
+                   "also write the summary as JSON (success with its interval, outcome counts, "
+                   "hunting steps, the table)");
   eval->callback([=]() { *exit_code = RunEval(*e); });
 }
 

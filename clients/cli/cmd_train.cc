@@ -12,6 +12,7 @@
 #include "clients/cli/env_stack.h"
 #include "clients/cli/learning_flags.h"
 #include "clients/cli/server_flags.h"
+#include "clients/cli/stop_signals.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
@@ -72,6 +73,7 @@ struct TrainOptions {
   learner::PresetRecipe recipe;              // the preset's parts, set by RunTrain
   LearningFlags learning;
   bool quiet = false;
+  bool check = false;  // set everything up, then exit without training
 };
 
 // The jump-start guide `opt` asks for, acting on `env`'s episodes.
@@ -215,7 +217,9 @@ absl::StatusOr<std::shared_ptr<learner::GroupPredictor>> MakeGroupModel(
 void PrintTrainResult(const learner::TrainResult& result, const EnvStack& stack,
                       const std::string& predictor) {
   std::printf("episodes            %d%s\n", result.episodes,
-              result.finished ? "" : " (stopped by --max-minutes; resume with --resume)");
+              result.finished         ? ""
+              : result.stop_requested ? " (stopped by a signal; resume with --resume)"
+                                      : " (stopped by --max-minutes; resume with --resume)");
   std::printf("transitions         %lld\n", static_cast<long long>(result.env_steps));
   std::printf("updates             %lld\n", static_cast<long long>(result.updates));
   std::printf("first success       %s\n",
@@ -264,6 +268,7 @@ absl::Status CheckPresetDemos(const TrainOptions& opt, const learner::PresetReci
 }
 
 int RunTrain(TrainOptions opt) {
+  StopSignals stop;  // SIGTERM / Ctrl-C: checkpoint, then stop
   sim::EpisodeConfig episode;
   episode.reward = learner::PresetReward(opt.preset);
   auto recipe = learner::ApplyPresetRecipe(opt.preset, opt.leave_out, &episode);
@@ -355,6 +360,12 @@ int RunTrain(TrainOptions opt) {
   if (auto s = ApplyProtocol("frozen", &ec.batch); !s.ok()) return Fail("train", s);
   auto eval = BuildEnvStack(ec);
   if (!eval.ok()) return Fail("train", eval.status());
+  if (opt.check) {
+    std::printf("ok: %s on %s, %d episodes\n", opt.algo.c_str(), tc->scenario.c_str(),
+                tc->episodes);
+    return 0;
+  }
+  tc->stop_requested = [&stop] { return stop.requested(); };
   ReportBlas(opt.quiet);
   const sim::DelayConfig& d = sc.batch.episode.delay;
   std::fprintf(stderr,
@@ -473,7 +484,9 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
                     "default: the preset's");
   train->add_option("--networks", t->networks, "loop | ensemble | shared")->capture_default_str();
   train->add_option("--hidden", t->hidden, "hidden units per layer (default: the preset's)");
-  train->add_option("--max-minutes", t->max_minutes, "stop with a checkpoint after this long");
+  train->add_option("--max-minutes", t->max_minutes,
+                    "stop with a checkpoint after this long (SIGTERM or Ctrl-C also stop with "
+                    "one)");
   sim::EpisodeConfig train_defaults;
   train_defaults.reward = sim::RewardPreset::kShaped;
   t->episode.Register(train, train_defaults);
@@ -510,6 +523,9 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   AddScriptedHelpFlags(train, t.get());
   t->learning.Register(train);
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");
+  train->add_flag("--check", t->check,
+                  "set the run up (flags, scenario, demos, servers) and exit without training: "
+                  "exit status 0 when it would start");
   train->callback([=]() {
     for (int k = 0; k < 3; ++k) t->noise_given[k] = noise_flags[k]->count() > 0;
     *exit_code = RunTrain(*t);

@@ -29,6 +29,8 @@ void AddTrainCommands(CLI::App* app, int* exit_code);
 void AddEvalCommand(CLI::App* app, int* exit_code);
 // `auvhunt compare`: methods × scenarios under one protocol, tables and plots.
 void AddCompareCommand(CLI::App* app, int* exit_code);
+// `auvhunt jobs`: runs and evaluations on an auvhunt-learner service.
+void AddJobsCommand(CLI::App* app, int* exit_code);
 
 }  // namespace auvhunt::cli
 

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   auvhunt::cli::AddDemosCommand(&app, &exit_code);
   auvhunt::cli::AddRemoteLayoutCommand(&app, &exit_code);
   auvhunt::cli::AddPredictorsCommand(&app, &exit_code);
+  auvhunt::cli::AddJobsCommand(&app, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

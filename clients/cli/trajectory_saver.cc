@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <utility>
 
-#include "learner/atomic_file.h"
+#include "common/atomic_file.h"
 #include "remote/remote_batched_env.h"
 #include "sim/local_batched_env.h"
 #include "sim/trajectory.h"
@@ -35,7 +35,7 @@ void TrajectorySaver::operator()(const sim::BatchStep& step) {
       status_ = json.status();
       return;
     }
-    status_ = learner::WriteFileAtomically(path_, *json);
+    status_ = WriteFileAtomically(path_, *json);
     saved_ = status_.ok();
     return;
   }

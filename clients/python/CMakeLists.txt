@@ -1,5 +1,6 @@
-# The Python client of the world service (the package auvhunt/), on
-# Debian's /usr/bin/python3 with python3-grpcio, python3-protobuf and numpy.
+# The Python client of the world and learner services (the package
+# auvhunt/), on Debian's /usr/bin/python3 with python3-grpcio,
+# python3-protobuf and numpy.
 #
 # The stubs are generated with the system protoc and grpc_python_plugin (not
 # grpc_tools) into ${PROJECT_BINARY_DIR}/python/auvhunt/v1/. That folder is
@@ -11,7 +12,9 @@
 # The CTest test must be added after enable_testing() to be registered.
 set(AUVHUNT_PY_OUT ${PROJECT_BINARY_DIR}/python)
 set(AUVHUNT_PY_PROTO_ROOT ${PROJECT_SOURCE_DIR}/proto)
-set(AUVHUNT_PY_PROTO ${AUVHUNT_PY_PROTO_ROOT}/auvhunt/v1/world.proto)
+set(AUVHUNT_PY_PROTOS
+  ${AUVHUNT_PY_PROTO_ROOT}/auvhunt/v1/world.proto
+  ${AUVHUNT_PY_PROTO_ROOT}/auvhunt/v1/learner.proto)
 
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)
 if(NOT GRPC_PYTHON_PLUGIN)
@@ -22,7 +25,9 @@ endif()
 
 set(AUVHUNT_PY_STUBS
   ${AUVHUNT_PY_OUT}/auvhunt/v1/world_pb2.py
-  ${AUVHUNT_PY_OUT}/auvhunt/v1/world_pb2_grpc.py)
+  ${AUVHUNT_PY_OUT}/auvhunt/v1/world_pb2_grpc.py
+  ${AUVHUNT_PY_OUT}/auvhunt/v1/learner_pb2.py
+  ${AUVHUNT_PY_OUT}/auvhunt/v1/learner_pb2_grpc.py)
 add_custom_command(
   OUTPUT ${AUVHUNT_PY_STUBS}
   COMMAND ${CMAKE_COMMAND} -E make_directory ${AUVHUNT_PY_OUT}/auvhunt/v1
@@ -31,15 +36,16 @@ add_custom_command(
     --python_out=${AUVHUNT_PY_OUT}
     --grpc_out=${AUVHUNT_PY_OUT}
     --plugin=protoc-gen-grpc=${GRPC_PYTHON_PLUGIN}
-    ${AUVHUNT_PY_PROTO}
-  DEPENDS ${AUVHUNT_PY_PROTO}
-  COMMENT "Generating Python stubs from auvhunt/v1/world.proto"
+    ${AUVHUNT_PY_PROTOS}
+  DEPENDS ${AUVHUNT_PY_PROTOS}
+  COMMENT "Generating Python stubs from auvhunt/v1/world.proto and learner.proto"
   VERBATIM)
 add_custom_target(python_stubs ALL DEPENDS ${AUVHUNT_PY_STUBS})
 
-# Starts a real auvhunt-world on a free port (tests skip if it is not built).
+# Starts a real auvhunt-world and a real auvhunt-learner on free ports (the
+# tests of each skip if it is not built).
 add_test(NAME python_client
   COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p "test_*.py")
 set_tests_properties(python_client PROPERTIES
-  ENVIRONMENT "AUVHUNT_PYTHON_STUBS=${PROJECT_BINARY_DIR}/python;AUVHUNT_WORLD_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt-world;PYTHONDONTWRITEBYTECODE=1"
+  ENVIRONMENT "AUVHUNT_PYTHON_STUBS=${PROJECT_BINARY_DIR}/python;AUVHUNT_WORLD_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt-world;AUVHUNT_LEARNER_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt-learner;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 300)

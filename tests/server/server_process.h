@@ -21,11 +21,20 @@ inline std::string WorldBinary() {
   return std::string(dir != nullptr ? dir : "build/bin") + "/auvhunt-world";
 }
 
+// The built auvhunt-learner binary.
+inline std::string LearnerBinary() {
+  const char* dir = std::getenv("AUVHUNT_BIN_DIR");
+  return std::string(dir != nullptr ? dir : "build/bin") + "/auvhunt-learner";
+}
+
 class ServerProcess {
  public:
-  // Starts the server on 127.0.0.1:`port` (0 = a free port) with extra flags
-  // and waits for its "listening on" line. port() is 0 if it failed.
-  explicit ServerProcess(int port = 0, std::vector<std::string> flags = {}) {
+  // Starts auvhunt-world on 127.0.0.1:`port` (0 = a free port) with extra
+  // flags and waits for its "listening on" line. port() is 0 if it failed.
+  explicit ServerProcess(int port = 0, std::vector<std::string> flags = {})
+      : ServerProcess(WorldBinary(), port, std::move(flags)) {}
+  // The same for another server binary (auvhunt-learner).
+  ServerProcess(const std::string& binary, int port, std::vector<std::string> flags) {
     int fds[2];
     if (pipe(fds) != 0) return;
     pid_ = fork();
@@ -33,8 +42,7 @@ class ServerProcess {
       dup2(fds[1], STDOUT_FILENO);
       close(fds[0]);
       close(fds[1]);
-      std::vector<std::string> args = {WorldBinary(), "--listen",
-                                       "127.0.0.1:" + std::to_string(port)};
+      std::vector<std::string> args = {binary, "--listen", "127.0.0.1:" + std::to_string(port)};
       args.insert(args.end(), flags.begin(), flags.end());
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());

@@ -1,6 +1,7 @@
-"""Python client for the auvhunt world service (``auvhunt-world``).
+"""Python client for the auvhunt world service (``auvhunt-world``) and
+learner service (``auvhunt-learner``).
 
-Three layers, each built on the one before:
+For the world service, three layers, each built on the one before:
 
 ``WorldClient`` (``auvhunt.client``)
     A thin wrapper around the gRPC stub of ``auvhunt.v1.WorldService``
@@ -33,18 +34,28 @@ server implements them:
 * ``terminated`` is every outcome but ``timeout``; ``truncated`` is
   ``timeout`` (learners bootstrap through it).
 
+For the learner service, ``LearnerClient`` (``auvhunt.learner``) wraps the
+gRPC stub of ``auvhunt.v1.LearnerService``
+(``proto/auvhunt/v1/learner.proto``, docs/learner_service.md): training
+runs and evaluations as jobs on the server (start, watch, stop, resume,
+evaluate, export the policy, upload demonstrations). Replies are the
+proto's messages, and every gRPC error is re-raised as a
+:class:`LearnerError` carrying the status code and the server's message.
+
 The generated stubs are found as ``auvhunt.stubs`` says: the folder named
 by the environment variable ``AUVHUNT_PYTHON_STUBS`` (the CMake target
 ``python_stubs`` writes them to ``<build>/python``), then ``sys.path``, and
 as a last resort generated into a temporary folder with ``protoc`` and
 ``grpc_python_plugin`` if both are installed. They become the subpackage
-``auvhunt.v1`` of this package.
+``auvhunt.v1`` of this package (``load_stubs`` for the world's,
+``load_learner_stubs`` for the learner's).
 """
 
 from .client import (CONFIG_FIELDS, DEFAULT_ADDRESS, Spec, StepResult,
                      WorldClient, WorldError, outcome_name)
+from .learner import LearnerClient, LearnerError
 from .parallel_env import ParallelEnv
-from .stubs import load_stubs
+from .stubs import load_learner_stubs, load_stubs
 from .vector_env import VectorEnv
 
 __all__ = [
@@ -56,6 +67,9 @@ __all__ = [
     "WorldClient",
     "VectorEnv",
     "ParallelEnv",
+    "LearnerClient",
+    "LearnerError",
+    "load_learner_stubs",
     "load_stubs",
     "outcome_name",
 ]

@@ -1,0 +1,322 @@
+"""Tests of ``auvhunt.LearnerClient`` against a real auvhunt-learner.
+
+Every test starts its own server on a free port (``--listen
+127.0.0.1:0``) with a temporary ``--runs`` folder, reads the port from its
+first stdout line and stops it with SIGTERM. The binary is
+``$AUVHUNT_LEARNER_BIN`` (default ``/work/dev/build/bin/auvhunt-learner``);
+the tests are skipped if it does not exist. The stubs are found as
+``auvhunt.stubs`` finds them (``$AUVHUNT_PYTHON_STUBS``, or generated with
+protoc).
+
+Run: ``AUVHUNT_PYTHON_STUBS=build/python
+AUVHUNT_LEARNER_BIN=build/bin/auvhunt-learner /usr/bin/python3 -m unittest
+discover -s clients/python -p "test_*.py"``.
+"""
+
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+import grpc
+
+import auvhunt
+from auvhunt import LearnerClient, LearnerError
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+LEARNER_BIN = os.environ.get("AUVHUNT_LEARNER_BIN",
+                             "/work/dev/build/bin/auvhunt-learner")
+LISTENING = re.compile(r"^auvhunt-learner listening on (\S+):(\d+)$")
+START_TIMEOUT_S = 15.0
+STOP_TIMEOUT_S = 30.0
+TOKEN = "learner-test-token"
+
+
+def start_learner(runs_dir, *flags):
+    """Starts auvhunt-learner on a free port with ``--runs runs_dir`` and
+    extra ``flags``.
+
+    Its stdout and stderr go to files in ``runs_dir``'s parent, so neither
+    the server nor its jobs ever block on a full pipe. Returns
+    ``(process, address)``; raises RuntimeError with the server's stderr if
+    it does not report its port in time.
+    """
+    parent = os.path.dirname(runs_dir)
+    stdout_path = os.path.join(parent, "learner.stdout")
+    stderr_path = os.path.join(parent, "learner.stderr")
+    with open(stdout_path, "wb") as out, open(stderr_path, "wb") as err:
+        process = subprocess.Popen(
+            [LEARNER_BIN, "--listen", "127.0.0.1:0", "--runs", runs_dir,
+             *flags],
+            stdin=subprocess.DEVNULL, stdout=out, stderr=err)
+    deadline = time.monotonic() + START_TIMEOUT_S
+    line = ""
+    while time.monotonic() < deadline:
+        with open(stdout_path, encoding="utf-8", errors="replace") as f:
+            text = f.read()
+        if "\n" in text:
+            line = text.split("\n", 1)[0].strip()
+            break
+        if process.poll() is not None:
+            break
+        time.sleep(0.02)
+    match = LISTENING.match(line)
+    if not match:
+        if process.poll() is None:
+            process.kill()
+        process.wait()
+        with open(stderr_path, encoding="utf-8", errors="replace") as f:
+            raise RuntimeError("auvhunt-learner did not report its port: %r %s"
+                               % (line, f.read()))
+    return process, "%s:%s" % match.groups()
+
+
+def stop_learner(process):
+    """SIGTERM (the server checkpoints its running runs and stops), then
+    SIGKILL if it has not exited in time."""
+    if process.poll() is None:
+        process.send_signal(signal.SIGTERM)
+        try:
+            process.wait(timeout=STOP_TIMEOUT_S)
+        except subprocess.TimeoutExpired:
+            process.kill()
+            process.wait()
+
+
+def run_python(code, **env_changes):
+    """Runs ``code`` in a fresh /usr/bin/python3 started in this folder, with
+    the environment changed as given (None removes a variable)."""
+    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
+    for name, value in env_changes.items():
+        if value is None:
+            env.pop(name, None)
+        else:
+            env[name] = value
+    return subprocess.run([sys.executable, "-c", code], cwd=HERE, env=env,
+                          capture_output=True, text=True, timeout=60,
+                          check=False)
+
+
+class LearnerStubsTest(unittest.TestCase):
+    """The learner's stubs load beside the world's, in auvhunt.v1."""
+
+    def test_learner_stubs_are_a_subpackage_of_the_client(self):
+        learner_pb2, learner_pb2_grpc = auvhunt.load_learner_stubs()
+        self.assertEqual(learner_pb2.__name__, "auvhunt.v1.learner_pb2")
+        self.assertEqual(learner_pb2_grpc.__name__,
+                         "auvhunt.v1.learner_pb2_grpc")
+        self.assertTrue(hasattr(learner_pb2_grpc, "LearnerServiceStub"))
+        world_pb2, _ = auvhunt.load_stubs()
+        self.assertEqual(os.path.dirname(learner_pb2.__file__),
+                         os.path.dirname(world_pb2.__file__))
+        self.assertIs(auvhunt.load_learner_stubs()[0], learner_pb2, "cached")
+
+    def test_a_folder_without_stubs_is_refused(self):
+        done = run_python("import auvhunt; auvhunt.load_learner_stubs()",
+                          AUVHUNT_PYTHON_STUBS=tempfile.gettempdir())
+        self.assertNotEqual(done.returncode, 0)
+        self.assertIn("ImportError", done.stderr)
+        self.assertIn("holds no auvhunt/v1/learner_pb2.py", done.stderr)
+
+    @unittest.skipUnless(shutil.which("protoc") and
+                         shutil.which("grpc_python_plugin"),
+                         "protoc or grpc_python_plugin not installed")
+    def test_both_generated_once_when_none_are_found(self):
+        done = run_python(
+            "import os, auvhunt\n"
+            "world, _ = auvhunt.load_stubs()\n"
+            "learner, _ = auvhunt.load_learner_stubs()\n"
+            "print(learner.__name__)\n"
+            "print(os.path.dirname(world.__file__) == "
+            "os.path.dirname(learner.__file__))\n"
+            "print(learner.__file__)\n",
+            AUVHUNT_PYTHON_STUBS=None)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        name, same_folder, path = done.stdout.splitlines()
+        self.assertEqual(name, "auvhunt.v1.learner_pb2")
+        self.assertEqual(same_folder, "True")
+        self.assertIn("auvhunt-stubs-", path)
+
+
+@unittest.skipUnless(os.path.isfile(LEARNER_BIN),
+                     "auvhunt-learner not built at %s" % LEARNER_BIN)
+class LearnerServerTestCase(unittest.TestCase):
+    """Starts a server per test on a temporary --runs folder; closes what
+    the test opened."""
+
+    server_flags = ()
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="auvhunt-py-learner-")
+        self.runs = os.path.join(self.dir, "runs")
+        os.mkdir(self.runs)
+        self.server, self.address = start_learner(self.runs,
+                                                  *self.server_flags)
+        self.client = LearnerClient(self.address, timeout=60.0)
+        self.client.wait_ready()
+
+    def tearDown(self):
+        self.client.close()
+        stop_learner(self.server)
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+    def assertRefused(self, code, call, *args, **kwargs):
+        """Runs ``call`` and checks that it raises LearnerError with
+        ``code``; returns the error."""
+        with self.assertRaises(LearnerError) as caught:
+            call(*args, **kwargs)
+        self.assertEqual(caught.exception.code, code, str(caught.exception))
+        return caught.exception
+
+
+class LearnerClientTest(LearnerServerTestCase):
+    """The LearnerClient wrapper."""
+
+    def test_a_short_run_watched_evaluated_and_exported(self):
+        pb, _ = auvhunt.load_learner_stubs()
+        run = self.client.start_run(
+            scenario="learn-chase", episodes=6,
+            options={"hidden": "32", "eval-every": "0"})
+        self.assertTrue(run.run_id)
+        self.assertEqual(run.algorithm, "sac")
+        self.assertEqual(run.scenario, "learn-chase")
+
+        progress = list(self.client.watch_run(run.run_id, interval_s=0.1))
+        self.assertTrue(progress)
+        last = progress[-1]
+        self.assertEqual(last.state, pb.RUN_STATE_FINISHED,
+                         pb.RunState.Name(last.state) + " " + last.message)
+        self.assertEqual(last.episodes_target, 6)
+        # Episodes end a batch of envs at a time: the last batch may go past.
+        self.assertGreaterEqual(last.episode, 6)
+
+        finished = self.client.get_run(run.run_id)
+        self.assertEqual(finished.state, pb.RUN_STATE_FINISHED)
+        self.assertTrue(finished.newest_checkpoint)
+        listed = self.client.list_runs()
+        self.assertIn(run.run_id, [r.run_id for r in listed])
+
+        seen = []
+        summary = self.client.evaluate(run.run_id, scenario="learn-chase",
+                                       episodes=10, on_progress=seen.append)
+        self.assertEqual(summary.episodes, 10)
+        self.assertEqual(summary.protocol, "frozen")
+        self.assertTrue(summary.table.strip())
+        self.assertEqual(sum(summary.outcomes.values()), 10)
+        self.assertTrue(seen)
+        self.assertTrue(seen[-1].HasField("summary"))
+
+        out = os.path.join(self.dir, "policy")
+        written = self.client.export_policy(run.run_id, out)
+        names = sorted(os.path.basename(p) for p in written)
+        self.assertIn("actors.json", names)
+        self.assertIn("actors.bin", names)
+        for path in written:
+            self.assertEqual(os.path.dirname(path), out)
+            self.assertTrue(os.path.isfile(path), path)
+        self.assertGreater(os.path.getsize(os.path.join(out, "actors.bin")),
+                           0)
+        # The exported actors, sent back, are the run's own team.
+        uploaded = self.client.evaluate(actors_dir=out, scenario="learn-chase",
+                                        episodes=10)
+        self.assertEqual(dict(uploaded.outcomes), dict(summary.outcomes))
+        self.assertEqual(uploaded.mean_reward_per_step,
+                         summary.mean_reward_per_step)
+
+    def test_stop_and_resume(self):
+        pb, _ = auvhunt.load_learner_stubs()
+        run = self.client.start_run(
+            scenario="learn-chase", episodes=100000,
+            options={"hidden": "32", "eval-every": "0"})
+        self.assertEqual(run.state, pb.RUN_STATE_RUNNING)
+        self.assertRefused(grpc.StatusCode.FAILED_PRECONDITION,
+                           self.client.resume_run, run.run_id)
+        watch = self.client.watch_run(run.run_id, interval_s=0.05)
+        for progress in watch:
+            self.assertEqual(progress.state, pb.RUN_STATE_RUNNING,
+                             progress.message)
+            if progress.episode > 0:
+                break
+        watch.close()
+
+        stopped = self.client.stop_run(run.run_id)
+        self.assertEqual(stopped.state, pb.RUN_STATE_STOPPED, stopped.message)
+        self.assertTrue(stopped.newest_checkpoint)
+        self.assertRefused(grpc.StatusCode.FAILED_PRECONDITION,
+                           self.client.stop_run, run.run_id)
+        resumed = self.client.resume_run(run.run_id)
+        self.assertEqual(resumed.state, pb.RUN_STATE_RUNNING)
+        self.assertEqual(self.client.stop_run(run.run_id).state,
+                         pb.RUN_STATE_STOPPED)
+
+    def test_bad_requests_are_refused_with_their_codes(self):
+        error = self.assertRefused(grpc.StatusCode.INVALID_ARGUMENT,
+                                   self.client.start_run,
+                                   algorithm="q-learning",
+                                   scenario="learn-chase")
+        self.assertTrue(error.message.startswith("algorithm"), error.message)
+        self.assertEqual(error.rpc, "StartRun")
+        self.assertIn("INVALID_ARGUMENT", str(error))
+
+        error = self.assertRefused(grpc.StatusCode.NOT_FOUND,
+                                   self.client.get_run, "run-999999")
+        self.assertEqual(error.code_name, "NOT_FOUND")
+        self.assertRefused(grpc.StatusCode.NOT_FOUND,
+                           lambda: list(self.client.watch_run("run-999999")))
+        self.assertRefused(grpc.StatusCode.INVALID_ARGUMENT,
+                           self.client.evaluate)
+        self.assertEqual(self.client.list_runs(), [], "nothing was started")
+
+    def test_upload_demos_in_chunks(self):
+        path = os.path.join(self.dir, "some.demos")
+        size = 5 * 1024 * 1024 + 123
+        with open(path, "wb") as f:
+            f.write(os.urandom(size))
+        name, stored = self.client.upload_demos(path)
+        self.assertEqual((name, stored), ("some.demos", size))
+        with open(os.path.join(self.runs, "demos", "some.demos"), "rb") as f:
+            with open(path, "rb") as g:
+                self.assertEqual(f.read(), g.read())
+        self.assertEqual(self.client.upload_demos(path, name="other.demos"),
+                         ("other.demos", size))
+        self.assertRefused(grpc.StatusCode.INVALID_ARGUMENT,
+                           self.client.upload_demos, path, name="../x")
+
+
+class LearnerTokenTest(LearnerServerTestCase):
+    """A bearer token goes with every call."""
+
+    def setUp(self):
+        self.token_dir = tempfile.mkdtemp(prefix="auvhunt-py-learner-token-")
+        token_file = os.path.join(self.token_dir, "tokens")
+        with open(token_file, "w", encoding="utf-8") as f:
+            f.write(TOKEN + "\n")
+        self.server_flags = ("--auth-token-file", token_file)
+        super().setUp()
+
+    def tearDown(self):
+        super().tearDown()
+        shutil.rmtree(self.token_dir, ignore_errors=True)
+
+    def test_token_is_sent(self):
+        self.assertRefused(grpc.StatusCode.UNAUTHENTICATED,
+                           self.client.list_runs)
+        with LearnerClient(self.address, token="wrong") as stranger:
+            self.assertRefused(grpc.StatusCode.UNAUTHENTICATED,
+                               stranger.list_runs)
+        with LearnerClient(self.address, token=TOKEN) as owner:
+            self.assertEqual(owner.list_runs(), [])
+            self.assertRefused(grpc.StatusCode.NOT_FOUND,
+                               owner.get_run, "run-999999")
+            self.assertRefused(
+                grpc.StatusCode.NOT_FOUND,
+                lambda: list(owner.watch_run("run-999999")))
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,150 @@
+#include "server/job_requests.h"
+
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "geometry/scenarios.h"
+
+namespace auvhunt::server {
+namespace fs = std::filesystem;
+namespace {
+
+// `auvhunt train` flags a request may not give through `options`: the
+// service's own, those named by a field, and those naming server paths.
+const char* const kRefusedOptions[] = {
+    "out",    "resume", "check",    "server", "layouts",        "scenario", "algo",
+    "preset", "seed",   "episodes", "demos",  "tls-ca",         "tls-cert", "tls-key",
+    "quiet",  "q",      "help",     "h",      "auth-token-file"};
+
+// The field of StartRunRequest a train flag comes from.
+std::string FieldOfFlag(const std::string& flag) {
+  if (flag == "algo") return "algorithm";
+  if (flag == "scenario") return "scenario";
+  if (flag == "preset" || flag == "seed" || flag == "episodes" || flag == "demos") return flag;
+  return absl::StrCat("options[", flag, "]");
+}
+
+bool IsPlainName(const std::string& s, bool dots) {
+  if (s.empty() || s.size() > 128) return false;
+  for (char c : s) {
+    const bool ok = std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_' ||
+                    (dots && c == '.') || c == ':';
+    if (!ok) return false;
+  }
+  return s != "." && s != ".." && !absl::StrContains(s, "..");
+}
+
+}  // namespace
+
+// INVALID_ARGUMENT / NOT_FOUND naming `field` unless `name` is a shipped
+// scenario or a gen:SEED:COUNT set (a set's numbers are checked by the job).
+absl::Status CheckScenarioName(const std::string& field, const std::string& name) {
+  if (!IsPlainName(name, /*dots=*/false)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": \"", name,
+                     "\" is not a scenario name or gen:SEED:COUNT (server paths are refused)"));
+  }
+  if (geometry::IsGeneratedSetName(name)) return absl::OkStatus();
+  auto layout = geometry::LoadScenario(name);
+  if (!layout.ok()) {
+    return absl::Status(layout.status().code(),
+                        absl::StrCat(field, ": ", layout.status().message()));
+  }
+  return absl::OkStatus();
+}
+
+// The last line of `path` that says what went wrong: an "auvhunt CMD: " line
+// without its prefix, else the first line of a CLI parse error, else "".
+std::string ErrorLine(const std::string& path) {
+  std::ifstream in(path);
+  std::string line, found, first;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    if (first.empty()) first = line;
+    if (line.rfind("auvhunt ", 0) == 0) {
+      const auto colon = line.find(": ");
+      if (colon != std::string::npos) found = line.substr(colon + 2);
+    }
+  }
+  return found.empty() ? first : found;
+}
+
+// A `--flag: message` error of the train command, as one about the field the
+// flag came from.
+std::string AsFieldError(const std::string& message) {
+  // CLI11's words for unknown flags: "The following argument(s) was / were
+  // not expected: [VALUE] --FLAG ...".
+  if (message.rfind("The following argument", 0) == 0) {
+    const auto dashes = message.find(" --");
+    if (dashes != std::string::npos) {
+      const auto end = message.find(' ', dashes + 3);
+      return absl::StrCat("options[", message.substr(dashes + 3, end - dashes - 3),
+                          "]: not a flag of auvhunt train");
+    }
+  }
+  if (message.rfind("--", 0) == 0) {
+    const auto colon = message.find(':');
+    if (colon != std::string::npos) {
+      return absl::StrCat(FieldOfFlag(message.substr(2, colon - 2)), message.substr(colon));
+    }
+  }
+  return message;
+}
+
+// The train flags of a request (without --out), validated for what the
+// service owns; `demos_dir` holds the uploaded demo files.
+absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& r,
+                                                   const std::string& scenario_arg,
+                                                   const std::string& demos_dir) {
+  std::vector<std::string> args = {"train"};
+  const std::string algo = r.algorithm().empty() ? "sac" : r.algorithm();
+  if (algo != "sac" && algo != "sac-oracle" && algo != "s4ac" && algo != "maddpg") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("algorithm: unknown \"", algo, "\" (sac, sac-oracle, s4ac, maddpg)"));
+  }
+  args.insert(args.end(), {"--algo", algo, "--scenario", scenario_arg});
+  if (!r.preset().empty()) {
+    if (!IsPlainName(r.preset(), false)) return absl::InvalidArgumentError("preset: not a name");
+    args.insert(args.end(), {"--preset", r.preset()});
+  }
+  args.insert(args.end(), {"--seed", std::to_string(r.seed() == 0 ? 1 : r.seed())});
+  if (r.episodes() < 0) return absl::InvalidArgumentError("episodes: must be >= 0");
+  if (r.episodes() > 0) args.insert(args.end(), {"--episodes", std::to_string(r.episodes())});
+  if (!r.demos().empty()) {
+    if (!IsPlainName(r.demos(), true)) {
+      return absl::InvalidArgumentError("demos: a name given to UploadDemos, not a path");
+    }
+    const std::string path = demos_dir + "/" + r.demos();
+    if (!fs::is_regular_file(path)) {
+      return absl::NotFoundError(
+          absl::StrCat("demos: no demo file \"", r.demos(), "\" (UploadDemos it first)"));
+    }
+    args.insert(args.end(), {"--demos", path});
+  }
+  std::map<std::string, std::string> options(r.options().begin(), r.options().end());
+  for (const auto& [name, value] : options) {
+    const std::string field = absl::StrCat("options[", name, "]");
+    bool plain = !name.empty() && name[0] != '-';
+    for (char c : name)
+      plain &= std::islower(static_cast<unsigned char>(c)) || std::isdigit(c) || c == '-';
+    if (!plain) return absl::InvalidArgumentError(absl::StrCat(field, ": not a flag name"));
+    for (const char* refused : kRefusedOptions) {
+      if (name == refused) {
+        return absl::InvalidArgumentError(absl::StrCat(field, ": not an option here (",
+                                                       FieldOfFlag(name) == field
+                                                           ? "the service sets it"
+                                                           : "use the field " + FieldOfFlag(name),
+                                                       ")"));
+      }
+    }
+    args.push_back("--" + name);
+    if (!value.empty()) args.push_back(value);
+  }
+  return args;
+}
+
+}  // namespace auvhunt::server

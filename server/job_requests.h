@@ -1,0 +1,40 @@
+// The learner service's requests turned into the command lines of its jobs
+// (`auvhunt train`, `auvhunt eval`), and the jobs' errors turned back into
+// messages about the request's fields.
+#ifndef AUVHUNT_SERVER_JOB_REQUESTS_H_
+#define AUVHUNT_SERVER_JOB_REQUESTS_H_
+
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+#include "auvhunt/v1/learner.pb.h"
+
+namespace auvhunt::server {
+
+// OK when `name` is a shipped scenario or a gen:SEED:COUNT set (the set's
+// numbers are checked by the job); INVALID_ARGUMENT naming `field` for
+// anything that could name a server path, NOT_FOUND for an unknown scenario.
+absl::Status CheckScenarioName(const std::string& field, const std::string& name);
+
+// The `auvhunt train` flags of a request, without --out: its fields, then
+// its options (sorted by name; "" = a flag without a value). `scenario_arg`
+// is what --scenario gets (the name, or the path of the layout_json's file);
+// `demos_dir` holds the uploaded demo files. INVALID_ARGUMENT naming the
+// field (options[NAME] for an option), NOT_FOUND for a demo file not
+// uploaded.
+absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& request,
+                                                   const std::string& scenario_arg,
+                                                   const std::string& demos_dir);
+
+// What went wrong, from a job's log: its last "auvhunt CMD: MESSAGE" line's
+// MESSAGE, else its first line (a flag parse error), else "".
+std::string ErrorLine(const std::string& log_path);
+
+// A train error about a flag ("--critic: ...") as one about the request's
+// field it came from ("options[critic]: ...", "algorithm: ...").
+std::string AsFieldError(const std::string& message);
+
+}  // namespace auvhunt::server
+
+#endif  // AUVHUNT_SERVER_JOB_REQUESTS_H_

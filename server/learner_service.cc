@@ -1,0 +1,379 @@
+#include "server/learner_service.h"
+
+#include <signal.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "absl/strings/match.h"
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
+#include "common/atomic_file.h"
+#include "common/status_macros.h"
+#include "geometry/layout.h"
+#include "geometry/scenarios.h"
+#include "nlohmann/json.hpp"
+#include "server/guarded_call.h"
+#include "server/job_requests.h"
+
+namespace auvhunt::server {
+namespace fs = std::filesystem;
+namespace {
+
+std::string ReadFile(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+v1::RunState ToProto(RunState state) {
+  switch (state) {
+    case RunState::kRunning:
+      return v1::RUN_STATE_RUNNING;
+    case RunState::kFinished:
+      return v1::RUN_STATE_FINISHED;
+    case RunState::kStopped:
+      return v1::RUN_STATE_STOPPED;
+    case RunState::kFailed:
+      return v1::RUN_STATE_FAILED;
+    case RunState::kInterrupted:
+      return v1::RUN_STATE_INTERRUPTED;
+  }
+  return v1::RUN_STATE_UNSPECIFIED;
+}
+
+double NowUnix() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+LearnerServiceImpl::LearnerServiceImpl(RunStore* store, ChildProcesses* children,
+                                       LearnerServiceOptions options)
+    : store_(store), children_(children), options_(std::move(options)) {}
+
+std::vector<std::string> LearnerServiceImpl::WorldFlags() const {
+  std::vector<std::string> flags;
+  if (options_.worlds.empty()) return flags;
+  flags = {"--server", options_.worlds};
+  const wire::ClientSecurity& s = options_.world_security;
+  if (!s.tls_ca_file.empty()) flags.insert(flags.end(), {"--tls-ca", s.tls_ca_file});
+  if (!s.tls_cert_file.empty()) flags.insert(flags.end(), {"--tls-cert", s.tls_cert_file});
+  if (!s.tls_key_file.empty()) flags.insert(flags.end(), {"--tls-key", s.tls_key_file});
+  if (!s.auth_token_file.empty()) {
+    flags.insert(flags.end(), {"--auth-token-file", s.auth_token_file});
+  }
+  return flags;
+}
+
+absl::Status LearnerServiceImpl::TakeRunSlot() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (service_stopping_) return absl::UnavailableError("the learner service is stopping");
+  if (run_slots_ >= options_.max_runs) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "runs: ", run_slots_, " runs are running, the server's --max-runs is ", options_.max_runs));
+  }
+  ++run_slots_;
+  return absl::OkStatus();
+}
+
+void LearnerServiceImpl::ReleaseRunSlot() {
+  std::lock_guard<std::mutex> lock(mu_);
+  --run_slots_;
+}
+
+absl::Status LearnerServiceImpl::Fill(const RunRecord& record, v1::Run* run) const {
+  const RunTally tally = ReadRunTally(store_->RunDir(record.run_id));
+  run->set_run_id(record.run_id);
+  run->set_state(ToProto(record.state));
+  run->set_message(record.message);
+  for (const auto& a : record.args) run->add_args(a);
+  run->set_algorithm(record.algorithm);
+  run->set_scenario(record.scenario);
+  run->set_episodes(tally.episodes);
+  run->set_episodes_target(record.episodes_target);
+  run->set_created_unix_s(record.created_unix_s);
+  run->set_newest_checkpoint(tally.newest_checkpoint);
+  return absl::OkStatus();
+}
+
+absl::Status LearnerServiceImpl::Launch(RunRecord record, bool resume) {
+  const std::string dir = store_->RunDir(record.run_id);
+  ChildSpec spec;
+  spec.argv = {options_.auvhunt_binary};
+  spec.argv.insert(spec.argv.end(), record.args.begin(), record.args.end());
+  spec.argv.insert(spec.argv.end(), {"--out", dir});
+  if (resume) spec.argv.push_back("--resume");
+  spec.log_file = dir + "/train.log";
+  record.state = RunState::kRunning;
+  record.message = resume ? "resumed" : "";
+  RETURN_IF_ERROR(store_->Put(record));
+  const std::string id = record.run_id;
+  {
+    // A placeholder until the pid is known: the child may end before Start
+    // returns, and RunEnded (on the reaping thread) then erases it.
+    std::lock_guard<std::mutex> lock(mu_);
+    running_[id] = 0;
+  }
+  auto pid = children_->Start(spec, [this, id](ChildExit e) { RunEnded(id, e); });
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!pid.ok()) {
+    running_.erase(id);
+    record.state = RunState::kFailed;
+    record.message = std::string(pid.status().message());
+    (void)store_->Put(record);
+    --run_slots_;
+    return pid.status();
+  }
+  auto it = running_.find(id);
+  if (it != running_.end()) it->second = *pid;
+  return absl::OkStatus();
+}
+
+void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
+  auto record = store_->Get(run_id);
+  std::lock_guard<std::mutex> lock(mu_);
+  running_.erase(run_id);
+  --run_slots_;
+  const bool asked = stopping_.erase(run_id) > 0;
+  if (record.ok()) {
+    const RunTally tally = ReadRunTally(store_->RunDir(run_id));
+    if (exit.ok() && tally.episodes >= record->episodes_target) {
+      record->state = RunState::kFinished;
+      record->message = "";
+    } else if (exit.ok() || ((asked || service_stopping_) && exit.signal == SIGTERM)) {
+      // (A SIGTERM before train set its handler up ends it at once; its
+      // newest checkpoint is where it resumes, as after a checkpoint.)
+      record->state = service_stopping_ && !asked ? RunState::kInterrupted : RunState::kStopped;
+      record->message = asked ? "stopped by StopRun (ResumeRun continues it)"
+                        : service_stopping_
+                            ? "the learner service stopped (ResumeRun continues it)"
+                            : "stopped by its --max-minutes (ResumeRun continues it)";
+    } else {
+      record->state = RunState::kFailed;
+      const std::string why = ErrorLine(store_->RunDir(run_id) + "/train.log");
+      record->message = exit.signal != 0 ? absl::StrCat("ended by signal ", exit.signal)
+                                         : absl::StrCat("exit status ", exit.exit_code,
+                                                        why.empty() ? "" : ": ", why);
+    }
+    (void)store_->Put(*record);
+  }
+  ended_.notify_all();
+}
+
+grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
+                                          const v1::StartRunRequest* request, v1::Run* reply) {
+  return GuardedCall(
+      "StartRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
+        const bool by_name = !request->scenario().empty(),
+                   by_json = !request->layout_json().empty();
+        if (by_name == by_json) {
+          return absl::InvalidArgumentError("scenario or layout_json: give exactly one");
+        }
+        if (by_name) RETURN_IF_ERROR(CheckScenarioName("scenario", request->scenario()));
+        if (by_json) {
+          auto layout = geometry::ParseLayout(request->layout_json());
+          if (!layout.ok()) {
+            return absl::InvalidArgumentError(
+                absl::StrCat("layout_json: ", layout.status().message()));
+          }
+          if (layout->octomap) {
+            return absl::InvalidArgumentError(
+                "layout_json.octomap: server-side map files cannot be named by a remote client");
+          }
+        }
+        // Checked before a folder exists: the flags a request gives.
+        RETURN_IF_ERROR(TrainArgs(*request, "x", store_->DemosDir()).status());
+        RETURN_IF_ERROR(TakeRunSlot());
+        bool launched = false;
+        auto release = [&] {
+          if (!launched) ReleaseRunSlot();
+        };
+        auto id = store_->NewRunId();
+        if (!id.ok()) {
+          release();
+          return id.status();
+        }
+        const std::string dir = store_->RunDir(*id);
+        std::string scenario_arg = request->scenario();
+        if (by_json) {
+          scenario_arg = dir + "/layout.json";
+          if (auto s = WriteFileAtomically(scenario_arg, request->layout_json()); !s.ok()) {
+            release();
+            return s;
+          }
+        }
+        auto args = TrainArgs(*request, scenario_arg, store_->DemosDir());
+        std::vector<std::string> full = *args;
+        const std::vector<std::string> worlds = WorldFlags();
+        full.insert(full.end(), worlds.begin(), worlds.end());
+        ChildSpec check;
+        check.argv = {options_.auvhunt_binary};
+        check.argv.insert(check.argv.end(), full.begin(), full.end());
+        check.argv.insert(check.argv.end(), {"--out", dir, "--check"});
+        check.log_file = dir + "/check.log";
+        auto checked = children_->RunToEnd(check, options_.check_timeout_s);
+        if (!checked.ok() || !checked->ok()) {
+          const std::string why = ErrorLine(check.log_file);
+          std::error_code ec;
+          fs::remove_all(dir, ec);
+          release();
+          if (!checked.ok()) return checked.status();
+          if (!options_.worlds.empty() && absl::StrContains(why, "server")) {
+            return absl::UnavailableError(absl::StrCat("the service's --world: ", why));
+          }
+          return absl::InvalidArgumentError(
+              AsFieldError(why.empty() ? "the run cannot be set up" : why));
+        }
+        RunRecord record;
+        record.run_id = *id;
+        record.args = full;
+        record.algorithm = request->algorithm().empty() ? "sac" : request->algorithm();
+        record.scenario = by_name ? request->scenario() : "layout_json";
+        record.created_unix_s = NowUnix();
+        // "ok: ALGO on SCENARIO, N episodes"
+        const std::string ok_line = ReadFile(check.log_file);
+        const auto comma = ok_line.rfind(", ");
+        if (comma != std::string::npos)
+          record.episodes_target = std::atoi(ok_line.c_str() + comma + 2);
+        launched = true;  // Launch releases the slot when it fails
+        RETURN_IF_ERROR(Launch(record, /*resume=*/false));
+        auto stored = store_->Get(*id);
+        RETURN_IF_ERROR(stored.status());
+        return Fill(*stored, reply);
+      });
+}
+
+grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,
+                                          const v1::WatchRunRequest* request,
+                                          grpc::ServerWriter<v1::RunProgress>* writer) {
+  return GuardedCall(
+      "WatchRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
+        double interval = request->interval_s() == 0 ? 1.0 : request->interval_s();
+        if (!(interval >= 0.05 && interval <= 60)) {
+          return absl::InvalidArgumentError("interval_s: must be in [0.05, 60] (0 = 1 s)");
+        }
+        RETURN_IF_ERROR(store_->Get(request->run_id()).status());
+        for (;;) {
+          ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
+          const RunTally t = ReadRunTally(store_->RunDir(record.run_id));
+          v1::RunProgress p;
+          p.set_state(ToProto(record.state));
+          p.set_episode(t.episodes);
+          p.set_episodes_target(record.episodes_target);
+          p.set_transitions(t.transitions);
+          p.set_updates(t.updates);
+          p.set_recent_episodes(t.recent_episodes);
+          p.set_recent_success(t.recent_success);
+          p.set_recent_reward_per_step(t.recent_reward_per_step);
+          p.set_updates_per_s(t.updates_per_s);
+          p.set_eta_s(std::max(0, record.episodes_target - t.episodes) * t.seconds_per_episode);
+          p.set_newest_checkpoint(t.newest_checkpoint);
+          p.set_message(record.message);
+          if (!writer->Write(p)) return absl::CancelledError("the watcher went away");
+          if (record.state != RunState::kRunning) return absl::OkStatus();
+          std::unique_lock<std::mutex> lock(mu_);
+          ended_.wait_for(lock, std::chrono::duration<double>(interval));
+          if (context->IsCancelled()) return absl::CancelledError("the watcher went away");
+        }
+      });
+}
+
+grpc::Status LearnerServiceImpl::GetRun(grpc::ServerContext* context,
+                                        const v1::GetRunRequest* request, v1::Run* reply) {
+  return GuardedCall("GetRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
+    ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
+    return Fill(record, reply);
+  });
+}
+
+grpc::Status LearnerServiceImpl::ListRuns(grpc::ServerContext* context, const v1::ListRunsRequest*,
+                                          v1::ListRunsResponse* reply) {
+  return GuardedCall("ListRuns", options_.tokens, *context,
+                     [&](const std::string&) -> absl::Status {
+                       for (const RunRecord& r : store_->List())
+                         RETURN_IF_ERROR(Fill(r, reply->add_runs()));
+                       return absl::OkStatus();
+                     });
+}
+
+grpc::Status LearnerServiceImpl::StopRun(grpc::ServerContext* context,
+                                         const v1::StopRunRequest* request, v1::Run* reply) {
+  return GuardedCall("StopRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
+    ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      if (running_.count(record.run_id) == 0) {
+        return absl::FailedPreconditionError(absl::StrCat(
+            "run_id: run ", record.run_id, " is ", RunStateName(record.state), ", not running"));
+      }
+      stopping_.insert(record.run_id);
+      // train checkpoints, then exits; a run still starting gets the signal
+      // once its pid is known.
+      const auto deadline = std::chrono::steady_clock::now() +
+                            std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                std::chrono::duration<double>(options_.stop_timeout_s));
+      bool signalled = false;
+      for (;;) {
+        auto it = running_.find(record.run_id);
+        if (it == running_.end()) break;
+        if (!signalled && it->second > 0) signalled = children_->Signal(it->second, SIGTERM);
+        if (ended_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() +
+                                                           std::chrono::milliseconds(100))) ==
+                std::cv_status::timeout &&
+            std::chrono::steady_clock::now() >= deadline) {
+          return absl::DeadlineExceededError(absl::StrCat(
+              "run ", record.run_id, " did not stop within ", options_.stop_timeout_s, " s"));
+        }
+      }
+    }
+    ASSIGN_OR_RETURN(record, store_->Get(request->run_id()));
+    return Fill(record, reply);
+  });
+}
+
+grpc::Status LearnerServiceImpl::ResumeRun(grpc::ServerContext* context,
+                                           const v1::ResumeRunRequest* request, v1::Run* reply) {
+  return GuardedCall(
+      "ResumeRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
+        ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
+        {
+          std::lock_guard<std::mutex> lock(mu_);
+          if (running_.count(record.run_id) > 0 || record.state == RunState::kRunning) {
+            return absl::FailedPreconditionError(
+                absl::StrCat("run_id: run ", record.run_id, " is running"));
+          }
+        }
+        if (record.state == RunState::kFinished) {
+          return absl::FailedPreconditionError(
+              absl::StrCat("run_id: run ", record.run_id, " has finished its episodes"));
+        }
+        if (ReadRunTally(store_->RunDir(record.run_id)).newest_checkpoint.empty()) {
+          return absl::FailedPreconditionError(absl::StrCat(
+              "run_id: run ", record.run_id, " has no checkpoint yet (start a new run instead)"));
+        }
+        RETURN_IF_ERROR(TakeRunSlot());
+        RETURN_IF_ERROR(Launch(record, /*resume=*/true));
+        ASSIGN_OR_RETURN(record, store_->Get(request->run_id()));
+        return Fill(record, reply);
+      });
+}
+
+void LearnerServiceImpl::StopAll() {
+  std::unique_lock<std::mutex> lock(mu_);
+  service_stopping_ = true;
+  for (const auto& [id, pid] : running_) {
+    if (pid > 0) children_->Signal(pid, SIGTERM);
+  }
+  ended_.wait_for(lock, std::chrono::duration<double>(options_.stop_timeout_s),
+                  [&] { return running_.empty(); });
+}
+
+}  // namespace auvhunt::server

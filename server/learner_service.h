@@ -1,0 +1,101 @@
+// The gRPC LearnerService: training runs and evaluations as jobs. A run is
+// `auvhunt train` in a child process (one core, its own failures), in the
+// run folder of a RunStore; an evaluation is `auvhunt eval` in one. Every
+// request is validated before anything starts (its bearer token first, when
+// the server takes tokens), the same setup rules as the CLI through
+// `auvhunt train --check`; no exception leaves a handler.
+#ifndef AUVHUNT_SERVER_LEARNER_SERVICE_H_
+#define AUVHUNT_SERVER_LEARNER_SERVICE_H_
+
+#include <condition_variable>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <string>
+
+#include "auvhunt/v1/learner.grpc.pb.h"
+#include "proto/credentials.h"
+#include "proto/security.h"
+#include "server/child_processes.h"
+#include "server/run_store.h"
+
+namespace auvhunt::server {
+
+struct LearnerServiceOptions {
+  std::string auvhunt_binary;           // the `auvhunt` command the jobs run
+  std::string worlds;                   // world servers ADDR[,ADDR] ("" = embedded worlds)
+  wire::ClientSecurity world_security;  // how the jobs reach them
+  int max_runs = 2;                     // training runs at once (past it RESOURCE_EXHAUSTED)
+  int max_evaluations = 2;              // evaluations at once
+  double check_timeout_s = 300.0;       // the setup check of StartRun
+  double stop_timeout_s = 300.0;        // StopRun's wait for the checkpoint
+  int64_t max_upload_bytes = int64_t{1} << 30;  // one demo file
+  wire::TokenCheck tokens;  // bearer tokens every call must carry (none = no check)
+};
+
+class LearnerServiceImpl final : public v1::LearnerService::Service {
+ public:
+  // `store` (opened) and `children` must outlive the service.
+  LearnerServiceImpl(RunStore* store, ChildProcesses* children, LearnerServiceOptions options);
+
+  grpc::Status StartRun(grpc::ServerContext*, const v1::StartRunRequest*, v1::Run*) override;
+  grpc::Status WatchRun(grpc::ServerContext*, const v1::WatchRunRequest*,
+                        grpc::ServerWriter<v1::RunProgress>*) override;
+  grpc::Status GetRun(grpc::ServerContext*, const v1::GetRunRequest*, v1::Run*) override;
+  grpc::Status ListRuns(grpc::ServerContext*, const v1::ListRunsRequest*,
+                        v1::ListRunsResponse*) override;
+  grpc::Status StopRun(grpc::ServerContext*, const v1::StopRunRequest*, v1::Run*) override;
+  grpc::Status ResumeRun(grpc::ServerContext*, const v1::ResumeRunRequest*, v1::Run*) override;
+  grpc::Status Evaluate(grpc::ServerContext*, const v1::EvaluateRequest*,
+                        grpc::ServerWriter<v1::EvaluateProgress>*) override;
+  grpc::Status ExportPolicy(grpc::ServerContext*, const v1::ExportPolicyRequest*,
+                            v1::ExportPolicyResponse*) override;
+  grpc::Status UploadDemos(grpc::ServerContext*, grpc::ServerReader<v1::UploadDemosChunk>*,
+                           v1::UploadDemosResponse*) override;
+
+  // Asks every running run to checkpoint and stop (the service is ending);
+  // they are recorded as interrupted, so ResumeRun continues them.
+  void StopAll();
+
+ private:
+  // Starts `record`'s training process (`resume`: from its checkpoint) and
+  // records it as running. The caller holds a slot (slots_).
+  absl::Status Launch(RunRecord record, bool resume);
+  // The child's end: the run's state from its exit and its files.
+  void RunEnded(const std::string& run_id, ChildExit exit);
+  // A run slot for a new or resumed run, RESOURCE_EXHAUSTED past max_runs.
+  absl::Status TakeRunSlot();
+  void ReleaseRunSlot();
+  absl::Status Fill(const RunRecord& record, v1::Run* run) const;
+  std::vector<std::string> WorldFlags() const;
+  // An evaluation's job, as validated from its request.
+  struct EvaluationJob {
+    std::string protocol, scenario;
+    int episodes = 0;
+    std::string folder;          // what `auvhunt eval --checkpoint` gets
+    std::filesystem::path work;  // its progress, summary and log
+  };
+  // Validates `request` and sets its job up (the uploaded actors written);
+  // on success the job holds an evaluation slot, which RunEvaluation frees.
+  absl::Status PrepareEvaluation(const v1::EvaluateRequest* request, EvaluationJob* job);
+  // Runs the job's `auvhunt eval`, streaming its progress and then its summary.
+  absl::Status RunEvaluation(const EvaluationJob& job, grpc::ServerContext* context,
+                             grpc::ServerWriter<v1::EvaluateProgress>* writer);
+
+  RunStore* store_;
+  ChildProcesses* children_;
+  const LearnerServiceOptions options_;
+  std::mutex mu_;
+  std::condition_variable ended_;
+  int run_slots_ = 0;                     // runs running or being set up
+  int evaluations_ = 0;                   // evaluations running
+  int uploads_ = 0;                       // upload ids handed out
+  std::map<std::string, pid_t> running_;  // run id → its process
+  std::set<std::string> stopping_;        // runs asked to stop by StopRun
+  bool service_stopping_ = false;
+};
+
+}  // namespace auvhunt::server
+
+#endif  // AUVHUNT_SERVER_LEARNER_SERVICE_H_

@@ -1,0 +1,202 @@
+#include "server/run_store.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "absl/strings/str_split.h"
+#include "common/atomic_file.h"
+#include "nlohmann/json.hpp"
+
+namespace auvhunt::server {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr RunState kStates[] = {RunState::kRunning, RunState::kFinished, RunState::kStopped,
+                                RunState::kFailed, RunState::kInterrupted};
+
+nlohmann::json ToJson(const RunRecord& r) {
+  return {{"run_id", r.run_id},
+          {"state", RunStateName(r.state)},
+          {"message", r.message},
+          {"args", r.args},
+          {"algorithm", r.algorithm},
+          {"scenario", r.scenario},
+          {"episodes_target", r.episodes_target},
+          {"created_unix_s", r.created_unix_s}};
+}
+
+absl::StatusOr<RunRecord> FromJson(const nlohmann::json& j) {
+  RunRecord r;
+  try {
+    r.run_id = j.at("run_id").get<std::string>();
+    const std::string state = j.at("state").get<std::string>();
+    bool known = false;
+    for (RunState s : kStates) {
+      if (state == RunStateName(s)) {
+        r.state = s;
+        known = true;
+      }
+    }
+    if (!known) return absl::InvalidArgumentError(absl::StrCat("state: unknown \"", state, "\""));
+    r.message = j.at("message").get<std::string>();
+    r.args = j.at("args").get<std::vector<std::string>>();
+    r.algorithm = j.at("algorithm").get<std::string>();
+    r.scenario = j.at("scenario").get<std::string>();
+    r.episodes_target = j.at("episodes_target").get<int>();
+    r.created_unix_s = j.at("created_unix_s").get<double>();
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(e.what());
+  }
+  return r;
+}
+
+// The number after "run-" in a run id, or 0.
+int IdNumber(const std::string& id) {
+  if (id.rfind("run-", 0) != 0) return 0;
+  return std::atoi(id.c_str() + 4);
+}
+
+}  // namespace
+
+const char* RunStateName(RunState state) {
+  switch (state) {
+    case RunState::kRunning:
+      return "running";
+    case RunState::kFinished:
+      return "finished";
+    case RunState::kStopped:
+      return "stopped";
+    case RunState::kFailed:
+      return "failed";
+    case RunState::kInterrupted:
+      return "interrupted";
+  }
+  return "unknown";
+}
+
+RunTally ReadRunTally(const std::string& run_dir) {
+  RunTally t;
+  std::ifstream latest(fs::path(run_dir) / "latest");
+  std::getline(latest, t.newest_checkpoint);
+  std::ifstream in(fs::path(run_dir) / "metrics.csv");
+  std::string line;
+  if (!std::getline(in, line)) return t;
+  const std::vector<std::string> header = absl::StrSplit(line, ',');
+  auto column = [&](const char* name) {
+    auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+  };
+  const int outcome = column("outcome"), reward = column("reward_per_step"),
+            steps = column("env_steps"), updates = column("updates"), wall = column("wall_s");
+  std::deque<std::vector<std::string>> recent;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    ++t.episodes;
+    recent.push_back(absl::StrSplit(line, ','));
+    if (recent.size() > 100) recent.pop_front();
+  }
+  if (recent.empty()) return t;
+  auto number = [](const std::vector<std::string>& row, int k) {
+    return k >= 0 && k < static_cast<int>(row.size()) ? std::atof(row[k].c_str()) : 0.0;
+  };
+  int captures = 0;
+  double reward_sum = 0;
+  for (const auto& row : recent) {
+    captures += outcome >= 0 && outcome < static_cast<int>(row.size()) && row[outcome] == "capture";
+    reward_sum += number(row, reward);
+  }
+  const auto& last = recent.back();
+  const auto& first = recent.front();
+  t.transitions = static_cast<int64_t>(number(last, steps));
+  t.updates = static_cast<int64_t>(number(last, updates));
+  t.recent_episodes = static_cast<int>(recent.size());
+  t.recent_success = static_cast<double>(captures) / recent.size();
+  t.recent_reward_per_step = reward_sum / recent.size();
+  const double seconds = number(last, wall) - number(first, wall);
+  if (seconds > 0 && recent.size() > 1) {
+    t.updates_per_s = (number(last, updates) - number(first, updates)) / seconds;
+    t.seconds_per_episode = seconds / (recent.size() - 1);
+  }
+  return t;
+}
+
+absl::Status RunStore::Open() {
+  std::error_code ec;
+  for (const std::string& dir : {root_ + "/runs", DemosDir()}) {
+    fs::create_directories(dir, ec);
+    if (ec) return absl::InternalError(absl::StrCat("--runs: ", dir, ": ", ec.message()));
+  }
+  std::lock_guard<std::mutex> lock(mu_);
+  for (const auto& entry : fs::directory_iterator(root_ + "/runs", ec)) {
+    const std::string id = entry.path().filename().string();
+    next_id_ = std::max(next_id_, IdNumber(id) + 1);
+    std::ifstream in(entry.path() / "run.json");
+    if (!in) continue;  // a folder made for a run that never started
+    nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+    auto record = FromJson(j);
+    if (!record.ok()) {
+      std::fprintf(stderr, "auvhunt-learner: %s/run.json skipped: %s\n", entry.path().c_str(),
+                   std::string(record.status().message()).c_str());
+      continue;
+    }
+    if (record->state == RunState::kRunning) {
+      record->state = RunState::kInterrupted;
+      record->message = "the learner service ended while it ran (ResumeRun continues it)";
+      if (auto s = WriteFileAtomically((entry.path() / "run.json").string(),
+                                       ToJson(*record).dump(2) + "\n");
+          !s.ok()) {
+        return s;
+      }
+    }
+    runs_[record->run_id] = *record;
+  }
+  if (ec) return absl::InternalError(absl::StrCat("--runs: ", root_, "/runs: ", ec.message()));
+  return absl::OkStatus();
+}
+
+absl::StatusOr<std::string> RunStore::NewRunId() {
+  std::lock_guard<std::mutex> lock(mu_);
+  for (;; ++next_id_) {
+    const std::string id = absl::StrFormat("run-%06d", next_id_);
+    std::error_code ec;
+    if (fs::create_directory(fs::path(root_) / "runs" / id, ec)) {
+      ++next_id_;
+      return id;
+    }
+    if (ec)
+      return absl::InternalError(absl::StrCat("--runs: cannot make ", id, ": ", ec.message()));
+  }
+}
+
+absl::Status RunStore::Put(const RunRecord& record) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto s = WriteFileAtomically(RunDir(record.run_id) + "/run.json", ToJson(record).dump(2) + "\n");
+  if (!s.ok()) return s;
+  runs_[record.run_id] = record;
+  return absl::OkStatus();
+}
+
+absl::StatusOr<RunRecord> RunStore::Get(const std::string& run_id) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = runs_.find(run_id);
+  if (it == runs_.end())
+    return absl::NotFoundError(absl::StrCat("run_id: no run \"", run_id, "\""));
+  return it->second;
+}
+
+std::vector<RunRecord> RunStore::List() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<RunRecord> out;
+  for (const auto& [id, r] : runs_) out.push_back(r);
+  return out;
+}
+
+std::string RunStore::RunDir(const std::string& run_id) const { return root_ + "/runs/" + run_id; }
+
+}  // namespace auvhunt::server

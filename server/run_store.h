@@ -1,0 +1,87 @@
+// The learner service's runs on disk: RUNS/runs/RUN_ID/ is the folder
+// `auvhunt train --out` writes, plus run.json, the service's record of the
+// run (its state, its flags), written atomically on every change. Records
+// outlive the service: a store opened again finds every run, and a run
+// recorded as running is then interrupted. Proto- and gRPC-free.
+#ifndef AUVHUNT_SERVER_RUN_STORE_H_
+#define AUVHUNT_SERVER_RUN_STORE_H_
+
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "absl/status/statusor.h"
+
+namespace auvhunt::server {
+
+enum class RunState { kRunning, kFinished, kStopped, kFailed, kInterrupted };
+
+// "running", "finished", "stopped", "failed", "interrupted".
+const char* RunStateName(RunState state);
+
+// What the service knows of a run besides its training files.
+struct RunRecord {
+  std::string run_id;
+  RunState state = RunState::kRunning;
+  std::string message;            // why it stopped or failed
+  std::vector<std::string> args;  // `auvhunt train` flags, --out and --resume excluded
+  std::string algorithm;
+  std::string scenario;
+  int episodes_target = 0;
+  double created_unix_s = 0.0;
+};
+
+// What a run's training files say (metrics.csv, checkpoints/).
+struct RunTally {
+  int episodes = 0;  // rows of metrics.csv
+  int64_t transitions = 0;
+  int64_t updates = 0;
+  int recent_episodes = 0;  // the last (up to) 100 rows
+  double recent_success = 0.0;
+  double recent_reward_per_step = 0.0;
+  double updates_per_s = 0.0;  // over the recent rows
+  double seconds_per_episode = 0.0;
+  std::string newest_checkpoint;  // "" = none
+};
+
+// Reads a run folder's tally; a folder without metrics.csv has an empty one.
+RunTally ReadRunTally(const std::string& run_dir);
+
+class RunStore {
+ public:
+  // The store under `root` (RUNS); Open() reads it.
+  explicit RunStore(std::string root) : root_(std::move(root)) {}
+
+  // Creates root/runs and root/demos, reads every run.json, and records the
+  // runs found running as interrupted. INTERNAL naming the folder when it
+  // cannot be made or read.
+  absl::Status Open();
+
+  // A fresh run id (run-000001, ...) whose folder is made.
+  absl::StatusOr<std::string> NewRunId();
+
+  // Writes `record` (atomically) and keeps it.
+  absl::Status Put(const RunRecord& record);
+
+  // NOT_FOUND naming run_id for an unknown run.
+  absl::StatusOr<RunRecord> Get(const std::string& run_id) const;
+
+  // Every run, in id order.
+  std::vector<RunRecord> List() const;
+
+  std::string RunDir(const std::string& run_id) const;
+  std::string DemosDir() const { return root_ + "/demos"; }
+  std::string root() const { return root_; }
+
+ private:
+  const std::string root_;
+  mutable std::mutex mu_;
+  std::map<std::string, RunRecord> runs_;
+  int next_id_ = 1;
+};
+
+}  // namespace auvhunt::server
+
+#endif  // AUVHUNT_SERVER_RUN_STORE_H_

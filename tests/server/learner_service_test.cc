@@ -1,0 +1,341 @@
+// The learner service end to end: real auvhunt-learner (and auvhunt-world)
+// processes on loopback, real training and evaluation jobs.
+#include <grpcpp/grpcpp.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <thread>
+
+#include "auvhunt/v1/learner.grpc.pb.h"
+#include "tests/server/server_process.h"
+
+namespace auvhunt {
+namespace {
+namespace fs = std::filesystem;
+using testing::LearnerBinary;
+using testing::ServerProcess;
+
+std::string CliBinary() {
+  const char* dir = std::getenv("AUVHUNT_BIN_DIR");
+  return std::string(dir != nullptr ? dir : "build/bin") + "/auvhunt";
+}
+
+// stdout of a shell command.
+std::string Output(const std::string& command) {
+  std::string out;
+  std::FILE* p = popen(command.c_str(), "r");
+  if (p == nullptr) return out;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  pclose(p);
+  return out;
+}
+
+// The lines of `table` from "episodes" to "mean reward/step" (what every
+// summary shares; `run` adds its wall time).
+std::string SummaryLines(const std::string& table) {
+  std::istringstream in(table);
+  std::string line, out;
+  bool on = false;
+  while (std::getline(in, line)) {
+    if (line.rfind("episodes ", 0) == 0) on = true;
+    if (line.rfind("wall time", 0) == 0) on = false;
+    if (on) out += line + "\n";
+  }
+  return out;
+}
+
+class LearnerServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    runs_ = fs::temp_directory_path() /
+            ("auvhunt-learner-test-" + std::to_string(getpid()) + "-" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(runs_);
+  }
+  void TearDown() override {
+    learner_.reset();
+    fs::remove_all(runs_);
+  }
+  // Starts (or restarts) the service on the test's runs folder.
+  void StartLearner(std::vector<std::string> flags = {}) {
+    learner_.reset();
+    flags.insert(flags.begin(), {"--runs", runs_.string()});
+    learner_ = std::make_unique<ServerProcess>(LearnerBinary(), 0, flags);
+    ASSERT_GT(learner_->port(), 0);
+    auto channel = grpc::CreateChannel(learner_->address(), grpc::InsecureChannelCredentials());
+    stub_ = v1::LearnerService::NewStub(channel);
+    health_channel_ = channel;
+  }
+  // A short learn-chase run's request.
+  static v1::StartRunRequest ShortRun(int episodes) {
+    v1::StartRunRequest r;
+    r.set_scenario("learn-chase");
+    r.set_episodes(episodes);
+    (*r.mutable_options())["hidden"] = "32";
+    (*r.mutable_options())["eval-every"] = "0";
+    return r;
+  }
+  grpc::Status Start(const v1::StartRunRequest& r, v1::Run* run) {
+    grpc::ClientContext c;
+    return stub_->StartRun(&c, r, run);
+  }
+  v1::Run Get(const std::string& id) {
+    grpc::ClientContext c;
+    v1::GetRunRequest r;
+    r.set_run_id(id);
+    v1::Run run;
+    EXPECT_TRUE(stub_->GetRun(&c, r, &run).ok());
+    return run;
+  }
+  // Watches a run to its end: the last state.
+  v1::RunState WatchToEnd(const std::string& id, int* messages) {
+    grpc::ClientContext c;
+    c.set_deadline(std::chrono::system_clock::now() + std::chrono::minutes(5));
+    v1::WatchRunRequest r;
+    r.set_run_id(id);
+    r.set_interval_s(0.2);
+    auto reader = stub_->WatchRun(&c, r);
+    v1::RunProgress p;
+    v1::RunState last = v1::RUN_STATE_UNSPECIFIED;
+    *messages = 0;
+    while (reader->Read(&p)) {
+      last = p.state();
+      ++*messages;
+    }
+    EXPECT_TRUE(reader->Finish().ok());
+    return last;
+  }
+  // Waits until the run has finished at least `episodes` episodes.
+  void WaitForEpisodes(const std::string& id, int episodes) {
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::minutes(3);
+    while (Get(id).episodes() < episodes && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+  }
+  bool Healthy() {
+    auto health = grpc::CreateChannel(learner_->address(), grpc::InsecureChannelCredentials());
+    return health->WaitForConnected(std::chrono::system_clock::now() + std::chrono::seconds(5));
+  }
+
+  fs::path runs_;
+  std::unique_ptr<ServerProcess> learner_;
+  std::unique_ptr<v1::LearnerService::Stub> stub_;
+  std::shared_ptr<grpc::Channel> health_channel_;
+};
+
+TEST_F(LearnerServiceTest, ARunIsWatchedListedEvaluatedAndExportedLikeTheCli) {
+  StartLearner();
+  v1::Run run;
+  ASSERT_TRUE(Start(ShortRun(6), &run).ok());
+  EXPECT_EQ(run.state(), v1::RUN_STATE_RUNNING);
+  EXPECT_EQ(run.episodes_target(), 6);
+  int messages = 0;
+  EXPECT_EQ(WatchToEnd(run.run_id(), &messages), v1::RUN_STATE_FINISHED);
+  EXPECT_GE(messages, 1);
+  {
+    grpc::ClientContext c;
+    v1::ListRunsResponse list;
+    ASSERT_TRUE(stub_->ListRuns(&c, v1::ListRunsRequest(), &list).ok());
+    ASSERT_EQ(list.runs_size(), 1);
+    EXPECT_EQ(list.runs(0).run_id(), run.run_id());
+    EXPECT_GE(list.runs(0).episodes(), 6);
+    EXPECT_FALSE(list.runs(0).newest_checkpoint().empty());
+  }
+  // Evaluate equals `auvhunt eval` on the same checkpoint.
+  grpc::ClientContext c;
+  v1::EvaluateRequest er;
+  er.set_run_id(run.run_id());
+  er.set_scenario("learn-chase");
+  er.set_episodes(20);
+  auto reader = stub_->Evaluate(&c, er);
+  v1::EvaluateProgress p, last;
+  while (reader->Read(&p)) last = p;
+  ASSERT_TRUE(reader->Finish().ok());
+  ASSERT_TRUE(last.has_summary());
+  EXPECT_EQ(last.summary().episodes(), 20);
+  const fs::path run_dir = runs_ / "runs" / run.run_id();
+  const std::string cli = Output(CliBinary() + " eval --checkpoint '" + run_dir.string() +
+                                 "' --scenario learn-chase --episodes 20 2>/dev/null");
+  EXPECT_EQ(SummaryLines(last.summary().table()), SummaryLines(cli));
+  EXPECT_FALSE(SummaryLines(cli).empty());
+  // The exported policy runs in `auvhunt run --policy learned`, the same episodes.
+  grpc::ClientContext ec;
+  v1::ExportPolicyRequest xr;
+  xr.set_run_id(run.run_id());
+  v1::ExportPolicyResponse exported;
+  ASSERT_TRUE(stub_->ExportPolicy(&ec, xr, &exported).ok());
+  EXPECT_FALSE(exported.needs_torch());
+  const fs::path out = runs_ / "exported";
+  fs::create_directories(out);
+  for (const auto& f : exported.files()) {
+    std::ofstream(out / f.name(), std::ios::binary) << f.content();
+  }
+  ASSERT_TRUE(fs::exists(out / "actors.json"));
+  ASSERT_TRUE(fs::exists(out / "actors.bin"));
+  const std::string ran =
+      Output(CliBinary() + " run --policy learned --checkpoint '" + out.string() +
+             "' --scenario learn-chase --episodes 20 --protocol frozen 2>/dev/null");
+  EXPECT_EQ(SummaryLines(ran), SummaryLines(cli));
+  EXPECT_TRUE(Healthy());
+}
+
+TEST_F(LearnerServiceTest, ARunStopsResumesAndSurvivesAKilledService) {
+  StartLearner();
+  v1::Run run;
+  ASSERT_TRUE(Start(ShortRun(2000), &run).ok());
+  WaitForEpisodes(run.run_id(), 3);
+  {
+    grpc::ClientContext c;
+    v1::StopRunRequest r;
+    r.set_run_id(run.run_id());
+    v1::Run stopped;
+    ASSERT_TRUE(stub_->StopRun(&c, r, &stopped).ok());
+    EXPECT_EQ(stopped.state(), v1::RUN_STATE_STOPPED) << stopped.message();
+    EXPECT_FALSE(stopped.newest_checkpoint().empty());  // it checkpointed on the way out
+  }
+  const int stopped_at = Get(run.run_id()).episodes();
+  {
+    grpc::ClientContext c;
+    v1::ResumeRunRequest r;
+    r.set_run_id(run.run_id());
+    v1::Run resumed;
+    ASSERT_TRUE(stub_->ResumeRun(&c, r, &resumed).ok());
+    EXPECT_EQ(resumed.state(), v1::RUN_STATE_RUNNING);
+  }
+  WaitForEpisodes(run.run_id(), stopped_at + 2);
+  EXPECT_GE(Get(run.run_id()).episodes(), stopped_at + 2);
+  learner_->Kill();  // kill -9: its training process goes with it
+  StartLearner();
+  v1::Run after = Get(run.run_id());
+  EXPECT_EQ(after.state(), v1::RUN_STATE_INTERRUPTED) << after.message();
+  {
+    grpc::ClientContext c;
+    v1::ResumeRunRequest r;
+    r.set_run_id(run.run_id());
+    v1::Run resumed;
+    ASSERT_TRUE(stub_->ResumeRun(&c, r, &resumed).ok());
+    EXPECT_EQ(resumed.state(), v1::RUN_STATE_RUNNING);
+  }
+  const std::string log =
+      Output("cat '" + (runs_ / "runs" / run.run_id() / "train.log").string() + "'");
+  EXPECT_NE(log.find("stopped by a signal; resume with --resume"), std::string::npos) << log;
+  grpc::ClientContext c;
+  v1::StopRunRequest r;
+  r.set_run_id(run.run_id());
+  v1::Run stopped;
+  ASSERT_TRUE(stub_->StopRun(&c, r, &stopped).ok());
+  EXPECT_EQ(stopped.state(), v1::RUN_STATE_STOPPED);
+}
+
+TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
+  StartLearner({"--max-runs", "1"});
+  struct Bad {
+    const char* what;
+    v1::StartRunRequest request;
+    grpc::StatusCode code;
+    const char* field;
+  };
+  std::vector<Bad> bad;
+  bad.push_back(
+      {"unknown algorithm", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT, "algorithm"});
+  bad.back().request.set_algorithm("q-learning");
+  bad.push_back({"bad layout", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT, "layout_json"});
+  bad.back().request.clear_scenario();
+  bad.back().request.set_layout_json("{\"volume\": 3}");
+  bad.push_back({"unknown scenario", ShortRun(4), grpc::StatusCode::NOT_FOUND, "scenario"});
+  bad.back().request.set_scenario("atlantis");
+  bad.push_back({"a server path", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT, "scenario"});
+  bad.back().request.set_scenario("/etc/hosts");
+  bad.push_back(
+      {"a bad option", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT, "options[critic]"});
+  (*bad.back().request.mutable_options())["critic"] = "telepathy";
+  bad.push_back(
+      {"an unknown flag", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT, "options[warp]"});
+  (*bad.back().request.mutable_options())["warp"] = "9";
+  bad.push_back(
+      {"the service's flag", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT, "options[out]"});
+  (*bad.back().request.mutable_options())["out"] = "/tmp";
+  bad.push_back({"demos not uploaded", ShortRun(4), grpc::StatusCode::NOT_FOUND, "demos"});
+  bad.back().request.set_demos("none.demos");
+  for (const Bad& b : bad) {
+    v1::Run run;
+    const grpc::Status s = Start(b.request, &run);
+    EXPECT_EQ(s.error_code(), b.code) << b.what << ": " << s.error_message();
+    EXPECT_EQ(s.error_message().rfind(b.field, 0), 0u) << b.what << ": " << s.error_message();
+  }
+  {
+    grpc::ClientContext c;
+    v1::ListRunsResponse list;
+    ASSERT_TRUE(stub_->ListRuns(&c, v1::ListRunsRequest(), &list).ok());
+    EXPECT_EQ(list.runs_size(), 0);  // a refused request leaves nothing behind
+  }
+  {
+    grpc::ClientContext c;
+    v1::GetRunRequest r;
+    r.set_run_id("run-424242");
+    v1::Run run;
+    const grpc::Status s = stub_->GetRun(&c, r, &run);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_EQ(s.error_message().rfind("run_id", 0), 0u) << s.error_message();
+  }
+  v1::Run first, second;
+  ASSERT_TRUE(Start(ShortRun(2000), &first).ok());
+  const grpc::Status s = Start(ShortRun(4), &second);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
+  EXPECT_NE(s.error_message().find("--max-runs"), std::string::npos) << s.error_message();
+  {
+    grpc::ClientContext c;
+    v1::EvaluateRequest r;
+    r.set_run_id(first.run_id());
+    r.set_protocol("sideways");
+    auto reader = stub_->Evaluate(&c, r);
+    v1::EvaluateProgress p;
+    while (reader->Read(&p)) {
+    }
+    const grpc::Status e = reader->Finish();
+    EXPECT_EQ(e.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(e.error_message().rfind("protocol", 0), 0u) << e.error_message();
+  }
+  EXPECT_TRUE(Healthy());
+  grpc::ClientContext c;
+  v1::StopRunRequest r;
+  r.set_run_id(first.run_id());
+  v1::Run stopped;
+  EXPECT_TRUE(stub_->StopRun(&c, r, &stopped).ok());
+}
+
+TEST_F(LearnerServiceTest, ARunStepsItsEpisodesOnWorldServers) {
+  ServerProcess world_a, world_b;
+  ASSERT_GT(world_a.port(), 0);
+  ASSERT_GT(world_b.port(), 0);
+  StartLearner({"--world", world_a.address() + "," + world_b.address()});
+  v1::Run run;
+  ASSERT_TRUE(Start(ShortRun(6), &run).ok());
+  int messages = 0;
+  EXPECT_EQ(WatchToEnd(run.run_id(), &messages), v1::RUN_STATE_FINISHED)
+      << Get(run.run_id()).message();
+  bool remote = false;
+  const v1::Run finished = Get(run.run_id());
+  for (const auto& a : finished.args()) remote |= a == "--server";
+  EXPECT_TRUE(remote);
+  // A world server gone: the run's setup check says so, the service stays up.
+  world_a.Kill();
+  world_b.Kill();
+  v1::Run refused;
+  const grpc::Status s = Start(ShortRun(6), &refused);
+  EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAVAILABLE) << s.error_message();
+  EXPECT_TRUE(Healthy());
+}
+
+}  // namespace
+}  // namespace auvhunt
