@@ -7,6 +7,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "common/status_macros.h"
 #include "geometry/scenarios.h"
 
 namespace auvhunt::server {
@@ -38,6 +39,33 @@ bool IsPlainName(const std::string& s, bool dots) {
   return s != "." && s != ".." && !absl::StrContains(s, "..");
 }
 
+// Appends `options` as flags (sorted by name; "" = a flag without a value)
+// after refusing the names kRefusedOptions holds.
+absl::Status AppendOptions(const google::protobuf::Map<std::string, std::string>& given,
+                           std::vector<std::string>* args) {
+  std::map<std::string, std::string> options(given.begin(), given.end());
+  for (const auto& [name, value] : options) {
+    const std::string field = absl::StrCat("options[", name, "]");
+    bool plain = !name.empty() && name[0] != '-';
+    for (char c : name) {
+      plain &= std::islower(static_cast<unsigned char>(c)) || std::isdigit(c) || c == '-';
+    }
+    if (!plain) return absl::InvalidArgumentError(absl::StrCat(field, ": not a flag name"));
+    for (const char* refused : kRefusedOptions) {
+      if (name == refused) {
+        return absl::InvalidArgumentError(absl::StrCat(field, ": not an option here (",
+                                                       FieldOfFlag(name) == field
+                                                           ? "the service sets it"
+                                                           : "use the field " + FieldOfFlag(name),
+                                                       ")"));
+      }
+    }
+    args->push_back("--" + name);
+    if (!value.empty()) args->push_back(value);
+  }
+  return absl::OkStatus();
+}
+
 }  // namespace
 
 // INVALID_ARGUMENT / NOT_FOUND naming `field` unless `name` is a shipped
@@ -59,6 +87,45 @@ absl::Status CheckScenarioName(const std::string& field, const std::string& name
 
 // The last line of `path` that says what went wrong: an "auvhunt CMD: " line
 // without its prefix, else the first line of a CLI parse error, else "".
+bool IsDemoFileName(const std::string& name) {
+  bool plain = !name.empty() && name.size() <= 128 && name[0] != '.';
+  for (char c : name) {
+    plain &= std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+  }
+  return plain;
+}
+
+absl::StatusOr<std::vector<std::string>> DemosArgs(const v1::RecordDemosRequest& r,
+                                                   const std::string& out_path) {
+  if (!IsDemoFileName(r.name())) {
+    return absl::InvalidArgumentError("name: a file name of [A-Za-z0-9._-], not starting with '.'");
+  }
+  const std::string policy = r.policy().empty() ? "scripted" : r.policy();
+  if (!IsPlainName(policy, false)) return absl::InvalidArgumentError("policy: not a name");
+  const std::string scenario = r.scenario().empty() ? "training" : r.scenario();
+  RETURN_IF_ERROR(CheckScenarioName("scenario", scenario));
+  if (r.episodes() < 0 || r.episodes() > 100000) {
+    return absl::InvalidArgumentError("episodes: must be in [0, 100000] (0 = 200)");
+  }
+  std::vector<std::string> args = {"demos",
+                                   "--policy",
+                                   policy,
+                                   "--scenario",
+                                   scenario,
+                                   "--episodes",
+                                   std::to_string(r.episodes() == 0 ? 200 : r.episodes())};
+  for (const auto& [name, value] : r.options()) {
+    if (name == "policy" || name == "name" || name == "predictor-from") {
+      return absl::InvalidArgumentError(
+          absl::StrCat("options[", name, "]: not an option here (",
+                       name == "predictor-from" ? "a server path" : "use the field " + name, ")"));
+    }
+  }
+  RETURN_IF_ERROR(AppendOptions(r.options(), &args));
+  args.insert(args.end(), {"--out", out_path});
+  return args;
+}
+
 std::string ErrorLine(const std::string& path) {
   std::ifstream in(path);
   std::string line, found, first;
@@ -125,25 +192,7 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& r,
     }
     args.insert(args.end(), {"--demos", path});
   }
-  std::map<std::string, std::string> options(r.options().begin(), r.options().end());
-  for (const auto& [name, value] : options) {
-    const std::string field = absl::StrCat("options[", name, "]");
-    bool plain = !name.empty() && name[0] != '-';
-    for (char c : name)
-      plain &= std::islower(static_cast<unsigned char>(c)) || std::isdigit(c) || c == '-';
-    if (!plain) return absl::InvalidArgumentError(absl::StrCat(field, ": not a flag name"));
-    for (const char* refused : kRefusedOptions) {
-      if (name == refused) {
-        return absl::InvalidArgumentError(absl::StrCat(field, ": not an option here (",
-                                                       FieldOfFlag(name) == field
-                                                           ? "the service sets it"
-                                                           : "use the field " + FieldOfFlag(name),
-                                                       ")"));
-      }
-    }
-    args.push_back("--" + name);
-    if (!value.empty()) args.push_back(value);
-  }
+  RETURN_IF_ERROR(AppendOptions(r.options(), &args));
   return args;
 }
 

@@ -27,6 +27,15 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& re
                                                    const std::string& scenario_arg,
                                                    const std::string& demos_dir);
 
+// The `auvhunt demos` flags of a request, --out `out_path` included.
+// INVALID_ARGUMENT naming the field (options[NAME] for an option).
+absl::StatusOr<std::vector<std::string>> DemosArgs(const v1::RecordDemosRequest& request,
+                                                   const std::string& out_path);
+
+// Whether `name` can be a file name in the demos folder: [A-Za-z0-9._-]+,
+// not starting with '.'.
+bool IsDemoFileName(const std::string& name);
+
 // What went wrong, from a job's log: its last "auvhunt CMD: MESSAGE" line's
 // MESSAGE, else its first line (a flag parse error), else "".
 std::string ErrorLine(const std::string& log_path);

@@ -277,10 +277,7 @@ grpc::Status LearnerServiceImpl::UploadDemos(grpc::ServerContext* context,
         v1::UploadDemosChunk chunk;
         if (!reader->Read(&chunk)) return absl::InvalidArgumentError("name: no chunk was sent");
         const std::string name = chunk.name();
-        bool plain = !name.empty() && name.size() <= 128 && name[0] != '.';
-        for (char c : name)
-          plain &= std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
-        if (!plain) {
+        if (!IsDemoFileName(name)) {
           return absl::InvalidArgumentError(
               "name: a file name of [A-Za-z0-9._-], not starting with '.'");
         }
@@ -317,6 +314,52 @@ grpc::Status LearnerServiceImpl::UploadDemos(grpc::ServerContext* context,
               absl::StrCat("cannot write ", path.string(), ": ", ec.message()));
         reply->set_name(name);
         reply->set_bytes(bytes);
+        return absl::OkStatus();
+      });
+}
+
+grpc::Status LearnerServiceImpl::RecordDemos(grpc::ServerContext* context,
+                                             const v1::RecordDemosRequest* request,
+                                             v1::UploadDemosResponse* reply) {
+  return GuardedCall(
+      "RecordDemos", options_.tokens, *context, [&](const std::string&) -> absl::Status {
+        const fs::path path = fs::path(store_->DemosDir()) / request->name();
+        const std::string tmp = path.string() + ".recording";
+        ASSIGN_OR_RETURN(const std::vector<std::string> args, DemosArgs(*request, tmp));
+        {
+          std::lock_guard<std::mutex> lock(mu_);
+          if (evaluations_ >= options_.max_evaluations) {
+            return absl::ResourceExhaustedError(absl::StrCat(
+                "evaluations: ", evaluations_,
+                " jobs are running, the server's --max-evaluations is ", options_.max_evaluations));
+          }
+          ++evaluations_;
+        }
+        struct Release {
+          LearnerServiceImpl* self;
+          ~Release() {
+            std::lock_guard<std::mutex> lock(self->mu_);
+            --self->evaluations_;
+          }
+        } release{this};
+        ChildSpec spec;
+        spec.argv = {options_.auvhunt_binary};
+        spec.argv.insert(spec.argv.end(), args.begin(), args.end());
+        spec.log_file = tmp + ".log";
+        auto exit = children_->RunToEnd(spec, options_.demos_timeout_s);
+        std::error_code ec;
+        if (!exit.ok() || !exit->ok()) {
+          const std::string why = ErrorLine(spec.log_file);
+          fs::remove(tmp, ec);
+          fs::remove(spec.log_file, ec);
+          if (!exit.ok()) return exit.status();
+          return absl::InvalidArgumentError(AsFieldError(why.empty() ? "demos failed" : why));
+        }
+        fs::remove(spec.log_file, ec);
+        fs::rename(tmp, path, ec);
+        if (ec) return absl::InternalError(absl::StrCat("cannot write ", path.string()));
+        reply->set_name(request->name());
+        reply->set_bytes(static_cast<int64_t>(fs::file_size(path, ec)));
         return absl::OkStatus();
       });
 }

@@ -30,6 +30,7 @@ struct LearnerServiceOptions {
   int max_evaluations = 2;              // evaluations at once
   double check_timeout_s = 300.0;       // the setup check of StartRun
   double stop_timeout_s = 300.0;        // StopRun's wait for the checkpoint
+  double demos_timeout_s = 3600.0;      // a RecordDemos job
   int64_t max_upload_bytes = int64_t{1} << 30;  // one demo file
   wire::TokenCheck tokens;  // bearer tokens every call must carry (none = no check)
 };
@@ -52,6 +53,8 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   grpc::Status ExportPolicy(grpc::ServerContext*, const v1::ExportPolicyRequest*,
                             v1::ExportPolicyResponse*) override;
   grpc::Status UploadDemos(grpc::ServerContext*, grpc::ServerReader<v1::UploadDemosChunk>*,
+                           v1::UploadDemosResponse*) override;
+  grpc::Status RecordDemos(grpc::ServerContext*, const v1::RecordDemosRequest*,
                            v1::UploadDemosResponse*) override;
 
   // Asks every running run to checkpoint and stop (the service is ending);

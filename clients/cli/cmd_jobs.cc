@@ -37,9 +37,10 @@ struct JobsOptions {
   int episodes = 1000;
   // export
   std::string out;
-  // upload-demos
+  // upload-demos, record-demos
   std::string file;
   std::string name;
+  std::string policy = "scripted";
 };
 
 int Fail(const std::string& what, const std::string& message) {
@@ -335,6 +336,35 @@ int RunUploadDemos(const JobsOptions& opt) {
   return 0;
 }
 
+// `jobs record-demos NAME`: the flags of `auvhunt demos` (without --out).
+int RunRecordDemos(const JobsOptions& opt, const std::vector<std::string>& demos_args) {
+  std::string error;
+  auto stub = Connect(opt, &error);
+  if (!stub) return Fail("record-demos", error);
+  v1::RecordDemosRequest request;
+  request.set_name(opt.name);
+  request.set_policy(opt.policy);
+  request.set_scenario(opt.scenario);
+  request.set_episodes(opt.episodes);
+  for (size_t i = 0; i < demos_args.size(); ++i) {
+    const std::string& flag = demos_args[i];
+    if (flag.rfind("--", 0) != 0) {
+      return Fail("record-demos", absl::StrCat("\"", flag, "\" is not a flag of demos"));
+    }
+    std::string value;
+    if (i + 1 < demos_args.size() && demos_args[i + 1].rfind("--", 0) != 0) {
+      value = demos_args[++i];
+    }
+    (*request.mutable_options())[flag.substr(2)] = value;
+  }
+  grpc::ClientContext context;
+  v1::UploadDemosResponse reply;
+  const grpc::Status s = stub->RecordDemos(&context, request, &reply);
+  if (!s.ok()) return Fail("record-demos", s);
+  std::printf("%s: %lld bytes\n", reply.name().c_str(), static_cast<long long>(reply.bytes()));
+  return 0;
+}
+
 // --learner and its security flags on `command`.
 void AddLearnerFlags(CLI::App* command, JobsOptions* o) {
   command->add_option("--learner", o->learner, "the auvhunt-learner service ADDR")
@@ -432,6 +462,18 @@ void AddJobsCommand(CLI::App* app, int* exit_code) {
   upload->add_option("file", o->file, "the demo file (auvhunt demos --out)")->required();
   upload->add_option("--name", o->name, "its name on the service (default: the file's)");
   upload->callback([=]() { *exit_code = RunUploadDemos(*o); });
+
+  auto* record = jobs->add_subcommand(
+      "record-demos",
+      "Record a demo file on the service (the flags of `auvhunt demos`, without --out)");
+  AddLearnerFlags(record, o.get());
+  record->add_option("name", o->name, "its name on the service")->required();
+  record->add_option("--policy", o->policy, "a scripted variant or ompl")->capture_default_str();
+  record->add_option("--scenario", o->scenario, "a shipped scenario or gen:SEED:COUNT")
+      ->default_val("training");
+  record->add_option("--episodes", o->episodes, "episodes")->default_val(200);
+  record->allow_extras();
+  record->callback([=]() { *exit_code = RunRecordDemos(*o, record->remaining()); });
 }
 
 }  // namespace auvhunt::cli

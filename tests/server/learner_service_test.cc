@@ -314,6 +314,43 @@ TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
   EXPECT_TRUE(stub_->StopRun(&c, r, &stopped).ok());
 }
 
+TEST_F(LearnerServiceTest, DemosRecordedOnTheServiceAreWhatARunClones) {
+  StartLearner();
+  grpc::ClientContext c;
+  v1::RecordDemosRequest r;
+  r.set_name("chase.demos");
+  r.set_scenario("learn-chase");
+  r.set_episodes(4);
+  v1::UploadDemosResponse recorded;
+  ASSERT_TRUE(stub_->RecordDemos(&c, r, &recorded).ok());
+  EXPECT_GT(recorded.bytes(), 0);
+  EXPECT_TRUE(fs::exists(runs_ / "demos" / "chase.demos"));
+  v1::StartRunRequest run_request = ShortRun(4);
+  run_request.set_demos("chase.demos");
+  (*run_request.mutable_options())["pretrain-actor-steps"] = "10";
+  v1::Run run;
+  const grpc::Status started = Start(run_request, &run);
+  ASSERT_TRUE(started.ok()) << started.error_message();
+  int messages = 0;
+  EXPECT_EQ(WatchToEnd(run.run_id(), &messages), v1::RUN_STATE_FINISHED);
+  bool cloned = false;
+  for (const auto& a : run.args()) cloned |= a.find("chase.demos") != std::string::npos;
+  EXPECT_TRUE(cloned);
+  // A bad name or policy is refused before anything runs.
+  grpc::ClientContext bad_context;
+  r.set_name("../escape");
+  const grpc::Status bad = stub_->RecordDemos(&bad_context, r, &recorded);
+  EXPECT_EQ(bad.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(bad.error_message().rfind("name", 0), 0u) << bad.error_message();
+  grpc::ClientContext policy_context;
+  r.set_name("x.demos");
+  r.set_policy("telepathic");
+  const grpc::Status policy = stub_->RecordDemos(&policy_context, r, &recorded);
+  EXPECT_EQ(policy.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(policy.error_message().find("policy"), std::string::npos) << policy.error_message();
+  EXPECT_FALSE(fs::exists(runs_ / "demos" / "x.demos"));
+}
+
 TEST_F(LearnerServiceTest, ARunStepsItsEpisodesOnWorldServers) {
   ServerProcess world_a, world_b;
   ASSERT_GT(world_a.port(), 0);
