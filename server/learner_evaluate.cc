@@ -86,6 +86,23 @@ absl::StatusOr<fs::path> NewestCheckpoint(const RunStore& store, const std::stri
 
 }  // namespace
 
+absl::Status LearnerServiceImpl::TakeJobSlot() {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (evaluations_ >= options_.max_evaluations) {
+    return absl::ResourceExhaustedError(absl::StrCat("evaluations: ", evaluations_,
+                                                     " jobs are running, the server's "
+                                                     "--max-evaluations is ",
+                                                     options_.max_evaluations));
+  }
+  ++evaluations_;
+  return absl::OkStatus();
+}
+
+LearnerServiceImpl::JobSlot::~JobSlot() {
+  std::lock_guard<std::mutex> lock(service_->mu_);
+  --service_->evaluations_;
+}
+
 absl::Status LearnerServiceImpl::PrepareEvaluation(const v1::EvaluateRequest* request,
                                                    EvaluationJob* job) {
   job->protocol = request->protocol().empty() ? "frozen" : request->protocol();
@@ -101,12 +118,6 @@ absl::Status LearnerServiceImpl::PrepareEvaluation(const v1::EvaluateRequest* re
   RETURN_IF_ERROR(CheckScenarioName("scenario", job->scenario));
   {
     std::lock_guard<std::mutex> lock(mu_);
-    if (evaluations_ >= options_.max_evaluations) {
-      return absl::ResourceExhaustedError(absl::StrCat("evaluations: ", evaluations_,
-                                                       " are running, the server's "
-                                                       "--max-evaluations is ",
-                                                       options_.max_evaluations));
-    }
     job->work =
         fs::path(store_->root()) / "evaluations" /
         absl::StrFormat("eval-%d-%d", static_cast<long long>(std::time(nullptr)), ++uploads_);
@@ -147,26 +158,13 @@ absl::Status LearnerServiceImpl::PrepareEvaluation(const v1::EvaluateRequest* re
     RETURN_IF_ERROR(
         WriteFileAtomically(job->folder + "/state.json", request->actors().state_json()));
   }
-  {
-    std::lock_guard<std::mutex> lock(mu_);
-    if (evaluations_ >= options_.max_evaluations) {
-      return absl::ResourceExhaustedError("evaluations: the server's --max-evaluations is reached");
-    }
-    ++evaluations_;
-  }
-  return absl::OkStatus();
+  return TakeJobSlot();
 }
 
 absl::Status LearnerServiceImpl::RunEvaluation(const EvaluationJob& job,
                                                grpc::ServerContext* context,
                                                grpc::ServerWriter<v1::EvaluateProgress>* writer) {
-  struct Release {
-    LearnerServiceImpl* self;
-    ~Release() {
-      std::lock_guard<std::mutex> lock(self->mu_);
-      --self->evaluations_;
-    }
-  } release{this};
+  const JobSlot slot(this);
   ChildSpec spec;
   spec.argv = {options_.auvhunt_binary,
                "eval",
@@ -326,22 +324,8 @@ grpc::Status LearnerServiceImpl::RecordDemos(grpc::ServerContext* context,
         const fs::path path = fs::path(store_->DemosDir()) / request->name();
         const std::string tmp = path.string() + ".recording";
         ASSIGN_OR_RETURN(const std::vector<std::string> args, DemosArgs(*request, tmp));
-        {
-          std::lock_guard<std::mutex> lock(mu_);
-          if (evaluations_ >= options_.max_evaluations) {
-            return absl::ResourceExhaustedError(absl::StrCat(
-                "evaluations: ", evaluations_,
-                " jobs are running, the server's --max-evaluations is ", options_.max_evaluations));
-          }
-          ++evaluations_;
-        }
-        struct Release {
-          LearnerServiceImpl* self;
-          ~Release() {
-            std::lock_guard<std::mutex> lock(self->mu_);
-            --self->evaluations_;
-          }
-        } release{this};
+        RETURN_IF_ERROR(TakeJobSlot());
+        const JobSlot slot(this);
         ChildSpec spec;
         spec.argv = {options_.auvhunt_binary};
         spec.argv.insert(spec.argv.end(), args.begin(), args.end());

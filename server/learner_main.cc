@@ -18,6 +18,7 @@
 #include "server/child_processes.h"
 #include "server/learner_service.h"
 #include "server/run_store.h"
+#include "server/server_security_flags.h"
 
 namespace {
 
@@ -64,15 +65,7 @@ void AddFlags(CLI::App* app, LearnerFlags* f) {
   app->add_option("--max-upload-mb", f->max_upload_mb, "largest demo file UploadDemos takes (MiB)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1 << 20));
-  app->add_option("--tls-cert", f->security.tls_cert_file,
-                  "PEM certificate chain: serve TLS only (with --tls-key)");
-  app->add_option("--tls-key", f->security.tls_key_file, "PEM private key of --tls-cert");
-  app->add_option("--tls-client-ca", f->security.tls_client_ca_file,
-                  "PEM roots: require client certificates that chain to them (mutual TLS)");
-  app->add_option("--auth-token-file", f->security.auth_token_file,
-                  "accepted bearer tokens, one per line: every call but health must carry one");
-  app->add_flag("--insecure", f->security.insecure,
-                "allow a --listen address other machines can reach without TLS");
+  auvhunt::server::AddServerSecurityFlags(app, &f->security);
 }
 
 // bin/auvhunt beside this executable.
@@ -108,12 +101,11 @@ int main(int argc, char** argv) {
 
   auvhunt::server::RunStore store(flags.runs);
   if (auto s = store.Open(); !s.ok()) return Fail(std::string(s.message()));
-  auto credentials = auvhunt::wire::MakeServerCredentials(flags.security, flags.listen);
-  if (!credentials.ok()) return Fail(std::string(credentials.status().message()));
-  if (!flags.security.auth_token_file.empty()) {
-    auto tokens = auvhunt::wire::ReadServerTokens(flags.security.auth_token_file);
-    if (!tokens.ok()) return Fail(std::string(tokens.status().message()));
-    flags.service.tokens = auvhunt::wire::TokenCheck(*std::move(tokens));
+  std::shared_ptr<grpc::ServerCredentials> credentials;
+  if (auto s = auvhunt::server::MakeServerSecurity(flags.security, flags.listen, &credentials,
+                                                   &flags.service.tokens);
+      !s.ok()) {
+    return Fail(std::string(s.message()));
   }
   auvhunt::server::ChildProcesses children;
   auvhunt::server::LearnerServiceImpl service(&store, &children, flags.service);
@@ -121,7 +113,7 @@ int main(int argc, char** argv) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(flags.listen, *credentials, &port);
+  builder.AddListeningPort(flags.listen, credentials, &port);
   builder.SetMaxReceiveMessageSize(flags.max_message_mb * 1024 * 1024);
   builder.SetMaxSendMessageSize(flags.max_message_mb * 1024 * 1024);
   builder.RegisterService(&service);

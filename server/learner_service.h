@@ -72,6 +72,19 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   void ReleaseRunSlot();
   absl::Status Fill(const RunRecord& record, v1::Run* run) const;
   std::vector<std::string> WorldFlags() const;
+  // A slot for an evaluation or a demos job, RESOURCE_EXHAUSTED past
+  // max_evaluations; a JobSlot gives it back when it goes.
+  absl::Status TakeJobSlot();
+  class JobSlot {
+   public:
+    explicit JobSlot(LearnerServiceImpl* service) : service_(service) {}
+    ~JobSlot();
+    JobSlot(const JobSlot&) = delete;
+    JobSlot& operator=(const JobSlot&) = delete;
+
+   private:
+    LearnerServiceImpl* service_;
+  };
   // An evaluation's job, as validated from its request.
   struct EvaluationJob {
     std::string protocol, scenario;
@@ -80,7 +93,7 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
     std::filesystem::path work;  // its progress, summary and log
   };
   // Validates `request` and sets its job up (the uploaded actors written);
-  // on success the job holds an evaluation slot, which RunEvaluation frees.
+  // on success the job holds a job slot, which RunEvaluation gives back.
   absl::Status PrepareEvaluation(const v1::EvaluateRequest* request, EvaluationJob* job);
   // Runs the job's `auvhunt eval`, streaming its progress and then its summary.
   absl::Status RunEvaluation(const EvaluationJob& job, grpc::ServerContext* context,

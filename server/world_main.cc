@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include "server/server_security_flags.h"
 #include "server/world_registry.h"
 #include "server/world_service.h"
 
@@ -59,16 +60,8 @@ void AddFlags(CLI::App* app, WorldFlags* f) {
                   "counted at each world's bound (MiB)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1 << 20));
-  app->add_option("--tls-cert", f->security.tls_cert_file,
-                  "PEM certificate chain: serve TLS only (with --tls-key)");
-  app->add_option("--tls-key", f->security.tls_key_file, "PEM private key of --tls-cert");
-  app->add_option("--tls-client-ca", f->security.tls_client_ca_file,
-                  "PEM roots: require client certificates that chain to them (mutual TLS)");
-  app->add_option("--auth-token-file", f->security.auth_token_file,
-                  "accepted bearer tokens, one per line: every call but health must carry one "
-                  "(metadata authorization: Bearer TOKEN), and a world belongs to its creator's");
-  app->add_flag("--insecure", f->security.insecure,
-                "allow a --listen address other machines can reach without TLS");
+  auvhunt::server::AddServerSecurityFlags(app, &f->security,
+                                          ", and a world belongs to its creator's");
   app->add_option("--max-handler-threads", f->max_threads,
                   "threads serving calls at once, pollers included (a call past them is "
                   "RESOURCE_EXHAUSTED)")
@@ -95,26 +88,19 @@ int main(int argc, char** argv) {
   auvhunt::server::WorldRegistry registry(flags.limits);
   auvhunt::server::WorldServiceOptions service_options;
   service_options.max_reply_bytes = static_cast<size_t>(flags.max_message_mb) << 20;
-  auto credentials = auvhunt::wire::MakeServerCredentials(flags.security, flags.listen);
-  if (!credentials.ok()) {
-    std::fprintf(stderr, "auvhunt-world: %s\n",
-                 std::string(credentials.status().message()).c_str());
+  std::shared_ptr<grpc::ServerCredentials> credentials;
+  if (auto s = auvhunt::server::MakeServerSecurity(flags.security, flags.listen, &credentials,
+                                                   &service_options.tokens);
+      !s.ok()) {
+    std::fprintf(stderr, "auvhunt-world: %s\n", std::string(s.message()).c_str());
     return 2;
-  }
-  if (!flags.security.auth_token_file.empty()) {
-    auto tokens = auvhunt::wire::ReadServerTokens(flags.security.auth_token_file);
-    if (!tokens.ok()) {
-      std::fprintf(stderr, "auvhunt-world: %s\n", std::string(tokens.status().message()).c_str());
-      return 2;
-    }
-    service_options.tokens = auvhunt::wire::TokenCheck(*std::move(tokens));
   }
   auvhunt::server::WorldServiceImpl service(&registry, service_options);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(flags.listen, *credentials, &port);
+  builder.AddListeningPort(flags.listen, credentials, &port);
   builder.SetMaxReceiveMessageSize(flags.max_message_mb * 1024 * 1024);
   builder.SetMaxSendMessageSize(flags.max_message_mb * 1024 * 1024);
   // Batch replies are large: a wide flow-control window avoids a wait for a
