@@ -7,8 +7,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "common/status_macros.h"
 #include "common/atomic_file.h"
+#include "common/status_macros.h"
 #include "learner/exported_actor.h"
 #include "nlohmann/json.hpp"
 #include "sim/env_spec_json.h"

@@ -8,9 +8,9 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
+#include "common/atomic_file.h"
 #include "common/file_guard.h"
 #include "common/status_macros.h"
-#include "common/atomic_file.h"
 #include "nlohmann/json.hpp"
 #include "sim/env_spec_json.h"
 

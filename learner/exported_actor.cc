@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "absl/strings/str_cat.h"
-#include "common/status_macros.h"
 #include "common/atomic_file.h"
+#include "common/status_macros.h"
 #include "nlohmann/json.hpp"
 #include "sim/env_spec_json.h"
 

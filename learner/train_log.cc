@@ -5,8 +5,8 @@
 #include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
-#include "common/status_macros.h"
 #include "common/atomic_file.h"
+#include "common/status_macros.h"
 #include "sim/outcome.h"
 
 namespace auvhunt::learner {

@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -87,6 +88,13 @@ absl::Status CheckScenarioName(const std::string& field, const std::string& name
 
 // The last line of `path` that says what went wrong: an "auvhunt CMD: " line
 // without its prefix, else the first line of a CLI parse error, else "".
+std::string ReadWholeFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
 bool IsDemoFileName(const std::string& name) {
   bool plain = !name.empty() && name.size() <= 128 && name[0] != '.';
   for (char c : name) {

@@ -36,6 +36,10 @@ absl::StatusOr<std::vector<std::string>> DemosArgs(const v1::RecordDemosRequest&
 // not starting with '.'.
 bool IsDemoFileName(const std::string& name);
 
+// The whole of a job's file (log, progress, summary, policy file); "" when
+// it cannot be read.
+std::string ReadWholeFile(const std::string& path);
+
 // What went wrong, from a job's log: its last "auvhunt CMD: MESSAGE" line's
 // MESSAGE, else its first line (a flag parse error), else "".
 std::string ErrorLine(const std::string& log_path);

@@ -22,13 +22,6 @@ namespace auvhunt::server {
 namespace fs = std::filesystem;
 namespace {
 
-std::string ReadWhole(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // The last "auvhunt eval: " message of `log`, without its prefix.
 std::string EvalError(const fs::path& log) {
   std::ifstream in(log);
@@ -206,8 +199,9 @@ absl::Status LearnerServiceImpl::RunEvaluation(const EvaluationJob& job,
       done_cv.wait(lock, [&] { return done; });
       return absl::CancelledError("the caller went away");
     }
-    const nlohmann::json p = nlohmann::json::parse(ReadWhole(job.work / "progress.json"), nullptr,
-                                                   /*allow_exceptions=*/false);
+    const nlohmann::json p =
+        nlohmann::json::parse(ReadWholeFile((job.work / "progress.json").string()), nullptr,
+                              /*allow_exceptions=*/false);
     if (p.is_discarded()) continue;
     const int now = p.value("episodes_done", 0);
     if (now == last_sent) continue;
@@ -220,8 +214,9 @@ absl::Status LearnerServiceImpl::RunEvaluation(const EvaluationJob& job,
   if (!exit.ok()) {
     return absl::InvalidArgumentError(EvalError(job.work / "eval.log"));
   }
-  const nlohmann::json j = nlohmann::json::parse(ReadWhole(job.work / "summary.json"), nullptr,
-                                                 /*allow_exceptions=*/false);
+  const nlohmann::json j =
+      nlohmann::json::parse(ReadWholeFile((job.work / "summary.json").string()), nullptr,
+                            /*allow_exceptions=*/false);
   if (j.is_discarded()) return absl::InternalError("the evaluation wrote no summary");
   v1::EvaluateProgress last;
   last.set_episodes_done(job.episodes);
@@ -249,8 +244,9 @@ grpc::Status LearnerServiceImpl::ExportPolicy(grpc::ServerContext* context,
       "ExportPolicy", options_.tokens, *context, [&](const std::string&) -> absl::Status {
         ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
         ASSIGN_OR_RETURN(const fs::path dir, NewestCheckpoint(*store_, record.run_id));
-        const nlohmann::json state = nlohmann::json::parse(ReadWhole(dir / "state.json"), nullptr,
-                                                           /*allow_exceptions=*/false);
+        const nlohmann::json state =
+            nlohmann::json::parse(ReadWholeFile((dir / "state.json").string()), nullptr,
+                                  /*allow_exceptions=*/false);
         std::string predictor;
         if (state.is_object()) predictor = state.value("predictor", "");
         std::error_code ec;
@@ -260,7 +256,7 @@ grpc::Status LearnerServiceImpl::ExportPolicy(grpc::ServerContext* context,
           }
           v1::PolicyFile* f = reply->add_files();
           f->set_name(entry.path().filename().string());
-          f->set_content(ReadWhole(entry.path()));
+          f->set_content(ReadWholeFile((entry.path()).string()));
           if (entry.path().extension() == ".pt") reply->set_needs_torch(true);
         }
         return absl::OkStatus();

@@ -26,13 +26,6 @@ namespace auvhunt::server {
 namespace fs = std::filesystem;
 namespace {
 
-std::string ReadFile(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 v1::RunState ToProto(RunState state) {
   switch (state) {
     case RunState::kRunning:
@@ -239,7 +232,7 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
         record.scenario = by_name ? request->scenario() : "layout_json";
         record.created_unix_s = NowUnix();
         // "ok: ALGO on SCENARIO, N episodes"
-        const std::string ok_line = ReadFile(check.log_file);
+        const std::string ok_line = ReadWholeFile(check.log_file);
         const auto comma = ok_line.rfind(", ");
         if (comma != std::string::npos)
           record.episodes_target = std::atoi(ok_line.c_str() + comma + 2);

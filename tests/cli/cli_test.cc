@@ -221,11 +221,30 @@ TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
 }
 
 TEST(CliTest, EveryCommandHasHelp) {
-  for (const char* cmd :
-       {"", "validate", "scenarios", "run", "plot", "train", "eval", "compare", "demos",
-        "predictors", "layout", "layout validate", "layout show", "layout generate", "jobs",
-        "jobs start", "jobs watch", "jobs list", "jobs get", "jobs stop", "jobs resume",
-        "jobs eval", "jobs export", "jobs upload-demos"}) {
+  for (const char* cmd : {"",
+                          "validate",
+                          "scenarios",
+                          "run",
+                          "plot",
+                          "train",
+                          "eval",
+                          "compare",
+                          "demos",
+                          "predictors",
+                          "layout",
+                          "layout validate",
+                          "layout show",
+                          "layout generate",
+                          "jobs",
+                          "jobs start",
+                          "jobs watch",
+                          "jobs list",
+                          "jobs get",
+                          "jobs stop",
+                          "jobs resume",
+                          "jobs eval",
+                          "jobs export",
+                          "jobs upload-demos"}) {
     const Result r = RunCli(std::string(cmd) + " --help");
     EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
@@ -239,8 +258,7 @@ TEST(CliTest, TrainCheckSetsUpWithoutTraining) {
   EXPECT_EQ(ok.exit_code, 0) << ok.output;
   EXPECT_NE(ok.output.find("ok: sac on learn-chase, 7 episodes"), std::string::npos) << ok.output;
   EXPECT_FALSE(std::filesystem::exists(out + "/metrics.csv"));
-  const Result bad =
-      RunCli("train --check --scenario learn-chase --critic telepathy --out " + out);
+  const Result bad = RunCli("train --check --scenario learn-chase --critic telepathy --out " + out);
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
   EXPECT_NE(bad.output.find("--critic"), std::string::npos) << bad.output;
 }
