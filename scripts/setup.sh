@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Sets a fresh Debian machine up for auvhunt: installs the Debian packages in
-# scripts/packages.txt (idempotent), checks that libblas.so.3 is OpenBLAS, and
-# configures and builds the Release tree in build/.
+# scripts/packages.txt (idempotent), Node.js with npm when missing and the
+# viewer's npm packages (clients/viewer), checks that libblas.so.3 is
+# OpenBLAS, and configures and builds the Release tree in build/.
 #   scripts/setup.sh            install (when anything is missing) and build
 #   scripts/setup.sh --no-build install only
 set -euo pipefail
@@ -26,6 +27,24 @@ if [ "${#missing[@]}" -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y --no-install-recommends "${missing[@]}"
 else
   echo "setup: all ${#packages[@]} Debian packages are installed"
+fi
+
+# Node.js and npm build the 3D viewer's page script (clients/viewer): Debian's
+# packages unless a Node.js with npm is already installed.
+if ! command -v npm >/dev/null || ! command -v node >/dev/null; then
+  echo "setup: installing Debian's nodejs and npm"
+  "${sudo_cmd[@]}" apt-get update
+  DEBIAN_FRONTEND=noninteractive "${sudo_cmd[@]}" apt-get install -y --no-install-recommends nodejs npm
+fi
+# The viewer's npm packages (three.js, esbuild; puppeteer-core and pngjs for
+# the browser test), exactly as clients/viewer/package-lock.json pins them.
+viewer="$root/clients/viewer"
+if [ ! -f "$viewer/node_modules/.package-lock.json" ] ||
+   [ "$viewer/package-lock.json" -nt "$viewer/node_modules/.package-lock.json" ]; then
+  echo "setup: npm ci in clients/viewer"
+  (cd "$viewer" && npm ci --no-audit --no-fund --loglevel=error)
+else
+  echo "setup: clients/viewer's npm packages are installed"
 fi
 
 # Debian's libtorch is ~19x slower on the reference BLAS: insist on OpenBLAS.

@@ -119,7 +119,7 @@ void Episode::Reset(uint64_t seed) {
     StepRingProgress();
   }
   frames_.clear();
-  if (record_) Record();
+  if (record_) Record(nullptr);
 }
 
 void Episode::ComputeSonar() {
@@ -128,11 +128,15 @@ void Episode::ComputeSonar() {
   }
 }
 
-void Episode::Record() {
+void Episode::Record(const EpisodeStep* step) {
   TrajectoryFrame f;
   f.t = t_;
   f.hunters = hunters_;
   f.evader = evader_.position;
+  f.sonar = sonar_;
+  f.information_ages.resize(static_cast<size_t>(num_hunters_) * (num_hunters_ - 1));
+  WriteInformationAges(f.information_ages.data());
+  if (step != nullptr) f.reward_terms = step->reward_terms;
   frames_.push_back(std::move(f));
 }
 
@@ -235,7 +239,7 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
   }
   ComputeRewards(prev_target, prev_centroid, out);
   if (ring_progress_) StepRingProgress();
-  if (record_) Record();
+  if (record_) Record(out);
 }
 
 void Episode::StepRingProgress() {

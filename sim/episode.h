@@ -32,11 +32,16 @@ struct EpisodeStep {
   bool truncated = false;   // ended by the step limit
 };
 
-// One recorded frame of a trajectory.
+// One recorded frame of a trajectory: the state after step t, what each
+// hunter's sonar saw there, how old its news of each collaborator was, and
+// the reward terms of the step that led to it.
 struct TrajectoryFrame {
   int t = 0;
   std::vector<VehicleState> hunters;
   Vec3 evader = Vec3::Zero();
+  std::vector<geometry::SonarReading> sonar;  // [H]
+  std::vector<float> information_ages;        // [H][H − 1], as WriteInformationAges
+  std::vector<float> reward_terms;            // [H][kNumRewardTerms]; empty at t = 0
 };
 
 class Episode {
@@ -86,7 +91,9 @@ class Episode {
  private:
   void StartPositions();
   void ComputeSonar();
-  void Record();
+  // Appends the current state; `step` is the step that led to it (null at
+  // the reset).
+  void Record(const EpisodeStep* step);
   bool Captured() const;
   void ComputeRewards(const std::vector<double>& prev_target_dist, double prev_centroid_dist,
                       EpisodeStep* out);

@@ -129,11 +129,14 @@ absl::Status LocalBatchedEnv::ResetEnvs(const std::vector<int>& envs, BatchStep*
 
 size_t LocalBatchedEnv::recording_bytes_bound() const {
   if (config_.keep_trajectories == 0) return 0;
-  // A frame, its hunters' states and the allocation around them; a running
+  // A frame, its hunters' states, sonar readings, information ages and reward
+  // terms, and the allocations around those four vectors; a running
   // episode's frame vector may hold twice its frames while it grows.
   constexpr size_t kAllocationBytes = 32;
-  const size_t frame = sizeof(TrajectoryFrame) + kAllocationBytes +
-                       static_cast<size_t>(spec_.num_hunters) * sizeof(VehicleState);
+  const size_t hunters = static_cast<size_t>(spec_.num_hunters);
+  const size_t frame = sizeof(TrajectoryFrame) + 4 * kAllocationBytes +
+                       hunters * (sizeof(VehicleState) + sizeof(geometry::SonarReading)) +
+                       hunters * (hunters - 1 + kNumRewardTerms) * sizeof(float);
   const size_t frames = static_cast<size_t>(spec_.max_steps) + 1;
   return (2 * static_cast<size_t>(num_envs()) + static_cast<size_t>(config_.keep_trajectories)) *
          frames * frame;

@@ -1,16 +1,62 @@
 #include "sim/trajectory.h"
 
-#include <cstdio>
+#include <cmath>
 
-#include "absl/strings/str_cat.h"
 #include "common/atomic_file.h"
 #include "nlohmann/json.hpp"
+#include "sim/env_config.h"
 
 namespace auvhunt::sim {
+namespace {
+
+using nlohmann::json;
+
+// Sonar distances, bearings and reward terms at 0.1 mm / 0.1 mrad: the
+// files stay small and every figure a viewer shows is exact.
+double Rounded(double v) { return std::round(v * 1e4) / 1e4; }
+
+json SonarJson(const std::vector<geometry::SonarReading>& sonar) {
+  json hunters = json::array();
+  for (const auto& reading : sonar) {
+    json zones = json::array();
+    for (const auto& z : reading.zones) {
+      zones.push_back({Rounded(z.bearing), Rounded(z.distance), z.hit ? 1 : 0});
+    }
+    hunters.push_back(std::move(zones));
+  }
+  return hunters;
+}
+
+// A flat [rows * cols] float array as rows of `cols`.
+json Rows(const std::vector<float>& flat, size_t cols) {
+  json rows = json::array();
+  for (size_t r = 0; cols > 0 && (r + 1) * cols <= flat.size(); ++r) {
+    json row = json::array();
+    for (size_t c = 0; c < cols; ++c) row.push_back(Rounded(flat[r * cols + c]));
+    rows.push_back(std::move(row));
+  }
+  return rows;
+}
+
+json FrameJson(const TrajectoryFrame& f) {
+  json hunters = json::array();
+  for (const auto& h : f.hunters) {
+    hunters.push_back({h.position.x(), h.position.y(), h.position.z(), h.heading, h.u, h.w, h.r});
+  }
+  json frame = {
+      {"t", f.t}, {"hunters", hunters}, {"evader", {f.evader.x(), f.evader.y(), f.evader.z()}}};
+  const size_t n = f.hunters.size();
+  if (!f.sonar.empty()) frame["sonar"] = SonarJson(f.sonar);
+  if (n > 1 && !f.information_ages.empty())
+    frame["information_ages"] = Rows(f.information_ages, n - 1);
+  if (!f.reward_terms.empty()) frame["reward_terms"] = Rows(f.reward_terms, kNumRewardTerms);
+  return frame;
+}
+
+}  // namespace
 
 std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpisode& episode,
                              double dt) {
-  using nlohmann::json;
   json root;
   root["format"] = "auvhunt.trajectory.v1";
   root["scenario"] = layout.name;
@@ -21,16 +67,23 @@ std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpiso
   root["first_detection_step"] = episode.summary.first_detection_step;
   root["layout"] = json::parse(geometry::LayoutToJson(layout));
   root["dt"] = dt;
-  json frames = json::array();
-  for (const auto& f : episode.frames) {
-    json hunters = json::array();
-    for (const auto& h : f.hunters) {
-      hunters.push_back({h.position.x(), h.position.y(), h.position.z(), h.heading, h.u, h.w, h.r});
-    }
-    frames.push_back(
-        {{"t", f.t}, {"hunters", hunters}, {"evader", {f.evader.x(), f.evader.y(), f.evader.z()}}});
+  json boxes = json::array();
+  for (const auto& o : layout.obstacles) {
+    boxes.push_back(
+        {o.box.min.x(), o.box.min.y(), o.box.min.z(), o.box.max.x(), o.box.max.y(), o.box.max.z()});
   }
-  root["frames"] = frames;
+  root["obstacle_boxes"] = boxes;
+  const geometry::SonarConfig sonar =
+      episode.world ? episode.world->options().sonar : geometry::SonarConfig{};
+  root["sonar_config"] = {{"range_m", sonar.range_m},
+                          {"half_fov_deg", sonar.half_fov_deg},
+                          {"zones", geometry::kSonarZones}};
+  json term_names = json::array();
+  for (int k = 0; k < kNumRewardTerms; ++k) term_names.push_back(RewardTermName(k));
+  root["reward_term_names"] = term_names;
+  json frames = json::array();
+  for (const auto& f : episode.frames) frames.push_back(FrameJson(f));
+  root["frames"] = std::move(frames);
   if (!episode.frames.empty()) {
     const Vec3& e = episode.frames.back().evader;
     root["end_point"] = {e.x(), e.y(), e.z()};

@@ -1,5 +1,9 @@
 // Trajectory files (format auvhunt.trajectory.v1), read by the plotting tool
-// and the viewers: the layout, the outcome and one frame per step.
+// and the viewer (auvhunt view): the layout, its obstacles as boxes, the
+// sonar fan, the outcome and one frame per step with the vehicles' states,
+// every hunter's sonar zones, its information ages and the step's reward
+// terms (docs/viewer.md). Files written before the last three existed lack
+// them, and readers must accept that.
 #ifndef AUVHUNT_SIM_TRAJECTORY_H_
 #define AUVHUNT_SIM_TRAJECTORY_H_
 

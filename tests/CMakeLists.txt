@@ -27,6 +27,13 @@ set_tests_properties(evaluation_golden PROPERTIES
   ENVIRONMENT "AUVHUNT_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 900)
 
+# The 3D episode viewer (auvhunt view) in a real browser: Debian's chromium,
+# headless, driven by puppeteer-core from clients/viewer/node_modules.
+add_test(NAME viewer_browser
+  COMMAND ${AUVHUNT_NODE} ${PROJECT_SOURCE_DIR}/clients/viewer/test/browser_test.mjs
+          --auvhunt ${PROJECT_BINARY_DIR}/bin/auvhunt --work ${CMAKE_CURRENT_BINARY_DIR}/viewer_browser)
+set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120)
+
 # No function of the repository's C++ over 120 lines.
 add_test(NAME function_lengths
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --limit 120)

@@ -12,6 +12,7 @@ add_executable(auvhunt
   cmd_remote_layout.cc
   cmd_run.cc
   cmd_train.cc
+  cmd_view.cc
   env_stack.cc
   learning_flags.cc
   method_eval.cc
@@ -19,7 +20,7 @@ add_executable(auvhunt
   server_flags.cc
   stop_signals.cc
 )
-target_link_libraries(auvhunt PRIVATE auvhunt_learner auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
+target_link_libraries(auvhunt PRIVATE auvhunt_viewer auvhunt_learner auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
   nlohmann_json::nlohmann_json absl::strings absl::str_format)
 target_compile_definitions(auvhunt PRIVATE
   AUVHUNT_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/clients/plot/auvhunt_plot.py")

@@ -2,7 +2,8 @@
 // cell per pair, into a folder: table.md, table.csv, cells/ (one JSON file per
 // finished cell, so a restarted comparison skips what it has), success.png
 // and steps.png (through the plotting tool), and trajectories/: one episode
-// of every cell, the same episode seed for every method, as JSON and figure.
+// of every cell, the same episode seed for every method, as JSON, figure and
+// 3D viewer page (auvhunt view), and one page per scenario with them all.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cctype>
@@ -22,6 +23,7 @@
 #include "clients/cli/commands.h"
 #include "clients/cli/method_eval.h"
 #include "clients/cli/server_flags.h"
+#include "clients/viewer/viewer_page.h"
 #include "common/atomic_file.h"
 #include "common/status_macros.h"
 #include "nlohmann/json.hpp"
@@ -343,6 +345,76 @@ absl::Status EnsureTrajectory(const CompareOptions& opt, const Cell& cell, const
   return absl::OkStatus();
 }
 
+// Writes `page` from the trajectory files that exist among `files`
+// (labelled by `labels`); false when none exists.
+absl::StatusOr<bool> WriteViewerPage(const std::vector<fs::path>& files,
+                                     const std::vector<std::string>& labels,
+                                     const std::string& title, const fs::path& page) {
+  std::vector<viewer::ViewerPanel> panels;
+  for (size_t i = 0; i < files.size(); ++i) {
+    if (!fs::exists(files[i])) continue;
+    ASSIGN_OR_RETURN(auto panel, viewer::ReadTrajectoryPanel(files[i].string(), labels[i]));
+    panels.push_back(std::move(panel));
+  }
+  if (panels.empty()) return false;
+  ASSIGN_OR_RETURN(const std::string html, viewer::BuildViewerPage(panels, {title}));
+  RETURN_IF_ERROR(WriteFileAtomically(page.string(), html));
+  return true;
+}
+
+// The 3D viewer's pages (auvhunt view) for the recorded trajectories: one per
+// cell, and one per scenario with every method side by side when there are
+// 2 to viewer::kMaxPanels methods. Returns table.md's section linking them.
+absl::StatusOr<std::string> WriteViewerPages(const CompareOptions& opt,
+                                             const std::vector<std::string>& methods,
+                                             const std::vector<std::string>& scenarios,
+                                             const fs::path& dir) {
+  std::string rows;
+  for (const auto& m : methods) {
+    std::string row = absl::StrCat("| ", MethodLabel(m));
+    for (const auto& s : scenarios) {
+      const std::string name = Slug(MethodLabel(m)) + "__" + Slug(s);
+      ASSIGN_OR_RETURN(const bool written,
+                       WriteViewerPage({dir / (name + ".json")}, {MethodLabel(m)},
+                                       absl::StrCat(MethodLabel(m), " on ", s, ", episode ",
+                                                    opt.trajectory_episode),
+                                       dir / (name + ".html")));
+      absl::StrAppend(
+          &row, " | ",
+          written ? absl::StrCat("[3D](trajectories/", name, ".html)") : std::string("–"));
+    }
+    absl::StrAppend(&rows, row, " |\n");
+  }
+  std::string side_by_side;
+  if (methods.size() >= 2 && methods.size() <= static_cast<size_t>(viewer::kMaxPanels)) {
+    for (const auto& s : scenarios) {
+      std::vector<fs::path> files;
+      std::vector<std::string> labels;
+      for (const auto& m : methods) {
+        files.push_back(dir / (Slug(MethodLabel(m)) + "__" + Slug(s) + ".json"));
+        labels.push_back(MethodLabel(m));
+      }
+      const std::string page = "all__" + Slug(s) + ".html";
+      ASSIGN_OR_RETURN(
+          const bool written,
+          WriteViewerPage(files, labels,
+                          absl::StrCat("every method on ", s, ", episode ", opt.trajectory_episode),
+                          dir / page));
+      if (written) absl::StrAppend(&side_by_side, " [", s, "](trajectories/", page, ")");
+    }
+  }
+  std::string out = absl::StrCat("\n## Episode ", opt.trajectory_episode,
+                                 " in the 3D viewer (`auvhunt view`, the same seed for every "
+                                 "method)\n\n| method | ",
+                                 absl::StrJoin(scenarios, " | "), " |\n|---|");
+  for (size_t i = 0; i < scenarios.size(); ++i) absl::StrAppend(&out, "---|");
+  absl::StrAppend(&out, "\n", rows);
+  if (!side_by_side.empty()) {
+    absl::StrAppend(&out, "\nEvery method side by side, in sync:", side_by_side, "\n");
+  }
+  return out;
+}
+
 // Draws success.png and steps.png through the plotting tool; a missing
 // matplotlib is a warning, not an error (the tables are written).
 void DrawPlots(const fs::path& out) {
@@ -422,7 +494,12 @@ int RunCompare(const CompareOptions& opt, const std::string& command) {
   }
   if (auto s = WriteAtomically(out / "table.csv", TableCsv(cells, opt.eval.protocol)); !s.ok())
     return Fail(s);
-  const std::string table = TableMarkdown(cells, opt.eval.protocol, command);
+  std::string table = TableMarkdown(cells, opt.eval.protocol, command);
+  if (opt.trajectories) {
+    auto pages = WriteViewerPages(opt, methods, scenarios, trajectories_dir);
+    if (!pages.ok()) return Fail(pages.status());
+    table += *pages;
+  }
   if (auto s = WriteAtomically(out / "table.md", table); !s.ok()) return Fail(s);
   if (opt.plots) DrawPlots(out);
   std::printf("%s", table.c_str());
@@ -461,7 +538,7 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
                   "shows, run frozen; under finetune, by the team fine-tuning ended with")
       ->capture_default_str();
   cmp->add_flag("!--no-trajectories", opt->trajectories,
-                "record no trajectories (trajectories/METHOD__SCENARIO.json and .png)");
+                "record no trajectories (trajectories/METHOD__SCENARIO.json, .png and .html)");
   cmp->add_flag("-q,--quiet", opt->quiet, "no progress lines");
   cmp->callback([=]() {
     // The command as typed, written above the table.

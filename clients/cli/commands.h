@@ -31,6 +31,8 @@ void AddEvalCommand(CLI::App* app, int* exit_code);
 void AddCompareCommand(CLI::App* app, int* exit_code);
 // `auvhunt jobs`: runs and evaluations on an auvhunt-learner service.
 void AddJobsCommand(CLI::App* app, int* exit_code);
+// `auvhunt view`: a self-contained HTML page replaying trajectories in 3D.
+void AddViewCommand(CLI::App* app, int* exit_code);
 
 }  // namespace auvhunt::cli
 

@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   auvhunt::cli::AddLayoutCommands(&app, &exit_code);
   auvhunt::cli::AddRunCommand(&app, &exit_code);
   auvhunt::cli::AddPlotCommand(&app, &exit_code);
+  auvhunt::cli::AddViewCommand(&app, &exit_code);
   auvhunt::cli::AddTrainCommands(&app, &exit_code);
   auvhunt::cli::AddEvalCommand(&app, &exit_code);
   auvhunt::cli::AddCompareCommand(&app, &exit_code);

@@ -226,6 +226,7 @@ TEST(CliTest, EveryCommandHasHelp) {
                           "scenarios",
                           "run",
                           "plot",
+                          "view",
                           "train",
                           "eval",
                           "compare",
@@ -275,6 +276,84 @@ TEST(CliTest, RunPrintsTheSummaryAndJson) {
   const Result bad = RunCli("run --policy telepathy --episodes 1");
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("--policy"), std::string::npos);
+}
+
+// `view` writes one self-contained page from trajectory files, which carry
+// what it shows, and refuses what it cannot show with the file and the
+// reason, writing nothing.
+TEST(CliTest, ViewWritesOnePageAndRefusesWhatItCannotShow) {
+  const std::string dir = ::testing::TempDir() + "/view";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const std::string a = dir + "/a.json";
+  const Result run = RunCli(
+      "run --policy scripted-v2 --scenario test-b --episodes 1 -q "
+      "--trajectory-out " +
+      a);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  const nlohmann::json t = nlohmann::json::parse(ReadFile(a));
+  ASSERT_GT(t["frames"].size(), 2u);
+  const nlohmann::json& f1 = t["frames"][1];
+  EXPECT_EQ(f1["sonar"].size(), 6u);
+  EXPECT_EQ(f1["sonar"][0].size(), 6u);
+  EXPECT_EQ(f1["sonar"][0][0].size(), 3u);
+  EXPECT_EQ(f1["information_ages"].size(), 6u);
+  EXPECT_EQ(f1["information_ages"][0].size(), 5u);
+  EXPECT_EQ(f1["reward_terms"].size(), 6u);
+  EXPECT_EQ(f1["reward_terms"][0].size(), t["reward_term_names"].size());
+  EXPECT_FALSE(t["frames"][0].contains("reward_terms"));
+  EXPECT_EQ(t["obstacle_boxes"].size(), t["layout"]["obstacles"].size());
+  EXPECT_EQ(t["sonar_config"]["range_m"], 50.0);
+
+  const std::string page = dir + "/page.html";
+  const std::string old = std::string(AUVHUNT_SOURCE_DIR) + "/clients/plot/sample_trajectory.json";
+  const Result ok = RunCli("view " + a + " " + old + " --label v2 --label sample --out " + page);
+  ASSERT_EQ(ok.exit_code, 0) << ok.output;
+  const std::string html = ReadFile(page);
+  EXPECT_NE(html.find("id=\"auvhunt-data\""), std::string::npos);
+  EXPECT_NE(html.find("Loading the episode viewer"), std::string::npos);
+  EXPECT_NE(html.find("different layouts"), std::string::npos);  // test-b beside training
+  size_t closers = 0;
+  for (size_t at = html.find("</script"); at != std::string::npos;
+       at = html.find("</script", at + 1))
+    ++closers;
+  EXPECT_EQ(closers, 2u) << "the data and the script each end their own element";
+  EXPECT_EQ(html.find("src=\"http"), std::string::npos) << "the page loads nothing";
+
+  const std::string text = ReadFile(a);
+  const std::string truncated = WriteFile("view-truncated.json", text.substr(0, text.size() / 2));
+  nlohmann::json empty = t;
+  empty["frames"] = nlohmann::json::array();
+  nlohmann::json broken = t;
+  broken["frames"][3]["hunters"][2] = "here";
+  const std::vector<std::pair<std::string, std::string>> refused = {
+      {truncated, "not valid JSON"},
+      {WriteFile("view-foreign.json", "{\"hello\": 1}"), "not an auvhunt trajectory"},
+      {WriteFile("view-empty.json", empty.dump()), "empty trajectory"},
+      {WriteFile("view-blank.json", "\n"), "the file is empty"},
+      {WriteFile("view-broken.json", broken.dump()), "frames[3].hunters[2]"},
+      {dir + "/missing.json", "no such file"},
+      {dir, "not a regular file"},
+  };
+  for (const auto& [file, reason] : refused) {
+    const std::string out = dir + "/refused.html";
+    const Result r = RunCli("view " + a + " " + file + " --out " + out);
+    EXPECT_EQ(r.exit_code, 1) << file << ": " << r.output;
+    EXPECT_NE(r.output.find(reason), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(file), std::string::npos) << r.output;
+    EXPECT_FALSE(std::filesystem::exists(out)) << file;
+  }
+  std::string nine;
+  for (int k = 0; k < 9; ++k) nine += a + " ";
+  const Result many = RunCli("view " + nine + "--out " + dir + "/many.html");
+  EXPECT_EQ(many.exit_code, 1);
+  EXPECT_NE(many.output.find("at most 8"), std::string::npos) << many.output;
+  const Result labels = RunCli("view " + a + " " + a + " --label one --out " + dir + "/l.html");
+  EXPECT_EQ(labels.exit_code, 2);
+  EXPECT_NE(labels.output.find("--label"), std::string::npos) << labels.output;
+  const Result nowhere = RunCli("view " + a + " --out /proc/auvhunt-no/page.html");
+  EXPECT_EQ(nowhere.exit_code, 1);
+  EXPECT_NE(nowhere.output.find("--out"), std::string::npos) << nowhere.output;
 }
 
 // A lossy channel is one flag away, trains with a per-link predictor, is
@@ -793,6 +872,16 @@ TEST(CompareTest, TablesAgreeWithRunAndEvalInProcessAndOverAServer) {
     EXPECT_EQ(cell, trajectory) << name;
   }
   EXPECT_NE(ReadFile(root + "/local/table.md").find("| scripted-v2 | test-b |"), std::string::npos);
+  // One viewer page per cell and one per scenario with both methods, linked from table.md.
+  for (const char* page :
+       {"scripted-v2__training", "tiny-sac__test-b", "all__training", "all__test-b"}) {
+    const std::string html = ReadFile(root + "/local/trajectories/" + page + ".html");
+    EXPECT_NE(html.find("id=\"auvhunt-data\""), std::string::npos) << page;
+    EXPECT_NE(
+        ReadFile(root + "/local/table.md").find(std::string("trajectories/") + page + ".html"),
+        std::string::npos)
+        << page;
+  }
 
   // The cells are the episodes `run` and `eval` give for the same protocol.
   const Result runs = RunCli(

@@ -146,7 +146,8 @@ TEST(BatchTest, ASetOfLayoutsEqualsItsLayoutsRunOneByOne) {
 }
 
 // The recording bound holds what recording really keeps: every kept frame
-// with its hunters' states, for episodes that run to the step limit.
+// with its hunters' states, sonar readings, information ages and reward
+// terms, for episodes that run to the step limit.
 TEST(BatchTest, RecordingStaysWithinItsBound) {
   EXPECT_EQ(MakeEnv(3, 1)->recording_bytes_bound(), 0u);
   auto env = MakeEnv(3, 1, 0, 4, 40);
@@ -156,7 +157,9 @@ TEST(BatchTest, RecordingStaysWithinItsBound) {
   size_t held = 0;
   for (const auto& rec : env->recorded()) {
     for (const auto& frame : rec.frames) {
-      held += sizeof(frame) + frame.hunters.size() * sizeof(VehicleState);
+      held += sizeof(frame) + frame.hunters.size() * sizeof(VehicleState) +
+              frame.sonar.size() * sizeof(geometry::SonarReading) +
+              (frame.information_ages.size() + frame.reward_terms.size()) * sizeof(float);
     }
   }
   for (int k = 0; k < env->num_envs(); ++k) {

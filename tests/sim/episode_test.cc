@@ -41,6 +41,43 @@ TEST(EpisodeTest, StartsFaceTheEvaderAtRest) {
   EXPECT_EQ(e.spec().global_state_size(), 6 * 7 + 6 + 1);
 }
 
+// A recorded frame holds what the viewer shows of its step: each hunter's
+// sonar reading there, its information ages (as WriteInformationAges gives
+// them) and the reward terms of the step that led to it.
+TEST(EpisodeTest, RecordedFramesCarrySonarAgesAndRewardTerms) {
+  auto world = Build(*geometry::LoadScenario("training"));
+  Episode e(world, EpisodeConfig{});
+  e.set_record(true);
+  e.Reset(3);
+  const int n = e.num_hunters();
+  std::vector<float> actions(3 * n, 0.5f);
+  std::vector<float> ages(n * (n - 1));
+  EpisodeStep step;
+  for (int k = 0; k < 12 && !e.done(); ++k) {
+    e.Step(actions.data(), &step);
+    const TrajectoryFrame& f = e.trajectory().back();
+    EXPECT_EQ(f.t, e.t());
+    e.WriteInformationAges(ages.data());
+    EXPECT_EQ(f.information_ages, ages);
+    EXPECT_EQ(f.reward_terms, step.reward_terms);
+    ASSERT_EQ(f.sonar.size(), static_cast<size_t>(n));
+    for (int i = 0; i < n; ++i) {
+      const geometry::SonarReading direct =
+          world->CastSonar(geometry::Pose{e.hunters()[i].position, e.hunters()[i].heading});
+      EXPECT_EQ(f.sonar[i].nearest, direct.nearest);
+      for (int z = 0; z < geometry::kSonarZones; ++z) {
+        EXPECT_EQ(f.sonar[i].zones[z].distance, direct.zones[z].distance);
+        EXPECT_EQ(f.sonar[i].zones[z].hit, direct.zones[z].hit);
+      }
+    }
+  }
+  const TrajectoryFrame& first = e.trajectory().front();
+  EXPECT_EQ(first.t, 0);
+  EXPECT_TRUE(first.reward_terms.empty());
+  EXPECT_EQ(first.information_ages.size(), static_cast<size_t>(n * (n - 1)));
+  EXPECT_EQ(first.sonar.size(), static_cast<size_t>(n));
+}
+
 TEST(EpisodeTest, JitterStaysWithinBoundsAndValid) {
   auto world = Build(*geometry::LoadScenario("training"));
   EpisodeConfig config;

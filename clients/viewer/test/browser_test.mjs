@@ -1,0 +1,165 @@
+// The viewer in a real browser: records two episodes with `auvhunt run`,
+// writes one page of them and an older trajectory file with `auvhunt view`,
+// opens it from disk in Debian's Chromium (headless, through puppeteer-core)
+// and checks what the page draws, that the slider and the play button move
+// the vehicles, and that a page whose WebGL fails says why. Saves a
+// screenshot and checks it is not blank.
+//
+//   node browser_test.mjs --auvhunt BUILD/bin/auvhunt --work DIR [--chromium PATH]
+import assert from 'node:assert/strict';
+import { execFileSync } from 'node:child_process';
+import fs from 'node:fs';
+import path from 'node:path';
+import { fileURLToPath, pathToFileURL } from 'node:url';
+import { PNG } from 'pngjs';
+import puppeteer from 'puppeteer-core';
+
+const here = path.dirname(fileURLToPath(import.meta.url));
+const root = path.resolve(here, '../../..');
+
+function flag(name, fallback) {
+  const i = process.argv.indexOf(name);
+  if (i >= 0 && i + 1 < process.argv.length) return process.argv[i + 1];
+  if (fallback === undefined) throw new Error(`missing ${name}`);
+  return fallback;
+}
+
+const auvhunt = flag('--auvhunt');
+const work = flag('--work');
+const chromium = flag('--chromium', process.env.AUVHUNT_CHROMIUM || '/usr/bin/chromium');
+fs.mkdirSync(work, { recursive: true });
+assert.ok(fs.existsSync(chromium), `no browser at ${chromium} (scripts/setup.sh installs Debian's chromium)`);
+
+function run(args) {
+  return execFileSync(auvhunt, args, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+}
+
+// Two methods on the same episode seed, and a file from before sonar
+// readings were recorded (another layout).
+const a = path.join(work, 'scripted-v2.json');
+const b = path.join(work, 'scripted.json');
+const old = path.join(root, 'clients/plot/sample_trajectory.json');
+run(['run', '--policy', 'scripted-v2', '--scenario', 'test-a', '--episodes', '1', '--trajectory-out', a]);
+run(['run', '--policy', 'scripted', '--scenario', 'test-a', '--episodes', '1', '--trajectory-out', b]);
+const pagePath = path.join(work, 'episode.html');
+run(['view', a, b, old, '--label', 'scripted-v2', '--label', 'scripted', '--label', 'sample (old file)',
+  '--title', 'test-a, episode 0', '--out', pagePath]);
+const files = [a, b, old].map((f) => JSON.parse(fs.readFileSync(f, 'utf8')));
+
+const browser = await puppeteer.launch({
+  executablePath: chromium,
+  headless: true,
+  args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader',
+    '--window-size=1500,1000', '--allow-file-access-from-files'],
+  defaultViewport: { width: 1500, height: 1000 },
+});
+const close = async () => { await browser.close(); };
+try {
+  const page = await browser.newPage();
+  const pageErrors = [];
+  page.on('pageerror', (e) => pageErrors.push(String(e)));
+  await page.goto(pathToFileURL(pagePath).href, { waitUntil: 'load' });
+  await page.waitForFunction(() => window.auvhuntViewer &&
+    (window.auvhuntViewer.state().ready || window.auvhuntViewer.state().error), { timeout: 20000 });
+  const state = () => page.evaluate(() => window.auvhuntViewer.state());
+  let s = await state();
+  assert.equal(s.error, null, `the viewer failed: ${s.error}`);
+  assert.deepEqual(pageErrors, []);
+  assert.equal(s.panels.length, 3);
+  s.panels.forEach((p, i) => {
+    const t = files[i];
+    assert.equal(p.hunters, t.frames[0].hunters.length, `panel ${i} hunters`);
+    assert.equal(p.obstacles, t.layout.obstacles.length, `panel ${i} obstacles`);
+    assert.equal(p.outcome, t.outcome);
+    assert.equal(p.frames, t.frames.length);
+  });
+  assert.equal(s.panels[0].sonarFansShown, 6, 'new files carry sonar readings');
+  assert.equal(s.panels[2].sonarFansShown, 0, 'the old file has none');
+  const notes = await page.$$eval('header .note', (els) => els.map((e) => e.textContent));
+  assert.ok(notes.some((n) => n.includes('different layouts')), `notes: ${notes}`);
+  const near = (p, q) => p.every((v, k) => Math.abs(v - q[k]) < 1e-3);
+  const expectFrame = (panelState, t, k) => {
+    const frame = t.frames[Math.min(k, t.frames.length - 1)];
+    panelState.hunterPositions.forEach((p, i) => assert.ok(near(p, frame.hunters[i]),
+      `hunter ${i} at ${p}, file says ${frame.hunters[i].slice(0, 3)} (frame ${k})`));
+    assert.ok(near(panelState.evader, frame.evader), 'evader');
+  };
+  expectFrame(s.panels[0], files[0], 0);
+
+  // The slider, driven by the keyboard as a user would.
+  await page.focus('#step');
+  for (let k = 0; k < 20; ++k) await page.keyboard.press('ArrowRight');
+  s = await state();
+  assert.equal(s.step, 20);
+  s.panels.forEach((p, i) => expectFrame(p, files[i], 20));
+  assert.notDeepEqual(s.panels[0].hunterPositions, files[0].frames[0].hunters.map((h) => h.slice(0, 3)));
+  await page.keyboard.press('End');
+  s = await state();
+  assert.equal(s.step, s.maxStep);
+  assert.equal(s.maxStep, Math.max(...files.map((t) => t.frames.length - 1)));
+  s.panels.forEach((p, i) => expectFrame(p, files[i], s.maxStep));
+  await page.keyboard.press('Home');
+
+  // Play, then pause.
+  await page.click('#play');
+  await new Promise((r) => { setTimeout(r, 800); });
+  await page.click('#play');
+  s = await state();
+  assert.equal(s.playing, false);
+  assert.ok(s.step > 0, `play moved to step ${s.step}`);
+
+  // The top view, then a screenshot of a mid-episode step.
+  await page.click('#view-toggle');
+  s = await state();
+  assert.equal(s.topView, true);
+  await page.click('#view-toggle');
+  await page.$eval('#step', (el, v) => {
+    el.value = String(v);
+    el.dispatchEvent(new Event('input', { bubbles: true }));
+  }, Math.floor(files[0].frames.length * 0.6));
+  const renders = (await state()).renders;
+  await page.waitForFunction((n) => window.auvhuntViewer.state().renders > n, {}, renders);
+  const shot = path.join(work, 'viewer.png');
+  await page.screenshot({ path: shot });
+  const png = PNG.sync.read(fs.readFileSync(shot));
+  const colours = new Map();
+  for (let i = 0; i < png.data.length; i += 4) {
+    const key = (png.data[i] << 16) | (png.data[i + 1] << 8) | png.data[i + 2];
+    colours.set(key, (colours.get(key) || 0) + 1);
+  }
+  const pixels = png.width * png.height;
+  const commonest = Math.max(...colours.values());
+  assert.ok(colours.size > 200, `only ${colours.size} colours: a blank screenshot?`);
+  assert.ok(commonest < 0.8 * pixels, 'one colour covers most of the screenshot');
+  // The canvases themselves hold a drawing, not just the page around them.
+  const drawn = await page.$$eval('canvas', (canvases) => canvases.map((c) => {
+    const probe = document.createElement('canvas');
+    probe.width = 64;
+    probe.height = 64;
+    const g = probe.getContext('2d');
+    g.drawImage(c, 0, 0, 64, 64);
+    const d = g.getImageData(0, 0, 64, 64).data;
+    const seen = new Set();
+    for (let i = 0; i < d.length; i += 4) seen.add((d[i] << 16) | (d[i + 1] << 8) | d[i + 2]);
+    return seen.size;
+  }));
+  assert.equal(drawn.length, 3);
+  drawn.forEach((n, i) => assert.ok(n > 8, `canvas ${i} holds ${n} colours`));
+
+  // Without WebGL the page explains itself instead of staying blank.
+  const noGl = await browser.newPage();
+  await noGl.evaluateOnNewDocument(() => {
+    const original = HTMLCanvasElement.prototype.getContext;
+    HTMLCanvasElement.prototype.getContext = function getContext(kind, ...rest) {
+      return /webgl/i.test(kind) ? null : original.call(this, kind, ...rest);
+    };
+  });
+  await noGl.goto(pathToFileURL(pagePath).href, { waitUntil: 'load' });
+  await noGl.waitForFunction(() => window.auvhuntViewer && window.auvhuntViewer.state().error);
+  const message = await noGl.$eval('#message', (e) => (e.hidden ? '' : e.textContent));
+  assert.match(message, /could not start/);
+  assert.match(message, /WebGL/);
+  console.log(`browser test passed: 3 panels, ${s.maxStep + 1} steps, screenshot ${shot} (${colours.size} colours)`);
+} finally {
+  await close();
+}
