@@ -34,6 +34,9 @@ find_package(absl REQUIRED)
 find_package(fcl REQUIRED)
 find_package(ccd REQUIRED)
 find_package(octomap REQUIRED)
+# Bullet in double precision (Debian's -float64 libraries): geometry's
+# bounding-volume tree over large layouts.
+find_package(Bullet REQUIRED CONFIG CONFIGS BulletConfig-float64.cmake)
 find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Protobuf REQUIRED)

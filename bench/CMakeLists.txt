@@ -1,6 +1,6 @@
 # Google Benchmark cases for the hot paths (not tests: nothing asserts a time).
 add_executable(geometry_bench geometry_bench.cc)
-target_link_libraries(geometry_bench PRIVATE auvhunt_geometry benchmark::benchmark_main)
+target_link_libraries(geometry_bench PRIVATE auvhunt_geometry fcl benchmark::benchmark_main)
 set_target_properties(geometry_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(sim_bench sim_bench.cc)

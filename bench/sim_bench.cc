@@ -3,6 +3,7 @@
 // scripted hunters' action choice. Items/s = env-steps/s.
 #include <benchmark/benchmark.h>
 
+#include "geometry/obstacle_field.h"
 #include "geometry/scenarios.h"
 #include "sim/local_batched_env.h"
 #include "sim/policy.h"
@@ -55,6 +56,44 @@ BENCHMARK(BM_StepExact)
     ->UseRealTime();
 BENCHMARK(BM_StepOctree)->Args({1, 1})->Args({16, 1})->Args({64, 1})->Args({256, 1})->UseRealTime();
 BENCHMARK(BM_StepExactLossy)->Args({1, 1})->Args({64, 1})->UseRealTime();
+
+// 64 envs on one thread, random hunters (new actions every step), on
+// `training` with a dense field making arg(0) obstacles, per back-end.
+void StepLarge(benchmark::State& state, geometry::SonarBackend backend) {
+  const int obstacles = static_cast<int>(state.range(0));
+  geometry::ObstacleFieldConfig field;
+  field.count = obstacles - 6;
+  const auto layout = *geometry::AddObstacleField(*geometry::LoadScenario("training"), field, 11);
+  geometry::WorldOptions options;
+  options.sonar_backend = backend;
+  options.build_octree = false;
+  auto world = *geometry::World::Build(layout, options);
+  BatchConfig config;
+  config.num_envs = 64;
+  config.episode.jitter = true;
+  auto env = *LocalBatchedEnv::Create(world, config);
+  RandomPolicy policy(env->spec(), 1);
+  BatchStep step;
+  (void)env->Reset(&step);
+  std::vector<float> actions;
+  for (auto _ : state) {
+    policy.Act(step, &actions);
+    (void)env->Step(actions, &step);
+  }
+  state.SetItemsProcessed(state.iterations() * config.num_envs);
+  state.SetLabel(std::to_string(obstacles) + " obstacles, " +
+                 geometry::SonarBackendName(world->default_sonar_backend()));
+}
+void BM_StepLargeExact(benchmark::State& state) {
+  StepLarge(state, geometry::SonarBackend::kExact);
+}
+void BM_StepLargeBullet(benchmark::State& state) {
+  StepLarge(state, geometry::SonarBackend::kBullet);
+}
+void BM_StepLargeAuto(benchmark::State& state) { StepLarge(state, geometry::SonarBackend::kAuto); }
+BENCHMARK(BM_StepLargeExact)->Arg(6)->Arg(64)->Arg(256)->Arg(1024)->Arg(4096)->UseRealTime();
+BENCHMARK(BM_StepLargeBullet)->Arg(6)->Arg(64)->Arg(256)->Arg(1024)->Arg(4096)->UseRealTime();
+BENCHMARK(BM_StepLargeAuto)->Arg(6)->Arg(16)->Arg(32)->Arg(64)->Arg(4096)->UseRealTime();
 
 // The scripted hunters choosing a batch's actions (16 envs × 6 hunters) on
 // test-a: what a DAgger teacher costs per step. Items/s = env-steps/s.

@@ -3,15 +3,29 @@
 #define AUVHUNT_GEOMETRY_SONAR_H_
 
 #include <array>
+#include <string>
 
 namespace auvhunt::geometry {
 
-// Which ray-casting back-end answers sonar queries.
+// Which back-end answers sonar queries (and, for kBullet, the capsule
+// collision checks too).
 enum class SonarBackend {
-  kAuto,    // exact when the world is boxes only, octree otherwise
-  kExact,   // analytic ray-box (slab) tests against the layout's boxes
+  kAuto,    // octree for a .bt map; for boxes exact below kBulletFromObstacles, bullet from it
+  kExact,   // analytic ray-box (slab) tests against every box in range
   kOctree,  // OctoMap castRay through the occupancy octree
+  kBullet,  // the same slab and FCL capsule tests, on the boxes a Bullet
+            // bounding-volume tree (btDbvt) finds near the query: kExact's
+            // answers bit for bit, at a cost that follows the nearby boxes
 };
+
+// From this many obstacles kAuto picks kBullet (BENCHMARKS.md, "Large
+// layouts": below it the plain loop is as fast).
+inline constexpr int kBulletFromObstacles = 32;
+
+// "auto", "exact", "octree", "bullet".
+const char* SonarBackendName(SonarBackend backend);
+// Sets *backend from a name ("" = auto); false for an unknown one.
+bool ParseSonarBackend(const std::string& name, SonarBackend* backend);
 
 inline constexpr int kSonarZones = 6;
 

@@ -1,6 +1,7 @@
 #include "geometry/world.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cmath>
 #include <fstream>
@@ -19,6 +20,7 @@
 #include "fcl/narrowphase/collision.h"
 #include "fcl/narrowphase/collision_object.h"
 #include "fcl/narrowphase/distance.h"
+#include "geometry/box_tree.h"
 #include "geometry/ray_box.h"
 #include "octomap/OcTree.h"
 
@@ -78,6 +80,27 @@ void InsertBoxSurface(const Box& box, const Box& volume, double res, octomap::Oc
     }
 }
 
+// The horizontal sector at `o` between absolute bearings a0 <= a1 (rad) out
+// to radius r, boxed, widened by 1 mm against rounding; z is o's own (the
+// sonar's rays are horizontal).
+Box SectorBounds(const Vec3& o, double a0, double a1, double r) {
+  Vec3 lo = o, hi = o;
+  auto add = [&](double a) {
+    const Vec3 p(o.x() + r * std::cos(a), o.y() + r * std::sin(a), o.z());
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  };
+  add(a0);
+  add(a1);
+  for (double k = std::ceil(a0 / (0.5 * kPi)); k * 0.5 * kPi <= a1; k += 1.0) add(k * 0.5 * kPi);
+  const Vec3 slack(1e-3, 1e-3, 1e-3);
+  return Box{lo - slack, hi + slack};
+}
+
+bool Overlap(const Box& a, const Box& b) {
+  return (a.min.array() <= b.max.array()).all() && (b.min.array() <= a.max.array()).all();
+}
+
 }  // namespace
 
 int64_t OctreeSurfacePoints(const Layout& layout, double resolution_m) {
@@ -99,11 +122,39 @@ struct World::Impl {
   std::shared_ptr<octomap::OcTree> octree;
   std::once_flag octree_once;
   std::atomic<bool> octree_built{false};
-  bool octree_is_map = false;  // loaded from a .bt file
+  bool octree_is_map = false;       // loaded from a .bt file
+  bool octree_over_budget = false;  // a box octree would pass max_octree_points: none
   std::vector<std::unique_ptr<CollisionObject>> box_objects;
   std::unique_ptr<CollisionObject> octree_object;  // for a .bt map
   std::shared_ptr<fcl::Capsuled> capsule;
+  // The boxes' bounding-volume tree (kBullet); null without boxes.
+  std::unique_ptr<BoxTree> tree;
 };
+
+const char* SonarBackendName(SonarBackend backend) {
+  switch (backend) {
+    case SonarBackend::kAuto:
+      return "auto";
+    case SonarBackend::kExact:
+      return "exact";
+    case SonarBackend::kOctree:
+      return "octree";
+    case SonarBackend::kBullet:
+      return "bullet";
+  }
+  return "auto";
+}
+
+bool ParseSonarBackend(const std::string& name, SonarBackend* backend) {
+  for (SonarBackend b :
+       {SonarBackend::kAuto, SonarBackend::kExact, SonarBackend::kOctree, SonarBackend::kBullet}) {
+    if (name == SonarBackendName(b) || (name.empty() && b == SonarBackend::kAuto)) {
+      *backend = b;
+      return true;
+    }
+  }
+  return false;
+}
 
 World::World(Layout layout, WorldOptions options)
     : layout_(std::move(layout)), options_(options), impl_(std::make_unique<Impl>()) {}
@@ -123,9 +174,13 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
     return absl::InvalidArgumentError(
         "sonar: range_m > 0, half_fov_deg in (0, 180) and rays_per_zone >= 1 are required");
   }
+  // Over the octree's budget, a world that does not need one is built
+  // without it (has_octree() false); one asked for octree sonar is refused.
+  bool octree_over_budget = false;
   if (options.build_octree && !layout.obstacles.empty()) {
     const int64_t points = OctreeSurfacePoints(layout, options.octree_resolution_m);
-    if (points > options.max_octree_points) {
+    octree_over_budget = points > options.max_octree_points;
+    if (octree_over_budget && options.sonar_backend == SonarBackend::kOctree) {
       return absl::ResourceExhaustedError(absl::StrFormat(
           "obstacles: their surfaces mark %d octree cells at %g m, over the limit of %d "
           "(WorldOptions.max_octree_points: fewer or smaller obstacles, or a coarser resolution)",
@@ -141,6 +196,7 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
   }
   std::shared_ptr<World> world(new World(layout, options));
   Impl& impl = *world->impl_;
+  impl.octree_over_budget = octree_over_budget;
   impl.capsule = std::make_shared<fcl::Capsuled>(options.capsule.radius, options.capsule.length);
 
   for (const auto& o : layout.obstacles) {
@@ -169,9 +225,20 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
     impl.octree_object = std::make_unique<CollisionObject>(fcl_tree, fcl::Transform3d::Identity());
   }
 
+  if (!world->boxes_.empty()) impl.tree = std::make_unique<BoxTree>(world->boxes_);
   switch (options.sonar_backend) {
     case SonarBackend::kAuto:
-      world->default_backend_ = impl.octree_is_map ? SonarBackend::kOctree : SonarBackend::kExact;
+      world->default_backend_ = impl.octree_is_map ? SonarBackend::kOctree
+                                : static_cast<int>(world->boxes_.size()) >= kBulletFromObstacles
+                                    ? SonarBackend::kBullet
+                                    : SonarBackend::kExact;
+      break;
+    case SonarBackend::kBullet:
+      if (impl.octree_is_map) {
+        return absl::InvalidArgumentError(
+            "sonar_backend: bullet needs box obstacles; this layout uses an octomap file");
+      }
+      world->default_backend_ = SonarBackend::kBullet;
       break;
     case SonarBackend::kExact:
       if (impl.octree_is_map) {
@@ -204,13 +271,15 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
   return std::shared_ptr<const World>(std::move(world));
 }
 
-bool World::has_octree() const { return impl_->octree_is_map || options_.build_octree; }
+bool World::has_octree() const {
+  return impl_->octree_is_map || (options_.build_octree && !impl_->octree_over_budget);
+}
 
 bool World::octree_built() const { return impl_->octree_built.load(std::memory_order_acquire); }
 
 const octomap::OcTree* World::OctreeOrNull() const {
   if (impl_->octree_is_map) return impl_->octree.get();
-  if (!options_.build_octree) return nullptr;
+  if (!has_octree()) return nullptr;
   std::call_once(impl_->octree_once, [this] {
     auto tree = std::make_shared<octomap::OcTree>(options_.octree_resolution_m);
     for (const auto& b : boxes_) {
@@ -237,8 +306,18 @@ double World::CastRay(const Vec3& origin, const Vec3& direction, double max_rang
                       SonarBackend backend) const {
   if (backend == SonarBackend::kAuto) backend = default_backend_;
   if (backend == SonarBackend::kOctree && !has_octree()) backend = default_backend_;
-  if (backend == SonarBackend::kExact && impl_->octree_is_map) backend = SonarBackend::kOctree;
-  if (backend == SonarBackend::kExact) {
+  if ((backend == SonarBackend::kExact || backend == SonarBackend::kBullet) &&
+      impl_->octree_is_map) {
+    backend = SonarBackend::kOctree;
+  }
+  if (backend == SonarBackend::kBullet && impl_->tree) {
+    thread_local std::vector<int> near;
+    impl_->tree->AlongRay(origin, origin + max_range * direction, &near);
+    double best = max_range;
+    for (int i : near) best = std::min(best, RayBoxDistance(origin, direction, boxes_[i], best));
+    return best;
+  }
+  if (backend == SonarBackend::kExact || backend == SonarBackend::kBullet) {
     double best = max_range;
     for (const auto& b : boxes_) {
       const double t = RayBoxDistance(origin, direction, b, best);
@@ -268,26 +347,61 @@ SonarReading World::CastSonar(const Pose& pose) const { return CastSonar(pose, d
 SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
   if (backend == SonarBackend::kAuto) backend = default_backend_;
   if (backend == SonarBackend::kOctree && !has_octree()) backend = default_backend_;
-  if (backend == SonarBackend::kExact && impl_->octree_is_map) backend = SonarBackend::kOctree;
+  if ((backend == SonarBackend::kExact || backend == SonarBackend::kBullet) &&
+      impl_->octree_is_map) {
+    backend = SonarBackend::kOctree;
+  }
   const SonarConfig& cfg = options_.sonar;
   const double half_fov = DegToRad(cfg.half_fov_deg);
   const double zone_width = 2.0 * half_fov / kSonarZones;
   const double ray_width = zone_width / cfg.rays_per_zone;
 
-  // Boxes the fan can reach (exact backend).
+  // Boxes the fan can reach (exact and bullet back-ends), in index order
+  // either way, so both take the same minimum over the same boxes.
   thread_local std::vector<const Box*> near;
   near.clear();
-  if (backend == SonarBackend::kExact) {
+  // The bullet back-end asks the tree once for the boxes in the fan's
+  // bounds, then gives each zone those in its sector's bounds: a superset of
+  // the boxes the zone's rays hit, so each minimum is the exact one.
+  const bool per_zone = backend == SonarBackend::kBullet && impl_->tree != nullptr;
+  thread_local std::vector<int> in_fan;
+  thread_local std::vector<const Box*> in_zone;
+  thread_local std::vector<std::pair<double, int>> zone_near;  // (distance, box), bullet
+  std::array<Box, kSonarZones> zone_bounds;
+  if (per_zone) {
+    Box fan{pose.position, pose.position};
+    for (int k = 0; k < kSonarZones; ++k) {
+      const double upper = pose.heading + half_fov - zone_width * k;
+      zone_bounds[k] = SectorBounds(pose.position, upper - zone_width, upper, cfg.range_m);
+      fan = Box{fan.min.cwiseMin(zone_bounds[k].min), fan.max.cwiseMax(zone_bounds[k].max)};
+    }
+    impl_->tree->Overlapping(fan, &in_fan);
+  } else if (backend == SonarBackend::kExact || backend == SonarBackend::kBullet) {
     for (const auto& b : boxes_) {
       if (b.Distance(pose.position) <= cfg.range_m) near.push_back(&b);
     }
   }
+  const bool slabs = backend == SonarBackend::kExact || backend == SonarBackend::kBullet;
   SonarReading reading;
   reading.nearest = cfg.range_m;
   for (int k = 0; k < kSonarZones; ++k) {
     const double upper = half_fov - zone_width * k;
     SonarZone zone{upper - 0.5 * zone_width, cfg.range_m, false};
-    if (backend == SonarBackend::kExact && near.empty()) {
+    if (per_zone) {
+      // Nearest first, so a ray stops at the first box no closer than its
+      // hit (none further can be hit sooner).
+      in_zone.clear();
+      zone_near.clear();
+      for (int i : in_fan) {
+        if (Overlap(boxes_[i], zone_bounds[k])) {
+          zone_near.push_back({boxes_[i].Distance(pose.position), i});
+        }
+      }
+      std::sort(zone_near.begin(), zone_near.end());
+      for (const auto& [d, i] : zone_near) in_zone.push_back(&boxes_[i]);
+    }
+    const std::vector<const Box*>& candidates = per_zone ? in_zone : near;
+    if (slabs && candidates.empty()) {
       reading.zones[k] = zone;
       continue;
     }
@@ -296,9 +410,13 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
       const double a = pose.heading + beta;
       const Vec3 dir(std::cos(a), std::sin(a), 0.0);
       double dist;
-      if (backend == SonarBackend::kExact) {
+      if (per_zone) {
         dist = cfg.range_m;
-        for (const Box* b : near)
+        for (size_t c = 0; c < candidates.size() && zone_near[c].first < dist; ++c)
+          dist = std::min(dist, RayBoxDistance(pose.position, dir, *candidates[c], dist));
+      } else if (slabs) {
+        dist = cfg.range_m;
+        for (const Box* b : candidates)
           dist = std::min(dist, RayBoxDistance(pose.position, dir, *b, dist));
       } else {
         dist = CastRay(pose.position, dir, cfg.range_m, SonarBackend::kOctree);
@@ -323,11 +441,23 @@ bool World::CapsuleCollides(const Pose& pose) const {
     if (!capsule)
       capsule = std::make_unique<CollisionObject>(impl_->capsule, CapsuleTransform(pose));
   };
-  for (size_t i = 0; i < boxes_.size(); ++i) {
-    if (boxes_[i].Distance(pose.position) > reach) continue;
+  auto collides_with = [&](size_t i) {
+    if (boxes_[i].Distance(pose.position) > reach) return false;
     make_capsule();
     fcl::CollisionResultd result;
-    if (fcl::collide(capsule.get(), impl_->box_objects[i].get(), request, result) > 0) return true;
+    return fcl::collide(capsule.get(), impl_->box_objects[i].get(), request, result) > 0;
+  };
+  if (default_backend_ == SonarBackend::kBullet && impl_->tree) {
+    thread_local std::vector<int> near;
+    const Vec3 r(reach, reach, reach);
+    impl_->tree->Overlapping(Box{pose.position - r, pose.position + r}, &near);
+    for (int i : near) {
+      if (collides_with(i)) return true;
+    }
+  } else {
+    for (size_t i = 0; i < boxes_.size(); ++i) {
+      if (collides_with(i)) return true;
+    }
   }
   if (impl_->octree_object) {
     make_capsule();
@@ -372,8 +502,17 @@ double World::Clearance(const Pose& pose, double max_distance) const {
 }
 
 bool World::PointInObstacle(const Vec3& p, double margin) const {
-  for (const auto& b : boxes_) {
-    if (b.Distance(p) <= margin) return true;
+  if (default_backend_ == SonarBackend::kBullet && impl_->tree) {
+    thread_local std::vector<int> near;
+    const Vec3 m(margin, margin, margin);
+    impl_->tree->Overlapping(Box{p - m, p + m}, &near);
+    for (int i : near) {
+      if (boxes_[i].Distance(p) <= margin) return true;
+    }
+  } else {
+    for (const auto& b : boxes_) {
+      if (b.Distance(p) <= margin) return true;
+    }
   }
   if (impl_->octree_object) {
     auto sphere = std::make_shared<fcl::Sphered>(std::max(margin, 1e-3));

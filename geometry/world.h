@@ -49,8 +49,10 @@ struct WorldOptions {
   // A layout's .bt map is read only when it is a regular file of at most
   // this many bytes.
   uint64_t max_map_bytes = 512ull << 20;
-  // Which back-end CastSonar uses by default. kAuto = exact ray-box tests
-  // when the obstacles are boxes only, the octree when a .bt map is loaded.
+  // Which back-end CastSonar uses by default, and for kBullet the capsule
+  // checks too. kAuto = the octree when a .bt map is loaded; for boxes,
+  // exact ray-box tests below kBulletFromObstacles and the bullet tree from
+  // it (the same answers either way, geometry/sonar.h).
   SonarBackend sonar_backend = SonarBackend::kAuto;
   SonarConfig sonar;
   CapsuleShape capsule;
@@ -74,8 +76,10 @@ class World {
   // Builds the world of a validated layout (from ParseLayout).
   // INVALID_ARGUMENT for bad options; NOT_FOUND / INVALID_ARGUMENT when the
   // layout's .bt map cannot be read; RESOURCE_EXHAUSTED ("obstacles: ...")
-  // when its box octree would mark more than options.max_octree_points
-  // cells, or its map is over options.max_map_bytes.
+  // when octree sonar is asked for and the box octree would mark more than
+  // options.max_octree_points cells (with another back-end the world is
+  // built without an octree: has_octree() false), or its map is over
+  // options.max_map_bytes.
   static absl::StatusOr<std::shared_ptr<const World>> Build(const Layout& layout,
                                                             const WorldOptions& options = {});
 
@@ -89,7 +93,7 @@ class World {
   const std::vector<Box>& boxes() const { return boxes_; }
   const Box& volume() const { return layout_.volume; }
   // True when an octree is available: loaded from a .bt map, or (for box
-  // layouts with build_octree) built from the boxes on first use — octree
+  // layouts with build_octree, within max_octree_points) built from the boxes on first use — octree
   // sonar, octree_leaf_count(), octree_memory_bytes() — once, thread-safely.
   bool has_octree() const;
   // True once the octree exists (a .bt map, or a box octree something asked

@@ -341,14 +341,14 @@ grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext* context,
         ASSIGN_OR_RETURN(auto world, GeometryOf(registry_, request->geometry(), owner));
         ASSIGN_OR_RETURN(geometry::Pose pose, PoseFromProto(request->pose(), "pose"));
         geometry::SonarBackend backend = geometry::SonarBackend::kAuto;
-        const std::string& b = request->backend();
-        if (b == "exact") {
-          backend = geometry::SonarBackend::kExact;
-        } else if (b == "octree") {
-          backend = geometry::SonarBackend::kOctree;
-        } else if (!b.empty() && b != "auto") {
-          return absl::InvalidArgumentError(
-              absl::StrCat("backend: unknown \"", b, "\" (auto, exact, octree)"));
+        if (!geometry::ParseSonarBackend(request->backend(), &backend)) {
+          return absl::InvalidArgumentError(absl::StrCat("backend: unknown \"", request->backend(),
+                                                         "\" (auto, exact, octree, bullet)"));
+        }
+        if (backend == geometry::SonarBackend::kOctree && !world->has_octree()) {
+          return absl::ResourceExhaustedError(
+              "backend: octree: this world has no octree (its obstacles' surfaces are over "
+              "the octree budget); use exact or bullet");
         }
         const geometry::SonarReading reading = world->CastSonar(pose, backend);
         for (const auto& z : reading.zones) {

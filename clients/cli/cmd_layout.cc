@@ -56,6 +56,18 @@ int RunValidate(const std::string& file, bool quiet) {
   if (!quiet) {
     PrintLayoutSummary(*layout);
     const geometry::WorldOptions& options = (*world)->options();
+    if (!(*world)->has_octree()) {
+      std::printf(
+          "  octree: none (its surfaces would mark %lld cells at %.2f m, over the limit of %lld: "
+          "octree sonar is refused); sonar backend: %s\n",
+          static_cast<long long>(
+              geometry::OctreeSurfacePoints(*layout, options.octree_resolution_m)),
+          options.octree_resolution_m, static_cast<long long>(options.max_octree_points),
+          geometry::SonarBackendName((*world)->default_sonar_backend()));
+      PrintReachRatio(*layout);
+      std::printf("OK\n");
+      return 0;
+    }
     std::printf(
         "  octree: %zu occupied leaves at %.2f m, %.1f MB (%lld surface cells marked, limit "
         "%lld); sonar backend: %s\n",
@@ -63,7 +75,7 @@ int RunValidate(const std::string& file, bool quiet) {
         (*world)->octree_memory_bytes() / 1e6,
         static_cast<long long>(geometry::OctreeSurfacePoints(*layout, options.octree_resolution_m)),
         static_cast<long long>(options.max_octree_points),
-        (*world)->default_sonar_backend() == geometry::SonarBackend::kExact ? "exact" : "octree");
+        geometry::SonarBackendName((*world)->default_sonar_backend()));
     PrintReachRatio(*layout);
     std::printf("OK\n");
   }

@@ -6,11 +6,13 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "geometry/layout_generator.h"
+#include "geometry/obstacle_field.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -21,6 +23,11 @@ struct GenerateFlags {
   int count = 1;
   std::string out;
   geometry::LayoutGeneratorConfig config;
+  geometry::ObstacleFieldConfig field = [] {
+    geometry::ObstacleFieldConfig f;
+    f.count = 0;  // no field unless --field asks for one
+    return f;
+  }();
   bool quiet = false;
 };
 
@@ -62,6 +69,23 @@ int RunGenerate(const GenerateFlags& flags) {
       std::fprintf(stderr, "auvhunt layout generate: %s\n",
                    AsFlagError(generated.status()).c_str());
       return 1;
+    }
+    if (flags.field.count > 0) {
+      // The field's own seed stream: the same base layout with or without it.
+      auto dense =
+          geometry::AddObstacleField(generated->layout, flags.field, seed ^ 0x9e3779b97f4a7c15ull);
+      if (!dense.ok()) {
+        // The field's errors name its config fields: as the flags.
+        std::string message(dense.status().message());
+        for (const auto& [field, flag] : {std::pair<std::string, std::string>{"count", "--field"},
+                                          {"width_m", "--field-width"},
+                                          {"length_m", "--field-length"}}) {
+          if (message.rfind(field + ":", 0) == 0) message = flag + message.substr(field.size());
+        }
+        std::fprintf(stderr, "auvhunt layout generate: %s\n", message.c_str());
+        return dense.status().code() == absl::StatusCode::kInvalidArgument ? 2 : 1;
+      }
+      generated->layout = *std::move(dense);
     }
     layouts.push_back(*std::move(generated));
   }
@@ -115,6 +139,15 @@ void AddLayoutGenerateCommand(CLI::App* layout, int* exit_code) {
   generate->add_option("--current", flags->config.current,
                        "current preset at 0.5 m/s: paper_current | uniform_all | shear (default: "
                        "still water)");
+  generate
+      ->add_option("--field", flags->field.count,
+                   "add a dense field of this many thin full-depth boxes to each layout (0 = none; "
+                   "at most 4096 obstacles in all), for large layouts (docs/layouts.md)")
+      ->capture_default_str();
+  generate->add_option("--field-width", flags->field.width_m, "the field's boxes' thin side (m)")
+      ->capture_default_str();
+  generate->add_option("--field-length", flags->field.length_m, "their long side (m)")
+      ->capture_default_str();
   generate->add_flag("-q,--quiet", flags->quiet, "print nothing on success");
   generate->callback([=]() { *exit_code = RunGenerate(*flags); });
 }

@@ -31,6 +31,7 @@ struct RunOptions {
   bool json = false;
   std::string trajectory_out;
   int trajectory_episode = 0;
+  std::string backend = "auto";
   EpisodeFlags episode;
   bool jitter = false;
   std::string protocol;
@@ -189,6 +190,7 @@ int Run(const RunOptions& opt) {
   sc.server = opt.server;
   sc.security = opt.security;
   sc.streaming = opt.streaming;
+  sc.backend = opt.backend;
   sc.batch.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
   sc.batch.num_threads = std::max(0, opt.threads - 1);
   sc.batch.seed = opt.seed;
@@ -289,6 +291,10 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   run->add_option("--seed", opt->seed, "episode e uses seed + e")->capture_default_str();
   run->add_flag("--json", opt->json, "print one JSON object per episode instead of the table");
   run->add_option("--trajectory-out", opt->trajectory_out, "write one episode's trajectory here");
+  run->add_option("--backend", opt->backend,
+                  "in-process worlds' sonar and collision back-end: auto | exact | octree | bullet "
+                  "(exact and bullet give the same episodes; auto picks bullet from 32 obstacles)")
+      ->capture_default_str();
   run->add_option("--trajectory-episode", opt->trajectory_episode,
                   "which episode --trajectory-out records")
       ->capture_default_str();

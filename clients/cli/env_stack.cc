@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <sstream>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
@@ -133,9 +134,19 @@ absl::Status ApplyProtocol(const std::string& protocol, sim::BatchConfig* batch)
 absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& config) {
   auto stack = std::make_unique<EnvStack>();
   ASSIGN_OR_RETURN(stack->layouts, geometry::LoadLayoutSet(config.scenario));
+  geometry::WorldOptions options;
+  if (!geometry::ParseSonarBackend(config.backend, &options.sonar_backend)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--backend: unknown \"", config.backend, "\" (auto, exact, octree, bullet)"));
+  }
   for (const auto& layout : stack->layouts) {
-    ASSIGN_OR_RETURN(auto world, geometry::World::Build(layout));
-    stack->worlds.push_back(std::move(world));
+    auto world = geometry::World::Build(layout, options);
+    if (!world.ok() && absl::StrContains(world.status().message(), "sonar_backend:")) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--backend: ", world.status().message().substr(15)));
+    }
+    if (!world.ok()) return world.status();
+    stack->worlds.push_back(*std::move(world));
   }
   stack->layout = stack->layouts.front();
   stack->layout_offset = config.batch.layout_offset;

@@ -78,6 +78,10 @@ struct StackConfig {
   bool streaming = false;            // with a server: step through StepStream
   int remote_keep_trajectories = 0;  // with a server: finished episodes kept for GetTrajectory
   sim::BatchConfig batch;
+  // The in-process worlds' back-end ("auto", "exact", "octree", "bullet";
+  // geometry/sonar.h); world servers pick theirs (auto). Every back-end but
+  // octree gives the same episodes.
+  std::string backend = "auto";
   // The predictor slot between the batch and the policy ("hold" = none).
   std::string predictor = "hold";
   // Its learned model (ssig, mlp): given here (group.model), or loaded from

@@ -203,11 +203,6 @@ TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
       {::testing::TempDir(), "is a directory"},
       {"/dev/zero", "is not a regular file"},
       {fifo, "is not a regular file (a FIFO"},
-      {WriteFile("slab.json",
-                 R"({"volume": {"min": [0, 0, 0], "max": [5000, 5000, 200]},
-                     "hunters": [[10, 10, 50]], "evader": {"start": [20, 20, 50], "goal": [30, 30, 50]},
-                     "obstacles": [{"box": {"min": [100, 100, 0], "max": [4900, 4900, 200]}}]})"),
-       "obstacles: their surfaces mark"},
       {WriteFile("far.json", R"({"volume": {"min": [0, 0, 0], "max": [1e308, 500, 200]},
                                  "hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,6,5]}})"),
        "volume.max[0]: must be within"},
@@ -218,6 +213,16 @@ TEST(CliTest, ValidateNeverCrashesOnBadFiles) {
     EXPECT_EQ(r.exit_code, 1) << path << ": " << r.output;
     EXPECT_NE(r.output.find(message), std::string::npos) << path << ": " << r.output;
   }
+  // A box too large to mesh builds without an octree, and says so.
+  const Result slab =
+      RunCli("validate '" +
+             WriteFile("slab.json", R"({"volume": {"min": [0, 0, 0], "max": [5000, 5000, 200]},
+      "hunters": [[10, 10, 50]], "evader": {"start": [20, 20, 50], "goal": [30, 30, 50]},
+      "obstacles": [{"box": {"min": [100, 100, 0], "max": [4900, 4900, 200]}}]})") +
+             "'");
+  EXPECT_EQ(slab.exit_code, 0) << slab.output;
+  EXPECT_NE(slab.output.find("octree: none"), std::string::npos) << slab.output;
+  EXPECT_NE(slab.output.find("over the limit of 4000000"), std::string::npos) << slab.output;
 }
 
 TEST(CliTest, EveryCommandHasHelp) {
@@ -354,6 +359,44 @@ TEST(CliTest, ViewWritesOnePageAndRefusesWhatItCannotShow) {
   const Result nowhere = RunCli("view " + a + " --out /proc/auvhunt-no/page.html");
   EXPECT_EQ(nowhere.exit_code, 1);
   EXPECT_NE(nowhere.output.find("--out"), std::string::npos) << nowhere.output;
+}
+
+// A dense field of boxes makes a large layout; the exact and the bullet
+// back-ends run it to the same episodes, and `auto` picks bullet there.
+TEST(CliTest, LargeLayoutsRunTheSameOnEveryBackEnd) {
+  const std::string dir = ::testing::TempDir() + "/field";
+  std::filesystem::remove_all(dir);
+  const Result made = RunCli("layout generate --seed 7000000 --field 600 -q --out " + dir);
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  const std::string layout = dir + "/gen-7000000.json";
+  EXPECT_EQ(nlohmann::json::parse(ReadFile(layout))["obstacles"].size(), 606u);
+  const Result validate = RunCli("validate " + layout);
+  EXPECT_EQ(validate.exit_code, 0) << validate.output;
+  EXPECT_NE(validate.output.find("sonar backend: bullet"), std::string::npos) << validate.output;
+  std::string episodes[3];
+  const char* backends[3] = {"exact", "bullet", "auto"};
+  for (int b = 0; b < 3; ++b) {
+    const Result r = RunCli(
+        "run --policy scripted-v2 --episodes 6 --envs 3 --protocol frozen -q "
+        "--json --backend " +
+        std::string(backends[b]) + " --scenario " + layout);
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    episodes[b] = r.output;
+  }
+  EXPECT_NE(episodes[0].find("\"episode\":5"), std::string::npos);
+  EXPECT_EQ(episodes[0], episodes[1]);
+  EXPECT_EQ(episodes[0], episodes[2]);
+  const Result bad = RunCli("run --backend telepathy --episodes 1");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("--backend: unknown \"telepathy\""), std::string::npos) << bad.output;
+  const Result too_many = RunCli("layout generate --seed 1 --field 4095 -q --out " + dir + "/x");
+  EXPECT_EQ(too_many.exit_code, 2) << too_many.output;
+  EXPECT_NE(too_many.output.find("--field: must be in [0, 4090]"), std::string::npos)
+      << too_many.output;
+  const Result thin =
+      RunCli("layout generate --seed 1 --field 10 --field-width 0 -q --out " + dir + "/x");
+  EXPECT_EQ(thin.exit_code, 2) << thin.output;
+  EXPECT_NE(thin.output.find("--field-width: must be > 0"), std::string::npos) << thin.output;
 }
 
 // A lossy channel is one flag away, trains with a per-link predictor, is

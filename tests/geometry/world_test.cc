@@ -196,8 +196,8 @@ TEST(WorldTest, BuildsItsOctreeOnlyWhenSomethingAsksForIt) {
 }
 
 // A layout whose box octree would mark more cells than the budget is refused
-// before any work (one 5000 x 5000 m box takes > 3 GB at 1 m), naming the
-// field; without an octree to build, it is not.
+// octree sonar before any work (one 5000 x 5000 m box takes > 3 GB at 1 m),
+// naming the field; with another back-end it is built without an octree.
 TEST(WorldTest, RefusesAnOctreeOverItsBudgetBeforeBuildingIt) {
   Layout wide;
   wide.volume = Box{{0, 0, 0}, {5000, 5000, 200}};
@@ -209,10 +209,22 @@ TEST(WorldTest, RefusesAnOctreeOverItsBudgetBeforeBuildingIt) {
   wide.obstacles = {slab};
   const int64_t points = OctreeSurfacePoints(wide, 1.0);
   EXPECT_GT(points, 2 * 4800LL * 4800LL);  // the slab's top and bottom alone
-  auto refused = World::Build(wide);
+  // Octree sonar is refused; any other back-end builds the world without
+  // an octree, so octree queries fall back to the default back-end.
+  WorldOptions octree;
+  octree.sonar_backend = SonarBackend::kOctree;
+  auto refused = World::Build(wide, octree);
   ASSERT_FALSE(refused.ok());
   EXPECT_EQ(refused.status().code(), absl::StatusCode::kResourceExhausted);
   EXPECT_EQ(refused.status().message().rfind("obstacles:", 0), 0u) << refused.status();
+  auto without = World::Build(wide);
+  ASSERT_TRUE(without.ok()) << without.status();
+  EXPECT_FALSE((*without)->has_octree());
+  EXPECT_EQ((*without)->octree_leaf_count(), 0u);
+  const Pose facing{{70, 2500, 100}, 0.0};  // 30 m west of the slab, facing it
+  EXPECT_EQ((*without)->CastSonar(facing, SonarBackend::kOctree).nearest,
+            (*without)->CastSonar(facing, SonarBackend::kExact).nearest);
+  EXPECT_NEAR((*without)->CastSonar(facing).nearest, 30.0, 0.1);  // the nearest ray is 1.5° off
   // A coarser octree fits; so does a world that never builds one.
   WorldOptions coarse;
   coarse.octree_resolution_m = 10.0;
@@ -226,6 +238,7 @@ TEST(WorldTest, RefusesAnOctreeOverItsBudgetBeforeBuildingIt) {
   EXPECT_LE(static_cast<int64_t>(wall->octree_leaf_count()),
             OctreeSurfacePoints(ThinWallLayout(), 1.0));
   WorldOptions tight;
+  tight.sonar_backend = SonarBackend::kOctree;
   tight.max_octree_points = OctreeSurfacePoints(ThinWallLayout(), 1.0) - 1;
   EXPECT_EQ(World::Build(ThinWallLayout(), tight).status().code(),
             absl::StatusCode::kResourceExhausted);

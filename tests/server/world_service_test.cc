@@ -254,7 +254,8 @@ TEST_F(WorldServiceTest, BadWorldRequestsGetClearErrorsAndChangeNothing) {
 
 // Bad worlds to create and bad geometry queries: each fails with a message
 // naming the field.
-// 243 bytes that asked for a > 3 GB octree before the cost was bounded.
+// 243 bytes that asked for a > 3 GB octree before the cost was bounded: now
+// built without an octree, and octree sonar in it refused.
 constexpr char kSlabLayout[] =
     R"({"volume": {"min": [0, 0, 0], "max": [5000, 5000, 200]}, "hunters": [[10, 10, 50]],
         "evader": {"start": [20, 20, 50], "goal": [30, 30, 50]},
@@ -313,12 +314,11 @@ TEST_F(WorldServiceTest, BadCreateAndGeometryRequestsGetClearErrors) {
                                 "octomap": {"file": "/etc/map.bt"}})");
        }),
        grpc::StatusCode::INVALID_ARGUMENT, "octomap"},
-      {"one box too large to mesh", CreateWith([](auto* r) { r->set_layout_json(kSlabLayout); }),
-       grpc::StatusCode::RESOURCE_EXHAUSTED, "obstacles"},
-      {"sonar in a box too large to mesh",
+      {"octree sonar in a box too large to mesh",
        [](v1::WorldService::Stub* stub) {
          v1::CastSonarRequest r;
          r.mutable_geometry()->set_layout_json(kSlabLayout);
+         r.set_backend("octree");
          r.mutable_pose()->set_x(10);
          r.mutable_pose()->set_y(10);
          r.mutable_pose()->set_z(50);
@@ -326,7 +326,7 @@ TEST_F(WorldServiceTest, BadCreateAndGeometryRequestsGetClearErrors) {
          grpc::ClientContext c;
          return stub->CastSonar(&c, r, &out);
        },
-       grpc::StatusCode::RESOURCE_EXHAUSTED, "obstacles"},
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "backend: octree"},
       {"sonar pose NaN",
        [](v1::WorldService::Stub* stub) {
          v1::CastSonarRequest r;
