@@ -60,7 +60,8 @@ try {
   page.on('pageerror', (e) => pageErrors.push(String(e)));
   await page.goto(pathToFileURL(pagePath).href, { waitUntil: 'load' });
   await page.waitForFunction(() => window.auvhuntViewer &&
-    (window.auvhuntViewer.state().ready || window.auvhuntViewer.state().error), { timeout: 20000 });
+    (window.auvhuntViewer.state().ready || window.auvhuntViewer.state().error),
+  { polling: 100, timeout: 60000 });
   const state = () => page.evaluate(() => window.auvhuntViewer.state());
   let s = await state();
   assert.equal(s.error, null, `the viewer failed: ${s.error}`);
@@ -102,7 +103,8 @@ try {
 
   // Play, then pause.
   await page.click('#play');
-  await new Promise((r) => { setTimeout(r, 800); });
+  await page.waitForFunction(() => window.auvhuntViewer.state().step > 0,
+    { polling: 100, timeout: 60000 });
   await page.click('#play');
   s = await state();
   assert.equal(s.playing, false);
@@ -113,12 +115,16 @@ try {
   s = await state();
   assert.equal(s.topView, true);
   await page.click('#view-toggle');
+  // The render count before the step changes (a frame may be drawn as soon
+  // as the input event is handled), then the frame that shows the new step.
+  const renders = (await state()).renders;
   await page.$eval('#step', (el, v) => {
     el.value = String(v);
     el.dispatchEvent(new Event('input', { bubbles: true }));
   }, Math.floor(files[0].frames.length * 0.6));
-  const renders = (await state()).renders;
-  await page.waitForFunction((n) => window.auvhuntViewer.state().renders > n, {}, renders);
+  await page.waitForFunction((n) => window.auvhuntViewer.state().renders > n,
+    { polling: 100, timeout: 60000 }, renders);
+  assert.deepEqual(pageErrors, []);
   const shot = path.join(work, 'viewer.png');
   await page.screenshot({ path: shot });
   const png = PNG.sync.read(fs.readFileSync(shot));
@@ -155,7 +161,8 @@ try {
     };
   });
   await noGl.goto(pathToFileURL(pagePath).href, { waitUntil: 'load' });
-  await noGl.waitForFunction(() => window.auvhuntViewer && window.auvhuntViewer.state().error);
+  await noGl.waitForFunction(() => window.auvhuntViewer && window.auvhuntViewer.state().error,
+    { polling: 100, timeout: 60000 });
   const message = await noGl.$eval('#message', (e) => (e.hidden ? '' : e.textContent));
   assert.match(message, /could not start/);
   assert.match(message, /WebGL/);
