@@ -3,6 +3,7 @@
 add_library(auvhunt_geometry
   box_tree.cc
   obstacle_field.cc
+  obstacle_motion.cc
   layout.cc
   layout_generator.cc
   ray_box.cc

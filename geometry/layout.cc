@@ -171,13 +171,105 @@ absl::Status ParseEvader(const json& root, Layout* layout) {
   return absl::OkStatus();
 }
 
+// A speed (m/s) an obstacle may move at: finite, within the limit.
+absl::Status CheckObstacleSpeed(double speed, const std::string& path) {
+  if (speed > kMaxObstacleSpeedMps) {
+    return FieldError(
+        path, absl::StrFormat("%g m/s is over the limit of %g m/s", speed, kMaxObstacleSpeedMps));
+  }
+  return absl::OkStatus();
+}
+
+absl::Status ParsePath(const json& m, const std::string& path, ObstacleSpec* spec) {
+  ObstacleMotion& motion = spec->motion;
+  motion.kind = ObstacleMotion::Kind::kPath;
+  const json& points = m["path"];
+  const std::string pp = path + ".path";
+  if (!points.is_array()) {
+    return FieldError(pp,
+                      absl::StrCat("must be an array of [x, y] points, got ", TypeName(points)));
+  }
+  if (points.size() < 2) {
+    return FieldError(pp, absl::StrCat("needs at least 2 points, got ", points.size()));
+  }
+  if (points.size() > static_cast<size_t>(kMaxPathPoints)) {
+    return FieldError(pp,
+                      absl::StrCat(points.size(), " points exceed the limit of ", kMaxPathPoints));
+  }
+  for (size_t i = 0; i < points.size(); ++i) {
+    const std::string ip = absl::StrCat(pp, "[", i, "]");
+    if (!points[i].is_array() || points[i].size() != 2) {
+      return FieldError(ip, "must be [x, y] (2 numbers)");
+    }
+    Vec3 p = Vec3::Zero();
+    for (int k = 0; k < 2; ++k) {
+      ASSIGN_OR_RETURN(p[k], Coordinate(points[i][k], absl::StrCat(ip, "[", k, "]")));
+    }
+    motion.path.push_back(p);
+  }
+  const Vec3 centre = spec->box.Center();
+  if (std::abs(motion.path[0].x() - centre.x()) > 1e-6 ||
+      std::abs(motion.path[0].y() - centre.y()) > 1e-6) {
+    return FieldError(pp + "[0]", absl::StrFormat("must be the obstacle's centre [%g, %g]",
+                                                  centre.x(), centre.y()));
+  }
+  bool goes_somewhere = false;
+  for (const Vec3& p : motion.path) goes_somewhere |= (p - motion.path[0]).norm() > 1e-6;
+  if (!goes_somewhere) return FieldError(pp, "every point is the first: the path has no length");
+  if (!m.contains("speed")) return FieldError(path + ".speed", "required with \"path\"");
+  ASSIGN_OR_RETURN(motion.speed, Number(m["speed"], path + ".speed"));
+  if (!(motion.speed > 0)) return FieldError(path + ".speed", "must be > 0");
+  RETURN_IF_ERROR(CheckObstacleSpeed(motion.speed, path + ".speed"));
+  if (m.contains("loop")) {
+    if (!m["loop"].is_boolean()) return FieldError(path + ".loop", "must be a boolean");
+    motion.loop = m["loop"].get<bool>();
+  }
+  return absl::OkStatus();
+}
+
+// obstacles[i].motion: {"velocity": [vx, vy, vz]}, {"path": [[x, y], ...],
+// "speed": v, "loop": b} or {"drift": "current"}.
+absl::Status ParseMotion(const json& m, const std::string& path, ObstacleSpec* spec) {
+  if (!m.is_object()) {
+    return FieldError(path, absl::StrCat("must be an object with \"velocity\", \"path\" or "
+                                         "\"drift\", got ",
+                                         TypeName(m)));
+  }
+  RETURN_IF_ERROR(CheckKeys(m, path, {"velocity", "path", "speed", "loop", "drift"}));
+  const int kinds = static_cast<int>(m.contains("velocity")) +
+                    static_cast<int>(m.contains("path")) + static_cast<int>(m.contains("drift"));
+  if (kinds != 1) {
+    return FieldError(path, "needs exactly one of \"velocity\", \"path\" or \"drift\"");
+  }
+  if (!m.contains("path")) {
+    for (const char* key : {"speed", "loop"}) {
+      if (m.contains(key)) return FieldError(absl::StrCat(path, ".", key), "only with \"path\"");
+    }
+  }
+  ObstacleMotion& motion = spec->motion;
+  if (m.contains("velocity")) {
+    motion.kind = ObstacleMotion::Kind::kVelocity;
+    ASSIGN_OR_RETURN(motion.velocity, Vector3(m["velocity"], path + ".velocity"));
+    return CheckObstacleSpeed(motion.velocity.norm(), path + ".velocity");
+  }
+  if (m.contains("drift")) {
+    const json& d = m["drift"];
+    if (!d.is_string() || d.get<std::string>() != "current") {
+      return FieldError(path + ".drift", "must be \"current\" (the layout's water current)");
+    }
+    motion.kind = ObstacleMotion::Kind::kDrift;
+    return absl::OkStatus();
+  }
+  return ParsePath(m, path, spec);
+}
+
 absl::Status ParseObstacle(const json& o, const std::string& path, const Box& volume,
                            ObstacleSpec* spec) {
   if (!o.is_object()) {
     return FieldError(
         path, absl::StrCat("must be an object with \"rect\" or \"box\", got ", TypeName(o)));
   }
-  RETURN_IF_ERROR(CheckKeys(o, path, {"rect", "box"}));
+  RETURN_IF_ERROR(CheckKeys(o, path, {"rect", "box", "motion"}));
   const bool has_rect = o.contains("rect");
   const bool has_box = o.contains("box");
   if (has_rect == has_box) return FieldError(path, "needs exactly one of \"rect\" or \"box\"");
@@ -214,6 +306,7 @@ absl::Status ParseObstacle(const json& o, const std::string& path, const Box& vo
       return FieldError(path, "lies outside the volume");
     }
   }
+  if (o.contains("motion")) RETURN_IF_ERROR(ParseMotion(o["motion"], path + ".motion", spec));
   return absl::OkStatus();
 }
 
@@ -309,6 +402,23 @@ absl::Status CheckStarts(const Layout& layout, const LayoutLimits& limits) {
 
 json Vec3ToJson(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
 
+json MotionToJson(const ObstacleMotion& m) {
+  switch (m.kind) {
+    case ObstacleMotion::Kind::kVelocity:
+      return {{"velocity", Vec3ToJson(m.velocity)}};
+    case ObstacleMotion::Kind::kPath: {
+      json points = json::array();
+      for (const Vec3& p : m.path) points.push_back({p.x(), p.y()});
+      return {{"path", points}, {"speed", m.speed}, {"loop", m.loop}};
+    }
+    case ObstacleMotion::Kind::kDrift:
+      return {{"drift", "current"}};
+    case ObstacleMotion::Kind::kStatic:
+      break;
+  }
+  return json::object();
+}
+
 }  // namespace
 
 Box RectToBox(double x, double y, double diagonal, double aspect, const Box& volume) {
@@ -400,6 +510,12 @@ absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLim
   RETURN_IF_ERROR(ParseEvader(root, &layout));
   RETURN_IF_ERROR(ParseObstacles(root, limits, &layout));
   RETURN_IF_ERROR(ParseCurrent(root, &layout));
+  for (size_t i = 0; i < layout.obstacles.size(); ++i) {
+    if (layout.obstacles[i].motion.kind == ObstacleMotion::Kind::kDrift && !layout.current) {
+      return FieldError(absl::StrCat("obstacles[", i, "].motion.drift"),
+                        "the layout has no \"current\" to drift with");
+    }
+  }
   RETURN_IF_ERROR(ParseCapture(root, &layout));
   if (root.contains("max_steps")) {
     const json& m = root["max_steps"];
@@ -459,12 +575,14 @@ std::string LayoutToJson(const Layout& layout) {
                     {"flee_k_m", e.flee_k_m}};
   json obstacles = json::array();
   for (const auto& o : layout.obstacles) {
+    json obstacle;
     if (o.from_rect) {
-      obstacles.push_back({{"rect", {o.rect[0], o.rect[1], o.rect[2], o.rect[3]}}});
+      obstacle = {{"rect", {o.rect[0], o.rect[1], o.rect[2], o.rect[3]}}};
     } else {
-      obstacles.push_back(
-          {{"box", {{"min", Vec3ToJson(o.box.min)}, {"max", Vec3ToJson(o.box.max)}}}});
+      obstacle = {{"box", {{"min", Vec3ToJson(o.box.min)}, {"max", Vec3ToJson(o.box.max)}}}};
     }
+    if (o.moving()) obstacle["motion"] = MotionToJson(o.motion);
+    obstacles.push_back(std::move(obstacle));
   }
   root["obstacles"] = obstacles;
   if (layout.current) {

@@ -29,12 +29,43 @@ struct EvaderSpec {
   double flee_k_m = 50.0;      // flee gain k (m), >= 0
 };
 
+// The fastest an obstacle may move (m/s): about four times a hunter's top
+// speed, so the sub-step checks still see every contact (docs/layouts.md).
+inline constexpr double kMaxObstacleSpeedMps = 10.0;
+// The most waypoints an obstacle's path may have.
+inline constexpr int kMaxPathPoints = 1000;
+
+// How an obstacle moves (docs/layouts.md, "Moving obstacles"). The box keeps
+// its size and orientation; its position at time t is the written box
+// displaced by ObstacleDisplacement (geometry/obstacle_motion.h), a closed
+// form of t, so every episode and back-end sees the same motion.
+struct ObstacleMotion {
+  enum class Kind {
+    kStatic,    // the written box, always
+    kVelocity,  // written box + velocity · t
+    kPath,      // the centre (x, y) runs along `path` at `speed`
+    kDrift,     // carried by the layout's water current at the centre's depth
+  };
+  Kind kind = Kind::kStatic;
+  Vec3 velocity = Vec3::Zero();  // kVelocity: m/s, |velocity| <= kMaxObstacleSpeedMps
+  // kPath: the centre's waypoints (x, y; z = 0), at least 2, the first the
+  // written box's own centre; at least one differs from it.
+  std::vector<Vec3> path;
+  double speed = 0.0;  // kPath: m/s, in (0, kMaxObstacleSpeedMps]
+  // kPath: true = from the last point back to the first and round again;
+  // false = back and forth along the path.
+  bool loop = true;
+};
+
 // An obstacle as written in the file: the paper's W(X, Y, H, Θ) rectangle or
-// an explicit box. `box` always holds the resolved axis-aligned box.
+// an explicit box. `box` always holds the resolved axis-aligned box (where
+// a moving obstacle is at t = 0).
 struct ObstacleSpec {
   bool from_rect = false;
   double rect[4] = {0, 0, 0, 0};  // X, Y, H (diagonal), Θ (aspect), when from_rect
   Box box;
+  ObstacleMotion motion;
+  bool moving() const { return motion.kind != ObstacleMotion::Kind::kStatic; }
 };
 
 // Water current (SPEC §3.4). Absent in the file = still water (speed 0).

@@ -21,6 +21,7 @@
 #include "fcl/narrowphase/collision_object.h"
 #include "fcl/narrowphase/distance.h"
 #include "geometry/box_tree.h"
+#include "geometry/obstacle_motion.h"
 #include "geometry/ray_box.h"
 #include "octomap/OcTree.h"
 
@@ -127,8 +128,10 @@ struct World::Impl {
   std::vector<std::unique_ptr<CollisionObject>> box_objects;
   std::unique_ptr<CollisionObject> octree_object;  // for a .bt map
   std::shared_ptr<fcl::Capsuled> capsule;
-  // The boxes' bounding-volume tree (kBullet); null without boxes.
+  // The static boxes' bounding-volume tree (kBullet); null without any.
   std::unique_ptr<BoxTree> tree;
+  // The moving obstacles' shapes, in World::moving_'s order.
+  std::vector<std::shared_ptr<fcl::Boxd>> moving_shapes;
 };
 
 const char* SonarBackendName(SonarBackend backend) {
@@ -199,13 +202,7 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
   impl.octree_over_budget = octree_over_budget;
   impl.capsule = std::make_shared<fcl::Capsuled>(options.capsule.radius, options.capsule.length);
 
-  for (const auto& o : layout.obstacles) {
-    world->boxes_.push_back(o.box);
-    auto shape = std::make_shared<fcl::Boxd>(o.box.Size());
-    fcl::Transform3d tf = fcl::Transform3d::Identity();
-    tf.translation() = o.box.Center();
-    impl.box_objects.push_back(std::make_unique<CollisionObject>(shape, tf));
-  }
+  world->AddObstacles();
 
   if (layout.octomap) {
     std::ifstream probe(layout.octomap->file, std::ios::binary);
@@ -225,7 +222,7 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
     impl.octree_object = std::make_unique<CollisionObject>(fcl_tree, fcl::Transform3d::Identity());
   }
 
-  if (!world->boxes_.empty()) impl.tree = std::make_unique<BoxTree>(world->boxes_);
+  if (!world->fixed_.empty()) impl.tree = std::make_unique<BoxTree>(world->fixed_);
   switch (options.sonar_backend) {
     case SonarBackend::kAuto:
       world->default_backend_ = impl.octree_is_map ? SonarBackend::kOctree
@@ -271,6 +268,29 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
   return std::shared_ptr<const World>(std::move(world));
 }
 
+void World::AddObstacles() {
+  for (size_t i = 0; i < layout_.obstacles.size(); ++i) {
+    const ObstacleSpec& o = layout_.obstacles[i];
+    boxes_.push_back(o.box);
+    auto shape = std::make_shared<fcl::Boxd>(o.box.Size());
+    if (o.moving()) {
+      moving_.push_back(static_cast<int>(i));
+      impl_->moving_shapes.push_back(shape);
+      const ObstacleMotion& m = o.motion;
+      const double speed = m.kind == ObstacleMotion::Kind::kVelocity ? m.velocity.norm()
+                           : m.kind == ObstacleMotion::Kind::kPath
+                               ? m.speed
+                               : (layout_.current ? layout_.current->speed : 0.0);
+      max_obstacle_speed_ = std::max(max_obstacle_speed_, speed);
+      continue;
+    }
+    fixed_.push_back(o.box);
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = o.box.Center();
+    impl_->box_objects.push_back(std::make_unique<CollisionObject>(shape, tf));
+  }
+}
+
 bool World::has_octree() const {
   return impl_->octree_is_map || (options_.build_octree && !impl_->octree_over_budget);
 }
@@ -282,7 +302,7 @@ const octomap::OcTree* World::OctreeOrNull() const {
   if (!has_octree()) return nullptr;
   std::call_once(impl_->octree_once, [this] {
     auto tree = std::make_shared<octomap::OcTree>(options_.octree_resolution_m);
-    for (const auto& b : boxes_) {
+    for (const auto& b : fixed_) {
       InsertBoxSurface(b, layout_.volume, options_.octree_resolution_m, tree.get());
     }
     tree->updateInnerOccupancy();
@@ -302,24 +322,42 @@ size_t World::octree_memory_bytes() const {
   return tree ? tree->memoryUsage() : 0;
 }
 
+std::vector<Box> World::BoxesAt(double time_s) const {
+  std::vector<Box> boxes = boxes_;
+  for (int i : moving_) boxes[i] = ObstacleBoxAt(layout_.obstacles[i], layout_, time_s);
+  return boxes;
+}
+
+void World::MovingNear(const Vec3& p, double reach, double time_s, std::vector<Box>* out) const {
+  out->clear();
+  for (int i : moving_) {
+    const Box b = ObstacleBoxAt(layout_.obstacles[i], layout_, time_s);
+    if (b.Distance(p) <= reach) out->push_back(b);
+  }
+}
+
 double World::CastRay(const Vec3& origin, const Vec3& direction, double max_range,
-                      SonarBackend backend) const {
+                      SonarBackend backend, double time_s) const {
   if (backend == SonarBackend::kAuto) backend = default_backend_;
   if (backend == SonarBackend::kOctree && !has_octree()) backend = default_backend_;
   if ((backend == SonarBackend::kExact || backend == SonarBackend::kBullet) &&
       impl_->octree_is_map) {
     backend = SonarBackend::kOctree;
   }
+  double best = max_range;
+  if (!moving_.empty()) {
+    thread_local std::vector<Box> moved;
+    MovingNear(origin, max_range, time_s, &moved);
+    for (const Box& b : moved) best = std::min(best, RayBoxDistance(origin, direction, b, best));
+  }
   if (backend == SonarBackend::kBullet && impl_->tree) {
     thread_local std::vector<int> near;
     impl_->tree->AlongRay(origin, origin + max_range * direction, &near);
-    double best = max_range;
-    for (int i : near) best = std::min(best, RayBoxDistance(origin, direction, boxes_[i], best));
+    for (int i : near) best = std::min(best, RayBoxDistance(origin, direction, fixed_[i], best));
     return best;
   }
   if (backend == SonarBackend::kExact || backend == SonarBackend::kBullet) {
-    double best = max_range;
-    for (const auto& b : boxes_) {
+    for (const auto& b : fixed_) {
       const double t = RayBoxDistance(origin, direction, b, best);
       if (t < best) best = t;
     }
@@ -329,9 +367,7 @@ double World::CastRay(const Vec3& origin, const Vec3& direction, double max_rang
   const octomap::point3d d(direction.x(), direction.y(), direction.z());
   const octomap::OcTree* tree = OctreeOrNull();
   octomap::point3d center;
-  if (!tree->castRay(o, d, center, /*ignoreUnknownCells=*/true, max_range)) {
-    return max_range;
-  }
+  if (!tree->castRay(o, d, center, /*ignoreUnknownCells=*/true, best)) return best;
   octomap::point3d hit;
   double dist;
   if (tree->getRayIntersection(o, d, center, hit)) {
@@ -339,12 +375,10 @@ double World::CastRay(const Vec3& origin, const Vec3& direction, double max_rang
   } else {
     dist = (center - o).norm();
   }
-  return std::min(dist, max_range);
+  return std::min(dist, best);
 }
 
-SonarReading World::CastSonar(const Pose& pose) const { return CastSonar(pose, default_backend_); }
-
-SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
+SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double time_s) const {
   if (backend == SonarBackend::kAuto) backend = default_backend_;
   if (backend == SonarBackend::kOctree && !has_octree()) backend = default_backend_;
   if ((backend == SonarBackend::kExact || backend == SonarBackend::kBullet) &&
@@ -360,12 +394,16 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
   // either way, so both take the same minimum over the same boxes.
   thread_local std::vector<const Box*> near;
   near.clear();
+  // Moving obstacles where they are now, within range: every back-end
+  // ray-casts them exactly, after its own answer.
+  thread_local std::vector<Box> moved;
+  moved.clear();
+  if (!moving_.empty()) MovingNear(pose.position, cfg.range_m, time_s, &moved);
   // The bullet back-end asks the tree once for the boxes in the fan's
   // bounds, then gives each zone those in its sector's bounds: a superset of
   // the boxes the zone's rays hit, so each minimum is the exact one.
   const bool per_zone = backend == SonarBackend::kBullet && impl_->tree != nullptr;
   thread_local std::vector<int> in_fan;
-  thread_local std::vector<const Box*> in_zone;
   thread_local std::vector<std::pair<double, int>> zone_near;  // (distance, box), bullet
   std::array<Box, kSonarZones> zone_bounds;
   if (per_zone) {
@@ -377,7 +415,7 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
     }
     impl_->tree->Overlapping(fan, &in_fan);
   } else if (backend == SonarBackend::kExact || backend == SonarBackend::kBullet) {
-    for (const auto& b : boxes_) {
+    for (const auto& b : fixed_) {
       if (b.Distance(pose.position) <= cfg.range_m) near.push_back(&b);
     }
   }
@@ -390,18 +428,16 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
     if (per_zone) {
       // Nearest first, so a ray stops at the first box no closer than its
       // hit (none further can be hit sooner).
-      in_zone.clear();
       zone_near.clear();
       for (int i : in_fan) {
-        if (Overlap(boxes_[i], zone_bounds[k])) {
-          zone_near.push_back({boxes_[i].Distance(pose.position), i});
+        if (Overlap(fixed_[i], zone_bounds[k])) {
+          zone_near.push_back({fixed_[i].Distance(pose.position), i});
         }
       }
       std::sort(zone_near.begin(), zone_near.end());
-      for (const auto& [d, i] : zone_near) in_zone.push_back(&boxes_[i]);
     }
-    const std::vector<const Box*>& candidates = per_zone ? in_zone : near;
-    if (slabs && candidates.empty()) {
+    const bool nothing_near = per_zone ? zone_near.empty() : near.empty();
+    if (slabs && nothing_near && moved.empty()) {
       reading.zones[k] = zone;
       continue;
     }
@@ -409,18 +445,18 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
       const double beta = upper - (j + 0.5) * ray_width;
       const double a = pose.heading + beta;
       const Vec3 dir(std::cos(a), std::sin(a), 0.0);
-      double dist;
+      double dist = cfg.range_m;
       if (per_zone) {
-        dist = cfg.range_m;
-        for (size_t c = 0; c < candidates.size() && zone_near[c].first < dist; ++c)
-          dist = std::min(dist, RayBoxDistance(pose.position, dir, *candidates[c], dist));
+        for (size_t c = 0; c < zone_near.size() && zone_near[c].first < dist; ++c)
+          dist =
+              std::min(dist, RayBoxDistance(pose.position, dir, fixed_[zone_near[c].second], dist));
       } else if (slabs) {
-        dist = cfg.range_m;
-        for (const Box* b : candidates)
+        for (const Box* b : near)
           dist = std::min(dist, RayBoxDistance(pose.position, dir, *b, dist));
       } else {
         dist = CastRay(pose.position, dir, cfg.range_m, SonarBackend::kOctree);
       }
+      for (const Box& b : moved) dist = std::min(dist, RayBoxDistance(pose.position, dir, b, dist));
       if (dist < zone.distance) {
         zone.distance = dist;
         zone.bearing = beta;
@@ -433,7 +469,7 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend) const {
   return reading;
 }
 
-bool World::CapsuleCollides(const Pose& pose) const {
+bool World::CapsuleCollides(const Pose& pose, double time_s) const {
   const double reach = 0.5 * options_.capsule.length + options_.capsule.radius;
   fcl::CollisionRequestd request;
   std::unique_ptr<CollisionObject> capsule;
@@ -441,11 +477,13 @@ bool World::CapsuleCollides(const Pose& pose) const {
     if (!capsule)
       capsule = std::make_unique<CollisionObject>(impl_->capsule, CapsuleTransform(pose));
   };
-  auto collides_with = [&](size_t i) {
-    if (boxes_[i].Distance(pose.position) > reach) return false;
+  auto touches = [&](const CollisionObject& box) {
     make_capsule();
     fcl::CollisionResultd result;
-    return fcl::collide(capsule.get(), impl_->box_objects[i].get(), request, result) > 0;
+    return fcl::collide(capsule.get(), &box, request, result) > 0;
+  };
+  auto collides_with = [&](size_t i) {
+    return fixed_[i].Distance(pose.position) <= reach && touches(*impl_->box_objects[i]);
   };
   if (default_backend_ == SonarBackend::kBullet && impl_->tree) {
     thread_local std::vector<int> near;
@@ -455,9 +493,16 @@ bool World::CapsuleCollides(const Pose& pose) const {
       if (collides_with(i)) return true;
     }
   } else {
-    for (size_t i = 0; i < boxes_.size(); ++i) {
+    for (size_t i = 0; i < fixed_.size(); ++i) {
       if (collides_with(i)) return true;
     }
+  }
+  for (size_t m = 0; m < moving_.size(); ++m) {
+    const Box b = ObstacleBoxAt(layout_.obstacles[moving_[m]], layout_, time_s);
+    if (b.Distance(pose.position) > reach) continue;
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = b.Center();
+    if (touches(CollisionObject(impl_->moving_shapes[m], tf))) return true;
   }
   if (impl_->octree_object) {
     make_capsule();
@@ -467,31 +512,45 @@ bool World::CapsuleCollides(const Pose& pose) const {
   return false;
 }
 
-MotionCheck World::CheckMotion(const Pose& from, const Pose& to) const {
+MotionCheck World::CheckMotion(const Pose& from, const Pose& to, double from_time_s,
+                               double to_time_s) const {
   const double dist = (to.position - from.position).norm();
   const double dpsi = WrapAngle(to.heading - from.heading);
-  // Tip displacement from rotation: half length × angle.
-  const double sweep =
-      dist + std::abs(dpsi) * (0.5 * options_.capsule.length + options_.capsule.radius);
+  // Tip displacement from rotation: half length × angle; a moving obstacle
+  // adds its own displacement relative to the capsule.
+  const double sweep = dist +
+                       std::abs(dpsi) * (0.5 * options_.capsule.length + options_.capsule.radius) +
+                       max_obstacle_speed_ * std::abs(to_time_s - from_time_s);
   const int n = std::max(1, static_cast<int>(std::ceil(sweep / (0.5 * options_.capsule.radius))));
   for (int i = 0; i <= n; ++i) {
     const double s = static_cast<double>(i) / n;
     Pose p{from.position + s * (to.position - from.position), from.heading + s * dpsi};
-    if (CapsuleCollides(p)) return MotionCheck{true, s};
+    if (CapsuleCollides(p, from_time_s + s * (to_time_s - from_time_s)))
+      return MotionCheck{true, s};
   }
   return MotionCheck{false, 1.0};
 }
 
-double World::Clearance(const Pose& pose, double max_distance) const {
+double World::Clearance(const Pose& pose, double max_distance, double time_s) const {
   double best = max_distance;
   const double reach = 0.5 * options_.capsule.length + options_.capsule.radius;
   CollisionObject capsule(impl_->capsule, CapsuleTransform(pose));
   fcl::DistanceRequestd request;
-  for (size_t i = 0; i < boxes_.size(); ++i) {
-    if (boxes_[i].Distance(pose.position) - reach > best) continue;
+  auto distance_to = [&](const CollisionObject& box) {
     fcl::DistanceResultd result;
-    const double d = fcl::distance(&capsule, impl_->box_objects[i].get(), request, result);
+    const double d = fcl::distance(&capsule, &box, request, result);
     best = std::min(best, std::max(0.0, d));
+  };
+  for (size_t i = 0; i < fixed_.size(); ++i) {
+    if (fixed_[i].Distance(pose.position) - reach > best) continue;
+    distance_to(*impl_->box_objects[i]);
+  }
+  for (size_t m = 0; m < moving_.size(); ++m) {
+    const Box b = ObstacleBoxAt(layout_.obstacles[moving_[m]], layout_, time_s);
+    if (b.Distance(pose.position) - reach > best) continue;
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = b.Center();
+    distance_to(CollisionObject(impl_->moving_shapes[m], tf));
   }
   if (impl_->octree_object) {
     fcl::DistanceResultd result;
@@ -501,18 +560,21 @@ double World::Clearance(const Pose& pose, double max_distance) const {
   return best;
 }
 
-bool World::PointInObstacle(const Vec3& p, double margin) const {
+bool World::PointInObstacle(const Vec3& p, double margin, double time_s) const {
   if (default_backend_ == SonarBackend::kBullet && impl_->tree) {
     thread_local std::vector<int> near;
     const Vec3 m(margin, margin, margin);
     impl_->tree->Overlapping(Box{p - m, p + m}, &near);
     for (int i : near) {
-      if (boxes_[i].Distance(p) <= margin) return true;
+      if (fixed_[i].Distance(p) <= margin) return true;
     }
   } else {
-    for (const auto& b : boxes_) {
+    for (const auto& b : fixed_) {
       if (b.Distance(p) <= margin) return true;
     }
+  }
+  for (int i : moving_) {
+    if (ObstacleBoxAt(layout_.obstacles[i], layout_, time_s).Distance(p) <= margin) return true;
   }
   if (impl_->octree_object) {
     auto sphere = std::make_shared<fcl::Sphered>(std::max(margin, 1e-3));

@@ -89,8 +89,14 @@ class World {
 
   const Layout& layout() const { return layout_; }
   const WorldOptions& options() const { return options_; }
-  // The obstacle boxes (empty for a pure .bt map).
+  // The obstacle boxes (empty for a pure .bt map), moving ones where they
+  // are at t = 0.
   const std::vector<Box>& boxes() const { return boxes_; }
+  // True when some obstacle moves (ObstacleMotion): then every query below
+  // depends on its `time_s`, the time (s) since the episode began.
+  bool has_moving_obstacles() const { return !moving_.empty(); }
+  // Every obstacle's box at `time_s`, in the layout's order.
+  std::vector<Box> BoxesAt(double time_s) const;
   const Box& volume() const { return layout_.volume; }
   // True when an octree is available: loaded from a .bt map, or (for box
   // layouts with build_octree, within max_octree_points) built from the boxes on first use — octree
@@ -106,27 +112,34 @@ class World {
   size_t octree_leaf_count() const;
   size_t octree_memory_bytes() const;
 
-  // Sonar fan at `pose` (SPEC §3.2) with the default backend or a chosen
-  // one. A backend that is unavailable (octree not built; exact on a .bt
-  // map) falls back to the default.
-  SonarReading CastSonar(const Pose& pose) const;
-  SonarReading CastSonar(const Pose& pose, SonarBackend backend) const;
+  // Sonar fan at `pose` (SPEC §3.2) with the default backend (kAuto) or a
+  // chosen one, the obstacles where they are at `time_s`. A backend that is
+  // unavailable (octree not built; exact on a .bt map) falls back to the
+  // default; moving obstacles are ray-cast exactly whatever the back-end.
+  SonarReading CastSonar(const Pose& pose, SonarBackend backend = SonarBackend::kAuto,
+                         double time_s = 0.0) const;
   // Distance along unit `direction` from `origin` to the first obstacle,
   // or `max_range` when nothing is hit within it.
-  double CastRay(const Vec3& origin, const Vec3& direction, double max_range,
-                 SonarBackend backend) const;
+  double CastRay(const Vec3& origin, const Vec3& direction, double max_range, SonarBackend backend,
+                 double time_s = 0.0) const;
 
-  // True when the safety capsule at `pose` touches an obstacle (FCL).
-  bool CapsuleCollides(const Pose& pose) const;
-  // Checks the capsule along the straight motion from `from` to `to`
-  // (heading interpolated the short way) at samples no further apart than
-  // half the capsule radius, so nothing can tunnel through a wall.
-  MotionCheck CheckMotion(const Pose& from, const Pose& to) const;
-  // Distance (m) from the capsule at `pose` to the nearest obstacle,
-  // 0 when touching; capped at `max_distance`.
-  double Clearance(const Pose& pose, double max_distance = 1000.0) const;
-  // True when `p` lies inside an obstacle grown by `margin` (m).
-  bool PointInObstacle(const Vec3& p, double margin = 0.0) const;
+  // True when the safety capsule at `pose` touches an obstacle (FCL), the
+  // obstacles where they are at `time_s`.
+  bool CapsuleCollides(const Pose& pose, double time_s = 0.0) const;
+  // Checks the capsule along the straight motion from `from` at `from_time_s`
+  // to `to` at `to_time_s` (heading interpolated the short way, moving
+  // obstacles at the interpolated time) at samples no further apart than half
+  // the capsule radius in the capsule's sweep relative to every obstacle, so
+  // nothing can tunnel through a wall.
+  MotionCheck CheckMotion(const Pose& from, const Pose& to, double from_time_s = 0.0,
+                          double to_time_s = 0.0) const;
+  // Distance (m) from the capsule at `pose` to the nearest obstacle at
+  // `time_s`, 0 when touching; capped at `max_distance`.
+  double Clearance(const Pose& pose, double max_distance = 1000.0, double time_s = 0.0) const;
+  // True when `p` lies inside an obstacle grown by `margin` (m) at `time_s`.
+  bool PointInObstacle(const Vec3& p, double margin = 0.0, double time_s = 0.0) const;
+  // The fastest any obstacle moves (m/s; 0 without moving obstacles).
+  double max_obstacle_speed() const { return max_obstacle_speed_; }
   // True when `p` lies inside the volume.
   bool InsideVolume(const Vec3& p) const { return layout_.volume.Contains(p); }
 
@@ -135,10 +148,20 @@ class World {
   World(Layout layout, WorldOptions options);
   // The octree, built on first call for box layouts; null without one.
   const octomap::OcTree* OctreeOrNull() const;
+  // Fills boxes_, fixed_, moving_ and the FCL objects from the layout.
+  void AddObstacles();
+  // The moving obstacles' boxes at `time_s` within `reach` of `p`, into `out`.
+  void MovingNear(const Vec3& p, double reach, double time_s, std::vector<Box>* out) const;
 
   Layout layout_;
   WorldOptions options_;
   std::vector<Box> boxes_;
+  // The static obstacles' boxes: what the octree, the bullet tree and the
+  // exact loops hold. Equal to boxes_ when nothing moves.
+  std::vector<Box> fixed_;
+  // Indices (into layout().obstacles) of the moving obstacles.
+  std::vector<int> moving_;
+  double max_obstacle_speed_ = 0.0;
   SonarBackend default_backend_ = SonarBackend::kExact;
   std::unique_ptr<Impl> impl_;
 };

@@ -117,7 +117,7 @@ Vec3 PlannerPolicy::Guard(const View& view, const Vec3& desired, int* side) cons
     // box and back away from it.
     const geometry::Box* nearest = nullptr;
     double best = 1e300;
-    for (const auto& b : map_->guard.world().boxes()) {
+    for (const auto& b : map_->guard.boxes()) {
       const double d = b.Distance(view.self);
       if (d < best) {
         best = d;
@@ -257,6 +257,12 @@ void PlannerPolicy::ActHunter(const View& view, int64_t episode, int hunter, Hun
                               float* action) {
   memory->motion.Update(view, config_.drift_smoothing);
   ++memory->steps;
+  if (map_->checker.world().has_moving_obstacles()) {
+    // Moving obstacles as they are now (the observation of step steps − 1).
+    const double now = (memory->steps - 1) * spec_.episode.dt;
+    map_->checker.SetObstacleTime(now);
+    map_->guard.SetObstacleTime(now);
+  }
   // Slots in bearing order around the evader, the ring turned to fit the
   // team; the shallower half of the team above, the deeper half below.
   const sim::RingTeam team = pursuit_.Arrange(view);

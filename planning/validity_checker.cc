@@ -13,6 +13,7 @@ namespace auvhunt::planning {
 struct ValidityChecker::Impl {
   std::shared_ptr<fcl::Sphered> sphere;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> boxes;
+  std::vector<geometry::Box> now;  // the world's boxes at the set time
 };
 
 ValidityChecker::ValidityChecker(const geometry::World& world, const ValidityConfig& config)
@@ -21,6 +22,7 @@ ValidityChecker::ValidityChecker(const geometry::World& world, const ValidityCon
                 config.depth_margin_m >= 0.0 && config.motion_resolution_m > 0.0);
   const geometry::CapsuleShape& capsule = world.options().capsule;
   inflation_ = 0.5 * capsule.length + capsule.radius + config.clearance_m;
+  impl_->now = world.boxes();
   if (config.backend == ValidityBackend::kFcl) {
     impl_->sphere = std::make_shared<fcl::Sphered>(inflation_);
     for (const auto& b : world.boxes()) {
@@ -35,15 +37,28 @@ ValidityChecker::ValidityChecker(const geometry::World& world, const ValidityCon
 
 ValidityChecker::~ValidityChecker() = default;
 
+void ValidityChecker::SetObstacleTime(double time_s) {
+  if (!world_.has_moving_obstacles()) return;
+  impl_->now = world_.BoxesAt(time_s);
+  for (size_t i = 0; i < impl_->boxes.size(); ++i) {
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = impl_->now[i].Center();
+    impl_->boxes[i]->setTransform(tf);
+    impl_->boxes[i]->computeAABB();
+  }
+}
+
+const std::vector<geometry::Box>& ValidityChecker::boxes() const { return impl_->now; }
+
 bool ValidityChecker::IsFree(const Vec3& p) const {
   const geometry::Box& v = world_.volume();
   for (int a = 0; a < 3; ++a) {
     const double m = a == 2 ? config_.depth_margin_m : config_.wall_margin_m;
     if (!(p[a] >= v.min[a] + m && p[a] <= v.max[a] - m)) return false;  // NaN is invalid
   }
-  if (world_.boxes().empty()) return !world_.PointInObstacle(p, inflation_);
+  if (impl_->now.empty()) return !world_.PointInObstacle(p, inflation_);
   if (config_.backend == ValidityBackend::kExact) {
-    for (const auto& b : world_.boxes()) {
+    for (const auto& b : impl_->now) {
       if (b.Distance(p) <= inflation_) return false;
     }
     return true;

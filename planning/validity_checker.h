@@ -59,6 +59,12 @@ class ValidityChecker {
   const geometry::World& world() const { return world_; }
   // The obstacle distance below which a position is invalid (m).
   double inflation_m() const { return inflation_; }
+  // Checks against the obstacles where they are at `time_s` from now on (a
+  // world with moving obstacles; planning takes them as they are at plan
+  // time). Starts at 0.
+  void SetObstacleTime(double time_s);
+  // The obstacles' boxes as checked: where they are at the set time.
+  const std::vector<geometry::Box>& boxes() const;
 
   // True when `p` is inside the volume by the margins, clear of obstacles
   // and outside every keep-out sphere (`keep_out` may be null).

@@ -43,6 +43,7 @@ Episode::Episode(std::shared_ptr<const geometry::World> world, const EpisodeConf
   history_.assign(kept + 1, std::vector<VehicleState>(num_hunters_));
   scratch_positions_.resize(num_hunters_);
   scratch_mates_.resize(num_hunters_);
+  scratch_poses_.resize(num_hunters_);
   if (config_.ring_progress) {
     ring_progress_ = std::make_unique<RingProgressFilter>(spec_);
     scratch_observation_.resize(spec_.observation_size());
@@ -124,7 +125,8 @@ void Episode::Reset(uint64_t seed) {
 
 void Episode::ComputeSonar() {
   for (int i = 0; i < num_hunters_; ++i) {
-    sonar_[i] = world_->CastSonar(geometry::Pose{hunters_[i].position, hunters_[i].heading});
+    sonar_[i] = world_->CastSonar(geometry::Pose{hunters_[i].position, hunters_[i].heading},
+                                  geometry::SonarBackend::kAuto, t_ * config_.dt);
   }
 }
 
@@ -172,8 +174,9 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
   }
 
   // Simultaneous decisions.
+  const double t0 = t_ * config_.dt;
   const Vec3 evader_velocity =
-      evader_policy_.DecideVelocity(evader_, scratch_positions_, config_.dt);
+      evader_policy_.DecideVelocity(evader_, scratch_positions_, config_.dt, t0);
   evader_.velocity = evader_velocity;
   for (int i = 0; i < num_hunters_; ++i) {
     double a[3];
@@ -184,10 +187,10 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
   // Integrate with collision checks at every sub-step; the first event in
   // time ends the episode, ties broken by OutcomePriority.
   Outcome event = Outcome::kNone;
-  const double t0 = t_ * config_.dt;
   for (int k = 0; k < substeps_ && event == Outcome::kNone; ++k) {
     const double time = t0 + k * h;
     for (int i = 0; i < num_hunters_; ++i) {
+      scratch_poses_[i] = geometry::Pose{hunters_[i].position, hunters_[i].heading};
       dynamics_.SubStep(refs_[i], current_.AtHunter(time, hunters_[i].position.z()), &hunters_[i],
                         &controllers_[i]);
     }
@@ -200,7 +203,8 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
     for (int i = 0; i < num_hunters_; ++i) {
       const geometry::Pose pose{hunters_[i].position, hunters_[i].heading};
       if (!vol.Contains(pose.position)) consider(Outcome::kOutOfBounds);
-      if (world_->CapsuleCollides(pose)) consider(Outcome::kObstacleCollision);
+      if (ObstacleContact(scratch_poses_[i], pose, time, time + h))
+        consider(Outcome::kObstacleCollision);
       for (int j = i + 1; j < num_hunters_; ++j) {
         if ((hunters_[j].position - pose.position).squaredNorm() > pair_reach * pair_reach)
           continue;
@@ -240,6 +244,21 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
   ComputeRewards(prev_target, prev_centroid, out);
   if (ring_progress_) StepRingProgress();
   if (record_) Record(out);
+}
+
+bool Episode::ObstacleContact(const geometry::Pose& from, const geometry::Pose& to,
+                              double from_time_s, double to_time_s) const {
+  // At a vehicle's speeds a sub-step moves the capsule (relative to every
+  // obstacle) by less than half its radius, and the check at its end sees
+  // every contact; longer relative motions (fast obstacles, strong currents)
+  // are swept, so nothing tunnels through a thin wall.
+  const geometry::CapsuleShape& capsule = world_->options().capsule;
+  const double sweep =
+      (to.position - from.position).norm() +
+      std::abs(WrapAngle(to.heading - from.heading)) * (0.5 * capsule.length + capsule.radius) +
+      world_->max_obstacle_speed() * (to_time_s - from_time_s);
+  if (sweep <= 0.5 * capsule.radius) return world_->CapsuleCollides(to, to_time_s);
+  return world_->CheckMotion(from, to, from_time_s, to_time_s).collides;
 }
 
 void Episode::StepRingProgress() {

@@ -103,6 +103,11 @@ class Episode {
   // The ring_progress variant: steps every hunter's progress on its new
   // observation.
   void StepRingProgress();
+  // True when a hunter's capsule moving from `from` to `to` over one sub-step
+  // touches an obstacle (where it is at the sub-step's end, or swept along
+  // the sub-step when the relative motion is too long for one check).
+  bool ObstacleContact(const geometry::Pose& from, const geometry::Pose& to, double from_time_s,
+                       double to_time_s) const;
 
   std::shared_ptr<const geometry::World> world_;
   EpisodeConfig config_;
@@ -133,6 +138,7 @@ class Episode {
   std::vector<std::vector<VehicleState>> history_;
   AcousticLinks links_;  // which step each hunter holds of each collaborator
   mutable std::vector<Vec3> scratch_positions_;
+  std::vector<geometry::Pose> scratch_poses_;  // each hunter's pose before a sub-step
   mutable std::vector<Vec3> scratch_mates_;  // one hunter's collaborators as it last heard of them
   std::unique_ptr<RingProgressFilter> ring_progress_;  // the ring_progress variant only
   std::vector<float> scratch_observation_;             // one hunter's, for the filter

@@ -55,7 +55,7 @@ bool EvaderPolicy::PerceivesAny(const Vec3& position, const std::vector<Vec3>& h
 }
 
 Vec3 EvaderPolicy::DecideVelocity(const EvaderState& state, const std::vector<Vec3>& hunters,
-                                  double dt) const {
+                                  double dt, double time_s) const {
   const Vec3& p = state.position;
   Vec3 desired = (world_->layout().evader.goal - p).normalized();
 
@@ -77,7 +77,8 @@ Vec3 EvaderPolicy::DecideVelocity(const EvaderState& state, const std::vector<Ve
 
   // Avoid obstacles seen by its own sonar (heading = horizontal velocity).
   const double heading = std::atan2(state.velocity.y(), state.velocity.x());
-  const geometry::SonarReading sonar = world_->CastSonar(geometry::Pose{p, heading});
+  const geometry::SonarReading sonar =
+      world_->CastSonar(geometry::Pose{p, heading}, geometry::SonarBackend::kAuto, time_s);
   for (const auto& zone : sonar.zones) {
     if (!zone.hit || zone.distance >= params_.avoid_range_m) continue;
     const double a = heading + zone.bearing;
@@ -109,12 +110,14 @@ Vec3 EvaderPolicy::DecideVelocity(const EvaderState& state, const std::vector<Ve
   const double z_next = p.z() + v.z() * dt;
   if (z_next < z_lo) v.z() = std::max(0.0, (z_lo - p.z()) / dt);
   if (z_next > z_hi) v.z() = std::min(0.0, (z_hi - p.z()) / dt);
-  return Slide(p, v, dt);
+  return Slide(p, v, dt, time_s);
 }
 
-Vec3 EvaderPolicy::Slide(const Vec3& position, Vec3 velocity, double dt) const {
+Vec3 EvaderPolicy::Slide(const Vec3& position, Vec3 velocity, double dt, double time_s) const {
   const double margin = params_.slide_margin_m;
-  for (const auto& box : world_->boxes()) {
+  thread_local std::vector<geometry::Box> moved;
+  if (world_->has_moving_obstacles()) moved = world_->BoxesAt(time_s);
+  for (const auto& box : world_->has_moving_obstacles() ? moved : world_->boxes()) {
     const geometry::Box grown = box.Inflated(margin);
     if (!grown.Contains(position + velocity * dt)) continue;
     // Remove the component along the normal of every face the evader is

@@ -35,16 +35,18 @@ class EvaderPolicy {
   EvaderState Start(const Vec3& start) const;
 
   // The velocity for the coming step from the hunters' positions at its
-  // start (simultaneous moves). `dt` is the decision step (s).
-  Vec3 DecideVelocity(const EvaderState& state, const std::vector<Vec3>& hunters, double dt) const;
+  // start (simultaneous moves). `dt` is the decision step (s); `time_s` the
+  // step's start in the episode (where moving obstacles are).
+  Vec3 DecideVelocity(const EvaderState& state, const std::vector<Vec3>& hunters, double dt,
+                      double time_s = 0.0) const;
 
   // True when some hunter lies within the perception range.
   bool PerceivesAny(const Vec3& position, const std::vector<Vec3>& hunters) const;
 
  private:
   // Removes the velocity components that would carry the evader into an
-  // inflated obstacle during the next `dt` seconds.
-  Vec3 Slide(const Vec3& position, Vec3 velocity, double dt) const;
+  // inflated obstacle (where it is at `time_s`) during the next `dt` seconds.
+  Vec3 Slide(const Vec3& position, Vec3 velocity, double dt, double time_s) const;
 
   const geometry::World* world_;
   EvaderParams params_;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/atomic_file.h"
+#include "geometry/obstacle_motion.h"
 #include "nlohmann/json.hpp"
 #include "sim/env_config.h"
 
@@ -38,6 +39,10 @@ json Rows(const std::vector<float>& flat, size_t cols) {
   return rows;
 }
 
+json BoxJson(const geometry::Box& b) {
+  return {b.min.x(), b.min.y(), b.min.z(), b.max.x(), b.max.y(), b.max.z()};
+}
+
 json FrameJson(const TrajectoryFrame& f) {
   json hunters = json::array();
   for (const auto& h : f.hunters) {
@@ -68,11 +73,15 @@ std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpiso
   root["layout"] = json::parse(geometry::LayoutToJson(layout));
   root["dt"] = dt;
   json boxes = json::array();
-  for (const auto& o : layout.obstacles) {
-    boxes.push_back(
-        {o.box.min.x(), o.box.min.y(), o.box.min.z(), o.box.max.x(), o.box.max.y(), o.box.max.z()});
+  std::vector<int> moving;
+  for (size_t i = 0; i < layout.obstacles.size(); ++i) {
+    boxes.push_back(BoxJson(layout.obstacles[i].box));
+    if (layout.obstacles[i].moving()) moving.push_back(static_cast<int>(i));
   }
   root["obstacle_boxes"] = boxes;
+  // Moving obstacles: their indices, and each frame's boxes of them
+  // ("moving_boxes", in that order).
+  if (!moving.empty()) root["moving_obstacles"] = moving;
   const geometry::SonarConfig sonar =
       episode.world ? episode.world->options().sonar : geometry::SonarConfig{};
   root["sonar_config"] = {{"range_m", sonar.range_m},
@@ -82,7 +91,16 @@ std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpiso
   for (int k = 0; k < kNumRewardTerms; ++k) term_names.push_back(RewardTermName(k));
   root["reward_term_names"] = term_names;
   json frames = json::array();
-  for (const auto& f : episode.frames) frames.push_back(FrameJson(f));
+  for (const auto& f : episode.frames) {
+    json frame = FrameJson(f);
+    if (!moving.empty()) {
+      json at = json::array();
+      for (int i : moving)
+        at.push_back(BoxJson(ObstacleBoxAt(layout.obstacles[i], layout, f.t * dt)));
+      frame["moving_boxes"] = std::move(at);
+    }
+    frames.push_back(std::move(frame));
+  }
   root["frames"] = std::move(frames);
   if (!episode.frames.empty()) {
     const Vec3& e = episode.frames.back().evader;

@@ -72,3 +72,31 @@ TEST(ValidityCheckerTest, MotionThroughAWallIsInvalid) {
 
 }  // namespace
 }  // namespace auvhunt::planning
+
+namespace auvhunt::planning {
+namespace {
+
+// The OMPL hunters plan against the obstacles where they are at plan time:
+// on test-a-moving, a point the moving obstacle 0 reaches is free at t = 0
+// and blocked once the checker is set to the time it is there, on both
+// back-ends.
+TEST(ValidityCheckerTest, MovingObstaclesAreCheckedWhereTheyAreAtTheSetTime) {
+  auto world = *geometry::World::Build(*geometry::LoadScenario("test-a-moving"));
+  ASSERT_TRUE(world->has_moving_obstacles());
+  const Vec3 reached(300, 200, 50);  // obstacle 0 runs from x = 200 to 320 at 1 m/s
+  for (ValidityBackend backend : {ValidityBackend::kExact, ValidityBackend::kFcl}) {
+    ValidityConfig config;
+    config.backend = backend;
+    ValidityChecker checker(*world, config);
+    EXPECT_TRUE(checker.IsFree(reached));
+    checker.SetObstacleTime(100.0);
+    EXPECT_FALSE(checker.IsFree(reached));
+    EXPECT_EQ(checker.boxes()[0].Center().x(), 300.0);
+    EXPECT_FALSE(checker.MotionValid({300, 150, 50}, {300, 250, 50}));
+    checker.SetObstacleTime(240.0);  // back at x = 200
+    EXPECT_TRUE(checker.IsFree(reached));
+  }
+}
+
+}  // namespace
+}  // namespace auvhunt::planning

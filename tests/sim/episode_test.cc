@@ -119,6 +119,54 @@ TEST(EpisodeTest, DrivingIntoAWallIsAnObstacleCollision) {
   EXPECT_LT(e.hunters()[0].position.x(), 81.0) << "no tunnelling";
 }
 
+// A box moving at 2 m/s towards a hunter that stands still (heading east,
+// its capsule's tip at x = 52): its face, at x = 131 at t = 0, reaches the
+// tip at t = 39.5 s, in the episode's 40th step.
+TEST(EpisodeTest, AMovingBoxReachesAHunterThatStandsStill) {
+  geometry::Layout layout = Open({{50, 100, 50}}, {150, 20, 50});
+  geometry::ObstacleSpec box;
+  box.box = geometry::Box{{131, 80, 0}, {141, 120, 100}};
+  box.motion.kind = geometry::ObstacleMotion::Kind::kVelocity;
+  box.motion.velocity = Vec3(-2, 0, 0);
+  layout.obstacles = {box};
+  layout.hunters[0].heading_deg = 0;
+  auto world = Build(layout);
+  Episode e(world, EpisodeConfig{});
+  e.Reset(0);
+  const float stay[3] = {0, 0, 0};
+  EpisodeStep step;
+  while (!e.done()) e.Step(stay, &step);
+  EXPECT_EQ(e.outcome(), Outcome::kObstacleCollision);
+  EXPECT_EQ(e.t(), 40);
+  EXPECT_NEAR(e.hunters()[0].position.x(), 50.0, 1e-9) << "the hunter did not move";
+}
+
+// The thinnest wall at the fastest obstacle speed: a 1 mm wall at 10 m/s
+// passes 0.5 m per sub-step, more than a 0.2 m vehicle's whole capsule, so
+// a check at each sub-step's end alone would miss it (it is at 50.23 after
+// 8 s and at 49.73 one sub-step later, the capsule spanning 49.9–50.1); the
+// swept check sees it reach the standing capsule's tip at t = 8.013 s.
+TEST(EpisodeTest, AFastThinWallDoesNotTunnelThroughASmallVehicle) {
+  geometry::Layout layout = Open({{50, 100, 50}}, {150, 20, 50});
+  geometry::ObstacleSpec wall;
+  wall.box = geometry::Box{{130.23, 0, 0}, {130.231, 200, 100}};
+  wall.motion.kind = geometry::ObstacleMotion::Kind::kVelocity;
+  wall.motion.velocity = Vec3(-geometry::kMaxObstacleSpeedMps, 0, 0);
+  layout.obstacles = {wall};
+  layout.hunters[0].heading_deg = 0;
+  geometry::WorldOptions options;
+  options.capsule = geometry::CapsuleShape{0.05, 0.1};
+  auto world = geometry::World::Build(layout, options);
+  ASSERT_TRUE(world.ok()) << world.status();
+  Episode e(*world, EpisodeConfig{});
+  e.Reset(0);
+  const float stay[3] = {0, 0, 0};
+  EpisodeStep step;
+  while (!e.done()) e.Step(stay, &step);
+  EXPECT_EQ(e.outcome(), Outcome::kObstacleCollision);
+  EXPECT_EQ(e.t(), 9);
+}
+
 TEST(EpisodeTest, LeavingTheVolumeIsOutOfBounds) {
   geometry::Layout layout = Open({{190, 100, 50}}, {20, 20, 50});
   layout.hunters[0].heading_deg = 0;
