@@ -187,7 +187,23 @@ def parse_trajectory(doc):
     return {"scenario": doc.get("scenario", layout["name"] or "?"), "seed": doc.get("seed", "?"),
             "outcome": doc.get("outcome", "?"), "steps": doc.get("steps", len(frames) - 1),
             "layout": layout, "hunters": np.asarray(hunters),  # (frames, N, 3)
-            "evader": np.asarray(evader), "last_heading": headings[-1], "end": np.asarray(end)}
+            "evader": np.asarray(evader), "last_heading": headings[-1], "end": np.asarray(end),
+            "moving": _moving_obstacles(doc, frames)}
+
+
+def _moving_obstacles(doc, frames):
+    """{obstacle index: (frames, 6) boxes} for the obstacles a trajectory says move."""
+    indices = doc.get("moving_obstacles", [])
+    if not isinstance(indices, list) or not indices:
+        return {}
+    boxes = {i: [] for i in indices}
+    for k, fr in enumerate(frames):
+        rows = fr.get("moving_boxes")
+        if not isinstance(rows, list) or len(rows) != len(indices):
+            raise PlotError(f"frames[{k}].moving_boxes: expected {len(indices)} boxes")
+        for i, row in zip(indices, rows):
+            boxes[i].append(_vector(row, f"frames[{k}].moving_boxes", 6))
+    return {i: np.asarray(b) for i, b in boxes.items()}
 
 
 def hunter_label(i):
@@ -210,6 +226,15 @@ def _draw_top(ax, tr):
     for i, (lo, hi) in enumerate(lay["obstacles"]):
         ax.add_patch(Rectangle((lo[0], lo[1]), hi[0] - lo[0], hi[1] - lo[1], fc=OBSTACLE_FACE,
                                ec=OBSTACLE_EDGE, lw=0.8, zorder=2))
+        if i in tr.get("moving", {}):
+            # A moving obstacle: drawn where it starts, its centre's track
+            # dotted and its box at the last frame dashed.
+            track = tr["moving"][i]
+            ax.plot((track[:, 0] + track[:, 3]) / 2, (track[:, 1] + track[:, 4]) / 2, ":",
+                    color=OBSTACLE_EDGE, lw=1.2, zorder=3)
+            last = track[-1]
+            ax.add_patch(Rectangle((last[0], last[1]), last[3] - last[0], last[4] - last[1],
+                                   fill=False, ec=OBSTACLE_EDGE, lw=1.0, ls="--", zorder=3))
         ax.text((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, f"W{i + 1}", ha="center", va="center",
                 fontsize=7, color="white", fontweight="bold", zorder=3)
     for i in range(tr["hunters"].shape[1]):

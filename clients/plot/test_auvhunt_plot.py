@@ -166,6 +166,23 @@ class TrajectoryTest(PlotTestCase):
         self.assertEqual(status, 0, err)
         self.assert_png(self.path("sample.png"))
 
+    def test_moving_obstacles_are_tracked(self):
+        doc = synthetic_trajectory(frames=5)
+        doc["moving_obstacles"] = [0]
+        for k, fr in enumerate(doc["frames"]):
+            fr["moving_boxes"] = [[100 + k, 100, 0, 120 + k, 120, 200]]
+        tr = auvhunt_plot.parse_trajectory(doc)
+        self.assertEqual(tr["moving"][0].shape, (5, 6))
+        self.assertEqual(tr["moving"][0][4][0], 104.0)
+        status, err = self.run_main("trajectory", self.write_json("m.json", doc),
+                                    "--out", self.path("m.png"))
+        self.assertEqual(status, 0, err)
+        self.assert_png(self.path("m.png"))
+        del doc["frames"][2]["moving_boxes"]
+        self.assert_fails(self.run_cli("trajectory", self.write_json("m2.json", doc),
+                                       "--out", self.path("x.png")),
+                          "frames[2].moving_boxes", "expected 1 boxes")
+
     def test_rect_geometry_follows_spec(self):
         layout = auvhunt_plot.parse_layout(
             {"volume": {"min": [0, 0, 0], "max": [500, 500, 200]},

@@ -3,7 +3,7 @@
 import * as THREE from 'three';
 import { OrbitControls } from 'three/examples/jsm/controls/OrbitControls.js';
 import {
-  captureRule, captureStatus, obstacleBoxes, readFrames, sonarConfig, sonarHits,
+  captureRule, captureStatus, movingObstacles, obstacleBoxes, readFrames, sonarConfig, sonarHits,
 } from './scene_data.js';
 
 // The plotting tool's colours (clients/plot/auvhunt_plot.py).
@@ -46,6 +46,7 @@ export class Panel {
     this.rule = captureRule(entry.trajectory);
     this.sonar = sonarConfig(entry.trajectory);
     this.boxes = obstacleBoxes(entry.trajectory);
+    this.moving = movingObstacles(entry.trajectory);
     this.numHunters = this.frames[0].hunters.length;
     this.frameIndex = 0;
 
@@ -103,20 +104,26 @@ export class Panel {
     const obstacleMaterial = new THREE.MeshStandardMaterial({
       color: '#8a96a8', transparent: true, opacity: 0.45, depthWrite: false });
     const obstacleEdges = new THREE.LineBasicMaterial({ color: '#4b5563' });
-    for (const b of this.boxes) {
+    const movingMaterial = new THREE.MeshStandardMaterial({
+      color: '#c2410c', transparent: true, opacity: 0.45, depthWrite: false });
+    this.obstacleMeshes = [];
+    this.boxes.forEach((b, index) => {
+      const moves = this.moving.includes(index);
       const a = toView(b.slice(0, 3));
       const c = toView(b.slice(3, 6));
       const bb = new THREE.Box3().setFromPoints([a, c]);
       const dims = bb.getSize(new THREE.Vector3());
       const geometry = new THREE.BoxGeometry(dims.x, dims.y, dims.z);
-      const mesh = new THREE.Mesh(geometry, obstacleMaterial);
+      const mesh = new THREE.Mesh(geometry, moves ? movingMaterial : obstacleMaterial);
       mesh.position.copy(bb.getCenter(new THREE.Vector3()));
       mesh.userData.kind = 'obstacle';
+      mesh.userData.moving = moves;
       this.scene.add(mesh);
       const outline = new THREE.LineSegments(new THREE.EdgesGeometry(geometry), obstacleEdges);
       outline.position.copy(mesh.position);
       this.scene.add(outline);
-    }
+      this.obstacleMeshes.push({ mesh, outline });
+    });
 
     const scale = Math.max(this.extent / 120, 1.5);
     this.hunterMeshes = [];
@@ -217,6 +224,7 @@ export class Panel {
     this.trails.forEach((t) => t.geometry.setDrawRange(0, k + 1));
     this.evaderTrail.geometry.setDrawRange(0, k + 1);
     this.evaderMesh.position.copy(toView(frame.evader));
+    if (frame.movingBoxes) this.moveObstacles(frame.movingBoxes);
 
     const hits = sonarHits(frame);
     const hitArray = this.hitPoints.geometry.attributes.position;
@@ -230,6 +238,20 @@ export class Panel {
     this.status = status;
     this.drawCaptureGeometry(frame, status);
     this.writeInfo(frame, status);
+  }
+
+  // Puts each moving obstacle where the frame has it.
+  moveObstacles(boxes) {
+    this.moving.forEach((index, j) => {
+      const b = boxes[j];
+      const meshes = this.obstacleMeshes[index];
+      if (!meshes || !Array.isArray(b) || b.length < 6) return;
+      const centre = new THREE.Box3()
+        .setFromPoints([toView(b.slice(0, 3)), toView(b.slice(3, 6))])
+        .getCenter(new THREE.Vector3());
+      meshes.mesh.position.copy(centre);
+      meshes.outline.position.copy(centre);
+    });
   }
 
   drawCaptureGeometry(frame, status) {
@@ -331,6 +353,7 @@ export class Panel {
       frame: this.frameIndex,
       hunters: count('hunter'),
       obstacles: count('obstacle'),
+      movingObstacleCentres: this.moving.map((i) => fromView(this.obstacleMeshes[i].mesh.position)),
       sonarFansShown: this.fans.filter((f) => f.visible).length,
       sonarHits: this.hitCount,
       hunterPositions: this.hunterMeshes.map((m) => fromView(m.position)),

@@ -33,6 +33,13 @@ export function obstacleBoxes(trajectory) {
   return boxes;
 }
 
+// The indices (into obstacleBoxes) of the obstacles that move; each frame's
+// movingBoxes holds their boxes, in this order.
+export function movingObstacles(trajectory) {
+  const m = trajectory.moving_obstacles;
+  return Array.isArray(m) ? m.filter(Number.isInteger) : [];
+}
+
 // The capture rule (SPEC §4.3) with the simulator's defaults.
 export function captureRule(trajectory) {
   const c = (trajectory.layout && trajectory.layout.capture) || {};
@@ -96,6 +103,7 @@ export function readFrames(trajectory) {
       sonar: Array.isArray(f.sonar) ? f.sonar : null,
       ages: Array.isArray(f.information_ages) ? f.information_ages : null,
       rewardTerms: Array.isArray(f.reward_terms) ? f.reward_terms : null,
+      movingBoxes: Array.isArray(f.moving_boxes) ? f.moving_boxes : null,
     });
   }
   return frames;

@@ -34,13 +34,14 @@ function run(args) {
   return execFileSync(auvhunt, args, { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
 }
 
-// Two methods on the same episode seed, and a file from before sonar
-// readings were recorded (another layout).
+// Two methods on the same episode seed (the second on test-a with two
+// obstacles moving), and a file from before sonar readings were recorded
+// (another layout).
 const a = path.join(work, 'scripted-v2.json');
 const b = path.join(work, 'scripted.json');
 const old = path.join(root, 'clients/plot/sample_trajectory.json');
 run(['run', '--policy', 'scripted-v2', '--scenario', 'test-a', '--episodes', '1', '--trajectory-out', a]);
-run(['run', '--policy', 'scripted', '--scenario', 'test-a', '--episodes', '1', '--trajectory-out', b]);
+run(['run', '--policy', 'scripted', '--scenario', 'test-a-moving', '--episodes', '1', '--trajectory-out', b]);
 const pagePath = path.join(work, 'episode.html');
 run(['view', a, b, old, '--label', 'scripted-v2', '--label', 'scripted', '--label', 'sample (old file)',
   '--title', 'test-a, episode 0', '--out', pagePath]);
@@ -84,8 +85,17 @@ try {
     panelState.hunterPositions.forEach((p, i) => assert.ok(near(p, frame.hunters[i]),
       `hunter ${i} at ${p}, file says ${frame.hunters[i].slice(0, 3)} (frame ${k})`));
     assert.ok(near(panelState.evader, frame.evader), 'evader');
+    // Moving obstacles where the frame has them (centres of its boxes).
+    assert.equal(panelState.movingObstacleCentres.length, (t.moving_obstacles || []).length);
+    panelState.movingObstacleCentres.forEach((c, j) => {
+      const box = frame.moving_boxes[j];
+      const centre = [0, 1, 2].map((a) => 0.5 * (box[a] + box[a + 3]));
+      assert.ok(near(c, centre), `moving obstacle ${j} at ${c}, file says ${centre} (frame ${k})`);
+    });
   };
   expectFrame(s.panels[0], files[0], 0);
+  assert.equal(s.panels[1].movingObstacleCentres.length, 2, 'test-a-moving moves two obstacles');
+  const moved = s.panels[1].movingObstacleCentres[0];
 
   // The slider, driven by the keyboard as a user would.
   await page.focus('#step');
@@ -93,6 +103,8 @@ try {
   s = await state();
   assert.equal(s.step, 20);
   s.panels.forEach((p, i) => expectFrame(p, files[i], 20));
+  assert.ok(Math.abs(s.panels[1].movingObstacleCentres[0][0] - moved[0] - 20) < 1e-6,
+    'obstacle 0 of test-a-moving has gone 20 m east in 20 s');
   assert.notDeepEqual(s.panels[0].hunterPositions, files[0].frames[0].hunters.map((h) => h.slice(0, 3)));
   await page.keyboard.press('End');
   s = await state();
