@@ -129,6 +129,7 @@ absl::Status RemoteBatchedEnv::CreateShardWorld(Shard* shard) {
   wire::ConfigToProto(config_.batch, request.mutable_config());
   request.mutable_config()->set_num_envs(shard->num_envs);
   request.mutable_config()->set_keep_trajectories(config_.keep_trajectories);
+  request.mutable_config()->set_backend(config_.backend);
   v1::CreateWorldResponse response;
   const double wait_s = std::min(config_.rpc_timeout_s, config_.connect_timeout_s);
   grpc::ClientContext context;

@@ -28,6 +28,7 @@ struct RemoteConfig {
   double reconnect_timeout_s = 20.0;  // how long a vanished server is waited for
   int keep_trajectories = 0;          // finished episodes each server keeps (0 = no recording)
   wire::ClientSecurity security;      // TLS and bearer token (default: plaintext, none)
+  std::string backend;                // the worlds' back-end ("" = the server's auto)
 };
 
 class RemoteBatchedEnv : public sim::BatchedEnv {

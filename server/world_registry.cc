@@ -3,6 +3,7 @@
 #include <random>
 #include <utility>
 
+#include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
@@ -72,8 +73,9 @@ absl::StatusOr<sim::RecordedEpisode> HostedWorld::Recorded(int index) const {
 WorldRegistry::WorldRegistry(const RegistryLimits& limits) : limits_(limits) {}
 
 absl::StatusOr<std::shared_ptr<const geometry::World>> WorldRegistry::SharedWorld(
-    const geometry::Layout& layout) {
-  const std::string key = geometry::LayoutToJson(layout);
+    const geometry::Layout& layout, geometry::SonarBackend backend) {
+  const std::string key =
+      absl::StrCat(geometry::SonarBackendName(backend), "\n", geometry::LayoutToJson(layout));
   {
     absl::MutexLock lock(&mu_);
     auto it = geometry_.find(key);
@@ -84,10 +86,17 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> WorldRegistry::SharedWorl
   }
   // Build outside the lock (tens of ms); a concurrent build of the same
   // layout keeps whichever lands first.
-  ASSIGN_OR_RETURN(std::shared_ptr<const geometry::World> built, geometry::World::Build(layout));
+  geometry::WorldOptions options;
+  options.sonar_backend = backend;
+  auto built = geometry::World::Build(layout, options);
+  if (!built.ok() && absl::StartsWith(built.status().message(), "sonar_backend: ")) {
+    return absl::Status(built.status().code(),
+                        absl::StrCat("config.backend: ", built.status().message().substr(15)));
+  }
+  if (!built.ok()) return built.status();
   absl::MutexLock lock(&mu_);
   CachedGeometry& slot = geometry_[key];
-  if (slot.world == nullptr) slot.world = std::move(built);
+  if (slot.world == nullptr) slot.world = *std::move(built);
   slot.last_used = ++geometry_tick_;
   std::shared_ptr<const geometry::World> world = slot.world;
   EvictGeometry();
@@ -182,7 +191,7 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(const geometr
 
 absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
     const std::vector<geometry::Layout>& layouts, const sim::BatchConfig& config,
-    const std::string& owner) {
+    const std::string& owner, geometry::SonarBackend backend) {
   if (layouts.empty()) return absl::InvalidArgumentError("layouts: at least one is required");
   RETURN_IF_ERROR(config.Validate());
   if (config.num_envs > limits_.max_envs_per_world) {
@@ -198,7 +207,7 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
   // added, since other worlds may have come meanwhile.
   std::vector<std::shared_ptr<const geometry::World>> worlds;
   for (const auto& layout : layouts) {
-    ASSIGN_OR_RETURN(std::shared_ptr<const geometry::World> world, SharedWorld(layout));
+    ASSIGN_OR_RETURN(std::shared_ptr<const geometry::World> world, SharedWorld(layout, backend));
     worlds.push_back(std::move(world));
   }
   std::shared_ptr<const geometry::World> first = worlds.front();

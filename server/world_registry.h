@@ -112,11 +112,12 @@ class WorldRegistry {
                                                       const sim::BatchConfig& config,
                                                       const std::string& owner = "")
       ABSL_LOCKS_EXCLUDED(mu_);
+  // `backend` is the worlds' sonar and collision back-end.
   // Hosts a world over a set of layouts (sim::LocalBatchedEnv's episode e on
   // layout (e + config.layout_offset) mod count); its layout() is the first.
-  absl::StatusOr<std::shared_ptr<HostedWorld>> Create(const std::vector<geometry::Layout>& layouts,
-                                                      const sim::BatchConfig& config,
-                                                      const std::string& owner = "")
+  absl::StatusOr<std::shared_ptr<HostedWorld>> Create(
+      const std::vector<geometry::Layout>& layouts, const sim::BatchConfig& config,
+      const std::string& owner = "", geometry::SonarBackend backend = geometry::SonarBackend::kAuto)
       ABSL_LOCKS_EXCLUDED(mu_);
   // NOT_FOUND for an unknown (or expired) id or another owner's world; marks
   // the world used.
@@ -131,9 +132,11 @@ class WorldRegistry {
   int ExpireIdle(Clock::time_point now) ABSL_LOCKS_EXCLUDED(mu_);
   // The shared geometry of a layout: built once and kept in a cache of the
   // most recently used layouts within limits().geometry_cache_bytes (a world
-  // holds its geometry whether or not the cache still does).
-  absl::StatusOr<std::shared_ptr<const geometry::World>> SharedWorld(const geometry::Layout& layout)
-      ABSL_LOCKS_EXCLUDED(mu_);
+  // holds its geometry whether or not the cache still does), one per
+  // layout and back-end.
+  absl::StatusOr<std::shared_ptr<const geometry::World>> SharedWorld(
+      const geometry::Layout& layout,
+      geometry::SonarBackend backend = geometry::SonarBackend::kAuto) ABSL_LOCKS_EXCLUDED(mu_);
 
   int num_worlds() const ABSL_LOCKS_EXCLUDED(mu_);
   // The geometry cache's layouts and their bytes as counted against the limit.

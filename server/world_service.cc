@@ -133,7 +133,13 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
         for (auto& layout : layouts) {
           ASSIGN_OR_RETURN(config, wire::ConfigFromProto(request->config(), &layout));
         }
-        ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config, owner));
+        geometry::SonarBackend backend = geometry::SonarBackend::kAuto;
+        if (!geometry::ParseSonarBackend(request->config().backend(), &backend)) {
+          return absl::InvalidArgumentError(absl::StrCat("config.backend: unknown \"",
+                                                         request->config().backend(),
+                                                         "\" (auto, exact, octree, bullet)"));
+        }
+        ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config, owner, backend));
         if (absl::Status fits =
                 CheckReplyFits(*hosted, false, options_.max_reply_bytes, "config.num_envs");
             !fits.ok()) {

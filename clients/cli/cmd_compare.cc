@@ -529,6 +529,7 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
   cmp->add_option("--envs", opt->eval.envs, "episodes stepped together")->capture_default_str();
   cmp->add_option("--threads", opt->eval.threads, "threads stepping the batch")
       ->capture_default_str();
+  AddBackendFlag(cmp, &opt->eval.backend);
   cmp->add_option("--server", opt->eval.server, "evaluate in remote worlds ADDR[,ADDR]");
   AddServerSecurityFlags(cmp, &opt->eval.security);
   cmp->add_option("--out", opt->out, "output folder")->required();

@@ -127,6 +127,7 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   eval->add_option("--envs", e->eval.envs, "episodes stepped together")->capture_default_str();
   eval->add_option("--threads", e->eval.threads, "threads stepping the batch")
       ->capture_default_str();
+  AddBackendFlag(eval, &e->eval.backend);
   e->eval.episode.Register(eval, sim::EpisodeConfig{});
   eval->add_option("--progress-file", e->progress_file,
                    "a file rewritten with the episodes done while it runs (JSON; frozen: as "

@@ -291,10 +291,7 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   run->add_option("--seed", opt->seed, "episode e uses seed + e")->capture_default_str();
   run->add_flag("--json", opt->json, "print one JSON object per episode instead of the table");
   run->add_option("--trajectory-out", opt->trajectory_out, "write one episode's trajectory here");
-  run->add_option("--backend", opt->backend,
-                  "in-process worlds' sonar and collision back-end: auto | exact | octree | bullet "
-                  "(exact and bullet give the same episodes; auto picks bullet from 32 obstacles)")
-      ->capture_default_str();
+  AddBackendFlag(run, &opt->backend);
   run->add_option("--trajectory-episode", opt->trajectory_episode,
                   "which episode --trajectory-out records")
       ->capture_default_str();

@@ -33,8 +33,9 @@ namespace {
 struct TrainOptions {
   std::string algo = "sac";
   std::string scenario = "training";
-  std::string layouts;  // a folder of layouts instead of --scenario
-  int episodes = 0;     // 0 = the preset's
+  std::string layouts;           // a folder of layouts instead of --scenario
+  std::string backend = "auto";  // the worlds' back-end (StackConfig::backend)
+  int episodes = 0;              // 0 = the preset's
   std::string out;
   bool resume = false;
   std::string preset = "cpu-budget";
@@ -298,6 +299,7 @@ int RunTrain(TrainOptions opt) {
   sc.scenario = scenario;
   sc.server = opt.server;
   sc.security = opt.security;
+  sc.backend = opt.backend;
   sc.batch.num_envs = envs;
   sc.batch.seed = learner::TrainingEpisodeSeed(opt.seed);
   sc.batch.global_state = true;
@@ -473,6 +475,7 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
                    "evader-velocity | relative-bearing | input-norm (the leave-one-out rows)")
       ->delimiter(',');
   train->add_option("--server", t->server, "train in worlds of auvhunt-world servers ADDR[,ADDR]");
+  AddBackendFlag(train, &t->backend);
   AddServerSecurityFlags(train, &t->security);
   train->add_option("--seed", t->seed, "seed of networks, sampling and episodes")
       ->capture_default_str();

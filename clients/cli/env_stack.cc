@@ -120,6 +120,15 @@ absl::Status EpisodeFlags::Apply(sim::EpisodeConfig* episode, const std::string&
   return absl::OkStatus();
 }
 
+void AddBackendFlag(CLI::App* command, std::string* backend) {
+  command
+      ->add_option("--backend", *backend,
+                   "the worlds' sonar and collision back-end: auto | exact | octree | bullet "
+                   "(exact and bullet give the same episodes; auto picks bullet from 32 "
+                   "obstacles)")
+      ->capture_default_str();
+}
+
 absl::Status ApplyProtocol(const std::string& protocol, sim::BatchConfig* batch) {
   if (protocol.empty()) return absl::OkStatus();
   if (protocol != "frozen" && protocol != "finetune") {
@@ -181,6 +190,7 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
     rc.streaming = config.streaming;
     rc.keep_trajectories = config.remote_keep_trajectories;
     rc.security = config.security;
+    rc.backend = config.backend == "auto" ? "" : config.backend;
     ASSIGN_OR_RETURN(auto remote, remote::RemoteBatchedEnv::Create(rc));
     stack->remote = remote.get();
     stack->batch = std::move(remote);

@@ -62,6 +62,9 @@ class EpisodeFlags {
   CLI::Option* ring_progress_ = nullptr;
 };
 
+// Registers --backend (StackConfig::backend) on `command`, into `backend`.
+void AddBackendFlag(CLI::App* command, std::string* backend);
+
 // Applies evaluation protocol `protocol` to a batch: "frozen" (and
 // "finetune", which evaluates the same episodes while learning) turn start
 // jitter on and seed episode e with sim::kFrozenSeed + e (SPEC §5); "" leaves
@@ -78,8 +81,8 @@ struct StackConfig {
   bool streaming = false;            // with a server: step through StepStream
   int remote_keep_trajectories = 0;  // with a server: finished episodes kept for GetTrajectory
   sim::BatchConfig batch;
-  // The in-process worlds' back-end ("auto", "exact", "octree", "bullet";
-  // geometry/sonar.h); world servers pick theirs (auto). Every back-end but
+  // The worlds' back-end ("auto", "exact", "octree", "bullet";
+  // geometry/sonar.h), in-process or on the world servers. Every back-end but
   // octree gives the same episodes.
   std::string backend = "auto";
   // The predictor slot between the batch and the policy ("hold" = none).

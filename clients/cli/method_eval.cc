@@ -20,6 +20,7 @@ absl::Status BaseStack(const MethodEvalConfig& config, StackConfig* sc) {
   sc->scenario = config.scenario;
   sc->server = config.server;
   sc->security = config.security;
+  sc->backend = config.backend;
   sc->batch.num_envs = std::max(1, std::min(config.envs, config.episodes));
   sc->batch.num_threads = std::max(0, config.threads - 1);
   if (!config.trajectory_out.empty()) {

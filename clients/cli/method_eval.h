@@ -30,6 +30,7 @@ struct MethodEvalConfig {
   int threads = 1;
   std::string server;             // world servers ADDR[,ADDR]; empty = in-process
   wire::ClientSecurity security;  // with a server
+  std::string backend = "auto";   // the worlds' back-end (StackConfig::backend)
   EpisodeFlags episode;           // trained actors: flags over their episode configuration
   // When set, the trajectory of episode `trajectory_episode` (sim/trajectory.h's
   // JSON) is written there; frozen episodes only.

@@ -261,6 +261,28 @@ class WorldClientTest(WorldServerTestCase):
         with self.assertRaises(TypeError):
             self.client.create_world("training", no_such_field=1)
 
+    def test_every_backend_steps_the_same_episodes(self):
+        # test-a-moving: two obstacles move; exact and bullet agree.
+        results = []
+        for backend in ("exact", "bullet"):
+            world_id, _ = self.client.create_world(
+                "test-a-moving", num_envs=2, seed=7, jitter=True,
+                backend=backend)
+            obs = self.client.reset(world_id)
+            steps = [obs]
+            for _ in range(20):
+                steps.append(self.client.step(world_id,
+                                              np.full((2, 6, 3), 0.3)))
+            results.append(steps)
+            self.client.destroy_world(world_id)
+        for a, b in zip(*results):
+            np.testing.assert_array_equal(a.observation, b.observation)
+        with self.assertRaises(WorldError) as caught:
+            self.client.create_world("training", backend="raytracer")
+        self.assertEqual(caught.exception.code,
+                         grpc.StatusCode.INVALID_ARGUMENT)
+        self.assertIn("config.backend", caught.exception.message)
+
     def test_geometry_queries(self):
         sonar = self.client.cast_sonar((100, 200, 80, 0), scenario="training")
         self.assertEqual(sonar["bearing"].shape, sonar["distance"].shape)

@@ -399,6 +399,44 @@ TEST(CliTest, LargeLayoutsRunTheSameOnEveryBackEnd) {
   EXPECT_NE(thin.output.find("--field-width: must be > 0"), std::string::npos) << thin.output;
 }
 
+// --backend reaches train, eval and world servers: on test-a-moving (two
+// moving obstacles) a run trained with the bullet back-end is evaluated to
+// the same episodes on exact and bullet, in-process and on a server; a bad
+// name is refused naming the flag.
+TEST(CliTest, TrainEvalAndServersTakeTheBackEnd) {
+  const std::string out = ::testing::TempDir() + "/backend_run";
+  std::filesystem::remove_all(out);
+  const std::string tiny = " --envs 2 --warmup 50 --hidden 16 --batch-size 32 --eval-every 0 -q";
+  const Result train = RunCli("train --scenario test-a-moving --backend bullet --episodes 2" +
+                              tiny + " --out " + out);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  testing::ServerProcess server;
+  ASSERT_GT(server.port(), 0);
+  const std::string address = " --server 127.0.0.1:" + std::to_string(server.port());
+  std::string outputs[4];
+  const std::string where[4] = {" --backend exact", " --backend bullet",
+                                address + " --backend exact", address + " --backend bullet"};
+  for (int k = 0; k < 4; ++k) {
+    const Result eval = RunCli("eval --checkpoint " + out +
+                               " --scenario test-a-moving --episodes 4 --envs 2" + where[k]);
+    ASSERT_EQ(eval.exit_code, 0) << where[k] << ": " << eval.output;
+    // The table without its wall-time line.
+    outputs[k] = eval.output.substr(0, eval.output.find("wall time"));
+  }
+  EXPECT_NE(outputs[0].find("episodes            4"), std::string::npos) << outputs[0];
+  for (int k = 1; k < 4; ++k) EXPECT_EQ(outputs[k], outputs[0]) << where[k];
+  const Result bad_train = RunCli("train --backend telepathy --episodes 1 --out " + out + "-bad");
+  EXPECT_EQ(bad_train.exit_code, 2) << bad_train.output;
+  EXPECT_NE(bad_train.output.find("--backend: unknown \"telepathy\""), std::string::npos)
+      << bad_train.output;
+  // With a server the name is checked before anything is sent (the server's
+  // own check, naming config.backend, is the world service's test).
+  const Result bad_remote = RunCli("run --episodes 1 --backend telepathy" + address);
+  EXPECT_EQ(bad_remote.exit_code, 2) << bad_remote.output;
+  EXPECT_NE(bad_remote.output.find("--backend: unknown \"telepathy\""), std::string::npos)
+      << bad_remote.output;
+}
+
 // A lossy channel is one flag away, trains with a per-link predictor, is
 // remembered by the checkpoint, and a bad value names the field.
 TEST(CliTest, LossyChannelTrainsEvaluatesAndRejectsBadValues) {

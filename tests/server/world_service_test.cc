@@ -306,6 +306,16 @@ TEST_F(WorldServiceTest, BadCreateAndGeometryRequestsGetClearErrors) {
          r->mutable_config()->set_warmup("maybe");
        }),
        grpc::StatusCode::INVALID_ARGUMENT, "config.warmup"},
+      {"unknown back-end", CreateWith([](auto* r) {
+         r->set_scenario("training");
+         r->mutable_config()->set_backend("raytracer");
+       }),
+       grpc::StatusCode::INVALID_ARGUMENT, "config.backend: unknown \"raytracer\""},
+      {"octree back-end in a box too large to mesh", CreateWith([](auto* r) {
+         r->set_layout_json(kSlabLayout);
+         r->mutable_config()->set_backend("octree");
+       }),
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "obstacles"},
       {"path as scenario", CreateWith([](auto* r) { r->set_scenario("../../etc/passwd"); }),
        grpc::StatusCode::INVALID_ARGUMENT, "scenario"},
       {"octomap over the wire", CreateWith([](auto* r) {

@@ -47,6 +47,7 @@ CONFIG_FIELDS = (
     "evader_velocity",
     "ring_progress",
     "layout_offset",
+    "backend",
 )
 
 
@@ -437,8 +438,10 @@ class WorldClient:
                 current_preset, current_speed, keep_trajectories (finished
                 episodes kept for get_trajectory; default 0, nothing recorded),
                 loss_probability and extra_latency_max (a lossy acoustic
-                channel, per packet and link). Unset fields take the SPEC
-                defaults.
+                channel, per packet and link), backend ("auto" | "exact" |
+                "octree" | "bullet": the world's sonar and collision back-end;
+                all but octree give the same episodes). Unset fields take the
+                SPEC defaults.
 
         Returns:
             ``(world_id, Spec)``.
