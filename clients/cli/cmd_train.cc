@@ -268,6 +268,27 @@ absl::Status CheckPresetDemos(const TrainOptions& opt, const learner::PresetReci
   return absl::OkStatus();
 }
 
+// --residual and --residual-scale: residual hunters on a scripted base.
+absl::Status ApplyResidual(const TrainOptions& opt, StackConfig* sc, learner::TrainConfig* tc) {
+  if (opt.residual == "none") return absl::OkStatus();
+  if (!sim::IsScriptedVariant(opt.residual)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--residual: unknown \"", opt.residual,
+                     "\" (none or a scripted variant: scripted, scripted-v2, scripted-fit, ...)"));
+  }
+  if (!(opt.residual_scale > 0 && opt.residual_scale <= 1)) {
+    return absl::InvalidArgumentError("--residual-scale: must be in (0, 1]");
+  }
+  if (!opt.learning.demos_file().empty()) {
+    return absl::InvalidArgumentError(
+        "--demos: not with --residual (a demo file holds no base actions)");
+  }
+  sc->residual_base = tc->residual_base = opt.residual;
+  sc->residual_scale = tc->residual_scale = opt.residual_scale;
+  tc->sac.zero_actor_head = true;
+  return absl::OkStatus();
+}
+
 int RunTrain(TrainOptions opt) {
   StopSignals stop;  // SIGTERM / Ctrl-C: checkpoint, then stop
   sim::EpisodeConfig episode;
@@ -326,25 +347,7 @@ int RunTrain(TrainOptions opt) {
                              "--actor-input-norm: needs --demos (the standardisation is the "
                              "demos' moments)"));
   }
-  if (opt.residual != "none") {
-    if (!sim::IsScriptedVariant(opt.residual)) {
-      return Fail(
-          "train",
-          absl::InvalidArgumentError(absl::StrCat(
-              "--residual: unknown \"", opt.residual,
-              "\" (none or a scripted variant: scripted, scripted-v2, scripted-fit, ...)")));
-    }
-    if (!(opt.residual_scale > 0 && opt.residual_scale <= 1)) {
-      return Fail("train", absl::InvalidArgumentError("--residual-scale: must be in (0, 1]"));
-    }
-    if (!opt.learning.demos_file().empty()) {
-      return Fail("train", absl::InvalidArgumentError(
-                               "--demos: not with --residual (a demo file holds no base actions)"));
-    }
-    sc.residual_base = tc->residual_base = opt.residual;
-    sc.residual_scale = tc->residual_scale = opt.residual_scale;
-    tc->sac.zero_actor_head = true;
-  }
+  if (auto s = ApplyResidual(opt, &sc, &*tc); !s.ok()) return Fail("train", s);
   auto train = BuildEnvStack(sc);
   if (!train.ok()) return Fail("train", train.status());
   if (auto s = AddGuide(opt, *(*train)->env(), (*train)->layout.capture, &*tc); !s.ok())
