@@ -1,6 +1,7 @@
 # geometry: layouts, the OctoMap world, FCL collision checks, sonar ray casting.
 # FCL, OctoMap and Bullet types stay inside the .cc files.
 add_library(auvhunt_geometry
+  box_grid.cc
   box_tree.cc
   obstacle_field.cc
   obstacle_motion.cc

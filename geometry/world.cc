@@ -20,6 +20,7 @@
 #include "fcl/narrowphase/collision.h"
 #include "fcl/narrowphase/collision_object.h"
 #include "fcl/narrowphase/distance.h"
+#include "geometry/box_grid.h"
 #include "geometry/box_tree.h"
 #include "geometry/obstacle_motion.h"
 #include "geometry/ray_box.h"
@@ -128,8 +129,10 @@ struct World::Impl {
   std::vector<std::unique_ptr<CollisionObject>> box_objects;
   std::unique_ptr<CollisionObject> octree_object;  // for a .bt map
   std::shared_ptr<fcl::Capsuled> capsule;
-  // The static boxes' bounding-volume tree (kBullet); null without any.
+  // The static boxes' bounding-volume tree (kBullet's capsule, point and ray
+  // queries) and horizontal grid (its sonar); null without any.
   std::unique_ptr<BoxTree> tree;
+  std::unique_ptr<BoxGrid> grid;
   // The moving obstacles' shapes, in World::moving_'s order.
   std::vector<std::shared_ptr<fcl::Boxd>> moving_shapes;
 };
@@ -223,6 +226,9 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
   }
 
   if (!world->fixed_.empty()) impl.tree = std::make_unique<BoxTree>(world->fixed_);
+  if (static_cast<int>(world->fixed_.size()) >= kGridFromObstacles) {
+    impl.grid = std::make_unique<BoxGrid>(world->fixed_);
+  }
   switch (options.sonar_backend) {
     case SonarBackend::kAuto:
       world->default_backend_ = impl.octree_is_map ? SonarBackend::kOctree
@@ -285,6 +291,7 @@ void World::AddObstacles() {
       continue;
     }
     fixed_.push_back(o.box);
+    fixed_index_.push_back(static_cast<int>(i));
     fcl::Transform3d tf = fcl::Transform3d::Identity();
     tf.translation() = o.box.Center();
     impl_->box_objects.push_back(std::make_unique<CollisionObject>(shape, tf));
@@ -326,6 +333,30 @@ std::vector<Box> World::BoxesAt(double time_s) const {
   std::vector<Box> boxes = boxes_;
   for (int i : moving_) boxes[i] = ObstacleBoxAt(layout_.obstacles[i], layout_, time_s);
   return boxes;
+}
+
+void World::BoxesOverlapping(const Box& query, double time_s, std::vector<Box>* out) const {
+  out->clear();
+  thread_local std::vector<int> found;  // layout indices
+  found.clear();
+  if (default_backend_ == SonarBackend::kBullet && impl_->tree) {
+    thread_local std::vector<int> near;
+    impl_->tree->Overlapping(query, &near);
+    for (int i : near) found.push_back(fixed_index_[i]);
+  } else {
+    for (size_t i = 0; i < fixed_.size(); ++i) {
+      if (Overlap(fixed_[i], query)) found.push_back(fixed_index_[i]);
+    }
+  }
+  for (int i : moving_) {
+    if (Overlap(ObstacleBoxAt(layout_.obstacles[i], layout_, time_s), query)) found.push_back(i);
+  }
+  if (!moving_.empty()) std::sort(found.begin(), found.end());
+  for (int i : found) {
+    out->push_back(layout_.obstacles[i].moving()
+                       ? ObstacleBoxAt(layout_.obstacles[i], layout_, time_s)
+                       : boxes_[i]);
+  }
 }
 
 void World::MovingNear(const Vec3& p, double reach, double time_s, std::vector<Box>* out) const {
@@ -390,21 +421,19 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
   const double zone_width = 2.0 * half_fov / kSonarZones;
   const double ray_width = zone_width / cfg.rays_per_zone;
 
-  // Boxes the fan can reach (exact and bullet back-ends), in index order
-  // either way, so both take the same minimum over the same boxes.
+  // How the static boxes are found (each way takes the exact back-end's
+  // minimum over a superset of the boxes a ray hits, so all agree bit for
+  // bit): exact tests those within range, in index order; bullet asks the
+  // tree for the fan's bounds and gives each zone its sector's boxes, nearest
+  // first, or, from kGridFromObstacles boxes, walks each ray through the grid.
+  const bool slabs = backend == SonarBackend::kExact || backend == SonarBackend::kBullet;
+  const bool bullet = backend == SonarBackend::kBullet && impl_->tree != nullptr;
+  const bool grid = bullet && static_cast<int>(fixed_.size()) >= kGridFromObstacles;
+  const bool per_zone = bullet && !grid;
   thread_local std::vector<const Box*> near;
   near.clear();
-  // Moving obstacles where they are now, within range: every back-end
-  // ray-casts them exactly, after its own answer.
-  thread_local std::vector<Box> moved;
-  moved.clear();
-  if (!moving_.empty()) MovingNear(pose.position, cfg.range_m, time_s, &moved);
-  // The bullet back-end asks the tree once for the boxes in the fan's
-  // bounds, then gives each zone those in its sector's bounds: a superset of
-  // the boxes the zone's rays hit, so each minimum is the exact one.
-  const bool per_zone = backend == SonarBackend::kBullet && impl_->tree != nullptr;
   thread_local std::vector<int> in_fan;
-  thread_local std::vector<std::pair<double, int>> zone_near;  // (distance, box), bullet
+  thread_local std::vector<std::pair<double, int>> zone_near;  // (distance, box)
   std::array<Box, kSonarZones> zone_bounds;
   if (per_zone) {
     Box fan{pose.position, pose.position};
@@ -414,12 +443,16 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
       fan = Box{fan.min.cwiseMin(zone_bounds[k].min), fan.max.cwiseMax(zone_bounds[k].max)};
     }
     impl_->tree->Overlapping(fan, &in_fan);
-  } else if (backend == SonarBackend::kExact || backend == SonarBackend::kBullet) {
+  } else if (slabs && !grid) {
     for (const auto& b : fixed_) {
       if (b.Distance(pose.position) <= cfg.range_m) near.push_back(&b);
     }
   }
-  const bool slabs = backend == SonarBackend::kExact || backend == SonarBackend::kBullet;
+  // Moving obstacles where they are now, within range: every back-end
+  // ray-casts them exactly, after its own answer.
+  thread_local std::vector<Box> moved;
+  moved.clear();
+  if (!moving_.empty()) MovingNear(pose.position, cfg.range_m, time_s, &moved);
   SonarReading reading;
   reading.nearest = cfg.range_m;
   for (int k = 0; k < kSonarZones; ++k) {
@@ -436,17 +469,16 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
       }
       std::sort(zone_near.begin(), zone_near.end());
     }
-    const bool nothing_near = per_zone ? zone_near.empty() : near.empty();
-    if (slabs && nothing_near && moved.empty()) {
-      reading.zones[k] = zone;
-      continue;
-    }
-    for (int j = 0; j < cfg.rays_per_zone; ++j) {
+    const bool nothing_near =
+        slabs && !grid && (per_zone ? zone_near.empty() : near.empty()) && moved.empty();
+    for (int j = 0; j < cfg.rays_per_zone && !nothing_near; ++j) {
       const double beta = upper - (j + 0.5) * ray_width;
       const double a = pose.heading + beta;
       const Vec3 dir(std::cos(a), std::sin(a), 0.0);
       double dist = cfg.range_m;
-      if (per_zone) {
+      if (grid) {
+        dist = impl_->grid->CastHorizontal(pose.position, dir, cfg.range_m);
+      } else if (per_zone) {
         for (size_t c = 0; c < zone_near.size() && zone_near[c].first < dist; ++c)
           dist =
               std::min(dist, RayBoxDistance(pose.position, dir, fixed_[zone_near[c].second], dist));

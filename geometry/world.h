@@ -97,6 +97,10 @@ class World {
   bool has_moving_obstacles() const { return !moving_.empty(); }
   // Every obstacle's box at `time_s`, in the layout's order.
   std::vector<Box> BoxesAt(double time_s) const;
+  // Replaces *out with the boxes at `time_s` that overlap `query` (touching
+  // counts), in the layout's order: the static ones through the bullet tree
+  // when the default back-end is bullet, by a loop otherwise.
+  void BoxesOverlapping(const Box& query, double time_s, std::vector<Box>* out) const;
   const Box& volume() const { return layout_.volume; }
   // True when an octree is available: loaded from a .bt map, or (for box
   // layouts with build_octree, within max_octree_points) built from the boxes on first use — octree
@@ -159,8 +163,10 @@ class World {
   // The static obstacles' boxes: what the octree, the bullet tree and the
   // exact loops hold. Equal to boxes_ when nothing moves.
   std::vector<Box> fixed_;
-  // Indices (into layout().obstacles) of the moving obstacles.
+  // Indices (into layout().obstacles) of the moving obstacles, and of each
+  // of fixed_.
   std::vector<int> moving_;
+  std::vector<int> fixed_index_;
   double max_obstacle_speed_ = 0.0;
   SonarBackend default_backend_ = SonarBackend::kExact;
   std::unique_ptr<Impl> impl_;

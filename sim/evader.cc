@@ -115,9 +115,16 @@ Vec3 EvaderPolicy::DecideVelocity(const EvaderState& state, const std::vector<Ve
 
 Vec3 EvaderPolicy::Slide(const Vec3& position, Vec3 velocity, double dt, double time_s) const {
   const double margin = params_.slide_margin_m;
-  thread_local std::vector<geometry::Box> moved;
-  if (world_->has_moving_obstacles()) moved = world_->BoxesAt(time_s);
-  for (const auto& box : world_->has_moving_obstacles() ? moved : world_->boxes()) {
+  // Only boxes whose grown box may hold a point the loop tests: the loop
+  // only zeroes components, so every such point lies between `position` and
+  // position + velocity · dt. Visited in the layout's order, as a loop over
+  // all of them would.
+  const Vec3 target = position + velocity * dt;
+  const Vec3 m(margin, margin, margin);
+  thread_local std::vector<geometry::Box> near;
+  world_->BoxesOverlapping(
+      geometry::Box{position.cwiseMin(target) - m, position.cwiseMax(target) + m}, time_s, &near);
+  for (const auto& box : near) {
     const geometry::Box grown = box.Inflated(margin);
     if (!grown.Contains(position + velocity * dt)) continue;
     // Remove the component along the normal of every face the evader is

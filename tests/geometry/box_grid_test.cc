@@ -1,0 +1,61 @@
+// The sonar's ray grid: every horizontal ray's answer is the brute-force
+// minimum over all boxes, bit for bit, wherever the ray starts and however
+// it points (along the grid's axes, through its corners, from outside it).
+#include "geometry/box_grid.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/angles.h"
+#include "geometry/ray_box.h"
+
+namespace auvhunt::geometry {
+namespace {
+
+double BruteForce(const std::vector<Box>& boxes, const Vec3& o, const Vec3& d, double range) {
+  double best = range;
+  for (const Box& b : boxes) best = std::min(best, RayBoxDistance(o, d, b, best));
+  return best;
+}
+
+TEST(BoxGridTest, EveryRayFindsTheBruteForceMinimum) {
+  for (int count : {1, 7, 300, 4096}) {
+    std::mt19937_64 rng(count);
+    std::uniform_real_distribution<double> xy(0, 500), size(0.001, 12), z(0, 200);
+    std::vector<Box> boxes;
+    for (int i = 0; i < count; ++i) {
+      const Vec3 lo(xy(rng), xy(rng), z(rng) * 0.5);
+      boxes.push_back(Box{lo, lo + Vec3(size(rng), size(rng), 20 + z(rng) * 0.5)});
+    }
+    BoxGrid grid(boxes);
+    std::uniform_real_distribution<double> start(-60, 560), angle(-kPi, kPi);
+    int hits = 0;
+    for (int r = 0; r < 20000; ++r) {
+      const Vec3 o(start(rng), start(rng), z(rng));
+      double a = angle(rng);
+      if (r % 10 == 0) a = (r / 10 % 8) * 0.25 * kPi;  // axes and diagonals
+      const Vec3 d(std::cos(a), std::sin(a), 0.0);
+      const double range = r % 3 == 0 ? 50.0 : 400.0;
+      const double expected = BruteForce(boxes, o, d, range);
+      ASSERT_EQ(grid.CastHorizontal(o, d, range), expected)
+          << count << " boxes, ray " << r << " from " << o.transpose() << " at " << a;
+      hits += expected < range;
+    }
+    EXPECT_GT(hits, count >= 300 ? 2000 : 10) << count;  // the rays do meet boxes
+  }
+}
+
+TEST(BoxGridTest, AnOriginInsideABoxIsAtDistanceZero) {
+  const std::vector<Box> boxes = {Box{{10, 10, 0}, {20, 20, 50}}, Box{{40, 10, 0}, {41, 90, 50}}};
+  BoxGrid grid(boxes);
+  EXPECT_EQ(grid.CastHorizontal({15, 15, 25}, {1, 0, 0}, 50), 0.0);
+  EXPECT_EQ(grid.CastHorizontal({30, 50, 25}, {1, 0, 0}, 50), 10.0);
+  EXPECT_EQ(grid.CastHorizontal({30, 50, 25}, {-1, 0, 0}, 50), 50.0);
+  EXPECT_EQ(grid.CastHorizontal({30, 50, 60}, {1, 0, 0}, 50), 50.0);  // above the boxes
+  EXPECT_EQ(grid.CastHorizontal({-500, 15, 25}, {1, 0, 0}, 1000), 510.0);
+}
+
+}  // namespace
+}  // namespace auvhunt::geometry
