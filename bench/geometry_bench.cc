@@ -3,6 +3,7 @@
 // (dense fields of 64 to 4096 boxes) the exact loop against the bullet tree
 // and FCL's own broadphase (DynamicAABBTreeCollisionManager).
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <random>
 #include <vector>
@@ -183,15 +184,28 @@ void BM_CapsuleLargeFclManager(benchmark::State& state) {
 }
 BENCHMARK(BM_CapsuleLargeFclManager)->Arg(6)->Arg(64)->Arg(256)->Arg(1024)->Arg(4096);
 
-// Building the world (boxes, FCL objects, the tree) of a large layout.
+// Building the world (boxes, FCL objects, the tree, the sonar grid) of a
+// large layout; the counter `heap_bytes` is what one world holds on the heap
+// (glibc's mallinfo2, measured once outside the timed loop).
 void BM_BuildLargeWorld(benchmark::State& state) {
   const Layout layout = LargeLayout(static_cast<int>(state.range(0)));
   WorldOptions options;
   options.build_octree = false;
+  const size_t before = mallinfo2().uordblks;
+  {
+    auto world = World::Build(layout, options);
+    state.counters["heap_bytes"] = static_cast<double>(mallinfo2().uordblks - before);
+  }
   for (auto _ : state) benchmark::DoNotOptimize(World::Build(layout, options));
   state.SetLabel(std::to_string(state.range(0)) + " obstacles");
 }
-BENCHMARK(BM_BuildLargeWorld)->Arg(6)->Arg(256)->Arg(4096)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BuildLargeWorld)
+    ->Arg(6)
+    ->Arg(64)
+    ->Arg(256)
+    ->Arg(1024)
+    ->Arg(4096)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace auvhunt::geometry
