@@ -5,6 +5,7 @@ add_library(auvhunt_geometry
   box_tree.cc
   obstacle_field.cc
   obstacle_motion.cc
+  octomap_boxes.cc
   layout.cc
   layout_generator.cc
   ray_box.cc

@@ -7,6 +7,7 @@ add_executable(auvhunt
   cmd_jobs.cc
   cmd_layout.cc
   cmd_layout_generate.cc
+  cmd_layout_octomap.cc
   cmd_plot.cc
   cmd_predictors.cc
   cmd_remote_layout.cc

@@ -63,6 +63,7 @@ void AddRemoteLayoutCommand(CLI::App* app, int* exit_code) {
       "layout", "Check or show a layout through a world service, or generate layouts");
   layout->require_subcommand(1);
   AddLayoutGenerateCommand(layout, exit_code);
+  AddLayoutFromOctomapCommand(layout, exit_code);
   for (const char* action : {"validate", "show"}) {
     auto file = std::make_shared<std::string>();
     auto server = std::make_shared<std::string>("127.0.0.1:50051");

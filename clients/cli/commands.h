@@ -21,6 +21,8 @@ void AddPredictorsCommand(CLI::App* app, int* exit_code);
 void AddRemoteLayoutCommand(CLI::App* app, int* exit_code);
 // `auvhunt layout generate`, registered on the `layout` subcommand.
 void AddLayoutGenerateCommand(CLI::App* layout, int* exit_code);
+// `auvhunt layout from-octomap MAP.bt --out FILE`, on the `layout` subcommand.
+void AddLayoutFromOctomapCommand(CLI::App* layout, int* exit_code);
 // `auvhunt demos`: demonstrations of the scripted or OMPL hunters.
 void AddDemosCommand(CLI::App* app, int* exit_code);
 // `auvhunt train`: SAC and MADDPG hunters.

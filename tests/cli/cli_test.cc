@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "nlohmann/json.hpp"
+#include "octomap/OcTree.h"
 #include "tests/server/server_process.h"
 
 namespace auvhunt {
@@ -241,6 +242,7 @@ TEST(CliTest, EveryCommandHasHelp) {
                           "layout validate",
                           "layout show",
                           "layout generate",
+                          "layout from-octomap",
                           "jobs",
                           "jobs start",
                           "jobs watch",
@@ -397,6 +399,50 @@ TEST(CliTest, LargeLayoutsRunTheSameOnEveryBackEnd) {
       RunCli("layout generate --seed 1 --field 10 --field-width 0 -q --out " + dir + "/x");
   EXPECT_EQ(thin.exit_code, 2) << thin.output;
   EXPECT_NE(thin.output.find("--field-width: must be > 0"), std::string::npos) << thin.output;
+}
+
+// A .bt map becomes a layout's boxes, which the hunters then run in; a map
+// that covers a start is refused naming it, and nothing is written.
+TEST(CliTest, AnOctomapBecomesALayoutOfBoxes) {
+  const std::string dir = ::testing::TempDir() + "/octomap_layout";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  auto write_map = [&](const std::string& name, double x0, double x1) {
+    octomap::OcTree tree(1.0);
+    for (double x = x0 + 0.5; x < x1; x += 1.0)
+      for (double y = 180.5; y < 220; y += 1.0)
+        for (double z = 0.5; z < 200; z += 1.0) tree.updateNode(octomap::point3d(x, y, z), true);
+    tree.updateInnerOccupancy();
+    EXPECT_TRUE(tree.writeBinary(dir + "/" + name));
+  };
+  write_map("block.bt", 240, 250);  // clear of test-a's starts
+  const Result made =
+      RunCli("layout from-octomap " + dir + "/block.bt --base test-a --out " + dir + "/block.json");
+  ASSERT_EQ(made.exit_code, 0) << made.output;
+  const auto layout = nlohmann::json::parse(ReadFile(dir + "/block.json"));
+  EXPECT_FALSE(layout.contains("octomap"));
+  EXPECT_GE(layout["obstacles"].size(), 1u);
+  EXPECT_LE(layout["obstacles"].size(), 400u);  // 10 × 40 columns at most
+  const Result run =
+      RunCli("run --policy scripted-v2 --episodes 2 -q --scenario " + dir + "/block.json");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  {  // a 20 m cube round test-a's first hunter start, (50, 55, 65)
+    octomap::OcTree tree(1.0);
+    for (double x = 40.5; x < 60; x += 1.0)
+      for (double y = 45.5; y < 65; y += 1.0)
+        for (double z = 55.5; z < 75; z += 1.0) tree.updateNode(octomap::point3d(x, y, z), true);
+    tree.updateInnerOccupancy();
+    ASSERT_TRUE(tree.writeBinary(dir + "/start.bt"));
+  }
+  const Result bad =
+      RunCli("layout from-octomap " + dir + "/start.bt --base test-a --out " + dir + "/start.json");
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("hunters[0]: start"), std::string::npos) << bad.output;
+  EXPECT_FALSE(std::filesystem::exists(dir + "/start.json"));
+  const Result missing =
+      RunCli("layout from-octomap " + dir + "/none.bt --out " + dir + "/none.json");
+  EXPECT_EQ(missing.exit_code, 2) << missing.output;
+  EXPECT_NE(missing.output.find("MAP: "), std::string::npos) << missing.output;
 }
 
 // --backend reaches train, eval and world servers: on test-a-moving (two
