@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 
 #include "common/angles.h"
 #include "geometry/scenarios.h"
@@ -119,26 +120,35 @@ TEST(EpisodeTest, DrivingIntoAWallIsAnObstacleCollision) {
   EXPECT_LT(e.hunters()[0].position.x(), 81.0) << "no tunnelling";
 }
 
-// A box moving at 2 m/s towards a hunter that stands still (heading east,
-// its capsule's tip at x = 52): its face, at x = 131 at t = 0, reaches the
-// tip at t = 39.5 s, in the episode's 40th step.
-TEST(EpisodeTest, AMovingBoxReachesAHunterThatStandsStill) {
+// One hunter standing still at (50, 100, 50), heading east, and `box`
+// moving west at `speed` m/s; the episode run to its end.
+std::unique_ptr<Episode> StandStill(const geometry::Box& box, double speed,
+                                    const geometry::WorldOptions& options = {}) {
   geometry::Layout layout = Open({{50, 100, 50}}, {150, 20, 50});
-  geometry::ObstacleSpec box;
-  box.box = geometry::Box{{131, 80, 0}, {141, 120, 100}};
-  box.motion.kind = geometry::ObstacleMotion::Kind::kVelocity;
-  box.motion.velocity = Vec3(-2, 0, 0);
-  layout.obstacles = {box};
+  geometry::ObstacleSpec moving;
+  moving.box = box;
+  moving.motion.kind = geometry::ObstacleMotion::Kind::kVelocity;
+  moving.motion.velocity = Vec3(-speed, 0, 0);
+  layout.obstacles = {moving};
   layout.hunters[0].heading_deg = 0;
-  auto world = Build(layout);
-  Episode e(world, EpisodeConfig{});
-  e.Reset(0);
+  auto world = geometry::World::Build(layout, options);
+  EXPECT_TRUE(world.ok()) << world.status();
+  auto e = std::make_unique<Episode>(*world, EpisodeConfig{});
+  e->Reset(0);
   const float stay[3] = {0, 0, 0};
   EpisodeStep step;
-  while (!e.done()) e.Step(stay, &step);
-  EXPECT_EQ(e.outcome(), Outcome::kObstacleCollision);
-  EXPECT_EQ(e.t(), 40);
-  EXPECT_NEAR(e.hunters()[0].position.x(), 50.0, 1e-9) << "the hunter did not move";
+  while (!e->done()) e->Step(stay, &step);
+  return e;
+}
+
+// A box moving at 2 m/s towards a hunter that stands still (its capsule's
+// tip at x = 52): its face, at x = 131 at t = 0, reaches the tip at
+// t = 39.5 s, in the episode's 40th step.
+TEST(EpisodeTest, AMovingBoxReachesAHunterThatStandsStill) {
+  auto e = StandStill(geometry::Box{{131, 80, 0}, {141, 120, 100}}, 2.0);
+  EXPECT_EQ(e->outcome(), Outcome::kObstacleCollision);
+  EXPECT_EQ(e->t(), 40);
+  EXPECT_NEAR(e->hunters()[0].position.x(), 50.0, 1e-9) << "the hunter did not move";
 }
 
 // The thinnest wall at the fastest obstacle speed: a 1 mm wall at 10 m/s
@@ -147,24 +157,12 @@ TEST(EpisodeTest, AMovingBoxReachesAHunterThatStandsStill) {
 // 8 s and at 49.73 one sub-step later, the capsule spanning 49.9–50.1); the
 // swept check sees it reach the standing capsule's tip at t = 8.013 s.
 TEST(EpisodeTest, AFastThinWallDoesNotTunnelThroughASmallVehicle) {
-  geometry::Layout layout = Open({{50, 100, 50}}, {150, 20, 50});
-  geometry::ObstacleSpec wall;
-  wall.box = geometry::Box{{130.23, 0, 0}, {130.231, 200, 100}};
-  wall.motion.kind = geometry::ObstacleMotion::Kind::kVelocity;
-  wall.motion.velocity = Vec3(-geometry::kMaxObstacleSpeedMps, 0, 0);
-  layout.obstacles = {wall};
-  layout.hunters[0].heading_deg = 0;
-  geometry::WorldOptions options;
-  options.capsule = geometry::CapsuleShape{0.05, 0.1};
-  auto world = geometry::World::Build(layout, options);
-  ASSERT_TRUE(world.ok()) << world.status();
-  Episode e(*world, EpisodeConfig{});
-  e.Reset(0);
-  const float stay[3] = {0, 0, 0};
-  EpisodeStep step;
-  while (!e.done()) e.Step(stay, &step);
-  EXPECT_EQ(e.outcome(), Outcome::kObstacleCollision);
-  EXPECT_EQ(e.t(), 9);
+  geometry::WorldOptions small;
+  small.capsule = geometry::CapsuleShape{0.05, 0.1};
+  auto e = StandStill(geometry::Box{{130.23, 0, 0}, {130.231, 200, 100}},
+                      geometry::kMaxObstacleSpeedMps, small);
+  EXPECT_EQ(e->outcome(), Outcome::kObstacleCollision);
+  EXPECT_EQ(e->t(), 9);
 }
 
 TEST(EpisodeTest, LeavingTheVolumeIsOutOfBounds) {
