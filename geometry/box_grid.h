@@ -14,9 +14,9 @@ namespace auvhunt::geometry {
 class BoxGrid {
  public:
   // Builds the grid once over `boxes` (at least one). Cells are square,
-  // about one box spacing on a side (kMinCellM to kMaxCellM), at most
-  // kMaxCells of them; each lists the boxes whose footprint, widened by
-  // kSlackM, touches it.
+  // about one box spacing on a side (kMinCellM to kMaxCellM, larger when
+  // needed to keep about kMaxCells of them); each lists the boxes whose
+  // footprint, widened by kSlackM, touches it.
   explicit BoxGrid(const std::vector<Box>& boxes);
 
   // The distance along the horizontal unit `direction` (its z must be 0)

@@ -171,7 +171,7 @@ absl::Status ParseEvader(const json& root, Layout* layout) {
   return absl::OkStatus();
 }
 
-// A speed (m/s) an obstacle may move at: finite, within the limit.
+// A speed (m/s) an obstacle may move at: within the limit (finite already).
 absl::Status CheckObstacleSpeed(double speed, const std::string& path) {
   if (speed > kMaxObstacleSpeedMps) {
     return FieldError(

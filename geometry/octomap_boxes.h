@@ -25,7 +25,8 @@ struct OctomapBoxOptions {
 
 // The occupied leaves of the map in `path`, each an axis-aligned box of its
 // size; leaves of one size over the same (x, y) cell that touch in z become
-// one box. Sorted by (x, y, z) of their corners. NOT_FOUND when the file
+// one box. Sorted by their lower corners' (x, y), then size, then z. The
+// limit counts every box, also those a layout's volume will drop. NOT_FOUND when the file
 // cannot be read, INVALID_ARGUMENT when it is not a binary OctoMap (or has
 // nothing occupied), RESOURCE_EXHAUSTED over options.max_boxes.
 absl::StatusOr<std::vector<Box>> OctomapToBoxes(const std::string& path,

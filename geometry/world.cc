@@ -99,6 +99,13 @@ Box SectorBounds(const Vec3& o, double a0, double a1, double r) {
   return Box{lo - slack, hi + slack};
 }
 
+// The transform that puts a box shape centred at the origin onto `b`.
+fcl::Transform3d CentredAt(const Box& b) {
+  fcl::Transform3d tf = fcl::Transform3d::Identity();
+  tf.translation() = b.Center();
+  return tf;
+}
+
 bool Overlap(const Box& a, const Box& b) {
   return (a.min.array() <= b.max.array()).all() && (b.min.array() <= a.max.array()).all();
 }
@@ -486,7 +493,7 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
         for (const Box* b : near)
           dist = std::min(dist, RayBoxDistance(pose.position, dir, *b, dist));
       } else {
-        dist = CastRay(pose.position, dir, cfg.range_m, SonarBackend::kOctree);
+        dist = CastRay(pose.position, dir, cfg.range_m, SonarBackend::kOctree, time_s);
       }
       for (const Box& b : moved) dist = std::min(dist, RayBoxDistance(pose.position, dir, b, dist));
       if (dist < zone.distance) {
@@ -530,11 +537,15 @@ bool World::CapsuleCollides(const Pose& pose, double time_s) const {
     }
   }
   for (size_t m = 0; m < moving_.size(); ++m) {
+    // Geometry and transform, no CollisionObject: building one would write
+    // the shared shape's bounds from every thread.
     const Box b = ObstacleBoxAt(layout_.obstacles[moving_[m]], layout_, time_s);
     if (b.Distance(pose.position) > reach) continue;
-    fcl::Transform3d tf = fcl::Transform3d::Identity();
-    tf.translation() = b.Center();
-    if (touches(CollisionObject(impl_->moving_shapes[m], tf))) return true;
+    fcl::CollisionResultd result;
+    if (fcl::collide(impl_->capsule.get(), CapsuleTransform(pose), impl_->moving_shapes[m].get(),
+                     CentredAt(b), request, result) > 0) {
+      return true;
+    }
   }
   if (impl_->octree_object) {
     make_capsule();
@@ -544,20 +555,27 @@ bool World::CapsuleCollides(const Pose& pose, double time_s) const {
   return false;
 }
 
-MotionCheck World::CheckMotion(const Pose& from, const Pose& to, double from_time_s,
-                               double to_time_s) const {
-  const double dist = (to.position - from.position).norm();
-  const double dpsi = WrapAngle(to.heading - from.heading);
+double World::MotionSweep(const Pose& from, const Pose& to, double duration_s) const {
   // Tip displacement from rotation: half length × angle; a moving obstacle
   // adds its own displacement relative to the capsule.
-  const double sweep = dist +
-                       std::abs(dpsi) * (0.5 * options_.capsule.length + options_.capsule.radius) +
-                       max_obstacle_speed_ * std::abs(to_time_s - from_time_s);
+  return (to.position - from.position).norm() +
+         std::abs(WrapAngle(to.heading - from.heading)) *
+             (0.5 * options_.capsule.length + options_.capsule.radius) +
+         max_obstacle_speed_ * std::abs(duration_s);
+}
+
+MotionCheck World::CheckMotion(const Pose& from, const Pose& to, double from_time_s,
+                               double to_time_s) const {
+  const double dpsi = WrapAngle(to.heading - from.heading);
+  const double sweep = MotionSweep(from, to, to_time_s - from_time_s);
   const int n = std::max(1, static_cast<int>(std::ceil(sweep / (0.5 * options_.capsule.radius))));
   for (int i = 0; i <= n; ++i) {
     const double s = static_cast<double>(i) / n;
-    Pose p{from.position + s * (to.position - from.position), from.heading + s * dpsi};
-    if (CapsuleCollides(p, from_time_s + s * (to_time_s - from_time_s)))
+    // The last sample is `to` itself, at `to_time_s`, bit for bit.
+    const Pose p =
+        i == n ? to
+               : Pose{from.position + s * (to.position - from.position), from.heading + s * dpsi};
+    if (CapsuleCollides(p, i == n ? to_time_s : from_time_s + s * (to_time_s - from_time_s)))
       return MotionCheck{true, s};
   }
   return MotionCheck{false, 1.0};
@@ -580,9 +598,10 @@ double World::Clearance(const Pose& pose, double max_distance, double time_s) co
   for (size_t m = 0; m < moving_.size(); ++m) {
     const Box b = ObstacleBoxAt(layout_.obstacles[moving_[m]], layout_, time_s);
     if (b.Distance(pose.position) - reach > best) continue;
-    fcl::Transform3d tf = fcl::Transform3d::Identity();
-    tf.translation() = b.Center();
-    distance_to(CollisionObject(impl_->moving_shapes[m], tf));
+    fcl::DistanceResultd result;
+    const double d = fcl::distance(impl_->capsule.get(), CapsuleTransform(pose),
+                                   impl_->moving_shapes[m].get(), CentredAt(b), request, result);
+    best = std::min(best, std::max(0.0, d));
   }
   if (impl_->octree_object) {
     fcl::DistanceResultd result;

@@ -122,8 +122,9 @@ class World {
   // default; moving obstacles are ray-cast exactly whatever the back-end.
   SonarReading CastSonar(const Pose& pose, SonarBackend backend = SonarBackend::kAuto,
                          double time_s = 0.0) const;
-  // Distance along unit `direction` from `origin` to the first obstacle,
-  // or `max_range` when nothing is hit within it.
+  // Distance along unit `direction` from `origin` to the first obstacle
+  // (moving ones where they are at `time_s`), or `max_range` when nothing is
+  // hit within it.
   double CastRay(const Vec3& origin, const Vec3& direction, double max_range, SonarBackend backend,
                  double time_s = 0.0) const;
 
@@ -137,6 +138,10 @@ class World {
   // nothing can tunnel through a wall.
   MotionCheck CheckMotion(const Pose& from, const Pose& to, double from_time_s = 0.0,
                           double to_time_s = 0.0) const;
+  // How far the capsule moves relative to the obstacles, at most, going from
+  // `from` to `to` in `duration_s` (m): its displacement, its tips' turn and
+  // the fastest obstacle's travel. CheckMotion samples every half radius of it.
+  double MotionSweep(const Pose& from, const Pose& to, double duration_s) const;
   // Distance (m) from the capsule at `pose` to the nearest obstacle at
   // `time_s`, 0 when touching; capped at `max_distance`.
   double Clearance(const Pose& pose, double max_distance = 1000.0, double time_s = 0.0) const;

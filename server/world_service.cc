@@ -337,6 +337,14 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> GeometryOf(WorldRegistry*
   }
 }
 
+// A query's time (s since an episode began, where moving obstacles are).
+absl::StatusOr<double> QueryTime(double t, const char* field) {
+  if (!(t >= 0.0 && t <= 1e7)) {
+    return absl::InvalidArgumentError(absl::StrCat(field, ": must be in [0, 1e7] s"));
+  }
+  return t;
+}
+
 }  // namespace
 
 grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext* context,
@@ -356,7 +364,8 @@ grpc::Status WorldServiceImpl::CastSonar(grpc::ServerContext* context,
               "backend: octree: this world has no octree (its obstacles' surfaces are over "
               "the octree budget); use exact or bullet");
         }
-        const geometry::SonarReading reading = world->CastSonar(pose, backend);
+        ASSIGN_OR_RETURN(const double time_s, QueryTime(request->time_s(), "time_s"));
+        const geometry::SonarReading reading = world->CastSonar(pose, backend, time_s);
         for (const auto& z : reading.zones) {
           auto* out = response->add_zones();
           out->set_bearing(z.bearing);
@@ -379,11 +388,16 @@ grpc::Status WorldServiceImpl::CheckMotion(grpc::ServerContext* context,
         if ((to.position - from.position).norm() > 1000.0) {
           return absl::InvalidArgumentError("to: motion longer than 1000 m");
         }
-        const geometry::MotionCheck check = world->CheckMotion(from, to);
+        ASSIGN_OR_RETURN(const double t0, QueryTime(request->from_time_s(), "from_time_s"));
+        ASSIGN_OR_RETURN(const double t1, QueryTime(request->to_time_s(), "to_time_s"));
+        if (std::abs(t1 - t0) > 1000.0) {
+          return absl::InvalidArgumentError("to_time_s: more than 1000 s after from_time_s");
+        }
+        const geometry::MotionCheck check = world->CheckMotion(from, to, t0, t1);
         response->set_collides(check.collides);
         response->set_first_contact(check.first_contact);
-        response->set_clearance_from(world->Clearance(from));
-        response->set_clearance_to(world->Clearance(to));
+        response->set_clearance_from(world->Clearance(from, 1000.0, t0));
+        response->set_clearance_to(world->Clearance(to, 1000.0, t1));
         return absl::OkStatus();
       });
 }

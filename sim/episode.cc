@@ -248,16 +248,14 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
 
 bool Episode::ObstacleContact(const geometry::Pose& from, const geometry::Pose& to,
                               double from_time_s, double to_time_s) const {
-  // At a vehicle's speeds a sub-step moves the capsule (relative to every
-  // obstacle) by less than half its radius, and the check at its end sees
-  // every contact; longer relative motions (fast obstacles, strong currents)
-  // are swept, so nothing tunnels through a thin wall.
-  const geometry::CapsuleShape& capsule = world_->options().capsule;
-  const double sweep =
-      (to.position - from.position).norm() +
-      std::abs(WrapAngle(to.heading - from.heading)) * (0.5 * capsule.length + capsule.radius) +
-      world_->max_obstacle_speed() * (to_time_s - from_time_s);
-  if (sweep <= 0.5 * capsule.radius) return world_->CapsuleCollides(to, to_time_s);
+  // A sub-step that moves the capsule (relative to every obstacle) by at most
+  // half its radius is checked at its end, which sees every contact; longer
+  // relative motions (fast obstacles, strong currents, small vehicles) are
+  // swept, so nothing tunnels through a thin wall. The shipped scenarios'
+  // hunters stay under it.
+  const double sweep = world_->MotionSweep(from, to, to_time_s - from_time_s);
+  if (sweep <= 0.5 * world_->options().capsule.radius)
+    return world_->CapsuleCollides(to, to_time_s);
   return world_->CheckMotion(from, to, from_time_s, to_time_s).collides;
 }
 

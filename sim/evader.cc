@@ -120,7 +120,7 @@ Vec3 EvaderPolicy::Slide(const Vec3& position, Vec3 velocity, double dt, double 
   // position + velocity · dt. Visited in the layout's order, as a loop over
   // all of them would.
   const Vec3 target = position + velocity * dt;
-  const Vec3 m(margin, margin, margin);
+  const Vec3 m = Vec3::Constant(margin + 1e-6);  // + rounding slack: the loop tests each again
   thread_local std::vector<geometry::Box> near;
   world_->BoxesOverlapping(
       geometry::Box{position.cwiseMin(target) - m, position.cwiseMax(target) + m}, time_s, &near);

@@ -277,6 +277,12 @@ class WorldClientTest(WorldServerTestCase):
             self.client.destroy_world(world_id)
         for a, b in zip(*results):
             np.testing.assert_array_equal(a.observation, b.observation)
+        # The geometry queries take the time too: W1 of test-a-moving has
+        # moved 10 m east after 10 s.
+        near = [self.client.cast_sonar((140, 200, 50, 0),
+                                       scenario="test-a-moving", time_s=t)
+                ["nearest"] for t in (0.0, 10.0)]
+        self.assertAlmostEqual(near[1] - near[0], 10.0, delta=0.05)
         with self.assertRaises(WorldError) as caught:
             self.client.create_world("training", backend="raytracer")
         self.assertEqual(caught.exception.code,

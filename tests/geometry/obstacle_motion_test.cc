@@ -156,6 +156,22 @@ TEST(ObstacleMotionTest, QueriesSeeTheBoxWhereItIsAtTheirTime) {
   }
 }
 
+// The octree holds the static boxes only; a moving one is ray-cast where it
+// is at the query's time, never where it started.
+TEST(ObstacleMotionTest, OctreeSonarSeesAMovingBoxOnlyWhereItIs) {
+  auto layout = ParseLayout(LayoutWith(R"({"velocity": [2, 0, 0]})"));
+  ASSERT_TRUE(layout.ok()) << layout.status();
+  WorldOptions options;
+  options.sonar_backend = SonarBackend::kOctree;
+  auto world = World::Build(*layout, options);
+  ASSERT_TRUE(world.ok()) << world.status();
+  const Pose pose{{80, 50, 25}, 0.0};
+  EXPECT_NEAR((*world)->CastSonar(pose, SonarBackend::kOctree, 0.0).nearest, 20.0, 0.1);
+  EXPECT_NEAR((*world)->CastSonar(pose, SonarBackend::kOctree, 5.0).nearest, 30.0, 0.1);
+  EXPECT_NEAR((*world)->CastRay({80, 50, 25}, {1, 0, 0}, 100, SonarBackend::kOctree, 5.0), 30.0,
+              1e-9);
+}
+
 // The exact and bullet back-ends agree bit for bit with obstacles moving
 // among static ones (the bullet tree holds the static ones only).
 TEST(ObstacleMotionTest, ExactAndBulletAgreeWithMovingObstacles) {

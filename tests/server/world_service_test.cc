@@ -397,6 +397,30 @@ TEST_F(WorldServiceTest, GeometryQueries) {
   EXPECT_TRUE(result.collides());
   EXPECT_GT(result.first_contact(), 0.5);
   EXPECT_NEAR(result.clearance_from(), 21.7 - 2.0, 0.1);
+
+  // On test-a-moving W1 patrols east from x = 200 at 1 m/s: a sonar facing
+  // its west face from x = 140 (y = 200) sees it about 10 m farther 10 s
+  // later (along its nearest ray, a little off the heading).
+  v1::CastSonarRequest moving;
+  moving.mutable_geometry()->set_scenario("test-a-moving");
+  moving.mutable_pose()->set_x(140);
+  moving.mutable_pose()->set_y(200);
+  moving.mutable_pose()->set_z(50);
+  double nearest[2];
+  for (int k = 0; k < 2; ++k) {
+    moving.set_time_s(10.0 * k);
+    v1::CastSonarResponse out;
+    grpc::ClientContext c;
+    ASSERT_TRUE(stub_->CastSonar(&c, moving, &out).ok());
+    nearest[k] = out.nearest();
+  }
+  EXPECT_NEAR(nearest[1] - nearest[0], 10.0, 0.05);
+  moving.set_time_s(-1);
+  v1::CastSonarResponse refused;
+  grpc::ClientContext c3;
+  const grpc::Status bad = stub_->CastSonar(&c3, moving, &refused);
+  EXPECT_EQ(bad.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(bad.error_message().find("time_s"), std::string::npos) << bad.error_message();
 }
 
 // A PlanPath request on training from (x0, y0) to (x1, y1), both at 100 m.

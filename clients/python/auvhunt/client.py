@@ -533,14 +533,15 @@ class WorldClient:
                    self._pb.DestroyWorldRequest(world_id=world_id))
 
     def cast_sonar(self, pose, scenario=None, layout_json=None, world_id=None,
-                   backend=""):
+                   backend="", time_s=0.0):
         """Casts the forward-looking sonar from a pose, without an episode.
 
         Args:
             pose: ``(x, y, z[, heading])`` or a dict with those keys (m,
                 rad from +x towards +y).
             scenario / layout_json / world_id: exactly one, the geometry.
-            backend: "" | "auto" | "exact" | "octree".
+            backend: "" | "auto" | "exact" | "octree" | "bullet".
+            time_s: where moving obstacles are (s since an episode began).
 
         Returns:
             A dict with ``bearing`` (rad, relative, CCW-positive),
@@ -549,7 +550,7 @@ class WorldClient:
         """
         request = self._pb.CastSonarRequest(
             geometry=self._geometry(scenario, layout_json, world_id),
-            pose=_pose(pose, "pose"), backend=backend)
+            pose=_pose(pose, "pose"), backend=backend, time_s=time_s)
         reply = self._call("CastSonar", request)
         return {
             "bearing": np.array([z.bearing for z in reply.zones]),
@@ -559,8 +560,12 @@ class WorldClient:
         }
 
     def check_motion(self, from_pose, to_pose, scenario=None,
-                     layout_json=None, world_id=None):
+                     layout_json=None, world_id=None, from_time_s=0.0,
+                     to_time_s=0.0):
         """Checks a straight motion of a hunter's capsule for contact.
+
+        ``from_time_s`` and ``to_time_s`` are the two poses' times (s since
+        an episode began): moving obstacles move in between.
 
         Returns a dict with ``collides``, ``first_contact`` (fraction of the
         motion at first contact, 1 = none), ``clearance_from`` and
@@ -568,7 +573,8 @@ class WorldClient:
         """
         request = self._pb.CheckMotionRequest(
             geometry=self._geometry(scenario, layout_json, world_id),
-            to=_pose(to_pose, "to"))
+            to=_pose(to_pose, "to"), from_time_s=from_time_s,
+            to_time_s=to_time_s)
         # "from" is a Python keyword: set the field through CopyFrom.
         getattr(request, "from").CopyFrom(_pose(from_pose, "from"))
         reply = self._call("CheckMotion", request)
