@@ -344,26 +344,26 @@ std::vector<Box> World::BoxesAt(double time_s) const {
 
 void World::BoxesOverlapping(const Box& query, double time_s, std::vector<Box>* out) const {
   out->clear();
-  thread_local std::vector<int> found;  // layout indices
+  thread_local std::vector<std::pair<int, Box>> found;  // (layout index, box now)
   found.clear();
   if (default_backend_ == SonarBackend::kBullet && impl_->tree) {
     thread_local std::vector<int> near;
     impl_->tree->Overlapping(query, &near);
-    for (int i : near) found.push_back(fixed_index_[i]);
+    for (int i : near) found.push_back({fixed_index_[i], fixed_[i]});
   } else {
     for (size_t i = 0; i < fixed_.size(); ++i) {
-      if (Overlap(fixed_[i], query)) found.push_back(fixed_index_[i]);
+      if (Overlap(fixed_[i], query)) found.push_back({fixed_index_[i], fixed_[i]});
     }
   }
   for (int i : moving_) {
-    if (Overlap(ObstacleBoxAt(layout_.obstacles[i], layout_, time_s), query)) found.push_back(i);
+    const Box now = ObstacleBoxAt(layout_.obstacles[i], layout_, time_s);
+    if (Overlap(now, query)) found.push_back({i, now});
   }
-  if (!moving_.empty()) std::sort(found.begin(), found.end());
-  for (int i : found) {
-    out->push_back(layout_.obstacles[i].moving()
-                       ? ObstacleBoxAt(layout_.obstacles[i], layout_, time_s)
-                       : boxes_[i]);
+  if (!moving_.empty()) {
+    std::sort(found.begin(), found.end(),
+              [](const auto& a, const auto& b) { return a.first < b.first; });
   }
+  for (const auto& entry : found) out->push_back(entry.second);
 }
 
 void World::MovingNear(const Vec3& p, double reach, double time_s, std::vector<Box>* out) const {
@@ -401,11 +401,15 @@ double World::CastRay(const Vec3& origin, const Vec3& direction, double max_rang
     }
     return best;
   }
+  return std::min(best, OctreeRay(origin, direction, max_range));
+}
+
+double World::OctreeRay(const Vec3& origin, const Vec3& direction, double max_range) const {
   const octomap::point3d o(origin.x(), origin.y(), origin.z());
   const octomap::point3d d(direction.x(), direction.y(), direction.z());
   const octomap::OcTree* tree = OctreeOrNull();
   octomap::point3d center;
-  if (!tree->castRay(o, d, center, /*ignoreUnknownCells=*/true, best)) return best;
+  if (!tree->castRay(o, d, center, /*ignoreUnknownCells=*/true, max_range)) return max_range;
   octomap::point3d hit;
   double dist;
   if (tree->getRayIntersection(o, d, center, hit)) {
@@ -413,7 +417,7 @@ double World::CastRay(const Vec3& origin, const Vec3& direction, double max_rang
   } else {
     dist = (center - o).norm();
   }
-  return std::min(dist, best);
+  return std::min(dist, max_range);
 }
 
 SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double time_s) const {
@@ -493,7 +497,7 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
         for (const Box* b : near)
           dist = std::min(dist, RayBoxDistance(pose.position, dir, *b, dist));
       } else {
-        dist = CastRay(pose.position, dir, cfg.range_m, SonarBackend::kOctree, time_s);
+        dist = OctreeRay(pose.position, dir, cfg.range_m);
       }
       for (const Box& b : moved) dist = std::min(dist, RayBoxDistance(pose.position, dir, b, dist));
       if (dist < zone.distance) {

@@ -157,6 +157,9 @@ class World {
   World(Layout layout, WorldOptions options);
   // The octree, built on first call for box layouts; null without one.
   const octomap::OcTree* OctreeOrNull() const;
+  // Distance along `direction` to the octree's first occupied cell, or
+  // `max_range` (the octree alone: no box, no moving obstacle).
+  double OctreeRay(const Vec3& origin, const Vec3& direction, double max_range) const;
   // Fills boxes_, fixed_, moving_ and the FCL objects from the layout.
   void AddObstacles();
   // The moving obstacles' boxes at `time_s` within `reach` of `p`, into `out`.
