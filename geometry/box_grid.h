@@ -1,7 +1,8 @@
 // A uniform grid over the boxes' horizontal footprints, for the sonar's
-// horizontal rays: a ray visits the cells it crosses in order (Amanatides &
-// Woo's traversal) and stops at the first cell past which no box can be hit
-// sooner, so its cost grows with the boxes along it, not with all of them.
+// horizontal rays and the vehicles' collision checks: a ray visits the cells
+// it crosses in order (Amanatides & Woo's traversal) and stops at the first
+// cell past which no box can be hit sooner, so its cost grows with the boxes
+// along it, not with all of them; a query box visits the cells under it.
 #ifndef AUVHUNT_GEOMETRY_BOX_GRID_H_
 #define AUVHUNT_GEOMETRY_BOX_GRID_H_
 
@@ -25,6 +26,35 @@ class BoxGrid {
   // direction, box, max_range), bit for bit. Thread-safe (read-only).
   double CastHorizontal(const Vec3& origin, const Vec3& direction, double max_range) const;
 
+  // A sonar fan's rays, which share the cell they start in, in groups of
+  // `group` consecutive rays (>= 1; a zone's): distances[j] (j < count) is
+  // the smaller of CastHorizontal(origin, directions[j], max_range) and its
+  // group's earlier distances, so a ray is walked only as far as its group's
+  // nearest hit so far. Each group's smallest distance, and the first of
+  // its rays at that distance, are those of the rays cast one by one.
+  void CastHorizontalFan(const Vec3& origin, const Vec3* directions, int count, int group,
+                         double max_range, double* distances) const;
+
+  // Calls visit(i) for every box i whose footprint overlaps `query`'s (its
+  // z is not looked at) and perhaps for some within kSlackM of it or in the
+  // same cells; a box may be visited more than once. Stops at, and returns,
+  // the first true visit() gives (false when none does). For callers that
+  // test each box exactly.
+  template <typename Visit>
+  bool AnyNear(const Box& query, Visit&& visit) const {
+    const int ix0 = CellX(query.min.x()), ix1 = CellX(query.max.x());
+    const int iy0 = CellY(query.min.y()), iy1 = CellY(query.max.y());
+    for (int iy = iy0; iy <= iy1; ++iy) {
+      for (int ix = ix0; ix <= ix1; ++ix) {
+        const int c = iy * nx_ + ix;
+        for (int k = start_[c]; k < start_[c + 1]; ++k) {
+          if (visit(items_[k])) return true;
+        }
+      }
+    }
+    return false;
+  }
+
   double cell_m() const { return cell_; }
   int cells() const { return nx_ * ny_; }
 
@@ -34,12 +64,32 @@ class BoxGrid {
   static constexpr int kMaxCells = 1 << 20;
 
  private:
-  std::vector<Box> boxes_;
-  double x0_ = 0, y0_ = 0, cell_ = 1;
+  // The cell column / row holding x / y, clamped to the grid (truncation
+  // is the floor there; NaN gives 0).
+  int CellX(double x) const {
+    const double f = (x - x0_) * inv_cell_;
+    if (!(f >= 1.0)) return 0;
+    return f >= nx_ - 1 ? nx_ - 1 : static_cast<int>(f);
+  }
+  int CellY(double y) const {
+    const double f = (y - y0_) * inv_cell_;
+    if (!(f >= 1.0)) return 0;
+    return f >= ny_ - 1 ? ny_ - 1 : static_cast<int>(f);
+  }
+  // Whether p's footprint lies over the grid.
+  bool Covers(const Vec3& p) const;
+  // The ray's walk from cell (ix, iy), which holds its first point over
+  // the grid, up to t_out (where it leaves the grid or its range ends):
+  // the nearest hit, or max_range.
+  double Walk(const Vec3& origin, const Vec3& direction, int ix, int iy, double t_out,
+              double max_range) const;
+
+  double x0_ = 0, y0_ = 0, cell_ = 1, inv_cell_ = 1;
   int nx_ = 1, ny_ = 1;
   // Cell (ix, iy) = c = iy * nx_ + ix lists items_[start_[c] .. start_[c + 1]).
   std::vector<int> start_;
   std::vector<int> items_;
+  std::vector<Box> item_boxes_;  // box items_[k], kept in the cells' order for the rays
 };
 
 }  // namespace auvhunt::geometry

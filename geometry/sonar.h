@@ -16,7 +16,8 @@ enum class SonarBackend {
   kBullet,  // the same slab and FCL capsule tests, on the boxes a Bullet
             // bounding-volume tree (btDbvt) finds near the query (and, from
             // kGridFromObstacles boxes, the sonar's rays walked through a
-            // grid, geometry/box_grid.h): kExact's answers bit for bit, at a
+            // grid, geometry/box_grid.h, which also finds the capsule
+            // checks' boxes): kExact's answers bit for bit, at a
             // cost that follows the nearby boxes
 };
 

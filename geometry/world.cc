@@ -137,7 +137,8 @@ struct World::Impl {
   std::unique_ptr<CollisionObject> octree_object;  // for a .bt map
   std::shared_ptr<fcl::Capsuled> capsule;
   // The static boxes' bounding-volume tree (kBullet's capsule, point and ray
-  // queries) and horizontal grid (its sonar); null without any.
+  // queries) and, from kGridFromObstacles boxes, horizontal grid (its sonar
+  // and capsule checks); null without them.
   std::unique_ptr<BoxTree> tree;
   std::unique_ptr<BoxGrid> grid;
   // The moving obstacles' shapes, in World::moving_'s order.
@@ -464,6 +465,25 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
   thread_local std::vector<Box> moved;
   moved.clear();
   if (!moving_.empty()) MovingNear(pose.position, cfg.range_m, time_s, &moved);
+  // The grid casts the whole fan at once (its rays share their first cell;
+  // a zone's rays need to go only as far as its nearest hit so far, the
+  // only one the zone keeps).
+  thread_local std::vector<Vec3> fan_directions;
+  thread_local std::vector<double> fan_distances;
+  if (grid) {
+    fan_directions.clear();
+    for (int k = 0; k < kSonarZones; ++k) {
+      const double upper = half_fov - zone_width * k;
+      for (int j = 0; j < cfg.rays_per_zone; ++j) {
+        const double a = pose.heading + (upper - (j + 0.5) * ray_width);
+        fan_directions.emplace_back(std::cos(a), std::sin(a), 0.0);
+      }
+    }
+    fan_distances.resize(fan_directions.size());
+    impl_->grid->CastHorizontalFan(pose.position, fan_directions.data(),
+                                   static_cast<int>(fan_directions.size()), cfg.rays_per_zone,
+                                   cfg.range_m, fan_distances.data());
+  }
   SonarReading reading;
   reading.nearest = cfg.range_m;
   for (int k = 0; k < kSonarZones; ++k) {
@@ -484,11 +504,12 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
         slabs && !grid && (per_zone ? zone_near.empty() : near.empty()) && moved.empty();
     for (int j = 0; j < cfg.rays_per_zone && !nothing_near; ++j) {
       const double beta = upper - (j + 0.5) * ray_width;
+      const int ray = k * cfg.rays_per_zone + j;
       const double a = pose.heading + beta;
-      const Vec3 dir(std::cos(a), std::sin(a), 0.0);
+      const Vec3 dir = grid ? fan_directions[ray] : Vec3(std::cos(a), std::sin(a), 0.0);
       double dist = cfg.range_m;
       if (grid) {
-        dist = impl_->grid->CastHorizontal(pose.position, dir, cfg.range_m);
+        dist = fan_distances[ray];
       } else if (per_zone) {
         for (size_t c = 0; c < zone_near.size() && zone_near[c].first < dist; ++c)
           dist =
@@ -528,10 +549,13 @@ bool World::CapsuleCollides(const Pose& pose, double time_s) const {
   auto collides_with = [&](size_t i) {
     return fixed_[i].Distance(pose.position) <= reach && touches(*impl_->box_objects[i]);
   };
-  if (default_backend_ == SonarBackend::kBullet && impl_->tree) {
+  const Vec3 r(reach, reach, reach);
+  const Box around{pose.position - r, pose.position + r};
+  if (default_backend_ == SonarBackend::kBullet && impl_->grid) {
+    if (impl_->grid->AnyNear(around, collides_with)) return true;
+  } else if (default_backend_ == SonarBackend::kBullet && impl_->tree) {
     thread_local std::vector<int> near;
-    const Vec3 r(reach, reach, reach);
-    impl_->tree->Overlapping(Box{pose.position - r, pose.position + r}, &near);
+    impl_->tree->Overlapping(around, &near);
     for (int i : near) {
       if (collides_with(i)) return true;
     }

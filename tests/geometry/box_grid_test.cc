@@ -47,6 +47,77 @@ TEST(BoxGridTest, EveryRayFindsTheBruteForceMinimum) {
   }
 }
 
+TEST(BoxGridTest, AFanKeepsEachGroupsNearestHitOfItsRaysCastOneByOne) {
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> xy(0, 500), size(0.001, 12), z(0, 200);
+  std::vector<Box> boxes;
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 lo(xy(rng), xy(rng), z(rng) * 0.5);
+    boxes.push_back(Box{lo, lo + Vec3(size(rng), size(rng), 20 + z(rng) * 0.5)});
+  }
+  BoxGrid grid(boxes);
+  std::uniform_real_distribution<double> start(-60, 560), angle(-kPi, kPi);
+  constexpr int kGroup = 5, kRays = 30;
+  int hits = 0;
+  for (int f = 0; f < 3000; ++f) {
+    const Vec3 o(start(rng), start(rng), z(rng));
+    const double heading = angle(rng);
+    std::vector<Vec3> directions;
+    for (int j = 0; j < kRays; ++j) {
+      const double a = heading + 0.05 * j;
+      directions.emplace_back(std::cos(a), std::sin(a), 0.0);
+    }
+    std::vector<double> fan(kRays);
+    grid.CastHorizontalFan(o, directions.data(), kRays, kGroup, 50.0, fan.data());
+    for (int g = 0; g < kRays; g += kGroup) {
+      double nearest = 50.0;
+      for (int j = g; j < g + kGroup; ++j) {
+        const double one = grid.CastHorizontal(o, directions[j], 50.0);
+        ASSERT_EQ(fan[j], std::min(one, nearest)) << "fan " << f << " ray " << j;
+        hits += one < nearest;
+        nearest = std::min(nearest, one);
+      }
+    }
+  }
+  EXPECT_GT(hits, 3000);  // the fans do meet boxes
+}
+
+TEST(BoxGridTest, AQueryBoxVisitsEveryBoxWhoseFootprintItOverlaps) {
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> xy(0, 500), size(0.001, 12), reach(0.01, 5);
+  std::vector<Box> boxes;
+  for (int i = 0; i < 2000; ++i) {
+    const Vec3 lo(xy(rng), xy(rng), 0);
+    boxes.push_back(Box{lo, lo + Vec3(size(rng), size(rng), 50)});
+  }
+  BoxGrid grid(boxes);
+  std::uniform_real_distribution<double> start(-20, 520);
+  int overlapping = 0;
+  for (int q = 0; q < 5000; ++q) {
+    const Vec3 c(start(rng), start(rng), 25);
+    const Vec3 r(reach(rng), reach(rng), 1);
+    const Box query{c - r, c + r};
+    std::vector<bool> visited(boxes.size(), false);
+    EXPECT_FALSE(grid.AnyNear(query, [&](int i) {
+      visited[i] = true;
+      return false;
+    }));
+    for (size_t i = 0; i < boxes.size(); ++i) {
+      const bool overlaps = (boxes[i].min.head<2>().array() <= query.max.head<2>().array()).all() &&
+                            (query.min.head<2>().array() <= boxes[i].max.head<2>().array()).all();
+      if (overlaps) {
+        ++overlapping;
+        ASSERT_TRUE(visited[i]) << "query " << q << " missed box " << i;
+      }
+    }
+  }
+  EXPECT_GT(overlapping, 500);  // the queries do meet boxes
+  // The first true visit stops the walk.
+  int calls = 0;
+  EXPECT_TRUE(grid.AnyNear(Box{{-1e9, -1e9, 0}, {1e9, 1e9, 1}}, [&](int) { return ++calls == 3; }));
+  EXPECT_EQ(calls, 3);
+}
+
 TEST(BoxGridTest, AnOriginInsideABoxIsAtDistanceZero) {
   const std::vector<Box> boxes = {Box{{10, 10, 0}, {20, 20, 50}}, Box{{40, 10, 0}, {41, 90, 50}}};
   BoxGrid grid(boxes);
