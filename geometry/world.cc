@@ -468,15 +468,22 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
   // The grid casts the whole fan at once (its rays share their first cell;
   // a zone's rays need to go only as far as its nearest hit so far, the
   // only one the zone keeps).
+  // Ray j of zone k: its bearing and its direction (one expression for
+  // every back-end, so they all cast the same rays bit for bit).
+  auto ray_bearing = [&](int k, int j) {
+    return (half_fov - zone_width * k) - (j + 0.5) * ray_width;
+  };
+  auto ray_direction = [&](double bearing) {
+    const double a = pose.heading + bearing;
+    return Vec3(std::cos(a), std::sin(a), 0.0);
+  };
   thread_local std::vector<Vec3> fan_directions;
   thread_local std::vector<double> fan_distances;
   if (grid) {
     fan_directions.clear();
     for (int k = 0; k < kSonarZones; ++k) {
-      const double upper = half_fov - zone_width * k;
       for (int j = 0; j < cfg.rays_per_zone; ++j) {
-        const double a = pose.heading + (upper - (j + 0.5) * ray_width);
-        fan_directions.emplace_back(std::cos(a), std::sin(a), 0.0);
+        fan_directions.push_back(ray_direction(ray_bearing(k, j)));
       }
     }
     fan_distances.resize(fan_directions.size());
@@ -503,10 +510,9 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
     const bool nothing_near =
         slabs && !grid && (per_zone ? zone_near.empty() : near.empty()) && moved.empty();
     for (int j = 0; j < cfg.rays_per_zone && !nothing_near; ++j) {
-      const double beta = upper - (j + 0.5) * ray_width;
+      const double beta = ray_bearing(k, j);
       const int ray = k * cfg.rays_per_zone + j;
-      const double a = pose.heading + beta;
-      const Vec3 dir = grid ? fan_directions[ray] : Vec3(std::cos(a), std::sin(a), 0.0);
+      const Vec3 dir = grid ? fan_directions[ray] : ray_direction(beta);
       double dist = cfg.range_m;
       if (grid) {
         dist = fan_distances[ray];
