@@ -1,6 +1,7 @@
 #include "geometry/box_grid.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -83,6 +84,22 @@ struct HorizontalRay {
     }
     return t_near;
   }
+  // The smaller of `best` and Distance(box, best), without branches, for a
+  // ray that moves along both axes: the same slabs and min / max in the same
+  // order; the early rejections are left to the end, where they reject the
+  // same boxes (t_near only grows and t_far only shrinks).
+  double Nearer(const Box& box, double best) const {
+    double t0 = (box.min.x() - origin.x()) * inv[0];
+    double t1 = (box.max.x() - origin.x()) * inv[0];
+    double t_near = std::max(0.0, std::min(t0, t1));
+    double t_far = std::min(best, std::max(t0, t1));
+    t0 = (box.min.y() - origin.y()) * inv[1];
+    t1 = (box.max.y() - origin.y()) * inv[1];
+    t_near = std::max(t_near, std::min(t0, t1));
+    t_far = std::min(t_far, std::max(t0, t1));
+    const bool hit = (origin.z() >= box.min.z()) & (origin.z() <= box.max.z()) & (t_near <= t_far);
+    return hit ? t_near : best;
+  }
   Vec3 origin;
   bool flat[2];
   double inv[2];
@@ -122,15 +139,130 @@ void BoxGrid::CastHorizontalFan(const Vec3& origin, const Vec3* directions, int 
                                 double max_range, double* distances) const {
   const bool covered = Covers(origin);
   const int ix = covered ? CellX(origin.x()) : 0, iy = covered ? CellY(origin.y()) : 0;
-  double nearest = max_range;
-  for (int j = 0; j < count; ++j) {
-    if (j % group == 0) nearest = max_range;
-    // A ray needs to go only as far as its group's nearest hit so far.
-    const double d = covered ? Walk(origin, directions[j], ix, iy, nearest, nearest)
-                             : CastHorizontal(origin, directions[j], nearest);
-    distances[j] = d;
-    nearest = std::min(nearest, d);
+  for (int g = 0; g < count; g += group) {
+    const int n = std::min(group, count - g);
+    if (covered && CastWedge(origin, directions + g, n, max_range, distances + g)) continue;
+    double nearest = max_range;
+    for (int j = g; j < g + n; ++j) {
+      // A ray needs to go only as far as its group's nearest hit so far.
+      const double d = covered ? Walk(origin, directions[j], ix, iy, nearest, nearest)
+                               : CastHorizontal(origin, directions[j], nearest);
+      distances[j] = d;
+      nearest = std::min(nearest, d);
+    }
   }
+}
+
+namespace {
+
+// The rays of a wedge side by side (kLanes of them, the last ones repeated
+// to fill), so that a box is tested against all of them at once.
+template <int kLanes>
+struct WedgeRays {
+  double inv[2][kLanes];
+  double best[kLanes];
+  // best[j] = min(best[j], Distance(box, best[j])) of ray j, for rays that
+  // move along both axes (HorizontalRay::Nearer, lane by lane): the box's
+  // offsets from the shared origin are computed once for all.
+  void Test(const Vec3& origin, const Box& box) {
+    if (origin.z() < box.min.z() || origin.z() > box.max.z()) return;
+    const double x0 = box.min.x() - origin.x(), x1 = box.max.x() - origin.x();
+    const double y0 = box.min.y() - origin.y(), y1 = box.max.y() - origin.y();
+    for (int j = 0; j < kLanes; ++j) {
+      double t0 = x0 * inv[0][j];
+      double t1 = x1 * inv[0][j];
+      double t_near = std::max(0.0, std::min(t0, t1));
+      double t_far = std::min(best[j], std::max(t0, t1));
+      t0 = y0 * inv[1][j];
+      t1 = y1 * inv[1][j];
+      t_near = std::max(t_near, std::min(t0, t1));
+      t_far = std::min(t_far, std::max(t0, t1));
+      best[j] = t_near <= t_far ? t_near : best[j];
+    }
+  }
+};
+
+}  // namespace
+
+bool BoxGrid::CastWedge(const Vec3& origin, const Vec3* directions, int count, double max_range,
+                        double* distances) const {
+  switch ((count + 1) / 2) {
+    case 1:
+      return CastWedgeOf<2>(origin, directions, count, max_range, distances);
+    case 2:
+      return CastWedgeOf<4>(origin, directions, count, max_range, distances);
+    case 3:
+      return CastWedgeOf<6>(origin, directions, count, max_range, distances);
+    case 4:
+      return CastWedgeOf<8>(origin, directions, count, max_range, distances);
+    default:
+      return false;
+  }
+}
+
+template <int kLanes>
+bool BoxGrid::CastWedgeOf(const Vec3& origin, const Vec3* directions, int count, double max_range,
+                          double* distances) const {
+  // The slices are the columns (axis 0) or the rows (axis 1): an axis along
+  // which every ray moves, the same way; and no ray may be flat on either.
+  double least[2] = {std::numeric_limits<double>::infinity(),
+                     std::numeric_limits<double>::infinity()};
+  bool same_way[2] = {true, true};
+  for (int j = 0; j < count; ++j) {
+    for (int a = 0; a < 2; ++a) {
+      least[a] = std::min(least[a], std::abs(directions[j][a]));
+      same_way[a] = same_way[a] && (directions[j][a] > 0) == (directions[0][a] > 0);
+    }
+  }
+  if (!(least[0] >= 1e-12 && least[1] >= 1e-12)) return false;
+  const int a = same_way[0] && (!same_way[1] || least[0] >= least[1]) ? 0 : 1;
+  if (!same_way[a]) return false;
+  const int b = 1 - a;  // the axis across the slices
+  const int step = directions[0][a] > 0 ? 1 : -1;
+  const int slices = a == 0 ? nx_ : ny_;
+  const double lo_a = a == 0 ? x0_ : y0_;
+  const double inf = std::numeric_limits<double>::infinity();
+  // Lane j holds ray min(j, count - 1); 1 / direction as HorizontalRay has it.
+  WedgeRays<kLanes> rays;
+  double across_dir[kLanes], t_in[kLanes], t_out[kLanes];
+  for (int j = 0; j < kLanes; ++j) {
+    const Vec3& d = directions[std::min(j, count - 1)];
+    rays.inv[0][j] = 1.0 / d.x();
+    rays.inv[1][j] = 1.0 / d.y();
+    across_dir[j] = d[b];
+    rays.best[j] = max_range;
+    t_in[j] = 0.0;
+  }
+  for (int slice = a == 0 ? CellX(origin.x()) : CellY(origin.y()); slice >= 0 && slice < slices;
+       slice += step) {
+    // Where each ray leaves the slice, and the span across the slices that
+    // the rays cover in it (up to their range).
+    const double from_origin = lo_a + (step > 0 ? slice + 1 : slice) * cell_ - origin[a];
+    double leave = inf, lo_b = inf, hi_b = -inf;
+    for (int j = 0; j < kLanes; ++j) {
+      t_out[j] = from_origin * rays.inv[a][j];
+      leave = std::min(leave, t_out[j]);
+      const double b0 = origin[b] + t_in[j] * across_dir[j];
+      const double b1 = origin[b] + std::min(t_out[j], max_range) * across_dir[j];
+      lo_b = std::min(lo_b, std::min(b0, b1));
+      hi_b = std::max(hi_b, std::max(b0, b1));
+    }
+    const int first = b == 0 ? CellX(lo_b) : CellY(lo_b);
+    const int last = b == 0 ? CellX(hi_b) : CellY(hi_b);
+    for (int across = first; across <= last; ++across) {
+      const int c = a == 0 ? across * nx_ + slice : slice * nx_ + across;
+      for (int k = start_[c]; k < start_[c + 1]; ++k) rays.Test(origin, item_boxes_[k]);
+    }
+    // Every box not yet tested is first hit by ray j beyond t_out[j] (as in
+    // Walk), so once the group's nearest hit is no further than the nearest
+    // of them, no ray can come nearer: the group's answer is final.
+    double nearest = max_range;
+    for (int j = 0; j < kLanes; ++j) nearest = std::min(nearest, rays.best[j]);
+    if (nearest <= leave || leave >= max_range) break;
+    for (int j = 0; j < kLanes; ++j) t_in[j] = t_out[j];
+  }
+  for (int j = 0; j < count; ++j) distances[j] = rays.best[j];
+  return true;
 }
 
 double BoxGrid::Walk(const Vec3& origin, const Vec3& direction, int ix, int iy, double t_out,
@@ -153,8 +285,12 @@ double BoxGrid::Walk(const Vec3& origin, const Vec3& direction, int ix, int iy, 
   double best = max_range;
   for (;;) {
     const int c = iy * nx_ + ix;
-    for (int k = start_[c]; k < start_[c + 1]; ++k) {
-      best = std::min(best, slabs.Distance(item_boxes_[k], best));
+    if (slabs.flat[0] || slabs.flat[1]) {
+      for (int k = start_[c]; k < start_[c + 1]; ++k) {
+        best = std::min(best, slabs.Distance(item_boxes_[k], best));
+      }
+    } else {
+      for (int k = start_[c]; k < start_[c + 1]; ++k) best = slabs.Nearer(item_boxes_[k], best);
     }
     // Every box not yet tested is first hit beyond this cell, past t_exit
     // by at least the slack (a box within the slack of the cell is in it).

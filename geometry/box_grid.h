@@ -26,12 +26,14 @@ class BoxGrid {
   // direction, box, max_range), bit for bit. Thread-safe (read-only).
   double CastHorizontal(const Vec3& origin, const Vec3& direction, double max_range) const;
 
-  // A sonar fan's rays, which share the cell they start in, in groups of
-  // `group` consecutive rays (>= 1; a zone's): distances[j] (j < count) is
-  // the smaller of CastHorizontal(origin, directions[j], max_range) and its
-  // group's earlier distances, so a ray is walked only as far as its group's
-  // nearest hit so far. Each group's smallest distance, and the first of
-  // its rays at that distance, are those of the rays cast one by one.
+  // A sonar fan's rays in groups of `group` consecutive rays (>= 1; a
+  // zone's), all from `origin`: each group's smallest distance, and the
+  // first of its rays at that distance, are those of CastHorizontal(origin,
+  // directions[j], max_range) for its rays one by one, bit for bit; no ray
+  // of the group is given a distance below that smallest one (a ray is
+  // followed only while it could still come nearer than it). From an
+  // origin over the grid a group of up to kMaxWedgeRays rays is walked
+  // together, slice by slice, each box tested against all of them at once.
   void CastHorizontalFan(const Vec3& origin, const Vec3* directions, int count, int group,
                          double max_range, double* distances) const;
 
@@ -62,6 +64,7 @@ class BoxGrid {
   static constexpr double kMinCellM = 2.0;
   static constexpr double kMaxCellM = 50.0;
   static constexpr int kMaxCells = 1 << 20;
+  static constexpr int kMaxWedgeRays = 8;
 
  private:
   // The cell column / row holding x / y, clamped to the grid (truncation
@@ -78,6 +81,17 @@ class BoxGrid {
   }
   // Whether p's footprint lies over the grid.
   bool Covers(const Vec3& p) const;
+  // One group of CastHorizontalFan from an origin over the grid, walked
+  // together through the columns (or the rows) the group's rays cross, in
+  // order, until none of its rays can come nearer than its nearest hit.
+  // False, with nothing written, when the group does not suit it: more than
+  // kMaxWedgeRays rays, a ray (almost) along an axis, or no axis along which
+  // every ray moves the same way. CastWedgeOf is it with kLanes >= count.
+  bool CastWedge(const Vec3& origin, const Vec3* directions, int count, double max_range,
+                 double* distances) const;
+  template <int kLanes>
+  bool CastWedgeOf(const Vec3& origin, const Vec3* directions, int count, double max_range,
+                   double* distances) const;
   // The ray's walk from cell (ix, iy), which holds its first point over
   // the grid, up to t_out (where it leaves the grid or its range ends):
   // the nearest hit, or max_range.

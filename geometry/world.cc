@@ -437,7 +437,8 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
   // minimum over a superset of the boxes a ray hits, so all agree bit for
   // bit): exact tests those within range, in index order; bullet asks the
   // tree for the fan's bounds and gives each zone its sector's boxes, nearest
-  // first, or, from kGridFromObstacles boxes, walks each ray through the grid.
+  // first, or, from kGridFromObstacles boxes, walks each zone's rays together
+  // through the grid.
   const bool slabs = backend == SonarBackend::kExact || backend == SonarBackend::kBullet;
   const bool bullet = backend == SonarBackend::kBullet && impl_->tree != nullptr;
   const bool grid = bullet && static_cast<int>(fixed_.size()) >= kGridFromObstacles;
@@ -465,9 +466,10 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
   thread_local std::vector<Box> moved;
   moved.clear();
   if (!moving_.empty()) MovingNear(pose.position, cfg.range_m, time_s, &moved);
-  // The grid casts the whole fan at once (its rays share their first cell;
-  // a zone's rays need to go only as far as its nearest hit so far, the
-  // only one the zone keeps).
+  // The grid casts the whole fan at once: a zone's rays are followed only
+  // while they could come nearer than the zone's nearest hit, the only one
+  // the zone keeps (with the first ray at it), so a ray's own distance may
+  // be larger than its true one only when it is not that one.
   // Ray j of zone k: its bearing and its direction (one expression for
   // every back-end, so they all cast the same rays bit for bit).
   auto ray_bearing = [&](int k, int j) {

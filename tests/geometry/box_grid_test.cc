@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -47,39 +48,61 @@ TEST(BoxGridTest, EveryRayFindsTheBruteForceMinimum) {
   }
 }
 
-TEST(BoxGridTest, AFanKeepsEachGroupsNearestHitOfItsRaysCastOneByOne) {
+// The index of the first of values[from, to) equal to their minimum.
+int FirstNearest(const std::vector<double>& values, int from, int to) {
+  return static_cast<int>(std::min_element(values.begin() + from, values.begin() + to) -
+                          values.begin());
+}
+
+TEST(BoxGridTest, AFanGivesEachGroupTheNearestHitAndFirstRayOfItsRaysCastOneByOne) {
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> xy(0, 500), size(0.001, 12), z(0, 200);
-  std::vector<Box> boxes;
+  // Boxes of every size at every depth, and a dense field of thin pillars.
+  std::vector<std::vector<Box>> sets(2);
   for (int i = 0; i < 3000; ++i) {
     const Vec3 lo(xy(rng), xy(rng), z(rng) * 0.5);
-    boxes.push_back(Box{lo, lo + Vec3(size(rng), size(rng), 20 + z(rng) * 0.5)});
+    sets[0].push_back(Box{lo, lo + Vec3(size(rng), size(rng), 20 + z(rng) * 0.5)});
   }
-  BoxGrid grid(boxes);
+  for (int i = 0; i < 4096; ++i) {
+    const Vec3 lo(xy(rng), xy(rng), 0);
+    sets[1].push_back(Box{lo, lo + (i % 2 ? Vec3(1, 6, 200) : Vec3(6, 1, 200))});
+  }
   std::uniform_real_distribution<double> start(-60, 560), angle(-kPi, kPi);
-  constexpr int kGroup = 5, kRays = 30;
-  int hits = 0;
-  for (int f = 0; f < 3000; ++f) {
-    const Vec3 o(start(rng), start(rng), z(rng));
-    const double heading = angle(rng);
-    std::vector<Vec3> directions;
-    for (int j = 0; j < kRays; ++j) {
-      const double a = heading + 0.05 * j;
-      directions.emplace_back(std::cos(a), std::sin(a), 0.0);
-    }
-    std::vector<double> fan(kRays);
-    grid.CastHorizontalFan(o, directions.data(), kRays, kGroup, 50.0, fan.data());
-    for (int g = 0; g < kRays; g += kGroup) {
-      double nearest = 50.0;
-      for (int j = g; j < g + kGroup; ++j) {
-        const double one = grid.CastHorizontal(o, directions[j], 50.0);
-        ASSERT_EQ(fan[j], std::min(one, nearest)) << "fan " << f << " ray " << j;
-        hits += one < nearest;
-        nearest = std::min(nearest, one);
+  // Groups of 1 to 9 rays (the grid walks up to 8 of them together), a few
+  // degrees or wide apart, some exactly along an axis or a diagonal.
+  const std::vector<int> group_sizes = {5, 1, 2, 3, 8, 9};
+  for (size_t set = 0; set < sets.size(); ++set) {
+    const std::vector<Box>& boxes = sets[set];
+    BoxGrid grid(boxes);
+    int hits = 0;
+    for (int f = 0; f < 2000; ++f) {
+      const int group = group_sizes[f % group_sizes.size()];
+      const int rays = 6 * group;
+      const double spacing = f % 7 == 0 ? 0.2 : 0.05;
+      const Vec3 o(start(rng), start(rng), z(rng));
+      double heading = angle(rng);
+      if (f % 10 == 0) heading = (f / 10 % 8) * 0.25 * kPi - spacing * (group / 2);
+      std::vector<Vec3> directions;
+      std::vector<double> one;
+      for (int j = 0; j < rays; ++j) {
+        const double a = heading + spacing * j;
+        directions.emplace_back(std::cos(a), std::sin(a), 0.0);
+        one.push_back(BruteForce(boxes, o, directions.back(), f % 3 == 0 ? 400.0 : 50.0));
+      }
+      const double range = f % 3 == 0 ? 400.0 : 50.0;
+      std::vector<double> fan(rays);
+      grid.CastHorizontalFan(o, directions.data(), rays, group, range, fan.data());
+      for (int g = 0; g < rays; g += group) {
+        const int nearest = FirstNearest(one, g, g + group);
+        ASSERT_EQ(fan[FirstNearest(fan, g, g + group)], one[nearest])
+            << "set " << set << " fan " << f << " group " << g / group;
+        ASSERT_EQ(FirstNearest(fan, g, g + group), nearest)
+            << "set " << set << " fan " << f << " group " << g / group;
+        hits += one[nearest] < range;
       }
     }
+    EXPECT_GT(hits, 2000) << "set " << set;  // the fans do meet boxes
   }
-  EXPECT_GT(hits, 3000);  // the fans do meet boxes
 }
 
 TEST(BoxGridTest, AQueryBoxVisitsEveryBoxWhoseFootprintItOverlaps) {
