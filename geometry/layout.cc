@@ -307,6 +307,21 @@ absl::Status ParseObstacle(const json& o, const std::string& path, const Box& vo
     }
   }
   if (o.contains("motion")) RETURN_IF_ERROR(ParseMotion(o["motion"], path + ".motion", spec));
+  // A path's every point keeps the obstacle overlapping the volume, as its
+  // own box must.
+  const std::vector<Vec3>& points = spec->motion.path;
+  for (size_t k = 1; spec->motion.kind == ObstacleMotion::Kind::kPath && k < points.size(); ++k) {
+    const Vec3 shift = points[k] - points[0];
+    for (int i = 0; i < 2; ++i) {
+      if (spec->box.max[i] + shift[i] <= volume.min[i] ||
+          spec->box.min[i] + shift[i] >= volume.max[i]) {
+        return FieldError(
+            absl::StrCat(path, ".motion.path[", k, "]"),
+            absl::StrFormat("the obstacle centred at [%g, %g] lies outside the volume",
+                            points[k].x(), points[k].y()));
+      }
+    }
+  }
   return absl::OkStatus();
 }
 

@@ -66,6 +66,12 @@ TEST(ObstacleMotionTest, BadMotionsNameTheField) {
             "obstacles[0].motion: needs exactly one of \"velocity\", \"path\" or \"drift\"");
   EXPECT_EQ(ErrorOf(R"({"path": [[0, 0], [105, 80]], "speed": 1})"),
             "obstacles[0].motion.path[0]: must be the obstacle's centre [105, 50]");
+  EXPECT_EQ(ErrorOf(R"({"path": [[105, 50], [105, 80], [105, 500]], "speed": 1})"),
+            "obstacles[0].motion.path[2]: the obstacle centred at [105, 500] lies outside the "
+            "volume");
+  EXPECT_EQ(ErrorOf(R"({"path": [[105, 50], [-6, 50]], "speed": 1})"),
+            "obstacles[0].motion.path[1]: the obstacle centred at [-6, 50] lies outside the "
+            "volume");
   EXPECT_EQ(ErrorOf(R"({"path": [[105, 50], [105, 50]], "speed": 1})"),
             "obstacles[0].motion.path: every point is the first: the path has no length");
   EXPECT_EQ(ErrorOf(R"({"path": [[105, 50], [105, 80]]})"),
