@@ -14,20 +14,20 @@ enum class SonarBackend {
   kExact,   // analytic ray-box (slab) tests against every box in range
   kOctree,  // OctoMap castRay through the occupancy octree
   kBullet,  // the same slab and FCL capsule tests, on the boxes a Bullet
-            // bounding-volume tree (btDbvt) finds near the query (and, from
-            // kGridFromObstacles boxes, the sonar's rays walked through a
-            // grid, geometry/box_grid.h, which also finds the capsule
-            // checks' boxes): kExact's answers bit for bit, at a
-            // cost that follows the nearby boxes
+            // bounding-volume tree (btDbvt) or a grid (geometry/box_grid.h:
+            // the capsule checks' boxes, and from kGridFromObstacles boxes
+            // the sonar's, each zone's rays walked together) finds near the
+            // query: kExact's answers bit for bit, at a cost that follows
+            // the nearby boxes
 };
 
 // From this many obstacles kAuto picks kBullet (BENCHMARKS.md, "Large
 // layouts": below it the plain loop is as fast).
 inline constexpr int kBulletFromObstacles = 32;
-// From this many static boxes kBullet's sonar walks each ray through a grid
-// instead of testing each zone's boxes from the tree (faster from about a
-// thousand, BENCHMARKS.md "Large layouts").
-inline constexpr int kGridFromObstacles = 1024;
+// From this many static boxes kBullet's sonar walks each zone's rays through
+// the grid instead of testing each zone's boxes from the tree (faster from a
+// few hundred, BENCHMARKS.md "A zone's rays walked together").
+inline constexpr int kGridFromObstacles = 256;
 
 // "auto", "exact", "octree", "bullet".
 const char* SonarBackendName(SonarBackend backend);

@@ -136,9 +136,10 @@ struct World::Impl {
   std::vector<std::unique_ptr<CollisionObject>> box_objects;
   std::unique_ptr<CollisionObject> octree_object;  // for a .bt map
   std::shared_ptr<fcl::Capsuled> capsule;
-  // The static boxes' bounding-volume tree (kBullet's capsule, point and ray
-  // queries) and, from kGridFromObstacles boxes, horizontal grid (its sonar
-  // and capsule checks); null without them.
+  // The static boxes' bounding-volume tree (kBullet's point and ray queries,
+  // and its sonar below kGridFromObstacles boxes) and, when kBullet is the
+  // default, their horizontal grid (its capsule checks, and its sonar from
+  // kGridFromObstacles boxes); null without them.
   std::unique_ptr<BoxTree> tree;
   std::unique_ptr<BoxGrid> grid;
   // The moving obstacles' shapes, in World::moving_'s order.
@@ -234,9 +235,6 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
   }
 
   if (!world->fixed_.empty()) impl.tree = std::make_unique<BoxTree>(world->fixed_);
-  if (static_cast<int>(world->fixed_.size()) >= kGridFromObstacles) {
-    impl.grid = std::make_unique<BoxGrid>(world->fixed_);
-  }
   switch (options.sonar_backend) {
     case SonarBackend::kAuto:
       world->default_backend_ = impl.octree_is_map ? SonarBackend::kOctree
@@ -265,6 +263,9 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
       }
       world->default_backend_ = SonarBackend::kOctree;
       break;
+  }
+  if (world->default_backend_ == SonarBackend::kBullet && !world->fixed_.empty()) {
+    impl.grid = std::make_unique<BoxGrid>(world->fixed_);
   }
 
   if (impl.octree_is_map) {
@@ -441,7 +442,8 @@ SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double tim
   // through the grid.
   const bool slabs = backend == SonarBackend::kExact || backend == SonarBackend::kBullet;
   const bool bullet = backend == SonarBackend::kBullet && impl_->tree != nullptr;
-  const bool grid = bullet && static_cast<int>(fixed_.size()) >= kGridFromObstacles;
+  const bool grid =
+      bullet && impl_->grid != nullptr && static_cast<int>(fixed_.size()) >= kGridFromObstacles;
   const bool per_zone = bullet && !grid;
   thread_local std::vector<const Box*> near;
   near.clear();

@@ -96,7 +96,7 @@ TEST(BulletBackendTest, AnswersAsTheExactBackEndOnGeneratedLayoutsAndDenseFields
   }
   auto training = LoadScenario("training");
   ASSERT_TRUE(training.ok());
-  for (int count : {64, 1024, 4090}) {
+  for (int count : {64, 250, 1024, 4090}) {
     ObstacleFieldConfig field;
     field.count = count;
     auto dense = AddObstacleField(*training, field, 11);
