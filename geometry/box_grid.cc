@@ -1,7 +1,6 @@
 #include "geometry/box_grid.h"
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 
@@ -139,6 +138,7 @@ void BoxGrid::CastHorizontalFan(const Vec3& origin, const Vec3* directions, int 
                                 double max_range, double* distances) const {
   const bool covered = Covers(origin);
   const int ix = covered ? CellX(origin.x()) : 0, iy = covered ? CellY(origin.y()) : 0;
+  group = std::max(group, 1);
   for (int g = 0; g < count; g += group) {
     const int n = std::min(group, count - g);
     if (covered && CastWedge(origin, directions + g, n, max_range, distances + g)) continue;
@@ -186,6 +186,7 @@ struct WedgeRays {
 
 bool BoxGrid::CastWedge(const Vec3& origin, const Vec3* directions, int count, double max_range,
                         double* distances) const {
+  static_assert(kMaxWedgeRays == 8, "a lane count for every group size up to kMaxWedgeRays");
   switch ((count + 1) / 2) {
     case 1:
       return CastWedgeOf<2>(origin, directions, count, max_range, distances);
@@ -210,11 +211,11 @@ bool BoxGrid::CastWedgeOf(const Vec3& origin, const Vec3* directions, int count,
   bool same_way[2] = {true, true};
   for (int j = 0; j < count; ++j) {
     for (int a = 0; a < 2; ++a) {
+      if (!(std::abs(directions[j][a]) >= 1e-12)) return false;  // also NaN
       least[a] = std::min(least[a], std::abs(directions[j][a]));
       same_way[a] = same_way[a] && (directions[j][a] > 0) == (directions[0][a] > 0);
     }
   }
-  if (!(least[0] >= 1e-12 && least[1] >= 1e-12)) return false;
   const int a = same_way[0] && (!same_way[1] || least[0] >= least[1]) ? 0 : 1;
   if (!same_way[a]) return false;
   const int b = 1 - a;  // the axis across the slices
@@ -233,17 +234,19 @@ bool BoxGrid::CastWedgeOf(const Vec3& origin, const Vec3* directions, int count,
     rays.best[j] = max_range;
     t_in[j] = 0.0;
   }
+  double reach = max_range;
   for (int slice = a == 0 ? CellX(origin.x()) : CellY(origin.y()); slice >= 0 && slice < slices;
        slice += step) {
     // Where each ray leaves the slice, and the span across the slices that
-    // the rays cover in it (up to their range).
+    // the rays cover in it up to `reach` (no hit beyond the group's nearest
+    // so far can be the group's answer).
     const double from_origin = lo_a + (step > 0 ? slice + 1 : slice) * cell_ - origin[a];
     double leave = inf, lo_b = inf, hi_b = -inf;
     for (int j = 0; j < kLanes; ++j) {
       t_out[j] = from_origin * rays.inv[a][j];
       leave = std::min(leave, t_out[j]);
-      const double b0 = origin[b] + t_in[j] * across_dir[j];
-      const double b1 = origin[b] + std::min(t_out[j], max_range) * across_dir[j];
+      const double b0 = origin[b] + std::min(t_in[j], reach) * across_dir[j];
+      const double b1 = origin[b] + std::min(t_out[j], reach) * across_dir[j];
       lo_b = std::min(lo_b, std::min(b0, b1));
       hi_b = std::max(hi_b, std::max(b0, b1));
     }
@@ -259,6 +262,7 @@ bool BoxGrid::CastWedgeOf(const Vec3& origin, const Vec3* directions, int count,
     double nearest = max_range;
     for (int j = 0; j < kLanes; ++j) nearest = std::min(nearest, rays.best[j]);
     if (nearest <= leave || leave >= max_range) break;
+    reach = nearest;
     for (int j = 0; j < kLanes; ++j) t_in[j] = t_out[j];
   }
   for (int j = 0; j < count; ++j) distances[j] = rays.best[j];

@@ -6,6 +6,7 @@
 #ifndef AUVHUNT_GEOMETRY_BOX_GRID_H_
 #define AUVHUNT_GEOMETRY_BOX_GRID_H_
 
+#include <algorithm>
 #include <vector>
 
 #include "geometry/box.h"
@@ -37,11 +38,10 @@ class BoxGrid {
   void CastHorizontalFan(const Vec3& origin, const Vec3* directions, int count, int group,
                          double max_range, double* distances) const;
 
-  // Calls visit(i) for every box i whose footprint overlaps `query`'s (its
-  // z is not looked at) and perhaps for some within kSlackM of it or in the
-  // same cells; a box may be visited more than once. Stops at, and returns,
-  // the first true visit() gives (false when none does). For callers that
-  // test each box exactly.
+  // Calls visit(i) once for every box i whose footprint overlaps `query`'s
+  // (its z is not looked at) and perhaps for some within kSlackM of it or in
+  // the same cells. Stops at, and returns, the first true visit() gives
+  // (false when none does). For callers that test each box exactly.
   template <typename Visit>
   bool AnyNear(const Box& query, Visit&& visit) const {
     const int ix0 = CellX(query.min.x()), ix1 = CellX(query.max.x());
@@ -50,6 +50,14 @@ class BoxGrid {
       for (int ix = ix0; ix <= ix1; ++ix) {
         const int c = iy * nx_ + ix;
         for (int k = start_[c]; k < start_[c + 1]; ++k) {
+          // A box is visited in the first of the query's cells it is listed
+          // in (the listing's own first cell, as the grid's constructor
+          // found it, or the query's).
+          const Box& b = item_boxes_[k];
+          if (std::max(ix0, CellX(b.min.x() - kSlackM)) != ix ||
+              std::max(iy0, CellY(b.min.y() - kSlackM)) != iy) {
+            continue;
+          }
           if (visit(items_[k])) return true;
         }
       }

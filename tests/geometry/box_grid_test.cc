@@ -69,16 +69,18 @@ TEST(BoxGridTest, AFanGivesEachGroupTheNearestHitAndFirstRayOfItsRaysCastOneByOn
   }
   std::uniform_real_distribution<double> start(-60, 560), angle(-kPi, kPi);
   // Groups of 1 to 9 rays (the grid walks up to 8 of them together), a few
-  // degrees or wide apart, some exactly along an axis or a diagonal.
+  // degrees or wide apart (some groups of 8 spread over 100°, so that no
+  // axis has all of them moving the same way), some exactly along an axis or
+  // a diagonal.
   const std::vector<int> group_sizes = {5, 1, 2, 3, 8, 9};
   for (size_t set = 0; set < sets.size(); ++set) {
     const std::vector<Box>& boxes = sets[set];
     BoxGrid grid(boxes);
     int hits = 0;
-    for (int f = 0; f < 2000; ++f) {
+    for (int f = 0; f < 3000; ++f) {
       const int group = group_sizes[f % group_sizes.size()];
-      const int rays = 6 * group;
-      const double spacing = f % 7 == 0 ? 0.2 : 0.05;
+      const int rays = 6 * group - (f % 5 == 1 ? group / 2 : 0);  // some end in a short group
+      const double spacing = f % 7 == 0 ? 0.2 : f % 11 == 0 ? 0.25 : 0.05;
       const Vec3 o(start(rng), start(rng), z(rng));
       double heading = angle(rng);
       if (f % 10 == 0) heading = (f / 10 % 8) * 0.25 * kPi - spacing * (group / 2);
@@ -87,21 +89,23 @@ TEST(BoxGridTest, AFanGivesEachGroupTheNearestHitAndFirstRayOfItsRaysCastOneByOn
       for (int j = 0; j < rays; ++j) {
         const double a = heading + spacing * j;
         directions.emplace_back(std::cos(a), std::sin(a), 0.0);
-        one.push_back(BruteForce(boxes, o, directions.back(), f % 3 == 0 ? 400.0 : 50.0));
+        // One by one (the test above holds that to the brute-force minimum).
+        one.push_back(grid.CastHorizontal(o, directions.back(), f % 3 == 0 ? 400.0 : 50.0));
       }
       const double range = f % 3 == 0 ? 400.0 : 50.0;
       std::vector<double> fan(rays);
       grid.CastHorizontalFan(o, directions.data(), rays, group, range, fan.data());
       for (int g = 0; g < rays; g += group) {
-        const int nearest = FirstNearest(one, g, g + group);
-        ASSERT_EQ(fan[FirstNearest(fan, g, g + group)], one[nearest])
+        const int end = std::min(g + group, rays);
+        const int nearest = FirstNearest(one, g, end);
+        ASSERT_EQ(fan[FirstNearest(fan, g, end)], one[nearest])
             << "set " << set << " fan " << f << " group " << g / group;
-        ASSERT_EQ(FirstNearest(fan, g, g + group), nearest)
+        ASSERT_EQ(FirstNearest(fan, g, end), nearest)
             << "set " << set << " fan " << f << " group " << g / group;
         hits += one[nearest] < range;
       }
     }
-    EXPECT_GT(hits, 2000) << "set " << set;  // the fans do meet boxes
+    EXPECT_GT(hits, 3000) << "set " << set;  // the fans do meet boxes
   }
 }
 
@@ -120,17 +124,18 @@ TEST(BoxGridTest, AQueryBoxVisitsEveryBoxWhoseFootprintItOverlaps) {
     const Vec3 c(start(rng), start(rng), 25);
     const Vec3 r(reach(rng), reach(rng), 1);
     const Box query{c - r, c + r};
-    std::vector<bool> visited(boxes.size(), false);
+    std::vector<int> visited(boxes.size(), 0);
     EXPECT_FALSE(grid.AnyNear(query, [&](int i) {
-      visited[i] = true;
+      ++visited[i];
       return false;
     }));
+    for (size_t i = 0; i < boxes.size(); ++i) ASSERT_LE(visited[i], 1) << "query " << q;
     for (size_t i = 0; i < boxes.size(); ++i) {
       const bool overlaps = (boxes[i].min.head<2>().array() <= query.max.head<2>().array()).all() &&
                             (query.min.head<2>().array() <= boxes[i].max.head<2>().array()).all();
       if (overlaps) {
         ++overlapping;
-        ASSERT_TRUE(visited[i]) << "query " << q << " missed box " << i;
+        ASSERT_EQ(visited[i], 1) << "query " << q << " missed box " << i;
       }
     }
   }

@@ -10,6 +10,8 @@
 
 #include "common/angles.h"
 #include "geometry/layout.h"
+#include "geometry/obstacle_field.h"
+#include "geometry/sonar.h"
 #include "geometry/world.h"
 
 namespace auvhunt::geometry {
@@ -184,21 +186,32 @@ TEST(ObstacleMotionTest, ExactAndBulletAgreeWithMovingObstacles) {
   auto layout =
       ParseLayout(LayoutWith(R"({"path": [[105, 50], [105, 80], [60, 80]], "speed": 3})"));
   ASSERT_TRUE(layout.ok()) << layout.status();
-  WorldOptions exact_options, bullet_options;
-  exact_options.sonar_backend = SonarBackend::kExact;
-  bullet_options.sonar_backend = SonarBackend::kBullet;
-  auto exact = *World::Build(*layout, exact_options);
-  auto bullet = *World::Build(*layout, bullet_options);
-  for (int k = 0; k < 200; ++k) {
-    const double t = 0.37 * k;
-    const Pose pose{{40.0 + k % 17 * 9.0, 20.0 + k % 7 * 10.0, 25}, DegToRad(k * 37 % 360)};
-    const SonarReading a = exact->CastSonar(pose, SonarBackend::kAuto, t);
-    const SonarReading b = bullet->CastSonar(pose, SonarBackend::kAuto, t);
-    for (int z = 0; z < kSonarZones; ++z) {
-      EXPECT_EQ(a.zones[z].distance, b.zones[z].distance);
-      EXPECT_EQ(a.zones[z].bearing, b.zones[z].bearing);
+  // Also among enough static boxes that bullet's sonar walks its grid.
+  ObstacleFieldConfig field;
+  field.count = kGridFromObstacles;
+  auto dense = AddObstacleField(*layout, field, 5);
+  ASSERT_TRUE(dense.ok()) << dense.status();
+  for (const Layout* l : {&*layout, &*dense}) {
+    WorldOptions exact_options, bullet_options;
+    exact_options.sonar_backend = SonarBackend::kExact;
+    bullet_options.sonar_backend = SonarBackend::kBullet;
+    auto exact = *World::Build(*l, exact_options);
+    auto bullet = *World::Build(*l, bullet_options);
+    int moving_seen = 0;
+    for (int k = 0; k < 200; ++k) {
+      const double t = 0.37 * k;
+      const Pose pose{{40.0 + k % 17 * 9.0, 20.0 + k % 7 * 10.0, 25}, DegToRad(k * 37 % 360)};
+      const SonarReading a = exact->CastSonar(pose, SonarBackend::kAuto, t);
+      const SonarReading b = bullet->CastSonar(pose, SonarBackend::kAuto, t);
+      for (int z = 0; z < kSonarZones; ++z) {
+        EXPECT_EQ(a.zones[z].distance, b.zones[z].distance) << l->obstacles.size();
+        EXPECT_EQ(a.zones[z].bearing, b.zones[z].bearing) << l->obstacles.size();
+      }
+      // The moving box changes what the sonar reads here.
+      moving_seen += a.nearest != exact->CastSonar(pose, SonarBackend::kAuto, 0.0).nearest;
+      EXPECT_EQ(exact->CapsuleCollides(pose, t), bullet->CapsuleCollides(pose, t));
     }
-    EXPECT_EQ(exact->CapsuleCollides(pose, t), bullet->CapsuleCollides(pose, t));
+    EXPECT_GT(moving_seen, 5) << l->obstacles.size();
   }
 }
 
