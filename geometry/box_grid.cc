@@ -39,6 +39,7 @@ BoxGrid::BoxGrid(const std::vector<Box>& boxes) {
   for (size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
   items_.resize(start_.back());
   item_boxes_.resize(start_.back());
+  item_first_.resize(start_.back());
   std::vector<int> fill(start_.begin(), start_.end() - 1);
   for (size_t i = 0; i < boxes.size(); ++i) {
     int ix0, ix1, iy0, iy1;
@@ -48,6 +49,7 @@ BoxGrid::BoxGrid(const std::vector<Box>& boxes) {
         const int k = fill[iy * nx_ + ix]++;
         items_[k] = static_cast<int>(i);
         item_boxes_[k] = boxes[i];
+        item_first_[k] = FirstCell{ix0, iy0};
       }
   }
 }

@@ -50,14 +50,10 @@ class BoxGrid {
       for (int ix = ix0; ix <= ix1; ++ix) {
         const int c = iy * nx_ + ix;
         for (int k = start_[c]; k < start_[c + 1]; ++k) {
-          // A box is visited in the first of the query's cells it is listed
-          // in (the listing's own first cell, as the grid's constructor
-          // found it, or the query's).
-          const Box& b = item_boxes_[k];
-          if (std::max(ix0, CellX(b.min.x() - kSlackM)) != ix ||
-              std::max(iy0, CellY(b.min.y() - kSlackM)) != iy) {
-            continue;
-          }
+          // A box is visited in the first of the query's cells it is
+          // listed in.
+          const FirstCell& first = item_first_[k];
+          if (std::max(ix0, first.ix) != ix || std::max(iy0, first.iy) != iy) continue;
           if (visit(items_[k])) return true;
         }
       }
@@ -112,6 +108,10 @@ class BoxGrid {
   std::vector<int> start_;
   std::vector<int> items_;
   std::vector<Box> item_boxes_;  // box items_[k], kept in the cells' order for the rays
+  struct FirstCell {
+    int ix, iy;
+  };
+  std::vector<FirstCell> item_first_;  // the first cell box items_[k] is listed in
 };
 
 }  // namespace auvhunt::geometry
