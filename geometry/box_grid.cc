@@ -56,6 +56,25 @@ BoxGrid::BoxGrid(const std::vector<Box>& boxes) {
 
 namespace {
 
+// The smaller of `best` and where a horizontal ray enters a box's footprint
+// (RayBoxDistance's x and y slabs, in its order, capped at `best`), from the
+// footprint's offsets from the ray's origin (x0, x1, y0, y1) and the ray's
+// 1 / direction: without branches, for a ray that moves along both axes.
+// The early rejections are left to the end, where they reject the same
+// boxes (t_near only grows and t_far only shrinks).
+inline double NearerEntry(double x0, double x1, double y0, double y1, double inv_x, double inv_y,
+                          double best) {
+  double t0 = x0 * inv_x;
+  double t1 = x1 * inv_x;
+  double t_near = std::max(0.0, std::min(t0, t1));
+  double t_far = std::min(best, std::max(t0, t1));
+  t0 = y0 * inv_y;
+  t1 = y1 * inv_y;
+  t_near = std::max(t_near, std::min(t0, t1));
+  t_far = std::min(t_far, std::max(t0, t1));
+  return t_near <= t_far ? t_near : best;
+}
+
 // RayBoxDistance(origin, direction, box, max_range) for a horizontal
 // direction, bit for bit: the same slabs in the same order, with each
 // axis's 1 / direction computed once per ray instead of once per box (z, whose
@@ -85,21 +104,12 @@ struct HorizontalRay {
     }
     return t_near;
   }
-  // The smaller of `best` and Distance(box, best), without branches, for a
-  // ray that moves along both axes: the same slabs and min / max in the same
-  // order; the early rejections are left to the end, where they reject the
-  // same boxes (t_near only grows and t_far only shrinks).
+  // The smaller of `best` and Distance(box, best), for a ray that moves
+  // along both axes.
   double Nearer(const Box& box, double best) const {
-    double t0 = (box.min.x() - origin.x()) * inv[0];
-    double t1 = (box.max.x() - origin.x()) * inv[0];
-    double t_near = std::max(0.0, std::min(t0, t1));
-    double t_far = std::min(best, std::max(t0, t1));
-    t0 = (box.min.y() - origin.y()) * inv[1];
-    t1 = (box.max.y() - origin.y()) * inv[1];
-    t_near = std::max(t_near, std::min(t0, t1));
-    t_far = std::min(t_far, std::max(t0, t1));
-    const bool hit = (origin.z() >= box.min.z()) & (origin.z() <= box.max.z()) & (t_near <= t_far);
-    return hit ? t_near : best;
+    if (origin.z() < box.min.z() || origin.z() > box.max.z()) return best;
+    return NearerEntry(box.min.x() - origin.x(), box.max.x() - origin.x(), box.min.y() - origin.y(),
+                       box.max.y() - origin.y(), inv[0], inv[1], best);
   }
   Vec3 origin;
   bool flat[2];
@@ -171,15 +181,7 @@ struct WedgeRays {
     const double x0 = box.min.x() - origin.x(), x1 = box.max.x() - origin.x();
     const double y0 = box.min.y() - origin.y(), y1 = box.max.y() - origin.y();
     for (int j = 0; j < kLanes; ++j) {
-      double t0 = x0 * inv[0][j];
-      double t1 = x1 * inv[0][j];
-      double t_near = std::max(0.0, std::min(t0, t1));
-      double t_far = std::min(best[j], std::max(t0, t1));
-      t0 = y0 * inv[1][j];
-      t1 = y1 * inv[1][j];
-      t_near = std::max(t_near, std::min(t0, t1));
-      t_far = std::min(t_far, std::max(t0, t1));
-      best[j] = t_near <= t_far ? t_near : best[j];
+      best[j] = NearerEntry(x0, x1, y0, y1, inv[0][j], inv[1][j], best[j]);
     }
   }
 };

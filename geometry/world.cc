@@ -561,14 +561,8 @@ bool World::CapsuleCollides(const Pose& pose, double time_s) const {
   };
   const Vec3 r(reach, reach, reach);
   const Box around{pose.position - r, pose.position + r};
-  if (default_backend_ == SonarBackend::kBullet && impl_->grid) {
+  if (impl_->grid) {  // kBullet's
     if (impl_->grid->AnyNear(around, collides_with)) return true;
-  } else if (default_backend_ == SonarBackend::kBullet && impl_->tree) {
-    thread_local std::vector<int> near;
-    impl_->tree->Overlapping(around, &near);
-    for (int i : near) {
-      if (collides_with(i)) return true;
-    }
   } else {
     for (size_t i = 0; i < fixed_.size(); ++i) {
       if (collides_with(i)) return true;
