@@ -3,6 +3,7 @@
 add_library(auvhunt_learner
   checkpoint.cc
   cpu_threads.cc
+  curriculum.cc
   demo_file.cc
   demo_render.cc
   exported_actor.cc
@@ -12,10 +13,14 @@ add_library(auvhunt_learner
   jump_start.cc
   maddpg_agent.cc
   maddpg_config.cc
+  mappo_agent.cc
+  mappo_config.cc
   minibatch.cc
   mlp_predictor.cc
+  onpolicy_trainer.cc
   predicting_env.cc
   predictor_eval.cc
+  ppo_math.cc
   predictors.cc
   replay_buffer.cc
   sac_agent.cc

@@ -28,7 +28,7 @@ const std::vector<std::string>& LayoutFields() {
 nlohmann::json DescribeLearner(const TrainConfig& c) {
   nlohmann::json j = {
       {"algorithm", c.algorithm},
-      {"learner", c.algorithm == "maddpg" ? "maddpg" : "sac"},
+      {"learner", c.algorithm == "maddpg" || c.algorithm == "mappo" ? c.algorithm : "sac"},
       {"scenario", c.scenario},
       {"predictor", c.predictor},
       {"preset", c.preset},
@@ -63,7 +63,24 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
       {"pretrain_critic_steps", c.demos.active() ? c.demos.pretrain_critic_steps : 0},
       {"bc_weight", c.demos.active() || c.dagger.sac ? c.demos.bc_weight : 0.0},
       {"bc_anneal_episodes", c.demos.active() || c.dagger.sac ? c.demos.bc_anneal_episodes : 0},
-      {"seed", c.seed}};
+      {"seed", c.seed},
+      {"episode_seed_base", c.episode_seed_base}};
+  if (c.curriculum != nullptr) {
+    j["curriculum"] = nlohmann::json::parse(CurriculumToJson(*c.curriculum));
+  }
+  if (c.algorithm == "mappo") {
+    const MappoConfig& m = c.mappo;
+    j["hidden"] = m.hidden;
+    j["networks"] = "shared";
+    j["mappo"] = {{"rollout_steps", m.rollout_steps}, {"epochs", m.epochs},
+                  {"minibatches", m.minibatches},     {"clip", m.clip},
+                  {"lr", m.lr},                       {"adam_eps", m.adam_eps},
+                  {"entropy_coef", m.entropy_coef},   {"value_coef", m.value_coef},
+                  {"huber_delta", m.huber_delta},     {"max_grad_norm", m.max_grad_norm},
+                  {"gamma", m.gamma},                 {"lambda", m.lambda},
+                  {"initial_log_std", m.initial_log_std}, {"value_norm", m.value_norm},
+                  {"env_steps", m.env_steps}};
+  }
   if (c.algorithm == "maddpg") {
     j["noise_start"] = c.maddpg.noise_start;
     j["noise_end"] = c.maddpg.noise_end;
@@ -81,9 +98,10 @@ ActorInfo DescribeActors(const TrainConfig& config, const sim::EnvSpec& spec,
   info.scenario = config.scenario;
   info.num_hunters = spec.num_hunters;
   info.obs_dim = spec.observation_size();
-  info.hidden = config.sac.hidden;
+  const bool mappo = config.algorithm == "mappo";
+  info.hidden = mappo ? config.mappo.hidden : config.sac.hidden;
   info.outputs = agent.actor_outputs();
-  info.members = config.sac.layout == NetworkLayout::kShared ? 1 : spec.num_hunters;
+  info.members = mappo || config.sac.layout == NetworkLayout::kShared ? 1 : spec.num_hunters;
   for (const auto& f : spec.observation) info.observation_names.push_back(f.name);
   info.predictor = config.predictor;
   info.episode = spec.episode;
@@ -347,6 +365,13 @@ absl::StatusOr<std::string> LatestCheckpoint(const std::string& path) {
     return absl::NotFoundError(absl::StrCat(dir.string(), ": checkpoint is missing"));
   }
   return dir.string();
+}
+
+absl::StatusOr<uint64_t> CheckpointEpisodeSeedBase(const std::string& run_dir, uint64_t seed) {
+  ASSIGN_OR_RETURN(std::string ckpt, LatestCheckpoint(run_dir));
+  ASSIGN_OR_RETURN(nlohmann::json state, ReadState(ckpt));
+  if (!state.contains("episode_seed_base")) return seed * 1000003;  // the rule before it was kept
+  return state["episode_seed_base"].get<uint64_t>();
 }
 
 absl::StatusOr<int64_t> CheckpointNextEpisode(const std::string& run_dir) {

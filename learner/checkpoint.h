@@ -96,6 +96,11 @@ absl::StatusOr<std::string> LatestCheckpoint(const std::string& path);
 // the resumed run continues exactly).
 absl::StatusOr<int64_t> CheckpointNextEpisode(const std::string& run_dir);
 
+// The base episode seed the run in `run_dir` trained with (its latest
+// checkpoint's episode_seed_base), so a resume keeps its episodes' seeds; a
+// checkpoint from before it was recorded used `seed` · 1 000 003.
+absl::StatusOr<uint64_t> CheckpointEpisodeSeedBase(const std::string& run_dir, uint64_t seed);
+
 }  // namespace auvhunt::learner
 
 #endif  // AUVHUNT_LEARNER_CHECKPOINT_H_

@@ -19,6 +19,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -86,6 +87,9 @@ class PredictingEnv : public sim::BatchedEnv {
   absl::Status Reset(sim::BatchStep* out) override;
   absl::Status ResetEnvs(const std::vector<int>& envs, sim::BatchStep* out) override;
   absl::Status Step(const std::vector<float>& actions, sim::BatchStep* out) override;
+  absl::Status SetDifficultyChooser(sim::DifficultyChooser chooser) override {
+    return inner_->SetDifficultyChooser(std::move(chooser));
+  }
 
   const PredictionStats& stats() const { return stats_; }
   // Stops (or resumes) feeding and training the learned predictor.

@@ -39,12 +39,13 @@ void CsvLog::Row(const std::string& row) {
   out_.flush();
 }
 
-std::string MetricsHeader() {
+std::string MetricsHeader(bool with_level) {
   std::string header = "episode,seed_episode,outcome,steps,reward_per_step,return";
   for (int k = 0; k < sim::kNumRewardTerms; ++k) {
     absl::StrAppend(&header, ",", sim::RewardTermName(k));
   }
   absl::StrAppend(&header, ",env_steps,updates,critic_loss,actor_loss,alpha,entropy,wall_s");
+  if (with_level) absl::StrAppend(&header, ",level");
   return header;
 }
 
@@ -59,13 +60,15 @@ std::string EvalRow(int episodes, const sim::Proportion& success, double mean_st
 std::string MetricsRow(const EpisodeRow& r) {
   const sim::EpisodeSummary& e = *r.summary;
   std::string row =
-      absl::StrFormat("%d,%d,%s,%d,%.5f,%.3f", r.index, r.seed_episode, sim::OutcomeName(e.outcome),
-                      e.steps, e.mean_reward_per_step, e.mean_return);
+      absl::StrFormat("%d,%d,%s,%d,%.5f,%.3f", r.index, r.seed_episode,
+                      r.level_capture ? "level_capture" : sim::OutcomeName(e.outcome), e.steps,
+                      e.mean_reward_per_step, e.mean_return);
   for (int t = 0; t < sim::kNumRewardTerms; ++t)
     absl::StrAppendFormat(&row, ",%.3f", r.term_sums[t]);
   absl::StrAppendFormat(&row, ",%d,%d,%.4f,%.4f,%.5f,%.3f,%.1f", r.env_steps, r.updates,
                         r.stats.critic_loss, r.stats.actor_loss, r.stats.alpha, r.stats.entropy,
                         r.wall_s);
+  if (r.level >= 0) absl::StrAppendFormat(&row, ",%d", r.level);
   return row;
 }
 
@@ -76,6 +79,7 @@ std::string ProgressLine(const ProgressInfo& p) {
       p.episodes, p.target, p.env_steps, p.updates, p.recent, p.recent_successes, p.reward_per_step,
       p.alpha_name, p.alpha, p.steps_per_s);
   if (p.guide_handover >= 0) absl::StrAppendFormat(&line, " | guide H %d", p.guide_handover);
+  if (p.level >= 0) absl::StrAppendFormat(&line, " | level %d/%d", p.level, p.levels - 1);
   absl::StrAppend(&line, " | ETA ", FormatDuration(p.eta_s));
   return line;
 }

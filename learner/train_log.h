@@ -42,8 +42,9 @@ class CsvLog {
   std::ofstream out_;
 };
 
-// The header of metrics.csv: one row per training episode.
-std::string MetricsHeader();
+// The header of metrics.csv: one row per training episode; `with_level`
+// adds a last column, the curriculum level the episode ran at.
+std::string MetricsHeader(bool with_level = false);
 
 // The eval.csv header and row of a frozen evaluation after `episodes`.
 std::string EvalHeader();
@@ -62,6 +63,10 @@ struct EpisodeRow {
   int64_t updates = 0;
   UpdateStats stats;
   double wall_s = 0.0;
+  // The curriculum level (−1: none, no column). A capture at a level easier
+  // than the scenario's rule is written "level_capture", never "capture".
+  int level = -1;
+  bool level_capture = false;
 };
 std::string MetricsRow(const EpisodeRow& row);
 
@@ -76,6 +81,8 @@ struct ProgressInfo {
   double steps_per_s = 0.0;
   double eta_s = 0.0;
   int guide_handover = -1;  // the jump-start's H (−1: no guide)
+  // The curriculum's level (−1: none) and its number of levels.
+  int level = -1, levels = 0;
 };
 std::string ProgressLine(const ProgressInfo& p);
 

@@ -27,6 +27,15 @@ absl::Status TrainConfig::Validate() const {
     return absl::InvalidArgumentError("dagger: not with a residual (its labels are full actions)");
   }
   if (algorithm == "maddpg") RETURN_IF_ERROR(maddpg.Validate());
+  if (algorithm == "mappo") {
+    RETURN_IF_ERROR(mappo.Validate());
+    if (dagger.active() || jump_start.guide != nullptr || demos.active() ||
+        !residual_base.empty()) {
+      return absl::InvalidArgumentError(
+          "algo: mappo learns from scratch (no --dagger, --guide, --demos or --residual)");
+    }
+  }
+  if (curriculum != nullptr) RETURN_IF_ERROR(curriculum->Validate());
   return sac.Validate();
 }
 
@@ -72,15 +81,21 @@ absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int*
     config->sac.hidden = 256;
     config->demos.fraction = 0.25;
     config->demos.pretrain_critic_steps = 0;  // DAgger trains no critic
+  } else if (name == "mappo") {
+    config->mappo.env_steps = 20000000;
+    config->mappo.rollout_steps = 128;
+    if (config->max_wall_s == 0) config->max_wall_s = 120 * 60;
+    *num_envs = 64;
   } else {
     return absl::InvalidArgumentError(absl::StrCat(
-        "preset: unknown \"", name, "\" (cpu-budget, paper, bootstrap, bootstrap-dagger)"));
+        "preset: unknown \"", name, "\" (cpu-budget, paper, bootstrap, bootstrap-dagger, mappo)"));
   }
   return absl::OkStatus();
 }
 
 sim::RewardPreset PresetReward(const std::string& name) {
-  return name == "bootstrap" || name == "bootstrap-dagger" ? sim::RewardPreset::kTeam
+  return name == "bootstrap" || name == "bootstrap-dagger" || name == "mappo"
+             ? sim::RewardPreset::kTeam
                                                            : sim::RewardPreset::kShaped;
 }
 
@@ -92,6 +107,7 @@ std::vector<std::string> PresetParts(const std::string& name) {
 absl::StatusOr<PresetRecipe> ApplyPresetRecipe(const std::string& name,
                                                const std::vector<std::string>& leave_out,
                                                sim::EpisodeConfig* episode) {
+  if (name == "mappo") episode->team_potential = true;
   const std::vector<std::string> parts = PresetParts(name);
   std::vector<std::string> kept = parts;
   for (size_t i = 0; i < leave_out.size(); ++i) {
@@ -137,9 +153,10 @@ absl::StatusOr<std::string> AlgorithmPredictor(const std::string& algorithm,
     }
     return std::string("ssig");
   }
-  if (algorithm != "sac" && algorithm != "sac-oracle" && algorithm != "maddpg") {
+  if (algorithm != "sac" && algorithm != "sac-oracle" && algorithm != "maddpg" &&
+      algorithm != "mappo") {
     return absl::InvalidArgumentError(
-        absl::StrCat("algo: unknown \"", algorithm, "\" (sac, sac-oracle, s4ac, maddpg)"));
+        absl::StrCat("algo: unknown \"", algorithm, "\" (sac, sac-oracle, s4ac, maddpg, mappo)"));
   }
   return requested;
 }

@@ -36,6 +36,9 @@ namespace auvhunt::learner {
 //               PresetRecipe's parts (DAgger on scripted-v2, the observation
 //               variants, the input standardisation).
 // INVALID_ARGUMENT ("preset: ...") for another name.
+//   mappo       the on-policy learner from scratch (--algo mappo): 64 envs,
+//               rollouts of 128 steps, 20 M env-steps, 120 min, reward team
+//               with the team potential (docs/learner.md#mappo).
 absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int* num_envs);
 
 // The reward preset a training preset trains with unless --reward says
@@ -91,9 +94,13 @@ void ApplyAlgorithmLearner(const std::string& algorithm, TrainConfig* config);
 // without delay (L = 0, P_c = 1, a lossless channel); the others as given.
 void ApplyAlgorithm(const std::string& algorithm, sim::EpisodeConfig* episode);
 
-// The base episode seed of a training run with `seed` (its episodes use
-// this + e; evaluation episodes use sim::kFrozenSeed + e instead).
-inline uint64_t TrainingEpisodeSeed(uint64_t seed) { return seed * 1000003; }
+// The base episode seed of a training run with `seed`: its episodes use
+// 10^9 · (seed + 1) + e, a range of its own for e < 10^9, disjoint from frozen
+// evaluation and milestones (sim::kFrozenSeed + e, 1 000 000 + e) and demos
+// (2 000 000 + e), and from every other training seed's. Runs recorded
+// before this rule used seed · 1 000 003 (which for seeds 1 and 2 trained on
+// evaluation and demo episodes); CheckpointEpisodeSeedBase keeps theirs.
+inline uint64_t TrainingEpisodeSeed(uint64_t seed) { return (seed + 1) * 1000000000ULL; }
 
 }  // namespace auvhunt::learner
 

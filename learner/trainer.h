@@ -13,7 +13,9 @@
 
 #include "absl/status/statusor.h"
 #include "learner/group_predictor.h"
+#include "learner/curriculum.h"
 #include "learner/jump_start.h"
+#include "learner/mappo_config.h"
 #include "learner/maddpg_config.h"
 #include "learner/minibatch.h"
 #include "learner/sac_config.h"
@@ -65,6 +67,9 @@ struct TrainConfig {
   int checkpoint_every = 100;      // episodes between checkpoints (0 = only at the end)
   int keep_checkpoints = 2;        // older checkpoints are deleted
   uint64_t seed = 1;               // networks, sampling, warm-up actions
+  // The training episodes' base seed (recorded in checkpoints, so a resume
+  // keeps it): TrainingEpisodeSeed(seed) for new runs.
+  uint64_t episode_seed_base = 0;
   bool progress = true;            // a progress line on stderr every few seconds
   double max_wall_s = 0.0;         // stop (with a checkpoint) after this long; 0 = no limit
   // Polled after every batch step: true = checkpoint and stop, as max_wall_s
@@ -100,6 +105,14 @@ struct TrainConfig {
   // name and the scale, recorded in checkpoints and exported actors.
   std::string residual_base;
   double residual_scale = 0.3;
+  // The on-policy learner's settings (algorithm "mappo", TrainOnPolicy).
+  MappoConfig mappo;
+  // The capture curriculum (learner/curriculum.h); null = the scenario's
+  // rule from the start. Training only.
+  std::shared_ptr<const CurriculumConfig> curriculum;
+  // The scenario's capture rule: what a level leaves unset (the curriculum's
+  // numbers in the value input).
+  geometry::CaptureSpec capture;
   absl::Status Validate() const;
 };
 
@@ -124,6 +137,17 @@ struct TrainResult {
 // the first differing field.
 absl::StatusOr<TrainResult> Train(sim::BatchedEnv* env, sim::BatchedEnv* eval_env,
                                   const TrainConfig& config);
+
+// Trains the on-policy learner (algorithm "mappo", learner/mappo_agent.h) on
+// `env` for config.mappo.env_steps env-steps, in rollouts of
+// config.mappo.rollout_steps steps of every env, with the curriculum when
+// config.curriculum is set (it needs an env that takes a DifficultyChooser).
+// Milestones, metrics.csv, eval.csv, best/, checkpoints and exported actors
+// as Train's. A resume restarts the episodes in progress at the checkpoint
+// (rollouts end on a checkpoint), so with one env and rollout_steps a
+// multiple of max_steps it continues exactly.
+absl::StatusOr<TrainResult> TrainOnPolicy(sim::BatchedEnv* env, sim::BatchedEnv* eval_env,
+                                          const TrainConfig& config);
 
 // Fine-tuning (the paper's test protocol, SPEC §5): loads the checkpoint,
 // keeps training with stochastic actions on `env` for `episodes` episodes and

@@ -61,6 +61,10 @@ absl::Status AppendOptions(const google::protobuf::Map<std::string, std::string>
                                                        ")"));
       }
     }
+    if (name == "curriculum" && value != "capture") {
+      return absl::InvalidArgumentError(absl::StrCat(
+          field, ": only the named ladder \"capture\" (a ladder file would be a server path)"));
+    }
     args->push_back("--" + name);
     if (!value.empty()) args->push_back(value);
   }
@@ -177,9 +181,10 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& r,
                                                    const std::string& demos_dir) {
   std::vector<std::string> args = {"train"};
   const std::string algo = r.algorithm().empty() ? "sac" : r.algorithm();
-  if (algo != "sac" && algo != "sac-oracle" && algo != "s4ac" && algo != "maddpg") {
+  if (algo != "sac" && algo != "sac-oracle" && algo != "s4ac" && algo != "maddpg" &&
+      algo != "mappo") {
     return absl::InvalidArgumentError(
-        absl::StrCat("algorithm: unknown \"", algo, "\" (sac, sac-oracle, s4ac, maddpg)"));
+        absl::StrCat("algorithm: unknown \"", algo, "\" (sac, sac-oracle, s4ac, maddpg, mappo)"));
   }
   args.insert(args.end(), {"--algo", algo, "--scenario", scenario_arg});
   if (!r.preset().empty()) {

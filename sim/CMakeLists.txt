@@ -5,6 +5,7 @@ add_library(auvhunt_sim
   batched_env.cc
   current.cc
   delay.cc
+  difficulty.cc
   env_config.cc
   env_spec_json.cc
   episode.cc

@@ -1,5 +1,7 @@
 #include "sim/batched_env.h"
 
+#include "absl/strings/str_cat.h"
+
 namespace auvhunt::sim {
 
 absl::Status BatchConfig::Validate() const {
@@ -16,6 +18,12 @@ absl::Status BatchConfig::Validate() const {
     return absl::InvalidArgumentError("layout_offset: must be in [0, 2^53]");
   }
   return episode.Validate();
+}
+
+absl::Status BatchedEnv::SetDifficultyChooser(DifficultyChooser /*chooser*/) {
+  return absl::UnimplementedError(
+      "--curriculum: this environment cannot vary its episodes' difficulty (the world "
+      "service's wire does not carry it); train in-process, without --server");
 }
 
 }  // namespace auvhunt::sim

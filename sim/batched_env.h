@@ -5,9 +5,11 @@
 #define AUVHUNT_SIM_BATCHED_ENV_H_
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "absl/status/status.h"
+#include "sim/difficulty.h"
 #include "sim/env_config.h"
 #include "sim/outcome.h"
 
@@ -66,6 +68,10 @@ struct BatchStep {
   std::vector<EpisodeSummary> ended;         // episodes that ended in this step, by env index
 };
 
+// Chooses the difficulty of episode number `episode` as it starts (the
+// capture curriculum). Returns a valid Difficulty.
+using DifficultyChooser = std::function<Difficulty(int64_t episode)>;
+
 class BatchedEnv {
  public:
   virtual ~BatchedEnv() = default;
@@ -89,6 +95,14 @@ class BatchedEnv {
   // state, observation is already the next episode's first. INVALID_ARGUMENT
   // (and no state change) for a wrong size or a NaN/Inf action.
   virtual absl::Status Step(const std::vector<float>& actions, BatchStep* out) = 0;
+
+  // From now on calls `chooser` once as each episode starts (Reset,
+  // ResetEnvs and the same-step auto-reset, in the order of their numbers,
+  // on the calling thread) and runs that episode at the difficulty it
+  // returns; null restores the scenario's own. UNIMPLEMENTED (naming
+  // --curriculum) where the env cannot: a remote env, whose wire does not
+  // carry a difficulty.
+  virtual absl::Status SetDifficultyChooser(DifficultyChooser chooser);
 };
 
 }  // namespace auvhunt::sim

@@ -48,6 +48,34 @@ Episode::Episode(std::shared_ptr<const geometry::World> world, const EpisodeConf
     ring_progress_ = std::make_unique<RingProgressFilter>(spec_);
     scratch_observation_.resize(spec_.observation_size());
   }
+  capture_ = world_->layout().capture;
+}
+
+void Episode::set_difficulty(const Difficulty& difficulty) {
+  AUVHUNT_CHECK(difficulty.Validate().ok());
+  difficulty_ = difficulty;
+  capture_ = ApplyDifficulty(world_->layout().capture, difficulty);
+}
+
+Vec3 Episode::ScaledStart(int i, const Vec3& start, const Vec3& evader_start,
+                          double clearance) const {
+  const double s = difficulty_.start_scale;
+  if (s >= 1.0) return start;
+  const geometry::Box& vol = world_->volume();
+  const double obstacle_gap = std::max(2.0, clearance);
+  const double hunter_gap = std::max(4.0, 2 * clearance);
+  auto at = [&](double scale) {
+    return Vec3(evader_start.x() + scale * (start.x() - evader_start.x()),
+                evader_start.y() + scale * (start.y() - evader_start.y()), start.z());
+  };
+  // Outwards from s in 1 % steps of the offset, back to the unscaled start.
+  for (double scale = s; scale < 1.0; scale += 0.01) {
+    const Vec3 p = at(scale);
+    bool ok = vol.Contains(p) && !world_->PointInObstacle(p, obstacle_gap);
+    for (int j = 0; ok && j < i; ++j) ok = (hunters_[j].position - p).norm() >= hunter_gap;
+    if (ok) return p;
+  }
+  return start;
 }
 
 void Episode::StartPositions() {
@@ -79,6 +107,7 @@ void Episode::StartPositions() {
   if (evader_turn != 0.0) {
     evader_.velocity = Eigen::AngleAxisd(evader_turn, Vec3::UnitZ()) * evader_.velocity;
   }
+  evader_.velocity *= difficulty_.evader_speed_scale;
 
   for (int i = 0; i < num_hunters_; ++i) {
     const auto& start = layout.hunters[i];
@@ -93,6 +122,7 @@ void Episode::StartPositions() {
         break;
       }
     }
+    s.position = ScaledStart(i, s.position, evader_.position, clearance);
     const Vec3 to_evader = evader_.position - s.position;
     s.heading = start.heading_deg ? WrapAngle(DegToRad(*start.heading_deg))
                                   : std::atan2(to_evader.y(), to_evader.x());
@@ -151,7 +181,7 @@ double Episode::CentroidToEvader() const {
 
 bool Episode::Captured() const {
   for (int i = 0; i < num_hunters_; ++i) scratch_positions_[i] = hunters_[i].position;
-  return IsCaptured(world_->layout().capture, scratch_positions_, evader_.position);
+  return IsCaptured(capture_, scratch_positions_, evader_.position, difficulty_.hunters_required);
 }
 
 void Episode::Step(const float* actions, EpisodeStep* out) {
@@ -176,6 +206,7 @@ void Episode::Step(const float* actions, EpisodeStep* out) {
   // Simultaneous decisions.
   const double t0 = t_ * config_.dt;
   const Vec3 evader_velocity =
+      difficulty_.evader_speed_scale *
       evader_policy_.DecideVelocity(evader_, scratch_positions_, config_.dt, t0);
   evader_.velocity = evader_velocity;
   for (int i = 0; i < num_hunters_; ++i) {
@@ -282,7 +313,8 @@ void Episode::ComputeRewards(const std::vector<double>& prev_target, double prev
   in.evader = evader_.position;
   in.outcome = outcome_;
   in.team_potential = config_.team_potential;
-  in.capture = world_->layout().capture;
+  in.capture = capture_;
+  in.hunters_required = difficulty_.hunters_required;
   sim::ComputeRewards(in, &out->reward, &out->reward_terms);
   for (int i = 0; i < num_hunters_; ++i) returns_[i] += out->reward[i];
 }

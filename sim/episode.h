@@ -13,6 +13,7 @@
 #include "geometry/world.h"
 #include "sim/acoustic_links.h"
 #include "sim/current.h"
+#include "sim/difficulty.h"
 #include "sim/env_config.h"
 #include "sim/evader.h"
 #include "sim/observation_codec.h"
@@ -57,6 +58,12 @@ class Episode {
   // Starts a new episode from the layout's starts (jittered when configured)
   // using `seed`. Clears the delay history and the recorded trajectory.
   void Reset(uint64_t seed);
+  // The difficulty of the episodes started from now on (the default: the
+  // scenario's own rule, starts and evader speed). Must be valid.
+  void set_difficulty(const Difficulty& difficulty);
+  const Difficulty& difficulty() const { return difficulty_; }
+  // The capture rule in force (the layout's under the difficulty).
+  const geometry::CaptureSpec& capture_rule() const { return capture_; }
 
   // Advances one decision step with actions [H][3] in [−1, 1] (finite values
   // outside are clipped; the caller rejects NaN/Inf). Must not be called
@@ -90,6 +97,10 @@ class Episode {
 
  private:
   void StartPositions();
+  // Scales hunter `i`'s horizontal offset from `evader_start` by the
+  // difficulty's start_scale, then moves it back out along that line until it
+  // is clear (Difficulty::start_scale).
+  Vec3 ScaledStart(int i, const Vec3& start, const Vec3& evader_start, double clearance) const;
   void ComputeSonar();
   // Appends the current state; `step` is the step that led to it (null at
   // the reset).
@@ -119,6 +130,9 @@ class Episode {
   int num_hunters_;
   int max_steps_;
   int substeps_;
+
+  Difficulty difficulty_;
+  geometry::CaptureSpec capture_;  // the layout's rule under difficulty_
 
   // Mutable episode state.
   uint64_t seed_ = 0;

@@ -44,7 +44,18 @@ LocalBatchedEnv::LocalBatchedEnv(std::vector<std::shared_ptr<const geometry::Wor
   }
   spec_ = episodes_.front()->spec();
   episode_numbers_.assign(config.num_envs, 0);
+  difficulties_.assign(config.num_envs, Difficulty{});
   steps_.resize(config.num_envs);
+}
+
+absl::Status LocalBatchedEnv::SetDifficultyChooser(DifficultyChooser chooser) {
+  difficulty_chooser_ = std::move(chooser);
+  return absl::OkStatus();
+}
+
+void LocalBatchedEnv::NumberEpisode(int env, int64_t number) {
+  episode_numbers_[env] = number;
+  difficulties_[env] = difficulty_chooser_ ? difficulty_chooser_(number) : Difficulty{};
 }
 
 void LocalBatchedEnv::PrepareOutput(BatchStep* out) const {
@@ -76,6 +87,7 @@ void LocalBatchedEnv::StartEpisode(int env, int64_t number) {
     episodes_[env] = std::make_unique<Episode>(world, config_.episode);
     episodes_[env]->set_record(config_.keep_trajectories > 0);
   }
+  episodes_[env]->set_difficulty(difficulties_[env]);
   episodes_[env]->Reset(config_.seed + static_cast<uint64_t>(number));
 }
 
@@ -94,7 +106,7 @@ void LocalBatchedEnv::WriteEnv(int env, BatchStep* out) const {
 
 absl::Status LocalBatchedEnv::Reset(BatchStep* out) {
   next_episode_ = 0;
-  for (int k = 0; k < num_envs(); ++k) episode_numbers_[k] = next_episode_++;
+  for (int k = 0; k < num_envs(); ++k) NumberEpisode(k, next_episode_++);
   PrepareOutput(out);
   pool_.ParallelFor(num_envs(), [&](int k) {
     StartEpisode(k, episode_numbers_[k]);
@@ -122,7 +134,10 @@ absl::Status LocalBatchedEnv::CheckEnvs(const std::vector<int>& envs) const {
 absl::Status LocalBatchedEnv::ResetEnvs(const std::vector<int>& envs, BatchStep* out) {
   RETURN_IF_ERROR(CheckEnvs(envs));
   PrepareOutput(out);
-  for (int k : envs) StartEpisode(k, next_episode_++);
+  for (int k : envs) {
+    NumberEpisode(k, next_episode_++);
+    StartEpisode(k, episode_numbers_[k]);
+  }
   for (int k = 0; k < num_envs(); ++k) WriteEnv(k, out);
   return absl::OkStatus();
 }
@@ -156,6 +171,7 @@ absl::Status LocalBatchedEnv::ResetEnvsAs(const std::vector<int>& envs,
   }
   PrepareOutput(out);
   for (size_t i = 0; i < envs.size(); ++i) {
+    NumberEpisode(envs[i], numbers[i]);
     StartEpisode(envs[i], numbers[i]);
     next_episode_ = std::max(next_episode_, numbers[i] + 1);
   }
@@ -234,7 +250,7 @@ absl::Status LocalBatchedEnv::StepImpl(const std::vector<float>& actions, bool a
       recorded_.push_back(RecordedEpisode{sum, e.trajectory(), e.world()});
       while (static_cast<int>(recorded_.size()) > config_.keep_trajectories) recorded_.pop_front();
     }
-    if (auto_reset) episode_numbers_[k] = next_episode_++;
+    if (auto_reset) NumberEpisode(k, next_episode_++);
   }
   if (auto_reset && !out->ended.empty()) {
     pool_.ParallelFor(static_cast<int>(out->ended.size()), [&](int i) {

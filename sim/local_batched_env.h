@@ -37,6 +37,7 @@ class LocalBatchedEnv : public BatchedEnv {
   absl::Status Reset(BatchStep* out) override;
   absl::Status ResetEnvs(const std::vector<int>& envs, BatchStep* out) override;
   absl::Status Step(const std::vector<float>& actions, BatchStep* out) override;
+  absl::Status SetDifficultyChooser(DifficultyChooser chooser) override;
 
   // Step without auto-reset: envs whose episode ends stay ended (their
   // observation is the final one) until ResetEnvsAs restarts them; stepping
@@ -66,6 +67,9 @@ class LocalBatchedEnv : public BatchedEnv {
   LocalBatchedEnv(std::vector<std::shared_ptr<const geometry::World>> worlds,
                   const BatchConfig& config);
   void PrepareOutput(BatchStep* out) const;
+  // Numbers env `env`'s next episode `number` and chooses its difficulty
+  // (serially, in number order); StartEpisode then starts it.
+  void NumberEpisode(int env, int64_t number);
   void StartEpisode(int env, int64_t number);
   void WriteEnv(int env, BatchStep* out) const;
   absl::Status CheckEnvs(const std::vector<int>& envs) const;
@@ -76,6 +80,8 @@ class LocalBatchedEnv : public BatchedEnv {
   EnvSpec spec_;
   std::vector<std::unique_ptr<Episode>> episodes_;
   std::vector<int64_t> episode_numbers_;
+  DifficultyChooser difficulty_chooser_;  // null = the scenario's own
+  std::vector<Difficulty> difficulties_;  // [env] of the episode it starts next
   std::vector<EpisodeStep> steps_;
   int64_t next_episode_ = 0;
   ThreadPool pool_;

@@ -12,6 +12,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -41,6 +42,9 @@ class ResidualEnv : public BatchedEnv {
   absl::Status Reset(BatchStep* out) override;
   absl::Status ResetEnvs(const std::vector<int>& envs, BatchStep* out) override;
   absl::Status Step(const std::vector<float>& actions, BatchStep* out) override;
+  absl::Status SetDifficultyChooser(DifficultyChooser chooser) override {
+    return inner_->SetDifficultyChooser(std::move(chooser));
+  }
 
   // The base actions of the last Reset or Step ([N][H][3], as the base gave them).
   const std::vector<float>& base_actions() const { return base_; }

@@ -28,8 +28,23 @@ double LargestBearingGap(const std::vector<Vec3>& hunters, const Vec3& evader) {
   return gap;
 }
 
-bool IsCaptured(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunters,
-                const Vec3& evader) {
+std::vector<Vec3> NearestHunters(const std::vector<Vec3>& hunters, const Vec3& evader, int k) {
+  if (k <= 0 || k >= static_cast<int>(hunters.size())) return hunters;
+  std::vector<Vec3> nearest = hunters;
+  std::partial_sort(nearest.begin(), nearest.begin() + k, nearest.end(),
+                    [&evader](const Vec3& a, const Vec3& b) {
+                      return (a - evader).squaredNorm() < (b - evader).squaredNorm();
+                    });
+  nearest.resize(k);
+  return nearest;
+}
+
+bool IsCaptured(const geometry::CaptureSpec& rule, const std::vector<Vec3>& all_hunters,
+                const Vec3& evader, int hunters_required) {
+  if (hunters_required > 0 && hunters_required < static_cast<int>(all_hunters.size())) {
+    return IsCaptured(rule, NearestHunters(all_hunters, evader, hunters_required), evader);
+  }
+  const std::vector<Vec3>& hunters = all_hunters;
   if (hunters.empty()) return false;
   double z_min = std::numeric_limits<double>::infinity();
   double z_max = -z_min;
@@ -45,8 +60,12 @@ bool IsCaptured(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunt
   return LargestBearingGap(hunters, evader) <= DegToRad(rule.max_gap_deg) + 1e-9;
 }
 
-double TeamPotential(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunters,
-                     const Vec3& evader) {
+double TeamPotential(const geometry::CaptureSpec& rule, const std::vector<Vec3>& all_hunters,
+                     const Vec3& evader, int hunters_required) {
+  if (hunters_required > 0 && hunters_required < static_cast<int>(all_hunters.size())) {
+    return TeamPotential(rule, NearestHunters(all_hunters, evader, hunters_required), evader);
+  }
+  const std::vector<Vec3>& hunters = all_hunters;
   double farthest = 0.0;
   for (const auto& p : hunters) farthest = std::max(farthest, (p - evader).norm());
   const double radius = rule.radius_m;
@@ -94,8 +113,8 @@ void ComputeRewards(const RewardInputs& in, std::vector<float>* reward, std::vec
   const bool phi_zero = team ? in.outcome == Outcome::kCapture : terminal;
   double team_prev = 0.0, team_next = 0.0;
   if (team && in.team_potential) {
-    team_prev = TeamPotential(in.capture, in.prev_hunters, in.prev_evader);
-    team_next = TeamPotential(in.capture, in.hunters, in.evader);
+    team_prev = TeamPotential(in.capture, in.prev_hunters, in.prev_evader, in.hunters_required);
+    team_next = TeamPotential(in.capture, in.hunters, in.evader, in.hunters_required);
   }
 
   for (int i = 0; i < n; ++i) {

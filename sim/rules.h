@@ -19,9 +19,15 @@ double LargestBearingGap(const std::vector<Vec3>& hunters, const Vec3& evader);
 
 // Every hunter within radius_m (3D), the largest bearing gap ≤ max_gap_deg
 // (+1e-9 rad) when gap_rule is on, and the evader's depth within
-// [min hunter z − margin, max hunter z + margin].
+// [min hunter z − margin, max hunter z + margin]. With 0 < hunters_required <
+// hunters.size(), only that many hunters nearest the evader must meet it
+// (the capture curriculum, sim/difficulty.h).
 bool IsCaptured(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunters,
-                const Vec3& evader);
+                const Vec3& evader, int hunters_required = 0);
+
+// The `k` hunters nearest `evader` (all of them when k is 0 or at least
+// their number), nearest first when fewer.
+std::vector<Vec3> NearestHunters(const std::vector<Vec3>& hunters, const Vec3& evader, int k);
 
 // Everything the reward of one step depends on.
 struct RewardInputs {
@@ -37,6 +43,7 @@ struct RewardInputs {
   // before the step.
   bool team_potential = false;
   geometry::CaptureSpec capture;
+  int hunters_required = 0;  // the team potential over the k nearest (0 = all)
   std::vector<Vec3> prev_hunters;
   Vec3 prev_evader = Vec3::Zero();
 };
@@ -44,8 +51,9 @@ struct RewardInputs {
 // The team capture-margin potential of reward `team` (SPEC §10.1):
 // −[max(0, max_j d_j − R) + R·max(0, gap − G)/G]/100, the gap term 0 when
 // `rule` has no gap rule.
+// With 0 < hunters_required < hunters.size(), over that many nearest hunters.
 double TeamPotential(const geometry::CaptureSpec& rule, const std::vector<Vec3>& hunters,
-                     const Vec3& evader);
+                     const Vec3& evader, int hunters_required = 0);
 
 // Per-hunter terms in the order of RewardTermName (safe, encircle, holding,
 // hunting, finish, shaping); `terms` is [H][kNumRewardTerms], `reward` [H]

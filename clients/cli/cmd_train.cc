@@ -75,7 +75,18 @@ struct TrainOptions {
   LearningFlags learning;
   bool quiet = false;
   bool check = false;  // set everything up, then exit without training
+  // The on-policy learner (--algo mappo); 0 / empty = the preset's.
+  std::string curriculum;  // "" = none | capture | a ladder file
+  int64_t env_steps = 0;
+  int rollout_steps = 0;
+  int ppo_epochs = 0;
+  int minibatches = 0;
+  double clip = 0;
+  double entropy_coef = -1;  // < 0 = the preset's
+  int64_t eval_every_steps = -1;  // < 0 = the preset's
 };
+
+
 
 // The jump-start guide `opt` asks for, acting on `env`'s episodes.
 absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
@@ -132,6 +143,44 @@ absl::Status AsFlag(const absl::Status& status) {
   return absl::InvalidArgumentError(absl::StrCat("--", status.message()));
 }
 
+// --algo mappo's flags and --curriculum onto `tc`, refused for another learner
+// where they only mean something to MAPPO.
+absl::Status ApplyMappoFlags(const TrainOptions& opt, learner::TrainConfig* tc) {
+  if (!opt.curriculum.empty()) {
+    if (!opt.server.empty()) {
+      return absl::InvalidArgumentError(
+          "--curriculum: not with --server (the world service's wire does not carry an "
+          "episode's difficulty); train in-process");
+    }
+    ASSIGN_OR_RETURN(auto ladder, learner::LoadCurriculum(opt.curriculum));
+    tc->curriculum = std::make_shared<const learner::CurriculumConfig>(std::move(ladder));
+  }
+  const bool mappo = opt.algo == "mappo";
+  const std::pair<const char*, bool> given[] = {
+      {"--env-steps", opt.env_steps > 0},     {"--rollout-steps", opt.rollout_steps > 0},
+      {"--ppo-epochs", opt.ppo_epochs > 0},   {"--minibatches", opt.minibatches > 0},
+      {"--clip", opt.clip > 0},               {"--entropy-coef", opt.entropy_coef >= 0},
+      {"--eval-every-steps", opt.eval_every_steps >= 0}};
+  for (const auto& [flag, set] : given) {
+    if (set && !mappo) {
+      return absl::InvalidArgumentError(absl::StrCat(flag, ": the on-policy learner's (--algo mappo)"));
+    }
+  }
+  if (!mappo) return absl::OkStatus();
+  learner::MappoConfig& m = tc->mappo;
+  if (opt.env_steps > 0) m.env_steps = opt.env_steps;
+  if (opt.rollout_steps > 0) m.rollout_steps = opt.rollout_steps;
+  if (opt.ppo_epochs > 0) m.epochs = opt.ppo_epochs;
+  if (opt.minibatches > 0) m.minibatches = opt.minibatches;
+  if (opt.clip > 0) m.clip = opt.clip;
+  if (opt.entropy_coef >= 0) m.entropy_coef = opt.entropy_coef;
+  if (opt.eval_every_steps >= 0) m.eval_every_steps = opt.eval_every_steps;
+  if (opt.hidden > 0) m.hidden = opt.hidden;
+  if (opt.lr > 0) m.lr = opt.lr;
+  tc->sac.layout = learner::NetworkLayout::kShared;
+  return AsFlag(m.Validate());
+}
+
 // MADDPG's flags onto `tc`: refused for another learner, and checked.
 absl::Status ApplyMaddpgFlags(const TrainOptions& opt, learner::TrainConfig* tc) {
   const char* names[3] = {"--noise", "--noise-end", "--noise-decay"};
@@ -181,6 +230,7 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   RETURN_IF_ERROR(AsFlag(learner::ApplyTrainPreset(opt.preset, &tc, envs)));
   learner::ApplyAlgorithmLearner(opt.algo, &tc);
   RETURN_IF_ERROR(ApplyMaddpgFlags(opt, &tc));
+  RETURN_IF_ERROR(ApplyMappoFlags(opt, &tc));
   if (opt.episodes > 0) tc.episodes = opt.episodes;
   if (opt.envs > 0) *envs = opt.envs;
   if (opt.hidden > 0) tc.sac.hidden = opt.hidden;
@@ -289,6 +339,35 @@ absl::Status ApplyResidual(const TrainOptions& opt, StackConfig* sc, learner::Tr
   return absl::OkStatus();
 }
 
+// The run's first line: what is trained, on what, with which settings.
+void PrintTrainHeader(const TrainOptions& opt, const learner::TrainConfig& tc,
+                      const StackConfig& sc, int envs) {
+  const sim::DelayConfig& d = sc.batch.episode.delay;
+  const std::string channel =
+      absl::StrFormat("delay L=%d (loss %g, extra latency 0..%d), predictor %s", d.latency,
+                      d.loss_probability, d.extra_latency_max, tc.predictor);
+  if (tc.algorithm == "mappo") {
+    std::fprintf(stderr,
+                 "training mappo from scratch on %s: %lld env-steps in rollouts of %d envs x %d "
+                 "steps, %d epochs x %d minibatches, hidden %d, curriculum %s, preset %s, "
+                 "reward %s%s, %s -> %s\n",
+                 tc.scenario.c_str(), static_cast<long long>(tc.mappo.env_steps), envs,
+                 tc.mappo.rollout_steps, tc.mappo.epochs, tc.mappo.minibatches, tc.mappo.hidden,
+                 tc.curriculum ? tc.curriculum->name.c_str() : "none", opt.preset.c_str(),
+                 sim::RewardPresetName(sc.batch.episode.reward),
+                 sc.batch.episode.team_potential ? " + team potential" : "", channel.c_str(),
+                 opt.out.c_str());
+    return;
+  }
+  std::fprintf(stderr,
+               "training %s on %s: %d episodes, %d envs, preset %s, reward %s, %s, critic %s, "
+               "networks %s, hidden %d -> %s\n",
+               opt.algo.c_str(), tc.scenario.c_str(), tc.episodes, envs, opt.preset.c_str(),
+               sim::RewardPresetName(sc.batch.episode.reward), channel.c_str(),
+               learner::CriticInputName(tc.sac.critic), opt.networks.c_str(), tc.sac.hidden,
+               opt.out.c_str());
+}
+
 int RunTrain(TrainOptions opt) {
   StopSignals stop;  // SIGTERM / Ctrl-C: checkpoint, then stop
   sim::EpisodeConfig episode;
@@ -323,6 +402,14 @@ int RunTrain(TrainOptions opt) {
   sc.backend = opt.backend;
   sc.batch.num_envs = envs;
   sc.batch.seed = learner::TrainingEpisodeSeed(opt.seed);
+  if (opt.resume) {
+    // A resumed run keeps its episodes' seeds (those before the disjoint rule too).
+    if (auto base = learner::CheckpointEpisodeSeedBase(opt.out, opt.seed); base.ok()) {
+      sc.batch.seed = *base;
+    }
+  }
+  tc->episode_seed_base = sc.batch.seed;
+  tc->capture = layout->capture;
   sc.batch.global_state = true;
   sc.batch.episode = episode;
   if (auto s = opt.episode.Apply(&sc.batch.episode); !s.ok()) return Fail("train", s);
@@ -372,22 +459,16 @@ int RunTrain(TrainOptions opt) {
   }
   tc->stop_requested = [&stop] { return stop.requested(); };
   ReportBlas(opt.quiet);
-  const sim::DelayConfig& d = sc.batch.episode.delay;
-  std::fprintf(stderr,
-               "training %s on %s: %d episodes, %d envs, preset %s, reward %s, delay L=%d "
-               "(loss %g, extra latency 0..%d), predictor %s, critic %s, networks %s, hidden %d "
-               "-> %s\n",
-               opt.algo.c_str(), tc->scenario.c_str(), tc->episodes, envs, opt.preset.c_str(),
-               sim::RewardPresetName(sc.batch.episode.reward), d.latency, d.loss_probability,
-               d.extra_latency_max, tc->predictor.c_str(), learner::CriticInputName(tc->sac.critic),
-               opt.networks.c_str(), tc->sac.hidden, opt.out.c_str());
+  PrintTrainHeader(opt, *tc, sc, envs);
   if (tc->dagger.active()) {
     std::fprintf(stderr, "DAgger: %s labels every observation of the learner's episodes; %s\n",
                  tc->dagger.expert_name.c_str(),
                  tc->dagger.sac ? "SAC with the labels as its cloning target"
                                 : "the actors imitate, the critics are not trained");
   }
-  auto result = learner::Train((*train)->env(), (*eval)->env(), *tc);
+  auto result = tc->algorithm == "mappo"
+                    ? learner::TrainOnPolicy((*train)->env(), (*eval)->env(), *tc)
+                    : learner::Train((*train)->env(), (*eval)->env(), *tc);
   if (!result.ok()) return Fail("train", result.status());
   PrintTrainResult(*result, **train, tc->predictor);
   return 0;
@@ -436,6 +517,27 @@ void AddScriptedHelpFlags(CLI::App* train, TrainOptions* t) {
                   "(floored at 0.05) before pretraining; needs --demos");
 }
 
+// The on-policy learner's flags (--algo mappo) and the curriculum.
+void AddMappoFlags(CLI::App* train, TrainOptions* t) {
+  train->add_option("--curriculum", t->curriculum,
+                    "capture (the default ladder: levels from 1 hunter within 40 m of a half-speed "
+                    "evader from starts at 0.3 of their distance up to the scenario's rule) | a "
+                    "ladder file (JSON, docs/learner.md#curriculum); training only, evaluations "
+                    "use the scenario's rule");
+  train->add_option("--env-steps", t->env_steps, "mappo: the budget in env-steps (default: the "
+                                                 "preset's, 20 M)");
+  train->add_option("--rollout-steps", t->rollout_steps,
+                    "mappo: steps of every env per rollout (default 128)");
+  train->add_option("--ppo-epochs", t->ppo_epochs, "mappo: passes over each rollout (default 5)");
+  train->add_option("--minibatches", t->minibatches, "mappo: minibatches per pass (default 4)");
+  train->add_option("--clip", t->clip, "mappo: the ratio's clip epsilon (default 0.2)");
+  train->add_option("--entropy-coef", t->entropy_coef,
+                    "mappo: weight of the Gaussian's entropy (default 0.01)");
+  train->add_option("--eval-every-steps", t->eval_every_steps,
+                    "mappo: env-steps between milestone evaluations of --eval-episodes frozen "
+                    "full-task episodes (default 500000; 0 = none)");
+}
+
 }  // namespace
 
 void AddTrainCommands(CLI::App* app, int* exit_code) {
@@ -445,7 +547,8 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train
       ->add_option("--algo", t->algo,
                    "sac | sac-oracle (no delay) | s4ac (sac + ssig) | maddpg (deterministic "
-                   "actors with exploration noise, joint critics)")
+                   "actors with exploration noise, joint critics) | mappo (on-policy PPO for the "
+                   "team, shared actor, central value; preset mappo; docs/learner.md#mappo)")
       ->capture_default_str();
   train
       ->add_option("--scenario", t->scenario,
@@ -464,13 +567,16 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
           "run folder (metrics.csv, eval.csv, checkpoints/, best/: the best milestone's actors)")
       ->required();
   train->add_flag("--resume", t->resume, "continue from the run folder's latest checkpoint");
-  train
+  CLI::Option* preset_flag =
+      train
       ->add_option("--preset", t->preset,
                    "cpu-budget | paper | bootstrap (cpu-budget sizes with SPEC §10's fixes: "
                    "central critic with LayerNorm, entropy target -1.5 without backup, reward "
                    "team; meant with --demos) | bootstrap-dagger (bootstrap with DAgger on "
                    "scripted-v2, --relative-bearing --evader-velocity --actor-input-norm, "
-                   "hidden 256, demo share 0.25, 4000 episodes, 45 min; needs --demos)")
+                   "hidden 256, demo share 0.25, 4000 episodes, 45 min; needs --demos) | mappo "
+                   "(--algo mappo's default: 64 envs, rollouts of 128 steps, 20 M env-steps, "
+                   "120 min, reward team with --team-potential)")
       ->capture_default_str();
   train
       ->add_option("--leave-out", t->leave_out,
@@ -532,8 +638,10 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_flag("--check", t->check,
                   "set the run up (flags, scenario, demos, servers) and exit without training: "
                   "exit status 0 when it would start");
+  AddMappoFlags(train, t.get());
   train->callback([=]() {
     for (int k = 0; k < 3; ++k) t->noise_given[k] = noise_flags[k]->count() > 0;
+    if (t->algo == "mappo" && preset_flag->count() == 0) t->preset = "mappo";
     *exit_code = RunTrain(*t);
   });
 }

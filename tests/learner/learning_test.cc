@@ -15,10 +15,13 @@
 #include "learner/cpu_threads.h"
 #include "learner/exported_actor.h"
 #include "learner/maddpg_agent.h"
+#include "learner/mappo_agent.h"
 #include "learner/sac_agent.h"
+#include "learner/train_presets.h"
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
+#include "sim/observation_codec.h"
 #include "sim/residual_env.h"
 #include "sim/scripted_policy.h"
 
@@ -27,6 +30,7 @@ namespace {
 
 constexpr int kEvalEpisodes = 50;
 constexpr int kMaddpgEpisodes = 400;
+constexpr int64_t kMappoEnvSteps = 16 * 64 * 600;  // 600 rollouts of 16 envs x 64 steps
 
 sim::BatchConfig Batch(uint64_t seed, int envs) {
   sim::BatchConfig c;
@@ -254,6 +258,57 @@ TEST(LearningTest, TheBestMilestonesActorsAreKept) {
   auto actor = ExportedActor::Load(dir + "/best");
   ASSERT_TRUE(actor.ok()) << actor.status();
   EXPECT_EQ(actor->info().residual_base, "scripted-fit");
+}
+
+// MAPPO learns the same pursuit from scratch: a fixed number of rollouts
+// (so of env-steps and updates, whatever the machine's speed); its frozen
+// team catches the evader its untrained actor never catches.
+TEST(LearningTest, MappoHuntersLearnToCatchAFleeingEvader) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  auto layout = geometry::LoadScenario("learn-chase");
+  ASSERT_TRUE(layout.ok()) << layout.status();
+  std::shared_ptr<const geometry::World> world = *geometry::World::Build(*layout);
+  const std::string dir = ::testing::TempDir() + "/learning_mappo";
+  std::filesystem::remove_all(dir);
+  TrainConfig config = Training(dir);
+  config.algorithm = "mappo";
+  config.capture = layout->capture;
+  config.mappo.hidden = 64;
+  config.mappo.rollout_steps = 64;
+  config.mappo.env_steps = kMappoEnvSteps;
+  config.mappo.eval_every_steps = 0;
+  config.mappo.checkpoint_every_steps = 0;
+  config.episode.reward = sim::RewardPreset::kTeam;
+  config.episode.team_potential = true;
+  sim::BatchConfig batch = Batch(TrainingEpisodeSeed(1), 16);
+  batch.episode = config.episode;
+
+  auto probe = *sim::LocalBatchedEnv::Create(world, batch);
+  sim::ObservationCodec codec(probe->spec());
+  struct Untrained : sim::Policy {
+    MappoAgent agent;
+    Untrained(int h, int d, int v, const MappoConfig& c, uint64_t seed) : agent(h, d, v, c, seed) {}
+    void Act(const sim::BatchStep& s, std::vector<float>* a) override {
+      agent.Act(s.observation, static_cast<int>(s.episode.size()), true, a);
+    }
+  } untrained(probe->spec().num_hunters, probe->spec().observation_size(),
+              codec.central_state_size() + probe->spec().observation_size() + kLevelFeatures,
+              config.mappo, config.seed);
+  const double before = FrozenSuccess(world, &untrained);
+
+  auto env = *sim::LocalBatchedEnv::Create(world, batch);
+  auto result = TrainOnPolicy(env.get(), nullptr, config);
+  ASSERT_TRUE(result.ok()) << result.status();
+  auto actor = ExportedActor::Load(*LatestCheckpoint(dir));
+  ASSERT_TRUE(actor.ok()) << actor.status();
+  LearnedPolicy trained(*actor);
+  const double after = FrozenSuccess(world, &trained);
+  std::printf("mappo: frozen success over %d episodes: untrained %.0f %%, trained %.0f %% (%lld "
+              "env-steps, %lld updates)\n",
+              kEvalEpisodes, 100 * before, 100 * after, static_cast<long long>(result->env_steps),
+              static_cast<long long>(result->updates));
+  EXPECT_LE(before, 0.10);
+  EXPECT_GE(after, 0.50) << "after " << result->env_steps << " env-steps";
 }
 
 }  // namespace

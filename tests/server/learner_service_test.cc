@@ -265,6 +265,9 @@ TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
   bad.push_back(
       {"the service's flag", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT, "options[out]"});
   (*bad.back().request.mutable_options())["out"] = "/tmp";
+  bad.push_back({"a ladder file on the server", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT,
+                 "options[curriculum]"});
+  (*bad.back().request.mutable_options())["curriculum"] = "/etc/hosts";
   bad.push_back({"demos not uploaded", ShortRun(4), grpc::StatusCode::NOT_FOUND, "demos"});
   bad.back().request.set_demos("none.demos");
   for (const Bad& b : bad) {

@@ -169,8 +169,8 @@ class LearnerClient:
         """Sets a run up as ``auvhunt train --check`` would and starts it.
 
         Args:
-            algorithm: ``"sac"``, ``"sac-oracle"``, ``"s4ac"`` or
-                ``"maddpg"``.
+            algorithm: ``"sac"``, ``"sac-oracle"``, ``"s4ac"``,
+                ``"maddpg"`` or ``"mappo"``.
             scenario: a shipped scenario name or ``"gen:SEED:COUNT"``, or
             layout_json: a layout as JSON text or a dict (exactly one of the
                 two).

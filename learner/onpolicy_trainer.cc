@@ -1,0 +1,438 @@
+// The on-policy training loop (TrainOnPolicy, learner/trainer.h): rollouts of
+// N envs × T steps, GAE across the same-step auto-reset, PPO updates, the
+// curriculum, milestones, metrics and checkpoints.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <limits>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <unordered_map>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "common/status_macros.h"
+#include "learner/checkpoint.h"
+#include "learner/curriculum.h"
+#include "learner/mappo_agent.h"
+#include "learner/ppo_math.h"
+#include "learner/replay_buffer.h"
+#include "learner/train_log.h"
+#include "learner/trainer.h"
+#include "nlohmann/json.hpp"
+#include "sim/observation_codec.h"
+
+namespace auvhunt::learner {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+namespace {
+
+// The rollout being collected: one row per (step, env, hunter).
+struct Rollout {
+  PpoBatch batch;
+  GaeInputs gae;
+};
+
+class OnPolicyLoop {
+ public:
+  OnPolicyLoop(sim::BatchedEnv* env, sim::BatchedEnv* eval_env, const TrainConfig& config)
+      : env_(env),
+        eval_env_(eval_env),
+        config_(config),
+        spec_(env->spec()),
+        codec_(spec_),
+        n_(env->num_envs()),
+        h_(spec_.num_hunters),
+        d_(spec_.observation_size()),
+        c_(codec_.central_state_size()),
+        v_(c_ + d_ + kLevelFeatures),
+        agent_(h_, d_, v_, config.mappo, config.seed),
+        empty_replay_(1, h_, d_, spec_.global_state_size()),
+        term_sums_(static_cast<size_t>(n_) * sim::kNumRewardTerms, 0.0) {
+    if (config.curriculum != nullptr) {
+      curriculum_ = std::make_unique<Curriculum>(*config.curriculum, config.seed);
+    }
+  }
+
+  absl::StatusOr<TrainResult> Run();
+
+ private:
+  absl::Status Load(const std::string& from);
+  absl::Status Collect();
+  void Learn();
+  void RecordEnded(const sim::BatchStep& step);
+  // Value input rows [N][H][V] of `obs`/`global` with env k at level levels[k].
+  void ValueInputs(const std::vector<float>& obs, const std::vector<float>& global,
+                   const std::vector<int>& levels, std::vector<float>* out) const;
+  int LevelOf(int64_t env_episode) const;
+  absl::Status Checkpoint();
+  absl::Status Evaluate();
+  void PrintProgress(bool force);
+  double Elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  int TaskLevel() const { return curriculum_ ? curriculum_->num_levels() - 1 : -1; }
+
+  sim::BatchedEnv* env_;
+  sim::BatchedEnv* eval_env_;
+  const TrainConfig& config_;
+  const sim::EnvSpec spec_;
+  const sim::ObservationCodec codec_;
+  const int n_, h_, d_, c_, v_;
+  MappoAgent agent_;
+  ReplayBuffer empty_replay_;  // checkpoints hold no replay
+  std::unique_ptr<Curriculum> curriculum_;
+  std::unordered_map<int64_t, int> level_of_;  // running episodes' levels, by env number
+  CheckpointCounters counters_;
+  int64_t episode_offset_ = 0;
+  int64_t start_env_steps_ = 0;
+  int successes_ = 0, finished_here_ = 0;
+  double best_milestone_ = -1.0;
+  std::unique_ptr<CsvLog> metrics_, evals_;
+  sim::BatchStep step_, next_;
+  Rollout rollout_;
+  std::vector<float> u_, logp_, actions_, values_, value_in_, final_in_, final_values_;
+  std::vector<int> levels_;
+  std::vector<double> term_sums_;
+  PpoStats stats_;
+  std::deque<int> recent_;  // last 100 episodes at the current level (1 = capture)
+  double recent_reward_ = 0.0;
+  std::vector<sim::EpisodeSummary> summaries_;
+  Clock::time_point start_, last_progress_;
+  double collect_s_ = 0.0, learn_s_ = 0.0;  // this session's rollouts and updates
+  int iterations_ = 0;
+};
+
+int OnPolicyLoop::LevelOf(int64_t env_episode) const {
+  if (!curriculum_) return -1;
+  auto it = level_of_.find(env_episode);
+  return it == level_of_.end() ? curriculum_->level() : it->second;
+}
+
+void OnPolicyLoop::ValueInputs(const std::vector<float>& obs, const std::vector<float>& global,
+                               const std::vector<int>& levels, std::vector<float>* out) const {
+  const int g = spec_.global_state_size();
+  out->resize(static_cast<size_t>(n_) * h_ * v_);
+  for (int k = 0; k < n_; ++k) {
+    float level[kLevelFeatures];
+    const sim::Difficulty task;
+    LevelFeatures(levels[k] >= 0 ? curriculum_->difficulty(levels[k]) : task, config_.capture, h_,
+                  level);
+    for (int i = 0; i < h_; ++i) {
+      float* row = out->data() + (static_cast<size_t>(k) * h_ + i) * v_;
+      codec_.CentralState(global.data() + static_cast<size_t>(k) * g, i, row);
+      std::copy_n(obs.data() + (static_cast<size_t>(k) * h_ + i) * d_, d_, row + c_);
+      std::copy_n(level, kLevelFeatures, row + c_ + d_);
+    }
+  }
+}
+
+absl::Status OnPolicyLoop::Load(const std::string& from) {
+  RETURN_IF_ERROR(CheckSameSetup(from, config_, spec_));
+  RETURN_IF_ERROR(agent_.Load(from));
+  if (config_.group_predictor != nullptr) RETURN_IF_ERROR(config_.group_predictor->Load(from));
+  ASSIGN_OR_RETURN(counters_, ReadCounters(from));
+  const nlohmann::json state =
+      nlohmann::json::parse(agent_.trainer_state(), nullptr, /*allow_exceptions=*/false);
+  if (curriculum_) {
+    if (state.is_discarded() || !state.contains("curriculum")) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(from, ": trained without --curriculum; resume without it"));
+    }
+    RETURN_IF_ERROR(curriculum_->RestoreState(state["curriculum"].dump()));
+  } else if (!state.is_discarded() && state.contains("curriculum")) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(from, ": trained with --curriculum; resume with the same ladder"));
+  }
+  std::fprintf(stderr, "resumed from %s (episode %d, %lld env-steps%s)\n",
+               fs::path(from).filename().c_str(), counters_.episodes,
+               static_cast<long long>(counters_.env_steps),
+               curriculum_ ? absl::StrCat(", level ", curriculum_->level()).c_str() : "");
+  return absl::OkStatus();
+}
+
+absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
+  std::error_code ec;
+  fs::create_directories(config_.out_dir, ec);
+  if (ec) return absl::InternalError(absl::StrCat(config_.out_dir, ": ", ec.message()));
+  bool loaded = false;
+  if (config_.resume) {
+    auto latest = LatestCheckpoint(config_.out_dir);
+    if (latest.ok()) {
+      RETURN_IF_ERROR(Load(*latest));
+      loaded = true;
+    } else if (latest.status().code() != absl::StatusCode::kNotFound) {
+      return latest.status();
+    }
+  }
+  episode_offset_ = counters_.next_episode;
+  start_env_steps_ = counters_.env_steps;
+  const fs::path out(config_.out_dir);
+  KeptRows metrics_rows, eval_rows;
+  if (loaded) {
+    metrics_rows.max_rows = counters_.episodes;
+    eval_rows.max_rows = std::numeric_limits<int64_t>::max();
+    eval_rows.max_first_column = counters_.episodes;
+  }
+  ASSIGN_OR_RETURN(metrics_, CsvLog::Open((out / "metrics.csv").string(),
+                                          MetricsHeader(curriculum_ != nullptr), metrics_rows));
+  ASSIGN_OR_RETURN(evals_, CsvLog::Open((out / "eval.csv").string(), EvalHeader(), eval_rows));
+  if (!loaded) fs::remove_all(out / "best", ec);
+  best_milestone_ = loaded ? BestMilestoneSuccess(config_.out_dir) : -1.0;
+  if (curriculum_) {
+    RETURN_IF_ERROR(env_->SetDifficultyChooser([this](int64_t episode) {
+      const int level = curriculum_->Choose();
+      level_of_[episode] = level;
+      return curriculum_->difficulty(level);
+    }));
+  }
+  RETURN_IF_ERROR(env_->Reset(&step_));
+  start_ = last_progress_ = Clock::now();
+  const MappoConfig& m = config_.mappo;
+  auto next_at = [&](int64_t every) {
+    return every > 0 ? (counters_.env_steps / every + 1) * every : -1;
+  };
+  int64_t next_eval = next_at(m.eval_every_steps), next_ckpt = next_at(m.checkpoint_every_steps);
+  bool stopped = false, by_request = false;
+  while (counters_.env_steps < m.env_steps) {
+    const auto t0 = Clock::now();
+    RETURN_IF_ERROR(Collect());
+    const auto t1 = Clock::now();
+    Learn();
+    collect_s_ += std::chrono::duration<double>(t1 - t0).count();
+    learn_s_ += std::chrono::duration<double>(Clock::now() - t1).count();
+    ++iterations_;
+    if (next_eval > 0 && counters_.env_steps >= next_eval) {
+      RETURN_IF_ERROR(Evaluate());
+      next_eval = next_at(m.eval_every_steps);
+    }
+    if (next_ckpt > 0 && counters_.env_steps >= next_ckpt) {
+      RETURN_IF_ERROR(Checkpoint());
+      next_ckpt = next_at(m.checkpoint_every_steps);
+    }
+    PrintProgress(false);
+    if (config_.max_wall_s > 0 && Elapsed() > config_.max_wall_s) stopped = true;
+    if (config_.stop_requested && config_.stop_requested()) stopped = by_request = true;
+    if (stopped) break;
+  }
+  RETURN_IF_ERROR(Checkpoint());
+  PrintProgress(true);
+  TrainResult result;
+  result.episodes = counters_.episodes;
+  result.env_steps = counters_.env_steps;
+  result.updates = agent_.num_updates();
+  result.first_success_episode = counters_.first_success;
+  result.success = sim::WilsonInterval(successes_, finished_here_);
+  result.wall_s = Elapsed();
+  result.total_wall_s = counters_.wall_s + result.wall_s;
+  result.finished = !stopped;
+  result.stop_requested = by_request;
+  result.summaries = std::move(summaries_);
+  return result;
+}
+
+absl::Status OnPolicyLoop::Collect() {
+  const int t_count = config_.mappo.rollout_steps, j_count = n_ * h_;
+  PpoBatch& b = rollout_.batch;
+  GaeInputs& g = rollout_.gae;
+  b.size = static_cast<int64_t>(t_count) * j_count;
+  b.obs.resize(b.size * d_);
+  b.value_in.resize(b.size * v_);
+  b.u.resize(b.size * 3);
+  b.log_prob.resize(b.size);
+  g.steps = t_count;
+  g.streams = j_count;
+  g.gamma = config_.mappo.gamma;
+  g.lambda = config_.mappo.lambda;
+  for (auto* v : {&g.reward, &g.value, &g.next_value}) v->assign(b.size, 0.0f);
+  g.terminated.assign(b.size, 0);
+  g.ended.assign(b.size, 0);
+  levels_.resize(n_);
+  for (int t = 0; t < t_count; ++t) {
+    const size_t row0 = static_cast<size_t>(t) * j_count;
+    for (int k = 0; k < n_; ++k) levels_[k] = LevelOf(step_.episode[k]);
+    ValueInputs(step_.observation, step_.global_state, levels_, &value_in_);
+    agent_.Sample(step_.observation, n_, &u_, &logp_, &actions_);
+    agent_.Values(value_in_, j_count, &values_);
+    std::copy(step_.observation.begin(), step_.observation.end(), b.obs.begin() + row0 * d_);
+    std::copy(value_in_.begin(), value_in_.end(), b.value_in.begin() + row0 * v_);
+    std::copy(u_.begin(), u_.end(), b.u.begin() + row0 * 3);
+    std::copy(logp_.begin(), logp_.end(), b.log_prob.begin() + row0);
+    std::copy(values_.begin(), values_.end(), g.value.begin() + row0);
+    RETURN_IF_ERROR(env_->Step(actions_, &next_));
+    // A time-limit end bootstraps from V on the final state, at the ended
+    // episode's level.
+    ValueInputs(next_.final_observation, next_.final_global_state, levels_, &final_in_);
+    bool any_truncated = false;
+    for (int k = 0; k < n_; ++k) any_truncated |= next_.truncated[k] != 0;
+    if (any_truncated) agent_.Values(final_in_, j_count, &final_values_);
+    for (int k = 0; k < n_; ++k) {
+      for (int i = 0; i < h_; ++i) {
+        const size_t at = row0 + static_cast<size_t>(k) * h_ + i;
+        g.reward[at] = next_.reward[static_cast<size_t>(k) * h_ + i];
+        g.terminated[at] = next_.terminated[k];
+        g.ended[at] = next_.terminated[k] || next_.truncated[k];
+        if (next_.truncated[k]) g.next_value[at] = final_values_[static_cast<size_t>(k) * h_ + i];
+      }
+    }
+    if (t > 0) {
+      const size_t prev = row0 - j_count;
+      for (int j = 0; j < j_count; ++j) {
+        if (!g.ended[prev + j]) g.next_value[prev + j] = values_[j];
+      }
+    }
+    counters_.env_steps += n_;
+    RecordEnded(next_);
+    counters_.next_episode =
+        *std::min_element(next_.episode.begin(), next_.episode.end()) + episode_offset_;
+    std::swap(step_, next_);
+  }
+  // The rollout's last step bootstraps from V on its observation.
+  for (int k = 0; k < n_; ++k) levels_[k] = LevelOf(step_.episode[k]);
+  ValueInputs(step_.observation, step_.global_state, levels_, &value_in_);
+  agent_.Values(value_in_, j_count, &values_);
+  const size_t last = static_cast<size_t>(t_count - 1) * j_count;
+  for (int j = 0; j < j_count; ++j) {
+    if (!g.ended[last + j]) g.next_value[last + j] = values_[j];
+  }
+  return absl::OkStatus();
+}
+
+void OnPolicyLoop::Learn() {
+  ComputeGae(rollout_.gae, &rollout_.batch.advantage, &rollout_.batch.ret);
+  stats_ = agent_.Learn(rollout_.batch);
+}
+
+void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
+  for (int k = 0; k < n_; ++k) {
+    for (int i = 0; i < h_; ++i) {
+      for (int t = 0; t < sim::kNumRewardTerms; ++t) {
+        term_sums_[k * sim::kNumRewardTerms + t] +=
+            step.reward_terms[(static_cast<size_t>(k) * h_ + i) * sim::kNumRewardTerms + t] / h_;
+      }
+    }
+  }
+  for (const auto& e : step.ended) {
+    const int level = LevelOf(e.episode);
+    level_of_.erase(e.episode);
+    const bool captured = e.outcome == sim::Outcome::kCapture;
+    const bool task = level < 0 || curriculum_->IsTask(level);
+    if (captured && task && counters_.first_success < 0) {
+      counters_.first_success = counters_.episodes;
+    }
+    successes_ += captured && task;
+    if (!curriculum_ || level == curriculum_->level()) {
+      recent_.push_back(captured);
+      if (recent_.size() > 100) recent_.pop_front();
+    }
+    if (curriculum_ && curriculum_->Record(level, captured)) {
+      recent_.clear();
+      std::fprintf(stderr, "  promoted to level %d after %d episodes (%lld env-steps)\n",
+                   curriculum_->level(), counters_.episodes + 1,
+                   static_cast<long long>(counters_.env_steps));
+    }
+    recent_reward_ = 0.99 * recent_reward_ + 0.01 * e.mean_reward_per_step;
+    double* sums = &term_sums_[e.env * sim::kNumRewardTerms];
+    EpisodeRow row;
+    row.index = counters_.episodes;
+    row.seed_episode = e.episode + episode_offset_;
+    row.summary = &e;
+    row.term_sums = sums;
+    row.env_steps = counters_.env_steps;
+    row.updates = agent_.num_updates();
+    row.stats.critic_loss = stats_.value_loss;
+    row.stats.actor_loss = stats_.policy_loss;
+    row.stats.alpha = stats_.log_std;
+    row.stats.entropy = stats_.entropy;
+    row.wall_s = counters_.wall_s + Elapsed();
+    row.level = level;
+    row.level_capture = captured && !task;
+    metrics_->Row(MetricsRow(row));
+    std::fill(sums, sums + sim::kNumRewardTerms, 0.0);
+    summaries_.push_back(e);
+    ++counters_.episodes;
+    ++finished_here_;
+  }
+}
+
+absl::Status OnPolicyLoop::Checkpoint() {
+  nlohmann::json state = nlohmann::json::object();
+  if (curriculum_) state["curriculum"] = nlohmann::json::parse(curriculum_->SaveState());
+  agent_.set_trainer_state(state.dump());
+  CheckpointCounters c = counters_;
+  c.wall_s = counters_.wall_s + Elapsed();
+  return WriteCheckpoint(config_, spec_, agent_, empty_replay_, c);
+}
+
+absl::Status OnPolicyLoop::Evaluate() {
+  if (eval_env_ == nullptr) return absl::OkStatus();
+  struct Deterministic : sim::Policy {
+    MappoAgent* agent;
+    void Act(const sim::BatchStep& s, std::vector<float>* a) override {
+      agent->Act(s.observation, static_cast<int>(s.episode.size()), true, a);
+    }
+  } policy;
+  policy.agent = &agent_;
+  ASSIGN_OR_RETURN(auto results, sim::RunEpisodes(eval_env_, &policy, config_.eval_episodes));
+  const auto s = sim::Summarize(results);
+  evals_->Row(EvalRow(counters_.episodes, s.success, s.mean_steps, s.mean_reward_per_step));
+  if (s.success.successes > 0 && s.success.rate > best_milestone_) {
+    best_milestone_ = s.success.rate;
+    CheckpointCounters c = counters_;
+    c.wall_s = counters_.wall_s + Elapsed();
+    RETURN_IF_ERROR(WriteBestActors(config_, spec_, agent_, c, best_milestone_));
+  }
+  if (config_.progress) {
+    std::fprintf(stderr,
+                 "  eval after %lld env-steps (%d episodes): full-task success %.1f %% (%d/%d), "
+                 "mean steps %.0f\n",
+                 static_cast<long long>(counters_.env_steps), counters_.episodes,
+                 100 * s.success.rate, s.success.successes, s.success.trials, s.mean_steps);
+  }
+  return absl::OkStatus();
+}
+
+void OnPolicyLoop::PrintProgress(bool force) {
+  const auto now = Clock::now();
+  if (!config_.progress || (!force && now - last_progress_ <= std::chrono::seconds(10))) return;
+  last_progress_ = now;
+  const double rate = (counters_.env_steps - start_env_steps_) / std::max(1e-9, Elapsed());
+  double eta =
+      std::max<int64_t>(0, config_.mappo.env_steps - counters_.env_steps) / std::max(1e-9, rate);
+  if (config_.max_wall_s > 0) eta = std::min(eta, std::max(0.0, config_.max_wall_s - Elapsed()));
+  const int recent_successes = static_cast<int>(std::count(recent_.begin(), recent_.end(), 1));
+  std::string line = absl::StrFormat(
+      "  %.2f M / %.2f M env-steps | episode %d | success(last %d%s) %d | reward/step %.3f | "
+      "entropy %.2f | kl %.4f | %.0f steps/s",
+      counters_.env_steps / 1e6, config_.mappo.env_steps / 1e6, counters_.episodes,
+      static_cast<int>(recent_.size()), curriculum_ ? " at the level" : "", recent_successes,
+      recent_reward_, stats_.entropy, stats_.approx_kl, rate);
+  if (curriculum_) {
+    absl::StrAppendFormat(&line, " | level %d/%d (window %d/%d)", curriculum_->level(),
+                          TaskLevel(), curriculum_->window_successes(),
+                          curriculum_->window_size());
+  }
+  if (iterations_ > 0) {
+    absl::StrAppendFormat(&line, " | rollout %.0f ms + update %.0f ms", 1e3 * collect_s_ / iterations_,
+                          1e3 * learn_s_ / iterations_);
+  }
+  absl::StrAppend(&line, " | ETA ", FormatDuration(eta));
+  std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+}  // namespace
+
+absl::StatusOr<TrainResult> TrainOnPolicy(sim::BatchedEnv* env, sim::BatchedEnv* eval_env,
+                                          const TrainConfig& config) {
+  RETURN_IF_ERROR(config.Validate());
+  if (config.algorithm != "mappo") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("algo: ", config.algorithm, " is not an on-policy learner (mappo)"));
+  }
+  OnPolicyLoop loop(env, eval_env, config);
+  return loop.Run();
+}
+
+}  // namespace auvhunt::learner
