@@ -13,6 +13,7 @@
 #include "learner/cpu_threads.h"
 #include "learner/group_predictor.h"
 #include "learner/maddpg_agent.h"
+#include "learner/mappo_agent.h"
 #include "learner/replay_buffer.h"
 #include "learner/sac_agent.h"
 
@@ -161,6 +162,44 @@ BENCHMARK(BM_DaggerUpdate)
     ->ArgsProduct({{128, 256}, {1, 0}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// One MAPPO Learn call on a rollout of `envs` envs × 128 steps × 6 hunters
+// (the mappo preset: 64 envs, 5 epochs of 4 minibatches, hidden 128, value
+// input 55 + 40 + 5); the rate is of env-steps (rollout rows / 6) learnt.
+void BM_PpoLearn(benchmark::State& state) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  const int envs = static_cast<int>(state.range(0)), steps = 128, v = 55 + kObs + 5;
+  MappoConfig c;
+  MappoAgent agent(kHunters, kObs, v, c, 1);
+  std::mt19937 rng(2);
+  std::normal_distribution<float> n(0, 1);
+  PpoBatch b;
+  b.size = static_cast<int64_t>(envs) * steps * kHunters;
+  b.obs.resize(b.size * kObs);
+  for (auto& x : b.obs) x = n(rng);
+  b.value_in.resize(b.size * v);
+  for (auto& x : b.value_in) x = n(rng);
+  std::vector<float> actions;
+  agent.Sample(b.obs, envs * steps, &b.u, &b.log_prob, &actions);
+  b.advantage.resize(b.size);
+  b.ret.resize(b.size);
+  for (auto& x : b.advantage) x = n(rng);
+  for (auto& x : b.ret) x = n(rng);
+  for (auto _ : state) benchmark::DoNotOptimize(agent.Learn(b));
+  state.SetItemsProcessed(state.iterations() * envs * steps);
+}
+BENCHMARK(BM_PpoLearn)->Arg(64)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// MAPPO's sampling for a batched step of 64 envs (the rollout's per-step
+// torch cost).
+void BM_PpoSample64(benchmark::State& state) {
+  ApplyThreadPolicy(ThreadPolicy{});
+  MappoConfig c;
+  MappoAgent agent(kHunters, kObs, 100, c, 1);
+  std::vector<float> obs(64 * kHunters * kObs, 0.1f), u, logp, a;
+  for (auto _ : state) agent.Sample(obs, 64, &u, &logp, &a);
+}
+BENCHMARK(BM_PpoSample64)->Unit(benchmark::kMicrosecond);
 
 void BM_Sgemm256(benchmark::State& state) {
   ApplyThreadPolicy(ThreadPolicy{});

@@ -23,6 +23,7 @@ add_library(auvhunt_learner
   ppo_math.cc
   predictors.cc
   replay_buffer.cc
+  run_folder.cc
   sac_agent.cc
   sac_config.cc
   ssig_predictor.cc

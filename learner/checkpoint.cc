@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -124,13 +125,15 @@ absl::StatusOr<nlohmann::json> ReadState(const std::string& ckpt) {
   }
 }
 
-// Keeps the newest `keep` checkpoint folders under `root`.
-void Prune(const fs::path& root, int keep) {
+// Keeps the newest `keep` checkpoint folders of run `run_id` under `root`.
+void Prune(const fs::path& root, int keep, const std::string& run_id) {
   std::error_code ec;
   std::vector<fs::path> all;
   for (const auto& e : fs::directory_iterator(root, ec)) {
     const std::string n = e.path().filename().string();
-    if (n.rfind("ckpt-", 0) == 0 && n.find(".tmp") == std::string::npos) all.push_back(e.path());
+    if (n.rfind("ckpt-", 0) != 0 || n.find(".tmp") != std::string::npos) continue;
+    auto state = ReadState(e.path().string());
+    if (state.ok() && state->value("run_id", std::string()) == run_id) all.push_back(e.path());
   }
   std::sort(all.begin(), all.end());
   for (size_t i = 0; i + keep < all.size(); ++i) fs::remove_all(all[i], ec);
@@ -200,6 +203,7 @@ nlohmann::json DescribeState(const TrainConfig& config, const sim::EnvSpec& spec
   state["rng"] = counters.rng;
   state["guide_handover"] = counters.guide_handover;
   state["guide_window"] = counters.guide_window;
+  state["run_id"] = counters.run_id;
   return state;
 }
 
@@ -262,7 +266,7 @@ absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec
   fs::rename(tmp, final_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(final_dir.string(), ": ", ec.message()));
   RETURN_IF_ERROR(WriteFileAtomically((fs::path(config.out_dir) / "latest").string(), name + "\n"));
-  Prune(root, config.keep_checkpoints);
+  Prune(root, config.keep_checkpoints, counters.run_id);
   return absl::OkStatus();
 }
 
@@ -304,6 +308,7 @@ absl::StatusOr<CheckpointCounters> ReadCounters(const std::string& checkpoint) {
   c.rng = state.value("rng", std::string());
   c.guide_handover = state.value("guide_handover", -1);
   c.guide_window = state.value("guide_window", std::string());
+  c.run_id = state.value("run_id", std::string());
   return c;
 }
 
@@ -365,6 +370,12 @@ absl::StatusOr<std::string> LatestCheckpoint(const std::string& path) {
     return absl::NotFoundError(absl::StrCat(dir.string(), ": checkpoint is missing"));
   }
   return dir.string();
+}
+
+std::string NewRunId() {
+  std::random_device device;
+  const uint64_t id = (static_cast<uint64_t>(device()) << 32) ^ device();
+  return absl::StrFormat("%016x", id);
 }
 
 absl::StatusOr<uint64_t> CheckpointEpisodeSeedBase(const std::string& run_dir, uint64_t seed) {

@@ -30,11 +30,18 @@ struct CheckpointCounters {
   std::string rng;           // the sampling generator's state (std::mt19937_64 text)
   int guide_handover = -1;   // the jump-start's handover step H (−1: no guide)
   std::string guide_window;  // its outcomes since the last drop of H ("0110…")
+  // The run's identity, kept across resumes: pruning removes only this run's
+  // older checkpoints ("" for checkpoints from before it was recorded).
+  std::string run_id;
 };
+
+// A fresh run's identity: 16 random hex digits.
+std::string NewRunId();
 
 // Writes checkpoint ckpt-<counters.episodes> of `config.out_dir`
 // atomically, points `latest` at it and keeps the newest
-// config.keep_checkpoints. INTERNAL naming the path on failure.
+// config.keep_checkpoints of this run (counters.run_id; checkpoints of
+// another run are never removed). INTERNAL naming the path on failure.
 absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec,
                              const TeamAgent& agent, const ReplayBuffer& buffer,
                              const CheckpointCounters& counters);

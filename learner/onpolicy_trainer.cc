@@ -52,7 +52,7 @@ class OnPolicyLoop {
         v_(c_ + d_ + kLevelFeatures),
         agent_(h_, d_, v_, config.mappo, config.seed),
         empty_replay_(1, h_, d_, spec_.global_state_size()),
-        term_sums_(static_cast<size_t>(n_) * sim::kNumRewardTerms, 0.0) {
+        term_sums_(n_, h_) {
     if (config.curriculum != nullptr) {
       curriculum_ = std::make_unique<Curriculum>(*config.curriculum, config.seed);
     }
@@ -95,7 +95,7 @@ class OnPolicyLoop {
   Rollout rollout_;
   std::vector<float> u_, logp_, actions_, values_, value_in_, final_in_, final_values_;
   std::vector<int> levels_;
-  std::vector<double> term_sums_;
+  EpisodeTermSums term_sums_;
   PpoStats stats_;
   std::deque<int> recent_;  // last 100 episodes at the current level (1 = capture)
   double recent_reward_ = 0.0;
@@ -167,6 +167,7 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
       return latest.status();
     }
   }
+  if (!loaded) counters_.run_id = NewRunId();
   episode_offset_ = counters_.next_episode;
   start_env_steps_ = counters_.env_steps;
   const fs::path out(config_.out_dir);
@@ -306,14 +307,7 @@ void OnPolicyLoop::Learn() {
 }
 
 void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
-  for (int k = 0; k < n_; ++k) {
-    for (int i = 0; i < h_; ++i) {
-      for (int t = 0; t < sim::kNumRewardTerms; ++t) {
-        term_sums_[k * sim::kNumRewardTerms + t] +=
-            step.reward_terms[(static_cast<size_t>(k) * h_ + i) * sim::kNumRewardTerms + t] / h_;
-      }
-    }
-  }
+  term_sums_.Add(step);
   for (const auto& e : step.ended) {
     const int level = LevelOf(e.episode);
     level_of_.erase(e.episode);
@@ -334,12 +328,11 @@ void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
                    static_cast<long long>(counters_.env_steps));
     }
     recent_reward_ = 0.99 * recent_reward_ + 0.01 * e.mean_reward_per_step;
-    double* sums = &term_sums_[e.env * sim::kNumRewardTerms];
     EpisodeRow row;
     row.index = counters_.episodes;
     row.seed_episode = e.episode + episode_offset_;
     row.summary = &e;
-    row.term_sums = sums;
+    row.term_sums = term_sums_.of(e.env);
     row.env_steps = counters_.env_steps;
     row.updates = agent_.num_updates();
     row.stats.critic_loss = stats_.value_loss;
@@ -350,7 +343,7 @@ void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
     row.level = level;
     row.level_capture = captured && !task;
     metrics_->Row(MetricsRow(row));
-    std::fill(sums, sums + sim::kNumRewardTerms, 0.0);
+    term_sums_.Clear(e.env);
     summaries_.push_back(e);
     ++counters_.episodes;
     ++finished_here_;

@@ -1,5 +1,6 @@
 #include "learner/train_log.h"
 
+#include <algorithm>
 #include <vector>
 
 #include "absl/strings/numbers.h"
@@ -70,6 +71,23 @@ std::string MetricsRow(const EpisodeRow& r) {
                         r.wall_s);
   if (r.level >= 0) absl::StrAppendFormat(&row, ",%d", r.level);
   return row;
+}
+
+void EpisodeTermSums::Add(const sim::BatchStep& step) {
+  const size_t envs = sums_.size() / sim::kNumRewardTerms;
+  for (size_t k = 0; k < envs; ++k) {
+    for (int i = 0; i < hunters_; ++i) {
+      const float* terms = &step.reward_terms[(k * hunters_ + i) * sim::kNumRewardTerms];
+      for (int t = 0; t < sim::kNumRewardTerms; ++t) {
+        sums_[k * sim::kNumRewardTerms + t] += terms[t] / hunters_;
+      }
+    }
+  }
+}
+
+void EpisodeTermSums::Clear(int env) {
+  std::fill_n(sums_.begin() + static_cast<size_t>(env) * sim::kNumRewardTerms, sim::kNumRewardTerms,
+              0.0);
 }
 
 std::string ProgressLine(const ProgressInfo& p) {

@@ -8,6 +8,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "absl/status/statusor.h"
 #include "learner/sac_agent.h"
@@ -50,6 +51,24 @@ std::string MetricsHeader(bool with_level = false);
 std::string EvalHeader();
 std::string EvalRow(int episodes, const sim::Proportion& success, double mean_steps,
                     double mean_reward_per_step);
+
+// Each running episode's reward terms, summed over its steps and averaged
+// over its hunters: metrics.csv's term columns.
+class EpisodeTermSums {
+ public:
+  EpisodeTermSums(int num_envs, int num_hunters)
+      : hunters_(num_hunters), sums_(static_cast<size_t>(num_envs) * sim::kNumRewardTerms, 0.0) {}
+  // Adds a batched step's terms (its reward_terms [N][H][kNumRewardTerms]).
+  void Add(const sim::BatchStep& step);
+  // The sums of env `env`'s episode (kNumRewardTerms numbers).
+  const double* of(int env) const { return &sums_[static_cast<size_t>(env) * sim::kNumRewardTerms]; }
+  // Starts env `env`'s next episode from zero.
+  void Clear(int env);
+
+ private:
+  int hunters_;
+  std::vector<double> sums_;
+};
 
 // One metrics.csv row: episode `index` (its seed number `seed_episode`),
 // its summary, the mean over hunters of each reward term's sum

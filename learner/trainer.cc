@@ -50,7 +50,7 @@ class TrainingLoop {
         dagger_(config.dagger.active()),
         imitate_(dagger_ && !config.dagger.sac),
         jump_start_(finetune ? JumpStartConfig{} : config.jump_start, env->num_envs()),
-        term_sums_(static_cast<size_t>(env->num_envs()) * sim::kNumRewardTerms, 0.0) {}
+        term_sums_(env->num_envs(), spec_.num_hunters) {}
 
   // Restores from checkpoint folder `from` (empty = a fresh run) and runs
   // until `target` episodes of this session's kind have finished.
@@ -88,7 +88,7 @@ class TrainingLoop {
   sim::BatchStep step_, next_;
   std::vector<float> actions_;
   std::vector<float> labels_;      // DAgger: the expert's actions on step_
-  std::vector<double> term_sums_;  // [env][term] of the running episodes
+  EpisodeTermSums term_sums_;
   TransitionBatch batch_;
   UpdateStats stats_;
   std::deque<int> recent_;  // last 100 outcomes (1 = capture)
@@ -107,6 +107,8 @@ absl::Status TrainingLoop::Load(const std::string& from) {
   RETURN_IF_ERROR(CheckSameDemos(from, config_));
   RETURN_IF_ERROR(buffer_.Load(from + "/replay.bin"));
   ASSIGN_OR_RETURN(counters_, ReadCounters(from));
+  std::fprintf(stderr, "resumed from %s (episode %d)\n", fs::path(from).filename().c_str(),
+               counters_.episodes);
   std::istringstream rs(counters_.rng);
   if (!(rs >> rng_)) return absl::InvalidArgumentError(absl::StrCat(from, ": bad rng state"));
   if (counters_.guide_handover >= 0) {
@@ -120,6 +122,7 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   fs::create_directories(config_.out_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(config_.out_dir, ": ", ec.message()));
   RETURN_IF_ERROR(Load(from));
+  if (!loaded_ && !finetune_) counters_.run_id = NewRunId();
   if (config_.actor_input_norm && !loaded_ && !finetune_) {
     if (!config_.demos.active()) {
       return absl::InvalidArgumentError(
@@ -226,14 +229,7 @@ absl::Status TrainingLoop::Step() {
     buffer_.Add(step_, actions_, next_, dagger_ ? &labels_ : nullptr);
   }
   counters_.env_steps += n;
-  for (int k = 0; k < n; ++k) {
-    for (int i = 0; i < h; ++i) {
-      for (int t = 0; t < sim::kNumRewardTerms; ++t) {
-        term_sums_[k * sim::kNumRewardTerms + t] +=
-            next_.reward_terms[(static_cast<size_t>(k) * h + i) * sim::kNumRewardTerms + t] / h;
-      }
-    }
-  }
+  term_sums_.Add(next_);
   RecordEnded();
   // A resumed run restarts the episodes in progress, from the oldest.
   counters_.next_episode =
@@ -268,18 +264,18 @@ void TrainingLoop::RecordEnded() {
     recent_.push_back(captured);
     recent_reward_ = 0.99 * recent_reward_ + 0.01 * e.mean_reward_per_step;
     if (recent_.size() > 100) recent_.pop_front();
-    double* sums = &term_sums_[e.env * sim::kNumRewardTerms];
+
     EpisodeRow row;
     row.index = counters_.episodes;
     row.seed_episode = e.episode + episode_offset_;
     row.summary = &e;
-    row.term_sums = sums;
+    row.term_sums = term_sums_.of(e.env);
     row.env_steps = counters_.env_steps;
     row.updates = agent_->num_updates();
     row.stats = stats_;
     row.wall_s = counters_.wall_s + Elapsed();
     metrics_->Row(MetricsRow(row));
-    std::fill(sums, sums + sim::kNumRewardTerms, 0.0);
+    term_sums_.Clear(e.env);
     summaries_.push_back(e);
     ++counters_.episodes;
     ++finished_here_;

@@ -20,7 +20,7 @@ namespace {
 const char* const kRefusedOptions[] = {
     "out",    "resume", "check",    "server", "layouts",        "scenario", "algo",
     "preset", "seed",   "episodes", "demos",  "tls-ca",         "tls-cert", "tls-key",
-    "quiet",  "q",      "help",     "h",      "auth-token-file"};
+    "quiet",  "q",      "help",     "h",      "auth-token-file", "overwrite"};
 
 // The field of StartRunRequest a train flag comes from.
 std::string FieldOfFlag(const std::string& flag) {

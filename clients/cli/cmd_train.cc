@@ -22,6 +22,7 @@
 #include "learner/group_predictor.h"
 #include "learner/group_state.h"
 #include "learner/predicting_env.h"
+#include "learner/run_folder.h"
 #include "learner/train_presets.h"
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
@@ -38,6 +39,7 @@ struct TrainOptions {
   int episodes = 0;              // 0 = the preset's
   std::string out;
   bool resume = false;
+  bool overwrite = false;  // move a run already in --out aside (never deleted)
   std::string preset = "cpu-budget";
   std::vector<std::string> leave_out;  // parts of the preset's recipe not applied
   std::string server;
@@ -379,6 +381,12 @@ int RunTrain(TrainOptions opt) {
   int envs = 8;
   auto tc = MakeTrainConfig(opt, &envs);
   if (!tc.ok()) return Fail("train", tc.status());
+  auto folder = learner::PrepareRunFolder(opt.out, opt.resume, opt.overwrite, opt.check);
+  if (!folder.ok()) return Fail("train", folder.status());
+  if (!folder->moved_to.empty()) {
+    std::fprintf(stderr, "--overwrite: the run in %s was moved to %s\n", opt.out.c_str(),
+                 folder->moved_to.c_str());
+  }
   if (!opt.layouts.empty()) {
     std::error_code error;
     if (!std::filesystem::is_directory(opt.layouts, error)) {
@@ -452,6 +460,7 @@ int RunTrain(TrainOptions opt) {
   if (auto s = ApplyProtocol("frozen", &ec.batch); !s.ok()) return Fail("train", s);
   auto eval = BuildEnvStack(ec);
   if (!eval.ok()) return Fail("train", eval.status());
+  if (auto s = AsFlag(tc->Validate()); !s.ok()) return Fail("train", s);
   if (opt.check) {
     std::printf("ok: %s on %s, %d episodes\n", opt.algo.c_str(), tc->scenario.c_str(),
                 tc->episodes);
@@ -566,7 +575,12 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
           "--out", t->out,
           "run folder (metrics.csv, eval.csv, checkpoints/, best/: the best milestone's actors)")
       ->required();
-  train->add_flag("--resume", t->resume, "continue from the run folder's latest checkpoint");
+  train->add_flag("--resume", t->resume,
+                  "continue from the run folder's latest checkpoint (refused when it has none)");
+  train->add_flag("--overwrite", t->overwrite,
+                  "start afresh in a run folder that holds a run: the old one is moved to "
+                  "OUT.replaced-N, never deleted (without --resume or --overwrite such a folder "
+                  "is refused)");
   CLI::Option* preset_flag =
       train
       ->add_option("--preset", t->preset,

@@ -726,6 +726,88 @@ TEST(CliTest, KillingAResumingTrainLosesNoLogRow) {
   EXPECT_EQ(LoggedEpisodes(out), (std::vector<int>{0, 1, 2, 3, 4, 5, 6, 7}));
 }
 
+// No run is lost by a command: a folder that holds a run is refused without
+// --resume or --overwrite, --overwrite moves it aside whole (also when killed
+// right after the move), --resume needs a checkpoint, and pruning keeps the
+// old run's checkpoints.
+TEST(CliTest, OutRulesLoseNoRun) {
+  const std::string out = ::testing::TempDir() + "/out_rules";
+  std::system(("rm -rf " + out + "*").c_str());
+  const std::string args =
+      "train --scenario learn-chase --envs 2 --hidden 16 --batch-size 32 --eval-every 0 "
+      "--warmup 50 -q --out " + out;
+  const Result empty_resume = RunCli(args + " --episodes 2 --resume");
+  EXPECT_EQ(empty_resume.exit_code, 2);
+  EXPECT_NE(empty_resume.output.find("--resume: "), std::string::npos) << empty_resume.output;
+  ASSERT_EQ(RunCli(args + " --episodes 3").exit_code, 0);
+  const std::string first_ckpt = LatestCheckpoint(out);
+  std::ifstream first_metrics(out + "/metrics.csv");
+  const std::string metrics((std::istreambuf_iterator<char>(first_metrics)), {});
+  const Result again = RunCli(args + " --episodes 2");
+  EXPECT_EQ(again.exit_code, 2);
+  EXPECT_NE(again.output.find("--resume"), std::string::npos) << again.output;
+  EXPECT_NE(again.output.find("--overwrite"), std::string::npos) << again.output;
+  EXPECT_TRUE(std::filesystem::exists(first_ckpt));
+  const Result check = RunCli(args + " --episodes 2 --overwrite --check");
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_FALSE(std::filesystem::exists(out + ".replaced-1"));  // --check moves nothing
+  // Killed right after the move: the old run is whole under its new name.
+  const char* dir = std::getenv("AUVHUNT_BIN_DIR");
+  const std::string bin = std::string(dir ? dir : "build/bin") + "/auvhunt ";
+  const int killed = std::system(("AUVHUNT_FAULT=overwrite-moved " + bin + args +
+                                  " --episodes 2 --overwrite > /dev/null 2>&1").c_str());
+  EXPECT_NE(killed, 0);
+  ASSERT_TRUE(std::filesystem::exists(out + ".replaced-1/metrics.csv"));
+  std::ifstream moved(out + ".replaced-1/metrics.csv");
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(moved)), {}), metrics);
+  EXPECT_TRUE(std::filesystem::exists(out + ".replaced-1/latest"));
+  const Result fresh = RunCli(args + " --episodes 2 --overwrite");
+  ASSERT_EQ(fresh.exit_code, 0) << fresh.output;
+  EXPECT_TRUE(std::filesystem::exists(out + ".replaced-1/latest"));
+  const Result resumed = RunCli(args + " --episodes 5 --resume");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed from ckpt-000002 (episode 2)"), std::string::npos)
+      << resumed.output;
+  EXPECT_EQ(RunCli(args + " --episodes 5 --resume --overwrite").exit_code, 2);
+}
+
+// The on-policy learner from the command line: a short MAPPO run with the
+// curriculum, its actors evaluated under the scenario's rule, and what it
+// cannot be refused by name.
+TEST(CliTest, TrainsMappoWithTheCurriculumAndEvaluatesIt) {
+  const std::string out = ::testing::TempDir() + "/mappo_cli";
+  std::system(("rm -rf " + out + "*").c_str());
+  const std::string args = "train --algo mappo --curriculum capture --scenario training --envs 4 "
+                           "--rollout-steps 16 --hidden 16 --env-steps 192 --eval-every-steps 64 "
+                           "--eval-episodes 2 -q --out " + out;
+  const Result trained = RunCli(args);
+  ASSERT_EQ(trained.exit_code, 0) << trained.output;
+  EXPECT_NE(trained.output.find("training mappo from scratch"), std::string::npos)
+      << trained.output;
+  EXPECT_NE(trained.output.find("curriculum capture"), std::string::npos) << trained.output;
+  const Result eval = RunCli("eval --checkpoint " + out + " --scenario training --episodes 2 "
+                             "--protocol frozen");
+  EXPECT_EQ(eval.exit_code, 0) << eval.output;
+  struct Bad {
+    std::string flags, expect;
+  } bad[] = {
+      {"train --algo mappo --curriculum capture --server 127.0.0.1:1 --out " + out + "-b",
+       "--curriculum: not with --server"},
+      {"train --algo mappo --curriculum /no/ladder.json --out " + out + "-b", "--curriculum"},
+      {"train --algo mappo --curriculum " + WriteFile("bad_ladder.json", R"({"levels": [{"k": 1}]})") +
+           " --out " + out + "-b",
+       "levels[0].k: unknown field"},
+      {"train --algo mappo --clip 3 --out " + out + "-b", "--clip"},
+      {"train --algo sac --rollout-steps 8 --out " + out + "-b", "--rollout-steps"},
+      {"train --algo mappo --residual scripted --out " + out + "-b", "from scratch"},
+  };
+  for (const Bad& b : bad) {
+    const Result r = RunCli(b.flags + " --check");
+    EXPECT_EQ(r.exit_code, 2) << b.flags << ": " << r.output;
+    EXPECT_NE(r.output.find(b.expect), std::string::npos) << b.flags << ": " << r.output;
+  }
+}
+
 // The bootstrap-dagger preset: its recipe is recorded in state.json, each of
 // its parts can be left out, and what it cannot be is refused naming the flag,
 // nothing written.

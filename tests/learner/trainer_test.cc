@@ -56,6 +56,33 @@ struct TrainSetup {
   }
 };
 
+// Pruning removes only this run's older checkpoints: a second run started
+// into the same folder (the library does not refuse it; the commands do)
+// never deletes what its `latest` names, nor the first run's.
+TEST(TrainerTest, PruningKeepsOtherRunsCheckpoints) {
+  TrainSetup s;
+  const std::string dir = ::testing::TempDir() + "/train_prune";
+  fs::remove_all(dir);
+  auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  TrainConfig first = s.train(dir, 6);
+  first.checkpoint_every = 2;
+  ASSERT_TRUE(Train(env.get(), nullptr, first).ok());
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "checkpoints" / "ckpt-000004"));
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "checkpoints" / "ckpt-000006"));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / "checkpoints" / "ckpt-000002"));
+  TrainConfig second = s.train(dir, 2);
+  ASSERT_TRUE(Train(env.get(), nullptr, second).ok());
+  auto latest = LatestCheckpoint(dir);
+  ASSERT_TRUE(latest.ok()) << latest.status();
+  EXPECT_EQ(fs::path(*latest).filename(), "ckpt-000002");
+  EXPECT_TRUE(fs::exists(fs::path(dir) / "checkpoints" / "ckpt-000006"));
+  auto a = ReadCounters((fs::path(dir) / "checkpoints" / "ckpt-000006").string());
+  auto b = ReadCounters(*latest);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->run_id.size(), 16u);
+  EXPECT_NE(a->run_id, b->run_id);
+}
+
 TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
   TrainSetup s;
   const std::string dir = ::testing::TempDir() + "/train_run";
