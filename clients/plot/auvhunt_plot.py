@@ -390,7 +390,10 @@ def load_training(path):
         raise PlotError(f"{path}: no episodes")
     cols = {k: [] for k in TRAINING_KEYS}
     outcomes = []
+    levels = []  # the curriculum's level of each episode (metrics.csv's last column), if any
     for n, r in rows:
+        if r.get("level") not in (None, ""):
+            levels.append(_number(r["level"], f"{path}:{n}: level"))
         for key in TRAINING_KEYS:
             if key not in r or r[key] is None:
                 raise PlotError(f"{path}:{n}: missing key '{key}'")
@@ -398,11 +401,16 @@ def load_training(path):
         outcomes.append(str(r["outcome"]).strip() if r.get("outcome") is not None else None)
     order = np.argsort(np.asarray(cols["episode"]), kind="stable")
     has_outcome = any(o for o in outcomes)
+    has_level = len(levels) == len(rows)
     return {"episode": np.asarray(cols["episode"])[order],
             "reward_per_step": np.asarray(cols["reward_per_step"])[order],
             "steps": np.asarray(cols["steps"])[order],
             "capture": (np.asarray([o == "capture" for o in outcomes])[order]
-                        if has_outcome else None)}
+                        if has_outcome else None),
+            # A capture under the episode's own (curriculum) rule: "capture" or "level_capture".
+            "level_success": (np.asarray([o in ("capture", "level_capture") for o in outcomes])[order]
+                              if has_outcome and has_level else None),
+            "level": np.asarray(levels)[order] if has_level else None}
 
 
 def moving_average(values, window):
@@ -456,10 +464,35 @@ def _legend_entries(runs, labels, group, window):
     return handles, names
 
 
+def _draw_levels(ax, runs, labels, group, window, letter):
+    """The curriculum's climb: each run's ladder level (the highest reached so far) and its success
+    under the episodes' own rule, a moving average on a second axis."""
+    share = ax.twinx()
+    for k in group:
+        run, colour = runs[k], RUN_COLOURS[k % len(RUN_COLOURS)]
+        if run.get("level") is None:
+            continue
+        ax.step(run["episode"], np.maximum.accumulate(run["level"]), where="post", color=colour,
+                lw=1.9)
+        if run.get("level_success") is not None:
+            share.plot(run["episode"], 100 * moving_average(run["level_success"].astype(float),
+                                                            window),
+                       color=colour, lw=0.8, ls=":")
+    ax.set_title(f"({letter}) Curriculum level (solid) and success at the episode's level "
+                 f"(dotted, {window}-episode mean)", fontsize=11)
+    ax.set_xlabel("episode")
+    ax.set_ylabel("level")
+    share.set_ylabel("success at the level (%)")
+    share.set_ylim(0, 100)
+    ax.grid(True, lw=0.4, alpha=0.5)
+
+
 def plot_training(runs, labels, out, window=100, separate=False, title=None, dpi=150):
     """Paper Fig. 9: one row of (reward per step, steps) panels, or one row per run."""
     rows = len(runs) if separate else 1
-    fig, axes = plt.subplots(rows, 2, figsize=(15, 4.3 * rows + (0.5 if title else 0.1)),
+    curriculum = any(run.get("level") is not None for run in runs)
+    fig, axes = plt.subplots(rows, 3 if curriculum else 2,
+                             figsize=(22 if curriculum else 15, 4.3 * rows + (0.5 if title else 0.1)),
                              squeeze=False, layout="constrained")
     letters = iter("abcdefghijklmnopqrstuvwxyz")
     for r in range(rows):
@@ -486,9 +519,12 @@ def plot_training(runs, labels, out, window=100, separate=False, title=None, dpi
             ax.set_xlabel("episode")
             ax.set_ylabel(ylabel)
             ax.grid(True, lw=0.4, alpha=0.5)
+        if curriculum:
+            _draw_levels(axes[r][2], runs, labels, group, window, next(letters))
         handles, names = _legend_entries(runs, labels, group, window)
-        axes[r][1].legend(handles, names, fontsize=8.5, loc="upper left",
-                          bbox_to_anchor=(1.02, 1.0), frameon=False, borderaxespad=0.0)
+        axes[r][-1].legend(handles, names, fontsize=8.5, loc="upper left",
+                           bbox_to_anchor=(1.02 if not curriculum else 1.12, 1.0), frameon=False,
+                           borderaxespad=0.0)
     if title:
         fig.suptitle(title, fontsize=13)
     _save(fig, out, dpi)

@@ -253,6 +253,23 @@ class TrainingTest(PlotTestCase):
             self.assertEqual(status, 0, err)
             self.assert_png(self.path("cmp.png"))
 
+    def test_curriculum_level_panel(self):
+        rows = synthetic_training(60)
+        for i, r in enumerate(rows):
+            r["level"] = min(i // 20, 2)
+            if r.get("outcome") == "capture" and r["level"] < 2:
+                r["outcome"] = "level_capture"
+        log = self.write_csv("curriculum.csv", rows)
+        run = auvhunt_plot.load_training(log)
+        self.assertEqual(list(run["level"][:3]), [0, 0, 0])
+        # A capture at an easier level is a success at its level, never a full-task capture.
+        easier = run["level"] < 2
+        self.assertFalse(run["capture"][easier].any())
+        self.assertTrue((run["level_success"] >= run["capture"]).all())
+        status, err = self.run_main("training", log, "--out", self.path("levels.png"))
+        self.assertEqual(status, 0, err)
+        self.assert_png(self.path("levels.png"))
+
     def test_outcome_is_optional(self):
         rows = [{k: v for k, v in r.items() if k != "outcome"} for r in synthetic_training(50)]
         status, err = self.run_main("training", self.write_jsonl("n.jsonl", rows),
