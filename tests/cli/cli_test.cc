@@ -785,6 +785,10 @@ TEST(CliTest, TrainsMappoWithTheCurriculumAndEvaluatesIt) {
   EXPECT_NE(trained.output.find("training mappo from scratch"), std::string::npos)
       << trained.output;
   EXPECT_NE(trained.output.find("curriculum capture"), std::string::npos) << trained.output;
+  // Its training episodes are seeded from 10^9 · (seed + 1): none is an evaluation episode.
+  std::ifstream state(LatestCheckpoint(out) + "/state.json");
+  const std::string state_text((std::istreambuf_iterator<char>(state)), {});
+  EXPECT_NE(state_text.find("\"episode_seed_base\": 2000000000"), std::string::npos) << state_text;
   const Result eval = RunCli("eval --checkpoint " + out + " --scenario training --episodes 2 "
                              "--protocol frozen");
   EXPECT_EQ(eval.exit_code, 0) << eval.output;

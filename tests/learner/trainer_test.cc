@@ -13,6 +13,8 @@
 #include "learner/exported_actor.h"
 #include "learner/group_predictor.h"
 #include "learner/predicting_env.h"
+#include "learner/train_presets.h"
+#include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
 
 namespace auvhunt::learner {
@@ -55,6 +57,18 @@ struct TrainSetup {
     return t;
   }
 };
+
+// Training episodes are seeded in a range of their own: never a frozen,
+// milestone or demo episode (1 000 000 + e and 2 000 000 + e, e < 10^6), nor
+// another training seed's, for the first 10^9 episodes of every seed.
+TEST(TrainerTest, TrainingSeedsAreDisjointFromEvaluationAndDemos) {
+  constexpr uint64_t kEpisodes = 1000000000ULL;
+  for (uint64_t seed = 0; seed < 1000; ++seed) {
+    const uint64_t first = TrainingEpisodeSeed(seed), last = first + kEpisodes - 1;
+    EXPECT_GT(first, sim::kFrozenSeed + 2 * 1000000) << seed;  // frozen and demo seeds below
+    EXPECT_LT(last, TrainingEpisodeSeed(seed + 1)) << seed;    // the next seed's range above
+  }
+}
 
 // Pruning removes only this run's older checkpoints: a second run started
 // into the same folder (the library does not refuse it; the commands do)
