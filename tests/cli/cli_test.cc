@@ -144,6 +144,7 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
 
   const std::string out = ::testing::TempDir() + "/gen_run";
   std::filesystem::remove_all(out);
+  std::filesystem::remove_all(out + "-folder");
   const std::string tiny = " --envs 2 --warmup 50 --hidden 16 --batch-size 32 --eval-every 0 -q";
   const Result train =
       RunCli("train --scenario gen:3000000:4 --episodes 4" + tiny + " --out " + out);
