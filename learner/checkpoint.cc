@@ -73,13 +73,20 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
     const MappoConfig& m = c.mappo;
     j["hidden"] = m.hidden;
     j["networks"] = "shared";
-    j["mappo"] = {{"rollout_steps", m.rollout_steps}, {"epochs", m.epochs},
-                  {"minibatches", m.minibatches},     {"clip", m.clip},
-                  {"lr", m.lr},                       {"adam_eps", m.adam_eps},
-                  {"entropy_coef", m.entropy_coef},   {"value_coef", m.value_coef},
-                  {"huber_delta", m.huber_delta},     {"max_grad_norm", m.max_grad_norm},
-                  {"gamma", m.gamma},                 {"lambda", m.lambda},
-                  {"initial_log_std", m.initial_log_std}, {"value_norm", m.value_norm},
+    j["mappo"] = {{"rollout_steps", m.rollout_steps},
+                  {"epochs", m.epochs},
+                  {"minibatches", m.minibatches},
+                  {"clip", m.clip},
+                  {"lr", m.lr},
+                  {"adam_eps", m.adam_eps},
+                  {"entropy_coef", m.entropy_coef},
+                  {"value_coef", m.value_coef},
+                  {"huber_delta", m.huber_delta},
+                  {"max_grad_norm", m.max_grad_norm},
+                  {"gamma", m.gamma},
+                  {"lambda", m.lambda},
+                  {"initial_log_std", m.initial_log_std},
+                  {"value_norm", m.value_norm},
                   {"env_steps", m.env_steps}};
   }
   if (c.algorithm == "maddpg") {

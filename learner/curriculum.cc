@@ -60,8 +60,9 @@ absl::StatusOr<sim::Difficulty> ParseLevel(const json& j, const std::string& at)
       RETURN_IF_ERROR(NumberAt(value, field, &d.evader_speed_scale));
     } else {
       return absl::InvalidArgumentError(absl::StrCat(
-          field, ": unknown field (hunters_required, capture_radius_m, max_gap_deg, start_scale, "
-                 "evader_speed_scale)"));
+          field,
+          ": unknown field (hunters_required, capture_radius_m, max_gap_deg, start_scale, "
+          "evader_speed_scale)"));
     }
   }
   if (auto s = d.Validate(); !s.ok()) {
@@ -82,7 +83,8 @@ absl::Status CurriculumConfig::Validate() const {
     }
   }
   if (!(promote_at > 0 && promote_at <= 1)) {
-    return absl::InvalidArgumentError(absl::StrCat("promote_at: must be in (0, 1], got ", promote_at));
+    return absl::InvalidArgumentError(
+        absl::StrCat("promote_at: must be in (0, 1], got ", promote_at));
   }
   if (window < 1 || window > 100000) {
     return absl::InvalidArgumentError(absl::StrCat("window: must be in [1, 100000], got ", window));
@@ -96,7 +98,7 @@ absl::Status CurriculumConfig::Validate() const {
 CurriculumConfig DefaultCaptureLadder() {
   CurriculumConfig c;
   c.name = "capture";
-  c.levels = {Level(1, 0, 0.3, 0.5),     Level(2, 0, 0.45, 0.6),   Level(3, 240, 0.6, 0.7),
+  c.levels = {Level(1, 0, 0.3, 0.5),    Level(2, 0, 0.45, 0.6),  Level(3, 240, 0.6, 0.7),
               Level(4, 180, 0.75, 0.8), Level(6, 150, 0.9, 0.9), sim::Difficulty{}};
   return c;
 }
@@ -147,7 +149,8 @@ absl::StatusOr<CurriculumConfig> LoadCurriculum(const std::string& name_or_file)
   std::stringstream text;
   text << in.rdbuf();
   auto c = ParseCurriculum(text.str(), name_or_file);
-  if (!c.ok()) return absl::InvalidArgumentError(absl::StrCat("--curriculum: ", c.status().message()));
+  if (!c.ok())
+    return absl::InvalidArgumentError(absl::StrCat("--curriculum: ", c.status().message()));
   return c;
 }
 
@@ -177,8 +180,8 @@ std::string CurriculumToJson(const CurriculumConfig& c) {
 void LevelFeatures(const sim::Difficulty& level, const geometry::CaptureSpec& scenario_rule,
                    int num_hunters, float* out) {
   const geometry::CaptureSpec rule = sim::ApplyDifficulty(scenario_rule, level);
-  const int k = level.hunters_required > 0 ? std::min(level.hunters_required, num_hunters)
-                                           : num_hunters;
+  const int k =
+      level.hunters_required > 0 ? std::min(level.hunters_required, num_hunters) : num_hunters;
   out[0] = static_cast<float>(k) / static_cast<float>(num_hunters);
   out[1] = static_cast<float>(rule.radius_m / 100.0);
   out[2] = rule.gap_rule ? static_cast<float>(rule.max_gap_deg / 360.0) : 1.0f;
@@ -232,7 +235,8 @@ std::string Curriculum::SaveState() const {
 absl::Status Curriculum::RestoreState(const std::string& text) {
   json j = json::parse(text, nullptr, /*allow_exceptions=*/false);
   if (j.is_discarded() || !j.is_object() || !j.contains("ladder") || !j.contains("level")) {
-    return absl::InvalidArgumentError("curriculum: the checkpoint's curriculum state is unreadable");
+    return absl::InvalidArgumentError(
+        "curriculum: the checkpoint's curriculum state is unreadable");
   }
   json mine = json::parse(CurriculumToJson(config_));
   json theirs = j["ladder"];

@@ -40,7 +40,8 @@ CurriculumConfig DefaultCaptureLadder();
 // 0.5}, ...], "promote_at": 0.8, "window": 200, "replay": 0.2}; a level's
 // omitted fields keep the scenario's. INVALID_ARGUMENT naming `source` and
 // the field (an unknown one too).
-absl::StatusOr<CurriculumConfig> ParseCurriculum(const std::string& json, const std::string& source);
+absl::StatusOr<CurriculumConfig> ParseCurriculum(const std::string& json,
+                                                 const std::string& source);
 // "capture" (the default ladder) or a ladder file's path.
 absl::StatusOr<CurriculumConfig> LoadCurriculum(const std::string& name_or_file);
 // The ladder as ParseCurriculum reads it (exact doubles).

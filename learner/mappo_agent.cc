@@ -99,8 +99,7 @@ struct MappoAgent::Impl {
         -torch::min(ratio * adv, torch::clamp(ratio, 1 - c.clip, 1 + c.clip) * adv).mean();
     const auto entropy = Entropy();
     const auto v = Value(t.value_in);
-    const auto value_loss =
-        torch::huber_loss(v, t.target, at::Reduction::Mean, c.huber_delta);
+    const auto value_loss = torch::huber_loss(v, t.target, at::Reduction::Mean, c.huber_delta);
     {
       torch::NoGradGuard no_grad;
       stats->policy_loss += surrogate.item<double>();
@@ -125,7 +124,8 @@ struct MappoAgent::Impl {
 
 MappoAgent::MappoAgent(int num_hunters, int obs_dim, int value_dim, const MappoConfig& config,
                        uint64_t seed)
-    : config_(config), impl_(std::make_unique<Impl>(num_hunters, obs_dim, value_dim, config, seed)) {}
+    : config_(config),
+      impl_(std::make_unique<Impl>(num_hunters, obs_dim, value_dim, config, seed)) {}
 
 MappoAgent::~MappoAgent() = default;
 
@@ -166,8 +166,7 @@ void MappoAgent::Distribution(const std::vector<float>& obs, int rows, std::vect
   log_std->assign(ls.data_ptr<float>(), ls.data_ptr<float>() + 3);
 }
 
-void MappoAgent::Values(const std::vector<float>& value_in, int rows,
-                        std::vector<float>* values) {
+void MappoAgent::Values(const std::vector<float>& value_in, int rows, std::vector<float>* values) {
   torch::NoGradGuard no_grad;
   const auto v = impl_->Value(Rows(value_in, rows, impl_->v_dim)).contiguous();
   values->resize(rows);
@@ -180,9 +179,12 @@ void MappoAgent::Values(const std::vector<float>& value_in, int rows,
 PpoStats MappoAgent::Losses(const PpoBatch& batch) {
   Impl& m = *impl_;
   const int64_t s = batch.size;
-  Impl::Tensors t{Rows(batch.obs, s, m.d),           Rows(batch.value_in, s, m.v_dim),
-                  Rows(batch.u, s, 3),               Rows(batch.log_prob, s, 1).reshape({-1}),
-                  Rows(batch.advantage, s, 1).reshape({-1}), Rows(batch.ret, s, 1).reshape({-1})};
+  Impl::Tensors t{Rows(batch.obs, s, m.d),
+                  Rows(batch.value_in, s, m.v_dim),
+                  Rows(batch.u, s, 3),
+                  Rows(batch.log_prob, s, 1).reshape({-1}),
+                  Rows(batch.advantage, s, 1).reshape({-1}),
+                  Rows(batch.ret, s, 1).reshape({-1})};
   if (config_.value_norm) {
     const float mean = static_cast<float>(m.value_norm.mean());
     const float sd = static_cast<float>(m.value_norm.stddev());

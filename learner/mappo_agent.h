@@ -43,8 +43,7 @@ class MappoAgent : public TeamAgent {
   // `value_dim` numbers per value input row. Every random number (initial
   // weights, samples, minibatch order) comes from a generator seeded with
   // `seed`.
-  MappoAgent(int num_hunters, int obs_dim, int value_dim, const MappoConfig& config,
-             uint64_t seed);
+  MappoAgent(int num_hunters, int obs_dim, int value_dim, const MappoConfig& config, uint64_t seed);
   ~MappoAgent() override;
   MappoAgent(const MappoAgent&) = delete;
   MappoAgent& operator=(const MappoAgent&) = delete;

@@ -403,13 +403,12 @@ void OnPolicyLoop::PrintProgress(bool force) {
       static_cast<int>(recent_.size()), curriculum_ ? " at the level" : "", recent_successes,
       recent_reward_, stats_.entropy, stats_.approx_kl, rate);
   if (curriculum_) {
-    absl::StrAppendFormat(&line, " | level %d/%d (window %d/%d)", curriculum_->level(),
-                          TaskLevel(), curriculum_->window_successes(),
-                          curriculum_->window_size());
+    absl::StrAppendFormat(&line, " | level %d/%d (window %d/%d)", curriculum_->level(), TaskLevel(),
+                          curriculum_->window_successes(), curriculum_->window_size());
   }
   if (iterations_ > 0) {
-    absl::StrAppendFormat(&line, " | rollout %.0f ms + update %.0f ms", 1e3 * collect_s_ / iterations_,
-                          1e3 * learn_s_ / iterations_);
+    absl::StrAppendFormat(&line, " | rollout %.0f ms + update %.0f ms",
+                          1e3 * collect_s_ / iterations_, 1e3 * learn_s_ / iterations_);
   }
   absl::StrAppend(&line, " | ETA ", FormatDuration(eta));
   std::fprintf(stderr, "%s\n", line.c_str());

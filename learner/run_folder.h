@@ -30,8 +30,8 @@ struct RunFolderPlan {
 // (FAILED_PRECONDITION naming --resume) a resume of a folder without a
 // checkpoint, and --resume with --overwrite (INVALID_ARGUMENT). With
 // `dry_run` it checks the same and moves nothing (train --check).
-absl::StatusOr<RunFolderPlan> PrepareRunFolder(const std::string& dir, bool resume,
-                                               bool overwrite, bool dry_run = false);
+absl::StatusOr<RunFolderPlan> PrepareRunFolder(const std::string& dir, bool resume, bool overwrite,
+                                               bool dry_run = false);
 
 }  // namespace auvhunt::learner
 

@@ -60,10 +60,9 @@ std::string EvalRow(int episodes, const sim::Proportion& success, double mean_st
 
 std::string MetricsRow(const EpisodeRow& r) {
   const sim::EpisodeSummary& e = *r.summary;
-  std::string row =
-      absl::StrFormat("%d,%d,%s,%d,%.5f,%.3f", r.index, r.seed_episode,
-                      r.level_capture ? "level_capture" : sim::OutcomeName(e.outcome), e.steps,
-                      e.mean_reward_per_step, e.mean_return);
+  std::string row = absl::StrFormat("%d,%d,%s,%d,%.5f,%.3f", r.index, r.seed_episode,
+                                    r.level_capture ? "level_capture" : sim::OutcomeName(e.outcome),
+                                    e.steps, e.mean_reward_per_step, e.mean_return);
   for (int t = 0; t < sim::kNumRewardTerms; ++t)
     absl::StrAppendFormat(&row, ",%.3f", r.term_sums[t]);
   absl::StrAppendFormat(&row, ",%d,%d,%.4f,%.4f,%.5f,%.3f,%.1f", r.env_steps, r.updates,

@@ -61,7 +61,9 @@ class EpisodeTermSums {
   // Adds a batched step's terms (its reward_terms [N][H][kNumRewardTerms]).
   void Add(const sim::BatchStep& step);
   // The sums of env `env`'s episode (kNumRewardTerms numbers).
-  const double* of(int env) const { return &sums_[static_cast<size_t>(env) * sim::kNumRewardTerms]; }
+  const double* of(int env) const {
+    return &sums_[static_cast<size_t>(env) * sim::kNumRewardTerms];
+  }
   // Starts env `env`'s next episode from zero.
   void Clear(int env);
 

@@ -96,7 +96,7 @@ absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int*
 sim::RewardPreset PresetReward(const std::string& name) {
   return name == "bootstrap" || name == "bootstrap-dagger" || name == "mappo"
              ? sim::RewardPreset::kTeam
-                                                           : sim::RewardPreset::kShaped;
+             : sim::RewardPreset::kShaped;
 }
 
 std::vector<std::string> PresetParts(const std::string& name) {

@@ -87,7 +87,7 @@ class TrainingLoop {
   std::unique_ptr<CsvLog> metrics_, evals_;
   sim::BatchStep step_, next_;
   std::vector<float> actions_;
-  std::vector<float> labels_;      // DAgger: the expert's actions on step_
+  std::vector<float> labels_;  // DAgger: the expert's actions on step_
   EpisodeTermSums term_sums_;
   TransitionBatch batch_;
   UpdateStats stats_;

@@ -12,11 +12,11 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "learner/group_predictor.h"
 #include "learner/curriculum.h"
+#include "learner/group_predictor.h"
 #include "learner/jump_start.h"
-#include "learner/mappo_config.h"
 #include "learner/maddpg_config.h"
+#include "learner/mappo_config.h"
 #include "learner/minibatch.h"
 #include "learner/sac_config.h"
 #include "sim/batched_env.h"
@@ -70,8 +70,8 @@ struct TrainConfig {
   // The training episodes' base seed (recorded in checkpoints, so a resume
   // keeps it): TrainingEpisodeSeed(seed) for new runs.
   uint64_t episode_seed_base = 0;
-  bool progress = true;            // a progress line on stderr every few seconds
-  double max_wall_s = 0.0;         // stop (with a checkpoint) after this long; 0 = no limit
+  bool progress = true;     // a progress line on stderr every few seconds
+  double max_wall_s = 0.0;  // stop (with a checkpoint) after this long; 0 = no limit
   // Polled after every batch step: true = checkpoint and stop, as max_wall_s
   // does (a SIGTERM to `auvhunt train`, StopRun of the learner service).
   // Null = never.

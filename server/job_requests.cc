@@ -18,8 +18,8 @@ namespace {
 // `auvhunt train` flags a request may not give through `options`: the
 // service's own, those named by a field, and those naming server paths.
 const char* const kRefusedOptions[] = {
-    "out",    "resume", "check",    "server", "layouts",        "scenario", "algo",
-    "preset", "seed",   "episodes", "demos",  "tls-ca",         "tls-cert", "tls-key",
+    "out",    "resume", "check",    "server", "layouts",         "scenario", "algo",
+    "preset", "seed",   "episodes", "demos",  "tls-ca",          "tls-cert", "tls-key",
     "quiet",  "q",      "help",     "h",      "auth-token-file", "overwrite"};
 
 // The field of StartRunRequest a train flag comes from.

@@ -13,12 +13,11 @@ bool Difficulty::IsDefault() const {
 
 absl::Status Difficulty::Validate() const {
   if (hunters_required < 0 || hunters_required > 64) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("hunters_required: must be in [0, 64] (0 = every hunter), got ",
-                     hunters_required));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "hunters_required: must be in [0, 64] (0 = every hunter), got ", hunters_required));
   }
-  if (capture_radius_m && !(std::isfinite(*capture_radius_m) && *capture_radius_m > 0 &&
-                            *capture_radius_m <= 10000)) {
+  if (capture_radius_m &&
+      !(std::isfinite(*capture_radius_m) && *capture_radius_m > 0 && *capture_radius_m <= 10000)) {
     return absl::InvalidArgumentError(
         absl::StrCat("capture_radius_m: must be in (0, 10000], got ", *capture_radius_m));
   }

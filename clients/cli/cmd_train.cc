@@ -84,11 +84,9 @@ struct TrainOptions {
   int ppo_epochs = 0;
   int minibatches = 0;
   double clip = 0;
-  double entropy_coef = -1;  // < 0 = the preset's
+  double entropy_coef = -1;       // < 0 = the preset's
   int64_t eval_every_steps = -1;  // < 0 = the preset's
 };
-
-
 
 // The jump-start guide `opt` asks for, acting on `env`'s episodes.
 absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
@@ -158,14 +156,17 @@ absl::Status ApplyMappoFlags(const TrainOptions& opt, learner::TrainConfig* tc) 
     tc->curriculum = std::make_shared<const learner::CurriculumConfig>(std::move(ladder));
   }
   const bool mappo = opt.algo == "mappo";
-  const std::pair<const char*, bool> given[] = {
-      {"--env-steps", opt.env_steps > 0},     {"--rollout-steps", opt.rollout_steps > 0},
-      {"--ppo-epochs", opt.ppo_epochs > 0},   {"--minibatches", opt.minibatches > 0},
-      {"--clip", opt.clip > 0},               {"--entropy-coef", opt.entropy_coef >= 0},
-      {"--eval-every-steps", opt.eval_every_steps >= 0}};
+  const std::pair<const char*, bool> given[] = {{"--env-steps", opt.env_steps > 0},
+                                                {"--rollout-steps", opt.rollout_steps > 0},
+                                                {"--ppo-epochs", opt.ppo_epochs > 0},
+                                                {"--minibatches", opt.minibatches > 0},
+                                                {"--clip", opt.clip > 0},
+                                                {"--entropy-coef", opt.entropy_coef >= 0},
+                                                {"--eval-every-steps", opt.eval_every_steps >= 0}};
   for (const auto& [flag, set] : given) {
     if (set && !mappo) {
-      return absl::InvalidArgumentError(absl::StrCat(flag, ": the on-policy learner's (--algo mappo)"));
+      return absl::InvalidArgumentError(
+          absl::StrCat(flag, ": the on-policy learner's (--algo mappo)"));
     }
   }
   if (!mappo) return absl::OkStatus();
@@ -533,8 +534,9 @@ void AddMappoFlags(CLI::App* train, TrainOptions* t) {
                     "evader from starts at 0.3 of their distance up to the scenario's rule) | a "
                     "ladder file (JSON, docs/learner.md#curriculum); training only, evaluations "
                     "use the scenario's rule");
-  train->add_option("--env-steps", t->env_steps, "mappo: the budget in env-steps (default: the "
-                                                 "preset's, 20 M)");
+  train->add_option("--env-steps", t->env_steps,
+                    "mappo: the budget in env-steps (default: the "
+                    "preset's, 20 M)");
   train->add_option("--rollout-steps", t->rollout_steps,
                     "mappo: steps of every env per rollout (default 128)");
   train->add_option("--ppo-epochs", t->ppo_epochs, "mappo: passes over each rollout (default 5)");
@@ -583,15 +585,15 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
                   "is refused)");
   CLI::Option* preset_flag =
       train
-      ->add_option("--preset", t->preset,
-                   "cpu-budget | paper | bootstrap (cpu-budget sizes with SPEC §10's fixes: "
-                   "central critic with LayerNorm, entropy target -1.5 without backup, reward "
-                   "team; meant with --demos) | bootstrap-dagger (bootstrap with DAgger on "
-                   "scripted-v2, --relative-bearing --evader-velocity --actor-input-norm, "
-                   "hidden 256, demo share 0.25, 4000 episodes, 45 min; needs --demos) | mappo "
-                   "(--algo mappo's default: 64 envs, rollouts of 128 steps, 20 M env-steps, "
-                   "120 min, reward team with --team-potential)")
-      ->capture_default_str();
+          ->add_option("--preset", t->preset,
+                       "cpu-budget | paper | bootstrap (cpu-budget sizes with SPEC §10's fixes: "
+                       "central critic with LayerNorm, entropy target -1.5 without backup, reward "
+                       "team; meant with --demos) | bootstrap-dagger (bootstrap with DAgger on "
+                       "scripted-v2, --relative-bearing --evader-velocity --actor-input-norm, "
+                       "hidden 256, demo share 0.25, 4000 episodes, 45 min; needs --demos) | mappo "
+                       "(--algo mappo's default: 64 envs, rollouts of 128 steps, 20 M env-steps, "
+                       "120 min, reward team with --team-potential)")
+          ->capture_default_str();
   train
       ->add_option("--leave-out", t->leave_out,
                    "parts of bootstrap-dagger not applied, comma-separated: dagger | demos | "

@@ -736,7 +736,8 @@ TEST(CliTest, OutRulesLoseNoRun) {
   std::system(("rm -rf " + out + "*").c_str());
   const std::string args =
       "train --scenario learn-chase --envs 2 --hidden 16 --batch-size 32 --eval-every 0 "
-      "--warmup 50 -q --out " + out;
+      "--warmup 50 -q --out " +
+      out;
   const Result empty_resume = RunCli(args + " --episodes 2 --resume");
   EXPECT_EQ(empty_resume.exit_code, 2);
   EXPECT_NE(empty_resume.output.find("--resume: "), std::string::npos) << empty_resume.output;
@@ -755,8 +756,9 @@ TEST(CliTest, OutRulesLoseNoRun) {
   // Killed right after the move: the old run is whole under its new name.
   const char* dir = std::getenv("AUVHUNT_BIN_DIR");
   const std::string bin = std::string(dir ? dir : "build/bin") + "/auvhunt ";
-  const int killed = std::system(("AUVHUNT_FAULT=overwrite-moved " + bin + args +
-                                  " --episodes 2 --overwrite > /dev/null 2>&1").c_str());
+  const int killed = std::system(
+      ("AUVHUNT_FAULT=overwrite-moved " + bin + args + " --episodes 2 --overwrite > /dev/null 2>&1")
+          .c_str());
   EXPECT_NE(killed, 0);
   ASSERT_TRUE(std::filesystem::exists(out + ".replaced-1/metrics.csv"));
   std::ifstream moved(out + ".replaced-1/metrics.csv");
@@ -778,9 +780,11 @@ TEST(CliTest, OutRulesLoseNoRun) {
 TEST(CliTest, TrainsMappoWithTheCurriculumAndEvaluatesIt) {
   const std::string out = ::testing::TempDir() + "/mappo_cli";
   std::system(("rm -rf " + out + "*").c_str());
-  const std::string args = "train --algo mappo --curriculum capture --scenario training --envs 4 "
-                           "--rollout-steps 16 --hidden 16 --env-steps 192 --eval-every-steps 64 "
-                           "--eval-episodes 2 -q --out " + out;
+  const std::string args =
+      "train --algo mappo --curriculum capture --scenario training --envs 4 "
+      "--rollout-steps 16 --hidden 16 --env-steps 192 --eval-every-steps 64 "
+      "--eval-episodes 2 -q --out " +
+      out;
   const Result trained = RunCli(args);
   ASSERT_EQ(trained.exit_code, 0) << trained.output;
   EXPECT_NE(trained.output.find("training mappo from scratch"), std::string::npos)
@@ -790,7 +794,8 @@ TEST(CliTest, TrainsMappoWithTheCurriculumAndEvaluatesIt) {
   std::ifstream state(LatestCheckpoint(out) + "/state.json");
   const std::string state_text((std::istreambuf_iterator<char>(state)), {});
   EXPECT_NE(state_text.find("\"episode_seed_base\": 2000000000"), std::string::npos) << state_text;
-  const Result eval = RunCli("eval --checkpoint " + out + " --scenario training --episodes 2 "
+  const Result eval = RunCli("eval --checkpoint " + out +
+                             " --scenario training --episodes 2 "
                              "--protocol frozen");
   EXPECT_EQ(eval.exit_code, 0) << eval.output;
   struct Bad {
@@ -799,8 +804,8 @@ TEST(CliTest, TrainsMappoWithTheCurriculumAndEvaluatesIt) {
       {"train --algo mappo --curriculum capture --server 127.0.0.1:1 --out " + out + "-b",
        "--curriculum: not with --server"},
       {"train --algo mappo --curriculum /no/ladder.json --out " + out + "-b", "--curriculum"},
-      {"train --algo mappo --curriculum " + WriteFile("bad_ladder.json", R"({"levels": [{"k": 1}]})") +
-           " --out " + out + "-b",
+      {"train --algo mappo --curriculum " +
+           WriteFile("bad_ladder.json", R"({"levels": [{"k": 1}]})") + " --out " + out + "-b",
        "levels[0].k: unknown field"},
       {"train --algo mappo --clip 3 --out " + out + "-b", "--clip"},
       {"train --algo sac --rollout-steps 8 --out " + out + "-b", "--rollout-steps"},

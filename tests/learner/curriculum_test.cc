@@ -86,8 +86,9 @@ TEST(CurriculumTest, LadderFilesRoundTripAndBadOnesAreRefusedByField) {
   };
   EXPECT_NE(bad(R"({"levels": [{"start_scale": 0}]})").find("levels[0].start_scale"),
             std::string::npos);
-  EXPECT_NE(bad(R"({"levels": [{}, {"hunters_required": 1.5}]})").find("levels[1].hunters_required"),
-            std::string::npos);
+  EXPECT_NE(
+      bad(R"({"levels": [{}, {"hunters_required": 1.5}]})").find("levels[1].hunters_required"),
+      std::string::npos);
   EXPECT_NE(bad(R"({"levels": [{"radius": 3}]})").find("levels[0].radius: unknown field"),
             std::string::npos);
   EXPECT_NE(bad(R"({"levels": [{}], "promote_at": 0})").find("promote_at"), std::string::npos);

@@ -303,10 +303,11 @@ TEST(LearningTest, MappoHuntersLearnToCatchAFleeingEvader) {
   ASSERT_TRUE(actor.ok()) << actor.status();
   LearnedPolicy trained(*actor);
   const double after = FrozenSuccess(world, &trained);
-  std::printf("mappo: frozen success over %d episodes: untrained %.0f %%, trained %.0f %% (%lld "
-              "env-steps, %lld updates)\n",
-              kEvalEpisodes, 100 * before, 100 * after, static_cast<long long>(result->env_steps),
-              static_cast<long long>(result->updates));
+  std::printf(
+      "mappo: frozen success over %d episodes: untrained %.0f %%, trained %.0f %% (%lld "
+      "env-steps, %lld updates)\n",
+      kEvalEpisodes, 100 * before, 100 * after, static_cast<long long>(result->env_steps),
+      static_cast<long long>(result->updates));
   EXPECT_LE(before, 0.10);
   EXPECT_GE(after, 0.50) << "after " << result->env_steps << " env-steps";
 }

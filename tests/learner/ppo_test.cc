@@ -37,10 +37,10 @@ TEST(GaeTest, MatchesHandComputedValuesAcrossEpisodeEnds) {
   in.ended = {0, 1, 0, 0};
   std::vector<float> adv, ret;
   ComputeGae(in, &adv, &ret);
-  const double d3 = 4 + 0.5 * 4 - 3;       // 3
-  const double d2 = 3 + 0.5 * 3 - 2;       // 2.5
-  const double d1 = 2 + 0.5 * 10 - 1;      // 6: the chain stops here
-  const double d0 = 1 + 0.5 * 1 - 0.5;     // 1
+  const double d3 = 4 + 0.5 * 4 - 3;    // 3
+  const double d2 = 3 + 0.5 * 3 - 2;    // 2.5
+  const double d1 = 2 + 0.5 * 10 - 1;   // 6: the chain stops here
+  const double d0 = 1 + 0.5 * 1 - 0.5;  // 1
   const double a3 = d3, a2 = d2 + 0.25 * a3, a1 = d1, a0 = d0 + 0.25 * a1;
   EXPECT_NEAR(adv[3], a3, 1e-6);
   EXPECT_NEAR(adv[2], a2, 1e-6);

@@ -96,7 +96,8 @@ TEST(DifficultyTest, TheChooserSetsEveryEpisodeIncludingAutoResets) {
                    Difficulty d;
                    d.hunters_required = static_cast<int>(e % 3) + 1;
                    return d;
-                 }).ok());
+                 })
+                  .ok());
   BatchStep step;
   ASSERT_TRUE(env->Reset(&step).ok());
   std::vector<float> zero(2 * 6 * 3, 0.0f);
