@@ -4,6 +4,7 @@ add_library(auvhunt_learner
   checkpoint.cc
   cpu_threads.cc
   curriculum.cc
+  curriculum_run.cc
   demo_file.cc
   demo_render.cc
   exported_actor.cc

@@ -211,6 +211,9 @@ nlohmann::json DescribeState(const TrainConfig& config, const sim::EnvSpec& spec
   state["guide_handover"] = counters.guide_handover;
   state["guide_window"] = counters.guide_window;
   state["run_id"] = counters.run_id;
+  if (!counters.curriculum.empty()) {
+    state["curriculum_state"] = nlohmann::json::parse(counters.curriculum);
+  }
   return state;
 }
 
@@ -316,6 +319,7 @@ absl::StatusOr<CheckpointCounters> ReadCounters(const std::string& checkpoint) {
   c.guide_handover = state.value("guide_handover", -1);
   c.guide_window = state.value("guide_window", std::string());
   c.run_id = state.value("run_id", std::string());
+  if (state.contains("curriculum_state")) c.curriculum = state["curriculum_state"].dump();
   return c;
 }
 

@@ -33,6 +33,9 @@ struct CheckpointCounters {
   // The run's identity, kept across resumes: pruning removes only this run's
   // older checkpoints ("" for checkpoints from before it was recorded).
   std::string run_id;
+  // The curriculum's state (CurriculumRun::SaveState) of an off-policy run;
+  // "" without a curriculum. The on-policy learner keeps it with its agent.
+  std::string curriculum;
 };
 
 // A fresh run's identity: 16 random hex digits.

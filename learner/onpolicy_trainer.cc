@@ -10,13 +10,12 @@
 #include <memory>
 #include <random>
 #include <sstream>
-#include <unordered_map>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
 #include "learner/checkpoint.h"
-#include "learner/curriculum.h"
+#include "learner/curriculum_run.h"
 #include "learner/mappo_agent.h"
 #include "learner/ppo_math.h"
 #include "learner/replay_buffer.h"
@@ -54,7 +53,7 @@ class OnPolicyLoop {
         empty_replay_(1, h_, d_, spec_.global_state_size()),
         term_sums_(n_, h_) {
     if (config.curriculum != nullptr) {
-      curriculum_ = std::make_unique<Curriculum>(*config.curriculum, config.seed);
+      curriculum_ = std::make_unique<CurriculumRun>(*config.curriculum, config.seed);
     }
   }
 
@@ -68,12 +67,13 @@ class OnPolicyLoop {
   // Value input rows [N][H][V] of `obs`/`global` with env k at level levels[k].
   void ValueInputs(const std::vector<float>& obs, const std::vector<float>& global,
                    const std::vector<int>& levels, std::vector<float>* out) const;
-  int LevelOf(int64_t env_episode) const;
   absl::Status Checkpoint();
   absl::Status Evaluate();
   void PrintProgress(bool force);
+  int LevelOf(int64_t env_episode) const {
+    return curriculum_ ? curriculum_->LevelOf(env_episode) : -1;
+  }
   double Elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
-  int TaskLevel() const { return curriculum_ ? curriculum_->num_levels() - 1 : -1; }
 
   sim::BatchedEnv* env_;
   sim::BatchedEnv* eval_env_;
@@ -83,8 +83,7 @@ class OnPolicyLoop {
   const int n_, h_, d_, c_, v_;
   MappoAgent agent_;
   ReplayBuffer empty_replay_;  // checkpoints hold no replay
-  std::unique_ptr<Curriculum> curriculum_;
-  std::unordered_map<int64_t, int> level_of_;  // running episodes' levels, by env number
+  std::unique_ptr<CurriculumRun> curriculum_;
   CheckpointCounters counters_;
   int64_t episode_offset_ = 0;
   int64_t start_env_steps_ = 0;
@@ -105,12 +104,6 @@ class OnPolicyLoop {
   int iterations_ = 0;
 };
 
-int OnPolicyLoop::LevelOf(int64_t env_episode) const {
-  if (!curriculum_) return -1;
-  auto it = level_of_.find(env_episode);
-  return it == level_of_.end() ? curriculum_->level() : it->second;
-}
-
 void OnPolicyLoop::ValueInputs(const std::vector<float>& obs, const std::vector<float>& global,
                                const std::vector<int>& levels, std::vector<float>* out) const {
   const int g = spec_.global_state_size();
@@ -118,8 +111,8 @@ void OnPolicyLoop::ValueInputs(const std::vector<float>& obs, const std::vector<
   for (int k = 0; k < n_; ++k) {
     float level[kLevelFeatures];
     const sim::Difficulty task;
-    LevelFeatures(levels[k] >= 0 ? curriculum_->difficulty(levels[k]) : task, config_.capture, h_,
-                  level);
+    LevelFeatures(levels[k] >= 0 ? curriculum_->curriculum().difficulty(levels[k]) : task,
+                  config_.capture, h_, level);
     for (int i = 0; i < h_; ++i) {
       float* row = out->data() + (static_cast<size_t>(k) * h_ + i) * v_;
       codec_.CentralState(global.data() + static_cast<size_t>(k) * g, i, row);
@@ -136,16 +129,9 @@ absl::Status OnPolicyLoop::Load(const std::string& from) {
   ASSIGN_OR_RETURN(counters_, ReadCounters(from));
   const nlohmann::json state =
       nlohmann::json::parse(agent_.trainer_state(), nullptr, /*allow_exceptions=*/false);
-  if (curriculum_) {
-    if (state.is_discarded() || !state.contains("curriculum")) {
-      return absl::InvalidArgumentError(
-          absl::StrCat(from, ": trained without --curriculum; resume without it"));
-    }
-    RETURN_IF_ERROR(curriculum_->RestoreState(state["curriculum"].dump()));
-  } else if (!state.is_discarded() && state.contains("curriculum")) {
-    return absl::InvalidArgumentError(
-        absl::StrCat(from, ": trained with --curriculum; resume with the same ladder"));
-  }
+  const bool saved = !state.is_discarded() && state.contains("curriculum");
+  RETURN_IF_ERROR(
+      RestoreCurriculum(from, saved ? state["curriculum"].dump() : "", curriculum_.get()));
   std::fprintf(stderr, "resumed from %s (episode %d, %lld env-steps%s)\n",
                fs::path(from).filename().c_str(), counters_.episodes,
                static_cast<long long>(counters_.env_steps),
@@ -183,11 +169,7 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
   if (!loaded) fs::remove_all(out / "best", ec);
   best_milestone_ = loaded ? BestMilestoneSuccess(config_.out_dir) : -1.0;
   if (curriculum_) {
-    RETURN_IF_ERROR(env_->SetDifficultyChooser([this](int64_t episode) {
-      const int level = curriculum_->Choose();
-      level_of_[episode] = level;
-      return curriculum_->difficulty(level);
-    }));
+    RETURN_IF_ERROR(curriculum_->Attach(env_));
   }
   RETURN_IF_ERROR(env_->Reset(&step_));
   start_ = last_progress_ = Clock::now();
@@ -309,23 +291,22 @@ void OnPolicyLoop::Learn() {
 void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
   term_sums_.Add(step);
   for (const auto& e : step.ended) {
-    const int level = LevelOf(e.episode);
-    level_of_.erase(e.episode);
     const bool captured = e.outcome == sim::Outcome::kCapture;
-    const bool task = level < 0 || curriculum_->IsTask(level);
+    CurriculumOutcome at{-1, true, false};
+    if (curriculum_) {
+      at = curriculum_->Record(e.episode, captured, counters_.episodes + 1, counters_.env_steps);
+    }
+    const int level = at.level;
+    const bool task = at.task;
     if (captured && task && counters_.first_success < 0) {
       counters_.first_success = counters_.episodes;
     }
     successes_ += captured && task;
-    if (!curriculum_ || level == curriculum_->level()) {
+    if (at.promoted) {
+      recent_.clear();
+    } else if (!curriculum_ || level == curriculum_->level()) {
       recent_.push_back(captured);
       if (recent_.size() > 100) recent_.pop_front();
-    }
-    if (curriculum_ && curriculum_->Record(level, captured)) {
-      recent_.clear();
-      std::fprintf(stderr, "  promoted to level %d after %d episodes (%lld env-steps)\n",
-                   curriculum_->level(), counters_.episodes + 1,
-                   static_cast<long long>(counters_.env_steps));
     }
     recent_reward_ = 0.99 * recent_reward_ + 0.01 * e.mean_reward_per_step;
     EpisodeRow row;
@@ -403,8 +384,7 @@ void OnPolicyLoop::PrintProgress(bool force) {
       static_cast<int>(recent_.size()), curriculum_ ? " at the level" : "", recent_successes,
       recent_reward_, stats_.entropy, stats_.approx_kl, rate);
   if (curriculum_) {
-    absl::StrAppendFormat(&line, " | level %d/%d (window %d/%d)", curriculum_->level(), TaskLevel(),
-                          curriculum_->window_successes(), curriculum_->window_size());
+    absl::StrAppend(&line, curriculum_->ProgressSuffix());
   }
   if (iterations_ > 0) {
     absl::StrAppendFormat(&line, " | rollout %.0f ms + update %.0f ms",

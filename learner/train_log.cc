@@ -96,7 +96,7 @@ std::string ProgressLine(const ProgressInfo& p) {
       p.episodes, p.target, p.env_steps, p.updates, p.recent, p.recent_successes, p.reward_per_step,
       p.alpha_name, p.alpha, p.steps_per_s);
   if (p.guide_handover >= 0) absl::StrAppendFormat(&line, " | guide H %d", p.guide_handover);
-  if (p.level >= 0) absl::StrAppendFormat(&line, " | level %d/%d", p.level, p.levels - 1);
+  absl::StrAppend(&line, p.curriculum);
   absl::StrAppend(&line, " | ETA ", FormatDuration(p.eta_s));
   return line;
 }

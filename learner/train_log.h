@@ -102,8 +102,8 @@ struct ProgressInfo {
   double steps_per_s = 0.0;
   double eta_s = 0.0;
   int guide_handover = -1;  // the jump-start's H (−1: no guide)
-  // The curriculum's level (−1: none) and its number of levels.
-  int level = -1, levels = 0;
+  // The curriculum's part (CurriculumRun::ProgressSuffix; "" without one).
+  std::string curriculum;
 };
 std::string ProgressLine(const ProgressInfo& p);
 

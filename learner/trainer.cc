@@ -14,6 +14,7 @@
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
 #include "learner/checkpoint.h"
+#include "learner/curriculum_run.h"
 #include "learner/demo_file.h"
 #include "learner/minibatch.h"
 #include "learner/replay_buffer.h"
@@ -50,7 +51,12 @@ class TrainingLoop {
         dagger_(config.dagger.active()),
         imitate_(dagger_ && !config.dagger.sac),
         jump_start_(finetune ? JumpStartConfig{} : config.jump_start, env->num_envs()),
-        term_sums_(env->num_envs(), spec_.num_hunters) {}
+        term_sums_(env->num_envs(), spec_.num_hunters) {
+    // Fine-tuning is on the full task (docs/learner.md#protocols).
+    if (config.curriculum != nullptr && !finetune) {
+      curriculum_ = std::make_unique<CurriculumRun>(*config.curriculum, config.seed);
+    }
+  }
 
   // Restores from checkpoint folder `from` (empty = a fresh run) and runs
   // until `target` episodes of this session's kind have finished.
@@ -79,6 +85,7 @@ class TrainingLoop {
   const bool dagger_;   // the expert labels this session's rows (also when fine-tuning)
   const bool imitate_;  // ... and the actors only imitate (no critics, no warm-up)
   JumpStart jump_start_;
+  std::unique_ptr<CurriculumRun> curriculum_;
   bool loaded_ = false;
   int64_t episode_offset_ = 0;  // env numbers restart at 0 after a resume
   int target_ = 0, start_episodes_ = 0, finished_here_ = 0, successes_ = 0;
@@ -107,8 +114,10 @@ absl::Status TrainingLoop::Load(const std::string& from) {
   RETURN_IF_ERROR(CheckSameDemos(from, config_));
   RETURN_IF_ERROR(buffer_.Load(from + "/replay.bin"));
   ASSIGN_OR_RETURN(counters_, ReadCounters(from));
-  std::fprintf(stderr, "resumed from %s (episode %d)\n", fs::path(from).filename().c_str(),
-               counters_.episodes);
+  RETURN_IF_ERROR(RestoreCurriculum(from, counters_.curriculum, curriculum_.get()));
+  std::fprintf(stderr, "resumed from %s (episode %d%s)\n", fs::path(from).filename().c_str(),
+               counters_.episodes,
+               curriculum_ ? absl::StrCat(", level ", curriculum_->level()).c_str() : "");
   std::istringstream rs(counters_.rng);
   if (!(rs >> rng_)) return absl::InvalidArgumentError(absl::StrCat(from, ": bad rng state"));
   if (counters_.guide_handover >= 0) {
@@ -146,7 +155,7 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   if (loaded_ && !finetune_) metrics_rows.max_rows = start_episodes_;
   ASSIGN_OR_RETURN(metrics_,
                    CsvLog::Open((out / (finetune_ ? "finetune.csv" : "metrics.csv")).string(),
-                                MetricsHeader(), metrics_rows));
+                                MetricsHeader(curriculum_ != nullptr), metrics_rows));
   KeptRows eval_rows;  // the evaluations made up to the checkpoint
   if (loaded_ || finetune_) eval_rows.max_rows = std::numeric_limits<int64_t>::max();
   if (!finetune_) eval_rows.max_first_column = start_episodes_;
@@ -155,6 +164,7 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
     if (!loaded_) fs::remove_all(out / "best", ec);  // an earlier run's
     best_milestone_ = loaded_ ? BestMilestoneSuccess(config_.out_dir) : -1.0;
   }
+  if (curriculum_) RETURN_IF_ERROR(curriculum_->Attach(env_));
   RETURN_IF_ERROR(env_->Reset(&step_));
   start_ = last_progress_ = Clock::now();
   auto next_at = [&](int every) {
@@ -259,11 +269,23 @@ absl::Status TrainingLoop::Step() {
 void TrainingLoop::RecordEnded() {
   for (const auto& e : next_.ended) {
     const bool captured = e.outcome == sim::Outcome::kCapture;
-    if (captured && counters_.first_success < 0) counters_.first_success = counters_.episodes;
-    successes_ += captured;
-    recent_.push_back(captured);
+    // Only the scenario's own rule counts as a success; a curriculum's
+    // easier levels are counted by their ladder.
+    CurriculumOutcome at{-1, true, false};
+    if (curriculum_) {
+      at = curriculum_->Record(e.episode, captured, counters_.episodes + 1, counters_.env_steps);
+    }
+    if (captured && at.task && counters_.first_success < 0) {
+      counters_.first_success = counters_.episodes;
+    }
+    successes_ += captured && at.task;
+    if (at.promoted) {
+      recent_.clear();
+    } else if (!curriculum_ || at.level == curriculum_->level()) {
+      recent_.push_back(captured);
+      if (recent_.size() > 100) recent_.pop_front();
+    }
     recent_reward_ = 0.99 * recent_reward_ + 0.01 * e.mean_reward_per_step;
-    if (recent_.size() > 100) recent_.pop_front();
 
     EpisodeRow row;
     row.index = counters_.episodes;
@@ -274,6 +296,8 @@ void TrainingLoop::RecordEnded() {
     row.updates = agent_->num_updates();
     row.stats = stats_;
     row.wall_s = counters_.wall_s + Elapsed();
+    row.level = at.level;
+    row.level_capture = captured && !at.task;
     metrics_->Row(MetricsRow(row));
     term_sums_.Clear(e.env);
     summaries_.push_back(e);
@@ -289,6 +313,7 @@ absl::Status TrainingLoop::Checkpoint() {
   counters_.rng = rs.str();
   counters_.guide_handover = jump_start_.active() ? jump_start_.handover() : -1;
   counters_.guide_window = jump_start_.SaveWindow();
+  if (curriculum_) counters_.curriculum = curriculum_->SaveState();
   CheckpointCounters c = counters_;
   c.wall_s = counters_.wall_s + Elapsed();
   return WriteCheckpoint(config_, spec_, *agent_, buffer_, c);
@@ -337,6 +362,7 @@ void TrainingLoop::PrintProgress() {
   p.steps_per_s = (counters_.env_steps - start_env_steps_) / std::max(1e-9, Elapsed());
   p.eta_s = finished_here_ > 0 ? Elapsed() / finished_here_ * (target_ - finished_here_) : 0.0;
   p.guide_handover = jump_start_.active() ? jump_start_.handover() : -1;
+  if (curriculum_) p.curriculum = curriculum_->ProgressSuffix();
   std::fprintf(stderr, "%s\n", ProgressLine(p).c_str());
 }
 

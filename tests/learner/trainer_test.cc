@@ -7,9 +7,11 @@
 #include <fstream>
 #include <iterator>
 #include <sstream>
+#include <vector>
 
 #include "geometry/scenarios.h"
 #include "learner/checkpoint.h"
+#include "learner/curriculum.h"
 #include "learner/exported_actor.h"
 #include "learner/group_predictor.h"
 #include "learner/predicting_env.h"
@@ -165,6 +167,63 @@ TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
   EXPECT_EQ(actors->info().format, kActorsFormatV2);
   ASSERT_TRUE(actors->info().spec.has_value());
   EXPECT_EQ(actors->info().spec->observation_size(), spec->observation_size());
+}
+
+// The off-policy learners take the curriculum too: with a first level any
+// team meets at once (a 10 km radius, no gap rule), the run is promoted to
+// the scenario's own rule within a few episodes; those captures are written
+// "level_capture" and are no full-task successes; the level round-trips
+// through a checkpoint, and resuming without the ladder is refused.
+TEST(TrainerTest, OffPolicyCurriculumPromotesAndResumesAtItsLevel) {
+  TrainSetup s;
+  const std::string dir = ::testing::TempDir() + "/train_curriculum";
+  fs::remove_all(dir);
+  CurriculumConfig ladder;
+  ladder.name = "test";
+  sim::Difficulty easy;
+  easy.capture_radius_m = 10000.0;
+  easy.gap_rule = false;
+  ladder.levels = {easy, sim::Difficulty{}};
+  ladder.window = 2;
+  ladder.promote_at = 1.0;
+  ladder.replay = 0.0;
+  auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  TrainConfig t = s.train(dir, 6);
+  t.curriculum = std::make_shared<const CurriculumConfig>(ladder);
+  auto first = Train(env.get(), nullptr, t);
+  ASSERT_TRUE(first.ok()) << first.status();
+  std::ifstream metrics(fs::path(dir) / "metrics.csv");
+  std::string header, row;
+  std::getline(metrics, header);
+  EXPECT_EQ(header.substr(header.rfind(',') + 1), "level");
+  std::vector<std::string> rows;
+  while (std::getline(metrics, row)) rows.push_back(row);
+  ASSERT_EQ(rows.size(), 6u);
+  // The two episodes started at level 0 capture at once, at that level.
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NE(rows[i].find(",level_capture,"), std::string::npos) << rows[i];
+    EXPECT_EQ(rows[i].substr(rows[i].rfind(',') + 1), "0");
+  }
+  EXPECT_EQ(rows.back().substr(rows.back().rfind(',') + 1), "1");
+  EXPECT_EQ(first->success.successes, 0);  // no capture under the scenario's rule
+  auto counters = ReadCounters(*LatestCheckpoint(dir));
+  ASSERT_TRUE(counters.ok());
+  EXPECT_NE(counters->curriculum.find("\"level\":1"), std::string::npos) << counters->curriculum;
+
+  TrainConfig again = s.train(dir, 8);
+  again.resume = true;
+  auto refused = Train(env.get(), nullptr, again);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("--curriculum"), std::string::npos);
+  again.curriculum = t.curriculum;
+  auto env2 = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  auto second = Train(env2.get(), nullptr, again);
+  ASSERT_TRUE(second.ok()) << second.status();
+  EXPECT_EQ(second->episodes, 8);
+  std::ifstream resumed(fs::path(dir) / "metrics.csv");
+  std::string last;
+  while (std::getline(resumed, row)) last = row;
+  EXPECT_EQ(last.substr(last.rfind(',') + 1), "1");  // resumed at level 1, not 0
 }
 
 // With one env, a checkpoint falls between episodes, so an interrupted and
