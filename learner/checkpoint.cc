@@ -351,6 +351,27 @@ absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
     c.maddpg.grad_clip = j.value("grad_clip", c.maddpg.grad_clip);
     c.maddpg.action_l2 = j.value("action_l2", c.maddpg.action_l2);
   }
+  if (c.algorithm == "mappo" && j.contains("mappo")) {
+    // Fine-tuning keeps the run's PPO settings.
+    const nlohmann::json& m = j["mappo"];
+    MappoConfig& p = c.mappo;
+    p.hidden = c.sac.hidden;
+    p.rollout_steps = m.value("rollout_steps", p.rollout_steps);
+    p.epochs = m.value("epochs", p.epochs);
+    p.minibatches = m.value("minibatches", p.minibatches);
+    p.clip = m.value("clip", p.clip);
+    p.lr = m.value("lr", p.lr);
+    p.adam_eps = m.value("adam_eps", p.adam_eps);
+    p.entropy_coef = m.value("entropy_coef", p.entropy_coef);
+    p.value_coef = m.value("value_coef", p.value_coef);
+    p.huber_delta = m.value("huber_delta", p.huber_delta);
+    p.max_grad_norm = m.value("max_grad_norm", p.max_grad_norm);
+    p.gamma = m.value("gamma", p.gamma);
+    p.lambda = m.value("lambda", p.lambda);
+    p.initial_log_std = m.value("initial_log_std", p.initial_log_std);
+    p.value_norm = m.value("value_norm", p.value_norm);
+    c.sac.layout = NetworkLayout::kShared;
+  }
   // A DAgger run's expert, by name: fine-tuning builds it again to label the
   // test episodes (learner/trainer.h, Finetune).
   const std::string dagger = j.value("dagger", "none");

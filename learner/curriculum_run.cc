@@ -4,15 +4,22 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/status_macros.h"
 
 namespace auvhunt::learner {
 
+CurriculumRun::~CurriculumRun() {
+  if (attached_ != nullptr) attached_->SetDifficultyChooser(nullptr).IgnoreError();
+}
+
 absl::Status CurriculumRun::Attach(sim::BatchedEnv* env) {
-  return env->SetDifficultyChooser([this](int64_t episode) {
+  RETURN_IF_ERROR(env->SetDifficultyChooser([this](int64_t episode) {
     const int level = curriculum_.Choose();
     level_of_[episode] = level;
     return curriculum_.difficulty(level);
-  });
+  }));
+  attached_ = env;
+  return absl::OkStatus();
 }
 
 int CurriculumRun::LevelOf(int64_t env_episode) const {

@@ -25,10 +25,15 @@ struct CurriculumOutcome {
 class CurriculumRun {
  public:
   CurriculumRun(const CurriculumConfig& config, uint64_t seed) : curriculum_(config, seed) {}
+  // Gives the attached env back its scenario's own rule.
+  ~CurriculumRun();
+  CurriculumRun(const CurriculumRun&) = delete;
+  CurriculumRun& operator=(const CurriculumRun&) = delete;
 
   // Makes `env` start every episode (also in the same-step auto-reset) at
-  // the level Curriculum::Choose picks, remembered by the episode's number.
-  // UNIMPLEMENTED (naming --curriculum) for an env without the hook.
+  // the level Curriculum::Choose picks, remembered by the episode's number,
+  // until this object is destroyed (`env` must outlive it). UNIMPLEMENTED
+  // (naming --curriculum) for an env without the hook.
   absl::Status Attach(sim::BatchedEnv* env);
 
   // Episode `env_episode` (BatchStep's numbering) ended; counts it at its
@@ -52,6 +57,7 @@ class CurriculumRun {
 
  private:
   Curriculum curriculum_;
+  sim::BatchedEnv* attached_ = nullptr;
   std::unordered_map<int64_t, int> level_of_;  // running episodes' levels
 };
 

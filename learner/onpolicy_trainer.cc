@@ -38,7 +38,11 @@ struct Rollout {
 
 class OnPolicyLoop {
  public:
-  OnPolicyLoop(sim::BatchedEnv* env, sim::BatchedEnv* eval_env, const TrainConfig& config)
+  // `finetune_from`: a checkpoint whose team keeps learning on the full task
+  // (the finetune protocol) until `finetune_episodes` episodes have ended; ""
+  // for a training run.
+  OnPolicyLoop(sim::BatchedEnv* env, sim::BatchedEnv* eval_env, const TrainConfig& config,
+               std::string finetune_from = "", int finetune_episodes = 0)
       : env_(env),
         eval_env_(eval_env),
         config_(config),
@@ -51,8 +55,11 @@ class OnPolicyLoop {
         v_(c_ + d_ + kLevelFeatures),
         agent_(h_, d_, v_, config.mappo, config.seed),
         empty_replay_(1, h_, d_, spec_.global_state_size()),
-        term_sums_(n_, h_) {
-    if (config.curriculum != nullptr) {
+        term_sums_(n_, h_),
+        finetune_from_(std::move(finetune_from)),
+        finetune_episodes_(finetune_episodes) {
+    // Fine-tuning is on the full task (docs/learner.md#protocols).
+    if (config.curriculum != nullptr && finetune_from_.empty()) {
       curriculum_ = std::make_unique<CurriculumRun>(*config.curriculum, config.seed);
     }
   }
@@ -102,6 +109,14 @@ class OnPolicyLoop {
   Clock::time_point start_, last_progress_;
   double collect_s_ = 0.0, learn_s_ = 0.0;  // this session's rollouts and updates
   int iterations_ = 0;
+  const std::string finetune_from_;
+  const int finetune_episodes_;
+  bool finetune() const { return !finetune_from_.empty(); }
+  // True while the session has more to do.
+  bool Continues() const {
+    return finetune() ? finished_here_ < finetune_episodes_
+                      : counters_.env_steps < config_.mappo.env_steps;
+  }
 };
 
 void OnPolicyLoop::ValueInputs(const std::vector<float>& obs, const std::vector<float>& global,
@@ -144,7 +159,13 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
   fs::create_directories(config_.out_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(config_.out_dir, ": ", ec.message()));
   bool loaded = false;
-  if (config_.resume) {
+  if (finetune()) {
+    RETURN_IF_ERROR(CheckSameSetup(finetune_from_, config_, spec_));
+    RETURN_IF_ERROR(agent_.Load(finetune_from_));
+    if (config_.group_predictor != nullptr) {
+      RETURN_IF_ERROR(config_.group_predictor->Load(finetune_from_));
+    }
+  } else if (config_.resume) {
     auto latest = LatestCheckpoint(config_.out_dir);
     if (latest.ok()) {
       RETURN_IF_ERROR(Load(*latest));
@@ -163,11 +184,14 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
     eval_rows.max_rows = std::numeric_limits<int64_t>::max();
     eval_rows.max_first_column = counters_.episodes;
   }
-  ASSIGN_OR_RETURN(metrics_, CsvLog::Open((out / "metrics.csv").string(),
-                                          MetricsHeader(curriculum_ != nullptr), metrics_rows));
-  ASSIGN_OR_RETURN(evals_, CsvLog::Open((out / "eval.csv").string(), EvalHeader(), eval_rows));
-  if (!loaded) fs::remove_all(out / "best", ec);
-  best_milestone_ = loaded ? BestMilestoneSuccess(config_.out_dir) : -1.0;
+  ASSIGN_OR_RETURN(metrics_,
+                   CsvLog::Open((out / (finetune() ? "finetune.csv" : "metrics.csv")).string(),
+                                MetricsHeader(curriculum_ != nullptr), metrics_rows));
+  if (!finetune()) {
+    ASSIGN_OR_RETURN(evals_, CsvLog::Open((out / "eval.csv").string(), EvalHeader(), eval_rows));
+    if (!loaded) fs::remove_all(out / "best", ec);
+    best_milestone_ = loaded ? BestMilestoneSuccess(config_.out_dir) : -1.0;
+  }
   if (curriculum_) {
     RETURN_IF_ERROR(curriculum_->Attach(env_));
   }
@@ -177,9 +201,10 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
   auto next_at = [&](int64_t every) {
     return every > 0 ? (counters_.env_steps / every + 1) * every : -1;
   };
-  int64_t next_eval = next_at(m.eval_every_steps), next_ckpt = next_at(m.checkpoint_every_steps);
+  int64_t next_eval = finetune() ? -1 : next_at(m.eval_every_steps);
+  int64_t next_ckpt = finetune() ? -1 : next_at(m.checkpoint_every_steps);
   bool stopped = false, by_request = false;
-  while (counters_.env_steps < m.env_steps) {
+  while (Continues()) {
     const auto t0 = Clock::now();
     RETURN_IF_ERROR(Collect());
     const auto t1 = Clock::now();
@@ -200,7 +225,20 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
     if (config_.stop_requested && config_.stop_requested()) stopped = by_request = true;
     if (stopped) break;
   }
-  RETURN_IF_ERROR(Checkpoint());
+  if (finetune()) {
+    // The team fine-tuning ends with (`eval --checkpoint FINETUNE_DIR/actors`);
+    // its episodes are the first `finetune_episodes_` that ended.
+    if (static_cast<int>(summaries_.size()) > finetune_episodes_) {
+      summaries_.resize(finetune_episodes_);
+    }
+    CheckpointCounters c = counters_;
+    c.wall_s = Elapsed();
+    RETURN_IF_ERROR(WriteActorsFolder(
+        config_, spec_, agent_, c, "actors",
+        {{"finetuned_on", config_.scenario}, {"finetune_episodes", finished_here_}}));
+  } else {
+    RETURN_IF_ERROR(Checkpoint());
+  }
   PrintProgress(true);
   TrainResult result;
   result.episodes = counters_.episodes;
@@ -404,6 +442,17 @@ absl::StatusOr<TrainResult> TrainOnPolicy(sim::BatchedEnv* env, sim::BatchedEnv*
         absl::StrCat("algo: ", config.algorithm, " is not an on-policy learner (mappo)"));
   }
   OnPolicyLoop loop(env, eval_env, config);
+  return loop.Run();
+}
+
+absl::StatusOr<TrainResult> FinetuneOnPolicy(sim::BatchedEnv* env, const std::string& checkpoint,
+                                             int episodes, const TrainConfig& config) {
+  if (episodes < 1) return absl::InvalidArgumentError("episodes: must be at least 1");
+  TrainConfig tc = config;
+  tc.curriculum = nullptr;  // the full task
+  RETURN_IF_ERROR(tc.Validate());
+  ASSIGN_OR_RETURN(std::string ckpt, LatestCheckpoint(checkpoint));
+  OnPolicyLoop loop(env, nullptr, tc, ckpt, episodes);
   return loop.Run();
 }
 

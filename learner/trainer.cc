@@ -387,6 +387,7 @@ absl::StatusOr<TrainResult> Train(sim::BatchedEnv* env, sim::BatchedEnv* eval_en
 
 absl::StatusOr<TrainResult> Finetune(sim::BatchedEnv* env, const std::string& checkpoint,
                                      int episodes, const TrainConfig& config) {
+  if (config.algorithm == "mappo") return FinetuneOnPolicy(env, checkpoint, episodes, config);
   RETURN_IF_ERROR(config.Validate());
   if (!config.dagger.expert_name.empty() && !config.dagger.active()) {
     return absl::InvalidArgumentError(

@@ -159,6 +159,14 @@ absl::StatusOr<TrainResult> TrainOnPolicy(sim::BatchedEnv* env, sim::BatchedEnv*
 absl::StatusOr<TrainResult> Finetune(sim::BatchedEnv* env, const std::string& checkpoint,
                                      int episodes, const TrainConfig& config);
 
+// Fine-tuning of an on-policy (mappo) checkpoint, which Finetune hands to:
+// PPO keeps learning on `env`'s full task (no curriculum) from the
+// checkpoint's actor, value network and optimiser until `episodes` episodes
+// have ended; the first `episodes` of them are returned. Writes
+// config.out_dir/finetune.csv and the team it ends with, config.out_dir/actors.
+absl::StatusOr<TrainResult> FinetuneOnPolicy(sim::BatchedEnv* env, const std::string& checkpoint,
+                                             int episodes, const TrainConfig& config);
+
 }  // namespace auvhunt::learner
 
 #endif  // AUVHUNT_LEARNER_TRAINER_H_

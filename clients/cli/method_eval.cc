@@ -112,6 +112,7 @@ absl::StatusOr<MethodEvalResult> EvaluateActors(const MethodEvalConfig& config,
   tc.out_dir = config.method + "/finetune-" + stack->scenario_name;
   tc.episode = sc.batch.episode;
   tc.checkpoint_every = 0;
+  tc.capture = stack->layout.capture;
   // A DAgger run keeps learning by its rule: its expert labels the test episodes.
   if (!tc.dagger.expert_name.empty()) {
     ASSIGN_OR_RETURN(tc.dagger.expert,

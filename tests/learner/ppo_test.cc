@@ -279,6 +279,38 @@ TEST(OnPolicyTrainerTest, CurriculumLevelsAreTrainingOnly) {
   auto refused = TrainOnPolicy(env.get(), eval.get(), again);
   EXPECT_FALSE(refused.ok());
   EXPECT_NE(refused.status().message().find("--curriculum"), std::string::npos);
+
+  // Fine-tuning (the finetune protocol) goes on with PPO on the full task,
+  // with the settings the checkpoint records: no level, and a team that moved.
+  auto tc = ReadTrainConfig(dir.string() + "/checkpoints/" + [&] {
+    std::ifstream latest(dir / "latest");
+    std::string name;
+    std::getline(latest, name);
+    return name;
+  }());
+  ASSERT_TRUE(tc.ok()) << tc.status();
+  EXPECT_EQ(tc->algorithm, "mappo");
+  EXPECT_EQ(tc->mappo.rollout_steps, 20);
+  tc->out_dir = (dir / "finetune-training").string();
+  tc->progress = false;
+  tc->capture = s.world->layout().capture;
+  tc->episode = s.batch(2).episode;
+  auto tuned = Finetune(env.get(), dir.string(), 3, *tc);
+  ASSERT_TRUE(tuned.ok()) << tuned.status();
+  EXPECT_EQ(tuned->summaries.size(), 3u);
+  EXPECT_GT(tuned->updates, 0);
+  std::ifstream rows(dir / "finetune-training" / "finetune.csv");
+  std::string finetune_header;
+  std::getline(rows, finetune_header);
+  EXPECT_EQ(finetune_header.find(",level"), std::string::npos);
+  auto read = [](const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string before = read(fs::path(*LatestCheckpoint(dir.string())) / "actors.bin");
+  const std::string after = read(dir / "finetune-training" / "actors" / "actors.bin");
+  EXPECT_FALSE(after.empty());
+  EXPECT_NE(before, after);
 }
 
 TEST(OnPolicyTrainerTest, RefusesHelpFromTheScriptedHunters) {
