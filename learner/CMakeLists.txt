@@ -1,9 +1,17 @@
 # learner: SAC, MADDPG, replay buffer, trainer, checkpoints, exported actors, group predictors.
 # libtorch is linked privately: only learner/*.cc include torch.
+
+# The capture curriculum's ladders, torch-free: the learner service checks
+# uploaded ladders with it.
+add_library(auvhunt_curriculum curriculum.cc)
+target_include_directories(auvhunt_curriculum PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_curriculum
+  PUBLIC auvhunt_sim
+  PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format)
+
 add_library(auvhunt_learner
   checkpoint.cc
   cpu_threads.cc
-  curriculum.cc
   curriculum_run.cc
   demo_file.cc
   demo_render.cc
@@ -37,7 +45,7 @@ add_library(auvhunt_learner
 )
 target_include_directories(auvhunt_learner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_learner
-  PUBLIC auvhunt_sim Eigen3::Eigen
+  PUBLIC auvhunt_sim auvhunt_curriculum Eigen3::Eigen
   PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json absl::strings absl::str_format
           ${CMAKE_DL_LIBS})
 # torch/torch.h defines glog-style CHECK/LOG macros and warns a lot in its

@@ -13,7 +13,7 @@ target_link_libraries(auvhunt-world PRIVATE auvhunt_server gRPC::grpc++_reflecti
 set_target_properties(auvhunt-world PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The learner service: runs `auvhunt train` / `auvhunt eval` as child jobs,
-# so it links neither torch nor the learner.
+# so it links neither torch nor the learner (only the torch-free ladders).
 add_library(auvhunt_learner_service
   child_processes.cc
   job_requests.cc
@@ -24,7 +24,8 @@ add_library(auvhunt_learner_service
 target_include_directories(auvhunt_learner_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_learner_service
   PUBLIC auvhunt_proto auvhunt_credentials auvhunt_common gRPC::grpc++
-  PRIVATE auvhunt_geometry nlohmann_json::nlohmann_json absl::strings absl::str_format)
+  PRIVATE auvhunt_geometry auvhunt_curriculum nlohmann_json::nlohmann_json absl::strings
+          absl::str_format)
 
 add_executable(auvhunt-learner learner_main.cc)
 target_link_libraries(auvhunt-learner PRIVATE auvhunt_learner_service gRPC::grpc++_reflection CLI11::CLI11)

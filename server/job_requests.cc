@@ -61,10 +61,6 @@ absl::Status AppendOptions(const google::protobuf::Map<std::string, std::string>
                                                        ")"));
       }
     }
-    if (name == "curriculum" && value != "capture") {
-      return absl::InvalidArgumentError(absl::StrCat(
-          field, ": only the named ladder \"capture\" (a ladder file would be a server path)"));
-    }
     args->push_back("--" + name);
     if (!value.empty()) args->push_back(value);
   }
@@ -178,7 +174,8 @@ std::string AsFieldError(const std::string& message) {
 // service owns; `demos_dir` holds the uploaded demo files.
 absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& r,
                                                    const std::string& scenario_arg,
-                                                   const std::string& demos_dir) {
+                                                   const std::string& demos_dir,
+                                                   const std::string& curricula_dir) {
   std::vector<std::string> args = {"train"};
   const std::string algo = r.algorithm().empty() ? "sac" : r.algorithm();
   if (algo != "sac" && algo != "sac-oracle" && algo != "s4ac" && algo != "maddpg" &&
@@ -205,7 +202,27 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& r,
     }
     args.insert(args.end(), {"--demos", path});
   }
-  RETURN_IF_ERROR(AppendOptions(r.options(), &args));
+  google::protobuf::Map<std::string, std::string> options = r.options();
+  if (auto it = options.find("curriculum"); it != options.end()) {
+    const std::string ladder = it->second;
+    options.erase(it);
+    if (ladder == "capture") {
+      args.insert(args.end(), {"--curriculum", ladder});
+    } else {
+      if (!IsDemoFileName(ladder)) {
+        return absl::InvalidArgumentError(
+            "options[curriculum]: \"capture\" or the name of a ladder given to UploadCurriculum "
+            "(never a server path)");
+      }
+      const std::string path = curricula_dir + "/" + ladder;
+      if (!fs::is_regular_file(path)) {
+        return absl::NotFoundError(absl::StrCat("options[curriculum]: no ladder \"", ladder,
+                                                "\" (UploadCurriculum it first)"));
+      }
+      args.insert(args.end(), {"--curriculum", path});
+    }
+  }
+  RETURN_IF_ERROR(AppendOptions(options, &args));
   return args;
 }
 

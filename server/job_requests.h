@@ -20,12 +20,14 @@ absl::Status CheckScenarioName(const std::string& field, const std::string& name
 // The `auvhunt train` flags of a request, without --out: its fields, then
 // its options (sorted by name; "" = a flag without a value). `scenario_arg`
 // is what --scenario gets (the name, or the path of the layout_json's file);
-// `demos_dir` holds the uploaded demo files. INVALID_ARGUMENT naming the
-// field (options[NAME] for an option), NOT_FOUND for a demo file not
-// uploaded.
+// `demos_dir` and `curricula_dir` hold the uploaded demo files and ladders
+// (options["curriculum"] is "capture" or an uploaded ladder's name).
+// INVALID_ARGUMENT naming the field (options[NAME] for an option), NOT_FOUND
+// for a demo file or ladder not uploaded.
 absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& request,
                                                    const std::string& scenario_arg,
-                                                   const std::string& demos_dir);
+                                                   const std::string& demos_dir,
+                                                   const std::string& curricula_dir);
 
 // The `auvhunt demos` flags of a request, --out `out_path` included.
 // INVALID_ARGUMENT naming the field (options[NAME] for an option).

@@ -13,6 +13,7 @@
 #include "common/atomic_file.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
+#include "learner/curriculum.h"
 #include "nlohmann/json.hpp"
 #include "server/guarded_call.h"
 #include "server/job_requests.h"
@@ -21,6 +22,9 @@
 namespace auvhunt::server {
 namespace fs = std::filesystem;
 namespace {
+
+// The largest ladder UploadCurriculum takes.
+constexpr size_t kMaxLadderBytes = 64 * 1024;
 
 // The last "auvhunt eval: " message of `log`, without its prefix.
 std::string EvalError(const fs::path& log) {
@@ -340,6 +344,31 @@ grpc::Status LearnerServiceImpl::RecordDemos(grpc::ServerContext* context,
         if (ec) return absl::InternalError(absl::StrCat("cannot write ", path.string()));
         reply->set_name(request->name());
         reply->set_bytes(static_cast<int64_t>(fs::file_size(path, ec)));
+        return absl::OkStatus();
+      });
+}
+
+grpc::Status LearnerServiceImpl::UploadCurriculum(grpc::ServerContext* context,
+                                                  const v1::UploadCurriculumRequest* request,
+                                                  v1::UploadCurriculumResponse* reply) {
+  return GuardedCall(
+      "UploadCurriculum", options_.tokens, *context, [&](const std::string&) -> absl::Status {
+        const std::string& name = request->name();
+        if (!IsDemoFileName(name) || name == "capture") {
+          return absl::InvalidArgumentError(
+              "name: a file name of [A-Za-z0-9._-], at most 128 characters, not starting with "
+              "'.', other than \"capture\" (the default ladder's)");
+        }
+        if (request->ladder_json().size() > kMaxLadderBytes) {
+          return absl::InvalidArgumentError(
+              absl::StrCat("ladder_json: over ", kMaxLadderBytes, " bytes"));
+        }
+        auto ladder = learner::ParseCurriculum(request->ladder_json(), "ladder_json");
+        if (!ladder.ok()) return absl::InvalidArgumentError(ladder.status().message());
+        RETURN_IF_ERROR(WriteFileAtomically((fs::path(store_->CurriculaDir()) / name).string(),
+                                            request->ladder_json()));
+        reply->set_name(name);
+        reply->set_levels(static_cast<int>(ladder->levels.size()));
         return absl::OkStatus();
       });
 }

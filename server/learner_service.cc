@@ -183,7 +183,8 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
           }
         }
         // Checked before a folder exists: the flags a request gives.
-        RETURN_IF_ERROR(TrainArgs(*request, "x", store_->DemosDir()).status());
+        RETURN_IF_ERROR(
+            TrainArgs(*request, "x", store_->DemosDir(), store_->CurriculaDir()).status());
         RETURN_IF_ERROR(TakeRunSlot());
         bool launched = false;
         auto release = [&] {
@@ -203,7 +204,7 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
             return s;
           }
         }
-        auto args = TrainArgs(*request, scenario_arg, store_->DemosDir());
+        auto args = TrainArgs(*request, scenario_arg, store_->DemosDir(), store_->CurriculaDir());
         std::vector<std::string> full = *args;
         const std::vector<std::string> worlds = WorldFlags();
         full.insert(full.end(), worlds.begin(), worlds.end());
@@ -265,6 +266,8 @@ grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,
           p.set_updates(t.updates);
           p.set_recent_episodes(t.recent_episodes);
           p.set_recent_success(t.recent_success);
+          p.set_level(t.level);
+          p.set_recent_level_success(t.recent_level_success);
           p.set_recent_reward_per_step(t.recent_reward_per_step);
           p.set_updates_per_s(t.updates_per_s);
           p.set_eta_s(std::max(0, record.episodes_target - t.episodes) * t.seconds_per_episode);

@@ -56,6 +56,8 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
                            v1::UploadDemosResponse*) override;
   grpc::Status RecordDemos(grpc::ServerContext*, const v1::RecordDemosRequest*,
                            v1::UploadDemosResponse*) override;
+  grpc::Status UploadCurriculum(grpc::ServerContext*, const v1::UploadCurriculumRequest*,
+                                v1::UploadCurriculumResponse*) override;
 
   // Asks every running run to checkpoint and stop (the service is ending);
   // they are recorded as interrupted, so ResumeRun continues them.

@@ -93,7 +93,8 @@ RunTally ReadRunTally(const std::string& run_dir) {
     return it == header.end() ? -1 : static_cast<int>(it - header.begin());
   };
   const int outcome = column("outcome"), reward = column("reward_per_step"),
-            steps = column("env_steps"), updates = column("updates"), wall = column("wall_s");
+            steps = column("env_steps"), updates = column("updates"), wall = column("wall_s"),
+            level = column("level");
   std::deque<std::vector<std::string>> recent;
   while (std::getline(in, line)) {
     if (line.empty()) continue;
@@ -105,12 +106,16 @@ RunTally ReadRunTally(const std::string& run_dir) {
   auto number = [](const std::vector<std::string>& row, int k) {
     return k >= 0 && k < static_cast<int>(row.size()) ? std::atof(row[k].c_str()) : 0.0;
   };
-  int captures = 0;
+  int captures = 0, level_captures = 0;
   double reward_sum = 0;
   for (const auto& row : recent) {
-    captures += outcome >= 0 && outcome < static_cast<int>(row.size()) && row[outcome] == "capture";
+    const bool has_outcome = outcome >= 0 && outcome < static_cast<int>(row.size());
+    captures += has_outcome && row[outcome] == "capture";
+    level_captures += has_outcome && row[outcome] == "level_capture";
     reward_sum += number(row, reward);
+    if (level >= 0) t.level = std::max(t.level, static_cast<int>(number(row, level)));
   }
+  t.recent_level_success = static_cast<double>(level_captures) / recent.size();
   const auto& last = recent.back();
   const auto& first = recent.front();
   t.transitions = static_cast<int64_t>(number(last, steps));
@@ -128,7 +133,7 @@ RunTally ReadRunTally(const std::string& run_dir) {
 
 absl::Status RunStore::Open() {
   std::error_code ec;
-  for (const std::string& dir : {root_ + "/runs", DemosDir()}) {
+  for (const std::string& dir : {root_ + "/runs", DemosDir(), CurriculaDir()}) {
     fs::create_directories(dir, ec);
     if (ec) return absl::InternalError(absl::StrCat("--runs: ", dir, ": ", ec.message()));
   }

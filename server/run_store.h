@@ -44,6 +44,10 @@ struct RunTally {
   double updates_per_s = 0.0;  // over the recent rows
   double seconds_per_episode = 0.0;
   std::string newest_checkpoint;  // "" = none
+  // The curriculum level of the recent rows (their highest; -1: no level
+  // column) and their share captured at an easier level ("level_capture").
+  int level = -1;
+  double recent_level_success = 0.0;
 };
 
 // Reads a run folder's tally; a folder without metrics.csv has an empty one.
@@ -54,7 +58,7 @@ class RunStore {
   // The store under `root` (RUNS); Open() reads it.
   explicit RunStore(std::string root) : root_(std::move(root)) {}
 
-  // Creates root/runs and root/demos, reads every run.json, and records the
+  // Creates root/runs, root/demos and root/curricula, reads every run.json, and records the
   // runs found running as interrupted. INTERNAL naming the folder when it
   // cannot be made or read.
   absl::Status Open();
@@ -73,6 +77,8 @@ class RunStore {
 
   std::string RunDir(const std::string& run_id) const;
   std::string DemosDir() const { return root_ + "/demos"; }
+  // The uploaded curriculum ladders.
+  std::string CurriculaDir() const { return root_ + "/curricula"; }
   std::string root() const { return root_; }
 
  private:

@@ -198,12 +198,17 @@ int Watch(v1::LearnerService::Stub* stub, const JobsOptions& opt, const std::str
   v1::RunState last = v1::RUN_STATE_UNSPECIFIED;
   while (reader->Read(&p)) {
     last = p.state();
+    // With a curriculum: its level and the recent captures at easier levels.
+    const std::string level = p.level() >= 0
+                                  ? absl::StrFormat(" | level %d (captured at a level %.2f)",
+                                                    p.level(), p.recent_level_success())
+                                  : "";
     std::fprintf(stderr,
                  "  %s %s: episode %d/%d | %lld transitions | %lld updates | success(last %d) "
-                 "%.2f | reward/step %.3f | %.0f updates/s | ETA %.0f s%s%s\n",
+                 "%.2f%s | reward/step %.3f | %.0f updates/s | ETA %.0f s%s%s\n",
                  run_id.c_str(), StateName(p.state()), p.episode(), p.episodes_target(),
                  static_cast<long long>(p.transitions()), static_cast<long long>(p.updates()),
-                 p.recent_episodes(), p.recent_success(), p.recent_reward_per_step(),
+                 p.recent_episodes(), p.recent_success(), level.c_str(), p.recent_reward_per_step(),
                  p.updates_per_s(), p.eta_s(), p.message().empty() ? "" : " | ",
                  p.message().c_str());
   }
@@ -336,6 +341,27 @@ int RunUploadDemos(const JobsOptions& opt) {
   return 0;
 }
 
+// `jobs upload-curriculum FILE`: a ladder file (`train --curriculum FILE`).
+int RunUploadCurriculum(const JobsOptions& opt) {
+  std::string error;
+  auto stub = Connect(opt, &error);
+  if (!stub) return Fail("upload-curriculum", error);
+  std::ifstream in(opt.file, std::ios::binary);
+  if (!in) return Fail("upload-curriculum", absl::StrCat(opt.file, ": cannot read"));
+  std::ostringstream text;
+  text << in.rdbuf();
+  v1::UploadCurriculumRequest request;
+  request.set_name(opt.name.empty() ? fs::path(opt.file).filename().string() : opt.name);
+  request.set_ladder_json(text.str());
+  v1::UploadCurriculumResponse reply;
+  grpc::ClientContext context;
+  const grpc::Status s = stub->UploadCurriculum(&context, request, &reply);
+  if (!s.ok()) return Fail("upload-curriculum", s);
+  std::printf("%s: %d levels (a run names it: --curriculum %s)\n", reply.name().c_str(),
+              reply.levels(), reply.name().c_str());
+  return 0;
+}
+
 // `jobs record-demos NAME`: the flags of `auvhunt demos` (without --out).
 int RunRecordDemos(const JobsOptions& opt, const std::vector<std::string>& demos_args) {
   std::string error;
@@ -462,6 +488,15 @@ void AddJobsCommand(CLI::App* app, int* exit_code) {
   upload->add_option("file", o->file, "the demo file (auvhunt demos --out)")->required();
   upload->add_option("--name", o->name, "its name on the service (default: the file's)");
   upload->callback([=]() { *exit_code = RunUploadDemos(*o); });
+
+  auto* ladder = jobs->add_subcommand(
+      "upload-curriculum",
+      "Send a curriculum ladder (the JSON of train --curriculum FILE) to the service; a run "
+      "names it with --curriculum NAME");
+  AddLearnerFlags(ladder, o.get());
+  ladder->add_option("file", o->file, "the ladder file (docs/learner.md#curriculum)")->required();
+  ladder->add_option("--name", o->name, "its name on the service (default: the file's)");
+  ladder->callback([=]() { *exit_code = RunUploadCurriculum(*o); });
 
   auto* record = jobs->add_subcommand(
       "record-demos",

@@ -288,6 +288,26 @@ class LearnerClientTest(LearnerServerTestCase):
                            self.client.upload_demos, path, name="../x")
 
 
+    def test_a_ladder_uploaded_is_named_by_a_run_and_its_level_watched(self):
+        pb, _ = auvhunt.load_learner_stubs()
+        error = self.assertRefused(
+            grpc.StatusCode.INVALID_ARGUMENT, self.client.upload_curriculum,
+            {"levels": [{"start_scale": 7}]}, name="bad.json")
+        self.assertIn("levels[0].start_scale", str(error))
+        easy = {"levels": [{"capture_radius_m": 10000, "max_gap_deg": "none"}, {}],
+                "window": 2, "promote_at": 1, "replay": 0}
+        self.assertEqual(self.client.upload_curriculum(easy, name="easy.json"),
+                         ("easy.json", 2))
+        run = self.client.start_run(
+            scenario="learn-chase", episodes=8,
+            options={"hidden": "32", "eval-every": "0", "envs": "2",
+                     "curriculum": "easy.json"})
+        progress = list(self.client.watch_run(run.run_id, interval_s=0.1))
+        self.assertEqual(progress[-1].state, pb.RUN_STATE_FINISHED,
+                         progress[-1].message)
+        self.assertEqual(max(p.level for p in progress), 1)
+
+
 class LearnerTokenTest(LearnerServerTestCase):
     """A bearer token goes with every call."""
 

@@ -354,6 +354,68 @@ TEST_F(LearnerServiceTest, DemosRecordedOnTheServiceAreWhatARunClones) {
   EXPECT_FALSE(fs::exists(runs_ / "demos" / "x.demos"));
 }
 
+// A ladder uploaded once is named by runs; a bad one is refused naming its
+// field, and the run's progress carries its level.
+TEST_F(LearnerServiceTest, UploadedLaddersAreNamedByRunsAndTheLevelIsWatched) {
+  StartLearner();
+  auto upload = [&](const std::string& name, const std::string& json,
+                    v1::UploadCurriculumResponse* reply) {
+    grpc::ClientContext c;
+    v1::UploadCurriculumRequest r;
+    r.set_name(name);
+    r.set_ladder_json(json);
+    return stub_->UploadCurriculum(&c, r, reply);
+  };
+  v1::UploadCurriculumResponse reply;
+  const grpc::Status bad =
+      upload("bad.json", R"({"levels": [{"start_scale": 0.3}, {"start_scale": 7}]})", &reply);
+  EXPECT_EQ(bad.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(bad.error_message().find("ladder_json"), std::string::npos) << bad.error_message();
+  EXPECT_NE(bad.error_message().find("levels[1].start_scale"), std::string::npos)
+      << bad.error_message();
+  EXPECT_FALSE(fs::exists(runs_ / "curricula" / "bad.json"));
+  EXPECT_EQ(upload("../up.json", "{}", &reply).error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(upload("big.json", std::string(70000, ' '), &reply).error_code(),
+            grpc::StatusCode::INVALID_ARGUMENT);
+  // A first level any team meets at once, then the scenario's rule.
+  const grpc::Status good =
+      upload("easy.json",
+             R"({"levels": [{"capture_radius_m": 10000, "max_gap_deg": "none"},
+                                                  {}], "window": 2, "promote_at": 1, "replay": 0})",
+             &reply);
+  ASSERT_TRUE(good.ok()) << good.error_message();
+  EXPECT_EQ(reply.levels(), 2);
+
+  v1::StartRunRequest request = ShortRun(8);
+  (*request.mutable_options())["envs"] = "2";
+  (*request.mutable_options())["curriculum"] = "missing.json";
+  v1::Run run;
+  EXPECT_EQ(Start(request, &run).error_code(), grpc::StatusCode::NOT_FOUND);
+  (*request.mutable_options())["curriculum"] = "easy.json";
+  const grpc::Status started = Start(request, &run);
+  ASSERT_TRUE(started.ok()) << started.error_message();
+  grpc::ClientContext c;
+  c.set_deadline(std::chrono::system_clock::now() + std::chrono::minutes(5));
+  v1::WatchRunRequest w;
+  w.set_run_id(run.run_id());
+  w.set_interval_s(0.2);
+  auto reader = stub_->WatchRun(&c, w);
+  v1::RunProgress p, last;
+  int highest = -1;
+  while (reader->Read(&p)) {
+    highest = std::max(highest, p.level());
+    last = p;
+  }
+  EXPECT_TRUE(reader->Finish().ok());
+  EXPECT_EQ(last.state(), v1::RUN_STATE_FINISHED) << last.message();
+  EXPECT_EQ(highest, 1);  // promoted to the scenario's rule
+  EXPECT_GT(last.recent_level_success(), 0.0);
+  std::ifstream metrics(runs_ / "runs" / run.run_id() / "metrics.csv");
+  std::string header;
+  std::getline(metrics, header);
+  EXPECT_EQ(header.substr(header.rfind(',') + 1), "level");
+}
+
 TEST_F(LearnerServiceTest, ARunStepsItsEpisodesOnWorldServers) {
   ServerProcess world_a, world_b;
   ASSERT_GT(world_a.port(), 0);

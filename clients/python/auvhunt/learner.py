@@ -346,3 +346,40 @@ class LearnerClient:
             except grpc.RpcError as error:
                 raise self._error(error, "UploadDemos") from None
         return reply.name, reply.bytes
+
+    def upload_curriculum(self, ladder, name=None):
+        """Sends a capture-curriculum ladder (the JSON ``auvhunt train
+        --curriculum FILE`` reads, docs/learner.md#curriculum) to the server,
+        which checks it and stores it in its ``curricula/`` folder; a run
+        names it with ``options={"curriculum": name}`` in :meth:`start_run`
+        (``"capture"`` is the default ladder and needs no upload).
+
+        Args:
+            ladder: a path to the ladder file, or the ladder as a dict.
+            name: its name on the server (``[A-Za-z0-9._-]+``; default: the
+                file's base name; required for a dict).
+
+        Returns:
+            ``(name, levels)``: the stored name and the ladder's number of
+            levels. A bad ladder raises LearnerError INVALID_ARGUMENT naming
+            its field (``ladder_json: levels[1].start_scale: ...``).
+        """
+        if isinstance(ladder, dict):
+            if name is None:
+                raise LearnerError(grpc.StatusCode.INVALID_ARGUMENT,
+                                   "name: needed for a ladder given as a dict",
+                                   "UploadCurriculum")
+            text = json.dumps(ladder)
+        else:
+            if name is None:
+                name = os.path.basename(ladder)
+            try:
+                with open(ladder, "r", encoding="utf-8") as f:
+                    text = f.read()
+            except OSError as error:
+                raise LearnerError(grpc.StatusCode.INVALID_ARGUMENT,
+                                   "ladder: %s: %s" % (ladder, error.strerror or error),
+                                   "UploadCurriculum") from None
+        reply = self._call("UploadCurriculum",
+                           self._pb.UploadCurriculumRequest(name=name, ladder_json=text))
+        return reply.name, reply.levels
