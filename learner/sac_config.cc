@@ -7,8 +7,12 @@ namespace auvhunt::learner {
 absl::Status SacConfig::Validate() const {
   if (hidden < 1 || hidden > 4096)
     return absl::InvalidArgumentError("hidden: must be in [1, 4096]");
-  for (double lr : {actor_lr, critic_lr, alpha_lr}) {
-    if (!(lr > 0 && lr < 1)) return absl::InvalidArgumentError("learning rates: must be in (0, 1)");
+  const std::pair<const char*, double> rates[] = {
+      {"actor_lr", actor_lr}, {"critic_lr", critic_lr}, {"alpha_lr", alpha_lr}};
+  for (const auto& [name, lr] : rates) {
+    if (!(lr > 0 && lr < 1)) {
+      return absl::InvalidArgumentError(absl::StrCat(name, ": must be in (0, 1), got ", lr));
+    }
   }
   if (!(gamma > 0 && gamma <= 1)) return absl::InvalidArgumentError("gamma: must be in (0, 1]");
   if (!(tau > 0 && tau <= 1)) return absl::InvalidArgumentError("tau: must be in (0, 1]");
@@ -18,7 +22,10 @@ absl::Status SacConfig::Validate() const {
   if (!(target_entropy > -100 && target_entropy < 100)) {
     return absl::InvalidArgumentError("target_entropy: must be in (-100, 100)");
   }
-  if (!(initial_alpha > 0)) return absl::InvalidArgumentError("initial_alpha: must be > 0");
+  if (!(initial_alpha > 0 && initial_alpha <= 1e6)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("initial_alpha: must be in (0, 1e6], got ", initial_alpha));
+  }
   return absl::OkStatus();
 }
 

@@ -1,6 +1,7 @@
 #include "learner/train_presets.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
@@ -9,8 +10,43 @@
 namespace auvhunt::learner {
 
 absl::Status TrainConfig::Validate() const {
-  if (episodes < 1) return absl::InvalidArgumentError("episodes: must be >= 1");
-  if (warmup_steps < 0) return absl::InvalidArgumentError("warmup_steps: must be >= 0");
+  // Every number, range and finiteness, named by its field (the CLI names
+  // the flag that sets it).
+  if (episodes < 1 || episodes > 100000000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("episodes: must be in [1, 100000000], got ", episodes));
+  }
+  if (warmup_steps < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("warmup_steps: must be >= 0, got ", warmup_steps));
+  }
+  if (eval_every < 0) {
+    return absl::InvalidArgumentError(absl::StrCat("eval_every: must be >= 0, got ", eval_every));
+  }
+  if (eval_episodes < 1 || eval_episodes > 100000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("eval_episodes: must be in [1, 100000], got ", eval_episodes));
+  }
+  if (checkpoint_every < 0) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("checkpoint_every: must be >= 0, got ", checkpoint_every));
+  }
+  if (keep_checkpoints < 1) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("keep_checkpoints: must be >= 1, got ", keep_checkpoints));
+  }
+  if (!(std::isfinite(max_wall_s) && max_wall_s >= 0 && max_wall_s <= 1e8)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("max_wall_s: must be finite and >= 0 (0: no limit), got ", max_wall_s, " s"));
+  }
+  if (seed > kMaxTrainingSeed) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("seed: must be in [0, ", kMaxTrainingSeed, "], got ", seed));
+  }
+  if (!residual_base.empty() && !(residual_scale > 0 && residual_scale <= 1)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("residual_scale: must be in (0, 1], got ", residual_scale));
+  }
   if (!(updates_per_step >= 0 && updates_per_step <= 64)) {
     return absl::InvalidArgumentError("updates_per_step: must be in [0, 64]");
   }

@@ -100,6 +100,9 @@ void ApplyAlgorithm(const std::string& algorithm, sim::EpisodeConfig* episode);
 // (2 000 000 + e), and from every other training seed's. Runs recorded
 // before this rule used seed · 1 000 003 (which for seeds 1 and 2 trained on
 // evaluation and demo episodes); CheckpointEpisodeSeedBase keeps theirs.
+// The largest seed a training run takes (TrainConfig::Validate): its
+// episodes' seeds stay below 2^63.
+inline constexpr uint64_t kMaxTrainingSeed = 1000000000ULL;
 inline uint64_t TrainingEpisodeSeed(uint64_t seed) { return (seed + 1) * 1000000000ULL; }
 
 }  // namespace auvhunt::learner

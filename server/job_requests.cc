@@ -15,12 +15,71 @@ namespace auvhunt::server {
 namespace fs = std::filesystem;
 namespace {
 
-// `auvhunt train` flags a request may not give through `options`: the
-// service's own, those named by a field, and those naming server paths.
+// Every flag of `auvhunt train` is in one of these two lists, and a new flag
+// is refused by the service until it is entered in one
+// (LearnerServiceTest.EveryTrainFlagIsTakenOrRefusedByName checks both
+// against `train --help`).
+//
+// Refused through `options`: the service's own, those set by a field of
+// StartRunRequest, and those naming server paths or opening connections.
 const char* const kRefusedOptions[] = {
     "out",    "resume", "check",    "server", "layouts",         "scenario", "algo",
     "preset", "seed",   "episodes", "demos",  "tls-ca",          "tls-cert", "tls-key",
     "quiet",  "q",      "help",     "h",      "auth-token-file", "overwrite"};
+// Taken through `options` (`curriculum` only as "capture" or an uploaded
+// ladder's name, never a path).
+const char* const kTakenOptions[] = {"actor-input-norm",
+                                     "backend",
+                                     "batch-size",
+                                     "bc-anneal-episodes",
+                                     "bc-weight",
+                                     "clip",
+                                     "critic",
+                                     "critic-layer-norm",
+                                     "curriculum",
+                                     "dagger",
+                                     "dagger-learner",
+                                     "dagger-loss",
+                                     "delay",
+                                     "delay-warmup",
+                                     "demo-fraction",
+                                     "entropy-coef",
+                                     "env-steps",
+                                     "envs",
+                                     "evader-velocity",
+                                     "eval-episodes",
+                                     "eval-every",
+                                     "eval-every-steps",
+                                     "extra-latency",
+                                     "guide",
+                                     "guide-steps",
+                                     "hidden",
+                                     "initial-alpha",
+                                     "leave-out",
+                                     "loss",
+                                     "lr",
+                                     "max-minutes",
+                                     "minibatches",
+                                     "networks",
+                                     "no-entropy-backup",
+                                     "noise",
+                                     "noise-decay",
+                                     "noise-end",
+                                     "ppo-epochs",
+                                     "predictor",
+                                     "pretrain-actor-steps",
+                                     "pretrain-critic-steps",
+                                     "relative-bearing",
+                                     "residual",
+                                     "residual-scale",
+                                     "reward",
+                                     "ring-progress",
+                                     "rollout-steps",
+                                     "target-entropy",
+                                     "team-potential",
+                                     "update-period",
+                                     "updates-per-step",
+                                     "warmup"};
 
 // The field of StartRunRequest a train flag comes from.
 std::string FieldOfFlag(const std::string& flag) {
@@ -40,10 +99,14 @@ bool IsPlainName(const std::string& s, bool dots) {
   return s != "." && s != ".." && !absl::StrContains(s, "..");
 }
 
+// The longest option value a request may give.
+constexpr size_t kMaxOptionValue = 4096;
+
 // Appends `options` as flags (sorted by name; "" = a flag without a value)
-// after refusing the names kRefusedOptions holds.
+// after refusing the names kRefusedOptions holds and, for `train`
+// (`train_flags`), any name kTakenOptions does not.
 absl::Status AppendOptions(const google::protobuf::Map<std::string, std::string>& given,
-                           std::vector<std::string>* args) {
+                           bool train_flags, std::vector<std::string>* args) {
   std::map<std::string, std::string> options(given.begin(), given.end());
   for (const auto& [name, value] : options) {
     const std::string field = absl::StrCat("options[", name, "]");
@@ -52,6 +115,10 @@ absl::Status AppendOptions(const google::protobuf::Map<std::string, std::string>
       plain &= std::islower(static_cast<unsigned char>(c)) || std::isdigit(c) || c == '-';
     }
     if (!plain) return absl::InvalidArgumentError(absl::StrCat(field, ": not a flag name"));
+    if (value.size() > kMaxOptionValue) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(field, ": over ", kMaxOptionValue, " characters"));
+    }
     for (const char* refused : kRefusedOptions) {
       if (name == refused) {
         return absl::InvalidArgumentError(absl::StrCat(field, ": not an option here (",
@@ -61,6 +128,12 @@ absl::Status AppendOptions(const google::protobuf::Map<std::string, std::string>
                                                        ")"));
       }
     }
+    bool taken = !train_flags;
+    for (const char* t : kTakenOptions) taken |= name == t;
+    if (!taken) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(field, ": not a flag of `auvhunt train` the service takes"));
+    }
     args->push_back("--" + name);
     if (!value.empty()) args->push_back(value);
   }
@@ -68,6 +141,13 @@ absl::Status AppendOptions(const google::protobuf::Map<std::string, std::string>
 }
 
 }  // namespace
+
+std::vector<std::string> RefusedTrainOptions() {
+  return {std::begin(kRefusedOptions), std::end(kRefusedOptions)};
+}
+std::vector<std::string> TakenTrainOptions() {
+  return {std::begin(kTakenOptions), std::end(kTakenOptions)};
+}
 
 // INVALID_ARGUMENT / NOT_FOUND naming `field` unless `name` is a shipped
 // scenario or a gen:SEED:COUNT set (a set's numbers are checked by the job).
@@ -129,7 +209,7 @@ absl::StatusOr<std::vector<std::string>> DemosArgs(const v1::RecordDemosRequest&
                        name == "predictor-from" ? "a server path" : "use the field " + name, ")"));
     }
   }
-  RETURN_IF_ERROR(AppendOptions(r.options(), &args));
+  RETURN_IF_ERROR(AppendOptions(r.options(), /*train_flags=*/false, &args));
   args.insert(args.end(), {"--out", out_path});
   return args;
 }
@@ -222,7 +302,7 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& r,
       args.insert(args.end(), {"--curriculum", path});
     }
   }
-  RETURN_IF_ERROR(AppendOptions(options, &args));
+  RETURN_IF_ERROR(AppendOptions(options, /*train_flags=*/true, &args));
   return args;
 }
 

@@ -17,6 +17,11 @@ namespace auvhunt::server {
 // anything that could name a server path, NOT_FOUND for an unknown scenario.
 absl::Status CheckScenarioName(const std::string& field, const std::string& name);
 
+// The `auvhunt train` flags (without dashes) a request may give through
+// `options`, and those it may not: between them, every flag of `train`.
+std::vector<std::string> TakenTrainOptions();
+std::vector<std::string> RefusedTrainOptions();
+
 // The `auvhunt train` flags of a request, without --out: its fields, then
 // its options (sorted by name; "" = a flag without a value). `scenario_arg`
 // is what --scenario gets (the name, or the path of the layout_json's file);

@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,7 @@ struct TrainOptions {
   std::string scenario = "training";
   std::string layouts;           // a folder of layouts instead of --scenario
   std::string backend = "auto";  // the worlds' back-end (StackConfig::backend)
-  int episodes = 0;              // 0 = the preset's
+  std::optional<int> episodes;   // unset = the preset's (as every optional below)
   std::string out;
   bool resume = false;
   bool overwrite = false;  // move a run already in --out aside (never deleted)
@@ -46,19 +47,19 @@ struct TrainOptions {
   wire::ClientSecurity security;
   EpisodeFlags episode;
   uint64_t seed = 1;
-  int envs = 0;        // 0 = the preset's
+  std::optional<int> envs;
   std::string critic;  // empty = the preset's (paper; bootstrap: central)
   std::string networks = "shared";
-  int hidden = 0;
-  double max_minutes = 0;
+  std::optional<int> hidden;
+  std::optional<double> max_minutes;
   int eval_every = 100;
-  int eval_episodes = 200;       // milestone evaluations, SPEC §10.1
-  double updates_per_step = -1;  // < 0 = the preset's
+  int eval_episodes = 200;  // milestone evaluations, SPEC §10.1
+  std::optional<double> updates_per_step;
   std::string predictor = "hold";
-  double lr = 0;             // 0 = the preset's (3e-4)
-  int batch_size = 0;        // 0 = the preset's
-  int warmup = -1;           // -1 = the preset's
-  double initial_alpha = 0;  // 0 = SacConfig's (1.0)
+  std::optional<double> lr;  // the preset's: 3e-4
+  std::optional<int> batch_size;
+  std::optional<int> warmup;
+  std::optional<double> initial_alpha;  // SacConfig's: 1.0
   // MADDPG's exploration noise: the first σ, the last, and the transitions
   // it falls over; each applies only when given (noise_given).
   double noise = 0.3;
@@ -77,15 +78,15 @@ struct TrainOptions {
   LearningFlags learning;
   bool quiet = false;
   bool check = false;  // set everything up, then exit without training
-  // The on-policy learner (--algo mappo); 0 / empty = the preset's.
+  // The on-policy learner (--algo mappo); unset = the preset's.
   std::string curriculum;  // "" = none | capture | a ladder file
-  int64_t env_steps = 0;
-  int rollout_steps = 0;
-  int ppo_epochs = 0;
-  int minibatches = 0;
-  double clip = 0;
-  double entropy_coef = -1;       // < 0 = the preset's
-  int64_t eval_every_steps = -1;  // < 0 = the preset's
+  std::optional<int64_t> env_steps;
+  std::optional<int> rollout_steps;
+  std::optional<int> ppo_epochs;
+  std::optional<int> minibatches;
+  std::optional<double> clip;
+  std::optional<double> entropy_coef;
+  std::optional<int64_t> eval_every_steps;
 };
 
 // The jump-start guide `opt` asks for, acting on `env`'s episodes.
@@ -137,10 +138,61 @@ int Fail(const std::string& what, const absl::Status& status) {
   return 2;
 }
 
-// A library error about a field, as one about the flag of that name.
+// The flag each field of the learner's config (learner::TrainConfig,
+// SacConfig, MaddpgConfig, MappoConfig, the batch) is set by: the one table
+// a library error's field is named by (the learner service maps the flag to
+// options[flag] in turn). A new number of the config gets its row here.
+constexpr std::pair<const char*, const char*> kFieldFlags[] = {
+    {"episodes", "--episodes"},
+    {"warmup_steps", "--warmup"},
+    {"updates_per_step", "--updates-per-step"},
+    {"eval_every", "--eval-every"},
+    {"eval_episodes", "--eval-episodes"},
+    {"max_wall_s", "--max-minutes"},
+    {"seed", "--seed"},
+    {"residual_scale", "--residual-scale"},
+    {"num_envs", "--envs"},
+    {"hidden", "--hidden"},
+    {"batch_size", "--batch-size"},
+    {"actor_lr", "--lr"},
+    {"critic_lr", "--lr"},
+    {"alpha_lr", "--lr"},
+    {"lr", "--lr"},
+    {"initial_alpha", "--initial-alpha"},
+    {"target_entropy", "--target-entropy"},
+    {"noise_start", "--noise"},
+    {"noise_end", "--noise-end"},
+    {"noise_decay_transitions", "--noise-decay"},
+    {"env_steps", "--env-steps"},
+    {"rollout_steps", "--rollout-steps"},
+    {"epochs", "--ppo-epochs"},
+    {"minibatches", "--minibatches"},
+    {"clip", "--clip"},
+    {"entropy_coef", "--entropy-coef"},
+    {"eval_every_steps", "--eval-every-steps"},
+};
+
+// An error about a field kFieldFlags holds ("num_envs: must be ..."), as
+// one about its flag ("--envs: must be ..."); any other error unchanged.
+absl::Status NamedByFlag(const absl::Status& status) {
+  const std::string message(status.message());
+  const std::string field = message.substr(0, message.find(':'));
+  for (const auto& [name, flag] : kFieldFlags) {
+    if (field == name) {
+      return absl::Status(status.code(), absl::StrCat(flag, message.substr(field.size())));
+    }
+  }
+  return status;
+}
+
+// A library error about a field ("hidden: must be ..."), as one about the
+// flag that sets it ("--hidden: must be ..."); the learner's other fields are
+// named as flags of the same name.
 absl::Status AsFlag(const absl::Status& status) {
   if (status.ok()) return status;
-  return absl::InvalidArgumentError(absl::StrCat("--", status.message()));
+  const absl::Status named = NamedByFlag(status);
+  if (named.message() != status.message() || status.message().rfind("--", 0) == 0) return named;
+  return absl::Status(status.code(), absl::StrCat("--", status.message()));
 }
 
 // --algo mappo's flags and --curriculum onto `tc`, refused for another learner
@@ -156,13 +208,14 @@ absl::Status ApplyMappoFlags(const TrainOptions& opt, learner::TrainConfig* tc) 
     tc->curriculum = std::make_shared<const learner::CurriculumConfig>(std::move(ladder));
   }
   const bool mappo = opt.algo == "mappo";
-  const std::pair<const char*, bool> given[] = {{"--env-steps", opt.env_steps > 0},
-                                                {"--rollout-steps", opt.rollout_steps > 0},
-                                                {"--ppo-epochs", opt.ppo_epochs > 0},
-                                                {"--minibatches", opt.minibatches > 0},
-                                                {"--clip", opt.clip > 0},
-                                                {"--entropy-coef", opt.entropy_coef >= 0},
-                                                {"--eval-every-steps", opt.eval_every_steps >= 0}};
+  const std::pair<const char*, bool> given[] = {
+      {"--env-steps", opt.env_steps.has_value()},
+      {"--rollout-steps", opt.rollout_steps.has_value()},
+      {"--ppo-epochs", opt.ppo_epochs.has_value()},
+      {"--minibatches", opt.minibatches.has_value()},
+      {"--clip", opt.clip.has_value()},
+      {"--entropy-coef", opt.entropy_coef.has_value()},
+      {"--eval-every-steps", opt.eval_every_steps.has_value()}};
   for (const auto& [flag, set] : given) {
     if (set && !mappo) {
       return absl::InvalidArgumentError(
@@ -171,15 +224,15 @@ absl::Status ApplyMappoFlags(const TrainOptions& opt, learner::TrainConfig* tc) 
   }
   if (!mappo) return absl::OkStatus();
   learner::MappoConfig& m = tc->mappo;
-  if (opt.env_steps > 0) m.env_steps = opt.env_steps;
-  if (opt.rollout_steps > 0) m.rollout_steps = opt.rollout_steps;
-  if (opt.ppo_epochs > 0) m.epochs = opt.ppo_epochs;
-  if (opt.minibatches > 0) m.minibatches = opt.minibatches;
-  if (opt.clip > 0) m.clip = opt.clip;
-  if (opt.entropy_coef >= 0) m.entropy_coef = opt.entropy_coef;
-  if (opt.eval_every_steps >= 0) m.eval_every_steps = opt.eval_every_steps;
-  if (opt.hidden > 0) m.hidden = opt.hidden;
-  if (opt.lr > 0) m.lr = opt.lr;
+  if (opt.env_steps) m.env_steps = *opt.env_steps;
+  if (opt.rollout_steps) m.rollout_steps = *opt.rollout_steps;
+  if (opt.ppo_epochs) m.epochs = *opt.ppo_epochs;
+  if (opt.minibatches) m.minibatches = *opt.minibatches;
+  if (opt.clip) m.clip = *opt.clip;
+  if (opt.entropy_coef) m.entropy_coef = *opt.entropy_coef;
+  if (opt.eval_every_steps) m.eval_every_steps = *opt.eval_every_steps;
+  if (opt.hidden) m.hidden = *opt.hidden;
+  if (opt.lr) m.lr = *opt.lr;
   tc->sac.layout = learner::NetworkLayout::kShared;
   return AsFlag(m.Validate());
 }
@@ -195,7 +248,7 @@ absl::Status ApplyMaddpgFlags(const TrainOptions& opt, learner::TrainConfig* tc)
   }
   if (opt.algo != "maddpg") return absl::OkStatus();
   std::string entropy = opt.learning.EntropyFlagPassed();
-  if (entropy.empty() && opt.initial_alpha > 0) entropy = "--initial-alpha";
+  if (entropy.empty() && opt.initial_alpha) entropy = "--initial-alpha";
   if (!entropy.empty()) {
     return absl::InvalidArgumentError(absl::StrCat(
         entropy, ": SAC's entropy setting; maddpg's deterministic actors explore by --noise"));
@@ -227,21 +280,21 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   tc.resume = opt.resume;
   tc.seed = opt.seed;
   tc.progress = !opt.quiet;
-  tc.max_wall_s = opt.max_minutes * 60;
   tc.eval_every = opt.eval_every;
   tc.eval_episodes = opt.eval_episodes;
   RETURN_IF_ERROR(AsFlag(learner::ApplyTrainPreset(opt.preset, &tc, envs)));
+  if (opt.max_minutes) tc.max_wall_s = *opt.max_minutes * 60;
   learner::ApplyAlgorithmLearner(opt.algo, &tc);
   RETURN_IF_ERROR(ApplyMaddpgFlags(opt, &tc));
   RETURN_IF_ERROR(ApplyMappoFlags(opt, &tc));
-  if (opt.episodes > 0) tc.episodes = opt.episodes;
-  if (opt.envs > 0) *envs = opt.envs;
-  if (opt.hidden > 0) tc.sac.hidden = opt.hidden;
-  if (opt.updates_per_step >= 0) tc.updates_per_step = opt.updates_per_step;
-  if (opt.warmup >= 0) tc.warmup_steps = opt.warmup;
-  if (opt.lr > 0) tc.sac.actor_lr = tc.sac.critic_lr = tc.sac.alpha_lr = opt.lr;
-  if (opt.batch_size > 0) tc.sac.batch_size = opt.batch_size;
-  if (opt.initial_alpha > 0) tc.sac.initial_alpha = opt.initial_alpha;
+  if (opt.episodes) tc.episodes = *opt.episodes;
+  if (opt.envs) *envs = *opt.envs;
+  if (opt.hidden) tc.sac.hidden = *opt.hidden;
+  if (opt.updates_per_step) tc.updates_per_step = *opt.updates_per_step;
+  if (opt.warmup) tc.warmup_steps = *opt.warmup;
+  if (opt.lr) tc.sac.actor_lr = tc.sac.critic_lr = tc.sac.alpha_lr = *opt.lr;
+  if (opt.batch_size) tc.sac.batch_size = *opt.batch_size;
+  if (opt.initial_alpha) tc.sac.initial_alpha = *opt.initial_alpha;
   if (!opt.critic.empty()) {
     RETURN_IF_ERROR(AsFlag(learner::ParseCriticInput(opt.critic, &tc.sac.critic)));
   }
@@ -445,7 +498,7 @@ int RunTrain(TrainOptions opt) {
   }
   if (auto s = ApplyResidual(opt, &sc, &*tc); !s.ok()) return Fail("train", s);
   auto train = BuildEnvStack(sc);
-  if (!train.ok()) return Fail("train", train.status());
+  if (!train.ok()) return Fail("train", NamedByFlag(train.status()));
   if (auto s = AddGuide(opt, *(*train)->env(), (*train)->layout.capture, &*tc); !s.ok())
     return Fail("train", s);
   if (auto s = AddDagger(opt, *(*train)->env(), (*train)->layout.capture, &*tc); !s.ok())

@@ -272,6 +272,44 @@ TEST(CliTest, TrainCheckSetsUpWithoutTraining) {
   EXPECT_NE(bad.output.find("--critic"), std::string::npos) << bad.output;
 }
 
+// Every number of the learner's config is checked, out of range or not a
+// number, and refused naming the flag that set it: none is replaced by a
+// default in silence (max-minutes -1 or NaN no longer lifts a preset's cap).
+TEST(CliTest, TrainRefusesEveryBadNumberByItsFlag) {
+  const std::string out = ::testing::TempDir() + "/train-numbers";
+  std::filesystem::remove_all(out);
+  const std::pair<const char*, const char*> bad[] = {
+      {"--hidden -1", "--hidden"},
+      {"--hidden 100000", "--hidden"},
+      {"--envs -3", "--envs"},
+      {"--warmup -5", "--warmup"},
+      {"--lr nan", "--lr"},
+      {"--lr 5", "--lr"},
+      {"--max-minutes -1", "--max-minutes"},
+      {"--max-minutes nan", "--max-minutes"},
+      {"--batch-size 100000000", "--batch-size"},
+      {"--updates-per-step 1e9", "--updates-per-step"},
+      {"--eval-episodes 2000000000", "--eval-episodes"},
+      {"--eval-every -4", "--eval-every"},
+      {"--episodes -2", "--episodes"},
+      {"--initial-alpha nan", "--initial-alpha"},
+      {"--seed 18446744073709551615", "--seed"},
+      {"--algo maddpg --lr 5", "--lr"},
+      {"--algo mappo --env-steps -5", "--env-steps"},
+      {"--algo mappo --rollout-steps 0", "--rollout-steps"},
+      {"--algo mappo --hidden 100000", "--hidden"},
+      {"--algo mappo --clip nan", "--clip"},
+  };
+  for (const auto& [flags, flag] : bad) {
+    const Result r =
+        RunCli(std::string("train --check --scenario learn-chase ") + flags + " --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << flags << ": " << r.output;
+    EXPECT_NE(r.output.find(std::string("auvhunt train: ") + flag + ":"), std::string::npos)
+        << flags << ": " << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "/metrics.csv"));
+}
+
 TEST(CliTest, RunPrintsTheSummaryAndJson) {
   const Result table = RunCli("run --scenario training --policy scripted --episodes 3 -q");
   EXPECT_EQ(table.exit_code, 0) << table.output;

@@ -7,6 +7,6 @@ add_dependencies(server_test auvhunt-world)
 # The learner service end to end: real auvhunt-learner / auvhunt-world processes.
 auvhunt_test(learner_service_test
   SOURCES learner_service_test.cc
-  LIBS auvhunt_proto gRPC::grpc++)
+  LIBS auvhunt_learner_service auvhunt_proto gRPC::grpc++)
 target_include_directories(learner_service_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(learner_service_test auvhunt-learner auvhunt-world auvhunt)

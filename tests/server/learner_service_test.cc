@@ -5,6 +5,8 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +17,7 @@
 #include <thread>
 
 #include "auvhunt/v1/learner.grpc.pb.h"
+#include "server/job_requests.h"
 #include "tests/server/server_process.h"
 
 namespace auvhunt {
@@ -243,7 +246,7 @@ TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
     const char* what;
     v1::StartRunRequest request;
     grpc::StatusCode code;
-    const char* field;
+    std::string field;
   };
   std::vector<Bad> bad;
   bad.push_back(
@@ -268,6 +271,18 @@ TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
   bad.push_back({"a ladder file on the server", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT,
                  "options[curriculum]"});
   (*bad.back().request.mutable_options())["curriculum"] = "/etc/hosts";
+  // The learner's numbers are checked by `train --check`, named as options.
+  for (const auto& [flag, value] :
+       std::vector<std::pair<std::string, std::string>>{{"max-minutes", "-1"},
+                                                        {"max-minutes", "nan"},
+                                                        {"eval-episodes", "2000000000"},
+                                                        {"hidden", "-1"},
+                                                        {"envs", "-3"},
+                                                        {"lr", "nan"}}) {
+    bad.push_back({"a number out of range", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT,
+                   "options[" + flag + "]"});
+    (*bad.back().request.mutable_options())[flag] = value;
+  }
   bad.push_back({"demos not uploaded", ShortRun(4), grpc::StatusCode::NOT_FOUND, "demos"});
   bad.back().request.set_demos("none.demos");
   for (const Bad& b : bad) {
@@ -352,6 +367,34 @@ TEST_F(LearnerServiceTest, DemosRecordedOnTheServiceAreWhatARunClones) {
   EXPECT_EQ(policy.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
   EXPECT_NE(policy.error_message().find("policy"), std::string::npos) << policy.error_message();
   EXPECT_FALSE(fs::exists(runs_ / "demos" / "x.demos"));
+}
+
+// Every flag of `auvhunt train` is either taken through options or refused,
+// by one list each (server/job_requests.cc): a flag added to train is refused
+// by the service until it is entered in one, and this test fails until then.
+TEST(LearnerServiceFlagsTest, EveryTrainFlagIsTakenOrRefusedByName) {
+  std::istringstream help(Output(CliBinary() + " train --help 2>&1"));
+  const std::vector<std::string> taken = server::TakenTrainOptions();
+  const std::vector<std::string> refused = server::RefusedTrainOptions();
+  auto in = [](const std::vector<std::string>& list, const std::string& name) {
+    return std::find(list.begin(), list.end(), name) != list.end();
+  };
+  int flags = 0;
+  for (std::string line; std::getline(help, line);) {
+    const size_t at = line.find("--");
+    if (at == std::string::npos || line.find_first_not_of(" -,hq", 0) < at) continue;
+    size_t end = at + 2;
+    while (end < line.size() &&
+           (std::isalnum(static_cast<unsigned char>(line[end])) || line[end] == '-')) {
+      ++end;
+    }
+    const std::string name = line.substr(at + 2, end - at - 2);
+    ++flags;
+    EXPECT_TRUE(in(taken, name) != in(refused, name))
+        << "--" << name << ": enter it in kTakenOptions or kRefusedOptions (exactly one)";
+  }
+  EXPECT_GT(flags, 50);
+  for (const std::string& name : taken) EXPECT_FALSE(in(refused, name)) << name;
 }
 
 // A ladder uploaded once is named by runs; a bad one is refused naming its
