@@ -92,6 +92,7 @@ absl::Status LearnerServiceImpl::Fill(const RunRecord& record, v1::Run* run) con
   run->set_scenario(record.scenario);
   run->set_episodes(tally.episodes);
   run->set_episodes_target(record.episodes_target);
+  run->set_env_steps_target(record.env_steps_target);
   run->set_created_unix_s(record.created_unix_s);
   run->set_newest_checkpoint(tally.newest_checkpoint);
   return absl::OkStatus();
@@ -138,7 +139,11 @@ void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
   const bool asked = stopping_.erase(run_id) > 0;
   if (record.ok()) {
     const RunTally tally = ReadRunTally(store_->RunDir(run_id));
-    if (exit.ok() && tally.episodes >= record->episodes_target) {
+    const bool done =
+        record->env_steps_target > 0
+            ? std::max(tally.transitions, tally.checkpoint_env_steps) >= record->env_steps_target
+            : tally.episodes >= record->episodes_target;
+    if (exit.ok() && done) {
       record->state = RunState::kFinished;
       record->message = "";
     } else if (exit.ok() || ((asked || service_stopping_) && exit.signal == SIGTERM)) {
@@ -232,11 +237,17 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
         record.algorithm = request->algorithm().empty() ? "sac" : request->algorithm();
         record.scenario = by_name ? request->scenario() : "layout_json";
         record.created_unix_s = NowUnix();
-        // "ok: ALGO on SCENARIO, N episodes"
+        // "ok: ALGO on SCENARIO, N episodes" or (MAPPO) "..., N env-steps"
         const std::string ok_line = ReadWholeFile(check.log_file);
         const auto comma = ok_line.rfind(", ");
-        if (comma != std::string::npos)
-          record.episodes_target = std::atoi(ok_line.c_str() + comma + 2);
+        if (comma != std::string::npos) {
+          const std::string budget = ok_line.substr(comma + 2);
+          if (budget.find("env-steps") != std::string::npos) {
+            record.env_steps_target = std::atoll(budget.c_str());
+          } else {
+            record.episodes_target = std::atoi(budget.c_str());
+          }
+        }
         launched = true;  // Launch releases the slot when it fails
         RETURN_IF_ERROR(Launch(record, /*resume=*/false));
         auto stored = store_->Get(*id);
@@ -262,6 +273,7 @@ grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,
           p.set_state(ToProto(record.state));
           p.set_episode(t.episodes);
           p.set_episodes_target(record.episodes_target);
+          p.set_env_steps_target(record.env_steps_target);
           p.set_transitions(t.transitions);
           p.set_updates(t.updates);
           p.set_recent_episodes(t.recent_episodes);
@@ -270,7 +282,11 @@ grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,
           p.set_recent_level_success(t.recent_level_success);
           p.set_recent_reward_per_step(t.recent_reward_per_step);
           p.set_updates_per_s(t.updates_per_s);
-          p.set_eta_s(std::max(0, record.episodes_target - t.episodes) * t.seconds_per_episode);
+          p.set_eta_s(record.env_steps_target > 0
+                          ? std::max<double>(0, record.env_steps_target - t.transitions) *
+                                t.seconds_per_env_step
+                          : std::max(0, record.episodes_target - t.episodes) *
+                                t.seconds_per_episode);
           p.set_newest_checkpoint(t.newest_checkpoint);
           p.set_message(record.message);
           if (!writer->Write(p)) return absl::CancelledError("the watcher went away");

@@ -28,6 +28,7 @@ nlohmann::json ToJson(const RunRecord& r) {
           {"algorithm", r.algorithm},
           {"scenario", r.scenario},
           {"episodes_target", r.episodes_target},
+          {"env_steps_target", r.env_steps_target},
           {"created_unix_s", r.created_unix_s}};
 }
 
@@ -49,6 +50,7 @@ absl::StatusOr<RunRecord> FromJson(const nlohmann::json& j) {
     r.algorithm = j.at("algorithm").get<std::string>();
     r.scenario = j.at("scenario").get<std::string>();
     r.episodes_target = j.at("episodes_target").get<int>();
+    r.env_steps_target = j.value("env_steps_target", int64_t{0});
     r.created_unix_s = j.at("created_unix_s").get<double>();
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(e.what());
@@ -84,6 +86,11 @@ RunTally ReadRunTally(const std::string& run_dir) {
   RunTally t;
   std::ifstream latest(fs::path(run_dir) / "latest");
   std::getline(latest, t.newest_checkpoint);
+  if (!t.newest_checkpoint.empty()) {
+    std::ifstream state(fs::path(run_dir) / "checkpoints" / t.newest_checkpoint / "state.json");
+    const nlohmann::json j = nlohmann::json::parse(state, nullptr, /*allow_exceptions=*/false);
+    if (j.is_object()) t.checkpoint_env_steps = j.value("env_steps", int64_t{0});
+  }
   std::ifstream in(fs::path(run_dir) / "metrics.csv");
   std::string line;
   if (!std::getline(in, line)) return t;
@@ -127,6 +134,8 @@ RunTally ReadRunTally(const std::string& run_dir) {
   if (seconds > 0 && recent.size() > 1) {
     t.updates_per_s = (number(last, updates) - number(first, updates)) / seconds;
     t.seconds_per_episode = seconds / (recent.size() - 1);
+    const double env_steps = number(last, steps) - number(first, steps);
+    if (env_steps > 0) t.seconds_per_env_step = seconds / env_steps;
   }
   return t;
 }

@@ -29,7 +29,8 @@ struct RunRecord {
   std::vector<std::string> args;  // `auvhunt train` flags, --out and --resume excluded
   std::string algorithm;
   std::string scenario;
-  int episodes_target = 0;
+  int episodes_target = 0;       // its budget: episodes, or (MAPPO) ...
+  int64_t env_steps_target = 0;  // ... env-steps (0: the budget is in episodes)
   double created_unix_s = 0.0;
 };
 
@@ -43,7 +44,9 @@ struct RunTally {
   double recent_reward_per_step = 0.0;
   double updates_per_s = 0.0;  // over the recent rows
   double seconds_per_episode = 0.0;
-  std::string newest_checkpoint;  // "" = none
+  double seconds_per_env_step = 0.0;
+  std::string newest_checkpoint;     // "" = none
+  int64_t checkpoint_env_steps = 0;  // the env-steps its state.json counts
   // The curriculum level of the recent rows (their highest; -1: no level
   // column) and their share captured at an easier level ("level_capture").
   int level = -1;

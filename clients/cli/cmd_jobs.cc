@@ -100,10 +100,13 @@ const char* StateName(v1::RunState s) {
 }
 
 void PrintRun(const v1::Run& r) {
-  std::printf("%s  %-11s  %s on %s  %d/%d episodes  checkpoint %s%s%s\n", r.run_id().c_str(),
+  // A budget in env-steps (MAPPO) shows as episodes done, of no fixed number.
+  const std::string target = r.env_steps_target() > 0
+                                 ? absl::StrFormat("%.1f M env-steps", r.env_steps_target() / 1e6)
+                                 : absl::StrCat(r.episodes_target());
+  std::printf("%s  %-11s  %s on %s  %d/%s episodes  checkpoint %s%s%s\n", r.run_id().c_str(),
               StateName(r.state()), r.algorithm().c_str(), r.scenario().c_str(), r.episodes(),
-              r.episodes_target(),
-              r.newest_checkpoint().empty() ? "-" : r.newest_checkpoint().c_str(),
+              target.c_str(), r.newest_checkpoint().empty() ? "-" : r.newest_checkpoint().c_str(),
               r.message().empty() ? "" : "  ", r.message().c_str());
 }
 
@@ -204,9 +207,12 @@ int Watch(v1::LearnerService::Stub* stub, const JobsOptions& opt, const std::str
                                                     p.level(), p.recent_level_success())
                                   : "";
     std::fprintf(stderr,
-                 "  %s %s: episode %d/%d | %lld transitions | %lld updates | success(last %d) "
+                 "  %s %s: episode %d/%s | %lld transitions | %lld updates | success(last %d) "
                  "%.2f%s | reward/step %.3f | %.0f updates/s | ETA %.0f s%s%s\n",
-                 run_id.c_str(), StateName(p.state()), p.episode(), p.episodes_target(),
+                 run_id.c_str(), StateName(p.state()), p.episode(),
+                 p.env_steps_target() > 0
+                     ? absl::StrFormat("(%.1f M env-steps)", p.env_steps_target() / 1e6).c_str()
+                     : absl::StrCat(p.episodes_target()).c_str(),
                  static_cast<long long>(p.transitions()), static_cast<long long>(p.updates()),
                  p.recent_episodes(), p.recent_success(), level.c_str(), p.recent_reward_per_step(),
                  p.updates_per_s(), p.eta_s(), p.message().empty() ? "" : " | ",

@@ -516,8 +516,14 @@ int RunTrain(TrainOptions opt) {
   if (!eval.ok()) return Fail("train", eval.status());
   if (auto s = AsFlag(tc->Validate()); !s.ok()) return Fail("train", s);
   if (opt.check) {
-    std::printf("ok: %s on %s, %d episodes\n", opt.algo.c_str(), tc->scenario.c_str(),
-                tc->episodes);
+    // The learner service reads the budget from this line.
+    if (tc->algorithm == "mappo") {
+      std::printf("ok: %s on %s, %lld env-steps\n", opt.algo.c_str(), tc->scenario.c_str(),
+                  static_cast<long long>(tc->mappo.env_steps));
+    } else {
+      std::printf("ok: %s on %s, %d episodes\n", opt.algo.c_str(), tc->scenario.c_str(),
+                  tc->episodes);
+    }
     return 0;
   }
   tc->stop_requested = [&stop] { return stop.requested(); };

@@ -459,6 +459,33 @@ TEST_F(LearnerServiceTest, UploadedLaddersAreNamedByRunsAndTheLevelIsWatched) {
   EXPECT_EQ(header.substr(header.rfind(',') + 1), "level");
 }
 
+// A MAPPO run's budget is in env-steps: the run records it, and finishes
+// when its transitions reach it (not at an episode count it never had).
+TEST_F(LearnerServiceTest, AMappoRunsBudgetIsItsEnvSteps) {
+  StartLearner();
+  v1::StartRunRequest r;
+  r.set_algorithm("mappo");
+  r.set_scenario("learn-chase");
+  for (const auto& [flag, value] :
+       std::vector<std::pair<std::string, std::string>>{{"env-steps", "1600"},
+                                                        {"envs", "4"},
+                                                        {"rollout-steps", "50"},
+                                                        {"hidden", "16"},
+                                                        {"eval-every-steps", "0"}}) {
+    (*r.mutable_options())[flag] = value;
+  }
+  v1::Run run;
+  const grpc::Status started = Start(r, &run);
+  ASSERT_TRUE(started.ok()) << started.error_message();
+  EXPECT_EQ(run.env_steps_target(), 1600);
+  EXPECT_EQ(run.episodes_target(), 0);
+  int messages = 0;
+  EXPECT_EQ(WatchToEnd(run.run_id(), &messages), v1::RUN_STATE_FINISHED);
+  const v1::Run done = Get(run.run_id());
+  EXPECT_EQ(done.state(), v1::RUN_STATE_FINISHED) << done.message();
+  EXPECT_GT(done.episodes(), 0);
+}
+
 TEST_F(LearnerServiceTest, ARunStepsItsEpisodesOnWorldServers) {
   ServerProcess world_a, world_b;
   ASSERT_GT(world_a.port(), 0);
