@@ -18,6 +18,9 @@ namespace {
 
 using nlohmann::json;
 
+// The longest layout name.
+constexpr size_t kMaxLayoutName = 128;
+
 absl::Status FieldError(const std::string& path, const std::string& reason) {
   return absl::InvalidArgumentError(absl::StrCat(path, ": ", reason));
 }
@@ -445,33 +448,51 @@ Box RectToBox(double x, double y, double diagonal, double aspect, const Box& vol
   return b;
 }
 
-// Where a JSON parse is, so a syntax error or number overflow names the field
-// it stopped in ("obstacles[0].rect[0]"), as the checks after parsing do.
-class JsonPath {
+// Builds the document as nlohmann's DOM parser does, through json::sax_parse,
+// and keeps where the parse is (O(depth)), so a syntax error or a number
+// overflow names the field it stopped in ("obstacles[0].rect[0]"), as the
+// checks after parsing do. Linear in the text on good and bad input alike
+// (the callback parser rescans the parent container at every object's end).
+class LayoutSax {
  public:
-  bool Track(json::parse_event_t event, const json& parsed) {
-    switch (event) {
-      case json::parse_event_t::object_start:
-        frames_.push_back(Frame{false, 0, ""});
-        break;
-      case json::parse_event_t::array_start:
-        frames_.push_back(Frame{true, 0, ""});
-        break;
-      case json::parse_event_t::key:
-        if (!frames_.empty()) frames_.back().key = parsed.get<std::string>();
-        break;
-      case json::parse_event_t::object_end:
-      case json::parse_event_t::array_end:
-        if (!frames_.empty()) frames_.pop_back();
-        Advance();
-        break;
-      case json::parse_event_t::value:
-        Advance();
-        break;
-    }
-    return true;
+  explicit LayoutSax(json* root) : dom_(*root, /*allow_exceptions=*/true) {}
+
+  bool null() { return Value(dom_.null()); }
+  bool boolean(bool v) { return Value(dom_.boolean(v)); }
+  bool number_integer(json::number_integer_t v) { return Value(dom_.number_integer(v)); }
+  bool number_unsigned(json::number_unsigned_t v) { return Value(dom_.number_unsigned(v)); }
+  bool number_float(json::number_float_t v, const json::string_t& s) {
+    return Value(dom_.number_float(v, s));
+  }
+  bool string(json::string_t& v) { return Value(dom_.string(v)); }
+  bool binary(json::binary_t& v) { return Value(dom_.binary(v)); }
+  bool start_object(std::size_t n) {
+    frames_.push_back(Frame{false, 0, ""});
+    return dom_.start_object(n);
+  }
+  bool key(json::string_t& k) {
+    frames_.back().key = k;
+    return dom_.key(k);
+  }
+  bool end_object() {
+    frames_.pop_back();
+    return Value(dom_.end_object());
+  }
+  bool start_array(std::size_t n) {
+    frames_.push_back(Frame{true, 0, ""});
+    return dom_.start_array(n);
+  }
+  bool end_array() {
+    frames_.pop_back();
+    return Value(dom_.end_array());
+  }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) {
+    error_ = e.what();
+    return false;
   }
 
+  // The syntax error's text ("" when there was none).
+  const std::string& error() const { return error_; }
   // The field being parsed, "(document)" at the top; long paths cut at 200.
   std::string Path() const {
     std::string path;
@@ -489,25 +510,29 @@ class JsonPath {
  private:
   struct Frame {
     bool is_array;
-    int index;        // elements of an array completed
+    int64_t index;    // elements of an array completed
     std::string key;  // an object's current key
   };
-  void Advance() {
+  // A value ended: the array holding it moves to its next element.
+  bool Value(bool ok) {
     if (!frames_.empty() && frames_.back().is_array) ++frames_.back().index;
+    return ok;
   }
+  nlohmann::detail::json_sax_dom_parser<json> dom_;
   std::vector<Frame> frames_;
+  std::string error_;
 };
 
 absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLimits& limits,
                                    const std::string& base_dir) {
   json root;
-  JsonPath where;
+  LayoutSax sax(&root);
   try {
-    root = json::parse(json_text, [&where](int, json::parse_event_t event, json& parsed) {
-      return where.Track(event, parsed);
-    });
-  } catch (const json::exception& e) {
-    return absl::InvalidArgumentError(absl::StrCat(where.Path(), ": invalid JSON: ", e.what()));
+    if (!json::sax_parse(json_text, &sax) || !sax.error().empty()) {
+      return absl::InvalidArgumentError(absl::StrCat(sax.Path(), ": invalid JSON: ", sax.error()));
+    }
+  } catch (const json::exception& e) {  // a number overflow, from the document's builder
+    return absl::InvalidArgumentError(absl::StrCat(sax.Path(), ": invalid JSON: ", e.what()));
   }
   if (!root.is_object()) {
     return FieldError("(document)", absl::StrCat("must be a JSON object, got ", TypeName(root)));
@@ -519,6 +544,11 @@ absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLim
   if (root.contains("name")) {
     if (!root["name"].is_string()) return FieldError("name", "must be a string");
     layout.name = root["name"].get<std::string>();
+    // The name goes into every checkpoint and exported actor of a run.
+    if (layout.name.size() > kMaxLayoutName) {
+      return FieldError("name", absl::StrCat("at most ", kMaxLayoutName, " characters, got ",
+                                             layout.name.size()));
+    }
   }
   RETURN_IF_ERROR(ParseVolume(root, &layout));
   RETURN_IF_ERROR(ParseHunters(root, limits, &layout));

@@ -1,4 +1,5 @@
-// Layout parsing and validation (SPEC §1, §9).
+// Layout parsing and validation (docs/model.md#world-and-obstacles,
+// docs/layouts.md).
 #include "geometry/layout.h"
 
 #include <gtest/gtest.h>
@@ -8,6 +9,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+
+#include "absl/strings/str_cat.h"
 
 namespace auvhunt::geometry {
 namespace {
@@ -37,7 +40,8 @@ TEST(LayoutTest, ParsesValidLayoutWithDefaults) {
 }
 
 TEST(LayoutTest, RectResolvesToPaperBox) {
-  // Training W1 = W(160, 200, 80, 0.3) is 76.63 × 22.99 m (SPEC §1).
+  // Training W1 = W(160, 200, 80, 0.3) is 76.63 × 22.99 m
+  // (docs/model.md#world-and-obstacles).
   const Box b = RectToBox(160, 200, 80, 0.3, Box{{0, 0, 0}, {500, 500, 200}});
   EXPECT_NEAR(b.Size().x(), 76.63, 0.005);
   EXPECT_NEAR(b.Size().y(), 22.99, 0.005);
@@ -206,6 +210,43 @@ INSTANTIATE_TEST_SUITE_P(
 // The layout reader opens only regular files within its size limit: a FIFO
 // does not block it, a device does not feed it without end, and a file over
 // the limit is refused before a byte is read.
+// A syntax error deep in a very large layout is named once, by its field and
+// its line and column; the text is parsed in one pass (json::sax_parse), so
+// a 200 000-obstacle request costs what its size does (BENCHMARKS.md, "Layout
+// parsing"), not its size squared.
+TEST(LayoutTest, ASyntaxErrorInAHugeLayoutNamesItsFieldLineAndColumn) {
+  std::string obstacles = "[\n";
+  for (int i = 0; i < 200000; ++i) {
+    absl::StrAppend(&obstacles, R"({"rect": [160, 200, 80, 0.3]},)", "\n");
+  }
+  obstacles += "]";  // a trailing comma before it
+  auto layout = ParseLayout(ValidLayout(obstacles));
+  ASSERT_FALSE(layout.ok());
+  const std::string msg(layout.status().message());
+  EXPECT_EQ(msg.rfind("obstacles[200000]: invalid JSON", 0), 0u) << msg.substr(0, 300);
+  EXPECT_NE(msg.find("line 200004, column 1"), std::string::npos) << msg.substr(0, 300);
+  EXPECT_LT(msg.size(), 400u);  // named once, not echoed
+  // The same obstacles without the comma parse and are refused by their number.
+  obstacles.erase(obstacles.size() - 3, 1);
+  auto many = ParseLayout(ValidLayout(obstacles));
+  ASSERT_FALSE(many.ok());
+  EXPECT_NE(many.status().message().find("200000 obstacles exceed the limit of 4096"),
+            std::string::npos)
+      << many.status();
+}
+
+TEST(LayoutTest, ALayoutNameIsAtMost128Characters) {
+  std::string layout = ValidLayout();
+  const std::string at_limit = std::string(128, 'n');
+  layout.replace(layout.find(R"("name": "t")"), 11, R"("name": ")" + at_limit + "\"");
+  EXPECT_TRUE(ParseLayout(layout).ok());
+  layout.replace(layout.find(at_limit), 128, std::string(129, 'n'));
+  auto refused = ParseLayout(layout);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(std::string(refused.status().message()).rfind("name: at most 128 characters", 0), 0u)
+      << refused.status();
+}
+
 TEST(LayoutTest, LoadLayoutFileReadsOnlyRegularFilesWithinTheLimit) {
   auto code_and_message = [](const std::string& path, const LayoutLimits& limits = {}) {
     auto layout = LoadLayoutFile(path, limits);
