@@ -25,5 +25,5 @@ set_source_files_properties(box_tree.cc PROPERTIES
   INCLUDE_DIRECTORIES "${BULLET_INCLUDE_DIRS}" COMPILE_DEFINITIONS BT_USE_DOUBLE_PRECISION)
 target_link_libraries(auvhunt_geometry PRIVATE BulletCollision-float64 LinearMath-float64)
 # Generated layouts and their reach ratios must be the same on every machine
-# (SPEC §11.2): no fused multiply-adds.
+# (docs/layouts.md#generated-layouts): no fused multiply-adds.
 set_source_files_properties(layout_generator.cc reach_ratio.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -8,7 +8,8 @@ namespace auvhunt::geometry {
 
 using Vec3 = Eigen::Vector3d;
 
-// An axis-aligned box [min, max] (metres, world frame of SPEC §1).
+// An axis-aligned box [min, max] (metres, world frame of
+// docs/model.md#world-and-obstacles).
 struct Box {
   Vec3 min = Vec3::Zero();
   Vec3 max = Vec3::Zero();

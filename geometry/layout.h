@@ -1,6 +1,7 @@
 // Scenario layouts: the user-facing description of a hunting world
-// (SPEC §9). A Layout is plain data; ParseLayout validates it completely, so
-// a Layout that came out of ParseLayout can be built into a World.
+// (docs/layouts.md). A Layout is plain data; ParseLayout validates it
+// completely, so a Layout that came out of ParseLayout can be built into a
+// World.
 #ifndef AUVHUNT_GEOMETRY_LAYOUT_H_
 #define AUVHUNT_GEOMETRY_LAYOUT_H_
 
@@ -14,13 +15,15 @@
 
 namespace auvhunt::geometry {
 
-// A hunter's start. `heading_deg` absent = face the evader's start (SPEC §3.1).
+// A hunter's start. `heading_deg` absent = face the evader's start
+// (docs/model.md#vehicles-and-control).
 struct HunterStart {
   Vec3 pos;
   std::optional<double> heading_deg;
 };
 
-// The evader's start, goal and behaviour parameters (SPEC §3.3, §9).
+// The evader's start, goal and behaviour parameters (docs/model.md#the-evader,
+// docs/layouts.md).
 struct EvaderSpec {
   Vec3 start;
   Vec3 goal;                   // may lie outside the volume
@@ -68,7 +71,8 @@ struct ObstacleSpec {
   bool moving() const { return motion.kind != ObstacleMotion::Kind::kStatic; }
 };
 
-// Water current (SPEC §3.4). Absent in the file = still water (speed 0).
+// Water current (docs/model.md#currents). Absent in the file = still water
+// (speed 0).
 struct CurrentSpec {
   double speed = 0.0;                    // V_c, m/s, >= 0
   Vec3 direction{1.0, 1.0, 0.0};         // normalised on use; non-zero
@@ -76,7 +80,7 @@ struct CurrentSpec {
   std::string preset = "paper_current";  // paper_current | uniform_all | shear
 };
 
-// Capture rule thresholds (SPEC §4.3).
+// Capture rule thresholds (docs/model.md#capture-rule-and-termination).
 struct CaptureSpec {
   double radius_m = 40.0;        // every hunter within this 3D distance, > 0
   double max_gap_deg = 120.0;    // largest bearing gap around the evader, (0, 360]
@@ -107,7 +111,7 @@ struct Layout {
 // every number derived from it stays finite (docs/layouts.md).
 inline constexpr double kMaxCoordinateM = 10000.0;
 
-// Limits a layout must respect (SPEC §9, configurable).
+// Limits a layout must respect (docs/layouts.md, configurable).
 struct LayoutLimits {
   int max_hunters = 64;
   int max_obstacles = 4096;
@@ -115,7 +119,7 @@ struct LayoutLimits {
   // LoadLayoutFile reads regular files of at most this many bytes.
   uint64_t max_file_bytes = 64ull << 20;
   // Starts must keep at least this distance (m) from every obstacle: the
-  // safety capsule's half length (SPEC §3.1).
+  // safety capsule's half length (docs/model.md#vehicles-and-control).
   double start_clearance_m = 2.0;
 };
 
@@ -136,7 +140,7 @@ absl::StatusOr<Layout> LoadLayoutFile(const std::string& path, const LayoutLimit
 std::string LayoutToJson(const Layout& layout);
 
 // The box of the paper's W(X, Y, H, Θ): length along x L = H/√(1+Θ²), width
-// along y Θ·L, full depth of `volume` (SPEC §1).
+// along y Θ·L, full depth of `volume` (docs/model.md#world-and-obstacles).
 Box RectToBox(double x, double y, double diagonal, double aspect, const Box& volume);
 
 }  // namespace auvhunt::geometry

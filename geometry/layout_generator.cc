@@ -12,7 +12,8 @@ namespace {
 
 constexpr int kMaxRedraws = 1000;
 
-// Uniform doubles made the same way by every standard library (SPEC §11.2).
+// Uniform doubles made the same way by every standard library
+// (docs/layouts.md#generated-layouts).
 class PortableUniform {
  public:
   explicit PortableUniform(uint64_t seed) : engine_(seed) {}

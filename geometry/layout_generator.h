@@ -1,6 +1,6 @@
-// Generated layouts (SPEC §11.2): random but reproducible scenarios of the
-// paper's kind, the same on every machine for a given seed, each within a
-// reach-ratio bound (geometry/reach_ratio.h).
+// Generated layouts (docs/layouts.md#generated-layouts): random but
+// reproducible scenarios of the paper's kind, the same on every machine for a
+// given seed, each within a reach-ratio bound (geometry/reach_ratio.h).
 #ifndef AUVHUNT_GEOMETRY_LAYOUT_GENERATOR_H_
 #define AUVHUNT_GEOMETRY_LAYOUT_GENERATOR_H_
 
@@ -13,7 +13,7 @@
 
 namespace auvhunt::geometry {
 
-// What to generate. Defaults follow SPEC §11.2.
+// What to generate. Defaults follow docs/layouts.md#generated-layouts.
 struct LayoutGeneratorConfig {
   int hunters = 6;                // in [1, 64]
   int obstacles = 6;              // `rect` obstacles, in [0, 64]

@@ -42,7 +42,7 @@ Vec3 PathDisplacement(const ObstacleMotion& m, double t) {
   return AlongPolyline(m.path, m.loop, s) - m.path[0];
 }
 
-// ∫₀ᵗ v_c(τ) dτ at the depth z for the current of SPEC §3.4,
+// ∫₀ᵗ v_c(τ) dτ at the depth z for the current of docs/model.md#currents,
 // v_c(t) = V_c · n · sin(2π t / P) (scaled by 1 − depth / volume depth for
 // the shear preset): V_c · n · P / (2π) · (1 − cos(2π t / P)).
 Vec3 DriftDisplacement(const Layout& layout, double z, double t) {

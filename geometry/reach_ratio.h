@@ -1,6 +1,7 @@
-// The reach ratio of a layout (SPEC §11.1): how early every hunter could be
-// within the capture radius of the evader's unchased straight course, as a
-// share of that course's escape time. A difficulty index, not a proof: a
+// The reach ratio of a layout
+// (docs/layouts.md#reach-ratio-how-hard-a-layout-is): how early every hunter
+// could be within the capture radius of the evader's unchased straight course,
+// as a share of that course's escape time. A difficulty index, not a proof: a
 // chased evader leaves its straight course.
 #ifndef AUVHUNT_GEOMETRY_REACH_RATIO_H_
 #define AUVHUNT_GEOMETRY_REACH_RATIO_H_
@@ -12,12 +13,14 @@
 
 namespace auvhunt::geometry {
 
-// What the ratio assumes. Defaults follow SPEC §11.1.
+// What the ratio assumes. Defaults follow
+// docs/layouts.md#reach-ratio-how-hard-a-layout-is.
 struct ReachOptions {
   double hunter_surge_mps = 5.0 * kKnot;  // full surge, m/s, > 0
   double hunter_heave_mps = 2.0 * kKnot;  // full heave, m/s, > 0 (independent of surge)
   double time_resolution_s = 0.5;         // the grid on which t_i is searched, > 0
-  double step_s = 1.0;  // one simulation step (SPEC §3): max_steps·step_s caps t_esc
+  // One simulation step (docs/model.md#actions): max_steps·step_s caps t_esc.
+  double step_s = 1.0;
 };
 
 // The ratio and the times behind it.

@@ -1,4 +1,5 @@
-// The shipped scenarios (SPEC §2) and name-or-file layout loading.
+// The shipped scenarios (docs/model.md#world-and-obstacles) and name-or-file
+// layout loading.
 #ifndef AUVHUNT_GEOMETRY_SCENARIOS_H_
 #define AUVHUNT_GEOMETRY_SCENARIOS_H_
 
@@ -30,7 +31,7 @@ inline constexpr int kMaxGeneratedSetSize = 10000;
 bool IsGeneratedSetName(const std::string& name);
 
 // The layouts a run's episodes cycle through (episode e uses layout e mod
-// count, SPEC §11.2):
+// count, docs/layouts.md#sets-of-layouts):
 //   "gen:SEED:COUNT"   layouts SEED … SEED+COUNT−1 of geometry/layout_generator.h
 //                      with its defaults, 1 <= COUNT <= kMaxGeneratedSetSize;
 //   a folder           its *.json files sorted by name (at least one);

@@ -1,4 +1,5 @@
-// The forward-looking sonar's configuration and reading (SPEC §3.2).
+// The forward-looking sonar's configuration and reading
+// (docs/model.md#sensing-sonar).
 #ifndef AUVHUNT_GEOMETRY_SONAR_H_
 #define AUVHUNT_GEOMETRY_SONAR_H_
 

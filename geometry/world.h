@@ -27,15 +27,17 @@ struct Pose {
   double heading = 0.0;
 };
 
-// The safety envelope: a capsule along the heading (SPEC §3.1). Its segment
-// has length `length`, so it measures length + 2·radius tip to tip.
+// The safety envelope: a capsule along the heading
+// (docs/model.md#vehicles-and-control). Its segment has length `length`, so it
+// measures length + 2·radius tip to tip.
 struct CapsuleShape {
   double radius = 1.0;  // m, > 0
   double length = 2.0;  // m, >= 0
 };
 
-// Options for building a World. Defaults follow SPEC §1–§3 and the
-// measurements in BENCHMARKS.md.
+// Options for building a World. Defaults follow docs/model.md
+// (#world-and-obstacles to #sensing-sonar) and the measurements in
+// BENCHMARKS.md.
 struct WorldOptions {
   // Octree voxel size (m), > 0. Only obstacle surfaces are inserted.
   double octree_resolution_m = 1.0;
@@ -116,10 +118,11 @@ class World {
   size_t octree_leaf_count() const;
   size_t octree_memory_bytes() const;
 
-  // Sonar fan at `pose` (SPEC §3.2) with the default backend (kAuto) or a
-  // chosen one, the obstacles where they are at `time_s`. A backend that is
-  // unavailable (octree not built; exact on a .bt map) falls back to the
-  // default; moving obstacles are ray-cast exactly whatever the back-end.
+  // Sonar fan at `pose` (docs/model.md#sensing-sonar) with the default backend
+  // (kAuto) or a chosen one, the obstacles where they are at `time_s`. A
+  // backend that is unavailable (octree not built; exact on a .bt map) falls
+  // back to the default; moving obstacles are ray-cast exactly whatever the
+  // back-end.
   SonarReading CastSonar(const Pose& pose, SonarBackend backend = SonarBackend::kAuto,
                          double time_s = 0.0) const;
   // Distance along unit `direction` from `origin` to the first obstacle

@@ -1,12 +1,12 @@
-// Demonstrations (SPEC §10.2): what a non-learned policy (the scripted or
-// OMPL hunters) did, recorded from the world's view, episode by episode, so
-// that `train` can render them through its own predictor slot. A file holds
-// a JSON header (the env spec and how the file was made) and, per episode,
-// its observations, global states and information ages at steps 0 … T, its
-// T actions (clipped to ±(1 − 1e-3) so that log π(a) is finite under a
-// tanh-Gaussian) and rewards, and how it ended: row t of the spec's table is
-// (o_t, a_t, r_t, o_{t+1}, g_t, g_{t+1}, ages_t), terminated/truncated on
-// the last row. Torch-free.
+// Demonstrations (docs/model.md#learning-from-the-scripted-hunters): what a
+// non-learned policy (the scripted or OMPL hunters) did, recorded from the
+// world's view, episode by episode, so that `train` can render them through its
+// own predictor slot. A file holds a JSON header (the env spec and how the file
+// was made) and, per episode, its observations, global states and information
+// ages at steps 0 … T, its T actions (clipped to ±(1 − 1e-3) so that log π(a)
+// is finite under a tanh-Gaussian) and rewards, and how it ended: row t (as
+// docs/learner.md lists it) is (o_t, a_t, r_t, o_{t+1}, g_t, g_{t+1}, ages_t),
+// terminated/truncated on the last row. Torch-free.
 #ifndef AUVHUNT_LEARNER_DEMO_FILE_H_
 #define AUVHUNT_LEARNER_DEMO_FILE_H_
 

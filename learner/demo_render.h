@@ -1,7 +1,8 @@
-// Rendering demonstrations through a predictor slot (SPEC §10.2): the
-// stored world-view episodes are replayed through a PredictingEnv of the
-// training run's predictor, so the rows hold what the run's actor would have
-// seen, then fill a replay buffer. Torch-free interface.
+// Rendering demonstrations through a predictor slot
+// (docs/model.md#learning-from-the-scripted-hunters): the stored world-view
+// episodes are replayed through a PredictingEnv of the training run's
+// predictor, so the rows hold what the run's actor would have seen, then fill a
+// replay buffer. Torch-free interface.
 #ifndef AUVHUNT_LEARNER_DEMO_RENDER_H_
 #define AUVHUNT_LEARNER_DEMO_RENDER_H_
 

@@ -48,9 +48,9 @@ struct ActorInfo {
   std::optional<sim::EnvSpec> spec;
   // The file's format name: "auvhunt.actors.v1" or "auvhunt.actors.v2".
   std::string format;
-  // Residual actors (SPEC §10.2): the scripted variant they add to and their
-  // scale ("" = plain actors). The actors' observation then ends with the
-  // base's actions (sim::ResidualEnv).
+  // Residual actors (docs/model.md#learning-from-the-scripted-hunters): the
+  // scripted variant they add to and their scale ("" = plain actors). The
+  // actors' observation then ends with the base's actions (sim::ResidualEnv).
   std::string residual_base;
   double residual_scale = 0.0;
   // The training run's options as JSON (algorithm, critic, demos, guide, …;

@@ -1,6 +1,7 @@
 // The hunters' group kinematic state that SSIG and the mlp predictor work
-// on (SPEC §7): per hunter (x, y, z, cos ψ, sin ψ, u, w), positions and
-// speeds normalised as the observation (SPEC §4.1). Torch-free.
+// on (docs/model.md#the-predictor-slot): per hunter (x, y, z, cos ψ, sin ψ, u,
+// w), positions and speeds normalised as the observation
+// (docs/model.md#observation). Torch-free.
 #ifndef AUVHUNT_LEARNER_GROUP_STATE_H_
 #define AUVHUNT_LEARNER_GROUP_STATE_H_
 

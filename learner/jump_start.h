@@ -1,11 +1,11 @@
-// Jump-start (SPEC §10.2): a guide policy (the scripted hunters) acts for
-// the first H steps of every training episode and the learner for the
-// rest; the guide is called every step so that its memory of the episode
-// stays current. H starts at JumpStartConfig::steps and drops by `drop`
-// each time the success over the last `window` training episodes reaches
-// `drop_success` (the window is cleared after each drop), down to 0. The
-// guide's transitions go into the replay like the learner's; evaluations
-// and fine-tuning never use a guide.
+// Jump-start (docs/model.md#learning-from-the-scripted-hunters): a guide policy
+// (the scripted hunters) acts for the first H steps of every training episode
+// and the learner for the rest; the guide is called every step so that its
+// memory of the episode stays current. H starts at JumpStartConfig::steps and
+// drops by `drop` each time the success over the last `window` training
+// episodes reaches `drop_success` (the window is cleared after each drop), down
+// to 0. The guide's transitions go into the replay like the learner's;
+// evaluations and fine-tuning never use a guide.
 #ifndef AUVHUNT_LEARNER_JUMP_START_H_
 #define AUVHUNT_LEARNER_JUMP_START_H_
 

@@ -1,8 +1,8 @@
-// MADDPG for a team of hunters (Lowe et al. 2017; SPEC §6, REFERENCES §3):
-// a deterministic tanh actor per hunter with decaying Gaussian exploration
-// noise, one critic per hunter over every hunter's observation and action
-// (CriticInput::kJoint; kGlobal for the `global` variant), target actors and
-// critics with Polyak τ, gradient-norm clipping. Torch-free interface;
+// MADDPG for a team of hunters (Lowe et al. 2017; docs/model.md#learners,
+// REFERENCES §3): a deterministic tanh actor per hunter with decaying Gaussian
+// exploration noise, one critic per hunter over every hunter's observation and
+// action (CriticInput::kJoint; kGlobal for the `global` variant), target actors
+// and critics with Polyak τ, gradient-norm clipping. Torch-free interface;
 // libtorch lives in maddpg_agent.cc.
 #ifndef AUVHUNT_LEARNER_MADDPG_AGENT_H_
 #define AUVHUNT_LEARNER_MADDPG_AGENT_H_
@@ -39,7 +39,8 @@ class MaddpgAgent : public TeamAgent {
            std::vector<float>* actions) override;
   // Critics: y = r + γ(1 − d)·Q'_i(o′, μ′(o′)); actors: −Q_i with only a_i
   // replaced by μ_i(o_i), plus action_l2·‖pre-tanh‖² and the Q-filtered
-  // cloning term when options.bc_weight > 0 (SPEC §10.2).
+  // cloning term when options.bc_weight > 0
+  // (docs/model.md#learning-from-the-scripted-hunters).
   UpdateStats Update(const TransitionBatch& batch, const UpdateOptions& options = {}) override;
   // Squared error of tanh(μ(o)) to the batch's actions (MADDPG's cloning).
   double PretrainActor(const TransitionBatch& batch) override;

@@ -1,9 +1,9 @@
 // Minibatches for SAC updates: drawn from the online replay and, when the
 // run has demonstrations, a fixed share from their rendered rows (RLPD's
-// symmetric sampling, SPEC §10.2), marked for the Q-filtered cloning term;
-// with a central critic every row gets its hunters' central states
-// (sim::ObservationCodec::CentralState). Also the pretraining that runs
-// before online training. Torch-free.
+// symmetric sampling, docs/model.md#learning-from-the-scripted-hunters), marked
+// for the Q-filtered cloning term; with a central critic every row gets its
+// hunters' central states (sim::ObservationCodec::CentralState). Also the
+// pretraining that runs before online training. Torch-free.
 #ifndef AUVHUNT_LEARNER_MINIBATCH_H_
 #define AUVHUNT_LEARNER_MINIBATCH_H_
 
@@ -19,7 +19,9 @@
 
 namespace auvhunt::learner {
 
-// Demonstrations in a training run (SPEC §10.2). Fine-tuning never uses them.
+// Demonstrations in a training run
+// (docs/model.md#learning-from-the-scripted-hunters). Fine-tuning never uses
+// them.
 struct DemoConfig {
   std::shared_ptr<const ReplayBuffer> rows;  // rendered demo transitions; null = none
   std::string file;                          // the demo file (recorded in checkpoints)

@@ -1,6 +1,6 @@
-// The `mlp` group predictor (SPEC §7): a supervised residual one-step model
-// trained on the same pairs as `ssig`, the test of "is the GAN needed".
-// Torch-free declaration; libtorch is in the .cc.
+// The `mlp` group predictor (docs/model.md#the-predictor-slot): a supervised
+// residual one-step model trained on the same pairs as `ssig`, the test of "is
+// the GAN needed". Torch-free declaration; libtorch is in the .cc.
 #ifndef AUVHUNT_LEARNER_MLP_PREDICTOR_H_
 #define AUVHUNT_LEARNER_MLP_PREDICTOR_H_
 

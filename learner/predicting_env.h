@@ -1,10 +1,10 @@
-// The predictor slot between the world and the policy (SPEC §7): a
-// BatchedEnv that wraps another and rewrites each hunter's view of its
-// collaborators (and their centroid) with a StatePredictor's estimate of
-// where they are now, from the packets the delay has delivered. The
-// packets are the true states of the steps the information ages name, read
-// from the global state the wrapped env reports (it must report it).
-// Rewards, flags and the global state pass through unchanged.
+// The predictor slot between the world and the policy
+// (docs/model.md#the-predictor-slot): a BatchedEnv that wraps another and
+// rewrites each hunter's view of its collaborators (and their centroid) with a
+// StatePredictor's estimate of where they are now, from the packets the delay
+// has delivered. The packets are the true states of the steps the information
+// ages name, read from the global state the wrapped env reports (it must report
+// it). Rewards, flags and the global state pass through unchanged.
 //
 // The per-mate predictors run one instance per link (observer, mate), fed
 // the packets the information ages say that link holds, so a lossy channel

@@ -1,10 +1,10 @@
-// State predictors under acoustic delay (SPEC §7): from the packets a hunter
-// has received (collaborator states sent at earlier steps), estimate where a
-// collaborator is now. This header holds the torch-free ones: `hold` (the
-// stale state), `dead_reckoning` (constant speed and turn rate through the
-// kinematics), `kalman` (an extended Kalman filter on a constant-turn-rate-
-// and-velocity model, updated at each packet's send time and predicted to
-// now) and `oracle` (the true state, the upper bound).
+// State predictors under acoustic delay (docs/model.md#the-predictor-slot):
+// from the packets a hunter has received (collaborator states sent at earlier
+// steps), estimate where a collaborator is now. This header holds the
+// torch-free ones: `hold` (the stale state), `dead_reckoning` (constant speed
+// and turn rate through the kinematics), `kalman` (an extended Kalman filter on
+// a constant-turn-rate-and-velocity model, updated at each packet's send time
+// and predicted to now) and `oracle` (the true state, the upper bound).
 #ifndef AUVHUNT_LEARNER_PREDICTORS_H_
 #define AUVHUNT_LEARNER_PREDICTORS_H_
 

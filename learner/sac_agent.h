@@ -40,7 +40,8 @@ class SacAgent : public TeamAgent {
   UpdateStats Update(const TransitionBatch& batch, const UpdateOptions& options = {}) override;
 
   // One behaviour-cloning step of the actors on `batch`: maximises
-  // log π(a | o) of its actions (SPEC §10.2). Returns the negative
+  // log π(a | o) of its actions
+  // (docs/model.md#learning-from-the-scripted-hunters). Returns the negative
   // log-likelihood per hunter and row.
   double PretrainActor(const TransitionBatch& batch) override;
   // One DAgger step of the actors on expert-labelled rows (`batch`'s

@@ -1,5 +1,5 @@
-// Soft Actor-Critic hyperparameters (SPEC §6, REFERENCES §2). Plain data;
-// torch-free.
+// Soft Actor-Critic hyperparameters (docs/model.md#learners, REFERENCES §2).
+// Plain data; torch-free.
 #ifndef AUVHUNT_LEARNER_SAC_CONFIG_H_
 #define AUVHUNT_LEARNER_SAC_CONFIG_H_
 
@@ -20,12 +20,13 @@ enum class NetworkLayout {
 enum class CriticInput {
   kPaper,        // Q^i(o_i, a_1..a_H): every hunter's action (cyclic order from i)
   kIndependent,  // Q^i(o_i, a_i)
-  // Q^i(g_i, o_i, a_1..a_H) (SPEC §10.1, training only): g_i the normalised
-  // global state with the hunters' blocks in cyclic order from i
-  // (sim::ObservationCodec::CentralState); joint actions as kPaper.
+  // Q^i(g_i, o_i, a_1..a_H) (docs/model.md#learning-from-the-scripted-hunters,
+  // training only): g_i the normalised global state with the hunters' blocks in
+  // cyclic order from i (sim::ObservationCodec::CentralState); joint actions as
+  // kPaper.
   kCentral,
-  // Q^i(o_i, o_{i+1}, …, a_1..a_H) (MADDPG's critic, SPEC §6): every
-  // hunter's observation and action, both in cyclic order from i.
+  // Q^i(o_i, o_{i+1}, …, a_1..a_H) (MADDPG's critic, docs/model.md#learners):
+  // every hunter's observation and action, both in cyclic order from i.
   kJoint,
   // Q^i(g_i, a_1..a_H) (MADDPG's `global` variant): the global state as
   // kCentral's, without the hunter's own observation.
@@ -50,8 +51,8 @@ struct SacConfig {
   NetworkLayout layout = NetworkLayout::kShared;  // fastest update (BENCHMARKS.md)
   CriticInput critic = CriticInput::kPaper;
   bool critic_layer_norm = false;  // LayerNorm after each hidden layer of the critics
-  // The soft value's −α·log π in the critics' target; false drops it (SPEC
-  // §10.1 --no-entropy-backup).
+  // The soft value's −α·log π in the critics' target; false drops it
+  // (--no-entropy-backup, docs/model.md#learning-from-the-scripted-hunters).
   bool entropy_backup = true;
   // Zero the actors' last layer at the start (residual actors: the mean
   // residual starts at 0).
@@ -67,7 +68,8 @@ absl::Status ParseCriticInput(const std::string& name, CriticInput* critic);
 // What one TeamAgent::Update does besides the plain algorithm.
 struct UpdateOptions {
   // Weight λ of the Q-filtered cloning term on the rows TransitionBatch::demo
-  // marks (SPEC §10.2): λ·1[Q(o, a_demo) > Q(o, μ(o))]·‖μ(o) − a_demo‖².
+  // marks (docs/model.md#learning-from-the-scripted-hunters):
+  // λ·1[Q(o, a_demo) > Q(o, μ(o))]·‖μ(o) − a_demo‖².
   double bc_weight = 0.0;
   bool critic_only = false;  // train the critics (and targets) only: critic pretraining
 };

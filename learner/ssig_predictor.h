@@ -1,5 +1,6 @@
-// The `ssig` group predictor (SPEC §7): Super-Sampling Info-GAN after Causal
-// InfoGAN (REFERENCES §4). Torch-free declaration; libtorch is in the .cc.
+// The `ssig` group predictor (docs/model.md#the-predictor-slot): Super-Sampling
+// Info-GAN after Causal InfoGAN (REFERENCES §4). Torch-free declaration;
+// libtorch is in the .cc.
 #ifndef AUVHUNT_LEARNER_SSIG_PREDICTOR_H_
 #define AUVHUNT_LEARNER_SSIG_PREDICTOR_H_
 

@@ -44,9 +44,10 @@ class TeamAgent {
   // restricts the step to the critics.
   virtual UpdateStats Update(const TransitionBatch& batch, const UpdateOptions& options = {}) = 0;
 
-  // One behaviour-cloning step of the actors on `batch`'s actions (SPEC
-  // §10.2: likelihood for SAC, squared error for MADDPG). Not counted in
-  // num_updates(). Returns the loss per hunter and row.
+  // One behaviour-cloning step of the actors on `batch`'s actions
+  // (docs/model.md#learning-from-the-scripted-hunters: likelihood for SAC,
+  // squared error for MADDPG). Not counted in num_updates(). Returns the loss
+  // per hunter and row.
   virtual double PretrainActor(const TransitionBatch& batch) = 0;
   // One DAgger step of the actors on expert-labelled rows (`batch`'s
   // actions): squared error of the deterministic action to the label (SAC

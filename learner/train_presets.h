@@ -21,8 +21,9 @@ namespace auvhunt::learner {
 //               wall-time limit unless config->max_wall_s is set;
 //   paper       Table 1 of the paper: 6000 episodes, one env, an update per
 //               transition, replay 2048, hidden 256, batch 256, warm-up 1000;
-//   bootstrap   cpu-budget's sizes with the fixes of SPEC §10.1 and the
-//               demonstration settings of §10.2 (docs/learner.md lists them):
+//   bootstrap   cpu-budget's sizes with the fixes and the demonstration
+//               settings of docs/model.md#learning-from-the-scripted-hunters
+//               (docs/learner.md lists them):
 //               1000 episodes, no warm-up, central critic with LayerNorm,
 //               entropy target −1.5 without the entropy backup, initial α
 //               0.01, demo share 0.5, 5000 cloning and 2000 critic steps,

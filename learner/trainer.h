@@ -149,13 +149,14 @@ absl::StatusOr<TrainResult> Train(sim::BatchedEnv* env, sim::BatchedEnv* eval_en
 absl::StatusOr<TrainResult> TrainOnPolicy(sim::BatchedEnv* env, sim::BatchedEnv* eval_env,
                                           const TrainConfig& config);
 
-// Fine-tuning (the paper's test protocol, SPEC §5): loads the checkpoint,
-// keeps training with stochastic actions on `env` for `episodes` episodes and
-// returns the success over all of them, starting from an empty replay and
-// without demonstrations or guide. A checkpoint trained by DAgger keeps its
-// learning rule: config.dagger.expert (the checkpoint's expert, by name)
-// labels the test episodes and the actors keep imitating, since its critics
-// were never trained; without the expert it is INVALID_ARGUMENT naming it.
+// Fine-tuning (the paper's test protocol, docs/model.md#evaluation-protocols):
+// loads the checkpoint, keeps training with stochastic actions on `env` for
+// `episodes` episodes and returns the success over all of them, starting from
+// an empty replay and without demonstrations or guide. A checkpoint trained by
+// DAgger keeps its learning rule: config.dagger.expert (the checkpoint's
+// expert, by name) labels the test episodes and the actors keep imitating,
+// since its critics were never trained; without the expert it is
+// INVALID_ARGUMENT naming it.
 absl::StatusOr<TrainResult> Finetune(sim::BatchedEnv* env, const std::string& checkpoint,
                                      int episodes, const TrainConfig& config);
 

@@ -1,8 +1,8 @@
-// The classical baseline (SPEC §8): planner hunters. Each hunter takes a slot
-// on an encirclement ring around the evader (slots assigned in bearing order,
-// so paths do not cross; the shallower half of the team a layer above the
-// evader, the deeper half a layer below, beyond its perception while the team
-// gathers, closing in together once every hunter holds its slot — the ring
+// The classical baseline (docs/planning.md): planner hunters. Each hunter takes
+// a slot on an encirclement ring around the evader (slots assigned in bearing
+// order, so paths do not cross; the shallower half of the team a layer above
+// the evader, the deeper half a layer below, beyond its perception while the
+// team gathers, closing in together once every hunter holds its slot — the ring
 // of sim/ring_pursuit.h, shared with ScriptedPolicy). Far from its slot, or
 // with an obstacle in the way, a hunter plans a path with OMPL to the slot
 // around the evader's predicted position, keeping out of the evader's

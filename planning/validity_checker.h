@@ -1,8 +1,9 @@
 // Which hunter positions and straight motions a planner may use: inside the
-// volume by a margin, and with the safety capsule (SPEC §3.1) clear of every
-// obstacle at any heading, optionally also outside keep-out spheres (the
-// evader's perception while the team gathers). OMPL-free; thread-safe (every
-// query is const on an immutable World).
+// volume by a margin, and with the safety capsule
+// (docs/model.md#vehicles-and-control) clear of every obstacle at any heading,
+// optionally also outside keep-out spheres (the evader's perception while the
+// team gathers). OMPL-free; thread-safe (every query is const on an immutable
+// World).
 #ifndef AUVHUNT_PLANNING_VALIDITY_CHECKER_H_
 #define AUVHUNT_PLANNING_VALIDITY_CHECKER_H_
 
@@ -27,8 +28,8 @@ enum class ValidityBackend {
 struct ValidityConfig {
   // Extra distance (m, >= 0) kept between the capsule and any obstacle. The
   // capsule at any heading lies in the sphere of radius length/2 + radius
-  // (2 m for SPEC's capsule), so a position is free when no obstacle lies
-  // within that radius plus this clearance.
+  // (2 m for the capsule of docs/model.md#vehicles-and-control), so a position
+  // is free when no obstacle lies within that radius plus this clearance.
   double clearance_m = 3.0;
   // Distance (m, >= 0) kept inside the volume's x, y faces and z faces.
   double wall_margin_m = 5.0;

@@ -1,11 +1,11 @@
-// Packet delivery on every directed acoustic link of one episode (SPEC §3.5
-// with its go-beyond loss and jitter). Collaborator j's state of step s (s on
-// the P_c grid) is sent to each hunter i ≠ j and, unless it is lost
-// (probability loss_probability, per packet and link), arrives at step
-// s + L + x, x uniform in {0, …, extra_latency_max}. Hunter i holds the
-// newest packet (by send step) that has arrived. Before step L the warm-up
-// rule applies; afterwards a link that has received nothing holds step 0,
-// the start state every vehicle knows before the mission.
+// Packet delivery on every directed acoustic link of one episode
+// (docs/model.md#acoustic-links-and-delay, with the lossy channel's loss and
+// jitter). Collaborator j's state of step s (s on the P_c grid) is sent to each
+// hunter i ≠ j and, unless it is lost (probability loss_probability, per packet
+// and link), arrives at step s + L + x, x uniform in {0, …, extra_latency_max}.
+// Hunter i holds the newest packet (by send step) that has arrived. Before step
+// L the warm-up rule applies; afterwards a link that has received nothing holds
+// step 0, the start state every vehicle knows before the mission.
 //
 // With IsUniform(config) this is exactly ObservedStep(config, t) for every
 // link and draws nothing.

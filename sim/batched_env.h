@@ -1,4 +1,5 @@
-// The batched-environment interface (SPEC §4.4) that learners, planners and
+// The batched-environment interface
+// (docs/simulation.md#batches-auto-reset-and-seeds) that learners, planners and
 // the world service drive, in-process (LocalBatchedEnv) or over gRPC.
 // Torch-free and gRPC-free.
 #ifndef AUVHUNT_SIM_BATCHED_ENV_H_

@@ -1,5 +1,5 @@
-// Water current (SPEC §3.4): v_c(t) = V_c · n · sin(2π t / P), added to the
-// kinematics of the vehicles it acts on.
+// Water current (docs/model.md#currents): v_c(t) = V_c · n · sin(2π t / P),
+// added to the kinematics of the vehicles it acts on.
 #ifndef AUVHUNT_SIM_CURRENT_H_
 #define AUVHUNT_SIM_CURRENT_H_
 

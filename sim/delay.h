@@ -1,5 +1,5 @@
-// Acoustic communication delay (SPEC §3.5): which past step of a
-// collaborator's state a hunter sees at step t.
+// Acoustic communication delay (docs/model.md#acoustic-links-and-delay): which
+// past step of a collaborator's state a hunter sees at step t.
 #ifndef AUVHUNT_SIM_DELAY_H_
 #define AUVHUNT_SIM_DELAY_H_
 
@@ -13,8 +13,9 @@ enum class Warmup {
 
 // Latency L and update period P_c, in decision steps. Presets: paper (2, 1),
 // sample_and_hold (0, 2), acoustic (2, 2). The two lossy-channel fields
-// (SPEC §3.5, go beyond) act per packet and per link (sim/acoustic_links.h);
-// at their defaults every hunter sees every collaborator at the same step.
+// (docs/model.md#acoustic-links-and-delay, beyond the paper) act per packet and
+// per link (sim/acoustic_links.h); at their defaults every hunter sees every
+// collaborator at the same step.
 struct DelayConfig {
   int latency = 2;        // L >= 0
   int update_period = 1;  // P_c >= 1

@@ -1,5 +1,5 @@
 // Configuration of hunting episodes and the environment spec that learners,
-// planners and the world service size themselves from (SPEC §3–§5).
+// planners and the world service size themselves from (docs/model.md).
 #ifndef AUVHUNT_SIM_ENV_CONFIG_H_
 #define AUVHUNT_SIM_ENV_CONFIG_H_
 
@@ -14,19 +14,20 @@
 
 namespace auvhunt::sim {
 
-// Reward presets (SPEC §4.2).
+// Reward presets (docs/model.md#rewards).
 enum class RewardPreset {
   kPaper,   // the paper's terms as written
   kShaped,  // potential shaping, positive per-step terms ×0.1, holding only < 10 m
   // As kShaped, but the shaping term is Φ(s′) − Φ(s) (undiscounted): with γ < 1
-  // the SPEC's γΦ(s′) − Φ(s) pays (1 − γ)·d/100 per step for merely being far,
+  // `shaped`'s γΦ(s′) − Φ(s) pays (1 − γ)·d/100 per step for merely being far,
   // and SAC was measured to learn to sit still for it (RESULTS.md).
   kProgress,
   // As kProgress (undiscounted shaping) with the hunting −1 scaled by 0.1 like
   // the positive per-step terms, and Φ set to 0 only at capture: at the other
   // terminals Φ keeps its last value, so an escape or a collision pays no
-  // shaping bonus (a terminal reward, not policy-invariant shaping; SPEC
-  // §10.1). EpisodeConfig::team_potential adds the team capture margin to Φ.
+  // shaping bonus (a terminal reward, not policy-invariant shaping;
+  // docs/model.md#rewards). EpisodeConfig::team_potential adds the team capture
+  // margin to Φ.
   kTeam,
 };
 
@@ -40,20 +41,21 @@ struct EpisodeConfig {
   DelayConfig delay;                           // L = 2, P_c = 1, warm-up with true states
   RewardPreset reward = RewardPreset::kPaper;  // reward preset
   double gamma = 0.99;                         // discount used by the shaping term, (0, 1]
-  bool jitter = false;                         // start jitter of SPEC §5
+  bool jitter = false;                         // start jitter (docs/model.md#evaluation-protocols)
   bool relative_bearing = false;               // observation variant: ϕ − ψ instead of ϕ
-  // Observation variant (SPEC §10.1): two more numbers per hunter, the
-  // evader's horizontal velocity in the hunter's frame from its own two
-  // newest observations (0 on the first step), divided by the evader's speed.
+  // Observation variant (docs/model.md#observation): two more numbers per
+  // hunter, the evader's horizontal velocity in the hunter's frame from its own
+  // two newest observations (0 on the first step), divided by the evader's
+  // speed.
   bool evader_velocity = false;
-  // Observation variant (SPEC §10.1): one more number per hunter, last, the
-  // ring's closing progress in [0, 1] as the scripted hunters' filter holds
-  // it after this observation (RingProgressFilter): what they remember of
-  // how far the ring has closed, made observable.
+  // Observation variant (docs/model.md#observation): one more number per
+  // hunter, last, the ring's closing progress in [0, 1] as the scripted
+  // hunters' filter holds it after this observation (RingProgressFilter): what
+  // they remember of how far the ring has closed, made observable.
   bool ring_progress = false;
   // Reward `team` only: Φ_i = −d_i/100 + Φ_team with Φ_team = −[max(0, max_j d_j − R)
   // + R·max(0, gap − G)/G]/100 (R capture radius, G max gap; the gap term is 0
-  // without the layout's gap rule), SPEC §10.1.
+  // without the layout's gap rule), docs/model.md#rewards.
   bool team_potential = false;
   int max_steps = 0;      // 0 = the layout's max_steps
   double dt = 1.0;        // decision step, s

@@ -1,6 +1,7 @@
-// One hunting episode (SPEC §3–§4): its vehicles, clock, delay history and
-// random generator over a shared immutable World. Not thread-safe; a batch
-// steps different episodes on different threads.
+// One hunting episode (docs/model.md, #vehicles-and-control to
+// #capture-rule-and-termination): its vehicles, clock, delay history and random
+// generator over a shared immutable World. Not thread-safe; a batch steps
+// different episodes on different threads.
 #ifndef AUVHUNT_SIM_EPISODE_H_
 #define AUVHUNT_SIM_EPISODE_H_
 

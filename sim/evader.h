@@ -1,5 +1,5 @@
-// The scripted evader (SPEC §3.3): heads for its goal, flees perceived
-// hunters, avoids obstacles with its own sonar, slides along faces.
+// The scripted evader (docs/model.md#the-evader): heads for its goal, flees
+// perceived hunters, avoids obstacles with its own sonar, slides along faces.
 #ifndef AUVHUNT_SIM_EVADER_H_
 #define AUVHUNT_SIM_EVADER_H_
 
@@ -15,8 +15,8 @@ struct EvaderState {
   Vec3 velocity = Vec3::Zero();  // over ground, m/s
 };
 
-// Behaviour constants fixed by SPEC §3.3 (the layout sets speed, perception
-// range and flee gain).
+// Behaviour constants fixed by docs/model.md#the-evader (the layout sets speed,
+// perception range and flee gain).
 struct EvaderParams {
   double max_flee = 5.0;        // cap on the flee vector's length
   double avoid_range_m = 30.0;  // sonar zones nearer than this push away

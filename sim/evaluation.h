@@ -1,5 +1,6 @@
 // Running a policy for a number of episodes on a batched environment, and the
-// statistics every method is reported with (SPEC §4.3, §5).
+// statistics every method is reported with
+// (docs/model.md#capture-rule-and-termination, #evaluation-protocols).
 #ifndef AUVHUNT_SIM_EVALUATION_H_
 #define AUVHUNT_SIM_EVALUATION_H_
 
@@ -14,8 +15,9 @@
 
 namespace auvhunt::sim {
 
-// The frozen protocol (SPEC §5): deterministic actions, start jitter, and
-// episode e seeded kFrozenSeed + e. Every frozen figure uses these episodes.
+// The frozen protocol (docs/model.md#evaluation-protocols): deterministic
+// actions, start jitter, and episode e seeded kFrozenSeed + e. Every frozen
+// figure uses these episodes.
 inline constexpr uint64_t kFrozenSeed = 1000000;
 
 // Called after every batched step with the step's output (for recording or

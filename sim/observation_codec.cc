@@ -8,8 +8,9 @@
 namespace auvhunt::sim {
 namespace {
 
-// Offsets of SPEC §4.1 (H hunters): own state, H − 1 collaborators, the
-// evader, the centroid (3 numbers each), then the sonar zones (2 each).
+// Offsets of docs/model.md#observation (H hunters): own state, H − 1
+// collaborators, the evader, the centroid (3 numbers each), then the sonar
+// zones (2 each).
 constexpr int kOwnState = 7;
 constexpr int kTarget = 3;
 constexpr int kHunterState = 7;         // per hunter in the global state

@@ -1,6 +1,6 @@
-// The observation layout of SPEC §4.1, in one place: the only code that
-// knows where each number of a hunter's observation or of the global state
-// sits and how it is scaled. It encodes (the episode), decodes (the
+// The observation layout of docs/model.md#observation, in one place: the only
+// code that knows where each number of a hunter's observation or of the global
+// state sits and how it is scaled. It encodes (the episode), decodes (the
 // geometric hunters), and rewrites a hunter's view of its collaborators (the
 // predictor slot), all from the environment's spec (volume, vehicle limits,
 // observation variant, sonar fan). Stateless and thread-safe.
@@ -52,8 +52,8 @@ class ObservationCodec {
   // Decodes one hunter's observation back to world units.
   ObservationView Decode(const float* obs) const;
 
-  // The global true state (SPEC §4.1): every hunter's (x, y, z, ψ, u, w, r),
-  // the evader's position and velocity, t / max_steps.
+  // The global true state (docs/model.md#observation): every hunter's (x, y, z,
+  // ψ, u, w, r), the evader's position and velocity, t / max_steps.
   void EncodeGlobalState(const std::vector<VehicleState>& hunters, const Vec3& evader,
                          const Vec3& evader_velocity, double t_fraction, float* global) const;
   // Hunter `hunter`'s state as the global state `global` holds it.
@@ -61,12 +61,13 @@ class ObservationCodec {
 
   // Numbers of CentralState: 8 per hunter, 7 for the evader and the clock.
   int central_state_size() const { return 8 * num_hunters_ + 7; }
-  // The global state normalised for a centralised critic (SPEC §10.1) as
-  // hunter `first` sees it: the hunters' blocks in cyclic order first,
-  // first + 1, … (mod H), each (x, y, z) scaled as the observation, cos ψ,
-  // sin ψ, u and w and r by their limits as the observation; then the
-  // evader's position (as the hunters'), its velocity divided by the hunters'
-  // u_max, and t / max_steps. Writes central_state_size() numbers.
+  // The global state normalised for a centralised critic
+  // (docs/model.md#observation) as hunter `first` sees it: the hunters' blocks
+  // in cyclic order first, first + 1, … (mod H), each (x, y, z) scaled as the
+  // observation, cos ψ, sin ψ, u and w and r by their limits as the
+  // observation; then the evader's position (as the hunters'), its velocity
+  // divided by the hunters' u_max, and t / max_steps. Writes
+  // central_state_size() numbers.
   void CentralState(const float* global, int first, float* out) const;
 
  private:

@@ -1,4 +1,5 @@
-// How an episode ended (SPEC §4.3), with the names used in files and JSON.
+// How an episode ended (docs/model.md#capture-rule-and-termination), with the
+// names used in files and JSON.
 #ifndef AUVHUNT_SIM_OUTCOME_H_
 #define AUVHUNT_SIM_OUTCOME_H_
 

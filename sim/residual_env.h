@@ -1,12 +1,12 @@
-// Residual hunters (SPEC §10.2): a BatchedEnv over another whose actions are
-// residuals on a base policy. Each step drives the inner env with
-// clip(a_base + scale·a, −1, 1), a_base the base policy's actions on the
-// inner env's observations (the world's view, before any predictor slot),
-// and appends every hunter's a_base (clipped to [−1, 1]) to its observation,
-// so a learner's actor sees o_i ⊕ a_base,i and its replay stores a_base and
-// a_base′ (the base is stateful and cannot be asked again in an update).
-// A final observation carries the base action of the episode's last step:
-// the base is never asked about a state it does not act in.
+// Residual hunters (docs/model.md#learning-from-the-scripted-hunters): a
+// BatchedEnv over another whose actions are residuals on a base policy. Each
+// step drives the inner env with clip(a_base + scale·a, −1, 1), a_base the base
+// policy's actions on the inner env's observations (the world's view, before
+// any predictor slot), and appends every hunter's a_base (clipped to [−1, 1])
+// to its observation, so a learner's actor sees o_i ⊕ a_base,i and its replay
+// stores a_base and a_base′ (the base is stateful and cannot be asked again in
+// an update). A final observation carries the base action of the episode's last
+// step: the base is never asked about a state it does not act in.
 #ifndef AUVHUNT_SIM_RESIDUAL_ENV_H_
 #define AUVHUNT_SIM_RESIDUAL_ENV_H_
 

@@ -31,7 +31,7 @@ struct RingPursuitConfig {
   // far above and below it. Gathering radius and layer keep the team beyond
   // the evader's perception (√(32² + 44²) ≈ 54 m); closed, every hunter is
   // within the capture radius (√(25² + 24²) ≈ 35 m).
-  double evader_perception_m = 50.0;  // the evader's perception range (SPEC §3.3)
+  double evader_perception_m = 50.0;  // the evader's perception range (docs/model.md#the-evader)
   double holdoff_margin_m = 3.0;      // gathering hunters stay this far beyond perception
   double gather_radius_m = 32.0;      // horizontal ring radius while gathering
   double gather_layer_m = 44.0;       // layer offset while gathering
@@ -62,7 +62,7 @@ struct RingPursuitConfig {
   // Closing, as the v2 hunters do it (WithV2Closing; the defaults here, off,
   // are the original ring). The evader flees the centroid of the hunters it
   // perceives at full strength once that centroid is within 10 m of it
-  // (SPEC §3.3), so a closing team can steer it.
+  // (docs/model.md#the-evader), so a closing team can steer it.
   // Beyond the commit progress the ring goes on closing while a hunter is
   // off its slot (false: it waits for every hunter to hold its slot again).
   bool close_when_committed = false;

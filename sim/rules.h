@@ -1,5 +1,6 @@
-// The paper's capture rule (SPEC §4.3) and reward terms (SPEC §4.2) as pure
-// functions of the true state, so they can be checked on crafted states.
+// The paper's capture rule (docs/model.md#capture-rule-and-termination) and
+// reward terms (docs/model.md#rewards) as pure functions of the true state, so
+// they can be checked on crafted states.
 #ifndef AUVHUNT_SIM_RULES_H_
 #define AUVHUNT_SIM_RULES_H_
 
@@ -48,7 +49,7 @@ struct RewardInputs {
   Vec3 prev_evader = Vec3::Zero();
 };
 
-// The team capture-margin potential of reward `team` (SPEC §10.1):
+// The team capture-margin potential of reward `team` (docs/model.md#rewards):
 // −[max(0, max_j d_j − R) + R·max(0, gap − G)/G]/100, the gap term 0 when
 // `rule` has no gap rule.
 // With 0 < hunters_required < hunters.size(), over that many nearest hunters.

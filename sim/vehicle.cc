@@ -19,7 +19,7 @@
 namespace auvhunt::sim {
 namespace {
 
-// Per-step action bounds (SPEC §3.1).
+// Per-step action bounds (docs/model.md#actions).
 constexpr double kMaxDeltaSpeed = 0.5 * kKnot;       // Δu, Δw, m/s
 constexpr double kMaxDeltaHeading = DegToRad(15.0);  // Δψ, rad
 

@@ -1,7 +1,8 @@
-// Hunter AUV dynamics and control (SPEC §3.1): the paper's decoupled surge,
-// yaw and heave channels (eq. 3) with REMUS-100 coefficients, driven by PID
-// controllers on (u_ref, ψ_ref, w_ref), integrated with fixed sub-steps.
-// Coefficients, limits and gains are documented in docs/vehicle.md.
+// Hunter AUV dynamics and control (docs/model.md#vehicles-and-control): the
+// paper's decoupled surge, yaw and heave channels (eq. 3) with REMUS-100
+// coefficients, driven by PID controllers on (u_ref, ψ_ref, w_ref), integrated
+// with fixed sub-steps. Coefficients, limits and gains are documented in
+// docs/vehicle.md.
 #ifndef AUVHUNT_SIM_VEHICLE_H_
 #define AUVHUNT_SIM_VEHICLE_H_
 
@@ -40,7 +41,8 @@ struct VehicleParams {
   double substep_s = 0.05;         // fixed integration sub-step, s, ≤ 0.1
 };
 
-// References for one decision step (SPEC §3.1), already clipped to limits.
+// References for one decision step (docs/model.md#actions), already clipped to
+// limits.
 struct ControlRefs {
   double u_ref = 0.0;    // m/s
   double w_ref = 0.0;    // m/s

@@ -1,9 +1,10 @@
-// `auvhunt compare`: methods × scenarios under one protocol (SPEC §5), one
-// cell per pair, into a folder: table.md, table.csv, cells/ (one JSON file per
-// finished cell, so a restarted comparison skips what it has), success.png
-// and steps.png (through the plotting tool), and trajectories/: one episode
-// of every cell, the same episode seed for every method, as JSON, figure and
-// 3D viewer page (auvhunt view), and one page per scenario with them all.
+// `auvhunt compare`: methods × scenarios under one protocol
+// (docs/model.md#evaluation-protocols), one cell per pair, into a folder:
+// table.md, table.csv, cells/ (one JSON file per finished cell, so a restarted
+// comparison skips what it has), success.png and steps.png (through the
+// plotting tool), and trajectories/: one episode of every cell, the same
+// episode seed for every method, as JSON, figure and 3D viewer page (auvhunt
+// view), and one page per scenario with them all.
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cctype>
@@ -201,7 +202,8 @@ std::string SuccessGrid(const std::vector<Cell>& cells) {
 std::string TableMarkdown(const std::vector<Cell>& cells, const std::string& protocol,
                           const std::string& command) {
   std::string out = absl::StrCat("Protocol `", protocol,
-                                 "` (SPEC §5), success with its 95 % Wilson interval.\n\n```\n",
+                                 "` (docs/model.md#evaluation-protocols), success with its 95 % "
+                                 "Wilson interval.\n\n```\n",
                                  command, "\n```\n\n", SuccessGrid(cells), "\n");
   absl::StrAppend(&out,
                   "| method | scenario | success (95 % CI) | episodes ending in | hunting steps "
@@ -523,7 +525,8 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   cmp->add_option("--protocol", opt->eval.protocol,
                   "frozen (deterministic, no learning) | finetune (run folders keep learning, "
-                  "SPEC §5; the scripted and OMPL hunters only run frozen)")
+                  "docs/model.md#evaluation-protocols; the scripted and OMPL hunters only run "
+                  "frozen)")
       ->capture_default_str();
   cmp->add_option("--episodes", opt->eval.episodes, "episodes per cell")->capture_default_str();
   cmp->add_option("--envs", opt->eval.envs, "episodes stepped together")->capture_default_str();

@@ -1,5 +1,6 @@
 // `auvhunt demos`: record what the scripted or OMPL hunters do, from the
-// world's view, for training from demonstrations (SPEC §10.2).
+// world's view, for training from demonstrations
+// (docs/model.md#learning-from-the-scripted-hunters).
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <memory>
@@ -93,7 +94,8 @@ void AddDemosCommand(CLI::App* app, int* exit_code) {
   auto* demos = app->add_subcommand(
       "demos",
       "Record demonstrations of the scripted or OMPL hunters for `train --demos` (episode seeds "
-      "2000000 + e, start jitter on, every outcome kept; SPEC §10.2)");
+      "2000000 + e, start jitter on, every outcome kept; "
+      "docs/model.md#learning-from-the-scripted-hunters)");
   demos
       ->add_option("--policy", o->policy,
                    "a scripted variant (scripted, scripted-v2, scripted-fit, the ablations of "

@@ -1,5 +1,5 @@
-// `auvhunt eval`: trained hunters evaluated under a protocol of SPEC §5, in
-// the episodes they were trained in.
+// `auvhunt eval`: trained hunters evaluated under a protocol of
+// docs/model.md#evaluation-protocols, in the episodes they were trained in.
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
@@ -117,10 +117,10 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
                    "(episode e on layout e mod COUNT)")
       ->capture_default_str();
   eval->add_option("--episodes", e->eval.episodes, "episodes")->capture_default_str();
-  eval->add_option(
-          "--protocol", e->eval.protocol,
-          "frozen (deterministic, no learning) | finetune (keep learning, SPEC §5; a DAgger "
-          "checkpoint keeps imitating its expert, which labels the test episodes)")
+  eval->add_option("--protocol", e->eval.protocol,
+                   "frozen (deterministic, no learning) | finetune (keep learning, "
+                   "docs/model.md#evaluation-protocols; a DAgger checkpoint keeps imitating its "
+                   "expert, which labels the test episodes)")
       ->capture_default_str();
   eval->add_option("--server", e->eval.server, "evaluate in remote worlds ADDR[,ADDR]");
   AddServerSecurityFlags(eval, &e->eval.security);

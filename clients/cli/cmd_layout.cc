@@ -28,7 +28,8 @@ void PrintLayoutSummary(const geometry::Layout& layout) {
       layout.max_steps);
 }
 
-// The layout's difficulty index (SPEC §11.1), with a warning at >= 1.
+// The layout's difficulty index
+// (docs/layouts.md#reach-ratio-how-hard-a-layout-is), with a warning at >= 1.
 void PrintReachRatio(const geometry::Layout& layout) {
   const geometry::ReachReport reach = geometry::ComputeReachRatio(layout);
   if (reach.slowest_hunter < 0) return;

@@ -1,4 +1,5 @@
-// `auvhunt layout generate`: reproducible random layouts (SPEC §11.2).
+// `auvhunt layout generate`: reproducible random layouts
+// (docs/layouts.md#generated-layouts).
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <cstdio>
@@ -122,7 +123,7 @@ void AddLayoutGenerateCommand(CLI::App* layout, int* exit_code) {
   auto* generate = layout->add_subcommand(
       "generate",
       "Write COUNT generated layouts gen-SEED.json … (deterministic per seed, the same on every "
-      "machine; each within --max-reach-ratio; SPEC §11.2)");
+      "machine; each within --max-reach-ratio; docs/layouts.md#generated-layouts)");
   generate->add_option("--seed", flags->seed, "first layout seed (training sets from 3000000)")
       ->capture_default_str();
   generate->add_option("--count", flags->count, "layouts, seeds SEED … SEED+COUNT-1, [1, 10000]")

@@ -296,8 +296,10 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
                   "which episode --trajectory-out records")
       ->capture_default_str();
   opt->episode.Register(run, sim::EpisodeConfig{});
-  run->add_flag("--jitter", opt->jitter, "start jitter (SPEC §5)");
-  run->add_option("--protocol", opt->protocol, "frozen = jitter on, seeds 1000000 + e (SPEC §5)");
+  run->add_flag("--jitter", opt->jitter, "start jitter (docs/model.md#evaluation-protocols)");
+  run->add_option("--protocol", opt->protocol,
+                  "frozen = jitter on, seeds 1000000 + e "
+                  "(docs/model.md#evaluation-protocols)");
   run->add_option("--envs", opt->envs, "episodes stepped together")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));

@@ -53,7 +53,7 @@ struct TrainOptions {
   std::optional<int> hidden;
   std::optional<double> max_minutes;
   int eval_every = 100;
-  int eval_episodes = 200;  // milestone evaluations, SPEC §10.1
+  int eval_episodes = 200;  // milestone evaluations, docs/model.md#evaluation-protocols
   std::optional<double> updates_per_step;
   std::string predictor = "hold";
   std::optional<double> lr;  // the preset's: 3e-4
@@ -544,13 +544,15 @@ int RunTrain(TrainOptions opt) {
 }
 
 // The flags that make the scripted hunters help a learner: jump-start,
-// residual, DAgger and the actors' input standardisation (SPEC §10.2).
+// residual, DAgger and the actors' input standardisation
+// (docs/model.md#learning-from-the-scripted-hunters).
 void AddScriptedHelpFlags(CLI::App* train, TrainOptions* t) {
   train
       ->add_option("--guide", t->guide,
                    "jump-start: none | a scripted variant (scripted, scripted-v2, scripted-fit, "
                    "...: it acts "
-                   "for the first --guide-steps steps of each training episode, SPEC §10.2)")
+                   "for the first --guide-steps steps of each training episode, "
+                   "docs/model.md#learning-from-the-scripted-hunters)")
       ->capture_default_str();
   train
       ->add_option("--guide-steps", t->guide_steps,
@@ -561,7 +563,8 @@ void AddScriptedHelpFlags(CLI::App* train, TrainOptions* t) {
       ->add_option(
           "--residual", t->residual,
           "residual hunters: none | a scripted variant (scripted, scripted-v2, ...; action = "
-          "clip(base + scale*actor); the actor also sees the base's action; SPEC §10.2)")
+          "clip(base + scale*actor); the actor also sees the base's action; "
+          "docs/model.md#learning-from-the-scripted-hunters)")
       ->capture_default_str();
   train->add_option("--residual-scale", t->residual_scale, "the residual's scale, in (0, 1]")
       ->capture_default_str();
@@ -645,7 +648,8 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   CLI::Option* preset_flag =
       train
           ->add_option("--preset", t->preset,
-                       "cpu-budget | paper | bootstrap (cpu-budget sizes with SPEC §10's fixes: "
+                       "cpu-budget | paper | bootstrap (cpu-budget sizes with the fixes of "
+                       "docs/model.md#learning-from-the-scripted-hunters: "
                        "central critic with LayerNorm, entropy target -1.5 without backup, reward "
                        "team; meant with --demos) | bootstrap-dagger (bootstrap with DAgger on "
                        "scripted-v2, --relative-bearing --evader-velocity --actor-input-norm, "

@@ -59,10 +59,10 @@ void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& default
                        ->add_option("--extra-latency", d.extra_latency_max,
                                     "random extra latency per packet, uniform 0..N steps")
                        ->capture_default_str();
-  reward_flag_ =
-      command
-          ->add_option("--reward", reward_, "paper | shaped | progress | team (SPEC §4.2, §10.1)")
-          ->capture_default_str();
+  reward_flag_ = command
+                     ->add_option("--reward", reward_,
+                                  "paper | shaped | progress | team (docs/model.md#rewards)")
+                     ->capture_default_str();
   evader_velocity_ = command->add_flag(
       "--evader-velocity", values_.evader_velocity,
       "observation variant: the evader's horizontal velocity in the hunter's frame, from its "

@@ -67,8 +67,9 @@ void AddBackendFlag(CLI::App* command, std::string* backend);
 
 // Applies evaluation protocol `protocol` to a batch: "frozen" (and
 // "finetune", which evaluates the same episodes while learning) turn start
-// jitter on and seed episode e with sim::kFrozenSeed + e (SPEC §5); "" leaves
-// the batch as it is. INVALID_ARGUMENT naming --protocol otherwise.
+// jitter on and seed episode e with sim::kFrozenSeed + e
+// (docs/model.md#evaluation-protocols); "" leaves the batch as it is.
+// INVALID_ARGUMENT naming --protocol otherwise.
 absl::Status ApplyProtocol(const std::string& protocol, sim::BatchConfig* batch);
 
 // What to build.

@@ -36,7 +36,8 @@ void LearningFlags::Register(CLI::App* t) {
       "drop alpha*log pi from the critics' target (the soft value's per-step entropy term)");
   target_entropy_flag_ =
       t->add_option("--target-entropy", target_entropy_,
-                    "SAC's entropy target (default -3 = -|A|; SPEC §10.1: -1.5)");
+                    "SAC's entropy target (default -3 = -|A|; -1.5 in the fixes of "
+                    "docs/model.md#learning-from-the-scripted-hunters)");
   t->add_option("--demos", demos_,
                 "demonstrations recorded by `auvhunt demos` (same env spec), mixed into every "
                 "minibatch");

@@ -1,7 +1,8 @@
-// The `train` flags of the learning variants of SPEC §10: the critic's
-// LayerNorm and entropy options, and demonstrations (file, minibatch share,
-// pretraining, Q-filtered cloning). Registered on `train`, applied to its
-// TrainConfig once the training env's spec is known.
+// The `train` flags of the learning variants of
+// docs/model.md#learning-from-the-scripted-hunters: the critic's LayerNorm and
+// entropy options, and demonstrations (file, minibatch share, pretraining,
+// Q-filtered cloning). Registered on `train`, applied to its TrainConfig once
+// the training env's spec is known.
 #ifndef AUVHUNT_CLIENTS_CLI_LEARNING_FLAGS_H_
 #define AUVHUNT_CLIENTS_CLI_LEARNING_FLAGS_H_
 

@@ -1,8 +1,9 @@
-// One method evaluated on one scenario under a protocol of SPEC §5, whatever
-// the method is: a scripted variant, the OMPL hunters, or trained actors in a
-// run folder (adopting the episodes they were trained in). `auvhunt eval` and
-// `auvhunt compare` evaluate through here, so a comparison's cell and the
-// command a user would type for it give the same episodes.
+// One method evaluated on one scenario under a protocol of
+// docs/model.md#evaluation-protocols, whatever the method is: a scripted
+// variant, the OMPL hunters, or trained actors in a run folder (adopting the
+// episodes they were trained in). `auvhunt eval` and `auvhunt compare` evaluate
+// through here, so a comparison's cell and the command a user would type for it
+// give the same episodes.
 #ifndef AUVHUNT_CLIENTS_CLI_METHOD_EVAL_H_
 #define AUVHUNT_CLIENTS_CLI_METHOD_EVAL_H_
 

@@ -7,7 +7,8 @@ Runs with Debian's /usr/bin/python3 (matplotlib >= 3.6, numpy); nothing else is 
   auvhunt_plot.py training s4ac.csv sac.jsonl --labels S4AC SAC --out fig9.png
   auvhunt_plot.py sweep sweep.csv --out delay-sweep.png
 
-Frame (SPEC §1): x east, y north, z depth *down*; the 3D view draws depth downwards.
+Frame (docs/model.md#world-and-obstacles): x east, y north, z depth *down*; the 3D view draws
+depth downwards.
 Exit status: 0 on success, 1 for bad input (one-line message on stderr), 2 for bad usage.
 """
 
@@ -29,8 +30,8 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection  # noqa: E402
 
 PROG = "auvhunt_plot"
 TRAJECTORY_FORMAT = "auvhunt.trajectory.v1"
-DEFAULT_VOLUME = ((0.0, 0.0, 0.0), (500.0, 500.0, 200.0))  # SPEC §1
-DEFAULT_CAPTURE_RADIUS_M = 40.0  # SPEC §4.3
+DEFAULT_VOLUME = ((0.0, 0.0, 0.0), (500.0, 500.0, 200.0))  # docs/model.md#world-and-obstacles
+DEFAULT_CAPTURE_RADIUS_M = 40.0  # docs/model.md#capture-rule-and-termination
 HUNTER_COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#17becf", "#8c564b",
                   "#e377c2", "#bcbd22", "#7f7f7f", "#393b79", "#637939", "#8c6d31"]
 EVADER_COLOUR = "#d62728"
@@ -107,7 +108,7 @@ def _save(fig, out, dpi):
 
 # ----------------------------------------------------------------------------- trajectory
 def parse_layout(layout):
-    """Volume, hunter starts, evader start/goal and obstacle boxes from a SPEC §9 layout.
+    """Volume, hunter starts, evader start/goal and obstacle boxes from a layout (docs/layouts.md).
 
     Unknown keys (current, capture, max_steps, ...) are ignored; only the capture radius is read.
     Obstacles come back as (lo, hi) 3D corner pairs; a rect spans the full depth of the volume.
@@ -668,11 +669,12 @@ def plot_reach(runs, labels, out, title=None, dpi=150):
         ax.plot([(b + 0.5) * 0.05 for b in centres],
                 [float(success[bins == b].mean()) for b in centres], "-o", ms=4, lw=1.6,
                 color=colour, label=f"{label} (mean {success.mean():.1f} %)")
-    _finish_success_plot(fig, ax, "reach ratio (SPEC §11.1)", "best",
+    _finish_success_plot(fig, ax, "reach ratio (docs/layouts.md)", "best",
                          title or "success per layout against its reach ratio", out, dpi)
 
 
-# The paper's Table 5 (SPEC §2): success (%) on test-a with and without the current, online
+# The paper's Table 5 (docs/model.md#where-the-project-departs-from-the-paper): success (%) on
+# test-a with and without the current, online
 # (finetune) figures; drawn beside the finetune cells of methods of the same algorithm.
 PAPER_TABLE5 = {("s4ac", "test-a"): 86.7, ("s4ac", "test-a-current"): 85.3,
                 ("maddpg", "test-a"): 77.5, ("maddpg", "test-a-current"): 65.2}

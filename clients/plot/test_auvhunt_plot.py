@@ -188,7 +188,7 @@ class TrajectoryTest(PlotTestCase):
             {"volume": {"min": [0, 0, 0], "max": [500, 500, 200]},
              "obstacles": [{"rect": [160, 200, 80, 0.3]}]})
         lo, hi = layout["obstacles"][0]
-        self.assertAlmostEqual(hi[0] - lo[0], 76.63, places=2)  # SPEC §1: W1 is 76.63 x 22.99
+        self.assertAlmostEqual(hi[0] - lo[0], 76.63, places=2)  # docs/model.md: W1 is 76.63 x 22.99
         self.assertAlmostEqual(hi[1] - lo[1], 22.99, places=2)
         self.assertAlmostEqual((lo[0] + hi[0]) / 2, 160.0)
         self.assertEqual((lo[2], hi[2]), (0.0, 200.0))  # full depth of the volume

@@ -372,7 +372,8 @@ class VectorEnvTest(WorldServerTestCase):
         np.testing.assert_array_equal(reward_a, reward_b)
 
     def test_batch_equals_single_runs(self):
-        # SPEC §4.4: a batch of N equals N single runs with seeds seed + k.
+        # docs/simulation.md#batches-auto-reset-and-seeds: a batch of N equals N
+        # single runs with seeds seed + k.
         batch = self.make_env(num_envs=3, seed=10, jitter=True)
         single = self.make_env(num_envs=1, seed=11, jitter=True)
         obs_batch, _ = batch.reset()

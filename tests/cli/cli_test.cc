@@ -921,9 +921,10 @@ TEST(CliTest, BootstrapDaggerPresetRecordsItsRecipeAndLeavesPartsOut) {
   EXPECT_FALSE(std::ifstream(bad + "/latest").good());
 }
 
-// Demonstrations: recorded, trained from (with the fixes of SPEC §10 and a
-// residual), and refused with the flag or field named when they cannot be
-// used; a refused run writes nothing.
+// Demonstrations: recorded, trained from (with the fixes of
+// docs/model.md#learning-from-the-scripted-hunters and a residual), and refused
+// with the flag or field named when they cannot be used; a refused run writes
+// nothing.
 TEST(CliTest, DemosTrainAndRefuseWhatTheyCannotBe) {
   const std::string dir = ::testing::TempDir() + "/cli_demos";
   std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());

@@ -1,6 +1,6 @@
-// Generated layouts (SPEC §11.2): the same files for the same seed on any
-// machine, every one valid, within its ratio bound and its sampling rules,
-// and a clear error when the bound cannot be met.
+// Generated layouts (docs/layouts.md#generated-layouts): the same files for the
+// same seed on any machine, every one valid, within its ratio bound and its
+// sampling rules, and a clear error when the bound cannot be met.
 #include "geometry/layout_generator.h"
 
 #include <gtest/gtest.h>

@@ -1,5 +1,6 @@
-// The reach ratio (SPEC §11.1): the shipped layouts' difficulty, a layout the
-// hunters cannot reach, and times worked out by hand.
+// The reach ratio (docs/layouts.md#reach-ratio-how-hard-a-layout-is): the
+// shipped layouts' difficulty, a layout the hunters cannot reach, and times
+// worked out by hand.
 #include "geometry/reach_ratio.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The shipped scenarios (SPEC §2).
+// The shipped scenarios (docs/model.md#world-and-obstacles).
 #include "geometry/scenarios.h"
 
 #include <gtest/gtest.h>

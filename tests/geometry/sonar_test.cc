@@ -1,4 +1,5 @@
-// Forward-looking sonar (SPEC §3.2): zones, bearings and back-end agreement.
+// Forward-looking sonar (docs/model.md#sensing-sonar): zones, bearings and
+// back-end agreement.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,4 +1,5 @@
-// Collision queries of the World (SPEC §3.1 safety envelope).
+// Collision queries of the World (the safety envelope of
+// docs/model.md#vehicles-and-control).
 #include "geometry/world.h"
 
 #include <gtest/gtest.h>

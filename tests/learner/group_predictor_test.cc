@@ -1,5 +1,6 @@
-// Learned group predictors (SPEC §7) on synthetic group trajectories: config
-// errors, the training gate, mlp and ssig against `hold`, checkpoints.
+// Learned group predictors (docs/model.md#the-predictor-slot) on synthetic
+// group trajectories: config errors, the training gate, mlp and ssig against
+// `hold`, checkpoints.
 #include "learner/group_predictor.h"
 
 #include <gtest/gtest.h>

@@ -163,12 +163,12 @@ TEST(LearningTest, MaddpgHuntersLearnToCatchAFleeingEvader) {
   EXPECT_GE(after, 0.50) << "after " << result->env_steps << " transitions";
 }
 
-// Residual hunters (SPEC §10.2) on the scripted hunters sized to the 20 m
-// capture radius (`scripted-fit`; the default ring sits 35 m out and never
-// captures here): after a short training they still capture with their
-// base, where the from-scratch twin of the same length has not learned to.
-// (Cloning the stateful scripted hunters into a memoryless actor does not
-// capture here: RESULTS.md, M0.)
+// Residual hunters (docs/model.md#learning-from-the-scripted-hunters) on the
+// scripted hunters sized to the 20 m capture radius (`scripted-fit`; the
+// default ring sits 35 m out and never captures here): after a short training
+// they still capture with their base, where the from-scratch twin of the same
+// length has not learned to. (Cloning the stateful scripted hunters into a
+// memoryless actor does not capture here: RESULTS.md, M0.)
 TEST(LearningTest, ResidualHuntersKeepTheirBaseWhereTheirFromScratchTwinFails) {
   ApplyThreadPolicy(ThreadPolicy{});
   auto layout = geometry::LoadScenario("learn-chase");

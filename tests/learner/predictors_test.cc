@@ -1,4 +1,5 @@
-// State predictors under delay (SPEC §7): exact cases and recorded episodes.
+// State predictors under delay (docs/model.md#the-predictor-slot): exact cases
+// and recorded episodes.
 #include "learner/predictors.h"
 
 #include <gtest/gtest.h>

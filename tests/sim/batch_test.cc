@@ -1,5 +1,6 @@
-// Batches (SPEC §4.4): determinism, batch = single runs, same-step
-// auto-reset, seeds, bad actions, and robustness under random actions.
+// Batches (docs/simulation.md#batches-auto-reset-and-seeds): determinism,
+// batch = single runs, same-step auto-reset, seeds, bad actions, and
+// robustness under random actions.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -169,8 +170,8 @@ TEST(BatchTest, RecordingStaysWithinItsBound) {
   EXPECT_LE(held, env->recording_bytes_bound());
 }
 
-// Finite actions of any size are clipped to [-1, 1] (SPEC §3.1): ±1e30
-// steps exactly as ±1 does.
+// Finite actions of any size are clipped to [-1, 1] (docs/model.md#actions):
+// ±1e30 steps exactly as ±1 does.
 TEST(BatchTest, HugeActionsAreClippedToTheUnitBox) {
   auto huge = MakeEnv(2, 5);
   auto unit = MakeEnv(2, 5);

@@ -1,4 +1,5 @@
-// Acoustic delay (SPEC §3.5): which step a hunter sees of its collaborators.
+// Acoustic delay (docs/model.md#acoustic-links-and-delay): which step a hunter
+// sees of its collaborators.
 #include "sim/delay.h"
 
 #include <gtest/gtest.h>

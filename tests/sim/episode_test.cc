@@ -1,5 +1,6 @@
-// Episodes: starts, jitter, termination and outcome precedence (SPEC §3.1,
-// §4.3, §5).
+// Episodes: starts, jitter, termination and outcome precedence
+// (docs/model.md#vehicles-and-control, #capture-rule-and-termination,
+// #evaluation-protocols).
 #include "sim/episode.h"
 
 #include <gtest/gtest.h>

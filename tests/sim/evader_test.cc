@@ -1,4 +1,5 @@
-// The scripted evader (SPEC §3.3) and the water current (SPEC §3.4).
+// The scripted evader (docs/model.md#the-evader) and the water current
+// (docs/model.md#currents).
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,6 +1,7 @@
-// The observation codec is the one place that knows the layout of SPEC §4.1:
-// what it encodes it decodes, its collaborator rewrite is the episode's own
-// encoding, and the episode's observation is its output.
+// The observation codec is the one place that knows the layout of
+// docs/model.md#observation: what it encodes it decodes, its collaborator
+// rewrite is the episode's own encoding, and the episode's observation is its
+// output.
 #include "sim/observation_codec.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,5 @@
-// Capture rule and reward terms on crafted states (SPEC §4.2, §4.3).
+// Capture rule and reward terms on crafted states (docs/model.md#rewards,
+// #capture-rule-and-termination).
 #include "sim/rules.h"
 
 #include <gtest/gtest.h>
@@ -205,8 +206,8 @@ TEST(RewardTest, ShapedPerStepTermsNeverOutweighCapture) {
 namespace auvhunt::sim {
 namespace {
 
-// `team` (SPEC §10.1): the hunting −1 scaled like the positive terms,
-// undiscounted shaping, Φ zeroed only at capture.
+// `team` (docs/model.md#rewards): the hunting −1 scaled like the positive
+// terms, undiscounted shaping, Φ zeroed only at capture.
 TEST(TeamRewardTest, EscapePaysNoBonusAndCaptureDoes) {
   std::vector<float> reward, terms;
   RewardInputs in;

@@ -1,4 +1,5 @@
-// Tests for the hunter dynamics and controllers (SPEC §3.1).
+// Tests for the hunter dynamics and controllers
+// (docs/model.md#vehicles-and-control).
 #include "sim/vehicle.h"
 
 #include <gtest/gtest.h>

@@ -18,8 +18,9 @@ For the world service, three layers, each built on the one before:
     A PettingZoo-parallel-style per-agent view of one env of a ``VectorEnv``
     (agents ``"hunter_0"`` ... ``"hunter_5"``).
 
-Episode numbering, seeds and auto-reset follow SPEC §4.4 exactly, as the
-server implements them:
+Episode numbering, seeds and auto-reset follow
+docs/simulation.md#batches-auto-reset-and-seeds exactly, as the server
+implements them:
 
 * Episodes are numbered e = 0, 1, ... in the order they start (ties by env
   index) and episode e uses seed ``seed + e``. A reset of every env restarts

@@ -79,9 +79,10 @@ class WorldError(Exception):
 
 
 def outcome_name(value):
-    """The SPEC name of an ``auvhunt.v1.Outcome`` value: ``"running"``,
-    ``"capture"``, ``"obstacle_collision"``, ``"hunter_collision"``,
-    ``"out_of_bounds"``, ``"evader_escape"`` or ``"timeout"``."""
+    """The name of an ``auvhunt.v1.Outcome`` value, as in
+    docs/model.md#capture-rule-and-termination: ``"running"``, ``"capture"``,
+    ``"obstacle_collision"``, ``"hunter_collision"``, ``"out_of_bounds"``,
+    ``"evader_escape"`` or ``"timeout"``."""
     world_pb2, _ = load_stubs()
     try:
         name = world_pb2.Outcome.Name(value)
@@ -441,7 +442,7 @@ class WorldClient:
                 channel, per packet and link), backend ("auto" | "exact" |
                 "octree" | "bullet": the world's sonar and collision back-end;
                 all but octree give the same episodes). Unset fields take the
-                SPEC defaults.
+                defaults of docs/model.md.
 
         Returns:
             ``(world_id, Spec)``.

@@ -31,7 +31,7 @@ class VectorEnv:
             warmup, reward, jitter, relative_bearing, max_steps,
             current_preset, current_speed, keep_trajectories).
 
-    Seeds and auto-reset (SPEC §4.4):
+    Seeds and auto-reset (docs/simulation.md#batches-auto-reset-and-seeds):
 
     * ``reset(seed=s)`` restarts the numbering: env k runs episode k with
       seed ``s + k`` (the world is re-created with base seed ``s`` if ``s``

@@ -40,7 +40,7 @@ export function movingObstacles(trajectory) {
   return Array.isArray(m) ? m.filter(Number.isInteger) : [];
 }
 
-// The capture rule (SPEC §4.3) with the simulator's defaults.
+// The capture rule (docs/model.md#capture-rule-and-termination) with the simulator's defaults.
 export function captureRule(trajectory) {
   const c = (trajectory.layout && trajectory.layout.capture) || {};
   return {
@@ -109,7 +109,7 @@ export function readFrames(trajectory) {
   return frames;
 }
 
-// The sonar fan's geometry, with the simulator's defaults (SPEC §3.2).
+// The sonar fan's geometry, with the simulator's defaults (docs/model.md#sensing-sonar).
 export function sonarConfig(trajectory) {
   const s = trajectory.sonar_config || {};
   return {
