@@ -1,6 +1,6 @@
 // Learned predictors of the hunters' group state
 // (docs/model.md#the-predictor-slot): `ssig`, the Super-Sampling Info-GAN after
-// Causal InfoGAN (REFERENCES §4), and `mlp`, a supervised regressor trained on
+// Causal InfoGAN (Kurutach et al. 2018), and `mlp`, a supervised regressor trained on
 // exactly the same data. Both learn online from pairs of consecutive group
 // states that have arrived over the acoustic link, and predict the group state
 // `horizon` steps after the newest pair. Torch-free interface; libtorch lives

@@ -1,5 +1,5 @@
-// MADDPG for a team of hunters (Lowe et al. 2017; docs/model.md#learners,
-// REFERENCES §3): a deterministic tanh actor per hunter with decaying Gaussian
+// MADDPG for a team of hunters (Lowe et al. 2017; docs/model.md#learners): a
+// deterministic tanh actor per hunter with decaying Gaussian
 // exploration noise, one critic per hunter over every hunter's observation and
 // action (CriticInput::kJoint; kGlobal for the `global` variant), target actors
 // and critics with Polyak τ, gradient-norm clipping. Torch-free interface;

@@ -1,4 +1,4 @@
-// What MADDPG (Lowe et al. 2017, docs/model.md#learners, REFERENCES §3) adds to
+// What MADDPG (Lowe et al. 2017, docs/model.md#learners) adds to
 // the networks' settings it shares with SAC (SacConfig: hidden size, learning
 // rates, γ, τ, batch, network layout, critic input, LayerNorm; the paper's
 // Table 1 values, lr 3e-4 for actors and critics alike). Plain data;

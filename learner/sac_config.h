@@ -1,4 +1,4 @@
-// Soft Actor-Critic hyperparameters (docs/model.md#learners, REFERENCES §2).
+// Soft Actor-Critic hyperparameters (docs/model.md#learners; Haarnoja et al. 2018).
 // Plain data; torch-free.
 #ifndef AUVHUNT_LEARNER_SAC_CONFIG_H_
 #define AUVHUNT_LEARNER_SAC_CONFIG_H_

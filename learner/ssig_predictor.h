@@ -1,5 +1,5 @@
 // The `ssig` group predictor (docs/model.md#the-predictor-slot): Super-Sampling
-// Info-GAN after Causal InfoGAN (REFERENCES §4). Torch-free declaration;
+// Info-GAN after Causal InfoGAN (Kurutach et al. 2018). Torch-free declaration;
 // libtorch is in the .cc.
 #ifndef AUVHUNT_LEARNER_SSIG_PREDICTOR_H_
 #define AUVHUNT_LEARNER_SSIG_PREDICTOR_H_

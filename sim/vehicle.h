@@ -22,7 +22,7 @@ struct VehicleState {
   double r = 0.0;                // yaw rate, rad/s
 };
 
-// Hydrodynamic coefficients and actuator limits (REMUS-100, REFERENCES §1).
+// Hydrodynamic coefficients and actuator limits (REMUS-100, Prestero 2001; docs/vehicle.md).
 struct VehicleParams {
   double surge_mass = 31.4;        // m − X_u̇, kg
   double surge_lin_damp = 0.0;     // −X_u, kg/s (≥ 0)
