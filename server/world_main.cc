@@ -44,6 +44,16 @@ void AddFlags(CLI::App* app, WorldFlags* f) {
   app->add_option("--max-total-envs", f->limits.max_total_envs, "envs over all worlds")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
+  app->add_option("--max-worlds-per-token", f->limits.max_worlds_per_owner,
+                  "worlds one bearer token holds at once (without --auth-token-file, every "
+                  "caller shares this quota)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  app->add_option("--max-envs-per-token", f->limits.max_envs_per_owner,
+                  "envs over the worlds of one bearer token (without --auth-token-file, over "
+                  "every caller's)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1000000));
   app->add_option("--ttl", f->limits.idle_ttl_s, "seconds before an idle world is destroyed")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e7));

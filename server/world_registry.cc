@@ -144,16 +144,34 @@ size_t WorldRegistry::geometry_cache_bytes() const {
   return GeometryBytes();
 }
 
-absl::Status WorldRegistry::CheckRoomFor(int num_envs, size_t recording_bytes) const {
+absl::Status WorldRegistry::CheckRoomFor(int num_envs, size_t recording_bytes,
+                                         const std::string& owner) const {
   if (static_cast<int>(worlds_.size()) >= limits_.max_worlds) {
     return absl::ResourceExhaustedError(
         absl::StrCat("worlds: the server hosts its limit of ", limits_.max_worlds, " worlds"));
   }
-  int total = 0;
+  int total = 0, owned_worlds = 0, owned_envs = 0;
   size_t recording = 0;
   for (const auto& [id, e] : worlds_) {
     total += e.world->config().num_envs;
     recording += e.world->recording_bytes();
+    if (e.world->owner() == owner) {
+      ++owned_worlds;
+      owned_envs += e.world->config().num_envs;
+    }
+  }
+  // Whose quota it is: a token's, or that of every caller without one.
+  const char* whose =
+      owner.empty() ? "the callers without a token (who share one quota)" : "this caller's token";
+  if (owned_worlds >= limits_.max_worlds_per_owner) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("worlds: ", whose, " holds its quota of ", limits_.max_worlds_per_owner,
+                     " worlds (--max-worlds-per-token); destroy one first"));
+  }
+  if (owned_envs + num_envs > limits_.max_envs_per_owner) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "config.num_envs: ", whose, " holds ", owned_envs, " envs; ", num_envs,
+        " more exceed its quota of ", limits_.max_envs_per_owner, " (--max-envs-per-token)"));
   }
   if (total + num_envs > limits_.max_total_envs) {
     return absl::ResourceExhaustedError(
@@ -172,6 +190,12 @@ absl::Status WorldRegistry::CheckRoomFor(int num_envs, size_t recording_bytes) c
 }
 
 namespace {
+
+// An id as an error message shows it: at most 40 characters (a world's own
+// are 33), so a request's megabyte of id is not echoed back.
+std::string ShortId(const std::string& id) {
+  return id.size() <= 40 ? id : absl::StrCat(id.substr(0, 40), "… (", id.size(), " bytes)");
+}
 
 // "w" and 128 bits from the operating system's random source, in hex.
 std::string RandomWorldId() {
@@ -201,7 +225,7 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
   }
   {
     absl::MutexLock lock(&mu_);
-    RETURN_IF_ERROR(CheckRoomFor(config.num_envs, 0));
+    RETURN_IF_ERROR(CheckRoomFor(config.num_envs, 0, owner));
   }
   // Build outside the lock; the room is checked again before the world is
   // added, since other worlds may have come meanwhile.
@@ -214,7 +238,7 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Create(
   ASSIGN_OR_RETURN(std::unique_ptr<sim::LocalBatchedEnv> env,
                    sim::LocalBatchedEnv::Create(std::move(worlds), config));
   absl::MutexLock lock(&mu_);
-  RETURN_IF_ERROR(CheckRoomFor(config.num_envs, env->recording_bytes_bound()));
+  RETURN_IF_ERROR(CheckRoomFor(config.num_envs, env->recording_bytes_bound(), owner));
   std::string id = RandomWorldId();
   while (worlds_.count(id) > 0) id = RandomWorldId();
   auto hosted = std::make_shared<HostedWorld>(std::move(id), owner, layouts.front(),
@@ -234,8 +258,8 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::strin
   absl::MutexLock lock(&mu_);
   auto it = FindOwned(id, owner);
   if (it == worlds_.end()) {
-    return absl::NotFoundError(
-        absl::StrCat("world_id: no world \"", id, "\" (never created, destroyed, or expired)"));
+    return absl::NotFoundError(absl::StrCat("world_id: no world \"", ShortId(id),
+                                            "\" (never created, destroyed, or expired)"));
   }
   it->second.last_used = Clock::now();
   return it->second.world;
@@ -245,7 +269,7 @@ absl::Status WorldRegistry::Destroy(const std::string& id, const std::string& ow
   absl::MutexLock lock(&mu_);
   auto it = FindOwned(id, owner);
   if (it == worlds_.end()) {
-    return absl::NotFoundError(absl::StrCat("world_id: no world \"", id, "\""));
+    return absl::NotFoundError(absl::StrCat("world_id: no world \"", ShortId(id), "\""));
   }
   worlds_.erase(it);
   return absl::OkStatus();

@@ -31,7 +31,11 @@ struct RegistryLimits {
   int max_worlds = 64;            // hosted worlds at once
   int max_envs_per_world = 1024;  // num_envs of one world
   int max_total_envs = 4096;      // over all worlds
-  double idle_ttl_s = 900.0;      // a world unused this long is destroyed
+  // Each owner's share (a caller's bearer token; callers of a server without
+  // tokens are one owner, "", and share it): worlds and envs at once.
+  int max_worlds_per_owner = 16;
+  int max_envs_per_owner = 1024;
+  double idle_ttl_s = 900.0;  // a world unused this long is destroyed
   // The geometry cache (SharedWorld) keeps the most recently used layouts'
   // worlds up to this many bytes (their layout text, boxes and built octree).
   size_t geometry_cache_bytes = 256u << 20;
@@ -161,8 +165,9 @@ class WorldRegistry {
   std::map<std::string, Entry>::iterator FindOwned(const std::string& id, const std::string& owner)
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // RESOURCE_EXHAUSTED when one more world of `num_envs` envs recording up
-  // to `recording_bytes` is over a limit.
-  absl::Status CheckRoomFor(int num_envs, size_t recording_bytes) const
+  // to `recording_bytes` for `owner` is over a limit, the owner's or the
+  // server's.
+  absl::Status CheckRoomFor(int num_envs, size_t recording_bytes, const std::string& owner) const
       ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
 
   const RegistryLimits limits_;

@@ -189,6 +189,36 @@ TEST(SecureServiceTest, TlsAndTokensGuardEveryCallAndEveryWorld) {
   EXPECT_EQ(server.Stop(), 0);
 }
 
+// Each token has its own quota of worlds: one at its quota is refused with
+// RESOURCE_EXHAUSTED naming the quota and its flag, while another token still
+// gets worlds; an id of a megabyte is not echoed back whole.
+TEST(SecureServiceTest, EachTokenHasItsOwnQuotaOfWorlds) {
+  Credentials files;
+  ASSERT_TRUE(files.ok()) << "openssl could not make the test certificates";
+  ServerProcess server(
+      0, {"--tls-cert", files.Path("server.pem"), "--tls-key", files.Path("server.key"),
+          "--auth-token-file", files.Path("tokens"), "--max-worlds-per-token", "2"});
+  ASSERT_GT(server.port(), 0);
+  auto alpha = files.Client(server, "alpha");
+  auto beta = files.Client(server, "beta");
+  std::string a1, a2, a3, b1;
+  ASSERT_TRUE(CreateWorld(alpha.get(), &a1).ok());
+  ASSERT_TRUE(CreateWorld(alpha.get(), &a2).ok());
+  const grpc::Status full = CreateWorld(alpha.get(), &a3);
+  EXPECT_EQ(full.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << full.error_message();
+  EXPECT_NE(full.error_message().find("quota of 2 worlds (--max-worlds-per-token)"),
+            std::string::npos)
+      << full.error_message();
+  EXPECT_TRUE(CreateWorld(beta.get(), &b1).ok());  // beta's quota is its own
+  ASSERT_TRUE(Destroy(alpha.get(), a1).ok());
+  EXPECT_TRUE(CreateWorld(alpha.get(), &a3).ok());  // room again after a destroy
+  const grpc::Status long_id = GetSpec(alpha.get(), "w" + std::string(1 << 20, 'f'));
+  EXPECT_EQ(long_id.error_code(), grpc::StatusCode::NOT_FOUND);
+  EXPECT_LT(long_id.error_message().size(), 200u);
+  EXPECT_NE(long_id.error_message().find("1048577 bytes"), std::string::npos)
+      << long_id.error_message();
+}
+
 TEST(SecureServiceTest, MutualTlsRefusesAClientWithoutItsCertificate) {
   Credentials files;
   ASSERT_TRUE(files.ok());
