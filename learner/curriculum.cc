@@ -1,6 +1,7 @@
 #include "learner/curriculum.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -148,7 +149,8 @@ absl::StatusOr<CurriculumConfig> LoadCurriculum(const std::string& name_or_file)
   }
   std::stringstream text;
   text << in.rdbuf();
-  auto c = ParseCurriculum(text.str(), name_or_file);
+  // Named by its file's name (a server's folders stay out of checkpoints).
+  auto c = ParseCurriculum(text.str(), std::filesystem::path(name_or_file).filename().string());
   if (!c.ok())
     return absl::InvalidArgumentError(absl::StrCat("--curriculum: ", c.status().message()));
   return c;

@@ -228,14 +228,11 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
   if (finetune()) {
     // The team fine-tuning ends with (`eval --checkpoint FINETUNE_DIR/actors`);
     // its episodes are the first `finetune_episodes_` that ended.
-    if (static_cast<int>(summaries_.size()) > finetune_episodes_) {
-      summaries_.resize(finetune_episodes_);
-    }
     CheckpointCounters c = counters_;
     c.wall_s = Elapsed();
     RETURN_IF_ERROR(WriteActorsFolder(
         config_, spec_, agent_, c, "actors",
-        {{"finetuned_on", config_.scenario}, {"finetune_episodes", finished_here_}}));
+        {{"finetuned_on", config_.scenario}, {"finetune_episodes", finetune_episodes_}}));
   } else {
     RETURN_IF_ERROR(Checkpoint());
   }
@@ -245,7 +242,8 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
   result.env_steps = counters_.env_steps;
   result.updates = agent_.num_updates();
   result.first_success_episode = counters_.first_success;
-  result.success = sim::WilsonInterval(successes_, finished_here_);
+  result.success = sim::WilsonInterval(
+      successes_, finetune() ? std::min(finished_here_, finetune_episodes_) : finished_here_);
   result.wall_s = Elapsed();
   result.total_wall_s = counters_.wall_s + result.wall_s;
   result.finished = !stopped;
@@ -339,7 +337,10 @@ void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
     if (captured && task && counters_.first_success < 0) {
       counters_.first_success = counters_.episodes;
     }
-    successes_ += captured && task;
+    // Fine-tuning counts its first finetune_episodes_ episodes only (a
+    // rollout ends past them).
+    const bool counted = !finetune() || finished_here_ < finetune_episodes_;
+    successes_ += counted && captured && task;
     if (at.promoted) {
       recent_.clear();
     } else if (!curriculum_ || level == curriculum_->level()) {
@@ -363,7 +364,7 @@ void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
     row.level_capture = captured && !task;
     metrics_->Row(MetricsRow(row));
     term_sums_.Clear(e.env);
-    summaries_.push_back(e);
+    if (counted) summaries_.push_back(e);
     ++counters_.episodes;
     ++finished_here_;
   }

@@ -365,9 +365,19 @@ grpc::Status LearnerServiceImpl::UploadCurriculum(grpc::ServerContext* context,
         }
         auto ladder = learner::ParseCurriculum(request->ladder_json(), "ladder_json");
         if (!ladder.ok()) return absl::InvalidArgumentError(ladder.status().message());
-        RETURN_IF_ERROR(WriteFileAtomically((fs::path(store_->CurriculaDir()) / name).string(),
-                                            request->ladder_json()));
         reply->set_name(name);
+        reply->set_levels(static_cast<int>(ladder->levels.size()));
+        // A stored ladder is never replaced: runs name it, and a resume
+        // checks their ladder is the one they trained on.
+        const fs::path path = fs::path(store_->CurriculaDir()) / name;
+        std::error_code ec;
+        if (fs::exists(path, ec)) {
+          if (ReadWholeFile(path.string()) == request->ladder_json()) return absl::OkStatus();
+          return absl::AlreadyExistsError(
+              absl::StrCat("name: a different ladder \"", name,
+                           "\" is stored (runs may name it); upload this one under another name"));
+        }
+        RETURN_IF_ERROR(WriteFileAtomically(path.string(), request->ladder_json()));
         reply->set_levels(static_cast<int>(ladder->levels.size()));
         return absl::OkStatus();
       });

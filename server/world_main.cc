@@ -45,14 +45,12 @@ void AddFlags(CLI::App* app, WorldFlags* f) {
       ->capture_default_str()
       ->check(CLI::Range(1, 1000000));
   app->add_option("--max-worlds-per-token", f->limits.max_worlds_per_owner,
-                  "worlds one bearer token holds at once (without --auth-token-file, every "
-                  "caller shares this quota)")
-      ->capture_default_str()
+                  "worlds one bearer token holds at once (default 16 with --auth-token-file; "
+                  "without tokens, when given, every caller shares this one quota)")
       ->check(CLI::Range(1, 100000));
   app->add_option("--max-envs-per-token", f->limits.max_envs_per_owner,
-                  "envs over the worlds of one bearer token (without --auth-token-file, over "
-                  "every caller's)")
-      ->capture_default_str()
+                  "envs over the worlds of one bearer token (default 1024 with "
+                  "--auth-token-file; without tokens, when given, over every caller's)")
       ->check(CLI::Range(1, 1000000));
   app->add_option("--ttl", f->limits.idle_ttl_s, "seconds before an idle world is destroyed")
       ->capture_default_str()
@@ -87,6 +85,11 @@ int main(int argc, char** argv) {
   AddFlags(&app, &flags);
   CLI11_PARSE(app, argc, argv);
   flags.limits.max_recording_bytes = static_cast<size_t>(flags.max_recording_mb) << 20;
+  // With tokens, each has a share of its own unless told otherwise.
+  if (!flags.security.auth_token_file.empty()) {
+    if (flags.limits.max_worlds_per_owner == 0) flags.limits.max_worlds_per_owner = 16;
+    if (flags.limits.max_envs_per_owner == 0) flags.limits.max_envs_per_owner = 1024;
+  }
 
   // Signals are taken by a dedicated thread with sigwait.
   sigset_t signals;

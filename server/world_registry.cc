@@ -163,12 +163,12 @@ absl::Status WorldRegistry::CheckRoomFor(int num_envs, size_t recording_bytes,
   // Whose quota it is: a token's, or that of every caller without one.
   const char* whose =
       owner.empty() ? "the callers without a token (who share one quota)" : "this caller's token";
-  if (owned_worlds >= limits_.max_worlds_per_owner) {
+  if (limits_.max_worlds_per_owner > 0 && owned_worlds >= limits_.max_worlds_per_owner) {
     return absl::ResourceExhaustedError(
         absl::StrCat("worlds: ", whose, " holds its quota of ", limits_.max_worlds_per_owner,
                      " worlds (--max-worlds-per-token); destroy one first"));
   }
-  if (owned_envs + num_envs > limits_.max_envs_per_owner) {
+  if (limits_.max_envs_per_owner > 0 && owned_envs + num_envs > limits_.max_envs_per_owner) {
     return absl::ResourceExhaustedError(absl::StrCat(
         "config.num_envs: ", whose, " holds ", owned_envs, " envs; ", num_envs,
         " more exceed its quota of ", limits_.max_envs_per_owner, " (--max-envs-per-token)"));

@@ -32,9 +32,11 @@ struct RegistryLimits {
   int max_envs_per_world = 1024;  // num_envs of one world
   int max_total_envs = 4096;      // over all worlds
   // Each owner's share (a caller's bearer token; callers of a server without
-  // tokens are one owner, "", and share it): worlds and envs at once.
-  int max_worlds_per_owner = 16;
-  int max_envs_per_owner = 1024;
+  // tokens are one owner, "", and share it): worlds and envs at once; 0 = no
+  // share of its own, the server's limits only. auvhunt-world sets 16 and
+  // 1024 when it has tokens (--max-worlds-per-token, --max-envs-per-token).
+  int max_worlds_per_owner = 0;
+  int max_envs_per_owner = 0;
   double idle_ttl_s = 900.0;  // a world unused this long is destroyed
   // The geometry cache (SharedWorld) keeps the most recently used layouts'
   // worlds up to this many bytes (their layout text, boxes and built octree).

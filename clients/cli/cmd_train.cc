@@ -283,7 +283,15 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   tc.eval_every = opt.eval_every;
   tc.eval_episodes = opt.eval_episodes;
   RETURN_IF_ERROR(AsFlag(learner::ApplyTrainPreset(opt.preset, &tc, envs)));
-  if (opt.max_minutes) tc.max_wall_s = *opt.max_minutes * 60;
+  if (opt.max_minutes) {
+    // Left out, it is the preset's cap; given, a real one (0 would lift it).
+    if (!(*opt.max_minutes > 0 && *opt.max_minutes <= 1e6)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--max-minutes: must be in (0, 1e6] minutes, got ", *opt.max_minutes,
+                       " (leave it out for the preset's cap)"));
+    }
+    tc.max_wall_s = *opt.max_minutes * 60;
+  }
   learner::ApplyAlgorithmLearner(opt.algo, &tc);
   RETURN_IF_ERROR(ApplyMaddpgFlags(opt, &tc));
   RETURN_IF_ERROR(ApplyMappoFlags(opt, &tc));
@@ -605,7 +613,7 @@ void AddMappoFlags(CLI::App* train, TrainOptions* t) {
   train->add_option("--minibatches", t->minibatches, "mappo: minibatches per pass (default 4)");
   train->add_option("--clip", t->clip, "mappo: the ratio's clip epsilon (default 0.2)");
   train->add_option("--entropy-coef", t->entropy_coef,
-                    "mappo: weight of the Gaussian's entropy (default 0.01)");
+                    "mappo: weight of the Gaussian's entropy (default 0.001)");
   train->add_option("--eval-every-steps", t->eval_every_steps,
                     "mappo: env-steps between milestone evaluations of --eval-episodes frozen "
                     "full-task episodes (default 500000; 0 = none)");

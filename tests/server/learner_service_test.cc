@@ -421,13 +421,16 @@ TEST_F(LearnerServiceTest, UploadedLaddersAreNamedByRunsAndTheLevelIsWatched) {
   EXPECT_EQ(upload("big.json", std::string(70000, ' '), &reply).error_code(),
             grpc::StatusCode::INVALID_ARGUMENT);
   // A first level any team meets at once, then the scenario's rule.
-  const grpc::Status good =
-      upload("easy.json",
-             R"({"levels": [{"capture_radius_m": 10000, "max_gap_deg": "none"},
-                                                  {}], "window": 2, "promote_at": 1, "replay": 0})",
-             &reply);
+  const std::string easy =
+      R"({"levels": [{"capture_radius_m": 10000, "max_gap_deg": "none"}, {}],
+          "window": 2, "promote_at": 1, "replay": 0})";
+  const grpc::Status good = upload("easy.json", easy, &reply);
   ASSERT_TRUE(good.ok()) << good.error_message();
   EXPECT_EQ(reply.levels(), 2);
+  // The same ladder again is taken; another under that name is not.
+  EXPECT_TRUE(upload("easy.json", easy, &reply).ok());
+  EXPECT_EQ(upload("easy.json", R"({"levels": [{}]})", &reply).error_code(),
+            grpc::StatusCode::ALREADY_EXISTS);
 
   v1::StartRunRequest request = ShortRun(8);
   (*request.mutable_options())["envs"] = "2";
@@ -457,6 +460,14 @@ TEST_F(LearnerServiceTest, UploadedLaddersAreNamedByRunsAndTheLevelIsWatched) {
   std::string header;
   std::getline(metrics, header);
   EXPECT_EQ(header.substr(header.rfind(',') + 1), "level");
+  // The run's checkpoints name the ladder, not the service's folder for it.
+  std::ifstream latest(runs_ / "runs" / run.run_id() / "latest");
+  std::string checkpoint;
+  std::getline(latest, checkpoint);
+  std::ifstream state(runs_ / "runs" / run.run_id() / "checkpoints" / checkpoint / "state.json");
+  const std::string text((std::istreambuf_iterator<char>(state)), {});
+  EXPECT_NE(text.find("\"easy.json\""), std::string::npos);
+  EXPECT_EQ(text.find("curricula/"), std::string::npos);
 }
 
 // A MAPPO run's budget is in env-steps: the run records it, and finishes
