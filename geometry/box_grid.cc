@@ -6,22 +6,59 @@
 
 namespace auvhunt::geometry {
 
-BoxGrid::BoxGrid(const std::vector<Box>& boxes) {
+size_t BoxGrid::BytesFor(int64_t cells, int64_t listings) {
+  // Per listing: its box index, the box and its first cell; per cell: its
+  // start in the compressed rows (and one past the last).
+  constexpr size_t kPerListing = sizeof(int) + sizeof(Box) + sizeof(FirstCell);
+  return static_cast<size_t>(listings) * kPerListing + static_cast<size_t>(cells + 1) * sizeof(int);
+}
+
+BoxGridPlan BoxGrid::Plan(const std::vector<Box>& boxes, size_t max_bytes) {
+  BoxGridPlan plan;
   double x1 = -std::numeric_limits<double>::infinity(), y1 = x1;
-  x0_ = y0_ = std::numeric_limits<double>::infinity();
+  plan.x0 = plan.y0 = std::numeric_limits<double>::infinity();
   for (const Box& b : boxes) {
-    x0_ = std::min(x0_, b.min.x() - kSlackM);
-    y0_ = std::min(y0_, b.min.y() - kSlackM);
+    plan.x0 = std::min(plan.x0, b.min.x() - kSlackM);
+    plan.y0 = std::min(plan.y0, b.min.y() - kSlackM);
     x1 = std::max(x1, b.max.x() + kSlackM);
     y1 = std::max(y1, b.max.y() + kSlackM);
   }
-  const double area = (x1 - x0_) * (y1 - y0_);
-  cell_ = std::clamp(std::sqrt(area / std::max<size_t>(1, boxes.size())), kMinCellM, kMaxCellM);
-  cell_ = std::max(cell_, std::sqrt(area / kMaxCells));
+  const double area = (x1 - plan.x0) * (y1 - plan.y0);
+  double cell = std::clamp(std::sqrt(area / std::max<size_t>(1, boxes.size())), kMinCellM, kMaxCellM);
+  cell = std::max(cell, std::sqrt(area / kMaxCells));
+  for (;;) {
+    const double inv = 1.0 / cell;
+    const int nx = std::max(1, static_cast<int>(std::ceil((x1 - plan.x0) / cell)));
+    const int ny = std::max(1, static_cast<int>(std::ceil((y1 - plan.y0) / cell)));
+    // Each box's cells from its span alone, as the build lists them.
+    int64_t listings = 0;
+    for (const Box& b : boxes) {
+      const int64_t columns = CellIndex(b.max.x() + kSlackM, plan.x0, inv, nx) -
+                              CellIndex(b.min.x() - kSlackM, plan.x0, inv, nx) + 1;
+      const int64_t rows = CellIndex(b.max.y() + kSlackM, plan.y0, inv, ny) -
+                           CellIndex(b.min.y() - kSlackM, plan.y0, inv, ny) + 1;
+      listings += columns * rows;
+    }
+    plan.cell_m = cell;
+    plan.nx = nx;
+    plan.ny = ny;
+    plan.listings = listings;
+    plan.bytes = BytesFor(static_cast<int64_t>(nx) * ny, listings);
+    const bool fits = plan.bytes <= max_bytes && listings <= std::numeric_limits<int>::max();
+    if (fits || (nx == 1 && ny == 1)) return plan;
+    cell *= 2.0;
+  }
+}
+
+BoxGrid::BoxGrid(const std::vector<Box>& boxes, size_t max_bytes) {
+  const BoxGridPlan plan = Plan(boxes, max_bytes);
+  x0_ = plan.x0;
+  y0_ = plan.y0;
+  cell_ = plan.cell_m;
   inv_cell_ = 1.0 / cell_;
-  nx_ = std::max(1, static_cast<int>(std::ceil((x1 - x0_) / cell_)));
-  ny_ = std::max(1, static_cast<int>(std::ceil((y1 - y0_) / cell_)));
-  // Two passes: count each cell's boxes, then fill (compressed rows).
+  nx_ = plan.nx;
+  ny_ = plan.ny;
+  // Count each cell's boxes, then fill (compressed rows).
   auto span = [&](const Box& b, int* ix0, int* ix1, int* iy0, int* iy1) {
     *ix0 = CellX(b.min.x() - kSlackM);
     *ix1 = CellX(b.max.x() + kSlackM);
@@ -40,18 +77,21 @@ BoxGrid::BoxGrid(const std::vector<Box>& boxes) {
   items_.resize(start_.back());
   item_boxes_.resize(start_.back());
   item_first_.resize(start_.back());
-  std::vector<int> fill(start_.begin(), start_.end() - 1);
+  // Each cell's next free listing, kept in start_ shifted by one: after the
+  // fill, start_[c] is where cell c begins again.
   for (size_t i = 0; i < boxes.size(); ++i) {
     int ix0, ix1, iy0, iy1;
     span(boxes[i], &ix0, &ix1, &iy0, &iy1);
     for (int iy = iy0; iy <= iy1; ++iy)
       for (int ix = ix0; ix <= ix1; ++ix) {
-        const int k = fill[iy * nx_ + ix]++;
+        const int k = start_[iy * nx_ + ix]++;
         items_[k] = static_cast<int>(i);
         item_boxes_[k] = boxes[i];
         item_first_[k] = FirstCell{ix0, iy0};
       }
   }
+  for (size_t c = start_.size() - 1; c > 0; --c) start_[c] = start_[c - 1];
+  start_[0] = 0;
 }
 
 namespace {

@@ -7,19 +7,44 @@
 #define AUVHUNT_GEOMETRY_BOX_GRID_H_
 
 #include <algorithm>
+#include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "geometry/box.h"
 
 namespace auvhunt::geometry {
 
+// A grid's shape and what it takes, known before anything is allocated.
+struct BoxGridPlan {
+  double x0 = 0, y0 = 0;  // the grid's lower corner (m)
+  double cell_m = 1.0;    // the cells' side (m)
+  int nx = 1, ny = 1;     // columns and rows
+  int64_t listings = 0;   // box entries over all cells (a box in k cells counts k)
+  size_t bytes = 0;       // what the grid's arrays take: BoxGrid::BytesFor(nx * ny, listings)
+};
+
 class BoxGrid {
  public:
-  // Builds the grid once over `boxes` (at least one). Cells are square,
-  // about one box spacing on a side (kMinCellM to kMaxCellM, larger when
-  // needed to keep about kMaxCells of them); each lists the boxes whose
-  // footprint, widened by kSlackM, touches it.
-  explicit BoxGrid(const std::vector<Box>& boxes);
+  // The most bytes a grid takes unless told otherwise (WorldOptions.max_grid_bytes).
+  static constexpr size_t kDefaultMaxBytes = size_t{64} << 20;
+
+  // The grid BoxGrid(boxes, max_bytes) builds (at least one box), from a
+  // count pass over the boxes alone: cells square, about one box spacing on
+  // a side (kMinCellM to kMaxCellM, larger when needed to keep about
+  // kMaxCells of them), then doubled until the listings fit `max_bytes`.
+  // Large boxes are listed in every cell they cover, so 4096 boxes that
+  // each cover the volume would list 4096 × cells; doubling ends at one cell
+  // at the latest, where every box is listed once. The answers do not
+  // depend on the cell (every query is exact), only the time they take.
+  static BoxGridPlan Plan(const std::vector<Box>& boxes, size_t max_bytes = kDefaultMaxBytes);
+  // The bytes of a grid of `cells` cells holding `listings` box entries.
+  static size_t BytesFor(int64_t cells, int64_t listings);
+
+  // Builds the grid of Plan(boxes, max_bytes) once over `boxes` (at least
+  // one); each cell lists the boxes whose footprint, widened by kSlackM,
+  // touches it.
+  explicit BoxGrid(const std::vector<Box>& boxes, size_t max_bytes = kDefaultMaxBytes);
 
   // The distance along the horizontal unit `direction` (its z must be 0)
   // from `origin` to the first box, or `max_range` when none is hit within
@@ -63,6 +88,10 @@ class BoxGrid {
 
   double cell_m() const { return cell_; }
   int cells() const { return nx_ * ny_; }
+  // Box entries over all cells, and the bytes the grid's arrays take (its
+  // Plan's figures).
+  int64_t listings() const { return static_cast<int64_t>(items_.size()); }
+  size_t memory_bytes() const { return BytesFor(cells(), listings()); }
 
   static constexpr double kSlackM = 1e-3;
   static constexpr double kMinCellM = 2.0;
@@ -71,18 +100,16 @@ class BoxGrid {
   static constexpr int kMaxWedgeRays = 8;
 
  private:
-  // The cell column / row holding x / y, clamped to the grid (truncation
-  // is the floor there; NaN gives 0).
-  int CellX(double x) const {
-    const double f = (x - x0_) * inv_cell_;
+  // The cell of n along an axis holding v, from the grid's corner `origin`
+  // on it, clamped to the grid (truncation is the floor there; NaN gives 0).
+  static int CellIndex(double v, double origin, double inv_cell, int n) {
+    const double f = (v - origin) * inv_cell;
     if (!(f >= 1.0)) return 0;
-    return f >= nx_ - 1 ? nx_ - 1 : static_cast<int>(f);
+    return f >= n - 1 ? n - 1 : static_cast<int>(f);
   }
-  int CellY(double y) const {
-    const double f = (y - y0_) * inv_cell_;
-    if (!(f >= 1.0)) return 0;
-    return f >= ny_ - 1 ? ny_ - 1 : static_cast<int>(f);
-  }
+  // The cell column / row holding x / y.
+  int CellX(double x) const { return CellIndex(x, x0_, inv_cell_, nx_); }
+  int CellY(double y) const { return CellIndex(y, y0_, inv_cell_, ny_); }
   // Whether p's footprint lies over the grid.
   bool Covers(const Vec3& p) const;
   // One group of CastHorizontalFan from an origin over the grid, walked

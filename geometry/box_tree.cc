@@ -39,6 +39,11 @@ BoxTree::BoxTree(const std::vector<Box>& boxes)
 
 BoxTree::~BoxTree() = default;
 
+size_t BoxTree::memory_bytes() const {
+  const size_t nodes = size_ > 0 ? 2 * static_cast<size_t>(size_) - 1 : 0;
+  return sizeof(Impl) + nodes * sizeof(btDbvtNode) + boxes_.capacity() * sizeof(Box);
+}
+
 void BoxTree::Overlapping(const Box& query, std::vector<int>* out) const {
   out->clear();
   Collector collector;

@@ -5,6 +5,7 @@
 #ifndef AUVHUNT_GEOMETRY_BOX_TREE_H_
 #define AUVHUNT_GEOMETRY_BOX_TREE_H_
 
+#include <cstddef>
 #include <memory>
 #include <vector>
 
@@ -35,6 +36,9 @@ class BoxTree {
   static constexpr double kSlackM = 1e-3;
 
   int size() const { return size_; }
+  // What the tree holds: its nodes (a leaf per box and the inner ones) and
+  // its copy of the boxes.
+  size_t memory_bytes() const;
 
  private:
   struct Impl;

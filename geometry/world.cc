@@ -265,7 +265,7 @@ absl::StatusOr<std::shared_ptr<const World>> World::Build(const Layout& layout,
       break;
   }
   if (world->default_backend_ == SonarBackend::kBullet && !world->fixed_.empty()) {
-    impl.grid = std::make_unique<BoxGrid>(world->fixed_);
+    impl.grid = std::make_unique<BoxGrid>(world->fixed_, options.max_grid_bytes);
   }
 
   if (impl.octree_is_map) {
@@ -337,6 +337,32 @@ size_t World::octree_memory_bytes() const {
   const octomap::OcTree* tree = OctreeOrNull();
   return tree ? tree->memoryUsage() : 0;
 }
+
+size_t World::memory_bytes() const {
+  size_t bytes = sizeof(World) + sizeof(Impl) + layout_.name.capacity();
+  for (const ObstacleSpec& o : layout_.obstacles) {
+    bytes += sizeof(ObstacleSpec) + o.motion.path.capacity() * sizeof(Vec3);
+  }
+  bytes += layout_.hunters.capacity() * sizeof(layout_.hunters[0]);
+  bytes += (boxes_.capacity() + fixed_.capacity()) * sizeof(Box);
+  bytes += (moving_.capacity() + fixed_index_.capacity()) * sizeof(int);
+  // Each static box's FCL object and shape (and the shared pointer's
+  // control block), each moving one's shape.
+  constexpr size_t kSharedBlock = 2 * sizeof(void*);
+  bytes += impl_->box_objects.size() *
+           (sizeof(std::unique_ptr<CollisionObject>) + sizeof(CollisionObject) + sizeof(fcl::Boxd) +
+            kSharedBlock);
+  bytes += impl_->moving_shapes.size() *
+           (sizeof(std::shared_ptr<fcl::Boxd>) + sizeof(fcl::Boxd) + kSharedBlock);
+  if (impl_->tree) bytes += impl_->tree->memory_bytes();
+  if (impl_->grid) bytes += sizeof(BoxGrid) + impl_->grid->memory_bytes();
+  if (octree_built()) bytes += impl_->octree->memoryUsage();
+  return bytes;
+}
+
+int World::grid_cells() const { return impl_->grid ? impl_->grid->cells() : 0; }
+
+double World::grid_cell_m() const { return impl_->grid ? impl_->grid->cell_m() : 0.0; }
 
 std::vector<Box> World::BoxesAt(double time_s) const {
   std::vector<Box> boxes = boxes_;

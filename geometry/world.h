@@ -48,6 +48,11 @@ struct WorldOptions {
   // a layout over it with RESOURCE_EXHAUSTED before any work, since one box
   // of 5000 x 5000 m takes > 3 GB at 1 m. 4 million marks take ~0.3 s.
   int64_t max_octree_points = 4'000'000;
+  // The most bytes the horizontal box grid (bullet back-end) may take: a
+  // grid whose cells would list more is built with coarser cells
+  // (BoxGrid::Plan), down to one cell, so its cost is bounded whatever the
+  // boxes; the answers stay the same.
+  size_t max_grid_bytes = size_t{64} << 20;
   // A layout's .bt map is read only when it is a regular file of at most
   // this many bytes.
   uint64_t max_map_bytes = 512ull << 20;
@@ -117,6 +122,13 @@ class World {
   // building it if it is not built yet.
   size_t octree_leaf_count() const;
   size_t octree_memory_bytes() const;
+  // What the world holds, counted from its structures: the layout, the
+  // boxes, the FCL objects, the bullet tree, the box grid and (once built)
+  // the octree. Never builds anything.
+  size_t memory_bytes() const;
+  // The box grid's cells and their side (m), 0 without a grid.
+  int grid_cells() const;
+  double grid_cell_m() const;
 
   // Sonar fan at `pose` (docs/model.md#sensing-sonar) with the default backend
   // (kAuto) or a chosen one, the obstacles where they are at `time_s`. A

@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
 #include <cstdio>
 #include <mutex>
 #include <string>
@@ -53,6 +54,11 @@ void AddFlags(CLI::App* app, WorldFlags* f) {
                   "--auth-token-file; without tokens, when given, over every caller's)")
       ->check(CLI::Range(1, 1000000));
   app->add_option("--ttl", f->limits.idle_ttl_s, "seconds before an idle world is destroyed")
+      ->capture_default_str()
+      ->check(CLI::Range(1.0, 1e7));
+  app->add_option("--unclaimed-ttl", f->limits.unclaimed_ttl_s,
+                  "seconds before a world no call has named since its creation is destroyed "
+                  "(its creator never got the id; at most --ttl)")
       ->capture_default_str()
       ->check(CLI::Range(1.0, 1e7));
   app->add_option("--max-message-mb", f->max_message_mb,
@@ -101,6 +107,12 @@ int main(int argc, char** argv) {
   auvhunt::server::WorldRegistry registry(flags.limits);
   auvhunt::server::WorldServiceOptions service_options;
   service_options.max_reply_bytes = static_cast<size_t>(flags.max_message_mb) << 20;
+  // A fault point for tests: CreateWorld's reply sent only after the call's
+  // deadline, as when a deadline passes between the last check and the reply.
+  if (const char* fault = std::getenv("AUVHUNT_FAULT");
+      fault != nullptr && std::string(fault) == "create-reply-late") {
+    service_options.reply_after_deadline = true;
+  }
   std::shared_ptr<grpc::ServerCredentials> credentials;
   if (auto s = auvhunt::server::MakeServerSecurity(flags.security, flags.listen, &credentials,
                                                    &service_options.tokens);

@@ -1,5 +1,6 @@
 #include "server/world_registry.h"
 
+#include <algorithm>
 #include <random>
 #include <utility>
 
@@ -76,6 +77,8 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> WorldRegistry::SharedWorl
     const geometry::Layout& layout, geometry::SonarBackend backend) {
   const std::string key =
       absl::StrCat(geometry::SonarBackendName(backend), "\n", geometry::LayoutToJson(layout));
+  std::shared_ptr<PendingGeometry> pending;
+  bool builds_it = false;
   {
     absl::MutexLock lock(&mu_);
     auto it = geometry_.find(key);
@@ -83,35 +86,50 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> WorldRegistry::SharedWorl
       it->second.last_used = ++geometry_tick_;
       return it->second.world;
     }
+    auto building = building_.find(key);
+    if (building != building_.end()) {
+      pending = building->second;
+    } else {
+      pending = std::make_shared<PendingGeometry>();
+      building_.emplace(key, pending);
+      ++geometry_builds_;
+      builds_it = true;
+    }
   }
-  // Build outside the lock (tens of ms); a concurrent build of the same
-  // layout keeps whichever lands first.
+  if (!builds_it) {
+    pending->done.WaitForNotification();
+    return pending->result;
+  }
+  // Build outside the lock (tens of ms; bounded by the octree's and the
+  // grid's budgets); callers of the same layout meanwhile wait above.
   geometry::WorldOptions options;
   options.sonar_backend = backend;
   auto built = geometry::World::Build(layout, options);
   if (!built.ok() && absl::StartsWith(built.status().message(), "sonar_backend: ")) {
-    return absl::Status(built.status().code(),
-                        absl::StrCat("config.backend: ", built.status().message().substr(15)));
+    built = absl::Status(built.status().code(),
+                         absl::StrCat("config.backend: ", built.status().message().substr(15)));
   }
-  if (!built.ok()) return built.status();
-  absl::MutexLock lock(&mu_);
-  CachedGeometry& slot = geometry_[key];
-  if (slot.world == nullptr) slot.world = *std::move(built);
-  slot.last_used = ++geometry_tick_;
-  std::shared_ptr<const geometry::World> world = slot.world;
-  EvictGeometry();
-  return world;
+  {
+    absl::MutexLock lock(&mu_);
+    if (built.ok()) {
+      CachedGeometry& slot = geometry_[key];
+      slot.world = *built;
+      slot.last_used = ++geometry_tick_;
+      EvictGeometry();
+    }
+    building_.erase(key);
+  }
+  pending->result = built;
+  pending->done.Notify();
+  return built;
 }
 
 namespace {
 
-// What one cached geometry is counted as: its key, its boxes and, once
-// built, its octree (never built here to be measured).
+// What one cached geometry is counted as: its key and what the world holds
+// (geometry::World::memory_bytes, never building anything to measure it).
 size_t CachedBytes(const std::string& key, const geometry::World& world) {
-  constexpr size_t kBytesPerBox = 1024;  // the box, its FCL object and shape
-  size_t bytes = key.size() + world.boxes().size() * kBytesPerBox;
-  if (world.octree_built()) bytes += world.octree_memory_bytes();
-  return bytes;
+  return key.size() + world.memory_bytes();
 }
 
 }  // namespace
@@ -123,15 +141,18 @@ size_t WorldRegistry::GeometryBytes() const {
 }
 
 void WorldRegistry::EvictGeometry() {
-  size_t total = GeometryBytes();
-  while (geometry_.size() > 1 && total > limits_.geometry_cache_bytes) {
+  while (geometry_.size() > 1 && GeometryBytes() > limits_.geometry_cache_bytes) {
     auto oldest = geometry_.begin();
     for (auto it = geometry_.begin(); it != geometry_.end(); ++it) {
       if (it->second.last_used < oldest->second.last_used) oldest = it;
     }
-    total -= CachedBytes(oldest->first, *oldest->second.world);
     geometry_.erase(oldest);
   }
+}
+
+int64_t WorldRegistry::geometry_builds() const {
+  absl::MutexLock lock(&mu_);
+  return geometry_builds_;
 }
 
 int WorldRegistry::geometry_cache_entries() const {
@@ -262,6 +283,7 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::strin
                                             "\" (never created, destroyed, or expired)"));
   }
   it->second.last_used = Clock::now();
+  it->second.claimed = true;
   return it->second.world;
 }
 
@@ -272,6 +294,7 @@ absl::Status WorldRegistry::Destroy(const std::string& id, const std::string& ow
     return absl::NotFoundError(absl::StrCat("world_id: no world \"", ShortId(id), "\""));
   }
   worlds_.erase(it);
+  EvictGeometry();
   return absl::OkStatus();
 }
 
@@ -279,14 +302,17 @@ int WorldRegistry::ExpireIdle(Clock::time_point now) {
   absl::MutexLock lock(&mu_);
   int removed = 0;
   const auto ttl = std::chrono::duration<double>(limits_.idle_ttl_s);
+  const auto unclaimed_ttl =
+      std::chrono::duration<double>(std::min(limits_.idle_ttl_s, limits_.unclaimed_ttl_s));
   for (auto it = worlds_.begin(); it != worlds_.end();) {
-    if (now - it->second.last_used > ttl) {
+    if (now - it->second.last_used > (it->second.claimed ? ttl : unclaimed_ttl)) {
       it = worlds_.erase(it);
       ++removed;
     } else {
       ++it;
     }
   }
+  if (removed > 0) EvictGeometry();
   return removed;
 }
 

@@ -15,6 +15,7 @@
 #include "absl/functional/function_ref.h"
 #include "absl/status/statusor.h"
 #include "absl/synchronization/mutex.h"
+#include "absl/synchronization/notification.h"
 #include "geometry/layout.h"
 #include "geometry/world.h"
 #include "sim/batched_env.h"
@@ -38,8 +39,15 @@ struct RegistryLimits {
   int max_worlds_per_owner = 0;
   int max_envs_per_owner = 0;
   double idle_ttl_s = 900.0;  // a world unused this long is destroyed
+  // A world no call has named since CreateWorld made it is destroyed this
+  // long after its creation (at most idle_ttl_s): its creator never got the
+  // id when the call ended (deadline, cancel) after the server's last check,
+  // so it holds a slot for this long at most (--unclaimed-ttl).
+  double unclaimed_ttl_s = 60.0;
   // The geometry cache (SharedWorld) keeps the most recently used layouts'
-  // worlds up to this many bytes (their layout text, boxes and built octree).
+  // worlds up to this many bytes, each counted as its key (the layout text)
+  // and geometry::World::memory_bytes() (boxes, FCL objects, bullet tree,
+  // box grid, built octree); the newest entry is kept whatever its size.
   size_t geometry_cache_bytes = 256u << 20;
   // Trajectory recording (keep_trajectories > 0) over all worlds, counted
   // at each world's bound (sim::LocalBatchedEnv::recording_bytes_bound).
@@ -126,7 +134,8 @@ class WorldRegistry {
       const std::string& owner = "", geometry::SonarBackend backend = geometry::SonarBackend::kAuto)
       ABSL_LOCKS_EXCLUDED(mu_);
   // NOT_FOUND for an unknown (or expired) id or another owner's world; marks
-  // the world used.
+  // the world used and claimed (its creator knows the id: from now on only
+  // idle_ttl_s expires it).
   absl::StatusOr<std::shared_ptr<HostedWorld>> Get(const std::string& id,
                                                    const std::string& owner = "")
       ABSL_LOCKS_EXCLUDED(mu_);
@@ -134,12 +143,15 @@ class WorldRegistry {
   // it lets go.
   absl::Status Destroy(const std::string& id, const std::string& owner = "")
       ABSL_LOCKS_EXCLUDED(mu_);
-  // Destroys worlds idle for longer than the TTL at `now`; returns how many.
+  // Destroys worlds idle for longer than the TTL at `now`, and unclaimed
+  // ones older than limits().unclaimed_ttl_s; returns how many.
   int ExpireIdle(Clock::time_point now) ABSL_LOCKS_EXCLUDED(mu_);
   // The shared geometry of a layout: built once and kept in a cache of the
   // most recently used layouts within limits().geometry_cache_bytes (a world
   // holds its geometry whether or not the cache still does), one per
-  // layout and back-end.
+  // layout and back-end. Callers asking for a layout while it is being
+  // built wait for that build (one build per layout at a time); a failed
+  // build is not kept, and each of its waiters gets its error.
   absl::StatusOr<std::shared_ptr<const geometry::World>> SharedWorld(
       const geometry::Layout& layout,
       geometry::SonarBackend backend = geometry::SonarBackend::kAuto) ABSL_LOCKS_EXCLUDED(mu_);
@@ -148,16 +160,24 @@ class WorldRegistry {
   // The geometry cache's layouts and their bytes as counted against the limit.
   int geometry_cache_entries() const ABSL_LOCKS_EXCLUDED(mu_);
   size_t geometry_cache_bytes() const ABSL_LOCKS_EXCLUDED(mu_);
+  // How many geometry builds SharedWorld (and so Create) has started.
+  int64_t geometry_builds() const ABSL_LOCKS_EXCLUDED(mu_);
   const RegistryLimits& limits() const { return limits_; }
 
  private:
   struct Entry {
     std::shared_ptr<HostedWorld> world;
-    Clock::time_point last_used;
+    Clock::time_point last_used;  // creation, then each Get
+    bool claimed = false;         // a Get has named it
   };
   struct CachedGeometry {
     std::shared_ptr<const geometry::World> world;
     uint64_t last_used = 0;  // geometry_tick_ at the last lookup
+  };
+  // A build in progress, which callers of the same layout wait for.
+  struct PendingGeometry {
+    absl::Notification done;
+    absl::StatusOr<std::shared_ptr<const geometry::World>> result;  // set before done
   };
   // Drops the least recently used geometry until the cache fits its limit,
   // keeping the newest entry.
@@ -177,6 +197,8 @@ class WorldRegistry {
   std::map<std::string, Entry> worlds_ ABSL_GUARDED_BY(mu_);
   std::map<std::string, CachedGeometry> geometry_ ABSL_GUARDED_BY(mu_);  // by layout JSON
   uint64_t geometry_tick_ ABSL_GUARDED_BY(mu_) = 0;
+  std::map<std::string, std::shared_ptr<PendingGeometry>> building_ ABSL_GUARDED_BY(mu_);
+  int64_t geometry_builds_ ABSL_GUARDED_BY(mu_) = 0;
 };
 
 }  // namespace auvhunt::server

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <thread>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
@@ -153,7 +154,14 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
           return absl::DeadlineExceededError(
               "deadline: the call ended before its world was built; no world is kept");
         }
+        if (options_.reply_after_deadline &&
+            context->deadline() != std::chrono::system_clock::time_point::max()) {
+          std::this_thread::sleep_until(context->deadline() + std::chrono::milliseconds(100));
+        }
+        // Past here, a deadline that passes leaves the world unclaimed: it is
+        // destroyed RegistryLimits.unclaimed_ttl_s after its creation.
         response->set_world_id(hosted->id());
+        response->set_geometry_bytes(hosted->world()->memory_bytes());
         wire::ToProto(hosted->spec(), config.num_envs, geometry::LayoutToJson(layouts.front()),
                       response->mutable_spec());
         return absl::OkStatus();

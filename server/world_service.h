@@ -19,6 +19,10 @@ struct WorldServiceOptions {
   // The bearer tokens every call but health must carry (none = no check). A
   // world belongs to the token that created it: other tokens cannot see it.
   wire::TokenCheck tokens;
+  // A fault point for tests (AUVHUNT_FAULT=create-reply-late in
+  // auvhunt-world): CreateWorld waits past the call's deadline after its
+  // last check, so its creator never gets the new world's id.
+  bool reply_after_deadline = false;
 };
 
 // StepStream is served through the callback API on raw messages (a

@@ -402,6 +402,27 @@ TEST(CliTest, ViewWritesOnePageAndRefusesWhatItCannotShow) {
   EXPECT_NE(nowhere.output.find("--out"), std::string::npos) << nowhere.output;
 }
 
+// 4096 slabs over a 10 km volume's whole footprint: `validate` builds the
+// world within the box grid's budget and says what it holds.
+TEST(CliTest, ValidateBuildsAFullVolumeLayoutWithinItsCountedBudget) {
+  std::string json = R"({"volume": {"min": [0, 0, 0], "max": [10000, 10000, 400]},
+    "hunters": [[50, 55, 365], [150, 100, 300]],
+    "evader": {"start": [350, 55, 265], "goal": [9000, 9000, 375]}, "obstacles": [)";
+  for (int i = 0; i < 4096; ++i) {
+    json += std::string(i ? "," : "") + "{\"box\": {\"min\": [0, 0, " + std::to_string(0.05 * i) +
+            "], \"max\": [10000, 10000, " + std::to_string(0.05 * i + 0.01) + "]}}";
+  }
+  const Result r = RunCli("validate '" + WriteFile("slabs.json", json + "]}") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto at = r.output.find("geometry: ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  const double mb = std::atof(r.output.c_str() + at + 10);
+  EXPECT_GT(mb, 0.8) << r.output;   // a few hundred bytes a box at least
+  EXPECT_LT(mb, 80.0) << r.output;  // the grid's 64 MiB and the boxes
+  EXPECT_NE(r.output.find("box grid: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("octree: none"), std::string::npos) << r.output;
+}
+
 // A dense field of boxes makes a large layout; the exact and the bullet
 // back-ends run it to the same episodes, and `auto` picks bullet there.
 TEST(CliTest, LargeLayoutsRunTheSameOnEveryBackEnd) {

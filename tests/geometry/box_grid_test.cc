@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <random>
 
 #include "common/angles.h"
@@ -154,6 +155,59 @@ TEST(BoxGridTest, AnOriginInsideABoxIsAtDistanceZero) {
   EXPECT_EQ(grid.CastHorizontal({30, 50, 25}, {-1, 0, 0}, 50), 50.0);
   EXPECT_EQ(grid.CastHorizontal({30, 50, 60}, {1, 0, 0}, 50), 50.0);  // above the boxes
   EXPECT_EQ(grid.CastHorizontal({-500, 15, 25}, {1, 0, 0}, 1000), 510.0);
+}
+
+// 4096 boxes that each cover a 10 km volume's whole footprint, thin slabs
+// one above another: at the spacing rule's 50 m cells each would be listed
+// in 40 000 cells (164 M listings, about 10 GB).
+std::vector<Box> FullFootprintSlabs(int count, double side) {
+  std::vector<Box> boxes;
+  for (int i = 0; i < count; ++i) {
+    const double z = 0.05 * i;
+    boxes.push_back(Box{Vec3(0, 0, z), Vec3(side, side, z + 0.01)});
+  }
+  return boxes;
+}
+
+TEST(BoxGridTest, APlanCountsTheListingsBeforeAnythingIsBuiltAndCoarsensToItsBudget) {
+  const std::vector<Box> slabs = FullFootprintSlabs(4096, 10000.0);
+  const BoxGridPlan unbounded = BoxGrid::Plan(slabs, SIZE_MAX);
+  EXPECT_EQ(unbounded.cell_m, BoxGrid::kMaxCellM);
+  EXPECT_EQ(unbounded.listings, int64_t{4096} * unbounded.nx * unbounded.ny);
+  EXPECT_GT(unbounded.bytes, size_t{8} << 30);
+
+  for (size_t budget : {BoxGrid::kDefaultMaxBytes, size_t{1} << 20, size_t{1000}}) {
+    const BoxGridPlan plan = BoxGrid::Plan(slabs, budget);
+    const BoxGrid grid(slabs, budget);
+    EXPECT_EQ(grid.listings(), plan.listings) << budget;
+    EXPECT_EQ(grid.cells(), plan.nx * plan.ny) << budget;
+    EXPECT_EQ(grid.memory_bytes(), plan.bytes) << budget;
+    // Within the budget, or one cell listing each box once when none fits.
+    if (plan.nx * plan.ny > 1) {
+      EXPECT_LE(plan.bytes, budget);
+    } else {
+      EXPECT_EQ(plan.listings, 4096);
+      EXPECT_GT(BoxGrid::BytesFor(4, 4 * 4096), budget);
+    }
+    // Coarser cells, the same answers.
+    std::mt19937_64 rng(budget);
+    std::uniform_real_distribution<double> xy(-100, 10100), z(0, 210), angle(-kPi, kPi);
+    for (int r = 0; r < 300; ++r) {
+      const Vec3 o(xy(rng), xy(rng), z(rng));
+      const double a = angle(rng);
+      const Vec3 d(std::cos(a), std::sin(a), 0.0);
+      ASSERT_EQ(grid.CastHorizontal(o, d, 400.0), BruteForce(slabs, o, d, 400.0)) << budget;
+    }
+  }
+  // A layout of small boxes is planned as before: the budget never binds.
+  std::vector<Box> small;
+  for (int i = 0; i < 4096; ++i) {
+    const Vec3 lo(37.0 * (i % 64), 41.0 * (i / 64), 0.0);
+    small.push_back(Box{lo, lo + Vec3(5, 5, 20)});
+  }
+  const BoxGridPlan fine = BoxGrid::Plan(small);
+  EXPECT_EQ(fine.cell_m, BoxGrid::Plan(small, SIZE_MAX).cell_m);
+  EXPECT_LT(fine.bytes, size_t{2} << 20);
 }
 
 }  // namespace

@@ -253,5 +253,54 @@ TEST(WorldTest, RejectsBadOptions) {
   EXPECT_NE(world.status().message().find("octree_resolution_m"), std::string::npos);
 }
 
+// 4096 thin slabs over the whole footprint of a 10 km volume, below the
+// vehicles' starts: a box grid at the spacing rule's cells would take ~10 GB.
+Layout FullFootprintSlabLayout() {
+  Layout layout;
+  layout.volume = Box{{0, 0, 0}, {10000, 10000, 400}};
+  layout.hunters = {HunterStart{{10, 50, 350}, std::nullopt}};
+  layout.evader.start = Vec3(90, 50, 350);
+  layout.evader.goal = Vec3(9000, 9000, 350);
+  for (int i = 0; i < 4096; ++i) {
+    ObstacleSpec slab;
+    slab.box = Box{{0, 0, 0.05 * i}, {10000, 10000, 0.05 * i + 0.01}};
+    layout.obstacles.push_back(slab);
+  }
+  return layout;
+}
+
+TEST(WorldTest, WhatAWorldHoldsIsCountedAndItsBoxGridIsBounded) {
+  const Layout layout = FullFootprintSlabLayout();
+  WorldOptions options;
+  options.sonar_backend = SonarBackend::kBullet;
+  auto world = BuildOrDie(layout, options);
+  ASSERT_GT(world->grid_cells(), 0);
+  EXPECT_FALSE(world->octree_built());
+  // The grid within its budget, the rest a few hundred bytes per box.
+  EXPECT_GT(world->memory_bytes(), size_t{4096} * 200);
+  EXPECT_LE(world->memory_bytes(), options.max_grid_bytes + size_t{4096} * 4096);
+  // A tighter budget: coarser cells, the same sonar.
+  WorldOptions tight = options;
+  tight.max_grid_bytes = 1 << 20;
+  auto coarse = BuildOrDie(layout, tight);
+  EXPECT_LT(coarse->grid_cells(), world->grid_cells());
+  EXPECT_LT(coarse->memory_bytes(), world->memory_bytes());
+  for (double x : {5.0, 2500.0, 9990.0}) {
+    // Inside a slab (everything at 0 m) and between two (nothing seen).
+    const Pose pose{{x, 4000.0, x < 100 ? 100.005 : 100.02}, 0.7};
+    const SonarReading a = world->CastSonar(pose), b = coarse->CastSonar(pose);
+    const SonarReading exact = world->CastSonar(pose, SonarBackend::kExact);
+    for (int z = 0; z < kSonarZones; ++z) {
+      EXPECT_EQ(a.zones[z].distance, exact.zones[z].distance) << x;
+      EXPECT_EQ(b.zones[z].distance, exact.zones[z].distance) << x;
+    }
+  }
+  // The octree, once built, is counted too.
+  auto small = BuildOrDie(ThinWallLayout());
+  const size_t before = small->memory_bytes();
+  ASSERT_GT(small->octree_memory_bytes(), 0u);  // builds it
+  EXPECT_EQ(small->memory_bytes(), before + small->octree_memory_bytes());
+}
+
 }  // namespace
 }  // namespace auvhunt::geometry

@@ -136,6 +136,84 @@ TEST(WorldRegistryTest, TheGeometryCacheStaysWithinItsByteLimit) {
   EXPECT_EQ((*first)->layout().name, layout_named(0).name);
 }
 
+// The training layout with `slabs` thin boxes over its whole footprint under
+// the vehicles (z < 21 m; every start is deeper than 50 m): a box grid at the
+// spacing rule's cells would list each slab in every cell.
+geometry::Layout WithFootprintSlabs(int slabs) {
+  geometry::Layout layout = Training();
+  for (int i = 0; i < slabs; ++i) {
+    geometry::ObstacleSpec slab;
+    slab.box = geometry::Box{{0, 0, 0.005 * i}, {500, 500, 0.005 * i + 0.001}};
+    layout.obstacles.push_back(slab);
+  }
+  return layout;
+}
+
+TEST(WorldRegistryTest, ConcurrentCreatesOfOneLayoutBuildItsGeometryOnce) {
+  WorldRegistry registry;
+  const geometry::Layout layout = WithFootprintSlabs(4000);
+  std::vector<std::shared_ptr<const geometry::World>> worlds(16);
+  std::vector<std::thread> clients;
+  for (int c = 0; c < 16; ++c) {
+    clients.emplace_back([&, c] {
+      auto hosted = registry.Create(layout, Batch(1));
+      ASSERT_TRUE(hosted.ok()) << hosted.status();
+      worlds[c] = (*hosted)->world();
+    });
+  }
+  for (auto& t : clients) t.join();
+  EXPECT_EQ(registry.geometry_builds(), 1);
+  EXPECT_EQ(registry.num_worlds(), 16);
+  for (const auto& world : worlds) EXPECT_EQ(world, worlds[0]);
+  // A failed build is not kept: each try builds again, and fails again (an
+  // octree of these slabs is over its budget).
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(registry.SharedWorld(layout, geometry::SonarBackend::kOctree).status().code(),
+              absl::StatusCode::kResourceExhausted);
+  }
+  EXPECT_EQ(registry.geometry_builds(), 3);
+}
+
+TEST(WorldRegistryTest, DestroyedWorldsGeometryLeavesTheCacheByWhatItHolds) {
+  // Each layout's world is counted at its grid, tree, boxes and FCL objects
+  // (about 6 MB for 300 full-footprint slabs), not 1 KB a box.
+  RegistryLimits limits;
+  WorldRegistry probe(limits);
+  auto one = probe.SharedWorld(WithFootprintSlabs(300));
+  ASSERT_TRUE(one.ok()) << one.status();
+  const size_t counted = probe.geometry_cache_bytes();
+  EXPECT_GE(counted, (*one)->memory_bytes());
+  EXPECT_GT((*one)->memory_bytes(), size_t{300} * 1024 * 10);
+  EXPECT_GT((*one)->grid_cells(), 0);
+
+  limits.geometry_cache_bytes = counted * 5 / 2;  // room for two
+  WorldRegistry registry(limits);
+  std::vector<std::string> ids;
+  for (int k = 0; k < 4; ++k) {
+    auto hosted = registry.Create(WithFootprintSlabs(300 - k), Batch(1));
+    ASSERT_TRUE(hosted.ok()) << hosted.status();
+    ids.push_back((*hosted)->id());
+  }
+  for (const auto& id : ids) EXPECT_TRUE(registry.Destroy(id).ok());
+  EXPECT_EQ(registry.geometry_cache_entries(), 2);
+  EXPECT_LE(registry.geometry_cache_bytes(), limits.geometry_cache_bytes);
+}
+
+TEST(WorldRegistryTest, AWorldNoCallHasNamedExpiresAfterTheUnclaimedTtl) {
+  RegistryLimits limits;
+  limits.unclaimed_ttl_s = 60;
+  WorldRegistry registry(limits);
+  auto orphan = registry.Create(Training(), Batch(1));
+  auto claimed = registry.Create(Training(), Batch(1));
+  ASSERT_TRUE(orphan.ok() && claimed.ok());
+  ASSERT_TRUE(registry.Get((*claimed)->id()).ok());
+  const auto now = WorldRegistry::Clock::now();
+  EXPECT_EQ(registry.ExpireIdle(now + std::chrono::seconds(30)), 0);
+  EXPECT_EQ(registry.ExpireIdle(now + std::chrono::seconds(61)), 1);
+  EXPECT_EQ(registry.Get((*orphan)->id()).status().code(), absl::StatusCode::kNotFound);
+  EXPECT_TRUE(registry.Get((*claimed)->id()).ok());
+}
+
 TEST(WorldRegistryTest, RecordingCountsAgainstItsBudget) {
   size_t one_world = 0;
   {

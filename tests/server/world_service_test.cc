@@ -630,6 +630,110 @@ TEST_F(WorldServiceTest, AWorldBuiltAfterItsDeadlineIsNotKept) {
   EXPECT_EQ(after, before);
 }
 
+// 4096 thin slabs over the whole footprint of a 10 km volume, below six
+// hunters: its box grid at the spacing rule's 50 m cells would take ~10 GB
+// from a request of a few hundred KB.
+std::string FullFootprintSlabsJson() {
+  std::string json = R"({"volume": {"min": [0, 0, 0], "max": [10000, 10000, 400]},
+    "hunters": [[50, 55, 365], [150, 100, 300], [400, 200, 290], [400, 400, 250],
+                [430, 330, 330], [420, 220, 250]],
+    "evader": {"start": [350, 55, 265], "goal": [9000, 9000, 375]}, "obstacles": [)";
+  for (int i = 0; i < 4096; ++i) {
+    const double z = 0.05 * i;
+    json += std::string(i ? "," : "") + "{\"box\": {\"min\": [0, 0, " + std::to_string(z) +
+            "], \"max\": [10000, 10000, " + std::to_string(z + 0.01) + "]}}";
+  }
+  return json + "]}";
+}
+
+TEST_F(WorldServiceTest, AFullVolumeLayoutOfFourThousandBoxesIsBuiltWithinItsCountedBudget) {
+  const std::string layout = FullFootprintSlabsJson();
+  v1::CreateWorldRequest request;
+  request.set_layout_json(layout);
+  v1::CreateWorldResponse created;
+  grpc::ClientContext context;
+  context.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(60));
+  const grpc::Status s = stub_->CreateWorld(&context, request, &created);
+  ASSERT_TRUE(s.ok()) << s.error_message();
+  // The grid's 64 MiB budget, and a few hundred bytes for each box's
+  // collision object, tree node and copies.
+  EXPECT_GT(created.geometry_bytes(), uint64_t{4096} * 200);
+  EXPECT_LE(created.geometry_bytes(), geometry::WorldOptions{}.max_grid_bytes + (uint64_t{16} << 20));
+  // Its sonar (no world needed) and its episodes answer.
+  v1::CastSonarRequest cast;
+  cast.mutable_geometry()->set_layout_json(layout);
+  cast.mutable_pose()->set_x(300);
+  cast.mutable_pose()->set_y(300);
+  cast.mutable_pose()->set_z(100.005);  // inside slab 2000
+  v1::CastSonarResponse reading;
+  grpc::ClientContext cast_context;
+  const grpc::Status cs = stub_->CastSonar(&cast_context, cast, &reading);
+  ASSERT_TRUE(cs.ok()) << cs.error_message();
+  ASSERT_GT(reading.zones_size(), 0);
+  for (const auto& zone : reading.zones()) EXPECT_EQ(zone.distance(), 0.0);
+  v1::StepResponse reset;
+  ASSERT_TRUE(Reset(created.world_id(), &reset).ok());
+  EXPECT_TRUE(DestroyWorld(created.world_id()).ok());
+}
+
+// The race the deadline check cannot close: the deadline passes after the
+// server's last check, so the reply never reaches the creator. A fault point
+// holds every reply past its deadline; the world nobody can name is
+// destroyed after --unclaimed-ttl, while a world its creator used stays.
+TEST(WorldServiceFaultTest, AWorldWhoseReplyCameTooLateIsDestroyedAfterTheUnclaimedTtl) {
+  setenv("AUVHUNT_FAULT", "create-reply-late", 1);
+  ServerProcess server(0, {"--max-worlds", "2", "--unclaimed-ttl", "5", "--ttl", "900"});
+  unsetenv("AUVHUNT_FAULT");
+  ASSERT_GT(server.port(), 0);
+  auto stub = v1::WorldService::NewStub(
+      grpc::CreateChannel(server.address(), grpc::InsecureChannelCredentials()));
+  auto create = [&](v1::CreateWorldResponse* out) {
+    v1::CreateWorldRequest r;
+    r.set_scenario("training");
+    grpc::ClientContext c;
+    c.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(1));
+    return stub->CreateWorld(&c, r, out);
+  };
+  v1::CreateWorldResponse lost;
+  EXPECT_EQ(create(&lost).error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  EXPECT_TRUE(lost.world_id().empty());
+  // The lost world holds one of the two slots until it expires; the second
+  // slot's world is created by a call without a deadline, and named.
+  v1::CreateWorldRequest kept_request;
+  kept_request.set_scenario("training");
+  v1::CreateWorldResponse kept;
+  {
+    grpc::ClientContext c;
+    ASSERT_TRUE(stub->CreateWorld(&c, kept_request, &kept).ok());
+  }
+  auto get_spec = [&](const std::string& id) {
+    v1::GetSpecRequest r;
+    r.set_world_id(id);
+    v1::GetSpecResponse out;
+    grpc::ClientContext c;
+    return stub->GetSpec(&c, r, &out);
+  };
+  ASSERT_TRUE(get_spec(kept.world_id()).ok());
+  {
+    v1::CreateWorldResponse third;
+    grpc::ClientContext c;
+    EXPECT_EQ(stub->CreateWorld(&c, kept_request, &third).error_code(),
+              grpc::StatusCode::RESOURCE_EXHAUSTED);
+  }
+  // The server's reaper looks every 5 s.
+  bool freed = false;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(40);
+  while (!freed && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(500));
+    v1::CreateWorldResponse again;
+    grpc::ClientContext c;
+    freed = stub->CreateWorld(&c, kept_request, &again).ok();
+  }
+  EXPECT_TRUE(freed) << "the unclaimed world still holds its slot";
+  EXPECT_TRUE(get_spec(kept.world_id()).ok()) << "a world its creator used is kept";
+  EXPECT_EQ(server.Stop(), 0);
+}
+
 // A StepStream call that sends `messages` as raw bytes, then reads every
 // reply; returns its final status and counts the replies.
 grpc::Status RawStepStream(const std::shared_ptr<grpc::Channel>& channel,

@@ -2,6 +2,7 @@
 // batch = single runs, same-step auto-reset, seeds, bad actions, and
 // robustness under random actions.
 #include <gtest/gtest.h>
+#include <malloc.h>
 
 #include <cmath>
 
@@ -168,6 +169,25 @@ TEST(BatchTest, RecordingStaysWithinItsBound) {
   }
   EXPECT_GT(held, 0u);
   EXPECT_LE(held, env->recording_bytes_bound());
+}
+
+// The bound holds what the allocator hands out for the recording too (its
+// headers and rounding of every frame's four vectors included): the heap in
+// use with 4 kept episodes of 40 steps, less the same env's without any.
+TEST(BatchTest, RecordingsHeapStaysWithinItsBound) {
+  auto heap_with = [](int keep) {
+    const size_t before = mallinfo2().uordblks;
+    auto env = MakeEnv(3, 1, 0, keep, 40);
+    ObservationDrivenPolicy policy(env->spec());
+    EXPECT_TRUE(RunEpisodes(env.get(), &policy, 9).ok());
+    const size_t in_use = mallinfo2().uordblks - before;
+    return std::make_pair(in_use, env->recording_bytes_bound());
+  };
+  const auto [without, zero] = heap_with(0);
+  const auto [with, bound] = heap_with(4);
+  EXPECT_EQ(zero, 0u);
+  ASSERT_GT(with, without);
+  EXPECT_LE(with - without, bound) << "on the heap, against the bound";
 }
 
 // Finite actions of any size are clipped to [-1, 1] (docs/model.md#actions):
