@@ -41,6 +41,7 @@ find_package(Threads REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Protobuf REQUIRED)
 find_package(gRPC CONFIG REQUIRED)
+find_package(OpenSSL REQUIRED)  # SHA-256 of bearer tokens (the learner service's run owners)
 find_package(Torch REQUIRED)
 # OMPL gives variables (OMPL_INCLUDE_DIRS, OMPL_LIBRARIES), not a target; its
 # libraries name Boost serialization/filesystem/system (scripts/packages.txt).

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "auvhunt/v1/world.grpc.pb.h"
 #include "common/status_macros.h"
@@ -155,6 +156,11 @@ absl::Status RemoteBatchedEnv::Recover(Shard* shard, const absl::Status& cause) 
   const auto limit = std::chrono::duration<double>(config_.reconnect_timeout_s);
   auto backoff = std::chrono::milliseconds(100);
   absl::Status last = cause;
+  auto tell = [&](const std::string& line) {
+    if (config_.on_reconnect) config_.on_reconnect(line);
+  };
+  tell(absl::StrCat("world server ", shard->address, " lost (", cause.message(),
+                    "); reconnecting for up to ", config_.reconnect_timeout_s, " s"));
   while (std::chrono::steady_clock::now() - start < limit) {
     std::this_thread::sleep_for(backoff);
     backoff = std::min(backoff * 2, std::chrono::milliseconds(2000));
@@ -173,14 +179,22 @@ absl::Status RemoteBatchedEnv::Recover(Shard* shard, const absl::Status& cause) 
     const absl::Status created = CreateShardWorld(shard);
     if (created.ok()) {
       ++recoveries_;
+      tell(absl::StrFormat("world server %s back after %.1f s, its world rebuilt (recovery %d)",
+                           shard->address,
+                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+                               .count(),
+                           recoveries_));
       return absl::OkStatus();
     }
     if (!Recoverable(created)) return created;
     last = created;
   }
-  return absl::UnavailableError(absl::StrCat("server ", shard->address,
-                                             " did not come back within ",
-                                             config_.reconnect_timeout_s, " s: ", last.message()));
+  absl::Status gone = absl::UnavailableError(absl::StrCat("server ", shard->address,
+                                                         " did not come back within ",
+                                                         config_.reconnect_timeout_s,
+                                                         " s: ", last.message()));
+  tell(std::string(gone.message()));
+  return gone;
 }
 
 void RemoteBatchedEnv::Remember(const sim::BatchStep& step) {

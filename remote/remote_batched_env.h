@@ -6,6 +6,7 @@
 #ifndef AUVHUNT_REMOTE_REMOTE_BATCHED_ENV_H_
 #define AUVHUNT_REMOTE_REMOTE_BATCHED_ENV_H_
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +30,9 @@ struct RemoteConfig {
   int keep_trajectories = 0;          // finished episodes each server keeps (0 = no recording)
   wire::ClientSecurity security;      // TLS and bearer token (default: plaintext, none)
   std::string backend;                // the worlds' back-end ("" = the server's auto)
+  // Told, one line each, when a server is lost and when it is back (its
+  // world rebuilt) or given up on; null = silent. `train` prints them.
+  std::function<void(const std::string&)> on_reconnect;
 };
 
 class RemoteBatchedEnv : public sim::BatchedEnv {

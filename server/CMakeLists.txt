@@ -25,7 +25,7 @@ target_include_directories(auvhunt_learner_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_learner_service
   PUBLIC auvhunt_proto auvhunt_credentials auvhunt_common gRPC::grpc++
   PRIVATE auvhunt_geometry auvhunt_curriculum nlohmann_json::nlohmann_json absl::strings
-          absl::str_format)
+          absl::str_format OpenSSL::Crypto)
 
 add_executable(auvhunt-learner learner_main.cc)
 target_link_libraries(auvhunt-learner PRIVATE auvhunt_learner_service gRPC::grpc++_reflection CLI11::CLI11)

@@ -101,7 +101,7 @@ LearnerServiceImpl::JobSlot::~JobSlot() {
 }
 
 absl::Status LearnerServiceImpl::PrepareEvaluation(const v1::EvaluateRequest* request,
-                                                   EvaluationJob* job) {
+                                                   const std::string& owner, EvaluationJob* job) {
   job->protocol = request->protocol().empty() ? "frozen" : request->protocol();
   if (job->protocol != "frozen" && job->protocol != "finetune") {
     return absl::InvalidArgumentError(
@@ -132,7 +132,7 @@ absl::Status LearnerServiceImpl::PrepareEvaluation(const v1::EvaluateRequest* re
     }
     job->folder = (job->work / "actors").string();
   } else {
-    ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
+    ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), owner));
     RETURN_IF_ERROR(NewestCheckpoint(*store_, record.run_id).status());
     job->folder = store_->RunDir(record.run_id);
     std::lock_guard<std::mutex> lock(mu_);
@@ -234,9 +234,9 @@ grpc::Status LearnerServiceImpl::Evaluate(grpc::ServerContext* context,
                                           const v1::EvaluateRequest* request,
                                           grpc::ServerWriter<v1::EvaluateProgress>* writer) {
   return GuardedCall("Evaluate", options_.tokens, *context,
-                     [&](const std::string&) -> absl::Status {
+                     [&](const std::string& token) -> absl::Status {
                        EvaluationJob job;
-                       RETURN_IF_ERROR(PrepareEvaluation(request, &job));
+                       RETURN_IF_ERROR(PrepareEvaluation(request, OwnerOf(token), &job));
                        return RunEvaluation(job, context, writer);
                      });
 }
@@ -245,8 +245,8 @@ grpc::Status LearnerServiceImpl::ExportPolicy(grpc::ServerContext* context,
                                               const v1::ExportPolicyRequest* request,
                                               v1::ExportPolicyResponse* reply) {
   return GuardedCall(
-      "ExportPolicy", options_.tokens, *context, [&](const std::string&) -> absl::Status {
-        ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
+      "ExportPolicy", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
+        ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
         ASSIGN_OR_RETURN(const fs::path dir, NewestCheckpoint(*store_, record.run_id));
         const nlohmann::json state =
             nlohmann::json::parse(ReadWholeFile((dir / "state.json").string()), nullptr,

@@ -53,6 +53,10 @@ void AddFlags(CLI::App* app, LearnerFlags* f) {
   app->add_option("--max-runs", f->service.max_runs, "training runs at once (one core each)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
+  app->add_option("--max-runs-per-token", f->service.max_runs_per_token,
+                  "training runs one bearer token has running at once (default 1 with "
+                  "--auth-token-file; without tokens, when given, every caller shares it)")
+      ->check(CLI::Range(1, 1024));
   app->add_option("--max-evaluations", f->service.max_evaluations, "evaluations at once")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
@@ -106,6 +110,9 @@ int main(int argc, char** argv) {
                                                    &flags.service.tokens);
       !s.ok()) {
     return Fail(std::string(s.message()));
+  }
+  if (flags.service.tokens.enabled() && flags.service.max_runs_per_token == 0) {
+    flags.service.max_runs_per_token = 1;
   }
   auvhunt::server::ChildProcesses children;
   auvhunt::server::LearnerServiceImpl service(&store, &children, flags.service);

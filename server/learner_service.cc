@@ -66,20 +66,42 @@ std::vector<std::string> LearnerServiceImpl::WorldFlags() const {
   return flags;
 }
 
-absl::Status LearnerServiceImpl::TakeRunSlot() {
+absl::StatusOr<RunRecord> LearnerServiceImpl::OwnedRun(const std::string& run_id,
+                                                       const std::string& owner) const {
+  auto record = store_->Get(run_id);
+  if (record.ok() && record->owner != owner) {
+    return absl::NotFoundError(absl::StrCat("run_id: no run \"", run_id, "\""));
+  }
+  return record;
+}
+
+absl::Status LearnerServiceImpl::TakeRunSlot(const std::string& owner) {
   std::lock_guard<std::mutex> lock(mu_);
   if (service_stopping_) return absl::UnavailableError("the learner service is stopping");
   if (run_slots_ >= options_.max_runs) {
     return absl::ResourceExhaustedError(absl::StrCat(
         "runs: ", run_slots_, " runs are running, the server's --max-runs is ", options_.max_runs));
   }
+  int& mine = owner_slots_[owner];
+  if (options_.max_runs_per_token > 0 && mine >= options_.max_runs_per_token) {
+    return absl::ResourceExhaustedError(absl::StrCat(
+        "runs: ", mine, " of ", options_.tokens.enabled() ? "this token's" : "the callers'",
+        " runs are running, the server's --max-runs-per-token is ", options_.max_runs_per_token,
+        options_.tokens.enabled() ? "" : " (without tokens every caller shares it)"));
+  }
+  ++mine;
   ++run_slots_;
   return absl::OkStatus();
 }
 
-void LearnerServiceImpl::ReleaseRunSlot() {
-  std::lock_guard<std::mutex> lock(mu_);
+void LearnerServiceImpl::ReleaseRunSlotLocked(const std::string& owner) {
   --run_slots_;
+  if (--owner_slots_[owner] <= 0) owner_slots_.erase(owner);
+}
+
+void LearnerServiceImpl::ReleaseRunSlot(const std::string& owner) {
+  std::lock_guard<std::mutex> lock(mu_);
+  ReleaseRunSlotLocked(owner);
 }
 
 absl::Status LearnerServiceImpl::Fill(const RunRecord& record, v1::Run* run) const {
@@ -123,7 +145,7 @@ absl::Status LearnerServiceImpl::Launch(RunRecord record, bool resume) {
     record.state = RunState::kFailed;
     record.message = std::string(pid.status().message());
     (void)store_->Put(record);
-    --run_slots_;
+    ReleaseRunSlotLocked(record.owner);
     return pid.status();
   }
   auto it = running_.find(id);
@@ -135,7 +157,7 @@ void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
   auto record = store_->Get(run_id);
   std::lock_guard<std::mutex> lock(mu_);
   running_.erase(run_id);
-  --run_slots_;
+  ReleaseRunSlotLocked(record.ok() ? record->owner : "");
   const bool asked = stopping_.erase(run_id) > 0;
   if (record.ok()) {
     const RunTally tally = ReadRunTally(store_->RunDir(run_id));
@@ -169,7 +191,8 @@ void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
 grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
                                           const v1::StartRunRequest* request, v1::Run* reply) {
   return GuardedCall(
-      "StartRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
+      "StartRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
+        const std::string owner = OwnerOf(token);
         const bool by_name = !request->scenario().empty(),
                    by_json = !request->layout_json().empty();
         if (by_name == by_json) {
@@ -190,10 +213,10 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
         // Checked before a folder exists: the flags a request gives.
         RETURN_IF_ERROR(
             TrainArgs(*request, "x", store_->DemosDir(), store_->CurriculaDir()).status());
-        RETURN_IF_ERROR(TakeRunSlot());
+        RETURN_IF_ERROR(TakeRunSlot(owner));
         bool launched = false;
         auto release = [&] {
-          if (!launched) ReleaseRunSlot();
+          if (!launched) ReleaseRunSlot(owner);
         };
         auto id = store_->NewRunId();
         if (!id.ok()) {
@@ -237,6 +260,7 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
         record.algorithm = request->algorithm().empty() ? "sac" : request->algorithm();
         record.scenario = by_name ? request->scenario() : "layout_json";
         record.created_unix_s = NowUnix();
+        record.owner = owner;
         // "ok: ALGO on SCENARIO, N episodes" or (MAPPO) "..., N env-steps"
         const std::string ok_line = ReadWholeFile(check.log_file);
         const auto comma = ok_line.rfind(", ");
@@ -260,12 +284,12 @@ grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,
                                           const v1::WatchRunRequest* request,
                                           grpc::ServerWriter<v1::RunProgress>* writer) {
   return GuardedCall(
-      "WatchRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
+      "WatchRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
         double interval = request->interval_s() == 0 ? 1.0 : request->interval_s();
         if (!(interval >= 0.05 && interval <= 60)) {
           return absl::InvalidArgumentError("interval_s: must be in [0.05, 60] (0 = 1 s)");
         }
-        RETURN_IF_ERROR(store_->Get(request->run_id()).status());
+        RETURN_IF_ERROR(OwnedRun(request->run_id(), OwnerOf(token)).status());
         for (;;) {
           ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
           const RunTally t = ReadRunTally(store_->RunDir(record.run_id));
@@ -300,8 +324,8 @@ grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,
 
 grpc::Status LearnerServiceImpl::GetRun(grpc::ServerContext* context,
                                         const v1::GetRunRequest* request, v1::Run* reply) {
-  return GuardedCall("GetRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
-    ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
+  return GuardedCall("GetRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
+    ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
     return Fill(record, reply);
   });
 }
@@ -309,17 +333,19 @@ grpc::Status LearnerServiceImpl::GetRun(grpc::ServerContext* context,
 grpc::Status LearnerServiceImpl::ListRuns(grpc::ServerContext* context, const v1::ListRunsRequest*,
                                           v1::ListRunsResponse* reply) {
   return GuardedCall("ListRuns", options_.tokens, *context,
-                     [&](const std::string&) -> absl::Status {
-                       for (const RunRecord& r : store_->List())
-                         RETURN_IF_ERROR(Fill(r, reply->add_runs()));
+                     [&](const std::string& token) -> absl::Status {
+                       const std::string owner = OwnerOf(token);
+                       for (const RunRecord& r : store_->List()) {
+                         if (r.owner == owner) RETURN_IF_ERROR(Fill(r, reply->add_runs()));
+                       }
                        return absl::OkStatus();
                      });
 }
 
 grpc::Status LearnerServiceImpl::StopRun(grpc::ServerContext* context,
                                          const v1::StopRunRequest* request, v1::Run* reply) {
-  return GuardedCall("StopRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
-    ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
+  return GuardedCall("StopRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
+    ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
     {
       std::unique_lock<std::mutex> lock(mu_);
       if (running_.count(record.run_id) == 0) {
@@ -354,8 +380,8 @@ grpc::Status LearnerServiceImpl::StopRun(grpc::ServerContext* context,
 grpc::Status LearnerServiceImpl::ResumeRun(grpc::ServerContext* context,
                                            const v1::ResumeRunRequest* request, v1::Run* reply) {
   return GuardedCall(
-      "ResumeRun", options_.tokens, *context, [&](const std::string&) -> absl::Status {
-        ASSIGN_OR_RETURN(RunRecord record, store_->Get(request->run_id()));
+      "ResumeRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
+        ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
         {
           std::lock_guard<std::mutex> lock(mu_);
           if (running_.count(record.run_id) > 0 || record.state == RunState::kRunning) {
@@ -371,10 +397,25 @@ grpc::Status LearnerServiceImpl::ResumeRun(grpc::ServerContext* context,
           return absl::FailedPreconditionError(absl::StrCat(
               "run_id: run ", record.run_id, " has no checkpoint yet (start a new run instead)"));
         }
-        RETURN_IF_ERROR(TakeRunSlot());
+        RETURN_IF_ERROR(TakeRunSlot(record.owner));
         RETURN_IF_ERROR(Launch(record, /*resume=*/true));
         ASSIGN_OR_RETURN(record, store_->Get(request->run_id()));
         return Fill(record, reply);
+      });
+}
+
+grpc::Status LearnerServiceImpl::DeleteRun(grpc::ServerContext* context,
+                                           const v1::DeleteRunRequest* request,
+                                           v1::DeleteRunResponse*) {
+  return GuardedCall(
+      "DeleteRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
+        ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
+        std::lock_guard<std::mutex> lock(mu_);
+        if (running_.count(record.run_id) > 0) {
+          return absl::FailedPreconditionError(
+              absl::StrCat("run_id: run ", record.run_id, " is running (StopRun first)"));
+        }
+        return store_->Remove(record.run_id);
       });
 }
 

@@ -27,6 +27,10 @@ struct LearnerServiceOptions {
   std::string worlds;                   // world servers ADDR[,ADDR] ("" = embedded worlds)
   wire::ClientSecurity world_security;  // how the jobs reach them
   int max_runs = 2;                     // training runs at once (past it RESOURCE_EXHAUSTED)
+  // Each owner's share of them (a caller's bearer token; callers without
+  // tokens are one owner): 0 = none of its own. auvhunt-learner sets 1 when
+  // it has tokens (--max-runs-per-token).
+  int max_runs_per_token = 0;
   int max_evaluations = 2;              // evaluations at once
   double check_timeout_s = 300.0;       // the setup check of StartRun
   double stop_timeout_s = 300.0;        // StopRun's wait for the checkpoint
@@ -48,6 +52,8 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
                         v1::ListRunsResponse*) override;
   grpc::Status StopRun(grpc::ServerContext*, const v1::StopRunRequest*, v1::Run*) override;
   grpc::Status ResumeRun(grpc::ServerContext*, const v1::ResumeRunRequest*, v1::Run*) override;
+  grpc::Status DeleteRun(grpc::ServerContext*, const v1::DeleteRunRequest*,
+                         v1::DeleteRunResponse*) override;
   grpc::Status Evaluate(grpc::ServerContext*, const v1::EvaluateRequest*,
                         grpc::ServerWriter<v1::EvaluateProgress>*) override;
   grpc::Status ExportPolicy(grpc::ServerContext*, const v1::ExportPolicyRequest*,
@@ -69,9 +75,14 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   absl::Status Launch(RunRecord record, bool resume);
   // The child's end: the run's state from its exit and its files.
   void RunEnded(const std::string& run_id, ChildExit exit);
-  // A run slot for a new or resumed run, RESOURCE_EXHAUSTED past max_runs.
-  absl::Status TakeRunSlot();
-  void ReleaseRunSlot();
+  // The run `run_id` if `owner` (OwnerOf a token) started it, else NOT_FOUND:
+  // other owners' runs do not exist for a caller.
+  absl::StatusOr<RunRecord> OwnedRun(const std::string& run_id, const std::string& owner) const;
+  // A run slot of `owner` for a new or resumed run, RESOURCE_EXHAUSTED past
+  // max_runs or the owner's max_runs_per_token.
+  absl::Status TakeRunSlot(const std::string& owner);
+  void ReleaseRunSlot(const std::string& owner);
+  void ReleaseRunSlotLocked(const std::string& owner);  // mu_ held
   absl::Status Fill(const RunRecord& record, v1::Run* run) const;
   std::vector<std::string> WorldFlags() const;
   // A slot for an evaluation or a demos job, RESOURCE_EXHAUSTED past
@@ -96,7 +107,8 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   };
   // Validates `request` and sets its job up (the uploaded actors written);
   // on success the job holds a job slot, which RunEvaluation gives back.
-  absl::Status PrepareEvaluation(const v1::EvaluateRequest* request, EvaluationJob* job);
+  absl::Status PrepareEvaluation(const v1::EvaluateRequest* request, const std::string& owner,
+                                 EvaluationJob* job);
   // Runs the job's `auvhunt eval`, streaming its progress and then its summary.
   absl::Status RunEvaluation(const EvaluationJob& job, grpc::ServerContext* context,
                              grpc::ServerWriter<v1::EvaluateProgress>* writer);
@@ -107,6 +119,7 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   std::mutex mu_;
   std::condition_variable ended_;
   int run_slots_ = 0;                     // runs running or being set up
+  std::map<std::string, int> owner_slots_;  // the same, by owner
   int evaluations_ = 0;                   // evaluations running
   int uploads_ = 0;                       // upload ids handed out
   std::map<std::string, pid_t> running_;  // run id → its process

@@ -1,5 +1,7 @@
 #include "server/run_store.h"
 
+#include <openssl/sha.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <deque>
@@ -29,7 +31,8 @@ nlohmann::json ToJson(const RunRecord& r) {
           {"scenario", r.scenario},
           {"episodes_target", r.episodes_target},
           {"env_steps_target", r.env_steps_target},
-          {"created_unix_s", r.created_unix_s}};
+          {"created_unix_s", r.created_unix_s},
+          {"owner", r.owner}};
 }
 
 absl::StatusOr<RunRecord> FromJson(const nlohmann::json& j) {
@@ -52,6 +55,7 @@ absl::StatusOr<RunRecord> FromJson(const nlohmann::json& j) {
     r.episodes_target = j.at("episodes_target").get<int>();
     r.env_steps_target = j.value("env_steps_target", int64_t{0});
     r.created_unix_s = j.at("created_unix_s").get<double>();
+    r.owner = j.value("owner", std::string());
   } catch (const std::exception& e) {
     return absl::InvalidArgumentError(e.what());
   }
@@ -146,6 +150,9 @@ absl::Status RunStore::Open() {
     fs::create_directories(dir, ec);
     if (ec) return absl::InternalError(absl::StrCat("--runs: ", dir, ": ", ec.message()));
   }
+  // What a kill during Remove left behind.
+  fs::remove_all(fs::path(root_) / "deleted", ec);
+  ec.clear();
   std::lock_guard<std::mutex> lock(mu_);
   for (const auto& entry : fs::directory_iterator(root_ + "/runs", ec)) {
     const std::string id = entry.path().filename().string();
@@ -171,6 +178,39 @@ absl::Status RunStore::Open() {
     runs_[record->run_id] = *record;
   }
   if (ec) return absl::InternalError(absl::StrCat("--runs: ", root_, "/runs: ", ec.message()));
+  return absl::OkStatus();
+}
+
+std::string OwnerOf(const std::string& token) {
+  if (token.empty()) return "";
+  unsigned char digest[SHA256_DIGEST_LENGTH];
+  SHA256(reinterpret_cast<const unsigned char*>(token.data()), token.size(), digest);
+  std::string owner = "sha256:";
+  for (int i = 0; i < 16; ++i) absl::StrAppendFormat(&owner, "%02x", digest[i]);
+  return owner;
+}
+
+absl::Status RunStore::Remove(const std::string& run_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = runs_.find(run_id);
+  if (it == runs_.end()) {
+    return absl::NotFoundError(absl::StrCat("run_id: no run \"", run_id, "\""));
+  }
+  if (it->second.state == RunState::kRunning) {
+    return absl::FailedPreconditionError(
+        absl::StrCat("run_id: ", run_id, " is running (StopRun first)"));
+  }
+  const fs::path dir = RunDir(run_id);
+  const fs::path gone = fs::path(root_) / "deleted" / run_id;
+  const fs::path tombstone = fs::path(root_) / "runs" / (run_id + ".deleted");
+  std::error_code ec;
+  fs::create_directories(gone.parent_path(), ec);
+  // The tombstone first (its id is never reused), then the move out of runs/.
+  if (!ec) WriteFileAtomically(tombstone.string(), "").IgnoreError();
+  if (!ec) fs::rename(dir, gone, ec);
+  if (ec) return absl::InternalError(absl::StrCat("run_id: cannot remove ", run_id, ": ", ec.message()));
+  runs_.erase(it);
+  fs::remove_all(gone, ec);  // what is left, Open() removes
   return absl::OkStatus();
 }
 

@@ -32,7 +32,15 @@ struct RunRecord {
   int episodes_target = 0;       // its budget: episodes, or (MAPPO) ...
   int64_t env_steps_target = 0;  // ... env-steps (0: the budget is in episodes)
   double created_unix_s = 0.0;
+  // Who started it: OwnerOf(the caller's bearer token), "" on a service
+  // without tokens. Other owners' calls do not see the run (NOT_FOUND).
+  std::string owner;
 };
+
+// The owner a bearer token is recorded as: "sha256:" and the first 32 hex
+// digits of the token's SHA-256 (the token itself is never written), "" for
+// no token.
+std::string OwnerOf(const std::string& token);
 
 // What a run's training files say (metrics.csv, checkpoints/).
 struct RunTally {
@@ -77,6 +85,12 @@ class RunStore {
 
   // Every run, in id order.
   std::vector<RunRecord> List() const;
+
+  // Removes a run that is not running: its record and its folder (moved
+  // out of runs/ first, so a kill midway leaves no half run; Open() removes
+  // what such a kill left). Its id is never handed out again. NOT_FOUND
+  // for an unknown run, FAILED_PRECONDITION for a running one.
+  absl::Status Remove(const std::string& run_id);
 
   std::string RunDir(const std::string& run_id) const;
   std::string DemosDir() const { return root_ + "/demos"; }

@@ -260,6 +260,20 @@ int RunUnary(const JobsOptions& opt, const char* what, Call call) {
   return opt.watch ? Watch(stub.get(), opt, run.run_id()) : 0;
 }
 
+int RunDelete(const JobsOptions& opt) {
+  std::string error;
+  auto stub = Connect(opt, &error);
+  if (!stub) return Fail("delete", error);
+  v1::DeleteRunRequest request;
+  request.set_run_id(opt.run_id);
+  grpc::ClientContext context;
+  v1::DeleteRunResponse reply;
+  const grpc::Status s = stub->DeleteRun(&context, request, &reply);
+  if (!s.ok()) return Fail("delete", s);
+  std::printf("%s deleted\n", opt.run_id.c_str());
+  return 0;
+}
+
 int RunList(const JobsOptions& opt) {
   std::string error;
   auto stub = Connect(opt, &error);
@@ -464,6 +478,12 @@ void AddJobsCommand(CLI::App* app, int* exit_code) {
         *o, "resume",
         [](auto* stub, auto* c, auto& r, auto* run) { return stub->ResumeRun(c, r, run); });
   });
+
+  auto* del = jobs->add_subcommand(
+      "delete", "Remove a run that is not running: its record and its files on the service");
+  AddLearnerFlags(del, o.get());
+  del->add_option("run_id", o->run_id, "the run")->required();
+  del->callback([=]() { *exit_code = RunDelete(*o); });
 
   auto* eval = jobs->add_subcommand(
       "eval", "Evaluate a run's actors (or a local exported-actors folder) on the service");

@@ -191,6 +191,10 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
     rc.keep_trajectories = config.remote_keep_trajectories;
     rc.security = config.security;
     rc.backend = config.backend == "auto" ? "" : config.backend;
+    rc.on_reconnect = [](const std::string& line) {
+      std::fprintf(stderr, "%s\n", line.c_str());
+      std::fflush(stderr);
+    };
     ASSIGN_OR_RETURN(auto remote, remote::RemoteBatchedEnv::Create(rc));
     stack->remote = remote.get();
     stack->batch = std::move(remote);

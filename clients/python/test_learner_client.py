@@ -251,8 +251,15 @@ class LearnerClientTest(LearnerServerTestCase):
                            self.client.stop_run, run.run_id)
         resumed = self.client.resume_run(run.run_id)
         self.assertEqual(resumed.state, pb.RUN_STATE_RUNNING)
+        self.assertRefused(grpc.StatusCode.FAILED_PRECONDITION,
+                           self.client.delete_run, run.run_id)
         self.assertEqual(self.client.stop_run(run.run_id).state,
                          pb.RUN_STATE_STOPPED)
+        self.client.delete_run(run.run_id)
+        self.assertRefused(grpc.StatusCode.NOT_FOUND,
+                           self.client.get_run, run.run_id)
+        self.assertNotIn(run.run_id,
+                         [r.run_id for r in self.client.list_runs()])
 
     def test_bad_requests_are_refused_with_their_codes(self):
         error = self.assertRefused(grpc.StatusCode.INVALID_ARGUMENT,

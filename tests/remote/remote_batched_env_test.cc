@@ -187,6 +187,8 @@ TEST(RemoteBatchedEnvServersTest, SurvivesAServerRestartMidRun) {
   rc.servers = {server->address()};
   rc.scenario = "training";
   rc.batch = JitteredConfig(3);
+  std::vector<std::string> told;  // what `train` writes to its log
+  rc.on_reconnect = [&](const std::string& line) { told.push_back(line); };
   auto remote = remote::RemoteBatchedEnv::Create(rc);
   ASSERT_TRUE(remote.ok()) << remote.status();
   sim::BatchStep step;
@@ -203,6 +205,11 @@ TEST(RemoteBatchedEnvServersTest, SurvivesAServerRestartMidRun) {
   ASSERT_GT(server->port(), 0);
   ASSERT_TRUE(during.ok()) << during;
   EXPECT_EQ((*remote)->recoveries(), 1);
+  ASSERT_EQ(told.size(), 2u);
+  EXPECT_NE(told[0].find("world server " + server->address() + " lost"), std::string::npos)
+      << told[0];
+  EXPECT_NE(told[1].find("back after"), std::string::npos) << told[1];
+  EXPECT_NE(told[1].find("(recovery 1)"), std::string::npos) << told[1];
   EXPECT_TRUE(std::all_of(step.truncated.begin(), step.truncated.end(), [](auto t) { return t; }));
   for (int t = 0; t < 20; ++t) ASSERT_TRUE((*remote)->Step(actions, &step).ok());
 }
@@ -215,6 +222,8 @@ TEST(RemoteBatchedEnvServersTest, AServerThatStaysAwayFailsClearly) {
   rc.scenario = "training";
   rc.batch = JitteredConfig(1);
   rc.reconnect_timeout_s = 2.0;
+  std::vector<std::string> told;
+  rc.on_reconnect = [&](const std::string& line) { told.push_back(line); };
   auto remote = remote::RemoteBatchedEnv::Create(rc);
   ASSERT_TRUE(remote.ok()) << remote.status();
   sim::BatchStep step;
@@ -227,6 +236,8 @@ TEST(RemoteBatchedEnvServersTest, AServerThatStaysAwayFailsClearly) {
   EXPECT_EQ(s.code(), absl::StatusCode::kUnavailable);
   EXPECT_NE(s.message().find("did not come back"), std::string::npos) << s;
   EXPECT_LT(waited, 30.0) << "no hang";
+  ASSERT_EQ(told.size(), 2u);
+  EXPECT_NE(told[1].find("did not come back"), std::string::npos) << told[1];
 }
 
 }  // namespace

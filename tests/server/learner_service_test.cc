@@ -372,6 +372,116 @@ TEST_F(LearnerServiceTest, DemosRecordedOnTheServiceAreWhatARunClones) {
 // Every flag of `auvhunt train` is either taken through options or refused,
 // by one list each (server/job_requests.cc): a flag added to train is refused
 // by the service until it is entered in one, and this test fails until then.
+// DeleteRun removes a run that is not running, record and folder, and its
+// id is not handed out again (also after a restart of the service).
+TEST_F(LearnerServiceTest, ADeletedRunIsGoneAndItsIdIsNeverReused) {
+  StartLearner();
+  v1::Run run;
+  ASSERT_TRUE(Start(ShortRun(100000), &run).ok());
+  auto remove = [&](const std::string& id) {
+    grpc::ClientContext c;
+    v1::DeleteRunRequest r;
+    r.set_run_id(id);
+    v1::DeleteRunResponse out;
+    return stub_->DeleteRun(&c, r, &out);
+  };
+  const grpc::Status running = remove(run.run_id());
+  EXPECT_EQ(running.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+  EXPECT_NE(running.error_message().find("StopRun"), std::string::npos) << running.error_message();
+  WaitForEpisodes(run.run_id(), 1);
+  {
+    grpc::ClientContext c;
+    v1::StopRunRequest r;
+    r.set_run_id(run.run_id());
+    v1::Run stopped;
+    ASSERT_TRUE(stub_->StopRun(&c, r, &stopped).ok());
+  }
+  const fs::path dir = runs_ / "runs" / run.run_id();
+  ASSERT_TRUE(fs::exists(dir / "metrics.csv"));
+  ASSERT_TRUE(remove(run.run_id()).ok());
+  EXPECT_FALSE(fs::exists(dir));
+  EXPECT_EQ(remove(run.run_id()).error_code(), grpc::StatusCode::NOT_FOUND);
+  {
+    grpc::ClientContext c;
+    v1::GetRunRequest r;
+    r.set_run_id(run.run_id());
+    v1::Run gone;
+    EXPECT_EQ(stub_->GetRun(&c, r, &gone).error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  StartLearner();  // a new process reads the store again
+  v1::Run next;
+  ASSERT_TRUE(Start(ShortRun(1), &next).ok());
+  EXPECT_NE(next.run_id(), run.run_id());
+  EXPECT_GT(next.run_id(), run.run_id());
+  grpc::ClientContext c;
+  v1::ListRunsResponse list;
+  ASSERT_TRUE(stub_->ListRuns(&c, v1::ListRunsRequest(), &list).ok());
+  ASSERT_EQ(list.runs_size(), 1);
+  EXPECT_EQ(list.runs(0).run_id(), next.run_id());
+}
+
+// With tokens, a run belongs to the token that started it: another token
+// neither sees nor stops it, and each token has its own share of the runs.
+TEST_F(LearnerServiceTest, EachTokenSeesItsOwnRunsAndHasItsOwnQuota) {
+  const fs::path tokens = runs_.string() + "-tokens";
+  std::ofstream(tokens) << "alpha-token\nbeta-token\n";
+  StartLearner({"--auth-token-file", tokens.string(), "--max-runs", "3"});
+  auto as = [](const char* token, grpc::ClientContext* c) {
+    c->AddMetadata("authorization", std::string("Bearer ") + token);
+  };
+  auto start = [&](const char* token, v1::Run* run) {
+    grpc::ClientContext c;
+    as(token, &c);
+    return stub_->StartRun(&c, ShortRun(100000), run);
+  };
+  v1::Run a1, a2, b1;
+  ASSERT_TRUE(start("alpha-token", &a1).ok());
+  const grpc::Status second = start("alpha-token", &a2);
+  EXPECT_EQ(second.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << second.error_message();
+  EXPECT_NE(second.error_message().find("--max-runs-per-token is 1"), std::string::npos)
+      << second.error_message();
+  ASSERT_TRUE(start("beta-token", &b1).ok());  // beta's share is its own
+  {
+    grpc::ClientContext c;
+    as("beta-token", &c);
+    v1::GetRunRequest r;
+    r.set_run_id(a1.run_id());
+    v1::Run seen;
+    EXPECT_EQ(stub_->GetRun(&c, r, &seen).error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  {
+    grpc::ClientContext c;
+    as("beta-token", &c);
+    v1::StopRunRequest r;
+    r.set_run_id(a1.run_id());
+    v1::Run stopped;
+    EXPECT_EQ(stub_->StopRun(&c, r, &stopped).error_code(), grpc::StatusCode::NOT_FOUND);
+  }
+  for (const char* token : {"alpha-token", "beta-token"}) {
+    grpc::ClientContext c;
+    as(token, &c);
+    v1::ListRunsResponse list;
+    ASSERT_TRUE(stub_->ListRuns(&c, v1::ListRunsRequest(), &list).ok());
+    ASSERT_EQ(list.runs_size(), 1) << token;
+    EXPECT_EQ(list.runs(0).run_id(), token[0] == 'a' ? a1.run_id() : b1.run_id());
+  }
+  // The token itself is never written, only its digest.
+  std::ifstream record(runs_ / "runs" / a1.run_id() / "run.json");
+  std::stringstream text;
+  text << record.rdbuf();
+  EXPECT_EQ(text.str().find("alpha-token"), std::string::npos);
+  EXPECT_NE(text.str().find("\"owner\": \"sha256:"), std::string::npos) << text.str();
+  for (const auto& [token, id] : {std::pair{"alpha-token", a1.run_id()}, {"beta-token", b1.run_id()}}) {
+    grpc::ClientContext c;
+    as(token, &c);
+    v1::StopRunRequest r;
+    r.set_run_id(id);
+    v1::Run stopped;
+    EXPECT_TRUE(stub_->StopRun(&c, r, &stopped).ok());
+  }
+  fs::remove(tokens);
+}
+
 TEST(LearnerServiceFlagsTest, EveryTrainFlagIsTakenOrRefusedByName) {
   std::istringstream help(Output(CliBinary() + " train --help 2>&1"));
   const std::vector<std::string> taken = server::TakenTrainOptions();

@@ -223,6 +223,11 @@ class LearnerClient:
         return self._call("ResumeRun",
                           self._pb.ResumeRunRequest(run_id=run_id))
 
+    def delete_run(self, run_id):
+        """Removes a run that is not running, its record and its files on
+        the service (``FAILED_PRECONDITION`` while it runs)."""
+        self._call("DeleteRun", self._pb.DeleteRunRequest(run_id=run_id))
+
     def evaluate(self, run_id=None, actors_dir=None, scenario="test-a",
                  protocol="frozen", episodes=1000, on_progress=None):
         """Evaluates a run's actors, or exported actors, under a protocol.
