@@ -19,6 +19,7 @@
 #include "auvhunt/v1/learner.grpc.pb.h"
 #include "server/job_requests.h"
 #include "tests/server/server_process.h"
+#include "tests/server/slab_layout.h"
 
 namespace auvhunt {
 namespace {
@@ -372,6 +373,22 @@ TEST_F(LearnerServiceTest, DemosRecordedOnTheServiceAreWhatARunClones) {
 // Every flag of `auvhunt train` is either taken through options or refused,
 // by one list each (server/job_requests.cc): a flag added to train is refused
 // by the service until it is entered in one, and this test fails until then.
+// 4096 slabs over a 10 km footprint: the run's setup check and its training
+// build the world within the box grid's budget (~10 GB unbounded).
+TEST_F(LearnerServiceTest, AFullVolumeLayoutOfFourThousandBoxesTrainsWithinItsBudget) {
+  StartLearner();
+  v1::StartRunRequest r = ShortRun(1);
+  r.clear_scenario();
+  r.set_layout_json(testing::FullFootprintSlabsJson());
+  v1::Run run;
+  const grpc::Status started = Start(r, &run);
+  ASSERT_TRUE(started.ok()) << started.error_message();
+  int messages = 0;
+  EXPECT_EQ(WatchToEnd(run.run_id(), &messages), v1::RUN_STATE_FINISHED)
+      << Get(run.run_id()).message();
+  EXPECT_EQ(Get(run.run_id()).episodes(), 1);
+}
+
 // DeleteRun removes a run that is not running, record and folder, and its
 // id is not handed out again (also after a restart of the service).
 TEST_F(LearnerServiceTest, ADeletedRunIsGoneAndItsIdIsNeverReused) {
