@@ -414,6 +414,17 @@ absl::Status CheckStarts(const Layout& layout, const LayoutLimits& limits) {
   for (size_t i = 0; i < layout.hunters.size(); ++i) {
     RETURN_IF_ERROR(
         check(layout.hunters[i].pos, absl::StrCat("hunters[", i, "]"), limits.start_clearance_m));
+    for (size_t k = 0; k < i; ++k) {
+      const double apart = (layout.hunters[i].pos - layout.hunters[k].pos).norm();
+      if (apart < limits.min_hunter_spacing_m) {
+        return FieldError(
+            absl::StrCat("hunters[", i, "]"),
+            absl::StrFormat("start %s is %.2f m from hunters[%d]'s; starts must be at least %g m "
+                            "apart (two safety capsules closer than that collide at step 1)",
+                            FormatPoint(layout.hunters[i].pos), apart, static_cast<int>(k),
+                            limits.min_hunter_spacing_m));
+      }
+    }
   }
   return check(layout.evader.start, "evader.start", 1.0);
 }

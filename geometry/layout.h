@@ -121,6 +121,9 @@ struct LayoutLimits {
   // Starts must keep at least this distance (m) from every obstacle: the
   // safety capsule's half length (docs/model.md#vehicles-and-control).
   double start_clearance_m = 2.0;
+  // Two hunters' starts lie at least this far apart (m): the safety
+  // capsule's 4 m tip to tip, so no episode begins in a hunter collision.
+  double min_hunter_spacing_m = 4.0;
 };
 
 // Parses and validates a layout from JSON text. Every error is

@@ -32,3 +32,6 @@ target_link_libraries(auvhunt-learner PRIVATE auvhunt_learner_service gRPC::grpc
 set_target_properties(auvhunt-learner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # Its jobs run the CLI.
 add_dependencies(auvhunt-learner auvhunt)
+# `--version` of both services
+set_source_files_properties(world_main.cc learner_main.cc PROPERTIES
+  COMPILE_DEFINITIONS AUVHUNT_VERSION="${PROJECT_VERSION}")

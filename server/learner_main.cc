@@ -88,6 +88,7 @@ int Fail(const std::string& message) {
 
 int main(int argc, char** argv) {
   CLI::App app{"auvhunt-learner: the learner service (training and evaluation jobs over gRPC)"};
+  app.set_version_flag("--version", "auvhunt-learner " AUVHUNT_VERSION);
   LearnerFlags flags;
   AddFlags(&app, &flags);
   CLI11_PARSE(app, argc, argv);

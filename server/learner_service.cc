@@ -218,34 +218,43 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
         auto release = [&] {
           if (!launched) ReleaseRunSlot(owner);
         };
-        auto id = store_->NewRunId();
-        if (!id.ok()) {
+        // The setup check runs in a folder of its own: a refused request
+        // uses up no run id.
+        auto check_dir = store_->NewCheckDir();
+        if (!check_dir.ok()) {
           release();
-          return id.status();
+          return check_dir.status();
         }
-        const std::string dir = store_->RunDir(*id);
+        auto drop_check = [&] {
+          std::error_code ec;
+          fs::remove_all(*check_dir, ec);
+        };
         std::string scenario_arg = request->scenario();
         if (by_json) {
-          scenario_arg = dir + "/layout.json";
+          scenario_arg = *check_dir + "/layout.json";
           if (auto s = WriteFileAtomically(scenario_arg, request->layout_json()); !s.ok()) {
+            drop_check();
             release();
             return s;
           }
         }
-        auto args = TrainArgs(*request, scenario_arg, store_->DemosDir(), store_->CurriculaDir());
-        std::vector<std::string> full = *args;
         const std::vector<std::string> worlds = WorldFlags();
-        full.insert(full.end(), worlds.begin(), worlds.end());
+        auto args_for = [&](const std::string& scenario) {
+          std::vector<std::string> full =
+              *TrainArgs(*request, scenario, store_->DemosDir(), store_->CurriculaDir());
+          full.insert(full.end(), worlds.begin(), worlds.end());
+          return full;
+        };
         ChildSpec check;
         check.argv = {options_.auvhunt_binary};
-        check.argv.insert(check.argv.end(), full.begin(), full.end());
-        check.argv.insert(check.argv.end(), {"--out", dir, "--check"});
-        check.log_file = dir + "/check.log";
+        const std::vector<std::string> checked_args = args_for(scenario_arg);
+        check.argv.insert(check.argv.end(), checked_args.begin(), checked_args.end());
+        check.argv.insert(check.argv.end(), {"--out", *check_dir + "/run", "--check"});
+        check.log_file = *check_dir + "/check.log";
         auto checked = children_->RunToEnd(check, options_.check_timeout_s);
         if (!checked.ok() || !checked->ok()) {
           const std::string why = ErrorLine(check.log_file);
-          std::error_code ec;
-          fs::remove_all(dir, ec);
+          drop_check();
           release();
           if (!checked.ok()) return checked.status();
           if (!options_.worlds.empty() && absl::StrContains(why, "server")) {
@@ -254,6 +263,28 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
           return absl::InvalidArgumentError(
               AsFieldError(why.empty() ? "the run cannot be set up" : why));
         }
+        // "ok: ALGO on SCENARIO, N episodes" or (MAPPO) "..., N env-steps"
+        const std::string ok_line = ReadWholeFile(check.log_file);
+        auto id = store_->NewRunId();
+        if (!id.ok()) {
+          drop_check();
+          release();
+          return id.status();
+        }
+        const std::string dir = store_->RunDir(*id);
+        std::error_code moved;
+        if (by_json) {
+          scenario_arg = dir + "/layout.json";
+          fs::rename(*check_dir + "/layout.json", scenario_arg, moved);
+        }
+        if (!moved) fs::rename(check.log_file, dir + "/check.log", moved);
+        drop_check();
+        if (moved) {
+          release();
+          return absl::InternalError(absl::StrCat("--runs: cannot move the checked run into ", dir,
+                                                  ": ", moved.message()));
+        }
+        const std::vector<std::string> full = args_for(scenario_arg);
         RunRecord record;
         record.run_id = *id;
         record.args = full;
@@ -261,8 +292,6 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
         record.scenario = by_name ? request->scenario() : "layout_json";
         record.created_unix_s = NowUnix();
         record.owner = owner;
-        // "ok: ALGO on SCENARIO, N episodes" or (MAPPO) "..., N env-steps"
-        const std::string ok_line = ReadWholeFile(check.log_file);
         const auto comma = ok_line.rfind(", ");
         if (comma != std::string::npos) {
           const std::string budget = ok_line.substr(comma + 2);

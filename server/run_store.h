@@ -76,6 +76,9 @@ class RunStore {
 
   // A fresh run id (run-000001, ...) whose folder is made.
   absl::StatusOr<std::string> NewRunId();
+  // A fresh folder for a request's setup check (root/checks/check-N), so a
+  // refused request uses up no run id; Open() removes what is left there.
+  absl::StatusOr<std::string> NewCheckDir();
 
   // Writes `record` (atomically) and keeps it.
   absl::Status Put(const RunRecord& record);
@@ -103,6 +106,7 @@ class RunStore {
   mutable std::mutex mu_;
   std::map<std::string, RunRecord> runs_;
   int next_id_ = 1;
+  int next_check_ = 1;
 };
 
 }  // namespace auvhunt::server

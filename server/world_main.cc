@@ -87,6 +87,7 @@ void AddFlags(CLI::App* app, WorldFlags* f) {
 
 int main(int argc, char** argv) {
   CLI::App app{"auvhunt-world: the world service (batched hunting episodes over gRPC)"};
+  app.set_version_flag("--version", "auvhunt-world " AUVHUNT_VERSION);
   WorldFlags flags;
   AddFlags(&app, &flags);
   CLI11_PARSE(app, argc, argv);

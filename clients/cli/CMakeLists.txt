@@ -26,3 +26,5 @@ target_link_libraries(auvhunt PRIVATE auvhunt_viewer auvhunt_learner auvhunt_pla
 target_compile_definitions(auvhunt PRIVATE
   AUVHUNT_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/clients/plot/auvhunt_plot.py")
 set_target_properties(auvhunt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# `auvhunt --version`
+set_source_files_properties(main.cc PROPERTIES COMPILE_DEFINITIONS AUVHUNT_VERSION="${PROJECT_VERSION}")

@@ -5,6 +5,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"auvhunt: teams of AUVs hunting an evading target in a 3D underwater world"};
+  app.set_version_flag("--version", "auvhunt " AUVHUNT_VERSION);
   app.require_subcommand(1);
   int exit_code = 0;
   auvhunt::cli::AddLayoutCommands(&app, &exit_code);

@@ -253,10 +253,29 @@ TEST(CliTest, EveryCommandHasHelp) {
                           "jobs resume",
                           "jobs eval",
                           "jobs export",
+                          "jobs delete",
+                          "jobs upload-curriculum",
                           "jobs upload-demos"}) {
     const Result r = RunCli(std::string(cmd) + " --help");
     EXPECT_EQ(r.exit_code, 0) << cmd << ": " << r.output;
     EXPECT_NE(r.output.find("Usage"), std::string::npos) << cmd;
+  }
+}
+
+TEST(CliTest, TheCommandAndBothServicesTellTheirVersion) {
+  const Result cli = RunCli("--version");
+  EXPECT_EQ(cli.exit_code, 0) << cli.output;
+  EXPECT_EQ(cli.output.rfind("auvhunt 0.", 0), 0u) << cli.output;
+  const char* dir = std::getenv("AUVHUNT_BIN_DIR");
+  const std::string bin = dir ? dir : "build/bin";
+  for (const char* service : {"auvhunt-world", "auvhunt-learner"}) {
+    std::string out;
+    std::FILE* p = popen((bin + "/" + service + " --version 2>&1").c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    char buf[256];
+    while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+    EXPECT_EQ(pclose(p), 0) << service << ": " << out;
+    EXPECT_EQ(out.rfind(std::string(service) + " 0.", 0), 0u) << out;
   }
 }
 

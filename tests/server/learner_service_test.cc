@@ -309,6 +309,8 @@ TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
   }
   v1::Run first, second;
   ASSERT_TRUE(Start(ShortRun(2000), &first).ok());
+  EXPECT_EQ(first.run_id(), "run-000001") << "the refused requests used up no run id";
+  EXPECT_FALSE(fs::exists(runs_ / "checks" / "check-1")) << "a check's folder is removed";
   const grpc::Status s = Start(ShortRun(4), &second);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << s.error_message();
   EXPECT_NE(s.error_message().find("--max-runs"), std::string::npos) << s.error_message();
