@@ -5,12 +5,15 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <cctype>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
@@ -43,8 +46,43 @@ struct JobsOptions {
   std::string policy = "scripted";
 };
 
+// A service message in the words of this command: its RPCs as the `jobs`
+// commands that call them, `options[flag]` as `--flag`.
+std::string InCliWords(const std::string& message) {
+  static constexpr std::pair<const char*, const char*> kRpcs[] = {
+      {"StartRun", "`auvhunt jobs start`"},     {"StopRun", "`auvhunt jobs stop`"},
+      {"ResumeRun", "`auvhunt jobs resume`"},   {"DeleteRun", "`auvhunt jobs delete`"},
+      {"ExportPolicy", "`auvhunt jobs export`"}, {"UploadDemos", "`auvhunt jobs upload-demos`"},
+      {"UploadCurriculum", "`auvhunt jobs upload-curriculum`"}};
+  std::string out;
+  for (size_t i = 0; i < message.size();) {
+    bool replaced = false;
+    for (const auto& [rpc, command] : kRpcs) {
+      const size_t n = std::strlen(rpc);
+      if (message.compare(i, n, rpc) == 0 &&
+          (i + n == message.size() || !std::isalnum(static_cast<unsigned char>(message[i + n])))) {
+        out += command;
+        i += n;
+        replaced = true;
+        break;
+      }
+    }
+    if (replaced) continue;
+    if (message.compare(i, 8, "options[") == 0) {
+      const size_t end = message.find(']', i + 8);
+      if (end != std::string::npos) {
+        out += "--" + message.substr(i + 8, end - i - 8);
+        i = end + 1;
+        continue;
+      }
+    }
+    out += message[i++];
+  }
+  return out;
+}
+
 int Fail(const std::string& what, const std::string& message) {
-  std::fprintf(stderr, "auvhunt jobs %s: %s\n", what.c_str(), message.c_str());
+  std::fprintf(stderr, "auvhunt jobs %s: %s\n", what.c_str(), InCliWords(message).c_str());
   return 2;
 }
 
@@ -107,7 +145,7 @@ void PrintRun(const v1::Run& r) {
   std::printf("%s  %-11s  %s on %s  %d/%s episodes  checkpoint %s%s%s\n", r.run_id().c_str(),
               StateName(r.state()), r.algorithm().c_str(), r.scenario().c_str(), r.episodes(),
               target.c_str(), r.newest_checkpoint().empty() ? "-" : r.newest_checkpoint().c_str(),
-              r.message().empty() ? "" : "  ", r.message().c_str());
+              r.message().empty() ? "" : "  ", InCliWords(r.message()).c_str());
 }
 
 std::string ReadLocal(const std::string& path) {

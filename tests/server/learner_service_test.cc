@@ -407,6 +407,11 @@ TEST_F(LearnerServiceTest, ADeletedRunIsGoneAndItsIdIsNeverReused) {
   const grpc::Status running = remove(run.run_id());
   EXPECT_EQ(running.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
   EXPECT_NE(running.error_message().find("StopRun"), std::string::npos) << running.error_message();
+  // The command line says it in its own words.
+  const std::string cli = Output(CliBinary() + " jobs delete " + run.run_id() + " --learner " +
+                                 learner_->address() + " 2>&1");
+  EXPECT_NE(cli.find("is running (`auvhunt jobs stop` first)"), std::string::npos) << cli;
+  EXPECT_EQ(cli.find("StopRun"), std::string::npos) << cli;
   WaitForEpisodes(run.run_id(), 1);
   {
     grpc::ClientContext c;
