@@ -100,6 +100,10 @@ int RunEval(const EvalOptions& opt) {
   std::printf("checkpoint %s, scenario %s, protocol %s\n", result->description.c_str(),
               result->scenario_name.c_str(), opt.eval.protocol.c_str());
   std::printf("%s", sim::FormatSummary(sim::Summarize(result->episodes)).c_str());
+  if (!opt.eval.trajectory_out.empty()) {
+    std::fprintf(stderr, "trajectory of episode %d written to %s\n", opt.eval.trajectory_episode,
+                 opt.eval.trajectory_out.c_str());
+  }
   return 0;
 }
 
@@ -132,6 +136,11 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   eval->add_option("--progress-file", e->progress_file,
                    "a file rewritten with the episodes done while it runs (JSON; frozen: as "
                    "episodes end, finetune: at the end)");
+  eval->add_option("--trajectory-out", e->eval.trajectory_out,
+                   "write one frozen episode's trajectory here (for `auvhunt view` and `plot`)");
+  eval->add_option("--trajectory-episode", e->eval.trajectory_episode,
+                   "which episode --trajectory-out records")
+      ->capture_default_str();
   eval->add_option("--summary-json", e->summary_json,
                    "also write the summary as JSON (success with its interval, outcome counts, "
                    "hunting steps, the table)");

@@ -25,11 +25,12 @@ absl::Status BaseStack(const MethodEvalConfig& config, StackConfig* sc) {
   sc->batch.num_threads = std::max(0, config.threads - 1);
   if (!config.trajectory_out.empty()) {
     if (config.protocol != "frozen") {
-      return absl::InvalidArgumentError("trajectory_out: only frozen episodes are recorded");
+      return absl::InvalidArgumentError(
+          "--trajectory-out: only frozen episodes are recorded (--protocol frozen)");
     }
     if (config.trajectory_episode < 0 || config.trajectory_episode >= config.episodes) {
       return absl::InvalidArgumentError(
-          absl::StrCat("trajectory_episode: ", config.trajectory_episode, " is not among the ",
+          absl::StrCat("--trajectory-episode: ", config.trajectory_episode, " is not among the ",
                        config.episodes, " episodes"));
     }
     sc->batch.keep_trajectories = LocalTrajectoriesToKeep(sc->batch.num_envs);
@@ -51,7 +52,7 @@ absl::StatusOr<std::vector<sim::EpisodeSummary>> RunAndRecord(const MethodEvalCo
                                                    }));
   RETURN_IF_ERROR(saver.status());
   if (!config.trajectory_out.empty() && !saver.saved()) {
-    return absl::InternalError(absl::StrCat("trajectory_episode: episode ",
+    return absl::InternalError(absl::StrCat("--trajectory-episode: episode ",
                                             config.trajectory_episode, " was not recorded"));
   }
   return episodes;
