@@ -199,7 +199,13 @@ absl::StatusOr<EnvSpec> SpecFromJson(const std::string& text) {
 
 std::string SpecDifference(const EnvSpec& there, const EnvSpec& here,
                            const std::vector<std::string>& ignored) {
-  return FirstDifference(SpecToJsonValue(there), SpecToJsonValue(here), "", ignored);
+  const Json a = SpecToJsonValue(there), b = SpecToJsonValue(here);
+  const std::string first = FirstDifference(a, b, "", ignored);
+  // Lists of fields of different lengths: the episode setting behind it,
+  // when one differs, says more.
+  if (first.find(" entries there but ") == std::string::npos) return first;
+  const std::string cause = FirstDifference(a.at("episode"), b.at("episode"), "episode", ignored);
+  return cause.empty() ? first : cause;
 }
 
 }  // namespace auvhunt::sim

@@ -25,7 +25,9 @@ absl::StatusOr<EnvSpec> SpecFromJson(const std::string& json);
 // The first field, as a dotted path in SpecToJson's order, where `there`
 // and `here` differ, with both values: e.g. "episode.delay.latency is 2
 // there but 0 here". Empty when they agree on every field not under one of
-// the `ignored` prefixes (e.g. {"volume", "max_steps"}).
+// the `ignored` prefixes (e.g. {"volume", "max_steps"}). When the first is a
+// list of fields of another length, an episode setting that differs (the
+// cause, e.g. episode.evader_velocity) is named instead.
 std::string SpecDifference(const EnvSpec& there, const EnvSpec& here,
                            const std::vector<std::string>& ignored = {});
 

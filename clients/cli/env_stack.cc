@@ -2,7 +2,9 @@
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstring>
 #include <sstream>
+#include <utility>
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
@@ -118,6 +120,27 @@ absl::Status EpisodeFlags::Apply(sim::EpisodeConfig* episode, const std::string&
     return absl::InvalidArgumentError("--team-potential: needs --reward team");
   }
   return absl::OkStatus();
+}
+
+std::string EpisodeFlags::WithFlag(const std::string& message) {
+  static constexpr std::pair<const char*, const char*> kFlags[] = {
+      {"episode.delay.latency", "--delay"},
+      {"episode.delay.update_period", "--update-period"},
+      {"episode.delay.warmup", "--delay-warmup"},
+      {"episode.delay.loss_probability", "--loss"},
+      {"episode.delay.extra_latency_max", "--extra-latency"},
+      {"episode.reward", "--reward"},
+      {"episode.relative_bearing", "--relative-bearing"},
+      {"episode.team_potential", "--team-potential"},
+      {"episode.evader_velocity", "--evader-velocity"},
+      {"episode.ring_progress", "--ring-progress"}};
+  for (const auto& [field, flag] : kFlags) {
+    const size_t at = message.find(field);
+    if (at != std::string::npos && message.compare(at + std::strlen(field), 4, " is ") == 0) {
+      return absl::StrCat(message, " (", flag, ")");
+    }
+  }
+  return message;
 }
 
 void AddBackendFlag(CLI::App* command, std::string* backend) {

@@ -46,6 +46,11 @@ class EpisodeFlags {
   absl::Status Apply(sim::EpisodeConfig* episode, const std::string& adopted_from = "",
                      std::vector<std::string>* overrides = nullptr) const;
 
+  // `message` (a sim::SpecDifference) with the flag that sets the episode
+  // field it names added: "episode.evader_velocity is true there but false
+  // here" + " (--evader-velocity)". Unchanged when it names no such field.
+  static std::string WithFlag(const std::string& message);
+
  private:
   sim::EpisodeConfig values_;
   std::string warmup_ = "true";

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "absl/strings/str_cat.h"
+#include "clients/cli/env_stack.h"
 #include "common/status_macros.h"
 #include "learner/demo_file.h"
 #include "learner/demo_render.h"
@@ -89,7 +90,8 @@ absl::Status LearningFlags::LoadDemos(const sim::EnvSpec& spec, learner::TrainCo
   if (!demos.ok())
     return absl::Status(demos.status().code(), absl::StrCat("--demos: ", demos.status().message()));
   if (absl::Status s = learner::CheckDemosMatch(*demos, spec); !s.ok()) {
-    return absl::InvalidArgumentError(absl::StrCat("--demos ", demos_, ": ", s.message()));
+    return absl::InvalidArgumentError(
+        absl::StrCat("--demos ", demos_, ": ", EpisodeFlags::WithFlag(std::string(s.message()))));
   }
   std::shared_ptr<learner::GroupPredictor> frozen;
   if (learner::PredictingEnv::IsLearned(c->predictor) && !demos->header.predictor_from.empty()) {

@@ -972,7 +972,7 @@ TEST(CliTest, BootstrapDaggerPresetRecordsItsRecipeAndLeavesPartsOut) {
            {"--leave-out wings --demos " + demos, "--leave-out: bootstrap-dagger has no part"},
            {"--leave-out dagger,dagger --demos " + demos, "--leave-out: \"dagger\" named twice"},
            {"--leave-out evader-velocity --demos " + demos,
-            "demos: observation has 30 entries there but 28"}}) {
+            "demos: episode.evader_velocity is true there but false here (--evader-velocity)"}}) {
     const Result r = RunCli(common + args + " --out " + bad);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;
