@@ -53,7 +53,9 @@ void PrintGeometryBytes(const geometry::World& world) {
   std::printf("\n");
 }
 
-int RunValidate(const std::string& file, bool quiet) {
+}  // namespace
+
+int ValidateLayoutFile(const std::string& file, bool quiet) {
   auto layout = geometry::LoadScenario(file);
   if (!layout.ok()) {
     std::fprintf(stderr, "invalid layout: %s\n", std::string(layout.status().message()).c_str());
@@ -95,6 +97,8 @@ int RunValidate(const std::string& file, bool quiet) {
   return 0;
 }
 
+namespace {
+
 int RunScenarios() {
   for (const auto& name : geometry::ListScenarios()) {
     auto layout = geometry::LoadScenario(name);
@@ -118,7 +122,7 @@ void AddLayoutCommands(CLI::App* app, int* exit_code) {
   auto quiet = std::make_shared<bool>(false);
   validate->add_option("FILE", *file, "layout JSON file or scenario name")->required();
   validate->add_flag("-q,--quiet", *quiet, "print nothing on success");
-  validate->callback([=]() { *exit_code = RunValidate(*file, *quiet); });
+  validate->callback([=]() { *exit_code = ValidateLayoutFile(*file, *quiet); });
 
   auto* scenarios = app->add_subcommand("scenarios", "List the shipped scenarios");
   scenarios->callback([=]() { *exit_code = RunScenarios(); });

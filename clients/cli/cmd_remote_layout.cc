@@ -1,5 +1,5 @@
-// `auvhunt layout validate|show FILE --server ADDR`: layouts checked by a
-// world service (the same rules as `auvhunt validate`, applied remotely).
+// `auvhunt layout validate|show FILE [--server ADDR]`: layouts checked here
+// (as `auvhunt validate`), or by a world service when --server is given.
 #include <grpcpp/grpcpp.h>
 
 #include <CLI/CLI.hpp>
@@ -13,6 +13,8 @@
 #include "auvhunt/v1/world.grpc.pb.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/server_flags.h"
+#include "geometry/layout.h"
+#include "geometry/scenarios.h"
 #include "proto/credentials.h"
 
 namespace auvhunt::cli {
@@ -20,6 +22,16 @@ namespace {
 
 int RunLayout(const std::string& action, const std::string& file, const std::string& server,
               const wire::ClientSecurity& security) {
+  if (server.empty()) {
+    if (action == "validate") return ValidateLayoutFile(file, /*quiet=*/false);
+    auto layout = geometry::LoadScenario(file);
+    if (!layout.ok()) {
+      std::fprintf(stderr, "invalid layout: %s\n", std::string(layout.status().message()).c_str());
+      return 1;
+    }
+    std::printf("%s\n", geometry::LayoutToJson(*layout).c_str());
+    return 0;
+  }
   std::ifstream in(file);
   if (!in) {
     std::fprintf(stderr, "auvhunt layout: %s: cannot read\n", file.c_str());
@@ -66,13 +78,16 @@ void AddRemoteLayoutCommand(CLI::App* app, int* exit_code) {
   AddLayoutFromOctomapCommand(layout, exit_code);
   for (const char* action : {"validate", "show"}) {
     auto file = std::make_shared<std::string>();
-    auto server = std::make_shared<std::string>("127.0.0.1:50051");
+    auto server = std::make_shared<std::string>();
     auto* sub = layout->add_subcommand(
         action, std::string(action) == "show"
-                    ? "Print the layout with every default filled in, as the server reads it"
-                    : "Validate a layout file on the server (exit 1 with the field if bad)");
+                    ? "Print the layout with every default filled in (as a world server reads "
+                      "it, with --server)"
+                    : "Validate a layout file as `auvhunt validate` does, or on a world server "
+                      "with --server (exit 1 with the field if bad)");
     sub->add_option("FILE", *file, "layout JSON file")->required();
-    sub->add_option("--server", *server, "auvhunt-world address")->capture_default_str();
+    sub->add_option("--server", *server,
+                    "check on this auvhunt-world instead of here (e.g. 127.0.0.1:50051)");
     auto security = std::make_shared<wire::ClientSecurity>();
     AddServerSecurityFlags(sub, security.get());
     const std::string name = action;

@@ -3,6 +3,8 @@
 #ifndef AUVHUNT_CLIENTS_CLI_COMMANDS_H_
 #define AUVHUNT_CLIENTS_CLI_COMMANDS_H_
 
+#include <string>
+
 namespace CLI {
 class App;
 }
@@ -11,13 +13,16 @@ namespace auvhunt::cli {
 
 // `auvhunt validate FILE` and `auvhunt scenarios`.
 void AddLayoutCommands(CLI::App* app, int* exit_code);
+// What `auvhunt validate FILE` does (also `layout validate` without
+// --server): its exit code, the summary printed unless `quiet`.
+int ValidateLayoutFile(const std::string& file, bool quiet);
 // `auvhunt run`: episodes of a policy, summary table or JSON lines.
 void AddRunCommand(CLI::App* app, int* exit_code);
 // `auvhunt plot`: trajectory views and training curves.
 void AddPlotCommand(CLI::App* app, int* exit_code);
 // `auvhunt predictors`: state predictors on recorded episodes.
 void AddPredictorsCommand(CLI::App* app, int* exit_code);
-// `auvhunt layout validate|show FILE --server ADDR` and `layout generate`.
+// `auvhunt layout validate|show FILE [--server ADDR]` and `layout generate`.
 void AddRemoteLayoutCommand(CLI::App* app, int* exit_code);
 // `auvhunt layout generate`, registered on the `layout` subcommand.
 void AddLayoutGenerateCommand(CLI::App* layout, int* exit_code);

@@ -1090,6 +1090,22 @@ TEST(CliTest, LayoutCommandsGoThroughTheServer) {
   EXPECT_NE(refused.output.find("evader"), std::string::npos) << refused.output;
 }
 
+// Without --server, `layout validate` is `validate` and `layout show` reads
+// the file here: no world server needed.
+TEST(CliTest, LayoutCommandsWorkHereWithoutAServer) {
+  const std::string good = std::string(AUVHUNT_SCENARIO_DIR) + "/test-a.json";
+  const Result validated = RunCli("layout validate '" + good + "'");
+  EXPECT_EQ(validated.exit_code, 0) << validated.output;
+  EXPECT_EQ(validated.output, RunCli("validate '" + good + "'").output);
+  const Result show = RunCli("layout show '" + good + "'");
+  EXPECT_EQ(show.exit_code, 0) << show.output;
+  EXPECT_NE(show.output.find("\"perception_m\""), std::string::npos) << "defaults filled in";
+  const std::string bad = WriteFile("bad_layout_here.json", R"({"hunters": [[1,1,1]]})");
+  const Result refused = RunCli("layout validate '" + bad + "'");
+  EXPECT_EQ(refused.exit_code, 1);
+  EXPECT_NE(refused.output.find("evader"), std::string::npos) << refused.output;
+}
+
 // The commands that take --server reach a TLS server with a bearer token
 // (certificate made by Debian's openssl at test time).
 TEST(CliTest, ServerCommandsSpeakTlsAndTokens) {
