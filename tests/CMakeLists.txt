@@ -24,7 +24,8 @@ add_test(NAME python_plot
 add_test(NAME evaluation_golden
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/evaluation_golden.py check)
 set_tests_properties(evaluation_golden PROPERTIES
-  ENVIRONMENT "AUVHUNT_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt;PYTHONDONTWRITEBYTECODE=1"
+  ENVIRONMENT "AUVHUNT_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt;PYTHONDONTWRITEBYTECODE=1;AUVHUNT_GOLDEN_JOBS=2"
+  PROCESSORS 2
   TIMEOUT 900)
 
 # The 3D episode viewer (auvhunt view) in a real browser: Debian's chromium,

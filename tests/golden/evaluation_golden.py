@@ -10,11 +10,15 @@ scenario with its number of hunters, a few frozen episodes each. `check`
 outcome, steps, return and first detection exactly. Learned cases run with
 no observation or channel flags: the command must adopt them from the actors.
 
-    tests/golden/evaluation_golden.py record [--only scripted,learned,ompl,v2]
+    tests/golden/evaluation_golden.py record [--only scripted,learned,ompl,v2] [--new]
     tests/golden/evaluation_golden.py check
+`record --new` records only the cases the file does not hold yet (a newly
+committed actor), leaving every recorded episode as it was. `check` runs the
+cases on AUVHUNT_GOLDEN_JOBS processes at once (default: the cores).
 Environment: AUVHUNT_BIN (default build/bin/auvhunt).
 """
 import argparse
+import concurrent.futures
 import glob
 import json
 import os
@@ -92,7 +96,7 @@ def binary():
     return os.environ.get("AUVHUNT_BIN", os.path.join(ROOT, "build", "bin", "auvhunt"))
 
 
-def record(only):
+def record(only, new_only=False):
     kept = {}
     if os.path.exists(GOLDEN):
         with open(GOLDEN) as f:
@@ -100,7 +104,7 @@ def record(only):
                 c = json.loads(line)
                 kept[c["case"]] = c
     for c in cases():
-        if c["kind"] not in only:
+        if c["kind"] not in only or (new_only and c["case"] in kept):
             continue
         args = c["args"] + c.get("recorded_with", [])
         c["episodes"] = run(binary(), args)
@@ -120,25 +124,26 @@ def check():
     failures = [f"{m}: no recorded result" for m in sorted(missing)]
     fields = ["episode", "seed", "outcome", "steps", "return", "reward_per_step",
               "first_detection_step"]
-    passed = 0
-    for c in golden:
+
+    def compare(c):
         try:
             got = run(binary(), c["args"])
         except RuntimeError as e:
-            failures.append(f"{c['case']}: {e}")
-            continue
+            return f"{c['case']}: {e}"
         want = c["episodes"]
-        bad = None
         if len(got) != len(want):
-            bad = f"{len(got)} episodes, recorded {len(want)}"
+            return f"{c['case']}: {len(got)} episodes, recorded {len(want)}"
         for g, w in zip(got, want):
             for k in fields:
-                if bad is None and g.get(k) != w.get(k):
-                    bad = f"episode {w['episode']} {k}: {g.get(k)!r}, recorded {w.get(k)!r}"
-        if bad:
-            failures.append(f"{c['case']}: {bad}")
-        else:
-            passed += 1
+                if g.get(k) != w.get(k):
+                    return f"{c['case']}: episode {w['episode']} {k}: {g.get(k)!r}, recorded {w.get(k)!r}"
+        return None
+
+    jobs = int(os.environ.get("AUVHUNT_GOLDEN_JOBS", os.cpu_count() or 1))
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        results = list(pool.map(compare, golden))
+    passed = sum(r is None for r in results)
+    failures += [r for r in results if r is not None]
     for line in failures:
         print("FAIL " + line)
     print(f"{passed} passed, {len(failures)} failed")
@@ -150,10 +155,11 @@ def main():
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("record", help="run every case and write the recorded results")
     r.add_argument("--only", default="scripted,learned,ompl,v2", help="kinds to record")
+    r.add_argument("--new", action="store_true", help="only the cases not recorded yet")
     sub.add_parser("check", help="compare every case with the recorded results")
     a = p.parse_args()
     if a.cmd == "record":
-        record(set(a.only.split(",")))
+        record(set(a.only.split(",")), a.new)
         return 0
     return check()
 
