@@ -11,6 +11,7 @@
 #include <sstream>
 #include <thread>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
@@ -188,6 +189,37 @@ void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
   ended_.notify_all();
 }
 
+std::vector<std::string> LearnerServiceImpl::RunArgs(const v1::StartRunRequest& request,
+                                                     const std::string& scenario) const {
+  std::vector<std::string> args =
+      *TrainArgs(request, scenario, store_->DemosDir(), store_->CurriculaDir());
+  const std::vector<std::string> worlds = WorldFlags();
+  args.insert(args.end(), worlds.begin(), worlds.end());
+  return args;
+}
+
+absl::StatusOr<std::string> LearnerServiceImpl::CheckRunSetup(const v1::StartRunRequest& request,
+                                                              const std::string& check_dir) {
+  std::string scenario = request.scenario();
+  if (!request.layout_json().empty()) {
+    scenario = check_dir + "/layout.json";
+    RETURN_IF_ERROR(WriteFileAtomically(scenario, request.layout_json()));
+  }
+  ChildSpec check;
+  check.argv = {options_.auvhunt_binary};
+  const std::vector<std::string> args = RunArgs(request, scenario);
+  check.argv.insert(check.argv.end(), args.begin(), args.end());
+  check.argv.insert(check.argv.end(), {"--out", check_dir + "/run", "--check"});
+  check.log_file = check_dir + "/check.log";
+  ASSIGN_OR_RETURN(const ChildExit exit, children_->RunToEnd(check, options_.check_timeout_s));
+  if (exit.ok()) return ReadWholeFile(check.log_file);
+  const std::string why = ErrorLine(check.log_file);
+  if (!options_.worlds.empty() && absl::StrContains(why, "server")) {
+    return absl::UnavailableError(absl::StrCat("the service's --world: ", why));
+  }
+  return absl::InvalidArgumentError(AsFieldError(why.empty() ? "the run cannot be set up" : why));
+}
+
 grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
                                           const v1::StartRunRequest* request, v1::Run* reply) {
   return GuardedCall(
@@ -215,78 +247,34 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
             TrainArgs(*request, "x", store_->DemosDir(), store_->CurriculaDir()).status());
         RETURN_IF_ERROR(TakeRunSlot(owner));
         bool launched = false;
-        auto release = [&] {
+        auto release = absl::MakeCleanup([&] {
           if (!launched) ReleaseRunSlot(owner);
-        };
+        });
         // The setup check runs in a folder of its own: a refused request
         // uses up no run id.
-        auto check_dir = store_->NewCheckDir();
-        if (!check_dir.ok()) {
-          release();
-          return check_dir.status();
-        }
-        auto drop_check = [&] {
+        ASSIGN_OR_RETURN(const std::string check_dir, store_->NewCheckDir());
+        auto drop_check = absl::MakeCleanup([&] {
           std::error_code ec;
-          fs::remove_all(*check_dir, ec);
-        };
-        std::string scenario_arg = request->scenario();
-        if (by_json) {
-          scenario_arg = *check_dir + "/layout.json";
-          if (auto s = WriteFileAtomically(scenario_arg, request->layout_json()); !s.ok()) {
-            drop_check();
-            release();
-            return s;
-          }
-        }
-        const std::vector<std::string> worlds = WorldFlags();
-        auto args_for = [&](const std::string& scenario) {
-          std::vector<std::string> full =
-              *TrainArgs(*request, scenario, store_->DemosDir(), store_->CurriculaDir());
-          full.insert(full.end(), worlds.begin(), worlds.end());
-          return full;
-        };
-        ChildSpec check;
-        check.argv = {options_.auvhunt_binary};
-        const std::vector<std::string> checked_args = args_for(scenario_arg);
-        check.argv.insert(check.argv.end(), checked_args.begin(), checked_args.end());
-        check.argv.insert(check.argv.end(), {"--out", *check_dir + "/run", "--check"});
-        check.log_file = *check_dir + "/check.log";
-        auto checked = children_->RunToEnd(check, options_.check_timeout_s);
-        if (!checked.ok() || !checked->ok()) {
-          const std::string why = ErrorLine(check.log_file);
-          drop_check();
-          release();
-          if (!checked.ok()) return checked.status();
-          if (!options_.worlds.empty() && absl::StrContains(why, "server")) {
-            return absl::UnavailableError(absl::StrCat("the service's --world: ", why));
-          }
-          return absl::InvalidArgumentError(
-              AsFieldError(why.empty() ? "the run cannot be set up" : why));
-        }
+          fs::remove_all(check_dir, ec);
+        });
         // "ok: ALGO on SCENARIO, N episodes" or (MAPPO) "..., N env-steps"
-        const std::string ok_line = ReadWholeFile(check.log_file);
-        auto id = store_->NewRunId();
-        if (!id.ok()) {
-          drop_check();
-          release();
-          return id.status();
-        }
-        const std::string dir = store_->RunDir(*id);
+        ASSIGN_OR_RETURN(const std::string ok_line, CheckRunSetup(*request, check_dir));
+        ASSIGN_OR_RETURN(const std::string id, store_->NewRunId());
+        const std::string dir = store_->RunDir(id);
+        std::string scenario_arg = request->scenario();
         std::error_code moved;
         if (by_json) {
           scenario_arg = dir + "/layout.json";
-          fs::rename(*check_dir + "/layout.json", scenario_arg, moved);
+          fs::rename(check_dir + "/layout.json", scenario_arg, moved);
         }
-        if (!moved) fs::rename(check.log_file, dir + "/check.log", moved);
-        drop_check();
+        if (!moved) fs::rename(check_dir + "/check.log", dir + "/check.log", moved);
         if (moved) {
-          release();
           return absl::InternalError(absl::StrCat("--runs: cannot move the checked run into ", dir,
                                                   ": ", moved.message()));
         }
-        const std::vector<std::string> full = args_for(scenario_arg);
+        const std::vector<std::string> full = RunArgs(*request, scenario_arg);
         RunRecord record;
-        record.run_id = *id;
+        record.run_id = id;
         record.args = full;
         record.algorithm = request->algorithm().empty() ? "sac" : request->algorithm();
         record.scenario = by_name ? request->scenario() : "layout_json";
@@ -303,7 +291,7 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
         }
         launched = true;  // Launch releases the slot when it fails
         RETURN_IF_ERROR(Launch(record, /*resume=*/false));
-        auto stored = store_->Get(*id);
+        auto stored = store_->Get(id);
         RETURN_IF_ERROR(stored.status());
         return Fill(*stored, reply);
       });

@@ -73,6 +73,16 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   // Starts `record`'s training process (`resume`: from its checkpoint) and
   // records it as running. The caller holds a slot (slots_).
   absl::Status Launch(RunRecord record, bool resume);
+  // The `auvhunt train` flags of `request` with `scenario` (a name, or its
+  // layout's file) and the service's world flags.
+  std::vector<std::string> RunArgs(const v1::StartRunRequest& request,
+                                   const std::string& scenario) const;
+  // `auvhunt train --check` of `request` in `check_dir` (its layout_json
+  // written there as layout.json, its log as check.log): the check's "ok: ..."
+  // output, or the error as the request's field (UNAVAILABLE for the
+  // service's world servers).
+  absl::StatusOr<std::string> CheckRunSetup(const v1::StartRunRequest& request,
+                                            const std::string& check_dir);
   // The child's end: the run's state from its exit and its files.
   void RunEnded(const std::string& run_id, ChildExit exit);
   // The run `run_id` if `owner` (OwnerOf a token) started it, else NOT_FOUND:
