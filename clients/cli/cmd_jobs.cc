@@ -146,6 +146,7 @@ void PrintRun(const v1::Run& r) {
               StateName(r.state()), r.algorithm().c_str(), r.scenario().c_str(), r.episodes(),
               target.c_str(), r.newest_checkpoint().empty() ? "-" : r.newest_checkpoint().c_str(),
               r.message().empty() ? "" : "  ", InCliWords(r.message()).c_str());
+  std::fflush(stdout);  // before the progress lines on stderr, also when piped
 }
 
 std::string ReadLocal(const std::string& path) {
@@ -254,7 +255,7 @@ int Watch(v1::LearnerService::Stub* stub, const JobsOptions& opt, const std::str
                  static_cast<long long>(p.transitions()), static_cast<long long>(p.updates()),
                  p.recent_episodes(), p.recent_success(), level.c_str(), p.recent_reward_per_step(),
                  p.updates_per_s(), p.eta_s(), p.message().empty() ? "" : " | ",
-                 p.message().c_str());
+                 InCliWords(p.message()).c_str());
   }
   const grpc::Status status = reader->Finish();
   if (!status.ok()) return Fail("watch", status);

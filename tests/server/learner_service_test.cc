@@ -433,8 +433,15 @@ TEST_F(LearnerServiceTest, ADeletedRunIsGoneAndItsIdIsNeverReused) {
     EXPECT_EQ(stub_->GetRun(&c, r, &gone).error_code(), grpc::StatusCode::NOT_FOUND);
   }
   StartLearner();  // a new process reads the store again
+  // Started from the command line and watched through a pipe: the run's
+  // line first, then its progress.
+  const std::string started =
+      Output(CliBinary() + " jobs start --watch --interval 0.2 --scenario learn-chase --episodes 1 " +
+             "--hidden 32 --eval-every 0 --learner " + learner_->address() + " 2>&1");
+  ASSERT_EQ(started.rfind("run-", 0), 0u) << started;
+  EXPECT_NE(started.find("finished"), std::string::npos) << started;
   v1::Run next;
-  ASSERT_TRUE(Start(ShortRun(1), &next).ok());
+  next.set_run_id(started.substr(0, started.find(' ')));
   EXPECT_NE(next.run_id(), run.run_id());
   EXPECT_GT(next.run_id(), run.run_id());
   grpc::ClientContext c;
