@@ -21,7 +21,7 @@ add_executable(auvhunt
   server_flags.cc
   stop_signals.cc
 )
-target_link_libraries(auvhunt PRIVATE auvhunt_viewer auvhunt_learner auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
+target_link_libraries(auvhunt PRIVATE auvhunt_viewer auvhunt_learner auvhunt_learner_service auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
   nlohmann_json::nlohmann_json absl::strings absl::str_format)
 target_compile_definitions(auvhunt PRIVATE
   AUVHUNT_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/clients/plot/auvhunt_plot.py")

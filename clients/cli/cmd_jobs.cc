@@ -5,6 +5,7 @@
 
 #include <CLI/CLI.hpp>
 #include <chrono>
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 #include <cstring>
@@ -22,6 +23,7 @@
 #include "clients/cli/commands.h"
 #include "clients/cli/server_flags.h"
 #include "proto/credentials.h"
+#include "server/job_requests.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -473,6 +475,24 @@ void AddJobsCommand(CLI::App* app, int* exit_code) {
   start->add_option("--interval", o->interval_s, "with --watch: seconds between lines")
       ->capture_default_str();
   start->allow_extras();
+  {
+    // The request's own fields, then its options; what is refused as an
+    // option and is not a field stays on this machine.
+    const std::vector<std::string> fields = {"algo", "scenario", "preset",
+                                             "seed", "episodes", "demos"};
+    std::string passed, refused;
+    for (const std::string& flag : fields) absl::StrAppend(&passed, " --", flag);
+    for (const std::string& flag : server::TakenTrainOptions()) absl::StrAppend(&passed, " --", flag);
+    for (const std::string& flag : server::RefusedTrainOptions()) {
+      const bool field = std::find(fields.begin(), fields.end(), flag) != fields.end();
+      if (!field && flag != "help" && flag != "h" && flag != "quiet" && flag != "q") {
+        absl::StrAppend(&refused, " --", flag);
+      }
+    }
+    start->footer(absl::StrCat(
+        "Passed on to `auvhunt train` on the service (see `auvhunt train --help`):", passed,
+        "\nRefused (server paths, or the service's own):", refused));
+  }
   start->callback([=]() { *exit_code = RunStart(*o, start->remaining()); });
 
   auto* watch = jobs->add_subcommand("watch", "Print a run's progress until it ends");

@@ -262,6 +262,22 @@ TEST(CliTest, EveryCommandHasHelp) {
   }
 }
 
+TEST(CliTest, JobsStartSaysWhichTrainFlagsItPassesOn) {
+  const Result r = RunCli("jobs start --help");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto passed = r.output.find("Passed on to `auvhunt train`");
+  const auto refused = r.output.find("Refused");
+  ASSERT_NE(passed, std::string::npos) << r.output;
+  ASSERT_NE(refused, std::string::npos) << r.output;
+  for (const char* flag : {" --algo", " --critic-layer-norm", " --curriculum", " --env-steps"}) {
+    const auto at = r.output.find(flag, passed);
+    EXPECT_TRUE(at != std::string::npos && at < refused) << flag << "\n" << r.output;
+  }
+  for (const char* flag : {" --out", " --overwrite", " --server"}) {
+    EXPECT_NE(r.output.find(flag, refused), std::string::npos) << flag << "\n" << r.output;
+  }
+}
+
 TEST(CliTest, TheCommandAndBothServicesTellTheirVersion) {
   const Result cli = RunCli("--version");
   EXPECT_EQ(cli.exit_code, 0) << cli.output;
