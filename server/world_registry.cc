@@ -1,6 +1,7 @@
 #include "server/world_registry.h"
 
 #include <algorithm>
+#include <exception>
 #include <random>
 #include <utility>
 
@@ -104,7 +105,12 @@ absl::StatusOr<std::shared_ptr<const geometry::World>> WorldRegistry::SharedWorl
   // grid's budgets); callers of the same layout meanwhile wait above.
   geometry::WorldOptions options;
   options.sonar_backend = backend;
-  auto built = geometry::World::Build(layout, options);
+  absl::StatusOr<std::shared_ptr<const geometry::World>> built;
+  try {
+    built = geometry::World::Build(layout, options);
+  } catch (const std::exception& e) {  // its waiters must hear of it too
+    built = absl::InternalError(absl::StrCat("the world could not be built: ", e.what()));
+  }
   if (!built.ok() && absl::StartsWith(built.status().message(), "sonar_backend: ")) {
     built = absl::Status(built.status().code(),
                          absl::StrCat("config.backend: ", built.status().message().substr(15)));
