@@ -144,6 +144,18 @@ absl::Status RemoteBatchedEnv::CreateShardWorld(Shard* shard) {
   }
   RETURN_IF_ERROR(FromGrpc(created, shard->address));
   shard->world_id = response.world_id();
+  // Claims the world at once (the server destroys a world nobody has named
+  // since its creation after its --unclaimed-ttl, however long the caller
+  // then takes to reset it).
+  {
+    grpc::ClientContext claim;
+    claim.set_deadline(std::chrono::system_clock::now() +
+                       std::chrono::milliseconds(static_cast<int>(1000 * wait_s)));
+    v1::GetSpecRequest named;
+    named.set_world_id(shard->world_id);
+    v1::GetSpecResponse spec;
+    RETURN_IF_ERROR(FromGrpc(shard->stub->GetSpec(&claim, named, &spec), shard->address));
+  }
   spec_ = wire::FromProto(response.spec());
   auto layout = geometry::ParseLayout(response.spec().layout_json());
   if (!layout.ok()) return layout.status();

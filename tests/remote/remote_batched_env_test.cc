@@ -214,6 +214,23 @@ TEST(RemoteBatchedEnvServersTest, SurvivesAServerRestartMidRun) {
   for (int t = 0; t < 20; ++t) ASSERT_TRUE((*remote)->Step(actions, &step).ok());
 }
 
+// The client names its world as soon as it is made, so a slow first reset
+// (demos loaded, pretraining) finds it still there past --unclaimed-ttl.
+TEST(RemoteBatchedEnvServersTest, ItsWorldIsClaimedAtCreation) {
+  ServerProcess server(0, {"--unclaimed-ttl", "1"});
+  ASSERT_GT(server.port(), 0);
+  remote::RemoteConfig rc;
+  rc.servers = {server.address()};
+  rc.scenario = "training";
+  rc.batch = JitteredConfig(2);
+  auto remote = remote::RemoteBatchedEnv::Create(rc);
+  ASSERT_TRUE(remote.ok()) << remote.status();
+  std::this_thread::sleep_for(std::chrono::seconds(7));  // past the TTL and the 5 s reaper
+  sim::BatchStep step;
+  ASSERT_TRUE((*remote)->Reset(&step).ok());
+  EXPECT_EQ((*remote)->recoveries(), 0) << "the world was not rebuilt";
+}
+
 TEST(RemoteBatchedEnvServersTest, AServerThatStaysAwayFailsClearly) {
   auto server = std::make_unique<ServerProcess>();
   ASSERT_GT(server->port(), 0);
