@@ -459,13 +459,26 @@ void AddLearnerFlags(CLI::App* command, JobsOptions* o) {
   AddServerSecurityFlags(command, &o->security);
 }
 
-}  // namespace
+// What `jobs start` passes on to `auvhunt train` on the service and what it
+// refuses, from the service's own lists: the request's fields, then its
+// options; what is refused as an option and is not a field stays here.
+std::string JobsStartFooter() {
+  const std::vector<std::string> fields = {"algo", "scenario", "preset", "seed", "episodes", "demos"};
+  std::string passed, refused;
+  for (const std::string& flag : fields) absl::StrAppend(&passed, " --", flag);
+  for (const std::string& flag : server::TakenTrainOptions()) absl::StrAppend(&passed, " --", flag);
+  for (const std::string& flag : server::RefusedTrainOptions()) {
+    const bool field = std::find(fields.begin(), fields.end(), flag) != fields.end();
+    if (!field && flag != "help" && flag != "h" && flag != "quiet" && flag != "q") {
+      absl::StrAppend(&refused, " --", flag);
+    }
+  }
+  return absl::StrCat("Passed on to `auvhunt train` on the service (see `auvhunt train --help`):",
+                      passed, "\nRefused (server paths, or the service's own):", refused);
+}
 
-void AddJobsCommand(CLI::App* app, int* exit_code) {
-  auto o = std::make_shared<JobsOptions>();
-  auto* jobs =
-      app->add_subcommand("jobs", "Training runs and evaluations on an auvhunt-learner service");
-  jobs->require_subcommand(1);
+// `auvhunt jobs start`: the flags of `auvhunt train`, sent as a StartRun.
+void AddJobsStartCommand(CLI::App* jobs, const std::shared_ptr<JobsOptions>& o, int* exit_code) {
   auto* start = jobs->add_subcommand(
       "start",
       "Start a run: the flags of `auvhunt train` (without --out); a local --scenario layout "
@@ -475,25 +488,18 @@ void AddJobsCommand(CLI::App* app, int* exit_code) {
   start->add_option("--interval", o->interval_s, "with --watch: seconds between lines")
       ->capture_default_str();
   start->allow_extras();
-  {
-    // The request's own fields, then its options; what is refused as an
-    // option and is not a field stays on this machine.
-    const std::vector<std::string> fields = {"algo", "scenario", "preset",
-                                             "seed", "episodes", "demos"};
-    std::string passed, refused;
-    for (const std::string& flag : fields) absl::StrAppend(&passed, " --", flag);
-    for (const std::string& flag : server::TakenTrainOptions()) absl::StrAppend(&passed, " --", flag);
-    for (const std::string& flag : server::RefusedTrainOptions()) {
-      const bool field = std::find(fields.begin(), fields.end(), flag) != fields.end();
-      if (!field && flag != "help" && flag != "h" && flag != "quiet" && flag != "q") {
-        absl::StrAppend(&refused, " --", flag);
-      }
-    }
-    start->footer(absl::StrCat(
-        "Passed on to `auvhunt train` on the service (see `auvhunt train --help`):", passed,
-        "\nRefused (server paths, or the service's own):", refused));
-  }
+  start->footer(JobsStartFooter());
   start->callback([=]() { *exit_code = RunStart(*o, start->remaining()); });
+}
+
+}  // namespace
+
+void AddJobsCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<JobsOptions>();
+  auto* jobs =
+      app->add_subcommand("jobs", "Training runs and evaluations on an auvhunt-learner service");
+  jobs->require_subcommand(1);
+  AddJobsStartCommand(jobs, o, exit_code);
 
   auto* watch = jobs->add_subcommand("watch", "Print a run's progress until it ends");
   AddLearnerFlags(watch, o.get());
