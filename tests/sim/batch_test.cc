@@ -175,6 +175,13 @@ TEST(BatchTest, RecordingStaysWithinItsBound) {
 // headers and rounding of every frame's four vectors included): the heap in
 // use with 4 kept episodes of 40 steps, less the same env's without any.
 TEST(BatchTest, RecordingsHeapStaysWithinItsBound) {
+  {
+    const size_t before = mallinfo2().uordblks;
+    std::vector<char> probe(1 << 20, 1);
+    if (mallinfo2().uordblks < before + probe.size()) {
+      GTEST_SKIP() << "this allocator (a sanitizer's) does not count its heap in mallinfo2";
+    }
+  }
   auto heap_with = [](int keep) {
     const size_t before = mallinfo2().uordblks;
     auto env = MakeEnv(3, 1, 0, keep, 40);
