@@ -175,19 +175,24 @@ TEST(BatchTest, RecordingStaysWithinItsBound) {
 // headers and rounding of every frame's four vectors included): the heap in
 // use with 4 kept episodes of 40 steps, less the same env's without any.
 TEST(BatchTest, RecordingsHeapStaysWithinItsBound) {
+  // In use: small blocks and mmapped ones.
+  auto heap = [] {
+    const struct mallinfo2 m = mallinfo2();
+    return m.uordblks + m.hblkhd;
+  };
   {
-    const size_t before = mallinfo2().uordblks;
-    std::vector<char> probe(1 << 20, 1);
-    if (mallinfo2().uordblks < before + probe.size()) {
+    const size_t before = heap();
+    std::vector<std::vector<char>> probe(256, std::vector<char>(1024, 1));
+    if (heap() < before + 256 * 1024) {
       GTEST_SKIP() << "this allocator (a sanitizer's) does not count its heap in mallinfo2";
     }
   }
-  auto heap_with = [](int keep) {
-    const size_t before = mallinfo2().uordblks;
+  auto heap_with = [&](int keep) {
+    const size_t before = heap();
     auto env = MakeEnv(3, 1, 0, keep, 40);
     ObservationDrivenPolicy policy(env->spec());
     EXPECT_TRUE(RunEpisodes(env.get(), &policy, 9).ok());
-    const size_t in_use = mallinfo2().uordblks - before;
+    const size_t in_use = heap() - before;
     return std::make_pair(in_use, env->recording_bytes_bound());
   };
   const auto [without, zero] = heap_with(0);
