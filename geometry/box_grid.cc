@@ -24,7 +24,8 @@ BoxGridPlan BoxGrid::Plan(const std::vector<Box>& boxes, size_t max_bytes) {
     y1 = std::max(y1, b.max.y() + kSlackM);
   }
   const double area = (x1 - plan.x0) * (y1 - plan.y0);
-  double cell = std::clamp(std::sqrt(area / std::max<size_t>(1, boxes.size())), kMinCellM, kMaxCellM);
+  double cell =
+      std::clamp(std::sqrt(area / std::max<size_t>(1, boxes.size())), kMinCellM, kMaxCellM);
   cell = std::max(cell, std::sqrt(area / kMaxCells));
   for (;;) {
     const double inv = 1.0 / cell;

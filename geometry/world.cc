@@ -349,9 +349,8 @@ size_t World::memory_bytes() const {
   // Each static box's FCL object and shape (and the shared pointer's
   // control block), each moving one's shape.
   constexpr size_t kSharedBlock = 2 * sizeof(void*);
-  bytes += impl_->box_objects.size() *
-           (sizeof(std::unique_ptr<CollisionObject>) + sizeof(CollisionObject) + sizeof(fcl::Boxd) +
-            kSharedBlock);
+  bytes += impl_->box_objects.size() * (sizeof(std::unique_ptr<CollisionObject>) +
+                                        sizeof(CollisionObject) + sizeof(fcl::Boxd) + kSharedBlock);
   bytes += impl_->moving_shapes.size() *
            (sizeof(std::shared_ptr<fcl::Boxd>) + sizeof(fcl::Boxd) + kSharedBlock);
   if (impl_->tree) bytes += impl_->tree->memory_bytes();

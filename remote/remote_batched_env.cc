@@ -191,20 +191,18 @@ absl::Status RemoteBatchedEnv::Recover(Shard* shard, const absl::Status& cause) 
     const absl::Status created = CreateShardWorld(shard);
     if (created.ok()) {
       ++recoveries_;
-      tell(absl::StrFormat("world server %s back after %.1f s, its world rebuilt (recovery %d)",
-                           shard->address,
-                           std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
-                               .count(),
-                           recoveries_));
+      tell(absl::StrFormat(
+          "world server %s back after %.1f s, its world rebuilt (recovery %d)", shard->address,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(),
+          recoveries_));
       return absl::OkStatus();
     }
     if (!Recoverable(created)) return created;
     last = created;
   }
-  absl::Status gone = absl::UnavailableError(absl::StrCat("server ", shard->address,
-                                                         " did not come back within ",
-                                                         config_.reconnect_timeout_s,
-                                                         " s: ", last.message()));
+  absl::Status gone =
+      absl::UnavailableError(absl::StrCat("server ", shard->address, " did not come back within ",
+                                          config_.reconnect_timeout_s, " s: ", last.message()));
   tell(std::string(gone.message()));
   return gone;
 }

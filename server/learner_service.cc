@@ -341,10 +341,11 @@ grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,
 
 grpc::Status LearnerServiceImpl::GetRun(grpc::ServerContext* context,
                                         const v1::GetRunRequest* request, v1::Run* reply) {
-  return GuardedCall("GetRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
-    ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
-    return Fill(record, reply);
-  });
+  return GuardedCall(
+      "GetRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
+        ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
+        return Fill(record, reply);
+      });
 }
 
 grpc::Status LearnerServiceImpl::ListRuns(grpc::ServerContext* context, const v1::ListRunsRequest*,
@@ -361,37 +362,39 @@ grpc::Status LearnerServiceImpl::ListRuns(grpc::ServerContext* context, const v1
 
 grpc::Status LearnerServiceImpl::StopRun(grpc::ServerContext* context,
                                          const v1::StopRunRequest* request, v1::Run* reply) {
-  return GuardedCall("StopRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
-    ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
-    {
-      std::unique_lock<std::mutex> lock(mu_);
-      if (running_.count(record.run_id) == 0) {
-        return absl::FailedPreconditionError(absl::StrCat(
-            "run_id: run ", record.run_id, " is ", RunStateName(record.state), ", not running"));
-      }
-      stopping_.insert(record.run_id);
-      // train checkpoints, then exits; a run still starting gets the signal
-      // once its pid is known.
-      const auto deadline = std::chrono::steady_clock::now() +
-                            std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                std::chrono::duration<double>(options_.stop_timeout_s));
-      bool signalled = false;
-      for (;;) {
-        auto it = running_.find(record.run_id);
-        if (it == running_.end()) break;
-        if (!signalled && it->second > 0) signalled = children_->Signal(it->second, SIGTERM);
-        if (ended_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() +
-                                                           std::chrono::milliseconds(100))) ==
-                std::cv_status::timeout &&
-            std::chrono::steady_clock::now() >= deadline) {
-          return absl::DeadlineExceededError(absl::StrCat(
-              "run ", record.run_id, " did not stop within ", options_.stop_timeout_s, " s"));
+  return GuardedCall(
+      "StopRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
+        ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
+        {
+          std::unique_lock<std::mutex> lock(mu_);
+          if (running_.count(record.run_id) == 0) {
+            return absl::FailedPreconditionError(absl::StrCat("run_id: run ", record.run_id, " is ",
+                                                              RunStateName(record.state),
+                                                              ", not running"));
+          }
+          stopping_.insert(record.run_id);
+          // train checkpoints, then exits; a run still starting gets the signal
+          // once its pid is known.
+          const auto deadline = std::chrono::steady_clock::now() +
+                                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                    std::chrono::duration<double>(options_.stop_timeout_s));
+          bool signalled = false;
+          for (;;) {
+            auto it = running_.find(record.run_id);
+            if (it == running_.end()) break;
+            if (!signalled && it->second > 0) signalled = children_->Signal(it->second, SIGTERM);
+            if (ended_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() +
+                                                               std::chrono::milliseconds(100))) ==
+                    std::cv_status::timeout &&
+                std::chrono::steady_clock::now() >= deadline) {
+              return absl::DeadlineExceededError(absl::StrCat(
+                  "run ", record.run_id, " did not stop within ", options_.stop_timeout_s, " s"));
+            }
+          }
         }
-      }
-    }
-    ASSIGN_OR_RETURN(record, store_->Get(request->run_id()));
-    return Fill(record, reply);
-  });
+        ASSIGN_OR_RETURN(record, store_->Get(request->run_id()));
+        return Fill(record, reply);
+      });
 }
 
 grpc::Status LearnerServiceImpl::ResumeRun(grpc::ServerContext* context,

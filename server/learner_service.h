@@ -31,10 +31,10 @@ struct LearnerServiceOptions {
   // tokens are one owner): 0 = none of its own. auvhunt-learner sets 1 when
   // it has tokens (--max-runs-per-token).
   int max_runs_per_token = 0;
-  int max_evaluations = 2;              // evaluations at once
-  double check_timeout_s = 300.0;       // the setup check of StartRun
-  double stop_timeout_s = 300.0;        // StopRun's wait for the checkpoint
-  double demos_timeout_s = 3600.0;      // a RecordDemos job
+  int max_evaluations = 2;                      // evaluations at once
+  double check_timeout_s = 300.0;               // the setup check of StartRun
+  double stop_timeout_s = 300.0;                // StopRun's wait for the checkpoint
+  double demos_timeout_s = 3600.0;              // a RecordDemos job
   int64_t max_upload_bytes = int64_t{1} << 30;  // one demo file
   wire::TokenCheck tokens;  // bearer tokens every call must carry (none = no check)
 };
@@ -128,12 +128,12 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   const LearnerServiceOptions options_;
   std::mutex mu_;
   std::condition_variable ended_;
-  int run_slots_ = 0;                     // runs running or being set up
+  int run_slots_ = 0;                       // runs running or being set up
   std::map<std::string, int> owner_slots_;  // the same, by owner
-  int evaluations_ = 0;                   // evaluations running
-  int uploads_ = 0;                       // upload ids handed out
-  std::map<std::string, pid_t> running_;  // run id → its process
-  std::set<std::string> stopping_;        // runs asked to stop by StopRun
+  int evaluations_ = 0;                     // evaluations running
+  int uploads_ = 0;                         // upload ids handed out
+  std::map<std::string, pid_t> running_;    // run id → its process
+  std::set<std::string> stopping_;          // runs asked to stop by StopRun
   bool service_stopping_ = false;
 };
 

@@ -209,7 +209,8 @@ absl::Status RunStore::Remove(const std::string& run_id) {
   // The tombstone first (its id is never reused), then the move out of runs/.
   if (!ec) WriteFileAtomically(tombstone.string(), "").IgnoreError();
   if (!ec) fs::rename(dir, gone, ec);
-  if (ec) return absl::InternalError(absl::StrCat("run_id: cannot remove ", run_id, ": ", ec.message()));
+  if (ec)
+    return absl::InternalError(absl::StrCat("run_id: cannot remove ", run_id, ": ", ec.message()));
   runs_.erase(it);
   fs::remove_all(gone, ec);  // what is left, Open() removes
   return absl::OkStatus();
@@ -225,7 +226,9 @@ absl::StatusOr<std::string> RunStore::NewCheckDir() {
       ++next_check_;
       return dir.string();
     }
-    if (ec) return absl::InternalError(absl::StrCat("--runs: cannot make ", dir.string(), ": ", ec.message()));
+    if (ec)
+      return absl::InternalError(
+          absl::StrCat("--runs: cannot make ", dir.string(), ": ", ec.message()));
   }
 }
 

@@ -4,9 +4,9 @@
 #include <grpcpp/grpcpp.h>
 
 #include <CLI/CLI.hpp>
-#include <chrono>
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -52,9 +52,12 @@ struct JobsOptions {
 // commands that call them, `options[flag]` as `--flag`.
 std::string InCliWords(const std::string& message) {
   static constexpr std::pair<const char*, const char*> kRpcs[] = {
-      {"StartRun", "`auvhunt jobs start`"},     {"StopRun", "`auvhunt jobs stop`"},
-      {"ResumeRun", "`auvhunt jobs resume`"},   {"DeleteRun", "`auvhunt jobs delete`"},
-      {"ExportPolicy", "`auvhunt jobs export`"}, {"UploadDemos", "`auvhunt jobs upload-demos`"},
+      {"StartRun", "`auvhunt jobs start`"},
+      {"StopRun", "`auvhunt jobs stop`"},
+      {"ResumeRun", "`auvhunt jobs resume`"},
+      {"DeleteRun", "`auvhunt jobs delete`"},
+      {"ExportPolicy", "`auvhunt jobs export`"},
+      {"UploadDemos", "`auvhunt jobs upload-demos`"},
       {"UploadCurriculum", "`auvhunt jobs upload-curriculum`"}};
   std::string out;
   for (size_t i = 0; i < message.size();) {
@@ -463,7 +466,8 @@ void AddLearnerFlags(CLI::App* command, JobsOptions* o) {
 // refuses, from the service's own lists: the request's fields, then its
 // options; what is refused as an option and is not a field stays here.
 std::string JobsStartFooter() {
-  const std::vector<std::string> fields = {"algo", "scenario", "preset", "seed", "episodes", "demos"};
+  const std::vector<std::string> fields = {"algo", "scenario", "preset",
+                                           "seed", "episodes", "demos"};
   std::string passed, refused;
   for (const std::string& flag : fields) absl::StrAppend(&passed, " --", flag);
   for (const std::string& flag : server::TakenTrainOptions()) absl::StrAppend(&passed, " --", flag);

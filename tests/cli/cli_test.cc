@@ -362,20 +362,21 @@ TEST(CliTest, RunPrintsTheSummaryAndJson) {
 // `eval` writes one of its frozen episodes' trajectory, as `run` does, and
 // refuses it under fine-tuning by the flag.
 TEST(CliTest, EvalWritesAFrozenEpisodesTrajectory) {
-  const std::string actors = std::string(AUVHUNT_SOURCE_DIR) + "/results/mappo-curriculum-dr-training-s1";
+  const std::string actors =
+      std::string(AUVHUNT_SOURCE_DIR) + "/results/mappo-curriculum-dr-training-s1";
   const std::string path = ::testing::TempDir() + "/eval-trajectory.json";
   std::filesystem::remove(path);
-  const Result r = RunCli("eval --checkpoint " + actors +
-                          " --scenario training --episodes 3 --trajectory-out " + path +
-                          " --trajectory-episode 2");
+  const Result r =
+      RunCli("eval --checkpoint " + actors + " --scenario training --episodes 3 --trajectory-out " +
+             path + " --trajectory-episode 2");
   ASSERT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("trajectory of episode 2 written to"), std::string::npos) << r.output;
   const nlohmann::json t = nlohmann::json::parse(ReadFile(path));
   EXPECT_GT(t["frames"].size(), 2u);
   EXPECT_EQ(t["episode"], 2);
-  const Result outside = RunCli("eval --checkpoint " + actors +
-                                " --scenario training --episodes 3 --trajectory-out " + path +
-                                " --trajectory-episode 3");
+  const Result outside =
+      RunCli("eval --checkpoint " + actors + " --scenario training --episodes 3 --trajectory-out " +
+             path + " --trajectory-episode 3");
   EXPECT_EQ(outside.exit_code, 2);
   EXPECT_NE(outside.output.find("--trajectory-episode: 3 is not among the 3 episodes"),
             std::string::npos)

@@ -435,9 +435,9 @@ TEST_F(LearnerServiceTest, ADeletedRunIsGoneAndItsIdIsNeverReused) {
   StartLearner();  // a new process reads the store again
   // Started from the command line and watched through a pipe: the run's
   // line first, then its progress.
-  const std::string started =
-      Output(CliBinary() + " jobs start --watch --interval 0.2 --scenario learn-chase --episodes 1 " +
-             "--hidden 32 --eval-every 0 --learner " + learner_->address() + " 2>&1");
+  const std::string started = Output(
+      CliBinary() + " jobs start --watch --interval 0.2 --scenario learn-chase --episodes 1 " +
+      "--hidden 32 --eval-every 0 --learner " + learner_->address() + " 2>&1");
   ASSERT_EQ(started.rfind("run-", 0), 0u) << started;
   EXPECT_NE(started.find("finished"), std::string::npos) << started;
   v1::Run next;
@@ -502,7 +502,8 @@ TEST_F(LearnerServiceTest, EachTokenSeesItsOwnRunsAndHasItsOwnQuota) {
   text << record.rdbuf();
   EXPECT_EQ(text.str().find("alpha-token"), std::string::npos);
   EXPECT_NE(text.str().find("\"owner\": \"sha256:"), std::string::npos) << text.str();
-  for (const auto& [token, id] : {std::pair{"alpha-token", a1.run_id()}, {"beta-token", b1.run_id()}}) {
+  for (const auto& [token, id] :
+       {std::pair{"alpha-token", a1.run_id()}, {"beta-token", b1.run_id()}}) {
     grpc::ClientContext c;
     as(token, &c);
     v1::StopRunRequest r;

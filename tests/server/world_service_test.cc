@@ -643,7 +643,8 @@ TEST_F(WorldServiceTest, AFullVolumeLayoutOfFourThousandBoxesIsBuiltWithinItsCou
   // The grid's 64 MiB budget, and a few hundred bytes for each box's
   // collision object, tree node and copies.
   EXPECT_GT(created.geometry_bytes(), uint64_t{4096} * 200);
-  EXPECT_LE(created.geometry_bytes(), geometry::WorldOptions{}.max_grid_bytes + (uint64_t{16} << 20));
+  EXPECT_LE(created.geometry_bytes(),
+            geometry::WorldOptions{}.max_grid_bytes + (uint64_t{16} << 20));
   // Its sonar (no world needed) and its episodes answer.
   v1::CastSonarRequest cast;
   cast.mutable_geometry()->set_layout_json(layout);
