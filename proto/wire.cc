@@ -231,6 +231,7 @@ absl::StatusOr<sim::BatchConfig> ConfigFromProto(const v1::WorldConfig& c,
   e.team_potential = c.team_potential();
   e.evader_velocity = c.evader_velocity();
   e.ring_progress = c.ring_progress();
+  e.ring_gaps = c.ring_gaps();
   e.max_steps = c.max_steps();
   config.layout_offset = c.layout_offset();
   if (!c.current_preset().empty() || c.has_current_speed()) {
@@ -272,6 +273,7 @@ void ConfigToProto(const sim::BatchConfig& config, v1::WorldConfig* out) {
   out->set_team_potential(config.episode.team_potential);
   out->set_evader_velocity(config.episode.evader_velocity);
   out->set_ring_progress(config.episode.ring_progress);
+  out->set_ring_gaps(config.episode.ring_gaps);
   out->set_layout_offset(config.layout_offset);
   out->set_max_steps(config.episode.max_steps);
   out->set_keep_trajectories(config.keep_trajectories);

@@ -103,6 +103,11 @@ EnvSpec MakeEnvSpec(int num_hunters, const EpisodeConfig& episode, const geometr
     o.push_back({"evader.v_left", -2, 2});
   }
   if (episode.ring_progress) o.push_back({"ring.progress", 0, 1});
+  if (episode.ring_gaps) {
+    for (const char* f : {"ring.gap_ahead", "ring.gap_behind", "ring.largest_gap"}) {
+      o.push_back({f, -1, 1});
+    }
+  }
   spec.action = {{"du", -1, 1}, {"dw", -1, 1}, {"dpsi", -1, 1}};
   auto& g = spec.global_state;
   for (int i = 0; i < num_hunters; ++i) {

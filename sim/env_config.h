@@ -53,6 +53,13 @@ struct EpisodeConfig {
   // hunters' filter holds it after this observation (RingProgressFilter): what
   // they remember of how far the ring has closed, made observable.
   bool ring_progress = false;
+  // Observation variant (docs/model.md#observation): three more numbers per
+  // hunter, last, the ring around the evader as the hunter sees it (its own
+  // position, its collaborators' as in the observation, the evader's
+  // horizontal bearings around the evader): the angle to the nearest
+  // collaborator counter-clockwise, clockwise, and the ring's largest gap,
+  // each as angle/π − 1. Where the hunter stands in the ring, made observable.
+  bool ring_gaps = false;
   // Reward `team` only: Φ_i = −d_i/100 + Φ_team with Φ_team = −[max(0, max_j d_j − R)
   // + R·max(0, gap − G)/G]/100 (R capture radius, G max gap; the gap term is 0
   // without the layout's gap rule), docs/model.md#rewards.

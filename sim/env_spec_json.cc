@@ -55,22 +55,26 @@ Json EpisodeToJson(const EpisodeConfig& e) {
   Json vehicle = Json::object();
   VehicleParams v = e.vehicle;
   ForEachVehicleField(v, [&](const char* name, double& x) { vehicle[name] = x; });
-  return {{"delay",
-           {{"latency", e.delay.latency},
-            {"update_period", e.delay.update_period},
-            {"warmup", e.delay.warmup == Warmup::kHold ? "hold" : "true"},
-            {"loss_probability", e.delay.loss_probability},
-            {"extra_latency_max", e.delay.extra_latency_max}}},
-          {"reward", RewardPresetName(e.reward)},
-          {"gamma", e.gamma},
-          {"jitter", e.jitter},
-          {"relative_bearing", e.relative_bearing},
-          {"team_potential", e.team_potential},
-          {"evader_velocity", e.evader_velocity},
-          {"ring_progress", e.ring_progress},
-          {"max_steps", e.max_steps},
-          {"dt", e.dt},
-          {"vehicle", vehicle}};
+  Json j = {{"delay",
+             {{"latency", e.delay.latency},
+              {"update_period", e.delay.update_period},
+              {"warmup", e.delay.warmup == Warmup::kHold ? "hold" : "true"},
+              {"loss_probability", e.delay.loss_probability},
+              {"extra_latency_max", e.delay.extra_latency_max}}},
+            {"reward", RewardPresetName(e.reward)},
+            {"gamma", e.gamma},
+            {"jitter", e.jitter},
+            {"relative_bearing", e.relative_bearing},
+            {"team_potential", e.team_potential},
+            {"evader_velocity", e.evader_velocity},
+            {"ring_progress", e.ring_progress},
+            {"max_steps", e.max_steps},
+            {"dt", e.dt},
+            {"vehicle", vehicle}};
+  // Written only when set, so the specs of runs made before the variant stay
+  // byte for byte what they were.
+  if (e.ring_gaps) j["ring_gaps"] = true;
+  return j;
 }
 
 EpisodeConfig EpisodeFromJson(const Json& j) {
@@ -89,6 +93,7 @@ EpisodeConfig EpisodeFromJson(const Json& j) {
   e.team_potential = j.value("team_potential", false);    // absent before reward `team`
   e.evader_velocity = j.value("evader_velocity", false);  // absent before the variant
   e.ring_progress = j.value("ring_progress", false);      // absent before the variant
+  e.ring_gaps = j.value("ring_gaps", false);              // absent unless set
   e.max_steps = j.at("max_steps").get<int>();
   e.dt = j.at("dt").get<double>();
   const Json& vehicle = j.at("vehicle");

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/angles.h"
+#include "sim/rules.h"
 
 namespace auvhunt::sim {
 namespace {
@@ -21,6 +22,12 @@ int EvaderOffset(int h) { return kOwnState + kTarget * (h - 1); }
 int CentroidOffset(int h) { return EvaderOffset(h) + kTarget; }
 int SonarOffset(int h) { return CentroidOffset(h) + kTarget; }
 
+// Counter-clockwise angle from bearing a to bearing b, in [0, 2π).
+double AngleFromTo(double a, double b) {
+  const double d = std::fmod(b - a, 2 * kPi);
+  return d < 0 ? d + 2 * kPi : d;
+}
+
 }  // namespace
 
 ObservationCodec::ObservationCodec(const EnvSpec& spec)
@@ -30,6 +37,7 @@ ObservationCodec::ObservationCodec(const EnvSpec& spec)
       relative_bearing_(spec.episode.relative_bearing),
       evader_velocity_(spec.episode.evader_velocity),
       ring_progress_(spec.episode.ring_progress),
+      ring_gaps_(spec.episode.ring_gaps),
       sonar_(spec.sonar) {}
 
 void ObservationCodec::WriteRelative(const VehicleState& self, const Vec3& target, float* o) const {
@@ -55,8 +63,8 @@ void ObservationCodec::Encode(const VehicleState& s, const Vec3* mates, const Ve
   o[4] = static_cast<float>(2.0 * s.u / vehicle_.u_max - 1.0);
   o[5] = static_cast<float>(s.w / vehicle_.w_max);
   o[6] = static_cast<float>(s.r / DegToRad(kYawRateScale));
-  WriteMates(s, mates, o);
   WriteRelative(s, evader, o + EvaderOffset(num_hunters_));
+  WriteMates(s, mates, o);
   const double half_fov = DegToRad(sonar_.half_fov_deg);
   float* z = o + SonarOffset(num_hunters_);
   for (const auto& zone : sonar.zones) {
@@ -78,24 +86,46 @@ void ObservationCodec::WriteMates(const VehicleState& self, const Vec3* mates, f
     centroid += mates[slot - 1];
   }
   WriteRelative(self, centroid / num_hunters_, o + CentroidOffset(num_hunters_));
+  if (ring_gaps_) WriteRingGaps(self, mates, o);
+}
+
+Vec3 ObservationCodec::ReadRelative(const Vec3& self, double heading, const float* o) const {
+  const Vec3 size = volume_.Size();
+  double phi = o[0] * kPi;
+  if (relative_bearing_) phi += heading;
+  const double dp = o[1] * std::max(size.x(), size.y()), dz = o[2] * size.z();
+  return Vec3(self.x() + dp * std::cos(phi), self.y() + dp * std::sin(phi), self.z() + dz);
+}
+
+void ObservationCodec::WriteRingGaps(const VehicleState& self, const Vec3* mates, float* o) const {
+  const Vec3 evader = ReadRelative(self.position, self.heading, o + EvaderOffset(num_hunters_));
+  auto bearing = [&](const Vec3& p) { return std::atan2(p.y() - evader.y(), p.x() - evader.x()); };
+  const double own = bearing(self.position);
+  double ahead = 2 * kPi, behind = 2 * kPi;
+  std::vector<Vec3> ring(mates, mates + num_hunters_ - 1);
+  for (const Vec3& mate : ring) {
+    const double b = bearing(mate);
+    ahead = std::min(ahead, AngleFromTo(own, b));
+    behind = std::min(behind, AngleFromTo(b, own));
+  }
+  ring.push_back(self.position);
+  const double largest = LargestBearingGap(ring, evader);
+  float* g = o + SonarOffset(num_hunters_) + 2 * geometry::kSonarZones +
+             (evader_velocity_ ? 2 : 0) + (ring_progress_ ? 1 : 0);
+  g[0] = static_cast<float>(ahead / kPi - 1.0);
+  g[1] = static_cast<float>(behind / kPi - 1.0);
+  g[2] = static_cast<float>(largest / kPi - 1.0);
 }
 
 ObservationView ObservationCodec::Decode(const float* o) const {
   const Vec3 size = volume_.Size();
-  const double lh = std::max(size.x(), size.y());
-  const double lz = size.z();
   ObservationView v;
   for (int a = 0; a < 3; ++a) v.self[a] = volume_.min[a] + (o[a] + 1.0) * 0.5 * size[a];
   v.heading = o[3] * kPi;
   v.u = (o[4] + 1.0) * 0.5 * vehicle_.u_max;
   v.w = o[5] * vehicle_.w_max;
   v.r = o[6] * DegToRad(kYawRateScale);
-  auto target = [&](int n) {
-    double phi = o[n] * kPi;
-    if (relative_bearing_) phi += v.heading;
-    const double dp = o[n + 1] * lh, dz = o[n + 2] * lz;
-    return Vec3(v.self.x() + dp * std::cos(phi), v.self.y() + dp * std::sin(phi), v.self.z() + dz);
-  };
+  auto target = [&](int n) { return ReadRelative(v.self, v.heading, o + n); };
   v.mates.reserve(num_hunters_ - 1);
   for (int slot = 1; slot < num_hunters_; ++slot) v.mates.push_back(target(MateOffset(slot)));
   v.evader = target(EvaderOffset(num_hunters_));

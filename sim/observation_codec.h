@@ -39,14 +39,16 @@ class ObservationCodec {
   // of), the evader's position, their centroid and the sonar zones.
   // With the evader_velocity variant, `evader_velocity` (world frame, already
   // divided by the evader's speed) is written in the hunter's frame; with the
-  // ring_progress variant, `ring_progress` ([0, 1]) after it, last.
+  // ring_progress variant, `ring_progress` ([0, 1]) after it; with the
+  // ring_gaps variant its three numbers, last.
   void Encode(const VehicleState& self, const Vec3* mates, const Vec3& evader,
               const geometry::SonarReading& sonar, float* obs,
               const Vec3& evader_velocity = Vec3::Zero(), double ring_progress = 0.0) const;
 
   // Rewrites the collaborator slots and the centroid of one hunter's
   // observation `obs` for a hunter at `self` that believes its collaborators
-  // are at `mates` (H − 1, cyclic order); the rest is left as it is.
+  // are at `mates` (H − 1, cyclic order), and with the ring_gaps variant its
+  // ring gaps (around the evader `obs` holds); the rest is left as it is.
   void WriteMates(const VehicleState& self, const Vec3* mates, float* obs) const;
 
   // Decodes one hunter's observation back to world units.
@@ -73,6 +75,11 @@ class ObservationCodec {
  private:
   // Writes (ϕ, d_p, d_z) of `target` seen from `self` at obs[0..2].
   void WriteRelative(const VehicleState& self, const Vec3& target, float* obs) const;
+  // The position whose (ϕ, d_p, d_z) from `self` are obs[0..2].
+  Vec3 ReadRelative(const Vec3& self, double heading, const float* obs) const;
+  // The ring_gaps variant's three numbers for a hunter at `self` with
+  // collaborators `mates`, around the evader that `obs` holds.
+  void WriteRingGaps(const VehicleState& self, const Vec3* mates, float* obs) const;
 
   int num_hunters_;
   geometry::Box volume_;
@@ -80,6 +87,7 @@ class ObservationCodec {
   bool relative_bearing_;
   bool evader_velocity_;
   bool ring_progress_;
+  bool ring_gaps_;
   geometry::SonarConfig sonar_;
 };
 

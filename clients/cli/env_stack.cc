@@ -73,6 +73,10 @@ void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& default
       "--ring-progress", values_.ring_progress,
       "observation variant: the ring's closing progress as the scripted hunters' filter holds it "
       "(1 more number per hunter)");
+  ring_gaps_ = command->add_flag(
+      "--ring-gaps", values_.ring_gaps,
+      "observation variant: the angles around the evader to the nearest collaborator on either "
+      "side and the ring's largest gap (3 more numbers per hunter, docs/model.md#observation)");
   team_potential_ = command->add_flag(
       "--team-potential", values_.team_potential,
       "reward team: add the team capture margin (farthest hunter, bearing gap) to the potential");
@@ -114,6 +118,8 @@ absl::Status EpisodeFlags::Apply(sim::EpisodeConfig* episode, const std::string&
            &episode->evader_velocity, adopted_from, overrides);
   Override(ring_progress_, "--ring-progress", values_.ring_progress, &episode->ring_progress,
            adopted_from, overrides);
+  Override(ring_gaps_, "--ring-gaps", values_.ring_gaps, &episode->ring_gaps, adopted_from,
+           overrides);
   Override(team_potential_, "--team-potential", values_.team_potential, &episode->team_potential,
            adopted_from, overrides);
   if (episode->team_potential && episode->reward != sim::RewardPreset::kTeam) {
@@ -133,7 +139,8 @@ std::string EpisodeFlags::WithFlag(const std::string& message) {
       {"episode.relative_bearing", "--relative-bearing"},
       {"episode.team_potential", "--team-potential"},
       {"episode.evader_velocity", "--evader-velocity"},
-      {"episode.ring_progress", "--ring-progress"}};
+      {"episode.ring_progress", "--ring-progress"},
+      {"episode.ring_gaps", "--ring-gaps"}};
   for (const auto& [field, flag] : kFlags) {
     const size_t at = message.find(field);
     if (at != std::string::npos && message.compare(at + std::strlen(field), 4, " is ") == 0) {

@@ -65,6 +65,7 @@ class EpisodeFlags {
   CLI::Option* team_potential_ = nullptr;
   CLI::Option* evader_velocity_ = nullptr;
   CLI::Option* ring_progress_ = nullptr;
+  CLI::Option* ring_gaps_ = nullptr;
 };
 
 // Registers --backend (StackConfig::backend) on `command`, into `backend`.

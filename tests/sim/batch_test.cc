@@ -119,7 +119,9 @@ TEST(BatchTest, ASetOfLayoutsEqualsItsLayoutsRunOneByOne) {
   for (int e = 0; e < n; ++e) {
     const int layout = (e + 1) % 3;
     for (const auto& recorded : (*set)->recorded()) {
-      if (recorded.summary.episode == e) EXPECT_EQ(recorded.world, worlds[layout]) << e;
+      if (recorded.summary.episode == e) {
+        EXPECT_EQ(recorded.world, worlds[layout]) << e;
+      }
     }
     BatchConfig one = config;
     one.num_envs = 1;

@@ -55,6 +55,25 @@ TEST(EnvSpecTest, JsonRoundTripsExactly) {
   EXPECT_EQ(back->global_state.size(), spec.global_state.size());
 }
 
+// The ring_gaps variant is written only when set: the specs of runs made
+// before it read and write back as they were.
+TEST(EnvSpecTest, TheRingGapsVariantRoundTripsAndIsAbsentWhenUnset) {
+  EpisodeConfig episode;
+  const std::string plain = SpecToJson(SpecOf("training", episode));
+  EXPECT_EQ(plain.find("ring_gaps"), std::string::npos);
+  episode.ring_gaps = true;
+  const EnvSpec spec = SpecOf("training", episode);
+  EXPECT_EQ(spec.observation_size(), 43);
+  auto back = SpecFromJson(SpecToJson(spec));
+  ASSERT_TRUE(back.ok()) << back.status();
+  EXPECT_TRUE(back->episode.ring_gaps);
+  EXPECT_EQ(back->observation_size(), 43);
+  EXPECT_EQ(SpecDifference(spec, *back), "");
+  auto old = SpecFromJson(plain);
+  ASSERT_TRUE(old.ok());
+  EXPECT_NE(SpecDifference(spec, *old), "");
+}
+
 TEST(EnvSpecTest, DifferenceNamesTheFirstDifferingField) {
   EpisodeConfig a, b;
   b.delay.latency = 0;

@@ -8,6 +8,7 @@
 
 #include <cmath>
 
+#include "common/angles.h"
 #include "geometry/scenarios.h"
 #include "sim/local_batched_env.h"
 #include "sim/policy.h"
@@ -190,6 +191,47 @@ TEST(ObservationCodecTest, EvaderVelocityVariantIsInTheHuntersFrame) {
     EXPECT_NEAR(world_v.norm(), 1.0, 0.05) << "the evader runs at its speed in still water";
     if (i == 0) first = world_v;
     EXPECT_NEAR((world_v - first).norm(), 0.0, 1e-4) << i;
+  }
+}
+
+// Variant ring_gaps: three more numbers, last, the angles around the evader
+// from the hunter to its nearest collaborator counter-clockwise and clockwise
+// and the ring's largest gap, each angle/π − 1; the predictor slot's rewrite
+// of the collaborators rewrites them too.
+TEST(ObservationCodecTest, RingGapsVariantIsWhereTheHunterStandsInTheRing) {
+  for (bool relative : {false, true}) {
+    auto world = *geometry::World::Build(*geometry::LoadScenario("training"));
+    BatchConfig config;
+    config.episode.relative_bearing = relative;
+    config.episode.ring_gaps = true;
+    const EnvSpec spec = (*LocalBatchedEnv::Create(world, config))->spec();
+    const int d = spec.observation_size();
+    ASSERT_EQ(d, 43);
+    EXPECT_EQ(spec.observation[d - 3].name, "ring.gap_ahead");
+    EXPECT_EQ(spec.observation[d - 1].name, "ring.largest_gap");
+    const ObservationCodec codec(spec);
+    const Vec3 evader(250, 240, 90);
+    auto at = [&](double deg) {
+      const double a = DegToRad(deg);
+      return Vec3(evader.x() + 30 * std::cos(a), evader.y() + 30 * std::sin(a), 95);
+    };
+    VehicleState self;
+    self.position = at(0);
+    self.heading = 1.1;
+    std::vector<Vec3> mates = {at(90), at(180), at(200), at(300), at(330)};
+    geometry::SonarReading sonar;
+    std::vector<float> obs(d);
+    codec.Encode(self, mates.data(), evader, sonar, obs.data());
+    EXPECT_NEAR(obs[d - 3], 90.0 / 180 - 1, 1e-4) << "ahead: the mate at 90°";
+    EXPECT_NEAR(obs[d - 2], 30.0 / 180 - 1, 1e-4) << "behind: the mate at 330°";
+    EXPECT_NEAR(obs[d - 1], 100.0 / 180 - 1, 1e-4) << "largest: 200° to 300°";
+    // A predictor believes the mate at 90° is at 150°: 150° ahead, and the
+    // largest gap is now 0° to 150°.
+    mates[0] = at(150);
+    codec.WriteMates(self, mates.data(), obs.data());
+    EXPECT_NEAR(obs[d - 3], 150.0 / 180 - 1, 1e-4);
+    EXPECT_NEAR(obs[d - 2], 30.0 / 180 - 1, 1e-4);
+    EXPECT_NEAR(obs[d - 1], 150.0 / 180 - 1, 1e-4);
   }
 }
 

@@ -46,6 +46,7 @@ CONFIG_FIELDS = (
     "team_potential",
     "evader_velocity",
     "ring_progress",
+    "ring_gaps",
     "layout_offset",
     "backend",
 )
