@@ -85,7 +85,8 @@ TEST_F(RemoteBatchedEnvTest, EqualsInProcessForTheSameSeed) {
 }
 
 // A lossy acoustic channel gives the same per-link views and ages over gRPC,
-// also in the final rows of the episodes that end.
+// also in the final rows of the episodes that end, and the same observation
+// variants.
 TEST_F(RemoteBatchedEnvTest, LossyChannelEqualsInProcess) {
   auto layout = *geometry::LoadScenario("training");
   auto world = *geometry::World::Build(layout);
@@ -93,6 +94,9 @@ TEST_F(RemoteBatchedEnvTest, LossyChannelEqualsInProcess) {
   config.episode.max_steps = 20;
   config.episode.delay.loss_probability = 0.3;
   config.episode.delay.extra_latency_max = 2;
+  // Observation variants cross the wire as settings of the world's episodes.
+  config.episode.evader_velocity = true;
+  config.episode.ring_gaps = true;
   auto local = *sim::LocalBatchedEnv::Create(world, config);
   remote::RemoteConfig rc;
   rc.servers = {server_->address()};
