@@ -58,7 +58,7 @@ class OnPolicyLoop {
         term_sums_(n_, h_),
         finetune_from_(std::move(finetune_from)),
         finetune_episodes_(finetune_episodes) {
-    // Fine-tuning is on the full task (docs/learner.md#protocols).
+    // Fine-tuning is on the full task (docs/model.md#evaluation-protocols).
     if (config.curriculum != nullptr && finetune_from_.empty()) {
       curriculum_ = std::make_unique<CurriculumRun>(*config.curriculum, config.seed);
     }

@@ -52,7 +52,7 @@ class TrainingLoop {
         imitate_(dagger_ && !config.dagger.sac),
         jump_start_(finetune ? JumpStartConfig{} : config.jump_start, env->num_envs()),
         term_sums_(env->num_envs(), spec_.num_hunters) {
-    // Fine-tuning is on the full task (docs/learner.md#protocols).
+    // Fine-tuning is on the full task (docs/model.md#evaluation-protocols).
     if (config.curriculum != nullptr && !finetune) {
       curriculum_ = std::make_unique<CurriculumRun>(*config.curriculum, config.seed);
     }

@@ -35,6 +35,11 @@ add_test(NAME viewer_browser
           --auvhunt ${PROJECT_BINARY_DIR}/bin/auvhunt --work ${CMAKE_CURRENT_BINARY_DIR}/viewer_browser)
 set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120)
 
+# Every page and section of docs/ that the repository cites exists, and nothing
+# cites a specification outside it.
+add_test(NAME doc_links
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/doc_links.py --root ${PROJECT_SOURCE_DIR})
+
 # No function of the repository's C++ over 120 lines.
 add_test(NAME function_lengths
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --limit 120)
