@@ -12,7 +12,9 @@ endif()
 option(AUVHUNT_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(AUVHUNT_BUILD_BENCH "Build the Google Benchmark cases" ON)
 
-add_compile_options(-Wall -Wextra)
+# -Werror=switch: a switch over an enum that misses one of its values does not
+# compile (learner/algorithm.h relies on it).
+add_compile_options(-Wall -Wextra -Werror=switch)
 
 # A sanitizer build (scripts/sanitize.sh): e.g. "address,undefined" or "thread".
 set(AUVHUNT_SANITIZE "" CACHE STRING "sanitizers for every target (-fsanitize=...), empty = none")

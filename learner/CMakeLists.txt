@@ -9,6 +9,12 @@ target_link_libraries(auvhunt_curriculum
   PUBLIC auvhunt_sim
   PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format)
 
+# The algorithms by name, torch-free: the learner service checks requests
+# with it.
+add_library(auvhunt_algorithm algorithm.cc)
+target_include_directories(auvhunt_algorithm PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_algorithm PUBLIC absl::status absl::statusor PRIVATE absl::strings)
+
 add_library(auvhunt_learner
   checkpoint.cc
   cpu_threads.cc
@@ -45,7 +51,7 @@ add_library(auvhunt_learner
 )
 target_include_directories(auvhunt_learner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_learner
-  PUBLIC auvhunt_sim auvhunt_curriculum Eigen3::Eigen
+  PUBLIC auvhunt_sim auvhunt_curriculum auvhunt_algorithm Eigen3::Eigen
   PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json absl::strings absl::str_format
           ${CMAKE_DL_LIBS})
 # torch/torch.h defines glog-style CHECK/LOG macros and warns a lot in its

@@ -25,11 +25,33 @@ const std::vector<std::string>& LayoutFields() {
   return kFields;
 }
 
+// MAPPO's part of DescribeLearner.
+void DescribeMappo(const MappoConfig& m, nlohmann::json* out) {
+  nlohmann::json& j = *out;
+  j["hidden"] = m.hidden;
+  j["networks"] = "shared";
+  j["mappo"] = {{"rollout_steps", m.rollout_steps},
+                {"epochs", m.epochs},
+                {"minibatches", m.minibatches},
+                {"clip", m.clip},
+                {"lr", m.lr},
+                {"adam_eps", m.adam_eps},
+                {"entropy_coef", m.entropy_coef},
+                {"value_coef", m.value_coef},
+                {"huber_delta", m.huber_delta},
+                {"max_grad_norm", m.max_grad_norm},
+                {"gamma", m.gamma},
+                {"lambda", m.lambda},
+                {"initial_log_std", m.initial_log_std},
+                {"value_norm", m.value_norm},
+                {"env_steps", m.env_steps}};
+}
+
 // The learner's side of the run description (the environment's is the spec).
 nlohmann::json DescribeLearner(const TrainConfig& c) {
   nlohmann::json j = {
-      {"algorithm", c.algorithm},
-      {"learner", c.algorithm == "maddpg" || c.algorithm == "mappo" ? c.algorithm : "sac"},
+      {"algorithm", AlgorithmName(c.algorithm)},
+      {"learner", LearnerName(LearnerOf(c.algorithm))},
       {"scenario", c.scenario},
       {"predictor", c.predictor},
       {"preset", c.preset},
@@ -69,32 +91,19 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
   if (c.curriculum != nullptr) {
     j["curriculum"] = nlohmann::json::parse(CurriculumToJson(*c.curriculum));
   }
-  if (c.algorithm == "mappo") {
-    const MappoConfig& m = c.mappo;
-    j["hidden"] = m.hidden;
-    j["networks"] = "shared";
-    j["mappo"] = {{"rollout_steps", m.rollout_steps},
-                  {"epochs", m.epochs},
-                  {"minibatches", m.minibatches},
-                  {"clip", m.clip},
-                  {"lr", m.lr},
-                  {"adam_eps", m.adam_eps},
-                  {"entropy_coef", m.entropy_coef},
-                  {"value_coef", m.value_coef},
-                  {"huber_delta", m.huber_delta},
-                  {"max_grad_norm", m.max_grad_norm},
-                  {"gamma", m.gamma},
-                  {"lambda", m.lambda},
-                  {"initial_log_std", m.initial_log_std},
-                  {"value_norm", m.value_norm},
-                  {"env_steps", m.env_steps}};
-  }
-  if (c.algorithm == "maddpg") {
-    j["noise_start"] = c.maddpg.noise_start;
-    j["noise_end"] = c.maddpg.noise_end;
-    j["noise_decay_transitions"] = c.maddpg.noise_decay_transitions;
-    j["grad_clip"] = c.maddpg.grad_clip;
-    j["action_l2"] = c.maddpg.action_l2;
+  switch (LearnerOf(c.algorithm)) {
+    case Learner::kSac:
+      break;
+    case Learner::kMappo:
+      DescribeMappo(c.mappo, &j);
+      break;
+    case Learner::kMaddpg:
+      j["noise_start"] = c.maddpg.noise_start;
+      j["noise_end"] = c.maddpg.noise_end;
+      j["noise_decay_transitions"] = c.maddpg.noise_decay_transitions;
+      j["grad_clip"] = c.maddpg.grad_clip;
+      j["action_l2"] = c.maddpg.action_l2;
+      break;
   }
   return j;
 }
@@ -102,11 +111,11 @@ nlohmann::json DescribeLearner(const TrainConfig& c) {
 ActorInfo DescribeActors(const TrainConfig& config, const sim::EnvSpec& spec,
                          const TeamAgent& agent) {
   ActorInfo info;
-  info.algorithm = config.algorithm;
+  info.algorithm = AlgorithmName(config.algorithm);
   info.scenario = config.scenario;
   info.num_hunters = spec.num_hunters;
   info.obs_dim = spec.observation_size();
-  const bool mappo = config.algorithm == "mappo";
+  const bool mappo = IsOnPolicy(config.algorithm);
   info.hidden = mappo ? config.mappo.hidden : config.sac.hidden;
   info.outputs = agent.actor_outputs();
   info.members = mappo || config.sac.layout == NetworkLayout::kShared ? 1 : spec.num_hunters;
@@ -326,7 +335,14 @@ absl::StatusOr<CheckpointCounters> ReadCounters(const std::string& checkpoint) {
 absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
   ASSIGN_OR_RETURN(nlohmann::json j, ReadState(checkpoint));
   TrainConfig c;
-  c.algorithm = j.value("algorithm", c.algorithm);
+  {
+    auto algorithm = ParseAlgorithm(j.value("algorithm", std::string("sac")));
+    if (!algorithm.ok()) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(checkpoint, ": algorithm: ", algorithm.status().message()));
+    }
+    c.algorithm = *algorithm;
+  }
   c.scenario = j.value("scenario", c.scenario);
   c.predictor = j.value("predictor", c.predictor);
   c.sac.hidden = j.value("hidden", 256);
@@ -339,7 +355,7 @@ absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
   c.sac.entropy_backup = j.value("entropy_backup", true);
   c.sac.target_entropy = j.value("target_entropy", c.sac.target_entropy);
   c.sac.initial_alpha = j.value("initial_alpha", c.sac.initial_alpha);
-  if (c.algorithm == "maddpg") {
+  if (LearnerOf(c.algorithm) == Learner::kMaddpg) {
     c.sac.actor_lr = j.value("lr", c.sac.actor_lr);
     c.sac.critic_lr = j.value("critic_lr", c.sac.critic_lr);
     c.sac.gamma = j.value("gamma", c.sac.gamma);
@@ -351,7 +367,7 @@ absl::StatusOr<TrainConfig> ReadTrainConfig(const std::string& checkpoint) {
     c.maddpg.grad_clip = j.value("grad_clip", c.maddpg.grad_clip);
     c.maddpg.action_l2 = j.value("action_l2", c.maddpg.action_l2);
   }
-  if (c.algorithm == "mappo" && j.contains("mappo")) {
+  if (IsOnPolicy(c.algorithm) && j.contains("mappo")) {
     // Fine-tuning keeps the run's PPO settings.
     const nlohmann::json& m = j["mappo"];
     MappoConfig& p = c.mappo;

@@ -438,9 +438,9 @@ void OnPolicyLoop::PrintProgress(bool force) {
 absl::StatusOr<TrainResult> TrainOnPolicy(sim::BatchedEnv* env, sim::BatchedEnv* eval_env,
                                           const TrainConfig& config) {
   RETURN_IF_ERROR(config.Validate());
-  if (config.algorithm != "mappo") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("algo: ", config.algorithm, " is not an on-policy learner (mappo)"));
+  if (!IsOnPolicy(config.algorithm)) {
+    return absl::InvalidArgumentError(absl::StrCat("algo: ", AlgorithmName(config.algorithm),
+                                                   " is not an on-policy learner (mappo)"));
   }
   OnPolicyLoop loop(env, eval_env, config);
   return loop.Run();

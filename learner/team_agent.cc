@@ -5,13 +5,19 @@
 
 namespace auvhunt::learner {
 
-std::unique_ptr<TeamAgent> MakeTeamAgent(const std::string& algorithm, int num_hunters, int obs_dim,
+std::unique_ptr<TeamAgent> MakeTeamAgent(Algorithm algorithm, int num_hunters, int obs_dim,
                                          const SacConfig& networks, const MaddpgConfig& maddpg,
                                          uint64_t seed, int central_dim) {
-  if (algorithm == "maddpg") {
-    return std::make_unique<MaddpgAgent>(num_hunters, obs_dim, networks, maddpg, seed, central_dim);
+  switch (LearnerOf(algorithm)) {
+    case Learner::kMaddpg:
+      return std::make_unique<MaddpgAgent>(num_hunters, obs_dim, networks, maddpg, seed,
+                                           central_dim);
+    case Learner::kSac:
+      return std::make_unique<SacAgent>(num_hunters, obs_dim, networks, seed, central_dim);
+    case Learner::kMappo:
+      break;  // on-policy: MappoAgent, made by TrainOnPolicy
   }
-  return std::make_unique<SacAgent>(num_hunters, obs_dim, networks, seed, central_dim);
+  return nullptr;
 }
 
 }  // namespace auvhunt::learner

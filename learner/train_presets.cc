@@ -62,9 +62,17 @@ absl::Status TrainConfig::Validate() const {
   if (dagger.active() && !residual_base.empty()) {
     return absl::InvalidArgumentError("dagger: not with a residual (its labels are full actions)");
   }
-  if (algorithm == "maddpg") RETURN_IF_ERROR(maddpg.Validate());
-  if (algorithm == "mappo") {
-    RETURN_IF_ERROR(mappo.Validate());
+  switch (LearnerOf(algorithm)) {
+    case Learner::kSac:
+      break;
+    case Learner::kMaddpg:
+      RETURN_IF_ERROR(maddpg.Validate());
+      break;
+    case Learner::kMappo:
+      RETURN_IF_ERROR(mappo.Validate());
+      break;
+  }
+  if (IsOnPolicy(algorithm)) {
     if (dagger.active() || jump_start.guide != nullptr || demos.active() ||
         !residual_base.empty()) {
       return absl::InvalidArgumentError(
@@ -181,29 +189,23 @@ std::string PresetLabel(const std::string& name, const std::vector<std::string>&
   return label;
 }
 
-absl::StatusOr<std::string> AlgorithmPredictor(const std::string& algorithm,
-                                               const std::string& requested) {
-  if (algorithm == "s4ac") {
+absl::StatusOr<std::string> AlgorithmPredictor(Algorithm algorithm, const std::string& requested) {
+  if (algorithm == Algorithm::kS4ac) {
     if (requested != "hold" && requested != "ssig") {
       return absl::InvalidArgumentError("predictor: s4ac is SAC with the ssig predictor");
     }
     return std::string("ssig");
   }
-  if (algorithm != "sac" && algorithm != "sac-oracle" && algorithm != "maddpg" &&
-      algorithm != "mappo") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("algo: unknown \"", algorithm, "\" (sac, sac-oracle, s4ac, maddpg, mappo)"));
-  }
   return requested;
 }
 
-void ApplyAlgorithmLearner(const std::string& algorithm, TrainConfig* config) {
-  if (algorithm != "maddpg") return;
+void ApplyAlgorithmLearner(Algorithm algorithm, TrainConfig* config) {
+  if (LearnerOf(algorithm) != Learner::kMaddpg) return;
   if (config->sac.critic == CriticInput::kPaper) config->sac.critic = CriticInput::kJoint;
 }
 
-void ApplyAlgorithm(const std::string& algorithm, sim::EpisodeConfig* episode) {
-  if (algorithm != "sac-oracle") return;
+void ApplyAlgorithm(Algorithm algorithm, sim::EpisodeConfig* episode) {
+  if (algorithm != Algorithm::kSacOracle) return;
   episode->delay.latency = 0;
   episode->delay.update_period = 1;
   episode->delay.loss_probability = 0.0;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "learner/algorithm.h"
 #include "learner/trainer.h"
 #include "sim/env_config.h"
 
@@ -80,20 +81,18 @@ std::string PresetLabel(const std::string& name, const std::vector<std::string>&
 
 // The predictor slot `algorithm` trains with when `requested` is asked for:
 // s4ac is SAC with the ssig predictor (`requested` must be hold or ssig);
-// sac, sac-oracle and maddpg use `requested`. INVALID_ARGUMENT naming --algo or
-// --predictor otherwise.
-absl::StatusOr<std::string> AlgorithmPredictor(const std::string& algorithm,
-                                               const std::string& requested);
+// the others use `requested`. INVALID_ARGUMENT naming predictor otherwise.
+absl::StatusOr<std::string> AlgorithmPredictor(Algorithm algorithm, const std::string& requested);
 
 // What `algorithm` changes in a preset's learner before the flags apply:
 // maddpg trains with MADDPG's joint critic where the preset has the paper's
 // (its sizes and learning rates are the preset's, the paper's Table 1
 // values by default); the SAC family keeps the preset's.
-void ApplyAlgorithmLearner(const std::string& algorithm, TrainConfig* config);
+void ApplyAlgorithmLearner(Algorithm algorithm, TrainConfig* config);
 
 // The episodes `algorithm` trains in: sac-oracle sees its collaborators
 // without delay (L = 0, P_c = 1, a lossless channel); the others as given.
-void ApplyAlgorithm(const std::string& algorithm, sim::EpisodeConfig* episode);
+void ApplyAlgorithm(Algorithm algorithm, sim::EpisodeConfig* episode);
 
 // The base episode seed of a training run with `seed`: its episodes use
 // 10^9 · (seed + 1) + e, a range of its own for e < 10^9, disjoint from frozen

@@ -358,7 +358,7 @@ void TrainingLoop::PrintProgress() {
   p.recent_successes = static_cast<int>(std::count(recent_.begin(), recent_.end(), 1));
   p.reward_per_step = recent_reward_;
   p.alpha = stats_.alpha;
-  if (config_.algorithm == "maddpg") p.alpha_name = "noise";
+  if (LearnerOf(config_.algorithm) == Learner::kMaddpg) p.alpha_name = "noise";
   p.steps_per_s = (counters_.env_steps - start_env_steps_) / std::max(1e-9, Elapsed());
   p.eta_s = finished_here_ > 0 ? Elapsed() / finished_here_ * (target_ - finished_here_) : 0.0;
   p.guide_handover = jump_start_.active() ? jump_start_.handover() : -1;
@@ -387,7 +387,7 @@ absl::StatusOr<TrainResult> Train(sim::BatchedEnv* env, sim::BatchedEnv* eval_en
 
 absl::StatusOr<TrainResult> Finetune(sim::BatchedEnv* env, const std::string& checkpoint,
                                      int episodes, const TrainConfig& config) {
-  if (config.algorithm == "mappo") return FinetuneOnPolicy(env, checkpoint, episodes, config);
+  if (IsOnPolicy(config.algorithm)) return FinetuneOnPolicy(env, checkpoint, episodes, config);
   RETURN_IF_ERROR(config.Validate());
   if (!config.dagger.expert_name.empty() && !config.dagger.active()) {
     return absl::InvalidArgumentError(

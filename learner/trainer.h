@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "learner/algorithm.h"
 #include "learner/curriculum.h"
 #include "learner/group_predictor.h"
 #include "learner/jump_start.h"
@@ -54,8 +55,8 @@ struct DaggerConfig {
 inline constexpr float kMinInputStd = 0.05f;
 
 struct TrainConfig {
-  std::string algorithm = "sac";   // recorded in checkpoints: sac, sac-oracle, s4ac, maddpg
-  std::string scenario;            // recorded in checkpoints
+  Algorithm algorithm = Algorithm::kSac;  // recorded in checkpoints by its name
+  std::string scenario;                   // recorded in checkpoints
   std::string predictor = "hold";  // recorded in checkpoints: the observation's predictor slot
   std::string preset;              // recorded in checkpoints: its name and parts left out
   int episodes = 1500;             // training episodes to finish

@@ -10,6 +10,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
+#include "learner/algorithm.h"
 
 namespace auvhunt::server {
 namespace fs = std::filesystem;
@@ -259,10 +260,8 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& r,
                                                    const std::string& curricula_dir) {
   std::vector<std::string> args = {"train"};
   const std::string algo = r.algorithm().empty() ? "sac" : r.algorithm();
-  if (algo != "sac" && algo != "sac-oracle" && algo != "s4ac" && algo != "maddpg" &&
-      algo != "mappo") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("algorithm: unknown \"", algo, "\" (sac, sac-oracle, s4ac, maddpg, mappo)"));
+  if (auto known = learner::ParseAlgorithm(algo); !known.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("algorithm: ", known.status().message()));
   }
   args.insert(args.end(), {"--algo", algo, "--scenario", scenario_arg});
   if (!r.preset().empty()) {

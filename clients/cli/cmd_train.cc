@@ -207,7 +207,7 @@ absl::Status ApplyMappoFlags(const TrainOptions& opt, learner::TrainConfig* tc) 
     ASSIGN_OR_RETURN(auto ladder, learner::LoadCurriculum(opt.curriculum));
     tc->curriculum = std::make_shared<const learner::CurriculumConfig>(std::move(ladder));
   }
-  const bool mappo = opt.algo == "mappo";
+  const bool mappo = learner::IsOnPolicy(tc->algorithm);
   const std::pair<const char*, bool> given[] = {
       {"--env-steps", opt.env_steps.has_value()},
       {"--rollout-steps", opt.rollout_steps.has_value()},
@@ -240,13 +240,14 @@ absl::Status ApplyMappoFlags(const TrainOptions& opt, learner::TrainConfig* tc) 
 // MADDPG's flags onto `tc`: refused for another learner, and checked.
 absl::Status ApplyMaddpgFlags(const TrainOptions& opt, learner::TrainConfig* tc) {
   const char* names[3] = {"--noise", "--noise-end", "--noise-decay"};
+  const bool maddpg = learner::LearnerOf(tc->algorithm) == learner::Learner::kMaddpg;
   for (int k = 0; k < 3; ++k) {
-    if (opt.noise_given[k] && opt.algo != "maddpg") {
+    if (opt.noise_given[k] && !maddpg) {
       return absl::InvalidArgumentError(
           absl::StrCat(names[k], ": MADDPG's exploration noise (--algo maddpg)"));
     }
   }
-  if (opt.algo != "maddpg") return absl::OkStatus();
+  if (!maddpg) return absl::OkStatus();
   std::string entropy = opt.learning.EntropyFlagPassed();
   if (entropy.empty() && opt.initial_alpha) entropy = "--initial-alpha";
   if (!entropy.empty()) {
@@ -275,7 +276,11 @@ absl::Status ApplyMaddpgFlags(const TrainOptions& opt, learner::TrainConfig* tc)
 // The trainer's configuration: the preset, then the flags given.
 absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, int* envs) {
   learner::TrainConfig tc;
-  tc.algorithm = opt.algo;
+  auto algorithm = learner::ParseAlgorithm(opt.algo);
+  if (!algorithm.ok()) {
+    return absl::InvalidArgumentError(absl::StrCat("--algo: ", algorithm.status().message()));
+  }
+  tc.algorithm = *algorithm;
   tc.out_dir = opt.out;
   tc.resume = opt.resume;
   tc.seed = opt.seed;
@@ -292,7 +297,7 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
     }
     tc.max_wall_s = *opt.max_minutes * 60;
   }
-  learner::ApplyAlgorithmLearner(opt.algo, &tc);
+  learner::ApplyAlgorithmLearner(tc.algorithm, &tc);
   RETURN_IF_ERROR(ApplyMaddpgFlags(opt, &tc));
   RETURN_IF_ERROR(ApplyMappoFlags(opt, &tc));
   if (opt.episodes) tc.episodes = *opt.episodes;
@@ -311,7 +316,7 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   tc.actor_input_norm = opt.actor_input_norm || opt.recipe.actor_input_norm;
   RETURN_IF_ERROR(opt.learning.ApplySac(&tc));
   RETURN_IF_ERROR(AsFlag(learner::ParseNetworkLayout(opt.networks, &tc.sac.layout)));
-  auto predictor = learner::AlgorithmPredictor(opt.algo, opt.predictor);
+  auto predictor = learner::AlgorithmPredictor(tc.algorithm, opt.predictor);
   RETURN_IF_ERROR(AsFlag(predictor.status()));
   tc.predictor = *predictor;
   return tc;
@@ -410,7 +415,7 @@ void PrintTrainHeader(const TrainOptions& opt, const learner::TrainConfig& tc,
   const std::string channel =
       absl::StrFormat("delay L=%d (loss %g, extra latency 0..%d), predictor %s", d.latency,
                       d.loss_probability, d.extra_latency_max, tc.predictor);
-  if (tc.algorithm == "mappo") {
+  if (learner::IsOnPolicy(tc.algorithm)) {
     std::fprintf(stderr,
                  "training mappo from scratch on %s: %lld env-steps in rollouts of %d envs x %d "
                  "steps, %d epochs x %d minibatches, hidden %d, curriculum %s, preset %s, "
@@ -483,7 +488,7 @@ int RunTrain(TrainOptions opt) {
   sc.batch.global_state = true;
   sc.batch.episode = episode;
   if (auto s = opt.episode.Apply(&sc.batch.episode); !s.ok()) return Fail("train", s);
-  learner::ApplyAlgorithm(opt.algo, &sc.batch.episode);
+  learner::ApplyAlgorithm(tc->algorithm, &sc.batch.episode);
   sc.batch.episode.jitter = true;
   tc->episode = sc.batch.episode;
   if (opt.resume) {
@@ -525,7 +530,7 @@ int RunTrain(TrainOptions opt) {
   if (auto s = AsFlag(tc->Validate()); !s.ok()) return Fail("train", s);
   if (opt.check) {
     // The learner service reads the budget from this line.
-    if (tc->algorithm == "mappo") {
+    if (learner::IsOnPolicy(tc->algorithm)) {
       std::printf("ok: %s on %s, %lld env-steps\n", opt.algo.c_str(), tc->scenario.c_str(),
                   static_cast<long long>(tc->mappo.env_steps));
     } else {
@@ -543,7 +548,7 @@ int RunTrain(TrainOptions opt) {
                  tc->dagger.sac ? "SAC with the labels as its cloning target"
                                 : "the actors imitate, the critics are not trained");
   }
-  auto result = tc->algorithm == "mappo"
+  auto result = learner::IsOnPolicy(tc->algorithm)
                     ? learner::TrainOnPolicy((*train)->env(), (*eval)->env(), *tc)
                     : learner::Train((*train)->env(), (*eval)->env(), *tc);
   if (!result.ok()) return Fail("train", result.status());

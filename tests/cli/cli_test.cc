@@ -746,6 +746,7 @@ TEST(CliTest, TrainsMaddpgAndEvaluatesAndFinetunesIt) {
       {"--algo sac --noise-end 0.1", "--noise-end: MADDPG's exploration noise (--algo maddpg)"},
       {"--algo sac --noise 0.2", "--noise: MADDPG's exploration noise (--algo maddpg)"},
       {"--algo maddpg --critic everything", "--critic: unknown \"everything\""},
+      {"--algo ppo", "--algo: unknown \"ppo\" (sac, sac-oracle, s4ac, maddpg, mappo)"},
   };
   for (const auto& b : bad) {
     const Result r = RunCli("train " + b.args + common + "--out " + out + "-bad");

@@ -131,7 +131,7 @@ TEST(LearningTest, MaddpgHuntersLearnToCatchAFleeingEvader) {
   const std::string dir = ::testing::TempDir() + "/maddpg_learning_run";
   std::filesystem::remove_all(dir);
   TrainConfig config = Training(dir);
-  config.algorithm = "maddpg";
+  config.algorithm = Algorithm::kMaddpg;
   config.episodes = kMaddpgEpisodes;
   config.sac.critic = CriticInput::kJoint;
   config.maddpg.noise_decay_transitions = 30000;
@@ -271,7 +271,7 @@ TEST(LearningTest, MappoHuntersLearnToCatchAFleeingEvader) {
   const std::string dir = ::testing::TempDir() + "/learning_mappo";
   std::filesystem::remove_all(dir);
   TrainConfig config = Training(dir);
-  config.algorithm = "mappo";
+  config.algorithm = Algorithm::kMappo;
   config.capture = layout->capture;
   config.mappo.hidden = 64;
   config.mappo.rollout_steps = 64;

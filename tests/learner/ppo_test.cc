@@ -174,7 +174,7 @@ struct MappoSetup {
   }
   TrainConfig train(const std::string& dir) const {
     TrainConfig t;
-    t.algorithm = "mappo";
+    t.algorithm = Algorithm::kMappo;
     t.out_dir = dir;
     t.scenario = "training";
     t.progress = false;
@@ -289,7 +289,7 @@ TEST(OnPolicyTrainerTest, CurriculumLevelsAreTrainingOnly) {
     return name;
   }());
   ASSERT_TRUE(tc.ok()) << tc.status();
-  EXPECT_EQ(tc->algorithm, "mappo");
+  EXPECT_EQ(tc->algorithm, Algorithm::kMappo);
   EXPECT_EQ(tc->mappo.rollout_steps, 20);
   tc->out_dir = (dir / "finetune-training").string();
   tc->progress = false;
@@ -315,7 +315,7 @@ TEST(OnPolicyTrainerTest, CurriculumLevelsAreTrainingOnly) {
 
 TEST(OnPolicyTrainerTest, RefusesHelpFromTheScriptedHunters) {
   TrainConfig t;
-  t.algorithm = "mappo";
+  t.algorithm = Algorithm::kMappo;
   t.out_dir = "unused";
   t.residual_base = "scripted";
   EXPECT_NE(t.Validate().message().find("from scratch"), std::string::npos);

@@ -141,7 +141,7 @@ TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
   EXPECT_NE(refused.status().message().find("hidden"), std::string::npos) << refused.status();
   TrainConfig as_maddpg = s.train(dir, 12);
   as_maddpg.resume = true;
-  as_maddpg.algorithm = "maddpg";
+  as_maddpg.algorithm = Algorithm::kMaddpg;
   auto other_learner = Train(env2.get(), nullptr, as_maddpg);
   ASSERT_FALSE(other_learner.ok());
   EXPECT_NE(other_learner.status().message().find("learner is \"sac\" there but \"maddpg\""),
@@ -238,7 +238,7 @@ TEST_P(TrainerResumeTest, ResumeContinuesExactlyAsAnUninterruptedRun) {
   const std::string algorithm = GetParam();
   auto train = [&](const std::string& dir, int episodes) {
     TrainConfig t = s.train(dir, episodes);
-    t.algorithm = algorithm;
+    t.algorithm = *ParseAlgorithm(algorithm);
     if (algorithm == "maddpg") t.sac.critic = CriticInput::kJoint;
     return t;
   };

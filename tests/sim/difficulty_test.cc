@@ -22,7 +22,9 @@ TEST(DifficultyTest, TheNearestHuntersMeetTheRule) {
   // One hunter 10 m east, the others far away.
   std::vector<Vec3> hunters = {{10, 0, 0}, {300, 0, 0}, {0, 300, 0}};
   EXPECT_FALSE(IsCaptured(rule, hunters, evader));
-  const geometry::CaptureSpec one = ApplyDifficulty(rule, Difficulty{1});
+  Difficulty one_hunter;
+  one_hunter.hunters_required = 1;
+  const geometry::CaptureSpec one = ApplyDifficulty(rule, one_hunter);
   EXPECT_FALSE(one.gap_rule);  // below three hunters there is no gap
   EXPECT_TRUE(IsCaptured(one, hunters, evader, 1));
   EXPECT_FALSE(IsCaptured(one, hunters, evader, 2));  // the second nearest is 300 m away
