@@ -16,6 +16,7 @@
 #include "learner/mappo_agent.h"
 #include "learner/replay_buffer.h"
 #include "learner/sac_agent.h"
+#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -224,7 +225,7 @@ BENCHMARK(BM_ActEightEnvs)->Arg(128)->Arg(256)->Unit(benchmark::kMicrosecond);
 std::unique_ptr<GroupPredictor> FilledGroupPredictor(const char* kind) {
   GroupPredictorConfig config;
   config.kind = kind;
-  auto predictor = std::move(GroupPredictor::Create(config)).value();
+  auto predictor = std::move(MakeGroupPredictor(config)).value();
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(-1, 1);
   std::vector<float> s(config.state_dim), s_next(config.state_dim);

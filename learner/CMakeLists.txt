@@ -24,6 +24,7 @@ add_library(auvhunt_learner
   exported_actor.cc
   group_pair_buffer.cc
   group_predictor.cc
+  group_predictor_factory.cc
   group_state.cc
   jump_start.cc
   maddpg_agent.cc
@@ -42,7 +43,7 @@ add_library(auvhunt_learner
   sac_agent.cc
   sac_config.cc
   ssig_predictor.cc
-  team_agent.cc
+  team_agent_factory.cc
   team_networks.cc
   torch_layers.cc
   train_log.cc

@@ -13,7 +13,7 @@
 #include "absl/status/statusor.h"
 #include "learner/replay_buffer.h"
 #include "learner/team_agent.h"
-#include "learner/trainer.h"
+#include "learner/train_config.h"
 #include "nlohmann/json.hpp"
 #include "sim/env_config.h"
 

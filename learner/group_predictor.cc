@@ -3,8 +3,6 @@
 #include <cmath>
 
 #include "absl/strings/str_cat.h"
-#include "learner/mlp_predictor.h"
-#include "learner/ssig_predictor.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -48,13 +46,6 @@ absl::Status GroupPredictorConfig::Validate() const {
         absl::StrCat("accept_epsilon: ", accept_epsilon, " must be ≥ 0"));
   }
   return absl::OkStatus();
-}
-
-absl::StatusOr<std::unique_ptr<GroupPredictor>> GroupPredictor::Create(
-    const GroupPredictorConfig& config) {
-  if (absl::Status s = config.Validate(); !s.ok()) return s;
-  if (config.kind == "mlp") return MakeMlpPredictor(config);
-  return MakeSsigPredictor(config);
 }
 
 }  // namespace auvhunt::learner

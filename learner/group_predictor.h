@@ -46,8 +46,6 @@ struct GroupTrainStats {
 // One learned group predictor. Not thread-safe.
 class GroupPredictor {
  public:
-  // INVALID_ARGUMENT for an unknown kind or a bad config.
-  static absl::StatusOr<std::unique_ptr<GroupPredictor>> Create(const GroupPredictorConfig& config);
   virtual ~GroupPredictor() = default;
 
   virtual const GroupPredictorConfig& config() const = 0;

@@ -11,7 +11,7 @@
 namespace auvhunt::learner {
 
 // A new `mlp` predictor seeded from config.seed. `config` must be valid
-// (GroupPredictorConfig::Validate); GroupPredictor::Create checks it first.
+// (GroupPredictorConfig::Validate); MakeGroupPredictor checks it first.
 std::unique_ptr<GroupPredictor> MakeMlpPredictor(const GroupPredictorConfig& config);
 
 }  // namespace auvhunt::learner

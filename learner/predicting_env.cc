@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
 #include "learner/group_state.h"
+#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 struct PredictingEnv::EnvState {
@@ -95,7 +96,7 @@ absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::ForCheckpoint(
     GroupPredictorConfig config;
     config.kind = predictor;
     config.state_dim = kGroupNumbersPerHunter * inner->spec().num_hunters;
-    ASSIGN_OR_RETURN(auto model, GroupPredictor::Create(config));
+    ASSIGN_OR_RETURN(auto model, MakeGroupPredictor(config));
     RETURN_IF_ERROR(model->Load(checkpoint));
     use.model = std::move(model);
   }

@@ -9,6 +9,7 @@
 #include "learner/predictors.h"
 #include "sim/acoustic_links.h"
 #include "sim/env_config.h"
+#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 
@@ -150,7 +151,7 @@ absl::StatusOr<PredictorReport> EvaluateGroupPredictor(
                                                    " needs a lossless channel (0), got ",
                                                    delay.extra_latency_max));
   }
-  ASSIGN_OR_RETURN(std::unique_ptr<GroupPredictor> model, GroupPredictor::Create(config));
+  ASSIGN_OR_RETURN(std::unique_ptr<GroupPredictor> model, MakeGroupPredictor(config));
   GroupStateScale scale;
   scale.volume = volume;
   const int n = config.state_dim;

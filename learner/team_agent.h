@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
-#include "learner/algorithm.h"
 #include "learner/maddpg_config.h"
 #include "learner/replay_buffer.h"
 #include "learner/sac_config.h"
@@ -80,14 +79,6 @@ class TeamAgent {
   virtual double ParameterChecksum() const = 0;
   virtual int64_t num_updates() const = 0;
 };
-
-// The off-policy agent `algorithm` trains with: MaddpgAgent for maddpg,
-// SacAgent for the SAC family (sac, sac-oracle, s4ac); null for an on-policy
-// algorithm (TrainOnPolicy makes its own). `central_dim` sizes the global
-// state of the critics that read it (NeedsCentralState).
-std::unique_ptr<TeamAgent> MakeTeamAgent(Algorithm algorithm, int num_hunters, int obs_dim,
-                                         const SacConfig& networks, const MaddpgConfig& maddpg,
-                                         uint64_t seed, int central_dim);
 
 }  // namespace auvhunt::learner
 

@@ -20,6 +20,7 @@
 #include "learner/replay_buffer.h"
 #include "learner/team_agent.h"
 #include "learner/train_log.h"
+#include "learner/team_agent_factory.h"
 
 namespace auvhunt::learner {
 namespace fs = std::filesystem;

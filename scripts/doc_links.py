@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Checks the repository's references to its own documentation.
 
-Every `docs/NAME.md` cited in a tracked text file (code, help texts, README,
-docs, results tables) must exist, and every `docs/NAME.md#anchor` must name a
+Every `docs/<page>.md` cited in a tracked text file (code, help texts, README,
+docs, results tables) must exist, and every `docs/<page>.md#<anchor>` must name a
 heading of that page (GitHub's anchors: lower case, punctuation dropped,
 spaces as hyphens). References to a specification outside the repository
 (the section sign after SPEC) are refused: the repository cites its own docs.

@@ -40,6 +40,10 @@ set_tests_properties(viewer_browser PROPERTIES TIMEOUT 120)
 add_test(NAME doc_links
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/doc_links.py --root ${PROJECT_SOURCE_DIR})
 
+# No two rooms of a module include each other.
+add_test(NAME include_ties
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/include_ties.py --root ${PROJECT_SOURCE_DIR})
+
 # No function of the repository's C++ over 120 lines.
 add_test(NAME function_lengths
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/function_lengths.py --limit 120)

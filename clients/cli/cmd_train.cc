@@ -28,6 +28,7 @@
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
 #include "sim/scripted_policy.h"
+#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -330,7 +331,7 @@ absl::StatusOr<std::shared_ptr<learner::GroupPredictor>> MakeGroupModel(
   gc.kind = predictor;
   gc.state_dim = learner::kGroupNumbersPerHunter * hunters;
   gc.seed = seed;
-  ASSIGN_OR_RETURN(auto model, learner::GroupPredictor::Create(gc));
+  ASSIGN_OR_RETURN(auto model, learner::MakeGroupPredictor(gc));
   return std::shared_ptr<learner::GroupPredictor>(std::move(model));
 }
 

@@ -13,6 +13,7 @@
 #include "learner/group_predictor.h"
 #include "learner/group_state.h"
 #include "learner/predicting_env.h"
+#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -98,7 +99,7 @@ absl::Status LearningFlags::LoadDemos(const sim::EnvSpec& spec, learner::TrainCo
     learner::GroupPredictorConfig gc;
     gc.kind = c->predictor;
     gc.state_dim = learner::kGroupNumbersPerHunter * spec.num_hunters;
-    ASSIGN_OR_RETURN(auto model, learner::GroupPredictor::Create(gc));
+    ASSIGN_OR_RETURN(auto model, learner::MakeGroupPredictor(gc));
     RETURN_IF_ERROR(model->Load(demos->header.predictor_from));
     frozen = std::move(model);
   }

@@ -13,6 +13,7 @@
 
 #include "learner/cpu_threads.h"
 #include "learner/group_state.h"
+#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -118,7 +119,7 @@ Prediction PredictAll(GroupPredictor* predictor, const Queries& q, int horizon =
 }
 
 std::unique_ptr<GroupPredictor> Make(const GroupPredictorConfig& config) {
-  auto p = GroupPredictor::Create(config);
+  auto p = MakeGroupPredictor(config);
   EXPECT_TRUE(p.ok()) << p.status();
   return std::move(p).value();
 }
@@ -161,7 +162,7 @@ TEST_F(GroupPredictorTest, ConfigErrorsNameTheField) {
     const absl::Status s = config.Validate();
     EXPECT_EQ(s.code(), absl::StatusCode::kInvalidArgument) << c.prefix;
     EXPECT_EQ(s.message().rfind(c.prefix, 0), 0u) << s;
-    const auto created = GroupPredictor::Create(config);
+    const auto created = MakeGroupPredictor(config);
     EXPECT_EQ(created.status().code(), absl::StatusCode::kInvalidArgument) << c.prefix;
   }
 }

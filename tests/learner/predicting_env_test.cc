@@ -9,6 +9,7 @@
 #include "geometry/scenarios.h"
 #include "sim/local_batched_env.h"
 #include "sim/policy.h"
+#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -101,7 +102,7 @@ TEST(PredictingEnvTest, LearnedPredictorsTrainOnlyOnArrivedPairs) {
     config.hidden = 16;
     config.batch_size = 16;
     GroupPredictorUse use;
-    use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
+    use.model = std::shared_ptr<GroupPredictor>(*MakeGroupPredictor(config));
     auto env = *PredictingEnv::Create(envs.delayed.get(), "mlp", use);
     sim::RandomPolicy policy(env->spec(), 3);
     sim::BatchStep step;
@@ -141,12 +142,12 @@ TEST(PredictingEnvTest, LearnedPredictorsNeedAModelOfTheRightSize) {
   config.kind = "mlp";
   config.state_dim = 14;  // two hunters, not six
   GroupPredictorUse use;
-  use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
+  use.model = std::shared_ptr<GroupPredictor>(*MakeGroupPredictor(config));
   auto wrong = PredictingEnv::Create(envs.delayed.get(), "mlp", use);
   ASSERT_FALSE(wrong.ok());
   EXPECT_NE(wrong.status().message().find("state_dim"), std::string::npos);
   config.state_dim = 42;
-  use.model = std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(config));
+  use.model = std::shared_ptr<GroupPredictor>(*MakeGroupPredictor(config));
   Pair periodic = MakeEnvs(world, 2, 2);
   auto period = PredictingEnv::Create(periodic.delayed.get(), "mlp", use);
   ASSERT_FALSE(period.ok());

@@ -18,6 +18,7 @@
 #include "learner/train_presets.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
+#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -294,7 +295,7 @@ TEST(TrainerTest, CheckpointsCarryTheLearnedPredictor) {
     c.hidden = 16;
     c.batch_size = 16;
     c.capacity = 5000;
-    return std::shared_ptr<GroupPredictor>(*GroupPredictor::Create(c));
+    return std::shared_ptr<GroupPredictor>(*MakeGroupPredictor(c));
   };
   // Trains (or, with `resume`, only reloads: the run already has its 4
   // episodes) through an mlp slot with a fresh model, and returns the model.

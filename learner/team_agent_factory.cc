@@ -1,4 +1,4 @@
-#include "learner/team_agent.h"
+#include "learner/team_agent_factory.h"
 
 #include "learner/maddpg_agent.h"
 #include "learner/sac_agent.h"

@@ -1,0 +1,121 @@
+// What a training run is: the algorithm, its learner's settings, the
+// episodes' configuration and what helps the learner (guide, demos, DAgger,
+// residual, curriculum). Plain data, torch-free; Validate() checks the rules
+// between its parts (learner/train_presets.cc).
+#ifndef AUVHUNT_LEARNER_TRAIN_CONFIG_H_
+#define AUVHUNT_LEARNER_TRAIN_CONFIG_H_
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "absl/status/status.h"
+#include "geometry/layout.h"
+#include "learner/algorithm.h"
+#include "learner/curriculum.h"
+#include "learner/group_predictor.h"
+#include "learner/jump_start.h"
+#include "learner/maddpg_config.h"
+#include "learner/mappo_config.h"
+#include "learner/minibatch.h"
+#include "learner/sac_config.h"
+#include "sim/env_config.h"
+#include "sim/policy.h"
+
+namespace auvhunt::learner {
+
+// DAgger (imitation with expert relabelling): an expert policy is called on
+// every observation of the learner's own training episodes, so its memory of
+// the episode stays current, and its action (clipped like a demo's) labels
+// that row. Imitation (the default): the replay stores the label in place of
+// the executed action, the actors imitate it on those rows (and on the demos'
+// share of each minibatch), the critics and the temperature are not trained,
+// and the learner acts from the first step (no random warm-up). With `sac`,
+// see below. Evaluations and fine-tuning never call the expert.
+struct DaggerConfig {
+  std::shared_ptr<sim::Policy> expert;  // null = no DAgger
+  std::string expert_name;              // recorded in checkpoints and results ("" = none)
+  // The imitation loss: true = SacAgent::ImitationUpdate (squared error of
+  // tanh(mean), likelihood for the spread), false = SacAgent::PretrainActor's
+  // likelihood of the label alone.
+  bool squared_error = true;
+  // The learner: false = imitation only (above); true = SAC, whose critics
+  // learn from the executed actions while the labels (kept beside them) are
+  // the target of the Q-filtered cloning term on every row, weighted by
+  // demos.bc_weight (annealed over demos.bc_anneal_episodes), with warm-up.
+  bool sac = false;
+  bool active() const { return expert != nullptr; }
+};
+
+// The least standard deviation actor_input_norm divides by (the observation's
+// numbers lie in [−2, 2]): a number the demos hold constant is amplified at
+// most 20 times.
+inline constexpr float kMinInputStd = 0.05f;
+
+struct TrainConfig {
+  Algorithm algorithm = Algorithm::kSac;  // recorded in checkpoints by its name
+  std::string scenario;                   // recorded in checkpoints
+  std::string predictor = "hold";  // recorded in checkpoints: the observation's predictor slot
+  std::string preset;              // recorded in checkpoints: its name and parts left out
+  int episodes = 1500;             // training episodes to finish
+  int warmup_steps = 5000;         // transitions with random actions before updates
+  double updates_per_step = 0.25;  // gradient updates per transition
+  int replay_capacity = 300000;    // transitions
+  int eval_every = 100;            // episodes between evaluations (0 = never)
+  int eval_episodes = 20;          // frozen episodes per evaluation
+  int checkpoint_every = 100;      // episodes between checkpoints (0 = only at the end)
+  int keep_checkpoints = 2;        // older checkpoints are deleted
+  uint64_t seed = 1;               // networks, sampling, warm-up actions
+  // The training episodes' base seed (recorded in checkpoints, so a resume
+  // keeps it): TrainingEpisodeSeed(seed) for new runs.
+  uint64_t episode_seed_base = 0;
+  bool progress = true;     // a progress line on stderr every few seconds
+  double max_wall_s = 0.0;  // stop (with a checkpoint) after this long; 0 = no limit
+  // Polled after every batch step: true = checkpoint and stop, as max_wall_s
+  // does (a SIGTERM to `auvhunt train`, StopRun of the learner service).
+  // Null = never.
+  std::function<bool()> stop_requested;
+  std::string out_dir;  // run folder: metrics.csv, eval.csv, checkpoints/, best/
+  bool resume = false;  // continue from out_dir's latest checkpoint
+  // The networks: SAC's settings, and MADDPG's sizes, learning rates, γ, τ,
+  // batch, layout and critic input (algorithm "maddpg").
+  SacConfig sac;
+  MaddpgConfig maddpg;         // what MADDPG adds (algorithm "maddpg" only)
+  sim::EpisodeConfig episode;  // recorded in checkpoints (delay, reward preset)
+  // The learned predictor (ssig, mlp) the env's predictor slot uses, if any:
+  // saved in every checkpoint and restored on resume.
+  std::shared_ptr<GroupPredictor> group_predictor;
+  // Jump-start: a guide acts for the first steps of each training episode
+  // (learner/jump_start.h); none by default. Fine-tuning never uses it.
+  JumpStartConfig jump_start;
+  // Demonstrations: minibatch share, pretraining, Q-filtered cloning
+  // (learner/minibatch.h); none by default. Fine-tuning never uses them.
+  DemoConfig demos;
+  // DAgger with a scripted expert; none by default. Not with a guide or a
+  // residual.
+  DaggerConfig dagger;
+  // Standardise the actors' input by the demos' moments before pretraining:
+  // (x − mean) / max(std, kMinInputStd) per observation number
+  // (SacAgent::SetActorInput; needs demos). The observation's distances are
+  // scaled by the volume (a 10 m slot error is 0.04 of a 500 m box), which
+  // a cloning MLP resolves slowly.
+  bool actor_input_norm = false;
+  // Residual actors (sim::ResidualEnv wraps the env given to Train): the base's
+  // name and the scale, recorded in checkpoints and exported actors.
+  std::string residual_base;
+  double residual_scale = 0.3;
+  // The on-policy learner's settings (algorithm "mappo", TrainOnPolicy).
+  MappoConfig mappo;
+  // The capture curriculum (learner/curriculum.h); null = the scenario's
+  // rule from the start. Training only.
+  std::shared_ptr<const CurriculumConfig> curriculum;
+  // The scenario's capture rule: what a level leaves unset (the curriculum's
+  // numbers in the value input).
+  geometry::CaptureSpec capture;
+  absl::Status Validate() const;
+};
+
+}  // namespace auvhunt::learner
+
+#endif  // AUVHUNT_LEARNER_TRAIN_CONFIG_H_
