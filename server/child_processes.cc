@@ -21,11 +21,11 @@ ChildProcesses::ChildProcesses(double grace_s) : grace_s_(grace_s) {
 
 ChildProcesses::~ChildProcesses() {
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     stopping_ = true;
     for (const auto& [pid, unused] : running_) kill(pid, SIGTERM);
   }
-  cv_.notify_all();
+  cv_.SignalAll();
   thread_.join();
 }
 
@@ -35,11 +35,11 @@ absl::StatusOr<pid_t> ChildProcesses::Start(const ChildSpec& spec,
   Request request;
   request.spec = spec;
   request.on_exit = std::move(on_exit);
-  std::unique_lock<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   if (stopping_) return absl::UnavailableError("the service is stopping");
   pending_.push_back(&request);
-  cv_.notify_all();
-  cv_.wait(lock, [&] { return request.done; });
+  cv_.SignalAll();
+  while (!request.done) cv_.Wait(&mu_);
   if (request.pid <= 0) {
     return absl::InternalError(
         absl::StrCat("cannot start ", spec.argv[0], ": ", std::strerror(request.error)));
@@ -48,7 +48,7 @@ absl::StatusOr<pid_t> ChildProcesses::Start(const ChildSpec& spec,
 }
 
 bool ChildProcesses::Signal(pid_t pid, int sig) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   if (running_.count(pid) == 0) return false;
   return kill(pid, sig) == 0;
 }
@@ -108,7 +108,7 @@ void ChildProcesses::Reap() {
     pid_t pid;
     std::function<void(ChildExit)> on_exit;
     {
-      std::lock_guard<std::mutex> lock(mu_);
+      absl::MutexLock lock(&mu_);
       if (running_.empty()) return;
       pid = waitpid(-1, &status, WNOHANG);
       if (pid <= 0) return;
@@ -130,16 +130,15 @@ void ChildProcesses::Loop() {
   bool killed = false;
   for (;;) {
     {
-      std::unique_lock<std::mutex> lock(mu_);
-      cv_.wait_for(lock, std::chrono::milliseconds(20),
-                   [&] { return !pending_.empty() || stopping_; });
+      absl::MutexLock lock(&mu_);
+      if (pending_.empty() && !stopping_) cv_.WaitWithTimeout(&mu_, absl::Milliseconds(20));
       while (!pending_.empty()) {
         Request* r = pending_.front();
         pending_.pop_front();
         if (!stopping_) Fork(r);
         r->done = true;
       }
-      cv_.notify_all();
+      cv_.SignalAll();
       if (stopping_) {
         if (running_.empty()) return;
         const auto now = Clock::now();

@@ -6,16 +6,16 @@
 
 #include <sys/types.h>
 
-#include <condition_variable>
 #include <deque>
 #include <functional>
 #include <map>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 
 namespace auvhunt::server {
 
@@ -61,16 +61,16 @@ class ChildProcesses {
     bool done = false;
     int error = 0;
   };
-  void Loop();
-  void Fork(Request* request);
-  void Reap();
+  void Loop() ABSL_LOCKS_EXCLUDED(mu_);
+  void Fork(Request* request) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  void Reap() ABSL_LOCKS_EXCLUDED(mu_);
 
   const double grace_s_;
-  std::mutex mu_;
-  std::condition_variable cv_;
-  std::deque<Request*> pending_;
-  std::map<pid_t, std::function<void(ChildExit)>> running_;
-  bool stopping_ = false;
+  absl::Mutex mu_;
+  absl::CondVar cv_;  // a request was queued or forked, or the object is going
+  std::deque<Request*> pending_ ABSL_GUARDED_BY(mu_);
+  std::map<pid_t, std::function<void(ChildExit)>> running_ ABSL_GUARDED_BY(mu_);
+  bool stopping_ ABSL_GUARDED_BY(mu_) = false;
   std::thread thread_;
 };
 

@@ -10,6 +10,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/synchronization/notification.h"
 #include "common/atomic_file.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
@@ -84,7 +85,7 @@ absl::StatusOr<fs::path> NewestCheckpoint(const RunStore& store, const std::stri
 }  // namespace
 
 absl::Status LearnerServiceImpl::TakeJobSlot() {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   if (evaluations_ >= options_.max_evaluations) {
     return absl::ResourceExhaustedError(absl::StrCat("evaluations: ", evaluations_,
                                                      " jobs are running, the server's "
@@ -96,7 +97,7 @@ absl::Status LearnerServiceImpl::TakeJobSlot() {
 }
 
 LearnerServiceImpl::JobSlot::~JobSlot() {
-  std::lock_guard<std::mutex> lock(service_->mu_);
+  absl::MutexLock lock(&service_->mu_);
   --service_->evaluations_;
 }
 
@@ -114,7 +115,7 @@ absl::Status LearnerServiceImpl::PrepareEvaluation(const v1::EvaluateRequest* re
   job->scenario = request->scenario().empty() ? "test-a" : request->scenario();
   RETURN_IF_ERROR(CheckScenarioName("scenario", job->scenario));
   {
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     job->work =
         fs::path(store_->root()) / "evaluations" /
         absl::StrFormat("eval-%d-%d", static_cast<long long>(std::time(nullptr)), ++uploads_);
@@ -135,7 +136,7 @@ absl::Status LearnerServiceImpl::PrepareEvaluation(const v1::EvaluateRequest* re
     ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), owner));
     RETURN_IF_ERROR(NewestCheckpoint(*store_, record.run_id).status());
     job->folder = store_->RunDir(record.run_id);
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     if (job->protocol == "finetune" && running_.count(record.run_id) > 0) {
       return absl::FailedPreconditionError(absl::StrCat(
           "run_id: run ", record.run_id, " is running (fine-tune it once it has stopped)"));
@@ -180,27 +181,19 @@ absl::Status LearnerServiceImpl::RunEvaluation(const EvaluationJob& job,
   const std::vector<std::string> worlds = WorldFlags();
   spec.argv.insert(spec.argv.end(), worlds.begin(), worlds.end());
   spec.log_file = (job.work / "eval.log").string();
-  std::mutex done_mu;
-  std::condition_variable done_cv;
-  bool done = false;
+  // `exit` is written before `done` is notified and read after it.
+  absl::Notification done;
   ChildExit exit;
   ASSIGN_OR_RETURN(const pid_t pid, children_->Start(spec, [&](ChildExit e) {
-    std::lock_guard<std::mutex> lock(done_mu);
     exit = e;
-    done = true;
-    done_cv.notify_all();
+    done.Notify();
   }));
   int last_sent = -1;
   for (;;) {
-    {
-      std::unique_lock<std::mutex> lock(done_mu);
-      done_cv.wait_for(lock, std::chrono::milliseconds(250), [&] { return done; });
-      if (done) break;
-    }
+    if (done.WaitForNotificationWithTimeout(absl::Milliseconds(250))) break;
     if (context->IsCancelled()) {
       children_->Signal(pid, SIGKILL);
-      std::unique_lock<std::mutex> lock(done_mu);
-      done_cv.wait(lock, [&] { return done; });
+      done.WaitForNotification();
       return absl::CancelledError("the caller went away");
     }
     const nlohmann::json p =

@@ -77,7 +77,7 @@ absl::StatusOr<RunRecord> LearnerServiceImpl::OwnedRun(const std::string& run_id
 }
 
 absl::Status LearnerServiceImpl::TakeRunSlot(const std::string& owner) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   if (service_stopping_) return absl::UnavailableError("the learner service is stopping");
   if (run_slots_ >= options_.max_runs) {
     return absl::ResourceExhaustedError(absl::StrCat(
@@ -101,7 +101,7 @@ void LearnerServiceImpl::ReleaseRunSlotLocked(const std::string& owner) {
 }
 
 void LearnerServiceImpl::ReleaseRunSlot(const std::string& owner) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   ReleaseRunSlotLocked(owner);
 }
 
@@ -136,11 +136,11 @@ absl::Status LearnerServiceImpl::Launch(RunRecord record, bool resume) {
   {
     // A placeholder until the pid is known: the child may end before Start
     // returns, and RunEnded (on the reaping thread) then erases it.
-    std::lock_guard<std::mutex> lock(mu_);
+    absl::MutexLock lock(&mu_);
     running_[id] = 0;
   }
   auto pid = children_->Start(spec, [this, id](ChildExit e) { RunEnded(id, e); });
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   if (!pid.ok()) {
     running_.erase(id);
     record.state = RunState::kFailed;
@@ -156,7 +156,7 @@ absl::Status LearnerServiceImpl::Launch(RunRecord record, bool resume) {
 
 void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
   auto record = store_->Get(run_id);
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   running_.erase(run_id);
   ReleaseRunSlotLocked(record.ok() ? record->owner : "");
   const bool asked = stopping_.erase(run_id) > 0;
@@ -186,7 +186,7 @@ void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
     }
     (void)store_->Put(*record);
   }
-  ended_.notify_all();
+  ended_.SignalAll();
 }
 
 std::vector<std::string> LearnerServiceImpl::RunArgs(const v1::StartRunRequest& request,
@@ -332,8 +332,8 @@ grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,
           p.set_message(record.message);
           if (!writer->Write(p)) return absl::CancelledError("the watcher went away");
           if (record.state != RunState::kRunning) return absl::OkStatus();
-          std::unique_lock<std::mutex> lock(mu_);
-          ended_.wait_for(lock, std::chrono::duration<double>(interval));
+          absl::MutexLock lock(&mu_);
+          ended_.WaitWithTimeout(&mu_, absl::Seconds(interval));
           if (context->IsCancelled()) return absl::CancelledError("the watcher went away");
         }
       });
@@ -366,7 +366,7 @@ grpc::Status LearnerServiceImpl::StopRun(grpc::ServerContext* context,
       "StopRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
         ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
         {
-          std::unique_lock<std::mutex> lock(mu_);
+          absl::MutexLock lock(&mu_);
           if (running_.count(record.run_id) == 0) {
             return absl::FailedPreconditionError(absl::StrCat("run_id: run ", record.run_id, " is ",
                                                               RunStateName(record.state),
@@ -375,18 +375,15 @@ grpc::Status LearnerServiceImpl::StopRun(grpc::ServerContext* context,
           stopping_.insert(record.run_id);
           // train checkpoints, then exits; a run still starting gets the signal
           // once its pid is known.
-          const auto deadline = std::chrono::steady_clock::now() +
-                                std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                    std::chrono::duration<double>(options_.stop_timeout_s));
+          const absl::Time deadline = absl::Now() + absl::Seconds(options_.stop_timeout_s);
           bool signalled = false;
           for (;;) {
             auto it = running_.find(record.run_id);
             if (it == running_.end()) break;
             if (!signalled && it->second > 0) signalled = children_->Signal(it->second, SIGTERM);
-            if (ended_.wait_until(lock, std::min(deadline, std::chrono::steady_clock::now() +
-                                                               std::chrono::milliseconds(100))) ==
-                    std::cv_status::timeout &&
-                std::chrono::steady_clock::now() >= deadline) {
+            const bool timed_out = ended_.WaitWithDeadline(
+                &mu_, std::min(deadline, absl::Now() + absl::Milliseconds(100)));
+            if (timed_out && absl::Now() >= deadline) {
               return absl::DeadlineExceededError(absl::StrCat(
                   "run ", record.run_id, " did not stop within ", options_.stop_timeout_s, " s"));
             }
@@ -403,7 +400,7 @@ grpc::Status LearnerServiceImpl::ResumeRun(grpc::ServerContext* context,
       "ResumeRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
         ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
         {
-          std::lock_guard<std::mutex> lock(mu_);
+          absl::MutexLock lock(&mu_);
           if (running_.count(record.run_id) > 0 || record.state == RunState::kRunning) {
             return absl::FailedPreconditionError(
                 absl::StrCat("run_id: run ", record.run_id, " is running"));
@@ -430,7 +427,7 @@ grpc::Status LearnerServiceImpl::DeleteRun(grpc::ServerContext* context,
   return GuardedCall(
       "DeleteRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
         ASSIGN_OR_RETURN(RunRecord record, OwnedRun(request->run_id(), OwnerOf(token)));
-        std::lock_guard<std::mutex> lock(mu_);
+        absl::MutexLock lock(&mu_);
         if (running_.count(record.run_id) > 0) {
           return absl::FailedPreconditionError(
               absl::StrCat("run_id: run ", record.run_id, " is running (StopRun first)"));
@@ -440,13 +437,15 @@ grpc::Status LearnerServiceImpl::DeleteRun(grpc::ServerContext* context,
 }
 
 void LearnerServiceImpl::StopAll() {
-  std::unique_lock<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   service_stopping_ = true;
   for (const auto& [id, pid] : running_) {
     if (pid > 0) children_->Signal(pid, SIGTERM);
   }
-  ended_.wait_for(lock, std::chrono::duration<double>(options_.stop_timeout_s),
-                  [&] { return running_.empty(); });
+  const absl::Time deadline = absl::Now() + absl::Seconds(options_.stop_timeout_s);
+  while (!running_.empty()) {
+    if (ended_.WaitWithDeadline(&mu_, deadline)) break;
+  }
 }
 
 }  // namespace auvhunt::server

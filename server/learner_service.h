@@ -7,13 +7,13 @@
 #ifndef AUVHUNT_SERVER_LEARNER_SERVICE_H_
 #define AUVHUNT_SERVER_LEARNER_SERVICE_H_
 
-#include <condition_variable>
 #include <filesystem>
 #include <map>
-#include <mutex>
 #include <set>
 #include <string>
 
+#include "absl/base/thread_annotations.h"
+#include "absl/synchronization/mutex.h"
 #include "auvhunt/v1/learner.grpc.pb.h"
 #include "proto/credentials.h"
 #include "proto/security.h"
@@ -92,7 +92,7 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   // max_runs or the owner's max_runs_per_token.
   absl::Status TakeRunSlot(const std::string& owner);
   void ReleaseRunSlot(const std::string& owner);
-  void ReleaseRunSlotLocked(const std::string& owner);  // mu_ held
+  void ReleaseRunSlotLocked(const std::string& owner) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   absl::Status Fill(const RunRecord& record, v1::Run* run) const;
   std::vector<std::string> WorldFlags() const;
   // A slot for an evaluation or a demos job, RESOURCE_EXHAUSTED past
@@ -126,15 +126,15 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   RunStore* store_;
   ChildProcesses* children_;
   const LearnerServiceOptions options_;
-  std::mutex mu_;
-  std::condition_variable ended_;
-  int run_slots_ = 0;                       // runs running or being set up
-  std::map<std::string, int> owner_slots_;  // the same, by owner
-  int evaluations_ = 0;                     // evaluations running
-  int uploads_ = 0;                         // upload ids handed out
-  std::map<std::string, pid_t> running_;    // run id → its process
-  std::set<std::string> stopping_;          // runs asked to stop by StopRun
-  bool service_stopping_ = false;
+  absl::Mutex mu_;
+  absl::CondVar ended_;                                          // a run's process ended
+  int run_slots_ ABSL_GUARDED_BY(mu_) = 0;                       // runs running or being set up
+  std::map<std::string, int> owner_slots_ ABSL_GUARDED_BY(mu_);  // the same, by owner
+  int evaluations_ ABSL_GUARDED_BY(mu_) = 0;                     // evaluations running
+  int uploads_ ABSL_GUARDED_BY(mu_) = 0;                         // upload ids handed out
+  std::map<std::string, pid_t> running_ ABSL_GUARDED_BY(mu_);    // run id → its process
+  std::set<std::string> stopping_ ABSL_GUARDED_BY(mu_);          // runs asked to stop by StopRun
+  bool service_stopping_ ABSL_GUARDED_BY(mu_) = false;
 };
 
 }  // namespace auvhunt::server

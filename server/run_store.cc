@@ -154,7 +154,7 @@ absl::Status RunStore::Open() {
   fs::remove_all(fs::path(root_) / "deleted", ec);
   fs::remove_all(fs::path(root_) / "checks", ec);
   ec.clear();
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   for (const auto& entry : fs::directory_iterator(root_ + "/runs", ec)) {
     const std::string id = entry.path().filename().string();
     next_id_ = std::max(next_id_, IdNumber(id) + 1);
@@ -192,7 +192,7 @@ std::string OwnerOf(const std::string& token) {
 }
 
 absl::Status RunStore::Remove(const std::string& run_id) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = runs_.find(run_id);
   if (it == runs_.end()) {
     return absl::NotFoundError(absl::StrCat("run_id: no run \"", run_id, "\""));
@@ -217,7 +217,7 @@ absl::Status RunStore::Remove(const std::string& run_id) {
 }
 
 absl::StatusOr<std::string> RunStore::NewCheckDir() {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   std::error_code ec;
   fs::create_directories(fs::path(root_) / "checks", ec);
   for (;; ++next_check_) {
@@ -233,7 +233,7 @@ absl::StatusOr<std::string> RunStore::NewCheckDir() {
 }
 
 absl::StatusOr<std::string> RunStore::NewRunId() {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   for (;; ++next_id_) {
     const std::string id = absl::StrFormat("run-%06d", next_id_);
     std::error_code ec;
@@ -247,7 +247,7 @@ absl::StatusOr<std::string> RunStore::NewRunId() {
 }
 
 absl::Status RunStore::Put(const RunRecord& record) {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto s = WriteFileAtomically(RunDir(record.run_id) + "/run.json", ToJson(record).dump(2) + "\n");
   if (!s.ok()) return s;
   runs_[record.run_id] = record;
@@ -255,7 +255,7 @@ absl::Status RunStore::Put(const RunRecord& record) {
 }
 
 absl::StatusOr<RunRecord> RunStore::Get(const std::string& run_id) const {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   auto it = runs_.find(run_id);
   if (it == runs_.end())
     return absl::NotFoundError(absl::StrCat("run_id: no run \"", run_id, "\""));
@@ -263,7 +263,7 @@ absl::StatusOr<RunRecord> RunStore::Get(const std::string& run_id) const {
 }
 
 std::vector<RunRecord> RunStore::List() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  absl::MutexLock lock(&mu_);
   std::vector<RunRecord> out;
   for (const auto& [id, r] : runs_) out.push_back(r);
   return out;

@@ -8,11 +8,12 @@
 
 #include <cstdint>
 #include <map>
-#include <mutex>
 #include <string>
 #include <vector>
 
+#include "absl/base/thread_annotations.h"
 #include "absl/status/statusor.h"
+#include "absl/synchronization/mutex.h"
 
 namespace auvhunt::server {
 
@@ -103,10 +104,10 @@ class RunStore {
 
  private:
   const std::string root_;
-  mutable std::mutex mu_;
-  std::map<std::string, RunRecord> runs_;
-  int next_id_ = 1;
-  int next_check_ = 1;
+  mutable absl::Mutex mu_;
+  std::map<std::string, RunRecord> runs_ ABSL_GUARDED_BY(mu_);
+  int next_id_ ABSL_GUARDED_BY(mu_) = 1;
+  int next_check_ ABSL_GUARDED_BY(mu_) = 1;
 };
 
 }  // namespace auvhunt::server
