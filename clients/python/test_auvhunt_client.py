@@ -14,74 +14,35 @@ discover -s clients/python -p "test_*.py"``.
 
 import json
 import os
-import re
-import select
 import shutil
-import signal
 import subprocess
 import sys
 import tempfile
-import time
 import unittest
 
 import grpc
 import numpy as np
 
 import auvhunt
+from service_process import run_python, start_service, stop_service
 from auvhunt import ParallelEnv, VectorEnv, WorldClient, WorldError
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 WORLD_BIN = os.environ.get("AUVHUNT_WORLD_BIN",
                            "/work/dev/build/bin/auvhunt-world")
-LISTENING = re.compile(r"^auvhunt-world listening on (\S+):(\d+)$")
-START_TIMEOUT_S = 15.0
 STOP_TIMEOUT_S = 10.0
 
 
 def start_server(*flags):
-    """Starts auvhunt-world on a free port, with extra ``flags``.
-
-    Returns ``(process, address, stderr file)``; raises RuntimeError with
-    the server's stderr if it does not report its port in time.
-    """
-    stderr = tempfile.TemporaryFile()
-    process = subprocess.Popen([WORLD_BIN, "--listen", "127.0.0.1:0",
-                                *flags],
-                               stdout=subprocess.PIPE, stderr=stderr,
-                               bufsize=0)
-    line = b""
-    deadline = time.monotonic() + START_TIMEOUT_S
-    while not line.endswith(b"\n"):
-        left = deadline - time.monotonic()
-        ready = select.select([process.stdout], [], [], max(left, 0))[0]
-        chunk = process.stdout.read(1) if ready else b""
-        if not chunk:
-            process.kill()
-            process.wait()
-            stderr.seek(0)
-            raise RuntimeError(
-                "auvhunt-world did not report its port: %r %s"
-                % (line, stderr.read().decode(errors="replace")))
-        line += chunk
-    match = LISTENING.match(line.decode().strip())
-    if not match:
-        process.kill()
-        process.wait()
-        raise RuntimeError("unexpected first line from auvhunt-world: %r"
-                           % line)
-    return process, "%s:%s" % match.groups(), stderr
+    """Starts auvhunt-world on a free port, with extra ``flags``: returns
+    ``(process, address)``."""
+    service = start_service(WORLD_BIN, flags)
+    return service.process, service.address
 
 
 def stop_server(process):
     """SIGTERM, then SIGKILL if the server has not exited in time."""
-    if process.poll() is None:
-        process.send_signal(signal.SIGTERM)
-        try:
-            process.wait(timeout=STOP_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-    process.stdout.close()
+    stop_service(process, STOP_TIMEOUT_S)
 
 
 def fixed_actions(shape, step):
@@ -89,20 +50,6 @@ def fixed_actions(shape, step):
     n = int(np.prod(shape))
     phase = np.arange(n, dtype=np.float64) * 0.37 + step * 0.11
     return np.sin(phase).astype(np.float32).reshape(shape)
-
-
-def run_python(code, **env_changes):
-    """Runs ``code`` in a fresh /usr/bin/python3 started in this folder, with
-    the environment changed as given (None removes a variable)."""
-    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
-    for name, value in env_changes.items():
-        if value is None:
-            env.pop(name, None)
-        else:
-            env[name] = value
-    return subprocess.run([sys.executable, "-c", code], cwd=HERE, env=env,
-                          capture_output=True, text=True, timeout=60,
-                          check=False)
 
 
 class StubsTest(unittest.TestCase):
@@ -150,7 +97,7 @@ class WorldServerTestCase(unittest.TestCase):
     """Starts a server per test; closes what the test opened."""
 
     def setUp(self):
-        self.server, self.address, self._stderr = start_server()
+        self.server, self.address = start_server()
         self.client = WorldClient(self.address, timeout=30.0)
         self._envs = []
 
@@ -159,7 +106,6 @@ class WorldServerTestCase(unittest.TestCase):
             env.close()
         self.client.close()
         stop_server(self.server)
-        self._stderr.close()
 
     def make_env(self, **kwargs):
         """A VectorEnv on the test's server, closed in tearDown."""
@@ -635,13 +581,12 @@ class SecureServerTest(unittest.TestCase):
             with open(path, "w", encoding="utf-8") as f:
                 f.write(text)
             self.tokens[name] = path
-        self.server, self.address, self._stderr = start_server(
+        self.server, self.address = start_server(
             "--tls-cert", self.cert, "--tls-key", self.key,
             "--auth-token-file", self.tokens["server"])
 
     def tearDown(self):
         stop_server(self.server)
-        self._stderr.close()
         shutil.rmtree(self.dir)
 
     def client(self, token):

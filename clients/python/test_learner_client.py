@@ -14,92 +14,36 @@ discover -s clients/python -p "test_*.py"``.
 """
 
 import os
-import re
 import shutil
-import signal
-import subprocess
-import sys
 import tempfile
-import time
 import unittest
 
 import grpc
 
 import auvhunt
+from service_process import run_python, start_service, stop_service
 from auvhunt import LearnerClient, LearnerError
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 LEARNER_BIN = os.environ.get("AUVHUNT_LEARNER_BIN",
                              "/work/dev/build/bin/auvhunt-learner")
-LISTENING = re.compile(r"^auvhunt-learner listening on (\S+):(\d+)$")
-START_TIMEOUT_S = 15.0
 STOP_TIMEOUT_S = 30.0
 TOKEN = "learner-test-token"
 
 
 def start_learner(runs_dir, *flags):
     """Starts auvhunt-learner on a free port with ``--runs runs_dir`` and
-    extra ``flags``.
-
-    Its stdout and stderr go to files in ``runs_dir``'s parent, so neither
-    the server nor its jobs ever block on a full pipe. Returns
-    ``(process, address)``; raises RuntimeError with the server's stderr if
-    it does not report its port in time.
-    """
-    parent = os.path.dirname(runs_dir)
-    stdout_path = os.path.join(parent, "learner.stdout")
-    stderr_path = os.path.join(parent, "learner.stderr")
-    with open(stdout_path, "wb") as out, open(stderr_path, "wb") as err:
-        process = subprocess.Popen(
-            [LEARNER_BIN, "--listen", "127.0.0.1:0", "--runs", runs_dir,
-             *flags],
-            stdin=subprocess.DEVNULL, stdout=out, stderr=err)
-    deadline = time.monotonic() + START_TIMEOUT_S
-    line = ""
-    while time.monotonic() < deadline:
-        with open(stdout_path, encoding="utf-8", errors="replace") as f:
-            text = f.read()
-        if "\n" in text:
-            line = text.split("\n", 1)[0].strip()
-            break
-        if process.poll() is not None:
-            break
-        time.sleep(0.02)
-    match = LISTENING.match(line)
-    if not match:
-        if process.poll() is None:
-            process.kill()
-        process.wait()
-        with open(stderr_path, encoding="utf-8", errors="replace") as f:
-            raise RuntimeError("auvhunt-learner did not report its port: %r %s"
-                               % (line, f.read()))
-    return process, "%s:%s" % match.groups()
+    extra ``flags``, its output in files beside ``runs_dir``: returns
+    ``(process, address)``."""
+    service = start_service(LEARNER_BIN, ["--runs", runs_dir, *flags],
+                            log_dir=os.path.dirname(runs_dir))
+    return service.process, service.address
 
 
 def stop_learner(process):
     """SIGTERM (the server checkpoints its running runs and stops), then
     SIGKILL if it has not exited in time."""
-    if process.poll() is None:
-        process.send_signal(signal.SIGTERM)
-        try:
-            process.wait(timeout=STOP_TIMEOUT_S)
-        except subprocess.TimeoutExpired:
-            process.kill()
-            process.wait()
-
-
-def run_python(code, **env_changes):
-    """Runs ``code`` in a fresh /usr/bin/python3 started in this folder, with
-    the environment changed as given (None removes a variable)."""
-    env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1")
-    for name, value in env_changes.items():
-        if value is None:
-            env.pop(name, None)
-        else:
-            env[name] = value
-    return subprocess.run([sys.executable, "-c", code], cwd=HERE, env=env,
-                          capture_output=True, text=True, timeout=60,
-                          check=False)
+    stop_service(process, STOP_TIMEOUT_S)
 
 
 class LearnerStubsTest(unittest.TestCase):

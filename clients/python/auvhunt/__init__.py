@@ -54,6 +54,7 @@ as a last resort generated into a temporary folder with ``protoc`` and
 
 from .client import (CONFIG_FIELDS, DEFAULT_ADDRESS, Spec, StepResult,
                      WorldClient, WorldError, outcome_name)
+from .errors import ServiceError
 from .learner import LearnerClient, LearnerError
 from .parallel_env import ParallelEnv
 from .stubs import load_learner_stubs, load_stubs
@@ -63,6 +64,7 @@ __all__ = [
     "CONFIG_FIELDS",
     "DEFAULT_ADDRESS",
     "WorldError",
+    "ServiceError",
     "Spec",
     "StepResult",
     "WorldClient",

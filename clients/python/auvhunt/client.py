@@ -13,6 +13,7 @@ import json
 import grpc
 import numpy as np
 
+from .errors import ServiceError
 from .stubs import load_stubs
 
 __all__ = [
@@ -52,7 +53,7 @@ CONFIG_FIELDS = (
 )
 
 
-class WorldError(Exception):
+class WorldError(ServiceError):
     """A request the world service (or the client, before sending) refused.
 
     Attributes:
@@ -62,21 +63,6 @@ class WorldError(Exception):
             ``"actions[0][1][2]: must be finite, got nan"``.
         rpc: the name of the call that failed, or None.
     """
-
-    def __init__(self, code, message, rpc=None):
-        self.code = code
-        self.message = message
-        self.rpc = rpc
-        super().__init__(code, message)
-
-    @property
-    def code_name(self):
-        """The status code's name, e.g. ``"INVALID_ARGUMENT"``."""
-        return getattr(self.code, "name", str(self.code))
-
-    def __str__(self):
-        prefix = "%s failed: " % self.rpc if self.rpc else ""
-        return "%s%s: %s" % (prefix, self.code_name, self.message)
 
 
 def outcome_name(value):
@@ -363,14 +349,7 @@ class WorldClient:
             return getattr(self._stub, rpc)(request, timeout=self.timeout,
                                             metadata=self._metadata)
         except grpc.RpcError as error:
-            code = error.code() if hasattr(error, "code") else None
-            details = error.details() if hasattr(error, "details") else None
-            message = details or str(error)
-            if code == grpc.StatusCode.UNAVAILABLE:
-                message = "server at %s unavailable: %s" % (self.address,
-                                                           message)
-            raise WorldError(code or grpc.StatusCode.UNKNOWN, message,
-                             rpc) from None
+            raise WorldError.from_rpc_error(error, rpc, self.address) from None
 
     def _geometry(self, scenario, layout_json, world_id):
         sources = (("scenario", scenario),

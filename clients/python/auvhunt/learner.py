@@ -13,6 +13,7 @@ import os
 
 import grpc
 
+from .errors import ServiceError
 from .stubs import load_learner_stubs
 
 __all__ = [
@@ -28,7 +29,7 @@ DEFAULT_LEARNER_ADDRESS = "127.0.0.1:50052"
 UPLOAD_CHUNK_BYTES = 2 * 1024 * 1024
 
 
-class LearnerError(Exception):
+class LearnerError(ServiceError):
     """A request the learner service (or the client, before sending)
     refused.
 
@@ -40,21 +41,6 @@ class LearnerError(Exception):
             ``"algorithm: ..."`` or ``"options[critic]: ..."``.
         rpc: the name of the call that failed, or None.
     """
-
-    def __init__(self, code, message, rpc=None):
-        self.code = code
-        self.message = message
-        self.rpc = rpc
-        super().__init__(code, message)
-
-    @property
-    def code_name(self):
-        """The status code's name, e.g. ``"INVALID_ARGUMENT"``."""
-        return getattr(self.code, "name", str(self.code))
-
-    def __str__(self):
-        prefix = "%s failed: " % self.rpc if self.rpc else ""
-        return "%s%s: %s" % (prefix, self.code_name, self.message)
 
 
 def _layout_text(layout_json):
@@ -115,12 +101,7 @@ class LearnerClient:
 
     def _error(self, error, rpc):
         """A ``grpc.RpcError`` as a :class:`LearnerError`."""
-        code = error.code() if hasattr(error, "code") else None
-        details = error.details() if hasattr(error, "details") else None
-        message = details or str(error)
-        if code == grpc.StatusCode.UNAVAILABLE:
-            message = "server at %s unavailable: %s" % (self.address, message)
-        return LearnerError(code or grpc.StatusCode.UNKNOWN, message, rpc)
+        return LearnerError.from_rpc_error(error, rpc, self.address)
 
     def _call(self, rpc, request):
         """A unary call."""
