@@ -8,8 +8,15 @@ target_link_libraries(auvhunt_server
   PUBLIC auvhunt_wire auvhunt_credentials auvhunt_sim gRPC::grpc++
   PRIVATE auvhunt_planning absl::strings absl::str_format absl::synchronization)
 
+# What both mains do alike: signals, the listening port, a graceful stop.
+add_library(auvhunt_serve serve.cc)
+target_include_directories(auvhunt_serve PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_serve
+  PUBLIC gRPC::grpc++
+  PRIVATE gRPC::grpc++_reflection absl::synchronization absl::time)
+
 add_executable(auvhunt-world world_main.cc)
-target_link_libraries(auvhunt-world PRIVATE auvhunt_server gRPC::grpc++_reflection CLI11::CLI11)
+target_link_libraries(auvhunt-world PRIVATE auvhunt_server auvhunt_serve CLI11::CLI11)
 set_target_properties(auvhunt-world PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # The learner service: runs `auvhunt train` / `auvhunt eval` as child jobs,
@@ -28,7 +35,7 @@ target_link_libraries(auvhunt_learner_service
           absl::str_format OpenSSL::Crypto)
 
 add_executable(auvhunt-learner learner_main.cc)
-target_link_libraries(auvhunt-learner PRIVATE auvhunt_learner_service gRPC::grpc++_reflection CLI11::CLI11)
+target_link_libraries(auvhunt-learner PRIVATE auvhunt_learner_service auvhunt_serve CLI11::CLI11)
 set_target_properties(auvhunt-learner PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # Its jobs run the CLI.
 add_dependencies(auvhunt-learner auvhunt)

@@ -2,22 +2,19 @@
 // (docs/learner_service.md). Thin main: parse flags, open the runs folder,
 // build the service, serve until SIGTERM/SIGINT (running runs checkpoint and
 // are recorded as interrupted).
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
-#include <grpcpp/health_check_service_interface.h>
-#include <signal.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <string>
-#include <thread>
 
 #include "proto/credentials.h"
 #include "server/child_processes.h"
 #include "server/learner_service.h"
 #include "server/run_store.h"
+#include "server/serve.h"
 #include "server/server_security_flags.h"
 
 namespace {
@@ -98,16 +95,15 @@ int main(int argc, char** argv) {
   }
   flags.service.max_upload_bytes = static_cast<int64_t>(flags.max_upload_mb) << 20;
 
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  const sigset_t signals = auvhunt::server::BlockStopSignals();
 
   auvhunt::server::RunStore store(flags.runs);
   if (auto s = store.Open(); !s.ok()) return Fail(std::string(s.message()));
-  std::shared_ptr<grpc::ServerCredentials> credentials;
-  if (auto s = auvhunt::server::MakeServerSecurity(flags.security, flags.listen, &credentials,
+  auvhunt::server::ServeOptions serve;
+  serve.name = "auvhunt-learner";
+  serve.listen = flags.listen;
+  serve.max_message_mb = flags.max_message_mb;
+  if (auto s = auvhunt::server::MakeServerSecurity(flags.security, flags.listen, &serve.credentials,
                                                    &flags.service.tokens);
       !s.ok()) {
     return Fail(std::string(s.message()));
@@ -117,32 +113,9 @@ int main(int argc, char** argv) {
   }
   auvhunt::server::ChildProcesses children;
   auvhunt::server::LearnerServiceImpl service(&store, &children, flags.service);
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  grpc::ServerBuilder builder;
-  int port = 0;
-  builder.AddListeningPort(flags.listen, credentials, &port);
-  builder.SetMaxReceiveMessageSize(flags.max_message_mb * 1024 * 1024);
-  builder.SetMaxSendMessageSize(flags.max_message_mb * 1024 * 1024);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || port == 0) {
-    std::fprintf(stderr, "auvhunt-learner: cannot listen on %s\n", flags.listen.c_str());
-    return 1;
-  }
-  const std::string host = flags.listen.substr(0, flags.listen.rfind(':'));
-  std::printf("auvhunt-learner listening on %s:%d\n", host.c_str(), port);
-  std::fflush(stdout);
-
-  std::thread waiter([&] {
-    int sig = 0;
-    sigwait(&signals, &sig);
+  serve.on_stop = [&service](int sig) {
     std::fprintf(stderr, "auvhunt-learner: signal %d, checkpointing the running runs\n", sig);
     service.StopAll();
-    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
-  });
-  server->Wait();
-  waiter.join();
-  std::fprintf(stderr, "auvhunt-learner: stopped\n");
-  return 0;
+  };
+  return auvhunt::server::Serve(serve, &service, signals);
 }

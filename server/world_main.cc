@@ -1,20 +1,15 @@
 // auvhunt-world: hosts batched hunting episodes over gRPC. Thin main: parse
 // flags, build the service, serve until SIGTERM/SIGINT.
-#include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
-#include <grpcpp/health_check_service_interface.h>
-#include <signal.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
 #include <cstdlib>
-#include <mutex>
 #include <string>
-#include <thread>
 
+#include "server/serve.h"
 #include "server/server_security_flags.h"
 #include "server/world_registry.h"
 #include "server/world_service.h"
@@ -99,11 +94,7 @@ int main(int argc, char** argv) {
   }
 
   // Signals are taken by a dedicated thread with sigwait.
-  sigset_t signals;
-  sigemptyset(&signals);
-  sigaddset(&signals, SIGINT);
-  sigaddset(&signals, SIGTERM);
-  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  const sigset_t signals = auvhunt::server::BlockStopSignals();
 
   auvhunt::server::WorldRegistry registry(flags.limits);
   auvhunt::server::WorldServiceOptions service_options;
@@ -114,66 +105,36 @@ int main(int argc, char** argv) {
       fault != nullptr && std::string(fault) == "create-reply-late") {
     service_options.reply_after_deadline = true;
   }
-  std::shared_ptr<grpc::ServerCredentials> credentials;
-  if (auto s = auvhunt::server::MakeServerSecurity(flags.security, flags.listen, &credentials,
+  auvhunt::server::ServeOptions serve;
+  serve.name = "auvhunt-world";
+  serve.listen = flags.listen;
+  serve.max_message_mb = flags.max_message_mb;
+  if (auto s = auvhunt::server::MakeServerSecurity(flags.security, flags.listen, &serve.credentials,
                                                    &service_options.tokens);
       !s.ok()) {
     std::fprintf(stderr, "auvhunt-world: %s\n", std::string(s.message()).c_str());
     return 2;
   }
   auvhunt::server::WorldServiceImpl service(&registry, service_options);
-  grpc::EnableDefaultHealthCheckService(true);
-  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
-  grpc::ServerBuilder builder;
-  int port = 0;
-  builder.AddListeningPort(flags.listen, credentials, &port);
-  builder.SetMaxReceiveMessageSize(flags.max_message_mb * 1024 * 1024);
-  builder.SetMaxSendMessageSize(flags.max_message_mb * 1024 * 1024);
-  // Batch replies are large: a wide flow-control window avoids a wait for a
-  // window update on every step.
-  builder.AddChannelArgument(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 << 20);
-  // Pollers wait for requests; gRPC adds handler threads as load needs.
-  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MIN_POLLERS, 1);
-  builder.SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, flags.threads);
   // A bound on the threads gRPC adds for concurrent calls (50 concurrent
   // PlanPath calls took a --threads 1 server from 13 to 63 threads).
   grpc::ResourceQuota quota("auvhunt-world");
   quota.SetMaxThreads(std::max(flags.max_threads, flags.threads + 1));
-  builder.SetResourceQuota(quota);
-  builder.RegisterService(&service);
-  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || port == 0) {
-    std::fprintf(stderr, "auvhunt-world: cannot listen on %s\n", flags.listen.c_str());
-    return 1;
-  }
-  const std::string host = flags.listen.substr(0, flags.listen.rfind(':'));
-  std::printf("auvhunt-world listening on %s:%d\n", host.c_str(), port);
-  std::fflush(stdout);
-
-  std::mutex mu;
-  std::condition_variable cv;
-  bool stopping = false;
-  std::thread reaper([&] {
-    std::unique_lock<std::mutex> lock(mu);
-    while (!cv.wait_for(lock, std::chrono::seconds(5), [&] { return stopping; })) {
-      const int expired = registry.ExpireIdle(std::chrono::steady_clock::now());
-      if (expired > 0) std::fprintf(stderr, "auvhunt-world: %d idle world(s) expired\n", expired);
-    }
-  });
-  std::thread waiter([&] {
-    int sig = 0;
-    sigwait(&signals, &sig);
+  serve.configure = [&](grpc::ServerBuilder* builder) {
+    // Batch replies are large: a wide flow-control window avoids a wait for a
+    // window update on every step.
+    builder->AddChannelArgument(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 16 << 20);
+    // Pollers wait for requests; gRPC adds handler threads as load needs.
+    builder->SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MIN_POLLERS, 1);
+    builder->SetSyncServerOption(grpc::ServerBuilder::SyncServerOption::MAX_POLLERS, flags.threads);
+    builder->SetResourceQuota(quota);
+  };
+  serve.periodic = [&] {
+    const int expired = registry.ExpireIdle(std::chrono::steady_clock::now());
+    if (expired > 0) std::fprintf(stderr, "auvhunt-world: %d idle world(s) expired\n", expired);
+  };
+  serve.on_stop = [](int sig) {
     std::fprintf(stderr, "auvhunt-world: signal %d, shutting down\n", sig);
-    server->Shutdown(std::chrono::system_clock::now() + std::chrono::seconds(5));
-  });
-  server->Wait();
-  {
-    std::lock_guard<std::mutex> lock(mu);
-    stopping = true;
-  }
-  cv.notify_all();
-  reaper.join();
-  waiter.join();
-  std::fprintf(stderr, "auvhunt-world: stopped\n");
-  return 0;
+  };
+  return auvhunt::server::Serve(serve, &service, signals);
 }
