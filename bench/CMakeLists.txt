@@ -12,7 +12,7 @@ target_link_libraries(remote_bench PRIVATE auvhunt_remote auvhunt_server benchma
 set_target_properties(remote_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(learner_bench learner_bench.cc)
-target_link_libraries(learner_bench PRIVATE auvhunt_learner benchmark::benchmark_main)
+target_link_libraries(learner_bench PRIVATE auvhunt_learner_torch benchmark::benchmark_main)
 set_target_properties(learner_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 add_executable(planning_bench planning_bench.cc)

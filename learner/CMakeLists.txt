@@ -15,6 +15,11 @@ add_library(auvhunt_algorithm algorithm.cc)
 target_include_directories(auvhunt_algorithm PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_algorithm PUBLIC absl::status absl::statusor PRIVATE absl::strings)
 
+# The torch-free learner: configs, trainers' loops, replay, checkpoints'
+# files, exported actors, the torch-free predictors. What needs torch (the
+# agents, the learned predictors, the on-policy trainer) it reaches through
+# factories that auvhunt_learner_torch provides, or, in the torch-free
+# `auvhunt`, auvhunt_torch_stubs (learner/torch_handover.h).
 add_library(auvhunt_learner
   checkpoint.cc
   cpu_threads.cc
@@ -24,28 +29,19 @@ add_library(auvhunt_learner
   exported_actor.cc
   group_pair_buffer.cc
   group_predictor.cc
-  group_predictor_factory.cc
   group_state.cc
   jump_start.cc
-  maddpg_agent.cc
   maddpg_config.cc
-  mappo_agent.cc
   mappo_config.cc
   minibatch.cc
-  mlp_predictor.cc
-  onpolicy_trainer.cc
   predicting_env.cc
   predictor_eval.cc
   ppo_math.cc
   predictors.cc
   replay_buffer.cc
   run_folder.cc
-  sac_agent.cc
   sac_config.cc
-  ssig_predictor.cc
-  team_agent_factory.cc
-  team_networks.cc
-  torch_layers.cc
+  torch_handover.cc
   train_log.cc
   train_presets.cc
   trainer.cc
@@ -53,8 +49,31 @@ add_library(auvhunt_learner
 target_include_directories(auvhunt_learner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_learner
   PUBLIC auvhunt_sim auvhunt_curriculum auvhunt_algorithm Eigen3::Eigen
-  PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json absl::strings absl::str_format
-          ${CMAKE_DL_LIBS})
+  PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format ${CMAKE_DL_LIBS})
+
+# What needs libtorch. An object library, so that whatever links it gets all
+# of it, and auvhunt_learner's factory calls resolve on any link line.
+add_library(auvhunt_learner_torch OBJECT
+  cpu_threads_torch.cc
+  group_predictor_factory.cc
+  maddpg_agent.cc
+  mappo_agent.cc
+  mlp_predictor.cc
+  onpolicy_trainer.cc
+  sac_agent.cc
+  ssig_predictor.cc
+  team_agent_factory.cc
+  team_networks.cc
+  torch_layers.cc
+)
+target_link_libraries(auvhunt_learner_torch
+  PUBLIC auvhunt_learner ${TORCH_LIBRARIES}
+  PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format ${CMAKE_DL_LIBS})
 # torch/torch.h defines glog-style CHECK/LOG macros and warns a lot in its
 # own headers; keep it as a system include.
-target_include_directories(auvhunt_learner SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+target_include_directories(auvhunt_learner_torch SYSTEM PRIVATE ${TORCH_INCLUDE_DIRS})
+
+# The torch entry points of the torch-free `auvhunt`: each hands over to
+# `auvhunt-torch`.
+add_library(auvhunt_torch_stubs OBJECT torch_stubs.cc)
+target_link_libraries(auvhunt_torch_stubs PUBLIC auvhunt_learner)

@@ -28,8 +28,12 @@ struct BlasReport {
   bool slow = false;    // below 50 GFLOP/s
 };
 
-// Finds which BLAS is loaded and times a 256³ sgemm.
+// Finds which BLAS is loaded and times a 256³ sgemm (through torch).
 BlasReport CheckBlas();
+
+// torch's intra-op threads; a process that has not loaded torch (the
+// torch-free `auvhunt`, learner/torch_handover.h) has nothing to set.
+void SetTorchThreads(int threads);
 
 }  // namespace auvhunt::learner
 

@@ -1,5 +1,9 @@
-# The `auvhunt` command-line client: one binary, one file per subcommand.
-add_executable(auvhunt
+# The `auvhunt` command-line client, one file per subcommand, built once and
+# linked twice: `auvhunt` links no libtorch and hands a command over to
+# `auvhunt-torch` when it needs torch (learner/torch_handover.h), so listing
+# scenarios or running scripted, planner or exported learned hunters starts
+# without loading it.
+add_library(auvhunt_cli_commands OBJECT
   main.cc
   cmd_compare.cc
   cmd_demos.cc
@@ -21,10 +25,17 @@ add_executable(auvhunt
   server_flags.cc
   stop_signals.cc
 )
-target_link_libraries(auvhunt PRIVATE auvhunt_viewer auvhunt_learner auvhunt_learner_service auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
+target_link_libraries(auvhunt_cli_commands PUBLIC auvhunt_viewer auvhunt_learner auvhunt_learner_service auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
   nlohmann_json::nlohmann_json absl::strings absl::str_format)
-target_compile_definitions(auvhunt PRIVATE
+target_compile_definitions(auvhunt_cli_commands PRIVATE
   AUVHUNT_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/clients/plot/auvhunt_plot.py")
-set_target_properties(auvhunt PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 # `auvhunt --version`
 set_source_files_properties(main.cc PROPERTIES COMPILE_DEFINITIONS AUVHUNT_VERSION="${PROJECT_VERSION}")
+
+add_executable(auvhunt)
+target_link_libraries(auvhunt PRIVATE auvhunt_cli_commands auvhunt_torch_stubs)
+add_executable(auvhunt-torch)
+target_link_libraries(auvhunt-torch PRIVATE auvhunt_cli_commands auvhunt_learner_torch)
+set_target_properties(auvhunt auvhunt-torch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+# `auvhunt` hands torch commands over to it.
+add_dependencies(auvhunt auvhunt-torch)

@@ -2,8 +2,13 @@
 #include <CLI/CLI.hpp>
 
 #include "clients/cli/commands.h"
+#include "learner/torch_handover.h"
 
 int main(int argc, char** argv) {
+  auvhunt::learner::SetHandoverArgs(argc, argv);
+  if (!auvhunt::learner::TorchLinked() && auvhunt::learner::HandsOverAtOnce(argc, argv)) {
+    auvhunt::learner::HandOverToTorch(std::string("auvhunt ") + argv[1]);
+  }
   CLI::App app{"auvhunt: teams of AUVs hunting an evading target in a 3D underwater world"};
   app.set_version_flag("--version", "auvhunt " AUVHUNT_VERSION);
   app.require_subcommand(1);

@@ -2,10 +2,10 @@ auvhunt_test(learner_test
   SOURCES sac_agent_test.cc maddpg_agent_test.cc replay_buffer_test.cc trainer_test.cc predictors_test.cc predicting_env_test.cc
           group_predictor_test.cc jump_start_test.cc demos_test.cc dagger_test.cc
           train_log_test.cc ppo_test.cc curriculum_test.cc run_folder_test.cc algorithm_test.cc
-  LIBS auvhunt_learner)
+  LIBS auvhunt_learner_torch)
 
 # SAC learning a small task: minutes, so a binary of its own (ctest runs it
 # beside the others).
 auvhunt_test(learning_test
   SOURCES learning_test.cc
-  LIBS auvhunt_learner)
+  LIBS auvhunt_learner_torch)
