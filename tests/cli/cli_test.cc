@@ -295,6 +295,46 @@ TEST(CliTest, TheCommandAndBothServicesTellTheirVersion) {
   }
 }
 
+// `auvhunt` links no libtorch: it hands a command over to `auvhunt-torch`
+// when the command needs torch, at once for train, or when an evaluation
+// reaches a learned predictor; the handed-over command prints what
+// `auvhunt-torch` prints, once. Without `auvhunt-torch` beside it, a torch
+// command fails by name while the others still work.
+TEST(CliTest, OnlyCommandsThatNeedTorchLoadIt) {
+  const char* dir = std::getenv("AUVHUNT_BIN_DIR");
+  const std::string bin = dir ? dir : "build/bin";
+  auto output_of = [](const std::string& command) {
+    std::string out;
+    std::FILE* p = popen(command.c_str(), "r");
+    char buf[4096];
+    while (std::fgets(buf, sizeof buf, p) != nullptr) out += buf;
+    const int status = pclose(p);
+    return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1, out);
+  };
+  EXPECT_EQ(output_of("ldd " + bin + "/auvhunt").second.find("libtorch"), std::string::npos);
+  EXPECT_NE(output_of("ldd " + bin + "/auvhunt-torch").second.find("libtorch"), std::string::npos);
+  const std::string eval =
+      " eval --checkpoint results/dagger-v2-s4ac-training-s1 --scenario training --episodes 2"
+      " 2>/dev/null";
+  const auto handed = output_of(bin + "/auvhunt" + eval);
+  const auto direct = output_of(bin + "/auvhunt-torch" + eval);
+  EXPECT_EQ(handed.first, 0) << handed.second;
+  EXPECT_NE(handed.second.find("(s4ac trained on training)"), std::string::npos) << handed.second;
+  EXPECT_EQ(handed.second, direct.second);
+  const std::string alone =
+      (std::filesystem::path(::testing::TempDir()) / "auvhunt-alone").lexically_normal().string();
+  std::filesystem::remove_all(alone);
+  std::filesystem::create_directories(alone);
+  std::filesystem::copy_file(bin + "/auvhunt", alone + "/auvhunt");
+  EXPECT_EQ(output_of(alone + "/auvhunt scenarios 2>&1").first, 0);
+  const auto train = output_of(alone + "/auvhunt train --check --scenario learn-chase --out " +
+                               alone + "/run 2>&1");
+  EXPECT_EQ(train.first, 2) << train.second;
+  EXPECT_NE(train.second.find("auvhunt train needs torch, and " + alone + "/auvhunt-torch"),
+            std::string::npos)
+      << train.second;
+}
+
 TEST(CliTest, TrainCheckSetsUpWithoutTraining) {
   const std::string out = ::testing::TempDir() + "/train-check";
   std::filesystem::remove_all(out);
