@@ -21,6 +21,7 @@
 #include "learner/cpu_threads.h"
 #include "learner/exported_actor.h"
 #include "learner/group_predictor.h"
+#include "learner/group_predictor_factory.h"
 #include "learner/group_state.h"
 #include "learner/predicting_env.h"
 #include "learner/run_folder.h"
@@ -28,7 +29,6 @@
 #include "learner/trainer.h"
 #include "sim/evaluation.h"
 #include "sim/scripted_policy.h"
-#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -438,6 +438,67 @@ void PrintTrainHeader(const TrainOptions& opt, const learner::TrainConfig& tc,
                opt.out.c_str());
 }
 
+// The layouts a run trains on: --layouts' folder or the scenario's set.
+absl::StatusOr<std::vector<geometry::Layout>> LoadTrainLayouts(const TrainOptions& opt) {
+  if (opt.layouts.empty()) return geometry::LoadLayoutSet(opt.scenario);
+  std::error_code error;
+  if (!std::filesystem::is_directory(opt.layouts, error)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--layouts: \"", opt.layouts, "\" is not a readable folder"));
+  }
+  auto layouts = geometry::LoadLayoutSet(opt.layouts);
+  if (!layouts.ok()) {
+    return absl::Status(layouts.status().code(),
+                        absl::StrCat("--layouts: ", layouts.status().message()));
+  }
+  return layouts;
+}
+
+// The training stack of `scenario`, whose first layout is `layout`: the
+// episodes (the preset's `episode`, the flags, the algorithm's), their seeds
+// (a resume keeps its own), and the predictor slot with its learned model;
+// what `tc` records of them is written there.
+absl::StatusOr<StackConfig> TrainStack(const TrainOptions& opt, const std::string& scenario,
+                                       const geometry::Layout& layout,
+                                       const sim::EpisodeConfig& episode, int envs,
+                                       learner::TrainConfig* tc) {
+  StackConfig sc;
+  sc.scenario = scenario;
+  sc.server = opt.server;
+  sc.security = opt.security;
+  sc.backend = opt.backend;
+  sc.batch.num_envs = envs;
+  sc.batch.seed = learner::TrainingEpisodeSeed(opt.seed);
+  if (opt.resume) {
+    // A resumed run keeps its episodes' seeds (those before the disjoint rule too).
+    if (auto base = learner::CheckpointEpisodeSeedBase(opt.out, opt.seed); base.ok()) {
+      sc.batch.seed = *base;
+    }
+  }
+  tc->episode_seed_base = sc.batch.seed;
+  tc->capture = layout.capture;
+  sc.batch.global_state = true;
+  sc.batch.episode = episode;
+  RETURN_IF_ERROR(opt.episode.Apply(&sc.batch.episode));
+  learner::ApplyAlgorithm(tc->algorithm, &sc.batch.episode);
+  sc.batch.episode.jitter = true;
+  tc->episode = sc.batch.episode;
+  if (opt.resume) {
+    auto next = learner::CheckpointNextEpisode(opt.out);
+    if (next.ok()) {
+      sc.batch.seed += *next;
+      sc.batch.layout_offset = *next;
+    }
+  }
+  ASSIGN_OR_RETURN(
+      auto model, MakeGroupModel(tc->predictor, static_cast<int>(layout.hunters.size()), opt.seed));
+  tc->group_predictor = model;
+  sc.predictor = tc->predictor;
+  sc.group.model = model;
+  sc.learn_predictor = true;
+  return sc;
+}
+
 int RunTrain(TrainOptions opt) {
   StopSignals stop;  // SIGTERM / Ctrl-C: checkpoint, then stop
   sim::EpisodeConfig episode;
@@ -455,56 +516,14 @@ int RunTrain(TrainOptions opt) {
     std::fprintf(stderr, "--overwrite: the run in %s was moved to %s\n", opt.out.c_str(),
                  folder->moved_to.c_str());
   }
-  if (!opt.layouts.empty()) {
-    std::error_code error;
-    if (!std::filesystem::is_directory(opt.layouts, error)) {
-      return Fail("train", absl::InvalidArgumentError(absl::StrCat("--layouts: \"", opt.layouts,
-                                                                   "\" is not a readable folder")));
-    }
-  }
   const std::string scenario = opt.layouts.empty() ? opt.scenario : opt.layouts;
-  auto layouts = geometry::LoadLayoutSet(scenario);
-  if (!layouts.ok()) {
-    if (opt.layouts.empty()) return Fail("train", layouts.status());
-    return Fail("train", absl::Status(layouts.status().code(),
-                                      absl::StrCat("--layouts: ", layouts.status().message())));
-  }
+  auto layouts = LoadTrainLayouts(opt);
+  if (!layouts.ok()) return Fail("train", layouts.status());
   const geometry::Layout* layout = &layouts->front();
   tc->scenario = layouts->size() == 1 ? layout->name : scenario;
-  StackConfig sc;
-  sc.scenario = scenario;
-  sc.server = opt.server;
-  sc.security = opt.security;
-  sc.backend = opt.backend;
-  sc.batch.num_envs = envs;
-  sc.batch.seed = learner::TrainingEpisodeSeed(opt.seed);
-  if (opt.resume) {
-    // A resumed run keeps its episodes' seeds (those before the disjoint rule too).
-    if (auto base = learner::CheckpointEpisodeSeedBase(opt.out, opt.seed); base.ok()) {
-      sc.batch.seed = *base;
-    }
-  }
-  tc->episode_seed_base = sc.batch.seed;
-  tc->capture = layout->capture;
-  sc.batch.global_state = true;
-  sc.batch.episode = episode;
-  if (auto s = opt.episode.Apply(&sc.batch.episode); !s.ok()) return Fail("train", s);
-  learner::ApplyAlgorithm(tc->algorithm, &sc.batch.episode);
-  sc.batch.episode.jitter = true;
-  tc->episode = sc.batch.episode;
-  if (opt.resume) {
-    auto next = learner::CheckpointNextEpisode(opt.out);
-    if (next.ok()) {
-      sc.batch.seed += *next;
-      sc.batch.layout_offset = *next;
-    }
-  }
-  auto model = MakeGroupModel(tc->predictor, static_cast<int>(layout->hunters.size()), opt.seed);
-  if (!model.ok()) return Fail("train", model.status());
-  tc->group_predictor = *model;
-  sc.predictor = tc->predictor;
-  sc.group.model = *model;
-  sc.learn_predictor = true;
+  auto stack = TrainStack(opt, scenario, *layout, episode, envs, &*tc);
+  if (!stack.ok()) return Fail("train", stack.status());
+  StackConfig& sc = *stack;
   if (tc->actor_input_norm && opt.learning.demos_file().empty()) {
     return Fail("train", absl::InvalidArgumentError(
                              "--actor-input-norm: needs --demos (the standardisation is the "
