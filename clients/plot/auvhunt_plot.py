@@ -515,7 +515,8 @@ def plot_training(runs, labels, out, window=100, separate=False, title=None, dpi
             _rug(ax, [(runs[k]["episode"][runs[k]["capture"]], RUN_COLOURS[k % len(RUN_COLOURS)])
                       for k in group
                       if runs[k]["capture"] is not None and runs[k]["capture"].any()])
-            suffix = f" of {labels[group[0]]}" if lone else ""
+            # One run alone: the figure's title names it.
+            suffix = f" of {labels[group[0]]}" if lone and rows > 1 else ""
             ax.set_title(f"({next(letters)}) {name}{suffix}", fontsize=11)
             ax.set_xlabel("episode")
             ax.set_ylabel(ylabel)
@@ -890,6 +891,38 @@ def _file_stem(path):
     return os.path.splitext(os.path.basename(path))[0]
 
 
+def _run_label(path):
+    """A training log's label: its run folder's name for a run's own
+    metrics.csv / metrics.jsonl, else the file's name."""
+    if _file_stem(path) == "metrics":
+        return os.path.basename(os.path.dirname(os.path.abspath(path))) or "metrics"
+    return _file_stem(path)
+
+
+def describe_run(path):
+    """What a run folder's newest checkpoint says it trained, for a title:
+    "ALGORITHM on SCENARIO, predictor P[, curriculum C]", or None when the
+    log is not in a run folder with a readable state.json."""
+    folder = os.path.dirname(os.path.abspath(path))
+    try:
+        with open(os.path.join(folder, "latest"), encoding="utf-8") as f:
+            latest = f.read().strip()
+        checkpoint = latest if os.path.isabs(latest) else os.path.join(folder, "checkpoints",
+                                                                       os.path.basename(latest))
+        with open(os.path.join(checkpoint, "state.json"), encoding="utf-8") as f:
+            state = json.load(f)
+    except (OSError, ValueError):
+        return None
+    if not isinstance(state, dict) or "algorithm" not in state:
+        return None
+    text = "%s on %s, predictor %s" % (state.get("algorithm"), state.get("scenario", "?"),
+                                       state.get("predictor", "hold"))
+    curriculum = state.get("curriculum")
+    if isinstance(curriculum, dict) and curriculum.get("name"):
+        text += ", curriculum %s" % curriculum["name"]
+    return text
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
@@ -917,12 +950,15 @@ def main(argv=None):
             plot_milestones([load_milestones(f) for f in args.files], labels, references,
                             args.out, args.title, args.dpi)
         else:
-            labels = _labels(args, _file_stem)
+            labels = _labels(args, _run_label)
             if args.window < 1:
                 raise PlotError("--window must be >= 1")
             runs = [load_training(f) for f in args.files]
-            plot_training(runs, labels, args.out, args.window, args.separate, args.title,
-                          args.dpi)
+            title = args.title
+            if title is None and len(args.files) == 1:
+                described = describe_run(args.files[0])
+                title = "%s: %s" % (labels[0], described) if described else labels[0]
+            plot_training(runs, labels, args.out, args.window, args.separate, title, args.dpi)
     except PlotError as e:
         print(f"{PROG}: error: {e}", file=sys.stderr)
         return 1

@@ -270,6 +270,29 @@ class TrainingTest(PlotTestCase):
         self.assertEqual(status, 0, err)
         self.assert_png(self.path("levels.png"))
 
+    def test_a_run_folder_is_named_by_its_folder_and_what_it_trained(self):
+        run = self.path("mappo-run-s1")
+        os.makedirs(os.path.join(run, "checkpoints", "ckpt-000060"))
+        log = os.path.join(run, "metrics.csv")
+        with open(log, "w", newline="") as f:
+            rows = synthetic_training(60)
+            writer = csv.DictWriter(f, fieldnames=list(rows[0]))
+            writer.writeheader()
+            writer.writerows(rows)
+        self.assertEqual(auvhunt_plot._run_label(log), "mappo-run-s1")
+        self.assertIsNone(auvhunt_plot.describe_run(log))  # no checkpoint yet
+        with open(os.path.join(run, "latest"), "w") as f:
+            f.write("ckpt-000060\n")
+        with open(os.path.join(run, "checkpoints", "ckpt-000060", "state.json"), "w") as f:
+            json.dump({"algorithm": "mappo", "scenario": "training",
+                       "predictor": "dead_reckoning", "curriculum": {"name": "capture"}}, f)
+        self.assertEqual(auvhunt_plot.describe_run(log),
+                         "mappo on training, predictor dead_reckoning, curriculum capture")
+        self.assertEqual(auvhunt_plot._run_label(self.path("s4ac.csv")), "s4ac")
+        status, err = self.run_main("training", log, "--out", self.path("run.png"))
+        self.assertEqual(status, 0, err)
+        self.assert_png(self.path("run.png"))
+
     def test_outcome_is_optional(self):
         rows = [{k: v for k, v in r.items() if k != "outcome"} for r in synthetic_training(50)]
         status, err = self.run_main("training", self.write_jsonl("n.jsonl", rows),
