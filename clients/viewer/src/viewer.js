@@ -79,9 +79,20 @@ class Viewer {
     this.panels.forEach((p) => p.controls.addEventListener('change', () => this.cameraMoved(p)));
     window.addEventListener('resize', () => { this.resize(); this.dirty = true; });
     window.addEventListener('keydown', (e) => this.key(e));
+    // The page opens at the step its address names: #step=N or #end.
+    window.addEventListener('hashchange', () => this.setStep(this.stepOfHash(0)));
     this.resize();
-    this.setStep(0);
+    this.setStep(this.stepOfHash(0));
     requestAnimationFrame((t) => this.tick(t));
+  }
+
+  // The step of the address's #step=N (clamped) or #end; `otherwise` for
+  // any other address.
+  stepOfHash(otherwise) {
+    const hash = window.location.hash.replace(/^#/, '');
+    if (hash === 'end') return this.maxStep;
+    const match = /^step=(\d+)$/.exec(hash);
+    return match ? Number(match[1]) : otherwise;
   }
 
   buildTimeline() {

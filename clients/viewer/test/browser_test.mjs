@@ -113,6 +113,22 @@ try {
   s.panels.forEach((p, i) => expectFrame(p, files[i], s.maxStep));
   await page.keyboard.press('Home');
 
+  // The address names a step: #step=N (clamped to the episode) or #end.
+  await page.evaluate(() => { window.location.hash = 'step=7'; });
+  await page.waitForFunction(() => window.auvhuntViewer.state().step === 7,
+    { polling: 50, timeout: 10000 });
+  s = await state();
+  s.panels.forEach((p, i) => expectFrame(p, files[i], 7));
+  await page.evaluate(() => { window.location.hash = 'end'; });
+  await page.waitForFunction(() => {
+    const v = window.auvhuntViewer.state();
+    return v.step === v.maxStep;
+  }, { polling: 50, timeout: 10000 });
+  await page.evaluate(() => { window.location.hash = 'step=999999'; });
+  await page.waitForFunction(() => window.auvhuntViewer.state().step === window.auvhuntViewer.state().maxStep,
+    { polling: 50, timeout: 10000 });
+  await page.keyboard.press('Home');
+
   // Play, then pause.
   await page.click('#play');
   await page.waitForFunction(() => window.auvhuntViewer.state().step > 0,
@@ -163,6 +179,15 @@ try {
   }));
   assert.equal(drawn.length, 3);
   drawn.forEach((n, i) => assert.ok(n > 8, `canvas ${i} holds ${n} colours`));
+
+  // Opened at #end, the page starts at the last step.
+  const atEnd = await browser.newPage();
+  await atEnd.goto(`${pathToFileURL(pagePath).href}#end`, { waitUntil: 'load' });
+  await atEnd.waitForFunction(() => window.auvhuntViewer && window.auvhuntViewer.state().ready,
+    { polling: 100, timeout: 60000 });
+  const end = await atEnd.evaluate(() => window.auvhuntViewer.state());
+  assert.equal(end.step, end.maxStep, 'opened at #end');
+  await atEnd.close();
 
   // Without WebGL the page explains itself instead of staying blank.
   const noGl = await browser.newPage();
