@@ -7,6 +7,11 @@ import {
 } from './scene_data.js';
 
 // The plotting tool's colours (clients/plot/auvhunt_plot.py).
+// Hunters are named A, B, C, ... as `auvhunt plot` names them.
+export function hunterName(i) {
+  return i < 26 ? String.fromCharCode(65 + i) : `H${i + 1}`;
+}
+
 const HUNTER_COLOURS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#9467bd', '#17becf', '#8c564b',
   '#e377c2', '#bcbd22', '#7f7f7f', '#393b79', '#637939', '#8c6d31'];
 const EVADER_COLOUR = '#d62728';
@@ -300,7 +305,7 @@ export class Panel {
       }
       const ages = frame.ages && Array.isArray(frame.ages[i]) ? frame.ages[i].join(' ') : '–';
       const colour = HUNTER_COLOURS[i % HUNTER_COLOURS.length];
-      table += `<tr><td><span class="swatch" style="background:${colour}"></span>${i + 1}</td>` +
+      table += `<tr><td><span class="swatch" style="background:${colour}"></span>${hunterName(i)}</td>` +
         `<td>${d.toFixed(1)}</td><td>${nearest}</td><td>${ages}</td>`;
       for (let k = 0; k < names.length; ++k) {
         const v = frame.rewardTerms && Array.isArray(frame.rewardTerms[i]) ? frame.rewardTerms[i][k] : null;

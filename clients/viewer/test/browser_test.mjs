@@ -94,6 +94,9 @@ try {
     });
   };
   expectFrame(s.panels[0], files[0], 0);
+  // Hunters are named A-F in the panel's table, as `auvhunt plot` names them.
+  const names = await page.$$eval('.panel-info table tr td:first-child', (tds) => tds.map((td) => td.textContent));
+  assert.deepEqual(names.slice(0, 6), ['A', 'B', 'C', 'D', 'E', 'F']);
   assert.equal(s.panels[1].movingObstacleCentres.length, 2, 'test-a-moving moves two obstacles');
   const moved = s.panels[1].movingObstacleCentres[0];
 
