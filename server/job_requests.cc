@@ -1,6 +1,9 @@
 #include "server/job_requests.h"
 
+#include <algorithm>
 #include <cctype>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -304,6 +307,28 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& r,
   }
   RETURN_IF_ERROR(AppendOptions(options, /*train_flags=*/true, &args));
   return args;
+}
+
+void ReadCheckLine(const std::string& ok_line, RunRecord* record) {
+  std::string line = ok_line;
+  const size_t cap = line.rfind(", at most ");
+  if (cap != std::string::npos) {
+    record->wall_cap_s = std::atof(line.c_str() + cap + std::strlen(", at most ")) * 60;
+    line.resize(cap);
+  }
+  const size_t comma = line.rfind(", ");
+  if (comma == std::string::npos) return;
+  const std::string budget = line.substr(comma + 2);
+  if (budget.find("env-steps") != std::string::npos) {
+    record->env_steps_target = std::atoll(budget.c_str());
+  } else {
+    record->episodes_target = std::atoi(budget.c_str());
+  }
+}
+
+double RunEtaSeconds(double work_s, double session_s, double wall_cap_s) {
+  if (!(wall_cap_s > 0)) return work_s;
+  return std::min(work_s, std::max(0.0, wall_cap_s - session_s));
 }
 
 }  // namespace auvhunt::server

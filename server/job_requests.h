@@ -9,6 +9,7 @@
 
 #include "absl/status/statusor.h"
 #include "auvhunt/v1/learner.pb.h"
+#include "server/run_store.h"
 
 namespace auvhunt::server {
 
@@ -50,6 +51,16 @@ std::string ReadWholeFile(const std::string& path);
 // What went wrong, from a job's log: its last "auvhunt CMD: MESSAGE" line's
 // MESSAGE, else its first line (a flag parse error), else "".
 std::string ErrorLine(const std::string& log_path);
+
+// Reads `train --check`'s line, "ok: ALGO on SCENARIO, N episodes" or
+// "..., N env-steps", then ", at most M min" when its sessions are capped,
+// into the record's budget and cap.
+void ReadCheckLine(const std::string& ok_line, RunRecord* record);
+
+// A run's ETA in seconds: `work_s`, what is left of its budget at its recent
+// rate, cut to what is left of its session's cap `wall_cap_s` (0: none)
+// after `session_s` seconds of the session.
+double RunEtaSeconds(double work_s, double session_s, double wall_cap_s);
 
 // A train error about a flag ("--critic: ...") as one about the request's
 // field it came from ("options[critic]: ...", "algorithm: ...").

@@ -151,13 +151,21 @@ absl::Status LearnerServiceImpl::Launch(RunRecord record, bool resume) {
   }
   auto it = running_.find(id);
   if (it != running_.end()) it->second = *pid;
+  launched_[id] = absl::Now();
   return absl::OkStatus();
+}
+
+double LearnerServiceImpl::SessionSeconds(const std::string& run_id) {
+  absl::MutexLock lock(&mu_);
+  auto it = launched_.find(run_id);
+  return it == launched_.end() ? 0.0 : absl::ToDoubleSeconds(absl::Now() - it->second);
 }
 
 void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
   auto record = store_->Get(run_id);
   absl::MutexLock lock(&mu_);
   running_.erase(run_id);
+  launched_.erase(run_id);
   ReleaseRunSlotLocked(record.ok() ? record->owner : "");
   const bool asked = stopping_.erase(run_id) > 0;
   if (record.ok()) {
@@ -280,15 +288,7 @@ grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
         record.scenario = by_name ? request->scenario() : "layout_json";
         record.created_unix_s = NowUnix();
         record.owner = owner;
-        const auto comma = ok_line.rfind(", ");
-        if (comma != std::string::npos) {
-          const std::string budget = ok_line.substr(comma + 2);
-          if (budget.find("env-steps") != std::string::npos) {
-            record.env_steps_target = std::atoll(budget.c_str());
-          } else {
-            record.episodes_target = std::atoi(budget.c_str());
-          }
-        }
+        ReadCheckLine(ok_line, &record);
         launched = true;  // Launch releases the slot when it fails
         RETURN_IF_ERROR(Launch(record, /*resume=*/false));
         auto stored = store_->Get(id);
@@ -323,11 +323,12 @@ grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,
           p.set_recent_level_success(t.recent_level_success);
           p.set_recent_reward_per_step(t.recent_reward_per_step);
           p.set_updates_per_s(t.updates_per_s);
-          p.set_eta_s(record.env_steps_target > 0
-                          ? std::max<double>(0, record.env_steps_target - t.transitions) *
-                                t.seconds_per_env_step
-                          : std::max(0, record.episodes_target - t.episodes) *
-                                t.seconds_per_episode);
+          const double work_s =
+              record.env_steps_target > 0
+                  ? std::max<double>(0, record.env_steps_target - t.transitions) *
+                        t.seconds_per_env_step
+                  : std::max(0, record.episodes_target - t.episodes) * t.seconds_per_episode;
+          p.set_eta_s(RunEtaSeconds(work_s, SessionSeconds(record.run_id), record.wall_cap_s));
           p.set_newest_checkpoint(t.newest_checkpoint);
           p.set_message(record.message);
           if (!writer->Write(p)) return absl::CancelledError("the watcher went away");

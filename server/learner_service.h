@@ -14,6 +14,7 @@
 
 #include "absl/base/thread_annotations.h"
 #include "absl/synchronization/mutex.h"
+#include "absl/time/time.h"
 #include "auvhunt/v1/learner.grpc.pb.h"
 #include "proto/credentials.h"
 #include "proto/security.h"
@@ -93,6 +94,8 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   absl::Status TakeRunSlot(const std::string& owner);
   void ReleaseRunSlot(const std::string& owner);
   void ReleaseRunSlotLocked(const std::string& owner) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // Seconds since the run's current session started (0: not running).
+  double SessionSeconds(const std::string& run_id) ABSL_LOCKS_EXCLUDED(mu_);
   absl::Status Fill(const RunRecord& record, v1::Run* run) const;
   std::vector<std::string> WorldFlags() const;
   // A slot for an evaluation or a demos job, RESOURCE_EXHAUSTED past
@@ -135,6 +138,8 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   std::map<std::string, pid_t> running_ ABSL_GUARDED_BY(mu_);    // run id → its process
   std::set<std::string> stopping_ ABSL_GUARDED_BY(mu_);          // runs asked to stop by StopRun
   bool service_stopping_ ABSL_GUARDED_BY(mu_) = false;
+  // When each running run's current session started (its ETA's cap).
+  std::map<std::string, absl::Time> launched_ ABSL_GUARDED_BY(mu_);
 };
 
 }  // namespace auvhunt::server

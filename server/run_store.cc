@@ -31,6 +31,7 @@ nlohmann::json ToJson(const RunRecord& r) {
           {"scenario", r.scenario},
           {"episodes_target", r.episodes_target},
           {"env_steps_target", r.env_steps_target},
+          {"wall_cap_s", r.wall_cap_s},
           {"created_unix_s", r.created_unix_s},
           {"owner", r.owner}};
 }
@@ -54,6 +55,7 @@ absl::StatusOr<RunRecord> FromJson(const nlohmann::json& j) {
     r.scenario = j.at("scenario").get<std::string>();
     r.episodes_target = j.at("episodes_target").get<int>();
     r.env_steps_target = j.value("env_steps_target", int64_t{0});
+    r.wall_cap_s = j.value("wall_cap_s", 0.0);
     r.created_unix_s = j.at("created_unix_s").get<double>();
     r.owner = j.value("owner", std::string());
   } catch (const std::exception& e) {

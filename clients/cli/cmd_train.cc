@@ -550,12 +550,14 @@ int RunTrain(TrainOptions opt) {
   if (auto s = AsFlag(tc->Validate()); !s.ok()) return Fail("train", s);
   if (opt.check) {
     // The learner service reads the budget from this line.
+    const std::string cap =
+        tc->max_wall_s > 0 ? absl::StrFormat(", at most %g min", tc->max_wall_s / 60) : "";
     if (learner::IsOnPolicy(tc->algorithm)) {
-      std::printf("ok: %s on %s, %lld env-steps\n", opt.algo.c_str(), tc->scenario.c_str(),
-                  static_cast<long long>(tc->mappo.env_steps));
+      std::printf("ok: %s on %s, %lld env-steps%s\n", opt.algo.c_str(), tc->scenario.c_str(),
+                  static_cast<long long>(tc->mappo.env_steps), cap.c_str());
     } else {
-      std::printf("ok: %s on %s, %d episodes\n", opt.algo.c_str(), tc->scenario.c_str(),
-                  tc->episodes);
+      std::printf("ok: %s on %s, %d episodes%s\n", opt.algo.c_str(), tc->scenario.c_str(),
+                  tc->episodes, cap.c_str());
     }
     return 0;
   }

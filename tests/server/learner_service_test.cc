@@ -514,6 +514,29 @@ TEST_F(LearnerServiceTest, EachTokenSeesItsOwnRunsAndHasItsOwnQuota) {
   fs::remove(tokens);
 }
 
+// A run's budget and session cap come from `train --check`'s line, and its
+// ETA is what is left of the budget at its rate, cut to what is left of the
+// session's cap (a run stopped by --max-minutes at 2 min shows no ETA past it).
+TEST(LearnerServiceEtaTest, TheEtaIsTheBudgetsRestCutToTheSessionsCap) {
+  server::RunRecord mappo;
+  server::ReadCheckLine("ok: mappo on training, 8000000 env-steps, at most 120 min", &mappo);
+  EXPECT_EQ(mappo.env_steps_target, 8000000);
+  EXPECT_EQ(mappo.episodes_target, 0);
+  EXPECT_DOUBLE_EQ(mappo.wall_cap_s, 7200);
+  server::RunRecord sac;
+  server::ReadCheckLine("ok: sac on learn-chase, 7 episodes, at most 1.5 min", &sac);
+  EXPECT_EQ(sac.episodes_target, 7);
+  EXPECT_DOUBLE_EQ(sac.wall_cap_s, 90);
+  server::RunRecord uncapped;
+  server::ReadCheckLine("ok: sac on training, 300 episodes", &uncapped);
+  EXPECT_EQ(uncapped.episodes_target, 300);
+  EXPECT_EQ(uncapped.wall_cap_s, 0);
+  EXPECT_DOUBLE_EQ(server::RunEtaSeconds(239, 0, 0), 239);    // no cap
+  EXPECT_DOUBLE_EQ(server::RunEtaSeconds(239, 30, 120), 90);  // the cap comes first
+  EXPECT_DOUBLE_EQ(server::RunEtaSeconds(50, 30, 120), 50);   // the budget comes first
+  EXPECT_DOUBLE_EQ(server::RunEtaSeconds(239, 130, 120), 0);  // past the cap
+}
+
 TEST(LearnerServiceFlagsTest, EveryTrainFlagIsTakenOrRefusedByName) {
   std::istringstream help(Output(CliBinary() + " train --help 2>&1"));
   const std::vector<std::string> taken = server::TakenTrainOptions();
