@@ -1,12 +1,14 @@
 // `auvhunt run`: runs a policy for N episodes in-process or in remote worlds
 // and prints the summary table (and optionally one JSON object per episode).
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
@@ -34,7 +36,9 @@ struct RunOptions {
   std::string backend = "auto";
   EpisodeFlags episode;
   bool jitter = false;
+  // "frozen" or "none"; "" = frozen, unless --seed or --jitter is given.
   std::string protocol;
+  bool seed_given = false, jitter_given = false;
   int envs = 16;
   int threads = 1;
   bool quiet = false;
@@ -178,13 +182,47 @@ void PrintResults(const RunOptions& opt, const EnvStack& stack,
       stack.scenario_name.c_str(), opt.policy.c_str(), sim::RewardPresetName(ep.reward),
       ep.delay.latency, ep.delay.update_period, ep.delay.loss_probability,
       ep.delay.extra_latency_max, ep.jitter ? "on" : "off",
-      static_cast<unsigned long long>(opt.protocol.empty() ? opt.seed : sim::kFrozenSeed));
+      static_cast<unsigned long long>(opt.protocol == "frozen" ? sim::kFrozenSeed : opt.seed));
   std::printf("%s", sim::FormatSummary(sim::Summarize(results)).c_str());
+  const bool repeated =
+      !ep.jitter && results.size() > 1 &&
+      std::all_of(results.begin(), results.end(), [&](const sim::EpisodeSummary& e) {
+        return e.outcome == results[0].outcome && e.steps == results[0].steps &&
+               e.mean_return == results[0].mean_return;
+      });
+  if (repeated) {
+    std::printf(
+        "note: start jitter is off, and the %zu episodes are one episode repeated: the interval "
+        "above counts them as independent (--protocol frozen varies the starts)\n",
+        results.size());
+  }
   const double secs = observer.seconds();
   std::printf("wall time           %.1f s (%.0f env-steps/s)\n", secs, observer.steps() / secs);
 }
 
-int Run(const RunOptions& opt) {
+// The protocol `opt` runs: as given, else frozen unless --seed or --jitter
+// chose the episodes; INVALID_ARGUMENT naming the flag otherwise.
+absl::StatusOr<std::string> ResolveProtocol(const RunOptions& opt) {
+  if (opt.protocol.empty()) return opt.seed_given || opt.jitter_given ? "none" : "frozen";
+  if (opt.protocol == "none") return opt.protocol;
+  if (opt.protocol != "frozen") {
+    return absl::InvalidArgumentError(
+        "--protocol: frozen (the default) or none here (finetune needs a learner: auvhunt eval "
+        "--protocol finetune)");
+  }
+  if (opt.seed_given || opt.jitter_given) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(opt.seed_given ? "--seed" : "--jitter",
+                     ": the frozen protocol sets the seeds (1000000 + e) and the start jitter; "
+                     "--protocol none to set them"));
+  }
+  return opt.protocol;
+}
+
+int Run(RunOptions opt) {
+  auto protocol = ResolveProtocol(opt);
+  if (!protocol.ok()) return Fail(std::string(protocol.status().message()));
+  opt.protocol = *protocol;
   StackConfig sc;
   sc.scenario = opt.scenario;
   sc.server = opt.server;
@@ -216,11 +254,11 @@ int Run(const RunOptions& opt) {
     return Fail(std::string(s.message()));
   }
   sc.batch.episode.jitter = opt.jitter;
-  if (!opt.protocol.empty() && opt.protocol != "frozen") {
-    return Fail("--protocol: only 'frozen' runs here (finetune needs a learner)");
+  if (opt.protocol == "frozen") {
+    if (auto s = ApplyProtocol(opt.protocol, &sc.batch); !s.ok()) {
+      return Fail(std::string(s.message()));
+    }
   }
-  if (auto s = ApplyProtocol(opt.protocol, &sc.batch); !s.ok())
-    return Fail(std::string(s.message()));
   auto stack = BuildEnvStack(sc);
   if (!stack.ok()) return Fail(std::string(stack.status().message()));
   planning::PlannerPolicy* planner = nullptr;
@@ -288,7 +326,9 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   run->add_option("--episodes", opt->episodes, "number of episodes")
       ->capture_default_str()
       ->check(CLI::Range(1, 10000000));
-  run->add_option("--seed", opt->seed, "episode e uses seed + e")->capture_default_str();
+  auto* seed = run->add_option("--seed", opt->seed,
+                               "episode e uses seed + e (with --protocol none, which it implies)")
+                   ->capture_default_str();
   run->add_flag("--json", opt->json, "print one JSON object per episode instead of the table");
   run->add_option("--trajectory-out", opt->trajectory_out, "write one episode's trajectory here");
   AddBackendFlag(run, &opt->backend);
@@ -296,10 +336,12 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
                   "which episode --trajectory-out records")
       ->capture_default_str();
   opt->episode.Register(run, sim::EpisodeConfig{});
-  run->add_flag("--jitter", opt->jitter, "start jitter (docs/model.md#evaluation-protocols)");
+  auto* jitter = run->add_flag(
+      "--jitter", opt->jitter,
+      "start jitter (with --protocol none, which it implies; docs/model.md#evaluation-protocols)");
   run->add_option("--protocol", opt->protocol,
-                  "frozen = jitter on, seeds 1000000 + e "
-                  "(docs/model.md#evaluation-protocols)");
+                  "frozen (default: jitter on, seeds 1000000 + e, as eval and compare) | none "
+                  "(--seed and --jitter as given; docs/model.md#evaluation-protocols)");
   run->add_option("--envs", opt->envs, "episodes stepped together")
       ->capture_default_str()
       ->check(CLI::Range(1, 4096));
@@ -311,7 +353,11 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
                   "run in worlds hosted by auvhunt-world servers: ADDR[,ADDR...]");
   run->add_flag("--streaming", opt->streaming, "with --server: step through StepStream");
   AddServerSecurityFlags(run, &opt->security);
-  run->callback([=]() { *exit_code = Run(*opt); });
+  run->callback([=]() {
+    opt->seed_given = seed->count() > 0;
+    opt->jitter_given = jitter->count() > 0;
+    *exit_code = Run(*opt);
+  });
 }
 
 }  // namespace auvhunt::cli

@@ -385,6 +385,39 @@ TEST(CliTest, TrainRefusesEveryBadNumberByItsFlag) {
   EXPECT_FALSE(std::filesystem::exists(out + "/metrics.csv"));
 }
 
+// `run` reports success rates as eval and compare do, under the frozen
+// protocol, unless --seed or --jitter choose the episodes; episodes that are
+// one episode repeated say so beside their interval.
+TEST(CliTest, RunIsFrozenByDefaultAndSaysWhenItsEpisodesAreOneRepeated) {
+  const Result frozen = RunCli("run --scenario training --policy scripted --episodes 4 -q");
+  EXPECT_EQ(frozen.exit_code, 0) << frozen.output;
+  EXPECT_NE(frozen.output.find("jitter on, seed 1000000"), std::string::npos) << frozen.output;
+  EXPECT_EQ(frozen.output.find("one episode repeated"), std::string::npos) << frozen.output;
+  const Result same =
+      RunCli("run --scenario training --policy scripted --episodes 4 --protocol frozen -q");
+  auto before_wall_time = [](const std::string& out) {
+    return out.substr(0, out.find("wall time"));
+  };
+  EXPECT_EQ(before_wall_time(same.output), before_wall_time(frozen.output));
+  const Result seeded =
+      RunCli("run --scenario training --policy scripted --episodes 4 --seed 3 -q");
+  EXPECT_EQ(seeded.exit_code, 0) << seeded.output;
+  EXPECT_NE(seeded.output.find("jitter off, seed 3"), std::string::npos) << seeded.output;
+  EXPECT_NE(seeded.output.find("the 4 episodes are one episode repeated"), std::string::npos)
+      << seeded.output;
+  const Result jittered =
+      RunCli("run --scenario training --policy scripted --episodes 4 --protocol none --jitter -q");
+  EXPECT_NE(jittered.output.find("jitter on, seed 0"), std::string::npos) << jittered.output;
+  const Result both = RunCli("run --episodes 2 --protocol frozen --seed 3 -q");
+  EXPECT_EQ(both.exit_code, 2);
+  EXPECT_NE(both.output.find("--seed: the frozen protocol sets the seeds"), std::string::npos)
+      << both.output;
+  const Result finetune = RunCli("run --episodes 2 --protocol finetune -q");
+  EXPECT_EQ(finetune.exit_code, 2);
+  EXPECT_NE(finetune.output.find("--protocol: frozen (the default) or none"), std::string::npos)
+      << finetune.output;
+}
+
 TEST(CliTest, RunPrintsTheSummaryAndJson) {
   const Result table = RunCli("run --scenario training --policy scripted --episodes 3 -q");
   EXPECT_EQ(table.exit_code, 0) << table.output;
