@@ -311,7 +311,10 @@ TEST(CliTest, OnlyCommandsThatNeedTorchLoadIt) {
     const int status = pclose(p);
     return std::make_pair(WIFEXITED(status) ? WEXITSTATUS(status) : -1, out);
   };
-  EXPECT_EQ(output_of("ldd " + bin + "/auvhunt").second.find("libtorch"), std::string::npos);
+  for (const char* torch_free : {"auvhunt", "auvhunt-world", "auvhunt-learner"}) {
+    EXPECT_EQ(output_of("ldd " + bin + "/" + torch_free).second.find("libtorch"), std::string::npos)
+        << torch_free;
+  }
   EXPECT_NE(output_of("ldd " + bin + "/auvhunt-torch").second.find("libtorch"), std::string::npos);
   const std::string eval =
       " eval --checkpoint results/dagger-v2-s4ac-training-s1 --scenario training --episodes 2"
