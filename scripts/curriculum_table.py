@@ -6,6 +6,7 @@ first milestone evaluation (eval.csv, frozen full-task episodes) at >= 50 % and 
     scripts/curriculum_table.py results/mappo-curriculum-training-s1 [RUN ...]
 """
 import csv
+import json
 import os
 import sys
 
@@ -43,8 +44,20 @@ def cell(value):
     return "—" if value is None else f"{value[0] / 1e6:.2f} M, {value[1]:.0f} min"
 
 
+def ladder_length(run):
+    """The number of levels of the run's ladder (its newest checkpoint's
+    state.json), or 6, the default ladder's, when it cannot be read."""
+    try:
+        with open(os.path.join(run, "latest"), encoding="utf-8") as f:
+            latest = os.path.basename(f.read().strip())
+        with open(os.path.join(run, "checkpoints", latest, "state.json"), encoding="utf-8") as f:
+            return len(json.load(f)["curriculum"]["levels"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return 6
+
+
 def main(runs):
-    levels = 6
+    levels = max(ladder_length(run) for run in runs)
     print("| run | " + " | ".join(f"level {k}" for k in range(1, levels)) +
           " | first full-task capture | milestone ≥ 50 % | milestone ≥ 90 % | run ended |")
     print("|---" * (levels + 4) + "|")
