@@ -317,6 +317,20 @@ class VectorEnvTest(WorldServerTestCase):
         np.testing.assert_array_equal(obs_a, obs_b)
         np.testing.assert_array_equal(reward_a, reward_b)
 
+    def test_defaults_train_on_jittered_episodes_of_their_own(self):
+        env = self.make_env(num_envs=2)
+        self.assertEqual(env.seed, auvhunt.vector_env.TRAINING_SEED)
+        self.assertTrue(env.spec.episode["jitter"])
+        self.assertGreater(env.seed, 2_000_000 + 10**9)  # past evaluation and demo seeds
+        obs, _ = env.reset()
+        self.assertFalse(np.array_equal(obs[0], obs[1]), "jittered starts differ")
+        unjittered = self.make_env(num_envs=2, jitter=False)
+        self.assertFalse(unjittered.spec.episode["jitter"])
+        with self.assertRaises(TypeError) as raised:
+            self.make_env(num_envs=1, latncy=2)
+        self.assertIn("the fields are", str(raised.exception))
+        self.assertIn("latency", str(raised.exception))
+
     def test_batch_equals_single_runs(self):
         # docs/simulation.md#batches-auto-reset-and-seeds: a batch of N equals N
         # single runs with seeds seed + k.

@@ -10,6 +10,10 @@ from .client import (CONFIG_FIELDS, DEFAULT_ADDRESS, WorldClient, WorldError,
 __all__ = ["VectorEnv"]
 
 
+# The default base seed of a VectorEnv: episodes TRAINING_SEED + e, a range
+# of their own (the CLI's training runs use 10^9 (seed + 1) + e).
+TRAINING_SEED = 100_000_000_000
+
 class VectorEnv:
     """A Gymnasium-style vector environment over one hosted world.
 
@@ -19,7 +23,10 @@ class VectorEnv:
             ``layout_json`` is given), or
         layout_json: a layout as JSON text or a dict.
         num_envs: episodes stepped together (N).
-        seed: base seed; episode e uses seed ``seed + e``.
+        seed: base seed; episode e uses seed ``seed + e``. The default,
+            ``TRAINING_SEED``, is far from the seeds the frozen evaluation
+            (1 000 000 + e) and the demonstrations (2 000 000 + e) use, so
+            training here never runs on an evaluation episode.
         want_global_state: add ``global_state`` (and
             ``final_global_state``) to the infos.
         auto_reset: same-step auto-reset (default). With False, ended envs
@@ -29,7 +36,9 @@ class VectorEnv:
             :meth:`close`).
         **config: further ``WorldConfig`` fields (latency, update_period,
             warmup, reward, jitter, relative_bearing, max_steps,
-            current_preset, current_speed, keep_trajectories).
+            current_preset, current_speed, keep_trajectories). Start jitter
+            is on unless ``jitter=False`` is given: without it every episode
+            of a layout starts alike.
 
     Seeds and auto-reset (docs/simulation.md#batches-auto-reset-and-seeds):
 
@@ -53,12 +62,15 @@ class VectorEnv:
     """
 
     def __init__(self, address=DEFAULT_ADDRESS, scenario=None,
-                 layout_json=None, num_envs=1, seed=0,
+                 layout_json=None, num_envs=1, seed=None,
                  want_global_state=False, auto_reset=True, timeout=30.0,
                  client=None, **config):
         unknown = sorted(set(config) - set(CONFIG_FIELDS))
         if unknown:
-            raise TypeError("VectorEnv: unknown config field(s) %s" % unknown)
+            raise TypeError("VectorEnv: unknown config field(s) %s; the fields are %s"
+                            % (unknown, ", ".join(CONFIG_FIELDS)))
+        config.setdefault("jitter", True)
+        seed = TRAINING_SEED if seed is None else seed
         if scenario is None and layout_json is None:
             scenario = "training"
         self._owns_client = client is None
