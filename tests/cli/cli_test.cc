@@ -316,9 +316,9 @@ TEST(CliTest, OnlyCommandsThatNeedTorchLoadIt) {
         << torch_free;
   }
   EXPECT_NE(output_of("ldd " + bin + "/auvhunt-torch").second.find("libtorch"), std::string::npos);
-  const std::string eval =
-      " eval --checkpoint results/dagger-v2-s4ac-training-s1 --scenario training --episodes 2"
-      " 2>/dev/null";
+  const std::string eval = std::string(" eval --checkpoint ") + AUVHUNT_SOURCE_DIR +
+                           "/results/dagger-v2-s4ac-training-s1 --scenario training --episodes 2"
+                           " 2>/dev/null";
   const auto handed = output_of(bin + "/auvhunt" + eval);
   const auto direct = output_of(bin + "/auvhunt-torch" + eval);
   EXPECT_EQ(handed.first, 0) << handed.second;
