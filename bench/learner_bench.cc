@@ -12,11 +12,11 @@
 
 #include "learner/cpu_threads.h"
 #include "learner/group_predictor.h"
+#include "learner/group_predictor_factory.h"
 #include "learner/maddpg_agent.h"
 #include "learner/mappo_agent.h"
 #include "learner/replay_buffer.h"
 #include "learner/sac_agent.h"
-#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 namespace {

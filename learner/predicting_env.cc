@@ -6,8 +6,8 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
-#include "learner/group_state.h"
 #include "learner/group_predictor_factory.h"
+#include "learner/group_state.h"
 
 namespace auvhunt::learner {
 struct PredictingEnv::EnvState {

@@ -5,11 +5,11 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
+#include "learner/group_predictor_factory.h"
 #include "learner/group_state.h"
 #include "learner/predictors.h"
 #include "sim/acoustic_links.h"
 #include "sim/env_config.h"
-#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 

@@ -19,8 +19,8 @@
 #include "learner/minibatch.h"
 #include "learner/replay_buffer.h"
 #include "learner/team_agent.h"
-#include "learner/train_log.h"
 #include "learner/team_agent_factory.h"
+#include "learner/train_log.h"
 
 namespace auvhunt::learner {
 namespace fs = std::filesystem;

@@ -11,9 +11,9 @@
 #include "learner/demo_file.h"
 #include "learner/demo_render.h"
 #include "learner/group_predictor.h"
+#include "learner/group_predictor_factory.h"
 #include "learner/group_state.h"
 #include "learner/predicting_env.h"
-#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::cli {
 namespace {

@@ -12,8 +12,8 @@
 #include <random>
 
 #include "learner/cpu_threads.h"
-#include "learner/group_state.h"
 #include "learner/group_predictor_factory.h"
+#include "learner/group_state.h"
 
 namespace auvhunt::learner {
 namespace {

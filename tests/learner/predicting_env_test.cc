@@ -7,9 +7,9 @@
 #include <cmath>
 
 #include "geometry/scenarios.h"
+#include "learner/group_predictor_factory.h"
 #include "sim/local_batched_env.h"
 #include "sim/policy.h"
-#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 namespace {

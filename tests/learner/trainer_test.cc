@@ -14,11 +14,11 @@
 #include "learner/curriculum.h"
 #include "learner/exported_actor.h"
 #include "learner/group_predictor.h"
+#include "learner/group_predictor_factory.h"
 #include "learner/predicting_env.h"
 #include "learner/train_presets.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
-#include "learner/group_predictor_factory.h"
 
 namespace auvhunt::learner {
 namespace {
