@@ -80,19 +80,19 @@ class Viewer {
     window.addEventListener('resize', () => { this.resize(); this.dirty = true; });
     window.addEventListener('keydown', (e) => this.key(e));
     // The page opens at the step its address names: #step=N or #end.
-    window.addEventListener('hashchange', () => this.setStep(this.stepOfHash(0)));
+    window.addEventListener('hashchange', () => this.setStep(this.stepOfHash()));
     this.resize();
-    this.setStep(this.stepOfHash(0));
+    this.setStep(this.stepOfHash());
     requestAnimationFrame((t) => this.tick(t));
   }
 
-  // The step of the address's #step=N (clamped) or #end; `otherwise` for
+  // The step of the address's #step=N (setStep clamps it) or #end; 0 for
   // any other address.
-  stepOfHash(otherwise) {
+  stepOfHash() {
     const hash = window.location.hash.replace(/^#/, '');
     if (hash === 'end') return this.maxStep;
     const match = /^step=(\d+)$/.exec(hash);
-    return match ? Number(match[1]) : otherwise;
+    return match ? Number(match[1]) : 0;
   }
 
   buildTimeline() {
