@@ -28,6 +28,15 @@ set_tests_properties(evaluation_golden PROPERTIES
   PROCESSORS 2
   TIMEOUT 900)
 
+# Training, bit for bit: four short runs (SAC, MADDPG, DAgger on scripted-v2,
+# MAPPO with the curriculum) against their recorded metrics and actors.
+add_test(NAME training_golden
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/golden/training_golden.py check)
+set_tests_properties(training_golden PROPERTIES
+  ENVIRONMENT "AUVHUNT_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt;PYTHONDONTWRITEBYTECODE=1;AUVHUNT_GOLDEN_JOBS=2"
+  PROCESSORS 2
+  TIMEOUT 300)
+
 # The 3D episode viewer (auvhunt view) in a real browser: Debian's chromium,
 # headless, driven by puppeteer-core from clients/viewer/node_modules.
 add_test(NAME viewer_browser
