@@ -16,12 +16,13 @@ absl::Status TrainConfig::Validate() const {
     return absl::InvalidArgumentError(
         absl::StrCat("episodes: must be in [1, 100000000], got ", episodes));
   }
-  if (warmup_steps < 0) {
+  if (warmup_steps < 0 || warmup_steps > 100000000) {
     return absl::InvalidArgumentError(
-        absl::StrCat("warmup_steps: must be >= 0, got ", warmup_steps));
+        absl::StrCat("warmup_steps: must be in [0, 100000000], got ", warmup_steps));
   }
-  if (eval_every < 0) {
-    return absl::InvalidArgumentError(absl::StrCat("eval_every: must be >= 0, got ", eval_every));
+  if (eval_every < 0 || eval_every > 100000000) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("eval_every: must be in [0, 100000000], got ", eval_every));
   }
   if (eval_episodes < 1 || eval_episodes > 100000) {
     return absl::InvalidArgumentError(

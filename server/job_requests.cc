@@ -11,6 +11,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "common/short_text.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "learner/algorithm.h"
@@ -114,7 +115,7 @@ absl::Status AppendOptions(const google::protobuf::Map<std::string, std::string>
                            bool train_flags, std::vector<std::string>* args) {
   std::map<std::string, std::string> options(given.begin(), given.end());
   for (const auto& [name, value] : options) {
-    const std::string field = absl::StrCat("options[", name, "]");
+    const std::string field = absl::StrCat("options[", ShortText(name), "]");
     bool plain = !name.empty() && name[0] != '-';
     for (char c : name) {
       plain &= std::islower(static_cast<unsigned char>(c)) || std::isdigit(c) || c == '-';
@@ -159,7 +160,7 @@ std::vector<std::string> TakenTrainOptions() {
 absl::Status CheckScenarioName(const std::string& field, const std::string& name) {
   if (!IsPlainName(name, /*dots=*/false)) {
     return absl::InvalidArgumentError(
-        absl::StrCat(field, ": \"", name,
+        absl::StrCat(field, ": \"", ShortText(name),
                      "\" is not a scenario name or gen:SEED:COUNT (server paths are refused)"));
   }
   if (geometry::IsGeneratedSetName(name)) return absl::OkStatus();
@@ -210,7 +211,7 @@ absl::StatusOr<std::vector<std::string>> DemosArgs(const v1::RecordDemosRequest&
   for (const auto& [name, value] : r.options()) {
     if (name == "policy" || name == "name" || name == "predictor-from") {
       return absl::InvalidArgumentError(
-          absl::StrCat("options[", name, "]: not an option here (",
+          absl::StrCat("options[", ShortText(name), "]: not an option here (",
                        name == "predictor-from" ? "a server path" : "use the field " + name, ")"));
     }
   }

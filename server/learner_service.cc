@@ -16,6 +16,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_split.h"
 #include "common/atomic_file.h"
+#include "common/short_text.h"
 #include "common/status_macros.h"
 #include "geometry/layout.h"
 #include "geometry/scenarios.h"
@@ -71,7 +72,7 @@ absl::StatusOr<RunRecord> LearnerServiceImpl::OwnedRun(const std::string& run_id
                                                        const std::string& owner) const {
   auto record = store_->Get(run_id);
   if (record.ok() && record->owner != owner) {
-    return absl::NotFoundError(absl::StrCat("run_id: no run \"", run_id, "\""));
+    return absl::NotFoundError(absl::StrCat("run_id: no run \"", ShortText(run_id), "\""));
   }
   return record;
 }

@@ -13,6 +13,7 @@
 #include "absl/strings/str_format.h"
 #include "absl/strings/str_split.h"
 #include "common/atomic_file.h"
+#include "common/short_text.h"
 #include "nlohmann/json.hpp"
 
 namespace auvhunt::server {
@@ -197,11 +198,11 @@ absl::Status RunStore::Remove(const std::string& run_id) {
   absl::MutexLock lock(&mu_);
   auto it = runs_.find(run_id);
   if (it == runs_.end()) {
-    return absl::NotFoundError(absl::StrCat("run_id: no run \"", run_id, "\""));
+    return absl::NotFoundError(absl::StrCat("run_id: no run \"", ShortText(run_id), "\""));
   }
   if (it->second.state == RunState::kRunning) {
     return absl::FailedPreconditionError(
-        absl::StrCat("run_id: ", run_id, " is running (StopRun first)"));
+        absl::StrCat("run_id: ", ShortText(run_id), " is running (StopRun first)"));
   }
   const fs::path dir = RunDir(run_id);
   const fs::path gone = fs::path(root_) / "deleted" / run_id;
@@ -260,7 +261,7 @@ absl::StatusOr<RunRecord> RunStore::Get(const std::string& run_id) const {
   absl::MutexLock lock(&mu_);
   auto it = runs_.find(run_id);
   if (it == runs_.end())
-    return absl::NotFoundError(absl::StrCat("run_id: no run \"", run_id, "\""));
+    return absl::NotFoundError(absl::StrCat("run_id: no run \"", ShortText(run_id), "\""));
   return it->second;
 }
 

@@ -8,6 +8,7 @@
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/short_text.h"
 #include "common/status_macros.h"
 #include "sim/local_batched_env.h"
 
@@ -218,12 +219,6 @@ absl::Status WorldRegistry::CheckRoomFor(int num_envs, size_t recording_bytes,
 
 namespace {
 
-// An id as an error message shows it: at most 40 characters (a world's own
-// are 33), so a request's megabyte of id is not echoed back.
-std::string ShortId(const std::string& id) {
-  return id.size() <= 40 ? id : absl::StrCat(id.substr(0, 40), "… (", id.size(), " bytes)");
-}
-
 // "w" and 128 bits from the operating system's random source, in hex.
 std::string RandomWorldId() {
   std::random_device source;
@@ -285,7 +280,7 @@ absl::StatusOr<std::shared_ptr<HostedWorld>> WorldRegistry::Get(const std::strin
   absl::MutexLock lock(&mu_);
   auto it = FindOwned(id, owner);
   if (it == worlds_.end()) {
-    return absl::NotFoundError(absl::StrCat("world_id: no world \"", ShortId(id),
+    return absl::NotFoundError(absl::StrCat("world_id: no world \"", ShortText(id),
                                             "\" (never created, destroyed, or expired)"));
   }
   it->second.last_used = Clock::now();
@@ -297,7 +292,7 @@ absl::Status WorldRegistry::Destroy(const std::string& id, const std::string& ow
   absl::MutexLock lock(&mu_);
   auto it = FindOwned(id, owner);
   if (it == worlds_.end()) {
-    return absl::NotFoundError(absl::StrCat("world_id: no world \"", ShortId(id), "\""));
+    return absl::NotFoundError(absl::StrCat("world_id: no world \"", ShortText(id), "\""));
   }
   worlds_.erase(it);
   EvictGeometry();

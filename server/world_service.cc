@@ -1,6 +1,7 @@
 #include "server/world_service.h"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <exception>
@@ -8,6 +9,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "common/short_text.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "planning/path_planner.h"
@@ -23,8 +25,16 @@ namespace {
 absl::StatusOr<geometry::Layout> LayoutFromSource(const std::string& scenario,
                                                   const std::string& layout_json) {
   if (!scenario.empty()) {
-    if (scenario.find('/') != std::string::npos || scenario.find("..") != std::string::npos) {
-      return absl::InvalidArgumentError("scenario: must be a shipped scenario name");
+    // A shipped name only: letters, digits, '-' and '_' (no path, and no
+    // "NAME.json", which geometry::LoadScenario would read as a file).
+    const bool plain =
+        scenario.size() <= 128 && std::all_of(scenario.begin(), scenario.end(), [](char c) {
+          return std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_';
+        });
+    if (!plain) {
+      return absl::InvalidArgumentError(absl::StrCat("scenario: \"", ShortText(scenario),
+                                                     "\" is not a shipped scenario name (letters, "
+                                                     "digits, - and _; ListScenarios names them)"));
     }
     auto layout = geometry::LoadScenario(scenario);
     if (!layout.ok() && layout.status().code() == absl::StatusCode::kNotFound) {

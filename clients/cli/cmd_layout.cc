@@ -6,6 +6,7 @@
 
 #include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
+#include "clients/cli/env_stack.h"
 #include "geometry/layout.h"
 #include "geometry/reach_ratio.h"
 #include "geometry/scenarios.h"
@@ -43,16 +44,6 @@ void PrintReachRatio(const geometry::Layout& layout) {
   }
 }
 
-// What the built world holds, and its box grid's cells when it has one.
-void PrintGeometryBytes(const geometry::World& world) {
-  std::printf("  geometry: %.2f MB counted", world.memory_bytes() / 1e6);
-  if (world.grid_cells() > 0) {
-    std::printf(" (box grid: %d cells of %.1f m, limit %.0f MB)", world.grid_cells(),
-                world.grid_cell_m(), world.options().max_grid_bytes / 1e6);
-  }
-  std::printf("\n");
-}
-
 }  // namespace
 
 int ValidateLayoutFile(const std::string& file, bool quiet) {
@@ -77,7 +68,7 @@ int ValidateLayoutFile(const std::string& file, bool quiet) {
               geometry::OctreeSurfacePoints(*layout, options.octree_resolution_m)),
           options.octree_resolution_m, static_cast<long long>(options.max_octree_points),
           geometry::SonarBackendName((*world)->default_sonar_backend()));
-      PrintGeometryBytes(**world);
+      std::printf("  %s\n", GeometryBytesText(**world).c_str());
       PrintReachRatio(*layout);
       std::printf("OK\n");
       return 0;
@@ -90,7 +81,7 @@ int ValidateLayoutFile(const std::string& file, bool quiet) {
         static_cast<long long>(geometry::OctreeSurfacePoints(*layout, options.octree_resolution_m)),
         static_cast<long long>(options.max_octree_points),
         geometry::SonarBackendName((*world)->default_sonar_backend()));
-    PrintGeometryBytes(**world);
+    std::printf("  %s\n", GeometryBytesText(**world).c_str());
     PrintReachRatio(*layout);
     std::printf("OK\n");
   }

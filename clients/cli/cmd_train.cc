@@ -171,6 +171,10 @@ constexpr std::pair<const char*, const char*> kFieldFlags[] = {
     {"clip", "--clip"},
     {"entropy_coef", "--entropy-coef"},
     {"eval_every_steps", "--eval-every-steps"},
+    {"delay.loss_probability", "--loss"},
+    {"delay.extra_latency_max", "--extra-latency"},
+    {"delay.latency", "--delay"},
+    {"delay.update_period", "--update-period"},
 };
 
 // An error about a field kFieldFlags holds ("num_envs: must be ..."), as
@@ -564,6 +568,9 @@ int RunTrain(TrainOptions opt) {
   tc->stop_requested = [&stop] { return stop.requested(); };
   ReportBlas(opt.quiet);
   PrintTrainHeader(opt, *tc, sc, envs);
+  if ((*train)->world != nullptr) {
+    std::fprintf(stderr, "%s\n", GeometryBytesText(*(*train)->world).c_str());
+  }
   if (tc->dagger.active()) {
     std::fprintf(stderr, "DAgger: %s labels every observation of the learner's episodes; %s\n",
                  tc->dagger.expert_name.c_str(),

@@ -150,6 +150,16 @@ std::string EpisodeFlags::WithFlag(const std::string& message) {
   return message;
 }
 
+std::string GeometryBytesText(const geometry::World& world) {
+  std::string text = absl::StrFormat("geometry: %.2f MB counted", world.memory_bytes() / 1e6);
+  if (world.grid_cells() > 0) {
+    absl::StrAppendFormat(&text, " (box grid: %d cells of %.1f m, limit %.0f MB)",
+                          world.grid_cells(), world.grid_cell_m(),
+                          world.options().max_grid_bytes / 1e6);
+  }
+  return text;
+}
+
 void AddBackendFlag(CLI::App* command, std::string* backend) {
   command
       ->add_option("--backend", *backend,

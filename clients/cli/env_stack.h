@@ -151,6 +151,10 @@ absl::StatusOr<std::shared_ptr<sim::ScriptedPolicy>> ScriptedByFlag(
     const std::string& flag, const std::string& name, const sim::BatchedEnv& env,
     const geometry::CaptureSpec& capture);
 
+// What a built world's geometry counts ("geometry: 24.56 MB counted (box
+// grid: 10201 cells of 100.0 m, limit 67 MB)"), as validate and train print it.
+std::string GeometryBytesText(const geometry::World& world);
+
 // Applies the learners' CPU policy (learner/cpu_threads.h) and reports the
 // BLAS library and its sgemm rate on stderr (unless `quiet`); warns, quiet
 // or not, when it is slow.

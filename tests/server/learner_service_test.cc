@@ -279,11 +279,21 @@ TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
                                                         {"eval-episodes", "2000000000"},
                                                         {"hidden", "-1"},
                                                         {"envs", "-3"},
-                                                        {"lr", "nan"}}) {
+                                                        {"lr", "nan"},
+                                                        {"loss", "1.5"},
+                                                        {"extra-latency", "-2"},
+                                                        {"warmup", "2000000000"},
+                                                        {"eval-every", "2000000000"}}) {
     bad.push_back({"a number out of range", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT,
                    "options[" + flag + "]"});
     (*bad.back().request.mutable_options())[flag] = value;
   }
+  bad.push_back({"an option value over 4096 characters", ShortRun(4),
+                 grpc::StatusCode::INVALID_ARGUMENT, "options[critic]: over 4096 characters"});
+  (*bad.back().request.mutable_options())["critic"] = std::string(5000, 'a');
+  bad.push_back({"a megabyte of option name", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT,
+                 "options[aaaa"});
+  (*bad.back().request.mutable_options())[std::string(1 << 20, 'a')] = "1";
   bad.push_back({"demos not uploaded", ShortRun(4), grpc::StatusCode::NOT_FOUND, "demos"});
   bad.back().request.set_demos("none.demos");
   for (const Bad& b : bad) {
@@ -291,6 +301,7 @@ TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
     const grpc::Status s = Start(b.request, &run);
     EXPECT_EQ(s.error_code(), b.code) << b.what << ": " << s.error_message();
     EXPECT_EQ(s.error_message().rfind(b.field, 0), 0u) << b.what << ": " << s.error_message();
+    EXPECT_LT(s.error_message().size(), 600u) << b.what << ": the request is not echoed whole";
   }
   {
     grpc::ClientContext c;
@@ -306,6 +317,15 @@ TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
     const grpc::Status s = stub_->GetRun(&c, r, &run);
     EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
     EXPECT_EQ(s.error_message().rfind("run_id", 0), 0u) << s.error_message();
+  }
+  {
+    grpc::ClientContext c;
+    v1::GetRunRequest r;
+    r.set_run_id(std::string(1 << 20, 'r'));
+    v1::Run run;
+    const grpc::Status s = stub_->GetRun(&c, r, &run);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::NOT_FOUND);
+    EXPECT_LT(s.error_message().size(), 200u) << "a megabyte of run id is cut short";
   }
   v1::Run first, second;
   ASSERT_TRUE(Start(ShortRun(2000), &first).ok());
@@ -389,6 +409,16 @@ TEST_F(LearnerServiceTest, AFullVolumeLayoutOfFourThousandBoxesTrainsWithinItsBu
   EXPECT_EQ(WatchToEnd(run.run_id(), &messages), v1::RUN_STATE_FINISHED)
       << Get(run.run_id()).message();
   EXPECT_EQ(Get(run.run_id()).episodes(), 1);
+  // train.log states what the world's geometry counts: the grid within its
+  // 64 MiB budget (FCL objects, tree and boxes beside it).
+  const std::string log =
+      Output("cat '" + (runs_ / "runs" / run.run_id() / "train.log").string() + "'");
+  const size_t at = log.find("geometry: ");
+  ASSERT_NE(at, std::string::npos) << log;
+  const double counted_mb = std::stod(log.substr(at + 10));
+  EXPECT_GT(counted_mb, 1.0) << log.substr(at, 120);
+  EXPECT_LT(counted_mb, (64 + 16) * 1.048576) << log.substr(at, 120);
+  EXPECT_NE(log.find("box grid: ", at), std::string::npos) << log.substr(at, 120);
 }
 
 // DeleteRun removes a run that is not running, record and folder, and its

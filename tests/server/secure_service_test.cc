@@ -76,9 +76,10 @@ class Credentials {
   bool ok_ = true;
 };
 
-grpc::Status CreateWorld(v1::WorldService::Stub* stub, std::string* id) {
+grpc::Status CreateWorld(v1::WorldService::Stub* stub, std::string* id, int num_envs = 0) {
   v1::CreateWorldRequest request;
   request.set_scenario("training");
+  if (num_envs > 0) request.mutable_config()->set_num_envs(num_envs);
   v1::CreateWorldResponse response;
   grpc::ClientContext context;
   const grpc::Status s = stub->CreateWorld(&context, request, &response);
@@ -217,6 +218,25 @@ TEST(SecureServiceTest, EachTokenHasItsOwnQuotaOfWorlds) {
   EXPECT_LT(long_id.error_message().size(), 200u);
   EXPECT_NE(long_id.error_message().find("1048577 bytes"), std::string::npos)
       << long_id.error_message();
+}
+
+TEST(SecureServiceTest, EachTokenHasItsOwnQuotaOfEnvs) {
+  Credentials files;
+  ASSERT_TRUE(files.ok()) << "openssl could not make the test certificates";
+  ServerProcess server(
+      0, {"--tls-cert", files.Path("server.pem"), "--tls-key", files.Path("server.key"),
+          "--auth-token-file", files.Path("tokens"), "--max-envs-per-token", "8"});
+  ASSERT_GT(server.port(), 0);
+  auto alpha = files.Client(server, "alpha");
+  auto beta = files.Client(server, "beta");
+  std::string a1, a2, b1;
+  ASSERT_TRUE(CreateWorld(alpha.get(), &a1, 6).ok());
+  const grpc::Status full = CreateWorld(alpha.get(), &a2, 3);
+  EXPECT_EQ(full.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED) << full.error_message();
+  EXPECT_NE(full.error_message().find("quota of 8 (--max-envs-per-token)"), std::string::npos)
+      << full.error_message();
+  EXPECT_TRUE(CreateWorld(alpha.get(), &a2, 2).ok());  // 6 + 2 fit
+  EXPECT_TRUE(CreateWorld(beta.get(), &b1, 8).ok());   // beta's quota is its own
 }
 
 TEST(SecureServiceTest, MutualTlsRefusesAClientWithoutItsCertificate) {

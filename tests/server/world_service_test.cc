@@ -319,6 +319,11 @@ TEST_F(WorldServiceTest, BadCreateAndGeometryRequestsGetClearErrors) {
        grpc::StatusCode::RESOURCE_EXHAUSTED, "obstacles"},
       {"path as scenario", CreateWith([](auto* r) { r->set_scenario("../../etc/passwd"); }),
        grpc::StatusCode::INVALID_ARGUMENT, "scenario"},
+      {"file name as scenario", CreateWith([](auto* r) { r->set_scenario("training.json"); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "scenario: \"training.json\" is not a shipped"},
+      {"a megabyte of scenario name",
+       CreateWith([](auto* r) { r->set_scenario(std::string(1 << 20, 'x')); }),
+       grpc::StatusCode::INVALID_ARGUMENT, "(1048576 bytes)"},
       {"octomap over the wire", CreateWith([](auto* r) {
          r->set_layout_json(
              R"({"hunters": [[1,1,1]], "evader": {"start": [5,5,5], "goal": [5,600,5]},
