@@ -8,6 +8,7 @@
 #include <sstream>
 #include <thread>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "absl/synchronization/notification.h"
@@ -141,6 +142,9 @@ absl::Status LearnerServiceImpl::PrepareEvaluation(const v1::EvaluateRequest* re
       return absl::FailedPreconditionError(absl::StrCat(
           "run_id: run ", record.run_id, " is running (fine-tune it once it has stopped)"));
     }
+    // Held until Evaluate ends, so that DeleteRun leaves the run's files be.
+    ++evaluating_[record.run_id];
+    job->run_id = record.run_id;
   }
   std::error_code ec;
   fs::create_directories(request->has_actors() ? fs::path(job->folder) : job->work, ec);
@@ -229,6 +233,11 @@ grpc::Status LearnerServiceImpl::Evaluate(grpc::ServerContext* context,
   return GuardedCall("Evaluate", options_.tokens, *context,
                      [&](const std::string& token) -> absl::Status {
                        EvaluationJob job;
+                       const absl::Cleanup release = [&] {
+                         if (job.run_id.empty()) return;
+                         absl::MutexLock lock(&mu_);
+                         if (--evaluating_[job.run_id] == 0) evaluating_.erase(job.run_id);
+                       };
                        RETURN_IF_ERROR(PrepareEvaluation(request, OwnerOf(token), &job));
                        return RunEvaluation(job, context, writer);
                      });

@@ -434,6 +434,10 @@ grpc::Status LearnerServiceImpl::DeleteRun(grpc::ServerContext* context,
           return absl::FailedPreconditionError(
               absl::StrCat("run_id: run ", record.run_id, " is running (StopRun first)"));
         }
+        if (evaluating_.count(record.run_id) > 0) {
+          return absl::FailedPreconditionError(absl::StrCat(
+              "run_id: run ", record.run_id, " is being evaluated (delete it once Evaluate ends)"));
+        }
         return store_->Remove(record.run_id);
       });
 }

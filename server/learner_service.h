@@ -115,6 +115,7 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   struct EvaluationJob {
     std::string protocol, scenario;
     int episodes = 0;
+    std::string run_id;          // the run evaluated ("" for uploaded actors)
     std::string folder;          // what `auvhunt eval --checkpoint` gets
     std::filesystem::path work;  // its progress, summary and log
   };
@@ -137,6 +138,8 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   int uploads_ ABSL_GUARDED_BY(mu_) = 0;                         // upload ids handed out
   std::map<std::string, pid_t> running_ ABSL_GUARDED_BY(mu_);    // run id → its process
   std::set<std::string> stopping_ ABSL_GUARDED_BY(mu_);          // runs asked to stop by StopRun
+  // Runs an Evaluate reads, with how many (DeleteRun waits for them to end).
+  std::map<std::string, int> evaluating_ ABSL_GUARDED_BY(mu_);
   bool service_stopping_ ABSL_GUARDED_BY(mu_) = false;
   // When each running run's current session started (its ETA's cap).
   std::map<std::string, absl::Time> launched_ ABSL_GUARDED_BY(mu_);

@@ -452,7 +452,33 @@ TEST_F(LearnerServiceTest, ADeletedRunIsGoneAndItsIdIsNeverReused) {
   }
   const fs::path dir = runs_ / "runs" / run.run_id();
   ASSERT_TRUE(fs::exists(dir / "metrics.csv"));
-  ASSERT_TRUE(remove(run.run_id()).ok());
+  {
+    // While an Evaluate reads the run, it is not deleted.
+    grpc::ClientContext c;
+    v1::EvaluateRequest er;
+    er.set_run_id(run.run_id());
+    er.set_scenario("learn-chase");
+    er.set_episodes(100000);
+    auto reader = stub_->Evaluate(&c, er);
+    v1::EvaluateProgress p;
+    ASSERT_TRUE(reader->Read(&p)) << "the evaluation streams its progress";
+    const grpc::Status evaluated = remove(run.run_id());
+    EXPECT_EQ(evaluated.error_code(), grpc::StatusCode::FAILED_PRECONDITION);
+    EXPECT_NE(evaluated.error_message().find("is being evaluated"), std::string::npos)
+        << evaluated.error_message();
+    c.TryCancel();
+    while (reader->Read(&p)) {
+    }
+    reader->Finish();
+  }
+  // The cancelled Evaluate lets go of the run once its handler has ended.
+  grpc::Status removed;
+  for (int k = 0; k < 100; ++k) {
+    removed = remove(run.run_id());
+    if (removed.error_code() != grpc::StatusCode::FAILED_PRECONDITION) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_TRUE(removed.ok()) << removed.error_message();
   EXPECT_FALSE(fs::exists(dir));
   EXPECT_EQ(remove(run.run_id()).error_code(), grpc::StatusCode::NOT_FOUND);
   {
