@@ -478,11 +478,12 @@ class LayoutSax {
   bool string(json::string_t& v) { return Value(dom_.string(v)); }
   bool binary(json::binary_t& v) { return Value(dom_.binary(v)); }
   bool start_object(std::size_t n) {
-    frames_.push_back(Frame{false, 0, ""});
+    frames_.push_back(Frame{false, 0, "", false});
     return dom_.start_object(n);
   }
   bool key(json::string_t& k) {
     frames_.back().key = k;
+    frames_.back().value_done = false;
     return dom_.key(k);
   }
   bool end_object() {
@@ -490,7 +491,7 @@ class LayoutSax {
     return Value(dom_.end_object());
   }
   bool start_array(std::size_t n) {
-    frames_.push_back(Frame{true, 0, ""});
+    frames_.push_back(Frame{true, 0, "", false});
     return dom_.start_array(n);
   }
   bool end_array() {
@@ -498,19 +499,25 @@ class LayoutSax {
     return Value(dom_.end_array());
   }
   bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception& e) {
+    // "[json.exception.parse_error.101] parse error at line 3, column 5: syntax
+    // error ..." without the library's prefix: "line 3, column 5: syntax error ...".
     error_ = e.what();
+    const size_t at = error_.find(" at line ");
+    if (at != std::string::npos) error_ = error_.substr(at + 4);
     return false;
   }
 
   // The syntax error's text ("" when there was none).
   const std::string& error() const { return error_; }
   // The field being parsed, "(document)" at the top; long paths cut at 200.
+  // After an object's member has ended, the object itself: a trailing comma
+  // after `"max_steps": 500` is the layout's error, not max_steps'.
   std::string Path() const {
     std::string path;
     for (const Frame& f : frames_) {
       if (f.is_array) {
         absl::StrAppend(&path, "[", f.index, "]");
-      } else if (!f.key.empty()) {
+      } else if (!f.key.empty() && !f.value_done) {
         absl::StrAppend(&path, path.empty() ? "" : ".", f.key);
       }
       if (path.size() > 200) return path.substr(0, 200) + "…";
@@ -523,10 +530,17 @@ class LayoutSax {
     bool is_array;
     int64_t index;    // elements of an array completed
     std::string key;  // an object's current key
+    bool value_done;  // its value has ended
   };
   // A value ended: the array holding it moves to its next element.
   bool Value(bool ok) {
-    if (!frames_.empty() && frames_.back().is_array) ++frames_.back().index;
+    if (!frames_.empty()) {
+      if (frames_.back().is_array) {
+        ++frames_.back().index;
+      } else {
+        frames_.back().value_done = true;
+      }
+    }
     return ok;
   }
   nlohmann::detail::json_sax_dom_parser<json> dom_;
@@ -540,7 +554,8 @@ absl::StatusOr<Layout> ParseLayout(const std::string& json_text, const LayoutLim
   LayoutSax sax(&root);
   try {
     if (!json::sax_parse(json_text, &sax) || !sax.error().empty()) {
-      return absl::InvalidArgumentError(absl::StrCat(sax.Path(), ": invalid JSON: ", sax.error()));
+      return absl::InvalidArgumentError(
+          absl::StrCat(sax.Path(), ": invalid JSON at ", sax.error()));
     }
   } catch (const json::exception& e) {  // a number overflow, from the document's builder
     return absl::InvalidArgumentError(absl::StrCat(sax.Path(), ": invalid JSON: ", e.what()));

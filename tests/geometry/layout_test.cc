@@ -110,6 +110,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadLayoutCase{"a syntax error in an obstacle",
                       ValidLayout(R"([{"rect": [160, 200, 80, 0.3]}, {"rect": [1, 2,, 3]}])"),
                       "obstacles[1].rect[2]", "invalid JSON"},
+        BadLayoutCase{"a trailing comma after the last member",
+                      ValidLayout("[]", "[[50, 55, 65]]", R"(, "max_steps": 500,)"), "(document)",
+                      "invalid JSON at line 3, column 48: syntax error"},
         BadLayoutCase{"not an object", "[1, 2]", "(document)", "must be a JSON object"},
         BadLayoutCase{"unknown top-level key",
                       ValidLayout("[]", "[[50, 55, 65]]", R"(, "obstacels": [])"), "obstacels",
@@ -229,8 +232,10 @@ TEST(LayoutTest, ASyntaxErrorInAHugeLayoutNamesItsFieldLineAndColumn) {
   auto layout = ParseLayout(ValidLayout(obstacles));
   ASSERT_FALSE(layout.ok());
   const std::string msg(layout.status().message());
-  EXPECT_EQ(msg.rfind("obstacles[200000]: invalid JSON", 0), 0u) << msg.substr(0, 300);
-  EXPECT_NE(msg.find("line 200004, column 1"), std::string::npos) << msg.substr(0, 300);
+  EXPECT_EQ(msg.rfind("obstacles[200000]: invalid JSON at line 200004, column 1: syntax error", 0),
+            0u)
+      << msg.substr(0, 300);
+  EXPECT_EQ(msg.find("json.exception"), std::string::npos) << "no parser internals: " << msg;
   EXPECT_LT(msg.size(), 400u);  // named once, not echoed
   // The same obstacles without the comma parse and are refused by their number.
   obstacles.erase(obstacles.size() - 3, 1);
