@@ -9,7 +9,12 @@
 # folder named by AUVHUNT_PYTHON_STUBS (${PROJECT_BINARY_DIR}/python) to the
 # package's search path and imports the stubs as auvhunt.v1.
 #
-# The CTest test must be added after enable_testing() to be registered.
+# The package installs with pip (pyproject.toml; setup.py generates the same
+# stubs into it at build time): the CTest test python_package installs it
+# into a fresh venv in the build tree and runs its Gymnasium and PettingZoo
+# contract tests and the training example there (package_test.py).
+#
+# The CTest tests must be added after enable_testing() to be registered.
 set(AUVHUNT_PY_OUT ${PROJECT_BINARY_DIR}/python)
 set(AUVHUNT_PY_PROTO_ROOT ${PROJECT_SOURCE_DIR}/proto)
 set(AUVHUNT_PY_PROTOS
@@ -42,10 +47,23 @@ add_custom_command(
   VERBATIM)
 add_custom_target(python_stubs ALL DEPENDS ${AUVHUNT_PY_STUBS})
 
-# Starts a real auvhunt-world and a real auvhunt-learner on free ports (the
-# tests of each skip if it is not built).
+# Starts a real auvhunt-world and a real auvhunt-learner on free ports, and
+# runs `auvhunt run` for the exported actors' agreement (the tests of each
+# skip if it is not built).
 add_test(NAME python_client
   COMMAND /usr/bin/python3 -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p "test_*.py")
 set_tests_properties(python_client PROPERTIES
-  ENVIRONMENT "AUVHUNT_PYTHON_STUBS=${PROJECT_BINARY_DIR}/python;AUVHUNT_WORLD_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt-world;AUVHUNT_LEARNER_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt-learner;PYTHONDONTWRITEBYTECODE=1"
+  ENVIRONMENT "AUVHUNT_PYTHON_STUBS=${PROJECT_BINARY_DIR}/python;AUVHUNT_WORLD_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt-world;AUVHUNT_LEARNER_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt-learner;AUVHUNT_CLI_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt;PYTHONDONTWRITEBYTECODE=1"
   TIMEOUT 300)
+
+# pip install into a fresh venv (Debian's python3-venv), then the contract
+# tests and examples/train_tiny.py with the venv's Python, from outside the
+# source tree; exit 77 (skipped) without auvhunt-world or python3-torch.
+add_test(NAME python_package
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/package_test.py
+    --venv ${CMAKE_CURRENT_BINARY_DIR}/package-venv
+    --source ${CMAKE_CURRENT_SOURCE_DIR} --iterations 3)
+set_tests_properties(python_package PROPERTIES
+  ENVIRONMENT "AUVHUNT_WORLD_BIN=${PROJECT_BINARY_DIR}/bin/auvhunt-world;PYTHONDONTWRITEBYTECODE=1"
+  SKIP_RETURN_CODE 77
+  TIMEOUT 240)

@@ -2,19 +2,20 @@
 """Random hunters in a remote world: a minimal use of the auvhunt package.
 
 Connects to a running ``auvhunt-world``, creates a world of the training
-scenario with a batch of envs, steps them with uniform random actions and
-prints every episode that ends (same-step auto-reset starts the next one
-at once).
+scenario with a batch of envs, steps them with random actions sampled from
+its action space and prints every episode that ends (same-step auto-reset
+starts the next one at once).
 
     auvhunt-world --listen 127.0.0.1:50051 &
     AUVHUNT_PYTHON_STUBS=build/python /usr/bin/python3 \\
         clients/python/example.py --steps 300
+
+Its options and the settings it passes take the CLI's names (``--delay``
+as ``auvhunt run --delay``).
 """
 
 import argparse
 import sys
-
-import numpy as np
 
 from auvhunt import VectorEnv, WorldError
 
@@ -36,23 +37,26 @@ def parse_args(argv=None):
     parser.add_argument("--seed", type=int, default=0,
                         help="base seed: episode e uses seed + e "
                              "(default: %(default)s)")
+    parser.add_argument("--delay", type=int, default=2,
+                        help="acoustic latency L in steps, as auvhunt run "
+                             "--delay (default: %(default)s)")
     return parser.parse_args(argv)
 
 
 def main(argv=None):
     """Runs the example; returns the process exit status."""
     args = parse_args(argv)
-    rng = np.random.default_rng(args.seed)
     try:
-        with VectorEnv(args.address, scenario=args.scenario,
-                       num_envs=args.envs, seed=args.seed) as env:
-            obs, _ = env.reset()
+        with VectorEnv(args.address, scenario=args.scenario, envs=args.envs,
+                       seed=args.seed, delay=args.delay) as env:
+            env.reset()
+            env.action_space.seed(args.seed)
             print("world %s: %d envs x %d hunters, observation %s"
                   % (env.world_id, env.num_envs, env.num_hunters,
-                     obs.shape[2:]))
+                     env.single_observation_space.shape))
             ended = 0
             for step in range(1, args.steps + 1):
-                obs, _, _, _, info = env.step(env.sample_actions(rng))
+                info = env.step(env.action_space.sample())[4]
                 for episode in info["ended"]:
                     ended += 1
                     print("step %4d  env %d  episode %3d  %-18s steps %4d  "

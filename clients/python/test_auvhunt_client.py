@@ -19,6 +19,7 @@ import subprocess
 import sys
 import tempfile
 import unittest
+import warnings
 
 import grpc
 import numpy as np
@@ -91,6 +92,92 @@ class StubsTest(unittest.TestCase):
                         package_line)
 
 
+    def test_a_package_holding_its_stubs_imports_them(self):
+        # An installed package's layout: auvhunt/v1/ inside the package.
+        # Its stubs win over AUVHUNT_PYTHON_STUBS (here a folder without
+        # any, which would be refused if it were looked at).
+        root = tempfile.mkdtemp(prefix="auvhunt-packaged-")
+        self.addCleanup(shutil.rmtree, root)
+        shutil.copytree(os.path.join(HERE, "auvhunt"),
+                        os.path.join(root, "auvhunt"),
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        source = os.path.dirname(auvhunt.load_stubs()[0].__file__)
+        shutil.copytree(source, os.path.join(root, "auvhunt", "v1"),
+                        ignore=shutil.ignore_patterns("__pycache__"))
+        with open(os.path.join(root, "auvhunt", "v1", "__init__.py"), "w",
+                  encoding="utf-8"):
+            pass
+        env = dict(os.environ, PYTHONDONTWRITEBYTECODE="1",
+                   AUVHUNT_PYTHON_STUBS=tempfile.gettempdir())
+        done = subprocess.run(
+            [sys.executable, "-c",
+             "import auvhunt, auvhunt.stubs as s\n"
+             "print(auvhunt.load_stubs()[0].__file__)\n"
+             "print(auvhunt.load_learner_stubs()[1].__file__)\n"
+             "print(s.packaged_stubs())"],
+            cwd=root, env=env, capture_output=True, text=True, timeout=60,
+            check=False)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        world, learner_grpc, packaged = done.stdout.splitlines()
+        self.assertEqual(world, os.path.join(root, "auvhunt", "v1",
+                                             "world_pb2.py"))
+        self.assertEqual(learner_grpc, os.path.join(
+            root, "auvhunt", "v1", "learner_pb2_grpc.py"))
+        self.assertEqual(packaged, "True")
+        # The source tree holds none: it looks them up.
+        self.assertFalse(auvhunt.stubs.packaged_stubs())
+
+
+class ConfigNamesTest(unittest.TestCase):
+    """The settings' names are the CLI's; old names warn; unknown names
+    list the valid ones (no server needed: the names are checked before
+    any call)."""
+
+    def test_every_name_is_a_cli_flag_or_a_world_config_field(self):
+        world_pb2, _ = auvhunt.load_stubs()
+        fields = set(world_pb2.WorldConfig.DESCRIPTOR.fields_by_name)
+        mapped = auvhunt.config.world_config_fields(
+            {name: 1 for name in auvhunt.CONFIG_FIELDS})
+        self.assertEqual(set(mapped), fields,
+                         "every WorldConfig field has exactly one name")
+        for old, new in auvhunt.CONFIG_ALIASES.items():
+            self.assertIn(old, fields)
+            self.assertIn(new, auvhunt.CONFIG_FIELDS)
+        for name, flag in (("envs", "num_envs"), ("delay", "latency"),
+                           ("loss", "loss_probability"),
+                           ("extra_latency", "extra_latency_max"),
+                           ("delay_warmup", "warmup")):
+            self.assertEqual(auvhunt.config.world_config_fields({name: 1}),
+                             {flag: 1})
+
+    def test_old_names_warn_and_map(self):
+        for old, new in auvhunt.CONFIG_ALIASES.items():
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                out = auvhunt.config.canonical_config({old: 3}, "create_world")
+            self.assertEqual(out, {new: 3})
+            self.assertEqual(len(caught), 1)
+            self.assertIs(caught[0].category, DeprecationWarning)
+            self.assertIn("%r is deprecated; it is %r" % (old, new),
+                          str(caught[0].message))
+            self.assertIn("--" + new.replace("_", "-"), str(caught[0].message))
+        with self.assertRaises(TypeError) as raised:
+            auvhunt.config.canonical_config({"latency": 1, "delay": 2},
+                                            "VectorEnv")
+        self.assertIn("'latency' and 'delay' are the same setting",
+                      str(raised.exception))
+
+    def test_an_unknown_name_lists_the_valid_ones(self):
+        with self.assertRaises(TypeError) as raised:
+            auvhunt.config.canonical_config({"los": 0.1, "colour": 1},
+                                            "create_world")
+        message = str(raised.exception)
+        self.assertIn("create_world: unknown config name(s) 'colour', "
+                      "'los' (did you mean 'loss'?)", message)
+        self.assertIn("the names are " + ", ".join(auvhunt.CONFIG_FIELDS),
+                      message)
+
+
 @unittest.skipUnless(os.path.isfile(WORLD_BIN),
                      "auvhunt-world not built at %s" % WORLD_BIN)
 class WorldServerTestCase(unittest.TestCase):
@@ -137,7 +224,7 @@ class WorldClientTest(WorldServerTestCase):
         self.assertIn("obstacles[3].rect[2]", bad["error"])
 
     def test_create_world_spec(self):
-        world_id, spec = self.client.create_world("training", num_envs=3,
+        world_id, spec = self.client.create_world("training", envs=3,
                                                   seed=5)
         self.assertEqual((spec.num_envs, spec.num_hunters,
                           spec.observation_dim, spec.action_dim),
@@ -150,8 +237,8 @@ class WorldClientTest(WorldServerTestCase):
 
     def test_spec_carries_the_episode_configuration(self):
         world_id, spec = self.client.create_world(
-            "learn-chase", latency=4, reward="progress", relative_bearing=True,
-            loss_probability=0.25)
+            "learn-chase", delay=4, reward="progress", relative_bearing=True,
+            loss=0.25)
         self.assertEqual(spec.env_spec["format"], "auvhunt.env_spec.v1")
         self.assertEqual(spec.episode["delay"]["latency"], 4)
         self.assertEqual(spec.episode["delay"]["loss_probability"], 0.25)
@@ -164,11 +251,50 @@ class WorldClientTest(WorldServerTestCase):
         self.assertEqual(self.client.get_spec(world_id).env_spec, spec.env_spec)
         self.client.destroy_world(world_id)
 
+    def test_the_cli_names_reach_the_world(self):
+        world_id, spec = self.client.create_world(
+            "training", envs=2, delay=3, update_period=2, delay_warmup="hold",
+            loss=0.1, extra_latency=1, reward="team", team_potential=True,
+            evader_velocity=True, ring_progress=True, ring_gaps=True)
+        self.assertEqual(spec.num_envs, 2)
+        self.assertEqual(spec.episode["delay"], {
+            "latency": 3, "update_period": 2, "warmup": "hold",
+            "loss_probability": 0.1, "extra_latency_max": 1})
+        self.assertEqual(spec.episode["reward"], "team")
+        self.assertTrue(spec.episode["team_potential"])
+        self.assertEqual(spec.observation_dim, 40 + 2 + 1 + 3)
+        self.client.destroy_world(world_id)
+
+    def test_old_names_still_work_with_a_warning(self):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            world_id, spec = self.client.create_world(
+                "training", num_envs=2, latency=5, loss_probability=0.2)
+            env = self.make_env(scenario="learn-chase", num_envs=3,
+                                extra_latency_max=2)
+        self.assertEqual((spec.num_envs, spec.episode["delay"]["latency"],
+                          spec.episode["delay"]["loss_probability"]),
+                         (2, 5, 0.2))
+        self.assertEqual((env.num_envs,
+                          env.spec.episode["delay"]["extra_latency_max"]),
+                         (3, 2))
+        messages = [str(w.message) for w in caught
+                    if w.category is DeprecationWarning]
+        self.assertEqual(len(messages), 5, messages)
+        self.assertIn("create_world: 'latency' is deprecated; it is 'delay' "
+                      "(the CLI's --delay)", messages)
+        self.assertIn("VectorEnv: 'num_envs' is deprecated; it is 'envs' "
+                      "(the CLI's --envs)", messages)
+        # The warnings point at the caller's line, not the package's.
+        self.assertTrue(all(w.filename == __file__ for w in caught
+                            if w.category is DeprecationWarning))
+        self.client.destroy_world(world_id)
+
     def test_a_generated_set_of_layouts(self):
         # The server makes the set from its name; episode e runs on layout
         # (e + layout_offset) mod COUNT, and its trajectory names that layout.
         world_id, spec = self.client.create_world(
-            "gen:5000000:3", num_envs=1, max_steps=2, layout_offset=1,
+            "gen:5000000:3", envs=1, max_steps=2, layout_offset=1,
             keep_trajectories=1)
         self.assertEqual(spec.num_hunters, 6)
         self.assertTrue(json.loads(spec.layout_json)["name"]
@@ -200,7 +326,7 @@ class WorldClientTest(WorldServerTestCase):
 
     def test_bad_config_is_invalid_argument(self):
         with self.assertRaises(WorldError) as caught:
-            self.client.create_world("training", warmup="sometimes")
+            self.client.create_world("training", delay_warmup="sometimes")
         self.assertEqual(caught.exception.code,
                          grpc.StatusCode.INVALID_ARGUMENT)
         self.assertIn("config.warmup", caught.exception.message)
@@ -212,7 +338,7 @@ class WorldClientTest(WorldServerTestCase):
         results = []
         for backend in ("exact", "bullet"):
             world_id, _ = self.client.create_world(
-                "test-a-moving", num_envs=2, seed=7, jitter=True,
+                "test-a-moving", envs=2, seed=7, jitter=True,
                 backend=backend)
             obs = self.client.reset(world_id)
             steps = [obs]
@@ -247,14 +373,14 @@ class WorldClientTest(WorldServerTestCase):
 
     def test_trajectory_after_an_episode(self):
         # Recording is off unless asked for.
-        quiet = self.make_env(num_envs=1, max_steps=3)
+        quiet = self.make_env(envs=1, max_steps=3)
         quiet.reset()
         for _ in range(3):
             quiet.step(np.zeros(quiet.action_shape))
         with self.assertRaises(WorldError) as caught:
             quiet.get_trajectory()
         self.assertEqual(caught.exception.code, grpc.StatusCode.NOT_FOUND)
-        env = self.make_env(num_envs=1, max_steps=3, keep_trajectories=1)
+        env = self.make_env(envs=1, max_steps=3, keep_trajectories=1)
         env.reset()
         with self.assertRaises(WorldError) as caught:
             env.get_trajectory()
@@ -271,7 +397,7 @@ class VectorEnvTest(WorldServerTestCase):
     """The Gymnasium-style vector env."""
 
     def test_reset_shapes(self):
-        env = self.make_env(num_envs=3, seed=1)
+        env = self.make_env(envs=3, seed=1)
         obs, info = env.reset()
         self.assertEqual(obs.shape, (3, 6, 40))
         self.assertEqual(obs.dtype, np.float32)
@@ -280,7 +406,7 @@ class VectorEnvTest(WorldServerTestCase):
         self.assertNotIn("global_state", info)
 
     def test_step_shapes_and_dtypes(self):
-        env = self.make_env(num_envs=2, seed=3, want_global_state=True)
+        env = self.make_env(envs=2, seed=3, want_global_state=True)
         env.reset()
         obs, reward, terminated, truncated, info = env.step(
             env.sample_actions(np.random.default_rng(0)))
@@ -290,8 +416,9 @@ class VectorEnvTest(WorldServerTestCase):
         self.assertEqual((truncated.shape, truncated.dtype), ((2,), bool))
         self.assertTrue(np.all(np.isfinite(reward)))
         self.assertTrue(np.all(np.isfinite(obs)))
-        self.assertEqual(info["final_observation"].shape, (2, 6, 40))
-        self.assertEqual(info["final_observation"].dtype, np.float32)
+        self.assertEqual(info["final_observation"].shape, (2,))
+        self.assertEqual(list(info["final_observation"]), [None, None])
+        self.assertEqual(list(info["final_info"]), [None, None])
         self.assertEqual(info["_final_observation"].dtype, bool)
         self.assertEqual(info["reward_terms"].shape,
                          (2, 6, len(env.spec.reward_terms)))
@@ -304,9 +431,26 @@ class VectorEnvTest(WorldServerTestCase):
         self.assertEqual(list(info["outcome"]), ["running", "running"])
         self.assertEqual(info["ended"], [])
 
+    def test_spaces_hold_the_observations(self):
+        env = self.make_env(envs=2, seed=6, scenario="test-a")
+        self.assertEqual(env.observation_space.shape, (2, 6, 40))
+        self.assertEqual(env.single_observation_space.shape, (6, 40))
+        self.assertEqual(env.action_space.shape, env.action_shape)
+        np.testing.assert_array_equal(env.single_observation_space.low[0],
+                                      env.spec.observation_low)
+        obs, _ = env.reset()
+        self.assertTrue(env.observation_space.contains(obs))
+        self.assertFalse(env.observation_space.contains(obs[:1]))
+        outside = obs.copy()
+        outside[1, 2, 0] = env.spec.observation_high[0] + 1.0
+        self.assertFalse(env.observation_space.contains(outside))
+        for _ in range(30):
+            obs = env.step(env.action_space.sample())[0]
+            self.assertTrue(env.observation_space.contains(obs))
+
     def test_same_seed_same_observations(self):
-        first = self.make_env(num_envs=2, seed=42, jitter=True)
-        second = self.make_env(num_envs=2, seed=42, jitter=True)
+        first = self.make_env(envs=2, seed=42, jitter=True)
+        second = self.make_env(envs=2, seed=42, jitter=True)
         obs_a, _ = first.reset()
         obs_b, _ = second.reset()
         np.testing.assert_array_equal(obs_a, obs_b)
@@ -318,24 +462,25 @@ class VectorEnvTest(WorldServerTestCase):
         np.testing.assert_array_equal(reward_a, reward_b)
 
     def test_defaults_train_on_jittered_episodes_of_their_own(self):
-        env = self.make_env(num_envs=2)
+        env = self.make_env(envs=2)
         self.assertEqual(env.seed, auvhunt.vector_env.TRAINING_SEED)
         self.assertTrue(env.spec.episode["jitter"])
         self.assertGreater(env.seed, 2_000_000 + 10**9)  # past evaluation and demo seeds
         obs, _ = env.reset()
         self.assertFalse(np.array_equal(obs[0], obs[1]), "jittered starts differ")
-        unjittered = self.make_env(num_envs=2, jitter=False)
+        unjittered = self.make_env(envs=2, jitter=False)
         self.assertFalse(unjittered.spec.episode["jitter"])
         with self.assertRaises(TypeError) as raised:
-            self.make_env(num_envs=1, latncy=2)
-        self.assertIn("the fields are", str(raised.exception))
-        self.assertIn("latency", str(raised.exception))
+            self.make_env(envs=1, latncy=2)
+        self.assertIn("'latncy' (did you mean 'delay'?)", str(raised.exception))
+        self.assertIn("the names are envs, seed, jitter, delay,",
+                      str(raised.exception))
 
     def test_batch_equals_single_runs(self):
         # docs/simulation.md#batches-auto-reset-and-seeds: a batch of N equals N
         # single runs with seeds seed + k.
-        batch = self.make_env(num_envs=3, seed=10, jitter=True)
-        single = self.make_env(num_envs=1, seed=11, jitter=True)
+        batch = self.make_env(envs=3, seed=10, jitter=True)
+        single = self.make_env(envs=1, seed=11, jitter=True)
         obs_batch, _ = batch.reset()
         obs_single, _ = single.reset()
         np.testing.assert_array_equal(obs_batch[1], obs_single[0])
@@ -346,9 +491,9 @@ class VectorEnvTest(WorldServerTestCase):
         np.testing.assert_array_equal(obs_batch[1], obs_single[0])
 
     def test_reset_with_seed(self):
-        env = self.make_env(num_envs=2, seed=0, jitter=True)
+        env = self.make_env(envs=2, seed=0, jitter=True)
         obs0, _ = env.reset()
-        other = self.make_env(num_envs=2, seed=7, jitter=True)
+        other = self.make_env(envs=2, seed=7, jitter=True)
         obs7, _ = other.reset()
         world = env.world_id
         obs, info = env.reset(seed=7)
@@ -367,7 +512,7 @@ class VectorEnvTest(WorldServerTestCase):
 
     def test_auto_reset(self):
         n = 3
-        env = self.make_env(num_envs=n, seed=2, max_steps=5, jitter=True)
+        env = self.make_env(envs=n, seed=2, max_steps=5, jitter=True)
         obs, info = env.reset()
         np.testing.assert_array_equal(info["episode"], np.arange(n))
         zeros = np.zeros(env.action_shape, dtype=np.float32)
@@ -395,7 +540,7 @@ class VectorEnvTest(WorldServerTestCase):
             self.assertEqual(e["episode"], e["env"])
             self.assertEqual(e["seed"], 2 + e["episode"])
         # The new episode's first observation is that of a fresh start.
-        fresh, _ = self.make_env(num_envs=2 * n, seed=2, max_steps=5,
+        fresh, _ = self.make_env(envs=2 * n, seed=2, max_steps=5,
                                  jitter=True).reset()
         np.testing.assert_array_equal(obs, fresh[n:])
 
@@ -403,8 +548,8 @@ class VectorEnvTest(WorldServerTestCase):
         # Envs end at different steps; an env stepped without auto-reset
         # keeps its last observation, which must be the auto-reset env's
         # final_observation for the env that ended, and only for it.
-        auto = self.make_env(num_envs=4, seed=0, want_global_state=True)
-        manual = self.make_env(num_envs=4, seed=0, want_global_state=True,
+        auto = self.make_env(envs=4, seed=0, want_global_state=True)
+        manual = self.make_env(envs=4, seed=0, want_global_state=True,
                                auto_reset=False)
         auto.reset()
         manual.reset()
@@ -428,14 +573,15 @@ class VectorEnvTest(WorldServerTestCase):
                                               info_manual["global_state"][k])
                 self.assertFalse(np.array_equal(obs[k], obs_manual[k]))
             else:
-                self.assertFalse(info["final_observation"][k].any())
+                self.assertIsNone(info["final_observation"][k])
+                self.assertFalse(info["final_global_state"][k].any())
                 np.testing.assert_array_equal(obs[k], obs_manual[k])
 
     def test_lossy_channel_ages_per_link(self):
         # Packet loss and extra latency: each link holds its own step, and
         # an ended episode's final ages are those of its last observation.
-        lossy = dict(num_envs=2, seed=4, max_steps=12, loss_probability=0.5,
-                     extra_latency_max=2)
+        lossy = dict(envs=2, seed=4, max_steps=12, loss=0.5,
+                     extra_latency=2)
         auto = self.make_env(**lossy)
         manual = self.make_env(auto_reset=False, **lossy)
         auto.reset()
@@ -449,12 +595,12 @@ class VectorEnvTest(WorldServerTestCase):
                                       info_manual["information_age"])
         self.assertGreater(len(np.unique(info_manual["information_age"])), 2)
         with self.assertRaises(WorldError) as caught:
-            self.client.create_world(scenario="training", loss_probability=1.0)
+            self.client.create_world(scenario="training", loss=1.0)
         self.assertEqual(caught.exception.code, grpc.StatusCode.INVALID_ARGUMENT)
         self.assertIn("loss_probability", caught.exception.message)
 
     def test_bad_actions(self):
-        env = self.make_env(num_envs=2)
+        env = self.make_env(envs=2)
         obs_before, _ = env.reset()
         bad = {
             "wrong count": np.zeros((2, 6, 2)),
@@ -471,14 +617,14 @@ class VectorEnvTest(WorldServerTestCase):
                 self.assertIn("INVALID_ARGUMENT", str(error))
                 self.assertIn("actions", str(error))
         # A refused request changed nothing: the next step is the first.
-        twin = self.make_env(num_envs=2)
+        twin = self.make_env(envs=2)
         obs_twin, _ = twin.reset()
         np.testing.assert_array_equal(obs_before, obs_twin)
         zeros = np.zeros(env.action_shape)
         np.testing.assert_array_equal(env.step(zeros)[0], twin.step(zeros)[0])
 
     def test_close_destroys_world(self):
-        env = VectorEnv(self.address, num_envs=1)
+        env = VectorEnv(self.address, envs=1)
         world_id = env.world_id
         env.close()
         env.close()
@@ -487,7 +633,7 @@ class VectorEnvTest(WorldServerTestCase):
         self.assertEqual(caught.exception.code, grpc.StatusCode.NOT_FOUND)
 
     def test_context_manager(self):
-        with VectorEnv(self.address, scenario="test-b", num_envs=1) as env:
+        with VectorEnv(self.address, scenario="test-b", envs=1) as env:
             world_id = env.world_id
             self.assertEqual(env.reset()[0].shape, (1, 6, 40))
         with self.assertRaises(WorldError):
@@ -498,7 +644,7 @@ class ParallelEnvTest(WorldServerTestCase):
     """The PettingZoo-parallel-style view."""
 
     def test_round_trip(self):
-        venv = self.make_env(num_envs=1, seed=4, max_steps=3)
+        venv = self.make_env(envs=1, seed=4, max_steps=3)
         env = ParallelEnv(venv)
         agents = ["hunter_%d" % i for i in range(6)]
         self.assertEqual(env.possible_agents, agents)
@@ -532,9 +678,9 @@ class ParallelEnvTest(WorldServerTestCase):
         self.assertEqual(infos["hunter_0"]["episode"], 2)
 
     def test_matches_vector_env(self):
-        venv = self.make_env(num_envs=1, seed=9)
+        venv = self.make_env(envs=1, seed=9)
         env = ParallelEnv(venv)
-        reference = self.make_env(num_envs=1, seed=9)
+        reference = self.make_env(envs=1, seed=9)
         observations, _ = env.reset()
         obs, _ = reference.reset()
         actions = fixed_actions(reference.action_shape, 0)
@@ -609,7 +755,7 @@ class SecureServerTest(unittest.TestCase):
 
     def test_tokens_guard_calls_and_worlds(self):
         with self.client("alpha") as alpha, self.client("beta") as beta:
-            world_id, spec = alpha.create_world("training", num_envs=1)
+            world_id, spec = alpha.create_world("training", envs=1)
             self.assertRegex(world_id, r"^w[0-9a-f]{32}$")
             alpha.reset(world_id)
             alpha.step(world_id, np.zeros((1, spec.num_hunters, 3)))

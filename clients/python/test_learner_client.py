@@ -13,6 +13,7 @@ AUVHUNT_LEARNER_BIN=build/bin/auvhunt-learner /usr/bin/python3 -m unittest
 discover -s clients/python -p "test_*.py"``.
 """
 
+import dataclasses
 import os
 import shutil
 import tempfile
@@ -22,7 +23,8 @@ import grpc
 
 import auvhunt
 from service_process import run_python, start_service, stop_service
-from auvhunt import LearnerClient, LearnerError
+from auvhunt import (EvaluateProgress, EvaluationSummary, LearnerClient,
+                     LearnerError, RunInfo, RunProgress)
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 LEARNER_BIN = os.environ.get("AUVHUNT_LEARNER_BIN",
@@ -87,6 +89,39 @@ class LearnerStubsTest(unittest.TestCase):
         self.assertIn("auvhunt-stubs-", path)
 
 
+class RecordsTest(unittest.TestCase):
+    """The proto's messages as plain dataclasses."""
+
+    def test_messages_become_records(self):
+        pb, _ = auvhunt.load_learner_stubs()
+        run = RunInfo.from_message(pb.Run(
+            run_id="run-000007", state=pb.RUN_STATE_INTERRUPTED,
+            args=["--out", "/srv/runs/run-000007"], algorithm="mappo",
+            env_steps_target=20000000, newest_checkpoint="ckpt-000100"))
+        self.assertEqual(run, RunInfo(
+            run_id="run-000007", state="interrupted", message="",
+            algorithm="mappo", scenario="", episodes=0, episodes_target=0,
+            env_steps_target=20000000, created_unix_s=0.0,
+            newest_checkpoint="ckpt-000100"))
+        with self.assertRaises(dataclasses.FrozenInstanceError):
+            run.state = "running"
+        self.assertEqual(
+            [auvhunt.runs.run_state_name(v) for v in range(6)],
+            ["unspecified", "running", "finished", "stopped", "failed",
+             "interrupted"])
+        self.assertEqual(auvhunt.runs.run_state_name(99), "state_99")
+        progress = EvaluateProgress.from_message(pb.EvaluateProgress(
+            episodes_done=3, episodes=3, summary=pb.EvaluationSummary(
+                episodes=3, successes=2, outcomes={"capture": 2,
+                                                   "timeout": 1},
+                notes=["adopted --delay 2"])))
+        self.assertEqual(progress.summary.outcomes,
+                         {"capture": 2, "timeout": 1})
+        self.assertEqual(progress.summary.notes, ["adopted --delay 2"])
+        self.assertIsNone(EvaluateProgress.from_message(
+            pb.EvaluateProgress(episodes_done=1, episodes=3)).summary)
+
+
 @unittest.skipUnless(os.path.isfile(LEARNER_BIN),
                      "auvhunt-learner not built at %s" % LEARNER_BIN)
 class LearnerServerTestCase(unittest.TestCase):
@@ -122,38 +157,53 @@ class LearnerClientTest(LearnerServerTestCase):
     """The LearnerClient wrapper."""
 
     def test_a_short_run_watched_evaluated_and_exported(self):
-        pb, _ = auvhunt.load_learner_stubs()
         run = self.client.start_run(
             scenario="learn-chase", episodes=6,
             options={"hidden": "32", "eval-every": "0"})
+        self.assertIsInstance(run, RunInfo)
         self.assertTrue(run.run_id)
+        self.assertEqual(run.state, "running")
         self.assertEqual(run.algorithm, "sac")
         self.assertEqual(run.scenario, "learn-chase")
+        self.assertEqual(run.episodes_target, 6)
+        # A plain record: no protobuf, and no argv inside.
+        names = [f.name for f in dataclasses.fields(run)]
+        self.assertNotIn("args", names)
+        self.assertEqual(dataclasses.asdict(run)["run_id"], run.run_id)
 
         progress = list(self.client.watch_run(run.run_id, interval_s=0.1))
         self.assertTrue(progress)
+        self.assertTrue(all(isinstance(p, RunProgress) for p in progress))
         last = progress[-1]
-        self.assertEqual(last.state, pb.RUN_STATE_FINISHED,
-                         pb.RunState.Name(last.state) + " " + last.message)
+        self.assertEqual(last.state, "finished", last.message)
         self.assertEqual(last.episodes_target, 6)
         # Episodes end a batch of envs at a time: the last batch may go past.
         self.assertGreaterEqual(last.episode, 6)
+        self.assertEqual(last.level, -1, "no curriculum")
 
         finished = self.client.get_run(run.run_id)
-        self.assertEqual(finished.state, pb.RUN_STATE_FINISHED)
+        self.assertEqual(finished.state, "finished")
         self.assertTrue(finished.newest_checkpoint)
+        self.assertGreaterEqual(finished.episodes, 6)
         listed = self.client.list_runs()
-        self.assertIn(run.run_id, [r.run_id for r in listed])
+        self.assertEqual([r for r in listed if r.run_id == run.run_id],
+                         [finished])
 
         seen = []
         summary = self.client.evaluate(run.run_id, scenario="learn-chase",
                                        episodes=10, on_progress=seen.append)
+        self.assertIsInstance(summary, EvaluationSummary)
         self.assertEqual(summary.episodes, 10)
         self.assertEqual(summary.protocol, "frozen")
         self.assertTrue(summary.table.strip())
+        self.assertIsInstance(summary.outcomes, dict)
         self.assertEqual(sum(summary.outcomes.values()), 10)
+        self.assertIsInstance(summary.notes, list)
+        self.assertLessEqual(summary.success_low, summary.success)
         self.assertTrue(seen)
-        self.assertTrue(seen[-1].HasField("summary"))
+        self.assertTrue(all(isinstance(p, EvaluateProgress) for p in seen))
+        self.assertEqual(seen[-1].summary, summary)
+        self.assertTrue(all(p.summary is None for p in seen[:-1]))
 
         out = os.path.join(self.dir, "policy")
         written = self.client.export_policy(run.run_id, out)
@@ -168,37 +218,34 @@ class LearnerClientTest(LearnerServerTestCase):
         # The exported actors, sent back, are the run's own team.
         uploaded = self.client.evaluate(actors_dir=out, scenario="learn-chase",
                                         episodes=10)
-        self.assertEqual(dict(uploaded.outcomes), dict(summary.outcomes))
+        self.assertEqual(uploaded.outcomes, summary.outcomes)
         self.assertEqual(uploaded.mean_reward_per_step,
                          summary.mean_reward_per_step)
 
     def test_stop_and_resume(self):
-        pb, _ = auvhunt.load_learner_stubs()
         run = self.client.start_run(
             scenario="learn-chase", episodes=100000,
             options={"hidden": "32", "eval-every": "0"})
-        self.assertEqual(run.state, pb.RUN_STATE_RUNNING)
+        self.assertEqual(run.state, "running")
         self.assertRefused(grpc.StatusCode.FAILED_PRECONDITION,
                            self.client.resume_run, run.run_id)
         watch = self.client.watch_run(run.run_id, interval_s=0.05)
         for progress in watch:
-            self.assertEqual(progress.state, pb.RUN_STATE_RUNNING,
-                             progress.message)
+            self.assertEqual(progress.state, "running", progress.message)
             if progress.episode > 0:
                 break
         watch.close()
 
         stopped = self.client.stop_run(run.run_id)
-        self.assertEqual(stopped.state, pb.RUN_STATE_STOPPED, stopped.message)
+        self.assertEqual(stopped.state, "stopped", stopped.message)
         self.assertTrue(stopped.newest_checkpoint)
         self.assertRefused(grpc.StatusCode.FAILED_PRECONDITION,
                            self.client.stop_run, run.run_id)
         resumed = self.client.resume_run(run.run_id)
-        self.assertEqual(resumed.state, pb.RUN_STATE_RUNNING)
+        self.assertEqual(resumed.state, "running")
         self.assertRefused(grpc.StatusCode.FAILED_PRECONDITION,
                            self.client.delete_run, run.run_id)
-        self.assertEqual(self.client.stop_run(run.run_id).state,
-                         pb.RUN_STATE_STOPPED)
+        self.assertEqual(self.client.stop_run(run.run_id).state, "stopped")
         self.client.delete_run(run.run_id)
         self.assertRefused(grpc.StatusCode.NOT_FOUND,
                            self.client.get_run, run.run_id)
@@ -240,7 +287,6 @@ class LearnerClientTest(LearnerServerTestCase):
 
 
     def test_a_ladder_uploaded_is_named_by_a_run_and_its_level_watched(self):
-        pb, _ = auvhunt.load_learner_stubs()
         error = self.assertRefused(
             grpc.StatusCode.INVALID_ARGUMENT, self.client.upload_curriculum,
             {"levels": [{"start_scale": 7}]}, name="bad.json")
@@ -254,8 +300,7 @@ class LearnerClientTest(LearnerServerTestCase):
             options={"hidden": "32", "eval-every": "0", "envs": "2",
                      "curriculum": "easy.json"})
         progress = list(self.client.watch_run(run.run_id, interval_s=0.1))
-        self.assertEqual(progress[-1].state, pb.RUN_STATE_FINISHED,
-                         progress[-1].message)
+        self.assertEqual(progress[-1].state, "finished", progress[-1].message)
         self.assertEqual(max(p.level for p in progress), 1)
 
 

@@ -13,10 +13,13 @@ import json
 import grpc
 import numpy as np
 
+from .config import (CONFIG_ALIASES, CONFIG_FIELDS, canonical_config,
+                     world_config_fields)
 from .errors import ServiceError
 from .stubs import load_stubs
 
 __all__ = [
+    "CONFIG_ALIASES",
     "CONFIG_FIELDS",
     "DEFAULT_ADDRESS",
     "Spec",
@@ -27,30 +30,6 @@ __all__ = [
 ]
 
 DEFAULT_ADDRESS = "127.0.0.1:50051"
-
-# WorldConfig fields a caller may set (proto/auvhunt/v1/world.proto).
-CONFIG_FIELDS = (
-    "num_envs",
-    "latency",
-    "update_period",
-    "warmup",
-    "reward",
-    "seed",
-    "jitter",
-    "relative_bearing",
-    "max_steps",
-    "current_preset",
-    "current_speed",
-    "keep_trajectories",
-    "loss_probability",
-    "extra_latency_max",
-    "team_potential",
-    "evader_velocity",
-    "ring_progress",
-    "ring_gaps",
-    "layout_offset",
-    "backend",
-)
 
 
 class WorldError(ServiceError):
@@ -412,32 +391,38 @@ class WorldClient:
                 ...), a generated set ``"gen:SEED:COUNT"`` the server makes
                 (episode e on layout (e + layout_offset) mod COUNT), or
             layout_json: a layout as JSON text or a dict.
-            **config: ``WorldConfig`` fields: num_envs, latency,
-                update_period, warmup ("true" | "hold"), reward ("paper" |
-                "shaped"), seed (episode e uses seed + e), jitter,
-                relative_bearing, max_steps (0 = the layout's),
-                current_preset, current_speed, keep_trajectories (finished
-                episodes kept for get_trajectory; default 0, nothing recorded),
-                loss_probability and extra_latency_max (a lossy acoustic
-                channel, per packet and link), backend ("auto" | "exact" |
-                "octree" | "bullet": the world's sonar and collision back-end;
-                all but octree give the same episodes). Unset fields take the
-                defaults of docs/model.md.
+            **config: the episode settings by the names of the CLI's flags
+                (``auvhunt run --help``) with ``-`` as ``_``
+                (:data:`CONFIG_FIELDS`): envs, seed (episode e uses seed +
+                e), jitter, delay (L steps), update_period, delay_warmup
+                ("true" | "hold"), loss and extra_latency (a lossy acoustic
+                channel, per packet and link), reward ("paper" | "shaped" |
+                "progress" | "team"), team_potential, the observation
+                variants relative_bearing, evader_velocity, ring_progress
+                and ring_gaps, backend ("auto" | "exact" | "octree" |
+                "bullet": the world's sonar and collision back-end; all but
+                octree give the same episodes); and, set by no flag,
+                max_steps (0 = the layout's), current_preset, current_speed,
+                keep_trajectories (finished episodes kept for
+                get_trajectory; default 0, nothing recorded) and
+                layout_offset. Unset settings take the defaults of
+                docs/model.md. The names of :data:`CONFIG_ALIASES`
+                (``latency``, ``loss_probability``, ...) still work, with a
+                DeprecationWarning.
 
         Returns:
             ``(world_id, Spec)``.
+
+        Raises:
+            TypeError: an unknown name (the message lists the valid ones).
+            WorldError: INVALID_ARGUMENT naming the field for a bad value.
         """
-        unknown = sorted(set(config) - set(CONFIG_FIELDS))
-        if unknown:
-            raise TypeError("create_world: unknown config field(s) %s "
-                            "(known: %s)"
-                            % (unknown, ", ".join(CONFIG_FIELDS)))
+        config = canonical_config(config, "create_world")
         if (scenario is None) == (layout_json is None):
             raise WorldError(grpc.StatusCode.INVALID_ARGUMENT,
                              "scenario or layout_json: give exactly one")
-        values = {k: v for k, v in config.items() if v is not None}
         request = self._pb.CreateWorldRequest(
-            config=self._pb.WorldConfig(**values))
+            config=self._pb.WorldConfig(**world_config_fields(config)))
         if scenario is not None:
             request.scenario = scenario
         else:

@@ -2,10 +2,11 @@
 
 It wraps the gRPC stub of ``auvhunt.v1.LearnerService``
 (``proto/auvhunt/v1/learner.proto``, docs/learner_service.md): training runs
-and evaluations as jobs on the server. Replies are the proto's messages
-(``Run``, ``RunProgress``, ``EvaluationSummary``), streams come back as
-iterators, and every gRPC error is re-raised as a :class:`LearnerError`
-carrying the status code and the server's message.
+and evaluations as jobs on the server. Replies are plain dataclasses
+(:class:`~auvhunt.runs.RunInfo`, :class:`~auvhunt.runs.RunProgress`,
+:class:`~auvhunt.runs.EvaluationSummary`, ``auvhunt.runs``), streams come
+back as iterators, and every gRPC error is re-raised as a
+:class:`LearnerError` carrying the status code and the server's message.
 """
 
 import json
@@ -14,6 +15,7 @@ import os
 import grpc
 
 from .errors import ServiceError
+from .runs import EvaluateProgress, RunInfo, RunProgress
 from .stubs import load_learner_stubs
 
 __all__ = [
@@ -56,6 +58,25 @@ def _option_value(value):
     if value is None or value is True:
         return ""
     return str(value)
+
+
+class _Mapped:
+    """An iterator of ``convert(message)`` over a stream of messages, with
+    the stream's ``close`` (which ends the call)."""
+
+    def __init__(self, stream, convert):
+        self._stream = stream
+        self._convert = convert
+
+    def __iter__(self):
+        return self
+
+    def __next__(self):
+        return self._convert(next(self._stream))
+
+    def close(self):
+        """Ends the stream (the call is cancelled)."""
+        self._stream.close()
 
 
 class LearnerClient:
@@ -164,7 +185,8 @@ class LearnerClient:
                 a value of None or True is a flag without a value.
 
         Returns:
-            The ``Run`` message (``run_id``, ``state``, ``args``, ...).
+            The run's :class:`~auvhunt.runs.RunInfo` (``run_id``,
+            ``state``, ...).
         """
         request = self._pb.StartRunRequest(
             algorithm=algorithm or "", scenario=scenario or "",
@@ -172,37 +194,41 @@ class LearnerClient:
             seed=int(seed), episodes=int(episodes), demos=demos or "")
         for key, value in (options or {}).items():
             request.options[str(key)] = _option_value(value)
-        return self._call("StartRun", request)
+        return RunInfo.from_message(self._call("StartRun", request))
 
     def watch_run(self, run_id, interval_s=1.0):
         """The run's progress every ``interval_s`` seconds (in [0.05, 60])
-        until it ends: an iterator of ``RunProgress`` messages, the last one
-        with the final state. Stopping the iteration early ends the watch
-        (not the run)."""
-        return self._stream("WatchRun", self._pb.WatchRunRequest(
+        until it ends: an iterator of :class:`~auvhunt.runs.RunProgress`,
+        the last one with the final state. Stopping the iteration early
+        ends the watch (not the run)."""
+        stream = self._stream("WatchRun", self._pb.WatchRunRequest(
             run_id=run_id, interval_s=float(interval_s)))
+        return _Mapped(stream, RunProgress.from_message)
 
     def get_run(self, run_id):
-        """A run's ``Run`` record (NOT_FOUND if there is none by that
-        id)."""
-        return self._call("GetRun", self._pb.GetRunRequest(run_id=run_id))
+        """A run's :class:`~auvhunt.runs.RunInfo` (NOT_FOUND if there is
+        none by that id)."""
+        return RunInfo.from_message(
+            self._call("GetRun", self._pb.GetRunRequest(run_id=run_id)))
 
     def list_runs(self):
         """Every run in the server's ``--runs`` folder (also those of earlier
-        processes of the service): a list of ``Run`` messages."""
+        processes of the service): a list of
+        :class:`~auvhunt.runs.RunInfo`."""
         reply = self._call("ListRuns", self._pb.ListRunsRequest())
-        return list(reply.runs)
+        return [RunInfo.from_message(run) for run in reply.runs]
 
     def stop_run(self, run_id):
-        """Checkpoints, then stops a running run; returns its ``Run``
-        (state ``RUN_STATE_STOPPED``, resumable)."""
-        return self._call("StopRun", self._pb.StopRunRequest(run_id=run_id))
+        """Checkpoints, then stops a running run; returns its
+        :class:`~auvhunt.runs.RunInfo` (state ``"stopped"``, resumable)."""
+        return RunInfo.from_message(
+            self._call("StopRun", self._pb.StopRunRequest(run_id=run_id)))
 
     def resume_run(self, run_id):
         """Continues a stopped, interrupted or failed run from its newest
-        checkpoint; returns its ``Run``."""
-        return self._call("ResumeRun",
-                          self._pb.ResumeRunRequest(run_id=run_id))
+        checkpoint; returns its :class:`~auvhunt.runs.RunInfo`."""
+        return RunInfo.from_message(self._call(
+            "ResumeRun", self._pb.ResumeRunRequest(run_id=run_id)))
 
     def delete_run(self, run_id):
         """Removes a run that is not running, its record and its files on
@@ -221,13 +247,15 @@ class LearnerClient:
             scenario: a shipped scenario name or ``"gen:SEED:COUNT"``.
             protocol: ``"frozen"`` or ``"finetune"``.
             episodes: evaluation episodes.
-            on_progress: called with every ``EvaluateProgress`` message
-                (``episodes_done`` of ``episodes``) as it arrives.
+            on_progress: called with every
+                :class:`~auvhunt.runs.EvaluateProgress` (``episodes_done``
+                of ``episodes``; the last one with the summary) as it
+                arrives.
 
         Returns:
-            The ``EvaluationSummary`` message: what ``auvhunt eval`` prints
-            (``success`` with its Wilson interval, ``outcomes``, ``table``,
-            ...).
+            The :class:`~auvhunt.runs.EvaluationSummary`: what ``auvhunt
+            eval`` prints (``success`` with its Wilson interval,
+            ``outcomes``, ``table``, ...).
         """
         if (run_id is None) == (actors_dir is None):
             raise LearnerError(grpc.StatusCode.INVALID_ARGUMENT,
@@ -254,8 +282,9 @@ class LearnerClient:
             request.actors.actors_bin = contents["actors.bin"]
             request.actors.state_json = contents["state.json"]
         summary = None
-        for progress in self._stream("Evaluate", request):
-            if progress.HasField("summary"):
+        for message in self._stream("Evaluate", request):
+            progress = EvaluateProgress.from_message(message)
+            if progress.summary is not None:
                 summary = progress.summary
             if on_progress is not None:
                 on_progress(progress)

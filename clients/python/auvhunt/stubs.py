@@ -4,15 +4,18 @@ and learner.proto).
 protoc names the generated modules after the proto's path:
 ``auvhunt/v1/world_pb2.py`` and ``world_pb2_grpc.py``, which imports
 ``auvhunt.v1.world_pb2`` (and likewise ``learner_pb2.py`` and
-``learner_pb2_grpc.py``). Their top folder would clash with this package,
-so it is never put on ``sys.path``: :func:`load_stubs` and
-:func:`load_learner_stubs` add the generated ``auvhunt/`` folder to this
-package's search path instead, and the stubs become its subpackage
+``learner_pb2_grpc.py``), so they are this package's subpackage
 ``auvhunt.v1``.
 
-The folder holding ``auvhunt/v1/world_pb2.py`` (for :func:`load_stubs`) or
-``auvhunt/v1/learner_pb2.py`` (for :func:`load_learner_stubs`) is, in this
-order:
+An installed package holds them: its build (``setup.py``) generates them
+into ``auvhunt/v1/`` with ``protoc`` and ``grpc_python_plugin``, and
+:func:`load_stubs` and :func:`load_learner_stubs` import those. The source
+tree has no ``auvhunt/v1/``; there the stubs are looked up elsewhere, and
+the folder holding the generated ``auvhunt/`` is added to this package's
+search path (it is never put on ``sys.path``, where its top folder would
+pass for this package). The folder holding ``auvhunt/v1/world_pb2.py``
+(for :func:`load_stubs`) or ``auvhunt/v1/learner_pb2.py`` (for
+:func:`load_learner_stubs`) is, in this order:
 
 1. the one named by the environment variable ``AUVHUNT_PYTHON_STUBS`` (the
    CMake target ``python_stubs`` writes ``<build>/python``);
@@ -30,7 +33,7 @@ import subprocess
 import sys
 import tempfile
 
-__all__ = ["load_learner_stubs", "load_stubs"]
+__all__ = ["load_learner_stubs", "load_stubs", "packaged_stubs"]
 
 # The protos generated together, each into auvhunt/v1/NAME_pb2(_grpc).py.
 _PROTOS = ("world", "learner")
@@ -147,12 +150,32 @@ def _import_from(folder, name):
     return pb2, pb2_grpc
 
 
+def _packaged(name):
+    """Whether this package holds the stubs of the proto ``name`` (an
+    installed package: ``auvhunt/v1/NAME_pb2.py`` beside this file)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    return (os.path.isfile(os.path.join(here, "v1", "__init__.py"))
+            and os.path.isfile(os.path.join(here, "v1", name + "_pb2.py")))
+
+
 def _load(name):
     """The stubs of the proto ``name``, looked up once and cached."""
     if name not in _stubs:
-        folder = _stub_folder(name) or _generate_stubs(name)
-        _stubs[name] = _import_from(folder, name)
+        if _packaged(name):
+            _stubs[name] = (
+                importlib.import_module("%s.v1.%s_pb2" % (__package__, name)),
+                importlib.import_module(
+                    "%s.v1.%s_pb2_grpc" % (__package__, name)))
+        else:
+            folder = _stub_folder(name) or _generate_stubs(name)
+            _stubs[name] = _import_from(folder, name)
     return _stubs[name]
+
+
+def packaged_stubs():
+    """Whether the stubs are this package's own (an installed package)
+    rather than looked up or generated at run time."""
+    return all(_packaged(name) for name in _PROTOS)
 
 
 def load_stubs():

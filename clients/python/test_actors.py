@@ -1,0 +1,336 @@
+"""Tests of ``auvhunt.load_actor``, the numpy loader of exported actors.
+
+Synthetic actors written here check the file layout, the network and the
+refusals; the shipped actors under ``results/`` check that each is loaded
+or refused by name; and episodes of shipped actors run through a real
+``auvhunt-world`` with the numpy actions are compared with the same
+episodes run by ``auvhunt run --policy learned`` (C++): the same outcome
+and length, and the same hunters' states step by step (float32 tolerance).
+
+The binaries are ``$AUVHUNT_WORLD_BIN`` and ``$AUVHUNT_CLI_BIN`` (default:
+``auvhunt`` beside the world binary); those tests are skipped if either is
+not built.
+"""
+
+import glob
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+import unittest
+
+import numpy as np
+
+import auvhunt
+from auvhunt import ActorError, VectorEnv, load_actor
+from service_process import start_service, stop_service
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+RESULTS = os.path.normpath(os.path.join(HERE, os.pardir, os.pardir, "results"))
+WORLD_BIN = os.environ.get("AUVHUNT_WORLD_BIN",
+                           "/work/dev/build/bin/auvhunt-world")
+CLI_BIN = os.environ.get("AUVHUNT_CLI_BIN") or os.path.join(
+    os.path.dirname(WORLD_BIN), "auvhunt")
+FROZEN_SEED = 1_000_000  # docs/model.md#evaluation-protocols
+
+
+def write_actor(folder, num_hunters=2, obs_dim=5, hidden=4, members=1,
+                outputs=6, seed=0, **fields):
+    """Writes a random actor (actors.json v2 without a spec, actors.bin);
+    returns its layers [(weight [E, in, out], bias [E, out])]."""
+    os.makedirs(folder, exist_ok=True)
+    rng = np.random.default_rng(seed)
+    dims = (obs_dim, hidden, hidden, outputs)
+    layers = [(rng.normal(size=(members, dims[l], dims[l + 1]))
+               .astype(np.float32),
+               rng.normal(size=(members, dims[l + 1])).astype(np.float32))
+              for l in range(3)]
+    with open(os.path.join(folder, "actors.bin"), "wb") as f:
+        for weight, bias in layers:
+            f.write(weight.astype("<f4").tobytes())
+            f.write(bias.astype("<f4").tobytes())
+    description = {
+        "format": "auvhunt.actors.v1", "algorithm": "sac",
+        "scenario": "learn-chase", "num_hunters": num_hunters,
+        "obs_dim": obs_dim, "hidden": hidden, "members": members,
+        "outputs": outputs, "observation": ["o%d" % i for i in range(obs_dim)],
+        "latency": 3, "update_period": 1, "reward": "shaped",
+        "relative_bearing": True, "predictor": "hold"}
+    description.update(fields)
+    with open(os.path.join(folder, "actors.json"), "w", encoding="utf-8") as f:
+        json.dump(description, f)
+    return layers
+
+
+def reference_actions(layers, obs, members):
+    """The network, one hunter's row at a time, in float64."""
+    n, h, _ = obs.shape
+    out = np.zeros((n, h, 3))
+    for k in range(n):
+        for i in range(h):
+            e = 0 if members == 1 else i
+            y = obs[k, i].astype(np.float64)
+            for l, (weight, bias) in enumerate(layers):
+                y = y @ weight[e].astype(np.float64) + bias[e]
+                if l < 2:
+                    y = np.maximum(y, 0.0)
+            out[k, i] = np.tanh(y[:3])
+    return out
+
+
+class LoaderTest(unittest.TestCase):
+    """The file layout, the network and the refusals, on actors written
+    here."""
+
+    def setUp(self):
+        self.dir = tempfile.mkdtemp(prefix="auvhunt-actors-")
+        self.addCleanup(shutil.rmtree, self.dir)
+
+    def folder(self, name):
+        """A folder in the test's temporary folder."""
+        return os.path.join(self.dir, name)
+
+    def test_shared_and_per_hunter_networks(self):
+        obs = np.random.default_rng(1).normal(size=(4, 3, 5)).astype(np.float32)
+        for members, outputs in ((1, 6), (3, 6), (1, 3), (3, 3)):
+            with self.subTest(members=members, outputs=outputs):
+                path = self.folder("m%d-o%d" % (members, outputs))
+                layers = write_actor(path, num_hunters=3, members=members,
+                                     outputs=outputs, seed=members + outputs)
+                actor = load_actor(path)
+                self.assertEqual((actor.num_hunters, actor.obs_dim,
+                                  actor.members, actor.outputs),
+                                 (3, 5, members, outputs))
+                actions = actor.act(obs)
+                self.assertEqual((actions.shape, actions.dtype),
+                                 ((4, 3, 3), np.float32))
+                np.testing.assert_allclose(
+                    actions, reference_actions(layers, obs, members),
+                    rtol=1e-5, atol=1e-6)
+                # One env's [H, D], and the object as a function.
+                np.testing.assert_allclose(actor(obs[2]), actions[2],
+                                           rtol=0, atol=1e-6)
+                if members == 3:
+                    # Each hunter has its own network.
+                    same = np.repeat(obs[:1, :1], 3, axis=1)
+                    per_hunter = actor(same)[0]
+                    self.assertFalse(np.allclose(per_hunter[0], per_hunter[1]))
+
+    def test_a_run_folder_is_read_at_its_latest_checkpoint(self):
+        run = self.folder("run")
+        write_actor(os.path.join(run, "checkpoints", "ckpt-000001"), seed=1)
+        newest = os.path.join(run, "checkpoints", "ckpt-000002")
+        write_actor(newest, seed=2)
+        with open(os.path.join(run, "latest"), "w", encoding="utf-8") as f:
+            f.write("ckpt-000002\n")
+        self.assertEqual(load_actor(run).folder, newest)
+        with open(os.path.join(run, "latest"), "w", encoding="utf-8") as f:
+            f.write("ckpt-000009\n")
+        with self.assertRaises(ActorError) as raised:
+            load_actor(run)
+        self.assertIn("ckpt-000009", str(raised.exception))
+
+    def test_the_episode_settings_come_with_the_actors(self):
+        path = self.folder("v1")
+        write_actor(path, loss_probability=0.2, extra_latency_max=1)
+        self.assertEqual(load_actor(path).world_config, {
+            "delay": 3, "update_period": 1, "loss": 0.2, "extra_latency": 1,
+            "reward": "shaped", "relative_bearing": True})
+        path = self.folder("v2")
+        write_actor(path, format="auvhunt.actors.v2", env_spec={"episode": {
+            "delay": {"latency": 4, "update_period": 2, "warmup": "hold",
+                      "loss_probability": 0.0, "extra_latency_max": 0},
+            "reward": "team", "team_potential": True, "relative_bearing": True,
+            "evader_velocity": True, "ring_progress": False}})
+        config = load_actor(path).world_config
+        self.assertEqual(config["delay"], 4)
+        self.assertEqual(config["delay_warmup"], "hold")
+        self.assertTrue(config["evader_velocity"])
+        self.assertFalse(config["ring_gaps"])
+        self.assertEqual(set(config) - set(auvhunt.CONFIG_FIELDS), set())
+
+    def test_what_cannot_be_evaluated_is_refused_by_name(self):
+        cases = {
+            "residual": (dict(residual={"base": "scripted-v2", "scale": 0.3}),
+                         "residual: the actors add to the actions of the "
+                         "scripted hunters 'scripted-v2'"),
+            "predictor": (dict(predictor="dead_reckoning"),
+                          "predictor: the actors were trained on observations "
+                          "through the 'dead_reckoning' predictor slot"),
+            "format": (dict(format="auvhunt.actors.v9"),
+                       'format: unknown "auvhunt.actors.v9"'),
+            "sizes": (dict(members=2), "inconsistent sizes"),
+            "names": (dict(observation=["a"]), "inconsistent sizes"),
+        }
+        for name, (fields, message) in cases.items():
+            with self.subTest(name):
+                path = self.folder(name)
+                write_actor(path, num_hunters=3, **fields)
+                with self.assertRaises(ActorError) as raised:
+                    load_actor(path)
+                self.assertIn(message, str(raised.exception))
+                self.assertIn(os.path.join(path, "actors.json"),
+                              str(raised.exception))
+
+    def test_broken_files_are_refused(self):
+        with self.assertRaises(ActorError) as raised:
+            load_actor(self.folder("nothing"))
+        self.assertIn("no exported actors here", str(raised.exception))
+        path = self.folder("truncated")
+        write_actor(path)
+        with open(os.path.join(path, "actors.bin"), "r+b") as f:
+            f.truncate(100)
+        with self.assertRaises(ActorError) as raised:
+            load_actor(path)
+        self.assertIn("actors.bin: truncated (25 numbers", str(raised.exception))
+        with open(os.path.join(path, "actors.json"), "w", encoding="utf-8") as f:
+            f.write("{,}")
+        with self.assertRaises(ActorError) as raised:
+            load_actor(path)
+        self.assertIn("actors.json: not JSON", str(raised.exception))
+
+    def test_shapes_and_specs_are_checked(self):
+        path = self.folder("actor")
+        write_actor(path)
+        actor = load_actor(path)
+        with self.assertRaises(ActorError) as raised:
+            actor.act(np.zeros((1, 2, 6)))
+        self.assertIn("the actors take [..., 2, 5]", str(raised.exception))
+
+        class FakeSpec:  # the fields check_compatible reads
+            num_hunters, observation_dim = 2, 5
+            observation_names = ["o0", "o1", "oX", "o3", "o4"]
+
+        with self.assertRaises(ActorError) as raised:
+            actor.check_compatible(FakeSpec())
+        self.assertEqual(str(raised.exception),
+                         'observation[2]: the actors have "o2", this world "oX"')
+        FakeSpec.observation_names = actor.observation_names
+        actor.check_compatible(FakeSpec())
+        FakeSpec.num_hunters = 6
+        with self.assertRaises(ActorError):
+            actor.check_compatible(FakeSpec())
+
+
+@unittest.skipUnless(os.path.isdir(RESULTS), "no results/ folder")
+class ShippedActorsTest(unittest.TestCase):
+    """Every exported actor under results/ is loaded or refused by name."""
+
+    def test_each_is_loaded_or_refused_by_name(self):
+        folders = sorted({os.path.dirname(p) for p in glob.glob(
+            os.path.join(RESULTS, "**", "actors.json"), recursive=True)})
+        self.assertGreater(len(folders), 10)
+        loaded = refused = 0
+        for folder in folders:
+            # The actors the CLI's --checkpoint would read there.
+            read = auvhunt.actors.actor_folder(folder)
+            with open(os.path.join(read, "actors.json"), encoding="utf-8") as f:
+                description = json.load(f)
+            plain = ("residual" not in description
+                     and description.get("predictor", "hold") == "hold")
+            try:
+                actor = load_actor(folder)
+            except ActorError as error:
+                self.assertFalse(plain, "%s: %s" % (folder, error))
+                self.assertRegex(str(error),
+                                 r"actors\.json: (residual|predictor): ")
+                refused += 1
+                continue
+            self.assertTrue(plain, folder)
+            self.assertEqual(actor.folder, read)
+            obs = np.zeros((1, actor.num_hunters, actor.obs_dim))
+            actions = actor(obs)
+            self.assertTrue(np.all(np.isfinite(actions)), folder)
+            self.assertTrue(np.all(np.abs(actions) <= 1.0), folder)
+            loaded += 1
+        self.assertGreater(loaded, 10)
+        self.assertGreater(refused, 0)
+
+
+@unittest.skipUnless(os.path.isfile(WORLD_BIN) and os.path.isfile(CLI_BIN),
+                     "auvhunt-world or auvhunt not built (%s, %s)"
+                     % (WORLD_BIN, CLI_BIN))
+@unittest.skipUnless(os.path.isdir(RESULTS), "no results/ folder")
+class AgreementWithCppTest(unittest.TestCase):
+    """Episodes driven by the numpy actor equal ``auvhunt run --policy
+    learned``'s."""
+
+    # (run folder under results/, scenario, frozen episode): a shared SAC
+    # team, a team of one network per hunter (auvhunt.actors.v1), a MADDPG
+    # team (3 outputs) and a 256-unit team on the evader-velocity variant.
+    CASES = (
+        ("m0-clone-learn-chase", "learn-chase", 0),
+        ("learn-chase/L2-hold-ensemble", "learn-chase", 0),
+        ("maddpg-fixes-training-s1", "training", 0),
+        ("dagger-v2-training-s1", "training", 1),
+    )
+    # Steps over which the hunters' states must agree to float32 rounding
+    # (later, an episode's own sensitivity may grow the differences that
+    # float32 rounding starts: Eigen and numpy sum in different orders).
+    CLOSE_STEPS = 40
+
+    @classmethod
+    def setUpClass(cls):
+        cls.service = start_service(WORLD_BIN, [])
+        cls.dir = tempfile.mkdtemp(prefix="auvhunt-agreement-")
+
+    @classmethod
+    def tearDownClass(cls):
+        stop_service(cls.service.process, 10.0)
+        shutil.rmtree(cls.dir, ignore_errors=True)
+
+    def cpp_episode(self, folder, scenario, episode):
+        """The trajectory of frozen episode ``episode`` as the CLI runs it."""
+        out = os.path.join(self.dir, "%s-%d.json"
+                           % (os.path.basename(folder), episode))
+        done = subprocess.run(
+            [CLI_BIN, "run", "--policy", "learned", "--checkpoint", folder,
+             "--scenario", scenario, "--protocol", "frozen", "--envs", "1",
+             "--episodes", str(episode + 1), "--trajectory-out", out,
+             "--trajectory-episode", str(episode), "-q"],
+            capture_output=True, text=True, timeout=120, check=False)
+        self.assertEqual(done.returncode, 0, done.stderr)
+        with open(out, encoding="utf-8") as f:
+            return json.load(f)
+
+    def numpy_episode(self, actor, scenario, episode):
+        """The same episode in a world of the server, the numpy actor
+        acting; returns its summary and trajectory."""
+        with VectorEnv(self.service.address, scenario=scenario, envs=1,
+                       seed=FROZEN_SEED + episode, jitter=True,
+                       keep_trajectories=1, **actor.world_config) as env:
+            actor.check_compatible(env.spec)
+            obs, _ = env.reset()
+            for _ in range(env.spec.max_steps):
+                actions = actor(obs)
+                self.assertTrue(env.action_space.contains(actions))
+                obs, _, terminated, truncated, _ = env.step(actions)
+                if terminated[0] or truncated[0]:
+                    break
+            return env.get_trajectory()
+
+    def test_episodes_agree(self):
+        for name, scenario, episode in self.CASES:
+            with self.subTest(name):
+                folder = os.path.join(RESULTS, name)
+                actor = load_actor(folder)
+                cpp = self.cpp_episode(folder, scenario, episode)
+                summary, mine = self.numpy_episode(actor, scenario, episode)
+                self.assertEqual(summary["seed"], cpp["seed"])
+                self.assertEqual((summary["outcome"], summary["steps"]),
+                                 (cpp["outcome"], cpp["steps"]))
+                ours = np.array([f["hunters"] for f in mine["frames"]])
+                theirs = np.array([f["hunters"] for f in cpp["frames"]])
+                self.assertEqual(ours.shape, theirs.shape)
+                np.testing.assert_array_equal(ours[0], theirs[0])
+                # One step: the actions alone differ, by float32 rounding.
+                np.testing.assert_allclose(ours[1], theirs[1], rtol=0,
+                                           atol=1e-5)
+                np.testing.assert_allclose(ours[:self.CLOSE_STEPS],
+                                           theirs[:self.CLOSE_STEPS], rtol=0,
+                                           atol=1e-3)
+
+
+if __name__ == "__main__":
+    unittest.main()
