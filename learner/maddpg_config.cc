@@ -3,8 +3,11 @@
 namespace auvhunt::learner {
 
 absl::Status MaddpgConfig::Validate() const {
-  if (!(noise_start >= 0 && noise_start <= 1) || !(noise_end >= 0 && noise_end <= 1)) {
-    return absl::InvalidArgumentError("noise: σ must be in [0, 1]");
+  if (!(noise_start >= 0 && noise_start <= 1)) {
+    return absl::InvalidArgumentError("noise_start: σ must be in [0, 1]");
+  }
+  if (!(noise_end >= 0 && noise_end <= 1)) {
+    return absl::InvalidArgumentError("noise_end: σ must be in [0, 1]");
   }
   if (noise_decay_transitions < 0) {
     return absl::InvalidArgumentError("noise_decay_transitions: must be >= 0");

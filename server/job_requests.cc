@@ -28,9 +28,10 @@ namespace {
 // Refused through `options`: the service's own, those set by a field of
 // StartRunRequest, and those naming server paths or opening connections.
 const char* const kRefusedOptions[] = {
-    "out",    "resume", "check",    "server", "layouts",         "scenario", "algo",
-    "preset", "seed",   "episodes", "demos",  "tls-ca",          "tls-cert", "tls-key",
-    "quiet",  "q",      "help",     "h",      "auth-token-file", "overwrite"};
+    "out",           "resume", "check",    "server", "layouts",         "scenario",  "algo",
+    "preset",        "seed",   "episodes", "demos",  "tls-ca",          "tls-cert",  "tls-key",
+    "quiet",         "q",      "help",     "h",      "auth-token-file", "overwrite", "run-spec",
+    "print-run-spec"};
 // Taken through `options` (`curriculum` only as "capture" or an uploaded
 // ladder's name, never a path).
 const char* const kTakenOptions[] = {"actor-input-norm",

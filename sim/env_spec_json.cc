@@ -4,6 +4,7 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "common/json_difference.h"
 #include "nlohmann/json.hpp"
 
 namespace auvhunt::sim {
@@ -117,48 +118,21 @@ Json SpecToJsonValue(const EnvSpec& spec) {
             {"rays_per_zone", spec.sonar.rays_per_zone}}}};
 }
 
-// The first difference between `a` and `b` below `path`, or "".
-std::string FirstDifference(const Json& a, const Json& b, const std::string& path,
-                            const std::vector<std::string>& ignored) {
-  for (const auto& prefix : ignored) {
-    if (path == prefix || absl::StartsWith(path, prefix + ".") ||
-        absl::StartsWith(path, prefix + "[")) {
-      return "";
-    }
-  }
-  if (a.is_object() && b.is_object()) {
-    for (const auto& [key, value] : a.items()) {
-      const std::string sub = path.empty() ? key : absl::StrCat(path, ".", key);
-      const Json missing;
-      std::string d = FirstDifference(value, b.contains(key) ? b.at(key) : missing, sub, ignored);
-      if (!d.empty()) return d;
-    }
-    for (const auto& [key, value] : b.items()) {
-      if (!a.contains(key)) {
-        return FirstDifference(Json(), value, path.empty() ? key : absl::StrCat(path, ".", key),
-                               ignored);
-      }
-    }
-    return "";
-  }
-  if (a.is_array() && b.is_array() && a.size() == b.size()) {
-    for (size_t i = 0; i < a.size(); ++i) {
-      std::string d = FirstDifference(a[i], b[i], absl::StrCat(path, "[", i, "]"), ignored);
-      if (!d.empty()) return d;
-    }
-    return "";
-  }
-  if (a == b) return "";
-  if (a.is_array() && b.is_array()) {
-    return absl::StrCat(path, " has ", a.size(), " entries there but ", b.size(), " here");
-  }
-  return absl::StrCat(path, " is ", a.is_null() ? "absent" : a.dump(), " there but ",
-                      b.is_null() ? "absent" : b.dump(), " here");
-}
-
 }  // namespace
 
 std::string SpecToJson(const EnvSpec& spec) { return SpecToJsonValue(spec).dump(); }
+
+std::string EpisodeConfigToJson(const EpisodeConfig& episode) {
+  return EpisodeToJson(episode).dump();
+}
+
+absl::StatusOr<EpisodeConfig> EpisodeConfigFromJson(const std::string& text) {
+  try {
+    return EpisodeFromJson(Json::parse(text));
+  } catch (const std::exception& e) {
+    return absl::InvalidArgumentError(e.what());
+  }
+}
 
 absl::StatusOr<EnvSpec> SpecFromJson(const std::string& text) {
   Json j;
@@ -205,11 +179,11 @@ absl::StatusOr<EnvSpec> SpecFromJson(const std::string& text) {
 std::string SpecDifference(const EnvSpec& there, const EnvSpec& here,
                            const std::vector<std::string>& ignored) {
   const Json a = SpecToJsonValue(there), b = SpecToJsonValue(here);
-  const std::string first = FirstDifference(a, b, "", ignored);
+  const std::string first = JsonDifference(a, b, "", ignored);
   // Lists of fields of different lengths: the episode setting behind it,
   // when one differs, says more.
   if (first.find(" entries there but ") == std::string::npos) return first;
-  const std::string cause = FirstDifference(a.at("episode"), b.at("episode"), "episode", ignored);
+  const std::string cause = JsonDifference(a.at("episode"), b.at("episode"), "episode", ignored);
   return cause.empty() ? first : cause;
 }
 

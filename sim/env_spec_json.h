@@ -22,6 +22,11 @@ std::string SpecToJson(const EnvSpec& spec);
 // field ("env_spec.episode.delay.latency: ...").
 absl::StatusOr<EnvSpec> SpecFromJson(const std::string& json);
 
+// An episode configuration alone, as SpecToJson writes it under "episode",
+// and back (INVALID_ARGUMENT naming what is missing or bad).
+std::string EpisodeConfigToJson(const EpisodeConfig& episode);
+absl::StatusOr<EpisodeConfig> EpisodeConfigFromJson(const std::string& json);
+
 // The first field, as a dotted path in SpecToJson's order, where `there`
 // and `here` differ, with both values: e.g. "episode.delay.latency is 2
 // there but 0 here". Empty when they agree on every field not under one of

@@ -13,6 +13,7 @@ add_subdirectory(planning)
 add_subdirectory(server)
 add_subdirectory(remote)
 add_subdirectory(learner)
+add_subdirectory(runs)
 add_subdirectory(cli)
 
 # The Python plotting tool, on Debian's python3 (matplotlib, numpy).

@@ -21,11 +21,12 @@ add_library(auvhunt_cli_commands OBJECT
   env_stack.cc
   learning_flags.cc
   method_eval.cc
+  train_run.cc
   trajectory_saver.cc
   server_flags.cc
   stop_signals.cc
 )
-target_link_libraries(auvhunt_cli_commands PUBLIC auvhunt_viewer auvhunt_learner auvhunt_learner_service auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
+target_link_libraries(auvhunt_cli_commands PUBLIC auvhunt_viewer auvhunt_runs auvhunt_learner auvhunt_learner_service auvhunt_planning auvhunt_remote auvhunt_proto auvhunt_credentials gRPC::grpc++ auvhunt_sim auvhunt_geometry CLI11::CLI11
   nlohmann_json::nlohmann_json absl::strings absl::str_format)
 target_compile_definitions(auvhunt_cli_commands PRIVATE
   AUVHUNT_PLOT_SCRIPT="${PROJECT_SOURCE_DIR}/clients/plot/auvhunt_plot.py")

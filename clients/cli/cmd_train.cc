@@ -2,32 +2,26 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <memory>
 #include <optional>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
-#include "absl/strings/str_format.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
 #include "clients/cli/learning_flags.h"
 #include "clients/cli/server_flags.h"
 #include "clients/cli/stop_signals.h"
+#include "clients/cli/train_run.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
-#include "geometry/world.h"
-#include "learner/checkpoint.h"
-#include "learner/cpu_threads.h"
-#include "learner/exported_actor.h"
-#include "learner/group_predictor.h"
-#include "learner/group_predictor_factory.h"
-#include "learner/group_state.h"
-#include "learner/predicting_env.h"
-#include "learner/run_folder.h"
 #include "learner/train_presets.h"
 #include "learner/trainer.h"
-#include "sim/evaluation.h"
+#include "runs/run_spec.h"
 #include "sim/scripted_policy.h"
 
 namespace auvhunt::cli {
@@ -78,7 +72,9 @@ struct TrainOptions {
   learner::PresetRecipe recipe;              // the preset's parts, set by RunTrain
   LearningFlags learning;
   bool quiet = false;
-  bool check = false;  // set everything up, then exit without training
+  bool check = false;           // set everything up, then exit without training
+  std::string run_spec;         // a run spec file instead of the run's flags
+  bool print_run_spec = false;  // print the resolved run spec and exit
   // The on-policy learner (--algo mappo); unset = the preset's.
   std::string curriculum;  // "" = none | capture | a ladder file
   std::optional<int64_t> env_steps;
@@ -90,48 +86,9 @@ struct TrainOptions {
   std::optional<int64_t> eval_every_steps;
 };
 
-// The jump-start guide `opt` asks for, acting on `env`'s episodes.
-absl::Status AddGuide(const TrainOptions& opt, const sim::BatchedEnv& env,
-                      const geometry::CaptureSpec& capture, learner::TrainConfig* tc) {
-  if (opt.guide == "none") return absl::OkStatus();
-  ASSIGN_OR_RETURN(tc->jump_start.guide, ScriptedByFlag("--guide", opt.guide, env, capture));
-  const int max_steps = env.spec().max_steps;
-  if (opt.guide_steps < 0 || opt.guide_steps > max_steps) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--guide-steps: must be in [0, ", max_steps, "] (the layout's max_steps)"));
-  }
-  tc->jump_start.guide_name = opt.guide;
-  tc->jump_start.steps = opt.guide_steps;
-  return absl::OkStatus();
-}
-
 // The DAgger expert: --dagger's, else the preset's.
 std::string DaggerExpert(const TrainOptions& opt) {
   return opt.dagger.empty() ? opt.recipe.dagger_expert : opt.dagger;
-}
-
-// The DAgger expert `opt` asks for, labelling `env`'s episodes.
-absl::Status AddDagger(const TrainOptions& opt, const sim::BatchedEnv& env,
-                       const geometry::CaptureSpec& capture, learner::TrainConfig* tc) {
-  const std::string expert = DaggerExpert(opt);
-  if (expert == "none") return absl::OkStatus();
-  ASSIGN_OR_RETURN(tc->dagger.expert, ScriptedByFlag("--dagger", expert, env, capture));
-  if (opt.guide != "none") return absl::InvalidArgumentError("--dagger: not with --guide");
-  if (opt.residual != "none") return absl::InvalidArgumentError("--dagger: not with --residual");
-  tc->dagger.expert_name = expert;
-  if (opt.dagger_loss != "squared" && opt.dagger_loss != "likelihood") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--dagger-loss: unknown \"", opt.dagger_loss, "\" (squared, likelihood)"));
-  }
-  tc->dagger.squared_error = opt.dagger_loss == "squared";
-  if (opt.dagger_learner != "imitation" && opt.dagger_learner != "sac") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--dagger-learner: unknown \"", opt.dagger_learner, "\" (imitation, sac)"));
-  }
-  if (tc->dagger.sac && !(tc->demos.bc_weight > 0)) {
-    return absl::InvalidArgumentError("--bc-weight: --dagger-learner sac needs a weight > 0");
-  }
-  return absl::OkStatus();
 }
 
 int Fail(const std::string& what, const absl::Status& status) {
@@ -139,65 +96,11 @@ int Fail(const std::string& what, const absl::Status& status) {
   return 2;
 }
 
-// The flag each field of the learner's config (learner::TrainConfig,
-// SacConfig, MaddpgConfig, MappoConfig, the batch) is set by: the one table
-// a library error's field is named by (the learner service maps the flag to
-// options[flag] in turn). A new number of the config gets its row here.
-constexpr std::pair<const char*, const char*> kFieldFlags[] = {
-    {"episodes", "--episodes"},
-    {"warmup_steps", "--warmup"},
-    {"updates_per_step", "--updates-per-step"},
-    {"eval_every", "--eval-every"},
-    {"eval_episodes", "--eval-episodes"},
-    {"max_wall_s", "--max-minutes"},
-    {"seed", "--seed"},
-    {"residual_scale", "--residual-scale"},
-    {"num_envs", "--envs"},
-    {"hidden", "--hidden"},
-    {"batch_size", "--batch-size"},
-    {"actor_lr", "--lr"},
-    {"critic_lr", "--lr"},
-    {"alpha_lr", "--lr"},
-    {"lr", "--lr"},
-    {"initial_alpha", "--initial-alpha"},
-    {"target_entropy", "--target-entropy"},
-    {"noise_start", "--noise"},
-    {"noise_end", "--noise-end"},
-    {"noise_decay_transitions", "--noise-decay"},
-    {"env_steps", "--env-steps"},
-    {"rollout_steps", "--rollout-steps"},
-    {"epochs", "--ppo-epochs"},
-    {"minibatches", "--minibatches"},
-    {"clip", "--clip"},
-    {"entropy_coef", "--entropy-coef"},
-    {"eval_every_steps", "--eval-every-steps"},
-    {"delay.loss_probability", "--loss"},
-    {"delay.extra_latency_max", "--extra-latency"},
-    {"delay.latency", "--delay"},
-    {"delay.update_period", "--update-period"},
-};
-
-// An error about a field kFieldFlags holds ("num_envs: must be ..."), as
-// one about its flag ("--envs: must be ..."); any other error unchanged.
-absl::Status NamedByFlag(const absl::Status& status) {
-  const std::string message(status.message());
-  const std::string field = message.substr(0, message.find(':'));
-  for (const auto& [name, flag] : kFieldFlags) {
-    if (field == name) {
-      return absl::Status(status.code(), absl::StrCat(flag, message.substr(field.size())));
-    }
-  }
-  return status;
-}
-
 // A library error about a field ("hidden: must be ..."), as one about the
 // flag that sets it ("--hidden: must be ..."); the learner's other fields are
 // named as flags of the same name.
 absl::Status AsFlag(const absl::Status& status) {
-  if (status.ok()) return status;
-  const absl::Status named = NamedByFlag(status);
-  if (named.message() != status.message() || status.message().rfind("--", 0) == 0) return named;
-  return absl::Status(status.code(), absl::StrCat("--", status.message()));
+  return AsTrainFlag(status, /*dash_unknown=*/true);
 }
 
 // --algo mappo's flags and --curriculum onto `tc`, refused for another learner
@@ -327,54 +230,6 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   return tc;
 }
 
-// The learned predictor's model (ssig, mlp) for `hunters` hunters, or null.
-absl::StatusOr<std::shared_ptr<learner::GroupPredictor>> MakeGroupModel(
-    const std::string& predictor, int hunters, uint64_t seed) {
-  if (!learner::PredictingEnv::IsLearned(predictor)) return nullptr;
-  learner::GroupPredictorConfig gc;
-  gc.kind = predictor;
-  gc.state_dim = learner::kGroupNumbersPerHunter * hunters;
-  gc.seed = seed;
-  ASSIGN_OR_RETURN(auto model, learner::MakeGroupPredictor(gc));
-  return std::shared_ptr<learner::GroupPredictor>(std::move(model));
-}
-
-void PrintTrainResult(const learner::TrainResult& result, const EnvStack& stack,
-                      const std::string& predictor) {
-  std::printf("episodes            %d%s\n", result.episodes,
-              result.finished         ? ""
-              : result.stop_requested ? " (stopped by a signal; resume with --resume)"
-                                      : " (stopped by --max-minutes; resume with --resume)");
-  std::printf("transitions         %lld\n", static_cast<long long>(result.env_steps));
-  std::printf("updates             %lld\n", static_cast<long long>(result.updates));
-  std::printf("first success       %s\n",
-              result.first_success_episode < 0
-                  ? "none"
-                  : absl::StrFormat("episode %d", result.first_success_episode).c_str());
-  std::printf(
-      "training success    %.1f %% (95%% CI %.1f–%.1f %%) over this session's %d episodes\n",
-      100 * result.success.rate, 100 * result.success.low, 100 * result.success.high,
-      result.success.trials);
-  std::printf("wall time           %.1f min (all sessions %.1f min)\n", result.wall_s / 60,
-              result.total_wall_s / 60);
-  if (result.guide_handover >= 0) {
-    std::printf("guide handover      step %d at the end\n", result.guide_handover);
-  }
-  if (stack.predicted == nullptr) return;
-  const learner::PredictionStats& ps = stack.predicted->stats();
-  std::printf(
-      "predictor error     %.2f m (mean collaborator position error the policy saw, "
-      "age >= 1, %lld estimates)\n",
-      ps.mean_position_error(), static_cast<long long>(ps.position_error_count));
-  const auto& model = stack.predicted->model();
-  if (model == nullptr) return;
-  std::printf(
-      "predictor %-9s %lld predictions, %.1f %% accepted, %lld training pairs, %lld "
-      "minibatches\n",
-      predictor.c_str(), static_cast<long long>(ps.predictions), 100 * ps.acceptance(),
-      static_cast<long long>(ps.pairs_added), static_cast<long long>(model->num_train_steps()));
-}
-
 // INVALID_ARGUMENT naming --demos when the preset's recipe refuses a demo
 // file given or requires one not given.
 absl::Status CheckPresetDemos(const TrainOptions& opt, const learner::PresetRecipe& recipe) {
@@ -393,7 +248,7 @@ absl::Status CheckPresetDemos(const TrainOptions& opt, const learner::PresetReci
 }
 
 // --residual and --residual-scale: residual hunters on a scripted base.
-absl::Status ApplyResidual(const TrainOptions& opt, StackConfig* sc, learner::TrainConfig* tc) {
+absl::Status ApplyResidual(const TrainOptions& opt, learner::TrainConfig* tc) {
   if (opt.residual == "none") return absl::OkStatus();
   if (!sim::IsScriptedVariant(opt.residual)) {
     return absl::InvalidArgumentError(
@@ -407,182 +262,162 @@ absl::Status ApplyResidual(const TrainOptions& opt, StackConfig* sc, learner::Tr
     return absl::InvalidArgumentError(
         "--demos: not with --residual (a demo file holds no base actions)");
   }
-  sc->residual_base = tc->residual_base = opt.residual;
-  sc->residual_scale = tc->residual_scale = opt.residual_scale;
+  tc->residual_base = opt.residual;
+  tc->residual_scale = opt.residual_scale;
   tc->sac.zero_actor_head = true;
   return absl::OkStatus();
 }
 
-// The run's first line: what is trained, on what, with which settings.
-void PrintTrainHeader(const TrainOptions& opt, const learner::TrainConfig& tc,
-                      const StackConfig& sc, int envs) {
-  const sim::DelayConfig& d = sc.batch.episode.delay;
-  const std::string channel =
-      absl::StrFormat("delay L=%d (loss %g, extra latency 0..%d), predictor %s", d.latency,
-                      d.loss_probability, d.extra_latency_max, tc.predictor);
-  if (learner::IsOnPolicy(tc.algorithm)) {
-    std::fprintf(stderr,
-                 "training mappo from scratch on %s: %lld env-steps in rollouts of %d envs x %d "
-                 "steps, %d epochs x %d minibatches, hidden %d, curriculum %s, preset %s, "
-                 "reward %s%s, %s -> %s\n",
-                 tc.scenario.c_str(), static_cast<long long>(tc.mappo.env_steps), envs,
-                 tc.mappo.rollout_steps, tc.mappo.epochs, tc.mappo.minibatches, tc.mappo.hidden,
-                 tc.curriculum ? tc.curriculum->name.c_str() : "none", opt.preset.c_str(),
-                 sim::RewardPresetName(sc.batch.episode.reward),
-                 sc.batch.episode.team_potential ? " + team potential" : "", channel.c_str(),
-                 opt.out.c_str());
-    return;
-  }
-  std::fprintf(stderr,
-               "training %s on %s: %d episodes, %d envs, preset %s, reward %s, %s, critic %s, "
-               "networks %s, hidden %d -> %s\n",
-               opt.algo.c_str(), tc.scenario.c_str(), tc.episodes, envs, opt.preset.c_str(),
-               sim::RewardPresetName(sc.batch.episode.reward), channel.c_str(),
-               learner::CriticInputName(tc.sac.critic), opt.networks.c_str(), tc.sac.hidden,
-               opt.out.c_str());
-}
-
-// The layouts a run trains on: --layouts' folder or the scenario's set.
-absl::StatusOr<std::vector<geometry::Layout>> LoadTrainLayouts(const TrainOptions& opt) {
-  if (opt.layouts.empty()) return geometry::LoadLayoutSet(opt.scenario);
-  std::error_code error;
-  if (!std::filesystem::is_directory(opt.layouts, error)) {
+// --guide, --dagger and their settings, checked against each other.
+absl::Status CheckScriptedHelp(const TrainOptions& opt, const learner::TrainConfig& tc) {
+  if (DaggerExpert(opt) == "none") return absl::OkStatus();
+  if (opt.guide != "none") return absl::InvalidArgumentError("--dagger: not with --guide");
+  if (opt.residual != "none") return absl::InvalidArgumentError("--dagger: not with --residual");
+  if (opt.dagger_loss != "squared" && opt.dagger_loss != "likelihood") {
     return absl::InvalidArgumentError(
-        absl::StrCat("--layouts: \"", opt.layouts, "\" is not a readable folder"));
+        absl::StrCat("--dagger-loss: unknown \"", opt.dagger_loss, "\" (squared, likelihood)"));
   }
-  auto layouts = geometry::LoadLayoutSet(opt.layouts);
-  if (!layouts.ok()) {
-    return absl::Status(layouts.status().code(),
-                        absl::StrCat("--layouts: ", layouts.status().message()));
+  if (opt.dagger_learner != "imitation" && opt.dagger_learner != "sac") {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--dagger-learner: unknown \"", opt.dagger_learner, "\" (imitation, sac)"));
   }
-  return layouts;
+  if (tc.dagger.sac && !(tc.demos.bc_weight > 0)) {
+    return absl::InvalidArgumentError("--bc-weight: --dagger-learner sac needs a weight > 0");
+  }
+  return absl::OkStatus();
 }
 
-// The training stack of `scenario`, whose first layout is `layout`: the
-// episodes (the preset's `episode`, the flags, the algorithm's), their seeds
-// (a resume keeps its own), and the predictor slot with its learned model;
-// what `tc` records of them is written there.
-absl::StatusOr<StackConfig> TrainStack(const TrainOptions& opt, const std::string& scenario,
-                                       const geometry::Layout& layout,
-                                       const sim::EpisodeConfig& episode, int envs,
-                                       learner::TrainConfig* tc) {
-  StackConfig sc;
-  sc.scenario = scenario;
-  sc.server = opt.server;
-  sc.security = opt.security;
-  sc.backend = opt.backend;
-  sc.batch.num_envs = envs;
-  sc.batch.seed = learner::TrainingEpisodeSeed(opt.seed);
-  if (opt.resume) {
-    // A resumed run keeps its episodes' seeds (those before the disjoint rule too).
-    if (auto base = learner::CheckpointEpisodeSeedBase(opt.out, opt.seed); base.ok()) {
-      sc.batch.seed = *base;
-    }
-  }
-  tc->episode_seed_base = sc.batch.seed;
-  tc->capture = layout.capture;
-  sc.batch.global_state = true;
-  sc.batch.episode = episode;
-  RETURN_IF_ERROR(opt.episode.Apply(&sc.batch.episode));
-  learner::ApplyAlgorithm(tc->algorithm, &sc.batch.episode);
-  sc.batch.episode.jitter = true;
-  tc->episode = sc.batch.episode;
-  if (opt.resume) {
-    auto next = learner::CheckpointNextEpisode(opt.out);
-    if (next.ok()) {
-      sc.batch.seed += *next;
-      sc.batch.layout_offset = *next;
-    }
-  }
-  ASSIGN_OR_RETURN(
-      auto model, MakeGroupModel(tc->predictor, static_cast<int>(layout.hunters.size()), opt.seed));
-  tc->group_predictor = model;
-  sc.predictor = tc->predictor;
-  sc.group.model = model;
-  sc.learn_predictor = true;
-  return sc;
-}
-
-int RunTrain(TrainOptions opt) {
-  StopSignals stop;  // SIGTERM / Ctrl-C: checkpoint, then stop
+// The run the flags describe: the preset, then the flags given, resolved
+// into one runs::RunSpec (what --print-run-spec prints). Errors name flags.
+absl::StatusOr<runs::RunSpec> SpecFromFlags(TrainOptions opt) {
   sim::EpisodeConfig episode;
   episode.reward = learner::PresetReward(opt.preset);
   auto recipe = learner::ApplyPresetRecipe(opt.preset, opt.leave_out, &episode);
-  if (!recipe.ok()) return Fail("train", AsFlag(recipe.status()));
+  if (!recipe.ok()) return AsFlag(recipe.status());
   opt.recipe = *recipe;
-  if (auto s = CheckPresetDemos(opt, *recipe); !s.ok()) return Fail("train", s);
+  RETURN_IF_ERROR(CheckPresetDemos(opt, *recipe));
   int envs = 8;
-  auto tc = MakeTrainConfig(opt, &envs);
-  if (!tc.ok()) return Fail("train", tc.status());
-  auto folder = learner::PrepareRunFolder(opt.out, opt.resume, opt.overwrite, opt.check);
-  if (!folder.ok()) return Fail("train", folder.status());
-  if (!folder->moved_to.empty()) {
-    std::fprintf(stderr, "--overwrite: the run in %s was moved to %s\n", opt.out.c_str(),
-                 folder->moved_to.c_str());
+  ASSIGN_OR_RETURN(learner::TrainConfig tc, MakeTrainConfig(opt, &envs));
+  RETURN_IF_ERROR(opt.episode.Apply(&episode));
+  learner::ApplyAlgorithm(tc.algorithm, &episode);
+  episode.jitter = true;
+  if (tc.actor_input_norm && opt.learning.demos_file().empty()) {
+    return absl::InvalidArgumentError(
+        "--actor-input-norm: needs --demos (the standardisation is the demos' moments)");
   }
-  const std::string scenario = opt.layouts.empty() ? opt.scenario : opt.layouts;
-  auto layouts = LoadTrainLayouts(opt);
-  if (!layouts.ok()) return Fail("train", layouts.status());
-  const geometry::Layout* layout = &layouts->front();
-  tc->scenario = layouts->size() == 1 ? layout->name : scenario;
-  auto stack = TrainStack(opt, scenario, *layout, episode, envs, &*tc);
-  if (!stack.ok()) return Fail("train", stack.status());
-  StackConfig& sc = *stack;
-  if (tc->actor_input_norm && opt.learning.demos_file().empty()) {
-    return Fail("train", absl::InvalidArgumentError(
-                             "--actor-input-norm: needs --demos (the standardisation is the "
-                             "demos' moments)"));
-  }
-  if (auto s = ApplyResidual(opt, &sc, &*tc); !s.ok()) return Fail("train", s);
-  auto train = BuildEnvStack(sc);
-  if (!train.ok()) return Fail("train", NamedByFlag(train.status()));
-  if (auto s = AddGuide(opt, *(*train)->env(), (*train)->layout.capture, &*tc); !s.ok())
-    return Fail("train", s);
-  if (auto s = AddDagger(opt, *(*train)->env(), (*train)->layout.capture, &*tc); !s.ok())
-    return Fail("train", s);
-  if (auto s = opt.learning.LoadDemos((*train)->env()->spec(), &*tc); !s.ok()) {
-    return Fail("train", s);
-  }
-  StackConfig ec = sc;
-  ec.server.clear();
-  ec.batch.num_envs = std::min(20, std::max(1, opt.eval_episodes));
-  ec.learn_predictor = false;  // evaluations use the model as it is, without feeding it
-  ec.batch.layout_offset = 0;
-  if (auto s = ApplyProtocol("frozen", &ec.batch); !s.ok()) return Fail("train", s);
-  auto eval = BuildEnvStack(ec);
-  if (!eval.ok()) return Fail("train", eval.status());
-  if (auto s = AsFlag(tc->Validate()); !s.ok()) return Fail("train", s);
-  if (opt.check) {
-    // The learner service reads the budget from this line.
-    const std::string cap =
-        tc->max_wall_s > 0 ? absl::StrFormat(", at most %g min", tc->max_wall_s / 60) : "";
-    if (learner::IsOnPolicy(tc->algorithm)) {
-      std::printf("ok: %s on %s, %lld env-steps%s\n", opt.algo.c_str(), tc->scenario.c_str(),
-                  static_cast<long long>(tc->mappo.env_steps), cap.c_str());
-    } else {
-      std::printf("ok: %s on %s, %d episodes%s\n", opt.algo.c_str(), tc->scenario.c_str(),
-                  tc->episodes, cap.c_str());
+  RETURN_IF_ERROR(ApplyResidual(opt, &tc));
+  RETURN_IF_ERROR(CheckScriptedHelp(opt, tc));
+  if (!opt.layouts.empty()) {
+    std::error_code error;
+    if (!std::filesystem::is_directory(opt.layouts, error)) {
+      return absl::InvalidArgumentError(
+          absl::StrCat("--layouts: \"", opt.layouts, "\" is not a readable folder"));
     }
+    // Named by this flag here (the spec holds the folder as its scenario).
+    if (auto layouts = geometry::LoadLayoutSet(opt.layouts); !layouts.ok()) {
+      return absl::Status(layouts.status().code(),
+                          absl::StrCat("--layouts: ", layouts.status().message()));
+    }
+  }
+  runs::RunSpec spec;
+  spec.scenario = opt.layouts.empty() ? opt.scenario : opt.layouts;
+  spec.backend = opt.backend;
+  spec.num_envs = envs;
+  spec.episode = episode;
+  runs::LearnerSpec& l = spec.learner;
+  l.algorithm = tc.algorithm;
+  l.preset = tc.preset;
+  l.seed = tc.seed;
+  l.episodes = tc.episodes;
+  l.warmup_steps = tc.warmup_steps;
+  l.updates_per_step = tc.updates_per_step;
+  l.replay_capacity = tc.replay_capacity;
+  l.eval_every = tc.eval_every;
+  l.eval_episodes = tc.eval_episodes;
+  l.checkpoint_every = tc.checkpoint_every;
+  l.keep_checkpoints = tc.keep_checkpoints;
+  l.max_wall_s = tc.max_wall_s;
+  l.sac = tc.sac;
+  l.maddpg = tc.maddpg;
+  l.mappo = tc.mappo;
+  runs::StackSpec& st = spec.stack;
+  st.predictor = tc.predictor;
+  st.residual_base = tc.residual_base;
+  st.residual_scale = tc.residual_scale;
+  st.guide = opt.guide == "none" ? "" : opt.guide;
+  st.guide_steps = opt.guide_steps;
+  st.guide_drop = tc.jump_start.drop;
+  st.guide_window = tc.jump_start.window;
+  st.guide_drop_success = tc.jump_start.drop_success;
+  const std::string expert = DaggerExpert(opt);
+  st.dagger_expert = expert == "none" ? "" : expert;
+  st.dagger_squared_error = st.dagger_expert.empty() || opt.dagger_loss == "squared";
+  st.dagger_sac = tc.dagger.sac;
+  st.demos = opt.learning.demos_file();
+  st.demo_fraction = tc.demos.fraction;
+  st.pretrain_actor_steps = tc.demos.pretrain_actor_steps;
+  st.pretrain_critic_steps = tc.demos.pretrain_critic_steps;
+  st.bc_weight = tc.demos.bc_weight;
+  st.bc_anneal_episodes = tc.demos.bc_anneal_episodes;
+  st.actor_input_norm = tc.actor_input_norm;
+  if (tc.curriculum) spec.curriculum = *tc.curriculum;
+  RETURN_IF_ERROR(AsTrainFlag(spec.Validate()));
+  return spec;
+}
+
+// A --run-spec file, parsed and checked (errors name the spec's fields).
+absl::StatusOr<runs::RunSpec> SpecFromFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return absl::NotFoundError(absl::StrCat("--run-spec: cannot read \"", path, "\""));
+  std::ostringstream text;
+  text << in.rdbuf();
+  auto spec = runs::RunSpecFromJson(text.str());
+  if (!spec.ok()) {
+    return absl::Status(spec.status().code(),
+                        absl::StrCat("--run-spec ", path, ": ", spec.status().message()));
+  }
+  if (auto s = spec->Validate(); !s.ok()) {
+    return absl::Status(s.code(), absl::StrCat("--run-spec ", path, ": ", s.message()));
+  }
+  return spec;
+}
+
+// With --run-spec: INVALID_ARGUMENT naming the first flag given that the
+// spec holds (every flag but the command's own).
+absl::Status OnlyCommandFlags(const CLI::App& train) {
+  static const std::set<std::string> kCommandFlags = {
+      "run-spec", "print-run-spec", "out",      "resume",  "overwrite",       "check", "quiet",
+      "server",   "tls-ca",         "tls-cert", "tls-key", "auth-token-file", "help"};
+  for (const CLI::Option* option : train.get_options()) {
+    if (option->count() == 0 || option->get_lnames().empty()) continue;
+    const std::string name = option->get_lnames().front();
+    if (kCommandFlags.count(name) == 0) {
+      return absl::InvalidArgumentError(absl::StrCat(
+          "--", name, ": not with --run-spec (the spec holds the run; edit it there)"));
+    }
+  }
+  return absl::OkStatus();
+}
+
+int RunTrain(const TrainOptions& opt) {
+  StopSignals stop;  // SIGTERM / Ctrl-C: checkpoint, then stop
+  auto spec = opt.run_spec.empty() ? SpecFromFlags(opt) : SpecFromFile(opt.run_spec);
+  if (!spec.ok()) return Fail("train", spec.status());
+  if (opt.print_run_spec) {
+    std::fputs(runs::RunSpecToJson(*spec).c_str(), stdout);
     return 0;
   }
-  tc->stop_requested = [&stop] { return stop.requested(); };
-  ReportBlas(opt.quiet);
-  PrintTrainHeader(opt, *tc, sc, envs);
-  if ((*train)->world != nullptr) {
-    std::fprintf(stderr, "%s\n", GeometryBytesText(*(*train)->world).c_str());
-  }
-  if (tc->dagger.active()) {
-    std::fprintf(stderr, "DAgger: %s labels every observation of the learner's episodes; %s\n",
-                 tc->dagger.expert_name.c_str(),
-                 tc->dagger.sac ? "SAC with the labels as its cloning target"
-                                : "the actors imitate, the critics are not trained");
-  }
-  auto result = learner::IsOnPolicy(tc->algorithm)
-                    ? learner::TrainOnPolicy((*train)->env(), (*eval)->env(), *tc)
-                    : learner::Train((*train)->env(), (*eval)->env(), *tc);
-  if (!result.ok()) return Fail("train", result.status());
-  PrintTrainResult(*result, **train, tc->predictor);
-  return 0;
+  TrainDeployment d;
+  d.out = opt.out;
+  d.resume = opt.resume;
+  d.overwrite = opt.overwrite;
+  d.check = opt.check;
+  d.quiet = opt.quiet;
+  d.server = opt.server;
+  d.security = opt.security;
+  d.stop_requested = [&stop] { return stop.requested(); };
+  d.names_flags = opt.run_spec.empty();
+  return TrainFromSpec(*spec, d);
 }
 
 // The flags that make the scripted hunters help a learner: jump-start,
@@ -653,6 +488,28 @@ void AddMappoFlags(CLI::App* train, TrainOptions* t) {
                     "full-task episodes (default 500000; 0 = none)");
 }
 
+// The command's own flags: the run folder, --run-spec and --print-run-spec.
+void AddRunFolderFlags(CLI::App* train, TrainOptions* t) {
+  train->add_option(
+      "--out", t->out,
+      "run folder (metrics.csv, eval.csv, checkpoints/, best/: the best milestone's actors); "
+      "required but with --print-run-spec");
+  train->add_option("--run-spec", t->run_spec,
+                    "train the run a JSON run spec describes (what --print-run-spec prints; "
+                    "docs/architecture.md#two-descriptions) instead of the run's flags: "
+                    "only --out, --resume, --overwrite, --check, --quiet, --server and its "
+                    "security flags go with it");
+  train->add_flag("--print-run-spec", t->print_run_spec,
+                  "print the run the flags (or --run-spec) describe, resolved, as a JSON run "
+                  "spec, and exit");
+  train->add_flag("--resume", t->resume,
+                  "continue from the run folder's latest checkpoint (refused when it has none)");
+  train->add_flag("--overwrite", t->overwrite,
+                  "start afresh in a run folder that holds a run: the old one is moved to "
+                  "OUT.replaced-N, never deleted (without --resume or --overwrite such a folder "
+                  "is refused)");
+}
+
 }  // namespace
 
 void AddTrainCommands(CLI::App* app, int* exit_code) {
@@ -676,17 +533,7 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
                    "volume, hunter count, max_steps and capture rule), instead of --scenario")
       ->excludes("--scenario");
   train->add_option("--episodes", t->episodes, "training episodes (default: the preset's)");
-  train
-      ->add_option(
-          "--out", t->out,
-          "run folder (metrics.csv, eval.csv, checkpoints/, best/: the best milestone's actors)")
-      ->required();
-  train->add_flag("--resume", t->resume,
-                  "continue from the run folder's latest checkpoint (refused when it has none)");
-  train->add_flag("--overwrite", t->overwrite,
-                  "start afresh in a run folder that holds a run: the old one is moved to "
-                  "OUT.replaced-N, never deleted (without --resume or --overwrite such a folder "
-                  "is refused)");
+  AddRunFolderFlags(train, t.get());
   CLI::Option* preset_flag =
       train
           ->add_option("--preset", t->preset,
@@ -761,6 +608,16 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
                   "exit status 0 when it would start");
   AddMappoFlags(train, t.get());
   train->callback([=]() {
+    if (!t->run_spec.empty()) {
+      if (auto s = OnlyCommandFlags(*train); !s.ok()) {
+        *exit_code = Fail("train", s);
+        return;
+      }
+    }
+    if (t->out.empty() && !t->print_run_spec) {
+      *exit_code = Fail("train", absl::InvalidArgumentError("--out: a run folder is required"));
+      return;
+    }
     for (int k = 0; k < 3; ++k) t->noise_given[k] = noise_flags[k]->count() > 0;
     if (t->algo == "mappo" && preset_flag->count() == 0) t->preset = "mappo";
     *exit_code = RunTrain(*t);

@@ -87,12 +87,17 @@ std::string LearningFlags::EntropyFlagPassed() const {
 
 absl::Status LearningFlags::LoadDemos(const sim::EnvSpec& spec, learner::TrainConfig* c) const {
   if (demos_.empty()) return absl::OkStatus();
-  auto demos = learner::ReadDemos(demos_);
+  return LoadDemoFile(demos_, spec, c);
+}
+
+absl::Status LoadDemoFile(const std::string& file, const sim::EnvSpec& spec,
+                          learner::TrainConfig* c) {
+  auto demos = learner::ReadDemos(file);
   if (!demos.ok())
     return absl::Status(demos.status().code(), absl::StrCat("--demos: ", demos.status().message()));
   if (absl::Status s = learner::CheckDemosMatch(*demos, spec); !s.ok()) {
     return absl::InvalidArgumentError(
-        absl::StrCat("--demos ", demos_, ": ", EpisodeFlags::WithFlag(std::string(s.message()))));
+        absl::StrCat("--demos ", file, ": ", EpisodeFlags::WithFlag(std::string(s.message()))));
   }
   std::shared_ptr<learner::GroupPredictor> frozen;
   if (learner::PredictingEnv::IsLearned(c->predictor) && !demos->header.predictor_from.empty()) {
@@ -105,7 +110,7 @@ absl::Status LearningFlags::LoadDemos(const sim::EnvSpec& spec, learner::TrainCo
   }
   ASSIGN_OR_RETURN(learner::RenderedDemos rendered,
                    learner::RenderDemos(*demos, c->predictor, frozen));
-  c->demos.file = demos_;
+  c->demos.file = file;
   c->demos.view = rendered.view;
   c->demos.rows = std::move(rendered.rows);
   std::fprintf(stderr,

@@ -19,6 +19,12 @@ class Option;
 
 namespace auvhunt::cli {
 
+// Loads demo file `file`, checks it against `spec` (the training env's,
+// naming the first differing field and its flag) and renders it through
+// `config->predictor`'s slot into config->demos. Errors name --demos.
+absl::Status LoadDemoFile(const std::string& file, const sim::EnvSpec& spec,
+                          learner::TrainConfig* config);
+
 class LearningFlags {
  public:
   void Register(CLI::App* command);

@@ -392,6 +392,50 @@ TEST(CliTest, TrainRefusesEveryBadNumberByItsFlag) {
   EXPECT_FALSE(std::filesystem::exists(out + "/metrics.csv"));
 }
 
+// A run is one runs::RunSpec: --print-run-spec prints what the flags
+// resolve to, --run-spec trains such a file with only the command's own
+// flags beside it, and a bad file is refused naming its dotted field.
+TEST(CliTest, TrainPrintsAndTakesARunSpec) {
+  const Result printed =
+      RunCli("train --print-run-spec --algo maddpg --scenario learn-chase --hidden 64");
+  ASSERT_EQ(printed.exit_code, 0) << printed.output;
+  EXPECT_NE(printed.output.find("\"format\": \"auvhunt.run_spec.v1\""), std::string::npos)
+      << printed.output;
+  EXPECT_NE(printed.output.find("\"algorithm\": \"maddpg\""), std::string::npos);
+  EXPECT_NE(printed.output.find("\"hidden\": 64"), std::string::npos);
+  EXPECT_NE(printed.output.find("\"critic\": \"joint\""), std::string::npos)
+      << "maddpg's critic is resolved: " << printed.output;
+  const std::string file = WriteFile("maddpg.run_spec.json", printed.output);
+  const std::string out = ::testing::TempDir() + "/run-spec-run";
+  std::filesystem::remove_all(out);
+  const Result check = RunCli("train --run-spec " + file + " --check --out " + out);
+  EXPECT_EQ(check.exit_code, 0) << check.output;
+  EXPECT_NE(check.output.find("ok: maddpg on learn-chase"), std::string::npos) << check.output;
+  const Result again = RunCli("train --run-spec " + file + " --print-run-spec");
+  EXPECT_EQ(again.output, printed.output) << "a spec prints back as it was read";
+  const Result mixed = RunCli("train --run-spec " + file + " --hidden 32 --out " + out);
+  EXPECT_EQ(mixed.exit_code, 2) << mixed.output;
+  EXPECT_NE(mixed.output.find("--hidden: not with --run-spec"), std::string::npos) << mixed.output;
+  const std::pair<const char*, const char*> bad[] = {
+      {R"({"learner": {"sac": {"hidden": -1}}})", "learner.sac.hidden: "},
+      {R"({"learner": {"sac": {"hiden": 64}}})", "learner.sac.hiden: unknown key"},
+      {R"({"stack": {"dagger_expert": "scripted-v2", "guide": "scripted"}})",
+       "stack.dagger_expert: not with stack.guide"},
+      {R"({"scenario": "atlantis"})", "scenario \"atlantis\" not found"},
+  };
+  for (const auto& [json, message] : bad) {
+    const std::string spec = WriteFile("bad.run_spec.json", json);
+    const Result r = RunCli("train --run-spec " + spec + " --check --out " + out);
+    EXPECT_EQ(r.exit_code, 2) << json << ": " << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << json << ": " << r.output;
+  }
+  const Result no_out = RunCli("train --scenario learn-chase");
+  EXPECT_EQ(no_out.exit_code, 2);
+  EXPECT_NE(no_out.output.find("--out: a run folder is required"), std::string::npos)
+      << no_out.output;
+  EXPECT_FALSE(std::filesystem::exists(out + "/metrics.csv"));
+}
+
 // `run` reports success rates as eval and compare do, under the frozen
 // protocol, unless --seed or --jitter choose the episodes; episodes that are
 // one episode repeated say so beside their interval.

@@ -6,8 +6,9 @@ DAgger on scripted-v2, MAPPO with the capture curriculum) and writes
 `training_golden.json`: for each run the SHA-256 of its metrics.csv without
 the wall-time column, of its eval.csv (likewise), and of the exported actors'
 weights (the newest checkpoint's actors.bin). `check` (the CTest test) runs
-them again and compares every hash, so a change that moves a learner's
-numbers by one bit fails here.
+them again, from their flags and from the run spec the flags resolve to
+(`train --print-run-spec`, then `train --run-spec FILE`), and compares every
+hash, so a change that moves a learner's numbers by one bit fails here.
 
     tests/golden/training_golden.py record
     tests/golden/training_golden.py check
@@ -77,11 +78,25 @@ def file_digest(path):
         return hashlib.sha256(f.read()).hexdigest()
 
 
-def run_case(binary, name, args, scratch):
-    out = os.path.join(scratch, name)
-    command = [binary, "train", *args, "-q", "--out", out]
-    done = subprocess.run(command, capture_output=True, text=True, env=environment(),
-                          cwd=ROOT, timeout=600)
+def train(binary, args):
+    return subprocess.run([binary, "train", *args], capture_output=True, text=True,
+                          env=environment(), cwd=ROOT, timeout=600)
+
+
+def run_case(binary, name, args, scratch, from_spec=False):
+    """One case's run and its hashes; with `from_spec`, the flags' resolved
+    run spec (--print-run-spec) trained by --run-spec instead."""
+    out = os.path.join(scratch, name + ("-spec" if from_spec else ""))
+    if from_spec:
+        printed = train(binary, [*args, "--print-run-spec"])
+        if printed.returncode != 0:
+            return name, {"error": f"--print-run-spec: exit {printed.returncode}: "
+                                   f"{printed.stderr.strip()[-2000:]}"}
+        spec_file = out + ".run_spec.json"
+        with open(spec_file, "w") as f:
+            f.write(printed.stdout)
+        args = ["--run-spec", spec_file]
+    done = train(binary, [*args, "-q", "--out", out])
     if done.returncode != 0:
         return name, {"error": f"exit {done.returncode}: {done.stderr.strip()[-2000:]}"}
     with open(os.path.join(out, "latest")) as f:
@@ -100,7 +115,9 @@ def run_all(binary):
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
             futures = [pool.submit(run_case, binary, name, args, scratch)
                        for name, args in CASES.items()]
-            return dict(f.result() for f in futures)
+            from_spec = [pool.submit(run_case, binary, name, args, scratch, True)
+                         for name, args in CASES.items()]
+            return dict(f.result() for f in futures), dict(f.result() for f in from_spec)
 
 
 def main():
@@ -108,8 +125,10 @@ def main():
     parser.add_argument("mode", choices=["record", "check"])
     opts = parser.parse_args()
     binary = os.environ.get("AUVHUNT_BIN", os.path.join(ROOT, "build", "bin", "auvhunt"))
-    results = run_all(binary)
+    results, from_spec = run_all(binary)
     failed = {name: r["error"] for name, r in results.items() if "error" in r}
+    failed.update({name + " (--run-spec)": r["error"] for name, r in from_spec.items()
+                   if "error" in r})
     for name, error in failed.items():
         print(f"{name}: {error}", file=sys.stderr)
     if failed:
@@ -130,14 +149,16 @@ def main():
             print(f"{name}: not recorded with these flags (record it)", file=sys.stderr)
             bad += 1
             continue
-        for key in ("metrics", "eval", "actors"):
-            if results[name][key] != want[key]:
-                print(f"{name}: {key} differs from the recorded run "
-                      f"({results[name][key][:12]}… against {want[key][:12]}…)", file=sys.stderr)
-                bad += 1
+        for label, got in ((name, results[name]), (name + " (--run-spec)", from_spec[name])):
+            for key in ("metrics", "eval", "actors"):
+                if got[key] != want[key]:
+                    print(f"{label}: {key} differs from the recorded run "
+                          f"({got[key][:12]}… against {want[key][:12]}…)", file=sys.stderr)
+                    bad += 1
     if bad:
         return 1
-    print(f"{len(CASES)} training runs equal to the recorded ones, bit for bit")
+    print(f"{len(CASES)} training runs equal to the recorded ones, bit for bit, from their "
+          "flags and from the run spec the flags resolve to")
     return 0
 
 

@@ -1,0 +1,373 @@
+#include "clients/cli/train_run.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "absl/strings/str_cat.h"
+#include "absl/strings/str_format.h"
+#include "clients/cli/env_stack.h"
+#include "clients/cli/learning_flags.h"
+#include "common/status_macros.h"
+#include "geometry/scenarios.h"
+#include "learner/checkpoint.h"
+#include "learner/group_predictor_factory.h"
+#include "learner/group_state.h"
+#include "learner/predicting_env.h"
+#include "learner/run_folder.h"
+#include "learner/train_presets.h"
+#include "learner/trainer.h"
+
+namespace auvhunt::cli {
+namespace {
+
+// The flag each field of the learner's configuration (learner::TrainConfig,
+// SacConfig, MaddpgConfig, MappoConfig, the batch) and of a run spec's stack
+// is set by, without the spec's section ("learner.sac.", "stack.", ...): the
+// one table a library error's field is named by (the learner service maps
+// the flag to options[flag] in turn). A new field gets its row here.
+constexpr std::pair<const char*, const char*> kFieldFlags[] = {
+    {"scenario", "--scenario"},
+    {"backend", "--backend"},
+    {"algorithm", "--algo"},
+    {"episodes", "--episodes"},
+    {"warmup_steps", "--warmup"},
+    {"updates_per_step", "--updates-per-step"},
+    {"eval_every", "--eval-every"},
+    {"eval_episodes", "--eval-episodes"},
+    {"max_wall_s", "--max-minutes"},
+    {"seed", "--seed"},
+    {"residual_base", "--residual"},
+    {"residual_scale", "--residual-scale"},
+    {"num_envs", "--envs"},
+    {"hidden", "--hidden"},
+    {"batch_size", "--batch-size"},
+    {"actor_lr", "--lr"},
+    {"critic_lr", "--lr"},
+    {"alpha_lr", "--lr"},
+    {"lr", "--lr"},
+    {"layout", "--networks"},
+    {"critic", "--critic"},
+    {"critic_layer_norm", "--critic-layer-norm"},
+    {"entropy_backup", "--no-entropy-backup"},
+    {"initial_alpha", "--initial-alpha"},
+    {"target_entropy", "--target-entropy"},
+    {"noise_start", "--noise"},
+    {"noise_end", "--noise-end"},
+    {"noise_decay_transitions", "--noise-decay"},
+    {"env_steps", "--env-steps"},
+    {"rollout_steps", "--rollout-steps"},
+    {"epochs", "--ppo-epochs"},
+    {"minibatches", "--minibatches"},
+    {"clip", "--clip"},
+    {"entropy_coef", "--entropy-coef"},
+    {"eval_every_steps", "--eval-every-steps"},
+    {"delay.loss_probability", "--loss"},
+    {"delay.extra_latency_max", "--extra-latency"},
+    {"delay.latency", "--delay"},
+    {"delay.update_period", "--update-period"},
+    {"predictor", "--predictor"},
+    {"guide", "--guide"},
+    {"guide_steps", "--guide-steps"},
+    {"dagger_expert", "--dagger"},
+    {"dagger_squared_error", "--dagger-loss"},
+    {"dagger_sac", "--dagger-learner"},
+    {"demos", "--demos"},
+    {"demo_fraction", "--demo-fraction"},
+    {"actor_input_norm", "--actor-input-norm"},
+};
+
+// The run spec's sections, stripped before a field is looked up.
+constexpr const char* kSections[] = {"learner.sac.", "learner.maddpg.", "learner.mappo.",
+                                     "learner.",     "stack.",          "episode."};
+
+int Fail(const absl::Status& status, bool as_flag) {
+  const absl::Status shown = as_flag ? AsTrainFlag(status) : status;
+  std::fprintf(stderr, "auvhunt train: %s\n", std::string(shown.message()).c_str());
+  return 2;
+}
+
+// The learned predictor's model (ssig, mlp) for `hunters` hunters, or null.
+absl::StatusOr<std::shared_ptr<learner::GroupPredictor>> MakeGroupModel(
+    const std::string& predictor, int hunters, uint64_t seed) {
+  if (!learner::PredictingEnv::IsLearned(predictor)) return nullptr;
+  learner::GroupPredictorConfig gc;
+  gc.kind = predictor;
+  gc.state_dim = learner::kGroupNumbersPerHunter * hunters;
+  gc.seed = seed;
+  ASSIGN_OR_RETURN(auto model, learner::MakeGroupPredictor(gc));
+  return std::shared_ptr<learner::GroupPredictor>(std::move(model));
+}
+
+// The trainer's configuration of `spec`; what needs the built stack (the
+// guide, the expert, the demos' rows, the learned model) comes later.
+learner::TrainConfig TrainConfigOf(const runs::RunSpec& spec, const TrainDeployment& d) {
+  const runs::LearnerSpec& l = spec.learner;
+  const runs::StackSpec& s = spec.stack;
+  learner::TrainConfig tc;
+  tc.algorithm = l.algorithm;
+  tc.preset = l.preset;
+  tc.seed = l.seed;
+  tc.episodes = l.episodes;
+  tc.warmup_steps = l.warmup_steps;
+  tc.updates_per_step = l.updates_per_step;
+  tc.replay_capacity = l.replay_capacity;
+  tc.eval_every = l.eval_every;
+  tc.eval_episodes = l.eval_episodes;
+  tc.checkpoint_every = l.checkpoint_every;
+  tc.keep_checkpoints = l.keep_checkpoints;
+  tc.max_wall_s = l.max_wall_s;
+  tc.sac = l.sac;
+  tc.maddpg = l.maddpg;
+  tc.mappo = l.mappo;
+  tc.predictor = s.predictor;
+  tc.residual_base = s.residual_base;
+  tc.residual_scale = s.residual_scale;
+  tc.jump_start.steps = s.guide_steps;
+  tc.jump_start.drop = s.guide_drop;
+  tc.jump_start.window = s.guide_window;
+  tc.jump_start.drop_success = s.guide_drop_success;
+  tc.dagger.squared_error = s.dagger_squared_error;
+  tc.dagger.sac = s.dagger_sac;
+  tc.demos.fraction = s.demo_fraction;
+  tc.demos.pretrain_actor_steps = s.pretrain_actor_steps;
+  tc.demos.pretrain_critic_steps = s.pretrain_critic_steps;
+  tc.demos.bc_weight = s.bc_weight;
+  tc.demos.bc_anneal_episodes = s.bc_anneal_episodes;
+  tc.actor_input_norm = s.actor_input_norm;
+  if (spec.curriculum) {
+    tc.curriculum = std::make_shared<const learner::CurriculumConfig>(*spec.curriculum);
+  }
+  tc.out_dir = d.out;
+  tc.resume = d.resume;
+  tc.progress = !d.quiet;
+  return tc;
+}
+
+// The training stack of `spec`, whose first layout is `layout`: its
+// episodes, their seeds (a resume keeps its own), and the predictor slot
+// with its learned model; what `tc` records of them is written there.
+absl::StatusOr<StackConfig> TrainStackOf(const runs::RunSpec& spec, const TrainDeployment& d,
+                                         const geometry::Layout& layout, learner::TrainConfig* tc) {
+  StackConfig sc;
+  sc.scenario = spec.scenario;
+  sc.server = d.server;
+  sc.security = d.security;
+  sc.backend = spec.backend;
+  sc.batch.num_envs = spec.num_envs;
+  sc.batch.seed = learner::TrainingEpisodeSeed(tc->seed);
+  if (d.resume) {
+    // A resumed run keeps its episodes' seeds (those before the disjoint rule too).
+    if (auto base = learner::CheckpointEpisodeSeedBase(d.out, tc->seed); base.ok()) {
+      sc.batch.seed = *base;
+    }
+  }
+  tc->episode_seed_base = sc.batch.seed;
+  tc->capture = layout.capture;
+  sc.batch.global_state = true;
+  sc.batch.episode = spec.episode;
+  tc->episode = sc.batch.episode;
+  if (d.resume) {
+    auto next = learner::CheckpointNextEpisode(d.out);
+    if (next.ok()) {
+      sc.batch.seed += *next;
+      sc.batch.layout_offset = *next;
+    }
+  }
+  ASSIGN_OR_RETURN(
+      auto model, MakeGroupModel(tc->predictor, static_cast<int>(layout.hunters.size()), tc->seed));
+  tc->group_predictor = model;
+  sc.predictor = tc->predictor;
+  sc.group.model = model;
+  sc.learn_predictor = true;
+  if (!spec.stack.residual_base.empty()) {
+    sc.residual_base = spec.stack.residual_base;
+    sc.residual_scale = spec.stack.residual_scale;
+  }
+  return sc;
+}
+
+// The guide, the DAgger expert and the demos: what the spec names, made for
+// the built training stack.
+absl::Status AttachHelpers(const runs::RunSpec& spec, const EnvStack& train,
+                           learner::TrainConfig* tc) {
+  const runs::StackSpec& s = spec.stack;
+  const sim::BatchedEnv& env = *train.env();
+  if (!s.guide.empty()) {
+    ASSIGN_OR_RETURN(tc->jump_start.guide,
+                     ScriptedByFlag("stack.guide", s.guide, env, train.layout.capture));
+    const int max_steps = env.spec().max_steps;
+    if (s.guide_steps < 0 || s.guide_steps > max_steps) {
+      return absl::InvalidArgumentError(absl::StrCat("stack.guide_steps: must be in [0, ",
+                                                     max_steps, "] (the layout's max_steps)"));
+    }
+    tc->jump_start.guide_name = s.guide;
+  }
+  if (!s.dagger_expert.empty()) {
+    ASSIGN_OR_RETURN(tc->dagger.expert, ScriptedByFlag("stack.dagger_expert", s.dagger_expert, env,
+                                                       train.layout.capture));
+    tc->dagger.expert_name = s.dagger_expert;
+  }
+  if (!s.demos.empty()) RETURN_IF_ERROR(LoadDemoFile(s.demos, env.spec(), tc));
+  return absl::OkStatus();
+}
+
+void PrintTrainResult(const learner::TrainResult& result, const EnvStack& stack,
+                      const std::string& predictor) {
+  std::printf("episodes            %d%s\n", result.episodes,
+              result.finished         ? ""
+              : result.stop_requested ? " (stopped by a signal; resume with --resume)"
+                                      : " (stopped by --max-minutes; resume with --resume)");
+  std::printf("transitions         %lld\n", static_cast<long long>(result.env_steps));
+  std::printf("updates             %lld\n", static_cast<long long>(result.updates));
+  std::printf("first success       %s\n",
+              result.first_success_episode < 0
+                  ? "none"
+                  : absl::StrFormat("episode %d", result.first_success_episode).c_str());
+  std::printf(
+      "training success    %.1f %% (95%% CI %.1f–%.1f %%) over this session's %d episodes\n",
+      100 * result.success.rate, 100 * result.success.low, 100 * result.success.high,
+      result.success.trials);
+  std::printf("wall time           %.1f min (all sessions %.1f min)\n", result.wall_s / 60,
+              result.total_wall_s / 60);
+  if (result.guide_handover >= 0) {
+    std::printf("guide handover      step %d at the end\n", result.guide_handover);
+  }
+  if (stack.predicted == nullptr) return;
+  const learner::PredictionStats& ps = stack.predicted->stats();
+  std::printf(
+      "predictor error     %.2f m (mean collaborator position error the policy saw, "
+      "age >= 1, %lld estimates)\n",
+      ps.mean_position_error(), static_cast<long long>(ps.position_error_count));
+  const auto& model = stack.predicted->model();
+  if (model == nullptr) return;
+  std::printf(
+      "predictor %-9s %lld predictions, %.1f %% accepted, %lld training pairs, %lld "
+      "minibatches\n",
+      predictor.c_str(), static_cast<long long>(ps.predictions), 100 * ps.acceptance(),
+      static_cast<long long>(ps.pairs_added), static_cast<long long>(model->num_train_steps()));
+}
+
+// The run's first line: what is trained, on what, with which settings.
+void PrintTrainHeader(const runs::RunSpec& spec, const learner::TrainConfig& tc,
+                      const StackConfig& sc, const std::string& out) {
+  const sim::DelayConfig& d = sc.batch.episode.delay;
+  const std::string channel =
+      absl::StrFormat("delay L=%d (loss %g, extra latency 0..%d), predictor %s", d.latency,
+                      d.loss_probability, d.extra_latency_max, tc.predictor);
+  if (learner::IsOnPolicy(tc.algorithm)) {
+    std::fprintf(stderr,
+                 "training mappo from scratch on %s: %lld env-steps in rollouts of %d envs x %d "
+                 "steps, %d epochs x %d minibatches, hidden %d, curriculum %s, preset %s, "
+                 "reward %s%s, %s -> %s\n",
+                 tc.scenario.c_str(), static_cast<long long>(tc.mappo.env_steps), spec.num_envs,
+                 tc.mappo.rollout_steps, tc.mappo.epochs, tc.mappo.minibatches, tc.mappo.hidden,
+                 tc.curriculum ? tc.curriculum->name.c_str() : "none", tc.preset.c_str(),
+                 sim::RewardPresetName(sc.batch.episode.reward),
+                 sc.batch.episode.team_potential ? " + team potential" : "", channel.c_str(),
+                 out.c_str());
+    return;
+  }
+  std::fprintf(stderr,
+               "training %s on %s: %d episodes, %d envs, preset %s, reward %s, %s, critic %s, "
+               "networks %s, hidden %d -> %s\n",
+               learner::AlgorithmName(tc.algorithm), tc.scenario.c_str(), tc.episodes,
+               spec.num_envs, tc.preset.c_str(), sim::RewardPresetName(sc.batch.episode.reward),
+               channel.c_str(), learner::CriticInputName(tc.sac.critic),
+               learner::NetworkLayoutName(tc.sac.layout), tc.sac.hidden, out.c_str());
+}
+
+// `train --check`'s line, which the learner service reads the budget from.
+void PrintCheckLine(const learner::TrainConfig& tc) {
+  const std::string cap =
+      tc.max_wall_s > 0 ? absl::StrFormat(", at most %g min", tc.max_wall_s / 60) : "";
+  const char* algo = learner::AlgorithmName(tc.algorithm);
+  if (learner::IsOnPolicy(tc.algorithm)) {
+    std::printf("ok: %s on %s, %lld env-steps%s\n", algo, tc.scenario.c_str(),
+                static_cast<long long>(tc.mappo.env_steps), cap.c_str());
+  } else {
+    std::printf("ok: %s on %s, %d episodes%s\n", algo, tc.scenario.c_str(), tc.episodes,
+                cap.c_str());
+  }
+}
+
+}  // namespace
+
+absl::Status AsTrainFlag(const absl::Status& status, bool dash_unknown) {
+  if (status.ok()) return status;
+  const std::string message(status.message());
+  if (message.rfind("--", 0) == 0) return status;
+  std::string field = message.substr(0, message.find(':'));
+  const std::string rest = message.substr(field.size());
+  for (const char* section : kSections) {
+    if (field.rfind(section, 0) == 0) {
+      field = field.substr(std::string(section).size());
+      break;
+    }
+  }
+  for (const auto& [name, flag] : kFieldFlags) {
+    if (field == name) return absl::Status(status.code(), absl::StrCat(flag, rest));
+  }
+  if (!dash_unknown) return status;
+  return absl::Status(status.code(), absl::StrCat("--", message));
+}
+
+int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& d) {
+  // The flags' spec names flags in its errors; a spec file its fields.
+  const bool as_flag = d.names_flags;
+  if (auto s = spec.Validate(); !s.ok()) return Fail(s, as_flag);
+  auto folder = learner::PrepareRunFolder(d.out, d.resume, d.overwrite, d.check);
+  if (!folder.ok()) return Fail(folder.status(), false);
+  if (!folder->moved_to.empty()) {
+    std::fprintf(stderr, "--overwrite: the run in %s was moved to %s\n", d.out.c_str(),
+                 folder->moved_to.c_str());
+  }
+  auto layouts = geometry::LoadLayoutSet(spec.scenario);
+  if (!layouts.ok()) return Fail(layouts.status(), as_flag);
+  learner::TrainConfig tc = TrainConfigOf(spec, d);
+  const geometry::Layout& layout = layouts->front();
+  tc.scenario = layouts->size() == 1 ? layout.name : spec.scenario;
+  auto sc = TrainStackOf(spec, d, layout, &tc);
+  if (!sc.ok()) return Fail(sc.status(), as_flag);
+  if (!spec.stack.residual_base.empty()) tc.sac.zero_actor_head = true;
+  auto train = BuildEnvStack(*sc);
+  if (!train.ok()) return Fail(train.status(), as_flag);
+  if (auto s = AttachHelpers(spec, **train, &tc); !s.ok()) return Fail(s, as_flag);
+  StackConfig ec = *sc;
+  ec.server.clear();
+  ec.batch.num_envs = std::min(20, std::max(1, tc.eval_episodes));
+  ec.learn_predictor = false;  // evaluations use the model as it is, without feeding it
+  ec.batch.layout_offset = 0;
+  if (auto s = ApplyProtocol("frozen", &ec.batch); !s.ok()) return Fail(s, false);
+  auto eval = BuildEnvStack(ec);
+  if (!eval.ok()) return Fail(eval.status(), as_flag);
+  if (auto s = tc.Validate(); !s.ok()) {
+    return Fail(as_flag ? AsTrainFlag(s, /*dash_unknown=*/true) : s, false);
+  }
+  if (d.check) {
+    PrintCheckLine(tc);
+    return 0;
+  }
+  tc.stop_requested = d.stop_requested;
+  ReportBlas(d.quiet);
+  PrintTrainHeader(spec, tc, *sc, d.out);
+  if ((*train)->world != nullptr) {
+    std::fprintf(stderr, "%s\n", GeometryBytesText(*(*train)->world).c_str());
+  }
+  if (tc.dagger.active()) {
+    std::fprintf(stderr, "DAgger: %s labels every observation of the learner's episodes; %s\n",
+                 tc.dagger.expert_name.c_str(),
+                 tc.dagger.sac ? "SAC with the labels as its cloning target"
+                               : "the actors imitate, the critics are not trained");
+  }
+  auto result = learner::IsOnPolicy(tc.algorithm)
+                    ? learner::TrainOnPolicy((*train)->env(), (*eval)->env(), tc)
+                    : learner::Train((*train)->env(), (*eval)->env(), tc);
+  if (!result.ok()) return Fail(result.status(), false);
+  PrintTrainResult(*result, **train, tc.predictor);
+  return 0;
+}
+
+}  // namespace auvhunt::cli
