@@ -9,7 +9,6 @@
 #include "geometry/sonar.h"
 #include "learner/minibatch.h"
 #include "learner/predictors.h"
-#include "learner/train_config.h"
 #include "sim/scripted_policy.h"
 
 namespace auvhunt::runs {
@@ -37,17 +36,7 @@ absl::Status CheckScripted(const std::string& field, const std::string& name) {
 // their ranges); what it names is under "learner.".
 absl::Status CheckLearnerNumbers(const LearnerSpec& l) {
   learner::TrainConfig tc;
-  tc.algorithm = l.algorithm;
-  tc.seed = l.seed;
-  tc.episodes = l.episodes;
-  tc.warmup_steps = l.warmup_steps;
-  tc.updates_per_step = l.updates_per_step;
-  tc.replay_capacity = l.replay_capacity;
-  tc.eval_every = l.eval_every;
-  tc.eval_episodes = l.eval_episodes;
-  tc.checkpoint_every = l.checkpoint_every;
-  tc.keep_checkpoints = l.keep_checkpoints;
-  tc.max_wall_s = l.max_wall_s;
+  ApplyLearnerSpec(l, &tc);
   tc.out_dir = "-";  // not the spec's: the command's
   // The sections are checked on their own below, under their names.
   tc.sac = learner::SacConfig();
@@ -132,6 +121,24 @@ absl::Status CheckStack(const StackSpec& s, learner::Algorithm algorithm) {
 }
 
 }  // namespace
+
+void ApplyLearnerSpec(const LearnerSpec& l, learner::TrainConfig* tc) {
+  tc->algorithm = l.algorithm;
+  tc->preset = l.preset;
+  tc->seed = l.seed;
+  tc->episodes = l.episodes;
+  tc->warmup_steps = l.warmup_steps;
+  tc->updates_per_step = l.updates_per_step;
+  tc->replay_capacity = l.replay_capacity;
+  tc->eval_every = l.eval_every;
+  tc->eval_episodes = l.eval_episodes;
+  tc->checkpoint_every = l.checkpoint_every;
+  tc->keep_checkpoints = l.keep_checkpoints;
+  tc->max_wall_s = l.max_wall_s;
+  tc->sac = l.sac;
+  tc->maddpg = l.maddpg;
+  tc->mappo = l.mappo;
+}
 
 absl::Status RunSpec::Validate() const {
   if (scenario.empty()) return Refuse("scenario", "a scenario, layout file or set is required");

@@ -23,6 +23,7 @@
 #include "learner/maddpg_config.h"
 #include "learner/mappo_config.h"
 #include "learner/sac_config.h"
+#include "learner/train_config.h"
 #include "sim/env_config.h"
 
 namespace auvhunt::runs {
@@ -105,6 +106,11 @@ struct RunSpec {
   // "stack.guide: ...").
   absl::Status Validate() const;
 };
+
+// Writes the learner's numbers and sections (algorithm, preset, seed, the
+// sizes, the evaluation and checkpoint cadence, the wall-time cap, sac,
+// maddpg, mappo) into `config`, leaving its other fields as they are.
+void ApplyLearnerSpec(const LearnerSpec& learner, learner::TrainConfig* config);
 
 // The spec as one JSON object (pretty-printed, keys in a fixed order);
 // doubles round-trip exactly.

@@ -104,24 +104,9 @@ absl::StatusOr<std::shared_ptr<learner::GroupPredictor>> MakeGroupModel(
 // The trainer's configuration of `spec`; what needs the built stack (the
 // guide, the expert, the demos' rows, the learned model) comes later.
 learner::TrainConfig TrainConfigOf(const runs::RunSpec& spec, const TrainDeployment& d) {
-  const runs::LearnerSpec& l = spec.learner;
   const runs::StackSpec& s = spec.stack;
   learner::TrainConfig tc;
-  tc.algorithm = l.algorithm;
-  tc.preset = l.preset;
-  tc.seed = l.seed;
-  tc.episodes = l.episodes;
-  tc.warmup_steps = l.warmup_steps;
-  tc.updates_per_step = l.updates_per_step;
-  tc.replay_capacity = l.replay_capacity;
-  tc.eval_every = l.eval_every;
-  tc.eval_episodes = l.eval_episodes;
-  tc.checkpoint_every = l.checkpoint_every;
-  tc.keep_checkpoints = l.keep_checkpoints;
-  tc.max_wall_s = l.max_wall_s;
-  tc.sac = l.sac;
-  tc.maddpg = l.maddpg;
-  tc.mappo = l.mappo;
+  runs::ApplyLearnerSpec(spec.learner, &tc);
   tc.predictor = s.predictor;
   tc.residual_base = s.residual_base;
   tc.residual_scale = s.residual_scale;
