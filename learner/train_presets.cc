@@ -126,20 +126,28 @@ absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int*
     config->sac.hidden = 256;
     config->demos.fraction = 0.25;
     config->demos.pretrain_critic_steps = 0;  // DAgger trains no critic
+  } else if (name == "teacher") {
+    RETURN_IF_ERROR(ApplyTrainPreset("cpu-budget", config, num_envs));
+    config->max_wall_s = 45 * 60;
+    config->episodes = 4000;
+    config->sac.hidden = 256;
+    config->demos.fraction = 0.25;
+    config->demos.pretrain_actor_steps = 5000;
   } else if (name == "mappo") {
     config->mappo.env_steps = 20000000;
     config->mappo.rollout_steps = 128;
     if (config->max_wall_s == 0) config->max_wall_s = 120 * 60;
     *num_envs = 64;
   } else {
-    return absl::InvalidArgumentError(absl::StrCat(
-        "preset: unknown \"", name, "\" (cpu-budget, paper, bootstrap, bootstrap-dagger, mappo)"));
+    return absl::InvalidArgumentError(
+        absl::StrCat("preset: unknown \"", name,
+                     "\" (cpu-budget, paper, bootstrap, bootstrap-dagger, teacher, mappo)"));
   }
   return absl::OkStatus();
 }
 
 sim::RewardPreset PresetReward(const std::string& name) {
-  return name == "bootstrap" || name == "bootstrap-dagger" || name == "mappo"
+  return name == "bootstrap" || name == "bootstrap-dagger" || name == "teacher" || name == "mappo"
              ? sim::RewardPreset::kTeam
              : sim::RewardPreset::kShaped;
 }
@@ -153,6 +161,18 @@ absl::StatusOr<PresetRecipe> ApplyPresetRecipe(const std::string& name,
                                                const std::vector<std::string>& leave_out,
                                                sim::EpisodeConfig* episode) {
   if (name == "mappo") episode->team_potential = true;
+  if (name == "teacher") {
+    if (!leave_out.empty()) {
+      return absl::InvalidArgumentError("leave-out: preset teacher has no parts to leave out");
+    }
+    PresetRecipe recipe;
+    recipe.dagger_expert = "scripted-v2";
+    recipe.demos = PresetRecipe::Demos::kRecorded;
+    recipe.actor_input_norm = true;
+    episode->evader_velocity = true;
+    episode->relative_bearing = true;
+    return recipe;
+  }
   const std::vector<std::string> parts = PresetParts(name);
   std::vector<std::string> kept = parts;
   for (size_t i = 0; i < leave_out.size(); ++i) {

@@ -37,23 +37,33 @@ namespace auvhunt::learner {
 //               45 min limit unless config->max_wall_s is set; with
 //               PresetRecipe's parts (DAgger on scripted-v2, the observation
 //               variants, the input standardisation).
-// INVALID_ARGUMENT ("preset: ...") for another name.
+//   teacher     the recipe whose teams capture (RESULTS.md, DAgger on
+//               scripted-v2): cpu-budget's sizes with 4000 episodes, hidden
+//               256, demo share 0.25 and 5000 cloning steps, a 45 min limit
+//               unless --max-minutes says otherwise, reward team; with
+//               PresetRecipe's parts (DAgger on scripted-v2, 200 demo
+//               episodes of it recorded into the run folder unless --demos
+//               names a file, --relative-bearing, --evader-velocity, the input
+//               standardisation);
 //   mappo       the on-policy learner from scratch (--algo mappo): 64 envs,
 //               rollouts of 128 steps, 20 M env-steps, 120 min, reward team
 //               with the team potential (docs/learner.md#mappo).
+// INVALID_ARGUMENT ("preset: ...") for another name.
 absl::Status ApplyTrainPreset(const std::string& name, TrainConfig* config, int* num_envs);
 
 // The reward preset a training preset trains with unless --reward says
-// otherwise: team for bootstrap and bootstrap-dagger, shaped for the others.
+// otherwise: team for bootstrap, bootstrap-dagger, teacher and mappo, shaped
+// for the others.
 sim::RewardPreset PresetReward(const std::string& name);
 
 // What a preset fixes beyond TrainConfig's sizes, after its parts left out.
 struct PresetRecipe {
   std::string dagger_expert = "none";  // the DAgger teacher; "none" = no DAgger
   bool actor_input_norm = false;       // standardise the actors' input by the demos
-  // A demo file is optional, required (its cloning and demo share), or
-  // refused (--leave-out demos).
-  enum class Demos { kOptional, kRequired, kRefused } demos = Demos::kOptional;
+  // A demo file is optional, required (its cloning and demo share), refused
+  // (--leave-out demos), or recorded by the run itself from the DAgger
+  // teacher when none is given (teacher).
+  enum class Demos { kOptional, kRequired, kRefused, kRecorded } demos = Demos::kOptional;
 };
 
 // The parts of bootstrap-dagger that ApplyPresetRecipe can leave out, one

@@ -71,6 +71,8 @@ absl::Status CheckStack(const StackSpec& s, learner::Algorithm algorithm) {
   RETURN_IF_ERROR(CheckScripted("stack.residual_base", s.residual_base));
   RETURN_IF_ERROR(CheckScripted("stack.guide", s.guide));
   RETURN_IF_ERROR(CheckScripted("stack.dagger_expert", s.dagger_expert));
+  RETURN_IF_ERROR(CheckScripted("stack.record_demos_with", s.record_demos_with));
+  const bool has_demos = !s.demos.empty() || !s.record_demos_with.empty();
   if (!s.residual_base.empty() && !(s.residual_scale > 0 && s.residual_scale <= 1)) {
     return Refuse("stack.residual_scale",
                   absl::StrCat("must be in (0, 1], got ", s.residual_scale));
@@ -85,11 +87,20 @@ absl::Status CheckStack(const StackSpec& s, learner::Algorithm algorithm) {
     return Refuse("stack.dagger_expert",
                   "not with stack.residual_base (its labels are full actions)");
   }
-  if (!s.demos.empty() && !s.residual_base.empty()) {
+  if (has_demos && !s.residual_base.empty()) {
     return Refuse("stack.demos",
                   "not with stack.residual_base (a demo file holds no base actions)");
   }
-  if (s.actor_input_norm && s.demos.empty()) {
+  if (!s.record_demos_with.empty()) {
+    if (!s.demos.empty()) {
+      return Refuse("stack.record_demos_with", "not with stack.demos (one demo file or the other)");
+    }
+    if (s.record_demos_episodes < 1 || s.record_demos_episodes > 100000) {
+      return Refuse("stack.record_demos_episodes",
+                    absl::StrCat("must be in [1, 100000], got ", s.record_demos_episodes));
+    }
+  }
+  if (s.actor_input_norm && !has_demos) {
     return Refuse("stack.actor_input_norm",
                   "needs stack.demos (the standardisation is the demos' moments)");
   }

@@ -60,6 +60,11 @@ struct StackSpec {
   int pretrain_critic_steps = 0;
   double bc_weight = 0.0;
   int bc_anneal_episodes = 0;
+  // Without a demo file: the scripted variant whose demonstrations the run
+  // records into its folder first ("teacher.demos", kept for a resume;
+  // "" = none), and how many episodes.
+  std::string record_demos_with;
+  int record_demos_episodes = 200;
   // Standardise the actors' input by the demos' moments.
   bool actor_input_norm = false;
 };

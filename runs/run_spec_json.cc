@@ -85,6 +85,8 @@ void VisitStack(StackSpec& s, V& v) {
   v("pretrain_critic_steps", s.pretrain_critic_steps);
   v("bc_weight", s.bc_weight);
   v("bc_anneal_episodes", s.bc_anneal_episodes);
+  v("record_demos_with", s.record_demos_with);
+  v("record_demos_episodes", s.record_demos_episodes);
   v("actor_input_norm", s.actor_input_norm);
 }
 

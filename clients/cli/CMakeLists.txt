@@ -18,6 +18,7 @@ add_library(auvhunt_cli_commands OBJECT
   cmd_run.cc
   cmd_train.cc
   cmd_view.cc
+  demo_recording.cc
   env_stack.cc
   learning_flags.cc
   method_eval.cc

@@ -9,9 +9,9 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "clients/cli/commands.h"
+#include "clients/cli/demo_recording.h"
 #include "clients/cli/env_stack.h"
 #include "learner/demo_file.h"
-#include "planning/planner_policy.h"
 #include "sim/scripted_policy.h"
 
 namespace auvhunt::cli {
@@ -35,50 +35,20 @@ int Fail(const absl::Status& status) {
 }
 
 int RunDemos(const DemosOptions& opt) {
-  if (opt.episodes < 1 || opt.episodes > 100000) {
-    return Fail(absl::InvalidArgumentError("--episodes: must be in [1, 100000]"));
-  }
-  if (!sim::IsScriptedVariant(opt.policy) && opt.policy != "ompl") {
-    return Fail(absl::InvalidArgumentError(
-        absl::StrCat("--policy: unknown \"", opt.policy,
-                     "\" (a scripted variant: scripted, scripted-fit, ...; or ompl)")));
-  }
   StackConfig sc;
   sc.scenario = opt.scenario;
-  sc.batch.num_envs = std::max(1, std::min(opt.envs, opt.episodes));
-  sc.batch.seed = learner::kDemoSeed;
-  sc.batch.global_state = true;
   sc.batch.episode.reward = sim::RewardPreset::kShaped;  // as `train`
   if (auto s = opt.episode.Apply(&sc.batch.episode); !s.ok()) return Fail(s);
-  sc.batch.episode.jitter = true;
-  auto stack = BuildEnvStack(sc);
-  if (!stack.ok()) return Fail(stack.status());
-  const sim::EnvSpec& spec = (*stack)->env()->spec();
-  std::unique_ptr<sim::Policy> policy;
-  if (opt.policy == "ompl") {
-    std::vector<const geometry::World*> maps;
-    for (const auto& w : (*stack)->worlds) maps.push_back(w.get());
-    policy = std::make_unique<planning::PlannerPolicy>(
-        spec, std::move(maps), (*stack)->layout_offset, planning::PlannerPolicyConfig{});
-  } else {
-    auto variant = sim::ScriptedVariant(opt.policy, (*stack)->layout.capture);
-    if (!variant.ok()) return Fail(variant.status());
-    policy = std::make_unique<sim::ScriptedPolicy>(spec, *variant);
-  }
-  if (!opt.quiet) {
-    std::fprintf(stderr, "recording %d episodes of the %s hunters on %s (seeds %llu + e) ...\n",
-                 opt.episodes, opt.policy.c_str(), (*stack)->scenario_name.c_str(),
-                 static_cast<unsigned long long>(learner::kDemoSeed));
-  }
-  auto episodes = learner::RecordDemos((*stack)->env(), policy.get(), opt.episodes);
-  if (!episodes.ok()) return Fail(episodes.status());
-  learner::DemoSet demos;
-  demos.header.spec = spec;
-  demos.header.policy = opt.policy;
-  demos.header.scenario = (*stack)->scenario_name;
-  demos.header.predictor_from = opt.predictor_from;
-  demos.header.command = opt.command;
-  demos.episodes = std::move(*episodes);
+  DemoRecording r;
+  r.policy = opt.policy;
+  r.episodes = opt.episodes;
+  r.envs = opt.envs;
+  r.predictor_from = opt.predictor_from;
+  r.command = opt.command;
+  r.quiet = opt.quiet;
+  auto recorded = RecordDemoSet(sc, r);
+  if (!recorded.ok()) return Fail(recorded.status());
+  const learner::DemoSet& demos = *recorded;
   if (auto s = learner::WriteDemos(opt.out, demos); !s.ok()) return Fail(s);
   std::printf("%s: %zu episodes of %s on %s, %lld transitions, %d captured (%.1f %%)\n",
               opt.out.c_str(), demos.episodes.size(), opt.policy.c_str(),

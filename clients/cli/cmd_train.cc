@@ -222,7 +222,8 @@ absl::StatusOr<learner::TrainConfig> MakeTrainConfig(const TrainOptions& opt, in
   tc.preset = learner::PresetLabel(opt.preset, opt.leave_out);
   tc.dagger.sac = DaggerExpert(opt) != "none" && opt.dagger_learner == "sac";
   tc.actor_input_norm = opt.actor_input_norm || opt.recipe.actor_input_norm;
-  RETURN_IF_ERROR(opt.learning.ApplySac(&tc));
+  RETURN_IF_ERROR(
+      opt.learning.ApplySac(&tc, opt.recipe.demos == learner::PresetRecipe::Demos::kRecorded));
   RETURN_IF_ERROR(AsFlag(learner::ParseNetworkLayout(opt.networks, &tc.sac.layout)));
   auto predictor = learner::AlgorithmPredictor(tc.algorithm, opt.predictor);
   RETURN_IF_ERROR(AsFlag(predictor.status()));
@@ -301,7 +302,9 @@ absl::StatusOr<runs::RunSpec> SpecFromFlags(TrainOptions opt) {
   RETURN_IF_ERROR(opt.episode.Apply(&episode));
   learner::ApplyAlgorithm(tc.algorithm, &episode);
   episode.jitter = true;
-  if (tc.actor_input_norm && opt.learning.demos_file().empty()) {
+  const bool records_demos =
+      recipe->demos == learner::PresetRecipe::Demos::kRecorded && opt.learning.demos_file().empty();
+  if (tc.actor_input_norm && opt.learning.demos_file().empty() && !records_demos) {
     return absl::InvalidArgumentError(
         "--actor-input-norm: needs --demos (the standardisation is the demos' moments)");
   }
@@ -354,6 +357,7 @@ absl::StatusOr<runs::RunSpec> SpecFromFlags(TrainOptions opt) {
   st.dagger_squared_error = st.dagger_expert.empty() || opt.dagger_loss == "squared";
   st.dagger_sac = tc.dagger.sac;
   st.demos = opt.learning.demos_file();
+  if (records_demos) st.record_demos_with = st.dagger_expert;
   st.demo_fraction = tc.demos.fraction;
   st.pretrain_actor_steps = tc.demos.pretrain_actor_steps;
   st.pretrain_critic_steps = tc.demos.pretrain_critic_steps;
@@ -536,15 +540,21 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   AddRunFolderFlags(train, t.get());
   CLI::Option* preset_flag =
       train
-          ->add_option("--preset", t->preset,
-                       "cpu-budget | paper | bootstrap (cpu-budget sizes with the fixes of "
-                       "docs/model.md#learning-from-the-scripted-hunters: "
-                       "central critic with LayerNorm, entropy target -1.5 without backup, reward "
-                       "team; meant with --demos) | bootstrap-dagger (bootstrap with DAgger on "
-                       "scripted-v2, --relative-bearing --evader-velocity --actor-input-norm, "
-                       "hidden 256, demo share 0.25, 4000 episodes, 45 min; needs --demos) | mappo "
-                       "(--algo mappo's default: 64 envs, rollouts of 128 steps, 20 M env-steps, "
-                       "120 min, reward team with --team-potential)")
+          ->add_option(
+              "--preset", t->preset,
+              "what to train with; measured success frozen on `training` over 1000 episodes "
+              "(RESULTS.md): teacher (the recipe that captures: DAgger on scripted-v2, which "
+              "also records the run's own 200 demonstrations unless --demos is given; "
+              "--relative-bearing --evader-velocity --actor-input-norm, hidden 256, up to 4000 "
+              "episodes or 45 min; 91.3 / 88.6 / 98.0 % on three seeds in 35-45 min) | "
+              "cpu-budget (SAC from scratch within 75 min: 0 %) | paper (the paper's Table 1 "
+              "sizes: 0 %) | bootstrap (cpu-budget sizes with the fixes of "
+              "docs/model.md#learning-from-the-scripted-hunters: central critic with LayerNorm, "
+              "entropy target -1.5 without backup, reward team; meant with --demos) | "
+              "bootstrap-dagger (bootstrap with the teacher's parts, needs --demos; 78.7 and "
+              "82.6 % at 1000 episodes, 18-19 min) | mappo (--algo mappo's default, from "
+              "scratch: 64 envs, rollouts of 128 steps, 20 M env-steps, 120 min, reward team "
+              "with --team-potential; 0 % on the full task)")
           ->capture_default_str();
   train
       ->add_option("--leave-out", t->leave_out,

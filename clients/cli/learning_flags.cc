@@ -57,7 +57,7 @@ void LearningFlags::Register(CLI::App* t) {
                                   "(0 = constant)");
 }
 
-absl::Status LearningFlags::ApplySac(learner::TrainConfig* c) const {
+absl::Status LearningFlags::ApplySac(learner::TrainConfig* c, bool demos_recorded) const {
   if (Passed(layer_norm_flag_)) c->sac.critic_layer_norm = layer_norm_;
   if (Passed(no_entropy_backup_flag_)) c->sac.entropy_backup = !no_entropy_backup_;
   if (Passed(target_entropy_flag_)) c->sac.target_entropy = target_entropy_;
@@ -70,7 +70,7 @@ absl::Status LearningFlags::ApplySac(learner::TrainConfig* c) const {
   if (absl::Status s = d.Validate(); !s.ok()) return AsFlag(s);
   // DAgger with SAC takes its cloning targets from the expert's labels.
   const bool bc_needs_demos = Passed(bc_weight_flag_) && !c->dagger.sac;
-  if (demos_.empty() &&
+  if (demos_.empty() && !demos_recorded &&
       (Passed(pretrain_actor_flag_) || Passed(pretrain_critic_flag_) || bc_needs_demos)) {
     return absl::InvalidArgumentError(
         "--demos: --pretrain-actor-steps, --pretrain-critic-steps and --bc-weight need a demo "

@@ -30,8 +30,9 @@ class LearningFlags {
   void Register(CLI::App* command);
 
   // Applies the flags passed on top of the preset's values in `config`.
-  // INVALID_ARGUMENT naming the flag for a bad value.
-  absl::Status ApplySac(learner::TrainConfig* config) const;
+  // INVALID_ARGUMENT naming the flag for a bad value, or for a demo setting
+  // without a demo file (`demos_recorded`: the run records its own).
+  absl::Status ApplySac(learner::TrainConfig* config, bool demos_recorded = false) const;
 
   // Loads, checks against `spec` (the training env's, naming the first
   // differing field) and renders the demo file through `config->predictor`'s

@@ -2,17 +2,20 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "clients/cli/demo_recording.h"
 #include "clients/cli/env_stack.h"
 #include "clients/cli/learning_flags.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "learner/checkpoint.h"
+#include "learner/demo_file.h"
 #include "learner/group_predictor_factory.h"
 #include "learner/group_state.h"
 #include "learner/predicting_env.h"
@@ -199,6 +202,39 @@ absl::Status AttachHelpers(const runs::RunSpec& spec, const EnvStack& train,
   return absl::OkStatus();
 }
 
+// The demo file a run records of its teacher into its folder (once: a
+// resume finds it there), then loads. --check records nothing.
+absl::Status RecordTeacherDemos(const runs::RunSpec& spec, const StackConfig& train_stack,
+                                const TrainDeployment& d, const sim::EnvSpec& env_spec,
+                                learner::TrainConfig* tc) {
+  const std::string file = d.out + "/teacher.demos";
+  if (d.check) return absl::OkStatus();
+  std::error_code error;
+  if (!std::filesystem::exists(file, error)) {
+    StackConfig sc = train_stack;
+    sc.server.clear();
+    sc.predictor = "hold";  // the demos hold the world's view; the slot renders them
+    sc.group = learner::GroupPredictorUse();
+    sc.learn_predictor = false;
+    sc.residual_base.clear();
+    DemoRecording r;
+    r.policy = spec.stack.record_demos_with;
+    r.episodes = spec.stack.record_demos_episodes;
+    r.quiet = d.quiet;
+    r.command = "train --preset teacher (its own demonstrations)";
+    auto demos = RecordDemoSet(sc, r);
+    if (!demos.ok()) {
+      return absl::Status(demos.status().code(),
+                          absl::StrCat("stack.record_demos_with: ", demos.status().message()));
+    }
+    std::filesystem::create_directories(d.out, error);
+    RETURN_IF_ERROR(learner::WriteDemos(file, *demos));
+    std::fprintf(stderr, "%s: %zu episodes of %s, %d captured\n", file.c_str(),
+                 demos->episodes.size(), r.policy.c_str(), demos->successes());
+  }
+  return LoadDemoFile(file, env_spec, tc);
+}
+
 void PrintTrainResult(const learner::TrainResult& result, const EnvStack& stack,
                       const std::string& predictor) {
   std::printf("episodes            %d%s\n", result.episodes,
@@ -320,6 +356,11 @@ int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& d) {
   auto train = BuildEnvStack(*sc);
   if (!train.ok()) return Fail(train.status(), as_flag);
   if (auto s = AttachHelpers(spec, **train, &tc); !s.ok()) return Fail(s, as_flag);
+  if (!spec.stack.record_demos_with.empty()) {
+    if (auto s = RecordTeacherDemos(spec, *sc, d, (*train)->env()->spec(), &tc); !s.ok()) {
+      return Fail(s, as_flag);
+    }
+  }
   StackConfig ec = *sc;
   ec.server.clear();
   ec.batch.num_envs = std::min(20, std::max(1, tc.eval_episodes));

@@ -436,6 +436,37 @@ TEST(CliTest, TrainPrintsAndTakesARunSpec) {
   EXPECT_FALSE(std::filesystem::exists(out + "/metrics.csv"));
 }
 
+// --preset teacher records its teacher's demonstrations into the run folder
+// once (a resume reuses them) and runs DAgger on scripted-v2 with the
+// recipe's observation; a demo file given is used instead.
+TEST(CliTest, TheTeacherPresetRecordsItsOwnDemonstrationsOnce) {
+  const std::string out = ::testing::TempDir() + "/teacher-run";
+  std::filesystem::remove_all(out);
+  const std::string common =
+      " --scenario learn-chase --pretrain-actor-steps 10 --hidden 32 --eval-every 0 -q --out " +
+      out;
+  const Result first = RunCli("train --preset teacher --episodes 1" + common);
+  ASSERT_EQ(first.exit_code, 0) << first.output;
+  EXPECT_NE(first.output.find(out + "/teacher.demos: 200 episodes of scripted-v2"),
+            std::string::npos)
+      << first.output;
+  EXPECT_NE(first.output.find("DAgger: scripted-v2 labels every observation"), std::string::npos)
+      << first.output;
+  EXPECT_NE(first.output.find("preset teacher, reward team"), std::string::npos) << first.output;
+  const auto recorded = std::filesystem::last_write_time(out + "/teacher.demos");
+  const Result resumed = RunCli("train --preset teacher --episodes 2 --resume" + common);
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
+  EXPECT_EQ(resumed.output.find("teacher.demos: 200 episodes"), std::string::npos)
+      << "a resume records nothing: " << resumed.output;
+  EXPECT_NE(resumed.output.find("resumed from ckpt-000001 (episode 1)"), std::string::npos);
+  EXPECT_EQ(std::filesystem::last_write_time(out + "/teacher.demos"), recorded);
+  const Result spec =
+      RunCli("train --preset teacher --print-run-spec --demos " + out + "/teacher.demos");
+  ASSERT_EQ(spec.exit_code, 0) << spec.output;
+  EXPECT_NE(spec.output.find("\"record_demos_with\": \"\""), std::string::npos) << spec.output;
+  EXPECT_NE(spec.output.find("\"evader_velocity\": true"), std::string::npos) << spec.output;
+}
+
 // `run` reports success rates as eval and compare do, under the frozen
 // protocol, unless --seed or --jitter choose the episodes; episodes that are
 // one episode repeated say so beside their interval.

@@ -157,6 +157,17 @@ TEST(RunSpecTest, ValidateNamesTheDottedField) {
          s->stack.dagger_sac = true;
        }},
       {"stack.demo_fraction", [](RunSpec* s) { s->stack.demo_fraction = 1.5; }},
+      {"stack.record_demos_with", [](RunSpec* s) { s->stack.record_demos_with = "scripted-v9"; }},
+      {"stack.record_demos_with",
+       [](RunSpec* s) {
+         s->stack.record_demos_with = "scripted-v2";
+         s->stack.demos = "team.demos";
+       }},
+      {"stack.record_demos_episodes",
+       [](RunSpec* s) {
+         s->stack.record_demos_with = "scripted-v2";
+         s->stack.record_demos_episodes = 0;
+       }},
       {"learner.algorithm",
        [](RunSpec* s) {
          s->learner.algorithm = learner::Algorithm::kMappo;
