@@ -91,14 +91,20 @@ void EpisodeTermSums::Clear(int env) {
 
 std::string ProgressLine(const ProgressInfo& p) {
   std::string line = absl::StrFormat(
-      "  episode %d/%d | %d transitions | %d updates | success(last %d) %d | reward/step %.3f | "
-      "%s %.3f | %.0f steps/s",
-      p.episodes, p.target, p.env_steps, p.updates, p.recent, p.recent_successes, p.reward_per_step,
-      p.alpha_name, p.alpha, p.steps_per_s);
+      "  episode %d/%d | %d transitions | %d updates | success(last %d) %d | reward/step %.3f",
+      p.episodes, p.target, p.env_steps, p.updates, p.recent, p.recent_successes,
+      p.reward_per_step);
+  if (!p.alpha_name.empty()) absl::StrAppendFormat(&line, " | %s %.3f", p.alpha_name, p.alpha);
+  absl::StrAppendFormat(&line, " | %.0f steps/s", p.steps_per_s);
   if (p.guide_handover >= 0) absl::StrAppendFormat(&line, " | guide H %d", p.guide_handover);
   absl::StrAppend(&line, p.curriculum);
   absl::StrAppend(&line, " | ETA ", FormatDuration(p.eta_s));
   return line;
+}
+
+double EtaSeconds(double per_episode_s, int left, double cap_s, double elapsed_s) {
+  const double eta = per_episode_s * std::max(0, left);
+  return cap_s > 0 ? std::min(eta, std::max(0.0, cap_s - elapsed_s)) : eta;
 }
 
 std::string FormatDuration(double s) {

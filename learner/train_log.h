@@ -98,7 +98,9 @@ struct ProgressInfo {
   int recent = 0, recent_successes = 0;  // over the last `recent` episodes
   double reward_per_step = 0.0;          // a running mean
   double alpha = 0.0;
-  std::string alpha_name = "alpha";  // what `alpha` is: SAC's temperature, MADDPG's "noise"
+  // What `alpha` is: SAC's temperature, MADDPG's "noise"; "" = not shown
+  // (imitation trains none; before the first update there is none).
+  std::string alpha_name = "alpha";
   double steps_per_s = 0.0;
   double eta_s = 0.0;
   int guide_handover = -1;  // the jump-start's H (−1: no guide)
@@ -106,6 +108,11 @@ struct ProgressInfo {
   std::string curriculum;
 };
 std::string ProgressLine(const ProgressInfo& p);
+
+// A run's time left: `left` episodes at `per_episode_s` each (the recent
+// rate), cut to what is left of the wall-time cap `cap_s` after `elapsed_s`
+// (pretraining included; 0 = no cap).
+double EtaSeconds(double per_episode_s, int left, double cap_s, double elapsed_s);
 
 // "42 s", "12 min", "1.5 h".
 std::string FormatDuration(double seconds);

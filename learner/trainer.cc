@@ -71,7 +71,17 @@ class TrainingLoop {
   absl::Status Checkpoint();
   absl::Status Evaluate();
   void PrintProgress();
-  double Elapsed() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  // Seconds since this session started, pretraining included: what the
+  // wall-time cap and the run's wall time count.
+  double Elapsed() const { return Seconds(session_start_); }
+  // Seconds since the episodes started (the rates).
+  double LoopElapsed() const { return Seconds(start_); }
+  static double Seconds(Clock::time_point since) {
+    return std::chrono::duration<double>(Clock::now() - since).count();
+  }
+  // The time left: the recent rate's (the last minute or so of episodes),
+  // cut to what is left of the wall-time cap.
+  double EtaSeconds();
 
   sim::BatchedEnv* env_;
   sim::BatchedEnv* eval_env_;
@@ -102,7 +112,10 @@ class TrainingLoop {
   std::deque<int> recent_;  // last 100 outcomes (1 = capture)
   double recent_reward_ = 0.0;
   std::vector<sim::EpisodeSummary> summaries_;
-  Clock::time_point start_, last_progress_;
+  Clock::time_point session_start_ = Clock::now(), start_, last_progress_;
+  // The ETA's rate: episodes finished since this mark.
+  Clock::time_point eta_mark_;
+  int eta_mark_done_ = 0;
 };
 
 absl::Status TrainingLoop::Load(const std::string& from) {
@@ -167,7 +180,7 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
   }
   if (curriculum_) RETURN_IF_ERROR(curriculum_->Attach(env_));
   RETURN_IF_ERROR(env_->Reset(&step_));
-  start_ = last_progress_ = Clock::now();
+  start_ = last_progress_ = eta_mark_ = Clock::now();
   auto next_at = [&](int every) {
     return every > 0 ? (counters_.episodes / every + 1) * every : -1;
   };
@@ -346,6 +359,20 @@ absl::Status TrainingLoop::Evaluate() {
   return absl::OkStatus();
 }
 
+double TrainingLoop::EtaSeconds() {
+  const auto now = Clock::now();
+  const double since_mark = std::chrono::duration<double>(now - eta_mark_).count();
+  const int done_since = finished_here_ - eta_mark_done_;
+  const double per_episode = done_since > 0 && since_mark >= 10 ? since_mark / done_since
+                             : finished_here_ > 0               ? LoopElapsed() / finished_here_
+                                                                : 0.0;
+  if (since_mark >= 60) {
+    eta_mark_ = now;
+    eta_mark_done_ = finished_here_;
+  }
+  return learner::EtaSeconds(per_episode, target_ - finished_here_, config_.max_wall_s, Elapsed());
+}
+
 void TrainingLoop::PrintProgress() {
   const auto now = Clock::now();
   if (!config_.progress || now - last_progress_ <= std::chrono::seconds(10)) return;
@@ -360,8 +387,10 @@ void TrainingLoop::PrintProgress() {
   p.reward_per_step = recent_reward_;
   p.alpha = stats_.alpha;
   if (LearnerOf(config_.algorithm) == Learner::kMaddpg) p.alpha_name = "noise";
-  p.steps_per_s = (counters_.env_steps - start_env_steps_) / std::max(1e-9, Elapsed());
-  p.eta_s = finished_here_ > 0 ? Elapsed() / finished_here_ * (target_ - finished_here_) : 0.0;
+  // Imitation trains no temperature, and none is known before an update.
+  if (imitate_ || (p.updates == 0 && p.alpha_name == "alpha")) p.alpha_name = "";
+  p.steps_per_s = (counters_.env_steps - start_env_steps_) / std::max(1e-9, LoopElapsed());
+  p.eta_s = EtaSeconds();
   p.guide_handover = jump_start_.active() ? jump_start_.handover() : -1;
   if (curriculum_) p.curriculum = curriculum_->ProgressSuffix();
   std::fprintf(stderr, "%s\n", ProgressLine(p).c_str());

@@ -271,33 +271,65 @@ void PrintTrainResult(const learner::TrainResult& result, const EnvStack& stack,
       static_cast<long long>(ps.pairs_added), static_cast<long long>(model->num_train_steps()));
 }
 
+// What the learner learns from: "from scratch", "taught by DAgger on
+// scripted-v2 (imitation)", "residual on scripted-v2", ...
+std::string TaughtBy(const runs::StackSpec& s) {
+  std::string by;
+  if (!s.dagger_expert.empty()) {
+    by = absl::StrCat("taught by DAgger on ", s.dagger_expert,
+                      s.dagger_sac ? " (SAC with its labels)" : " (imitation)");
+  } else if (!s.residual_base.empty()) {
+    by = absl::StrCat("residual on ", s.residual_base);
+  } else if (!s.guide.empty()) {
+    by = absl::StrCat("jump-started by ", s.guide);
+  }
+  const std::string demos = !s.demos.empty()               ? s.demos
+                            : !s.record_demos_with.empty() ? "its own of " + s.record_demos_with
+                                                           : "";
+  if (!demos.empty()) absl::StrAppend(&by, by.empty() ? "" : ", ", "cloning demos ", demos);
+  return by.empty() ? "from scratch" : by;
+}
+
 // The run's first line: what is trained, on what, with which settings.
 void PrintTrainHeader(const runs::RunSpec& spec, const learner::TrainConfig& tc,
-                      const StackConfig& sc, const std::string& out) {
+                      const StackConfig& sc, const std::string& out, int hunters) {
+  const std::string taught = TaughtBy(spec.stack);
+  if (taught == "from scratch" && hunters >= 6) {
+    std::fprintf(stderr,
+                 "note: from scratch, no run here has captured the six-hunter task yet (every "
+                 "such row is 0 %% frozen, RESULTS.md); --preset teacher is the recipe that "
+                 "does\n");
+  }
+  if (tc.predictor == "ssig") {
+    std::fprintf(stderr,
+                 "note: ssig's predictions replace the stale collaborators only where its "
+                 "discriminator accepts them; the last lines give the share accepted\n");
+  }
   const sim::DelayConfig& d = sc.batch.episode.delay;
   const std::string channel =
       absl::StrFormat("delay L=%d (loss %g, extra latency 0..%d), predictor %s", d.latency,
                       d.loss_probability, d.extra_latency_max, tc.predictor);
   if (learner::IsOnPolicy(tc.algorithm)) {
     std::fprintf(stderr,
-                 "training mappo from scratch on %s: %lld env-steps in rollouts of %d envs x %d "
+                 "training mappo %s on %s: %lld env-steps in rollouts of %d envs x %d "
                  "steps, %d epochs x %d minibatches, hidden %d, curriculum %s, preset %s, "
                  "reward %s%s, %s -> %s\n",
-                 tc.scenario.c_str(), static_cast<long long>(tc.mappo.env_steps), spec.num_envs,
-                 tc.mappo.rollout_steps, tc.mappo.epochs, tc.mappo.minibatches, tc.mappo.hidden,
-                 tc.curriculum ? tc.curriculum->name.c_str() : "none", tc.preset.c_str(),
-                 sim::RewardPresetName(sc.batch.episode.reward),
+                 taught.c_str(), tc.scenario.c_str(), static_cast<long long>(tc.mappo.env_steps),
+                 spec.num_envs, tc.mappo.rollout_steps, tc.mappo.epochs, tc.mappo.minibatches,
+                 tc.mappo.hidden, tc.curriculum ? tc.curriculum->name.c_str() : "none",
+                 tc.preset.c_str(), sim::RewardPresetName(sc.batch.episode.reward),
                  sc.batch.episode.team_potential ? " + team potential" : "", channel.c_str(),
                  out.c_str());
     return;
   }
   std::fprintf(stderr,
-               "training %s on %s: %d episodes, %d envs, preset %s, reward %s, %s, critic %s, "
-               "networks %s, hidden %d -> %s\n",
-               learner::AlgorithmName(tc.algorithm), tc.scenario.c_str(), tc.episodes,
-               spec.num_envs, tc.preset.c_str(), sim::RewardPresetName(sc.batch.episode.reward),
-               channel.c_str(), learner::CriticInputName(tc.sac.critic),
-               learner::NetworkLayoutName(tc.sac.layout), tc.sac.hidden, out.c_str());
+               "training %s %s on %s: %d episodes, %d envs, preset %s, reward %s, %s, critic "
+               "%s, networks %s, hidden %d -> %s\n",
+               learner::AlgorithmName(tc.algorithm), taught.c_str(), tc.scenario.c_str(),
+               tc.episodes, spec.num_envs, tc.preset.c_str(),
+               sim::RewardPresetName(sc.batch.episode.reward), channel.c_str(),
+               learner::CriticInputName(tc.sac.critic), learner::NetworkLayoutName(tc.sac.layout),
+               tc.sac.hidden, out.c_str());
 }
 
 // `train --check`'s line, which the learner service reads the budget from.
@@ -378,7 +410,7 @@ int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& d) {
   }
   tc.stop_requested = d.stop_requested;
   ReportBlas(d.quiet);
-  PrintTrainHeader(spec, tc, *sc, d.out);
+  PrintTrainHeader(spec, tc, *sc, d.out, static_cast<int>(layout.hunters.size()));
   if ((*train)->world != nullptr) {
     std::fprintf(stderr, "%s\n", GeometryBytesText(*(*train)->world).c_str());
   }

@@ -149,7 +149,12 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
   const Result train =
       RunCli("train --scenario gen:3000000:4 --episodes 4" + tiny + " --out " + out);
   ASSERT_EQ(train.exit_code, 0) << train.output;
-  EXPECT_NE(train.output.find("on gen:3000000:4"), std::string::npos) << train.output;
+  EXPECT_NE(train.output.find("training sac from scratch on gen:3000000:4"), std::string::npos)
+      << train.output;
+  // A six-hunter run from scratch says what such runs have reached here.
+  EXPECT_NE(train.output.find("no run here has captured the six-hunter task yet"),
+            std::string::npos)
+      << train.output;
   const std::string folder = ::testing::TempDir() + "/gen_folder";
   std::filesystem::remove_all(folder);
   ASSERT_EQ(RunCli("layout generate --seed 3000000 --count 2 -q --out " + folder).exit_code, 0);
@@ -452,7 +457,12 @@ TEST(CliTest, TheTeacherPresetRecordsItsOwnDemonstrationsOnce) {
       << first.output;
   EXPECT_NE(first.output.find("DAgger: scripted-v2 labels every observation"), std::string::npos)
       << first.output;
+  EXPECT_NE(first.output.find("training sac taught by DAgger on scripted-v2 (imitation), cloning "
+                              "demos its own of scripted-v2 on learn-chase"),
+            std::string::npos)
+      << first.output;
   EXPECT_NE(first.output.find("preset teacher, reward team"), std::string::npos) << first.output;
+  EXPECT_EQ(first.output.find("no run here has captured"), std::string::npos) << first.output;
   const auto recorded = std::filesystem::last_write_time(out + "/teacher.demos");
   const Result resumed = RunCli("train --preset teacher --episodes 2 --resume" + common);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;

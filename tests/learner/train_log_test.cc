@@ -74,5 +74,26 @@ TEST(CsvLogTest, AnUnwritablePathIsAnErrorNamingIt) {
   EXPECT_NE(log.status().message().find("csv_log_missing_dir"), std::string::npos) << log.status();
 }
 
+// The progress line shows a temperature only where one is trained, and the
+// ETA never runs past the wall-time cap.
+TEST(ProgressLineTest, ShowsNoTemperatureItDoesNotTrainAndAnEtaWithinTheCap) {
+  ProgressInfo p;
+  p.episodes = 66;
+  p.target = 4000;
+  p.alpha = 0.0;
+  p.alpha_name = "";
+  p.eta_s = 5400;
+  const std::string imitation = ProgressLine(p);
+  EXPECT_EQ(imitation.find("alpha"), std::string::npos) << imitation;
+  p.alpha_name = "alpha";
+  p.alpha = 0.25;
+  EXPECT_NE(ProgressLine(p).find("| alpha 0.250 |"), std::string::npos) << ProgressLine(p);
+  // 3934 episodes at 1.4 s each, but 45 min of cap of which 3 are gone.
+  EXPECT_DOUBLE_EQ(EtaSeconds(1.4, 3934, 45 * 60, 180), 42 * 60);
+  EXPECT_DOUBLE_EQ(EtaSeconds(1.4, 100, 45 * 60, 180), 140);  // the rate's, within the cap
+  EXPECT_DOUBLE_EQ(EtaSeconds(1.4, 100, 0, 180), 140);        // no cap
+  EXPECT_DOUBLE_EQ(EtaSeconds(1.4, 100, 60, 180), 0);         // past the cap
+}
+
 }  // namespace
 }  // namespace auvhunt::learner
