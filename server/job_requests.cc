@@ -190,6 +190,57 @@ bool IsDemoFileName(const std::string& name) {
   return plain;
 }
 
+absl::StatusOr<runs::RunSpec> RequestRunSpec(const v1::StartRunRequest& r,
+                                             const std::string& demos_dir) {
+  const std::pair<const char*, bool> others[] = {{"algorithm", !r.algorithm().empty()},
+                                                 {"scenario", !r.scenario().empty()},
+                                                 {"layout_json", !r.layout_json().empty()},
+                                                 {"preset", !r.preset().empty()},
+                                                 {"seed", r.seed() != 0},
+                                                 {"episodes", r.episodes() != 0},
+                                                 {"demos", !r.demos().empty()},
+                                                 {"options", !r.options().empty()}};
+  for (const auto& [field, given] : others) {
+    if (given) {
+      return absl::InvalidArgumentError(
+          absl::StrCat(field, ": not with run_spec_json (the spec holds the whole run)"));
+    }
+  }
+  constexpr size_t kMaxSpecBytes = 1 << 20;
+  if (r.run_spec_json().size() > kMaxSpecBytes) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("run_spec_json: over ", kMaxSpecBytes, " bytes"));
+  }
+  auto named = [](const absl::Status& s) {
+    return absl::Status(s.code(), absl::StrCat("run_spec_json.", s.message()));
+  };
+  auto spec = runs::RunSpecFromJson(r.run_spec_json());
+  if (!spec.ok()) {
+    // Its own "run_spec: ..." errors are about the whole document.
+    const std::string message(spec.status().message());
+    if (message.rfind("run_spec: ", 0) == 0) {
+      return absl::InvalidArgumentError(absl::StrCat("run_spec_json: ", message.substr(10)));
+    }
+    return named(spec.status());
+  }
+  if (absl::Status s = spec->Validate(); !s.ok()) return named(s);
+  if (absl::Status s = CheckScenarioName("scenario", spec->scenario); !s.ok()) return named(s);
+  std::string& demos = spec->stack.demos;
+  if (!demos.empty()) {
+    if (!IsPlainName(demos, true)) {
+      return absl::InvalidArgumentError(
+          "run_spec_json.stack.demos: a name given to UploadDemos, not a path");
+    }
+    const std::string path = demos_dir + "/" + demos;
+    if (!fs::is_regular_file(path)) {
+      return absl::NotFoundError(absl::StrCat("run_spec_json.stack.demos: no demo file \"", demos,
+                                              "\" (UploadDemos it first)"));
+    }
+    demos = path;
+  }
+  return spec;
+}
+
 absl::StatusOr<std::vector<std::string>> DemosArgs(const v1::RecordDemosRequest& r,
                                                    const std::string& out_path) {
   if (!IsDemoFileName(r.name())) {

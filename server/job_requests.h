@@ -9,6 +9,7 @@
 
 #include "absl/status/statusor.h"
 #include "auvhunt/v1/learner.pb.h"
+#include "runs/run_spec.h"
 #include "server/run_store.h"
 
 namespace auvhunt::server {
@@ -34,6 +35,16 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& re
                                                    const std::string& scenario_arg,
                                                    const std::string& demos_dir,
                                                    const std::string& curricula_dir);
+
+// The run spec of a request's run_spec_json, parsed and checked in-process
+// (runs::RunSpec::Validate, no child process): every other field of the
+// request but the spec must be empty; the scenario must be a shipped name or
+// a gen:SEED:COUNT set; stack.demos a demo file uploaded to `demos_dir`,
+// rewritten to its path there. INVALID_ARGUMENT naming the spec's dotted
+// field ("run_spec_json.learner.sac.hidden: ..."), NOT_FOUND for a demo file
+// or scenario that is not there.
+absl::StatusOr<runs::RunSpec> RequestRunSpec(const v1::StartRunRequest& request,
+                                             const std::string& demos_dir);
 
 // The `auvhunt demos` flags of a request, --out `out_path` included.
 // INVALID_ARGUMENT naming the field (options[NAME] for an option).

@@ -20,6 +20,7 @@
 #include "common/status_macros.h"
 #include "geometry/layout.h"
 #include "geometry/scenarios.h"
+#include "learner/algorithm.h"
 #include "nlohmann/json.hpp"
 #include "server/guarded_call.h"
 #include "server/job_requests.h"
@@ -229,11 +230,49 @@ absl::StatusOr<std::string> LearnerServiceImpl::CheckRunSetup(const v1::StartRun
   return absl::InvalidArgumentError(AsFieldError(why.empty() ? "the run cannot be set up" : why));
 }
 
+absl::Status LearnerServiceImpl::StartRunFromSpec(const v1::StartRunRequest& request,
+                                                  const std::string& owner, v1::Run* reply) {
+  ASSIGN_OR_RETURN(const runs::RunSpec spec, RequestRunSpec(request, store_->DemosDir()));
+  RETURN_IF_ERROR(TakeRunSlot(owner));
+  bool launched = false;
+  auto release = absl::MakeCleanup([&] {
+    if (!launched) ReleaseRunSlot(owner);
+  });
+  ASSIGN_OR_RETURN(const std::string id, store_->NewRunId());
+  const std::string dir = store_->RunDir(id);
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::string spec_file = dir + "/run_spec.json";
+  RETURN_IF_ERROR(WriteFileAtomically(spec_file, runs::RunSpecToJson(spec)));
+  RunRecord record;
+  record.run_id = id;
+  record.args = {"train", "--run-spec", spec_file};
+  const std::vector<std::string> worlds = WorldFlags();
+  record.args.insert(record.args.end(), worlds.begin(), worlds.end());
+  record.algorithm = learner::AlgorithmName(spec.learner.algorithm);
+  record.scenario = spec.scenario;
+  record.created_unix_s = NowUnix();
+  record.owner = owner;
+  if (learner::IsOnPolicy(spec.learner.algorithm)) {
+    record.env_steps_target = spec.learner.mappo.env_steps;
+  } else {
+    record.episodes_target = spec.learner.episodes;
+  }
+  record.wall_cap_s = spec.learner.max_wall_s;
+  launched = true;  // Launch releases the slot when it fails
+  RETURN_IF_ERROR(Launch(record, /*resume=*/false));
+  ASSIGN_OR_RETURN(const RunRecord stored, store_->Get(id));
+  return Fill(stored, reply);
+}
+
 grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
                                           const v1::StartRunRequest* request, v1::Run* reply) {
   return GuardedCall(
       "StartRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
         const std::string owner = OwnerOf(token);
+        if (!request->run_spec_json().empty()) {
+          return StartRunFromSpec(*request, owner, reply);
+        }
         const bool by_name = !request->scenario().empty(),
                    by_json = !request->layout_json().empty();
         if (by_name == by_json) {

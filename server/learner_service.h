@@ -82,6 +82,11 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   // written there as layout.json, its log as check.log): the check's "ok: ..."
   // output, or the error as the request's field (UNAVAILABLE for the
   // service's world servers).
+  // StartRun of a request with run_spec_json: the spec checked in-process
+  // (RequestRunSpec), written into the new run's folder, and trained by
+  // `train --run-spec` (no setup check in a child process).
+  absl::Status StartRunFromSpec(const v1::StartRunRequest& request, const std::string& owner,
+                                v1::Run* reply);
   absl::StatusOr<std::string> CheckRunSetup(const v1::StartRunRequest& request,
                                             const std::string& check_dir);
   // The child's end: the run's state from its exit and its files.

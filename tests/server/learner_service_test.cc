@@ -421,6 +421,71 @@ TEST_F(LearnerServiceTest, AFullVolumeLayoutOfFourThousandBoxesTrainsWithinItsBu
   EXPECT_NE(log.find("box grid: ", at), std::string::npos) << log.substr(at, 120);
 }
 
+// A run given as a run spec (what `train --print-run-spec` prints) is
+// checked by the service itself, with no setup check in a child process,
+// and trained by `train --run-spec`; a bad one is refused naming the spec's
+// dotted field, leaving nothing behind.
+TEST_F(LearnerServiceTest, ARunFromARunSpecIsCheckedInProcessAndTrained) {
+  StartLearner();
+  const std::string printed =
+      Output(CliBinary() +
+             " train --print-run-spec --scenario learn-chase --episodes 2 --hidden 32 "
+             "--eval-every 0 2>&1");
+  ASSERT_NE(printed.find("auvhunt.run_spec.v1"), std::string::npos) << printed;
+  struct Bad {
+    std::string json;
+    grpc::StatusCode code;
+    std::string message;
+  };
+  const std::vector<Bad> bad = {
+      {R"({"learner": {"sac": {"hidden": -1}}})", grpc::StatusCode::INVALID_ARGUMENT,
+       "run_spec_json.learner.sac.hidden: "},
+      {R"({"learner": {"mappo": {}}})", grpc::StatusCode::INVALID_ARGUMENT,
+       "run_spec_json.learner.mappo: not read by sac"},
+      {R"({"stack": {"guide": "scripted", "dagger_expert": "scripted-v2"}})",
+       grpc::StatusCode::INVALID_ARGUMENT, "run_spec_json.stack.dagger_expert: not with"},
+      {R"({"scenario": "/etc/hosts"})", grpc::StatusCode::INVALID_ARGUMENT,
+       "run_spec_json.scenario: "},
+      {R"({"scenario": "atlantis"})", grpc::StatusCode::NOT_FOUND, "run_spec_json.scenario: "},
+      {R"({"stack": {"demos": "none.demos"}})", grpc::StatusCode::NOT_FOUND,
+       "run_spec_json.stack.demos: no demo file"},
+      {"{", grpc::StatusCode::INVALID_ARGUMENT, "run_spec_json: not JSON"},
+  };
+  for (const Bad& b : bad) {
+    v1::StartRunRequest r;
+    r.set_run_spec_json(b.json);
+    v1::Run run;
+    const grpc::Status s = Start(r, &run);
+    EXPECT_EQ(s.error_code(), b.code) << b.json << ": " << s.error_message();
+    EXPECT_EQ(s.error_message().rfind(b.message, 0), 0u) << b.json << ": " << s.error_message();
+  }
+  {
+    v1::StartRunRequest r = ShortRun(2);
+    r.set_run_spec_json(printed);
+    v1::Run run;
+    const grpc::Status s = Start(r, &run);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_EQ(s.error_message().rfind("scenario: not with run_spec_json", 0), 0u)
+        << s.error_message();
+  }
+  // No setup check ran in a child process, and no run was made.
+  EXPECT_TRUE(!fs::exists(runs_ / "checks") || fs::is_empty(runs_ / "checks"));
+  EXPECT_TRUE(!fs::exists(runs_ / "runs") || fs::is_empty(runs_ / "runs"));
+  v1::StartRunRequest r;
+  r.set_run_spec_json(printed);
+  v1::Run run;
+  const grpc::Status started = Start(r, &run);
+  ASSERT_TRUE(started.ok()) << started.error_message();
+  EXPECT_EQ(run.algorithm(), "sac");
+  EXPECT_EQ(run.scenario(), "learn-chase");
+  EXPECT_EQ(run.episodes_target(), 2);
+  int messages = 0;
+  EXPECT_EQ(WatchToEnd(run.run_id(), &messages), v1::RUN_STATE_FINISHED)
+      << Get(run.run_id()).message();
+  EXPECT_EQ(Get(run.run_id()).episodes(), 2);
+  EXPECT_TRUE(fs::exists(runs_ / "runs" / run.run_id() / "run_spec.json"));
+}
+
 // DeleteRun removes a run that is not running, record and folder, and its
 // id is not handed out again (also after a restart of the service).
 TEST_F(LearnerServiceTest, ADeletedRunIsGoneAndItsIdIsNeverReused) {
