@@ -9,3 +9,9 @@ auvhunt_test(learner_test
 auvhunt_test(learning_test
   SOURCES learning_test.cc
   LIBS auvhunt_learner_torch)
+
+# Two processes all-reducing over torch's c10d Gloo process group, as
+# Debian's libtorch (and libgloo-dev's headers) ship it.
+auvhunt_test(gloo_probe_test
+  SOURCES gloo_probe_test.cc
+  LIBS ${TORCH_LIBRARIES})
