@@ -29,7 +29,7 @@ HostedWorld::HostedWorld(std::string id, std::string owner, geometry::Layout lay
 HostedWorld::~HostedWorld() = default;
 
 absl::Status HostedWorld::Reset(const std::vector<int>& envs, const std::vector<int64_t>& numbers,
-                                sim::BatchStep* out) {
+                                sim::BatchStep* out, std::vector<float>* expert_actions) {
   absl::MutexLock lock(&mu_);
   if (envs.empty()) {
     if (!numbers.empty()) {
@@ -40,17 +40,32 @@ absl::Status HostedWorld::Reset(const std::vector<int>& envs, const std::vector<
       RETURN_IF_ERROR(env_->Reset(out));
     }
     was_reset_ = true;
-    return absl::OkStatus();
-  }
-  if (!was_reset_) {
+  } else if (!was_reset_) {
     return absl::FailedPreconditionError("envs: reset every env once before choosing some");
+  } else if (numbers.empty()) {
+    RETURN_IF_ERROR(env_->ResetEnvs(envs, out));
+  } else {
+    RETURN_IF_ERROR(env_->ResetEnvsAs(envs, numbers, out));
   }
-  if (numbers.empty()) return env_->ResetEnvs(envs, out);
-  return env_->ResetEnvsAs(envs, numbers, out);
+  if (expert_ != nullptr) {
+    expert_->Act(*out, &expert_actions_);
+    if (expert_actions != nullptr) *expert_actions = expert_actions_;
+  }
+  return absl::OkStatus();
+}
+
+void HostedWorld::SetExpert(std::unique_ptr<sim::Policy> expert) {
+  absl::MutexLock lock(&mu_);
+  expert_ = std::move(expert);
+}
+
+bool HostedWorld::has_expert() const {
+  absl::MutexLock lock(&mu_);
+  return expert_ != nullptr;
 }
 
 absl::Status HostedWorld::Step(const std::vector<float>& actions, bool auto_reset,
-                               absl::FunctionRef<void(const sim::BatchStep&)> read) {
+                               StepReader read) {
   absl::MutexLock lock(&mu_);
   if (!was_reset_) return absl::FailedPreconditionError("world_id: call Reset before Step");
   if (auto_reset) {
@@ -58,7 +73,8 @@ absl::Status HostedWorld::Step(const std::vector<float>& actions, bool auto_rese
   } else {
     RETURN_IF_ERROR(env_->StepWithoutReset(actions, &scratch_));
   }
-  read(scratch_);
+  if (expert_ != nullptr) expert_->Act(scratch_, &expert_actions_);
+  read(scratch_, expert_actions_);
   return absl::OkStatus();
 }
 

@@ -19,6 +19,7 @@
 #include "geometry/layout.h"
 #include "geometry/world.h"
 #include "sim/batched_env.h"
+#include "sim/policy.h"
 
 namespace auvhunt::sim {
 class LocalBatchedEnv;   // sim/local_batched_env.h
@@ -82,15 +83,28 @@ class HostedWorld {
   // 0 (or as `numbers`, one per env). Otherwise the chosen envs, with the
   // next numbers (or as `numbers`): FAILED_PRECONDITION before every env was
   // reset once. INVALID_ARGUMENT for a bad index or number (nothing changes).
+  // With an expert, `expert_actions` (when not null) gets its actions for
+  // the observations in `out`.
   absl::Status Reset(const std::vector<int>& envs, const std::vector<int64_t>& numbers,
-                     sim::BatchStep* out) ABSL_LOCKS_EXCLUDED(mu_);
+                     sim::BatchStep* out, std::vector<float>* expert_actions = nullptr)
+      ABSL_LOCKS_EXCLUDED(mu_);
 
   // Steps every env (same-step auto-reset unless `auto_reset` is false) into
-  // the world's reused step and hands that to `read` before the lock is
+  // the world's reused step and hands that, with the expert's actions for
+  // its observations (empty without an expert), to `read` before the lock is
   // released. FAILED_PRECONDITION before the first Reset, INVALID_ARGUMENT
   // for bad actions (nothing changes, `read` is not called).
-  absl::Status Step(const std::vector<float>& actions, bool auto_reset,
-                    absl::FunctionRef<void(const sim::BatchStep&)> read) ABSL_LOCKS_EXCLUDED(mu_);
+  using StepReader =
+      absl::FunctionRef<void(const sim::BatchStep& step, const std::vector<float>& expert)>;
+  absl::Status Step(const std::vector<float>& actions, bool auto_reset, StepReader read)
+      ABSL_LOCKS_EXCLUDED(mu_);
+
+  // Attaches `expert` (scripted hunters, which keep a memory of each
+  // episode): after every Reset and Step it acts on the world's
+  // observations, so its actions label them (a DAgger expert served with
+  // the world). Before the first Reset; one expert per world.
+  void SetExpert(std::unique_ptr<sim::Policy> expert) ABSL_LOCKS_EXCLUDED(mu_);
+  bool has_expert() const ABSL_LOCKS_EXCLUDED(mu_);
 
   // A copy of a kept finished episode, 0 = the newest. INVALID_ARGUMENT for
   // a negative index, NOT_FOUND past the kept ones (both name `index`).
@@ -108,6 +122,8 @@ class HostedWorld {
   std::unique_ptr<sim::LocalBatchedEnv> env_ ABSL_GUARDED_BY(mu_);
   bool was_reset_ ABSL_GUARDED_BY(mu_) = false;
   sim::BatchStep scratch_ ABSL_GUARDED_BY(mu_);  // reused by every step
+  std::unique_ptr<sim::Policy> expert_ ABSL_GUARDED_BY(mu_);
+  std::vector<float> expert_actions_ ABSL_GUARDED_BY(mu_);  // [N][H][3] for the last step
 };
 
 class WorldRegistry {

@@ -17,6 +17,7 @@
 #include "server/grpc_status.h"
 #include "server/guarded_call.h"
 #include "sim/local_batched_env.h"
+#include "sim/scripted_policy.h"
 #include "sim/trajectory.h"
 
 namespace auvhunt::server {
@@ -60,8 +61,12 @@ absl::StatusOr<geometry::Layout> LayoutFromSource(const std::string& scenario,
 // (`field` names what makes it so).
 absl::Status CheckReplyFits(const HostedWorld& world, bool global_state, size_t limit,
                             const char* field) {
+  // An expert's actions: 3 floats per hunter, packed.
+  const size_t expert = world.has_expert() ? 16 + sizeof(float) * 3 * world.spec().num_hunters *
+                                                      static_cast<size_t>(world.config().num_envs)
+                                           : 0;
   const size_t bound =
-      wire::StepReplyBytesBound(world.spec(), world.config().num_envs, global_state);
+      wire::StepReplyBytesBound(world.spec(), world.config().num_envs, global_state) + expert;
   if (bound <= limit) return absl::OkStatus();
   constexpr double kMiB = 1 << 20;
   return absl::ResourceExhaustedError(absl::StrFormat(
@@ -150,7 +155,24 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
                                                          request->config().backend(),
                                                          "\" (auto, exact, octree, bullet)"));
         }
+        std::unique_ptr<sim::Policy> expert;
+        const std::string& expert_name = request->config().expert();
+        if (!expert_name.empty() && !sim::IsScriptedVariant(expert_name)) {
+          return absl::InvalidArgumentError(absl::StrCat(
+              "config.expert: \"", ShortText(expert_name),
+              "\" is not served (a scripted variant: scripted, scripted-v2, scripted-fit, ...; "
+              "planner experts are not served)"));
+        }
         ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config, owner, backend));
+        if (!expert_name.empty()) {
+          auto variant = sim::ScriptedVariant(expert_name, layouts.front().capture);
+          if (!variant.ok()) {
+            registry_->Destroy(hosted->id(), owner).IgnoreError();
+            return absl::InvalidArgumentError(
+                absl::StrCat("config.expert: ", variant.status().message()));
+          }
+          hosted->SetExpert(std::make_unique<sim::ScriptedPolicy>(hosted->spec(), *variant));
+        }
         if (absl::Status fits =
                 CheckReplyFits(*hosted, false, options_.max_reply_bytes, "config.num_envs");
             !fits.ok()) {
@@ -202,8 +224,10 @@ grpc::Status WorldServiceImpl::Reset(grpc::ServerContext* context, const v1::Res
         sim::BatchStep step;
         const std::vector<int> envs(request->envs().begin(), request->envs().end());
         const std::vector<int64_t> numbers(request->episodes().begin(), request->episodes().end());
-        RETURN_IF_ERROR(hosted->Reset(envs, numbers, &step));
+        std::vector<float> expert;
+        RETURN_IF_ERROR(hosted->Reset(envs, numbers, &step, &expert));
         wire::ToProto(step, hosted->spec(), request->want_global_state(), response);
+        response->mutable_expert_action()->Add(expert.begin(), expert.end());
         return absl::OkStatus();
       });
 }
@@ -217,9 +241,11 @@ absl::Status StepHosted(WorldRegistry* registry, size_t max_reply_bytes, const s
   RETURN_IF_ERROR(
       CheckReplyFits(*hosted, request.want_global_state(), max_reply_bytes, "want_global_state"));
   const std::vector<float> actions(request.actions().begin(), request.actions().end());
-  return hosted->Step(actions, !request.no_auto_reset(), [&](const sim::BatchStep& step) {
-    wire::ToProto(step, hosted->spec(), request.want_global_state(), response);
-  });
+  return hosted->Step(actions, !request.no_auto_reset(),
+                      [&](const sim::BatchStep& step, const std::vector<float>& expert) {
+                        wire::ToProto(step, hosted->spec(), request.want_global_state(), response);
+                        response->mutable_expert_action()->Add(expert.begin(), expert.end());
+                      });
 }
 
 }  // namespace

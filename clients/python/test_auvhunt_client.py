@@ -431,6 +431,25 @@ class VectorEnvTest(WorldServerTestCase):
         self.assertEqual(list(info["outcome"]), ["running", "running"])
         self.assertEqual(info["ended"], [])
 
+    def test_a_served_expert_labels_every_observation(self):
+        env = self.make_env(envs=2, seed=3, expert="scripted-v2")
+        obs, info = env.reset()
+        self.assertEqual(info["expert_action"].shape, (2, 6, 3))
+        self.assertEqual(info["expert_action"].dtype, np.float32)
+        outcomes = []
+        for _ in range(2000):
+            self.assertTrue(np.all(np.abs(info["expert_action"]) <= 1.0))
+            obs, _, _, _, info = env.step(info["expert_action"])
+            outcomes += [e["outcome"] for e in info["ended"]]
+            if len(outcomes) >= 4:
+                break
+        # Driven by its actions the world runs the scripted hunters, which
+        # capture most training episodes.
+        self.assertGreaterEqual(outcomes.count("capture"), 2, outcomes)
+        plain = self.make_env(envs=1, seed=3)
+        _, plain_info = plain.reset()
+        self.assertNotIn("expert_action", plain_info)
+
     def test_spaces_hold_the_observations(self):
         env = self.make_env(envs=2, seed=6, scenario="test-a")
         self.assertEqual(env.observation_space.shape, (2, 6, 40))

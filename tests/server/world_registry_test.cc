@@ -56,7 +56,7 @@ TEST(WorldRegistryTest, HostedWorldResetAndStepRules) {
   EXPECT_EQ(world.config().num_envs, 2);
   EXPECT_EQ(world.spec().num_hunters, 6);
   const std::vector<float> actions(2 * 6 * 3, 0.0f);
-  auto ignore = [](const sim::BatchStep&) {};
+  auto ignore = [](const sim::BatchStep&, const std::vector<float>&) {};
 
   EXPECT_EQ(world.Step(actions, true, ignore).code(), absl::StatusCode::kFailedPrecondition);
   sim::BatchStep step;
@@ -67,14 +67,17 @@ TEST(WorldRegistryTest, HostedWorldResetAndStepRules) {
   EXPECT_EQ(step.episode, (std::vector<int64_t>{0, 7}));
 
   int reads = 0;
-  EXPECT_EQ(world.Step({1.0f}, true, [&](const sim::BatchStep&) { ++reads; }).code(),
-            absl::StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      world.Step({1.0f}, true, [&](const sim::BatchStep&, const std::vector<float>&) { ++reads; })
+          .code(),
+      absl::StatusCode::kInvalidArgument);
   EXPECT_EQ(reads, 0) << "a refused step is not read";
   for (int t = 0; t < 5; ++t) {
     ASSERT_TRUE(world
                     .Step(actions, true,
-                          [&](const sim::BatchStep& s) {
+                          [&](const sim::BatchStep& s, const std::vector<float>& expert) {
                             ++reads;
+                            EXPECT_TRUE(expert.empty()) << "no expert, no actions";
                             EXPECT_EQ(s.observation.size(),
                                       2u * 6 * world.spec().observation_size());
                           })

@@ -18,6 +18,8 @@
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
 #include "proto/wire.h"
+#include "sim/local_batched_env.h"
+#include "sim/scripted_policy.h"
 #include "tests/server/server_process.h"
 #include "tests/server/slab_layout.h"
 
@@ -548,6 +550,77 @@ TEST_F(WorldServiceTest, PlanPathBudgets) {
     EXPECT_EQ(out.outcome(), v1::PLAN_OUTCOME_EXACT);
     EXPECT_LT(out.iterations(), 1000000u);
   }
+}
+
+// An expert served with the world acts as the scripted hunters would on the
+// same observations, step by step through auto-resets, and driving the world
+// with its actions is running those hunters.
+TEST_F(WorldServiceTest, AServedExpertsActionsAreTheScriptedHuntersOwn) {
+  v1::CreateWorldRequest create;
+  create.set_scenario("training");
+  v1::WorldConfig& wc = *create.mutable_config();
+  wc.set_num_envs(2);
+  wc.set_seed(77);
+  wc.set_jitter(true);
+  wc.set_max_steps(60);
+  wc.set_expert("scripted-v2");
+  v1::CreateWorldResponse created;
+  {
+    grpc::ClientContext c;
+    const grpc::Status s = stub_->CreateWorld(&c, create, &created);
+    ASSERT_TRUE(s.ok()) << s.error_message();
+  }
+  auto layout = *geometry::LoadScenario("training");
+  auto config = wire::ConfigFromProto(wc, &layout);
+  ASSERT_TRUE(config.ok()) << config.status();
+  auto local = *sim::LocalBatchedEnv::Create(*geometry::World::Build(layout), *config);
+  sim::ScriptedPolicy scripted(local->spec(), *sim::ScriptedVariant("scripted-v2", layout.capture));
+  sim::BatchStep step;
+  ASSERT_TRUE(local->Reset(&step).ok());
+  std::vector<float> want;
+  scripted.Act(step, &want);
+  v1::StepResponse reply;
+  {
+    grpc::ClientContext c;
+    v1::ResetRequest r;
+    r.set_world_id(created.world_id());
+    ASSERT_TRUE(stub_->Reset(&c, r, &reply).ok());
+  }
+  ASSERT_EQ(reply.expert_action_size(), 2 * 6 * 3);
+  int ended = 0;
+  for (int t = 0; t < 130; ++t) {  // two episodes per env, through auto-resets
+    ASSERT_EQ(std::vector<float>(reply.expert_action().begin(), reply.expert_action().end()), want)
+        << "step " << t;
+    grpc::ClientContext c;
+    v1::StepRequest r;
+    r.set_world_id(created.world_id());
+    r.mutable_actions()->Add(reply.expert_action().begin(), reply.expert_action().end());
+    ASSERT_TRUE(stub_->Step(&c, r, &reply).ok());
+    ASSERT_TRUE(local->Step(want, &step).ok());
+    scripted.Act(step, &want);
+    ended += reply.ended_size();
+  }
+  EXPECT_GE(ended, 4) << "the comparison went through episode ends";
+  // Without an expert a reply holds none; planners and unknown names are refused.
+  const std::string plain = CreateTrainingWorld(1);
+  {
+    grpc::ClientContext c;
+    v1::ResetRequest r;
+    r.set_world_id(plain);
+    ASSERT_TRUE(stub_->Reset(&c, r, &reply).ok());
+    EXPECT_EQ(reply.expert_action_size(), 0);
+  }
+  for (const char* name : {"ompl", "scripted-v9"}) {
+    v1::CreateWorldRequest bad = create;
+    bad.mutable_config()->set_expert(name);
+    grpc::ClientContext c;
+    v1::CreateWorldResponse out;
+    const grpc::Status s = stub_->CreateWorld(&c, bad, &out);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_EQ(s.error_message().rfind("config.expert: ", 0), 0u) << s.error_message();
+  }
+  EXPECT_TRUE(DestroyWorld(created.world_id()).ok());
+  EXPECT_TRUE(DestroyWorld(plain).ok());
 }
 
 TEST_F(WorldServiceTest, EightClientsStepConcurrently) {

@@ -190,6 +190,9 @@ class StepResult:
     information_age     [N, H, H-1]  float32 steps
     final_information_age [N, H, H-1] float32 as final_observation
     episode             [N]          int64, the episode now running
+    expert_action       [N, H, 3]    float32: what the world's expert
+                                     (config ``expert``) does on
+                                     ``observation``, or None without one
     ended               list         dicts of the episodes ended this step
     has_final           [N]          bool, the rows of final_* that hold data
     ==================  ===========  =======================================
@@ -250,6 +253,9 @@ class StepResult:
                                             (h, max(h - 1, 0)))
         self.episode = _packed(message.episode, (n,), "episode",
                                dtype=np.int64)
+        self.expert_action = (
+            _packed(message.expert_action, (n, h, 3), "expert_action")
+            if len(message.expert_action) else None)
 
     @property
     def done(self):

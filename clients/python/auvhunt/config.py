@@ -35,6 +35,9 @@ _FIELDS = (
     ("ring_progress", "ring_progress"),       # --ring-progress
     ("ring_gaps", "ring_gaps"),               # --ring-gaps
     ("backend", "backend"),                   # --backend
+    # The scripted hunters served with the world, acting on its observations
+    # (a scripted variant, e.g. "scripted-v2"): infos["expert_action"].
+    ("expert", "expert"),
     # No flag sets these: the WorldConfig field's name.
     ("max_steps", "max_steps"),
     ("current_preset", "current_preset"),

@@ -199,6 +199,8 @@ class VectorEnv:
         }
         if self.want_global_state and result.global_state is not None:
             info["global_state"] = result.global_state
+        if result.expert_action is not None:
+            info["expert_action"] = result.expert_action
         return info
 
     def reset(self, seed=None, options=None):
