@@ -344,7 +344,7 @@ grpc::Status WorldServiceImpl::GetTrajectory(grpc::ServerContext* context,
         ASSIGN_OR_RETURN(const sim::RecordedEpisode rec, hosted->Recorded(request->index()));
         wire::ToProto(rec.summary, response->mutable_summary());
         response->set_trajectory_json(sim::TrajectoryToJson(
-            rec.world ? rec.world->layout() : hosted->layout(), rec, hosted->config().episode.dt));
+            rec.world ? rec.world->layout() : hosted->layout(), rec, hosted->config().episode));
         return absl::OkStatus();
       });
 }

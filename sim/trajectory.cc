@@ -61,7 +61,8 @@ json FrameJson(const TrajectoryFrame& f) {
 }  // namespace
 
 std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpisode& episode,
-                             double dt) {
+                             const EpisodeConfig& episode_config) {
+  const double dt = episode_config.dt;
   json root;
   root["format"] = "auvhunt.trajectory.v1";
   root["scenario"] = layout.name;
@@ -72,6 +73,7 @@ std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpiso
   root["first_detection_step"] = episode.summary.first_detection_step;
   root["layout"] = json::parse(geometry::LayoutToJson(layout));
   root["dt"] = dt;
+  root["reward"] = RewardPresetName(episode_config.reward);
   json boxes = json::array();
   std::vector<int> moving;
   for (size_t i = 0; i < layout.obstacles.size(); ++i) {
@@ -110,8 +112,9 @@ std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpiso
 }
 
 absl::Status WriteTrajectoryFile(const std::string& path, const geometry::Layout& layout,
-                                 const RecordedEpisode& episode, double dt) {
-  return WriteFileAtomically(path, TrajectoryToJson(layout, episode, dt) + "\n");
+                                 const RecordedEpisode& episode,
+                                 const EpisodeConfig& episode_config) {
+  return WriteFileAtomically(path, TrajectoryToJson(layout, episode, episode_config) + "\n");
 }
 
 }  // namespace auvhunt::sim

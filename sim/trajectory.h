@@ -15,13 +15,16 @@
 
 namespace auvhunt::sim {
 
-// The JSON text of a recorded episode.
+// The JSON text of a recorded episode run under `episode_config` (its
+// decision step, and its reward preset, which the viewer compares across
+// panels).
 std::string TrajectoryToJson(const geometry::Layout& layout, const RecordedEpisode& episode,
-                             double dt);
+                             const EpisodeConfig& episode_config);
 
 // Writes it to `path` atomically (temporary file + rename).
 absl::Status WriteTrajectoryFile(const std::string& path, const geometry::Layout& layout,
-                                 const RecordedEpisode& episode, double dt);
+                                 const RecordedEpisode& episode,
+                                 const EpisodeConfig& episode_config);
 
 }  // namespace auvhunt::sim
 

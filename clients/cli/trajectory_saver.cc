@@ -21,8 +21,8 @@ void TrajectorySaver::operator()(const sim::BatchStep& step) {
   if (stack_.local != nullptr) {
     for (const auto& rec : stack_.local->recorded()) {
       if (rec.summary.episode != episode_) continue;
-      status_ = sim::WriteTrajectoryFile(path_, rec.world->layout(), rec,
-                                         stack_.batch->spec().episode.dt);
+      status_ =
+          sim::WriteTrajectoryFile(path_, rec.world->layout(), rec, stack_.batch->spec().episode);
       saved_ = status_.ok();
       return;
     }

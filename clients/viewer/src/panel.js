@@ -16,6 +16,14 @@ const HUNTER_COLOURS = ['#1f77b4', '#ff7f0e', '#2ca02c', '#9467bd', '#17becf', '
   '#e377c2', '#bcbd22', '#7f7f7f', '#393b79', '#637939', '#8c6d31'];
 const EVADER_COLOUR = '#d62728';
 
+// How large the vehicles are drawn, in units of the volume's extent / 120
+// (at least 1.5 m; 4.2 m in a 500 m volume): a hunter's cone is 3.5 units
+// long and 2 wide, the evader's sphere 2.8 units across. The default stands
+// out at the starting camera; "small" crowds less where they gather, as at
+// a capture.
+export const VEHICLE_SIZES = Object.freeze({ small: 1, medium: 2.5, large: 4 });
+export const DEFAULT_VEHICLE_SIZE = 'medium';
+
 // The world frame is x east, y north, z depth down; three.js draws y up, so
 // east stays +x, up is -depth and north is -z (what the eye expects).
 function toView(p) { return new THREE.Vector3(p[0], -p[2], -p[1]); }
@@ -77,6 +85,7 @@ export class Panel {
     this.controls = new OrbitControls(this.camera, this.renderer.domElement);
     this.controls.enableDamping = false;
     this.buildScene();
+    this.setVehicleSize(DEFAULT_VEHICLE_SIZE);
     this.resetCamera(false);
     this.writeTitle();
   }
@@ -131,13 +140,14 @@ export class Panel {
     });
 
     const scale = Math.max(this.extent / 120, 1.5);
+    this.vehicleUnit = scale;
     this.hunterMeshes = [];
     this.trails = [];
     this.fans = [];
     const fan = fanGeometry(this.sonar.range, (this.sonar.halfFovDeg * Math.PI) / 180);
     for (let i = 0; i < this.numHunters; ++i) {
       const colour = HUNTER_COLOURS[i % HUNTER_COLOURS.length];
-      const body = new THREE.Mesh(new THREE.ConeGeometry(scale, 3.5 * scale, 12),
+      const body = new THREE.Mesh(new THREE.ConeGeometry(1, 3.5, 12),
         new THREE.MeshStandardMaterial({ color: colour }));
       body.rotation.z = -Math.PI / 2;  // the cone points along local +x, the heading
       const hunter = new THREE.Group();
@@ -153,7 +163,7 @@ export class Panel {
       this.scene.add(fanMesh);
       this.fans.push(fanMesh);
     }
-    this.evaderMesh = new THREE.Mesh(new THREE.SphereGeometry(1.4 * scale, 16, 12),
+    this.evaderMesh = new THREE.Mesh(new THREE.SphereGeometry(1.4, 16, 12),
       new THREE.MeshStandardMaterial({ color: EVADER_COLOUR }));
     this.evaderMesh.userData.kind = 'evader';
     this.scene.add(this.evaderMesh);
@@ -210,6 +220,33 @@ export class Panel {
       `${outcome} after ${t.steps ?? this.frames.length - 1} steps`;
     details.className = outcome === 'capture' ? 'outcome-capture' : 'outcome-other';
     this.title.append(name, details);
+  }
+
+  // Draws the vehicles at one of VEHICLE_SIZES.
+  setVehicleSize(name) {
+    const size = this.vehicleUnit * VEHICLE_SIZES[name];
+    this.vehicleSize = name;
+    this.hunterMeshes.forEach((m) => m.scale.setScalar(size));
+    this.evaderMesh.scale.setScalar(size);
+  }
+
+  // How many pixels of the canvas an object spans at the current camera
+  // (the larger side of its bounding box's outline on screen).
+  spanOnScreen(object) {
+    this.camera.updateMatrixWorld();
+    object.updateMatrixWorld(true);
+    const box = new THREE.Box3().setFromObject(object);
+    const lo = new THREE.Vector2(Infinity, Infinity);
+    const hi = new THREE.Vector2(-Infinity, -Infinity);
+    for (let k = 0; k < 8; ++k) {
+      const corner = new THREE.Vector3(k & 1 ? box.max.x : box.min.x, k & 2 ? box.max.y : box.min.y,
+        k & 4 ? box.max.z : box.min.z).project(this.camera);
+      lo.min(new THREE.Vector2(corner.x, corner.y));
+      hi.max(new THREE.Vector2(corner.x, corner.y));
+    }
+    const w = this.canvasHost.clientWidth;
+    const h = this.canvasHost.clientHeight;
+    return Math.max(((hi.x - lo.x) * w) / 2, ((hi.y - lo.y) * h) / 2);
   }
 
   // Shows frame `step` (clamped to this trajectory's last frame).
@@ -366,6 +403,12 @@ export class Panel {
       farthestHunter: this.status.farthest,
       largestGapDeg: this.status.gaps.largestDeg,
       captureTestPasses: this.status.captured,
+      vehicleSize: this.vehicleSize,
+      // On screen, in pixels: the smallest hunter and the evader.
+      vehicleSpanPx: {
+        hunter: Math.min(...this.hunterMeshes.map((m) => this.spanOnScreen(m))),
+        evader: this.spanOnScreen(this.evaderMesh),
+      },
     };
   }
 }

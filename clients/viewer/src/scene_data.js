@@ -133,3 +133,10 @@ export function sonarHits(frame) {
   });
   return hits;
 }
+
+// The reward preset a trajectory ran under ("reward": paper, shaped, ...;
+// docs/model.md#rewards), or null when the file does not name it.
+export function rewardPreset(trajectory) {
+  const r = trajectory.reward;
+  return typeof r === 'string' && r !== '' ? r : null;
+}

@@ -2,7 +2,8 @@
 // (<script id="auvhunt-data">), draws one panel per trajectory and plays
 // them in sync under one timeline. `window.auvhuntViewer.state()` returns a
 // frozen snapshot of what is shown (for tests and for the curious).
-import { Panel } from './panel.js';
+import { DEFAULT_VEHICLE_SIZE, Panel, VEHICLE_SIZES } from './panel.js';
+import { rewardPreset } from './scene_data.js';
 import css from './viewer.css';
 
 const SPEEDS = [1, 2, 5, 10, 20, 50];  // steps per second
@@ -28,6 +29,16 @@ function deepFreeze(value) {
   return value;
 }
 
+// A note when the panels ran under different reward presets: their reward
+// columns are then on different scales and not comparable.
+function rewardNote(panels) {
+  const presets = panels.map((p) => rewardPreset(p.trajectory));
+  if (new Set(presets.filter((r) => r !== null)).size < 2) return null;
+  const each = panels.map((p, i) => `${p.label} under ${presets[i] || 'a preset its file does not name'}`);
+  return `These trajectories ran under different reward presets: ${each.join('; ')}. ` +
+    'Their reward columns are not comparable.';
+}
+
 function button(text, title, onClick) {
   const b = document.createElement('button');
   b.type = 'button';
@@ -43,6 +54,7 @@ class Viewer {
     this.step = 0;
     this.playing = false;
     this.speed = DEFAULT_SPEED;
+    this.vehicleSize = DEFAULT_VEHICLE_SIZE;
     this.topView = false;
     this.dirty = true;
     this.lastTick = null;
@@ -53,7 +65,8 @@ class Viewer {
     const h1 = document.createElement('h1');
     h1.textContent = data.title || 'auvhunt episode viewer';
     header.appendChild(h1);
-    for (const note of data.notes || []) {
+    const notes = [...(data.notes || []), rewardNote(data.panels)].filter(Boolean);
+    for (const note of notes) {
       const p = document.createElement('p');
       p.className = 'note';
       p.textContent = note;
@@ -123,11 +136,23 @@ class Viewer {
       speed.appendChild(o);
     }
     speed.addEventListener('change', () => { this.speed = Number(speed.value); });
+    const size = document.createElement('select');
+    size.id = 'vehicle-size';
+    size.title = 'how large the vehicles are drawn';
+    for (const name of Object.keys(VEHICLE_SIZES)) {
+      const o = document.createElement('option');
+      o.value = name;
+      o.textContent = `${name} vehicles`;
+      o.selected = name === DEFAULT_VEHICLE_SIZE;
+      size.appendChild(o);
+    }
+    size.addEventListener('change', () => this.setVehicleSize(size.value));
     this.viewButton = button('top view', 'switch between the 3D view and the top view (t)',
       () => this.setTopView(!this.topView));
     this.viewButton.id = 'view-toggle';
     const reset = button('reset camera', 'back to the starting camera (r)', () => this.setTopView(this.topView));
-    bar.append(this.playButton, back, forward, this.slider, this.stepLabel, speed, this.viewButton, reset);
+    bar.append(this.playButton, back, forward, this.slider, this.stepLabel, speed, size, this.viewButton,
+      reset);
     const help = document.createElement('span');
     help.className = 'help';
     help.textContent = 'drag: orbit · right-drag: pan · wheel: zoom';
@@ -141,6 +166,12 @@ class Viewer {
     this.stepLabel.textContent = `step ${this.step} / ${this.maxStep}`;
     this.panels.forEach((p) => p.show(this.step));
     if (this.step >= this.maxStep && this.playing) this.setPlaying(false);
+    this.dirty = true;
+  }
+
+  setVehicleSize(name) {
+    this.vehicleSize = name;
+    this.panels.forEach((p) => p.setVehicleSize(name));
     this.dirty = true;
   }
 
@@ -209,6 +240,7 @@ class Viewer {
       maxStep: this.maxStep,
       playing: this.playing,
       speed: this.speed,
+      vehicleSize: this.vehicleSize,
       topView: this.topView,
       renders: this.renders || 0,
       panels: this.panels.map((p) => p.snapshot()),

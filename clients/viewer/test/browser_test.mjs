@@ -1,9 +1,11 @@
 // The viewer in a real browser: records two episodes with `auvhunt run`,
 // writes one page of them and an older trajectory file with `auvhunt view`,
 // opens it from disk in Debian's Chromium (headless, through puppeteer-core)
-// and checks what the page draws, that the slider and the play button move
-// the vehicles, and that a page whose WebGL fails says why. Saves a
-// screenshot and checks it is not blank.
+// and checks what the page draws, that the vehicles are large enough to see
+// at the starting camera, that the per-hunter tables fit a 1280 px window,
+// that the slider and the play button move the vehicles, that panels run
+// under different reward presets are flagged, and that a page whose WebGL
+// fails says why. Saves a screenshot and checks it is not blank.
 //
 //   node browser_test.mjs --auvhunt BUILD/bin/auvhunt --work DIR [--chromium PATH]
 import assert from 'node:assert/strict';
@@ -47,6 +49,20 @@ run(['view', a, b, old, '--label', 'scripted-v2', '--label', 'scripted', '--labe
   '--title', 'test-a, episode 0', '--out', pagePath]);
 const files = [a, b, old].map((f) => JSON.parse(fs.readFileSync(f, 'utf8')));
 
+// The same two episodes in files that name their reward preset ("reward"):
+// one page where the presets differ, one where they agree.
+const withReward = (t, reward, name) => {
+  const file = path.join(work, name);
+  fs.writeFileSync(file, JSON.stringify({ ...t, reward }));
+  return file;
+};
+const rewardsPage = path.join(work, 'rewards.html');
+run(['view', withReward(files[0], 'paper', 'v2-paper.json'), withReward(files[1], 'shaped', 'scripted-shaped.json'),
+  '--label', 'scripted-v2', '--label', 'scripted', '--out', rewardsPage]);
+const sameRewardPage = path.join(work, 'same-reward.html');
+run(['view', path.join(work, 'v2-paper.json'), withReward(files[1], 'paper', 'scripted-paper.json'),
+  '--label', 'scripted-v2', '--label', 'scripted', '--out', sameRewardPage]);
+
 const browser = await puppeteer.launch({
   executablePath: chromium,
   headless: true,
@@ -77,8 +93,10 @@ try {
   });
   assert.equal(s.panels[0].sonarFansShown, 6, 'new files carry sonar readings');
   assert.equal(s.panels[2].sonarFansShown, 0, 'the old file has none');
-  const notes = await page.$$eval('header .note', (els) => els.map((e) => e.textContent));
+  const headerNotes = (p) => p.$$eval('header .note', (els) => els.map((e) => e.textContent));
+  const notes = await headerNotes(page);
   assert.ok(notes.some((n) => n.includes('different layouts')), `notes: ${notes}`);
+  assert.ok(!notes.some((n) => /reward/.test(n)), `no file names its reward preset, yet: ${notes}`);
   const near = (p, q) => p.every((v, k) => Math.abs(v - q[k]) < 1e-3);
   const expectFrame = (panelState, t, k) => {
     const frame = t.frames[Math.min(k, t.frames.length - 1)];
@@ -99,6 +117,47 @@ try {
   assert.deepEqual(names.slice(0, 6), ['A', 'B', 'C', 'D', 'E', 'F']);
   assert.equal(s.panels[1].movingObstacleCentres.length, 2, 'test-a-moving moves two obstacles');
   const moved = s.panels[1].movingObstacleCentres[0];
+
+  // The vehicles stand out at the starting camera (the smallest hunter's
+  // outline on screen, in pixels), and the size list draws them smaller.
+  assert.equal(s.vehicleSize, 'medium');
+  s.panels.forEach((p, i) => {
+    assert.ok(p.vehicleSpanPx.hunter >= 15, `panel ${i}: a hunter spans ${p.vehicleSpanPx.hunter} px`);
+    assert.ok(p.vehicleSpanPx.evader >= 25, `panel ${i}: the evader spans ${p.vehicleSpanPx.evader} px`);
+  });
+  await page.select('#vehicle-size', 'small');
+  const small = await state();
+  assert.equal(small.vehicleSize, 'small');
+  small.panels.forEach((p, i) => {
+    const ratio = p.vehicleSpanPx.hunter / s.panels[i].vehicleSpanPx.hunter;
+    assert.ok(Math.abs(ratio - 0.4) < 0.02, `panel ${i}: small hunters ${ratio} times the default`);
+    assert.ok(p.vehicleSpanPx.evader < 0.45 * s.panels[i].vehicleSpanPx.evader, `panel ${i}: small evader`);
+  });
+  await page.select('#vehicle-size', 'medium');
+  assert.equal((await state()).vehicleSize, 'medium');
+
+  // In a 1280 px window every panel's table fits inside its panel, at every
+  // tenth step and the last (the widest figures, the final rewards, are there).
+  await page.setViewport({ width: 1280, height: 800 });
+  for (let k = 0; ; k = Math.min(k + 10, s.maxStep)) {
+    await page.evaluate((step) => { window.location.hash = `step=${step}`; }, k);
+    await page.waitForFunction((step) => window.auvhuntViewer.state().step === step,
+      { polling: 50, timeout: 10000 }, k);
+    const fits = await page.$$eval('.panel', (panels) => panels.map((p) => {
+      const info = p.querySelector('.panel-info');
+      const table = info.querySelector('table').getBoundingClientRect();
+      return { scroll: info.scrollWidth, width: info.clientWidth, right: table.right,
+        panelRight: p.getBoundingClientRect().right };
+    }));
+    fits.forEach((f, i) => {
+      assert.ok(f.scroll <= f.width, `panel ${i}'s table needs ${f.scroll} px of ${f.width} at step ${k}`);
+      assert.ok(f.right <= f.panelRight, `panel ${i}'s table ends at ${f.right}, the panel at ${f.panelRight}`);
+    });
+    if (k === s.maxStep) break;
+  }
+  await page.setViewport({ width: 1500, height: 1000 });
+  await page.evaluate(() => { window.location.hash = 'step=0'; });
+  await page.waitForFunction(() => window.auvhuntViewer.state().step === 0, { polling: 50, timeout: 10000 });
 
   // The slider, driven by the keyboard as a user would.
   await page.focus('#step');
@@ -191,6 +250,27 @@ try {
   const end = await atEnd.evaluate(() => window.auvhuntViewer.state());
   assert.equal(end.step, end.maxStep, 'opened at #end');
   await atEnd.close();
+
+  // Panels run under different reward presets are flagged, naming each
+  // panel's; panels under the same preset are not.
+  const openPage = async (file) => {
+    const p = await browser.newPage();
+    await p.goto(pathToFileURL(file).href, { waitUntil: 'load' });
+    await p.waitForFunction(() => window.auvhuntViewer && window.auvhuntViewer.state().ready,
+      { polling: 100, timeout: 60000 });
+    return p;
+  };
+  const rewards = await openPage(rewardsPage);
+  const rewardNotes = (await headerNotes(rewards)).filter((n) => /reward/.test(n));
+  assert.equal(rewardNotes.length, 1, `notes: ${rewardNotes}`);
+  assert.match(rewardNotes[0], /different reward presets/);
+  assert.match(rewardNotes[0], /scripted-v2 under paper; scripted under shaped/);
+  assert.match(rewardNotes[0], /reward columns are not comparable/);
+  await rewards.close();
+  const sameReward = await openPage(sameRewardPage);
+  const sameNotes = await headerNotes(sameReward);
+  assert.ok(!sameNotes.some((n) => /reward/.test(n)), `one preset, yet: ${sameNotes}`);
+  await sameReward.close();
 
   // Without WebGL the page explains itself instead of staying blank.
   const noGl = await browser.newPage();
