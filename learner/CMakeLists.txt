@@ -24,6 +24,7 @@ add_library(auvhunt_learner
   checkpoint.cc
   cpu_threads.cc
   curriculum_run.cc
+  dagger.cc
   demo_file.cc
   demo_render.cc
   exported_actor.cc

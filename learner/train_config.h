@@ -14,6 +14,7 @@
 #include "geometry/layout.h"
 #include "learner/algorithm.h"
 #include "learner/curriculum.h"
+#include "learner/dagger.h"
 #include "learner/group_predictor.h"
 #include "learner/jump_start.h"
 #include "learner/maddpg_config.h"
@@ -24,29 +25,6 @@
 #include "sim/policy.h"
 
 namespace auvhunt::learner {
-
-// DAgger (imitation with expert relabelling): an expert policy is called on
-// every observation of the learner's own training episodes, so its memory of
-// the episode stays current, and its action (clipped like a demo's) labels
-// that row. Imitation (the default): the replay stores the label in place of
-// the executed action, the actors imitate it on those rows (and on the demos'
-// share of each minibatch), the critics and the temperature are not trained,
-// and the learner acts from the first step (no random warm-up). With `sac`,
-// see below. Evaluations and fine-tuning never call the expert.
-struct DaggerConfig {
-  std::shared_ptr<sim::Policy> expert;  // null = no DAgger
-  std::string expert_name;              // recorded in checkpoints and results ("" = none)
-  // The imitation loss: true = SacAgent::ImitationUpdate (squared error of
-  // tanh(mean), likelihood for the spread), false = SacAgent::PretrainActor's
-  // likelihood of the label alone.
-  bool squared_error = true;
-  // The learner: false = imitation only (above); true = SAC, whose critics
-  // learn from the executed actions while the labels (kept beside them) are
-  // the target of the Q-filtered cloning term on every row, weighted by
-  // demos.bc_weight (annealed over demos.bc_anneal_episodes), with warm-up.
-  bool sac = false;
-  bool active() const { return expert != nullptr; }
-};
 
 // The least standard deviation actor_input_norm divides by (the observation's
 // numbers lie in [−2, 2]): a number the demos hold constant is amplified at

@@ -241,10 +241,7 @@ absl::Status TrainingLoop::Step() {
     agent_->Act(step_.observation, n, /*deterministic=*/false, &actions_);
   }
   jump_start_.Apply(step_, &actions_);
-  if (dagger_) {
-    config_.dagger.expert->Act(step_, &labels_);
-    for (float& a : labels_) a = std::clamp(a, -kDemoActionLimit, kDemoActionLimit);
-  }
+  if (dagger_) DaggerLabels(config_.dagger, step_, &labels_);
   RETURN_IF_ERROR(env_->Step(actions_, &next_));
   jump_start_.Advance(next_);
   if (imitate_) {
