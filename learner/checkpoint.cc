@@ -261,6 +261,12 @@ double BestMilestoneSuccess(const std::string& out_dir) {
   return state->value("milestone_success", -1.0);
 }
 
+BestLevelWindow ReadBestLevelWindow(const std::string& out_dir) {
+  auto state = ReadState((fs::path(out_dir) / "best-level").string());
+  if (!state.ok()) return {};
+  return {state->value("curriculum_level", -1), state->value("level_window_successes", 0)};
+}
+
 absl::Status WriteCheckpoint(const TrainConfig& config, const sim::EnvSpec& spec,
                              const TeamAgent& agent, const ReplayBuffer& buffer,
                              const CheckpointCounters& counters) {

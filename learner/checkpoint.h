@@ -65,6 +65,13 @@ absl::Status WriteActorsFolder(const TrainConfig& config, const sim::EnvSpec& sp
                                const std::string& name, const nlohmann::json& extra);
 // The milestone success of `out_dir`/best, −1 when there is none.
 double BestMilestoneSuccess(const std::string& out_dir);
+// A curriculum run's best window: the level and the captures in its window
+// of the actors in `out_dir`/best-level (−1 and 0 when there are none).
+struct BestLevelWindow {
+  int level = -1;
+  int successes = 0;
+};
+BestLevelWindow ReadBestLevelWindow(const std::string& out_dir);
 
 // Checks that checkpoint folder `checkpoint` was written by a run like
 // (`config`, `spec`): INVALID_ARGUMENT naming the first differing field of

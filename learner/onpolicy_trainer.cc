@@ -76,6 +76,10 @@ class OnPolicyLoop {
                    const std::vector<int>& levels, std::vector<float>* out) const;
   absl::Status Checkpoint();
   absl::Status Evaluate();
+  // With a curriculum: keeps the actors that filled the newest level's
+  // window with the most captures so far in RUN/best-level (the milestones
+  // evaluate the full task, which a run below it never captures).
+  absl::Status KeepBestLevel();
   void PrintProgress(bool force);
   int LevelOf(int64_t env_episode) const {
     return curriculum_ ? curriculum_->LevelOf(env_episode) : -1;
@@ -96,6 +100,7 @@ class OnPolicyLoop {
   int64_t start_env_steps_ = 0;
   int successes_ = 0, finished_here_ = 0;
   double best_milestone_ = -1.0;
+  BestLevelWindow best_level_;  // what RUN/best-level holds
   std::unique_ptr<CsvLog> metrics_, evals_;
   sim::BatchStep step_, next_;
   Rollout rollout_;
@@ -190,7 +195,9 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
   if (!finetune()) {
     ASSIGN_OR_RETURN(evals_, CsvLog::Open((out / "eval.csv").string(), EvalHeader(), eval_rows));
     if (!loaded) fs::remove_all(out / "best", ec);
+    if (!loaded) fs::remove_all(out / "best-level", ec);
     best_milestone_ = loaded ? BestMilestoneSuccess(config_.out_dir) : -1.0;
+    if (loaded) best_level_ = ReadBestLevelWindow(config_.out_dir);
   }
   if (curriculum_) {
     RETURN_IF_ERROR(curriculum_->Attach(env_));
@@ -207,6 +214,7 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
   while (Continues()) {
     const auto t0 = Clock::now();
     RETURN_IF_ERROR(Collect());
+    RETURN_IF_ERROR(KeepBestLevel());  // the actors that collected this window
     const auto t1 = Clock::now();
     Learn();
     collect_s_ += std::chrono::duration<double>(t1 - t0).count();
@@ -377,6 +385,24 @@ absl::Status OnPolicyLoop::Checkpoint() {
   CheckpointCounters c = counters_;
   c.wall_s = counters_.wall_s + Elapsed();
   return WriteCheckpoint(config_, spec_, agent_, empty_replay_, c);
+}
+
+absl::Status OnPolicyLoop::KeepBestLevel() {
+  if (!curriculum_ || finetune()) return absl::OkStatus();
+  const Curriculum& c = curriculum_->curriculum();
+  const int level = c.level(), successes = c.window_successes();
+  if (c.window_size() < c.config().window || successes == 0) return absl::OkStatus();
+  if (level < best_level_.level ||
+      (level == best_level_.level && successes <= best_level_.successes)) {
+    return absl::OkStatus();
+  }
+  best_level_ = {level, successes};
+  CheckpointCounters at = counters_;
+  at.wall_s = counters_.wall_s + Elapsed();
+  return WriteActorsFolder(config_, spec_, agent_, at, "best-level",
+                           {{"curriculum_level", level},
+                            {"level_window_successes", successes},
+                            {"level_window", c.window_size()}});
 }
 
 absl::Status OnPolicyLoop::Evaluate() {

@@ -477,6 +477,33 @@ TEST(CliTest, TheTeacherPresetRecordsItsOwnDemonstrationsOnce) {
   EXPECT_NE(spec.output.find("\"evader_velocity\": true"), std::string::npos) << spec.output;
 }
 
+// A curriculum run keeps the actors of its best window at the newest level
+// in RUN/best-level (its milestones evaluate the full task, which a run below
+// it never captures), and they evaluate like any exported actors.
+TEST(CliTest, ACurriculumRunKeepsItsBestLevelWindow) {
+  const std::string ladder = WriteFile(
+      "best-level-ladder.json",
+      R"({"levels": [{"hunters_required": 1, "capture_radius_m": 40, "max_gap_deg": "none",
+                      "start_scale": 0.3, "evader_speed_scale": 0.5}, {}],
+          "promote_at": 1.0, "window": 20})");
+  const std::string out = ::testing::TempDir() + "/best-level-run";
+  std::filesystem::remove_all(out);
+  const Result trained = RunCli("train --algo mappo --curriculum " + ladder +
+                                " --scenario training --env-steps 8192 --envs 8 --rollout-steps "
+                                "64 --hidden 32 --eval-every-steps 0 -q --out " +
+                                out);
+  ASSERT_EQ(trained.exit_code, 0) << trained.output;
+  std::ifstream state(out + "/best-level/state.json");
+  const std::string text((std::istreambuf_iterator<char>(state)), {});
+  EXPECT_NE(text.find("\"curriculum_level\": 0"), std::string::npos) << text.substr(0, 400);
+  EXPECT_NE(text.find("\"level_window\": 20"), std::string::npos);
+  EXPECT_EQ(text.find("\"level_window_successes\": 0"), std::string::npos)
+      << "a window without a capture is not kept";
+  const Result eval =
+      RunCli("eval --checkpoint " + out + "/best-level --scenario training --episodes 2");
+  EXPECT_EQ(eval.exit_code, 0) << eval.output;
+}
+
 // `run` reports success rates as eval and compare do, under the frozen
 // protocol, unless --seed or --jitter choose the episodes; episodes that are
 // one episode repeated say so beside their interval.
