@@ -27,4 +27,4 @@ add_library(auvhunt_sim
 target_include_directories(auvhunt_sim PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_sim
   PUBLIC auvhunt_geometry auvhunt_common Threads::Threads
-  PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format)
+  PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format absl::inlined_vector absl::span)

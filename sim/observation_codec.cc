@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/container/inlined_vector.h"
 #include "common/angles.h"
 #include "sim/rules.h"
 
@@ -102,14 +103,15 @@ void ObservationCodec::WriteRingGaps(const VehicleState& self, const Vec3* mates
   auto bearing = [&](const Vec3& p) { return std::atan2(p.y() - evader.y(), p.x() - evader.x()); };
   const double own = bearing(self.position);
   double ahead = 2 * kPi, behind = 2 * kPi;
-  std::vector<Vec3> ring(mates, mates + num_hunters_ - 1);
+  // The mates, then self (the order LargestBearingGap was first given them).
+  absl::InlinedVector<Vec3, 16> ring(mates, mates + num_hunters_ - 1);
   for (const Vec3& mate : ring) {
     const double b = bearing(mate);
     ahead = std::min(ahead, AngleFromTo(own, b));
     behind = std::min(behind, AngleFromTo(b, own));
   }
   ring.push_back(self.position);
-  const double largest = LargestBearingGap(ring, evader);
+  const double largest = LargestBearingGap(ring.data(), ring.size(), evader);
   float* g = o + SonarOffset(num_hunters_) + 2 * geometry::kSonarZones +
              (evader_velocity_ ? 2 : 0) + (ring_progress_ ? 1 : 0);
   g[0] = static_cast<float>(ahead / kPi - 1.0);

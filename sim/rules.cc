@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "absl/container/inlined_vector.h"
+#include "absl/types/span.h"
 #include "common/angles.h"
 
 namespace auvhunt::sim {
@@ -14,9 +16,12 @@ constexpr double kDetectionRange = 50.0;  // r_hunting starts within this (m)
 }  // namespace
 
 double LargestBearingGap(const std::vector<Vec3>& hunters, const Vec3& evader) {
-  std::vector<double> bearings;
-  bearings.reserve(hunters.size());
-  for (const auto& p : hunters) {
+  return LargestBearingGap(hunters.data(), hunters.size(), evader);
+}
+
+double LargestBearingGap(const Vec3* hunters, size_t count, const Vec3& evader) {
+  absl::InlinedVector<double, 16> bearings;
+  for (const Vec3& p : absl::MakeConstSpan(hunters, count)) {
     const double dx = p.x() - evader.x(), dy = p.y() - evader.y();
     if (std::hypot(dx, dy) < 1.0) return 0.0;
     bearings.push_back(std::atan2(dy, dx));

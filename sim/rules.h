@@ -17,6 +17,8 @@ namespace auvhunt::sim {
 // XOY plane; a hunter less than 1 m from the evader horizontally covers every
 // bearing (gap 0). 2π for no hunters.
 double LargestBearingGap(const std::vector<Vec3>& hunters, const Vec3& evader);
+// The same over `count` points at `hunters`, without allocating for up to 16.
+double LargestBearingGap(const Vec3* hunters, size_t count, const Vec3& evader);
 
 // Every hunter within radius_m (3D), the largest bearing gap ≤ max_gap_deg
 // (+1e-9 rad) when gap_rule is on, and the evader's depth within
