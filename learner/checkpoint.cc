@@ -220,6 +220,8 @@ nlohmann::json DescribeState(const TrainConfig& config, const sim::EnvSpec& spec
   state["guide_handover"] = counters.guide_handover;
   state["guide_window"] = counters.guide_window;
   state["run_id"] = counters.run_id;
+  if (!config.run_spec_json.empty())
+    state["run_spec"] = nlohmann::json::parse(config.run_spec_json);
   if (!counters.curriculum.empty()) {
     state["curriculum_state"] = nlohmann::json::parse(counters.curriculum);
   }
@@ -430,6 +432,14 @@ std::string NewRunId() {
   std::random_device device;
   const uint64_t id = (static_cast<uint64_t>(device()) << 32) ^ device();
   return absl::StrFormat("%016x", id);
+}
+
+std::string CheckpointRunSpec(const std::string& run_dir) {
+  auto latest = LatestCheckpoint(run_dir);
+  if (!latest.ok()) return "";
+  auto state = ReadState(*latest);
+  if (!state.ok() || !state->contains("run_spec")) return "";
+  return (*state)["run_spec"].dump();
 }
 
 absl::StatusOr<uint64_t> CheckpointEpisodeSeedBase(const std::string& run_dir, uint64_t seed) {

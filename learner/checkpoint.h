@@ -116,6 +116,10 @@ absl::StatusOr<int64_t> CheckpointNextEpisode(const std::string& run_dir);
 // The base episode seed the run in `run_dir` trained with (its latest
 // checkpoint's episode_seed_base), so a resume keeps its episodes' seeds; a
 // checkpoint from before it was recorded used `seed` · 1 000 003.
+// The run spec (JSON) the newest checkpoint of run folder `run_dir` holds,
+// "" when it holds none (checkpoints written before run specs).
+std::string CheckpointRunSpec(const std::string& run_dir);
+
 absl::StatusOr<uint64_t> CheckpointEpisodeSeedBase(const std::string& run_dir, uint64_t seed);
 
 }  // namespace auvhunt::learner

@@ -91,6 +91,9 @@ struct TrainConfig {
   // The scenario's capture rule: what a level leaves unset (the curriculum's
   // numbers in the value input).
   geometry::CaptureSpec capture;
+  // The run's description (a runs::RunSpec as JSON, written by `train`):
+  // every checkpoint's state.json holds it as "run_spec" ("" = none).
+  std::string run_spec_json;
   absl::Status Validate() const;
 };
 

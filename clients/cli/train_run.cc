@@ -332,6 +332,24 @@ void PrintTrainHeader(const runs::RunSpec& spec, const learner::TrainConfig& tc,
                tc.sac.hidden, out.c_str());
 }
 
+// On a resume: what the run spec changes against the checkpoint's, outside
+// its budget and cadence (which a resume may well change), said on stderr.
+// The learner's own settings are checked by the trainer (CheckSameSetup).
+void NoteSpecChanges(const runs::RunSpec& spec, const std::string& out) {
+  const std::string saved = learner::CheckpointRunSpec(out);
+  if (saved.empty()) return;
+  auto there = runs::RunSpecFromJson(saved);
+  if (!there.ok()) return;
+  const std::string change = runs::RunSpecDifference(
+      *there, spec,
+      {"learner.episodes", "learner.max_wall_s", "learner.mappo.env_steps", "learner.eval_every",
+       "learner.eval_episodes", "learner.checkpoint_every", "learner.keep_checkpoints",
+       "learner.mappo.eval_every_steps", "learner.mappo.checkpoint_every_steps"});
+  if (!change.empty()) {
+    std::fprintf(stderr, "note: the run spec differs from its checkpoint's: %s\n", change.c_str());
+  }
+}
+
 // `train --check`'s line, which the learner service reads the budget from.
 void PrintCheckLine(const learner::TrainConfig& tc) {
   const std::string cap =
@@ -380,6 +398,8 @@ int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& d) {
   auto layouts = geometry::LoadLayoutSet(spec.scenario);
   if (!layouts.ok()) return Fail(layouts.status(), as_flag);
   learner::TrainConfig tc = TrainConfigOf(spec, d);
+  tc.run_spec_json = runs::RunSpecToJson(spec);
+  if (d.resume) NoteSpecChanges(spec, d.out);
   const geometry::Layout& layout = layouts->front();
   tc.scenario = layouts->size() == 1 ? layout.name : spec.scenario;
   auto sc = TrainStackOf(spec, d, layout, &tc);

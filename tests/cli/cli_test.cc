@@ -469,6 +469,12 @@ TEST(CliTest, TheTeacherPresetRecordsItsOwnDemonstrationsOnce) {
   EXPECT_EQ(resumed.output.find("teacher.demos: 200 episodes"), std::string::npos)
       << "a resume records nothing: " << resumed.output;
   EXPECT_NE(resumed.output.find("resumed from ckpt-000001 (episode 1)"), std::string::npos);
+  EXPECT_EQ(resumed.output.find("the run spec differs"), std::string::npos)
+      << "a larger budget is no change of the run: " << resumed.output;
+  std::ifstream state(LatestCheckpoint(out) + "/state.json");
+  const std::string text((std::istreambuf_iterator<char>(state)), {});
+  EXPECT_NE(text.find("\"run_spec\""), std::string::npos) << "every checkpoint holds its run spec";
+  EXPECT_NE(text.find("auvhunt.run_spec.v1"), std::string::npos);
   EXPECT_EQ(std::filesystem::last_write_time(out + "/teacher.demos"), recorded);
   const Result spec =
       RunCli("train --preset teacher --print-run-spec --demos " + out + "/teacher.demos");
