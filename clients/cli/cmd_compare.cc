@@ -37,7 +37,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CompareOptions {
-  std::string methods = "scripted,scripted-v2,ompl";
+  std::string methods = "scripted,scripted-v2,ompl,ompl-v2";
   std::string scenarios = "training,test-a,test-b,test-a-current";
   // Every cell's protocol, episodes, batch and servers (method and scenario
   // are the cell's).

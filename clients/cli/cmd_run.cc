@@ -27,7 +27,7 @@ namespace {
 
 struct RunOptions {
   std::string scenario = "training";
-  std::string policy = "scripted";
+  std::string policy = "scripted-v2";  // the best hunters (RESULTS.md)
   int episodes = 100;
   uint64_t seed = 0;
   bool json = false;
@@ -293,8 +293,10 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   run->add_option(
          "--policy", opt->policy,
-         "scripted | scripted-v2 (closes early, steers the evader inwards, rounds obstacles "
-         "first: holds up on new layouts) | scripted-v2-without-PART (ablations: early-close, "
+         "scripted-v2 (the best hunters here: closes early, steers the evader inwards, rounds "
+         "obstacles first, holds up on new layouts; 99.2 % frozen on training) | scripted (the "
+         "first scripted hunters, the reference of the paper's setting) | "
+         "scripted-v2-without-PART (ablations: early-close, "
          "keep-closing, steer, depth-lag, balance, stagger, steer-first) | "
          "scripted-fit (ring sized to the capture radius) | scripted-reactive | "
          "scripted-nomotion | scripted-noprogress | scripted-memoryless (memory ablations, "

@@ -514,6 +514,13 @@ TEST(CliTest, ACurriculumRunKeepsItsBestLevelWindow) {
 // protocol, unless --seed or --jitter choose the episodes; episodes that are
 // one episode repeated say so beside their interval.
 TEST(CliTest, RunIsFrozenByDefaultAndSaysWhenItsEpisodesAreOneRepeated) {
+  // The best hunters by default, and compare sets them beside every classical method.
+  const Result best = RunCli("run --episodes 1 -q");
+  EXPECT_NE(best.output.find("policy scripted-v2,"), std::string::npos) << best.output;
+  const Result methods = RunCli("compare --help");
+  EXPECT_NE(methods.output.find("--methods TEXT=scripted,scripted-v2,ompl,ompl-v2"),
+            std::string::npos)
+      << methods.output;
   const Result frozen = RunCli("run --scenario training --policy scripted --episodes 4 -q");
   EXPECT_EQ(frozen.exit_code, 0) << frozen.output;
   EXPECT_NE(frozen.output.find("jitter on, seed 1000000"), std::string::npos) << frozen.output;
