@@ -110,13 +110,7 @@ absl::Status CheckStack(const StackSpec& s, learner::Algorithm algorithm) {
   if (s.dagger_sac && !(s.bc_weight > 0)) {
     return Refuse("stack.bc_weight", "DAgger with SAC needs a cloning weight > 0");
   }
-  learner::DemoConfig demos;
-  demos.fraction = s.demo_fraction;
-  demos.pretrain_actor_steps = s.pretrain_actor_steps;
-  demos.pretrain_critic_steps = s.pretrain_critic_steps;
-  demos.bc_weight = s.bc_weight;
-  demos.bc_anneal_episodes = s.bc_anneal_episodes;
-  RETURN_IF_ERROR(Under("stack.", demos.Validate()));
+  RETURN_IF_ERROR(Under("stack.", DemoSettingsOf(s).Validate()));
   const learner::Learner learner = learner::LearnerOf(algorithm);
   if (learner == learner::Learner::kMaddpg && !s.dagger_expert.empty() && !s.dagger_squared_error) {
     return Refuse("stack.dagger_squared_error",
@@ -149,6 +143,36 @@ void ApplyLearnerSpec(const LearnerSpec& l, learner::TrainConfig* tc) {
   tc->sac = l.sac;
   tc->maddpg = l.maddpg;
   tc->mappo = l.mappo;
+}
+
+LearnerSpec LearnerSpecOf(const learner::TrainConfig& tc) {
+  LearnerSpec l;
+  l.algorithm = tc.algorithm;
+  l.preset = tc.preset;
+  l.seed = tc.seed;
+  l.episodes = tc.episodes;
+  l.warmup_steps = tc.warmup_steps;
+  l.updates_per_step = tc.updates_per_step;
+  l.replay_capacity = tc.replay_capacity;
+  l.eval_every = tc.eval_every;
+  l.eval_episodes = tc.eval_episodes;
+  l.checkpoint_every = tc.checkpoint_every;
+  l.keep_checkpoints = tc.keep_checkpoints;
+  l.max_wall_s = tc.max_wall_s;
+  l.sac = tc.sac;
+  l.maddpg = tc.maddpg;
+  l.mappo = tc.mappo;
+  return l;
+}
+
+learner::DemoConfig DemoSettingsOf(const StackSpec& s) {
+  learner::DemoConfig demos;
+  demos.fraction = s.demo_fraction;
+  demos.pretrain_actor_steps = s.pretrain_actor_steps;
+  demos.pretrain_critic_steps = s.pretrain_critic_steps;
+  demos.bc_weight = s.bc_weight;
+  demos.bc_anneal_episodes = s.bc_anneal_episodes;
+  return demos;
 }
 
 absl::Status RunSpec::Validate() const {

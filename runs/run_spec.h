@@ -22,6 +22,7 @@
 #include "learner/curriculum.h"
 #include "learner/maddpg_config.h"
 #include "learner/mappo_config.h"
+#include "learner/minibatch.h"
 #include "learner/sac_config.h"
 #include "learner/train_config.h"
 #include "sim/env_config.h"
@@ -116,6 +117,11 @@ struct RunSpec {
 // sizes, the evaluation and checkpoint cadence, the wall-time cap, sac,
 // maddpg, mappo) into `config`, leaving its other fields as they are.
 void ApplyLearnerSpec(const LearnerSpec& learner, learner::TrainConfig* config);
+// The learner's part of `config`: ApplyLearnerSpec's inverse.
+LearnerSpec LearnerSpecOf(const learner::TrainConfig& config);
+// The stack's demonstration settings (share, pretraining, cloning weight) as
+// the trainer takes them; the demo file's rows are loaded by the command.
+learner::DemoConfig DemoSettingsOf(const StackSpec& stack);
 
 // The spec as one JSON object (pretty-printed, keys in a fixed order);
 // doubles round-trip exactly.

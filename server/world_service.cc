@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <optional>
 #include <thread>
 
 #include "absl/strings/str_cat.h"
@@ -155,24 +156,24 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
                                                          request->config().backend(),
                                                          "\" (auto, exact, octree, bullet)"));
         }
-        std::unique_ptr<sim::Policy> expert;
+        // The expert, checked before any world is made.
         const std::string& expert_name = request->config().expert();
-        if (!expert_name.empty() && !sim::IsScriptedVariant(expert_name)) {
-          return absl::InvalidArgumentError(absl::StrCat(
-              "config.expert: \"", ShortText(expert_name),
-              "\" is not served (a scripted variant: scripted, scripted-v2, scripted-fit, ...; "
-              "planner experts are not served)"));
+        std::optional<sim::ScriptedPolicyConfig> expert;
+        if (!expert_name.empty()) {
+          auto variant = sim::IsScriptedVariant(expert_name)
+                             ? sim::ScriptedVariant(expert_name, layouts.front().capture)
+                             : absl::InvalidArgumentError("");
+          if (!variant.ok()) {
+            return absl::InvalidArgumentError(absl::StrCat(
+                "config.expert: \"", ShortText(expert_name),
+                "\" is not served (a scripted variant: scripted, scripted-v2, scripted-fit, "
+                "...; planner experts are not served)"));
+          }
+          expert = *variant;
         }
         ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config, owner, backend));
-        if (!expert_name.empty()) {
-          auto variant = sim::ScriptedVariant(expert_name, layouts.front().capture);
-          if (!variant.ok()) {
-            registry_->Destroy(hosted->id(), owner).IgnoreError();
-            return absl::InvalidArgumentError(
-                absl::StrCat("config.expert: ", variant.status().message()));
-          }
-          hosted->SetExpert(std::make_unique<sim::ScriptedPolicy>(hosted->spec(), *variant));
-        }
+        if (expert)
+          hosted->SetExpert(std::make_unique<sim::ScriptedPolicy>(hosted->spec(), *expert));
         if (absl::Status fits =
                 CheckReplyFits(*hosted, false, options_.max_reply_bytes, "config.num_envs");
             !fits.ok()) {

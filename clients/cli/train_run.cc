@@ -119,11 +119,7 @@ learner::TrainConfig TrainConfigOf(const runs::RunSpec& spec, const TrainDeploym
   tc.jump_start.drop_success = s.guide_drop_success;
   tc.dagger.squared_error = s.dagger_squared_error;
   tc.dagger.sac = s.dagger_sac;
-  tc.demos.fraction = s.demo_fraction;
-  tc.demos.pretrain_actor_steps = s.pretrain_actor_steps;
-  tc.demos.pretrain_critic_steps = s.pretrain_critic_steps;
-  tc.demos.bc_weight = s.bc_weight;
-  tc.demos.bc_anneal_episodes = s.bc_anneal_episodes;
+  tc.demos = runs::DemoSettingsOf(s);
   tc.actor_input_norm = s.actor_input_norm;
   if (spec.curriculum) {
     tc.curriculum = std::make_shared<const learner::CurriculumConfig>(*spec.curriculum);
