@@ -31,7 +31,7 @@ add_library(auvhunt_learner_service
 target_include_directories(auvhunt_learner_service PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_learner_service
   PUBLIC auvhunt_proto auvhunt_credentials auvhunt_common gRPC::grpc++ absl::synchronization absl::time
-  PRIVATE auvhunt_geometry auvhunt_curriculum auvhunt_algorithm auvhunt_runs nlohmann_json::nlohmann_json absl::strings
+  PRIVATE auvhunt_run_flags auvhunt_geometry auvhunt_curriculum auvhunt_algorithm auvhunt_runs nlohmann_json::nlohmann_json absl::strings
           absl::str_format OpenSSL::Crypto)
 
 add_executable(auvhunt-learner learner_main.cc)

@@ -11,10 +11,16 @@
 
 #include "absl/strings/match.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_replace.h"
+#include "clients/cli/episode_flags.h"
+#include "clients/cli/train_flags.h"
 #include "common/short_text.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
+#include "geometry/world.h"
 #include "learner/algorithm.h"
+#include "learner/demo_file.h"
+#include "sim/episode.h"
 
 namespace auvhunt::server {
 namespace fs = std::filesystem;
@@ -362,21 +368,38 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& r,
   return args;
 }
 
-void ReadCheckLine(const std::string& ok_line, RunRecord* record) {
-  std::string line = ok_line;
-  const size_t cap = line.rfind(", at most ");
-  if (cap != std::string::npos) {
-    record->wall_cap_s = std::atof(line.c_str() + cap + std::strlen(", at most ")) * 60;
-    line.resize(cap);
+absl::StatusOr<runs::RunSpec> RequestFlagsRunSpec(const v1::StartRunRequest& request,
+                                                  const std::string& demos_dir,
+                                                  const std::string& curricula_dir, bool remote) {
+  const std::string scenario = request.layout_json().empty() ? request.scenario() : "layout_json";
+  ASSIGN_OR_RETURN(std::vector<std::string> args,
+                   TrainArgs(request, scenario, demos_dir, curricula_dir));
+  args.erase(args.begin());  // "train"
+  auto spec = cli::RunSpecOfTrainArgs(args, remote);
+  if (!spec.ok()) {
+    return absl::Status(spec.status().code(),
+                        ShortText(AsFieldError(std::string(spec.status().message())), 500));
   }
-  const size_t comma = line.rfind(", ");
-  if (comma == std::string::npos) return;
-  const std::string budget = line.substr(comma + 2);
-  if (budget.find("env-steps") != std::string::npos) {
-    record->env_steps_target = std::atoll(budget.c_str());
-  } else {
-    record->episodes_target = std::atoi(budget.c_str());
+  return spec;
+}
+
+absl::Status CheckDemosFitRun(const runs::RunSpec& spec, const geometry::Layout& layout,
+                              const std::string& field) {
+  if (spec.stack.demos.empty()) return absl::OkStatus();
+  ASSIGN_OR_RETURN(std::shared_ptr<const geometry::World> world, geometry::World::Build(layout));
+  const sim::Episode episode(world, spec.episode);
+  // Messages name the uploaded file, not its path on the server.
+  const std::string name = fs::path(spec.stack.demos).filename().string();
+  auto named = [&](const std::string& message) {
+    return absl::InvalidArgumentError(
+        absl::StrCat(field, ": ", absl::StrReplaceAll(message, {{spec.stack.demos, name}})));
+  };
+  auto demos = learner::ReadDemos(spec.stack.demos);
+  if (!demos.ok()) return named(std::string(demos.status().message()));
+  if (absl::Status s = learner::CheckDemosMatch(*demos, episode.spec()); !s.ok()) {
+    return named(absl::StrCat(name, ": ", cli::EpisodeFlags::WithFlag(std::string(s.message()))));
   }
+  return absl::OkStatus();
 }
 
 double RunEtaSeconds(double work_s, double session_s, double wall_cap_s) {

@@ -9,6 +9,7 @@
 
 #include "absl/status/statusor.h"
 #include "auvhunt/v1/learner.pb.h"
+#include "geometry/layout.h"
 #include "runs/run_spec.h"
 #include "server/run_store.h"
 
@@ -36,6 +37,24 @@ absl::StatusOr<std::vector<std::string>> TrainArgs(const v1::StartRunRequest& re
                                                    const std::string& demos_dir,
                                                    const std::string& curricula_dir);
 
+// The run spec of a request given by its fields and options: their `train`
+// flags (TrainArgs) resolved in-process by the library `train` uses
+// (clients/cli/train_flags.h), no child process. The scenario of a
+// layout_json request is "layout_json" until the caller writes the layout
+// into the run's folder. `remote`: the run steps its episodes on the
+// service's world servers. Errors name the request's field (options[NAME]
+// for an option).
+absl::StatusOr<runs::RunSpec> RequestFlagsRunSpec(const v1::StartRunRequest& request,
+                                                  const std::string& demos_dir,
+                                                  const std::string& curricula_dir, bool remote);
+
+// OK when the demo file of `spec` (stack.demos, a path; none: OK) was
+// recorded in the episodes `spec` trains in on `layout` (hunters,
+// observation, channel); else INVALID_ARGUMENT naming `field` and the first
+// difference.
+absl::Status CheckDemosFitRun(const runs::RunSpec& spec, const geometry::Layout& layout,
+                              const std::string& field);
+
 // The run spec of a request's run_spec_json, parsed and checked in-process
 // (runs::RunSpec::Validate, no child process): every other field of the
 // request but the spec must be empty; the scenario must be a shipped name or
@@ -62,11 +81,6 @@ std::string ReadWholeFile(const std::string& path);
 // What went wrong, from a job's log: its last "auvhunt CMD: MESSAGE" line's
 // MESSAGE, else its first line (a flag parse error), else "".
 std::string ErrorLine(const std::string& log_path);
-
-// Reads `train --check`'s line, "ok: ALGO on SCENARIO, N episodes" or
-// "..., N env-steps", then ", at most M min" when its sessions are capped,
-// into the record's budget and cap.
-void ReadCheckLine(const std::string& ok_line, RunRecord* record);
 
 // A run's ETA in seconds: `work_s`, what is left of its budget at its recent
 // rate, cut to what is left of its session's cap `wall_cap_s` (0: none)

@@ -22,6 +22,7 @@
 #include "geometry/scenarios.h"
 #include "learner/algorithm.h"
 #include "nlohmann/json.hpp"
+#include "proto/credentials.h"
 #include "server/guarded_call.h"
 #include "server/job_requests.h"
 
@@ -44,6 +45,9 @@ v1::RunState ToProto(RunState state) {
   }
   return v1::RUN_STATE_UNSPECIFIED;
 }
+
+// How long StartRun waits for each of the service's world servers to answer.
+constexpr double kWorldProbeSeconds = 10.0;
 
 double NowUnix() {
   return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
@@ -199,49 +203,42 @@ void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
   ended_.SignalAll();
 }
 
-std::vector<std::string> LearnerServiceImpl::RunArgs(const v1::StartRunRequest& request,
-                                                     const std::string& scenario) const {
-  std::vector<std::string> args =
-      *TrainArgs(request, scenario, store_->DemosDir(), store_->CurriculaDir());
-  const std::vector<std::string> worlds = WorldFlags();
-  args.insert(args.end(), worlds.begin(), worlds.end());
-  return args;
+absl::Status LearnerServiceImpl::ProbeWorlds() const {
+  if (options_.worlds.empty()) return absl::OkStatus();
+  for (const std::string& address :
+       std::vector<std::string>(absl::StrSplit(options_.worlds, ','))) {
+    auto channel = wire::OpenChannel(address, options_.world_security);
+    if (!channel.ok()) {
+      return absl::UnavailableError(
+          absl::StrCat("the service's --world: ", channel.status().message()));
+    }
+    const auto deadline = std::chrono::system_clock::now() +
+                          std::chrono::milliseconds(static_cast<int>(kWorldProbeSeconds * 1000));
+    if (!(*channel)->WaitForConnected(deadline)) {
+      return absl::UnavailableError(absl::StrCat("the service's --world: no world server at ",
+                                                 address, " (not reachable within ",
+                                                 kWorldProbeSeconds, " s)"));
+    }
+  }
+  return absl::OkStatus();
 }
 
-absl::StatusOr<std::string> LearnerServiceImpl::CheckRunSetup(const v1::StartRunRequest& request,
-                                                              const std::string& check_dir) {
-  std::string scenario = request.scenario();
-  if (!request.layout_json().empty()) {
-    scenario = check_dir + "/layout.json";
-    RETURN_IF_ERROR(WriteFileAtomically(scenario, request.layout_json()));
-  }
-  ChildSpec check;
-  check.argv = {options_.auvhunt_binary};
-  const std::vector<std::string> args = RunArgs(request, scenario);
-  check.argv.insert(check.argv.end(), args.begin(), args.end());
-  check.argv.insert(check.argv.end(), {"--out", check_dir + "/run", "--check"});
-  check.log_file = check_dir + "/check.log";
-  ASSIGN_OR_RETURN(const ChildExit exit, children_->RunToEnd(check, options_.check_timeout_s));
-  if (exit.ok()) return ReadWholeFile(check.log_file);
-  const std::string why = ErrorLine(check.log_file);
-  if (!options_.worlds.empty() && absl::StrContains(why, "server")) {
-    return absl::UnavailableError(absl::StrCat("the service's --world: ", why));
-  }
-  return absl::InvalidArgumentError(AsFieldError(why.empty() ? "the run cannot be set up" : why));
-}
-
-absl::Status LearnerServiceImpl::StartRunFromSpec(const v1::StartRunRequest& request,
-                                                  const std::string& owner, v1::Run* reply) {
-  ASSIGN_OR_RETURN(const runs::RunSpec spec, RequestRunSpec(request, store_->DemosDir()));
-  RETURN_IF_ERROR(TakeRunSlot(owner));
+absl::Status LearnerServiceImpl::LaunchRunSpec(runs::RunSpec spec, const NewRun& run,
+                                               v1::Run* reply) {
+  RETURN_IF_ERROR(ProbeWorlds());
+  RETURN_IF_ERROR(TakeRunSlot(run.owner));
   bool launched = false;
   auto release = absl::MakeCleanup([&] {
-    if (!launched) ReleaseRunSlot(owner);
+    if (!launched) ReleaseRunSlot(run.owner);
   });
   ASSIGN_OR_RETURN(const std::string id, store_->NewRunId());
   const std::string dir = store_->RunDir(id);
   std::error_code ec;
   fs::create_directories(dir, ec);
+  if (!run.layout_json.empty()) {
+    spec.scenario = dir + "/layout.json";
+    RETURN_IF_ERROR(WriteFileAtomically(spec.scenario, run.layout_json));
+  }
   const std::string spec_file = dir + "/run_spec.json";
   RETURN_IF_ERROR(WriteFileAtomically(spec_file, runs::RunSpecToJson(spec)));
   RunRecord record;
@@ -250,9 +247,9 @@ absl::Status LearnerServiceImpl::StartRunFromSpec(const v1::StartRunRequest& req
   const std::vector<std::string> worlds = WorldFlags();
   record.args.insert(record.args.end(), worlds.begin(), worlds.end());
   record.algorithm = learner::AlgorithmName(spec.learner.algorithm);
-  record.scenario = spec.scenario;
+  record.scenario = run.scenario_label;
   record.created_unix_s = NowUnix();
-  record.owner = owner;
+  record.owner = run.owner;
   if (learner::IsOnPolicy(spec.learner.algorithm)) {
     record.env_steps_target = spec.learner.mappo.env_steps;
   } else {
@@ -265,76 +262,66 @@ absl::Status LearnerServiceImpl::StartRunFromSpec(const v1::StartRunRequest& req
   return Fill(stored, reply);
 }
 
+absl::Status LearnerServiceImpl::StartRunFromFields(const v1::StartRunRequest& request,
+                                                    const std::string& owner, v1::Run* reply) {
+  const bool by_name = !request.scenario().empty(), by_json = !request.layout_json().empty();
+  if (by_name == by_json) {
+    return absl::InvalidArgumentError("scenario or layout_json: give exactly one");
+  }
+  geometry::Layout layout;
+  if (by_name) {
+    RETURN_IF_ERROR(CheckScenarioName("scenario", request.scenario()));
+  } else {
+    auto parsed = geometry::ParseLayout(request.layout_json());
+    if (!parsed.ok()) {
+      return absl::InvalidArgumentError(absl::StrCat("layout_json: ", parsed.status().message()));
+    }
+    if (parsed->octomap) {
+      return absl::InvalidArgumentError(
+          "layout_json.octomap: server-side map files cannot be named by a remote client");
+    }
+    layout = *std::move(parsed);
+  }
+  ASSIGN_OR_RETURN(runs::RunSpec spec,
+                   RequestFlagsRunSpec(request, store_->DemosDir(), store_->CurriculaDir(),
+                                       !options_.worlds.empty()));
+  if (!spec.stack.demos.empty()) {
+    if (by_name) {
+      ASSIGN_OR_RETURN(auto set, geometry::LoadLayoutSet(request.scenario()));
+      layout = set.front();
+    }
+    RETURN_IF_ERROR(CheckDemosFitRun(spec, layout, "demos"));
+  }
+  NewRun run;
+  run.owner = owner;
+  run.scenario_label = by_name ? request.scenario() : "layout_json";
+  run.layout_json = request.layout_json();
+  return LaunchRunSpec(std::move(spec), run, reply);
+}
+
+absl::Status LearnerServiceImpl::StartRunFromSpec(const v1::StartRunRequest& request,
+                                                  const std::string& owner, v1::Run* reply) {
+  ASSIGN_OR_RETURN(runs::RunSpec spec, RequestRunSpec(request, store_->DemosDir()));
+  if (!spec.stack.demos.empty()) {
+    ASSIGN_OR_RETURN(auto set, geometry::LoadLayoutSet(spec.scenario));
+    RETURN_IF_ERROR(CheckDemosFitRun(spec, set.front(), "run_spec_json.stack.demos"));
+  }
+  NewRun run;
+  run.owner = owner;
+  run.scenario_label = spec.scenario;
+  return LaunchRunSpec(std::move(spec), run, reply);
+}
+
 grpc::Status LearnerServiceImpl::StartRun(grpc::ServerContext* context,
                                           const v1::StartRunRequest* request, v1::Run* reply) {
-  return GuardedCall(
-      "StartRun", options_.tokens, *context, [&](const std::string& token) -> absl::Status {
-        const std::string owner = OwnerOf(token);
-        if (!request->run_spec_json().empty()) {
-          return StartRunFromSpec(*request, owner, reply);
-        }
-        const bool by_name = !request->scenario().empty(),
-                   by_json = !request->layout_json().empty();
-        if (by_name == by_json) {
-          return absl::InvalidArgumentError("scenario or layout_json: give exactly one");
-        }
-        if (by_name) RETURN_IF_ERROR(CheckScenarioName("scenario", request->scenario()));
-        if (by_json) {
-          auto layout = geometry::ParseLayout(request->layout_json());
-          if (!layout.ok()) {
-            return absl::InvalidArgumentError(
-                absl::StrCat("layout_json: ", layout.status().message()));
-          }
-          if (layout->octomap) {
-            return absl::InvalidArgumentError(
-                "layout_json.octomap: server-side map files cannot be named by a remote client");
-          }
-        }
-        // Checked before a folder exists: the flags a request gives.
-        RETURN_IF_ERROR(
-            TrainArgs(*request, "x", store_->DemosDir(), store_->CurriculaDir()).status());
-        RETURN_IF_ERROR(TakeRunSlot(owner));
-        bool launched = false;
-        auto release = absl::MakeCleanup([&] {
-          if (!launched) ReleaseRunSlot(owner);
-        });
-        // The setup check runs in a folder of its own: a refused request
-        // uses up no run id.
-        ASSIGN_OR_RETURN(const std::string check_dir, store_->NewCheckDir());
-        auto drop_check = absl::MakeCleanup([&] {
-          std::error_code ec;
-          fs::remove_all(check_dir, ec);
-        });
-        // "ok: ALGO on SCENARIO, N episodes" or (MAPPO) "..., N env-steps"
-        ASSIGN_OR_RETURN(const std::string ok_line, CheckRunSetup(*request, check_dir));
-        ASSIGN_OR_RETURN(const std::string id, store_->NewRunId());
-        const std::string dir = store_->RunDir(id);
-        std::string scenario_arg = request->scenario();
-        std::error_code moved;
-        if (by_json) {
-          scenario_arg = dir + "/layout.json";
-          fs::rename(check_dir + "/layout.json", scenario_arg, moved);
-        }
-        if (!moved) fs::rename(check_dir + "/check.log", dir + "/check.log", moved);
-        if (moved) {
-          return absl::InternalError(absl::StrCat("--runs: cannot move the checked run into ", dir,
-                                                  ": ", moved.message()));
-        }
-        const std::vector<std::string> full = RunArgs(*request, scenario_arg);
-        RunRecord record;
-        record.run_id = id;
-        record.args = full;
-        record.algorithm = request->algorithm().empty() ? "sac" : request->algorithm();
-        record.scenario = by_name ? request->scenario() : "layout_json";
-        record.created_unix_s = NowUnix();
-        record.owner = owner;
-        ReadCheckLine(ok_line, &record);
-        launched = true;  // Launch releases the slot when it fails
-        RETURN_IF_ERROR(Launch(record, /*resume=*/false));
-        auto stored = store_->Get(id);
-        RETURN_IF_ERROR(stored.status());
-        return Fill(*stored, reply);
-      });
+  return GuardedCall("StartRun", options_.tokens, *context,
+                     [&](const std::string& token) -> absl::Status {
+                       const std::string owner = OwnerOf(token);
+                       if (!request->run_spec_json().empty()) {
+                         return StartRunFromSpec(*request, owner, reply);
+                       }
+                       return StartRunFromFields(*request, owner, reply);
+                     });
 }
 
 grpc::Status LearnerServiceImpl::WatchRun(grpc::ServerContext* context,

@@ -18,6 +18,7 @@
 #include "auvhunt/v1/learner.grpc.pb.h"
 #include "proto/credentials.h"
 #include "proto/security.h"
+#include "runs/run_spec.h"
 #include "server/child_processes.h"
 #include "server/run_store.h"
 
@@ -33,7 +34,6 @@ struct LearnerServiceOptions {
   // it has tokens (--max-runs-per-token).
   int max_runs_per_token = 0;
   int max_evaluations = 2;                      // evaluations at once
-  double check_timeout_s = 300.0;               // the setup check of StartRun
   double stop_timeout_s = 300.0;                // StopRun's wait for the checkpoint
   double demos_timeout_s = 3600.0;              // a RecordDemos job
   int64_t max_upload_bytes = int64_t{1} << 30;  // one demo file
@@ -74,21 +74,29 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   // Starts `record`'s training process (`resume`: from its checkpoint) and
   // records it as running. The caller holds a slot (slots_).
   absl::Status Launch(RunRecord record, bool resume);
-  // The `auvhunt train` flags of `request` with `scenario` (a name, or its
-  // layout's file) and the service's world flags.
-  std::vector<std::string> RunArgs(const v1::StartRunRequest& request,
-                                   const std::string& scenario) const;
-  // `auvhunt train --check` of `request` in `check_dir` (its layout_json
-  // written there as layout.json, its log as check.log): the check's "ok: ..."
-  // output, or the error as the request's field (UNAVAILABLE for the
-  // service's world servers).
+  // What a new run is besides its spec: who starts it, what its record calls
+  // the scenario, and the layout a layout_json request gives (written into
+  // the run's folder, the spec's scenario set to that file).
+  struct NewRun {
+    std::string owner, scenario_label, layout_json;
+  };
+  // OK when every world server of the service answers within
+  // kWorldProbeSeconds; else UNAVAILABLE naming the address.
+  absl::Status ProbeWorlds() const;
+  // Writes `spec` into a new run's folder (run_spec.json) and starts
+  // `train --run-spec` on it with the service's world flags. The run's budget
+  // and cap are the spec's.
+  absl::Status LaunchRunSpec(runs::RunSpec spec, const NewRun& run, v1::Run* reply);
+  // StartRun of a request given by fields and options: their flags resolved
+  // into a spec in-process (RequestFlagsRunSpec), its demo file checked
+  // against the run's episodes, then LaunchRunSpec. No child process runs
+  // before the run's own.
+  absl::Status StartRunFromFields(const v1::StartRunRequest& request, const std::string& owner,
+                                  v1::Run* reply);
   // StartRun of a request with run_spec_json: the spec checked in-process
-  // (RequestRunSpec), written into the new run's folder, and trained by
-  // `train --run-spec` (no setup check in a child process).
+  // (RequestRunSpec), then LaunchRunSpec.
   absl::Status StartRunFromSpec(const v1::StartRunRequest& request, const std::string& owner,
                                 v1::Run* reply);
-  absl::StatusOr<std::string> CheckRunSetup(const v1::StartRunRequest& request,
-                                            const std::string& check_dir);
   // The child's end: the run's state from its exit and its files.
   void RunEnded(const std::string& run_id, ChildExit exit);
   // The run `run_id` if `owner` (OwnerOf a token) started it, else NOT_FOUND:

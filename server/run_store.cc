@@ -153,7 +153,8 @@ absl::Status RunStore::Open() {
     fs::create_directories(dir, ec);
     if (ec) return absl::InternalError(absl::StrCat("--runs: ", dir, ": ", ec.message()));
   }
-  // What a kill during Remove or a setup check left behind.
+  // What a kill during Remove left behind (and the setup checks' folders
+  // that earlier versions made).
   fs::remove_all(fs::path(root_) / "deleted", ec);
   fs::remove_all(fs::path(root_) / "checks", ec);
   ec.clear();
@@ -217,22 +218,6 @@ absl::Status RunStore::Remove(const std::string& run_id) {
   runs_.erase(it);
   fs::remove_all(gone, ec);  // what is left, Open() removes
   return absl::OkStatus();
-}
-
-absl::StatusOr<std::string> RunStore::NewCheckDir() {
-  absl::MutexLock lock(&mu_);
-  std::error_code ec;
-  fs::create_directories(fs::path(root_) / "checks", ec);
-  for (;; ++next_check_) {
-    const fs::path dir = fs::path(root_) / "checks" / absl::StrFormat("check-%d", next_check_);
-    if (fs::create_directory(dir, ec)) {
-      ++next_check_;
-      return dir.string();
-    }
-    if (ec)
-      return absl::InternalError(
-          absl::StrCat("--runs: cannot make ", dir.string(), ": ", ec.message()));
-  }
 }
 
 absl::StatusOr<std::string> RunStore::NewRunId() {

@@ -78,9 +78,6 @@ class RunStore {
 
   // A fresh run id (run-000001, ...) whose folder is made.
   absl::StatusOr<std::string> NewRunId();
-  // A fresh folder for a request's setup check (root/checks/check-N), so a
-  // refused request uses up no run id; Open() removes what is left there.
-  absl::StatusOr<std::string> NewCheckDir();
 
   // Writes `record` (atomically) and keeps it.
   absl::Status Put(const RunRecord& record);
@@ -108,7 +105,6 @@ class RunStore {
   mutable absl::Mutex mu_;
   std::map<std::string, RunRecord> runs_ ABSL_GUARDED_BY(mu_);
   int next_id_ ABSL_GUARDED_BY(mu_) = 1;
-  int next_check_ ABSL_GUARDED_BY(mu_) = 1;
 };
 
 }  // namespace auvhunt::server

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "absl/status/statusor.h"
+#include "clients/cli/episode_flags.h"
 #include "geometry/layout.h"
 #include "geometry/world.h"
 #include "learner/exported_actor.h"
@@ -27,49 +28,6 @@ class Option;
 }  // namespace CLI
 
 namespace auvhunt::cli {
-
-// The episode flags every command shares: --delay, --update-period,
-// --delay-warmup, --loss, --extra-latency, --reward, --team-potential,
-// --relative-bearing. A flag
-// changes the episode configuration only when the user passed it, so what a
-// command starts from (its defaults, or a checkpoint's configuration) holds
-// otherwise.
-class EpisodeFlags {
- public:
-  // Registers the flags on `command`, their help naming `defaults`'s values.
-  void Register(CLI::App* command, const sim::EpisodeConfig& defaults);
-
-  // Applies the flags the user passed to `episode`. With `adopted_from`
-  // (a checkpoint's name), every passed flag that changes a value is noted
-  // in `*overrides` ("--delay 4 (the checkpoint has 2)"). INVALID_ARGUMENT
-  // naming the flag for a bad value.
-  absl::Status Apply(sim::EpisodeConfig* episode, const std::string& adopted_from = "",
-                     std::vector<std::string>* overrides = nullptr) const;
-
-  // `message` (a sim::SpecDifference) with the flag that sets the episode
-  // field it names added: "episode.evader_velocity is true there but false
-  // here" + " (--evader-velocity)". Unchanged when it names no such field.
-  static std::string WithFlag(const std::string& message);
-
- private:
-  sim::EpisodeConfig values_;
-  std::string warmup_ = "true";
-  std::string reward_ = "paper";
-  CLI::Option* delay_ = nullptr;
-  CLI::Option* update_period_ = nullptr;
-  CLI::Option* warmup_flag_ = nullptr;
-  CLI::Option* loss_ = nullptr;
-  CLI::Option* extra_latency_ = nullptr;
-  CLI::Option* reward_flag_ = nullptr;
-  CLI::Option* relative_bearing_ = nullptr;
-  CLI::Option* team_potential_ = nullptr;
-  CLI::Option* evader_velocity_ = nullptr;
-  CLI::Option* ring_progress_ = nullptr;
-  CLI::Option* ring_gaps_ = nullptr;
-};
-
-// Registers --backend (StackConfig::backend) on `command`, into `backend`.
-void AddBackendFlag(CLI::App* command, std::string* backend);
 
 // Applies evaluation protocol `protocol` to a batch: "frozen" (and
 // "finetune", which evaluates the same episodes while learning) turn start

@@ -6,14 +6,7 @@
 #include <memory>
 
 #include "absl/strings/str_cat.h"
-#include "clients/cli/env_stack.h"
 #include "common/status_macros.h"
-#include "learner/demo_file.h"
-#include "learner/demo_render.h"
-#include "learner/group_predictor.h"
-#include "learner/group_predictor_factory.h"
-#include "learner/group_state.h"
-#include "learner/predicting_env.h"
 
 namespace auvhunt::cli {
 namespace {
@@ -83,42 +76,6 @@ std::string LearningFlags::EntropyFlagPassed() const {
   if (Passed(target_entropy_flag_)) return "--target-entropy";
   if (Passed(no_entropy_backup_flag_)) return "--no-entropy-backup";
   return "";
-}
-
-absl::Status LearningFlags::LoadDemos(const sim::EnvSpec& spec, learner::TrainConfig* c) const {
-  if (demos_.empty()) return absl::OkStatus();
-  return LoadDemoFile(demos_, spec, c);
-}
-
-absl::Status LoadDemoFile(const std::string& file, const sim::EnvSpec& spec,
-                          learner::TrainConfig* c) {
-  auto demos = learner::ReadDemos(file);
-  if (!demos.ok())
-    return absl::Status(demos.status().code(), absl::StrCat("--demos: ", demos.status().message()));
-  if (absl::Status s = learner::CheckDemosMatch(*demos, spec); !s.ok()) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--demos ", file, ": ", EpisodeFlags::WithFlag(std::string(s.message()))));
-  }
-  std::shared_ptr<learner::GroupPredictor> frozen;
-  if (learner::PredictingEnv::IsLearned(c->predictor) && !demos->header.predictor_from.empty()) {
-    learner::GroupPredictorConfig gc;
-    gc.kind = c->predictor;
-    gc.state_dim = learner::kGroupNumbersPerHunter * spec.num_hunters;
-    ASSIGN_OR_RETURN(auto model, learner::MakeGroupPredictor(gc));
-    RETURN_IF_ERROR(model->Load(demos->header.predictor_from));
-    frozen = std::move(model);
-  }
-  ASSIGN_OR_RETURN(learner::RenderedDemos rendered,
-                   learner::RenderDemos(*demos, c->predictor, frozen));
-  c->demos.file = file;
-  c->demos.view = rendered.view;
-  c->demos.rows = std::move(rendered.rows);
-  std::fprintf(stderr,
-               "demos: %d episodes of %s (%d captured), %lld transitions, rendered through the "
-               "%s view\n",
-               rendered.episodes, demos->header.policy.c_str(), rendered.successes,
-               static_cast<long long>(c->demos.rows->size()), c->demos.view.c_str());
-  return absl::OkStatus();
 }
 
 }  // namespace auvhunt::cli

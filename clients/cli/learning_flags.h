@@ -1,15 +1,14 @@
 // The `train` flags of the learning variants of
 // docs/model.md#learning-from-the-scripted-hunters: the critic's LayerNorm and
 // entropy options, and demonstrations (file, minibatch share, pretraining,
-// Q-filtered cloning). Registered on `train`, applied to its TrainConfig once
-// the training env's spec is known.
+// Q-filtered cloning). Registered on `train`, applied to its TrainConfig.
 #ifndef AUVHUNT_CLIENTS_CLI_LEARNING_FLAGS_H_
 #define AUVHUNT_CLIENTS_CLI_LEARNING_FLAGS_H_
 
 #include <string>
 
 #include "absl/status/status.h"
-#include "learner/trainer.h"
+#include "learner/train_config.h"
 #include "sim/env_config.h"
 
 namespace CLI {
@@ -19,12 +18,6 @@ class Option;
 
 namespace auvhunt::cli {
 
-// Loads demo file `file`, checks it against `spec` (the training env's,
-// naming the first differing field and its flag) and renders it through
-// `config->predictor`'s slot into config->demos. Errors name --demos.
-absl::Status LoadDemoFile(const std::string& file, const sim::EnvSpec& spec,
-                          learner::TrainConfig* config);
-
 class LearningFlags {
  public:
   void Register(CLI::App* command);
@@ -33,11 +26,6 @@ class LearningFlags {
   // INVALID_ARGUMENT naming the flag for a bad value, or for a demo setting
   // without a demo file (`demos_recorded`: the run records its own).
   absl::Status ApplySac(learner::TrainConfig* config, bool demos_recorded = false) const;
-
-  // Loads, checks against `spec` (the training env's, naming the first
-  // differing field) and renders the demo file through `config->predictor`'s
-  // slot. Nothing is written. No-op without --demos.
-  absl::Status LoadDemos(const sim::EnvSpec& spec, learner::TrainConfig* config) const;
 
   const std::string& demos_file() const { return demos_; }
   // The entropy flag passed (--target-entropy, --no-entropy-backup: SAC's

@@ -12,10 +12,13 @@
 #include "clients/cli/demo_recording.h"
 #include "clients/cli/env_stack.h"
 #include "clients/cli/learning_flags.h"
+#include "clients/cli/train_flags.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "learner/checkpoint.h"
 #include "learner/demo_file.h"
+#include "learner/demo_render.h"
+#include "learner/group_predictor.h"
 #include "learner/group_predictor_factory.h"
 #include "learner/group_state.h"
 #include "learner/predicting_env.h"
@@ -26,65 +29,39 @@
 namespace auvhunt::cli {
 namespace {
 
-// The flag each field of the learner's configuration (learner::TrainConfig,
-// SacConfig, MaddpgConfig, MappoConfig, the batch) and of a run spec's stack
-// is set by, without the spec's section ("learner.sac.", "stack.", ...): the
-// one table a library error's field is named by (the learner service maps
-// the flag to options[flag] in turn). A new field gets its row here.
-constexpr std::pair<const char*, const char*> kFieldFlags[] = {
-    {"scenario", "--scenario"},
-    {"backend", "--backend"},
-    {"algorithm", "--algo"},
-    {"episodes", "--episodes"},
-    {"warmup_steps", "--warmup"},
-    {"updates_per_step", "--updates-per-step"},
-    {"eval_every", "--eval-every"},
-    {"eval_episodes", "--eval-episodes"},
-    {"max_wall_s", "--max-minutes"},
-    {"seed", "--seed"},
-    {"residual_base", "--residual"},
-    {"residual_scale", "--residual-scale"},
-    {"num_envs", "--envs"},
-    {"hidden", "--hidden"},
-    {"batch_size", "--batch-size"},
-    {"actor_lr", "--lr"},
-    {"critic_lr", "--lr"},
-    {"alpha_lr", "--lr"},
-    {"lr", "--lr"},
-    {"layout", "--networks"},
-    {"critic", "--critic"},
-    {"critic_layer_norm", "--critic-layer-norm"},
-    {"entropy_backup", "--no-entropy-backup"},
-    {"initial_alpha", "--initial-alpha"},
-    {"target_entropy", "--target-entropy"},
-    {"noise_start", "--noise"},
-    {"noise_end", "--noise-end"},
-    {"noise_decay_transitions", "--noise-decay"},
-    {"env_steps", "--env-steps"},
-    {"rollout_steps", "--rollout-steps"},
-    {"epochs", "--ppo-epochs"},
-    {"minibatches", "--minibatches"},
-    {"clip", "--clip"},
-    {"entropy_coef", "--entropy-coef"},
-    {"eval_every_steps", "--eval-every-steps"},
-    {"delay.loss_probability", "--loss"},
-    {"delay.extra_latency_max", "--extra-latency"},
-    {"delay.latency", "--delay"},
-    {"delay.update_period", "--update-period"},
-    {"predictor", "--predictor"},
-    {"guide", "--guide"},
-    {"guide_steps", "--guide-steps"},
-    {"dagger_expert", "--dagger"},
-    {"dagger_squared_error", "--dagger-loss"},
-    {"dagger_sac", "--dagger-learner"},
-    {"demos", "--demos"},
-    {"demo_fraction", "--demo-fraction"},
-    {"actor_input_norm", "--actor-input-norm"},
-};
-
-// The run spec's sections, stripped before a field is looked up.
-constexpr const char* kSections[] = {"learner.sac.", "learner.maddpg.", "learner.mappo.",
-                                     "learner.",     "stack.",          "episode."};
+// Loads demo file `file`, checks it against `spec` (the training env's,
+// naming the first differing field and its flag) and renders it through
+// `config->predictor`'s slot into config->demos. Errors name --demos.
+absl::Status LoadDemoFile(const std::string& file, const sim::EnvSpec& spec,
+                          learner::TrainConfig* c) {
+  auto demos = learner::ReadDemos(file);
+  if (!demos.ok())
+    return absl::Status(demos.status().code(), absl::StrCat("--demos: ", demos.status().message()));
+  if (absl::Status s = learner::CheckDemosMatch(*demos, spec); !s.ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--demos ", file, ": ", EpisodeFlags::WithFlag(std::string(s.message()))));
+  }
+  std::shared_ptr<learner::GroupPredictor> frozen;
+  if (learner::PredictingEnv::IsLearned(c->predictor) && !demos->header.predictor_from.empty()) {
+    learner::GroupPredictorConfig gc;
+    gc.kind = c->predictor;
+    gc.state_dim = learner::kGroupNumbersPerHunter * spec.num_hunters;
+    ASSIGN_OR_RETURN(auto model, learner::MakeGroupPredictor(gc));
+    RETURN_IF_ERROR(model->Load(demos->header.predictor_from));
+    frozen = std::move(model);
+  }
+  ASSIGN_OR_RETURN(learner::RenderedDemos rendered,
+                   learner::RenderDemos(*demos, c->predictor, frozen));
+  c->demos.file = file;
+  c->demos.view = rendered.view;
+  c->demos.rows = std::move(rendered.rows);
+  std::fprintf(stderr,
+               "demos: %d episodes of %s (%d captured), %lld transitions, rendered through the "
+               "%s view\n",
+               rendered.episodes, demos->header.policy.c_str(), rendered.successes,
+               static_cast<long long>(c->demos.rows->size()), c->demos.view.c_str());
+  return absl::OkStatus();
+}
 
 int Fail(const absl::Status& status, bool as_flag) {
   const absl::Status shown = as_flag ? AsTrainFlag(status) : status;
@@ -361,25 +338,6 @@ void PrintCheckLine(const learner::TrainConfig& tc) {
 }
 
 }  // namespace
-
-absl::Status AsTrainFlag(const absl::Status& status, bool dash_unknown) {
-  if (status.ok()) return status;
-  const std::string message(status.message());
-  if (message.rfind("--", 0) == 0) return status;
-  std::string field = message.substr(0, message.find(':'));
-  const std::string rest = message.substr(field.size());
-  for (const char* section : kSections) {
-    if (field.rfind(section, 0) == 0) {
-      field = field.substr(std::string(section).size());
-      break;
-    }
-  }
-  for (const auto& [name, flag] : kFieldFlags) {
-    if (field == name) return absl::Status(status.code(), absl::StrCat(flag, rest));
-  }
-  if (!dash_unknown) return status;
-  return absl::Status(status.code(), absl::StrCat("--", message));
-}
 
 int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& d) {
   // The flags' spec names flags in its errors; a spec file its fields.

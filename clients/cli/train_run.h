@@ -35,14 +35,6 @@ struct TrainDeployment {
 // 2 after printing "auvhunt train: " and the error).
 int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& deployment);
 
-// An error about a field of the learner's configuration or of a run spec
-// ("num_envs: must be ...", "learner.sac.hidden: ...", "stack.guide: ..."),
-// as one about the `train` flag that sets it ("--envs: must be ...",
-// "--hidden: ...", "--guide: ..."): the one table from fields to flags. Any
-// other error unchanged, or, with `dash_unknown`, named as the flag of the
-// same name ("--" in front).
-absl::Status AsTrainFlag(const absl::Status& status, bool dash_unknown = false);
-
 }  // namespace auvhunt::cli
 
 #endif  // AUVHUNT_CLIENTS_CLI_TRAIN_RUN_H_

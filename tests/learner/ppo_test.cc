@@ -161,6 +161,32 @@ TEST(MappoAgentTest, LearningMovesTowardsPositiveAdvantages) {
   EXPECT_LT(after.policy_loss, 0.0);  // the surrogate improved from 0
 }
 
+// A loaded agent steps with the learning rate it is configured with, not the
+// saved optimiser's: a resume may lower it.
+TEST(MappoAgentTest, ALoadedAgentStepsWithItsOwnLearningRate) {
+  MappoConfig fast;
+  fast.hidden = 16;
+  fast.lr = 1e-2;
+  const fs::path dir = fs::temp_directory_path() / "auvhunt_mappo_lr_test";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  MappoAgent saved(2, 5, 7, fast, 3);
+  ASSERT_TRUE(saved.Save(dir.string()).ok());
+  MappoConfig slow = fast;
+  slow.lr = 1e-9;
+  MappoAgent agent(2, 5, 7, slow, 4);
+  ASSERT_TRUE(agent.Load(dir.string()).ok());
+  PpoBatch b = RandomBatch(64, 5, 7, &agent);
+  const double before = agent.ParameterChecksum();
+  agent.Learn(b);
+  EXPECT_NEAR(agent.ParameterChecksum(), before, 1e-4);
+  MappoAgent quick(2, 5, 7, fast, 4);
+  ASSERT_TRUE(quick.Load(dir.string()).ok());
+  quick.Learn(b);
+  EXPECT_GT(std::abs(quick.ParameterChecksum() - before), 1e-2);
+  fs::remove_all(dir);
+}
+
 struct MappoSetup {
   std::shared_ptr<const geometry::World> world =
       *geometry::World::Build(*geometry::LoadScenario("training"));

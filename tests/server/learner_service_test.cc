@@ -272,7 +272,8 @@ TEST_F(LearnerServiceTest, BadRequestsGetClearCodesAndTheServiceStaysUp) {
   bad.push_back({"a ladder file on the server", ShortRun(4), grpc::StatusCode::INVALID_ARGUMENT,
                  "options[curriculum]"});
   (*bad.back().request.mutable_options())["curriculum"] = "/etc/hosts";
-  // The learner's numbers are checked by `train --check`, named as options.
+  // The learner's numbers are checked in-process by the train flags'
+  // library, named as options.
   for (const auto& [flag, value] :
        std::vector<std::pair<std::string, std::string>>{{"max-minutes", "-1"},
                                                         {"max-minutes", "nan"},
@@ -374,9 +375,22 @@ TEST_F(LearnerServiceTest, DemosRecordedOnTheServiceAreWhatARunClones) {
   ASSERT_TRUE(started.ok()) << started.error_message();
   int messages = 0;
   EXPECT_EQ(WatchToEnd(run.run_id(), &messages), v1::RUN_STATE_FINISHED);
-  bool cloned = false;
-  for (const auto& a : run.args()) cloned |= a.find("chase.demos") != std::string::npos;
-  EXPECT_TRUE(cloned);
+  // The run's spec names the uploaded file.
+  const std::string spec =
+      Output("cat '" + (runs_ / "runs" / run.run_id() / "run_spec.json").string() + "'");
+  EXPECT_NE(spec.find("chase.demos"), std::string::npos) << spec;
+  // Demos of other episodes are refused by the field and the flag that differs.
+  v1::StartRunRequest other = run_request;
+  (*other.mutable_options())["evader-velocity"] = "";
+  v1::Run refused;
+  const grpc::Status mismatch = Start(other, &refused);
+  EXPECT_EQ(mismatch.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(mismatch.error_message().rfind("demos: chase.demos: ", 0), 0u)
+      << mismatch.error_message();
+  EXPECT_NE(mismatch.error_message().find("--evader-velocity"), std::string::npos)
+      << mismatch.error_message();
+  EXPECT_EQ(mismatch.error_message().find(runs_.string()), std::string::npos)
+      << "no server path: " << mismatch.error_message();
   // A bad name or policy is refused before anything runs.
   grpc::ClientContext bad_context;
   r.set_name("../escape");
@@ -635,23 +649,10 @@ TEST_F(LearnerServiceTest, EachTokenSeesItsOwnRunsAndHasItsOwnQuota) {
   fs::remove(tokens);
 }
 
-// A run's budget and session cap come from `train --check`'s line, and its
-// ETA is what is left of the budget at its rate, cut to what is left of the
-// session's cap (a run stopped by --max-minutes at 2 min shows no ETA past it).
+// A run's ETA is what is left of the budget at its rate, cut to what is left
+// of the session's cap (a run stopped by --max-minutes at 2 min shows no ETA
+// past it).
 TEST(LearnerServiceEtaTest, TheEtaIsTheBudgetsRestCutToTheSessionsCap) {
-  server::RunRecord mappo;
-  server::ReadCheckLine("ok: mappo on training, 8000000 env-steps, at most 120 min", &mappo);
-  EXPECT_EQ(mappo.env_steps_target, 8000000);
-  EXPECT_EQ(mappo.episodes_target, 0);
-  EXPECT_DOUBLE_EQ(mappo.wall_cap_s, 7200);
-  server::RunRecord sac;
-  server::ReadCheckLine("ok: sac on learn-chase, 7 episodes, at most 1.5 min", &sac);
-  EXPECT_EQ(sac.episodes_target, 7);
-  EXPECT_DOUBLE_EQ(sac.wall_cap_s, 90);
-  server::RunRecord uncapped;
-  server::ReadCheckLine("ok: sac on training, 300 episodes", &uncapped);
-  EXPECT_EQ(uncapped.episodes_target, 300);
-  EXPECT_EQ(uncapped.wall_cap_s, 0);
   EXPECT_DOUBLE_EQ(server::RunEtaSeconds(239, 0, 0), 239);    // no cap
   EXPECT_DOUBLE_EQ(server::RunEtaSeconds(239, 30, 120), 90);  // the cap comes first
   EXPECT_DOUBLE_EQ(server::RunEtaSeconds(50, 30, 120), 50);   // the budget comes first
