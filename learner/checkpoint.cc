@@ -125,7 +125,7 @@ ActorInfo DescribeActors(const TrainConfig& config, const sim::EnvSpec& spec,
   info.spec = spec;
   info.residual_base = config.residual_base;
   info.residual_scale = config.residual_base.empty() ? 0.0 : config.residual_scale;
-  info.options_json = DescribeLearner(config).dump();
+  info.run_spec_json = config.run_spec_json;
   return info;
 }
 

@@ -13,8 +13,7 @@ namespace auvhunt::learner {
 
 absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
   if (!info.spec) return absl::InvalidArgumentError("actors.json: the spec is required");
-  const sim::EpisodeConfig& e = info.spec->episode;
-  nlohmann::json j = {{"format", kActorsFormatV2},
+  nlohmann::json j = {{"format", kActorsFormatV3},
                       {"algorithm", info.algorithm},
                       {"scenario", info.scenario},
                       {"num_hunters", info.num_hunters},
@@ -22,19 +21,12 @@ absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info) {
                       {"hidden", info.hidden},
                       {"members", info.members},
                       {"outputs", info.outputs},
-                      {"observation", info.observation_names},
-                      {"latency", e.delay.latency},
-                      {"update_period", e.delay.update_period},
-                      {"reward", sim::RewardPresetName(e.reward)},
-                      {"relative_bearing", e.relative_bearing},
                       {"predictor", info.predictor},
-                      {"loss_probability", e.delay.loss_probability},
-                      {"extra_latency_max", e.delay.extra_latency_max},
                       {"env_spec", nlohmann::json::parse(sim::SpecToJson(*info.spec))}};
   if (!info.residual_base.empty()) {
     j["residual"] = {{"base", info.residual_base}, {"scale", info.residual_scale}};
   }
-  if (!info.options_json.empty()) j["options"] = nlohmann::json::parse(info.options_json);
+  if (!info.run_spec_json.empty()) j["run_spec"] = nlohmann::json::parse(info.run_spec_json);
   return WriteFileAtomically(dir + "/actors.json", j.dump(2) + "\n");
 }
 
@@ -64,10 +56,10 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
     in >> j;
     ActorInfo& i = actor.info_;
     i.format = j.value("format", std::string(kActorsFormatV1));
-    if (i.format != kActorsFormatV1 && i.format != kActorsFormatV2) {
+    if (i.format != kActorsFormatV1 && i.format != kActorsFormatV2 && i.format != kActorsFormatV3) {
       return absl::InvalidArgumentError(absl::StrCat(json_path, ": format: unknown \"", i.format,
                                                      "\" (", kActorsFormatV1, ", ", kActorsFormatV2,
-                                                     ")"));
+                                                     ", ", kActorsFormatV3, ")"));
     }
     i.algorithm = j.at("algorithm").get<std::string>();
     i.scenario = j.at("scenario").get<std::string>();
@@ -76,20 +68,21 @@ absl::StatusOr<ExportedActor> ExportedActor::Load(const std::string& dir) {
     i.hidden = j.at("hidden").get<int>();
     i.members = j.at("members").get<int>();
     i.outputs = j.value("outputs", 6);
-    i.observation_names = j.at("observation").get<std::vector<std::string>>();
     i.predictor = j.value("predictor", std::string("hold"));
     if (j.contains("residual")) {
       i.residual_base = j["residual"].at("base").get<std::string>();
       i.residual_scale = j["residual"].at("scale").get<double>();
     }
-    if (j.contains("options")) i.options_json = j["options"].dump();
-    if (i.format == kActorsFormatV2) {
+    if (j.contains("run_spec")) i.run_spec_json = j["run_spec"].dump();
+    if (i.format != kActorsFormatV1) {
       absl::StatusOr<sim::EnvSpec> spec = sim::SpecFromJson(j.at("env_spec").dump());
       if (!spec.ok())
         return absl::InvalidArgumentError(absl::StrCat(json_path, ": ", spec.status().message()));
       i.spec = *std::move(spec);
       i.episode = i.spec->episode;
+      for (const auto& f : i.spec->observation) i.observation_names.push_back(f.name);
     } else {
+      i.observation_names = j.at("observation").get<std::vector<std::string>>();
       absl::StatusOr<sim::EpisodeConfig> episode = EpisodeFromFields(j);
       if (!episode.ok()) {
         return absl::InvalidArgumentError(

@@ -24,6 +24,7 @@ namespace auvhunt::learner {
 
 inline constexpr char kActorsFormatV1[] = "auvhunt.actors.v1";
 inline constexpr char kActorsFormatV2[] = "auvhunt.actors.v2";
+inline constexpr char kActorsFormatV3[] = "auvhunt.actors.v3";
 
 // What a checkpoint says about its actors and the environment they were
 // trained in.
@@ -40,26 +41,28 @@ struct ActorInfo {
   std::vector<std::string> observation_names;
   std::string predictor = "hold";  // the observation's predictor slot in training
   // The training episodes' configuration (delay, channel, reward,
-  // observation variant, vehicle): the spec's in auvhunt.actors.v2 files;
-  // in auvhunt.actors.v1 files their fields over today's defaults (a lossless
-  // channel where they predate it).
+  // observation variant, vehicle): the spec's in auvhunt.actors.v2 and v3
+  // files; in auvhunt.actors.v1 files their fields over today's defaults (a
+  // lossless channel where they predate it).
   sim::EpisodeConfig episode;
-  // The training environment's whole spec (auvhunt.actors.v2 only).
+  // The training environment's whole spec (auvhunt.actors.v2 and v3).
   std::optional<sim::EnvSpec> spec;
-  // The file's format name: "auvhunt.actors.v1" or "auvhunt.actors.v2".
+  // The file's format name: "auvhunt.actors.v1", "…v2" or "…v3".
   std::string format;
   // Residual actors (docs/model.md#learning-from-the-scripted-hunters): the
   // scripted variant they add to and their scale ("" = plain actors). The
   // actors' observation then ends with the base's actions (sim::ResidualEnv).
   std::string residual_base;
   double residual_scale = 0.0;
-  // The training run's options as JSON (algorithm, critic, demos, guide, …;
-  // "" when the file predates it), for the record.
-  std::string options_json;
+  // The training run's description, a runs::RunSpec as JSON
+  // (docs/architecture.md#two-descriptions; auvhunt.actors.v3, "" when the
+  // run had none or the file predates it), for the record.
+  std::string run_spec_json;
 };
 
-// Writes actors.json describing `info` into `dir` (auvhunt.actors.v2: the
-// v1 fields, kept for older readers, and the spec; `info.spec` must be set).
+// Writes actors.json describing `info` into `dir` (auvhunt.actors.v3: the
+// network's sizes, the predictor slot and residual base, the environment's
+// spec and the run's spec; `info.spec` must be set).
 absl::Status WriteActorInfo(const std::string& dir, const ActorInfo& info);
 
 class ExportedActor {

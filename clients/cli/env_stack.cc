@@ -141,6 +141,10 @@ absl::StatusOr<LoadedActors> LoadActors(const std::string& path, const EpisodeFl
         checkpoint, "/actors.json is ", learner::kActorsFormatV1,
         ": its delay, channel, reward and observation variant are adopted, the rest of the "
         "episode configuration is today's default"));
+  } else if (info.format == learner::kActorsFormatV2) {
+    loaded.notes.push_back(absl::StrCat(checkpoint, "/actors.json is ", learner::kActorsFormatV2,
+                                        ": its episodes are its environment spec's, as in ",
+                                        learner::kActorsFormatV3, "; it records no run spec"));
   }
   RETURN_IF_ERROR(flags.Apply(&loaded.episode, "the checkpoint", &loaded.notes));
   return loaded;

@@ -397,6 +397,36 @@ TEST(CliTest, TrainRefusesEveryBadNumberByItsFlag) {
   EXPECT_FALSE(std::filesystem::exists(out + "/metrics.csv"));
 }
 
+// Exported actors (auvhunt.actors.v3) hold the run's spec, the one the flags
+// resolve to, and no flat copies of the environment's fields; a v2 folder
+// still evaluates, saying what it is.
+TEST(CliTest, ExportedActorsHoldTheirRunSpec) {
+  const std::string flags =
+      "--scenario learn-chase --episodes 2 --envs 2 --warmup 50 --hidden 16 --batch-size 32 "
+      "--eval-every 0";
+  const Result printed = RunCli("train --print-run-spec " + flags);
+  ASSERT_EQ(printed.exit_code, 0) << printed.output;
+  const std::string out = ::testing::TempDir() + "/actors-v3";
+  std::filesystem::remove_all(out);
+  const Result train = RunCli("train -q " + flags + " --out " + out);
+  ASSERT_EQ(train.exit_code, 0) << train.output;
+  const nlohmann::json actors =
+      nlohmann::json::parse(ReadFile(LatestCheckpoint(out) + "/actors.json"));
+  EXPECT_EQ(actors.at("format"), "auvhunt.actors.v3");
+  EXPECT_EQ(actors.at("run_spec"), nlohmann::json::parse(printed.output));
+  for (const char* flat : {"latency", "update_period", "reward", "relative_bearing",
+                           "loss_probability", "extra_latency_max", "observation", "options"}) {
+    EXPECT_FALSE(actors.contains(flat)) << flat;
+  }
+  const Result eval = RunCli("eval --checkpoint " + out + " --scenario learn-chase --episodes 2");
+  EXPECT_EQ(eval.exit_code, 0) << eval.output;
+  const std::string v2 =
+      std::string(AUVHUNT_SCENARIO_DIR) + "/../results/maddpg-curriculum-training-s1";
+  const Result old = RunCli("eval --checkpoint " + v2 + " --scenario training --episodes 1");
+  EXPECT_EQ(old.exit_code, 0) << old.output;
+  EXPECT_NE(old.output.find("is auvhunt.actors.v2"), std::string::npos) << old.output;
+}
+
 // A run is one runs::RunSpec: --print-run-spec prints what the flags
 // resolve to, --run-spec trains such a file with only the command's own
 // flags beside it, and a bad file is refused naming its dotted field.

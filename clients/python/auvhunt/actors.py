@@ -25,7 +25,7 @@ __all__ = ["ACTOR_FORMATS", "ActorError", "ExportedActor", "actor_folder",
            "load_actor"]
 
 #: The formats of actors.json this loader reads.
-ACTOR_FORMATS = ("auvhunt.actors.v1", "auvhunt.actors.v2")
+ACTOR_FORMATS = ("auvhunt.actors.v1", "auvhunt.actors.v2", "auvhunt.actors.v3")
 
 
 class ActorError(ValueError):
@@ -99,7 +99,8 @@ class ExportedActor:
 
     Attributes:
         folder: the folder read.
-        format: ``"auvhunt.actors.v1"`` or ``"auvhunt.actors.v2"``.
+        format: ``"auvhunt.actors.v1"``, ``"auvhunt.actors.v2"`` or
+            ``"auvhunt.actors.v3"``.
         algorithm, scenario: what trained them, and where.
         num_hunters (H), obs_dim (D), hidden, outputs (6 or 3): sizes.
         members: 1 (one network shared by the team) or H (one per hunter).
@@ -125,7 +126,11 @@ class ExportedActor:
         self.hidden = int(description["hidden"])
         self.members = int(description["members"])
         self.outputs = int(description.get("outputs", 6))
-        self.observation_names = list(description["observation"])
+        if "observation" in description:  # v1 and v2
+            self.observation_names = list(description["observation"])
+        else:  # v3: the environment's spec names them
+            self.observation_names = [
+                f["name"] for f in description["env_spec"]["observation"]]
         self.predictor = description.get("predictor", "hold")
         self.world_config = _world_config(description)
         self._layers = layers  # [(weight [E, in, out], bias [E, out])] * 3
