@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_join.h"
 #include "common/angles.h"
 #include "sim/pursuit.h"
 
@@ -45,11 +46,27 @@ std::string V2PartRemoved(const std::string& name) {
 
 }  // namespace
 
+std::vector<ScriptedVariantInfo> ScriptedVariants() {
+  std::vector<ScriptedVariantInfo> v = {
+      {"scripted-v2",
+       "the best hunters here: closes early, steers the evader inwards, rounds obstacles first"},
+      {"scripted", "the first scripted hunters, the reference of the paper's setting"}};
+  for (const char* part : kV2Parts) {
+    v.push_back({absl::StrCat(kV2Without, part), absl::StrCat("scripted-v2 without ", part)});
+  }
+  v.push_back({"scripted-fit", "scripted with its ring sized to the capture radius"});
+  v.push_back({"scripted-reactive", "memory ablation: only this step's sonar hits"});
+  v.push_back({"scripted-nomotion", "memory ablation: reactive, no evader motion estimate"});
+  v.push_back({"scripted-noprogress", "memory ablation: reactive, ring progress from fits"});
+  v.push_back({"scripted-memoryless", "memory ablation: all three"});
+  return v;
+}
+
 bool IsScriptedVariant(const std::string& name) {
-  return name == "scripted" || name == "scripted-fit" || name == "scripted-v2" ||
-         !V2PartRemoved(name).empty() || name == "scripted-reactive" ||
-         name == "scripted-nomotion" || name == "scripted-noprogress" ||
-         name == "scripted-memoryless";
+  for (const ScriptedVariantInfo& v : ScriptedVariants()) {
+    if (v.name == name) return true;
+  }
+  return false;
 }
 
 absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
@@ -66,11 +83,10 @@ absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
     return config;
   }
   if (name != "scripted-fit") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--policy: unknown scripted variant \"", name,
-                     "\" (scripted, scripted-v2, scripted-v2-without-PART, scripted-fit, "
-                     "scripted-reactive, scripted-nomotion, "
-                     "scripted-noprogress, scripted-memoryless)"));
+    std::vector<std::string> names;
+    for (const ScriptedVariantInfo& v : ScriptedVariants()) names.push_back(v.name);
+    return absl::InvalidArgumentError(absl::StrCat("--policy: unknown scripted variant \"", name,
+                                                   "\" (", absl::StrJoin(names, ", "), ")"));
   }
   RingPursuitConfig& p = config.pursuit;
   const double slot = std::hypot(p.capture_radius_m, p.capture_layer_m);

@@ -86,6 +86,16 @@ absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
 // True for the names ScriptedVariant accepts.
 bool IsScriptedVariant(const std::string& name);
 
+// A named variant and what it is, in a few words.
+struct ScriptedVariantInfo {
+  std::string name;
+  std::string summary;
+};
+// Every name ScriptedVariant accepts, in the order help texts list them
+// (scripted-v2, scripted, each scripted-v2-without-PART, scripted-fit, the
+// memory ablations).
+std::vector<ScriptedVariantInfo> ScriptedVariants();
+
 class ScriptedPolicy : public Policy {
  public:
   // For episodes of `spec`: its codec decodes the observation, its volume

@@ -30,6 +30,7 @@ add_library(auvhunt_cli_commands OBJECT
   demo_recording.cc
   env_stack.cc
   method_eval.cc
+  methods.cc
   train_run.cc
   trajectory_saver.cc
   server_flags.cc

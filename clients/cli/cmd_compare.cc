@@ -439,12 +439,13 @@ int RunCompare(const CompareOptions& opt, const std::string& command) {
     return Fail(absl::InvalidArgumentError(
         absl::StrCat("--protocol: unknown \"", opt.eval.protocol, "\" (frozen, finetune)")));
   }
+  const std::vector<MethodInfo> known = Methods();
   for (const auto& m : methods) {
-    if (!IsActorsFolder(m) && m != "ompl" && m != "ompl-v2" && !sim::IsScriptedVariant(m)) {
-      return Fail(absl::InvalidArgumentError(absl::StrCat(
-          "--methods: unknown \"", m,
-          "\" (a scripted variant such as scripted or scripted-v2, ompl, ompl-v2, or a run "
-          "folder)")));
+    const MethodInfo* method = FindMethod(known, m);
+    const bool by_name = method != nullptr && (method->kind == MethodKind::kScripted ||
+                                               method->kind == MethodKind::kPlanner);
+    if (!IsActorsFolder(m) && !by_name) {
+      return Fail(UnknownMethod("--methods", m, ComparedKinds(), "or a run folder"));
     }
   }
   for (size_t i = 0; i < methods.size(); ++i) {
@@ -517,8 +518,8 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
       "Evaluate methods on scenarios under one protocol: table.md, table.csv, success.png, "
       "steps.png in --out (a restarted comparison keeps the cells it finished)");
   cmp->add_option("--methods", opt->methods,
-                  "comma-separated: scripted variants (scripted, scripted-v2, ...), ompl, ompl-v2, "
-                  "run folders (a run names its algorithm and predictor)")
+                  "comma-separated: " + MethodHelp(ComparedKinds()) +
+                      " | a run folder (a run names its algorithm and predictor)")
       ->capture_default_str();
   cmp->add_option("--scenarios", opt->scenarios,
                   "comma-separated: scenario names, layout files, gen:SEED:COUNT sets, folders")

@@ -11,6 +11,7 @@
 #include "clients/cli/commands.h"
 #include "clients/cli/demo_recording.h"
 #include "clients/cli/env_stack.h"
+#include "clients/cli/methods.h"
 #include "learner/demo_file.h"
 #include "sim/scripted_policy.h"
 
@@ -67,9 +68,7 @@ void AddDemosCommand(CLI::App* app, int* exit_code) {
       "2000000 + e, start jitter on, every outcome kept; "
       "docs/model.md#learning-from-the-scripted-hunters)");
   demos
-      ->add_option("--policy", o->policy,
-                   "a scripted variant (scripted, scripted-v2, scripted-fit, the ablations of "
-                   "`run --policy`) | ompl")
+      ->add_option("--policy", o->policy, MethodHelp({MethodKind::kScripted, MethodKind::kPlanner}))
       ->capture_default_str();
   demos
       ->add_option("--scenario", o->scenario,

@@ -13,6 +13,7 @@
 #include "clients/cli/commands.h"
 #include "clients/cli/env_stack.h"
 #include "clients/cli/method_eval.h"
+#include "clients/cli/methods.h"
 #include "clients/cli/server_flags.h"
 #include "clients/cli/trajectory_saver.h"
 #include "common/status_macros.h"
@@ -60,34 +61,26 @@ int Fail(const std::string& message) {
 
 // The policy `opt` names, for the episodes of `stack`; `*planner` is set for
 // the OMPL hunters.
-absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const RunOptions& opt,
-                                                        const EnvStack& stack,
-                                                        std::optional<LoadedActors>* actors,
-                                                        planning::PlannerPolicy** planner) {
-  const sim::EnvSpec& spec = stack.batch->spec();
-  if (opt.policy == "ompl" || opt.policy == "ompl-v2") {
-    planning::PlannerPolicyConfig pc;
-    ASSIGN_OR_RETURN(pc.planner, planning::ParsePlannerType(opt.planner));
+absl::StatusOr<std::unique_ptr<sim::Policy>> RunPolicy(const RunOptions& opt, const EnvStack& stack,
+                                                       const std::optional<LoadedActors>& actors,
+                                                       planning::PlannerPolicy** planner) {
+  MethodOptions mo;
+  const std::vector<MethodInfo> methods = Methods();
+  const MethodInfo* method = FindMethod(methods, opt.policy);
+  if (method != nullptr && method->kind == MethodKind::kPlanner) {
+    ASSIGN_OR_RETURN(mo.planner.planner, planning::ParsePlannerType(opt.planner));
     auto budget = planning::ParsePlanBudget(opt.plan_budget);
     if (!budget.ok()) {
       return absl::InvalidArgumentError("--plan-" + std::string(budget.status().message()));
     }
-    pc.plan_budget = *budget;
-    pc.plan_iterations = opt.plan_iterations;
-    pc.plan_budget_s = opt.plan_budget_ms / 1000.0;
-    pc.replan_period = opt.replan_period;
-    return MakeBaselinePolicy(opt.policy, stack, pc, planner);
+    mo.planner.plan_budget = *budget;
+    mo.planner.plan_iterations = opt.plan_iterations;
+    mo.planner.plan_budget_s = opt.plan_budget_ms / 1000.0;
+    mo.planner.replan_period = opt.replan_period;
   }
-  if (sim::IsScriptedVariant(opt.policy)) return MakeBaselinePolicy(opt.policy, stack);
-  if (opt.policy == "random") return std::make_unique<sim::RandomPolicy>(spec, opt.seed);
-  if (opt.policy == "learned") {
-    RETURN_IF_ERROR(CheckActorsServe(**actors, stack));
-    return std::make_unique<learner::LearnedPolicy>(std::move((*actors)->actor));
-  }
-  return absl::InvalidArgumentError(
-      "--policy: must be 'scripted', 'scripted-v2', 'scripted-v2-without-PART', 'scripted-fit', "
-      "'scripted-reactive', 'scripted-nomotion', 'scripted-noprogress', 'scripted-memoryless', "
-      "'random', 'learned', 'ompl' or 'ompl-v2'");
+  mo.seed = opt.seed;
+  if (actors) mo.actors = &*actors;
+  return MakePolicy(opt.policy, stack, mo, planner);
 }
 
 // Counts finished episodes, prints the progress line and saves the one
@@ -262,7 +255,7 @@ int Run(RunOptions opt) {
   auto stack = BuildEnvStack(sc);
   if (!stack.ok()) return Fail(std::string(stack.status().message()));
   planning::PlannerPolicy* planner = nullptr;
-  auto policy = MakePolicy(opt, **stack, &actors, &planner);
+  auto policy = RunPolicy(opt, **stack, actors, &planner);
   if (!policy.ok()) return Fail(std::string(policy.status().message()));
   RunObserver observer(opt, **stack);
   auto results = sim::RunEpisodes((*stack)->env(), policy->get(), opt.episodes,
@@ -291,17 +284,9 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
                   "scenario name or layout file, or a set: gen:SEED:COUNT or a folder of layouts "
                   "(episode e on layout e mod COUNT)")
       ->capture_default_str();
-  run->add_option(
-         "--policy", opt->policy,
-         "scripted-v2 (the best hunters here: closes early, steers the evader inwards, rounds "
-         "obstacles first, holds up on new layouts; 99.2 % frozen on training) | scripted (the "
-         "first scripted hunters, the reference of the paper's setting) | "
-         "scripted-v2-without-PART (ablations: early-close, "
-         "keep-closing, steer, depth-lag, balance, stagger, steer-first) | "
-         "scripted-fit (ring sized to the capture radius) | scripted-reactive | "
-         "scripted-nomotion | scripted-noprogress | scripted-memoryless (memory ablations, "
-         "sim/scripted_policy.h) | random | learned | ompl | ompl-v2 (the planner hunters on "
-         "scripted-v2's ring)")
+  run->add_option("--policy", opt->policy,
+                  MethodHelp({MethodKind::kScripted, MethodKind::kPlanner, MethodKind::kRandom,
+                              MethodKind::kLearned}))
       ->capture_default_str();
   run->add_option("--planner", opt->planner, "with --policy ompl: rrtconnect | rrtstar")
       ->capture_default_str();

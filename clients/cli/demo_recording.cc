@@ -7,9 +7,8 @@
 #include <vector>
 
 #include "absl/strings/str_cat.h"
+#include "clients/cli/methods.h"
 #include "common/status_macros.h"
-#include "planning/planner_policy.h"
-#include "sim/scripted_policy.h"
 
 namespace auvhunt::cli {
 
@@ -17,10 +16,11 @@ absl::StatusOr<learner::DemoSet> RecordDemoSet(StackConfig sc, const DemoRecordi
   if (r.episodes < 1 || r.episodes > 100000) {
     return absl::InvalidArgumentError("--episodes: must be in [1, 100000]");
   }
-  if (!sim::IsScriptedVariant(r.policy) && r.policy != "ompl") {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--policy: unknown \"", r.policy,
-                     "\" (a scripted variant: scripted, scripted-fit, ...; or ompl)"));
+  const std::vector<MethodInfo> methods = Methods();
+  const MethodInfo* method = FindMethod(methods, r.policy);
+  if (method == nullptr ||
+      (method->kind != MethodKind::kScripted && method->kind != MethodKind::kPlanner)) {
+    return UnknownMethod("--policy", r.policy, {MethodKind::kScripted, MethodKind::kPlanner});
   }
   sc.batch.num_envs = std::max(1, std::min(r.envs, r.episodes));
   sc.batch.seed = learner::kDemoSeed;
@@ -29,16 +29,7 @@ absl::StatusOr<learner::DemoSet> RecordDemoSet(StackConfig sc, const DemoRecordi
   sc.batch.episode.jitter = true;
   ASSIGN_OR_RETURN(auto stack, BuildEnvStack(sc));
   const sim::EnvSpec& spec = stack->env()->spec();
-  std::unique_ptr<sim::Policy> policy;
-  if (r.policy == "ompl") {
-    std::vector<const geometry::World*> maps;
-    for (const auto& w : stack->worlds) maps.push_back(w.get());
-    policy = std::make_unique<planning::PlannerPolicy>(spec, std::move(maps), stack->layout_offset,
-                                                       planning::PlannerPolicyConfig{});
-  } else {
-    ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(r.policy, stack->layout.capture));
-    policy = std::make_unique<sim::ScriptedPolicy>(spec, variant);
-  }
+  ASSIGN_OR_RETURN(std::unique_ptr<sim::Policy> policy, MakePolicy(r.policy, *stack, {}));
   if (!r.quiet) {
     std::fprintf(stderr, "recording %d episodes of the %s hunters on %s (seeds %llu + e) ...\n",
                  r.episodes, r.policy.c_str(), stack->scenario_name.c_str(),

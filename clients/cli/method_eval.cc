@@ -68,7 +68,13 @@ absl::StatusOr<MethodEvalResult> EvaluateBaseline(const MethodEvalConfig& config
   RETURN_IF_ERROR(config.episode.Apply(&sc.batch.episode));
   sc.batch.episode.jitter = true;
   ASSIGN_OR_RETURN(auto stack, BuildEnvStack(sc));
-  ASSIGN_OR_RETURN(auto policy, MakeBaselinePolicy(config.method, *stack));
+  const std::vector<MethodInfo> methods = Methods();
+  const MethodInfo* method = FindMethod(methods, config.method);
+  if (method == nullptr ||
+      (method->kind != MethodKind::kScripted && method->kind != MethodKind::kPlanner)) {
+    return UnknownMethod("method", config.method, ComparedKinds(), "or a run folder");
+  }
+  ASSIGN_OR_RETURN(auto policy, MakePolicy(config.method, *stack, MethodOptions()));
   MethodEvalResult result;
   ASSIGN_OR_RETURN(result.episodes, RunAndRecord(frozen, *stack, policy.get(), observer));
   result.scenario_name = stack->scenario_name;
@@ -133,29 +139,6 @@ absl::StatusOr<MethodEvalResult> EvaluateActors(const MethodEvalConfig& config,
 bool IsActorsFolder(const std::string& method) {
   std::error_code ec;
   return std::filesystem::is_directory(method, ec);
-}
-
-absl::StatusOr<std::unique_ptr<sim::Policy>> MakeBaselinePolicy(
-    const std::string& name, const EnvStack& stack, planning::PlannerPolicyConfig planner_config,
-    planning::PlannerPolicy** planner) {
-  const sim::EnvSpec& spec = stack.batch->spec();
-  if (name == "ompl" || name == "ompl-v2") {
-    // The static map is read locally, also when the episodes run on a server.
-    if (name == "ompl-v2") planner_config.pursuit = sim::WithV2Closing(planner_config.pursuit);
-    std::vector<const geometry::World*> maps;
-    for (const auto& w : stack.worlds) maps.push_back(w.get());
-    auto owned = std::make_unique<planning::PlannerPolicy>(spec, std::move(maps),
-                                                           stack.layout_offset, planner_config);
-    if (planner != nullptr) *planner = owned.get();
-    return owned;
-  }
-  if (sim::IsScriptedVariant(name)) {
-    ASSIGN_OR_RETURN(auto config, sim::ScriptedVariant(name, stack.layout.capture));
-    return std::make_unique<sim::ScriptedPolicy>(spec, config);
-  }
-  return absl::InvalidArgumentError(absl::StrCat(
-      "unknown method \"", name,
-      "\" (a scripted variant such as scripted or scripted-v2, ompl, ompl-v2, or a run folder)"));
 }
 
 absl::StatusOr<MethodEvalResult> EvaluateMethod(const MethodEvalConfig& config,

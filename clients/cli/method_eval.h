@@ -13,6 +13,7 @@
 
 #include "absl/status/statusor.h"
 #include "clients/cli/env_stack.h"
+#include "clients/cli/methods.h"
 #include "planning/planner_policy.h"
 #include "proto/security.h"
 #include "sim/evaluation.h"
@@ -47,16 +48,13 @@ struct MethodEvalResult {
   std::vector<std::string> notes;  // what the user should be told (adopted fields)
 };
 
+// The kinds of method eval and compare take by name (beside run folders).
+inline std::vector<MethodKind> ComparedKinds() {
+  return {MethodKind::kScripted, MethodKind::kPlanner};
+}
+
 // Whether `method` names a folder of trained actors rather than a policy.
 bool IsActorsFolder(const std::string& method);
-
-// The policy `name` (a scripted variant, ompl or ompl-v2) for `stack`'s
-// episodes; `planner_config` for the OMPL hunters (ompl-v2 closes its ring as
-// scripted-v2). `*planner` (may be null) is set for the OMPL hunters.
-// INVALID_ARGUMENT for another name.
-absl::StatusOr<std::unique_ptr<sim::Policy>> MakeBaselinePolicy(
-    const std::string& name, const EnvStack& stack,
-    planning::PlannerPolicyConfig planner_config = {}, planning::PlannerPolicy** planner = nullptr);
 
 // Evaluates `config.method` on `config.scenario`. The scripted and OMPL
 // hunters do not learn: under `finetune` they run their frozen episodes (the
