@@ -68,6 +68,12 @@ class OnPolicyLoop {
 
  private:
   absl::Status Load(const std::string& from);
+  // What a session does before its first rollout: the checkpoint (resume)
+  // or the fine-tuned team loaded, the logs opened, the curriculum attached.
+  absl::Status Prepare();
+  // After the last rollout: the checkpoint (or the fine-tuned actors), the
+  // last progress line and the session's result.
+  absl::StatusOr<TrainResult> Finish(bool stopped, bool by_request);
   absl::Status Collect();
   void Learn();
   void RecordEnded(const sim::BatchStep& step);
@@ -159,7 +165,7 @@ absl::Status OnPolicyLoop::Load(const std::string& from) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
+absl::Status OnPolicyLoop::Prepare() {
   std::error_code ec;
   fs::create_directories(config_.out_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(config_.out_dir, ": ", ec.message()));
@@ -202,7 +208,11 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
   if (curriculum_) {
     RETURN_IF_ERROR(curriculum_->Attach(env_));
   }
-  RETURN_IF_ERROR(env_->Reset(&step_));
+  return env_->Reset(&step_);
+}
+
+absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
+  RETURN_IF_ERROR(Prepare());
   start_ = last_progress_ = Clock::now();
   const MappoConfig& m = config_.mappo;
   auto next_at = [&](int64_t every) {
@@ -233,6 +243,10 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
     if (config_.stop_requested && config_.stop_requested()) stopped = by_request = true;
     if (stopped) break;
   }
+  return Finish(stopped, by_request);
+}
+
+absl::StatusOr<TrainResult> OnPolicyLoop::Finish(bool stopped, bool by_request) {
   if (finetune()) {
     // The team fine-tuning ends with (`eval --checkpoint FINETUNE_DIR/actors`);
     // its episodes are the first `finetune_episodes_` that ended.

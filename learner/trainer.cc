@@ -65,6 +65,12 @@ class TrainingLoop {
 
  private:
   absl::Status Load(const std::string& from);
+  // What a session does before its first step: the checkpoint loaded (or a
+  // fresh run id), the actors' input standardised and pretrained on the
+  // demos, the logs opened, the curriculum attached.
+  absl::Status Prepare(const std::string& from, int target);
+  // The session's result, after its last checkpoint.
+  TrainResult Result(bool stopped_by_time, bool stopped_by_request);
   // Steps every env once (random actions while warming up) and learns.
   absl::Status Step();
   void RecordEnded();
@@ -140,7 +146,7 @@ absl::Status TrainingLoop::Load(const std::string& from) {
   return absl::OkStatus();
 }
 
-absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int target) {
+absl::Status TrainingLoop::Prepare(const std::string& from, int target) {
   std::error_code ec;
   fs::create_directories(config_.out_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(config_.out_dir, ": ", ec.message()));
@@ -179,7 +185,11 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
     best_milestone_ = loaded_ ? BestMilestoneSuccess(config_.out_dir) : -1.0;
   }
   if (curriculum_) RETURN_IF_ERROR(curriculum_->Attach(env_));
-  RETURN_IF_ERROR(env_->Reset(&step_));
+  return env_->Reset(&step_);
+}
+
+absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int target) {
+  RETURN_IF_ERROR(Prepare(from, target));
   start_ = last_progress_ = eta_mark_ = Clock::now();
   auto next_at = [&](int every) {
     return every > 0 ? (counters_.episodes / every + 1) * every : -1;
@@ -216,6 +226,10 @@ absl::StatusOr<TrainResult> TrainingLoop::Run(const std::string& from, int targe
         config_, spec_, *agent_, c, "actors",
         {{"finetuned_on", config_.scenario}, {"finetune_episodes", finished_here_}}));
   }
+  return Result(stopped_by_time, stopped_by_request);
+}
+
+TrainResult TrainingLoop::Result(bool stopped_by_time, bool stopped_by_request) {
   TrainResult result;
   result.episodes = counters_.episodes;
   result.env_steps = counters_.env_steps;

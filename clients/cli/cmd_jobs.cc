@@ -496,15 +496,8 @@ void AddJobsStartCommand(CLI::App* jobs, const std::shared_ptr<JobsOptions>& o, 
   start->callback([=]() { *exit_code = RunStart(*o, start->remaining()); });
 }
 
-}  // namespace
-
-void AddJobsCommand(CLI::App* app, int* exit_code) {
-  auto o = std::make_shared<JobsOptions>();
-  auto* jobs =
-      app->add_subcommand("jobs", "Training runs and evaluations on an auvhunt-learner service");
-  jobs->require_subcommand(1);
-  AddJobsStartCommand(jobs, o, exit_code);
-
+// watch, list, get, stop, resume and delete: a run's life.
+void AddRunCommands(CLI::App* jobs, const std::shared_ptr<JobsOptions>& o, int* exit_code) {
   auto* watch = jobs->add_subcommand("watch", "Print a run's progress until it ends");
   AddLearnerFlags(watch, o.get());
   watch->add_option("run_id", o->run_id, "the run")->required();
@@ -553,7 +546,10 @@ void AddJobsCommand(CLI::App* app, int* exit_code) {
   AddLearnerFlags(del, o.get());
   del->add_option("run_id", o->run_id, "the run")->required();
   del->callback([=]() { *exit_code = RunDelete(*o); });
+}
 
+// eval, export and the uploads: what goes to and comes from the service.
+void AddFileCommands(CLI::App* jobs, const std::shared_ptr<JobsOptions>& o, int* exit_code) {
   auto* eval = jobs->add_subcommand(
       "eval", "Evaluate a run's actors (or a local exported-actors folder) on the service");
   AddLearnerFlags(eval, o.get());
@@ -604,6 +600,18 @@ void AddJobsCommand(CLI::App* app, int* exit_code) {
   record->add_option("--episodes", o->episodes, "episodes")->default_val(200);
   record->allow_extras();
   record->callback([=]() { *exit_code = RunRecordDemos(*o, record->remaining()); });
+}
+
+}  // namespace
+
+void AddJobsCommand(CLI::App* app, int* exit_code) {
+  auto o = std::make_shared<JobsOptions>();
+  auto* jobs =
+      app->add_subcommand("jobs", "Training runs and evaluations on an auvhunt-learner service");
+  jobs->require_subcommand(1);
+  AddJobsStartCommand(jobs, o, exit_code);
+  AddRunCommands(jobs, o, exit_code);
+  AddFileCommands(jobs, o, exit_code);
 }
 
 }  // namespace auvhunt::cli

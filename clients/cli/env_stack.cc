@@ -39,8 +39,10 @@ absl::Status ApplyProtocol(const std::string& protocol, sim::BatchConfig* batch)
   return absl::OkStatus();
 }
 
-absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& config) {
-  auto stack = std::make_unique<EnvStack>();
+namespace {
+
+// The scenario's layouts and their worlds into `stack`.
+absl::Status BuildWorlds(const StackConfig& config, EnvStack* stack) {
   ASSIGN_OR_RETURN(stack->layouts, geometry::LoadLayoutSet(config.scenario));
   geometry::WorldOptions options;
   if (!geometry::ParseSonarBackend(config.backend, &options.sonar_backend)) {
@@ -60,44 +62,42 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
   stack->layout_offset = config.batch.layout_offset;
   stack->world = stack->worlds.front();
   stack->scenario_name = stack->layouts.size() == 1 ? stack->layout.name : config.scenario;
-  if (config.batch.episode.team_potential && !stack->layout.capture.gap_rule) {
-    std::fprintf(stderr,
-                 "note: --team-potential on %s: the layout has no gap rule, so the potential's "
-                 "gap term is 0 (only the farthest hunter's margin counts)\n",
-                 stack->layout.name.c_str());
+  return absl::OkStatus();
+}
+
+// The batch on the world servers of config.server, into `stack`.
+absl::Status BuildRemoteBatch(const StackConfig& config, EnvStack* stack) {
+  const bool generated = geometry::IsGeneratedSetName(config.scenario);
+  if (stack->layouts.size() > 1 && !generated) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--server: a folder of layouts (", config.scenario,
+        ") runs in-process only; name a generated set gen:SEED:COUNT, which the servers make "
+        "themselves"));
   }
-  if (config.server.empty()) {
-    ASSIGN_OR_RETURN(auto local, sim::LocalBatchedEnv::Create(stack->worlds, config.batch));
-    stack->local = local.get();
-    stack->batch = std::move(local);
+  remote::RemoteConfig rc;
+  rc.servers = remote::SplitServers(config.server);
+  if (generated) {
+    rc.scenario = config.scenario;
   } else {
-    const bool generated = geometry::IsGeneratedSetName(config.scenario);
-    if (stack->layouts.size() > 1 && !generated) {
-      return absl::InvalidArgumentError(absl::StrCat(
-          "--server: a folder of layouts (", config.scenario,
-          ") runs in-process only; name a generated set gen:SEED:COUNT, which the servers make "
-          "themselves"));
-    }
-    remote::RemoteConfig rc;
-    rc.servers = remote::SplitServers(config.server);
-    if (generated) {
-      rc.scenario = config.scenario;
-    } else {
-      rc.layout_json = geometry::LayoutToJson(stack->layout);
-    }
-    rc.batch = config.batch;
-    rc.streaming = config.streaming;
-    rc.keep_trajectories = config.remote_keep_trajectories;
-    rc.security = config.security;
-    rc.backend = config.backend == "auto" ? "" : config.backend;
-    rc.on_reconnect = [](const std::string& line) {
-      std::fprintf(stderr, "%s\n", line.c_str());
-      std::fflush(stderr);
-    };
-    ASSIGN_OR_RETURN(auto remote, remote::RemoteBatchedEnv::Create(rc));
-    stack->remote = remote.get();
-    stack->batch = std::move(remote);
+    rc.layout_json = geometry::LayoutToJson(stack->layout);
   }
+  rc.batch = config.batch;
+  rc.streaming = config.streaming;
+  rc.keep_trajectories = config.remote_keep_trajectories;
+  rc.security = config.security;
+  rc.backend = config.backend == "auto" ? "" : config.backend;
+  rc.on_reconnect = [](const std::string& line) {
+    std::fprintf(stderr, "%s\n", line.c_str());
+    std::fflush(stderr);
+  };
+  ASSIGN_OR_RETURN(auto remote, remote::RemoteBatchedEnv::Create(rc));
+  stack->remote = remote.get();
+  stack->batch = std::move(remote);
+  return absl::OkStatus();
+}
+
+// The residual hunters and the predictor slot over the batch, into `stack`.
+absl::Status AddDecorators(const StackConfig& config, EnvStack* stack) {
   sim::BatchedEnv* world_view = stack->batch.get();
   if (!config.residual_base.empty()) {
     sim::ResidualConfig rc;
@@ -113,7 +113,7 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
     stack->residual = *std::move(residual);
     world_view = stack->residual.get();
   }
-  if (config.predictor == "hold") return stack;
+  if (config.predictor == "hold") return absl::OkStatus();
   learner::GroupPredictorUse group = config.group;
   group.learn = config.learn_predictor;
   if (!config.predictor_checkpoint.empty()) {
@@ -124,6 +124,28 @@ absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& confi
     ASSIGN_OR_RETURN(stack->predicted,
                      learner::PredictingEnv::Create(world_view, config.predictor, group));
   }
+  return absl::OkStatus();
+}
+
+}  // namespace
+
+absl::StatusOr<std::unique_ptr<EnvStack>> BuildEnvStack(const StackConfig& config) {
+  auto stack = std::make_unique<EnvStack>();
+  RETURN_IF_ERROR(BuildWorlds(config, stack.get()));
+  if (config.batch.episode.team_potential && !stack->layout.capture.gap_rule) {
+    std::fprintf(stderr,
+                 "note: --team-potential on %s: the layout has no gap rule, so the potential's "
+                 "gap term is 0 (only the farthest hunter's margin counts)\n",
+                 stack->layout.name.c_str());
+  }
+  if (config.server.empty()) {
+    ASSIGN_OR_RETURN(auto local, sim::LocalBatchedEnv::Create(stack->worlds, config.batch));
+    stack->local = local.get();
+    stack->batch = std::move(local);
+  } else {
+    RETURN_IF_ERROR(BuildRemoteBatch(config, stack.get()));
+  }
+  RETURN_IF_ERROR(AddDecorators(config, stack.get()));
   return stack;
 }
 

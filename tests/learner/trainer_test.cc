@@ -165,7 +165,7 @@ TEST(TrainerTest, WritesMetricsAndCheckpointsAndResumes) {
   EXPECT_EQ(spec->episode.max_steps, 20);
   auto actors = ExportedActor::Load(*LatestCheckpoint(dir));
   ASSERT_TRUE(actors.ok());
-  EXPECT_EQ(actors->info().format, kActorsFormatV2);
+  EXPECT_EQ(actors->info().format, kActorsFormatV3);
   ASSERT_TRUE(actors->info().spec.has_value());
   EXPECT_EQ(actors->info().spec->observation_size(), spec->observation_size());
 }
