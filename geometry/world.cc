@@ -401,14 +401,19 @@ void World::MovingNear(const Vec3& p, double reach, double time_s, std::vector<B
   }
 }
 
-double World::CastRay(const Vec3& origin, const Vec3& direction, double max_range,
-                      SonarBackend backend, double time_s) const {
+SonarBackend World::Resolve(SonarBackend backend) const {
   if (backend == SonarBackend::kAuto) backend = default_backend_;
   if (backend == SonarBackend::kOctree && !has_octree()) backend = default_backend_;
   if ((backend == SonarBackend::kExact || backend == SonarBackend::kBullet) &&
       impl_->octree_is_map) {
     backend = SonarBackend::kOctree;
   }
+  return backend;
+}
+
+double World::CastRay(const Vec3& origin, const Vec3& direction, double max_range,
+                      SonarBackend backend, double time_s) const {
+  backend = Resolve(backend);
   double best = max_range;
   if (!moving_.empty()) {
     thread_local std::vector<Box> moved;
@@ -447,115 +452,138 @@ double World::OctreeRay(const Vec3& origin, const Vec3& direction, double max_ra
   return std::min(dist, max_range);
 }
 
-SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double time_s) const {
-  if (backend == SonarBackend::kAuto) backend = default_backend_;
-  if (backend == SonarBackend::kOctree && !has_octree()) backend = default_backend_;
-  if ((backend == SonarBackend::kExact || backend == SonarBackend::kBullet) &&
-      impl_->octree_is_map) {
-    backend = SonarBackend::kOctree;
-  }
-  const SonarConfig& cfg = options_.sonar;
-  const double half_fov = DegToRad(cfg.half_fov_deg);
-  const double zone_width = 2.0 * half_fov / kSonarZones;
-  const double ray_width = zone_width / cfg.rays_per_zone;
-
-  // How the static boxes are found (each way takes the exact back-end's
-  // minimum over a superset of the boxes a ray hits, so all agree bit for
-  // bit): exact tests those within range, in index order; bullet asks the
-  // tree for the fan's bounds and gives each zone its sector's boxes, nearest
-  // first, or, from kGridFromObstacles boxes, walks each zone's rays together
-  // through the grid.
-  const bool slabs = backend == SonarBackend::kExact || backend == SonarBackend::kBullet;
-  const bool bullet = backend == SonarBackend::kBullet && impl_->tree != nullptr;
-  const bool grid =
-      bullet && impl_->grid != nullptr && static_cast<int>(fixed_.size()) >= kGridFromObstacles;
-  const bool per_zone = bullet && !grid;
-  thread_local std::vector<const Box*> near;
-  near.clear();
-  thread_local std::vector<int> in_fan;
-  thread_local std::vector<std::pair<double, int>> zone_near;  // (distance, box)
-  std::array<Box, kSonarZones> zone_bounds;
-  if (per_zone) {
-    Box fan{pose.position, pose.position};
-    for (int k = 0; k < kSonarZones; ++k) {
-      const double upper = pose.heading + half_fov - zone_width * k;
-      zone_bounds[k] = SectorBounds(pose.position, upper - zone_width, upper, cfg.range_m);
-      fan = Box{fan.min.cwiseMin(zone_bounds[k].min), fan.max.cwiseMax(zone_bounds[k].max)};
-    }
-    impl_->tree->Overlapping(fan, &in_fan);
-  } else if (slabs && !grid) {
-    for (const auto& b : fixed_) {
-      if (b.Distance(pose.position) <= cfg.range_m) near.push_back(&b);
-    }
-  }
-  // Moving obstacles where they are now, within range: every back-end
-  // ray-casts them exactly, after its own answer.
-  thread_local std::vector<Box> moved;
-  moved.clear();
-  if (!moving_.empty()) MovingNear(pose.position, cfg.range_m, time_s, &moved);
-  // The grid casts the whole fan at once: a zone's rays are followed only
-  // while they could come nearer than the zone's nearest hit, the only one
-  // the zone keeps (with the first ray at it), so a ray's own distance may
-  // be larger than its true one only when it is not that one.
-  // Ray j of zone k: its bearing and its direction (one expression for
-  // every back-end, so they all cast the same rays bit for bit).
-  auto ray_bearing = [&](int k, int j) {
-    return (half_fov - zone_width * k) - (j + 0.5) * ray_width;
-  };
-  auto ray_direction = [&](double bearing) {
+// Ray j of zone k of a fan at `pose`: its bearing and direction (one
+// expression for every back-end, so they all cast the same rays bit for bit).
+struct World::FanRays {
+  FanRays(const Pose& p, const SonarConfig& cfg)
+      : pose(p),
+        half_fov(DegToRad(cfg.half_fov_deg)),
+        zone_width(2.0 * half_fov / kSonarZones),
+        ray_width(zone_width / cfg.rays_per_zone),
+        range(cfg.range_m),
+        rays_per_zone(cfg.rays_per_zone) {}
+  double Bearing(int k, int j) const { return (half_fov - zone_width * k) - (j + 0.5) * ray_width; }
+  Vec3 Direction(double bearing) const {
     const double a = pose.heading + bearing;
     return Vec3(std::cos(a), std::sin(a), 0.0);
-  };
-  thread_local std::vector<Vec3> fan_directions;
-  thread_local std::vector<double> fan_distances;
-  if (grid) {
-    fan_directions.clear();
-    for (int k = 0; k < kSonarZones; ++k) {
-      for (int j = 0; j < cfg.rays_per_zone; ++j) {
-        fan_directions.push_back(ray_direction(ray_bearing(k, j)));
-      }
-    }
-    fan_distances.resize(fan_directions.size());
-    impl_->grid->CastHorizontalFan(pose.position, fan_directions.data(),
-                                   static_cast<int>(fan_directions.size()), cfg.rays_per_zone,
-                                   cfg.range_m, fan_distances.data());
   }
-  SonarReading reading;
-  reading.nearest = cfg.range_m;
-  for (int k = 0; k < kSonarZones; ++k) {
-    const double upper = half_fov - zone_width * k;
-    SonarZone zone{upper - 0.5 * zone_width, cfg.range_m, false};
-    if (per_zone) {
-      // Nearest first, so a ray stops at the first box no closer than its
-      // hit (none further can be hit sooner).
-      zone_near.clear();
-      for (int i : in_fan) {
-        if (Overlap(fixed_[i], zone_bounds[k])) {
-          zone_near.push_back({fixed_[i].Distance(pose.position), i});
+  const Pose pose;
+  const double half_fov, zone_width, ray_width, range;
+  const int rays_per_zone;
+};
+
+World::StaticSearch World::SearchFor(SonarBackend backend) const {
+  backend = Resolve(backend);
+  if (backend != SonarBackend::kExact && backend != SonarBackend::kBullet) {
+    return StaticSearch::kOctree;
+  }
+  if (backend != SonarBackend::kBullet || impl_->tree == nullptr) return StaticSearch::kExact;
+  const bool grid = impl_->grid != nullptr && static_cast<int>(fixed_.size()) >= kGridFromObstacles;
+  return grid ? StaticSearch::kBulletGrid : StaticSearch::kBulletZones;
+}
+
+void World::PrepareStatic(StaticSearch search, const FanRays& fan, SonarScratch* s) const {
+  const Pose& pose = fan.pose;
+  s->near.clear();
+  switch (search) {
+    case StaticSearch::kBulletZones: {
+      Box bounds{pose.position, pose.position};
+      for (int k = 0; k < kSonarZones; ++k) {
+        const double upper = pose.heading + fan.half_fov - fan.zone_width * k;
+        s->zone_bounds[k] = SectorBounds(pose.position, upper - fan.zone_width, upper, fan.range);
+        bounds = Box{bounds.min.cwiseMin(s->zone_bounds[k].min),
+                     bounds.max.cwiseMax(s->zone_bounds[k].max)};
+      }
+      impl_->tree->Overlapping(bounds, &s->in_fan);
+      return;
+    }
+    case StaticSearch::kExact:
+      for (const auto& b : fixed_) {
+        if (b.Distance(pose.position) <= fan.range) s->near.push_back(&b);
+      }
+      return;
+    case StaticSearch::kBulletGrid:
+      // The grid casts the whole fan at once: a zone's rays are followed
+      // only while they could come nearer than the zone's nearest hit, the
+      // only one the zone keeps (with the first ray at it), so a ray's own
+      // distance may be larger than its true one only when it is not that one.
+      s->fan_directions.clear();
+      for (int k = 0; k < kSonarZones; ++k) {
+        for (int j = 0; j < fan.rays_per_zone; ++j) {
+          s->fan_directions.push_back(fan.Direction(fan.Bearing(k, j)));
         }
       }
-      std::sort(zone_near.begin(), zone_near.end());
+      s->fan_distances.resize(s->fan_directions.size());
+      impl_->grid->CastHorizontalFan(pose.position, s->fan_directions.data(),
+                                     static_cast<int>(s->fan_directions.size()), fan.rays_per_zone,
+                                     fan.range, s->fan_distances.data());
+      return;
+    case StaticSearch::kOctree:
+      return;
+  }
+}
+
+void World::ZoneCandidates(int k, const FanRays& fan, SonarScratch* s) const {
+  // Nearest first, so a ray stops at the first box no closer than its hit
+  // (none further can be hit sooner).
+  s->zone_near.clear();
+  for (int i : s->in_fan) {
+    if (Overlap(fixed_[i], s->zone_bounds[k])) {
+      s->zone_near.push_back({fixed_[i].Distance(fan.pose.position), i});
     }
-    const bool nothing_near =
-        slabs && !grid && (per_zone ? zone_near.empty() : near.empty()) && moved.empty();
-    for (int j = 0; j < cfg.rays_per_zone && !nothing_near; ++j) {
-      const double beta = ray_bearing(k, j);
-      const int ray = k * cfg.rays_per_zone + j;
-      const Vec3 dir = grid ? fan_directions[ray] : ray_direction(beta);
-      double dist = cfg.range_m;
-      if (grid) {
-        dist = fan_distances[ray];
-      } else if (per_zone) {
-        for (size_t c = 0; c < zone_near.size() && zone_near[c].first < dist; ++c)
-          dist =
-              std::min(dist, RayBoxDistance(pose.position, dir, fixed_[zone_near[c].second], dist));
-      } else if (slabs) {
-        for (const Box* b : near)
-          dist = std::min(dist, RayBoxDistance(pose.position, dir, *b, dist));
-      } else {
-        dist = OctreeRay(pose.position, dir, cfg.range_m);
+  }
+  std::sort(s->zone_near.begin(), s->zone_near.end());
+}
+
+double World::StaticRay(StaticSearch search, int ray, const Vec3& dir, const FanRays& fan,
+                        const SonarScratch& s) const {
+  const Vec3& o = fan.pose.position;
+  double dist = fan.range;
+  switch (search) {
+    case StaticSearch::kBulletGrid:
+      return s.fan_distances[ray];
+    case StaticSearch::kBulletZones:
+      for (size_t c = 0; c < s.zone_near.size() && s.zone_near[c].first < dist; ++c) {
+        dist = std::min(dist, RayBoxDistance(o, dir, fixed_[s.zone_near[c].second], dist));
       }
-      for (const Box& b : moved) dist = std::min(dist, RayBoxDistance(pose.position, dir, b, dist));
+      return dist;
+    case StaticSearch::kExact:
+      for (const Box* b : s.near) dist = std::min(dist, RayBoxDistance(o, dir, *b, dist));
+      return dist;
+    case StaticSearch::kOctree:
+      return OctreeRay(o, dir, fan.range);
+  }
+  return dist;
+}
+
+SonarReading World::CastSonar(const Pose& pose, SonarBackend backend, double time_s,
+                              SonarScratch* scratch) const {
+  thread_local SonarScratch thread_scratch;  // for callers without their own
+  SonarScratch& s = scratch != nullptr ? *scratch : thread_scratch;
+  const StaticSearch search = SearchFor(backend);
+  const FanRays fan(pose, options_.sonar);
+  PrepareStatic(search, fan, &s);
+  // Moving obstacles where they are now, within range: every back-end
+  // ray-casts them exactly, after its own answer.
+  s.moved.clear();
+  if (!moving_.empty()) MovingNear(pose.position, fan.range, time_s, &s.moved);
+  SonarReading reading;
+  reading.nearest = fan.range;
+  for (int k = 0; k < kSonarZones; ++k) {
+    const double upper = fan.half_fov - fan.zone_width * k;
+    SonarZone zone{upper - 0.5 * fan.zone_width, fan.range, false};
+    if (search == StaticSearch::kBulletZones) ZoneCandidates(k, fan, &s);
+    const bool nothing_static = (search == StaticSearch::kExact && s.near.empty()) ||
+                                (search == StaticSearch::kBulletZones && s.zone_near.empty());
+    const bool nothing_near = nothing_static && s.moved.empty();
+    for (int j = 0; j < fan.rays_per_zone && !nothing_near; ++j) {
+      const double beta = fan.Bearing(k, j);
+      const int ray = k * fan.rays_per_zone + j;
+      const Vec3 dir =
+          search == StaticSearch::kBulletGrid ? s.fan_directions[ray] : fan.Direction(beta);
+      double dist = StaticRay(search, ray, dir, fan, s);
+      for (const Box& b : s.moved)
+        dist = std::min(dist, RayBoxDistance(pose.position, dir, b, dist));
       if (dist < zone.distance) {
         zone.distance = dist;
         zone.bearing = beta;

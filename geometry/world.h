@@ -5,9 +5,11 @@
 #ifndef AUVHUNT_GEOMETRY_WORLD_H_
 #define AUVHUNT_GEOMETRY_WORLD_H_
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "absl/status/statusor.h"
@@ -78,6 +80,18 @@ struct MotionCheck {
 // its leaves and the work of building it).
 int64_t OctreeSurfacePoints(const Layout& layout, double resolution_m);
 
+// The buffers a sonar cast reuses, so that casting allocates nothing once
+// they have grown. One thread uses one at a time; an episode keeps its own.
+struct SonarScratch {
+  std::vector<const Box*> near;                   // exact: the static boxes in range
+  std::vector<int> in_fan;                        // bullet: the boxes in the fan's bounds
+  std::array<Box, kSonarZones> zone_bounds;       // bullet: each zone's sector, boxed
+  std::vector<std::pair<double, int>> zone_near;  // bullet: a zone's boxes, nearest first
+  std::vector<Vec3> fan_directions;               // grid: every ray's direction
+  std::vector<double> fan_distances;              // grid: every ray's static distance
+  std::vector<Box> moved;                         // the moving boxes in range, now
+};
+
 class World {
  public:
   // Builds the world of a validated layout (from ParseLayout).
@@ -135,8 +149,9 @@ class World {
   // backend that is unavailable (octree not built; exact on a .bt map) falls
   // back to the default; moving obstacles are ray-cast exactly whatever the
   // back-end.
+  // `scratch` (null: this thread's own) holds the cast's buffers.
   SonarReading CastSonar(const Pose& pose, SonarBackend backend = SonarBackend::kAuto,
-                         double time_s = 0.0) const;
+                         double time_s = 0.0, SonarScratch* scratch = nullptr) const;
   // Distance along unit `direction` from `origin` to the first obstacle
   // (moving ones where they are at `time_s`), or `max_range` when nothing is
   // hit within it.
@@ -169,7 +184,29 @@ class World {
 
  private:
   struct Impl;
+  // How the static boxes a sonar ray may hit are found, one way per
+  // back-end (each takes the exact back-end's minimum over a superset of the
+  // boxes a ray hits, so all but the octree agree bit for bit): kExact tests
+  // those within range in index order; kBulletZones asks the bullet tree for
+  // the fan's bounds and gives each zone its sector's boxes, nearest first;
+  // kBulletGrid (from kGridFromObstacles boxes) walks each zone's rays
+  // together through the box grid; kOctree casts each ray in the octree.
+  enum class StaticSearch { kExact, kBulletZones, kBulletGrid, kOctree };
+  // Ray j of zone k of a fan at a pose, and what it reaches.
+  struct FanRays;
   World(Layout layout, WorldOptions options);
+  // `backend` as it is used here: kAuto is the default; a back-end that is
+  // unavailable falls back to the default (octree without one) or to the
+  // octree (exact and bullet on a .bt map).
+  SonarBackend Resolve(SonarBackend backend) const;
+  StaticSearch SearchFor(SonarBackend backend) const;
+  // Before a fan's rays: what `search` needs of the static boxes, into `s`.
+  void PrepareStatic(StaticSearch search, const FanRays& fan, SonarScratch* s) const;
+  // Zone k's static candidates (kBulletZones), into s->zone_near.
+  void ZoneCandidates(int k, const FanRays& fan, SonarScratch* s) const;
+  // The static distance of ray `ray` of zone `k` (direction `dir`).
+  double StaticRay(StaticSearch search, int ray, const Vec3& dir, const FanRays& fan,
+                   const SonarScratch& s) const;
   // The octree, built on first call for box layouts; null without one.
   const octomap::OcTree* OctreeOrNull() const;
   // Distance along `direction` to the octree's first occupied cell, or

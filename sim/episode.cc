@@ -156,7 +156,7 @@ void Episode::Reset(uint64_t seed) {
 void Episode::ComputeSonar() {
   for (int i = 0; i < num_hunters_; ++i) {
     sonar_[i] = world_->CastSonar(geometry::Pose{hunters_[i].position, hunters_[i].heading},
-                                  geometry::SonarBackend::kAuto, t_ * config_.dt);
+                                  geometry::SonarBackend::kAuto, t_ * config_.dt, &sonar_scratch_);
   }
 }
 

@@ -148,6 +148,7 @@ class Episode {
   Vec3 evader_seen_before_ = Vec3::Zero();  // the evader at the previous observation
   double evader_speed_ = 1.0;               // m/s, the evader_velocity variant's scale
   std::vector<geometry::SonarReading> sonar_;
+  geometry::SonarScratch sonar_scratch_;  // the hunters' casts reuse it
   std::vector<double> returns_;
   // history_[s % history_.size()] holds the hunters' states at step s.
   std::vector<std::vector<VehicleState>> history_;
