@@ -37,6 +37,39 @@ int Fail(const absl::Status& status) {
   return 2;
 }
 
+// The predictors' position errors by information age, their mean, their
+// cost and (ssig) their acceptance, one column each.
+void PrintErrorTable(const std::vector<learner::PredictorReport>& reports) {
+  std::printf("%-6s %9s", "age", "samples");
+  for (const auto& r : reports) std::printf(" %15s", r.name.c_str());
+  std::printf("\n");
+  for (const auto& [age, samples] : reports.front().samples_by_age) {
+    std::printf("%-6d %9d", age, samples);
+    for (const auto& r : reports) {
+      const auto it = r.mean_error_by_age.find(age);
+      if (it == r.mean_error_by_age.end()) {
+        std::printf(" %15s", "-");
+      } else {
+        std::printf(" %15.3f", it->second);
+      }
+    }
+    std::printf("\n");
+  }
+  std::printf("%-16s", "mean (age >= 1)");
+  for (const auto& r : reports) std::printf(" %15.3f", r.mean_error);
+  std::printf("\n%-16s", "us / prediction");
+  for (const auto& r : reports) std::printf(" %15.3f", r.microseconds_per_prediction);
+  std::printf("\n%-16s", "accepted");
+  for (const auto& r : reports) {
+    if (r.acceptance < 0) {
+      std::printf(" %15s", "-");
+    } else {
+      std::printf(" %14.1f%%", 100 * r.acceptance);
+    }
+  }
+  std::printf("\n");
+}
+
 int RunPredictors(const PredictorOptions& opt) {
   auto layouts = geometry::LoadLayoutSet(opt.scenario);
   if (!layouts.ok()) return Fail(layouts.status());
@@ -96,34 +129,7 @@ int RunPredictors(const PredictorOptions& opt) {
                : absl::StrFormat(", loss %g, extra latency 0..%d (every link)",
                                  delay.loss_probability, delay.extra_latency_max)
                      .c_str());
-  std::printf("%-6s %9s", "age", "samples");
-  for (const auto& r : *reports) std::printf(" %15s", r.name.c_str());
-  std::printf("\n");
-  for (const auto& [age, samples] : reports->front().samples_by_age) {
-    std::printf("%-6d %9d", age, samples);
-    for (const auto& r : *reports) {
-      const auto it = r.mean_error_by_age.find(age);
-      if (it == r.mean_error_by_age.end()) {
-        std::printf(" %15s", "-");
-      } else {
-        std::printf(" %15.3f", it->second);
-      }
-    }
-    std::printf("\n");
-  }
-  std::printf("%-16s", "mean (age >= 1)");
-  for (const auto& r : *reports) std::printf(" %15.3f", r.mean_error);
-  std::printf("\n%-16s", "us / prediction");
-  for (const auto& r : *reports) std::printf(" %15.3f", r.microseconds_per_prediction);
-  std::printf("\n%-16s", "accepted");
-  for (const auto& r : *reports) {
-    if (r.acceptance < 0) {
-      std::printf(" %15s", "-");
-    } else {
-      std::printf(" %14.1f%%", 100 * r.acceptance);
-    }
-  }
-  std::printf("\n");
+  PrintErrorTable(*reports);
   if (learned && !lossless) {
     std::printf(
         "\nmlp and ssig left out: they predict the whole group from one delay and need a "

@@ -379,7 +379,9 @@ void AddLearnerFlags(CLI::App* train, TrainFlagValues* t, CLI::Option** preset_f
               "bootstrap-dagger (bootstrap with the teacher's parts, needs --demos; 78.7 and "
               "82.6 % at 1000 episodes, 18-19 min) | mappo (--algo mappo's default, from "
               "scratch: 64 envs, rollouts of 128 steps, 20 M env-steps, 120 min, reward team "
-              "with --team-potential; 0 % on the full task)")
+              "with --team-potential; 0 % on the full task with the default ladder, 25.5 % on one "
+              "seed with scenarios/ladders/capture-k5.json and --lr 5e-5 from its six-hunter "
+              "rung)")
           ->capture_default_str();
   train
       ->add_option("--leave-out", t->leave_out,

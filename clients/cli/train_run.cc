@@ -269,9 +269,11 @@ void PrintTrainHeader(const runs::RunSpec& spec, const learner::TrainConfig& tc,
   const std::string taught = TaughtBy(spec.stack);
   if (taught == "from scratch" && hunters >= 6) {
     std::fprintf(stderr,
-                 "note: from scratch, no run here has captured the six-hunter task yet (every "
-                 "such row is 0 %% frozen, RESULTS.md); --preset teacher is the recipe that "
-                 "does\n");
+                 "note: from scratch, the six-hunter task is rarely captured here: the best run "
+                 "(MAPPO, ladder capture-k5.json, a lower learning rate at its last rung, one "
+                 "seed) captures 25.5 %% frozen on training and 0 %% on unseen layouts, every "
+                 "other from-scratch row 0 %% (RESULTS.md); --preset teacher is the recipe that "
+                 "captures\n");
   }
   if (tc.predictor == "ssig") {
     std::fprintf(stderr,

@@ -152,7 +152,7 @@ TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
   EXPECT_NE(train.output.find("training sac from scratch on gen:3000000:4"), std::string::npos)
       << train.output;
   // A six-hunter run from scratch says what such runs have reached here.
-  EXPECT_NE(train.output.find("no run here has captured the six-hunter task yet"),
+  EXPECT_NE(train.output.find("from scratch, the six-hunter task is rarely captured here"),
             std::string::npos)
       << train.output;
   const std::string folder = ::testing::TempDir() + "/gen_folder";
@@ -492,7 +492,7 @@ TEST(CliTest, TheTeacherPresetRecordsItsOwnDemonstrationsOnce) {
             std::string::npos)
       << first.output;
   EXPECT_NE(first.output.find("preset teacher, reward team"), std::string::npos) << first.output;
-  EXPECT_EQ(first.output.find("no run here has captured"), std::string::npos) << first.output;
+  EXPECT_EQ(first.output.find("rarely captured"), std::string::npos) << first.output;
   const auto recorded = std::filesystem::last_write_time(out + "/teacher.demos");
   const Result resumed = RunCli("train --preset teacher --episodes 2 --resume" + common);
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
