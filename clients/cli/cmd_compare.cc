@@ -439,13 +439,10 @@ int RunCompare(const CompareOptions& opt, const std::string& command) {
     return Fail(absl::InvalidArgumentError(
         absl::StrCat("--protocol: unknown \"", opt.eval.protocol, "\" (frozen, finetune)")));
   }
-  const std::vector<MethodInfo> known = Methods();
   for (const auto& m : methods) {
-    const MethodInfo* method = FindMethod(known, m);
-    const bool by_name = method != nullptr && (method->kind == MethodKind::kScripted ||
-                                               method->kind == MethodKind::kPlanner);
-    if (!IsActorsFolder(m) && !by_name) {
-      return Fail(UnknownMethod("--methods", m, ComparedKinds(), "or a run folder"));
+    if (IsActorsFolder(m)) continue;
+    if (auto kind = MethodOfKinds(m, ComparedKinds(), "--methods", "or a run folder"); !kind.ok()) {
+      return Fail(kind.status());
     }
   }
   for (size_t i = 0; i < methods.size(); ++i) {

@@ -65,9 +65,8 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> RunPolicy(const RunOptions& opt, co
                                                        const std::optional<LoadedActors>& actors,
                                                        planning::PlannerPolicy** planner) {
   MethodOptions mo;
-  const std::vector<MethodInfo> methods = Methods();
-  const MethodInfo* method = FindMethod(methods, opt.policy);
-  if (method != nullptr && method->kind == MethodKind::kPlanner) {
+  auto kind = MethodOfKinds(opt.policy, {MethodKind::kPlanner}, "--policy");
+  if (kind.ok()) {
     ASSIGN_OR_RETURN(mo.planner.planner, planning::ParsePlannerType(opt.planner));
     auto budget = planning::ParsePlanBudget(opt.plan_budget);
     if (!budget.ok()) {

@@ -16,12 +16,8 @@ absl::StatusOr<learner::DemoSet> RecordDemoSet(StackConfig sc, const DemoRecordi
   if (r.episodes < 1 || r.episodes > 100000) {
     return absl::InvalidArgumentError("--episodes: must be in [1, 100000]");
   }
-  const std::vector<MethodInfo> methods = Methods();
-  const MethodInfo* method = FindMethod(methods, r.policy);
-  if (method == nullptr ||
-      (method->kind != MethodKind::kScripted && method->kind != MethodKind::kPlanner)) {
-    return UnknownMethod("--policy", r.policy, {MethodKind::kScripted, MethodKind::kPlanner});
-  }
+  RETURN_IF_ERROR(
+      MethodOfKinds(r.policy, {MethodKind::kScripted, MethodKind::kPlanner}, "--policy").status());
   sc.batch.num_envs = std::max(1, std::min(r.envs, r.episodes));
   sc.batch.seed = learner::kDemoSeed;
   sc.batch.layout_offset = 0;

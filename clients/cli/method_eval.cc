@@ -68,12 +68,8 @@ absl::StatusOr<MethodEvalResult> EvaluateBaseline(const MethodEvalConfig& config
   RETURN_IF_ERROR(config.episode.Apply(&sc.batch.episode));
   sc.batch.episode.jitter = true;
   ASSIGN_OR_RETURN(auto stack, BuildEnvStack(sc));
-  const std::vector<MethodInfo> methods = Methods();
-  const MethodInfo* method = FindMethod(methods, config.method);
-  if (method == nullptr ||
-      (method->kind != MethodKind::kScripted && method->kind != MethodKind::kPlanner)) {
-    return UnknownMethod("method", config.method, ComparedKinds(), "or a run folder");
-  }
+  RETURN_IF_ERROR(
+      MethodOfKinds(config.method, ComparedKinds(), "method", "or a run folder").status());
   ASSIGN_OR_RETURN(auto policy, MakePolicy(config.method, *stack, MethodOptions()));
   MethodEvalResult result;
   ASSIGN_OR_RETURN(result.episodes, RunAndRecord(frozen, *stack, policy.get(), observer));

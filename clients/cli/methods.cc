@@ -54,11 +54,13 @@ std::vector<MethodInfo> Methods() {
   return methods;
 }
 
-const MethodInfo* FindMethod(const std::vector<MethodInfo>& methods, const std::string& name) {
-  for (const MethodInfo& m : methods) {
-    if (m.name == name) return &m;
+absl::StatusOr<MethodKind> MethodOfKinds(const std::string& name,
+                                         const std::vector<MethodKind>& kinds,
+                                         const std::string& flag, const std::string& extra) {
+  for (const MethodInfo& m : Methods()) {
+    if (m.name == name && OfKind(m, kinds)) return m.kind;
   }
-  return nullptr;
+  return UnknownMethod(flag, name, kinds, extra);
 }
 
 std::string MethodHelp(const std::vector<MethodKind>& kinds) {
@@ -82,15 +84,13 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const std::string& name,
                                                         const EnvStack& stack,
                                                         const MethodOptions& options,
                                                         planning::PlannerPolicy** planner) {
-  const std::vector<MethodInfo> methods = Methods();
-  const MethodInfo* method = FindMethod(methods, name);
-  if (method == nullptr) {
-    return UnknownMethod(
-        "--policy", name,
-        {MethodKind::kScripted, MethodKind::kPlanner, MethodKind::kRandom, MethodKind::kLearned});
-  }
+  ASSIGN_OR_RETURN(const MethodKind kind,
+                   MethodOfKinds(name,
+                                 {MethodKind::kScripted, MethodKind::kPlanner, MethodKind::kRandom,
+                                  MethodKind::kLearned},
+                                 "--policy"));
   const sim::EnvSpec& spec = stack.batch->spec();
-  switch (method->kind) {
+  switch (kind) {
     case MethodKind::kScripted: {
       ASSIGN_OR_RETURN(auto config, sim::ScriptedVariant(name, stack.layout.capture));
       return std::make_unique<sim::ScriptedPolicy>(spec, config);

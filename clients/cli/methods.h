@@ -37,9 +37,6 @@ struct MethodInfo {
 // ompl-v2, ompl, random and learned.
 std::vector<MethodInfo> Methods();
 
-// The method called `name`, or nullptr.
-const MethodInfo* FindMethod(const std::vector<MethodInfo>& methods, const std::string& name);
-
 // "NAME (summary) | NAME (summary) | ..." over the methods of `kinds`, for a
 // flag's help; the scripted-v2-without-PART ablations are folded into one
 // entry.
@@ -49,6 +46,11 @@ std::string MethodHelp(const std::vector<MethodKind>& kinds);
 // `kinds` (`extra`, e.g. "or a run folder", appended).
 absl::Status UnknownMethod(const std::string& flag, const std::string& name,
                            const std::vector<MethodKind>& kinds, const std::string& extra = "");
+
+// The kind of method `name` when it is one of `kinds`; else UnknownMethod.
+absl::StatusOr<MethodKind> MethodOfKinds(const std::string& name,
+                                         const std::vector<MethodKind>& kinds,
+                                         const std::string& flag, const std::string& extra = "");
 
 // What some methods need besides their name.
 struct MethodOptions {
