@@ -186,7 +186,7 @@ void BM_PpoLearn(benchmark::State& state) {
   b.ret.resize(b.size);
   for (auto& x : b.advantage) x = n(rng);
   for (auto& x : b.ret) x = n(rng);
-  for (auto _ : state) benchmark::DoNotOptimize(agent.Learn(b));
+  for (auto _ : state) benchmark::DoNotOptimize(agent.Learn(b).ok());
   state.SetItemsProcessed(state.iterations() * envs * steps);
 }
 BENCHMARK(BM_PpoLearn)->Arg(64)->Unit(benchmark::kMillisecond)->Iterations(3);

@@ -38,6 +38,7 @@ add_library(auvhunt_learner
   predicting_env.cc
   predictor_eval.cc
   ppo_math.cc
+  rank_sync.cc
   predictors.cc
   replay_buffer.cc
   run_folder.cc
@@ -55,6 +56,7 @@ target_link_libraries(auvhunt_learner
 # What needs libtorch. An object library, so that whatever links it gets all
 # of it, and auvhunt_learner's factory calls resolve on any link line.
 add_library(auvhunt_learner_torch OBJECT
+  collective.cc
   cpu_threads_torch.cc
   group_predictor_factory.cc
   maddpg_agent.cc
@@ -69,6 +71,9 @@ add_library(auvhunt_learner_torch OBJECT
 )
 target_link_libraries(auvhunt_learner_torch
   PUBLIC auvhunt_learner ${TORCH_LIBRARIES}
+  # Data-parallel ranks (collective.cc): the gRPC rendezvous store, served by
+  # rank 0 and called by every rank.
+  PRIVATE auvhunt_remote auvhunt_rendezvous auvhunt_credentials
   PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format ${CMAKE_DL_LIBS})
 # torch/torch.h defines glog-style CHECK/LOG macros and warns a lot in its
 # own headers; keep it as a system include.

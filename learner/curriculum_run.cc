@@ -29,9 +29,19 @@ int CurriculumRun::LevelOf(int64_t env_episode) const {
 
 CurriculumOutcome CurriculumRun::Record(int64_t env_episode, bool captured, int finished_episodes,
                                         int64_t env_steps) {
-  CurriculumOutcome out;
-  out.level = LevelOf(env_episode);
+  return RecordAt(TakeLevel(env_episode), captured, finished_episodes, env_steps);
+}
+
+int CurriculumRun::TakeLevel(int64_t env_episode) {
+  const int level = LevelOf(env_episode);
   level_of_.erase(env_episode);
+  return level;
+}
+
+CurriculumOutcome CurriculumRun::RecordAt(int level, bool captured, int finished_episodes,
+                                          int64_t env_steps) {
+  CurriculumOutcome out;
+  out.level = level;
   out.task = curriculum_.IsTask(out.level);
   out.promoted = curriculum_.Record(out.level, captured);
   if (out.promoted) {

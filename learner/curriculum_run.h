@@ -41,6 +41,12 @@ class CurriculumRun {
   CurriculumOutcome Record(int64_t env_episode, bool captured, int finished_episodes,
                            int64_t env_steps);
 
+  // Record in two halves, for ranks that pool their episodes
+  // (docs/distributed.md): the level of this process's episode `env_episode`
+  // (forgotten), then an outcome at a level, of any rank, counted.
+  int TakeLevel(int64_t env_episode);
+  CurriculumOutcome RecordAt(int level, bool captured, int finished_episodes, int64_t env_steps);
+
   // The level episode `env_episode` runs at (the current level if unknown).
   int LevelOf(int64_t env_episode) const;
 

@@ -2,6 +2,7 @@
 
 #include <torch/torch.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
+#include "learner/collective_torch.h"
 #include "learner/ppo_math.h"
 #include "learner/team_networks.h"
 
@@ -39,6 +41,17 @@ void OrthogonalInit(const EnsembleMlp& net, double last_gain, at::Generator rng)
 
 torch::Tensor Rows(const std::vector<float>& v, int64_t rows, int64_t cols) {
   return torch::from_blob(const_cast<float*>(v.data()), {rows, cols}).clone();
+}
+
+// The mean and deviation of `adv` over every rank's rows (`count` each).
+absl::StatusOr<std::array<double, 2>> UnionMoments(Collective* collective,
+                                                   const torch::Tensor& adv) {
+  const auto a = adv.to(torch::kFloat64);
+  std::vector<double> sums{a.sum().item<double>(), a.pow(2).sum().item<double>(),
+                           static_cast<double>(a.numel())};
+  RETURN_IF_ERROR(collective->AllReduceSum(&sums));
+  const double mean = sums[0] / sums[2];
+  return std::array<double, 2>{mean, std::sqrt(std::max(0.0, sums[1] / sums[2] - mean * mean))};
 }
 
 // The Gaussian's log σ is kept in [kMinLogStd, kMaxLogStd]: past σ ≈ 1.6 the
@@ -88,13 +101,18 @@ struct MappoAgent::Impl {
   struct Tensors {
     torch::Tensor obs, value_in, u, old_logp, adv, target;
   };
-  // The loss of one minibatch and its statistics.
-  torch::Tensor Loss(const MappoConfig& c, const Tensors& t, PpoStats* stats) {
+  // The loss of one minibatch and its statistics. Its advantages are
+  // normalised by their own mean and deviation, or by `adv_moments` (mean,
+  // deviation) when given (those of the union of the ranks' minibatches).
+  torch::Tensor Loss(const MappoConfig& c, const Tensors& t, PpoStats* stats,
+                     const double* adv_moments = nullptr) {
     const auto mean = Mean(t.obs);
     const auto logp = LogProb(mean, t.u.unsqueeze(0)).reshape({-1});
     const auto log_ratio = logp - t.old_logp;
     const auto ratio = log_ratio.exp();
-    const auto adv = (t.adv - t.adv.mean()) / (t.adv.std(/*unbiased=*/false) + 1e-8);
+    const auto adv = adv_moments != nullptr
+                         ? (t.adv - adv_moments[0]) / (adv_moments[1] + 1e-8)
+                         : (t.adv - t.adv.mean()) / (t.adv.std(/*unbiased=*/false) + 1e-8);
     const auto surrogate =
         -torch::min(ratio * adv, torch::clamp(ratio, 1 - c.clip, 1 + c.clip) * adv).mean();
     const auto entropy = Entropy();
@@ -197,10 +215,33 @@ PpoStats MappoAgent::Losses(const PpoBatch& batch) {
   return stats;
 }
 
-PpoStats MappoAgent::Learn(const PpoBatch& batch) {
+absl::Status MappoAgent::BroadcastParameters() {
+  if (collective_ == nullptr || !collective_->distributed()) return absl::OkStatus();
+  RETURN_IF_ERROR(BroadcastTensors(collective_, impl_->Parameters()));
+  std::string norm = impl_->value_norm.Save();
+  RETURN_IF_ERROR(collective_->Broadcast(&norm));
+  return impl_->value_norm.Restore(norm);
+}
+
+void MappoAgent::ReseedSampling(uint64_t seed) { impl_->rng.set_current_seed(seed); }
+
+absl::StatusOr<PpoStats> MappoAgent::Learn(const PpoBatch& batch) {
   Impl& m = *impl_;
   const int64_t s = batch.size;
-  if (config_.value_norm) m.value_norm.Update(batch.ret);
+  const bool ranks = collective_ != nullptr && collective_->distributed();
+  if (config_.value_norm && ranks) {
+    double sum = 0.0, sum_sq = 0.0;
+    for (float x : batch.ret) {
+      sum += x;
+      sum_sq += static_cast<double>(x) * x;
+    }
+    std::vector<double> moments{sum, sum_sq, static_cast<double>(batch.ret.size())};
+    RETURN_IF_ERROR(collective_->AllReduceSum(&moments));
+    if (moments[2] > 0)
+      m.value_norm.UpdateMoments(moments[0] / moments[2], moments[1] / moments[2]);
+  } else if (config_.value_norm) {
+    m.value_norm.Update(batch.ret);
+  }
   const auto obs = Rows(batch.obs, s, m.d), value_in = Rows(batch.value_in, s, m.v_dim),
              u = Rows(batch.u, s, 3), old_logp = Rows(batch.log_prob, s, 1).reshape({-1}),
              adv = Rows(batch.advantage, s, 1).reshape({-1});
@@ -213,15 +254,22 @@ PpoStats MappoAgent::Learn(const PpoBatch& batch) {
   PpoStats stats;
   int steps = 0;
   for (int epoch = 0; epoch < config_.epochs; ++epoch) {
-    const auto order = torch::randperm(s, m.rng, torch::kLong);
+    const auto order = epoch < static_cast<int>(batch.orders.size())
+                           ? torch::tensor(batch.orders[epoch], torch::kLong)
+                           : torch::randperm(s, m.rng, torch::kLong);
     for (int k = 0; k < config_.minibatches && (k + 1) * per <= s; ++k) {
       const auto idx = order.slice(0, k * per, (k + 1) * per);
       Impl::Tensors t{obs.index_select(0, idx), value_in.index_select(0, idx),
                       u.index_select(0, idx),   old_logp.index_select(0, idx),
                       adv.index_select(0, idx), target.index_select(0, idx)};
-      const auto loss = m.Loss(config_, t, &stats);
+      std::array<double, 2> moments{};
+      if (ranks) {
+        ASSIGN_OR_RETURN(moments, UnionMoments(collective_, t.adv));
+      }
+      const auto loss = m.Loss(config_, t, &stats, ranks ? moments.data() : nullptr);
       m.opt.zero_grad();
       loss.backward();
+      if (ranks) RETURN_IF_ERROR(AllReduceMeanGradients(collective_, m.Parameters()));
       if (config_.max_grad_norm > 0) {
         stats.grad_norm += torch::nn::utils::clip_grad_norm_(m.Parameters(), config_.max_grad_norm);
       }

@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "absl/status/status.h"
+#include "absl/status/statusor.h"
+#include "learner/collective.h"
 #include "learner/mappo_config.h"
 #include "learner/team_agent.h"
 
@@ -29,6 +31,9 @@ struct PpoBatch {
   std::vector<float> log_prob;   // [S] log N(u; μ_old, σ_old)
   std::vector<float> advantage;  // [S] (normalised per minibatch in Learn)
   std::vector<float> ret;        // [S] value targets, unnormalised
+  // Epoch e's order of the rows (a permutation of [0, S)); empty: a random
+  // one from the agent's generator. For tests of data-parallel updates.
+  std::vector<std::vector<int64_t>> orders;
 };
 
 // What one Learn call measured, averaged over its minibatches.
@@ -62,8 +67,23 @@ class MappoAgent : public TeamAgent {
   // V for value input rows [R][V], in return units (denormalised).
   void Values(const std::vector<float>& value_in, int rows, std::vector<float>* values);
   // Folds the rollout's targets into the value normalisation, then runs
-  // config.epochs passes of config.minibatches minibatches.
-  PpoStats Learn(const PpoBatch& batch);
+  // config.epochs passes of config.minibatches minibatches. With a
+  // distributed collective (docs/distributed.md) `batch` is this rank's
+  // shard, the same size on every rank: the targets' moments and each
+  // minibatch's advantage mean and deviation are all-reduced, and the
+  // gradients averaged over the ranks before clipping and every step, so
+  // the update is the one of the union of the ranks' minibatches. A failed
+  // all-reduce is returned (naming the rank that stopped).
+  absl::StatusOr<PpoStats> Learn(const PpoBatch& batch);
+  // The ranks Learn averages over (null or alone: this process only); it
+  // must outlive the agent.
+  void set_collective(Collective* collective) { collective_ = collective; }
+  // Gives every rank rank 0's networks, log σ and value normalisation (at
+  // the start of a run and after a resume).
+  absl::Status BroadcastParameters();
+  // Reseeds the generator that samples actions and minibatch orders (ranks
+  // sample differently from rank 0's restored generator).
+  void ReseedSampling(uint64_t seed);
   // The losses Learn would start from on `batch` (one minibatch of it all,
   // advantages normalised), without a step, for tests.
   PpoStats Losses(const PpoBatch& batch);
@@ -96,6 +116,7 @@ class MappoAgent : public TeamAgent {
   struct Impl;
   MappoConfig config_;
   std::unique_ptr<Impl> impl_;
+  Collective* collective_ = nullptr;
   std::string trainer_state_;
 };
 

@@ -1,6 +1,8 @@
 // The on-policy training loop (TrainOnPolicy, learner/trainer.h): rollouts of
 // N envs × T steps, GAE across the same-step auto-reset, PPO updates, the
 // curriculum, milestones, metrics and checkpoints.
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -15,9 +17,11 @@
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
 #include "learner/checkpoint.h"
+#include "learner/collective.h"
 #include "learner/curriculum_run.h"
 #include "learner/mappo_agent.h"
 #include "learner/ppo_math.h"
+#include "learner/rank_sync.h"
 #include "learner/replay_buffer.h"
 #include "learner/train_log.h"
 #include "learner/trainer.h"
@@ -62,6 +66,7 @@ class OnPolicyLoop {
     if (config.curriculum != nullptr && finetune_from_.empty()) {
       curriculum_ = std::make_unique<CurriculumRun>(*config.curriculum, config.seed);
     }
+    agent_.set_collective(config.collective);
   }
 
   absl::StatusOr<TrainResult> Run();
@@ -75,8 +80,22 @@ class OnPolicyLoop {
   // last progress line and the session's result.
   absl::StatusOr<TrainResult> Finish(bool stopped, bool by_request);
   absl::Status Collect();
-  void Learn();
+  absl::Status Learn();
   void RecordEnded(const sim::BatchStep& step);
+  // Data-parallel ranks (docs/distributed.md). ShareStart: every rank takes
+  // rank 0's agent, curriculum and counters. ShareEnded: the episodes every
+  // rank ended in this rollout are counted on every rank in rank order
+  // (curriculum, counters); rank 0 writes their rows. ShareProgress: the
+  // next episode number and whether any rank stops.
+  absl::Status ShareStart(bool loaded);
+  absl::Status ShareEnded();
+  void CountEnded(const EndedEpisode& e, int rank);
+  absl::Status ShareProgress(bool* stop);
+  bool ranks() const { return config_.collective != nullptr && config_.collective->distributed(); }
+  int rank() const { return ranks() ? config_.collective->rank() : 0; }
+  int world() const { return ranks() ? config_.collective->world_size() : 1; }
+  // Only rank 0 writes the run folder.
+  bool writer() const { return rank() == 0; }
   // Value input rows [N][H][V] of `obs`/`global` with env k at level levels[k].
   void ValueInputs(const std::vector<float>& obs, const std::vector<float>& global,
                    const std::vector<int>& levels, std::vector<float>* out) const;
@@ -117,6 +136,8 @@ class OnPolicyLoop {
   std::deque<int> recent_;  // last 100 episodes at the current level (1 = capture)
   double recent_reward_ = 0.0;
   std::vector<sim::EpisodeSummary> summaries_;
+  std::vector<EndedEpisode> pending_;  // this rank's ended episodes, until shared
+  bool rank_column_ = false;           // metrics.csv has a last column "rank"
   Clock::time_point start_, last_progress_;
   double collect_s_ = 0.0, learn_s_ = 0.0;  // this session's rollouts and updates
   int iterations_ = 0;
@@ -167,10 +188,12 @@ absl::Status OnPolicyLoop::Load(const std::string& from) {
 
 absl::Status OnPolicyLoop::Prepare() {
   std::error_code ec;
-  fs::create_directories(config_.out_dir, ec);
+  if (writer()) fs::create_directories(config_.out_dir, ec);
   if (ec) return absl::InternalError(absl::StrCat(config_.out_dir, ": ", ec.message()));
   bool loaded = false;
-  if (finetune()) {
+  if (!writer()) {
+    // Rank 0 alone reads the run folder; ShareStart brings its state.
+  } else if (finetune()) {
     RETURN_IF_ERROR(CheckSameSetup(finetune_from_, config_, spec_));
     RETURN_IF_ERROR(agent_.Load(finetune_from_));
     if (config_.group_predictor != nullptr) {
@@ -186,18 +209,23 @@ absl::Status OnPolicyLoop::Prepare() {
     }
   }
   if (!loaded) counters_.run_id = NewRunId();
+  if (ranks()) RETURN_IF_ERROR(ShareStart(loaded));
   episode_offset_ = counters_.next_episode;
   start_env_steps_ = counters_.env_steps;
+  if (curriculum_) RETURN_IF_ERROR(curriculum_->Attach(env_));
+  if (!writer()) return env_->Reset(&step_);
   const fs::path out(config_.out_dir);
+  rank_column_ = ranks() || (loaded && CsvHasRankColumn((out / "metrics.csv").string()));
   KeptRows metrics_rows, eval_rows;
   if (loaded) {
     metrics_rows.max_rows = counters_.episodes;
     eval_rows.max_rows = std::numeric_limits<int64_t>::max();
     eval_rows.max_first_column = counters_.episodes;
   }
-  ASSIGN_OR_RETURN(metrics_,
-                   CsvLog::Open((out / (finetune() ? "finetune.csv" : "metrics.csv")).string(),
-                                MetricsHeader(curriculum_ != nullptr), metrics_rows));
+  ASSIGN_OR_RETURN(
+      metrics_, CsvLog::Open((out / (finetune() ? "finetune.csv" : "metrics.csv")).string(),
+                             MetricsHeader(curriculum_ != nullptr) + (rank_column_ ? ",rank" : ""),
+                             metrics_rows));
   if (!finetune()) {
     ASSIGN_OR_RETURN(evals_, CsvLog::Open((out / "eval.csv").string(), EvalHeader(), eval_rows));
     if (!loaded) fs::remove_all(out / "best", ec);
@@ -205,10 +233,54 @@ absl::Status OnPolicyLoop::Prepare() {
     best_milestone_ = loaded ? BestMilestoneSuccess(config_.out_dir) : -1.0;
     if (loaded) best_level_ = ReadBestLevelWindow(config_.out_dir);
   }
-  if (curriculum_) {
-    RETURN_IF_ERROR(curriculum_->Attach(env_));
-  }
   return env_->Reset(&step_);
+}
+
+absl::Status OnPolicyLoop::ShareStart(bool loaded) {
+  const fs::path scratch =
+      fs::temp_directory_path() / absl::StrCat("auvhunt-rank-", getpid(), "-", rank(), "-agent");
+  std::error_code ec;
+  fs::remove_all(scratch, ec);
+  std::string agent, counters;
+  if (writer()) {
+    fs::create_directories(scratch, ec);
+    if (!loaded) agent_.set_trainer_state("");
+    RETURN_IF_ERROR(agent_.Save(scratch.string()));
+    ASSIGN_OR_RETURN(agent, PackFolder(scratch.string()));
+    counters = nlohmann::json{{"loaded", loaded},
+                              {"episodes", counters_.episodes},
+                              {"env_steps", counters_.env_steps},
+                              {"next_episode", counters_.next_episode},
+                              {"first_success", counters_.first_success},
+                              {"wall_s", counters_.wall_s},
+                              {"run_id", counters_.run_id}}
+                   .dump();
+  }
+  RETURN_IF_ERROR(config_.collective->Broadcast(&agent));
+  RETURN_IF_ERROR(config_.collective->Broadcast(&counters));
+  if (!writer()) {
+    RETURN_IF_ERROR(UnpackFolder(agent, scratch.string()));
+    RETURN_IF_ERROR(agent_.Load(scratch.string()));
+    const nlohmann::json c = nlohmann::json::parse(counters);
+    counters_.episodes = c["episodes"];
+    counters_.env_steps = c["env_steps"];
+    counters_.next_episode = c["next_episode"];
+    counters_.first_success = c["first_success"];
+    counters_.wall_s = c["wall_s"];
+    counters_.run_id = c["run_id"];
+    if (c["loaded"].get<bool>() && curriculum_) {
+      const nlohmann::json state =
+          nlohmann::json::parse(agent_.trainer_state(), nullptr, /*allow_exceptions=*/false);
+      if (!state.is_discarded() && state.contains("curriculum")) {
+        RETURN_IF_ERROR(curriculum_->RestoreState(state["curriculum"].dump()));
+      }
+    }
+    // Rank 0's restored generator would sample what rank 0 samples.
+    agent_.ReseedSampling(config_.seed * 1000003 + static_cast<uint64_t>(rank()) * 7919 +
+                          static_cast<uint64_t>(counters_.env_steps));
+  }
+  fs::remove_all(scratch, ec);
+  return absl::OkStatus();
 }
 
 absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
@@ -226,7 +298,7 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
     RETURN_IF_ERROR(Collect());
     RETURN_IF_ERROR(KeepBestLevel());  // the actors that collected this window
     const auto t1 = Clock::now();
-    Learn();
+    RETURN_IF_ERROR(Learn());
     collect_s_ += std::chrono::duration<double>(t1 - t0).count();
     learn_s_ += std::chrono::duration<double>(Clock::now() - t1).count();
     ++iterations_;
@@ -241,6 +313,7 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
     PrintProgress(false);
     if (config_.max_wall_s > 0 && Elapsed() > config_.max_wall_s) stopped = true;
     if (config_.stop_requested && config_.stop_requested()) stopped = by_request = true;
+    if (ranks()) RETURN_IF_ERROR(ShareProgress(&stopped));
     if (stopped) break;
   }
   return Finish(stopped, by_request);
@@ -255,7 +328,7 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Finish(bool stopped, bool by_request) 
     RETURN_IF_ERROR(WriteActorsFolder(
         config_, spec_, agent_, c, "actors",
         {{"finetuned_on", config_.scenario}, {"finetune_episodes", finetune_episodes_}}));
-  } else {
+  } else if (writer()) {
     RETURN_IF_ERROR(Checkpoint());
   }
   PrintProgress(true);
@@ -324,12 +397,15 @@ absl::Status OnPolicyLoop::Collect() {
         if (!g.ended[prev + j]) g.next_value[prev + j] = values_[j];
       }
     }
-    counters_.env_steps += n_;
+    counters_.env_steps += static_cast<int64_t>(n_) * world();
     RecordEnded(next_);
-    counters_.next_episode =
-        *std::min_element(next_.episode.begin(), next_.episode.end()) + episode_offset_;
+    if (!ranks()) {
+      counters_.next_episode =
+          *std::min_element(next_.episode.begin(), next_.episode.end()) + episode_offset_;
+    }
     std::swap(step_, next_);
   }
+  if (ranks()) RETURN_IF_ERROR(ShareEnded());
   // The rollout's last step bootstraps from V on its observation.
   for (int k = 0; k < n_; ++k) levels_[k] = LevelOf(step_.episode[k]);
   ValueInputs(step_.observation, step_.global_state, levels_, &value_in_);
@@ -341,13 +417,85 @@ absl::Status OnPolicyLoop::Collect() {
   return absl::OkStatus();
 }
 
-void OnPolicyLoop::Learn() {
+absl::Status OnPolicyLoop::Learn() {
   ComputeGae(rollout_.gae, &rollout_.batch.advantage, &rollout_.batch.ret);
-  stats_ = agent_.Learn(rollout_.batch);
+  ASSIGN_OR_RETURN(stats_, agent_.Learn(rollout_.batch));
+  return absl::OkStatus();
+}
+
+absl::Status OnPolicyLoop::ShareEnded() {
+  ASSIGN_OR_RETURN(const std::vector<std::string> all,
+                   config_.collective->AllGather(EncodeEnded(pending_)));
+  pending_.clear();
+  for (int r = 0; r < static_cast<int>(all.size()); ++r) {
+    ASSIGN_OR_RETURN(const std::vector<EndedEpisode> ended, DecodeEnded(all[r]));
+    for (const auto& e : ended) CountEnded(e, r);
+  }
+  return absl::OkStatus();
+}
+
+void OnPolicyLoop::CountEnded(const EndedEpisode& e, int rank) {
+  CurriculumOutcome at{-1, true, false};
+  if (curriculum_) {
+    at = curriculum_->RecordAt(e.level, e.captured, counters_.episodes + 1, counters_.env_steps);
+  }
+  if (e.captured && at.task && counters_.first_success < 0) {
+    counters_.first_success = counters_.episodes;
+  }
+  successes_ += e.captured && at.task;
+  if (at.promoted) {
+    recent_.clear();
+  } else if (!curriculum_ || at.level == curriculum_->level()) {
+    recent_.push_back(e.captured);
+    if (recent_.size() > 100) recent_.pop_front();
+  }
+  recent_reward_ = 0.99 * recent_reward_ + 0.01 * e.reward_per_step;
+  if (writer()) metrics_->Row(absl::StrCat(counters_.episodes, e.row_tail, ",", rank));
+  ++counters_.episodes;
+  ++finished_here_;
+}
+
+absl::Status OnPolicyLoop::ShareProgress(bool* stop) {
+  // The next global episode number this rank would start, past its running ones.
+  const int64_t newest = *std::max_element(step_.episode.begin(), step_.episode.end());
+  std::vector<int64_t> shared{episode_offset_ + rank() + world() * (newest + 1), *stop ? 1 : 0};
+  RETURN_IF_ERROR(config_.collective->AllReduceMax(&shared));
+  // A resume starts past every episode any rank began (docs/distributed.md#episode-seeds).
+  counters_.next_episode = shared[0];
+  *stop = shared[1] != 0;
+  return absl::OkStatus();
 }
 
 void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
   term_sums_.Add(step);
+  if (ranks()) {
+    for (const auto& e : step.ended) {
+      const bool captured = e.outcome == sim::Outcome::kCapture;
+      EndedEpisode ended;
+      ended.level = curriculum_ ? curriculum_->TakeLevel(e.episode) : -1;
+      ended.captured = captured;
+      ended.reward_per_step = e.mean_reward_per_step;
+      EpisodeRow row;
+      row.seed_episode = episode_offset_ + rank() + world() * e.episode;
+      row.summary = &e;
+      row.term_sums = term_sums_.of(e.env);
+      row.env_steps = counters_.env_steps;
+      row.updates = agent_.num_updates();
+      row.stats.critic_loss = stats_.value_loss;
+      row.stats.actor_loss = stats_.policy_loss;
+      row.stats.alpha = stats_.log_std;
+      row.stats.entropy = stats_.entropy;
+      row.wall_s = counters_.wall_s + Elapsed();
+      row.level = ended.level;
+      row.level_capture = captured && curriculum_ && !curriculum_->curriculum().IsTask(ended.level);
+      const std::string text = MetricsRow(row);
+      ended.row_tail = text.substr(text.find(','));
+      pending_.push_back(std::move(ended));
+      term_sums_.Clear(e.env);
+      summaries_.push_back(e);
+    }
+    return;
+  }
   for (const auto& e : step.ended) {
     const bool captured = e.outcome == sim::Outcome::kCapture;
     CurriculumOutcome at{-1, true, false};
@@ -384,7 +532,7 @@ void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
     row.wall_s = counters_.wall_s + Elapsed();
     row.level = level;
     row.level_capture = captured && !task;
-    metrics_->Row(MetricsRow(row));
+    metrics_->Row(rank_column_ ? MetricsRow(row) + ",0" : MetricsRow(row));
     term_sums_.Clear(e.env);
     if (counted) summaries_.push_back(e);
     ++counters_.episodes;
@@ -393,6 +541,7 @@ void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
 }
 
 absl::Status OnPolicyLoop::Checkpoint() {
+  if (!writer()) return absl::OkStatus();
   nlohmann::json state = nlohmann::json::object();
   if (curriculum_) state["curriculum"] = nlohmann::json::parse(curriculum_->SaveState());
   agent_.set_trainer_state(state.dump());
@@ -402,7 +551,7 @@ absl::Status OnPolicyLoop::Checkpoint() {
 }
 
 absl::Status OnPolicyLoop::KeepBestLevel() {
-  if (!curriculum_ || finetune()) return absl::OkStatus();
+  if (!curriculum_ || finetune() || !writer()) return absl::OkStatus();
   const Curriculum& c = curriculum_->curriculum();
   const int level = c.level(), successes = c.window_successes();
   if (c.window_size() < c.config().window || successes == 0) return absl::OkStatus();
@@ -420,7 +569,7 @@ absl::Status OnPolicyLoop::KeepBestLevel() {
 }
 
 absl::Status OnPolicyLoop::Evaluate() {
-  if (eval_env_ == nullptr) return absl::OkStatus();
+  if (eval_env_ == nullptr || !writer()) return absl::OkStatus();
   struct Deterministic : sim::Policy {
     MappoAgent* agent;
     void Act(const sim::BatchStep& s, std::vector<float>* a) override {
@@ -491,6 +640,9 @@ absl::StatusOr<TrainResult> FinetuneOnPolicy(sim::BatchedEnv* env, const std::st
   if (episodes < 1) return absl::InvalidArgumentError("episodes: must be at least 1");
   TrainConfig tc = config;
   tc.curriculum = nullptr;  // the full task
+  if (tc.collective != nullptr && tc.collective->distributed()) {
+    return absl::InvalidArgumentError("--workers: fine-tuning runs on one rank");
+  }
   RETURN_IF_ERROR(tc.Validate());
   ASSIGN_OR_RETURN(std::string ckpt, LatestCheckpoint(checkpoint));
   OnPolicyLoop loop(env, nullptr, tc, ckpt, episodes);

@@ -33,8 +33,12 @@ void ValueNorm::Update(const std::vector<float>& targets) {
     sum_sq += static_cast<double>(x) * x;
   }
   const double n = static_cast<double>(targets.size());
-  mean_ = beta_ * mean_ + (1 - beta_) * (sum / n);
-  mean_sq_ = beta_ * mean_sq_ + (1 - beta_) * (sum_sq / n);
+  UpdateMoments(sum / n, sum_sq / n);
+}
+
+void ValueNorm::UpdateMoments(double batch_mean, double batch_mean_sq) {
+  mean_ = beta_ * mean_ + (1 - beta_) * batch_mean;
+  mean_sq_ = beta_ * mean_sq_ + (1 - beta_) * batch_mean_sq;
   debias_ = beta_ * debias_ + (1 - beta_);
 }
 

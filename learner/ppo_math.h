@@ -39,6 +39,9 @@ class ValueNorm {
   explicit ValueNorm(double beta = 0.99999) : beta_(beta) {}
   // Folds a batch of targets into the statistics.
   void Update(const std::vector<float>& targets);
+  // Folds a batch given by its mean and mean square (the ranks' batches
+  // all-reduced, docs/distributed.md).
+  void UpdateMoments(double batch_mean, double batch_mean_sq);
   double mean() const;
   double stddev() const;  // at least 1e-2
   float Normalize(float x) const { return static_cast<float>((x - mean()) / stddev()); }

@@ -30,6 +30,11 @@ void SetHandoverArgs(int argc, char** argv) {
   Args().argv = argv;
 }
 
+std::vector<std::string> HandoverArgv() {
+  if (Args().argv == nullptr) return {};
+  return std::vector<std::string>(Args().argv, Args().argv + Args().argc);
+}
+
 bool HandsOverAtOnce(int argc, char** argv) {
   if (argc < 2) return false;
   const std::string command = argv[1];

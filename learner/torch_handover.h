@@ -12,11 +12,15 @@
 #define AUVHUNT_LEARNER_TORCH_HANDOVER_H_
 
 #include <string>
+#include <vector>
 
 namespace auvhunt::learner {
 
 // Keeps the command's arguments for a handover. Call first in main.
 void SetHandoverArgs(int argc, char** argv);
+
+// The arguments SetHandoverArgs kept (argv[0] first; empty before it).
+std::vector<std::string> HandoverArgv();
 
 // True when this process links libtorch (`auvhunt-torch`, the tests).
 bool TorchLinked();

@@ -1,6 +1,7 @@
 // The torch entry points of the torch-free `auvhunt`: each hands the command
 // over to `auvhunt-torch` (learner/torch_handover.h). Linked only into
 // `auvhunt`; `auvhunt-torch` and the tests link the real ones.
+#include "learner/collective.h"
 #include "learner/cpu_threads.h"
 #include "learner/group_predictor_factory.h"
 #include "learner/team_agent_factory.h"
@@ -25,6 +26,17 @@ absl::StatusOr<std::unique_ptr<GroupPredictor>> MakeGroupPredictor(
     const GroupPredictorConfig& config) {
   if (absl::Status s = config.Validate(); !s.ok()) return s;
   HandOverToTorch("the " + config.kind + " predictor");
+}
+
+// `train` hands over at once (HandsOverAtOnce); these only link.
+struct Collective::Impl {};
+Collective::~Collective() = default;
+absl::StatusOr<std::unique_ptr<Collective>> Collective::Join(const CollectiveConfig&) {
+  HandOverToTorch("data-parallel training");
+}
+absl::Status Collective::Broadcast(std::string*) { HandOverToTorch("data-parallel training"); }
+absl::StatusOr<std::vector<std::string>> Collective::AllGather(const std::string&) {
+  HandOverToTorch("data-parallel training");
 }
 
 absl::StatusOr<TrainResult> TrainOnPolicy(sim::BatchedEnv*, sim::BatchedEnv*, const TrainConfig&) {

@@ -26,6 +26,8 @@
 
 namespace auvhunt::learner {
 
+class Collective;  // learner/collective.h
+
 // The least standard deviation actor_input_norm divides by (the observation's
 // numbers lie in [−2, 2]): a number the demos hold constant is amplified at
 // most 20 times.
@@ -55,6 +57,9 @@ struct TrainConfig {
   // Null = never.
   std::function<bool()> stop_requested;
   std::string out_dir;  // run folder: metrics.csv, eval.csv, checkpoints/, best/
+  // The data-parallel ranks this process is one of (docs/distributed.md;
+  // on-policy only; it must outlive the run). Null: this process alone.
+  Collective* collective = nullptr;
   bool resume = false;  // continue from out_dir's latest checkpoint
   // The networks: SAC's settings, and MADDPG's sizes, learning rates, γ, τ,
   // batch, layout and critic input (algorithm "maddpg").

@@ -2,11 +2,12 @@
 # own target. Only server/, remote/ and clients/ link it.
 set(AUVHUNT_PROTOS
   ${CMAKE_CURRENT_SOURCE_DIR}/auvhunt/v1/world.proto
-  ${CMAKE_CURRENT_SOURCE_DIR}/auvhunt/v1/learner.proto)
+  ${CMAKE_CURRENT_SOURCE_DIR}/auvhunt/v1/learner.proto
+  ${CMAKE_CURRENT_SOURCE_DIR}/auvhunt/v1/rendezvous.proto)
 set(GEN_DIR ${CMAKE_CURRENT_BINARY_DIR}/gen)
 set(GEN_SRCS)
 set(GEN_HDRS)
-foreach(name world learner)
+foreach(name world learner rendezvous)
   list(APPEND GEN_SRCS ${GEN_DIR}/auvhunt/v1/${name}.pb.cc ${GEN_DIR}/auvhunt/v1/${name}.grpc.pb.cc)
   list(APPEND GEN_HDRS ${GEN_DIR}/auvhunt/v1/${name}.pb.h ${GEN_DIR}/auvhunt/v1/${name}.grpc.pb.h)
 endforeach()
@@ -21,7 +22,7 @@ add_custom_command(
     --plugin=protoc-gen-grpc=${GRPC_CPP_PLUGIN}
     ${AUVHUNT_PROTOS}
   DEPENDS ${AUVHUNT_PROTOS}
-  COMMENT "Generating C++ from auvhunt/v1/{world,learner}.proto")
+  COMMENT "Generating C++ from auvhunt/v1/{world,learner,rendezvous}.proto")
 add_library(auvhunt_proto ${GEN_SRCS})
 target_include_directories(auvhunt_proto PUBLIC ${GEN_DIR})
 target_link_libraries(auvhunt_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)

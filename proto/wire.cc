@@ -234,6 +234,7 @@ absl::StatusOr<sim::BatchConfig> ConfigFromProto(const v1::WorldConfig& c,
   e.ring_gaps = c.ring_gaps();
   e.max_steps = c.max_steps();
   config.layout_offset = c.layout_offset();
+  if (c.seed_stride() != 0) config.seed_stride = c.seed_stride();
   if (!c.current_preset().empty() || c.has_current_speed()) {
     geometry::CurrentSpec current = layout->current.value_or(geometry::CurrentSpec{});
     if (!c.current_preset().empty()) {
@@ -275,6 +276,7 @@ void ConfigToProto(const sim::BatchConfig& config, v1::WorldConfig* out) {
   out->set_ring_progress(config.episode.ring_progress);
   out->set_ring_gaps(config.episode.ring_gaps);
   out->set_layout_offset(config.layout_offset);
+  if (config.seed_stride != 1) out->set_seed_stride(config.seed_stride);
   out->set_max_steps(config.episode.max_steps);
   out->set_keep_trajectories(config.keep_trajectories);
 }

@@ -8,6 +8,13 @@ target_link_libraries(auvhunt_server
   PUBLIC auvhunt_wire auvhunt_credentials auvhunt_sim gRPC::grpc++
   PRIVATE auvhunt_planning absl::strings absl::str_format absl::synchronization)
 
+# The rendezvous store of data-parallel training runs (served by their rank 0).
+add_library(auvhunt_rendezvous rendezvous_service.cc)
+target_include_directories(auvhunt_rendezvous PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_rendezvous
+  PUBLIC auvhunt_proto auvhunt_credentials gRPC::grpc++ absl::synchronization
+  PRIVATE absl::strings absl::time)
+
 # What both mains do alike: signals, the listening port, a graceful stop.
 add_library(auvhunt_serve serve.cc)
 target_include_directories(auvhunt_serve PUBLIC ${PROJECT_SOURCE_DIR})

@@ -14,6 +14,9 @@ absl::Status BatchConfig::Validate() const {
   if (keep_trajectories < 0 || keep_trajectories > 1000) {
     return absl::InvalidArgumentError("keep_trajectories: must be in [0, 1000]");
   }
+  if (seed_stride < 1 || seed_stride > 1024) {
+    return absl::InvalidArgumentError("seed_stride: must be in [1, 1024]");
+  }
   if (layout_offset < 0 || layout_offset > kMaxEpisodeNumber) {
     return absl::InvalidArgumentError("layout_offset: must be in [0, 2^53]");
   }

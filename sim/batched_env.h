@@ -25,12 +25,16 @@ inline constexpr int64_t kMaxEpisodeNumber = int64_t{1} << 53;
 // Plain data with documented defaults; every implementation (in-process,
 // remote) and the world service take it. Validate() before use.
 struct BatchConfig {
-  int num_envs = 1;           // N, in [1, 4096]
-  uint64_t seed = 0;          // episode e uses seed + e
+  int num_envs = 1;   // N, in [1, 4096]
+  uint64_t seed = 0;  // episode e uses seed + seed_stride·e
+  // Episode e is the batch's global episode seed_stride·e (its seed above,
+  // its layout below): data-parallel ranks r of W run seed = base + r and
+  // stride W, so their episodes never share a seed. In [1, 1024].
+  int seed_stride = 1;
   int num_threads = 0;        // pool workers besides the caller, [0, 256]; 0 = inline
   bool global_state = true;   // fill global_state / final_global_state
   int keep_trajectories = 0;  // recorded finished episodes kept, [0, 1000] (0 = none)
-  // With a set of layouts, episode e runs on layout (e + layout_offset) mod
+  // With a set of layouts, episode e runs on layout (seed_stride·e + layout_offset) mod
   // the set's size (a resumed run keeps its layouts' order), in
   // [0, kMaxEpisodeNumber].
   int64_t layout_offset = 0;

@@ -82,13 +82,14 @@ void LocalBatchedEnv::PrepareOutput(BatchStep* out) const {
 void LocalBatchedEnv::StartEpisode(int env, int64_t number) {
   episode_numbers_[env] = number;
   const auto& world =
-      worlds_[static_cast<uint64_t>(number + config_.layout_offset) % worlds_.size()];
+      worlds_[static_cast<uint64_t>(number * config_.seed_stride + config_.layout_offset) %
+              worlds_.size()];
   if (episodes_[env]->world() != world) {
     episodes_[env] = std::make_unique<Episode>(world, config_.episode);
     episodes_[env]->set_record(config_.keep_trajectories > 0);
   }
   episodes_[env]->set_difficulty(difficulties_[env]);
-  episodes_[env]->Reset(config_.seed + static_cast<uint64_t>(number));
+  episodes_[env]->Reset(config_.seed + static_cast<uint64_t>(number * config_.seed_stride));
 }
 
 void LocalBatchedEnv::WriteEnv(int env, BatchStep* out) const {

@@ -31,6 +31,7 @@ add_library(auvhunt_cli_commands OBJECT
   env_stack.cc
   method_eval.cc
   methods.cc
+  train_ranks.cc
   train_run.cc
   trajectory_saver.cc
   server_flags.cc

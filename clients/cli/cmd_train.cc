@@ -1,6 +1,7 @@
 // `auvhunt train`: the run flags (clients/cli/train_flags.h) or a run spec
 // file, the run folder and the world servers, then clients/cli/train_run.h.
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -15,6 +16,7 @@
 #include "clients/cli/server_flags.h"
 #include "clients/cli/stop_signals.h"
 #include "clients/cli/train_flags.h"
+#include "clients/cli/train_ranks.h"
 #include "clients/cli/train_run.h"
 #include "common/status_macros.h"
 #include "runs/run_spec.h"
@@ -34,6 +36,7 @@ struct TrainOptions {
   bool check = false;           // set everything up, then exit without training
   std::string run_spec;         // a run spec file instead of the run's flags
   bool print_run_spec = false;  // print the resolved run spec and exit
+  RankFlags ranks;              // data-parallel ranks (docs/distributed.md)
 };
 
 int Fail(const std::string& what, const absl::Status& status) {
@@ -64,10 +67,12 @@ absl::Status OnlyCommandFlags(const CLI::App& train) {
   static const std::set<std::string> kCommandFlags = {
       "run-spec", "print-run-spec", "out",      "resume",  "overwrite",       "check", "quiet",
       "server",   "tls-ca",         "tls-cert", "tls-key", "auth-token-file", "help"};
+  const std::vector<std::string>& rank_flags = RankFlags::Names();
   for (const CLI::Option* option : train.get_options()) {
     if (option->count() == 0 || option->get_lnames().empty()) continue;
     const std::string name = option->get_lnames().front();
-    if (kCommandFlags.count(name) == 0) {
+    if (kCommandFlags.count(name) == 0 &&
+        std::find(rank_flags.begin(), rank_flags.end(), name) == rank_flags.end()) {
       return absl::InvalidArgumentError(absl::StrCat(
           "--", name, ": not with --run-spec (the spec holds the run; edit it there)"));
     }
@@ -84,7 +89,20 @@ int RunTrain(const TrainOptions& opt) {
     std::fputs(runs::RunSpecToJson(*spec).c_str(), stdout);
     return 0;
   }
+  auto ranks = opt.ranks.Resolve();
+  if (!ranks.ok()) return Fail("train", ranks.status());
+  if ((opt.ranks.workers > 1 || ranks->world_size > 1) &&
+      !learner::IsOnPolicy(spec->learner.algorithm)) {
+    return Fail("train", absl::InvalidArgumentError(absl::StrCat(
+                             opt.ranks.workers > 1 ? "--workers" : "--world-size",
+                             ": data-parallel training is for --algo mappo (this run is ",
+                             learner::AlgorithmName(spec->learner.algorithm), ")")));
+  }
+  if (opt.ranks.workers > 1 && !opt.check) {
+    return RunWorkers(opt.ranks, opt.out, opt.resume, opt.overwrite);
+  }
   TrainDeployment d;
+  d.ranks = *ranks;
   d.out = opt.out;
   d.resume = opt.resume;
   d.overwrite = opt.overwrite;
@@ -130,6 +148,7 @@ void AddTrainCommands(CLI::App* app, int* exit_code) {
   train->add_option("--server", t->server, "train in worlds of auvhunt-world servers ADDR[,ADDR]");
   AddServerSecurityFlags(train, &t->security);
   train->add_flag("-q,--quiet", t->quiet, "no progress lines");
+  t->ranks.Register(train);
   train->add_flag("--check", t->check,
                   "set the run up (flags, scenario, demos, servers) and exit without training: "
                   "exit status 0 when it would start");

@@ -56,6 +56,7 @@ constexpr std::pair<const char*, const char*> kFieldFlags[] = {
     {"clip", "--clip"},
     {"entropy_coef", "--entropy-coef"},
     {"eval_every_steps", "--eval-every-steps"},
+    {"checkpoint_every_steps", "--checkpoint-every-steps"},
     {"delay.loss_probability", "--loss"},
     {"delay.extra_latency_max", "--extra-latency"},
     {"delay.latency", "--delay"},
@@ -107,7 +108,8 @@ absl::Status ApplyMappoFlags(const TrainFlagValues& opt, bool remote, learner::T
       {"--minibatches", opt.minibatches.has_value()},
       {"--clip", opt.clip.has_value()},
       {"--entropy-coef", opt.entropy_coef.has_value()},
-      {"--eval-every-steps", opt.eval_every_steps.has_value()}};
+      {"--eval-every-steps", opt.eval_every_steps.has_value()},
+      {"--checkpoint-every-steps", opt.checkpoint_every_steps.has_value()}};
   for (const auto& [flag, set] : given) {
     if (set && !mappo) {
       return absl::InvalidArgumentError(
@@ -123,6 +125,7 @@ absl::Status ApplyMappoFlags(const TrainFlagValues& opt, bool remote, learner::T
   if (opt.clip) m.clip = *opt.clip;
   if (opt.entropy_coef) m.entropy_coef = *opt.entropy_coef;
   if (opt.eval_every_steps) m.eval_every_steps = *opt.eval_every_steps;
+  if (opt.checkpoint_every_steps) m.checkpoint_every_steps = *opt.checkpoint_every_steps;
   if (opt.hidden) m.hidden = *opt.hidden;
   if (opt.lr) m.lr = *opt.lr;
   tc->sac.layout = learner::NetworkLayout::kShared;
@@ -342,6 +345,8 @@ void AddMappoFlags(CLI::App* train, TrainFlagValues* t) {
   train->add_option("--eval-every-steps", t->eval_every_steps,
                     "mappo: env-steps between milestone evaluations of --eval-episodes frozen "
                     "full-task episodes (default 500000; 0 = none)");
+  train->add_option("--checkpoint-every-steps", t->checkpoint_every_steps,
+                    "mappo: env-steps between checkpoints (default 500000; 0 = only at the end)");
 }
 
 // The scenario, the learner and its sizes.

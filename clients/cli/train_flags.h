@@ -70,6 +70,7 @@ struct TrainFlagValues {
   std::optional<double> clip;
   std::optional<double> entropy_coef;
   std::optional<int64_t> eval_every_steps;
+  std::optional<int64_t> checkpoint_every_steps;
 };
 
 // The run flags of `train`.

@@ -16,6 +16,7 @@
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "learner/checkpoint.h"
+#include "learner/collective.h"
 #include "learner/demo_file.h"
 #include "learner/demo_render.h"
 #include "learner/group_predictor.h"
@@ -25,6 +26,7 @@
 #include "learner/run_folder.h"
 #include "learner/train_presets.h"
 #include "learner/trainer.h"
+#include "nlohmann/json.hpp"
 
 namespace auvhunt::cli {
 namespace {
@@ -325,6 +327,51 @@ void NoteSpecChanges(const runs::RunSpec& spec, const std::string& out) {
   }
 }
 
+// A data-parallel rank's start (docs/distributed.md): the ranks joined,
+// rank 0's run spec checked on every rank, and rank 0's episode seeds.
+struct RankStart {
+  std::unique_ptr<learner::Collective> collective;
+  uint64_t seed_base = 0;    // the training episodes' base seed
+  int64_t next_episode = 0;  // the first global episode of this session
+};
+
+absl::StatusOr<RankStart> JoinRanks(const runs::RunSpec& spec, const TrainDeployment& d) {
+  RankStart start;
+  ASSIGN_OR_RETURN(start.collective, learner::Collective::Join(d.ranks));
+  learner::Collective& c = *start.collective;
+  std::string shared;
+  if (c.rank() == 0) {
+    start.seed_base = learner::TrainingEpisodeSeed(spec.learner.seed);
+    if (d.resume) {
+      ASSIGN_OR_RETURN(start.seed_base,
+                       learner::CheckpointEpisodeSeedBase(d.out, spec.learner.seed));
+      ASSIGN_OR_RETURN(start.next_episode, learner::CheckpointNextEpisode(d.out));
+    }
+    shared = nlohmann::json{{"run_spec", runs::RunSpecToJson(spec)},
+                            {"seed_base", start.seed_base},
+                            {"next_episode", start.next_episode}}
+                 .dump();
+  }
+  RETURN_IF_ERROR(c.Broadcast(&shared));
+  const nlohmann::json first = nlohmann::json::parse(shared);
+  start.seed_base = first["seed_base"];
+  start.next_episode = first["next_episode"];
+  std::string mismatch;
+  if (c.rank() > 0) {
+    auto theirs = runs::RunSpecFromJson(first["run_spec"].get<std::string>());
+    if (!theirs.ok()) return theirs.status();
+    const std::string difference = runs::RunSpecDifference(*theirs, spec, {});
+    if (!difference.empty()) {
+      mismatch = absl::StrCat("rank ", c.rank(), " runs another run than rank 0: ", difference);
+    }
+  }
+  ASSIGN_OR_RETURN(const std::vector<std::string> all, c.AllGather(mismatch));
+  for (const std::string& m : all) {
+    if (!m.empty()) return absl::InvalidArgumentError(m);
+  }
+  return start;
+}
+
 // `train --check`'s line, which the learner service reads the budget from.
 void PrintCheckLine(const learner::TrainConfig& tc) {
   const std::string cap =
@@ -345,7 +392,16 @@ int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& d) {
   // The flags' spec names flags in its errors; a spec file its fields.
   const bool as_flag = d.names_flags;
   if (auto s = spec.Validate(); !s.ok()) return Fail(s, as_flag);
-  auto folder = learner::PrepareRunFolder(d.out, d.resume, d.overwrite, d.check);
+  const bool ranked = d.ranks.world_size > 1 && !d.check;
+  RankStart ranks;
+  if (ranked) {
+    auto joined = JoinRanks(spec, d);
+    if (!joined.ok()) return Fail(joined.status(), false);
+    ranks = *std::move(joined);
+  }
+  const bool writer = !ranked || ranks.collective->rank() == 0;
+  auto folder = writer ? learner::PrepareRunFolder(d.out, d.resume, d.overwrite, d.check)
+                       : absl::StatusOr<learner::RunFolderPlan>(learner::RunFolderPlan{});
   if (!folder.ok()) return Fail(folder.status(), false);
   if (!folder->moved_to.empty()) {
     std::fprintf(stderr, "--overwrite: the run in %s was moved to %s\n", d.out.c_str(),
@@ -355,11 +411,21 @@ int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& d) {
   if (!layouts.ok()) return Fail(layouts.status(), as_flag);
   learner::TrainConfig tc = TrainConfigOf(spec, d);
   tc.run_spec_json = runs::RunSpecToJson(spec);
-  if (d.resume) NoteSpecChanges(spec, d.out);
+  if (d.resume && writer) NoteSpecChanges(spec, d.out);
   const geometry::Layout& layout = layouts->front();
   tc.scenario = layouts->size() == 1 ? layout.name : spec.scenario;
   auto sc = TrainStackOf(spec, d, layout, &tc);
   if (!sc.ok()) return Fail(sc.status(), as_flag);
+  if (ranked) {
+    // Rank r of W runs the global episodes next + r + W·e
+    // (docs/distributed.md#episode-seeds).
+    const int r = ranks.collective->rank(), w = ranks.collective->world_size();
+    tc.episode_seed_base = ranks.seed_base;
+    sc->batch.seed = ranks.seed_base + static_cast<uint64_t>(ranks.next_episode + r);
+    sc->batch.seed_stride = w;
+    sc->batch.layout_offset = ranks.next_episode + r;
+    tc.collective = ranks.collective.get();
+  }
   if (!spec.stack.residual_base.empty()) tc.sac.zero_actor_head = true;
   auto train = BuildEnvStack(*sc);
   if (!train.ok()) return Fail(train.status(), as_flag);
@@ -374,6 +440,7 @@ int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& d) {
   ec.batch.num_envs = std::min(20, std::max(1, tc.eval_episodes));
   ec.learn_predictor = false;  // evaluations use the model as it is, without feeding it
   ec.batch.layout_offset = 0;
+  ec.batch.seed_stride = 1;
   if (auto s = ApplyProtocol("frozen", &ec.batch); !s.ok()) return Fail(s, false);
   auto eval = BuildEnvStack(ec);
   if (!eval.ok()) return Fail(eval.status(), as_flag);

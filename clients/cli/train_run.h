@@ -10,6 +10,7 @@
 #include <string>
 
 #include "absl/status/status.h"
+#include "learner/collective.h"
 #include "proto/security.h"
 #include "runs/run_spec.h"
 
@@ -29,6 +30,8 @@ struct TrainDeployment {
   // Errors name `train`'s flags (the spec was resolved from them) rather
   // than the spec's fields (a --run-spec file).
   bool names_flags = false;
+  // This process's rank of a data-parallel run (world_size 1: alone).
+  learner::CollectiveConfig ranks;
 };
 
 // Trains the run `spec` describes; the exit status of `auvhunt train` (0, or

@@ -153,7 +153,7 @@ TEST(MappoAgentTest, LearningMovesTowardsPositiveAdvantages) {
   agent.Distribution(b.obs, 256, &mean, &log_std);
   for (int r = 0; r < 256; ++r) b.advantage[r] = b.u[3 * r] > mean[3 * r] ? 1.0f : -1.0f;
   const double before = agent.ParameterChecksum();
-  const PpoStats s = agent.Learn(b);
+  const PpoStats s = *agent.Learn(b);
   EXPECT_NE(agent.ParameterChecksum(), before);
   EXPECT_GT(s.clip_fraction, 0.0);  // the ratio moved past the clip in later epochs
   EXPECT_EQ(agent.num_updates(), 10);
@@ -178,11 +178,11 @@ TEST(MappoAgentTest, ALoadedAgentStepsWithItsOwnLearningRate) {
   ASSERT_TRUE(agent.Load(dir.string()).ok());
   PpoBatch b = RandomBatch(64, 5, 7, &agent);
   const double before = agent.ParameterChecksum();
-  agent.Learn(b);
+  ASSERT_TRUE(agent.Learn(b).ok());
   EXPECT_NEAR(agent.ParameterChecksum(), before, 1e-4);
   MappoAgent quick(2, 5, 7, fast, 4);
   ASSERT_TRUE(quick.Load(dir.string()).ok());
-  quick.Learn(b);
+  ASSERT_TRUE(quick.Learn(b).ok());
   EXPECT_GT(std::abs(quick.ParameterChecksum() - before), 1e-2);
   fs::remove_all(dir);
 }
