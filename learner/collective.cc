@@ -91,10 +91,34 @@ absl::Status FromException(const std::exception& e, const std::string& what) {
   if (absl::StrContains(message, "UNAUTHENTICATED")) {
     return absl::UnauthenticatedError(absl::StrCat(what, ": ", message));
   }
-  if (absl::StrContains(message, "imeout") || absl::StrContains(message, "DEADLINE")) {
+  if (absl::StrContains(message, "imeout") || absl::StrContains(message, "imed out") ||
+      absl::StrContains(message, "DEADLINE")) {
     return absl::DeadlineExceededError(absl::StrCat(what, ": ", message));
   }
   return absl::UnavailableError(absl::StrCat(what, ": ", message));
+}
+
+// Every rank adds itself to the store's count of arrivals and waits until
+// all have come: DEADLINE_EXCEEDED after store_timeout_s naming how many
+// came, CANCELLED when `config.cancelled` says so. Past it, Gloo's own
+// connections (whose timeout is the operations') find every peer there.
+absl::Status AwaitRanks(c10d::Store& store, const CollectiveConfig& config,
+                        const std::string& where) {
+  int64_t arrived = store.add("arrived", 1);
+  const auto deadline = std::chrono::steady_clock::now() + ToMillis(config.store_timeout_s);
+  while (arrived < config.world_size) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      return absl::DeadlineExceededError(absl::StrCat(where, ": ", arrived, " of ",
+                                                      config.world_size, " ranks came within ",
+                                                      config.store_timeout_s, " s"));
+    }
+    if (config.cancelled && config.cancelled()) {
+      return absl::CancelledError(absl::StrCat(where, ": stopped while waiting for the others"));
+    }
+    std::this_thread::sleep_for(Millis(100));
+    arrived = store.add("arrived", 0);
+  }
+  return absl::OkStatus();
 }
 
 }  // namespace
@@ -159,8 +183,8 @@ absl::Status CollectiveConfig::Validate() const {
   if (absl::StartsWith(rendezvous, "file:") && rendezvous.size() == 5) {
     return absl::InvalidArgumentError("--rendezvous: file: needs a path");
   }
-  if (!(store_timeout_s > 0 && store_timeout_s <= 86400)) {
-    return absl::InvalidArgumentError("--store-timeout: must be in (0, 86400] s");
+  if (!(store_timeout_s > 0 && store_timeout_s <= 3600)) {
+    return absl::InvalidArgumentError("--store-timeout: must be in (0, 3600] s");
   }
   if (!(op_timeout_s > 0 && op_timeout_s <= 86400)) {
     return absl::InvalidArgumentError("--collective-timeout: must be in (0, 86400] s");
@@ -198,16 +222,22 @@ absl::StatusOr<std::unique_ptr<Collective>> Collective::Join(const CollectiveCon
           c10::make_intrusive<c10d::FileStore>(config.rendezvous.substr(5), config.world_size);
     } else {
       if (config.rank == 0) {
-        ASSIGN_OR_RETURN(impl->server,
-                         server::RendezvousServer::Start(config.rendezvous, config.server));
+        auto served = server::RendezvousServer::Start(config.rendezvous, config.server);
+        if (!served.ok()) {
+          return absl::Status(served.status().code(),
+                              absl::StrCat("--rendezvous ", config.rendezvous,
+                                           " (rank 0 serves it): ", served.status().message()));
+        }
+        impl->server = *std::move(served);
       }
-      ASSIGN_OR_RETURN(auto client,
-                       remote::RendezvousClient::Connect(config.rendezvous, config.client));
+      ASSIGN_OR_RETURN(auto client, remote::RendezvousClient::Connect(
+                                        config.rendezvous, config.client, store_timeout.count()));
       impl->store = c10::make_intrusive<GrpcStore>(std::move(client), store_timeout);
       // A first call, so that a refused token says so before Gloo starts.
       impl->store->add("joined", 1);
     }
     impl->store->setTimeout(store_timeout);
+    RETURN_IF_ERROR(AwaitRanks(*impl->store, config, where));
     auto options = c10d::ProcessGroupGloo::Options::create(impl->op_timeout);
     options->devices.push_back(c10d::ProcessGroupGloo::createDeviceForHostname(config.gloo_host));
     options->threads = 1;

@@ -7,6 +7,7 @@
 #define AUVHUNT_LEARNER_COLLECTIVE_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -36,6 +37,8 @@ struct CollectiveConfig {
   std::string gloo_host = "127.0.0.1";
   double store_timeout_s = 300.0;  // a rendezvous or store wait
   double op_timeout_s = 1800.0;    // one Gloo operation
+  // Polled while waiting for the other ranks: true = give up (a stop signal).
+  std::function<bool()> cancelled;
   // INVALID_ARGUMENT naming the field (as its train flag).
   absl::Status Validate() const;
 };

@@ -69,6 +69,10 @@ class OnPolicyLoop {
     agent_.set_collective(config.collective);
   }
 
+  ~OnPolicyLoop() {
+    std::error_code ec;
+    if (!snapshot_.empty()) fs::remove_all(snapshot_, ec);
+  }
   absl::StatusOr<TrainResult> Run();
 
  private:
@@ -85,12 +89,20 @@ class OnPolicyLoop {
   // Data-parallel ranks (docs/distributed.md). ShareStart: every rank takes
   // rank 0's agent, curriculum and counters. ShareEnded: the episodes every
   // rank ended in this rollout are counted on every rank in rank order
-  // (curriculum, counters); rank 0 writes their rows. ShareProgress: the
-  // next episode number and whether any rank stops.
+  // (curriculum, counters; rank 0 writes their rows), and the ranks agree on
+  // the next episode number. ShareStop: whether any rank stops.
   absl::Status ShareStart(bool loaded);
   absl::Status ShareEnded();
   void CountEnded(const EndedEpisode& e, int rank);
-  absl::Status ShareProgress(bool* stop);
+  absl::Status ShareStop(bool* stop);
+  // True when the wall-time cap passed or a stop was requested (then
+  // *by_request too).
+  bool StopAsked(bool* by_request) const;
+  // A failed rollout or update of a run on ranks (a rank stopped): rank 0
+  // checkpoints the last whole iteration (`at_start`: the counters before a
+  // failed rollout; null: the agent before a failed update) and returns
+  // `failure`.
+  absl::Status SaveAfterFailure(const absl::Status& failure, const CheckpointCounters* at_start);
   bool ranks() const { return config_.collective != nullptr && config_.collective->distributed(); }
   int rank() const { return ranks() ? config_.collective->rank() : 0; }
   int world() const { return ranks() ? config_.collective->world_size() : 1; }
@@ -137,6 +149,7 @@ class OnPolicyLoop {
   double recent_reward_ = 0.0;
   std::vector<sim::EpisodeSummary> summaries_;
   std::vector<EndedEpisode> pending_;  // this rank's ended episodes, until shared
+  fs::path snapshot_;                  // rank 0: the agent before the running update
   bool rank_column_ = false;           // metrics.csv has a last column "rank"
   Clock::time_point start_, last_progress_;
   double collect_s_ = 0.0, learn_s_ = 0.0;  // this session's rollouts and updates
@@ -280,6 +293,10 @@ absl::Status OnPolicyLoop::ShareStart(bool loaded) {
                           static_cast<uint64_t>(counters_.env_steps));
   }
   fs::remove_all(scratch, ec);
+  if (writer()) {
+    snapshot_ = fs::temp_directory_path() / absl::StrCat("auvhunt-rank-", getpid(), "-snapshot");
+    fs::create_directories(snapshot_, ec);
+  }
   return absl::OkStatus();
 }
 
@@ -295,13 +312,20 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
   bool stopped = false, by_request = false;
   while (Continues()) {
     const auto t0 = Clock::now();
-    RETURN_IF_ERROR(Collect());
+    const CheckpointCounters at_start = counters_;
+    if (absl::Status s = Collect(); !s.ok()) return SaveAfterFailure(s, &at_start);
     RETURN_IF_ERROR(KeepBestLevel());  // the actors that collected this window
     const auto t1 = Clock::now();
-    RETURN_IF_ERROR(Learn());
+    if (ranks() && writer()) RETURN_IF_ERROR(agent_.Save(snapshot_.string()));
+    if (absl::Status s = Learn(); !s.ok()) return SaveAfterFailure(s, nullptr);
     collect_s_ += std::chrono::duration<double>(t1 - t0).count();
     learn_s_ += std::chrono::duration<double>(Clock::now() - t1).count();
     ++iterations_;
+    if (ranks()) {
+      // Every rank stops at the same iteration, with one checkpoint.
+      stopped = StopAsked(&by_request);
+      RETURN_IF_ERROR(ShareStop(&stopped));
+    }
     if (next_eval > 0 && counters_.env_steps >= next_eval) {
       RETURN_IF_ERROR(Evaluate());
       next_eval = next_at(m.eval_every_steps);
@@ -311,12 +335,30 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
       next_ckpt = next_at(m.checkpoint_every_steps);
     }
     PrintProgress(false);
-    if (config_.max_wall_s > 0 && Elapsed() > config_.max_wall_s) stopped = true;
-    if (config_.stop_requested && config_.stop_requested()) stopped = by_request = true;
-    if (ranks()) RETURN_IF_ERROR(ShareProgress(&stopped));
+    if (!ranks()) stopped = StopAsked(&by_request);
     if (stopped) break;
   }
   return Finish(stopped, by_request);
+}
+
+bool OnPolicyLoop::StopAsked(bool* by_request) const {
+  if (config_.stop_requested && config_.stop_requested()) return *by_request = true;
+  return config_.max_wall_s > 0 && Elapsed() > config_.max_wall_s;
+}
+
+absl::Status OnPolicyLoop::SaveAfterFailure(const absl::Status& failure,
+                                            const CheckpointCounters* at_start) {
+  if (!ranks() || !writer()) return failure;
+  if (at_start != nullptr) {
+    counters_ = *at_start;  // the rollout's episodes were not counted
+  } else if (absl::Status s = agent_.Load(snapshot_.string()); !s.ok()) {
+    return failure;  // the update had begun: the last checkpoint stands
+  }
+  const absl::Status saved = Checkpoint();
+  std::fprintf(stderr, "%s\n",
+               saved.ok() ? "a checkpoint of the last whole iteration was written"
+                          : absl::StrCat("no checkpoint: ", saved.message()).c_str());
+  return failure;
 }
 
 absl::StatusOr<TrainResult> OnPolicyLoop::Finish(bool stopped, bool by_request) {
@@ -431,6 +473,13 @@ absl::Status OnPolicyLoop::ShareEnded() {
     ASSIGN_OR_RETURN(const std::vector<EndedEpisode> ended, DecodeEnded(all[r]));
     for (const auto& e : ended) CountEnded(e, r);
   }
+  // The next global episode this rank would start, past its running ones; a
+  // resume starts past every episode any rank began
+  // (docs/distributed.md#episode-seeds).
+  const int64_t newest = *std::max_element(step_.episode.begin(), step_.episode.end());
+  std::vector<int64_t> next{episode_offset_ + rank() + world() * (newest + 1)};
+  RETURN_IF_ERROR(config_.collective->AllReduceMax(&next));
+  counters_.next_episode = next[0];
   return absl::OkStatus();
 }
 
@@ -455,14 +504,10 @@ void OnPolicyLoop::CountEnded(const EndedEpisode& e, int rank) {
   ++finished_here_;
 }
 
-absl::Status OnPolicyLoop::ShareProgress(bool* stop) {
-  // The next global episode number this rank would start, past its running ones.
-  const int64_t newest = *std::max_element(step_.episode.begin(), step_.episode.end());
-  std::vector<int64_t> shared{episode_offset_ + rank() + world() * (newest + 1), *stop ? 1 : 0};
+absl::Status OnPolicyLoop::ShareStop(bool* stop) {
+  std::vector<int64_t> shared{*stop ? 1 : 0};
   RETURN_IF_ERROR(config_.collective->AllReduceMax(&shared));
-  // A resume starts past every episode any rank began (docs/distributed.md#episode-seeds).
-  counters_.next_episode = shared[0];
-  *stop = shared[1] != 0;
+  *stop = shared[0] != 0;
   return absl::OkStatus();
 }
 

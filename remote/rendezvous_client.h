@@ -17,9 +17,11 @@ namespace auvhunt::remote {
 class RendezvousClient {
  public:
   // A channel to the store at `address` with `security` (its token sent on
-  // every call). INVALID_ARGUMENT naming the field for unreadable files.
+  // every call). Every call waits for the store to come up (rank 0 may start
+  // after the others) for up to `connect_ms` more than its own wait.
+  // INVALID_ARGUMENT naming the field for unreadable files.
   static absl::StatusOr<std::unique_ptr<RendezvousClient>> Connect(
-      const std::string& address, const wire::ClientSecurity& security);
+      const std::string& address, const wire::ClientSecurity& security, int64_t connect_ms);
   ~RendezvousClient();
 
   absl::Status Set(const std::string& key, const std::string& value);

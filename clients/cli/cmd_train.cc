@@ -103,6 +103,7 @@ int RunTrain(const TrainOptions& opt) {
   }
   TrainDeployment d;
   d.ranks = *ranks;
+  d.ranks.cancelled = [&stop] { return stop.requested(); };
   d.out = opt.out;
   d.resume = opt.resume;
   d.overwrite = opt.overwrite;

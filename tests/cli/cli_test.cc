@@ -16,37 +16,11 @@
 
 #include "nlohmann/json.hpp"
 #include "octomap/OcTree.h"
+#include "tests/cli/cli_runner.h"
 #include "tests/server/server_process.h"
 
 namespace auvhunt {
 namespace {
-
-struct Result {
-  int exit_code = -1;
-  bool signalled = false;
-  std::string output;  // stdout and stderr
-};
-
-Result RunCli(const std::string& args) {
-  const char* dir = std::getenv("AUVHUNT_BIN_DIR");
-  const std::string cmd = std::string(dir ? dir : "build/bin") + "/auvhunt " + args + " 2>&1";
-  Result r;
-  std::FILE* p = popen(cmd.c_str(), "r");
-  char buf[4096];
-  while (std::fgets(buf, sizeof buf, p) != nullptr) r.output += buf;
-  const int status = pclose(p);
-  r.signalled = WIFSIGNALED(status);
-  if (WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  return r;
-}
-
-// The newest checkpoint folder of a training run folder.
-std::string LatestCheckpoint(const std::string& run) {
-  std::ifstream latest(run + "/latest");
-  std::string name;
-  std::getline(latest, name);
-  return run + "/checkpoints/" + name;
-}
 
 std::string WriteFile(const std::string& name, const std::string& text) {
   const std::string path = ::testing::TempDir() + "/" + name;

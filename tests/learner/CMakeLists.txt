@@ -15,3 +15,9 @@ auvhunt_test(learning_test
 auvhunt_test(gloo_probe_test
   SOURCES gloo_probe_test.cc
   LIBS ${TORCH_LIBRARIES})
+
+# Data-parallel MAPPO: forked ranks on loopback (a binary of its own, so no
+# other test has started torch's threads before the fork).
+auvhunt_test(data_parallel_test
+  SOURCES data_parallel_test.cc
+  LIBS auvhunt_learner_torch)
