@@ -24,3 +24,8 @@ set_target_properties(planning_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJE
 add_executable(world_load world_load.cc)
 target_link_libraries(world_load PRIVATE auvhunt_proto auvhunt_credentials gRPC::grpc++ CLI11::CLI11)
 set_target_properties(world_load PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# Data-parallel MAPPO's all-reduce between two processes on loopback.
+add_executable(collective_bench collective_bench.cc)
+target_link_libraries(collective_bench PRIVATE auvhunt_learner_torch benchmark::benchmark)
+set_target_properties(collective_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -34,10 +34,14 @@ namespace {
 // Refused through `options`: the service's own, those set by a field of
 // StartRunRequest, and those naming server paths or opening connections.
 const char* const kRefusedOptions[] = {
-    "out",           "resume", "check",    "server", "layouts",         "scenario",  "algo",
-    "preset",        "seed",   "episodes", "demos",  "tls-ca",          "tls-cert",  "tls-key",
-    "quiet",         "q",      "help",     "h",      "auth-token-file", "overwrite", "run-spec",
-    "print-run-spec"};
+    "out", "resume", "check", "server", "layouts", "scenario", "algo", "preset", "seed", "episodes",
+    "demos", "tls-ca", "tls-cert", "tls-key", "quiet", "q", "help", "h", "auth-token-file",
+    "overwrite", "run-spec", "print-run-spec",
+    // Data-parallel ranks: `workers` is the request's field; the others open
+    // connections (docs/distributed.md).
+    "workers", "rank", "world-size", "rendezvous", "rendezvous-token-file", "rendezvous-tls-cert",
+    "rendezvous-tls-key", "rendezvous-tls-ca", "gloo-host", "insecure", "store-timeout",
+    "collective-timeout"};
 // Taken through `options` (`curriculum` only as "capture" or an uploaded
 // ladder's name, never a path).
 const char* const kTakenOptions[] = {"actor-input-norm",
@@ -45,6 +49,7 @@ const char* const kTakenOptions[] = {"actor-input-norm",
                                      "batch-size",
                                      "bc-anneal-episodes",
                                      "bc-weight",
+                                     "checkpoint-every-steps",
                                      "clip",
                                      "critic",
                                      "critic-layer-norm",

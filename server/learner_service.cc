@@ -82,33 +82,39 @@ absl::StatusOr<RunRecord> LearnerServiceImpl::OwnedRun(const std::string& run_id
   return record;
 }
 
-absl::Status LearnerServiceImpl::TakeRunSlot(const std::string& owner) {
+absl::Status LearnerServiceImpl::TakeRunSlot(const std::string& owner, int slots) {
   absl::MutexLock lock(&mu_);
   if (service_stopping_) return absl::UnavailableError("the learner service is stopping");
-  if (run_slots_ >= options_.max_runs) {
+  if (slots > options_.max_runs) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("workers: ", slots, " ranks need as many cores, the server's --max-runs is ",
+                     options_.max_runs));
+  }
+  if (run_slots_ + slots > options_.max_runs) {
     return absl::ResourceExhaustedError(absl::StrCat(
-        "runs: ", run_slots_, " runs are running, the server's --max-runs is ", options_.max_runs));
+        "runs: ", run_slots_, " runs are running", slots > 1 ? " (a rank counts as a run)" : "",
+        ", the server's --max-runs is ", options_.max_runs));
   }
   int& mine = owner_slots_[owner];
-  if (options_.max_runs_per_token > 0 && mine >= options_.max_runs_per_token) {
+  if (options_.max_runs_per_token > 0 && mine + slots > options_.max_runs_per_token) {
     return absl::ResourceExhaustedError(absl::StrCat(
         "runs: ", mine, " of ", options_.tokens.enabled() ? "this token's" : "the callers'",
         " runs are running, the server's --max-runs-per-token is ", options_.max_runs_per_token,
         options_.tokens.enabled() ? "" : " (without tokens every caller shares it)"));
   }
-  ++mine;
-  ++run_slots_;
+  mine += slots;
+  run_slots_ += slots;
   return absl::OkStatus();
 }
 
-void LearnerServiceImpl::ReleaseRunSlotLocked(const std::string& owner) {
-  --run_slots_;
-  if (--owner_slots_[owner] <= 0) owner_slots_.erase(owner);
+void LearnerServiceImpl::ReleaseRunSlotLocked(const std::string& owner, int slots) {
+  run_slots_ -= slots;
+  if ((owner_slots_[owner] -= slots) <= 0) owner_slots_.erase(owner);
 }
 
-void LearnerServiceImpl::ReleaseRunSlot(const std::string& owner) {
+void LearnerServiceImpl::ReleaseRunSlot(const std::string& owner, int slots) {
   absl::MutexLock lock(&mu_);
-  ReleaseRunSlotLocked(owner);
+  ReleaseRunSlotLocked(owner, slots);
 }
 
 absl::Status LearnerServiceImpl::Fill(const RunRecord& record, v1::Run* run) const {
@@ -152,7 +158,7 @@ absl::Status LearnerServiceImpl::Launch(RunRecord record, bool resume) {
     record.state = RunState::kFailed;
     record.message = std::string(pid.status().message());
     (void)store_->Put(record);
-    ReleaseRunSlotLocked(record.owner);
+    ReleaseRunSlotLocked(record.owner, record.workers);
     return pid.status();
   }
   auto it = running_.find(id);
@@ -172,7 +178,7 @@ void LearnerServiceImpl::RunEnded(const std::string& run_id, ChildExit exit) {
   absl::MutexLock lock(&mu_);
   running_.erase(run_id);
   launched_.erase(run_id);
-  ReleaseRunSlotLocked(record.ok() ? record->owner : "");
+  ReleaseRunSlotLocked(record.ok() ? record->owner : "", record.ok() ? record->workers : 1);
   const bool asked = stopping_.erase(run_id) > 0;
   if (record.ok()) {
     const RunTally tally = ReadRunTally(store_->RunDir(run_id));
@@ -225,11 +231,20 @@ absl::Status LearnerServiceImpl::ProbeWorlds() const {
 
 absl::Status LearnerServiceImpl::LaunchRunSpec(runs::RunSpec spec, const NewRun& run,
                                                v1::Run* reply) {
+  const int workers = std::max(1, run.workers);
+  if (run.workers < 0 || run.workers > 64) {
+    return absl::InvalidArgumentError("workers: must be in [0, 64]");
+  }
+  if (workers > 1 && !learner::IsOnPolicy(spec.learner.algorithm)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("workers: data-parallel training is for algorithm mappo (this run is ",
+                     learner::AlgorithmName(spec.learner.algorithm), ")"));
+  }
   RETURN_IF_ERROR(ProbeWorlds());
-  RETURN_IF_ERROR(TakeRunSlot(run.owner));
+  RETURN_IF_ERROR(TakeRunSlot(run.owner, workers));
   bool launched = false;
   auto release = absl::MakeCleanup([&] {
-    if (!launched) ReleaseRunSlot(run.owner);
+    if (!launched) ReleaseRunSlot(run.owner, workers);
   });
   ASSIGN_OR_RETURN(const std::string id, store_->NewRunId());
   const std::string dir = store_->RunDir(id);
@@ -244,6 +259,8 @@ absl::Status LearnerServiceImpl::LaunchRunSpec(runs::RunSpec spec, const NewRun&
   RunRecord record;
   record.run_id = id;
   record.args = {"train", "--run-spec", spec_file};
+  if (workers > 1) record.args.insert(record.args.end(), {"--workers", std::to_string(workers)});
+  record.workers = workers;
   const std::vector<std::string> worlds = WorldFlags();
   record.args.insert(record.args.end(), worlds.begin(), worlds.end());
   record.algorithm = learner::AlgorithmName(spec.learner.algorithm);
@@ -294,6 +311,7 @@ absl::Status LearnerServiceImpl::StartRunFromFields(const v1::StartRunRequest& r
   }
   NewRun run;
   run.owner = owner;
+  run.workers = request.workers();
   run.scenario_label = by_name ? request.scenario() : "layout_json";
   run.layout_json = request.layout_json();
   return LaunchRunSpec(std::move(spec), run, reply);
@@ -308,6 +326,7 @@ absl::Status LearnerServiceImpl::StartRunFromSpec(const v1::StartRunRequest& req
   }
   NewRun run;
   run.owner = owner;
+  run.workers = request.workers();
   run.scenario_label = spec.scenario;
   return LaunchRunSpec(std::move(spec), run, reply);
 }
@@ -442,7 +461,7 @@ grpc::Status LearnerServiceImpl::ResumeRun(grpc::ServerContext* context,
           return absl::FailedPreconditionError(absl::StrCat(
               "run_id: run ", record.run_id, " has no checkpoint yet (start a new run instead)"));
         }
-        RETURN_IF_ERROR(TakeRunSlot(record.owner));
+        RETURN_IF_ERROR(TakeRunSlot(record.owner, record.workers));
         RETURN_IF_ERROR(Launch(record, /*resume=*/true));
         ASSIGN_OR_RETURN(record, store_->Get(request->run_id()));
         return Fill(record, reply);

@@ -79,6 +79,7 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   // the run's folder, the spec's scenario set to that file).
   struct NewRun {
     std::string owner, scenario_label, layout_json;
+    int workers = 0;  // the request's data-parallel ranks (0 = 1)
   };
   // OK when every world server of the service answers within
   // kWorldProbeSeconds; else UNAVAILABLE naming the address.
@@ -104,9 +105,11 @@ class LearnerServiceImpl final : public v1::LearnerService::Service {
   absl::StatusOr<RunRecord> OwnedRun(const std::string& run_id, const std::string& owner) const;
   // A run slot of `owner` for a new or resumed run, RESOURCE_EXHAUSTED past
   // max_runs or the owner's max_runs_per_token.
-  absl::Status TakeRunSlot(const std::string& owner);
-  void ReleaseRunSlot(const std::string& owner);
-  void ReleaseRunSlotLocked(const std::string& owner) ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
+  // `slots` of them: a run of W data-parallel ranks takes W.
+  absl::Status TakeRunSlot(const std::string& owner, int slots = 1);
+  void ReleaseRunSlot(const std::string& owner, int slots = 1);
+  void ReleaseRunSlotLocked(const std::string& owner, int slots = 1)
+      ABSL_EXCLUSIVE_LOCKS_REQUIRED(mu_);
   // Seconds since the run's current session started (0: not running).
   double SessionSeconds(const std::string& run_id) ABSL_LOCKS_EXCLUDED(mu_);
   absl::Status Fill(const RunRecord& record, v1::Run* run) const;

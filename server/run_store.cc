@@ -33,6 +33,7 @@ nlohmann::json ToJson(const RunRecord& r) {
           {"episodes_target", r.episodes_target},
           {"env_steps_target", r.env_steps_target},
           {"wall_cap_s", r.wall_cap_s},
+          {"workers", r.workers},
           {"created_unix_s", r.created_unix_s},
           {"owner", r.owner}};
 }
@@ -57,6 +58,7 @@ absl::StatusOr<RunRecord> FromJson(const nlohmann::json& j) {
     r.episodes_target = j.at("episodes_target").get<int>();
     r.env_steps_target = j.value("env_steps_target", int64_t{0});
     r.wall_cap_s = j.value("wall_cap_s", 0.0);
+    r.workers = j.value("workers", 1);
     r.created_unix_s = j.at("created_unix_s").get<double>();
     r.owner = j.value("owner", std::string());
   } catch (const std::exception& e) {

@@ -33,6 +33,7 @@ struct RunRecord {
   int episodes_target = 0;       // its budget: episodes, or (MAPPO) ...
   int64_t env_steps_target = 0;  // ... env-steps (0: the budget is in episodes)
   double wall_cap_s = 0.0;       // each session of it stops after this long (0: no cap)
+  int workers = 1;               // its data-parallel ranks: the --max-runs slots it takes
   double created_unix_s = 0.0;
   // Who started it: OwnerOf(the caller's bearer token), "" on a service
   // without tokens. Other owners' calls do not see the run (NOT_FOUND).

@@ -218,6 +218,8 @@ std::string FillStartRequest(const std::vector<std::string>& args, v1::StartRunR
       r->set_seed(std::strtoull(value.c_str(), nullptr, 10));
     } else if (flag == "episodes") {
       r->set_episodes(std::atoi(value.c_str()));
+    } else if (flag == "workers") {
+      r->set_workers(std::atoi(value.c_str()));
     } else if (flag == "demos") {
       std::error_code ec;
       if (fs::is_regular_file(value, ec)) {
@@ -466,8 +468,8 @@ void AddLearnerFlags(CLI::App* command, JobsOptions* o) {
 // refuses, from the service's own lists: the request's fields, then its
 // options; what is refused as an option and is not a field stays here.
 std::string JobsStartFooter() {
-  const std::vector<std::string> fields = {"algo", "scenario", "preset",
-                                           "seed", "episodes", "demos"};
+  const std::vector<std::string> fields = {"algo",     "scenario", "preset", "seed",
+                                           "episodes", "demos",    "workers"};
   std::string passed, refused;
   for (const std::string& flag : fields) absl::StrAppend(&passed, " --", flag);
   for (const std::string& flag : server::TakenTrainOptions()) absl::StrAppend(&passed, " --", flag);

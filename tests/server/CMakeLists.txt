@@ -10,3 +10,8 @@ auvhunt_test(learner_service_test
   LIBS auvhunt_learner_service auvhunt_proto gRPC::grpc++)
 target_include_directories(learner_service_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(learner_service_test auvhunt-learner auvhunt-world auvhunt)
+
+# The rendezvous store of data-parallel runs, served and called in-process.
+auvhunt_test(rendezvous_service_test
+  SOURCES rendezvous_service_test.cc
+  LIBS auvhunt_rendezvous auvhunt_remote auvhunt_credentials gRPC::grpc++)

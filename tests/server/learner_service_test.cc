@@ -11,7 +11,9 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <memory>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -805,6 +807,93 @@ TEST_F(LearnerServiceTest, ARunStepsItsEpisodesOnWorldServers) {
   const grpc::Status s = Start(ShortRun(6), &refused);
   EXPECT_EQ(s.error_code(), grpc::StatusCode::UNAVAILABLE) << s.error_message();
   EXPECT_TRUE(Healthy());
+}
+
+}  // namespace
+}  // namespace auvhunt
+
+namespace auvhunt {
+namespace {
+
+// A MAPPO run on two data-parallel ranks (`workers: 2`, docs/distributed.md):
+// it takes two of --max-runs, its ranks write one run, StopRun stops both,
+// and what cannot run is refused by field.
+TEST_F(LearnerServiceTest, AMappoRunOnTwoWorkersTakesTwoSlotsAndStopsAsOne) {
+  StartLearner({"--max-runs", "2"});
+  v1::StartRunRequest r;
+  r.set_algorithm("mappo");
+  r.set_scenario("learn-chase");
+  for (const auto& [flag, value] :
+       std::vector<std::pair<std::string, std::string>>{{"env-steps", "50000000"},
+                                                        {"envs", "4"},
+                                                        {"rollout-steps", "16"},
+                                                        {"hidden", "16"},
+                                                        {"eval-every-steps", "0"}}) {
+    (*r.mutable_options())[flag] = value;
+  }
+  struct Bad {
+    std::function<void(v1::StartRunRequest*)> change;
+    grpc::StatusCode code;
+    std::string expect;
+  } bad[] = {
+      {[](v1::StartRunRequest* b) { b->set_workers(3); }, grpc::StatusCode::RESOURCE_EXHAUSTED,
+       "workers: 3 ranks need as many cores"},
+      {[](v1::StartRunRequest* b) { b->set_workers(65); }, grpc::StatusCode::INVALID_ARGUMENT,
+       "workers: must be in [0, 64]"},
+      {[](v1::StartRunRequest* b) {
+         b->set_workers(2);
+         b->set_algorithm("sac");
+         b->clear_options();
+       },
+       grpc::StatusCode::INVALID_ARGUMENT,
+       "workers: data-parallel training is for algorithm mappo"},
+      {[](v1::StartRunRequest* b) { (*b->mutable_options())["workers"] = "2"; },
+       grpc::StatusCode::INVALID_ARGUMENT, "workers"},
+      {[](v1::StartRunRequest* b) { (*b->mutable_options())["rendezvous"] = "10.0.0.1:5"; },
+       grpc::StatusCode::INVALID_ARGUMENT, "rendezvous"},
+  };
+  for (const Bad& b : bad) {
+    v1::StartRunRequest request = r;
+    b.change(&request);
+    v1::Run refused;
+    const grpc::Status s = Start(request, &refused);
+    EXPECT_EQ(s.error_code(), b.code) << s.error_message();
+    EXPECT_NE(s.error_message().find(b.expect), std::string::npos) << s.error_message();
+  }
+  r.set_workers(2);
+  v1::Run run;
+  const grpc::Status started = Start(r, &run);
+  ASSERT_TRUE(started.ok()) << started.error_message();
+  EXPECT_NE(std::find(run.args().begin(), run.args().end(), "--workers"), run.args().end());
+  // Its two ranks hold both slots.
+  v1::Run another;
+  EXPECT_EQ(Start(ShortRun(2), &another).error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  const fs::path dir = runs_ / "runs" / run.run_id();
+  WaitForEpisodes(run.run_id(), 20);
+  EXPECT_TRUE(fs::exists(dir / "ranks" / "1.log")) << Output("cat " + (dir / "train.log").string());
+  {
+    grpc::ClientContext c;
+    v1::StopRunRequest stop;
+    stop.set_run_id(run.run_id());
+    v1::Run stopped;
+    ASSERT_TRUE(stub_->StopRun(&c, stop, &stopped).ok());
+  }
+  int messages = 0;
+  EXPECT_EQ(WatchToEnd(run.run_id(), &messages), v1::RUN_STATE_STOPPED);
+  // Both ranks wrote episodes into rank 0's metrics, and stopped with it.
+  std::ifstream metrics(dir / "metrics.csv");
+  std::string header, line;
+  std::getline(metrics, header);
+  EXPECT_EQ(header.substr(header.rfind(',') + 1), "rank");
+  std::set<std::string> ranks;
+  while (std::getline(metrics, line)) ranks.insert(line.substr(line.rfind(',') + 1));
+  EXPECT_EQ(ranks, (std::set<std::string>{"0", "1"}));
+  // No rank outlives the run ("[r]" keeps pgrep's own shell out).
+  EXPECT_EQ(Output("pgrep -f '" + dir.parent_path().string() + "/[" + run.run_id().substr(0, 1) +
+                   "]" + run.run_id().substr(1) + "/run_spec.json' | wc -l"),
+            "0\n");
+  // The slots are free again.
+  EXPECT_TRUE(Start(ShortRun(2), &another).ok());
 }
 
 }  // namespace
