@@ -57,6 +57,7 @@ target_link_libraries(auvhunt_learner
 # of it, and auvhunt_learner's factory calls resolve on any link line.
 add_library(auvhunt_learner_torch OBJECT
   collective.cc
+  collective_torch.cc
   cpu_threads_torch.cc
   group_predictor_factory.cc
   maddpg_agent.cc

@@ -18,7 +18,6 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/status_macros.h"
-#include "learner/collective_torch.h"
 #include "proto/credentials.h"
 #include "remote/rendezvous_client.h"
 #include "server/rendezvous_service.h"
@@ -263,6 +262,20 @@ absl::Status Collective::AllReduceSum(std::vector<double>* values) {
   return NameStoppedRanks(impl_->Run("sum", [&] { return impl_->group->allreduce(t, sum); }));
 }
 
+absl::Status Collective::AllReduceSum(float* data, int64_t n) {
+  if (!distributed() || n == 0) return absl::OkStatus();
+  std::vector<at::Tensor> t{torch::from_blob(data, {n}, torch::kFloat32)};
+  c10d::AllreduceOptions sum;
+  sum.reduceOp = c10d::ReduceOp::SUM;
+  return NameStoppedRanks(impl_->Run("gradients", [&] { return impl_->group->allreduce(t, sum); }));
+}
+
+absl::Status Collective::Broadcast(float* data, int64_t n) {
+  if (!distributed() || n == 0) return absl::OkStatus();
+  std::vector<at::Tensor> t{torch::from_blob(data, {n}, torch::kFloat32)};
+  return NameStoppedRanks(impl_->Run("parameters", [&] { return impl_->group->broadcast(t); }));
+}
+
 absl::Status Collective::AllReduceMax(std::vector<int64_t>* values) {
   if (!distributed() || values->empty()) return absl::OkStatus();
   std::vector<at::Tensor> t{
@@ -331,51 +344,6 @@ absl::Status Collective::NameStoppedRanks(const absl::Status& failure) {
                                           : absl::StrCat(absl::StrJoin(stopped, ", "), " stopped");
   return absl::Status(failure.code(),
                       absl::StrCat(who, " (seen by rank ", rank_, "): ", failure.message()));
-}
-
-absl::Status AllReduceMeanGradients(Collective* collective,
-                                    const std::vector<torch::Tensor>& parameters) {
-  if (collective == nullptr || !collective->distributed()) return absl::OkStatus();
-  std::vector<torch::Tensor> grads;
-  for (const auto& p : parameters) {
-    grads.push_back(p.grad().defined() ? p.grad().reshape({-1}) : torch::zeros({p.numel()}));
-  }
-  std::vector<at::Tensor> flat{torch::cat(grads)};
-  c10d::AllreduceOptions sum;
-  sum.reduceOp = c10d::ReduceOp::SUM;
-  Collective::Impl* impl = collective->impl();
-  RETURN_IF_ERROR(collective->NameStoppedRanks(
-      impl->Run("gradients", [&] { return impl->group->allreduce(flat, sum); })));
-  flat[0].div_(collective->world_size());
-  torch::NoGradGuard no_grad;
-  int64_t at = 0;
-  for (const auto& p : parameters) {
-    const auto mean = flat[0].slice(0, at, at + p.numel()).view_as(p);
-    if (p.grad().defined()) {
-      p.mutable_grad().copy_(mean);
-    } else {
-      p.mutable_grad() = mean.clone();
-    }
-    at += p.numel();
-  }
-  return absl::OkStatus();
-}
-
-absl::Status BroadcastTensors(Collective* collective, const std::vector<torch::Tensor>& tensors) {
-  if (collective == nullptr || !collective->distributed()) return absl::OkStatus();
-  torch::NoGradGuard no_grad;
-  std::vector<torch::Tensor> parts;
-  for (const auto& t : tensors) parts.push_back(t.detach().reshape({-1}).to(torch::kFloat32));
-  std::vector<at::Tensor> flat{torch::cat(parts)};
-  Collective::Impl* impl = collective->impl();
-  RETURN_IF_ERROR(collective->NameStoppedRanks(
-      impl->Run("parameters", [&] { return impl->group->broadcast(flat); })));
-  int64_t at = 0;
-  for (const auto& t : tensors) {
-    t.copy_(flat[0].slice(0, at, at + t.numel()).view_as(t));
-    at += t.numel();
-  }
-  return absl::OkStatus();
 }
 
 }  // namespace auvhunt::learner

@@ -62,19 +62,20 @@ class Collective {
 
   // Elementwise sums / maxima over the ranks, in place.
   absl::Status AllReduceSum(std::vector<double>* values);
+  absl::Status AllReduceSum(float* data, int64_t n);
   absl::Status AllReduceMax(std::vector<int64_t>* values);
   // Every rank's `mine`, in rank order (sizes may differ).
   absl::StatusOr<std::vector<std::string>> AllGather(const std::string& mine);
   // Rank 0's `text` on every rank.
   absl::Status Broadcast(std::string* text);
+  // Rank 0's `n` floats at `data` on every rank.
+  absl::Status Broadcast(float* data, int64_t n);
   // `failure` with the ranks that stopped named first: every rank beats a
   // heartbeat into the store each second, and the ranks whose heartbeat
   // stands still for kHeartbeatWait are the ones named.
   absl::Status NameStoppedRanks(const absl::Status& failure);
 
-  // The engine (c10d objects), for collective_torch.h.
-  struct Impl;
-  Impl* impl() const { return impl_.get(); }
+  struct Impl;  // the c10d objects
 
  private:
   Collective(int rank, int world_size, std::unique_ptr<Impl> impl);

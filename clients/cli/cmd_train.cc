@@ -98,6 +98,14 @@ int RunTrain(const TrainOptions& opt) {
                              ": data-parallel training is for --algo mappo (this run is ",
                              learner::AlgorithmName(spec->learner.algorithm), ")")));
   }
+  const bool learned = spec->stack.predictor == "mlp" || spec->stack.predictor == "ssig";
+  if ((opt.ranks.workers > 1 || ranks->world_size > 1) && learned) {
+    return Fail("train", absl::InvalidArgumentError(absl::StrCat(
+                             opt.ranks.workers > 1 ? "--workers" : "--world-size", ": the ",
+                             spec->stack.predictor,
+                             " predictor learns in each process apart; data-parallel runs take "
+                             "hold, dead_reckoning, kalman or oracle")));
+  }
   if (opt.ranks.workers > 1 && !opt.check) {
     return RunWorkers(opt.ranks, opt.out, opt.resume, opt.overwrite);
   }

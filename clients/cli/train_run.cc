@@ -333,6 +333,17 @@ struct RankStart {
   std::unique_ptr<learner::Collective> collective;
   uint64_t seed_base = 0;    // the training episodes' base seed
   int64_t next_episode = 0;  // the first global episode of this session
+
+  // Rank r of W runs the global episodes next + r + W·e
+  // (docs/distributed.md#episode-seeds), and trains with the others.
+  void Apply(learner::TrainConfig* tc, StackConfig* sc) const {
+    const int r = collective->rank();
+    tc->episode_seed_base = seed_base;
+    sc->batch.seed = seed_base + static_cast<uint64_t>(next_episode + r);
+    sc->batch.seed_stride = collective->world_size();
+    sc->batch.layout_offset = next_episode + r;
+    tc->collective = collective.get();
+  }
 };
 
 absl::StatusOr<RankStart> JoinRanks(const runs::RunSpec& spec, const TrainDeployment& d) {
@@ -416,16 +427,7 @@ int TrainFromSpec(const runs::RunSpec& spec, const TrainDeployment& d) {
   tc.scenario = layouts->size() == 1 ? layout.name : spec.scenario;
   auto sc = TrainStackOf(spec, d, layout, &tc);
   if (!sc.ok()) return Fail(sc.status(), as_flag);
-  if (ranked) {
-    // Rank r of W runs the global episodes next + r + W·e
-    // (docs/distributed.md#episode-seeds).
-    const int r = ranks.collective->rank(), w = ranks.collective->world_size();
-    tc.episode_seed_base = ranks.seed_base;
-    sc->batch.seed = ranks.seed_base + static_cast<uint64_t>(ranks.next_episode + r);
-    sc->batch.seed_stride = w;
-    sc->batch.layout_offset = ranks.next_episode + r;
-    tc.collective = ranks.collective.get();
-  }
+  if (ranked) ranks.Apply(&tc, &*sc);
   if (!spec.stack.residual_base.empty()) tc.sac.zero_actor_head = true;
   auto train = BuildEnvStack(*sc);
   if (!train.ok()) return Fail(train.status(), as_flag);

@@ -1,9 +1,10 @@
 """Tests of ``auvhunt.load_actor``, the numpy loader of exported actors.
 
-Synthetic actors written here check the file layout, the network and the
-refusals; the shipped actors under ``results/`` check that each is loaded
-or refused by name; and episodes of shipped actors run through a real
-``auvhunt-world`` with the numpy actions are compared with the same
+Synthetic actors written here check the file layout, the network, the
+residual rule and the refusals; the shipped actors under ``results/`` check
+that each is loaded or refused by name; and episodes of shipped actors
+(plain ones, and residual ones on the expert the world serves) run through
+a real ``auvhunt-world`` with the numpy actions are compared with the same
 episodes run by ``auvhunt run --policy learned`` (C++): the same outcome
 and length, and the same hunters' states step by step (float32 tolerance).
 
@@ -79,6 +80,18 @@ def reference_actions(layers, obs, members):
     return out
 
 
+def write_residual_actor(folder, base="scripted-v2", scale=0.3,
+                         num_hunters=2, world_obs_dim=4, **fields):
+    """Writes a random residual actor (its observation: the world's
+    ``o0 ...`` then the base's actions); returns its layers."""
+    names = (["o%d" % i for i in range(world_obs_dim)]
+             + list(auvhunt.actors.RESIDUAL_OBSERVATION))
+    fields.setdefault("residual", {"base": base, "scale": scale})
+    fields.setdefault("observation", names)
+    return write_actor(folder, num_hunters=num_hunters,
+                       obs_dim=world_obs_dim + 3, **fields)
+
+
 class LoaderTest(unittest.TestCase):
     """The file layout, the network and the refusals, on actors written
     here."""
@@ -152,9 +165,6 @@ class LoaderTest(unittest.TestCase):
 
     def test_what_cannot_be_evaluated_is_refused_by_name(self):
         cases = {
-            "residual": (dict(residual={"base": "scripted-v2", "scale": 0.3}),
-                         "residual: the actors add to the actions of the "
-                         "scripted hunters 'scripted-v2'"),
             "predictor": (dict(predictor="dead_reckoning"),
                           "predictor: the actors were trained on observations "
                           "through the 'dead_reckoning' predictor slot"),
@@ -172,6 +182,83 @@ class LoaderTest(unittest.TestCase):
                 self.assertIn(message, str(raised.exception))
                 self.assertIn(os.path.join(path, "actors.json"),
                               str(raised.exception))
+        residual_cases = {
+            "no base": (dict(residual={"scale": 0.3}),
+                        "residual: base: a scripted variant's name is "
+                        "required"),
+            "scale 0": (dict(residual={"base": "scripted", "scale": 0.0}),
+                        "residual: scale: must be in (0, 1], got 0.0"),
+            "names": (dict(observation=["o0", "o1", "o2", "o3", "a", "b",
+                                        "c"]),
+                      "residual: the observation must end with the base's "
+                      "actions base_du, base_dw, base_dpsi, it ends with a, "
+                      "b, c"),
+            # A residual team behind a predictor is still refused by it.
+            "predictor": (dict(predictor="kalman"),
+                          "predictor: the actors were trained on "
+                          "observations through the 'kalman' predictor"),
+        }
+        for name, (fields, message) in residual_cases.items():
+            with self.subTest("residual " + name):
+                path = self.folder("residual-" + name)
+                write_residual_actor(path, **fields)
+                with self.assertRaises(ActorError) as raised:
+                    load_actor(path)
+                self.assertIn(message, str(raised.exception))
+                self.assertIn(os.path.join(path, "actors.json"),
+                              str(raised.exception))
+
+    def test_residual_actors_add_a_scaled_correction_to_their_base(self):
+        rng = np.random.default_rng(3)
+        for members in (1, 3):
+            with self.subTest(members=members):
+                path = self.folder("residual-m%d" % members)
+                layers = write_residual_actor(
+                    path, base="scripted", scale=0.25, num_hunters=3,
+                    members=members, seed=7 + members)
+                actor = load_actor(path)
+                self.assertTrue(actor.is_residual)
+                self.assertEqual((actor.residual_base, actor.residual_scale),
+                                 ("scripted", 0.25))
+                self.assertEqual(actor.world_config["expert"], "scripted")
+                self.assertEqual((actor.obs_dim, actor.world_obs_dim), (7, 4))
+                self.assertEqual(actor.world_observation_names,
+                                 ["o0", "o1", "o2", "o3"])
+                obs = rng.normal(size=(5, 3, 4)).astype(np.float32)
+                # Some base actions beyond [-1, 1]: the network sees them
+                # clipped, the sum takes them as they are.
+                base = rng.uniform(-1.5, 1.5, size=(5, 3, 3)).astype(np.float32)
+                widened = np.concatenate([obs, np.clip(base, -1, 1)], axis=-1)
+                expected = np.clip(
+                    base + 0.25 * reference_actions(layers, widened, members),
+                    -1.0, 1.0)
+                actions = actor.act(obs, base)
+                self.assertEqual((actions.shape, actions.dtype),
+                                 ((5, 3, 3), np.float32))
+                np.testing.assert_allclose(actions, expected, rtol=1e-5,
+                                           atol=1e-6)
+                self.assertTrue(np.any(np.abs(actions) == 1.0))
+                np.testing.assert_allclose(actor(obs[1], base[1]), actions[1],
+                                           rtol=0, atol=1e-6)
+                with self.assertRaises(ActorError) as raised:
+                    actor.act(obs)
+                self.assertIn("base_action: the residual actors add to the "
+                              "actions of the scripted hunters 'scripted'",
+                              str(raised.exception))
+                with self.assertRaises(ActorError) as raised:
+                    actor.act(obs, base[:, :2])
+                self.assertIn("base_action: shape (5, 2, 3)",
+                              str(raised.exception))
+                with self.assertRaises(ActorError) as raised:
+                    actor.act(widened, base)  # the world's observation only
+                self.assertIn("the actors take [..., 3, 4]",
+                              str(raised.exception))
+        plain = self.folder("plain")
+        write_actor(plain)
+        with self.assertRaises(ActorError) as raised:
+            load_actor(plain).act(np.zeros((2, 5)), np.zeros((2, 3)))
+        self.assertIn("base_action: these actors are not residual",
+                      str(raised.exception))
 
     def test_broken_files_are_refused(self):
         with self.assertRaises(ActorError) as raised:
@@ -212,6 +299,32 @@ class LoaderTest(unittest.TestCase):
         with self.assertRaises(ActorError):
             actor.check_compatible(FakeSpec())
 
+        # A residual team: the world's observation, and its base served.
+        path = self.folder("residual")
+        write_residual_actor(path, base="scripted-v2", world_obs_dim=5)
+        actor = load_actor(path)
+        FakeSpec.num_hunters = 2
+        FakeSpec.observation_names = ["o0", "o1", "o2", "o3", "o4"]
+        actor.check_compatible(FakeSpec(), expert="scripted-v2")
+
+        class FakeEnv:  # what check_compatible reads of a VectorEnv
+            spec, expert = FakeSpec(), "scripted-v2"
+
+        actor.check_compatible(FakeEnv())
+        for expert, named in ((None, "none"), ("scripted", '"scripted"')):
+            FakeEnv.expert = expert
+            with self.assertRaises(ActorError) as raised:
+                actor.check_compatible(FakeEnv())
+            self.assertEqual(
+                str(raised.exception),
+                'expert: the residual actors add to the actions of '
+                '"scripted-v2", this world\'s expert is %s (make the world '
+                'with expert="scripted-v2", as world_config has it)' % named)
+        with self.assertRaises(ActorError) as raised:
+            actor.check_compatible(FakeSpec())  # a Spec says no expert
+        self.assertIn("a Spec does not say which expert its world serves",
+                      str(raised.exception))
+
 
 @unittest.skipUnless(os.path.isdir(RESULTS), "no results/ folder")
 class ShippedActorsTest(unittest.TestCase):
@@ -221,31 +334,35 @@ class ShippedActorsTest(unittest.TestCase):
         folders = sorted({os.path.dirname(p) for p in glob.glob(
             os.path.join(RESULTS, "**", "actors.json"), recursive=True)})
         self.assertGreater(len(folders), 10)
-        loaded = refused = 0
+        loaded = refused = residual = 0
         for folder in folders:
             # The actors the CLI's --checkpoint would read there.
             read = auvhunt.actors.actor_folder(folder)
             with open(os.path.join(read, "actors.json"), encoding="utf-8") as f:
                 description = json.load(f)
-            plain = ("residual" not in description
-                     and description.get("predictor", "hold") == "hold")
+            loadable = description.get("predictor", "hold") == "hold"
             try:
                 actor = load_actor(folder)
             except ActorError as error:
-                self.assertFalse(plain, "%s: %s" % (folder, error))
-                self.assertRegex(str(error),
-                                 r"actors\.json: (residual|predictor): ")
+                self.assertFalse(loadable, "%s: %s" % (folder, error))
+                self.assertRegex(str(error), r"actors\.json: predictor: ")
                 refused += 1
                 continue
-            self.assertTrue(plain, folder)
+            self.assertTrue(loadable, folder)
             self.assertEqual(actor.folder, read)
-            obs = np.zeros((1, actor.num_hunters, actor.obs_dim))
-            actions = actor(obs)
+            self.assertEqual(actor.is_residual, "residual" in description)
+            obs = np.zeros((1, actor.num_hunters, actor.world_obs_dim))
+            if actor.is_residual:
+                residual += 1
+                actions = actor(obs, np.zeros((1, actor.num_hunters, 3)))
+            else:
+                actions = actor(obs)
             self.assertTrue(np.all(np.isfinite(actions)), folder)
             self.assertTrue(np.all(np.abs(actions) <= 1.0), folder)
             loaded += 1
         self.assertGreater(loaded, 10)
         self.assertGreater(refused, 0)
+        self.assertGreater(residual, 0)
 
 
 @unittest.skipUnless(os.path.isfile(WORLD_BIN) and os.path.isfile(CLI_BIN),
@@ -296,41 +413,100 @@ class AgreementWithCppTest(unittest.TestCase):
 
     def numpy_episode(self, actor, scenario, episode):
         """The same episode in a world of the server, the numpy actor
-        acting; returns its summary and trajectory."""
+        acting (a residual one on the expert the world serves, its base);
+        returns its summary and trajectory, and the largest correction a
+        residual actor made to its base's actions."""
+        correction = 0.0
         with VectorEnv(self.service.address, scenario=scenario, envs=1,
                        seed=FROZEN_SEED + episode, jitter=True,
                        keep_trajectories=1, **actor.world_config) as env:
-            actor.check_compatible(env.spec)
-            obs, _ = env.reset()
+            actor.check_compatible(env)
+            obs, info = env.reset()
             for _ in range(env.spec.max_steps):
-                actions = actor(obs)
+                if actor.is_residual:
+                    base = info["expert_action"]
+                    actions = actor(obs, base)
+                    correction = max(correction, float(np.max(np.abs(
+                        actions - np.clip(base, -1.0, 1.0)))))
+                else:
+                    actions = actor(obs)
                 self.assertTrue(env.action_space.contains(actions))
-                obs, _, terminated, truncated, _ = env.step(actions)
+                obs, _, terminated, truncated, info = env.step(actions)
                 if terminated[0] or truncated[0]:
                     break
-            return env.get_trajectory()
+            summary, trajectory = env.get_trajectory()
+            return summary, trajectory, correction
+
+    def assert_episodes_agree(self, name, scenario, episode, close_steps):
+        """The numpy actor's episode equals the CLI's: outcome and length,
+        and states to float32 rounding over its first ``close_steps``
+        steps; returns the numpy actor's largest correction to a base."""
+        folder = os.path.join(RESULTS, name)
+        actor = load_actor(folder)
+        cpp = self.cpp_episode(folder, scenario, episode)
+        summary, mine, correction = self.numpy_episode(actor, scenario,
+                                                       episode)
+        self.assertEqual(summary["seed"], cpp["seed"])
+        self.assertEqual((summary["outcome"], summary["steps"]),
+                         (cpp["outcome"], cpp["steps"]))
+        ours = np.array([f["hunters"] for f in mine["frames"]])
+        theirs = np.array([f["hunters"] for f in cpp["frames"]])
+        self.assertEqual(ours.shape, theirs.shape)
+        np.testing.assert_array_equal(ours[0], theirs[0])
+        # One step: the actions alone differ, by float32 rounding.
+        np.testing.assert_allclose(ours[1], theirs[1], rtol=0, atol=1e-5)
+        np.testing.assert_allclose(ours[:close_steps], theirs[:close_steps],
+                                   rtol=0, atol=1e-3)
+        return correction
 
     def test_episodes_agree(self):
         for name, scenario, episode in self.CASES:
             with self.subTest(name):
-                folder = os.path.join(RESULTS, name)
-                actor = load_actor(folder)
-                cpp = self.cpp_episode(folder, scenario, episode)
-                summary, mine = self.numpy_episode(actor, scenario, episode)
-                self.assertEqual(summary["seed"], cpp["seed"])
-                self.assertEqual((summary["outcome"], summary["steps"]),
-                                 (cpp["outcome"], cpp["steps"]))
-                ours = np.array([f["hunters"] for f in mine["frames"]])
-                theirs = np.array([f["hunters"] for f in cpp["frames"]])
-                self.assertEqual(ours.shape, theirs.shape)
-                np.testing.assert_array_equal(ours[0], theirs[0])
-                # One step: the actions alone differ, by float32 rounding.
-                np.testing.assert_allclose(ours[1], theirs[1], rtol=0,
-                                           atol=1e-5)
-                np.testing.assert_allclose(ours[:self.CLOSE_STEPS],
-                                           theirs[:self.CLOSE_STEPS], rtol=0,
-                                           atol=1e-3)
+                self.assert_episodes_agree(name, scenario, episode,
+                                           self.CLOSE_STEPS)
 
+    # Residual SAC teams (actors.json "residual": their base, scale 0.3) on
+    # scripted-v2 and on scripted: frozen episode 2 of the first ends in a
+    # hunter collision, the others in captures.
+    RESIDUAL_CASES = (
+        ("residual-v2-training-s1", "training", 0),
+        ("residual-v2-training-s1", "training", 2),
+        ("residual-training-s1", "training", 3),
+    )
+    # The scripted base's thresholds make these episodes more sensitive:
+    # float32 rounding grows past 1e-3 sooner (and on some episodes, not
+    # these, a 1e-7 change in the actions changes the outcome).
+    RESIDUAL_CLOSE_STEPS = 20
+
+    def test_residual_episodes_agree(self):
+        for name, scenario, episode in self.RESIDUAL_CASES:
+            with self.subTest(name=name, episode=episode):
+                correction = self.assert_episodes_agree(
+                    name, scenario, episode, self.RESIDUAL_CLOSE_STEPS)
+                # The actors do correct their base: the episode is theirs,
+                # not the scripted hunters'.
+                self.assertGreater(correction, 0.01)
+
+    def test_a_residual_team_needs_its_base_served(self):
+        actor = load_actor(os.path.join(RESULTS, "residual-v2-training-s1"))
+        self.assertEqual((actor.residual_base, actor.residual_scale),
+                         ("scripted-v2", 0.3))
+        config = dict(actor.world_config)
+        for expert, named in (("scripted", '"scripted"'), ("", "none")):
+            config["expert"] = expert
+            with self.subTest(expert=expert), VectorEnv(
+                    self.service.address, scenario="training", envs=1,
+                    **config) as env:
+                with self.assertRaises(ActorError) as raised:
+                    actor.check_compatible(env)
+                self.assertIn('the residual actors add to the actions of '
+                              '"scripted-v2", this world\'s expert is '
+                              + named, str(raised.exception))
+                obs, info = env.reset()
+                self.assertEqual("expert_action" in info, bool(expert))
+                if not expert:
+                    with self.assertRaises(ActorError):
+                        actor(obs)  # no base action to add to
 
 if __name__ == "__main__":
     unittest.main()

@@ -156,6 +156,13 @@ TEST(TrainRanksTest, TwoWorkersTrainOneRunThatResumesOnOneRank) {
   EXPECT_NE(sac.output.find("--workers: data-parallel training is for --algo mappo"),
             std::string::npos)
       << sac.output;
+  // A predictor that learns in each process apart would differ between ranks.
+  const Result mlp =
+      RunCli(RunFlags(out + "-mlp") + " --env-steps 512 --predictor mlp --workers 2");
+  EXPECT_EQ(mlp.exit_code, 2);
+  EXPECT_NE(mlp.output.find("--workers: the mlp predictor learns in each process"),
+            std::string::npos)
+      << mlp.output;
 }
 
 TEST(TrainRanksTest, AKilledRankStopsTheOtherNamingItAndTheRunResumes) {

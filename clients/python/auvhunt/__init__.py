@@ -59,7 +59,9 @@ message.
 ``load_actor`` (``auvhunt.actors``) loads exported actors (``actors.json``
 and ``actors.bin``, as training runs and ``LearnerClient.export_policy``
 write them) and computes their deterministic actions with numpy, as
-``auvhunt run --policy learned`` does.
+``auvhunt run --policy learned`` does; residual actors add their correction
+to the actions of the scripted base a world serves as its expert
+(``expert=actor.residual_base``, ``actor.act(obs, infos["expert_action"])``).
 
 An installed package (``pip install ./clients/python``) holds the generated
 gRPC stubs as its subpackage ``auvhunt.v1``. From the source tree they are

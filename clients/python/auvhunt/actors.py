@@ -10,10 +10,22 @@ folded into the first layer. The deterministic action is ``tanh`` of the
 first three outputs (a SAC or MAPPO actor's means; a MADDPG actor's action
 before tanh) — what ``auvhunt run --policy learned`` computes.
 
-Two kinds of actors need more than the observation, from C++ parts this
-package does not have, and are refused by name: residual actors (they add
-to the scripted hunters' actions) and actors trained behind a predictor
-other than ``hold`` (they see its predicted observations).
+Residual actors (``"residual": {"base": ..., "scale": ...}`` in
+actors.json, trained with ``--residual``) add a correction to the actions
+of a scripted base (``scripted``, ``scripted-v2``, ...), as
+sim/residual_env.h defines it: hunter i's network reads its world
+observation with the base's action appended, ``x_i = o_i ⊕
+clip(b_i, -1, 1)`` (the last three observation names, ``base_du``,
+``base_dw``, ``base_dpsi``), and the team acts ``clip(b_i + scale ·
+tanh(net(x_i))[:3], -1, 1)``. The base is stateful (the scripted hunters
+remember each episode), so it runs on the world server: a world made with
+``expert=actor.residual_base`` (``actor.world_config`` has it) returns its
+actions as ``infos["expert_action"]`` after every reset and step, and
+``actor.act(obs, infos["expert_action"])`` gives the team's actions.
+
+Actors trained behind a predictor other than ``hold`` (they see its
+predicted observations, computed by C++ parts this package does not have)
+are refused by name.
 """
 
 import json
@@ -21,11 +33,15 @@ import os
 
 import numpy as np
 
-__all__ = ["ACTOR_FORMATS", "ActorError", "ExportedActor", "actor_folder",
-           "load_actor"]
+__all__ = ["ACTOR_FORMATS", "RESIDUAL_OBSERVATION", "ActorError",
+           "ExportedActor", "actor_folder", "load_actor"]
 
 #: The formats of actors.json this loader reads.
 ACTOR_FORMATS = ("auvhunt.actors.v1", "auvhunt.actors.v2", "auvhunt.actors.v3")
+
+#: The observation names a residual actor's observation ends with: the
+#: base's action (sim::ResidualEnv).
+RESIDUAL_OBSERVATION = ("base_du", "base_dw", "base_dpsi")
 
 
 class ActorError(ValueError):
@@ -62,6 +78,15 @@ def actor_folder(path):
 
 def _world_config(description):
     """The settings (CLI names) of the episodes the actors were trained in,
+    from actors.json, with the expert a residual team adds to."""
+    config = _episode_config(description)
+    if "residual" in description:
+        config["expert"] = description["residual"]["base"]
+    return config
+
+
+def _episode_config(description):
+    """The settings (CLI names) of the episodes the actors were trained in,
     from actors.json."""
     spec = description.get("env_spec")
     if spec is None:  # auvhunt.actors.v1: fields over today's defaults.
@@ -94,24 +119,39 @@ class ExportedActor:
     """A team's exported actors, evaluated with numpy (float32).
 
     Made by :func:`load_actor`. Call :meth:`act` (or the object itself)
-    with observations ``[..., H, D]`` for the deterministic actions
-    ``[..., H, 3]`` in [-1, 1].
+    with the world's observations ``[..., H, D]`` (and, for residual
+    actors, the base's actions ``[..., H, 3]``) for the deterministic
+    actions ``[..., H, 3]`` in [-1, 1].
 
     Attributes:
         folder: the folder read.
         format: ``"auvhunt.actors.v1"``, ``"auvhunt.actors.v2"`` or
             ``"auvhunt.actors.v3"``.
         algorithm, scenario: what trained them, and where.
-        num_hunters (H), obs_dim (D), hidden, outputs (6 or 3): sizes.
+        num_hunters (H), obs_dim, hidden, outputs (6 or 3): the network's
+            sizes (``obs_dim`` its input: the world's observation, plus
+            the base's three actions for residual actors).
         members: 1 (one network shared by the team) or H (one per hunter).
-        observation_names: the D names of the observation they read.
+        observation_names: the ``obs_dim`` names of the observation the
+            network reads (a residual actor's end with
+            :data:`RESIDUAL_OBSERVATION`).
+        world_observation_names, world_obs_dim: the observation the world
+            gives them (the names and count the world's spec must have):
+            ``observation_names`` without the base's actions.
         predictor: the observation's predictor slot in training
             (``"hold"``).
+        residual_base: the scripted variant residual actors add to
+            (``"scripted"``, ``"scripted-v2"``, ...): the expert the world
+            must serve (``expert=``); None for plain actors.
+        residual_scale: the scale of their correction, in (0, 1]; None for
+            plain actors.
+        is_residual: whether they are residual actors.
         world_config: the settings (the CLI's names, as ``VectorEnv`` and
             ``create_world`` take them) of the episodes they were trained
-            in: delay, channel, reward, observation variant. Give them to a
-            world the actors drive, as ``auvhunt run --policy learned``
-            adopts them.
+            in: delay, channel, reward, observation variant, and for
+            residual actors ``expert`` (their base). Give them to a world
+            the actors drive, as ``auvhunt run --policy learned`` adopts
+            them.
         description: actors.json as a dict.
     """
 
@@ -126,32 +166,81 @@ class ExportedActor:
         self.hidden = int(description["hidden"])
         self.members = int(description["members"])
         self.outputs = int(description.get("outputs", 6))
-        if "observation" in description:  # v1 and v2
-            self.observation_names = list(description["observation"])
-        else:  # v3: the environment's spec names them
-            self.observation_names = [
-                f["name"] for f in description["env_spec"]["observation"]]
+        self.observation_names = _observation_names(description)
         self.predictor = description.get("predictor", "hold")
+        residual = description.get("residual")
+        self.residual_base = residual["base"] if residual else None
+        self.residual_scale = float(residual["scale"]) if residual else None
+        extra = len(RESIDUAL_OBSERVATION) if residual else 0
+        self.world_observation_names = self.observation_names[
+            :len(self.observation_names) - extra]
+        self.world_obs_dim = self.obs_dim - extra
         self.world_config = _world_config(description)
         self._layers = layers  # [(weight [E, in, out], bias [E, out])] * 3
 
-    def act(self, observation):
+    @property
+    def is_residual(self):
+        """True for residual actors (they add to :attr:`residual_base`)."""
+        return self.residual_base is not None
+
+    def act(self, observation, base_action=None):
         """The deterministic actions for ``observation``.
 
+        Plain actors: ``tanh`` of the network's first three outputs.
+        Residual actors (sim::ResidualEnv's rule): with ``b =
+        base_action``, ``clip(b + residual_scale · tanh(net(observation ⊕
+        clip(b, -1, 1)))[:3], -1, 1)``.
+
         Args:
-            observation: ``[..., H, D]`` numbers (e.g. a ``VectorEnv``'s
-                ``[N, H, D]``, or one env's ``[H, D]``).
+            observation: ``[..., H, D]`` numbers as the world gives them
+                (e.g. a ``VectorEnv``'s ``[N, H, D]``, or one env's
+                ``[H, D]``; D is :attr:`world_obs_dim`).
+            base_action: residual actors only, and required for them: the
+                base's actions for ``observation``, ``[..., H, 3]``: the
+                ``expert_action`` (``infos["expert_action"]``) of a world
+                made with ``expert=actor.residual_base``.
 
         Returns:
             ``[..., H, 3]`` float32 actions in [-1, 1].
 
         Raises:
-            ActorError: the last two dimensions are not ``(H, D)``.
+            ActorError: the last two dimensions are not ``(H, D)``; a
+                residual actor without ``base_action`` or with one of
+                another shape; a plain actor given a ``base_action``.
         """
         x = np.asarray(observation, dtype=np.float32)
-        if x.shape[-2:] != (self.num_hunters, self.obs_dim):
+        d = self.world_obs_dim
+        if x.ndim < 2 or x.shape[-2:] != (self.num_hunters, d):
             raise ActorError("observation: shape %s, the actors take [..., %d, "
-                             "%d]" % (x.shape, self.num_hunters, self.obs_dim))
+                             "%d]" % (x.shape, self.num_hunters, d))
+        if not self.is_residual:
+            if base_action is not None:
+                raise ActorError(
+                    "base_action: these actors are not residual (they add to "
+                    "no base); call act(observation)")
+            return self._tanh_means(x)
+        if base_action is None:
+            raise ActorError(
+                "base_action: the residual actors add to the actions of the "
+                "scripted hunters %r; give the world's expert_action "
+                "(infos['expert_action'] of a world made with expert=%r, as "
+                "world_config has it)" % (self.residual_base,
+                                          self.residual_base))
+        base = np.asarray(base_action, dtype=np.float32)
+        if base.shape != x.shape[:-1] + (3,):
+            raise ActorError("base_action: shape %s, the observation's %s "
+                             "needs %s" % (base.shape, x.shape,
+                                           x.shape[:-1] + (3,)))
+        one, scale = np.float32(1.0), np.float32(self.residual_scale)
+        widened = np.concatenate([x, np.clip(base, -one, one)], axis=-1)
+        residual = self._tanh_means(widened)
+        return np.clip(base + scale * residual, -one, one).astype(np.float32)
+
+    __call__ = act
+
+    def _tanh_means(self, x):
+        """``tanh`` of the network's first three outputs for float32 rows
+        ``[..., H, obs_dim]``."""
         batch = x.shape[:-2]
         # [H, B, D]: hunter i's rows go through member i (or the shared 0).
         y = np.moveaxis(x.reshape((-1, self.num_hunters, self.obs_dim)), 1, 0)
@@ -165,33 +254,67 @@ class ExportedActor:
         actions = np.tanh(y[..., :3]).astype(np.float32)
         return np.moveaxis(actions, 0, 1).reshape(batch + (self.num_hunters, 3))
 
-    __call__ = act
+    def check_compatible(self, world, expert=None):
+        """Checks that a world is what the actors were trained on (hunters,
+        observation size and names), as the CLI checks a checkpoint, and,
+        for residual actors, that it serves their base as its expert.
 
-    def check_compatible(self, spec):
-        """Checks that a world's :class:`~auvhunt.client.Spec` is what the
-        actors were trained on (hunters, observation size and names), as
-        the CLI checks a checkpoint.
+        Args:
+            world: a :class:`~auvhunt.client.Spec`, or a ``VectorEnv`` or
+                ``ParallelEnv`` (its spec and the expert it serves).
+            expert: the expert the world serves (the ``expert`` it was made
+                with) when ``world`` is a Spec, which does not say; None
+                for none. A ``VectorEnv`` or ``ParallelEnv`` says itself.
 
         Raises:
-            ActorError: naming the first mismatch.
+            ActorError: naming the first mismatch (for residual actors,
+                naming their base and the world's expert).
         """
+        world = getattr(world, "vector_env", world)  # a ParallelEnv's
+        told = expert is not None
+        if not hasattr(world, "observation_names") and hasattr(world, "spec"):
+            if expert is None:
+                expert, told = getattr(world, "expert", None), True
+            spec = world.spec
+        else:
+            spec = world
         if spec.num_hunters != self.num_hunters:
             raise ActorError("num_hunters: the actors have %d, this world %d"
                              % (self.num_hunters, spec.num_hunters))
-        if spec.observation_dim != self.obs_dim:
+        if spec.observation_dim != self.world_obs_dim:
             raise ActorError("observation size: the actors have %d, this "
-                             "world %d" % (self.obs_dim, spec.observation_dim))
-        for k, (mine, theirs) in enumerate(zip(self.observation_names,
+                             "world %d" % (self.world_obs_dim,
+                                           spec.observation_dim))
+        for k, (mine, theirs) in enumerate(zip(self.world_observation_names,
                                                spec.observation_names)):
             if mine != theirs:
                 raise ActorError('observation[%d]: the actors have "%s", this '
                                  'world "%s"' % (k, mine, theirs))
+        if self.is_residual and expert != self.residual_base:
+            raise ActorError(
+                'expert: the residual actors add to the actions of "%s", '
+                "this world's expert is %s (make the world with "
+                'expert="%s", as world_config has it%s)'
+                % (self.residual_base,
+                   '"%s"' % expert if expert else "none", self.residual_base,
+                   "" if told else "; a Spec does not say which expert its "
+                   "world serves: pass the VectorEnv, or expert="))
 
     def __repr__(self):
+        residual = ("" if not self.is_residual else
+                    ", residual_base=%r, residual_scale=%g"
+                    % (self.residual_base, self.residual_scale))
         return ("ExportedActor(%r, algorithm=%r, num_hunters=%d, obs_dim=%d, "
-                "hidden=%d, members=%d)"
+                "hidden=%d, members=%d%s)"
                 % (self.folder, self.algorithm, self.num_hunters, self.obs_dim,
-                   self.hidden, self.members))
+                   self.hidden, self.members, residual))
+
+
+def _observation_names(description):
+    """The names of the observation the network reads."""
+    if "observation" in description:  # v1 and v2
+        return list(description["observation"])
+    return [f["name"] for f in description["env_spec"]["observation"]]
 
 
 def _read_description(path):
@@ -212,13 +335,6 @@ def _read_description(path):
                 "members", "observation"):
         if key not in description:
             raise ActorError("%s: %s: missing" % (path, key))
-    if "residual" in description:
-        residual = description["residual"]
-        raise ActorError(
-            "%s: residual: the actors add to the actions of the scripted "
-            "hunters %r (scale %s), which run in the C++ clients only; "
-            "load_actor takes plain actors" % (
-                path, residual.get("base"), residual.get("scale")))
     predictor = description.get("predictor", "hold")
     if predictor != "hold":
         raise ActorError(
@@ -236,7 +352,31 @@ def _read_description(path):
                          "hidden %d, members %d, outputs %d, %d observation "
                          "names)" % (path, h, d, hidden, members, outputs,
                                      len(description["observation"])))
+    if "residual" in description:
+        _check_residual(path, description)
     return description
+
+
+def _check_residual(path, description):
+    """The "residual" entry of actors.json: a base, a scale in (0, 1], and
+    an observation ending with the base's actions."""
+    residual = description["residual"]
+    base = residual.get("base") if isinstance(residual, dict) else None
+    scale = residual.get("scale") if isinstance(residual, dict) else None
+    if not isinstance(base, str) or not base:
+        raise ActorError("%s: residual: base: a scripted variant's name is "
+                         "required, got %r" % (path, base))
+    if (isinstance(scale, bool) or not isinstance(scale, (int, float))
+            or not 0.0 < scale <= 1.0):
+        raise ActorError("%s: residual: scale: must be in (0, 1], got %r"
+                         % (path, scale))
+    names = tuple(_observation_names(description)[-len(RESIDUAL_OBSERVATION):])
+    if (int(description["obs_dim"]) <= len(RESIDUAL_OBSERVATION)
+            or names != RESIDUAL_OBSERVATION):
+        raise ActorError("%s: residual: the observation must end with the "
+                         "base's actions %s, it ends with %s"
+                         % (path, ", ".join(RESIDUAL_OBSERVATION),
+                            ", ".join(names)))
 
 
 def _read_layers(path, description):
@@ -276,13 +416,16 @@ def load_actor(path):
             :func:`actor_folder`).
 
     Returns:
-        An :class:`ExportedActor`.
+        An :class:`ExportedActor`. Residual ones act on the expert actions
+        of a world serving their base: make it with
+        ``expert=actor.residual_base`` (in ``actor.world_config``) and call
+        ``actor.act(obs, infos["expert_action"])``.
 
     Raises:
         ActorError: no actors there, an unknown format, inconsistent sizes,
-            a truncated actors.bin, or actors this loader cannot evaluate
-            (residual ones, or ones trained behind a predictor other than
-            ``hold``), naming the file and field.
+            a truncated actors.bin, an inconsistent "residual" entry, or
+            actors this loader cannot evaluate (ones trained behind a
+            predictor other than ``hold``), naming the file and field.
     """
     folder = actor_folder(path)
     description = _read_description(os.path.join(folder, "actors.json"))

@@ -44,6 +44,8 @@ _FIELDS = (
     ("current_speed", "current_speed"),
     ("keep_trajectories", "keep_trajectories"),
     ("layout_offset", "layout_offset"),
+    # Episode e is global episode seed_stride·e (data-parallel ranks).
+    ("seed_stride", "seed_stride"),
 )
 
 #: The configuration names ``create_world`` and ``VectorEnv`` accept.

@@ -99,6 +99,8 @@ class VectorEnv:
             registration ``EnvSpec``).
         num_envs, num_hunters, observation_dim: ints.
         seed: the current base seed.
+        expert: the expert served with the world (setting ``expert``;
+            its actions are ``infos["expert_action"]``), or None.
         world_id: the hosted world's id.
         episode: [N] int64 numbers of the running episodes (after a reset).
         closed: True after :meth:`close`.
@@ -160,6 +162,12 @@ class VectorEnv:
         self.world_id, self.spec, self.seed = world_id, spec, seed
         self._was_reset = False
         self.episode = None
+
+    @property
+    def expert(self):
+        """The expert served with the world (the ``expert`` setting: a
+        scripted variant such as ``"scripted-v2"``), or None."""
+        return self._config.get("expert") or None
 
     @property
     def num_envs(self):
