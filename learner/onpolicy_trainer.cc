@@ -94,6 +94,13 @@ class OnPolicyLoop {
   absl::Status ShareStart(bool loaded);
   absl::Status ShareEnded();
   void CountEnded(const EndedEpisode& e, int rank);
+  // What every ended episode counts for: the first success, the session's
+  // successes (when `counted`), the progress line's recent episodes.
+  void CountOutcome(const CurriculumOutcome& at, bool captured, double reward_per_step,
+                    bool counted);
+  // Its metrics.csv row, numbered counters_.episodes.
+  EpisodeRow RowOf(const sim::EpisodeSummary& e, int64_t seed_episode, int level,
+                   bool level_capture) const;
   absl::Status ShareStop(bool* stop);
   // True when the wall-time cap passed or a stop was requested (then
   // *by_request too).
@@ -488,20 +495,44 @@ void OnPolicyLoop::CountEnded(const EndedEpisode& e, int rank) {
   if (curriculum_) {
     at = curriculum_->RecordAt(e.level, e.captured, counters_.episodes + 1, counters_.env_steps);
   }
-  if (e.captured && at.task && counters_.first_success < 0) {
-    counters_.first_success = counters_.episodes;
-  }
-  successes_ += e.captured && at.task;
-  if (at.promoted) {
-    recent_.clear();
-  } else if (!curriculum_ || at.level == curriculum_->level()) {
-    recent_.push_back(e.captured);
-    if (recent_.size() > 100) recent_.pop_front();
-  }
-  recent_reward_ = 0.99 * recent_reward_ + 0.01 * e.reward_per_step;
+  CountOutcome(at, e.captured, e.reward_per_step, /*counted=*/true);
   if (writer()) metrics_->Row(absl::StrCat(counters_.episodes, e.row_tail, ",", rank));
   ++counters_.episodes;
   ++finished_here_;
+}
+
+void OnPolicyLoop::CountOutcome(const CurriculumOutcome& at, bool captured, double reward_per_step,
+                                bool counted) {
+  if (captured && at.task && counters_.first_success < 0) {
+    counters_.first_success = counters_.episodes;
+  }
+  successes_ += counted && captured && at.task;
+  if (at.promoted) {
+    recent_.clear();
+  } else if (!curriculum_ || at.level == curriculum_->level()) {
+    recent_.push_back(captured);
+    if (recent_.size() > 100) recent_.pop_front();
+  }
+  recent_reward_ = 0.99 * recent_reward_ + 0.01 * reward_per_step;
+}
+
+EpisodeRow OnPolicyLoop::RowOf(const sim::EpisodeSummary& e, int64_t seed_episode, int level,
+                               bool level_capture) const {
+  EpisodeRow row;
+  row.index = counters_.episodes;
+  row.seed_episode = seed_episode;
+  row.summary = &e;
+  row.term_sums = term_sums_.of(e.env);
+  row.env_steps = counters_.env_steps;
+  row.updates = agent_.num_updates();
+  row.stats.critic_loss = stats_.value_loss;
+  row.stats.actor_loss = stats_.policy_loss;
+  row.stats.alpha = stats_.log_std;
+  row.stats.entropy = stats_.entropy;
+  row.wall_s = counters_.wall_s + Elapsed();
+  row.level = level;
+  row.level_capture = level_capture;
+  return row;
 }
 
 absl::Status OnPolicyLoop::ShareStop(bool* stop) {
@@ -520,19 +551,9 @@ void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
       ended.level = curriculum_ ? curriculum_->TakeLevel(e.episode) : -1;
       ended.captured = captured;
       ended.reward_per_step = e.mean_reward_per_step;
-      EpisodeRow row;
-      row.seed_episode = episode_offset_ + rank() + world() * e.episode;
-      row.summary = &e;
-      row.term_sums = term_sums_.of(e.env);
-      row.env_steps = counters_.env_steps;
-      row.updates = agent_.num_updates();
-      row.stats.critic_loss = stats_.value_loss;
-      row.stats.actor_loss = stats_.policy_loss;
-      row.stats.alpha = stats_.log_std;
-      row.stats.entropy = stats_.entropy;
-      row.wall_s = counters_.wall_s + Elapsed();
-      row.level = ended.level;
-      row.level_capture = captured && curriculum_ && !curriculum_->curriculum().IsTask(ended.level);
+      const EpisodeRow row =
+          RowOf(e, episode_offset_ + rank() + world() * e.episode, ended.level,
+                captured && curriculum_ && !curriculum_->curriculum().IsTask(ended.level));
       const std::string text = MetricsRow(row);
       ended.row_tail = text.substr(text.find(','));
       pending_.push_back(std::move(ended));
@@ -547,36 +568,11 @@ void OnPolicyLoop::RecordEnded(const sim::BatchStep& step) {
     if (curriculum_) {
       at = curriculum_->Record(e.episode, captured, counters_.episodes + 1, counters_.env_steps);
     }
-    const int level = at.level;
-    const bool task = at.task;
-    if (captured && task && counters_.first_success < 0) {
-      counters_.first_success = counters_.episodes;
-    }
     // Fine-tuning counts its first finetune_episodes_ episodes only (a
     // rollout ends past them).
     const bool counted = !finetune() || finished_here_ < finetune_episodes_;
-    successes_ += counted && captured && task;
-    if (at.promoted) {
-      recent_.clear();
-    } else if (!curriculum_ || level == curriculum_->level()) {
-      recent_.push_back(captured);
-      if (recent_.size() > 100) recent_.pop_front();
-    }
-    recent_reward_ = 0.99 * recent_reward_ + 0.01 * e.mean_reward_per_step;
-    EpisodeRow row;
-    row.index = counters_.episodes;
-    row.seed_episode = e.episode + episode_offset_;
-    row.summary = &e;
-    row.term_sums = term_sums_.of(e.env);
-    row.env_steps = counters_.env_steps;
-    row.updates = agent_.num_updates();
-    row.stats.critic_loss = stats_.value_loss;
-    row.stats.actor_loss = stats_.policy_loss;
-    row.stats.alpha = stats_.log_std;
-    row.stats.entropy = stats_.entropy;
-    row.wall_s = counters_.wall_s + Elapsed();
-    row.level = level;
-    row.level_capture = captured && !task;
+    CountOutcome(at, captured, e.mean_reward_per_step, counted);
+    const EpisodeRow row = RowOf(e, e.episode + episode_offset_, at.level, captured && !at.task);
     metrics_->Row(rank_column_ ? MetricsRow(row) + ",0" : MetricsRow(row));
     term_sums_.Clear(e.env);
     if (counted) summaries_.push_back(e);
