@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <exception>
+#include <functional>
 #include <optional>
 #include <thread>
 
@@ -14,6 +15,7 @@
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "planning/path_planner.h"
+#include "planning/planner_policy.h"
 #include "proto/wire.h"
 #include "server/grpc_status.h"
 #include "server/guarded_call.h"
@@ -89,6 +91,48 @@ absl::StatusOr<geometry::Pose> PoseFromProto(const v1::Pose& p, const char* fiel
   return geometry::Pose{{p.x(), p.y(), p.z()}, p.heading()};
 }
 
+// Makes a world's expert once the world is hosted; null: no expert.
+using ExpertMaker = std::function<std::unique_ptr<sim::Policy>(const HostedWorld&)>;
+
+// The expert `name` names (config.expert), checked before any world is made:
+// a scripted variant, or the OMPL planner hunters ("ompl", "ompl-v2") on one
+// layout and at most kMaxPlannerExpertEnvs envs, each plan bounded by the
+// planner's default iterations (what `run --policy ompl` plans with; the
+// same plans on any machine). INVALID_ARGUMENT / RESOURCE_EXHAUSTED naming
+// config.expert.
+absl::StatusOr<ExpertMaker> ExpertOf(const std::string& name,
+                                     const std::vector<geometry::Layout>& layouts,
+                                     const sim::BatchConfig& config) {
+  if (name.empty()) return ExpertMaker();
+  if (sim::IsScriptedVariant(name)) {
+    ASSIGN_OR_RETURN(const sim::ScriptedPolicyConfig variant,
+                     sim::ScriptedVariant(name, layouts.front().capture));
+    return ExpertMaker([variant](const HostedWorld& world) -> std::unique_ptr<sim::Policy> {
+      return std::make_unique<sim::ScriptedPolicy>(world.spec(), variant);
+    });
+  }
+  if (name != "ompl" && name != "ompl-v2") {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "config.expert: \"", ShortText(name),
+        "\" is not served (a scripted variant: scripted, scripted-v2, scripted-fit, ...; or the "
+        "planner hunters ompl, ompl-v2)"));
+  }
+  if (layouts.size() != 1) {
+    return absl::InvalidArgumentError(absl::StrCat("config.expert: the planner expert ", name,
+                                                   " serves one layout, not a set of ",
+                                                   layouts.size()));
+  }
+  if (config.num_envs > kMaxPlannerExpertEnvs) {
+    return absl::ResourceExhaustedError(
+        absl::StrCat("config.expert: the planner expert ", name, " plans for at most ",
+                     kMaxPlannerExpertEnvs, " envs (config.num_envs is ", config.num_envs, ")"));
+  }
+  planning::PlannerPolicyConfig planner;
+  if (name == "ompl-v2") planner.pursuit = sim::WithV2Closing(planner.pursuit);
+  return ExpertMaker([planner](const HostedWorld& world) -> std::unique_ptr<sim::Policy> {
+    return std::make_unique<planning::PlannerPolicy>(world.spec(), *world.world(), planner);
+  });
+}
 }  // namespace
 
 grpc::Status WorldServiceImpl::ListScenarios(grpc::ServerContext* context,
@@ -157,23 +201,10 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
                                                          "\" (auto, exact, octree, bullet)"));
         }
         // The expert, checked before any world is made.
-        const std::string& expert_name = request->config().expert();
-        std::optional<sim::ScriptedPolicyConfig> expert;
-        if (!expert_name.empty()) {
-          auto variant = sim::IsScriptedVariant(expert_name)
-                             ? sim::ScriptedVariant(expert_name, layouts.front().capture)
-                             : absl::InvalidArgumentError("");
-          if (!variant.ok()) {
-            return absl::InvalidArgumentError(absl::StrCat(
-                "config.expert: \"", ShortText(expert_name),
-                "\" is not served (a scripted variant: scripted, scripted-v2, scripted-fit, "
-                "...; planner experts are not served)"));
-          }
-          expert = *variant;
-        }
+        ASSIGN_OR_RETURN(const ExpertMaker expert,
+                         ExpertOf(request->config().expert(), layouts, config));
         ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config, owner, backend));
-        if (expert)
-          hosted->SetExpert(std::make_unique<sim::ScriptedPolicy>(hosted->spec(), *expert));
+        if (expert) hosted->SetExpert(expert(*hosted));
         if (absl::Status fits =
                 CheckReplyFits(*hosted, false, options_.max_reply_bytes, "config.num_envs");
             !fits.ok()) {

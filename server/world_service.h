@@ -11,6 +11,10 @@
 
 namespace auvhunt::server {
 
+// The most envs a world with a planner expert ("ompl", "ompl-v2") may have:
+// the planner hunters plan for every env on every Step that needs a plan.
+inline constexpr int kMaxPlannerExpertEnvs = 16;
+
 // What the service is allowed to send.
 struct WorldServiceOptions {
   // The server's send limit: a world whose Reset or Step reply could be

@@ -75,7 +75,8 @@ PpoBatch Shard(const PpoBatch& b, int from, int count, std::vector<std::vector<i
   return s;
 }
 
-// What the trained agent computes on fixed rows: actor means, log σ, values.
+// What the trained agent computes on fixed rows (actor means, log σ,
+// values) and the sum of its parameters' squares.
 std::vector<float> Outputs(MappoAgent* agent) {
   const PpoBatch probe = WholeBatch(16);
   std::vector<float> mean, log_std, values;
@@ -83,6 +84,8 @@ std::vector<float> Outputs(MappoAgent* agent) {
   agent->Values(probe.value_in, 16, &values);
   mean.insert(mean.end(), log_std.begin(), log_std.end());
   mean.insert(mean.end(), values.begin(), values.end());
+  // The parameters themselves: the sum of their squares.
+  mean.push_back(static_cast<float>(agent->ParameterChecksum()));
   return mean;
 }
 

@@ -17,6 +17,7 @@
 #include "auvhunt/v1/world.grpc.pb.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
+#include "planning/planner_policy.h"
 #include "proto/wire.h"
 #include "sim/local_batched_env.h"
 #include "sim/scripted_policy.h"
@@ -610,17 +611,84 @@ TEST_F(WorldServiceTest, AServedExpertsActionsAreTheScriptedHuntersOwn) {
     ASSERT_TRUE(stub_->Reset(&c, r, &reply).ok());
     EXPECT_EQ(reply.expert_action_size(), 0);
   }
-  for (const char* name : {"ompl", "scripted-v9"}) {
+  // Unknown names, a planner over a set of layouts or over too many envs
+  // are refused, naming config.expert.
+  struct Bad {
+    std::string expert, scenario;
+    int envs;
+    grpc::StatusCode code;
+  } bad_experts[] = {
+      {"scripted-v9", "training", 2, grpc::StatusCode::INVALID_ARGUMENT},
+      {"ompl", "gen:5000000:3", 2, grpc::StatusCode::INVALID_ARGUMENT},
+      {"ompl-v2", "training", 17, grpc::StatusCode::RESOURCE_EXHAUSTED},
+  };
+  for (const Bad& b : bad_experts) {
     v1::CreateWorldRequest bad = create;
-    bad.mutable_config()->set_expert(name);
+    bad.set_scenario(b.scenario);
+    bad.mutable_config()->set_expert(b.expert);
+    bad.mutable_config()->set_num_envs(b.envs);
     grpc::ClientContext c;
     v1::CreateWorldResponse out;
     const grpc::Status s = stub_->CreateWorld(&c, bad, &out);
-    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_EQ(s.error_code(), b.code) << b.expert << ": " << s.error_message();
     EXPECT_EQ(s.error_message().rfind("config.expert: ", 0), 0u) << s.error_message();
   }
   EXPECT_TRUE(DestroyWorld(created.world_id()).ok());
   EXPECT_TRUE(DestroyWorld(plain).ok());
+}
+
+// A planner expert served with the world plans as the OMPL planner hunters
+// would on the same observations (iteration-bounded plans repeat exactly).
+TEST_F(WorldServiceTest, AServedPlannerExpertActsAsThePlannerHunters) {
+  v1::CreateWorldRequest create;
+  create.set_scenario("training");
+  v1::WorldConfig& wc = *create.mutable_config();
+  wc.set_num_envs(2);
+  wc.set_seed(78);
+  wc.set_jitter(true);
+  wc.set_max_steps(40);
+  wc.set_expert("ompl-v2");
+  v1::CreateWorldResponse created;
+  {
+    grpc::ClientContext c;
+    const grpc::Status s = stub_->CreateWorld(&c, create, &created);
+    ASSERT_TRUE(s.ok()) << s.error_message();
+  }
+  auto layout = *geometry::LoadScenario("training");
+  auto config = wire::ConfigFromProto(wc, &layout);
+  ASSERT_TRUE(config.ok()) << config.status();
+  auto world = *geometry::World::Build(layout);
+  auto local = *sim::LocalBatchedEnv::Create(world, *config);
+  planning::PlannerPolicyConfig pc;
+  pc.pursuit = sim::WithV2Closing(pc.pursuit);
+  planning::PlannerPolicy planner(local->spec(), *world, pc);
+  sim::BatchStep step;
+  ASSERT_TRUE(local->Reset(&step).ok());
+  std::vector<float> want;
+  planner.Act(step, &want);
+  v1::StepResponse reply;
+  {
+    grpc::ClientContext c;
+    v1::ResetRequest r;
+    r.set_world_id(created.world_id());
+    ASSERT_TRUE(stub_->Reset(&c, r, &reply).ok());
+  }
+  int ended = 0;
+  for (int t = 0; t < 50; ++t) {  // through the auto-resets at step 40
+    ASSERT_EQ(std::vector<float>(reply.expert_action().begin(), reply.expert_action().end()), want)
+        << "step " << t;
+    grpc::ClientContext c;
+    v1::StepRequest r;
+    r.set_world_id(created.world_id());
+    r.mutable_actions()->Add(reply.expert_action().begin(), reply.expert_action().end());
+    ASSERT_TRUE(stub_->Step(&c, r, &reply).ok());
+    ASSERT_TRUE(local->Step(want, &step).ok());
+    planner.Act(step, &want);
+    ended += reply.ended_size();
+  }
+  EXPECT_GE(ended, 2) << "the comparison went through episode ends";
+  EXPECT_GT(planner.stats().plans, 0) << "the planner hunters planned";
+  EXPECT_TRUE(DestroyWorld(created.world_id()).ok());
 }
 
 TEST_F(WorldServiceTest, EightClientsStepConcurrently) {
