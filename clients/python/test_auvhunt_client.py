@@ -450,6 +450,23 @@ class VectorEnvTest(WorldServerTestCase):
         _, plain_info = plain.reset()
         self.assertNotIn("expert_action", plain_info)
 
+    def test_the_planner_hunters_are_served_as_an_expert_too(self):
+        env = self.make_env(envs=2, seed=3, expert="ompl-v2")
+        obs, info = env.reset()
+        self.assertEqual(info["expert_action"].shape, (2, 6, 3))
+        outcomes = []
+        for _ in range(2000):
+            obs, _, _, _, info = env.step(info["expert_action"])
+            outcomes += [e["outcome"] for e in info["ended"]]
+            if len(outcomes) >= 2:
+                break
+        # Driven by its actions the world runs the planner hunters, which
+        # capture most training episodes.
+        self.assertGreaterEqual(outcomes.count("capture"), 1, outcomes)
+        with self.assertRaises(auvhunt.WorldError) as refused:
+            self.make_env(envs=17, seed=3, expert="ompl-v2")
+        self.assertIn("config.expert", str(refused.exception))
+
     def test_spaces_hold_the_observations(self):
         env = self.make_env(envs=2, seed=6, scenario="test-a")
         self.assertEqual(env.observation_space.shape, (2, 6, 40))
