@@ -29,7 +29,7 @@ using Millis = std::chrono::milliseconds;
 
 // Every rank adds to its heartbeat key this often; NameStoppedRanks waits
 // for more than two beats.
-constexpr Millis kHeartbeatPeriod(1000);
+constexpr Millis kHeartbeatPeriod(2000);
 
 std::string HeartbeatKey(int rank) { return absl::StrCat("heartbeat/", rank); }
 
@@ -71,8 +71,17 @@ class GrpcStore : public c10d::Store {
     return *n;
   }
   void wait(const std::vector<std::string>& keys) override { wait(keys, timeout_); }
+  // In waits of at most the store's longest (an hour) each; c10d's
+  // kNoTimeout (0) waits as long as the store's own timeout.
   void wait(const std::vector<std::string>& keys, const Millis& timeout) override {
-    Throw(client_->Wait(keys, timeout.count()));
+    int64_t left = timeout.count() > 0 ? timeout.count() : timeout_.count();
+    while (true) {
+      const int64_t chunk = std::min<int64_t>(left, server::kMaxStoreWaitMs);
+      const absl::Status s = client_->Wait(keys, chunk);
+      if (s.ok()) return;
+      if (s.code() != absl::StatusCode::kDeadlineExceeded || left <= chunk) Throw(s);
+      left -= chunk;
+    }
   }
 
  private:
@@ -249,8 +258,10 @@ absl::StatusOr<std::unique_ptr<Collective>> Collective::Join(const CollectiveCon
   }
   Impl* beating = impl.get();
   impl->heartbeat = std::thread([beating, rank = config.rank] { beating->Beat(rank); });
-  return std::unique_ptr<Collective>(
+  std::unique_ptr<Collective> joined(
       new Collective(config.rank, config.world_size, std::move(impl)));
+  joined->rendezvous_is_grpc_ = !absl::StartsWith(config.rendezvous, "file:");
+  return joined;
 }
 
 absl::Status Collective::AllReduceSum(std::vector<double>* values) {
@@ -338,7 +349,9 @@ absl::Status Collective::NameStoppedRanks(const absl::Status& failure) {
       }
     }
   } catch (const std::exception&) {
-    stopped.assign({"rank 0 (it serves the rendezvous store, which no longer answers)"});
+    stopped.assign({rank_ != 0 && rendezvous_is_grpc_
+                        ? "rank 0 (it serves the rendezvous store, which no longer answers)"
+                        : "a rank (the rendezvous store no longer answers)"});
   }
   const std::string who = stopped.empty() ? std::string("a rank stopped answering")
                                           : absl::StrCat(absl::StrJoin(stopped, ", "), " stopped");

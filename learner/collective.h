@@ -71,8 +71,8 @@ class Collective {
   // Rank 0's `n` floats at `data` on every rank.
   absl::Status Broadcast(float* data, int64_t n);
   // `failure` with the ranks that stopped named first: every rank beats a
-  // heartbeat into the store each second, and the ranks whose heartbeat
-  // stands still for kHeartbeatWait are the ones named.
+  // heartbeat into the store every 2 s, and the ranks whose heartbeat
+  // stands still for 4.5 s are the ones named.
   absl::Status NameStoppedRanks(const absl::Status& failure);
 
   struct Impl;  // the c10d objects
@@ -81,6 +81,7 @@ class Collective {
   Collective(int rank, int world_size, std::unique_ptr<Impl> impl);
   int rank_, world_size_;
   std::unique_ptr<Impl> impl_;
+  bool rendezvous_is_grpc_ = false;  // rank 0 serves the store
 };
 
 }  // namespace auvhunt::learner

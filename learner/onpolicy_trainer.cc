@@ -13,6 +13,7 @@
 #include <random>
 #include <sstream>
 
+#include "absl/cleanup/cleanup.h"
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
 #include "common/status_macros.h"
@@ -69,10 +70,6 @@ class OnPolicyLoop {
     agent_.set_collective(config.collective);
   }
 
-  ~OnPolicyLoop() {
-    std::error_code ec;
-    if (!snapshot_.empty()) fs::remove_all(snapshot_, ec);
-  }
   absl::StatusOr<TrainResult> Run();
 
  private:
@@ -110,6 +107,12 @@ class OnPolicyLoop {
   // failed rollout; null: the agent before a failed update) and returns
   // `failure`.
   absl::Status SaveAfterFailure(const absl::Status& failure, const CheckpointCounters* at_start);
+  // Rank 0 keeps the agent before each update (a packed folder, in memory)
+  // and puts it back after a failed one.
+  absl::Status SnapshotAgent();
+  absl::Status RestoreSnapshot();
+  // A scratch folder of this process's rank in the temporary folder.
+  fs::path Scratch(const char* what) const;
   bool ranks() const { return config_.collective != nullptr && config_.collective->distributed(); }
   int rank() const { return ranks() ? config_.collective->rank() : 0; }
   int world() const { return ranks() ? config_.collective->world_size() : 1; }
@@ -156,7 +159,7 @@ class OnPolicyLoop {
   double recent_reward_ = 0.0;
   std::vector<sim::EpisodeSummary> summaries_;
   std::vector<EndedEpisode> pending_;  // this rank's ended episodes, until shared
-  fs::path snapshot_;                  // rank 0: the agent before the running update
+  std::string snapshot_;               // rank 0: the agent before the running update (PackFolder)
   bool rank_column_ = false;           // metrics.csv has a last column "rank"
   Clock::time_point start_, last_progress_;
   double collect_s_ = 0.0, learn_s_ = 0.0;  // this session's rollouts and updates
@@ -230,12 +233,17 @@ absl::Status OnPolicyLoop::Prepare() {
   }
   if (!loaded) counters_.run_id = NewRunId();
   if (ranks()) RETURN_IF_ERROR(ShareStart(loaded));
+  if (ranks() && config_.first_episode >= 0) counters_.next_episode = config_.first_episode;
   episode_offset_ = counters_.next_episode;
   start_env_steps_ = counters_.env_steps;
   if (curriculum_) RETURN_IF_ERROR(curriculum_->Attach(env_));
   if (!writer()) return env_->Reset(&step_);
   const fs::path out(config_.out_dir);
-  rank_column_ = ranks() || (loaded && CsvHasRankColumn((out / "metrics.csv").string()));
+  const std::string metrics_path = (out / "metrics.csv").string();
+  rank_column_ = ranks() || (loaded && CsvHasRankColumn(metrics_path));
+  if (rank_column_ && loaded && !CsvHasRankColumn(metrics_path)) {
+    RETURN_IF_ERROR(AddRankColumn(metrics_path));  // a run of one process, resumed on ranks
+  }
   KeptRows metrics_rows, eval_rows;
   if (loaded) {
     metrics_rows.max_rows = counters_.episodes;
@@ -257,10 +265,13 @@ absl::Status OnPolicyLoop::Prepare() {
 }
 
 absl::Status OnPolicyLoop::ShareStart(bool loaded) {
-  const fs::path scratch =
-      fs::temp_directory_path() / absl::StrCat("auvhunt-rank-", getpid(), "-", rank(), "-agent");
+  const fs::path scratch = Scratch("agent");
   std::error_code ec;
   fs::remove_all(scratch, ec);
+  auto remove = absl::MakeCleanup([&] {
+    std::error_code ignored;
+    fs::remove_all(scratch, ignored);
+  });
   std::string agent, counters;
   if (writer()) {
     fs::create_directories(scratch, ec);
@@ -299,12 +310,35 @@ absl::Status OnPolicyLoop::ShareStart(bool loaded) {
     agent_.ReseedSampling(config_.seed * 1000003 + static_cast<uint64_t>(rank()) * 7919 +
                           static_cast<uint64_t>(counters_.env_steps));
   }
-  fs::remove_all(scratch, ec);
-  if (writer()) {
-    snapshot_ = fs::temp_directory_path() / absl::StrCat("auvhunt-rank-", getpid(), "-snapshot");
-    fs::create_directories(snapshot_, ec);
-  }
   return absl::OkStatus();
+}
+
+fs::path OnPolicyLoop::Scratch(const char* what) const {
+  return fs::temp_directory_path() /
+         absl::StrCat("auvhunt-rank-", getpid(), "-", rank(), "-", what);
+}
+
+absl::Status OnPolicyLoop::SnapshotAgent() {
+  const fs::path scratch = Scratch("snapshot");
+  auto remove = absl::MakeCleanup([&] {
+    std::error_code ec;
+    fs::remove_all(scratch, ec);
+  });
+  std::error_code ec;
+  fs::create_directories(scratch, ec);
+  RETURN_IF_ERROR(agent_.Save(scratch.string()));
+  ASSIGN_OR_RETURN(snapshot_, PackFolder(scratch.string()));
+  return absl::OkStatus();
+}
+
+absl::Status OnPolicyLoop::RestoreSnapshot() {
+  const fs::path scratch = Scratch("snapshot");
+  auto remove = absl::MakeCleanup([&] {
+    std::error_code ec;
+    fs::remove_all(scratch, ec);
+  });
+  RETURN_IF_ERROR(UnpackFolder(snapshot_, scratch.string()));
+  return agent_.Load(scratch.string());
 }
 
 absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
@@ -323,7 +357,7 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
     if (absl::Status s = Collect(); !s.ok()) return SaveAfterFailure(s, &at_start);
     RETURN_IF_ERROR(KeepBestLevel());  // the actors that collected this window
     const auto t1 = Clock::now();
-    if (ranks() && writer()) RETURN_IF_ERROR(agent_.Save(snapshot_.string()));
+    if (ranks() && writer()) RETURN_IF_ERROR(SnapshotAgent());
     if (absl::Status s = Learn(); !s.ok()) return SaveAfterFailure(s, nullptr);
     collect_s_ += std::chrono::duration<double>(t1 - t0).count();
     learn_s_ += std::chrono::duration<double>(Clock::now() - t1).count();
@@ -331,7 +365,10 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
     if (ranks()) {
       // Every rank stops at the same iteration, with one checkpoint.
       stopped = StopAsked(&by_request);
-      RETURN_IF_ERROR(ShareStop(&stopped));
+      if (absl::Status s = ShareStop(&stopped); !s.ok()) {
+        const CheckpointCounters whole = counters_;  // the iteration is whole
+        return SaveAfterFailure(s, &whole);
+      }
     }
     if (next_eval > 0 && counters_.env_steps >= next_eval) {
       RETURN_IF_ERROR(Evaluate());
@@ -358,7 +395,7 @@ absl::Status OnPolicyLoop::SaveAfterFailure(const absl::Status& failure,
   if (!ranks() || !writer()) return failure;
   if (at_start != nullptr) {
     counters_ = *at_start;  // the rollout's episodes were not counted
-  } else if (absl::Status s = agent_.Load(snapshot_.string()); !s.ok()) {
+  } else if (absl::Status s = RestoreSnapshot(); !s.ok()) {
     return failure;  // the update had begun: the last checkpoint stands
   }
   const absl::Status saved = Checkpoint();
@@ -476,16 +513,21 @@ absl::Status OnPolicyLoop::ShareEnded() {
   ASSIGN_OR_RETURN(const std::vector<std::string> all,
                    config_.collective->AllGather(EncodeEnded(pending_)));
   pending_.clear();
-  for (int r = 0; r < static_cast<int>(all.size()); ++r) {
-    ASSIGN_OR_RETURN(const std::vector<EndedEpisode> ended, DecodeEnded(all[r]));
-    for (const auto& e : ended) CountEnded(e, r);
-  }
   // The next global episode this rank would start, past its running ones; a
   // resume starts past every episode any rank began
-  // (docs/distributed.md#episode-seeds).
+  // (docs/distributed.md#episode-seeds). Both collectives come before any
+  // counting, so a failed one leaves the curriculum and counters as they were.
   const int64_t newest = *std::max_element(step_.episode.begin(), step_.episode.end());
   std::vector<int64_t> next{episode_offset_ + rank() + world() * (newest + 1)};
   RETURN_IF_ERROR(config_.collective->AllReduceMax(&next));
+  std::vector<std::vector<EndedEpisode>> ended;
+  for (const std::string& text : all) {
+    ASSIGN_OR_RETURN(std::vector<EndedEpisode> one, DecodeEnded(text));
+    ended.push_back(std::move(one));
+  }
+  for (int r = 0; r < static_cast<int>(ended.size()); ++r) {
+    for (const auto& e : ended[r]) CountEnded(e, r);
+  }
   counters_.next_episode = next[0];
   return absl::OkStatus();
 }

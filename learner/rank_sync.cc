@@ -1,11 +1,15 @@
 #include "learner/rank_sync.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "absl/strings/match.h"
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
+#include "absl/strings/str_split.h"
 #include "nlohmann/json.hpp"
 
 namespace auvhunt::learner {
@@ -65,14 +69,54 @@ absl::StatusOr<std::vector<EndedEpisode>> DecodeEnded(const std::string& text) {
   }
   std::vector<EndedEpisode> episodes;
   for (const auto& e : all) {
+    // A reward of NaN is written as null.
     if (!e.is_array() || e.size() != 4 || !e[0].is_number_integer() || !e[1].is_boolean() ||
-        !e[2].is_number() || !e[3].is_string()) {
+        !(e[2].is_number() || e[2].is_null()) || !e[3].is_string()) {
       return absl::InvalidArgumentError("a rank's ended episodes: a damaged entry");
     }
-    episodes.push_back(
-        {e[0].get<int>(), e[1].get<bool>(), e[2].get<double>(), e[3].get<std::string>()});
+    episodes.push_back({e[0].get<int>(), e[1].get<bool>(),
+                        e[2].is_null() ? std::nan("") : e[2].get<double>(),
+                        e[3].get<std::string>()});
   }
   return episodes;
+}
+
+int64_t MaxSeedEpisode(const std::string& path, int64_t max_rows) {
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return -1;
+  int column = -1, at = 0;
+  for (absl::string_view name : absl::StrSplit(line, ',')) {
+    if (name == "seed_episode") column = at;
+    ++at;
+  }
+  int64_t newest = -1;
+  for (int64_t row = 0; column >= 0 && row < max_rows && std::getline(in, line); ++row) {
+    const std::vector<absl::string_view> cells = absl::StrSplit(line, ',');
+    int64_t seed = 0;
+    if (column < static_cast<int>(cells.size()) && absl::SimpleAtoi(cells[column], &seed)) {
+      newest = std::max(newest, seed);
+    }
+  }
+  return newest;
+}
+
+absl::Status AddRankColumn(const std::string& path) {
+  std::ifstream in(path);
+  const std::string tmp = path + ".tmp";
+  std::ofstream out(tmp, std::ios::trunc);
+  std::string line;
+  bool header = true;
+  while (std::getline(in, line)) {
+    out << line << (header ? ",rank" : ",0") << "\n";
+    header = false;
+  }
+  out.close();
+  if (!out) return absl::InternalError(absl::StrCat(tmp, ": cannot write"));
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) return absl::InternalError(absl::StrCat(path, ": ", ec.message()));
+  return absl::OkStatus();
 }
 
 bool CsvHasRankColumn(const std::string& path) {

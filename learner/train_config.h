@@ -60,6 +60,10 @@ struct TrainConfig {
   // The data-parallel ranks this process is one of (docs/distributed.md;
   // on-policy only; it must outlive the run). Null: this process alone.
   Collective* collective = nullptr;
+  // With ranks: the session's first global episode, which the ranks' envs
+  // were seeded from (docs/distributed.md#episode-seeds); −1: the
+  // checkpoint's next episode.
+  int64_t first_episode = -1;
   bool resume = false;  // continue from out_dir's latest checkpoint
   // The networks: SAC's settings, and MADDPG's sizes, learning rates, γ, τ,
   // batch, layout and critic input (algorithm "maddpg").

@@ -73,10 +73,18 @@ grpc::Status RendezvousService::Set(grpc::ServerContext* context,
           absl::StrCat("value: at most ", kMaxStoreValueBytes, " bytes"));
     }
     absl::MutexLock lock(&mu_);
-    if (values_.count(request->key()) == 0 && values_.size() >= kMaxStoreKeys) {
+    auto it = values_.find(request->key());
+    if (it == values_.end() && values_.size() >= kMaxStoreKeys) {
       return absl::ResourceExhaustedError(
           absl::StrCat("key: the store holds its limit of ", kMaxStoreKeys, " keys"));
     }
+    const int64_t after = bytes_ - (it == values_.end() ? 0 : it->second.size()) +
+                          static_cast<int64_t>(request->value().size());
+    if (after > kMaxStoreTotalBytes) {
+      return absl::ResourceExhaustedError(
+          absl::StrCat("value: the store holds its limit of ", kMaxStoreTotalBytes, " bytes"));
+    }
+    bytes_ = after;
     values_[request->key()] = request->value();
     return absl::OkStatus();
   });
@@ -113,7 +121,9 @@ grpc::Status RendezvousService::Add(grpc::ServerContext* context,
       return absl::ResourceExhaustedError(
           absl::StrCat("key: the store holds its limit of ", kMaxStoreKeys, " keys"));
     }
-    value += request->amount();
+    if (__builtin_add_overflow(value, request->amount(), &value)) {
+      return absl::InvalidArgumentError("amount: the sum leaves the 64-bit range");
+    }
     values_[request->key()] = absl::StrCat(value);
     response->set_value(value);
     return absl::OkStatus();
@@ -148,7 +158,12 @@ grpc::Status RendezvousService::Delete(grpc::ServerContext* context,
   return GuardedCall("Delete", tokens_, *context, [&](const std::string&) -> absl::Status {
     RETURN_IF_ERROR(CheckKey(request->key(), "key"));
     absl::MutexLock lock(&mu_);
-    response->set_deleted(values_.erase(request->key()) > 0);
+    auto it = values_.find(request->key());
+    response->set_deleted(it != values_.end());
+    if (it != values_.end()) {
+      bytes_ -= static_cast<int64_t>(it->second.size());
+      values_.erase(it);
+    }
     return absl::OkStatus();
   });
 }
@@ -177,6 +192,10 @@ absl::StatusOr<std::unique_ptr<RendezvousServer>> RendezvousServer::Start(
   builder.AddListeningPort(listen, credentials, &server->port_);
   builder.RegisterService(server->service_.get());
   builder.SetMaxReceiveMessageSize(static_cast<int>(kMaxStoreValueBytes + (1 << 16)));
+  // Every blocked Get or Wait holds a thread: at most this many at once.
+  grpc::ResourceQuota quota("rendezvous");
+  quota.SetMaxThreads(kMaxStoreThreads);
+  builder.SetResourceQuota(quota);
   server->server_ = builder.BuildAndStart();
   if (server->server_ == nullptr || server->port_ == 0) {
     return absl::UnavailableError(

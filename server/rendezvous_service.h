@@ -26,6 +26,8 @@ inline constexpr int kMaxStoreKeys = 100000;
 inline constexpr int kMaxStoreKeyBytes = 1024;
 inline constexpr int64_t kMaxStoreValueBytes = int64_t{16} << 20;
 inline constexpr int64_t kMaxStoreWaitMs = 3600000;
+inline constexpr int64_t kMaxStoreTotalBytes = int64_t{256} << 20;  // all values together
+inline constexpr int kMaxStoreThreads = 256;                        // calls served at once
 
 // The service. Every call is checked against `tokens` first (UNAUTHENTICATED
 // naming `authorization`); requests are validated (INVALID_ARGUMENT naming
@@ -59,6 +61,7 @@ class RendezvousService final : public v1::RendezvousStore::Service {
   const wire::TokenCheck tokens_;
   absl::Mutex mu_;
   std::map<std::string, std::string> values_ ABSL_GUARDED_BY(mu_);
+  int64_t bytes_ ABSL_GUARDED_BY(mu_) = 0;  // of all values
 };
 
 // A rendezvous store serving on its own gRPC server until destroyed.

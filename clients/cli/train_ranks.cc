@@ -111,13 +111,21 @@ std::vector<std::string> RankArgs(int rank, int workers, const std::string& stor
 }
 
 // Starts `args` (argv[0] is replaced by this executable) in a child that
-// dies with this process; rank R > 0 writes to `log`.
+// dies with this process, in a process group of its own (a terminal's
+// Ctrl-C reaches this process only, which passes the stop on once); rank
+// R > 0 writes to `log`. −1 when fork fails.
 pid_t StartRank(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const pid_t parent = getpid();
   std::fflush(stdout);
   std::fflush(stderr);
   const pid_t pid = fork();
   if (pid != 0) return pid;
+  setpgid(0, 0);
   prctl(PR_SET_PDEATHSIG, SIGKILL);
+  if (getppid() != parent) std::_Exit(1);  // the parent ended before the line above
   if (!log.empty()) {
     const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
     if (fd >= 0) {
@@ -126,9 +134,6 @@ pid_t StartRank(const std::vector<std::string>& args, const std::string& log) {
       close(fd);
     }
   }
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
   execv("/proc/self/exe", argv.data());
   std::fprintf(stderr, "auvhunt train: cannot start a rank: %s\n", std::strerror(errno));
   std::_Exit(127);
@@ -153,15 +158,26 @@ int RunWorkers(const RankFlags& flags, const std::string& out, bool resume, bool
   }
   std::error_code ec;
   fs::create_directories(fs::path(out) / "ranks", ec);
-  const std::string store =
-      (fs::temp_directory_path() / absl::StrCat("auvhunt-rendezvous-", getpid())).string();
-  fs::remove(store, ec);  // a stale store would hold a dead rank's address
-  StopSignals stop;       // passed on to every rank, which checkpoint together
+  // In the run folder, so that a killed run's store is the next one's to
+  // remove: a stale store would hold a dead rank's address.
+  const std::string store = (fs::path(out) / "ranks" / "rendezvous.store").string();
+  fs::remove(store, ec);
+  StopSignals stop;  // passed on to every rank, which checkpoint together
   std::vector<pid_t> pids;
   for (int r = 0; r < flags.workers; ++r) {
     const std::string log =
         r == 0 ? "" : (fs::path(out) / "ranks" / absl::StrCat(r, ".log")).string();
     pids.push_back(StartRank(RankArgs(r, flags.workers, store), log));
+    if (pids.back() < 0) {
+      std::fprintf(stderr, "auvhunt train: cannot start rank %d: %s\n", r, std::strerror(errno));
+      for (pid_t p : pids) {
+        if (p > 0) kill(p, SIGKILL);
+      }
+      for (pid_t p : pids) {
+        if (p > 0) waitpid(p, nullptr, 0);
+      }
+      return 2;
+    }
   }
   std::fprintf(stderr, "%d ranks started (rank R > 0 writes to %s/ranks/R.log)\n", flags.workers,
                out.c_str());
@@ -201,6 +217,13 @@ int RunWorkers(const RankFlags& flags, const std::string& out, bool resume, bool
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
   fs::remove(store, ec);
+  // After a stop was passed on, a rank that ended on it (its signal, or the
+  // others' failed all-reduce) ended the run as asked: rank 0 checkpointed,
+  // or the last checkpoint stands.
+  if (forwarded && result != 0) {
+    std::fprintf(stderr, "auvhunt train: stopped as asked\n");
+    return 0;
+  }
   return result;
 }
 

@@ -23,12 +23,14 @@
 #include "learner/group_predictor_factory.h"
 #include "learner/group_state.h"
 #include "learner/predicting_env.h"
+#include "learner/rank_sync.h"
 #include "learner/run_folder.h"
 #include "learner/train_presets.h"
 #include "learner/trainer.h"
 #include "nlohmann/json.hpp"
 
 namespace auvhunt::cli {
+namespace fs = std::filesystem;
 namespace {
 
 // Loads demo file `file`, checks it against `spec` (the training env's,
@@ -343,6 +345,7 @@ struct RankStart {
     sc->batch.seed_stride = collective->world_size();
     sc->batch.layout_offset = next_episode + r;
     tc->collective = collective.get();
+    tc->first_episode = next_episode;
   }
 };
 
@@ -357,6 +360,14 @@ absl::StatusOr<RankStart> JoinRanks(const runs::RunSpec& spec, const TrainDeploy
       ASSIGN_OR_RETURN(start.seed_base,
                        learner::CheckpointEpisodeSeedBase(d.out, spec.learner.seed));
       ASSIGN_OR_RETURN(start.next_episode, learner::CheckpointNextEpisode(d.out));
+      // A checkpoint of one process holds its oldest running episode; the
+      // ranks start past every episode it began.
+      ASSIGN_OR_RETURN(const std::string latest, learner::LatestCheckpoint(d.out));
+      ASSIGN_OR_RETURN(const learner::CheckpointCounters counted, learner::ReadCounters(latest));
+      start.next_episode = std::max(
+          start.next_episode,
+          learner::MaxSeedEpisode((fs::path(d.out) / "metrics.csv").string(), counted.episodes) +
+              1);
     }
     shared = nlohmann::json{{"run_spec", runs::RunSpecToJson(spec)},
                             {"seed_base", start.seed_base},

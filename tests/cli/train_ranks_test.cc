@@ -72,27 +72,36 @@ Rows ReadCsv(const std::string& path) {
   return csv;
 }
 
-// metrics.csv numbers its episodes 0, 1, … without a gap, every seed once,
-// as many as the latest checkpoint counted; the ranks that wrote rows.
-std::set<std::string> ExpectCompleteMetrics(const std::string& out) {
+// metrics.csv numbers its episodes 0, 1, … without a gap, every row as wide
+// as the header, every seed once, as many as the latest checkpoint counted;
+// `ranks` gets the ranks that wrote rows.
+void ExpectCompleteMetrics(const std::string& out, std::set<std::string>* ranks) {
   const Rows m = ReadCsv(out + "/metrics.csv");
   const int episode = m.column("episode"), seed = m.column("seed_episode"), rank = m.column("rank");
-  std::set<std::string> seeds, ranks;
-  EXPECT_GE(rank, 0) << "metrics.csv of a run on ranks has a rank column";
+  std::set<std::string> seeds;
+  ASSERT_GE(rank, 0) << "metrics.csv of a run on ranks has a rank column";
   for (size_t i = 0; i < m.rows.size(); ++i) {
+    ASSERT_EQ(m.rows[i].size(), m.header.size()) << "row " << i << " has another width";
     EXPECT_EQ(m.rows[i][episode], std::to_string(i)) << "row " << i;
     EXPECT_TRUE(seeds.insert(m.rows[i][seed]).second) << "seed episode " << m.rows[i][seed];
-    if (rank >= 0) ranks.insert(m.rows[i][rank]);
+    ranks->insert(m.rows[i][rank]);
   }
   const nlohmann::json state = nlohmann::json::parse(Read(LatestCheckpoint(out) + "/state.json"));
   EXPECT_EQ(static_cast<size_t>(state["episodes"].get<int>()), m.rows.size());
+}
+
+std::set<std::string> CompleteMetricsRanks(const std::string& out) {
+  std::set<std::string> ranks;
+  ExpectCompleteMetrics(out, &ranks);
   return ranks;
 }
 
-// `auvhunt ARGS` started in the background, its output into `log`.
-pid_t Start(const std::string& args, const std::string& log) {
+// `auvhunt ARGS` started in the background, its output into `log`; with
+// `own_group`, in a process group of its own (as a terminal's job).
+pid_t Start(const std::string& args, const std::string& log, bool own_group = false) {
   const pid_t pid = fork();
   if (pid == 0) {
+    if (own_group) setpgid(0, 0);
     const std::string cmd = "exec " + BinDir() + "/auvhunt " + args + " > " + log + " 2>&1";
     execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
     std::_Exit(127);
@@ -141,15 +150,22 @@ TEST(TrainRanksTest, TwoWorkersTrainOneRunThatResumesOnOneRank) {
   ASSERT_EQ(two.exit_code, 0) << two.output;
   EXPECT_NE(two.output.find("2 ranks started"), std::string::npos) << two.output;
   EXPECT_TRUE(fs::exists(out + "/ranks/1.log"));
-  EXPECT_EQ(ExpectCompleteMetrics(out), (std::set<std::string>{"0", "1"}));
+  EXPECT_EQ(CompleteMetricsRanks(out), (std::set<std::string>{"0", "1"}));
   const nlohmann::json first = nlohmann::json::parse(Read(LatestCheckpoint(out) + "/state.json"));
   // Both ranks' steps count: 2 ranks × 4 envs × 16 steps per iteration.
   EXPECT_EQ(first["env_steps"].get<int64_t>() % 128, 0) << first.dump();
   const Result one = RunCli(RunFlags(out) + " --env-steps 2048 --resume");
   ASSERT_EQ(one.exit_code, 0) << one.output;
-  EXPECT_EQ(ExpectCompleteMetrics(out), (std::set<std::string>{"0", "1"}));
+  EXPECT_EQ(CompleteMetricsRanks(out), (std::set<std::string>{"0", "1"}));
   const nlohmann::json after = nlohmann::json::parse(Read(LatestCheckpoint(out) + "/state.json"));
   EXPECT_GE(after["env_steps"].get<int64_t>(), 2048);
+  // A run of one process resumed on two ranks starts past every episode it
+  // began: no seed twice.
+  const std::string single = Fresh("ranks_single");
+  ASSERT_EQ(RunCli(RunFlags(single) + " --env-steps 512").exit_code, 0);
+  const Result grown = RunCli(RunFlags(single) + " --env-steps 1536 --resume --workers 2");
+  ASSERT_EQ(grown.exit_code, 0) << grown.output;
+  EXPECT_EQ(CompleteMetricsRanks(single), (std::set<std::string>{"0", "1"}));
   // --workers is the on-policy learner's.
   const Result sac = RunCli("train --algo sac --episodes 2 --workers 2 -q --out " + out + "-sac");
   EXPECT_EQ(sac.exit_code, 2);
@@ -163,6 +179,25 @@ TEST(TrainRanksTest, TwoWorkersTrainOneRunThatResumesOnOneRank) {
   EXPECT_NE(mlp.output.find("--workers: the mlp predictor learns in each process"),
             std::string::npos)
       << mlp.output;
+}
+
+// Ctrl-C at a terminal reaches the whole foreground process group: the
+// launcher alone takes it and passes one stop on, and the ranks checkpoint.
+TEST(TrainRanksTest, ACtrlCStopsEveryRankWithACheckpoint) {
+  const std::string out = Fresh("ranks_ctrl_c");
+  fs::remove(out + ".log");
+  const pid_t group = Start(RunFlags(out) + " --env-steps 2000000 --workers 2", out + ".log",
+                            /*own_group=*/true);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  while (Read(out + ".log").find("training mappo") == std::string::npos &&
+         std::chrono::steady_clock::now() < end) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // a few iterations
+  kill(-group, SIGINT);
+  EXPECT_EQ(Wait(group, std::chrono::seconds(60)), 0) << Read(out + ".log");
+  ASSERT_TRUE(fs::exists(out + "/latest")) << Read(out + ".log");
+  EXPECT_EQ(CompleteMetricsRanks(out), (std::set<std::string>{"0", "1"}));
 }
 
 TEST(TrainRanksTest, AKilledRankStopsTheOtherNamingItAndTheRunResumes) {
@@ -192,7 +227,7 @@ TEST(TrainRanksTest, AKilledRankStopsTheOtherNamingItAndTheRunResumes) {
   const Result resumed =
       RunCli(RunFlags(out) + " --env-steps " + std::to_string(steps + 512) + " --resume");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.output;
-  ExpectCompleteMetrics(out);
+  CompleteMetricsRanks(out);
 }
 
 TEST(TrainRanksTest, RanksMeetThroughTheGrpcStoreOnlyWithTheRunsToken) {
@@ -217,7 +252,7 @@ TEST(TrainRanksTest, RanksMeetThroughTheGrpcStoreOnlyWithTheRunsToken) {
   const Result joined = RunCli(ranks + " --rank 1 --rendezvous-token-file " + token);
   EXPECT_EQ(joined.exit_code, 0) << joined.output;
   EXPECT_EQ(Wait(rank0, std::chrono::seconds(60)), 0) << Read(out + ".0.log");
-  EXPECT_EQ(ExpectCompleteMetrics(out), (std::set<std::string>{"0", "1"}));
+  EXPECT_EQ(CompleteMetricsRanks(out), (std::set<std::string>{"0", "1"}));
 }
 
 TEST(TrainRanksTest, RanksOfDifferentRunsAndARendezvousNobodyComesToAreRefused) {

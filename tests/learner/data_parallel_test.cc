@@ -205,6 +205,8 @@ TEST(DataParallelTest, TwoRanksOnHalvesUpdateLikeOneRankOnTheWhole) {
   for (size_t i = 0; i < expect.size(); ++i)
     moved = std::max(moved, double(std::abs(expect[i] - before[i])));
   ASSERT_GT(moved, 1e-3) << "the update should move the outputs";
+  // The ranks hold the very same networks.
+  EXPECT_EQ(ReadFloats(results[0]), ReadFloats(results[1]));
   for (int r = 0; r < 2; ++r) {
     const std::vector<float> got = ReadFloats(results[r]);
     ASSERT_EQ(got.size(), expect.size()) << "rank " << r;
