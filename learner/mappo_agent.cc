@@ -230,12 +230,8 @@ absl::StatusOr<PpoStats> MappoAgent::Learn(const PpoBatch& batch) {
   const int64_t s = batch.size;
   const bool ranks = collective_ != nullptr && collective_->distributed();
   if (config_.value_norm && ranks) {
-    double sum = 0.0, sum_sq = 0.0;
-    for (float x : batch.ret) {
-      sum += x;
-      sum_sq += static_cast<double>(x) * x;
-    }
-    std::vector<double> moments{sum, sum_sq, static_cast<double>(batch.ret.size())};
+    const Sums mine = SumsOf(batch.ret);
+    std::vector<double> moments{mine.sum, mine.sum_sq, mine.count};
     RETURN_IF_ERROR(collective_->AllReduceSum(&moments));
     if (moments[2] > 0)
       m.value_norm.UpdateMoments(moments[0] / moments[2], moments[1] / moments[2]);

@@ -25,15 +25,20 @@ void ComputeGae(const GaeInputs& in, std::vector<float>* advantages, std::vector
   }
 }
 
+Sums SumsOf(const std::vector<float>& values) {
+  Sums s;
+  for (float x : values) {
+    s.sum += x;
+    s.sum_sq += static_cast<double>(x) * x;
+  }
+  s.count = static_cast<double>(values.size());
+  return s;
+}
+
 void ValueNorm::Update(const std::vector<float>& targets) {
   if (targets.empty()) return;
-  double sum = 0.0, sum_sq = 0.0;
-  for (float x : targets) {
-    sum += x;
-    sum_sq += static_cast<double>(x) * x;
-  }
-  const double n = static_cast<double>(targets.size());
-  UpdateMoments(sum / n, sum_sq / n);
+  const Sums s = SumsOf(targets);
+  UpdateMoments(s.sum / s.count, s.sum_sq / s.count);
 }
 
 void ValueNorm::UpdateMoments(double batch_mean, double batch_mean_sq) {

@@ -32,6 +32,13 @@ struct GaeInputs {
 // − V_t; returns R_t = A_t + V_t. Both [T][J].
 void ComputeGae(const GaeInputs& in, std::vector<float>* advantages, std::vector<float>* returns);
 
+// A batch's sum, sum of squares and count (in double), what ranks all-reduce
+// to get the union's moments.
+struct Sums {
+  double sum = 0.0, sum_sq = 0.0, count = 0.0;
+};
+Sums SumsOf(const std::vector<float>& values);
+
 // Running mean and variance of value targets (MAPPO's ValueNorm): debiased
 // exponential moving averages with weight `beta` per batch.
 class ValueNorm {

@@ -15,6 +15,7 @@ auvhunt_test(learning_test
 auvhunt_test(gloo_probe_test
   SOURCES gloo_probe_test.cc
   LIBS ${TORCH_LIBRARIES})
+target_include_directories(gloo_probe_test PRIVATE ${PROJECT_SOURCE_DIR})
 
 # Data-parallel MAPPO: forked ranks on loopback (a binary of its own, so no
 # other test has started torch's threads before the fork).

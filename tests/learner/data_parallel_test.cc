@@ -21,6 +21,7 @@
 
 #include "learner/collective.h"
 #include "learner/mappo_agent.h"
+#include "tests/learner/forked_ranks.h"
 
 namespace auvhunt::learner {
 namespace {
@@ -89,27 +90,8 @@ std::vector<float> Outputs(MappoAgent* agent) {
   return mean;
 }
 
-// Runs `body` in a child; its exit status is 0 when it returned true.
-pid_t InChild(const std::function<bool()>& body) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    bool ok = false;
-    try {
-      at::set_num_threads(1);
-      ok = body();
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "child: %s\n", e.what());
-    }
-    std::_Exit(ok ? 0 : 1);
-  }
-  return pid;
-}
-
-int ExitStatus(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+using testing::ExitStatus;
+using testing::InChild;
 
 CollectiveConfig Ranks(int rank, const std::string& store) {
   CollectiveConfig c;
@@ -160,6 +142,7 @@ TEST(DataParallelTest, TwoRanksOnHalvesUpdateLikeOneRankOnTheWhole) {
   for (int r = 0; r < 2; ++r) {
     results.push_back(FreshPath("dp-rank" + std::to_string(r)));
     ranks.push_back(InChild([&, r] {
+      at::set_num_threads(1);
       auto collective = Collective::Join(Ranks(r, store));
       if (!collective.ok()) {
         std::fprintf(stderr, "rank %d: %s\n", r, collective.status().ToString().c_str());
@@ -222,6 +205,7 @@ TEST(DataParallelTest, RanksGatherAndBroadcastText) {
   std::vector<pid_t> ranks;
   for (int r = 0; r < 2; ++r) {
     ranks.push_back(InChild([&, r] {
+      at::set_num_threads(1);
       auto collective = Collective::Join(Ranks(r, store));
       if (!collective.ok()) return false;
       Collective& c = **collective;

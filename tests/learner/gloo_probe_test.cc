@@ -17,6 +17,9 @@
 #include <torch/csrc/distributed/c10d/ProcessGroupGloo.hpp>
 #include <vector>
 
+#include "tests/learner/forked_ranks.h"
+
+namespace auvhunt {
 namespace {
 
 // Rank `rank` of `world`: meets the others through the store at `path`,
@@ -38,26 +41,8 @@ std::vector<float> AllReduceOnce(int rank, int world, const std::string& path,
   return {tensors[0][0].item<float>(), tensors[0][1].item<float>()};
 }
 
-// Runs `body` in a child process; its exit status (0 = it returned true).
-pid_t InChild(const std::function<bool()>& body) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    bool ok = false;
-    try {
-      ok = body();
-    } catch (const std::exception& e) {
-      std::fprintf(stderr, "child: %s\n", e.what());
-    }
-    std::_Exit(ok ? 0 : 1);
-  }
-  return pid;
-}
-
-int ExitStatus(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+using testing::ExitStatus;
+using testing::InChild;
 
 std::string FreshStorePath(const char* name) {
   const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(getpid());
@@ -96,3 +81,4 @@ TEST(GlooProbeTest, ARendezvousWhosePeerNeverComesFailsAfterItsTimeout) {
 }
 
 }  // namespace
+}  // namespace auvhunt
