@@ -15,6 +15,19 @@ add_library(auvhunt_algorithm algorithm.cc)
 target_include_directories(auvhunt_algorithm PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_algorithm PUBLIC absl::status absl::statusor PRIVATE absl::strings)
 
+# The predictor slot and the hand-written state predictors, torch-free: the
+# world service serves the slot with a world (config.predictor).
+add_library(auvhunt_predictor_slot
+  group_predictor.cc
+  group_state.cc
+  predictor_slot.cc
+  predictors.cc
+)
+target_include_directories(auvhunt_predictor_slot PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(auvhunt_predictor_slot
+  PUBLIC auvhunt_sim Eigen3::Eigen
+  PRIVATE absl::strings)
+
 # The torch-free learner: configs, trainers' loops, replay, checkpoints'
 # files, exported actors, the torch-free predictors. What needs torch (the
 # agents, the learned predictors, the on-policy trainer) it reaches through
@@ -29,8 +42,6 @@ add_library(auvhunt_learner
   demo_render.cc
   exported_actor.cc
   group_pair_buffer.cc
-  group_predictor.cc
-  group_state.cc
   jump_start.cc
   maddpg_config.cc
   mappo_config.cc
@@ -39,7 +50,6 @@ add_library(auvhunt_learner
   predictor_eval.cc
   ppo_math.cc
   rank_sync.cc
-  predictors.cc
   replay_buffer.cc
   run_folder.cc
   sac_config.cc
@@ -50,7 +60,7 @@ add_library(auvhunt_learner
 )
 target_include_directories(auvhunt_learner PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_learner
-  PUBLIC auvhunt_sim auvhunt_curriculum auvhunt_algorithm Eigen3::Eigen
+  PUBLIC auvhunt_sim auvhunt_predictor_slot auvhunt_curriculum auvhunt_algorithm Eigen3::Eigen
   PRIVATE nlohmann_json::nlohmann_json absl::strings absl::str_format ${CMAKE_DL_LIBS})
 
 # What needs libtorch. An object library, so that whatever links it gets all

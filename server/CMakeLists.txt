@@ -6,7 +6,7 @@ add_library(auvhunt_server
 target_include_directories(auvhunt_server PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_server
   PUBLIC auvhunt_wire auvhunt_credentials auvhunt_sim gRPC::grpc++
-  PRIVATE auvhunt_planning absl::strings absl::str_format absl::synchronization)
+  PRIVATE auvhunt_planning auvhunt_predictor_slot absl::strings absl::str_format absl::synchronization)
 
 # The rendezvous store of data-parallel training runs (served by their rank 0).
 add_library(auvhunt_rendezvous rendezvous_service.cc)

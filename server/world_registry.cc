@@ -10,6 +10,7 @@
 #include "absl/strings/str_format.h"
 #include "common/short_text.h"
 #include "common/status_macros.h"
+#include "learner/predictor_slot.h"
 #include "sim/local_batched_env.h"
 
 namespace auvhunt::server {
@@ -51,12 +52,18 @@ absl::Status HostedWorld::Reset(const std::vector<int>& envs, const std::vector<
     expert_->Act(*out, &expert_actions_);
     if (expert_actions != nullptr) *expert_actions = expert_actions_;
   }
+  if (slot_ != nullptr) RETURN_IF_ERROR(slot_->Started(envs, out));
   return absl::OkStatus();
 }
 
 void HostedWorld::SetExpert(std::unique_ptr<sim::Policy> expert) {
   absl::MutexLock lock(&mu_);
   expert_ = std::move(expert);
+}
+
+void HostedWorld::SetPredictorSlot(std::unique_ptr<learner::PredictorSlot> slot) {
+  absl::MutexLock lock(&mu_);
+  slot_ = std::move(slot);
 }
 
 bool HostedWorld::has_expert() const {
@@ -74,6 +81,7 @@ absl::Status HostedWorld::Step(const std::vector<float>& actions, bool auto_rese
     RETURN_IF_ERROR(env_->StepWithoutReset(actions, &scratch_));
   }
   if (expert_ != nullptr) expert_->Act(scratch_, &expert_actions_);
+  if (slot_ != nullptr) RETURN_IF_ERROR(slot_->Stepped(&scratch_));
   read(scratch_, expert_actions_);
   return absl::OkStatus();
 }

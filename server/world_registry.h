@@ -26,6 +26,10 @@ class LocalBatchedEnv;   // sim/local_batched_env.h
 struct RecordedEpisode;  // sim/local_batched_env.h
 }  // namespace auvhunt::sim
 
+namespace auvhunt::learner {
+class PredictorSlot;  // learner/predictor_slot.h
+}  // namespace auvhunt::learner
+
 namespace auvhunt::server {
 
 // Server limits (RESOURCE_EXHAUSTED past them).
@@ -106,6 +110,13 @@ class HostedWorld {
   void SetExpert(std::unique_ptr<sim::Policy> expert) ABSL_LOCKS_EXCLUDED(mu_);
   bool has_expert() const ABSL_LOCKS_EXCLUDED(mu_);
 
+  // Attaches the predictor slot (config.predictor,
+  // docs/model.md#the-predictor-slot): after every Reset and Step, once the
+  // expert has acted on the world's own observations, `slot` rewrites each
+  // hunter's view of its collaborators with its predictor's estimate. Before
+  // the first Reset; one slot per world.
+  void SetPredictorSlot(std::unique_ptr<learner::PredictorSlot> slot) ABSL_LOCKS_EXCLUDED(mu_);
+
   // A copy of a kept finished episode, 0 = the newest. INVALID_ARGUMENT for
   // a negative index, NOT_FOUND past the kept ones (both name `index`).
   absl::StatusOr<sim::RecordedEpisode> Recorded(int index) const ABSL_LOCKS_EXCLUDED(mu_);
@@ -124,6 +135,7 @@ class HostedWorld {
   sim::BatchStep scratch_ ABSL_GUARDED_BY(mu_);  // reused by every step
   std::unique_ptr<sim::Policy> expert_ ABSL_GUARDED_BY(mu_);
   std::vector<float> expert_actions_ ABSL_GUARDED_BY(mu_);  // [N][H][3] for the last step
+  std::unique_ptr<learner::PredictorSlot> slot_ ABSL_GUARDED_BY(mu_);
 };
 
 class WorldRegistry {

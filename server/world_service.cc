@@ -11,9 +11,12 @@
 
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_format.h"
+#include "absl/strings/str_join.h"
 #include "common/short_text.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
+#include "learner/predictor_slot.h"
+#include "learner/predictors.h"
 #include "planning/path_planner.h"
 #include "planning/planner_policy.h"
 #include "proto/wire.h"
@@ -133,6 +136,27 @@ absl::StatusOr<ExpertMaker> ExpertOf(const std::string& name,
     return std::make_unique<planning::PlannerPolicy>(world.spec(), *world.world(), planner);
   });
 }
+
+// The predictor slot `name` names (config.predictor), checked before any
+// world is made: "" and "hold" serve the world's own observations (null);
+// the hand-written predictors are served; the learned ones (ssig, mlp),
+// whose models live in checkpoints, are INVALID_ARGUMENT naming
+// config.predictor.
+absl::StatusOr<std::string> PredictorOf(const std::string& name) {
+  if (name.empty() || name == "hold") return std::string();
+  const std::string served = absl::StrJoin(learner::PredictorNames(), ", ");
+  if (learner::PredictorSlot::IsLearned(name)) {
+    return absl::InvalidArgumentError(absl::StrCat(
+        "config.predictor: ", name,
+        " is a learned predictor whose model lives in a training checkpoint; a world serves ",
+        served));
+  }
+  if (!learner::MakePredictor(name).ok()) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("config.predictor: \"", ShortText(name), "\" is not served (", served, ")"));
+  }
+  return name;
+}
 }  // namespace
 
 grpc::Status WorldServiceImpl::ListScenarios(grpc::ServerContext* context,
@@ -203,8 +227,18 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
         // The expert, checked before any world is made.
         ASSIGN_OR_RETURN(const ExpertMaker expert,
                          ExpertOf(request->config().expert(), layouts, config));
+        ASSIGN_OR_RETURN(const std::string predictor, PredictorOf(request->config().predictor()));
         ASSIGN_OR_RETURN(auto hosted, registry_->Create(layouts, config, owner, backend));
         if (expert) hosted->SetExpert(expert(*hosted));
+        if (!predictor.empty()) {
+          auto slot = learner::PredictorSlot::Create(hosted->spec(), config.num_envs, predictor);
+          if (!slot.ok()) {
+            registry_->Destroy(hosted->id(), owner).IgnoreError();
+            return absl::InvalidArgumentError(
+                absl::StrCat("config.predictor: ", slot.status().message()));
+          }
+          hosted->SetPredictorSlot(*std::move(slot));
+        }
         if (absl::Status fits =
                 CheckReplyFits(*hosted, false, options_.max_reply_bytes, "config.num_envs");
             !fits.ok()) {

@@ -165,9 +165,9 @@ class LoaderTest(unittest.TestCase):
 
     def test_what_cannot_be_evaluated_is_refused_by_name(self):
         cases = {
-            "predictor": (dict(predictor="dead_reckoning"),
+            "predictor": (dict(predictor="ssig"),
                           "predictor: the actors were trained on observations "
-                          "through the 'dead_reckoning' predictor slot"),
+                          "through the learned 'ssig' predictor"),
             "format": (dict(format="auvhunt.actors.v9"),
                        'format: unknown "auvhunt.actors.v9"'),
             "sizes": (dict(members=2), "inconsistent sizes"),
@@ -193,10 +193,11 @@ class LoaderTest(unittest.TestCase):
                       "residual: the observation must end with the base's "
                       "actions base_du, base_dw, base_dpsi, it ends with a, "
                       "b, c"),
-            # A residual team behind a predictor is still refused by it.
-            "predictor": (dict(predictor="kalman"),
+            # A residual team behind a learned predictor is refused by it.
+            "predictor": (dict(predictor="mlp"),
                           "predictor: the actors were trained on "
-                          "observations through the 'kalman' predictor"),
+                          "observations through the learned 'mlp' "
+                          "predictor"),
         }
         for name, (fields, message) in residual_cases.items():
             with self.subTest("residual " + name):
@@ -322,8 +323,42 @@ class LoaderTest(unittest.TestCase):
                 'with expert="scripted-v2", as world_config has it)' % named)
         with self.assertRaises(ActorError) as raised:
             actor.check_compatible(FakeSpec())  # a Spec says no expert
-        self.assertIn("a Spec does not say which expert its world serves",
+        self.assertIn("a Spec does not say what its world serves",
                       str(raised.exception))
+
+    def test_actors_behind_a_predictor_slot_ask_the_world_for_it(self):
+        path = self.folder("kalman")
+        write_actor(path, predictor="kalman")
+        actor = load_actor(path)
+        self.assertEqual(actor.predictor, "kalman")
+        self.assertEqual(actor.world_config["predictor"], "kalman")
+        self.assertIn("kalman", auvhunt.actors.SERVED_PREDICTORS)
+
+        class FakeSpec:
+            num_hunters, observation_dim = 2, 5
+            observation_names = actor.observation_names
+
+        class FakeEnv:  # what check_compatible reads of a VectorEnv
+            spec, expert, predictor = FakeSpec(), None, "kalman"
+
+        actor.check_compatible(FakeEnv())
+        actor.check_compatible(FakeSpec(), predictor="kalman")
+        for served in ("hold", "dead_reckoning"):
+            FakeEnv.predictor = served
+            with self.assertRaises(ActorError) as raised:
+                actor.check_compatible(FakeEnv())
+            self.assertEqual(
+                str(raised.exception),
+                'predictor: the actors were trained behind the "kalman" '
+                'slot, this world serves "%s" (make the world with '
+                'predictor="kalman", as world_config has it)' % served)
+        # Plain actors want no slot, and their world_config names none.
+        plain = self.folder("plain")
+        write_actor(plain)
+        self.assertNotIn("predictor", load_actor(plain).world_config)
+        FakeEnv.predictor = "oracle"
+        with self.assertRaises(ActorError):
+            load_actor(plain).check_compatible(FakeEnv())
 
 
 @unittest.skipUnless(os.path.isdir(RESULTS), "no results/ folder")
@@ -334,13 +369,14 @@ class ShippedActorsTest(unittest.TestCase):
         folders = sorted({os.path.dirname(p) for p in glob.glob(
             os.path.join(RESULTS, "**", "actors.json"), recursive=True)})
         self.assertGreater(len(folders), 10)
-        loaded = refused = residual = 0
+        loaded = refused = residual = predicted = 0
         for folder in folders:
             # The actors the CLI's --checkpoint would read there.
             read = auvhunt.actors.actor_folder(folder)
             with open(os.path.join(read, "actors.json"), encoding="utf-8") as f:
                 description = json.load(f)
-            loadable = description.get("predictor", "hold") == "hold"
+            loadable = (description.get("predictor", "hold")
+                        in auvhunt.actors.SERVED_PREDICTORS)
             try:
                 actor = load_actor(folder)
             except ActorError as error:
@@ -349,6 +385,7 @@ class ShippedActorsTest(unittest.TestCase):
                 refused += 1
                 continue
             self.assertTrue(loadable, folder)
+            predicted += actor.predictor != "hold"
             self.assertEqual(actor.folder, read)
             self.assertEqual(actor.is_residual, "residual" in description)
             obs = np.zeros((1, actor.num_hunters, actor.world_obs_dim))
@@ -363,6 +400,7 @@ class ShippedActorsTest(unittest.TestCase):
         self.assertGreater(loaded, 10)
         self.assertGreater(refused, 0)
         self.assertGreater(residual, 0)
+        self.assertGreater(predicted, 0)
 
 
 @unittest.skipUnless(os.path.isfile(WORLD_BIN) and os.path.isfile(CLI_BIN),
@@ -486,6 +524,58 @@ class AgreementWithCppTest(unittest.TestCase):
                 # The actors do correct their base: the episode is theirs,
                 # not the scripted hunters'.
                 self.assertGreater(correction, 0.01)
+
+    # Teams trained behind a hand-written predictor slot, served with the
+    # world: MAPPO from scratch behind dead reckoning (the best from-scratch
+    # team, six hunters) and DAgger behind the Kalman filter.
+    PREDICTOR_CASES = (
+        ("mappo-curriculum-k5-dr-training-s1-lr05/best-level", "training", 0),
+        ("dagger-v2-kalman-training-s1", "training", 0),
+    )
+
+    def test_predictor_slot_episodes_agree(self):
+        for name, scenario, episode in self.PREDICTOR_CASES:
+            with self.subTest(name=name, episode=episode):
+                self.assertNotEqual(load_actor(os.path.join(
+                    RESULTS, name)).predictor, "hold")
+                self.assert_episodes_agree(name, scenario, episode,
+                                           self.CLOSE_STEPS)
+
+    def test_the_served_slot_rewrites_the_collaborators(self):
+        """The same episode's first steps in a world serving kalman and in
+        one serving none: the same states, the collaborators' fields
+        differ once a packet is older than its step."""
+        actor = load_actor(os.path.join(RESULTS,
+                                        "dagger-v2-kalman-training-s1"))
+        config = dict(actor.world_config)
+        observations = {}
+        for predictor in ("kalman", "hold"):
+            config["predictor"] = predictor
+            with VectorEnv(self.service.address, scenario="training", envs=1,
+                           seed=FROZEN_SEED, jitter=True,
+                           **config) as env:
+                self.assertEqual(env.predictor, predictor)
+                obs, _ = env.reset()
+                seen = [obs]
+                for _ in range(6):
+                    obs = env.step(np.zeros((1, env.num_hunters, 3),
+                                            np.float32))[0]
+                    seen.append(obs)
+                observations[predictor] = np.array(seen)
+        names = actor.world_observation_names
+        mates = [k for k, n in enumerate(names) if n.startswith("mate")]
+        own = [k for k, n in enumerate(names)
+               if not n.startswith("mate") and not n.startswith("centroid")]
+        self.assertTrue(mates, names)
+        np.testing.assert_array_equal(observations["kalman"][..., own],
+                                      observations["hold"][..., own])
+        self.assertFalse(np.array_equal(observations["kalman"][..., mates],
+                                        observations["hold"][..., mates]))
+        with self.assertRaises(auvhunt.WorldError) as raised:
+            VectorEnv(self.service.address, scenario="training", envs=1,
+                      predictor="ssig")
+        self.assertIn("config.predictor: ssig is a learned predictor",
+                      str(raised.exception))
 
     def test_a_residual_team_needs_its_base_served(self):
         actor = load_actor(os.path.join(RESULTS, "residual-v2-training-s1"))

@@ -12,8 +12,13 @@ no observation or channel flags: the command must adopt them from the actors.
 
     tests/golden/evaluation_golden.py record [--only scripted,learned,ompl,v2] [--new]
     tests/golden/evaluation_golden.py check
+    tests/golden/evaluation_golden.py rekey results/RUN=results/archive/RUN [...]
 `record --new` records only the cases the file does not hold yet (a newly
-committed actor), leaving every recorded episode as it was. `check` runs the
+committed actor), leaving every recorded episode as it was. `rekey OLD=NEW`
+follows actors moved from folder OLD to NEW (git mv first): it renames their
+cases and checkpoint paths, runs each renamed case and writes the file only
+when every episode equals the recorded one (a move re-keys, never
+re-records). `check` runs the
 cases on AUVHUNT_GOLDEN_JOBS processes at once (default: the cores).
 Environment: AUVHUNT_BIN (default build/bin/auvhunt).
 """
@@ -116,32 +121,88 @@ def record(only, new_only=False):
                 f.write(json.dumps(kept[c["case"]], sort_keys=True) + "\n")
 
 
-def check():
+FIELDS = ["episode", "seed", "outcome", "steps", "return", "reward_per_step",
+          "first_detection_step"]
+
+
+def compare(c):
+    """None when case `c` runs to its recorded episodes, else what differs."""
+    try:
+        got = run(binary(), c["args"])
+    except RuntimeError as e:
+        return f"{c['case']}: {e}"
+    want = c["episodes"]
+    if len(got) != len(want):
+        return f"{c['case']}: {len(got)} episodes, recorded {len(want)}"
+    for g, w in zip(got, want):
+        for k in FIELDS:
+            if g.get(k) != w.get(k):
+                return f"{c['case']}: episode {w['episode']} {k}: {g.get(k)!r}, recorded {w.get(k)!r}"
+    return None
+
+
+def compare_all(golden):
+    jobs = int(os.environ.get("AUVHUNT_GOLDEN_JOBS", os.cpu_count() or 1))
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
+        return list(pool.map(compare, golden))
+
+
+def read_golden():
     with open(GOLDEN) as f:
-        golden = [json.loads(line) for line in f]
+        return [json.loads(line) for line in f]
+
+
+def moved(path, moves):
+    """`path` after the folder moves [(old, new)], or None when none covers it."""
+    for old, new in moves:
+        if path == old or path.startswith(old + "/"):
+            return new + path[len(old):]
+    return None
+
+
+def rekey(pairs):
+    moves = []
+    for pair in pairs:
+        old, sep, new = pair.partition("=")
+        if not sep or not old or not new:
+            raise SystemExit(f"rekey: {pair!r}: write OLD=NEW (folders under the repository)")
+        moves.append((os.path.normpath(old), os.path.normpath(new)))
+    golden = read_golden()
+    renamed = []
+    for c in golden:
+        if c["kind"] != "learned":
+            continue
+        k = c["args"].index("--checkpoint") + 1
+        new_dir = moved(c["args"][k], moves)
+        if new_dir is None:
+            continue
+        old_dir = c["args"][k]
+        c["args"][k] = new_dir
+        c["case"] = c["case"].replace(f"learned/{old_dir}/", f"learned/{new_dir}/", 1)
+        renamed.append(c)
+    if not renamed:
+        raise SystemExit("rekey: no recorded case reads a moved folder")
+    results = compare_all(renamed)
+    failures = [r for r in results if r is not None]
+    for line in failures:
+        print("FAIL " + line)
+    if failures:
+        print(f"{len(failures)} of {len(renamed)} moved cases differ: the file is unchanged")
+        return 1
+    order = {c["case"]: i for i, c in enumerate(cases())}  # record's order
+    with open(GOLDEN, "w") as f:
+        for c in sorted(golden, key=lambda c: order.get(c["case"], len(order))):
+            f.write(json.dumps(c, sort_keys=True) + "\n")
+    print(f"{len(renamed)} moved cases re-keyed, every episode as recorded")
+    return 0
+
+
+def check():
+    golden = read_golden()
     expected = {c["case"] for c in cases()}
     missing = expected - {c["case"] for c in golden}
     failures = [f"{m}: no recorded result" for m in sorted(missing)]
-    fields = ["episode", "seed", "outcome", "steps", "return", "reward_per_step",
-              "first_detection_step"]
-
-    def compare(c):
-        try:
-            got = run(binary(), c["args"])
-        except RuntimeError as e:
-            return f"{c['case']}: {e}"
-        want = c["episodes"]
-        if len(got) != len(want):
-            return f"{c['case']}: {len(got)} episodes, recorded {len(want)}"
-        for g, w in zip(got, want):
-            for k in fields:
-                if g.get(k) != w.get(k):
-                    return f"{c['case']}: episode {w['episode']} {k}: {g.get(k)!r}, recorded {w.get(k)!r}"
-        return None
-
-    jobs = int(os.environ.get("AUVHUNT_GOLDEN_JOBS", os.cpu_count() or 1))
-    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, jobs)) as pool:
-        results = list(pool.map(compare, golden))
+    results = compare_all(golden)
     passed = sum(r is None for r in results)
     failures += [r for r in results if r is not None]
     for line in failures:
@@ -157,10 +218,14 @@ def main():
     r.add_argument("--only", default="scripted,learned,ompl,v2", help="kinds to record")
     r.add_argument("--new", action="store_true", help="only the cases not recorded yet")
     sub.add_parser("check", help="compare every case with the recorded results")
+    k = sub.add_parser("rekey", help="follow moved actors' folders, checking their episodes")
+    k.add_argument("moves", nargs="+", metavar="OLD=NEW", help="a folder moved from OLD to NEW")
     a = p.parse_args()
     if a.cmd == "record":
         record(set(a.only.split(",")), a.new)
         return 0
+    if a.cmd == "rekey":
+        return rekey(a.moves)
     return check()
 
 

@@ -1,6 +1,6 @@
 auvhunt_test(server_test
   SOURCES world_service_test.cc world_registry_test.cc secure_service_test.cc
-  LIBS auvhunt_server auvhunt_planning auvhunt_wire auvhunt_credentials auvhunt_remote auvhunt_sim gRPC::grpc++)
+  LIBS auvhunt_server auvhunt_planning auvhunt_predictor_slot auvhunt_wire auvhunt_credentials auvhunt_remote auvhunt_sim gRPC::grpc++)
 target_include_directories(server_test PRIVATE ${PROJECT_SOURCE_DIR})
 add_dependencies(server_test auvhunt-world)
 

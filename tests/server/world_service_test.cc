@@ -17,6 +17,7 @@
 #include "auvhunt/v1/world.grpc.pb.h"
 #include "geometry/scenarios.h"
 #include "geometry/world.h"
+#include "learner/predictor_slot.h"
 #include "planning/planner_policy.h"
 #include "proto/wire.h"
 #include "sim/local_batched_env.h"
@@ -689,6 +690,97 @@ TEST_F(WorldServiceTest, AServedPlannerExpertActsAsThePlannerHunters) {
   EXPECT_GE(ended, 2) << "the comparison went through episode ends";
   EXPECT_GT(planner.stats().plans, 0) << "the planner hunters planned";
   EXPECT_TRUE(DestroyWorld(created.world_id()).ok());
+}
+
+// A world serving a predictor slot returns the observations the slot makes
+// of its own (through the auto-resets' final observations), while its expert
+// still acts on the world's observations: its actions equal those of a world
+// without the slot.
+TEST_F(WorldServiceTest, AServedPredictorSlotRewritesTheCollaboratorsAfterTheExpertActed) {
+  v1::CreateWorldRequest create;
+  create.set_scenario("training");
+  v1::WorldConfig& wc = *create.mutable_config();
+  wc.set_num_envs(3);
+  wc.set_seed(91);
+  wc.set_jitter(true);
+  wc.set_max_steps(30);
+  wc.set_latency(3);
+  wc.set_expert("scripted-v2");
+  const auto create_world = [&](const std::string& predictor) {
+    wc.set_predictor(predictor);
+    v1::CreateWorldResponse created;
+    grpc::ClientContext c;
+    const grpc::Status s = stub_->CreateWorld(&c, create, &created);
+    EXPECT_TRUE(s.ok()) << s.error_message();
+    return created.world_id();
+  };
+  const std::string served = create_world("dead_reckoning"), plain = create_world("");
+  auto layout = *geometry::LoadScenario("training");
+  auto config = wire::ConfigFromProto(wc, &layout);
+  ASSERT_TRUE(config.ok()) << config.status();
+  auto local = *sim::LocalBatchedEnv::Create(*geometry::World::Build(layout), *config);
+  auto slot = *learner::PredictorSlot::Create(local->spec(), 3, "dead_reckoning");
+  sim::BatchStep step;
+  ASSERT_TRUE(local->Reset(&step).ok());
+  ASSERT_TRUE(slot->Started({}, &step).ok());
+  v1::StepResponse got, plain_got;
+  for (const auto& [id, reply] : {std::pair{served, &got}, std::pair{plain, &plain_got}}) {
+    grpc::ClientContext c;
+    v1::ResetRequest r;
+    r.set_world_id(id);
+    ASSERT_TRUE(stub_->Reset(&c, r, reply).ok());
+  }
+  const auto floats = [](const auto& field) {
+    return std::vector<float>(field.begin(), field.end());
+  };
+  int ended = 0, rewritten = 0;
+  for (int t = 0; t < 40; ++t) {  // through the auto-resets at step 30
+    ASSERT_EQ(floats(got.observation()), step.observation) << "step " << t;
+    ASSERT_EQ(floats(got.expert_action()), floats(plain_got.expert_action())) << "step " << t;
+    rewritten += floats(got.observation()) != floats(plain_got.observation());
+    for (int i = 0; i < got.ended_size(); ++i) {
+      const int env = got.ended(i).env(), n = static_cast<int>(step.observation.size()) / 3;
+      const std::vector<float> want(step.final_observation.begin() + env * n,
+                                    step.final_observation.begin() + (env + 1) * n);
+      ASSERT_EQ(std::vector<float>(got.final_observation().begin() + i * n,
+                                   got.final_observation().begin() + (i + 1) * n),
+                want)
+          << "step " << t << ", env " << env;
+    }
+    const std::vector<float> actions = floats(got.expert_action());
+    for (const auto& [id, reply] : {std::pair{served, &got}, std::pair{plain, &plain_got}}) {
+      grpc::ClientContext c;
+      v1::StepRequest r;
+      r.set_world_id(id);
+      r.mutable_actions()->Add(actions.begin(), actions.end());
+      ASSERT_TRUE(stub_->Step(&c, r, reply).ok());
+    }
+    ASSERT_TRUE(local->Step(actions, &step).ok());
+    ASSERT_TRUE(slot->Stepped(&step).ok());
+    ended += got.ended_size();
+  }
+  EXPECT_GE(ended, 3) << "the comparison went through episode ends";
+  EXPECT_GT(rewritten, 30) << "the slot changed what the world returns";
+  EXPECT_TRUE(DestroyWorld(served).ok());
+  EXPECT_TRUE(DestroyWorld(plain).ok());
+}
+
+// The learned predictors are not served, nor are unknown names; each is
+// refused naming config.predictor, and no world is kept.
+TEST_F(WorldServiceTest, AWorldRefusesAPredictorItCannotServe) {
+  for (const std::string name : {"ssig", "mlp", "tarot"}) {
+    v1::CreateWorldRequest create;
+    create.set_scenario("training");
+    create.mutable_config()->set_num_envs(1);
+    create.mutable_config()->set_predictor(name);
+    v1::CreateWorldResponse created;
+    grpc::ClientContext c;
+    const grpc::Status s = stub_->CreateWorld(&c, create, &created);
+    EXPECT_EQ(s.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << name;
+    EXPECT_NE(s.error_message().find("config.predictor: "), std::string::npos) << s.error_message();
+    EXPECT_NE(s.error_message().find("dead_reckoning"), std::string::npos) << s.error_message();
+    EXPECT_TRUE(created.world_id().empty());
+  }
 }
 
 TEST_F(WorldServiceTest, EightClientsStepConcurrently) {

@@ -23,8 +23,13 @@ remember each episode), so it runs on the world server: a world made with
 actions as ``infos["expert_action"]`` after every reset and step, and
 ``actor.act(obs, infos["expert_action"])`` gives the team's actions.
 
-Actors trained behind a predictor other than ``hold`` (they see its
-predicted observations, computed by C++ parts this package does not have)
+Actors trained behind a hand-written predictor slot (``dead_reckoning``,
+``kalman`` or ``oracle``; ``--predictor`` in training) read observations
+whose collaborator fields that predictor rewrote. The slot keeps each
+episode's history, so it runs on the world server too: a world made with
+``predictor=actor.predictor`` (``actor.world_config`` has it) returns the
+observations the actors were trained on. Actors trained behind a learned
+predictor (``ssig``, ``mlp``, whose models live in the training checkpoint)
 are refused by name.
 """
 
@@ -33,8 +38,8 @@ import os
 
 import numpy as np
 
-__all__ = ["ACTOR_FORMATS", "RESIDUAL_OBSERVATION", "ActorError",
-           "ExportedActor", "actor_folder", "load_actor"]
+__all__ = ["ACTOR_FORMATS", "RESIDUAL_OBSERVATION", "SERVED_PREDICTORS",
+           "ActorError", "ExportedActor", "actor_folder", "load_actor"]
 
 #: The formats of actors.json this loader reads.
 ACTOR_FORMATS = ("auvhunt.actors.v1", "auvhunt.actors.v2", "auvhunt.actors.v3")
@@ -42,6 +47,10 @@ ACTOR_FORMATS = ("auvhunt.actors.v1", "auvhunt.actors.v2", "auvhunt.actors.v3")
 #: The observation names a residual actor's observation ends with: the
 #: base's action (sim::ResidualEnv).
 RESIDUAL_OBSERVATION = ("base_du", "base_dw", "base_dpsi")
+
+#: The predictor slots a world serves (its ``predictor`` setting); "hold"
+#: is the observation as the world gives it.
+SERVED_PREDICTORS = ("hold", "dead_reckoning", "kalman", "oracle")
 
 
 class ActorError(ValueError):
@@ -78,10 +87,13 @@ def actor_folder(path):
 
 def _world_config(description):
     """The settings (CLI names) of the episodes the actors were trained in,
-    from actors.json, with the expert a residual team adds to."""
+    from actors.json, with the expert a residual team adds to and the
+    predictor slot the observations went through."""
     config = _episode_config(description)
     if "residual" in description:
         config["expert"] = description["residual"]["base"]
+    if description.get("predictor", "hold") != "hold":
+        config["predictor"] = description["predictor"]
     return config
 
 
@@ -138,8 +150,9 @@ class ExportedActor:
         world_observation_names, world_obs_dim: the observation the world
             gives them (the names and count the world's spec must have):
             ``observation_names`` without the base's actions.
-        predictor: the observation's predictor slot in training
-            (``"hold"``).
+        predictor: the observation's predictor slot in training, one of
+            :data:`SERVED_PREDICTORS`: the ``predictor`` the world must
+            serve (``"hold"``: none).
         residual_base: the scripted variant residual actors add to
             (``"scripted"``, ``"scripted-v2"``, ...): the expert the world
             must serve (``expert=``); None for plain actors.
@@ -148,8 +161,9 @@ class ExportedActor:
         is_residual: whether they are residual actors.
         world_config: the settings (the CLI's names, as ``VectorEnv`` and
             ``create_world`` take them) of the episodes they were trained
-            in: delay, channel, reward, observation variant, and for
-            residual actors ``expert`` (their base). Give them to a world
+            in: delay, channel, reward, observation variant, for
+            residual actors ``expert`` (their base), and for actors behind
+            a predictor slot ``predictor``. Give them to a world
             the actors drive, as ``auvhunt run --policy learned`` adopts
             them.
         description: actors.json as a dict.
@@ -254,27 +268,35 @@ class ExportedActor:
         actions = np.tanh(y[..., :3]).astype(np.float32)
         return np.moveaxis(actions, 0, 1).reshape(batch + (self.num_hunters, 3))
 
-    def check_compatible(self, world, expert=None):
+    def check_compatible(self, world, expert=None, predictor=None):
         """Checks that a world is what the actors were trained on (hunters,
-        observation size and names), as the CLI checks a checkpoint, and,
-        for residual actors, that it serves their base as its expert.
+        observation size and names), as the CLI checks a checkpoint; for
+        residual actors, that it serves their base as its expert; for
+        actors behind a predictor slot, that it serves that slot.
 
         Args:
             world: a :class:`~auvhunt.client.Spec`, or a ``VectorEnv`` or
-                ``ParallelEnv`` (its spec and the expert it serves).
+                ``ParallelEnv`` (its spec, the expert and the predictor
+                slot it serves).
             expert: the expert the world serves (the ``expert`` it was made
                 with) when ``world`` is a Spec, which does not say; None
                 for none. A ``VectorEnv`` or ``ParallelEnv`` says itself.
+            predictor: the same for the world's ``predictor`` setting (None
+                or ``"hold"`` for none).
 
         Raises:
             ActorError: naming the first mismatch (for residual actors,
-                naming their base and the world's expert).
+                naming their base and the world's expert; for a predictor
+                slot, both slots).
         """
         world = getattr(world, "vector_env", world)  # a ParallelEnv's
-        told = expert is not None
+        told = expert is not None or predictor is not None
         if not hasattr(world, "observation_names") and hasattr(world, "spec"):
             if expert is None:
-                expert, told = getattr(world, "expert", None), True
+                expert = getattr(world, "expert", None)
+            if predictor is None:
+                predictor = getattr(world, "predictor", None)
+            told = True
             spec = world.spec
         else:
             spec = world
@@ -290,6 +312,8 @@ class ExportedActor:
             if mine != theirs:
                 raise ActorError('observation[%d]: the actors have "%s", this '
                                  'world "%s"' % (k, mine, theirs))
+        unsaid = ("" if told else "; a Spec does not say what its world "
+                  "serves: pass the VectorEnv, or expert= and predictor=")
         if self.is_residual and expert != self.residual_base:
             raise ActorError(
                 'expert: the residual actors add to the actions of "%s", '
@@ -297,8 +321,14 @@ class ExportedActor:
                 'expert="%s", as world_config has it%s)'
                 % (self.residual_base,
                    '"%s"' % expert if expert else "none", self.residual_base,
-                   "" if told else "; a Spec does not say which expert its "
-                   "world serves: pass the VectorEnv, or expert="))
+                   unsaid))
+        if (predictor or "hold") != self.predictor:
+            raise ActorError(
+                'predictor: the actors were trained behind the "%s" slot, '
+                'this world serves "%s" (make the world with predictor="%s", '
+                "as world_config has it%s)"
+                % (self.predictor, predictor or "hold", self.predictor,
+                   unsaid))
 
     def __repr__(self):
         residual = ("" if not self.is_residual else
@@ -336,12 +366,13 @@ def _read_description(path):
         if key not in description:
             raise ActorError("%s: %s: missing" % (path, key))
     predictor = description.get("predictor", "hold")
-    if predictor != "hold":
+    if predictor not in SERVED_PREDICTORS:
         raise ActorError(
             "%s: predictor: the actors were trained on observations through "
-            "the %r predictor slot, which load_actor does not compute (it "
-            "takes actors of the 'hold' slot: the observation as the world "
-            "gives it)" % (path, predictor))
+            "the learned %r predictor, whose model stays in the training "
+            "checkpoint; a world serves the slots %s (auvhunt run --policy "
+            "learned --checkpoint runs these actors)"
+            % (path, predictor, ", ".join(SERVED_PREDICTORS)))
     h, d = int(description["num_hunters"]), int(description["obs_dim"])
     hidden, members = int(description["hidden"]), int(description["members"])
     outputs = int(description.get("outputs", 6))
@@ -419,13 +450,16 @@ def load_actor(path):
         An :class:`ExportedActor`. Residual ones act on the expert actions
         of a world serving their base: make it with
         ``expert=actor.residual_base`` (in ``actor.world_config``) and call
-        ``actor.act(obs, infos["expert_action"])``.
+        ``actor.act(obs, infos["expert_action"])``. Ones behind a predictor
+        slot act on a world serving it (``predictor=actor.predictor``, in
+        ``actor.world_config`` too).
 
     Raises:
         ActorError: no actors there, an unknown format, inconsistent sizes,
             a truncated actors.bin, an inconsistent "residual" entry, or
             actors this loader cannot evaluate (ones trained behind a
-            predictor other than ``hold``), naming the file and field.
+            learned predictor, ``ssig`` or ``mlp``), naming the file and
+            field.
     """
     folder = actor_folder(path)
     description = _read_description(os.path.join(folder, "actors.json"))

@@ -38,6 +38,10 @@ _FIELDS = (
     # The scripted hunters served with the world, acting on its observations
     # (a scripted variant, e.g. "scripted-v2"): infos["expert_action"].
     ("expert", "expert"),
+    # The predictor slot served with the world, as training behind it had
+    # (--predictor; docs/model.md#the-predictor-slot): "dead_reckoning",
+    # "kalman" or "oracle" rewrite each hunter's view of its collaborators.
+    ("predictor", "predictor"),
     # No flag sets these: the WorldConfig field's name.
     ("max_steps", "max_steps"),
     ("current_preset", "current_preset"),

@@ -101,6 +101,8 @@ class VectorEnv:
         seed: the current base seed.
         expert: the expert served with the world (setting ``expert``;
             its actions are ``infos["expert_action"]``), or None.
+        predictor: the predictor slot served with the world (setting
+            ``predictor``), ``"hold"`` when none.
         world_id: the hosted world's id.
         episode: [N] int64 numbers of the running episodes (after a reset).
         closed: True after :meth:`close`.
@@ -168,6 +170,13 @@ class VectorEnv:
         """The expert served with the world (the ``expert`` setting: a
         scripted variant such as ``"scripted-v2"``), or None."""
         return self._config.get("expert") or None
+
+    @property
+    def predictor(self):
+        """The predictor slot served with the world (the ``predictor``
+        setting: ``"dead_reckoning"``, ``"kalman"``, ``"oracle"``), or
+        ``"hold"``: the observations as they are."""
+        return self._config.get("predictor") or "hold"
 
     @property
     def num_envs(self):
