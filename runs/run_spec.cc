@@ -28,7 +28,7 @@ absl::Status Refuse(const std::string& field, const std::string& why) {
 absl::Status CheckScripted(const std::string& field, const std::string& name) {
   if (name.empty() || sim::IsScriptedVariant(name)) return absl::OkStatus();
   return Refuse(field, absl::StrCat("unknown \"", name,
-                                    "\" (a scripted variant: scripted, scripted-v2, "
+                                    "\" (a scripted variant: scripted-v2, scripted-v1, "
                                     "scripted-fit, ...; \"\" = none)"));
 }
 

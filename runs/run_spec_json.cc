@@ -11,6 +11,7 @@
 #include "nlohmann/json.hpp"
 #include "runs/run_spec.h"
 #include "sim/env_spec_json.h"
+#include "sim/policy_names.h"
 
 namespace auvhunt::runs {
 namespace {
@@ -325,6 +326,13 @@ absl::StatusOr<RunSpec> RunSpecFromJson(const std::string& text) {
   }
   ReadSection(j, "stack", "stack", &status, [&](Reader& r) { VisitStack(spec.stack, r); });
   if (!status.ok()) return status;
+  // Specs written before the hunters' renames name them by their earlier
+  // names: read as today's (sim/policy_names.h), so a resume compares like
+  // with like.
+  for (std::string* name :
+       {&spec.stack.residual_base, &spec.stack.guide, &spec.stack.dagger_expert}) {
+    *name = sim::CanonicalPolicyName(*name);
+  }
   if (j.contains("learner")) {
     if (absl::Status s = ReadLearner(j.at("learner"), &spec.learner); !s.ok()) return s;
   }

@@ -257,7 +257,7 @@ absl::StatusOr<std::vector<std::string>> DemosArgs(const v1::RecordDemosRequest&
   if (!IsDemoFileName(r.name())) {
     return absl::InvalidArgumentError("name: a file name of [A-Za-z0-9._-], not starting with '.'");
   }
-  const std::string policy = r.policy().empty() ? "scripted" : r.policy();
+  const std::string policy = r.policy().empty() ? "scripted-v2" : r.policy();
   if (!IsPlainName(policy, false)) return absl::InvalidArgumentError("policy: not a name");
   const std::string scenario = r.scenario().empty() ? "training" : r.scenario();
   RETURN_IF_ERROR(CheckScenarioName("scenario", scenario));

@@ -23,6 +23,7 @@
 #include "server/grpc_status.h"
 #include "server/guarded_call.h"
 #include "sim/local_batched_env.h"
+#include "sim/policy_names.h"
 #include "sim/scripted_policy.h"
 #include "sim/trajectory.h"
 
@@ -98,15 +99,16 @@ absl::StatusOr<geometry::Pose> PoseFromProto(const v1::Pose& p, const char* fiel
 using ExpertMaker = std::function<std::unique_ptr<sim::Policy>(const HostedWorld&)>;
 
 // The expert `name` names (config.expert), checked before any world is made:
-// a scripted variant, or the OMPL planner hunters ("ompl", "ompl-v2") on one
+// a scripted variant, or the OMPL planner hunters ("ompl-v1", "ompl-v2"; earlier "ompl") on one
 // layout and at most kMaxPlannerExpertEnvs envs, each plan bounded by the
-// planner's default iterations (what `run --policy ompl` plans with; the
+// planner's default iterations (what `run --policy ompl-v1` plans with; the
 // same plans on any machine). INVALID_ARGUMENT / RESOURCE_EXHAUSTED naming
 // config.expert.
-absl::StatusOr<ExpertMaker> ExpertOf(const std::string& name,
+absl::StatusOr<ExpertMaker> ExpertOf(const std::string& given,
                                      const std::vector<geometry::Layout>& layouts,
                                      const sim::BatchConfig& config) {
-  if (name.empty()) return ExpertMaker();
+  if (given.empty()) return ExpertMaker();
+  const std::string name = sim::CanonicalPolicyName(given);
   if (sim::IsScriptedVariant(name)) {
     ASSIGN_OR_RETURN(const sim::ScriptedPolicyConfig variant,
                      sim::ScriptedVariant(name, layouts.front().capture));
@@ -114,11 +116,11 @@ absl::StatusOr<ExpertMaker> ExpertOf(const std::string& name,
       return std::make_unique<sim::ScriptedPolicy>(world.spec(), variant);
     });
   }
-  if (name != "ompl" && name != "ompl-v2") {
+  if (name != "ompl-v1" && name != "ompl-v2") {
     return absl::InvalidArgumentError(absl::StrCat(
-        "config.expert: \"", ShortText(name),
-        "\" is not served (a scripted variant: scripted, scripted-v2, scripted-fit, ...; or the "
-        "planner hunters ompl, ompl-v2)"));
+        "config.expert: \"", ShortText(given),
+        "\" is not served (a scripted variant: scripted-v2, scripted-v1, scripted-fit, ...; or "
+        "the planner hunters ompl-v2, ompl-v1; the earlier names scripted and ompl too)"));
   }
   if (layouts.size() != 1) {
     return absl::InvalidArgumentError(absl::StrCat("config.expert: the planner expert ", name,

@@ -11,7 +11,7 @@
 
 namespace auvhunt::server {
 
-// The most envs a world with a planner expert ("ompl", "ompl-v2") may have:
+// The most envs a world with a planner expert ("ompl-v1", "ompl-v2") may have:
 // the planner hunters plan for every env on every Step that needs a plan.
 inline constexpr int kMaxPlannerExpertEnvs = 16;
 

@@ -14,6 +14,7 @@ add_library(auvhunt_sim
   local_batched_env.cc
   observation_codec.cc
   outcome.cc
+  policy_names.cc
   pursuit.cc
   ring_progress.cc
   ring_pursuit.cc

@@ -23,7 +23,7 @@ namespace auvhunt::sim {
 
 struct ResidualConfig {
   std::shared_ptr<Policy> base;  // the base hunters (a scripted variant); required
-  std::string base_name;         // recorded with the actors: scripted | scripted-fit
+  std::string base_name;         // recorded with the actors: a scripted variant
   double scale = 0.3;            // residual scale, (0, 1]
   // INVALID_ARGUMENT naming "residual_scale" or "residual".
   absl::Status Validate() const;

@@ -7,6 +7,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/angles.h"
+#include "sim/policy_names.h"
 #include "sim/pursuit.h"
 
 namespace auvhunt::sim {
@@ -14,7 +15,7 @@ namespace auvhunt::sim {
 namespace {
 
 // The parts of "scripted-v2" that "scripted-v2-without-PART" turns back to
-// the "scripted" hunters' setting, in the order the header lists them.
+// the "scripted-v1" hunters' setting, in the order the header lists them.
 constexpr const char* kV2Parts[] = {"early-close", "keep-closing", "steer",      "depth-lag",
                                     "balance",     "stagger",      "steer-first"};
 constexpr const char kV2Without[] = "scripted-v2-without-";
@@ -50,11 +51,13 @@ std::vector<ScriptedVariantInfo> ScriptedVariants() {
   std::vector<ScriptedVariantInfo> v = {
       {"scripted-v2",
        "the best hunters here: closes early, steers the evader inwards, rounds obstacles first"},
-      {"scripted", "the first scripted hunters, the reference of the paper's setting"}};
+      {"scripted-v1",
+       "the first scripted hunters, the reference of the paper's setting; earlier name: "
+       "scripted"}};
   for (const char* part : kV2Parts) {
     v.push_back({absl::StrCat(kV2Without, part), absl::StrCat("scripted-v2 without ", part)});
   }
-  v.push_back({"scripted-fit", "scripted with its ring sized to the capture radius"});
+  v.push_back({"scripted-fit", "scripted-v1 with its ring sized to the capture radius"});
   v.push_back({"scripted-reactive", "memory ablation: only this step's sonar hits"});
   v.push_back({"scripted-nomotion", "memory ablation: reactive, no evader motion estimate"});
   v.push_back({"scripted-noprogress", "memory ablation: reactive, ring progress from fits"});
@@ -63,16 +66,18 @@ std::vector<ScriptedVariantInfo> ScriptedVariants() {
 }
 
 bool IsScriptedVariant(const std::string& name) {
+  const std::string canonical = CanonicalPolicyName(name);
   for (const ScriptedVariantInfo& v : ScriptedVariants()) {
-    if (v.name == name) return true;
+    if (v.name == canonical) return true;
   }
   return false;
 }
 
-absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
+absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& given,
                                                      const geometry::CaptureSpec& capture) {
+  const std::string name = CanonicalPolicyName(given);
   ScriptedPolicyConfig config;
-  if (name == "scripted") return config;
+  if (name == "scripted-v1") return config;
   if (name == "scripted-v2") return ScriptedV2("");
   if (const std::string part = V2PartRemoved(name); !part.empty()) return ScriptedV2(part);
   if (name == "scripted-reactive" || name == "scripted-nomotion" || name == "scripted-noprogress" ||
@@ -85,7 +90,7 @@ absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
   if (name != "scripted-fit") {
     std::vector<std::string> names;
     for (const ScriptedVariantInfo& v : ScriptedVariants()) names.push_back(v.name);
-    return absl::InvalidArgumentError(absl::StrCat("--policy: unknown scripted variant \"", name,
+    return absl::InvalidArgumentError(absl::StrCat("--policy: unknown scripted variant \"", given,
                                                    "\" (", absl::StrJoin(names, ", "), ")"));
   }
   RingPursuitConfig& p = config.pursuit;

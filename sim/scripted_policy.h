@@ -66,14 +66,17 @@ struct ScriptedPolicyConfig {
   bool steer_before_pushes = false;
 };
 
-// The named scripted variants: "scripted" (the defaults above);
+// The named scripted variants (an earlier name, sim/policy_names.h, is read
+// as the name it maps to): "scripted-v1" (the defaults above; earlier
+// "scripted");
 // "scripted-v2", which closes the ring as soon as every hunter is within 60 m
 // of its slot (ready_distance_m) and then does not stop, steers the evader
 // inwards, balances and staggers its layers, closes in horizontally when it
 // lags in depth (pursuit = WithV2Closing(defaults)), and rounds remembered
 // obstacles before the pushes (steer_before_pushes; docs/simulation.md);
-// "scripted-v2-without-PART", scripted-v2 with one part set back to the "scripted" value, PART one
-// of early-close, keep-closing, steer, depth-lag, balance, stagger, steer-first (ablations);
+// "scripted-v2-without-PART", scripted-v2 with one part set back to the
+// "scripted-v1" value, PART one of early-close, keep-closing, steer,
+// depth-lag, balance, stagger, steer-first (ablations);
 // "scripted-fit", whose closed ring is scaled down (never up) so that a
 // hunter on its slot sits within 85 % of the layout's capture radius (the
 // default ring's slots are √(25² + 24²) ≈ 35 m from the evader: enough for
@@ -83,7 +86,7 @@ struct ScriptedPolicyConfig {
 // "scripted-memoryless" (all three). INVALID_ARGUMENT naming --policy for another name.
 absl::StatusOr<ScriptedPolicyConfig> ScriptedVariant(const std::string& name,
                                                      const geometry::CaptureSpec& capture);
-// True for the names ScriptedVariant accepts.
+// True for the names ScriptedVariant accepts (the earlier names too).
 bool IsScriptedVariant(const std::string& name);
 
 // A named variant and what it is, in a few words.
@@ -91,9 +94,9 @@ struct ScriptedVariantInfo {
   std::string name;
   std::string summary;
 };
-// Every name ScriptedVariant accepts, in the order help texts list them
-// (scripted-v2, scripted, each scripted-v2-without-PART, scripted-fit, the
-// memory ablations).
+// Every name ScriptedVariant accepts but the earlier ones, in the order help
+// texts list them (scripted-v2, scripted-v1, each scripted-v2-without-PART,
+// scripted-fit, the memory ablations).
 std::vector<ScriptedVariantInfo> ScriptedVariants();
 
 class ScriptedPolicy : public Policy {

@@ -6,7 +6,7 @@
 # The flags that describe a run (train's, the episode flags), resolved into a
 # runs::RunSpec; torch-free and world-free, so the learner service resolves a
 # request's flags with it in-process.
-add_library(auvhunt_run_flags episode_flags.cc learning_flags.cc train_flags.cc)
+add_library(auvhunt_run_flags episode_flags.cc learning_flags.cc policy_flags.cc train_flags.cc)
 target_include_directories(auvhunt_run_flags PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(auvhunt_run_flags
   PUBLIC auvhunt_runs auvhunt_learner auvhunt_sim CLI11::CLI11

@@ -23,6 +23,7 @@
 #include "absl/strings/str_split.h"
 #include "clients/cli/commands.h"
 #include "clients/cli/method_eval.h"
+#include "clients/cli/policy_flags.h"
 #include "clients/cli/server_flags.h"
 #include "clients/viewer/viewer_page.h"
 #include "common/atomic_file.h"
@@ -37,7 +38,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct CompareOptions {
-  std::string methods = "scripted,scripted-v2,ompl,ompl-v2";
+  std::string methods = "scripted-v1,scripted-v2,ompl-v1,ompl-v2";
   std::string scenarios = "training,test-a,test-b,test-a-current";
   // Every cell's protocol, episodes, batch and servers (method and scenario
   // are the cell's).
@@ -514,9 +515,10 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
       "compare",
       "Evaluate methods on scenarios under one protocol: table.md, table.csv, success.png, "
       "steps.png in --out (a restarted comparison keeps the cells it finished)");
-  cmp->add_option("--methods", opt->methods,
-                  "comma-separated: " + MethodHelp(ComparedKinds()) +
-                      " | a run folder (a run names its algorithm and predictor)")
+  ReadsEarlierPolicyNames(
+      cmp->add_option("--methods", opt->methods,
+                      "comma-separated: " + MethodHelp(ComparedKinds()) +
+                          " | a run folder (a run names its algorithm and predictor)"))
       ->capture_default_str();
   cmp->add_option("--scenarios", opt->scenarios,
                   "comma-separated: scenario names, layout files, gen:SEED:COUNT sets, folders")

@@ -12,6 +12,7 @@
 #include "clients/cli/demo_recording.h"
 #include "clients/cli/env_stack.h"
 #include "clients/cli/methods.h"
+#include "clients/cli/policy_flags.h"
 #include "learner/demo_file.h"
 #include "sim/scripted_policy.h"
 
@@ -19,7 +20,7 @@ namespace auvhunt::cli {
 namespace {
 
 struct DemosOptions {
-  std::string policy = "scripted";
+  std::string policy = "scripted-v2";  // the best hunters, as run's default
   std::string scenario = "training";
   int episodes = 200;
   std::string out;
@@ -67,8 +68,9 @@ void AddDemosCommand(CLI::App* app, int* exit_code) {
       "Record demonstrations of the scripted or OMPL hunters for `train --demos` (episode seeds "
       "2000000 + e, start jitter on, every outcome kept; "
       "docs/model.md#learning-from-the-scripted-hunters)");
-  demos
-      ->add_option("--policy", o->policy, MethodHelp({MethodKind::kScripted, MethodKind::kPlanner}))
+  ReadsEarlierPolicyNames(
+      demos->add_option("--policy", o->policy,
+                        MethodHelp({MethodKind::kScripted, MethodKind::kPlanner})))
       ->capture_default_str();
   demos
       ->add_option("--scenario", o->scenario,
@@ -83,7 +85,8 @@ void AddDemosCommand(CLI::App* app, int* exit_code) {
   demos->add_option("--envs", o->envs, "episodes stepped together")->capture_default_str();
   sim::EpisodeConfig defaults;
   defaults.reward = sim::RewardPreset::kShaped;
-  o->episode.Register(demos, defaults);
+  o->episode.Register(demos, defaults,
+                      "default shaped, train's, so the file fits a train run's default");
   demos->add_flag("-q,--quiet", o->quiet, "no progress line");
   demos->callback([=]() {
     std::vector<std::string> args;

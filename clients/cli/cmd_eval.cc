@@ -118,7 +118,9 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   eval->add_option("--checkpoint", e->eval.method, "run folder or checkpoint folder")->required();
   eval->add_option("--scenario", e->eval.scenario,
                    "scenario name or layout file, or a set: gen:SEED:COUNT or a folder of layouts "
-                   "(episode e on layout e mod COUNT)")
+                   "(episode e on layout e mod COUNT); default test-a, the paper's test "
+                   "scenario, where run and train default to training, the scenario runs train "
+                   "on")
       ->capture_default_str();
   eval->add_option("--episodes", e->eval.episodes, "episodes")->capture_default_str();
   eval->add_option("--protocol", e->eval.protocol,
@@ -132,7 +134,9 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   eval->add_option("--threads", e->eval.threads, "threads stepping the batch")
       ->capture_default_str();
   AddBackendFlag(eval, &e->eval.backend);
-  e->eval.episode.Register(eval, sim::EpisodeConfig{});
+  e->eval.episode.Register(eval, sim::EpisodeConfig{},
+                           "default: the checkpoint's own (paper for one that records none), "
+                           "so a team is scored on what it trained on");
   eval->add_option("--progress-file", e->progress_file,
                    "a file rewritten with the episodes done while it runs (JSON; frozen: as "
                    "episodes end, finetune: at the end)");

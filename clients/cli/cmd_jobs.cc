@@ -21,6 +21,7 @@
 #include "absl/strings/str_format.h"
 #include "auvhunt/v1/learner.grpc.pb.h"
 #include "clients/cli/commands.h"
+#include "clients/cli/policy_flags.h"
 #include "clients/cli/server_flags.h"
 #include "proto/credentials.h"
 #include "server/job_requests.h"
@@ -45,7 +46,7 @@ struct JobsOptions {
   // upload-demos, record-demos
   std::string file;
   std::string name;
-  std::string policy = "scripted";
+  std::string policy = "scripted-v2";  // the best hunters, as demos' default
 };
 
 // A service message in the words of this command: its RPCs as the `jobs`
@@ -596,7 +597,10 @@ void AddFileCommands(CLI::App* jobs, const std::shared_ptr<JobsOptions>& o, int*
       "Record a demo file on the service (the flags of `auvhunt demos`, without --out)");
   AddLearnerFlags(record, o.get());
   record->add_option("name", o->name, "its name on the service")->required();
-  record->add_option("--policy", o->policy, "a scripted variant or ompl")->capture_default_str();
+  ReadsEarlierPolicyNames(
+      record->add_option("--policy", o->policy,
+                         "a scripted variant or the OMPL hunters (ompl-v2, ompl-v1)"))
+      ->capture_default_str();
   record->add_option("--scenario", o->scenario, "a shipped scenario or gen:SEED:COUNT")
       ->default_val("training");
   record->add_option("--episodes", o->episodes, "episodes")->default_val(200);

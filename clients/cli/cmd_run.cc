@@ -14,6 +14,7 @@
 #include "clients/cli/env_stack.h"
 #include "clients/cli/method_eval.h"
 #include "clients/cli/methods.h"
+#include "clients/cli/policy_flags.h"
 #include "clients/cli/server_flags.h"
 #include "clients/cli/trajectory_saver.h"
 #include "common/status_macros.h"
@@ -283,27 +284,29 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
                   "scenario name or layout file, or a set: gen:SEED:COUNT or a folder of layouts "
                   "(episode e on layout e mod COUNT)")
       ->capture_default_str();
-  run->add_option("--policy", opt->policy,
-                  MethodHelp({MethodKind::kScripted, MethodKind::kPlanner, MethodKind::kRandom,
-                              MethodKind::kLearned}))
+  ReadsEarlierPolicyNames(run->add_option("--policy", opt->policy,
+                                          MethodHelp({MethodKind::kScripted, MethodKind::kPlanner,
+                                                      MethodKind::kRandom, MethodKind::kLearned})))
       ->capture_default_str();
-  run->add_option("--planner", opt->planner, "with --policy ompl: rrtconnect | rrtstar")
+  run->add_option("--planner", opt->planner, "with --policy ompl-v2|ompl-v1: rrtconnect | rrtstar")
       ->capture_default_str();
-  run->add_option("--plan-budget", opt->plan_budget,
-                  "with --policy ompl: what bounds a plan: iterations (repeats on any machine) | "
-                  "wall (wall-clock time, --plan-budget-ms)")
+  run->add_option(
+         "--plan-budget", opt->plan_budget,
+         "with --policy ompl-v2|ompl-v1: what bounds a plan: iterations (repeats on any machine) | "
+         "wall (wall-clock time, --plan-budget-ms)")
       ->capture_default_str();
-  run->add_option("--plan-iterations", opt->plan_iterations,
-                  "with --policy ompl --plan-budget iterations: planner iterations per plan, "
-                  "0 = the planner's default (rrtconnect 5000, rrtstar 400)")
+  run->add_option(
+         "--plan-iterations", opt->plan_iterations,
+         "with --policy ompl-v2|ompl-v1 --plan-budget iterations: planner iterations per plan, "
+         "0 = the planner's default (rrtconnect 5000, rrtstar 400)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000000));
   run->add_option("--plan-budget-ms", opt->plan_budget_ms,
-                  "with --policy ompl --plan-budget wall: time per plan")
+                  "with --policy ompl-v2|ompl-v1 --plan-budget wall: time per plan")
       ->capture_default_str()
       ->check(CLI::Range(0.1, 10000.0));
   run->add_option("--replan-period", opt->replan_period,
-                  "with --policy ompl: steps between plans while following a path")
+                  "with --policy ompl-v2|ompl-v1: steps between plans while following a path")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
   run->add_option("--checkpoint", opt->checkpoint,
@@ -321,7 +324,10 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
   run->add_option("--trajectory-episode", opt->trajectory_episode,
                   "which episode --trajectory-out records")
       ->capture_default_str();
-  opt->episode.Register(run, sim::EpisodeConfig{});
+  opt->episode.Register(run, sim::EpisodeConfig{},
+                        "default paper, the paper's terms as written, which eval and compare "
+                        "report too (train defaults to shaped, a learning aid); --policy learned "
+                        "adopts the actors' own");
   auto* jitter = run->add_flag(
       "--jitter", opt->jitter,
       "start jitter (with --protocol none, which it implies; docs/model.md#evaluation-protocols)");

@@ -14,7 +14,7 @@ namespace auvhunt::cli {
 
 // What to record.
 struct DemoRecording {
-  std::string policy = "scripted";  // a scripted variant, or ompl
+  std::string policy = "scripted-v2";  // a scripted variant, or ompl-v2 / ompl-v1
   int episodes = 200;               // in [1, 100000]
   int envs = 16;                    // episodes stepped together (at most `episodes`)
   std::string predictor_from;       // recorded in the header (see learner/demo_file.h)

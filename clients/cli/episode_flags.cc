@@ -29,7 +29,8 @@ void Override(const CLI::Option* option, const char* flag, const T& value, T* fi
 
 }  // namespace
 
-void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& defaults) {
+void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& defaults,
+                            const std::string& reward_default_why) {
   values_ = defaults;
   warmup_ = WarmupName(defaults.delay.warmup);
   reward_ = sim::RewardPresetName(defaults.reward);
@@ -53,10 +54,13 @@ void EpisodeFlags::Register(CLI::App* command, const sim::EpisodeConfig& default
                        ->add_option("--extra-latency", d.extra_latency_max,
                                     "random extra latency per packet, uniform 0..N steps")
                        ->capture_default_str();
-  reward_flag_ = command
-                     ->add_option("--reward", reward_,
-                                  "paper | shaped | progress | team (docs/model.md#rewards)")
-                     ->capture_default_str();
+  reward_flag_ =
+      command
+          ->add_option("--reward", reward_,
+                       absl::StrCat("paper | shaped | progress | team "
+                                    "(docs/model.md#rewards)",
+                                    reward_default_why.empty() ? "" : "; ", reward_default_why))
+          ->capture_default_str();
   evader_velocity_ = command->add_flag(
       "--evader-velocity", values_.evader_velocity,
       "observation variant: the evader's horizontal velocity in the hunter's frame, from its "

@@ -26,8 +26,11 @@ namespace auvhunt::cli {
 // otherwise.
 class EpisodeFlags {
  public:
-  // Registers the flags on `command`, their help naming `defaults`'s values.
-  void Register(CLI::App* command, const sim::EpisodeConfig& defaults);
+  // Registers the flags on `command`, their help naming `defaults`'s values;
+  // `reward_default_why` (why this command's default reward is the one it
+  // is) ends --reward's help.
+  void Register(CLI::App* command, const sim::EpisodeConfig& defaults,
+                const std::string& reward_default_why = "");
 
   // Applies the flags the user passed to `episode`. With `adopted_from`
   // (a checkpoint's name), every passed flag that changes a value is noted

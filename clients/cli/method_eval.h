@@ -22,7 +22,7 @@ namespace auvhunt::cli {
 
 // What to evaluate and how.
 struct MethodEvalConfig {
-  // A scripted variant (scripted, scripted-v2, ...), ompl or ompl-v2, or a
+  // A scripted variant (scripted-v2, scripted-v1, ...), ompl-v2 or ompl-v1, or a
   // run / checkpoint / actors folder.
   std::string method;
   std::string scenario = "test-a";  // as everywhere: a name, a file, gen:SEED:COUNT, a folder

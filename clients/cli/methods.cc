@@ -5,6 +5,7 @@
 #include "absl/strings/str_cat.h"
 #include "absl/strings/str_join.h"
 #include "common/status_macros.h"
+#include "sim/policy_names.h"
 #include "sim/ring_pursuit.h"
 #include "sim/scripted_policy.h"
 
@@ -48,7 +49,8 @@ std::vector<MethodInfo> Methods() {
   methods.front().summary += "; 99.2 % frozen on training, RESULTS.md";
   methods.push_back(
       {"ompl-v2", MethodKind::kPlanner, "the OMPL planner hunters on scripted-v2's ring"});
-  methods.push_back({"ompl", MethodKind::kPlanner, "the OMPL planner hunters on scripted's ring"});
+  methods.push_back({"ompl-v1", MethodKind::kPlanner,
+                     "the OMPL planner hunters on scripted-v1's ring; earlier name: ompl"});
   methods.push_back({"random", MethodKind::kRandom, "uniform random actions"});
   methods.push_back({"learned", MethodKind::kLearned, "trained actors, from --checkpoint"});
   return methods;
@@ -57,8 +59,9 @@ std::vector<MethodInfo> Methods() {
 absl::StatusOr<MethodKind> MethodOfKinds(const std::string& name,
                                          const std::vector<MethodKind>& kinds,
                                          const std::string& flag, const std::string& extra) {
+  const std::string canonical = sim::CanonicalPolicyName(name);
   for (const MethodInfo& m : Methods()) {
-    if (m.name == name && OfKind(m, kinds)) return m.kind;
+    if (m.name == canonical && OfKind(m, kinds)) return m.kind;
   }
   return UnknownMethod(flag, name, kinds, extra);
 }
@@ -80,10 +83,11 @@ absl::Status UnknownMethod(const std::string& flag, const std::string& name,
                                                  extra.empty() ? "" : ", ", extra, ")"));
 }
 
-absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const std::string& name,
+absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const std::string& given,
                                                         const EnvStack& stack,
                                                         const MethodOptions& options,
                                                         planning::PlannerPolicy** planner) {
+  const std::string name = sim::CanonicalPolicyName(given);
   ASSIGN_OR_RETURN(const MethodKind kind,
                    MethodOfKinds(name,
                                  {MethodKind::kScripted, MethodKind::kPlanner, MethodKind::kRandom,

@@ -34,7 +34,9 @@ struct MethodInfo {
 };
 
 // Every method, best first (scripted-v2), then the other scripted variants,
-// ompl-v2, ompl, random and learned.
+// ompl-v2, ompl-v1, random and learned. The earlier names (scripted, ompl;
+// sim/policy_names.h) are not listed; the calls below read them as the names
+// they map to.
 std::vector<MethodInfo> Methods();
 
 // "NAME (summary) | NAME (summary) | ..." over the methods of `kinds`, for a
@@ -54,7 +56,7 @@ absl::StatusOr<MethodKind> MethodOfKinds(const std::string& name,
 
 // What some methods need besides their name.
 struct MethodOptions {
-  planning::PlannerPolicyConfig planner;  // ompl, ompl-v2 (ompl-v2 closes as scripted-v2)
+  planning::PlannerPolicyConfig planner;  // ompl-v1, ompl-v2 (ompl-v2 closes as scripted-v2)
   uint64_t seed = 1;                      // random
   const LoadedActors* actors = nullptr;   // learned: required, checked against the stack
 };

@@ -5,6 +5,7 @@
 #include <utility>
 
 #include "absl/strings/str_cat.h"
+#include "clients/cli/policy_flags.h"
 #include "common/status_macros.h"
 #include "geometry/scenarios.h"
 #include "learner/algorithm.h"
@@ -242,9 +243,9 @@ absl::Status CheckPresetDemos(const TrainFlagValues& opt, const std::string& pre
 absl::Status ApplyResidual(const TrainFlagValues& opt, learner::TrainConfig* tc) {
   if (opt.residual == "none") return absl::OkStatus();
   if (!sim::IsScriptedVariant(opt.residual)) {
-    return absl::InvalidArgumentError(
-        absl::StrCat("--residual: unknown \"", opt.residual,
-                     "\" (none or a scripted variant: scripted, scripted-v2, scripted-fit, ...)"));
+    return absl::InvalidArgumentError(absl::StrCat(
+        "--residual: unknown \"", opt.residual,
+        "\" (none or a scripted variant: scripted-v2, scripted-v1, scripted-fit, ...)"));
   }
   if (!(opt.residual_scale > 0 && opt.residual_scale <= 1)) {
     return absl::InvalidArgumentError("--residual-scale: must be in (0, 1]");
@@ -283,32 +284,32 @@ absl::Status CheckScriptedHelp(const TrainFlagValues& opt, const learner::Preset
 // residual, DAgger and the actors' input standardisation
 // (docs/model.md#learning-from-the-scripted-hunters).
 void AddScriptedHelpFlags(CLI::App* train, TrainFlagValues* t) {
-  train
-      ->add_option("--guide", t->guide,
-                   "jump-start: none | a scripted variant (scripted, scripted-v2, scripted-fit, "
-                   "...: it acts "
-                   "for the first --guide-steps steps of each training episode, "
-                   "docs/model.md#learning-from-the-scripted-hunters)")
+  ReadsEarlierPolicyNames(
+      train->add_option("--guide", t->guide,
+                        "jump-start: none | a scripted variant (scripted-v2, scripted-v1, "
+                        "scripted-fit, ...: it acts for the first --guide-steps steps of each "
+                        "training episode, docs/model.md#learning-from-the-scripted-hunters)"))
       ->capture_default_str();
   train
       ->add_option("--guide-steps", t->guide_steps,
                    "the guide's first handover step H, in [0, max_steps]; it drops by 20 each "
                    "time 60 % of the last 100 training episodes capture")
       ->capture_default_str();
-  train
-      ->add_option(
+  ReadsEarlierPolicyNames(
+      train->add_option(
           "--residual", t->residual,
-          "residual hunters: none | a scripted variant (scripted, scripted-v2, ...; action = "
+          "residual hunters: none | a scripted variant (scripted-v2, scripted-v1, ...; action = "
           "clip(base + scale*actor); the actor also sees the base's action; "
-          "docs/model.md#learning-from-the-scripted-hunters)")
+          "docs/model.md#learning-from-the-scripted-hunters)"))
       ->capture_default_str();
   train->add_option("--residual-scale", t->residual_scale, "the residual's scale, in (0, 1]")
       ->capture_default_str();
-  train->add_option("--dagger", t->dagger,
-                    "imitation with expert relabelling: none | a scripted variant (the "
-                    "expert labels every observation of the learner's own episodes; the actors "
-                    "imitate the labels by --dagger-loss; no critics, no warm-up; default: the "
-                    "preset's, none but for bootstrap-dagger)");
+  ReadsEarlierPolicyNames(
+      train->add_option("--dagger", t->dagger,
+                        "imitation with expert relabelling: none | a scripted variant (the "
+                        "expert labels every observation of the learner's own episodes; the actors "
+                        "imitate the labels by --dagger-loss; no critics, no warm-up; default: the "
+                        "preset's, none but for bootstrap-dagger)"));
   train
       ->add_option("--dagger-loss", t->dagger_loss,
                    "squared (error of tanh(mean) to the label, likelihood for the spread) | "
@@ -442,7 +443,12 @@ void TrainFlags::Register(CLI::App* train) {
   AddLearnerFlags(train, &values_, &preset_flag_);
   sim::EpisodeConfig train_defaults;
   train_defaults.reward = sim::RewardPreset::kShaped;
-  values_.episode.Register(train, train_defaults);
+  values_.episode.Register(train, train_defaults,
+                           "default shaped (team with the presets bootstrap, bootstrap-dagger, "
+                           "teacher and mappo): the paper's terms with a "
+                           "potential on the distance to the evader, which learns where the "
+                           "paper's sparse terms gave nothing; run, eval and compare report paper "
+                           "unless told");
   AddUpdateFlags(train, &values_);
   AddScriptedHelpFlags(train, &values_);
   values_.learning.Register(train);

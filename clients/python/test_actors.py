@@ -219,9 +219,10 @@ class LoaderTest(unittest.TestCase):
                     members=members, seed=7 + members)
                 actor = load_actor(path)
                 self.assertTrue(actor.is_residual)
+                # actors.json's earlier name for the base, read as today's.
                 self.assertEqual((actor.residual_base, actor.residual_scale),
-                                 ("scripted", 0.25))
-                self.assertEqual(actor.world_config["expert"], "scripted")
+                                 ("scripted-v1", 0.25))
+                self.assertEqual(actor.world_config["expert"], "scripted-v1")
                 self.assertEqual((actor.obs_dim, actor.world_obs_dim), (7, 4))
                 self.assertEqual(actor.world_observation_names,
                                  ["o0", "o1", "o2", "o3"])
@@ -244,7 +245,7 @@ class LoaderTest(unittest.TestCase):
                 with self.assertRaises(ActorError) as raised:
                     actor.act(obs)
                 self.assertIn("base_action: the residual actors add to the "
-                              "actions of the scripted hunters 'scripted'",
+                              "actions of the scripted hunters 'scripted-v1'",
                               str(raised.exception))
                 with self.assertRaises(ActorError) as raised:
                     actor.act(obs, base[:, :2])
@@ -312,12 +313,16 @@ class LoaderTest(unittest.TestCase):
             spec, expert = FakeSpec(), "scripted-v2"
 
         actor.check_compatible(FakeEnv())
+        # The earlier name of a base names the same hunters.
+        old = self.folder("residual-old-name")
+        write_residual_actor(old, base="scripted", world_obs_dim=5)
+        for expert in ("scripted", "scripted-v1"):
+            FakeEnv.expert = expert
+            load_actor(old).check_compatible(FakeEnv())
         for expert, named in ((None, "none"), ("scripted", '"scripted"')):
             FakeEnv.expert = expert
-            with self.assertRaises(ActorError) as raised:
-                actor.check_compatible(FakeEnv())
-            self.assertEqual(
-                str(raised.exception),
+            self.assert_incompatible(
+                actor, FakeEnv(),
                 'expert: the residual actors add to the actions of '
                 '"scripted-v2", this world\'s expert is %s (make the world '
                 'with expert="scripted-v2", as world_config has it)' % named)
@@ -325,6 +330,12 @@ class LoaderTest(unittest.TestCase):
             actor.check_compatible(FakeSpec())  # a Spec says no expert
         self.assertIn("a Spec does not say what its world serves",
                       str(raised.exception))
+
+    def assert_incompatible(self, actor, world, message):
+        """check_compatible refuses ``world`` with exactly ``message``."""
+        with self.assertRaises(ActorError) as raised:
+            actor.check_compatible(world)
+        self.assertEqual(str(raised.exception), message)
 
     def test_actors_behind_a_predictor_slot_ask_the_world_for_it(self):
         path = self.folder("kalman")
@@ -345,10 +356,8 @@ class LoaderTest(unittest.TestCase):
         actor.check_compatible(FakeSpec(), predictor="kalman")
         for served in ("hold", "dead_reckoning"):
             FakeEnv.predictor = served
-            with self.assertRaises(ActorError) as raised:
-                actor.check_compatible(FakeEnv())
-            self.assertEqual(
-                str(raised.exception),
+            self.assert_incompatible(
+                actor, FakeEnv(),
                 'predictor: the actors were trained behind the "kalman" '
                 'slot, this world serves "%s" (make the world with '
                 'predictor="kalman", as world_config has it)' % served)

@@ -103,6 +103,57 @@ TEST(CliTest, LayoutGenerateRefusesWhatItCannotMakeAndWritesNothing) {
   }
 }
 
+// The hunters' earlier names (scripted, ompl) run the hunters they named,
+// now scripted-v1 and ompl-v1, and the command says what each maps to; the
+// help lists today's names, each with its earlier one.
+TEST(CliTest, TheHuntersEarlierNamesRunTheSameHuntersAndSaySo) {
+  for (const auto& [earlier, today] :
+       {std::pair{"scripted", "scripted-v1"}, std::pair{"ompl", "ompl-v1"}}) {
+    const std::string common = " --scenario training --episodes 2 --envs 2 --json -q";
+    const Result old = RunCli(std::string("run --policy ") + earlier + common);
+    const Result now = RunCli(std::string("run --policy ") + today + common);
+    ASSERT_EQ(old.exit_code, 0) << old.output;
+    ASSERT_EQ(now.exit_code, 0) << now.output;
+    const std::string note =
+        std::string("note: --policy \"") + earlier + "\" is the earlier name of " + today + " (";
+    EXPECT_EQ(old.output.rfind(note, 0), 0u) << old.output;
+    EXPECT_EQ(now.output.find("note:"), std::string::npos) << now.output;
+    // The same episodes, line for line, after the note.
+    EXPECT_EQ(old.output.substr(old.output.find('\n') + 1), now.output);
+  }
+  const Result help = RunCli("run --help");
+  EXPECT_NE(help.output.find("scripted-v1 (the first scripted hunters"), std::string::npos)
+      << help.output;
+  EXPECT_NE(help.output.find("; earlier name: scripted)"), std::string::npos) << help.output;
+  EXPECT_NE(help.output.find("; earlier name: ompl)"), std::string::npos) << help.output;
+  // A comparison's methods are read the same way, one note per earlier name.
+  const Result compare =
+      RunCli("compare --methods scripted,scripted-v2 --scenarios training --episodes 1 -q --out " +
+             ::testing::TempDir() + "/earlier_names_compare");
+  ASSERT_EQ(compare.exit_code, 0) << compare.output;
+  EXPECT_NE(compare.output.find("note: --methods \"scripted\" is the earlier name of scripted-v1"),
+            std::string::npos)
+      << compare.output;
+}
+
+// The commands' defaults differ where they should (train's reward is a
+// learning aid, eval scores on the paper's test scenario); each help says why.
+TEST(CliTest, EachHelpSaysWhyItsDefaultRewardAndScenarioAreTheirs) {
+  const std::vector<std::pair<std::string, std::string>> says = {
+      {"run", "default paper, the paper's terms as written"},
+      {"eval", "default: the checkpoint's own"},
+      {"eval", "default test-a, the paper's test scenario"},
+      {"train", "default shaped (team with the presets"},
+      {"demos", "default shaped, train's"},
+  };
+  for (const auto& [command, text] : says) {
+    const Result help = RunCli(command + " --help");
+    EXPECT_EQ(help.exit_code, 0) << command;
+    // CLI11 wraps nothing: the help text is on one line.
+    EXPECT_NE(help.output.find(text), std::string::npos) << command << ": " << help.output;
+  }
+}
+
 TEST(CliTest, LayoutSetsRunTrainAndEvaluateEverywhereAScenarioDoes) {
   const Result run =
       RunCli("run --scenario gen:5000000:3 --policy scripted --episodes 6 --protocol frozen -q");
@@ -522,7 +573,7 @@ TEST(CliTest, RunIsFrozenByDefaultAndSaysWhenItsEpisodesAreOneRepeated) {
   const Result best = RunCli("run --episodes 1 -q");
   EXPECT_NE(best.output.find("policy scripted-v2,"), std::string::npos) << best.output;
   const Result methods = RunCli("compare --help");
-  EXPECT_NE(methods.output.find("--methods TEXT=scripted,scripted-v2,ompl,ompl-v2"),
+  EXPECT_NE(methods.output.find("--methods TEXT=scripted-v1,scripted-v2,ompl-v1,ompl-v2"),
             std::string::npos)
       << methods.output;
   const Result frozen = RunCli("run --scenario training --policy scripted --episodes 4 -q");
@@ -905,7 +956,12 @@ TEST(CliTest, TrainsWithAGuideAndRefusesAHandoverOutsideTheEpisode) {
   EXPECT_NE(train.output.find("guide handover      step 40"), std::string::npos) << train.output;
   std::ifstream state(LatestCheckpoint(out) + "/state.json");
   const std::string text((std::istreambuf_iterator<char>(state)), {});
-  EXPECT_NE(text.find("\"guide\": \"scripted\""), std::string::npos) << text;
+  // The guide given by its earlier name is recorded by today's, and the run
+  // says so.
+  EXPECT_NE(text.find("\"guide\": \"scripted-v1\""), std::string::npos) << text;
+  EXPECT_NE(train.output.find("note: --guide \"scripted\" is the earlier name of scripted-v1"),
+            std::string::npos)
+      << train.output;
   const Result bad = RunCli(
       "train --scenario learn-chase --guide scripted --guide-steps 151 --out " + out + "-bad");
   EXPECT_EQ(bad.exit_code, 2) << bad.output;
@@ -1504,7 +1560,7 @@ TEST(CompareTest, FinetuneCellsKeepLearningAndBaselinesRunFrozen) {
   ASSERT_EQ(tuned.size(), 3u);
   ASSERT_EQ(fixed.size(), 3u);
   EXPECT_EQ(tuned[1].replace(tuned[1].find(",finetune,"), 10, ",frozen,"), fixed[1]);
-  EXPECT_NE(ReadFile(root + "/finetune/cells/scripted__learn-chase.json").find("does not learn"),
+  EXPECT_NE(ReadFile(root + "/finetune/cells/scripted-v1__learn-chase.json").find("does not learn"),
             std::string::npos);
 
   EXPECT_TRUE(std::filesystem::exists(run + "/finetune-learn-chase/actors/actors.bin"));
@@ -1551,7 +1607,7 @@ TEST(CompareTest, RefusesWhatItCannotCompareAndKeepsFinishedCells) {
     EXPECT_NE(r.output.find(b.message), std::string::npos) << b.args << "\n" << r.output;
   }
   // The scripted cell finished before the learned one failed: it is kept.
-  EXPECT_TRUE(std::filesystem::exists(root + "/out/cells/scripted__training.json"));
+  EXPECT_TRUE(std::filesystem::exists(root + "/out/cells/scripted-v1__training.json"));
   const Result unreachable = RunCli(
       "compare --methods scripted --scenarios training --episodes 2 -q --no-plots "
       "--server 127.0.0.1:1 --out " +
@@ -1569,10 +1625,10 @@ TEST(CompareTest, RefusesWhatItCannotCompareAndKeepsFinishedCells) {
       root + "/out");
   EXPECT_EQ(blocked.exit_code, 2) << blocked.output;
   EXPECT_NE(blocked.output.find("--out: "), std::string::npos) << blocked.output;
-  EXPECT_TRUE(std::filesystem::exists(root + "/out/cells/scripted__training.json"));
+  EXPECT_TRUE(std::filesystem::exists(root + "/out/cells/scripted-v1__training.json"));
   const Result nowhere =
       RunCli("compare --methods scripted --scenarios training --episodes 2 -q --out " + root +
-             "/out/cells/scripted__training.json/sub");
+             "/out/cells/scripted-v1__training.json/sub");
   EXPECT_EQ(nowhere.exit_code, 2) << nowhere.output;
   EXPECT_NE(nowhere.output.find("--out: "), std::string::npos) << nowhere.output;
 }

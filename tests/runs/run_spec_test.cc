@@ -78,6 +78,21 @@ TEST(RunSpecTest, AKeyLeftOutIsTheDefault) {
   EXPECT_TRUE(spec->Validate().ok()) << spec->Validate();
 }
 
+// A spec written before the hunters' renames names them by their earlier
+// names; it reads as today's, so it equals the spec the same flags make now.
+TEST(RunSpecTest, TheHuntersEarlierNamesReadAsTodays) {
+  auto spec = RunSpecFromJson(
+      R"({"stack": {"residual_base": "scripted", "guide": "", "dagger_expert": "ompl"}})");
+  ASSERT_TRUE(spec.ok()) << spec.status();
+  EXPECT_EQ(spec->stack.residual_base, "scripted-v1");
+  EXPECT_EQ(spec->stack.dagger_expert, "ompl-v1");
+  EXPECT_EQ(spec->stack.guide, "");
+  auto today = RunSpecFromJson(R"({"stack": {"residual_base": "scripted-v1"}})");
+  ASSERT_TRUE(today.ok());
+  EXPECT_EQ(RunSpecToJson(*RunSpecFromJson(R"({"stack": {"residual_base": "scripted"}})")),
+            RunSpecToJson(*today));
+}
+
 TEST(RunSpecTest, ParseErrorsNameTheDottedField) {
   const std::pair<std::string, std::string> bad[] = {
       {"[1]", "run_spec: must be a JSON object"},

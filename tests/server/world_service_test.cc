@@ -765,6 +765,51 @@ TEST_F(WorldServiceTest, AServedPredictorSlotRewritesTheCollaboratorsAfterTheExp
   EXPECT_TRUE(DestroyWorld(plain).ok());
 }
 
+// The experts' earlier names (scripted, ompl) serve the hunters they named,
+// scripted-v1 and ompl-v1: the same actions, step by step.
+TEST_F(WorldServiceTest, AnExpertsEarlierNameServesTheSameHunters) {
+  for (const auto& [earlier, today] :
+       {std::pair{"scripted", "scripted-v1"}, std::pair{"ompl", "ompl-v1"}}) {
+    std::vector<std::string> ids;
+    std::vector<v1::StepResponse> replies(2);
+    for (const std::string expert : {earlier, today}) {
+      v1::CreateWorldRequest create;
+      create.set_scenario("training");
+      create.mutable_config()->set_num_envs(2);
+      create.mutable_config()->set_seed(5);
+      create.mutable_config()->set_expert(expert);
+      v1::CreateWorldResponse created;
+      grpc::ClientContext c;
+      const grpc::Status s = stub_->CreateWorld(&c, create, &created);
+      ASSERT_TRUE(s.ok()) << expert << ": " << s.error_message();
+      ids.push_back(created.world_id());
+    }
+    for (int w = 0; w < 2; ++w) {
+      grpc::ClientContext c;
+      v1::ResetRequest r;
+      r.set_world_id(ids[w]);
+      ASSERT_TRUE(stub_->Reset(&c, r, &replies[w]).ok());
+    }
+    for (int t = 0; t < 12; ++t) {
+      ASSERT_FALSE(replies[0].expert_action().empty());
+      ASSERT_EQ(
+          std::vector<float>(replies[0].expert_action().begin(), replies[0].expert_action().end()),
+          std::vector<float>(replies[1].expert_action().begin(), replies[1].expert_action().end()))
+          << earlier << ", step " << t;
+      const std::vector<float> actions(replies[0].expert_action().begin(),
+                                       replies[0].expert_action().end());
+      for (int w = 0; w < 2; ++w) {
+        grpc::ClientContext c;
+        v1::StepRequest r;
+        r.set_world_id(ids[w]);
+        r.mutable_actions()->Add(actions.begin(), actions.end());
+        ASSERT_TRUE(stub_->Step(&c, r, &replies[w]).ok());
+      }
+    }
+    for (const std::string& id : ids) EXPECT_TRUE(DestroyWorld(id).ok());
+  }
+}
+
 // The learned predictors are not served, nor are unknown names; each is
 // refused naming config.predictor, and no world is kept.
 TEST_F(WorldServiceTest, AWorldRefusesAPredictorItCannotServe) {

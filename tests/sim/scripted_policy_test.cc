@@ -9,6 +9,7 @@
 #include "geometry/scenarios.h"
 #include "sim/evaluation.h"
 #include "sim/local_batched_env.h"
+#include "sim/policy_names.h"
 
 namespace auvhunt::sim {
 namespace {
@@ -235,6 +236,29 @@ TEST(ScriptedVariantTest, EachV2AblationSetsOnePartBack) {
   EXPECT_FALSE(IsScriptedVariant("scripted-v2-without-speed"));
   const absl::Status bad = ScriptedVariant("scripted-v2-without-speed", capture).status();
   EXPECT_NE(bad.message().find("--policy"), std::string::npos) << bad;
+}
+
+// An earlier name reads as today's: "scripted" is scripted-v1, the list
+// names today's only, and no other name is touched.
+TEST(ScriptedVariantTest, TheEarlierNameIsTheFirstHunters) {
+  const geometry::CaptureSpec capture;
+  EXPECT_EQ(CanonicalPolicyName("scripted"), "scripted-v1");
+  EXPECT_EQ(CanonicalPolicyName("ompl"), "ompl-v1");
+  for (const char* name : {"scripted-v2", "scripted-fit", "ompl-v2", "learned", ""}) {
+    EXPECT_EQ(CanonicalPolicyName(name), name);
+    EXPECT_EQ(AliasNote("--policy", name), "");
+  }
+  EXPECT_TRUE(IsScriptedVariant("scripted"));
+  EXPECT_TRUE(IsScriptedVariant("scripted-v1"));
+  const ScriptedPolicyConfig old = *ScriptedVariant("scripted", capture);
+  const ScriptedPolicyConfig v1 = *ScriptedVariant("scripted-v1", capture);
+  EXPECT_EQ(old.pursuit.ready_distance_m, v1.pursuit.ready_distance_m);
+  EXPECT_EQ(old.steer_before_pushes, v1.steer_before_pushes);
+  EXPECT_EQ(old.max_obstacle_hits, v1.max_obstacle_hits);
+  for (const ScriptedVariantInfo& v : ScriptedVariants()) EXPECT_NE(v.name, "scripted");
+  EXPECT_EQ(AliasNote("--dagger", "scripted"),
+            "note: --dagger \"scripted\" is the earlier name of scripted-v1 (the first scripted "
+            "hunters; the best hunters here are scripted-v2)");
 }
 
 TEST(ScriptedVariantTest, FitSizesTheClosedRingToTheCaptureRadius) {

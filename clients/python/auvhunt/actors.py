@@ -12,7 +12,7 @@ before tanh) — what ``auvhunt run --policy learned`` computes.
 
 Residual actors (``"residual": {"base": ..., "scale": ...}`` in
 actors.json, trained with ``--residual``) add a correction to the actions
-of a scripted base (``scripted``, ``scripted-v2``, ...), as
+of a scripted base (``scripted-v2``, ``scripted-v1``, ...), as
 sim/residual_env.h defines it: hunter i's network reads its world
 observation with the base's action appended, ``x_i = o_i ⊕
 clip(b_i, -1, 1)`` (the last three observation names, ``base_du``,
@@ -38,8 +38,9 @@ import os
 
 import numpy as np
 
-__all__ = ["ACTOR_FORMATS", "RESIDUAL_OBSERVATION", "SERVED_PREDICTORS",
-           "ActorError", "ExportedActor", "actor_folder", "load_actor"]
+__all__ = ["ACTOR_FORMATS", "EARLIER_POLICY_NAMES", "RESIDUAL_OBSERVATION",
+           "SERVED_PREDICTORS", "ActorError", "ExportedActor", "actor_folder",
+           "load_actor", "todays_policy_name"]
 
 #: The formats of actors.json this loader reads.
 ACTOR_FORMATS = ("auvhunt.actors.v1", "auvhunt.actors.v2", "auvhunt.actors.v3")
@@ -47,6 +48,17 @@ ACTOR_FORMATS = ("auvhunt.actors.v1", "auvhunt.actors.v2", "auvhunt.actors.v3")
 #: The observation names a residual actor's observation ends with: the
 #: base's action (sim::ResidualEnv).
 RESIDUAL_OBSERVATION = ("base_du", "base_dw", "base_dpsi")
+
+#: The hunters' earlier names and today's (sim/policy_names.h): actors.json
+#: files written before the renames name their base by the earlier name.
+EARLIER_POLICY_NAMES = {"scripted": "scripted-v1", "ompl": "ompl-v1"}
+
+
+def todays_policy_name(name):
+    """``name`` with an earlier name (``scripted``, ``ompl``) replaced by
+    today's (``scripted-v1``, ``ompl-v1``); any other name as it is."""
+    return EARLIER_POLICY_NAMES.get(name, name)
+
 
 #: The predictor slots a world serves (its ``predictor`` setting); "hold"
 #: is the observation as the world gives it.
@@ -91,7 +103,7 @@ def _world_config(description):
     predictor slot the observations went through."""
     config = _episode_config(description)
     if "residual" in description:
-        config["expert"] = description["residual"]["base"]
+        config["expert"] = todays_policy_name(description["residual"]["base"])
     if description.get("predictor", "hold") != "hold":
         config["predictor"] = description["predictor"]
     return config
@@ -154,8 +166,10 @@ class ExportedActor:
             :data:`SERVED_PREDICTORS`: the ``predictor`` the world must
             serve (``"hold"``: none).
         residual_base: the scripted variant residual actors add to
-            (``"scripted"``, ``"scripted-v2"``, ...): the expert the world
-            must serve (``expert=``); None for plain actors.
+            (``"scripted-v2"``, ``"scripted-v1"``, ...; an earlier name in
+            actors.json, such as ``"scripted"``, read as today's): the
+            expert the world must serve (``expert=``); None for plain
+            actors.
         residual_scale: the scale of their correction, in (0, 1]; None for
             plain actors.
         is_residual: whether they are residual actors.
@@ -183,7 +197,8 @@ class ExportedActor:
         self.observation_names = _observation_names(description)
         self.predictor = description.get("predictor", "hold")
         residual = description.get("residual")
-        self.residual_base = residual["base"] if residual else None
+        self.residual_base = (todays_policy_name(residual["base"]) if residual
+                              else None)
         self.residual_scale = float(residual["scale"]) if residual else None
         extra = len(RESIDUAL_OBSERVATION) if residual else 0
         self.world_observation_names = self.observation_names[
@@ -314,7 +329,7 @@ class ExportedActor:
                                  'world "%s"' % (k, mine, theirs))
         unsaid = ("" if told else "; a Spec does not say what its world "
                   "serves: pass the VectorEnv, or expert= and predictor=")
-        if self.is_residual and expert != self.residual_base:
+        if self.is_residual and todays_policy_name(expert) != self.residual_base:
             raise ActorError(
                 'expert: the residual actors add to the actions of "%s", '
                 "this world's expert is %s (make the world with "
