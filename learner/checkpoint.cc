@@ -13,6 +13,7 @@
 #include "learner/exported_actor.h"
 #include "nlohmann/json.hpp"
 #include "sim/env_spec_json.h"
+#include "sim/policy_names.h"
 
 namespace auvhunt::learner {
 namespace fs = std::filesystem;
@@ -162,6 +163,11 @@ absl::Status CompareLearner(nlohmann::json saved, const nlohmann::json& now) {
   if (!saved.contains("predictor")) saved["predictor"] = "hold";
   if (!saved.contains("critic_layer_norm")) saved["critic_layer_norm"] = false;
   if (!saved.contains("dagger")) saved["dagger"] = "none";
+  // Checkpoints from before the hunters' renames name the expert by its
+  // earlier name (sim/policy_names.h); `now` names it by today's.
+  if (saved["dagger"].is_string()) {
+    saved["dagger"] = sim::CanonicalPolicyName(saved["dagger"].get<std::string>());
+  }
   if (!saved.contains("dagger_learner")) saved["dagger_learner"] = "imitation";
   if (!saved.contains("learner")) saved["learner"] = "sac";
   for (const char* key : {"learner", "predictor", "hidden", "networks", "critic",

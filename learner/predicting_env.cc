@@ -39,7 +39,9 @@ absl::StatusOr<std::unique_ptr<PredictingEnv>> PredictingEnv::ForCheckpoint(
 
 absl::Status PredictingEnv::Reset(sim::BatchStep* out) {
   RETURN_IF_ERROR(inner_->Reset(out));
-  return slot_->Started({}, out);
+  std::vector<int> all(num_envs());
+  for (int k = 0; k < num_envs(); ++k) all[k] = k;
+  return slot_->Started(all, out);
 }
 
 absl::Status PredictingEnv::ResetEnvs(const std::vector<int>& envs, sim::BatchStep* out) {

@@ -244,26 +244,27 @@ absl::Status PredictorSlot::Started(const std::vector<int>& envs, sim::BatchStep
   const int n = static_cast<int>(envs_.size());
   const int h = spec_.num_hunters, d = spec_.observation_size(), g = spec_.global_state_size();
   const int a = h * (h - 1);
-  std::vector<int> all(n);
-  for (int k = 0; k < n; ++k) all[k] = k;
-  for (int k : envs.empty() ? all : envs) {
+  for (int k : envs) {
     StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g,
                  out->information_age.data() + static_cast<size_t>(k) * a);
   }
+  std::vector<int> all(n);
+  for (int k = 0; k < n; ++k) all[k] = k;
   Estimate(all);
   for (int k : all) Rewrite(k, out->observation.data() + static_cast<size_t>(k) * h * d);
   return absl::OkStatus();
 }
 
-absl::Status PredictorSlot::Stepped(sim::BatchStep* out) {
+absl::Status PredictorSlot::Stepped(sim::BatchStep* out, bool auto_reset) {
   RETURN_IF_ERROR(CheckGlobal(*out));
   const int n = static_cast<int>(envs_.size());
   const int h = spec_.num_hunters, d = spec_.observation_size(), g = spec_.global_state_size();
   const int a = h * (h - 1);
-  std::vector<int> ended, all(n);
+  std::vector<int> ended, now;
   for (const auto& e : out->ended) ended.push_back(e.env);
   std::sort(ended.begin(), ended.end());
-  // The ended episodes' last observations first, then every env's current one.
+  // The ended episodes' last observations first, then every running env's
+  // current one.
   for (int k : ended) {
     Record(k, out->final_global_state.data() + static_cast<size_t>(k) * g,
            out->final_information_age.data() + static_cast<size_t>(k) * a);
@@ -271,18 +272,24 @@ absl::Status PredictorSlot::Stepped(sim::BatchStep* out) {
   Estimate(ended);
   for (int k : ended) {
     Rewrite(k, out->final_observation.data() + static_cast<size_t>(k) * h * d);
-    StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g,
-                 out->information_age.data() + static_cast<size_t>(k) * a);
+    if (auto_reset) {
+      StartEpisode(k, out->global_state.data() + static_cast<size_t>(k) * g,
+                   out->information_age.data() + static_cast<size_t>(k) * a);
+    } else {
+      // An ended env stays ended: its observation is the final one.
+      Rewrite(k, out->observation.data() + static_cast<size_t>(k) * h * d);
+    }
   }
   for (int k = 0; k < n; ++k) {
-    all[k] = k;
-    if (!std::binary_search(ended.begin(), ended.end(), k)) {
+    const bool has_ended = std::binary_search(ended.begin(), ended.end(), k);
+    if (!has_ended) {
       Record(k, out->global_state.data() + static_cast<size_t>(k) * g,
              out->information_age.data() + static_cast<size_t>(k) * a);
     }
+    if (!has_ended || auto_reset) now.push_back(k);
   }
-  Estimate(all);
-  for (int k : all) Rewrite(k, out->observation.data() + static_cast<size_t>(k) * h * d);
+  Estimate(now);
+  for (int k : now) Rewrite(k, out->observation.data() + static_cast<size_t>(k) * h * d);
   if (group_.model != nullptr && group_.learn) {
     for (int i = 0; i < group_.train_steps_per_step; ++i) group_.model->TrainStep();
   }

@@ -73,17 +73,19 @@ class PredictorSlot {
   PredictorSlot(const PredictorSlot&) = delete;
   PredictorSlot& operator=(const PredictorSlot&) = delete;
 
-  // After envs `envs` (every env when empty) started new episodes into
-  // `out`: their histories start at out's state, and every env's
-  // observation is rewritten. FAILED_PRECONDITION when `out` lacks the
-  // global state or the information ages.
+  // After envs `envs` started new episodes into `out` (the others went on):
+  // their histories start at out's state, and every env's observation is
+  // rewritten. FAILED_PRECONDITION when `out` lacks the global state or the
+  // information ages.
   absl::Status Started(const std::vector<int>& envs, sim::BatchStep* out);
 
   // After a step into `out`: the ended episodes' final observations are
-  // rewritten and their envs start again at out's state (the episode that
-  // follows); then every env's observation is rewritten, and a learning
-  // group predictor trains. FAILED_PRECONDITION as Started.
-  absl::Status Stepped(sim::BatchStep* out);
+  // rewritten; with `auto_reset` their envs start again at out's state (the
+  // episode that follows), otherwise they stay ended until Started names
+  // them (their observation is the final one, rewritten alike). Then every
+  // running env's observation is rewritten, and a learning group predictor
+  // trains. FAILED_PRECONDITION as Started.
+  absl::Status Stepped(sim::BatchStep* out, bool auto_reset = true);
 
   // The learned predictor, if any (null for the per-mate ones).
   const std::shared_ptr<GroupPredictor>& model() const { return group_.model; }

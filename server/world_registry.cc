@@ -48,11 +48,17 @@ absl::Status HostedWorld::Reset(const std::vector<int>& envs, const std::vector<
   } else {
     RETURN_IF_ERROR(env_->ResetEnvsAs(envs, numbers, out));
   }
+  if (slot_ != nullptr) {
+    std::vector<int> started = envs;
+    if (started.empty()) {
+      for (int k = 0; k < config_.num_envs; ++k) started.push_back(k);
+    }
+    RETURN_IF_ERROR(slot_->Started(started, out));
+  }
   if (expert_ != nullptr) {
     expert_->Act(*out, &expert_actions_);
     if (expert_actions != nullptr) *expert_actions = expert_actions_;
   }
-  if (slot_ != nullptr) RETURN_IF_ERROR(slot_->Started(envs, out));
   return absl::OkStatus();
 }
 
@@ -80,8 +86,8 @@ absl::Status HostedWorld::Step(const std::vector<float>& actions, bool auto_rese
   } else {
     RETURN_IF_ERROR(env_->StepWithoutReset(actions, &scratch_));
   }
+  if (slot_ != nullptr) RETURN_IF_ERROR(slot_->Stepped(&scratch_, auto_reset));
   if (expert_ != nullptr) expert_->Act(scratch_, &expert_actions_);
-  if (slot_ != nullptr) RETURN_IF_ERROR(slot_->Stepped(&scratch_));
   read(scratch_, expert_actions_);
   return absl::OkStatus();
 }

@@ -111,10 +111,11 @@ class HostedWorld {
   bool has_expert() const ABSL_LOCKS_EXCLUDED(mu_);
 
   // Attaches the predictor slot (config.predictor,
-  // docs/model.md#the-predictor-slot): after every Reset and Step, once the
-  // expert has acted on the world's own observations, `slot` rewrites each
-  // hunter's view of its collaborators with its predictor's estimate. Before
-  // the first Reset; one slot per world.
+  // docs/model.md#the-predictor-slot): after every Reset and Step `slot`
+  // rewrites each hunter's view of its collaborators with its predictor's
+  // estimate, before the expert acts (it labels the observations the world
+  // returns, as DAgger labels a run's behind its slot). Before the first
+  // Reset; one slot per world.
   void SetPredictorSlot(std::unique_ptr<learner::PredictorSlot> slot) ABSL_LOCKS_EXCLUDED(mu_);
 
   // A copy of a kept finished episode, 0 = the newest. INVALID_ARGUMENT for

@@ -262,6 +262,8 @@ grpc::Status WorldServiceImpl::CreateWorld(grpc::ServerContext* context,
         // destroyed RegistryLimits.unclaimed_ttl_s after its creation.
         response->set_world_id(hosted->id());
         response->set_geometry_bytes(hosted->world()->memory_bytes());
+        response->set_expert(sim::CanonicalPolicyName(request->config().expert()));
+        response->set_predictor(predictor);
         wire::ToProto(hosted->spec(), config.num_envs, geometry::LayoutToJson(layouts.front()),
                       response->mutable_spec());
         return absl::OkStatus();

@@ -86,7 +86,8 @@ void AddDemosCommand(CLI::App* app, int* exit_code) {
   sim::EpisodeConfig defaults;
   defaults.reward = sim::RewardPreset::kShaped;
   o->episode.Register(demos, defaults,
-                      "default shaped, train's, so the file fits a train run's default");
+                      "default shaped, as train's default preset (cpu-budget); the presets "
+                      "that take demos (bootstrap, bootstrap-dagger) train on --reward team");
   demos->add_flag("-q,--quiet", o->quiet, "no progress line");
   demos->callback([=]() {
     std::vector<std::string> args;

@@ -325,9 +325,9 @@ void AddRunCommand(CLI::App* app, int* exit_code) {
                   "which episode --trajectory-out records")
       ->capture_default_str();
   opt->episode.Register(run, sim::EpisodeConfig{},
-                        "default paper, the paper's terms as written, which eval and compare "
-                        "report too (train defaults to shaped, a learning aid); --policy learned "
-                        "adopts the actors' own");
+                        "default paper, the paper's terms as written, as compare scores the "
+                        "hand-written hunters (trained actors keep their own, here, in eval and "
+                        "in compare; train defaults to shaped, a learning aid)");
   auto* jitter = run->add_flag(
       "--jitter", opt->jitter,
       "start jitter (with --protocol none, which it implies; docs/model.md#evaluation-protocols)");

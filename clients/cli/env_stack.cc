@@ -178,7 +178,8 @@ absl::StatusOr<std::shared_ptr<sim::ScriptedPolicy>> ScriptedByFlag(
   if (!sim::IsScriptedVariant(name)) {
     return absl::InvalidArgumentError(
         absl::StrCat(flag, ": unknown \"", name,
-                     "\" (none or a scripted variant: scripted, scripted-fit, ...)"));
+                     "\" (none or a scripted variant: scripted-v2, scripted-v1, scripted-fit, "
+                     "...)"));
   }
   ASSIGN_OR_RETURN(auto variant, sim::ScriptedVariant(name, capture));
   return std::make_shared<sim::ScriptedPolicy>(env.spec(), variant);

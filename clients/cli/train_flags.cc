@@ -443,12 +443,13 @@ void TrainFlags::Register(CLI::App* train) {
   AddLearnerFlags(train, &values_, &preset_flag_);
   sim::EpisodeConfig train_defaults;
   train_defaults.reward = sim::RewardPreset::kShaped;
-  values_.episode.Register(train, train_defaults,
-                           "default shaped (team with the presets bootstrap, bootstrap-dagger, "
-                           "teacher and mappo): the paper's terms with a "
-                           "potential on the distance to the evader, which learns where the "
-                           "paper's sparse terms gave nothing; run, eval and compare report paper "
-                           "unless told");
+  values_.episode.Register(
+      train, train_defaults,
+      "default shaped (team with the presets bootstrap, bootstrap-dagger, "
+      "teacher and mappo): the paper's terms with a potential on the distance to the "
+      "evader, which learns where the paper's sparse terms gave nothing; run "
+      "and compare score hand-written hunters on paper, trained ones on "
+      "their own");
   AddUpdateFlags(train, &values_);
   AddScriptedHelpFlags(train, &values_);
   values_.learning.Register(train);

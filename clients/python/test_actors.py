@@ -168,6 +168,8 @@ class LoaderTest(unittest.TestCase):
             "predictor": (dict(predictor="ssig"),
                           "predictor: the actors were trained on observations "
                           "through the learned 'ssig' predictor"),
+            "unknown predictor": (dict(predictor="kalmann"),
+                                  "predictor: unknown 'kalmann'"),
             "format": (dict(format="auvhunt.actors.v9"),
                        'format: unknown "auvhunt.actors.v9"'),
             "sizes": (dict(members=2), "inconsistent sizes"),
@@ -193,11 +195,17 @@ class LoaderTest(unittest.TestCase):
                       "residual: the observation must end with the base's "
                       "actions base_du, base_dw, base_dpsi, it ends with a, "
                       "b, c"),
-            # A residual team behind a learned predictor is refused by it.
+            # A residual team behind a learned predictor is refused by it,
+            # and one behind a served slot too: its base read the world's
+            # own observations.
             "predictor": (dict(predictor="mlp"),
                           "predictor: the actors were trained on "
                           "observations through the learned 'mlp' "
                           "predictor"),
+            "served predictor": (dict(predictor="kalman"),
+                                 "predictor: residual actors behind the "
+                                 "'kalman' slot add to a base that acts on "
+                                 "the world's own observations"),
         }
         for name, (fields, message) in residual_cases.items():
             with self.subTest("residual " + name):

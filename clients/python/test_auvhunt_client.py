@@ -178,6 +178,46 @@ class ConfigNamesTest(unittest.TestCase):
                       message)
 
 
+class ServedSettingsTest(unittest.TestCase):
+    """A server that did not read the expert or predictor asked for (one
+    older than the setting answers "") is refused, and its world destroyed."""
+
+    class FakeClient:  # what WorldClient._check_served uses of the client
+        address = "127.0.0.1:9"
+
+        def __init__(self):
+            self.destroyed = []
+
+        def destroy_world(self, world_id):
+            self.destroyed.append(world_id)
+
+    class Reply:
+        world_id, expert, predictor = "w1", "", ""
+
+    def check(self, config, **answered):
+        fake, reply = self.FakeClient(), self.Reply()
+        for name, value in answered.items():
+            setattr(reply, name, value)
+        WorldClient._check_served(fake, config, reply)
+        return fake
+
+    def test_what_was_asked_must_be_served(self):
+        self.check({})
+        self.check({"predictor": "hold"})
+        self.check({"predictor": "kalman"}, predictor="kalman")
+        # The earlier name of an expert is served by today's.
+        self.check({"expert": "scripted"}, expert="scripted-v1")
+        for config in ({"predictor": "kalman"}, {"expert": "scripted-v2"}):
+            fake = self.FakeClient()
+            with self.assertRaises(WorldError) as raised:
+                WorldClient._check_served(fake, config, self.Reply())
+            name = next(iter(config))
+            self.assertEqual(raised.exception.code_name, "FAILED_PRECONDITION")
+            self.assertIn("%s: the server at 127.0.0.1:9 does not serve %r"
+                          % (name, config[name]), str(raised.exception))
+            self.assertEqual(fake.destroyed, ["w1"])
+
+
 @unittest.skipUnless(os.path.isfile(WORLD_BIN),
                      "auvhunt-world not built at %s" % WORLD_BIN)
 class WorldServerTestCase(unittest.TestCase):

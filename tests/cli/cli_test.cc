@@ -144,7 +144,7 @@ TEST(CliTest, EachHelpSaysWhyItsDefaultRewardAndScenarioAreTheirs) {
       {"eval", "default: the checkpoint's own"},
       {"eval", "default test-a, the paper's test scenario"},
       {"train", "default shaped (team with the presets"},
-      {"demos", "default shaped, train's"},
+      {"demos", "default shaped, as train's default preset"},
   };
   for (const auto& [command, text] : says) {
     const Result help = RunCli(command + " --help");

@@ -83,14 +83,15 @@ struct DaggerSetup {
     t.episode = batch().episode;
     return t;
   }
-  // Two episodes of DAgger on `expert` into `dir`.
+  // Two episodes of DAgger on `expert` (recorded as `name`) into `dir`.
   absl::Status TrainTwoEpisodes(const std::string& dir,
-                                const std::shared_ptr<ConstantExpert>& expert) const {
+                                const std::shared_ptr<ConstantExpert>& expert,
+                                const std::string& name = "constant") const {
     auto env = *sim::LocalBatchedEnv::Create(world, batch());
     expert->num_hunters = env->spec().num_hunters;
     TrainConfig config = train(dir, 2);
     config.dagger.expert = expert;
-    config.dagger.expert_name = "constant";
+    config.dagger.expert_name = name;
     return Train(env.get(), nullptr, config).status();
   }
 };
@@ -182,6 +183,34 @@ TEST(DaggerTest, ResumingWithoutTheExpertIsRefusedNamingDagger) {
   auto result = Train(env.get(), nullptr, again);
   ASSERT_FALSE(result.ok());
   EXPECT_NE(result.status().message().find("dagger"), std::string::npos) << result.status();
+}
+
+// A checkpoint written before the hunters' renames names its expert by the
+// earlier name ("scripted"); a run naming it by today's resumes from it.
+TEST(DaggerTest, ACheckpointNamingItsExpertByTheEarlierNameResumes) {
+  DaggerSetup s;
+  const std::string dir = ::testing::TempDir() + "/dagger_earlier_name";
+  fs::remove_all(dir);
+  auto expert = std::make_shared<ConstantExpert>();
+  ASSERT_TRUE(s.TrainTwoEpisodes(dir, expert, "scripted-v1").ok());
+  const std::string state_path = *LatestCheckpoint(dir) + "/state.json";
+  nlohmann::json state = nlohmann::json::parse(std::ifstream(state_path));
+  ASSERT_EQ(state.at("dagger"), "scripted-v1");
+  state["dagger"] = "scripted";
+  std::ofstream(state_path) << state.dump(2);
+  auto env = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  TrainConfig again = s.train(dir, 4);
+  again.resume = true;
+  again.dagger.expert = expert;
+  again.dagger.expert_name = "scripted-v1";
+  const auto resumed = Train(env.get(), nullptr, again);
+  EXPECT_TRUE(resumed.ok()) << resumed.status();
+  // Another expert is still refused.
+  again.dagger.expert_name = "scripted-v2";
+  auto env2 = *sim::LocalBatchedEnv::Create(s.world, s.batch());
+  const auto other = Train(env2.get(), nullptr, again);
+  ASSERT_FALSE(other.ok());
+  EXPECT_NE(other.status().message().find("dagger"), std::string::npos) << other.status();
 }
 
 // Fine-tuning a DAgger checkpoint keeps its rule: the expert labels the test

@@ -693,10 +693,9 @@ TEST_F(WorldServiceTest, AServedPlannerExpertActsAsThePlannerHunters) {
 }
 
 // A world serving a predictor slot returns the observations the slot makes
-// of its own (through the auto-resets' final observations), while its expert
-// still acts on the world's observations: its actions equal those of a world
-// without the slot.
-TEST_F(WorldServiceTest, AServedPredictorSlotRewritesTheCollaboratorsAfterTheExpertActed) {
+// of its own (through the auto-resets' final observations), and its expert
+// labels those observations, as DAgger labels a run's behind its slot.
+TEST_F(WorldServiceTest, AServedPredictorSlotRewritesTheCollaboratorsBeforeTheExpertActs) {
   v1::CreateWorldRequest create;
   create.set_scenario("training");
   v1::WorldConfig& wc = *create.mutable_config();
@@ -720,9 +719,12 @@ TEST_F(WorldServiceTest, AServedPredictorSlotRewritesTheCollaboratorsAfterTheExp
   ASSERT_TRUE(config.ok()) << config.status();
   auto local = *sim::LocalBatchedEnv::Create(*geometry::World::Build(layout), *config);
   auto slot = *learner::PredictorSlot::Create(local->spec(), 3, "dead_reckoning");
+  sim::ScriptedPolicy expert(local->spec(), *sim::ScriptedVariant("scripted-v2", layout.capture));
   sim::BatchStep step;
+  std::vector<float> want;
   ASSERT_TRUE(local->Reset(&step).ok());
-  ASSERT_TRUE(slot->Started({}, &step).ok());
+  ASSERT_TRUE(slot->Started({0, 1, 2}, &step).ok());
+  expert.Act(step, &want);
   v1::StepResponse got, plain_got;
   for (const auto& [id, reply] : {std::pair{served, &got}, std::pair{plain, &plain_got}}) {
     grpc::ClientContext c;
@@ -733,21 +735,22 @@ TEST_F(WorldServiceTest, AServedPredictorSlotRewritesTheCollaboratorsAfterTheExp
   const auto floats = [](const auto& field) {
     return std::vector<float>(field.begin(), field.end());
   };
-  int ended = 0, rewritten = 0;
+  int ended = 0, rewritten = 0, labelled_otherwise = 0;
   for (int t = 0; t < 40; ++t) {  // through the auto-resets at step 30
     ASSERT_EQ(floats(got.observation()), step.observation) << "step " << t;
-    ASSERT_EQ(floats(got.expert_action()), floats(plain_got.expert_action())) << "step " << t;
+    ASSERT_EQ(floats(got.expert_action()), want) << "step " << t;
     rewritten += floats(got.observation()) != floats(plain_got.observation());
+    labelled_otherwise += floats(got.expert_action()) != floats(plain_got.expert_action());
     for (int i = 0; i < got.ended_size(); ++i) {
       const int env = got.ended(i).env(), n = static_cast<int>(step.observation.size()) / 3;
-      const std::vector<float> want(step.final_observation.begin() + env * n,
-                                    step.final_observation.begin() + (env + 1) * n);
+      const std::vector<float> final(step.final_observation.begin() + env * n,
+                                     step.final_observation.begin() + (env + 1) * n);
       ASSERT_EQ(std::vector<float>(got.final_observation().begin() + i * n,
                                    got.final_observation().begin() + (i + 1) * n),
-                want)
+                final)
           << "step " << t << ", env " << env;
     }
-    const std::vector<float> actions = floats(got.expert_action());
+    const std::vector<float> actions = want;
     for (const auto& [id, reply] : {std::pair{served, &got}, std::pair{plain, &plain_got}}) {
       grpc::ClientContext c;
       v1::StepRequest r;
@@ -757,12 +760,57 @@ TEST_F(WorldServiceTest, AServedPredictorSlotRewritesTheCollaboratorsAfterTheExp
     }
     ASSERT_TRUE(local->Step(actions, &step).ok());
     ASSERT_TRUE(slot->Stepped(&step).ok());
+    expert.Act(step, &want);
     ended += got.ended_size();
   }
   EXPECT_GE(ended, 3) << "the comparison went through episode ends";
   EXPECT_GT(rewritten, 30) << "the slot changed what the world returns";
+  EXPECT_GT(labelled_otherwise, 0) << "the expert labels the slot's observations";
   EXPECT_TRUE(DestroyWorld(served).ok());
   EXPECT_TRUE(DestroyWorld(plain).ok());
+}
+
+// Without auto-reset, an ended env stays ended behind the slot too: its
+// observation is its final one, rewritten alike, until it is reset.
+TEST_F(WorldServiceTest, AServedPredictorSlotKeepsAnEndedEpisodeEndedWithoutAutoReset) {
+  v1::CreateWorldRequest create;
+  create.set_scenario("training");
+  create.mutable_config()->set_num_envs(2);
+  create.mutable_config()->set_max_steps(12);
+  create.mutable_config()->set_latency(3);
+  create.mutable_config()->set_predictor("kalman");
+  v1::CreateWorldResponse created;
+  {
+    grpc::ClientContext c;
+    ASSERT_TRUE(stub_->CreateWorld(&c, create, &created).ok());
+  }
+  v1::StepResponse reply;
+  {
+    grpc::ClientContext c;
+    v1::ResetRequest r;
+    r.set_world_id(created.world_id());
+    ASSERT_TRUE(stub_->Reset(&c, r, &reply).ok());
+  }
+  const int h = created.spec().num_hunters();
+  for (int t = 0; t < 12 && reply.ended_size() == 0; ++t) {
+    grpc::ClientContext c;
+    v1::StepRequest r;
+    r.set_world_id(created.world_id());
+    r.set_no_auto_reset(true);
+    for (int k = 0; k < 2 * h * 3; ++k) r.add_actions(0.0f);
+    ASSERT_TRUE(stub_->Step(&c, r, &reply).ok());
+  }
+  ASSERT_GT(reply.ended_size(), 0) << "the episodes time out at step 12";
+  const int n = reply.observation_size() / 2;
+  for (int i = 0; i < reply.ended_size(); ++i) {
+    const int env = reply.ended(i).env();
+    EXPECT_EQ(std::vector<float>(reply.observation().begin() + env * n,
+                                 reply.observation().begin() + (env + 1) * n),
+              std::vector<float>(reply.final_observation().begin() + i * n,
+                                 reply.final_observation().begin() + (i + 1) * n))
+        << "env " << env;
+  }
+  EXPECT_TRUE(DestroyWorld(created.world_id()).ok());
 }
 
 // The experts' earlier names (scripted, ompl) serve the hunters they named,

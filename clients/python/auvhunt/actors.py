@@ -38,7 +38,10 @@ import os
 
 import numpy as np
 
-__all__ = ["ACTOR_FORMATS", "EARLIER_POLICY_NAMES", "RESIDUAL_OBSERVATION",
+from .config import EARLIER_POLICY_NAMES, todays_policy_name
+
+__all__ = ["ACTOR_FORMATS", "EARLIER_POLICY_NAMES", "LEARNED_PREDICTORS",
+           "RESIDUAL_OBSERVATION",
            "SERVED_PREDICTORS", "ActorError", "ExportedActor", "actor_folder",
            "load_actor", "todays_policy_name"]
 
@@ -49,20 +52,12 @@ ACTOR_FORMATS = ("auvhunt.actors.v1", "auvhunt.actors.v2", "auvhunt.actors.v3")
 #: base's action (sim::ResidualEnv).
 RESIDUAL_OBSERVATION = ("base_du", "base_dw", "base_dpsi")
 
-#: The hunters' earlier names and today's (sim/policy_names.h): actors.json
-#: files written before the renames name their base by the earlier name.
-EARLIER_POLICY_NAMES = {"scripted": "scripted-v1", "ompl": "ompl-v1"}
-
-
-def todays_policy_name(name):
-    """``name`` with an earlier name (``scripted``, ``ompl``) replaced by
-    today's (``scripted-v1``, ``ompl-v1``); any other name as it is."""
-    return EARLIER_POLICY_NAMES.get(name, name)
-
-
 #: The predictor slots a world serves (its ``predictor`` setting); "hold"
 #: is the observation as the world gives it.
 SERVED_PREDICTORS = ("hold", "dead_reckoning", "kalman", "oracle")
+
+#: The learned predictors, whose models stay in training checkpoints.
+LEARNED_PREDICTORS = ("ssig", "mlp")
 
 
 class ActorError(ValueError):
@@ -381,13 +376,24 @@ def _read_description(path):
         if key not in description:
             raise ActorError("%s: %s: missing" % (path, key))
     predictor = description.get("predictor", "hold")
-    if predictor not in SERVED_PREDICTORS:
+    if predictor in LEARNED_PREDICTORS:
         raise ActorError(
             "%s: predictor: the actors were trained on observations through "
             "the learned %r predictor, whose model stays in the training "
             "checkpoint; a world serves the slots %s (auvhunt run --policy "
             "learned --checkpoint runs these actors)"
             % (path, predictor, ", ".join(SERVED_PREDICTORS)))
+    if predictor not in SERVED_PREDICTORS:
+        raise ActorError("%s: predictor: unknown %r (%s, or the learned %s)"
+                         % (path, predictor, ", ".join(SERVED_PREDICTORS),
+                            ", ".join(LEARNED_PREDICTORS)))
+    if predictor != "hold" and "residual" in description:
+        raise ActorError(
+            "%s: predictor: residual actors behind the %r slot add to a base "
+            "that acts on the world's own observations, and a world serving "
+            "the slot gives its expert the rewritten ones (auvhunt run "
+            "--policy learned --checkpoint runs these actors)"
+            % (path, predictor))
     h, d = int(description["num_hunters"]), int(description["obs_dim"])
     hidden, members = int(description["hidden"]), int(description["members"])
     outputs = int(description.get("outputs", 6))

@@ -14,7 +14,7 @@ import grpc
 import numpy as np
 
 from .config import (CONFIG_ALIASES, CONFIG_FIELDS, canonical_config,
-                     world_config_fields)
+                     todays_policy_name, world_config_fields)
 from .errors import ServiceError
 from .stubs import load_stubs
 
@@ -434,7 +434,31 @@ class WorldClient:
         else:
             request.layout_json = _layout_text(layout_json)
         reply = self._call("CreateWorld", request)
+        self._check_served(config, reply)
         return reply.world_id, Spec(reply.spec)
+
+    def _check_served(self, config, reply):
+        """A world whose server did not read its expert or predictor (one
+        older than those settings) is destroyed and refused, naming the
+        setting: its observations or labels would not be what was asked."""
+        asked = {
+            "expert": todays_policy_name(config.get("expert") or ""),
+            "predictor": "" if config.get("predictor") in (None, "", "hold")
+                         else config["predictor"],
+        }
+        for name, want in asked.items():
+            if not want or getattr(reply, name) == want:
+                continue
+            try:
+                self.destroy_world(reply.world_id)
+            except WorldError:
+                pass
+            raise WorldError(
+                grpc.StatusCode.FAILED_PRECONDITION,
+                "%s: the server at %s does not serve %r (it answered %r: an "
+                "auvhunt-world older than the %s setting)"
+                % (name, self.address, want, getattr(reply, name), name),
+                rpc="CreateWorld")
 
     def get_spec(self, world_id):
         """The :class:`Spec` of a world."""

@@ -14,8 +14,8 @@ use emits a ``DeprecationWarning`` naming the name it maps to.
 import difflib
 import warnings
 
-__all__ = ["CONFIG_ALIASES", "CONFIG_FIELDS", "canonical_config",
-           "world_config_fields"]
+__all__ = ["CONFIG_ALIASES", "CONFIG_FIELDS", "EARLIER_POLICY_NAMES",
+           "canonical_config", "todays_policy_name", "world_config_fields"]
 
 # Name (the CLI flag's, or the WorldConfig field's where no flag sets it) →
 # WorldConfig field, in the order the names are listed in errors.
@@ -65,6 +65,17 @@ CONFIG_ALIASES = {
 }
 
 _WORLD_FIELD = dict(_FIELDS)
+
+#: The hunters' earlier names and today's (docs/model.md#the-hunters-names):
+#: a world reads both for ``expert``; actors.json files written before the
+#: renames name their base by the earlier name.
+EARLIER_POLICY_NAMES = {"scripted": "scripted-v1", "ompl": "ompl-v1"}
+
+
+def todays_policy_name(name):
+    """``name`` with an earlier name (``scripted``, ``ompl``) replaced by
+    today's (``scripted-v1``, ``ompl-v1``); any other name as it is."""
+    return EARLIER_POLICY_NAMES.get(name, name)
 
 
 def _unknown_message(caller, unknown):
