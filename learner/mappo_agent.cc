@@ -9,6 +9,7 @@
 #include <sstream>
 #include <utility>
 
+#include "absl/strings/numbers.h"
 #include "absl/strings/str_cat.h"
 #include "common/status_macros.h"
 #include "learner/collective_torch.h"
@@ -221,6 +222,36 @@ absl::Status MappoAgent::BroadcastParameters() {
   std::string norm = impl_->value_norm.Save();
   RETURN_IF_ERROR(collective_->Broadcast(&norm));
   return impl_->value_norm.Restore(norm);
+}
+
+absl::StatusOr<std::vector<uint64_t>> MappoAgent::AlignParameters() {
+  if (collective_ == nullptr || !collective_->distributed()) return std::vector<uint64_t>();
+  ASSIGN_OR_RETURN(const std::vector<std::string> all,
+                   collective_->AllGather(std::to_string(ParameterDigest())));
+  bool same = true;
+  std::vector<uint64_t> digests;
+  for (const std::string& text : all) {
+    same = same && text == all.front();
+    uint64_t digest = 0;
+    if (!absl::SimpleAtoi(text, &digest)) {
+      return absl::InternalError(absl::StrCat("parameter digest: a rank sent \"", text, "\""));
+    }
+    digests.push_back(digest);
+  }
+  if (same) return std::vector<uint64_t>();
+  RETURN_IF_ERROR(BroadcastParameters());
+  return digests;
+}
+
+uint64_t MappoAgent::ParameterDigest() const {
+  uint64_t hash = 1469598103934665603ull;  // FNV-1a, 64 bits
+  for (const auto& p : impl_->Parameters()) {
+    const torch::Tensor t = p.detach().contiguous().to(torch::kCPU);
+    const auto* bytes = static_cast<const unsigned char*>(t.data_ptr());
+    const size_t n = static_cast<size_t>(t.numel()) * t.element_size();
+    for (size_t i = 0; i < n; ++i) hash = (hash ^ bytes[i]) * 1099511628211ull;
+  }
+  return hash;
 }
 
 void MappoAgent::ReseedSampling(uint64_t seed) { impl_->rng.set_current_seed(seed); }

@@ -81,6 +81,15 @@ class MappoAgent : public TeamAgent {
   // Gives every rank rank 0's networks, log σ and value normalisation (at
   // the start of a run and after a resume).
   absl::Status BroadcastParameters();
+  // Compares the ranks' parameters (every rank's ParameterDigest). Ranks on
+  // machines whose kernels round differently can drift apart; when they
+  // have, every rank takes rank 0's parameters (BroadcastParameters).
+  // Returns the digests in rank order when they differed, empty when every
+  // rank held the same (or there are no ranks).
+  absl::StatusOr<std::vector<uint64_t>> AlignParameters();
+  // A 64-bit FNV-1a hash of the networks' and log σ's bytes: equal exactly
+  // when the parameters are equal bit for bit.
+  uint64_t ParameterDigest() const;
   // Reseeds the generator that samples actions and minibatch orders (ranks
   // sample differently from rank 0's restored generator).
   void ReseedSampling(uint64_t seed);

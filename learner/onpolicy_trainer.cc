@@ -121,7 +121,12 @@ class OnPolicyLoop {
   // Value input rows [N][H][V] of `obs`/`global` with env k at level levels[k].
   void ValueInputs(const std::vector<float>& obs, const std::vector<float>& global,
                    const std::vector<int>& levels, std::vector<float>* out) const;
+  // Only rank 0 writes; a no-op on the others.
   absl::Status Checkpoint();
+  // Before a checkpoint of a run on ranks: the ranks compare their
+  // parameters and, when they drifted apart, all take rank 0's (said on
+  // stderr, with every rank's checksum).
+  absl::Status AlignRanks();
   absl::Status Evaluate();
   // With a curriculum: keeps the actors that filled the newest level's
   // window with the most captures so far in RUN/best-level (the milestones
@@ -375,6 +380,7 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
       next_eval = next_at(m.eval_every_steps);
     }
     if (next_ckpt > 0 && counters_.env_steps >= next_ckpt) {
+      RETURN_IF_ERROR(AlignRanks());
       RETURN_IF_ERROR(Checkpoint());
       next_ckpt = next_at(m.checkpoint_every_steps);
     }
@@ -414,7 +420,8 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Finish(bool stopped, bool by_request) 
     RETURN_IF_ERROR(WriteActorsFolder(
         config_, spec_, agent_, c, "actors",
         {{"finetuned_on", config_.scenario}, {"finetune_episodes", finetune_episodes_}}));
-  } else if (writer()) {
+  } else {
+    RETURN_IF_ERROR(AlignRanks());
     RETURN_IF_ERROR(Checkpoint());
   }
   PrintProgress(true);
@@ -631,6 +638,22 @@ absl::Status OnPolicyLoop::Checkpoint() {
   CheckpointCounters c = counters_;
   c.wall_s = counters_.wall_s + Elapsed();
   return WriteCheckpoint(config_, spec_, agent_, empty_replay_, c);
+}
+
+absl::Status OnPolicyLoop::AlignRanks() {
+  if (!ranks()) return absl::OkStatus();
+  ASSIGN_OR_RETURN(const std::vector<uint64_t> drifted, agent_.AlignParameters());
+  if (drifted.empty() || !writer()) return absl::OkStatus();
+  std::string digests;
+  for (size_t r = 0; r < drifted.size(); ++r) {
+    absl::StrAppend(&digests, r == 0 ? "" : ", ", "rank ", r, " ", absl::Hex(drifted[r]));
+  }
+  std::fprintf(stderr,
+               "warning: the ranks' parameters drifted apart at %lld env-steps (digests: %s); "
+               "every rank goes on from rank 0's (docs/distributed.md#drift)\n",
+               static_cast<long long>(counters_.env_steps), digests.c_str());
+  std::fflush(stderr);
+  return absl::OkStatus();
 }
 
 absl::Status OnPolicyLoop::KeepBestLevel() {

@@ -222,6 +222,58 @@ TEST(DataParallelTest, RanksGatherAndBroadcastText) {
   for (int r = 0; r < 2; ++r) EXPECT_EQ(ExitStatus(ranks[r]), 0) << "rank " << r;
 }
 
+// Ranks whose parameters drifted apart (here: two seeds, no broadcast) are
+// found by their digests and all take rank 0's; ranks that agree are left
+// as they are.
+TEST(DataParallelTest, RanksThatDriftedApartTakeRankZerosParameters) {
+  const std::string store = FreshPath("dp-drift-store");
+  std::vector<std::string> results;
+  std::vector<pid_t> ranks;
+  for (int r = 0; r < 2; ++r) {
+    results.push_back(FreshPath("dp-drift-rank" + std::to_string(r)));
+    ranks.push_back(InChild([&, r] {
+      at::set_num_threads(1);
+      auto collective = Collective::Join(Ranks(r, store));
+      if (!collective.ok()) return false;
+      MappoAgent agent(kHunters, kObs, kValue, SmallConfig(), r == 0 ? 7 : 99);
+      agent.set_collective(collective->get());
+      const uint64_t before = agent.ParameterDigest();
+      auto drifted = agent.AlignParameters();
+      auto again = agent.AlignParameters();
+      if (!drifted.ok() || !again.ok()) return false;
+      // Lines: the digest before, the digests found, the digest after, how
+      // many were found the second time.
+      std::ofstream out(results[r]);
+      out << before << "\n" << drifted->size() << "\n";
+      for (uint64_t d : *drifted) out << d << "\n";
+      out << agent.ParameterDigest() << "\n" << again->size() << "\n";
+      return true;
+    }));
+  }
+  for (int r = 0; r < 2; ++r) ASSERT_EQ(ExitStatus(ranks[r]), 0) << "rank " << r;
+  auto read = [](const std::string& path) {
+    std::ifstream in(path);
+    std::vector<uint64_t> v;
+    for (uint64_t x; in >> x;) v.push_back(x);
+    return v;
+  };
+  const std::vector<uint64_t> zero = read(results[0]), one = read(results[1]);
+  ASSERT_EQ(zero.size(), 6u);
+  ASSERT_EQ(one.size(), 6u);
+  EXPECT_NE(zero[0], one[0]) << "the seeds gave other parameters";
+  // Both found both digests, in rank order.
+  for (const auto* rank : {&zero, &one}) {
+    EXPECT_EQ((*rank)[1], 2u);
+    EXPECT_EQ((*rank)[2], zero[0]);
+    EXPECT_EQ((*rank)[3], one[0]);
+  }
+  // Rank 0 kept its parameters, rank 1 took them; then nothing had drifted.
+  EXPECT_EQ(zero[4], zero[0]);
+  EXPECT_EQ(one[4], zero[0]);
+  EXPECT_EQ(zero[5], 0u);
+  EXPECT_EQ(one[5], 0u);
+}
+
 TEST(DataParallelTest, ConfigurationsThatCannotRunAreNamed) {
   struct Bad {
     CollectiveConfig config;
