@@ -245,13 +245,13 @@ absl::Status OnPolicyLoop::Prepare() {
   if (!writer()) return env_->Reset(&step_);
   const fs::path out(config_.out_dir);
   const std::string metrics_path = (out / "metrics.csv").string();
-  rank_column_ = ranks() || (loaded && CsvHasRankColumn(metrics_path));
-  if (rank_column_ && loaded && !CsvHasRankColumn(metrics_path)) {
-    RETURN_IF_ERROR(AddRankColumn(metrics_path));  // a run of one process, resumed on ranks
-  }
+  const bool had_rank_column = loaded && CsvHasRankColumn(metrics_path);
+  rank_column_ = ranks() || had_rank_column;
   KeptRows metrics_rows, eval_rows;
   if (loaded) {
     metrics_rows.max_rows = counters_.episodes;
+    // A run of one process, resumed on ranks: its rows were rank 0's.
+    if (rank_column_ && !had_rank_column) metrics_rows.row_suffix = ",0";
     eval_rows.max_rows = std::numeric_limits<int64_t>::max();
     eval_rows.max_first_column = counters_.episodes;
   }
@@ -371,8 +371,7 @@ absl::StatusOr<TrainResult> OnPolicyLoop::Run() {
       // Every rank stops at the same iteration, with one checkpoint.
       stopped = StopAsked(&by_request);
       if (absl::Status s = ShareStop(&stopped); !s.ok()) {
-        const CheckpointCounters whole = counters_;  // the iteration is whole
-        return SaveAfterFailure(s, &whole);
+        return SaveAfterFailure(s, &counters_);  // the iteration is whole
       }
     }
     if (next_eval > 0 && counters_.env_steps >= next_eval) {

@@ -101,24 +101,6 @@ int64_t MaxSeedEpisode(const std::string& path, int64_t max_rows) {
   return newest;
 }
 
-absl::Status AddRankColumn(const std::string& path) {
-  std::ifstream in(path);
-  const std::string tmp = path + ".tmp";
-  std::ofstream out(tmp, std::ios::trunc);
-  std::string line;
-  bool header = true;
-  while (std::getline(in, line)) {
-    out << line << (header ? ",rank" : ",0") << "\n";
-    header = false;
-  }
-  out.close();
-  if (!out) return absl::InternalError(absl::StrCat(tmp, ": cannot write"));
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) return absl::InternalError(absl::StrCat(path, ": ", ec.message()));
-  return absl::OkStatus();
-}
-
 bool CsvHasRankColumn(const std::string& path) {
   std::ifstream in(path);
   std::string header;

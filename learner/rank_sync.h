@@ -35,10 +35,6 @@ absl::StatusOr<std::vector<EndedEpisode>> DecodeEnded(const std::string& text);
 // at `path` (−1: none): where a run of one process had begun episodes.
 int64_t MaxSeedEpisode(const std::string& path, int64_t max_rows);
 
-// Rewrites the CSV file at `path` with a last column "rank", 0 on every row
-// (a run of one process resumed on ranks). INTERNAL naming the path.
-absl::Status AddRankColumn(const std::string& path);
-
 // True when the CSV file at `path` exists and its header's last column is
 // "rank" (a run once trained on several ranks keeps the column).
 bool CsvHasRankColumn(const std::string& path);

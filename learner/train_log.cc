@@ -25,7 +25,7 @@ absl::StatusOr<std::unique_ptr<CsvLog>> CsvLog::Open(const std::string& path,
       int64_t first = 0;
       if (!absl::SimpleAtoi(line.substr(0, line.find(',')), &first)) break;
       if (first > kept.max_first_column) continue;
-      absl::StrAppend(&start, line, "\n");
+      absl::StrAppend(&start, line, kept.row_suffix, "\n");
     }
   }
   RETURN_IF_ERROR(WriteFileAtomically(path, start));

@@ -24,6 +24,9 @@ struct KeptRows {
   // ... and of those only rows whose first column (an episode count) is at
   // most this: eval.csv drops the evaluations made after the checkpoint.
   int64_t max_first_column = std::numeric_limits<int64_t>::max();
+  // Appended to each kept row: the value of a column the header gained
+  // since the rows were written ("" = none).
+  std::string row_suffix;
 };
 
 // A CSV file written row by row, flushed after each.

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "absl/strings/str_cat.h"
 #include "common/angles.h"
+#include "sim/policy_names.h"
 #include "sim/pursuit.h"
 
 namespace auvhunt::planning {
@@ -19,6 +21,21 @@ double ProjectOnSegment(const Vec3& p, const Vec3& a, const Vec3& b) {
 }
 
 }  // namespace
+
+bool IsPlannerVariant(const std::string& name) {
+  const std::string canonical = sim::CanonicalPolicyName(name);
+  return canonical == "ompl-v1" || canonical == "ompl-v2";
+}
+
+absl::StatusOr<PlannerPolicyConfig> PlannerVariant(const std::string& name,
+                                                   PlannerPolicyConfig base) {
+  if (!IsPlannerVariant(name)) {
+    return absl::InvalidArgumentError(
+        absl::StrCat("--policy: unknown planner hunters \"", name, "\" (ompl-v2, ompl-v1)"));
+  }
+  if (sim::CanonicalPolicyName(name) == "ompl-v2") base.pursuit = sim::WithV2Closing(base.pursuit);
+  return base;
+}
 
 struct PlannerPolicy::HunterMemory {
   sim::MotionTracker motion;  // the evader's velocity and the current, from its own history

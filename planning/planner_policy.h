@@ -20,8 +20,10 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
+#include "absl/status/statusor.h"
 #include "planning/path_planner.h"
 #include "planning/validity_checker.h"
 #include "sim/env_config.h"
@@ -68,6 +70,16 @@ struct PlannerPolicyConfig {
   double guard_horizon_s = 8.0;
   double guard_clearance_m = 2.0;
 };
+
+// The named planner hunters (an earlier name, sim/policy_names.h, is read as
+// the name it maps to) on `base`: "ompl-v1" (earlier "ompl") keeps `base`'s
+// ring; "ompl-v2" closes it as scripted-v2 does (pursuit =
+// sim::WithV2Closing(base.pursuit)). INVALID_ARGUMENT naming --policy for
+// another name.
+absl::StatusOr<PlannerPolicyConfig> PlannerVariant(const std::string& name,
+                                                   PlannerPolicyConfig base = {});
+// True for the names PlannerVariant accepts (the earlier name too).
+bool IsPlannerVariant(const std::string& name);
 
 // What the policy's plans cost, summed since construction.
 struct PlanStats {

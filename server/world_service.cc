@@ -116,7 +116,7 @@ absl::StatusOr<ExpertMaker> ExpertOf(const std::string& given,
       return std::make_unique<sim::ScriptedPolicy>(world.spec(), variant);
     });
   }
-  if (name != "ompl-v1" && name != "ompl-v2") {
+  if (!planning::IsPlannerVariant(name)) {
     return absl::InvalidArgumentError(absl::StrCat(
         "config.expert: \"", ShortText(given),
         "\" is not served (a scripted variant: scripted-v2, scripted-v1, scripted-fit, ...; or "
@@ -132,8 +132,7 @@ absl::StatusOr<ExpertMaker> ExpertOf(const std::string& given,
         absl::StrCat("config.expert: the planner expert ", name, " plans for at most ",
                      kMaxPlannerExpertEnvs, " envs (config.num_envs is ", config.num_envs, ")"));
   }
-  planning::PlannerPolicyConfig planner;
-  if (name == "ompl-v2") planner.pursuit = sim::WithV2Closing(planner.pursuit);
+  ASSIGN_OR_RETURN(const planning::PlannerPolicyConfig planner, planning::PlannerVariant(name));
   return ExpertMaker([planner](const HostedWorld& world) -> std::unique_ptr<sim::Policy> {
     return std::make_unique<planning::PlannerPolicy>(world.spec(), *world.world(), planner);
   });

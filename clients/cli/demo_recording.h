@@ -15,11 +15,11 @@ namespace auvhunt::cli {
 // What to record.
 struct DemoRecording {
   std::string policy = "scripted-v2";  // a scripted variant, or ompl-v2 / ompl-v1
-  int episodes = 200;               // in [1, 100000]
-  int envs = 16;                    // episodes stepped together (at most `episodes`)
-  std::string predictor_from;       // recorded in the header (see learner/demo_file.h)
-  std::string command;              // recorded in the header
-  bool quiet = false;               // no "recording ..." line on stderr
+  int episodes = 200;                  // in [1, 100000]
+  int envs = 16;                       // episodes stepped together (at most `episodes`)
+  std::string predictor_from;          // recorded in the header (see learner/demo_file.h)
+  std::string command;                 // recorded in the header
+  bool quiet = false;                  // no "recording ..." line on stderr
 };
 
 // Records `r.episodes` episodes of `r.policy` in the episodes of `stack`

@@ -6,7 +6,6 @@
 #include "absl/strings/str_join.h"
 #include "common/status_macros.h"
 #include "sim/policy_names.h"
-#include "sim/ring_pursuit.h"
 #include "sim/scripted_policy.h"
 
 namespace auvhunt::cli {
@@ -83,11 +82,10 @@ absl::Status UnknownMethod(const std::string& flag, const std::string& name,
                                                  extra.empty() ? "" : ", ", extra, ")"));
 }
 
-absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const std::string& given,
+absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const std::string& name,
                                                         const EnvStack& stack,
                                                         const MethodOptions& options,
                                                         planning::PlannerPolicy** planner) {
-  const std::string name = sim::CanonicalPolicyName(given);
   ASSIGN_OR_RETURN(const MethodKind kind,
                    MethodOfKinds(name,
                                  {MethodKind::kScripted, MethodKind::kPlanner, MethodKind::kRandom,
@@ -100,8 +98,8 @@ absl::StatusOr<std::unique_ptr<sim::Policy>> MakePolicy(const std::string& given
       return std::make_unique<sim::ScriptedPolicy>(spec, config);
     }
     case MethodKind::kPlanner: {
-      planning::PlannerPolicyConfig pc = options.planner;
-      if (name == "ompl-v2") pc.pursuit = sim::WithV2Closing(pc.pursuit);
+      ASSIGN_OR_RETURN(const planning::PlannerPolicyConfig pc,
+                       planning::PlannerVariant(name, options.planner));
       // The static map is read locally, also when the episodes run on a server.
       std::vector<const geometry::World*> maps;
       for (const auto& w : stack.worlds) maps.push_back(w.get());

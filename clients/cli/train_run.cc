@@ -359,13 +359,12 @@ absl::StatusOr<RankStart> JoinRanks(const runs::RunSpec& spec, const TrainDeploy
     if (d.resume) {
       ASSIGN_OR_RETURN(start.seed_base,
                        learner::CheckpointEpisodeSeedBase(d.out, spec.learner.seed));
-      ASSIGN_OR_RETURN(start.next_episode, learner::CheckpointNextEpisode(d.out));
       // A checkpoint of one process holds its oldest running episode; the
       // ranks start past every episode it began.
       ASSIGN_OR_RETURN(const std::string latest, learner::LatestCheckpoint(d.out));
       ASSIGN_OR_RETURN(const learner::CheckpointCounters counted, learner::ReadCounters(latest));
       start.next_episode = std::max(
-          start.next_episode,
+          counted.next_episode,
           learner::MaxSeedEpisode((fs::path(d.out) / "metrics.csv").string(), counted.episodes) +
               1);
     }

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <memory>
 #include <numeric>
 #include <random>
 #include <string>
@@ -103,6 +104,18 @@ CollectiveConfig Ranks(int rank, const std::string& store) {
   return c;
 }
 
+// In a forked rank: one torch thread, and rank `rank` of two joined through
+// `store`; null, said on stderr, when it cannot join.
+std::unique_ptr<Collective> JoinRank(int rank, const std::string& store) {
+  at::set_num_threads(1);
+  auto collective = Collective::Join(Ranks(rank, store));
+  if (!collective.ok()) {
+    std::fprintf(stderr, "rank %d: %s\n", rank, collective.status().ToString().c_str());
+    return nullptr;
+  }
+  return *std::move(collective);
+}
+
 std::string FreshPath(const std::string& name) {
   const std::string path = ::testing::TempDir() + "/" + name + "-" + std::to_string(getpid());
   std::filesystem::remove(path);
@@ -142,15 +155,11 @@ TEST(DataParallelTest, TwoRanksOnHalvesUpdateLikeOneRankOnTheWhole) {
   for (int r = 0; r < 2; ++r) {
     results.push_back(FreshPath("dp-rank" + std::to_string(r)));
     ranks.push_back(InChild([&, r] {
-      at::set_num_threads(1);
-      auto collective = Collective::Join(Ranks(r, store));
-      if (!collective.ok()) {
-        std::fprintf(stderr, "rank %d: %s\n", r, collective.status().ToString().c_str());
-        return false;
-      }
+      const std::unique_ptr<Collective> collective = JoinRank(r, store);
+      if (collective == nullptr) return false;
       // Rank 1 starts from other weights: the broadcast gives it rank 0's.
       MappoAgent agent(kHunters, kObs, kValue, config, r == 0 ? 7 : 99);
-      agent.set_collective(collective->get());
+      agent.set_collective(collective.get());
       if (!agent.BroadcastParameters().ok()) return false;
       const PpoBatch whole = WholeBatch(2 * kRowsPerRank);
       const auto stats = agent.Learn(Shard(whole, r * kRowsPerRank, kRowsPerRank, orders[r]));
@@ -205,10 +214,9 @@ TEST(DataParallelTest, RanksGatherAndBroadcastText) {
   std::vector<pid_t> ranks;
   for (int r = 0; r < 2; ++r) {
     ranks.push_back(InChild([&, r] {
-      at::set_num_threads(1);
-      auto collective = Collective::Join(Ranks(r, store));
-      if (!collective.ok()) return false;
-      Collective& c = **collective;
+      const std::unique_ptr<Collective> collective = JoinRank(r, store);
+      if (collective == nullptr) return false;
+      Collective& c = *collective;
       auto all = c.AllGather(r == 0 ? "zero" : std::string(1000, 'x'));
       std::string text = r == 0 ? "from rank 0" : "";
       std::vector<int64_t> max{r, 10 - r};
@@ -232,11 +240,10 @@ TEST(DataParallelTest, RanksThatDriftedApartTakeRankZerosParameters) {
   for (int r = 0; r < 2; ++r) {
     results.push_back(FreshPath("dp-drift-rank" + std::to_string(r)));
     ranks.push_back(InChild([&, r] {
-      at::set_num_threads(1);
-      auto collective = Collective::Join(Ranks(r, store));
-      if (!collective.ok()) return false;
+      const std::unique_ptr<Collective> collective = JoinRank(r, store);
+      if (collective == nullptr) return false;
       MappoAgent agent(kHunters, kObs, kValue, SmallConfig(), r == 0 ? 7 : 99);
-      agent.set_collective(collective->get());
+      agent.set_collective(collective.get());
       const uint64_t before = agent.ParameterDigest();
       auto drifted = agent.AlignParameters();
       auto again = agent.AlignParameters();

@@ -67,6 +67,21 @@ TEST(CsvLogTest, AFreshLogHoldsOnlyItsHeaderAndATornLastRowIsDropped) {
   EXPECT_EQ(Read(path), "episode,x\n0,a\n1,b\n");
 }
 
+// A column the header gained since the rows were written (the rank column
+// of a one-process run resumed on ranks) is filled in on every kept row; a
+// torn last row stays dropped.
+TEST(CsvLogTest, AKeptRowGainsTheNewColumnsValueAndATornRowStaysDropped) {
+  const std::string path = ::testing::TempDir() + "/csv_log_suffix.csv";
+  Write(path, "episode,x\n0,a\n1,b\n2");  // killed mid-row
+  KeptRows kept;
+  kept.max_rows = 3;
+  kept.row_suffix = ",0";
+  auto log = CsvLog::Open(path, "episode,x,rank", kept);
+  ASSERT_TRUE(log.ok()) << log.status();
+  (*log)->Row("2,c,1");
+  EXPECT_EQ(Read(path), "episode,x,rank\n0,a,0\n1,b,0\n2,c,1\n");
+}
+
 TEST(CsvLogTest, AnUnwritablePathIsAnErrorNamingIt) {
   const std::string dir = ::testing::TempDir() + "/csv_log_missing_dir/x/metrics.csv";
   auto log = CsvLog::Open(dir, "episode", KeptRows{});

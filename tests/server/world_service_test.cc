@@ -69,6 +69,58 @@ class WorldServiceTest : public ::testing::Test {
     return stub_->Reset(&context, request, response);
   }
 
+  /// What ExpectServedExpertActsAs leaves: the world it created, the episodes
+  /// that ended while it stepped, and the in-process expert it compared with.
+  struct ServedExpertRun {
+    std::string world_id;
+    int ended = 0;
+    std::unique_ptr<sim::Policy> expert;
+  };
+  /// Makes the in-process copy of a served expert for a world's spec.
+  using ExpertFactory = std::function<std::unique_ptr<sim::Policy>(
+      const sim::EnvSpec&, const geometry::World&, const geometry::Layout&)>;
+
+  /// Creates the world of `create` (an expert served with it) and steps it
+  /// `steps` times with the actions it returns, beside in-process episodes of
+  /// the same config driven by `make_expert`'s policy: the served actions are
+  /// that policy's at every step, through the auto-resets.
+  void ExpectServedExpertActsAs(const v1::CreateWorldRequest& create,
+                                const ExpertFactory& make_expert, int steps, ServedExpertRun* run) {
+    v1::CreateWorldResponse created;
+    {
+      grpc::ClientContext c;
+      const grpc::Status s = stub_->CreateWorld(&c, create, &created);
+      ASSERT_TRUE(s.ok()) << s.error_message();
+    }
+    run->world_id = created.world_id();
+    auto layout = *geometry::LoadScenario(create.scenario());
+    auto config = wire::ConfigFromProto(create.config(), &layout);
+    ASSERT_TRUE(config.ok()) << config.status();
+    auto world = *geometry::World::Build(layout);
+    auto local = *sim::LocalBatchedEnv::Create(world, *config);
+    run->expert = make_expert(local->spec(), *world, layout);
+    sim::BatchStep step;
+    ASSERT_TRUE(local->Reset(&step).ok());
+    std::vector<float> want;
+    run->expert->Act(step, &want);
+    v1::StepResponse reply;
+    ASSERT_TRUE(Reset(run->world_id, &reply).ok());
+    ASSERT_EQ(reply.expert_action_size(), static_cast<int>(want.size()));
+    for (int t = 0; t < steps; ++t) {
+      ASSERT_EQ(std::vector<float>(reply.expert_action().begin(), reply.expert_action().end()),
+                want)
+          << "step " << t;
+      grpc::ClientContext c;
+      v1::StepRequest r;
+      r.set_world_id(run->world_id);
+      r.mutable_actions()->Add(reply.expert_action().begin(), reply.expert_action().end());
+      ASSERT_TRUE(stub_->Step(&c, r, &reply).ok());
+      ASSERT_TRUE(local->Step(want, &step).ok());
+      run->expert->Act(step, &want);
+      run->ended += reply.ended_size();
+    }
+  }
+
   static ServerProcess* server_;
   std::shared_ptr<grpc::Channel> channel_;
   std::unique_ptr<v1::WorldService::Stub> stub_;
@@ -566,43 +618,18 @@ TEST_F(WorldServiceTest, AServedExpertsActionsAreTheScriptedHuntersOwn) {
   wc.set_jitter(true);
   wc.set_max_steps(60);
   wc.set_expert("scripted-v2");
-  v1::CreateWorldResponse created;
-  {
-    grpc::ClientContext c;
-    const grpc::Status s = stub_->CreateWorld(&c, create, &created);
-    ASSERT_TRUE(s.ok()) << s.error_message();
-  }
-  auto layout = *geometry::LoadScenario("training");
-  auto config = wire::ConfigFromProto(wc, &layout);
-  ASSERT_TRUE(config.ok()) << config.status();
-  auto local = *sim::LocalBatchedEnv::Create(*geometry::World::Build(layout), *config);
-  sim::ScriptedPolicy scripted(local->spec(), *sim::ScriptedVariant("scripted-v2", layout.capture));
-  sim::BatchStep step;
-  ASSERT_TRUE(local->Reset(&step).ok());
-  std::vector<float> want;
-  scripted.Act(step, &want);
+  ServedExpertRun run;
+  const auto scripted = [](const sim::EnvSpec& spec, const geometry::World&,
+                           const geometry::Layout& layout) -> std::unique_ptr<sim::Policy> {
+    return std::make_unique<sim::ScriptedPolicy>(
+        spec, *sim::ScriptedVariant("scripted-v2", layout.capture));
+  };
+  // two episodes per env, through auto-resets
+  ASSERT_NO_FATAL_FAILURE(ExpectServedExpertActsAs(create, scripted, 130, &run));
   v1::StepResponse reply;
-  {
-    grpc::ClientContext c;
-    v1::ResetRequest r;
-    r.set_world_id(created.world_id());
-    ASSERT_TRUE(stub_->Reset(&c, r, &reply).ok());
-  }
-  ASSERT_EQ(reply.expert_action_size(), 2 * 6 * 3);
-  int ended = 0;
-  for (int t = 0; t < 130; ++t) {  // two episodes per env, through auto-resets
-    ASSERT_EQ(std::vector<float>(reply.expert_action().begin(), reply.expert_action().end()), want)
-        << "step " << t;
-    grpc::ClientContext c;
-    v1::StepRequest r;
-    r.set_world_id(created.world_id());
-    r.mutable_actions()->Add(reply.expert_action().begin(), reply.expert_action().end());
-    ASSERT_TRUE(stub_->Step(&c, r, &reply).ok());
-    ASSERT_TRUE(local->Step(want, &step).ok());
-    scripted.Act(step, &want);
-    ended += reply.ended_size();
-  }
-  EXPECT_GE(ended, 4) << "the comparison went through episode ends";
+  ASSERT_TRUE(Reset(run.world_id, &reply).ok());
+  EXPECT_EQ(reply.expert_action_size(), 2 * 6 * 3);
+  EXPECT_GE(run.ended, 4) << "the comparison went through episode ends";
   // Without an expert a reply holds none; planners and unknown names are refused.
   const std::string plain = CreateTrainingWorld(1);
   {
@@ -634,7 +661,7 @@ TEST_F(WorldServiceTest, AServedExpertsActionsAreTheScriptedHuntersOwn) {
     EXPECT_EQ(s.error_code(), b.code) << b.expert << ": " << s.error_message();
     EXPECT_EQ(s.error_message().rfind("config.expert: ", 0), 0u) << s.error_message();
   }
-  EXPECT_TRUE(DestroyWorld(created.world_id()).ok());
+  EXPECT_TRUE(DestroyWorld(run.world_id).ok());
   EXPECT_TRUE(DestroyWorld(plain).ok());
 }
 
@@ -649,47 +676,18 @@ TEST_F(WorldServiceTest, AServedPlannerExpertActsAsThePlannerHunters) {
   wc.set_jitter(true);
   wc.set_max_steps(40);
   wc.set_expert("ompl-v2");
-  v1::CreateWorldResponse created;
-  {
-    grpc::ClientContext c;
-    const grpc::Status s = stub_->CreateWorld(&c, create, &created);
-    ASSERT_TRUE(s.ok()) << s.error_message();
-  }
-  auto layout = *geometry::LoadScenario("training");
-  auto config = wire::ConfigFromProto(wc, &layout);
-  ASSERT_TRUE(config.ok()) << config.status();
-  auto world = *geometry::World::Build(layout);
-  auto local = *sim::LocalBatchedEnv::Create(world, *config);
-  planning::PlannerPolicyConfig pc;
-  pc.pursuit = sim::WithV2Closing(pc.pursuit);
-  planning::PlannerPolicy planner(local->spec(), *world, pc);
-  sim::BatchStep step;
-  ASSERT_TRUE(local->Reset(&step).ok());
-  std::vector<float> want;
-  planner.Act(step, &want);
-  v1::StepResponse reply;
-  {
-    grpc::ClientContext c;
-    v1::ResetRequest r;
-    r.set_world_id(created.world_id());
-    ASSERT_TRUE(stub_->Reset(&c, r, &reply).ok());
-  }
-  int ended = 0;
-  for (int t = 0; t < 50; ++t) {  // through the auto-resets at step 40
-    ASSERT_EQ(std::vector<float>(reply.expert_action().begin(), reply.expert_action().end()), want)
-        << "step " << t;
-    grpc::ClientContext c;
-    v1::StepRequest r;
-    r.set_world_id(created.world_id());
-    r.mutable_actions()->Add(reply.expert_action().begin(), reply.expert_action().end());
-    ASSERT_TRUE(stub_->Step(&c, r, &reply).ok());
-    ASSERT_TRUE(local->Step(want, &step).ok());
-    planner.Act(step, &want);
-    ended += reply.ended_size();
-  }
-  EXPECT_GE(ended, 2) << "the comparison went through episode ends";
-  EXPECT_GT(planner.stats().plans, 0) << "the planner hunters planned";
-  EXPECT_TRUE(DestroyWorld(created.world_id()).ok());
+  ServedExpertRun run;
+  const auto planner = [](const sim::EnvSpec& spec, const geometry::World& world,
+                          const geometry::Layout&) -> std::unique_ptr<sim::Policy> {
+    return std::make_unique<planning::PlannerPolicy>(spec, world,
+                                                     *planning::PlannerVariant("ompl-v2"));
+  };
+  // through the auto-resets at step 40
+  ASSERT_NO_FATAL_FAILURE(ExpectServedExpertActsAs(create, planner, 50, &run));
+  EXPECT_GE(run.ended, 2) << "the comparison went through episode ends";
+  EXPECT_GT(static_cast<const planning::PlannerPolicy&>(*run.expert).stats().plans, 0)
+      << "the planner hunters planned";
+  EXPECT_TRUE(DestroyWorld(run.world_id).ok());
 }
 
 // A world serving a predictor slot returns the observations the slot makes
